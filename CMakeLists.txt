@@ -1,0 +1,43 @@
+cmake_minimum_required(VERSION 3.25)
+project(hfc VERSION 0.1.0 LANGUAGES C CXX)
+
+# hfc: controller-design workbench for hybrid formation control of unmanned
+# helicopters. One folder per component; dependencies point one way:
+#   synthesis <- analysis <- design          (design tools, may use NLopt/Ipopt/OpenCV)
+#   flight                                   (onboard runtime: Eigen only, never the heavy libraries)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(HFC_BUILD_TESTS "Build the test suite" ON)
+option(HFC_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(LAPACK REQUIRED)
+find_package(NLopt REQUIRED)
+
+execute_process(COMMAND git rev-parse --short=12 HEAD
+  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} OUTPUT_VARIABLE HFC_GIT_COMMIT
+  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT HFC_GIT_COMMIT)
+  set(HFC_GIT_COMMIT "unknown")
+endif()
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+
+add_subdirectory(synthesis)
+add_subdirectory(analysis)
+add_subdirectory(design)
+add_subdirectory(flight)
+add_subdirectory(plots)
+
+if(HFC_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

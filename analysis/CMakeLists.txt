@@ -1,0 +1,10 @@
+# analysis: judges controllers (frequency responses, exact H-infinity norm,
+# characteristic loci and generalised Nyquist, tuning margins, time responses).
+add_library(hfc_analysis
+  frequency_response.cpp
+  hinf_norm.cpp
+  loops.cpp
+  characteristic_loci.cpp
+  tuning_margin.cpp
+  time_response.cpp)
+target_link_libraries(hfc_analysis PUBLIC hfc_synthesis)

@@ -1,0 +1,97 @@
+#include "analysis/hinf_norm.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "analysis/frequency_response.hpp"
+#include "synthesis/lapack.hpp"
+
+namespace hfc {
+namespace {
+
+// Hamiltonian of Bruinsma & Steinbuch for level g (requires g > sigma_max(D)).
+Eigen::MatrixXd level_hamiltonian(const StateSpace& s, double g) {
+  const Eigen::Index n = s.states(), m = s.inputs(), p = s.outputs();
+  const Eigen::MatrixXd R = s.D.transpose() * s.D - g * g * Eigen::MatrixXd::Identity(m, m);
+  const Eigen::MatrixXd S = s.D * s.D.transpose() - g * g * Eigen::MatrixXd::Identity(p, p);
+  const Eigen::LDLT<Eigen::MatrixXd> r(R), q(S);
+  const Eigen::MatrixXd RiDtC = r.solve(s.D.transpose() * s.C);
+  Eigen::MatrixXd M(2 * n, 2 * n);
+  M.topLeftCorner(n, n) = s.A - s.B * RiDtC;
+  M.topRightCorner(n, n) = -g * s.B * r.solve(s.B.transpose());
+  M.bottomLeftCorner(n, n) = g * s.C.transpose() * q.solve(s.C);
+  M.bottomRightCorner(n, n) = -(s.A - s.B * RiDtC).transpose();
+  return M;
+}
+
+}  // namespace
+
+HinfNorm hinf_norm(const StateSpace& sys, double tol) {
+  sys.check_dimensions("hinf_norm");
+  HinfNorm out;
+  const Eigen::VectorXcd poles = eigenvalues(sys.A);
+  if (poles.size() && poles.real().maxCoeff() >= 0)
+    throw DesignError("hinf_norm: the system is not stable (a pole has real part " +
+                      std::to_string(poles.real().maxCoeff()) + "), its H-infinity norm is infinite");
+  const double sd = sys.D.size() ? Eigen::JacobiSVD<Eigen::MatrixXd>(sys.D).singularValues()[0] : 0.0;
+
+  // Initial lower bound: the direct feedthrough, DC, and the poles' natural frequencies.
+  out.lower = sd;
+  out.peak_frequency = std::numeric_limits<double>::infinity();
+  auto consider = [&](double w) {
+    const double v = sigma_max(sys, w);
+    if (v > out.lower) {
+      out.lower = v;
+      out.peak_frequency = w;
+    }
+  };
+  consider(0.0);
+  for (Eigen::Index i = 0; i < poles.size(); ++i) consider(std::abs(poles[i]));
+  if (sys.states() == 0 || out.lower == 0) {
+    out.upper = out.lower;
+    if (!std::isfinite(out.peak_frequency)) out.peak_frequency = 0;
+    return out;
+  }
+
+  for (int it = 0; it < 100; ++it) {
+    out.iterations = it + 1;
+    const double g = (1 + 2 * tol) * out.lower;
+    const Eigen::VectorXcd ev = eigenvalues(level_hamiltonian(sys, g));
+    std::vector<double> w;
+    for (Eigen::Index i = 0; i < ev.size(); ++i)
+      if (std::abs(ev[i].real()) <= 1e-8 * std::max(1.0, std::abs(ev[i])) && ev[i].imag() >= 0)
+        w.push_back(ev[i].imag());
+    std::sort(w.begin(), w.end());
+    if (w.empty()) {
+      out.upper = g;
+      break;
+    }
+    const double before = out.lower;
+    if (w.size() == 1) consider(w[0]);
+    for (std::size_t i = 0; i + 1 < w.size(); ++i) consider(0.5 * (w[i] + w[i + 1]));
+    // No midpoint above the level: the crossings were touching points (or
+    // round-off); the level itself bounds the norm to the tolerance.
+    if (out.lower <= before * (1 + tol)) {
+      out.upper = g;
+      break;
+    }
+  }
+  if (out.upper == 0) throw DesignError("hinf_norm: the level-set iteration did not converge");
+  if (!std::isfinite(out.peak_frequency)) out.peak_frequency = 0;
+  return out;
+}
+
+HinfNorm grid_peak_gain(const StateSpace& sys, double w_min, double w_max, int points) {
+  HinfNorm out;
+  for (double w : log_frequencies(w_min, w_max, points)) {
+    const double v = sigma_max(sys, w);
+    if (v > out.lower) {
+      out.lower = v;
+      out.peak_frequency = w;
+    }
+  }
+  out.upper = std::numeric_limits<double>::infinity();
+  return out;
+}
+
+}  // namespace hfc

@@ -1,0 +1,50 @@
+#include "analysis/loops.hpp"
+
+namespace hfc {
+
+StateSpace closed_inner_loop(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
+                             const Eigen::MatrixXd& C, const Eigen::MatrixXd& F,
+                             const Eigen::MatrixXd& G) {
+  StateSpace s{A + B * F, B * G, C, Eigen::MatrixXd::Zero(C.rows(), G.cols())};
+  s.check_dimensions("closed inner loop");
+  return s;
+}
+
+StateSpace append_integrator(const StateSpace& sys) {
+  const Eigen::Index n = sys.states(), m = sys.inputs(), p = sys.outputs();
+  StateSpace s;
+  s.A = Eigen::MatrixXd::Zero(n + p, n + p);
+  s.A.topLeftCorner(n, n) = sys.A;
+  s.A.bottomLeftCorner(p, n) = sys.C;
+  s.B.resize(n + p, m);
+  s.B << sys.B, sys.D;
+  s.C = Eigen::MatrixXd::Zero(p, n + p);
+  s.C.rightCols(p).setIdentity();
+  s.D = Eigen::MatrixXd::Zero(p, m);
+  return s;
+}
+
+
+StateSpace unity_feedback(const StateSpace& G, const Eigen::MatrixXd& K) {
+  const Eigen::Index p = G.outputs();
+  const Eigen::MatrixXd L = (Eigen::MatrixXd::Identity(p, p) + G.D * K).inverse();
+  StateSpace s;
+  s.A = G.A - G.B * K * L * G.C;
+  s.B = G.B * K - G.B * K * L * G.D * K;
+  s.C = L * G.C;
+  s.D = L * G.D * K;
+  return s;
+}
+
+StateSpace deviation_loop_g22(const StateSpace& G, const Eigen::MatrixXd& K) {
+  const Eigen::Index p = G.outputs();
+  const Eigen::MatrixXd L = (Eigen::MatrixXd::Identity(p, p) + G.D * K).inverse();
+  StateSpace s;
+  s.A = G.A - G.B * K * L * G.C;
+  s.B = G.B - G.B * K * L * G.D;
+  s.C = -L * G.C;
+  s.D = -L * G.D;
+  return s;
+}
+
+}  // namespace hfc

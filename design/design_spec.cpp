@@ -1,0 +1,121 @@
+#include "design/design_spec.hpp"
+
+#include <filesystem>
+
+#include "design/json_io.hpp"
+#include "design/plant_model.hpp"
+
+namespace hfc {
+namespace {
+
+std::string resolve(const std::string& spec_file, const std::string& relative) {
+  namespace fs = std::filesystem;
+  const fs::path p(relative);
+  if (p.is_absolute()) return p.string();
+  return (fs::path(spec_file).parent_path() / p).lexically_normal().string();
+}
+
+}  // namespace
+
+DesignSpec load_design_spec(const std::string& file) {
+  const io::json j = io::read_json_file(file);
+  const io::Where root{file, ""};
+  io::only_keys(j, root, {"schema", "description", "model", "reference", "simulation_step_s", "settling_band",
+                          "subsystems"});
+  const std::string schema = io::string(io::member(j, root, "schema"), root / "schema");
+  if (schema != "hfc.design_spec/1")
+    (root / "schema").fail("unsupported schema \"" + schema + "\" (this build reads hfc.design_spec/1)");
+  DesignSpec d;
+  d.file = file;
+  d.model_file = resolve(file, io::string(io::member(j, root, "model"), root / "model"));
+  if (j.contains("reference")) d.reference_file = resolve(file, io::string(j["reference"], root / "reference"));
+  d.simulation_step_s = io::positive_number(io::member(j, root, "simulation_step_s"), root / "simulation_step_s");
+  d.settling_band = io::positive_number(io::member(j, root, "settling_band"), root / "settling_band");
+  if (d.settling_band >= 1) (root / "settling_band").fail("must be a fraction below 1");
+
+  const io::Where ss = root / "subsystems";
+  const io::json& subs = io::member(j, root, "subsystems");
+  if (!subs.is_object() || subs.empty()) ss.fail("expected an object of subsystems");
+  for (const auto& [key, s] : subs.items()) {
+    const io::Where at = ss / key;
+    io::only_keys(s, at, {"C12", "D12", "weights_provenance", "gamma_search", "outer_loop", "inner_loop_response",
+                          "outer_loop_response"});
+    SubsystemSpec p;
+    p.key = key;
+    p.C12 = io::matrix(io::member(s, at, "C12"), at / "C12");
+    p.D12 = io::matrix(io::member(s, at, "D12"), at / "D12");
+
+    const io::Where g = at / "gamma_search";
+    const io::json& gs = io::member(s, at, "gamma_search");
+    io::only_keys(gs, g, {"upper_bound", "relative_tolerance", "margin"});
+    p.gamma_search.upper_bound = io::positive_number(io::member(gs, g, "upper_bound"), g / "upper_bound");
+    p.gamma_search.relative_tolerance =
+        io::positive_number(io::member(gs, g, "relative_tolerance"), g / "relative_tolerance");
+    if (p.gamma_search.relative_tolerance >= 1e-1) (g / "relative_tolerance").fail("must be below 0.1");
+    p.gamma_search.margin = io::positive_number(io::member(gs, g, "margin"), g / "margin");
+
+    const io::Where o = at / "outer_loop";
+    const io::json& ol = io::member(s, at, "outer_loop");
+    io::only_keys(ol, o, {"k_p_nominal", "k_max", "K_p", "K_p_probes"});
+    p.k_p_nominal = io::positive_number(io::member(ol, o, "k_p_nominal"), o / "k_p_nominal");
+    p.k_max = io::positive_number(io::member(ol, o, "k_max"), o / "k_max");
+    if (p.k_max < p.k_p_nominal) (o / "k_max").fail("must be at least k_p_nominal");
+    p.K_p = io::vector(io::member(ol, o, "K_p"), o / "K_p");
+    if (ol.contains("K_p_probes")) {
+      const io::json& pr = ol["K_p_probes"];
+      if (!pr.is_array()) (o / "K_p_probes").fail("expected an array of diagonals");
+      for (std::size_t i = 0; i < pr.size(); ++i) p.K_p_probes.push_back(io::vector(pr[i], o / "K_p_probes" / i));
+    }
+
+    const io::Where in = at / "inner_loop_response";
+    const io::json& ir = io::member(s, at, "inner_loop_response");
+    io::only_keys(ir, in, {"x0", "gust", "duration_s"});
+    p.x0 = io::vector(io::member(ir, in, "x0"), in / "x0");
+    p.inner_duration_s = io::positive_number(io::member(ir, in, "duration_s"), in / "duration_s");
+    const io::Where gw = in / "gust";
+    const io::json& gj = io::member(ir, in, "gust");
+    io::only_keys(gj, gw, {"shape", "amplitude_m_s", "start_s", "duration_s"});
+    if (io::string(io::member(gj, gw, "shape"), gw / "shape") != "one_minus_cos")
+      (gw / "shape").fail("the only gust shape supported is \"one_minus_cos\"");
+    p.gust.amplitude = io::vector(io::member(gj, gw, "amplitude_m_s"), gw / "amplitude_m_s");
+    p.gust.start_s = io::number(io::member(gj, gw, "start_s"), gw / "start_s");
+    p.gust.duration_s = io::positive_number(io::member(gj, gw, "duration_s"), gw / "duration_s");
+
+    const io::Where out = at / "outer_loop_response";
+    const io::json& orr = io::member(s, at, "outer_loop_response");
+    io::only_keys(orr, out, {"reference", "duration_s"});
+    p.reference_step = io::vector(io::member(orr, out, "reference"), out / "reference");
+    p.outer_duration_s = io::positive_number(io::member(orr, out, "duration_s"), out / "duration_s");
+    d.subsystems.push_back(std::move(p));
+  }
+  return d;
+}
+
+void check_against_model(const DesignSpec& spec, const PlantModel& model) {
+  const io::Where root{spec.file, "/subsystems"};
+  for (const SubsystemSpec& s : spec.subsystems) {
+    const io::Where at = root / s.key;
+    bool found = false;
+    for (const auto& m : model.subsystems) found = found || m.key == s.key;
+    if (!found) at.fail("the model " + model.file + " has no subsystem of this name");
+    const PlantSubsystem& p = model.subsystem(s.key);
+    const auto n = p.A.rows(), m = p.B.cols(), y = p.C.rows(), w = p.E.cols();
+    auto need = [&](const std::string& field, Eigen::Index got_r, Eigen::Index got_c, Eigen::Index want_r,
+                    Eigen::Index want_c) {
+      if ((want_r >= 0 && got_r != want_r) || got_c != want_c)
+        (at / field).fail("is " + std::to_string(got_r) + "x" + std::to_string(got_c) + ", the model needs " +
+                          (want_r >= 0 ? std::to_string(want_r) : std::string("any")) + "x" +
+                          std::to_string(want_c));
+    };
+    need("C12", s.C12.rows(), s.C12.cols(), -1, n);
+    need("D12", s.D12.rows(), s.D12.cols(), s.C12.rows(), m);
+    need("outer_loop/K_p", s.K_p.size(), 1, y, 1);
+    for (std::size_t i = 0; i < s.K_p_probes.size(); ++i)
+      need("outer_loop/K_p_probes/" + std::to_string(i), s.K_p_probes[i].size(), 1, y, 1);
+    need("inner_loop_response/x0", s.x0.size(), 1, n, 1);
+    need("inner_loop_response/gust/amplitude_m_s", s.gust.amplitude.size(), 1, w, 1);
+    need("outer_loop_response/reference", s.reference_step.size(), 1, y, 1);
+  }
+}
+
+}  // namespace hfc

@@ -1,0 +1,143 @@
+// hfc-design: the Chapter 2 design workflow on the command line.
+//
+//   hfc-design [SPEC] [--out REPORT.json] [--quiet]
+//       runs the design in SPEC (default: the thesis's HeLion design in data/),
+//       prints the stability-margin report and writes it as JSON.
+//   hfc-design calibrate SUBSYSTEM [SPEC] [--free-E ROW,COL]... [--out FILE.json]
+//       weight calibration: fits the diagonal weights of C12/D12 (and the named
+//       entries of E) so that the gamma iteration reproduces the reference F and
+//       gamma_star of the spec's reference file.
+#include <cstdio>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "design/json_io.hpp"
+#include "design/margin_report.hpp"
+#include "synthesis/weight_calibration.hpp"
+
+#ifndef HFC_DATA_DIR
+#define HFC_DATA_DIR "data"
+#endif
+
+namespace {
+
+int usage() {
+  std::cerr << "usage: hfc-design [SPEC] [--out REPORT.json] [--quiet]\n"
+               "       hfc-design calibrate SUBSYSTEM [SPEC] [--free-E ROW,COL]... [--out FILE.json]\n";
+  return 2;
+}
+
+int run(const std::vector<std::string>& args) {
+  std::string spec_file = std::string(HFC_DATA_DIR) + "/helion/design_spec.json";
+  std::string out = "margin_report.json";
+  bool quiet = false, spec_given = false;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    if (args[i] == "--out" && i + 1 < args.size()) out = args[++i];
+    else if (args[i] == "--quiet") quiet = true;
+    else if (!args[i].empty() && args[i][0] == '-') return usage();
+    else if (!spec_given) { spec_file = args[i]; spec_given = true; }
+    else return usage();
+  }
+  const hfc::DesignSpec spec = hfc::load_design_spec(spec_file);
+  const hfc::PlantModel model = hfc::load_plant_model(spec.model_file);
+  const hfc::MarginReport rep = hfc::run_design(spec, model, [&](const std::string& m) {
+    if (!quiet) std::cerr << "[design] " << m << "\n";
+  });
+  hfc::io::write_file_atomically(out, hfc::to_json(rep).dump(2) + "\n");
+  if (!quiet) std::cout << hfc::to_text(rep);
+  std::cout << "wrote " << out << "\n";
+  return 0;
+}
+
+int calibrate(const std::vector<std::string>& args) {
+  if (args.empty()) return usage();
+  const std::string key = args[0];
+  std::string spec_file = std::string(HFC_DATA_DIR) + "/helion/design_spec.json", out;
+  std::vector<std::pair<int, int>> free_e;
+  for (std::size_t i = 1; i < args.size(); ++i) {
+    if (args[i] == "--out" && i + 1 < args.size()) out = args[++i];
+    else if (args[i] == "--free-E" && i + 1 < args.size()) {
+      int r = 0, c = 0;
+      if (std::sscanf(args[++i].c_str(), "%d,%d", &r, &c) != 2) return usage();
+      free_e.emplace_back(r, c);
+    } else if (args[i][0] != '-') spec_file = args[i];
+    else return usage();
+  }
+  const hfc::DesignSpec spec = hfc::load_design_spec(spec_file);
+  const hfc::PlantModel model = hfc::load_plant_model(spec.model_file);
+  hfc::check_against_model(spec, model);
+  if (spec.reference_file.empty()) throw hfc::DesignError(spec_file + ": calibration needs a \"reference\" file");
+  const hfc::SubsystemSpec* s = nullptr;
+  for (const auto& x : spec.subsystems)
+    if (x.key == key) s = &x;
+  if (!s) throw hfc::DesignError(spec_file + ": no subsystem \"" + key + "\"");
+  const hfc::PlantSubsystem& p = model.subsystem(key);
+  const hfc::io::json ref = hfc::io::read_json_file(spec.reference_file);
+  const hfc::io::Where at{spec.reference_file, "/" + key};
+  const hfc::io::json& q = hfc::io::member(ref, {spec.reference_file, ""}, key);
+
+  hfc::CalibrationProblem cp;
+  cp.start = {p.A, p.B, p.E, s->C12, s->D12};
+  cp.F_reference = hfc::io::matrix(hfc::io::member(hfc::io::member(q, at, "F"), at / "F", "value"), at / "F" / "value",
+                                   p.B.cols(), p.A.rows());
+  cp.F_resolution = hfc::io::positive_number(q["F"]["resolution"], at / "F" / "resolution");
+  cp.gamma_star_reference =
+      hfc::io::positive_number(hfc::io::member(hfc::io::member(q, at, "gamma_star"), at / "gamma_star", "value"),
+                               at / "gamma_star" / "value");
+  cp.gamma_resolution = hfc::io::positive_number(q["gamma_star"]["resolution"], at / "gamma_star" / "resolution");
+  cp.gamma_margin = s->gamma_search.margin;
+  using M = hfc::CalibrationParameter::Matrix;
+  for (Eigen::Index i = 0; i < s->C12.rows(); ++i)
+    for (Eigen::Index j = 0; j < s->C12.cols(); ++j)
+      if (s->C12(i, j) != 0) cp.free.push_back({M::C, i, j, true});
+  for (Eigen::Index i = 0; i < s->D12.rows(); ++i)
+    for (Eigen::Index j = 0; j < s->D12.cols(); ++j)
+      if (s->D12(i, j) != 0) cp.free.push_back({M::D, i, j, true});
+  for (auto [r, c] : free_e) {
+    if (r < 0 || c < 0 || r >= p.E.rows() || c >= p.E.cols()) throw hfc::DesignError("--free-E entry out of range");
+    cp.free.push_back({M::E, r, c, false});
+  }
+  cp.progress = [](int n, double best) { std::cerr << "[calibrate] " << n << " evaluations, objective " << best << "\n"; };
+  const hfc::CalibrationResult r = hfc::calibrate_weights(cp);
+  std::cout.precision(6);
+  std::cout << "calibrated " << key << " (" << r.evaluations << " evaluations)\n"
+            << "C12 =\n" << r.calibrated.C << "\nD12 =\n" << r.calibrated.D << "\nE =\n" << r.calibrated.E
+            << "\ngamma* = " << r.gamma_star << " (reference " << cp.gamma_star_reference << ", error "
+            << r.gamma_star_error << ")\nF =\n" << r.F << "\nF - F_reference =\n" << r.F_error
+            << "\nworst error: " << r.worst_error_in_resolution_units << " printed units -> "
+            << (r.reproduces_printed_digits() ? "every printed digit reproduced" : "NOT reproduced to the printed digits")
+            << "\n";
+  if (!out.empty()) {
+    hfc::io::json j = {{"subsystem", key},
+                       {"C12", hfc::io::to_json(r.calibrated.C)},
+                       {"D12", hfc::io::to_json(r.calibrated.D)},
+                       {"E", hfc::io::to_json(r.calibrated.E)},
+                       {"gamma_star", r.gamma_star},
+                       {"F", hfc::io::to_json(r.F)},
+                       {"F_error", hfc::io::to_json(r.F_error)},
+                       {"gamma_star_error", r.gamma_star_error},
+                       {"worst_error_in_printed_units", r.worst_error_in_resolution_units},
+                       {"evaluations", r.evaluations}};
+    hfc::io::write_file_atomically(out, j.dump(2) + "\n");
+    std::cout << "wrote " << out << "\n";
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<std::string> args(argv + 1, argv + argc);
+  try {
+    if (!args.empty() && (args[0] == "--help" || args[0] == "-h")) return usage(), 0;
+    if (!args.empty() && args[0] == "calibrate") return calibrate({args.begin() + 1, args.end()});
+    return run(args);
+  } catch (const hfc::DesignError& e) {
+    std::cerr << "hfc-design: error: " << e.what() << "\nnothing was written.\n";
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "hfc-design: internal error: " << e.what() << "\nnothing was written.\n";
+    return 3;
+  }
+}

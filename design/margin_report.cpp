@@ -1,0 +1,315 @@
+#include "design/margin_report.hpp"
+
+#include <cmath>
+#include <iomanip>
+#include <sstream>
+
+#include "analysis/loops.hpp"
+#include "analysis/time_response.hpp"
+#include "design/json_io.hpp"
+#include "synthesis/feedforward.hpp"
+#include "synthesis/lapack.hpp"
+
+#ifndef HFC_GIT_COMMIT
+#define HFC_GIT_COMMIT "unknown"
+#endif
+
+namespace hfc {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+Eigen::VectorXd gust_at(const GustSpec& g, double t) {
+  if (t < g.start_s || t > g.start_s + g.duration_s) return Eigen::VectorXd::Zero(g.amplitude.size());
+  return g.amplitude * 0.5 * (1 - std::cos(2 * kPi * (t - g.start_s) / g.duration_s));
+}
+
+InnerLoopResponse inner_response(const PlantSubsystem& p, const SubsystemSpec& s, const Eigen::MatrixXd& F,
+                                 double dt, double band, double servo_limit) {
+  const Eigen::Index n = p.A.rows(), y = p.C.rows(), m = p.B.cols();
+  StateSpace cl{p.A + p.B * F, p.E, Eigen::MatrixXd(y + m, n), Eigen::MatrixXd::Zero(y + m, p.E.cols())};
+  cl.C << p.C, F;
+  const auto no_gust = [&](double) { return Eigen::VectorXd::Zero(p.E.cols()).eval(); };
+  const auto gust = [&](double t) { return gust_at(s.gust, t); };
+  InnerLoopResponse r;
+  const Trajectory free = simulate(cl, s.x0, no_gust, dt, s.inner_duration_s);
+  const double scale = std::max((p.C * s.x0).cwiseAbs().maxCoeff(), 1e-12);
+  for (Eigen::Index i = 0; i < y; ++i)
+    r.settling_time_s = std::max(r.settling_time_s, settling_time(free.t, free.y.row(i), 0.0, band * scale));
+  const Trajectory forced = simulate(cl, Eigen::VectorXd::Zero(n), gust, dt, s.inner_duration_s);
+  r.gust_peak_output = forced.y.topRows(y).cwiseAbs().maxCoeff();
+  r.gust_attenuation = r.gust_peak_output / s.gust.amplitude.cwiseAbs().maxCoeff();
+  if (is_hurwitz(p.A)) {
+    StateSpace ol{p.A, p.E, p.C, Eigen::MatrixXd::Zero(y, p.E.cols())};
+    r.open_loop_gust_peak = simulate(ol, Eigen::VectorXd::Zero(n), gust, dt, s.inner_duration_s).y.cwiseAbs().maxCoeff();
+  }
+  const Trajectory both = simulate(cl, s.x0, gust, dt, s.inner_duration_s);
+  r.peak_servo_rad = both.y.bottomRows(m).cwiseAbs().maxCoeff();
+  r.within_servo_limit = r.peak_servo_rad <= servo_limit;
+  return r;
+}
+
+OuterLoopResponse outer_response(const PlantSubsystem& p, const SubsystemSpec& s, const Eigen::MatrixXd& F,
+                                 const Eigen::MatrixXd& G, double dt, double band, double servo_limit) {
+  // States [x; z], z = integral of C x (position / heading); u = F x + G K (r - z).
+  const Eigen::Index n = p.A.rows(), y = p.C.rows(), m = p.B.cols();
+  const Eigen::MatrixXd K = s.K_p.asDiagonal();
+  StateSpace cl;
+  cl.A = Eigen::MatrixXd::Zero(n + y, n + y);
+  cl.A.topLeftCorner(n, n) = p.A + p.B * F;
+  cl.A.topRightCorner(n, y) = -p.B * G * K;
+  cl.A.bottomLeftCorner(y, n) = p.C;
+  cl.B = Eigen::MatrixXd::Zero(n + y, y);
+  cl.B.topRows(n) = p.B * G * K;
+  cl.C = Eigen::MatrixXd::Zero(y + m, n + y);
+  cl.C.topRightCorner(y, y).setIdentity();
+  cl.C.bottomLeftCorner(m, n) = F;
+  cl.C.bottomRightCorner(m, y) = -G * K;
+  cl.D = Eigen::MatrixXd::Zero(y + m, y);
+  cl.D.bottomRows(m) = G * K;
+  const Eigen::VectorXd r_step = s.reference_step;
+  const Trajectory tr = simulate(cl, Eigen::VectorXd::Zero(n + y), [&](double) { return r_step; }, dt,
+                                 s.outer_duration_s);
+  OuterLoopResponse r;
+  for (Eigen::Index i = 0; i < y; ++i) {
+    if (r_step[i] == 0) continue;
+    r.settling_time_s =
+        std::max(r.settling_time_s, settling_time(tr.t, tr.y.row(i), r_step[i], band * std::abs(r_step[i])));
+    r.overshoot = std::max(r.overshoot, (tr.y.row(i) / r_step[i]).maxCoeff() - 1.0);
+  }
+  r.final_output = tr.y.col(tr.y.cols() - 1).head(y);
+  r.peak_servo_rad = tr.y.bottomRows(m).cwiseAbs().maxCoeff();
+  r.within_servo_limit = r.peak_servo_rad <= servo_limit;
+  return r;
+}
+
+io::json verdict_json(const KpVerdict& v) {
+  return {{"diagonal", io::to_json(v.diagonal)},
+          {"max_deviation", v.max_deviation},
+          {"inside_guaranteed_box", v.inside_guaranteed_box},
+          {"closed_loop_max_real_part", v.closed_loop_abscissa},
+          {"stable", v.stable},
+          {"verdict", v.verdict}};
+}
+
+// Published numbers (docs: data/reference/README.md) against ours.
+io::json compare_with_reference(const std::string& file, const MarginReport& r) {
+  const io::json ref = io::read_json_file(file);
+  io::json out = {{"file", file}};
+  for (const SubsystemReport& s : r.subsystems) {
+    if (!ref.contains(s.key)) continue;
+    const io::json& q = ref[s.key];
+    io::json c;
+    const io::Where at{file, "/" + s.key};
+    auto scalar = [&](const char* name, double ours) {
+      if (!q.contains(name)) return;
+      const double pub = io::number(q[name]["value"], at / name / "value");
+      c[name] = {{"published", pub}, {"computed", ours}, {"relative_error", (ours - pub) / pub}};
+    };
+    auto matrix = [&](const char* name, const Eigen::MatrixXd& ours) {
+      if (!q.contains(name)) return;
+      const Eigen::MatrixXd pub = io::matrix(q[name]["value"], at / name / "value", ours.rows(), ours.cols());
+      const double res = io::positive_number(q[name]["resolution"], at / name / "resolution");
+      const double worst = (ours - pub).cwiseAbs().maxCoeff();
+      c[name] = {{"published", io::to_json(pub)},
+                 {"computed", io::to_json(ours)},
+                 {"max_abs_error", worst},
+                 {"max_error_in_printed_units", worst / res},
+                 {"reproduces_printed_digits", worst <= 0.5 * res + 1e-12}};
+    };
+    scalar("gamma_star", s.hinf.gamma_star);
+    matrix("F", s.hinf.F);
+    matrix("G", s.G);
+    scalar("g22_norm", s.margin.g22.value());
+    scalar("admissible_delta", s.margin.admissible_delta);
+    scalar("outer_loop_settling_time_s", s.outer.settling_time_s);
+    scalar("inner_loop_settling_time_s", s.inner.settling_time_s);
+    out[s.key] = c;
+  }
+  return out;
+}
+
+}  // namespace
+
+MarginReport run_design(const DesignSpec& spec, const PlantModel& model,
+                        const std::function<void(const std::string&)>& progress) {
+  check_against_model(spec, model);
+  auto say = [&](const std::string& m) {
+    if (progress) progress(m);
+  };
+  MarginReport rep;
+  rep.spec_file = spec.file;
+  rep.model_file = model.file;
+  rep.model_name = model.name;
+  rep.workbench_commit = HFC_GIT_COMMIT;
+  rep.servo_limit_rad = model.servo_limit_rad;
+  for (const SubsystemSpec& s : spec.subsystems) {
+    const PlantSubsystem& p = model.subsystem(s.key);
+    SubsystemReport r;
+    r.key = s.key;
+    r.title = p.title;
+    const HinfProblem problem{p.A, p.B, p.E, s.C12, s.D12};
+    r.regularity = check_regular_problem(problem);
+    if (!r.regularity.regular()) {
+      std::string m = spec.file + ": /subsystems/" + s.key + ": the H-infinity problem is not regular:";
+      for (const auto& v : r.regularity.violations) m += "\n  - " + v;
+      throw DesignError(m);
+    }
+    say(s.key + ": gamma iteration");
+    GammaSearchOptions gso = s.gamma_search;
+    try {
+      r.hinf = design_hinf_state_feedback(problem, gso);
+    } catch (const DesignError& e) {
+      throw DesignError(spec.file + ": /subsystems/" + s.key + ": " + e.what());
+    }
+    {
+      std::ostringstream m;
+      m << s.key << ": gamma* in [" << r.hinf.gamma_low << ", " << r.hinf.gamma_high << "] after "
+        << r.hinf.iterations << " bisections; gain at gamma = " << r.hinf.gamma;
+      say(m.str());
+    }
+    const StateSpace tzw{p.A + p.B * r.hinf.F, p.E, s.C12 + s.D12 * r.hinf.F,
+                         Eigen::MatrixXd::Zero(s.C12.rows(), p.E.cols())};
+    r.closed_loop_tzw = hinf_norm(tzw);
+    r.G = feedforward_gain(p.A, p.B, p.C, r.hinf.F);
+
+    say(s.key + ": characteristic loci and generalised Nyquist test");
+    const StateSpace g_in = append_integrator(closed_inner_loop(p.A, p.B, p.C, r.hinf.F, r.G));
+    r.k_range = stabilising_gain_range(g_in, s.k_max);
+    say(s.key + ": ||G22|| tuning margin");
+    r.margin = tuning_margin(g_in, s.k_p_nominal);
+    r.proposed = assess_kp(g_in, r.margin, s.K_p);
+    for (const auto& probe : s.K_p_probes) r.probes.push_back(assess_kp(g_in, r.margin, probe));
+    say(s.key + ": time responses");
+    r.inner = inner_response(p, s, r.hinf.F, spec.simulation_step_s, spec.settling_band, model.servo_limit_rad);
+    r.outer = outer_response(p, s, r.hinf.F, r.G, spec.simulation_step_s, spec.settling_band,
+                             model.servo_limit_rad);
+    rep.subsystems.push_back(std::move(r));
+  }
+  if (!spec.reference_file.empty()) rep.reference_comparison = compare_with_reference(spec.reference_file, rep);
+  return rep;
+}
+
+nlohmann::json to_json(const MarginReport& rep) {
+  io::json j;
+  j["schema"] = "hfc.margin_report/1";
+  j["spec"] = rep.spec_file;
+  j["model"] = {{"file", rep.model_file}, {"name", rep.model_name}};
+  j["workbench_commit"] = rep.workbench_commit;
+  j["servo_limit_rad"] = rep.servo_limit_rad;
+  for (const SubsystemReport& s : rep.subsystems) {
+    io::json k;
+    k["title"] = s.title;
+    k["regular_problem"] = {{"regular", s.regularity.regular()},
+                            {"dtd_reciprocal_condition", s.regularity.dtd_rcond},
+                            {"stabilisable", s.regularity.stabilisable},
+                            {"no_imaginary_axis_zeros", s.regularity.no_imaginary_axis_zeros}};
+    k["hinf"] = {{"gamma_star", s.hinf.gamma_star},
+                 {"gamma_bracket", {s.hinf.gamma_low, s.hinf.gamma_high}},
+                 {"bisections", s.hinf.iterations},
+                 {"gamma", s.hinf.gamma},
+                 {"F", io::to_json(s.hinf.F)},
+                 {"P", io::to_json(s.hinf.P)},
+                 {"riccati_relative_residual", s.hinf.relative_residual},
+                 {"P_min_eigenvalue", s.hinf.min_eigenvalue_P},
+                 {"closed_loop_poles", io::to_json(s.hinf.closed_loop_poles)},
+                 {"closed_loop_max_real_part", s.hinf.spectral_abscissa},
+                 {"closed_loop_hinf_norm", s.closed_loop_tzw.value()},
+                 {"closed_loop_hinf_norm_upper", s.closed_loop_tzw.upper},
+                 {"closed_loop_hinf_peak_frequency_rad_s", s.closed_loop_tzw.peak_frequency},
+                 {"norm_within_gamma", s.closed_loop_tzw.upper <= s.hinf.gamma}};
+    k["G"] = io::to_json(s.G);
+    io::json intervals = io::json::array();
+    for (const GainInterval& g : s.k_range.intervals)
+      intervals.push_back({{"low", g.low},
+                           {"high", g.high},
+                           {"representative_k", g.representative},
+                           {"closed_loop_rhp_poles_nyquist", g.nyquist_closed_loop_rhp},
+                           {"closed_loop_rhp_poles_loci", g.loci_closed_loop_rhp},
+                           {"closed_loop_max_real_part", g.closed_loop_abscissa},
+                           {"stable", g.stable},
+                           {"consistent", g.consistent}});
+    k["k_range"] = {{"k_max", s.k_range.k_max},
+                    {"open_loop_rhp_poles", s.k_range.open_loop_rhp_poles},
+                    {"open_loop_imaginary_axis_poles", s.k_range.open_loop_axis_poles},
+                    {"critical_gains", s.k_range.critical_gains},
+                    {"stabilising_set", s.k_range.stabilising_set()},
+                    {"all_stable", s.k_range.all_stable()},
+                    {"verified_by_eigenvalues", s.k_range.consistent()},
+                    {"intervals", intervals}};
+    io::json probes = io::json::array();
+    for (const auto& v : s.probes) probes.push_back(verdict_json(v));
+    k["tuning_margin"] = {{"k_p_nominal", s.margin.k_p},
+                          {"g22_hinf_norm", s.margin.g22.value()},
+                          {"g22_hinf_norm_upper", s.margin.g22.upper},
+                          {"g22_peak_frequency_rad_s", s.margin.g22.peak_frequency},
+                          {"admissible_delta", s.margin.admissible_delta},
+                          {"K_p", verdict_json(s.proposed)},
+                          {"K_p_probes", probes}};
+    k["inner_loop_response"] = {{"settling_time_s", s.inner.settling_time_s},
+                                {"gust_peak_output", s.inner.gust_peak_output},
+                                {"gust_attenuation", s.inner.gust_attenuation},
+                                {"open_loop_gust_peak", s.inner.open_loop_gust_peak < 0
+                                                            ? io::json(nullptr)
+                                                            : io::json(s.inner.open_loop_gust_peak)},
+                                {"peak_servo_rad", s.inner.peak_servo_rad},
+                                {"within_servo_limit", s.inner.within_servo_limit}};
+    k["outer_loop_response"] = {{"settling_time_s", s.outer.settling_time_s},
+                                {"overshoot", s.outer.overshoot},
+                                {"final_output", io::to_json(s.outer.final_output)},
+                                {"peak_servo_rad", s.outer.peak_servo_rad},
+                                {"within_servo_limit", s.outer.within_servo_limit}};
+    j["subsystems"][s.key] = k;
+  }
+  j["reference_comparison"] = rep.reference_comparison;
+  return j;
+}
+
+std::string to_text(const MarginReport& rep) {
+  std::ostringstream o;
+  o << std::setprecision(5);
+  auto yes = [](bool b) { return b ? "ok" : "FAIL"; };
+  o << "hfc stability margin report\n  model: " << rep.model_name << " (" << rep.model_file << ")\n  spec:  "
+    << rep.spec_file << "\n  servo limit: " << rep.servo_limit_rad << " rad\n";
+  for (const SubsystemReport& s : rep.subsystems) {
+    o << "\n== " << s.key << ": " << s.title << " ==\n";
+    o << "  H-infinity inner loop: gamma* = " << s.hinf.gamma_star << "  (bracket [" << s.hinf.gamma_low << ", "
+      << s.hinf.gamma_high << "], " << s.hinf.iterations << " bisections), gamma = " << s.hinf.gamma << "\n";
+    o << "    Riccati relative residual " << s.hinf.relative_residual << ", lambda_min(P) = "
+      << s.hinf.min_eigenvalue_P << "\n";
+    o << "    closed loop max Re(pole) = " << s.hinf.spectral_abscissa << " [" << yes(s.hinf.spectral_abscissa < 0)
+      << "], ||T_hw||_inf = " << s.closed_loop_tzw.value() << " <= gamma [" << yes(s.closed_loop_tzw.upper <= s.hinf.gamma)
+      << "]\n";
+    o << "    F =\n" << s.hinf.F << "\n    G =\n" << s.G << "\n";
+    o << "  K = k I on G_in: stabilising for k in " << s.k_range.stabilising_set() << " (checked to k = "
+      << s.k_range.k_max << "; " << s.k_range.open_loop_axis_poles << " open-loop poles on the axis, "
+      << s.k_range.open_loop_rhp_poles << " in the RHP; eigenvalues agree: " << yes(s.k_range.consistent()) << ")\n";
+    o << "  tuning margin at k_p = " << s.margin.k_p << ": ||G22||_inf = " << s.margin.g22.value() << " at "
+      << s.margin.g22.peak_frequency << " rad/s, admissible ||Delta||_inf < " << s.margin.admissible_delta << "\n";
+    o << "    proposed " << s.proposed.verdict << "\n";
+    for (const auto& v : s.probes) o << "    probe    " << v.verdict << "\n";
+    o << "  inner loop: settles in " << s.inner.settling_time_s << " s, gust attenuation "
+      << s.inner.gust_attenuation;
+    if (s.inner.open_loop_gust_peak >= 0)
+      o << " (open loop peak " << s.inner.open_loop_gust_peak << ", closed " << s.inner.gust_peak_output << ")";
+    o << ", peak servo " << s.inner.peak_servo_rad << " rad [" << yes(s.inner.within_servo_limit) << "]\n";
+    o << "  outer loop: settles in " << s.outer.settling_time_s << " s, overshoot " << 100 * s.outer.overshoot
+      << " %, peak servo " << s.outer.peak_servo_rad << " rad [" << yes(s.outer.within_servo_limit) << "]\n";
+    if (!rep.reference_comparison.is_null() && rep.reference_comparison.contains(s.key)) {
+      o << "  against the thesis:\n";
+      for (const auto& [name, c] : rep.reference_comparison[s.key].items()) {
+        if (c.contains("relative_error"))
+          o << "    " << std::left << std::setw(28) << name << " published " << c["published"].get<double>()
+            << ", computed " << c["computed"].get<double>() << " (" << 100 * c["relative_error"].get<double>()
+            << " %)\n";
+        else
+          o << "    " << std::left << std::setw(28) << name << " max |error| " << c["max_abs_error"].get<double>()
+            << " = " << c["max_error_in_printed_units"].get<double>() << " printed units"
+            << (c["reproduces_printed_digits"].get<bool>() ? " (every printed digit reproduced)" : "") << "\n";
+      }
+    }
+  }
+  return o.str();
+}
+
+}  // namespace hfc

@@ -1,0 +1,1 @@
+# plots: figures over OpenCV (issue 7). Nothing is built here yet.

@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# Installs the Debian packages hfc builds against, and only those missing.
+# Idempotent: a second run installs nothing and exits 0.
+set -euo pipefail
+
+packages=(
+  build-essential cmake pkg-config
+  libeigen3-dev            # linear algebra (Eigen 3.4)
+  liblapack-dev libblas-dev gfortran  # ordered real Schur (dgees) for the Riccati solvers
+  coinor-libipopt-dev      # vertex optimisation (formation abstraction)
+  libnlopt-cxx-dev         # weight calibration, vertex optimisation
+  libopencv-dev            # plots/
+  nlohmann-json3-dev       # JSON specs, reports, gain sets
+  libgtest-dev libgmock-dev googletest
+  libbenchmark-dev         # benchmarks (Google Benchmark)
+  libslicot-dev            # independent oracle in tests and benchmarks (SB02MD, AB13DD)
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#packages[@]} packages present"
+  exit 0
+fi
+
+echo "install-deps: installing ${missing[*]}"
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"

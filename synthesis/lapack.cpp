@@ -1,0 +1,66 @@
+#include "synthesis/lapack.hpp"
+
+#include <cstddef>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+extern "C" {
+using lapack_select2 = int (*)(const double*, const double*);
+void dgees_(const char* jobvs, const char* sort, lapack_select2 select, const int* n, double* a,
+            const int* lda, int* sdim, double* wr, double* wi, double* vs, const int* ldvs,
+            double* work, const int* lwork, int* bwork, int* info, std::size_t, std::size_t);
+void dgeev_(const char* jobvl, const char* jobvr, const int* n, double* a, const int* lda, double* wr,
+            double* wi, double* vl, const int* ldvl, double* vr, const int* ldvr, double* work,
+            const int* lwork, int* info, std::size_t, std::size_t);
+}
+
+namespace hfc {
+namespace {
+int select_open_left_half_plane(const double* wr, const double* /*wi*/) { return *wr < 0.0 ? 1 : 0; }
+}  // namespace
+
+OrderedSchur ordered_real_schur(const Eigen::MatrixXd& M) {
+  const int n = static_cast<int>(M.rows());
+  OrderedSchur out;
+  out.T = M;
+  out.U.resize(n, n);
+  std::vector<double> wr(n), wi(n);
+  std::vector<int> bwork(n);
+  int sdim = 0, info = 0, lwork = -1;
+  double query = 0;
+  dgees_("V", "S", select_open_left_half_plane, &n, out.T.data(), &n, &sdim, wr.data(), wi.data(),
+         out.U.data(), &n, &query, &lwork, bwork.data(), &info, 1, 1);
+  lwork = static_cast<int>(query);
+  std::vector<double> work(std::max(lwork, 1));
+  dgees_("V", "S", select_open_left_half_plane, &n, out.T.data(), &n, &sdim, wr.data(), wi.data(),
+         out.U.data(), &n, work.data(), &lwork, bwork.data(), &info, 1, 1);
+  // info == n+2: rounding changed an eigenvalue's side during reordering; the
+  // caller checks the distance of the spectrum to the imaginary axis anyway.
+  if (info != 0 && info != n + 2)
+    throw std::runtime_error("dgees failed with info=" + std::to_string(info));
+  out.stable_count = sdim;
+  out.eigenvalues.resize(n);
+  for (int i = 0; i < n; ++i) out.eigenvalues[i] = {wr[i], wi[i]};
+  return out;
+}
+
+Eigen::VectorXcd eigenvalues(const Eigen::MatrixXd& M) {
+  const int n = static_cast<int>(M.rows());
+  Eigen::MatrixXd a = M;
+  std::vector<double> wr(n), wi(n);
+  int info = 0, lwork = -1, one = 1;
+  double query = 0, dummy = 0;
+  dgeev_("N", "N", &n, a.data(), &n, wr.data(), wi.data(), &dummy, &one, &dummy, &one, &query, &lwork,
+         &info, 1, 1);
+  lwork = static_cast<int>(query);
+  std::vector<double> work(std::max(lwork, 1));
+  dgeev_("N", "N", &n, a.data(), &n, wr.data(), wi.data(), &dummy, &one, &dummy, &one, work.data(),
+         &lwork, &info, 1, 1);
+  if (info != 0) throw std::runtime_error("dgeev failed with info=" + std::to_string(info));
+  Eigen::VectorXcd ev(n);
+  for (int i = 0; i < n; ++i) ev[i] = {wr[i], wi[i]};
+  return ev;
+}
+
+}  // namespace hfc

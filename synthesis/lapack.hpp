@@ -1,0 +1,22 @@
+#pragma once
+// Thin, checked wrappers over the few LAPACK routines hfc needs where Eigen has
+// no equivalent (eigenvalue reordering) or where LAPACK is markedly faster.
+#include <Eigen/Dense>
+
+namespace hfc {
+
+/// Real Schur form  M = U T U'  with the eigenvalues of T's leading block those
+/// in the open left half plane (LAPACK dgees with SORT='S'). `stable_count` is
+/// the dimension of that block, so U.leftCols(stable_count) spans the stable
+/// invariant subspace of M.
+struct OrderedSchur {
+  Eigen::MatrixXd T, U;
+  Eigen::VectorXcd eigenvalues;  // in the order of T's diagonal
+  int stable_count = 0;
+};
+OrderedSchur ordered_real_schur(const Eigen::MatrixXd& M);
+
+/// Eigenvalues only (LAPACK dgeev without eigenvectors).
+Eigen::VectorXcd eigenvalues(const Eigen::MatrixXd& M);
+
+}  // namespace hfc

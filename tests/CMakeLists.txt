@@ -1,0 +1,11 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+find_library(SLICOT_LIBRARY NAMES slicot REQUIRED)
+
+function(hfc_test name)
+  add_executable(${name} ${ARGN})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${name} PRIVATE hfc_design_core GTest::gtest_main ${SLICOT_LIBRARY} ${LAPACK_LIBRARIES} gfortran)
+  target_compile_definitions(${name} PRIVATE HFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
