@@ -71,6 +71,7 @@ struct Sample {
   double t;
   cd s;
   Eigen::VectorXcd lambda;
+  ContourPiece kind;
 };
 
 bool needs_refinement(const Eigen::VectorXcd& a, const Eigen::VectorXcd& b_matched, const ContourOptions& o) {
@@ -92,7 +93,7 @@ std::vector<Sample> sample_piece(const StateSpace& G, const Piece& p, const Cont
   const int n0 = std::max(p.initial_samples, 4);
   for (int i = 0; i <= n0; ++i) {
     const double t = static_cast<double>(i) / n0;
-    s.push_back({t, p.at(t), locus_values(G, p.at(t))});
+    s.push_back({t, p.at(t), locus_values(G, p.at(t)), p.kind});
   }
   budget -= static_cast<int>(s.size());
   for (bool changed = true; changed && budget > 0;) {
@@ -103,7 +104,7 @@ std::vector<Sample> sample_piece(const StateSpace& G, const Piece& p, const Cont
       const Sample& b = s[i];
       if (budget > 0 && b.t - a.t > 1e-12 && needs_refinement(a.lambda, match(a.lambda, b.lambda), o)) {
         const double t = 0.5 * (a.t + b.t);
-        next.push_back({t, p.at(t), locus_values(G, p.at(t))});
+        next.push_back({t, p.at(t), locus_values(G, p.at(t)), p.kind});
         --budget;
         changed = true;
       }
@@ -264,25 +265,18 @@ CharacteristicLoci characteristic_loci(const StateSpace& G, const ContourOptions
   for (std::size_t i = nu; i-- > 1;) {
     s.push_back(std::conj(upper[i].s));
     lam.push_back(upper[i].lambda.conjugate());
+    out.piece.push_back(upper[i].kind == ContourPiece::PositiveAxis ? ContourPiece::NegativeAxis : upper[i].kind);
   }
   for (const Sample& u : upper) {
     s.push_back(u.s);
     lam.push_back(u.lambda);
+    out.piece.push_back(u.kind);
   }
   const Eigen::Index m = G.outputs();
   out.lambda.resize(m, static_cast<Eigen::Index>(s.size()));
   out.lambda.col(0) = lam[0];
   for (std::size_t j = 1; j < s.size(); ++j) out.lambda.col(j) = match(out.lambda.col(j - 1), lam[j]);
   out.s = s;
-  out.piece.reserve(s.size());
-  const double eps = c.eps;
-  for (const cd& z : s) {
-    ContourPiece kind = z.imag() >= 0 ? ContourPiece::PositiveAxis : ContourPiece::NegativeAxis;
-    if (std::abs(z) > 0.999999 * c.w_max && std::abs(z.real()) > 1e-9 * c.w_max) kind = ContourPiece::Arc;
-    for (const cd& p : c.axis_poles)
-      if (std::abs(z - cd(0.0, p.imag())) <= 1.000001 * eps && std::abs(z.real()) > 1e-15) kind = ContourPiece::Indentation;
-    out.piece.push_back(kind);
-  }
   return out;
 }
 
@@ -339,41 +333,62 @@ NyquistGainRange stabilising_gain_range(const StateSpace& G, double k_max, const
   r.open_loop_rhp_poles = loci.rhp_poles;
   r.open_loop_axis_poles = static_cast<int>(loci.axis_poles.size());
 
-  // Crossings of the negative real axis, refined by bisection along the contour chord.
+  // Crossings of the negative real axis: where Im(lambda) changes sign along a
+  // locus. A sample exactly on the axis gives the crossing directly; otherwise
+  // the crossing is refined by bisection along the contour chord.
+  auto add_crossing = [&](double x, bool on_indentation) {
+    if (!(x < 0)) return;
+    const double kc = -1.0 / x;
+    if (on_indentation) {
+      // A closed-loop pole within the indentation radius of an open-loop axis
+      // pole: gains this small are below the resolution of the contour.
+      r.k_resolution = std::max(r.k_resolution, kc);
+    } else if (kc <= k_max && std::none_of(r.critical_gains.begin(), r.critical_gains.end(),
+                                           [&](double g) { return std::abs(g - kc) <= 1e-7 * kc; })) {
+      r.critical_gains.push_back(kc);
+    }
+  };
+  const Eigen::Index np = loci.lambda.cols();
   for (Eigen::Index i = 0; i < loci.lambda.rows(); ++i) {
-    for (Eigen::Index j = 1; j < loci.lambda.cols(); ++j) {
-      cd a = loci.lambda(i, j - 1), b = loci.lambda(i, j);
-      if (!((a.imag() <= 0 && b.imag() > 0) || (a.imag() >= 0 && b.imag() < 0))) continue;
-      cd sa = loci.s[j - 1], sb = loci.s[j];
-      for (int it = 0; it < 40; ++it) {
-        const cd sm = 0.5 * (sa + sb);
-        const Eigen::VectorXcd v = locus_values(G, sm);
-        const cd guess = 0.5 * (a + b);
-        Eigen::Index best = 0;
-        for (Eigen::Index q = 1; q < v.size(); ++q)
-          if (std::abs(v[q] - guess) < std::abs(v[best] - guess)) best = q;
-        const cd mval = v[best];
-        if ((a.imag() <= 0) == (mval.imag() <= 0)) {
-          a = mval;
-          sa = sm;
+    Eigen::Index last = -1;  // last sample with nonzero imaginary part
+    for (Eigen::Index j = 0; j < np; ++j) {
+      const double im = loci.lambda(i, j).imag();
+      if (im == 0) continue;
+      if (last >= 0 && (loci.lambda(i, last).imag() > 0) != (im > 0)) {
+        const bool indent = loci.piece[last] == ContourPiece::Indentation || loci.piece[j] == ContourPiece::Indentation;
+        if (j - last > 1) {
+          for (Eigen::Index q = last + 1; q < j; ++q) add_crossing(loci.lambda(i, q).real(), indent);
         } else {
-          b = mval;
-          sb = sm;
+          cd a = loci.lambda(i, last), b = loci.lambda(i, j);
+          cd sa = loci.s[last], sb = loci.s[j];
+          for (int it = 0; it < 60 && std::abs(sb - sa) > 1e-15 * std::abs(sa); ++it) {
+            const cd sm = 0.5 * (sa + sb);
+            const Eigen::VectorXcd v = locus_values(G, sm);
+            const cd guess = 0.5 * (a + b);
+            Eigen::Index best = 0;
+            for (Eigen::Index q = 1; q < v.size(); ++q)
+              if (std::abs(v[q] - guess) < std::abs(v[best] - guess)) best = q;
+            const cd mval = v[best];
+            if (mval.imag() == 0) {
+              a = b = mval;
+              break;
+            }
+            if ((a.imag() > 0) == (mval.imag() > 0)) {
+              a = mval;
+              sa = sm;
+            } else {
+              b = mval;
+              sb = sm;
+            }
+          }
+          add_crossing(0.5 * (a.real() + b.real()), indent);
         }
       }
-      const double x = 0.5 * (a.real() + b.real());
-      if (x < 0) {
-        const double kc = -1.0 / x;
-        if (kc <= k_max &&
-            std::none_of(r.critical_gains.begin(), r.critical_gains.end(),
-                         [&](double g) { return std::abs(g - kc) <= 1e-7 * kc; }))
-          r.critical_gains.push_back(kc);
-      }
+      last = j;
     }
   }
-  std::sort(r.critical_gains.begin(), r.critical_gains.end());
-
-  std::vector<double> edges{0.0};
+  std::erase_if(r.critical_gains, [&](double g) { return g <= r.k_resolution; });
+  std::vector<double> edges{r.k_resolution};
   edges.insert(edges.end(), r.critical_gains.begin(), r.critical_gains.end());
   edges.push_back(k_max);
   for (std::size_t e = 0; e + 1 < edges.size(); ++e) {

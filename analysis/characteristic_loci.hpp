@@ -61,8 +61,12 @@ struct NyquistGainRange {
   double k_max = 0;
   int open_loop_rhp_poles = 0;
   int open_loop_axis_poles = 0;
+  /// Gains below this move a closed-loop pole inside the indentation around an
+  /// open-loop axis pole, where the contour cannot see it; 0 when no locus
+  /// crosses the negative real axis on an indentation. Verdicts hold above it.
+  double k_resolution = 0;
   std::vector<double> critical_gains;  ///< k = -1/x where a locus crosses the real axis at x < 0
-  std::vector<GainInterval> intervals; ///< a partition of (0, k_max]
+  std::vector<GainInterval> intervals; ///< a partition of (k_resolution, k_max]
   bool consistent() const;
   /// The stabilising set as text, e.g. "(0, 10000]" or "(0, 2.5) U (4, 10000]".
   std::string stabilising_set() const;

@@ -90,10 +90,13 @@ CalibrationResult calibrate_weights(const CalibrationProblem& cp) {
   };
 
   double value = 0;
-  for (auto algorithm : {nlopt::LN_SBPLX, nlopt::LN_BOBYQA}) {
+  // Subplex explores, BOBYQA polishes; a second round restarts both from the
+  // polished point, which escapes the stalls a single pass shows from far starts.
+  for (auto algorithm : {nlopt::LN_SBPLX, nlopt::LN_BOBYQA, nlopt::LN_SBPLX, nlopt::LN_BOBYQA}) {
+    if (evaluations >= cp.max_evaluations) break;
     nlopt::opt opt(algorithm, static_cast<unsigned>(x.size()));
     opt.set_min_objective(f, &ctx);
-    opt.set_maxeval(cp.max_evaluations / 2);
+    opt.set_maxeval(std::max(1, (cp.max_evaluations - evaluations) / 2));
     opt.set_xtol_rel(1e-10);
     opt.set_ftol_abs(1e-10);
     std::vector<double> step(x.size(), 0.05);

@@ -9,3 +9,17 @@ function(hfc_test name)
   target_compile_definitions(${name} PRIVATE HFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
+
+hfc_test(test_synthesis
+  synthesis/test_riccati.cpp
+  synthesis/test_hinf_state_feedback.cpp
+  synthesis/test_feedforward.cpp
+  synthesis/test_weight_calibration.cpp)
+hfc_test(test_analysis
+  analysis/test_hinf_norm.cpp
+  analysis/test_characteristic_loci.cpp
+  analysis/test_tuning_margin.cpp
+  analysis/test_time_response.cpp)
+hfc_test(test_design design/test_design_command.cpp)
+target_compile_definitions(test_design PRIVATE HFC_DESIGN_EXE="$<TARGET_FILE:hfc-design>")
+add_dependencies(test_design hfc-design)

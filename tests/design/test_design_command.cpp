@@ -1,0 +1,146 @@
+// The design command end to end: the default design, its JSON report, and bad
+// input (clear error naming the field or assumption, non-zero exit, no file).
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+
+#include "design/margin_report.hpp"
+#include "helion_fixture.hpp"
+
+namespace hfc {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct CommandResult {
+  int exit_code;
+  std::string output;
+};
+
+CommandResult run_command(const std::string& args) {
+  const std::string cmd = std::string(HFC_DESIGN_EXE) + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[4096];
+  while (std::size_t n = std::fread(buf, 1, sizeof buf, p)) out.append(buf, n);
+  const int status = pclose(p);
+  return {WEXITSTATUS(status), out};
+}
+
+fs::path scratch(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("hfc_test_design_" + std::to_string(::getpid())) / name;
+  fs::create_directories(d);
+  return d;
+}
+
+// Writes the default spec (model path made absolute), edited by `edit`.
+std::string edited_spec(const std::string& name, const std::function<void(io::json&)>& edit) {
+  io::json spec = io::read_json_file(testing::data_path("helion/design_spec.json"));
+  spec["model"] = testing::data_path("helion/model.json");
+  spec.erase("reference");
+  edit(spec);
+  const fs::path f = scratch(name) / "spec.json";
+  std::ofstream(f) << spec.dump(1);
+  return f.string();
+}
+
+TEST(DesignCommand, DefaultDesignWritesTheReport) {
+  const fs::path out = scratch("default") / "report.json";
+  const CommandResult r = run_command("--out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("gamma* = 1.4516"), std::string::npos) << r.output;
+  const io::json j = io::read_json_file(out.string());
+  EXPECT_EQ(j["schema"], "hfc.margin_report/1");
+  const io::json& s1 = j["subsystems"]["subsystem_1"];
+  EXPECT_NEAR(s1["hinf"]["gamma_star"].get<double>(), 1.4516, 0.5e-4);
+  EXPECT_TRUE(s1["hinf"]["norm_within_gamma"].get<bool>());
+  EXPECT_EQ(s1["k_range"]["stabilising_set"], "(0, 10000]");
+  EXPECT_TRUE(s1["tuning_margin"]["K_p"]["inside_guaranteed_box"].get<bool>());
+  EXPECT_FALSE(s1["tuning_margin"]["K_p_probes"][0]["inside_guaranteed_box"].get<bool>());
+  EXPECT_TRUE(s1["inner_loop_response"]["within_servo_limit"].get<bool>());
+  EXPECT_TRUE(j["reference_comparison"]["subsystem_1"]["F"]["reproduces_printed_digits"].get<bool>());
+  EXPECT_TRUE(j["reference_comparison"]["subsystem_1"]["G"]["reproduces_printed_digits"].get<bool>());
+  // Subsystem 2's residual against the thesis is stated, not hidden.
+  EXPECT_FALSE(j["reference_comparison"]["subsystem_2"]["F"]["reproduces_printed_digits"].get<bool>());
+}
+
+TEST(DesignCommand, ReportIsDeterministic) {
+  const fs::path a = scratch("det") / "a.json", b = scratch("det") / "b.json";
+  ASSERT_EQ(run_command("--quiet --out " + a.string()).exit_code, 0);
+  ASSERT_EQ(run_command("--quiet --out " + b.string()).exit_code, 0);
+  EXPECT_EQ(io::read_json_file(a.string()), io::read_json_file(b.string()));
+}
+
+struct BadCase {
+  const char* name;
+  std::function<void(io::json&)> edit;
+  const char* expected;  // must appear in the error
+};
+
+void PrintTo(const BadCase& c, std::ostream* os) { *os << c.name; }
+
+class BadSpec : public ::testing::TestWithParam<BadCase> {};
+
+TEST_P(BadSpec, IsRejectedClearlyAndWritesNothing) {
+  const BadCase& c = GetParam();
+  const std::string spec = edited_spec(c.name, c.edit);
+  const fs::path out = fs::path(spec).parent_path() / "report.json";
+  const CommandResult r = run_command(spec + " --quiet --out " + out.string());
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find(c.expected), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("nothing was written"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out));
+  for (const auto& e : fs::directory_iterator(fs::path(spec).parent_path()))
+    EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << "temporary file left behind";
+}
+
+io::json& sub1(io::json& s) { return s["subsystems"]["subsystem_1"]; }
+
+INSTANTIATE_TEST_SUITE_P(
+    Cases, BadSpec,
+    ::testing::Values(
+        BadCase{"wrong_size", [](io::json& s) { for (auto& row : sub1(s)["C12"]) row.erase(row.size() - 1); },
+                "/subsystems/subsystem_1/C12: is 5x2, the model needs anyx3"},
+        BadCase{"ragged", [](io::json& s) { sub1(s)["D12"][1] = {1.0}; },
+                "/subsystems/subsystem_1/D12/1: row has 1 entries, expected 2"},
+        BadCase{"non_numeric", [](io::json& s) { sub1(s)["D12"][0][0] = "44.4"; },
+                "/subsystems/subsystem_1/D12/0/0: expected a number"},
+        BadCase{"non_finite", [](io::json& s) { sub1(s)["outer_loop"]["k_max"] = 1e308 * 10; },
+                "/subsystems/subsystem_1/outer_loop/k_max"},
+        BadCase{"unknown_field", [](io::json& s) { sub1(s)["gama_search"] = 1; },
+                "/subsystems/subsystem_1/gama_search: unknown field"},
+        BadCase{"singular_dtd", [](io::json& s) { for (auto& row : sub1(s)["D12"]) row[1] = 0.0; },
+                "D_12'D_12 is singular"},
+        BadCase{"no_feasible_gamma", [](io::json& s) { sub1(s)["gamma_search"]["upper_bound"] = 1.0; },
+                "no feasible gamma below the search bound"},
+        BadCase{"missing_field", [](io::json& s) { sub1(s).erase("outer_loop"); },
+                "/subsystems/subsystem_1: missing required field \"outer_loop\""}),
+    [](const ::testing::TestParamInfo<BadCase>& i) { return std::string(i.param.name); });
+
+TEST(DesignCommand, NonStabilisablePlantIsRejected) {
+  // Subsystem 2's open loop is unstable; with its servos disconnected it cannot be stabilised.
+  io::json model = io::read_json_file(testing::data_path("helion/model.json"));
+  for (auto& row : model["subsystems"]["subsystem_2"]["B"]) row = {0.0, 0.0};
+  const fs::path dir = scratch("unstabilisable");
+  std::ofstream(dir / "model.json") << model.dump(1);
+  const std::string spec = edited_spec("unstabilisable", [&](io::json& s) { s["model"] = (dir / "model.json").string(); });
+  const CommandResult r = run_command(spec + " --quiet --out " + (dir / "report.json").string());
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("subsystem_2"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("is not stabilisable"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "report.json"));
+}
+
+TEST(DesignCommand, MalformedJsonNamesTheFile) {
+  const fs::path f = scratch("malformed") / "spec.json";
+  std::ofstream(f) << "{ \"schema\": \"hfc.design_spec/1\", ";
+  const CommandResult r = run_command(f.string() + " --quiet --out " + (f.parent_path() / "r.json").string());
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find(f.string() + ": not valid JSON"), std::string::npos) << r.output;
+}
+
+}  // namespace
+}  // namespace hfc
