@@ -22,7 +22,7 @@ json read_json_file(const std::string& file) {
   buf << in.rdbuf();
   try {
     return json::parse(buf.str());
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // syntax errors, and number overflow such as 1e999
     throw DesignError(file + ": not valid JSON: " + e.what());
   }
 }

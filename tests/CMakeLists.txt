@@ -23,3 +23,11 @@ hfc_test(test_analysis
 hfc_test(test_design design/test_design_command.cpp)
 target_compile_definitions(test_design PRIVATE HFC_DESIGN_EXE="$<TARGET_FILE:hfc-design>")
 add_dependencies(test_design hfc-design)
+
+if(HFC_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_executable(bench_design bench/bench_design.cpp)
+  target_include_directories(bench_design PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(bench_design PRIVATE hfc_design_core benchmark::benchmark ${SLICOT_LIBRARY} ${LAPACK_LIBRARIES} gfortran)
+  target_compile_definitions(bench_design PRIVATE HFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()

@@ -108,8 +108,10 @@ INSTANTIATE_TEST_SUITE_P(
                 "/subsystems/subsystem_1/D12/1: row has 1 entries, expected 2"},
         BadCase{"non_numeric", [](io::json& s) { sub1(s)["D12"][0][0] = "44.4"; },
                 "/subsystems/subsystem_1/D12/0/0: expected a number"},
-        BadCase{"non_finite", [](io::json& s) { sub1(s)["outer_loop"]["k_max"] = 1e308 * 10; },
-                "/subsystems/subsystem_1/outer_loop/k_max"},
+        BadCase{"null_number", [](io::json& s) { sub1(s)["outer_loop"]["k_max"] = nullptr; },
+                "/subsystems/subsystem_1/outer_loop/k_max: expected a number, got null"},
+        BadCase{"negative_margin", [](io::json& s) { sub1(s)["gamma_search"]["margin"] = -0.01; },
+                "/subsystems/subsystem_1/gamma_search/margin: must be > 0"},
         BadCase{"unknown_field", [](io::json& s) { sub1(s)["gama_search"] = 1; },
                 "/subsystems/subsystem_1/gama_search: unknown field"},
         BadCase{"singular_dtd", [](io::json& s) { for (auto& row : sub1(s)["D12"]) row[1] = 0.0; },
@@ -132,6 +134,23 @@ TEST(DesignCommand, NonStabilisablePlantIsRejected) {
   EXPECT_NE(r.output.find("subsystem_2"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("is not stabilisable"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(dir / "report.json"));
+}
+
+TEST(DesignCommand, NonFiniteNumbersAreRejected) {
+  // JSON has no NaN or Inf; the ways they arrive are overflowing literals and bare words.
+  for (const char* bad : {"1e999", "NaN", "-Infinity"}) {
+    std::string text = io::read_json_file(edited_spec("nonfinite", [](io::json&) {})).dump(1);
+    const std::string key = "\"k_max\": 10000";
+    const auto at = text.find(key);
+    ASSERT_NE(at, std::string::npos);
+    text.replace(at, key.size(), std::string("\"k_max\": ") + bad);
+    const fs::path f = scratch("nonfinite") / "spec.json";
+    std::ofstream(f) << text;
+    const CommandResult r = run_command(f.string() + " --quiet --out " + (f.parent_path() / "r.json").string());
+    EXPECT_EQ(r.exit_code, 1) << bad;
+    EXPECT_NE(r.output.find(f.string() + ": not valid JSON"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(f.parent_path() / "r.json"));
+  }
 }
 
 TEST(DesignCommand, MalformedJsonNamesTheFile) {
