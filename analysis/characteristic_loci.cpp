@@ -21,8 +21,8 @@ struct Piece {
   int initial_samples;
 };
 
-Eigen::VectorXcd locus_values(const StateSpace& G, cd s) {
-  const Eigen::MatrixXcd g = evaluate(G, s);
+Eigen::VectorXcd locus_values(const FrequencyEvaluator& G, cd s) {
+  const Eigen::MatrixXcd g = G(s);
   if (g.rows() == 1) return g.col(0);
   return Eigen::ComplexEigenSolver<Eigen::MatrixXcd>(g, false).eigenvalues();
 }
@@ -88,7 +88,7 @@ bool needs_refinement(const Eigen::VectorXcd& a, const Eigen::VectorXcd& b_match
   return false;
 }
 
-std::vector<Sample> sample_piece(const StateSpace& G, const Piece& p, const ContourOptions& o, int& budget) {
+std::vector<Sample> sample_piece(const FrequencyEvaluator& G, const Piece& p, const ContourOptions& o, int& budget) {
   std::vector<Sample> s;
   const int n0 = std::max(p.initial_samples, 4);
   for (int i = 0; i <= n0; ++i) {
@@ -209,13 +209,13 @@ Contour build_contour(const StateSpace& G, const ContourOptions& o) {
   return c;
 }
 
-cd det_return_difference(const StateSpace& G, cd s, double k) {
-  const Eigen::MatrixXcd g = evaluate(G, s);
+cd det_return_difference(const FrequencyEvaluator& G, cd s, double k) {
+  const Eigen::MatrixXcd g = G(s);
   return (Eigen::MatrixXcd::Identity(g.rows(), g.cols()) + k * g).determinant();
 }
 
 // Argument increment of det(I + kG) along the upper half contour, adaptively sampled.
-double upper_half_phase(const StateSpace& G, const Contour& c, double k) {
+double upper_half_phase(const FrequencyEvaluator& G, const Contour& c, double k) {
   double total = 0;
   for (const Piece& p : c.upper) {
     const int n = std::max(p.initial_samples, 8);
@@ -246,10 +246,11 @@ CharacteristicLoci characteristic_loci(const StateSpace& G, const ContourOptions
   G.check_dimensions("characteristic loci");
   if (G.inputs() != G.outputs()) throw DesignError("characteristic loci: G must be square");
   const Contour c = build_contour(G, o);
+  const FrequencyEvaluator eval(G);
   int budget = o.max_points / 2;
   std::vector<Sample> upper;
   for (const Piece& p : c.upper) {
-    std::vector<Sample> s = sample_piece(G, p, o, budget);
+    std::vector<Sample> s = sample_piece(eval, p, o, budget);
     for (std::size_t i = upper.empty() ? 0 : 1; i < s.size(); ++i) upper.push_back(s[i]);
   }
 
@@ -328,6 +329,7 @@ NyquistGainRange stabilising_gain_range(const StateSpace& G, double k_max, const
   if (!(k_max > 0)) throw DesignError("stabilising_gain_range: k_max must be > 0");
   const CharacteristicLoci loci = characteristic_loci(G, o);
   const Contour c = build_contour(G, o);
+  const FrequencyEvaluator eval(G);
   NyquistGainRange r;
   r.k_max = k_max;
   r.open_loop_rhp_poles = loci.rhp_poles;
@@ -363,7 +365,7 @@ NyquistGainRange stabilising_gain_range(const StateSpace& G, double k_max, const
           cd sa = loci.s[last], sb = loci.s[j];
           for (int it = 0; it < 60 && std::abs(sb - sa) > 1e-15 * std::abs(sa); ++it) {
             const cd sm = 0.5 * (sa + sb);
-            const Eigen::VectorXcd v = locus_values(G, sm);
+            const Eigen::VectorXcd v = locus_values(eval, sm);
             const cd guess = 0.5 * (a + b);
             Eigen::Index best = 0;
             for (Eigen::Index q = 1; q < v.size(); ++q)
@@ -399,7 +401,7 @@ NyquistGainRange stabilising_gain_range(const StateSpace& G, double k_max, const
     const double lo = g.low > 0 ? g.low : g.high * 1e-3;
     g.representative = std::sqrt(lo * g.high);
     const double k = g.representative;
-    const double wind = 2 * upper_half_phase(G, c, k) / (2 * kPi);
+    const double wind = 2 * upper_half_phase(eval, c, k) / (2 * kPi);
     g.nyquist_closed_loop_rhp = loci.rhp_poles - static_cast<int>(std::lround(wind));
     g.loci_closed_loop_rhp = loci.rhp_poles - loci_winding(loci, cd(-1.0 / k, 0.0));
     g.stable = g.nyquist_closed_loop_rhp == 0;

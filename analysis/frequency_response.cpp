@@ -4,6 +4,48 @@
 
 namespace hfc {
 
+FrequencyEvaluator::FrequencyEvaluator(const StateSpace& sys) : D_(sys.D) {
+  if (sys.states() == 0) {
+    B_ = sys.B;
+    C_ = sys.C;
+    return;
+  }
+  const Eigen::HessenbergDecomposition<Eigen::MatrixXd> hd(sys.A);
+  H_ = hd.matrixH();
+  const Eigen::MatrixXd Q = hd.matrixQ();
+  B_ = Q.transpose() * sys.B;
+  C_ = sys.C * Q;
+}
+
+Eigen::MatrixXcd FrequencyEvaluator::operator()(std::complex<double> s) const {
+  using cd = std::complex<double>;
+  const Eigen::Index n = H_.rows();
+  if (n == 0) return D_.cast<cd>();
+  // Gaussian elimination of the upper Hessenberg (sI - H) with partial pivoting
+  // between neighbouring rows, applied to the right-hand side B as it goes.
+  Eigen::MatrixXcd M = -H_.cast<cd>();
+  M.diagonal().array() += s;
+  Eigen::MatrixXcd X = B_.cast<cd>();
+  for (Eigen::Index k = 0; k + 1 < n; ++k) {
+    if (std::abs(M(k + 1, k)) > std::abs(M(k, k))) {
+      M.row(k).tail(n - k).swap(M.row(k + 1).tail(n - k));
+      X.row(k).swap(X.row(k + 1));
+    }
+    if (M(k + 1, k) == cd(0)) continue;
+    const cd l = M(k + 1, k) / M(k, k);
+    M.row(k + 1).tail(n - k - 1) -= l * M.row(k).tail(n - k - 1);
+    X.row(k + 1) -= l * X.row(k);
+  }
+  M.triangularView<Eigen::Upper>().solveInPlace(X);
+  return C_.cast<cd>() * X + D_.cast<cd>();
+}
+
+double FrequencyEvaluator::sigma_max(double omega) const {
+  const Eigen::MatrixXcd g = (*this)({0.0, omega});
+  if (g.rows() == 1 || g.cols() == 1) return g.norm();
+  return Eigen::JacobiSVD<Eigen::MatrixXcd>(g).singularValues()[0];
+}
+
 Eigen::MatrixXcd evaluate(const StateSpace& sys, std::complex<double> s) {
   const Eigen::Index n = sys.states();
   Eigen::MatrixXcd M = -sys.A.cast<std::complex<double>>();

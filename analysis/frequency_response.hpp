@@ -8,6 +8,20 @@
 
 namespace hfc {
 
+/// G(s) = C (sI - A)^-1 B + D at many points: A is reduced once to upper
+/// Hessenberg form H = Q'AQ, after which each point costs O(n^2 m) instead of
+/// the O(n^3) of a dense solve.
+class FrequencyEvaluator {
+ public:
+  explicit FrequencyEvaluator(const StateSpace& sys);
+  /// Precondition: s is not an eigenvalue of A.
+  Eigen::MatrixXcd operator()(std::complex<double> s) const;
+  double sigma_max(double omega) const;
+
+ private:
+  Eigen::MatrixXd H_, B_, C_, D_;
+};
+
 /// G(s) = C (sI - A)^-1 B + D. Precondition: s is not an eigenvalue of A.
 Eigen::MatrixXcd evaluate(const StateSpace& sys, std::complex<double> s);
 /// Largest singular value of G(j omega).

@@ -35,18 +35,36 @@ HinfNorm hinf_norm(const StateSpace& sys, double tol) {
                       std::to_string(poles.real().maxCoeff()) + "), its H-infinity norm is infinite");
   const double sd = sys.D.size() ? Eigen::JacobiSVD<Eigen::MatrixXd>(sys.D).singularValues()[0] : 0.0;
 
-  // Initial lower bound: the direct feedthrough, DC, and the poles' natural frequencies.
+  // Initial lower bound: the direct feedthrough, DC, and the natural frequencies
+  // of the most lightly damped poles (Bruinsma & Steinbuch's choice, widened to
+  // a few candidates: a better start saves whole Hamiltonian iterations).
+  const FrequencyEvaluator G(sys);
   out.lower = sd;
   out.peak_frequency = std::numeric_limits<double>::infinity();
   auto consider = [&](double w) {
-    const double v = sigma_max(sys, w);
+    const double v = G.sigma_max(w);
     if (v > out.lower) {
       out.lower = v;
       out.peak_frequency = w;
     }
   };
   consider(0.0);
-  for (Eigen::Index i = 0; i < poles.size(); ++i) consider(std::abs(poles[i]));
+  std::vector<std::pair<double, double>> damping;  // (|Im/Re| / |p|-free measure, |p|)
+  for (Eigen::Index i = 0; i < poles.size(); ++i)
+    damping.emplace_back(std::abs(poles[i].imag() / poles[i].real()), std::abs(poles[i]));
+  std::sort(damping.begin(), damping.end(), [](auto a, auto b) { return a.first > b.first; });
+  for (std::size_t i = 0; i < std::min<std::size_t>(damping.size(), 6); ++i) consider(damping[i].second);
+  // A coarse grid over the poles' frequency range: O(n^2 m) a point with the
+  // Hessenberg evaluator, so a start close to the peak costs far less than one
+  // Hamiltonian eigenvalue problem (O(n^3)) it usually saves.
+  if (sys.states() >= 24) {  // below this one eigenvalue problem is cheaper than the grid
+    double lo = std::numeric_limits<double>::infinity(), hi = 0;
+    for (const auto& d : damping) {
+      lo = std::min(lo, d.second);
+      hi = std::max(hi, d.second);
+    }
+    for (double w : log_frequencies(std::max(lo, 1e-12) / 10, hi * 10, 40)) consider(w);
+  }
   if (sys.states() == 0 || out.lower == 0) {
     out.upper = out.lower;
     if (!std::isfinite(out.peak_frequency)) out.peak_frequency = 0;

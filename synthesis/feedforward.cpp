@@ -19,8 +19,4 @@ Eigen::MatrixXd feedforward_gain(const Eigen::MatrixXd& A, const Eigen::MatrixXd
   return -lu_dc.inverse();
 }
 
-Eigen::MatrixXd decentralised_p_gain(double k_p, const Eigen::VectorXd& deviations) {
-  return (Eigen::VectorXd::Constant(deviations.size(), k_p) + deviations).asDiagonal();
-}
-
 }  // namespace hfc

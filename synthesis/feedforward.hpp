@@ -1,5 +1,6 @@
 #pragma once
-// Feedforward and outer-loop gains of the two-layer controller (Section 2.4).
+// The feedforward gain of the two-layer controller (Section 2.4). The outer-loop
+// K_p is the engineer's choice in the spec; analysis/ judges it (tuning_margin.hpp).
 #include <Eigen/Dense>
 
 namespace hfc {
@@ -10,9 +11,5 @@ namespace hfc {
 /// a violation throws DesignError saying which.
 Eigen::MatrixXd feedforward_gain(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
                                  const Eigen::MatrixXd& C, const Eigen::MatrixXd& F);
-
-/// Decentralised proportional outer-loop gain, eq. (2.19):
-/// K_p = k_p I + Delta with Delta diagonal. Returns diag(k_p + deviations).
-Eigen::MatrixXd decentralised_p_gain(double k_p, const Eigen::VectorXd& deviations);
 
 }  // namespace hfc

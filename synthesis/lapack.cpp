@@ -27,12 +27,11 @@ OrderedSchur ordered_real_schur(const Eigen::MatrixXd& M) {
   out.U.resize(n, n);
   std::vector<double> wr(n), wi(n);
   std::vector<int> bwork(n);
-  int sdim = 0, info = 0, lwork = -1;
-  double query = 0;
-  dgees_("V", "S", select_open_left_half_plane, &n, out.T.data(), &n, &sdim, wr.data(), wi.data(),
-         out.U.data(), &n, &query, &lwork, bwork.data(), &info, 1, 1);
-  lwork = static_cast<int>(query);
-  std::vector<double> work(std::max(lwork, 1));
+  int sdim = 0, info = 0;
+  // Enough for dgehrd's blocked code (block size 32) without a workspace query,
+  // which would cost a second call.
+  int lwork = std::max(1, 34 * n);
+  std::vector<double> work(lwork);
   dgees_("V", "S", select_open_left_half_plane, &n, out.T.data(), &n, &sdim, wr.data(), wi.data(),
          out.U.data(), &n, work.data(), &lwork, bwork.data(), &info, 1, 1);
   // info == n+2: rounding changed an eigenvalue's side during reordering; the

@@ -14,7 +14,6 @@
 #include "synthesis/riccati.hpp"
 
 namespace hfc {
-namespace {
 
 struct AreCase {
   Eigen::MatrixXd A, S, Q;
@@ -117,14 +116,24 @@ void BM_GammaStarHelion_SB02MD(benchmark::State& st) {
   st.counters["gamma1_star"] = g1;
 }
 
-BENCHMARK(BM_Are_hfc)->Arg(3)->Arg(8)->Arg(11)->Arg(16)->Arg(32)->Arg(64)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_Are_SB02MD)->Arg(3)->Arg(8)->Arg(11)->Arg(16)->Arg(32)->Arg(64)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_HinfNorm_hfc)->Arg(3)->Arg(8)->Arg(11)->Arg(16)->Arg(32)->Arg(64)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_HinfNorm_AB13DD)->Arg(3)->Arg(8)->Arg(11)->Arg(16)->Arg(32)->Arg(64)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_GammaStarHelion_hfc)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_GammaStarHelion_SB02MD)->Unit(benchmark::kMillisecond);
-
-}  // namespace
 }  // namespace hfc
 
-BENCHMARK_MAIN();
+// hfc and its peer registered alternately for each size, so that both see the
+// same machine state (this machine is shared; see docs/benchmarks.md).
+int main(int argc, char** argv) {
+  using namespace hfc;
+  for (int n : {3, 8, 11, 16, 32, 64}) {
+    benchmark::RegisterBenchmark("Are/hfc", BM_Are_hfc)->Arg(n)->Unit(benchmark::kMicrosecond);
+    benchmark::RegisterBenchmark("Are/SB02MD", BM_Are_SB02MD)->Arg(n)->Unit(benchmark::kMicrosecond);
+  }
+  for (int n : {3, 8, 11, 16, 32, 64}) {
+    benchmark::RegisterBenchmark("HinfNorm/hfc", BM_HinfNorm_hfc)->Arg(n)->Unit(benchmark::kMicrosecond);
+    benchmark::RegisterBenchmark("HinfNorm/AB13DD", BM_HinfNorm_AB13DD)->Arg(n)->Unit(benchmark::kMicrosecond);
+  }
+  benchmark::RegisterBenchmark("GammaStarHelion/hfc", BM_GammaStarHelion_hfc)->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("GammaStarHelion/SB02MD", BM_GammaStarHelion_SB02MD)->Unit(benchmark::kMillisecond);
+  benchmark::Initialize(&argc, argv);
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -52,6 +52,8 @@ TEST(HinfStateFeedback, BracketIsHonest) {
     EXPECT_FALSE(solve_hinf_are(p, d.gamma_low).solved) << key;
     EXPECT_TRUE(solve_hinf_are(p, d.gamma_high).solved) << key;
     EXPECT_LE(d.gamma_high - d.gamma_low, o.relative_tolerance * d.gamma_high) << key;
+    EXPECT_LE(d.relative_residual, 1e-10) << key;
+    EXPECT_GE(d.min_eigenvalue_P, 0.0) << key;
     // gamma* is the infimum over all stabilising state feedbacks, and the gain
     // at gamma achieves ||T_hw|| <= gamma: gamma* <= ||T_hw|| <= gamma.
     const StateSpace tzw{p.A + p.B * d.F, p.E, p.C + p.D * d.F, Eigen::MatrixXd::Zero(p.C.rows(), p.E.cols())};
