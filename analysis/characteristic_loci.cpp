@@ -240,13 +240,8 @@ double upper_half_phase(const FrequencyEvaluator& G, const Contour& c, double k)
   return total;
 }
 
-}  // namespace
-
-CharacteristicLoci characteristic_loci(const StateSpace& G, const ContourOptions& o) {
-  G.check_dimensions("characteristic loci");
-  if (G.inputs() != G.outputs()) throw DesignError("characteristic loci: G must be square");
-  const Contour c = build_contour(G, o);
-  const FrequencyEvaluator eval(G);
+CharacteristicLoci loci_on(const StateSpace& G, const Contour& c, const FrequencyEvaluator& eval,
+                           const ContourOptions& o) {
   int budget = o.max_points / 2;
   std::vector<Sample> upper;
   for (const Piece& p : c.upper) {
@@ -279,6 +274,14 @@ CharacteristicLoci characteristic_loci(const StateSpace& G, const ContourOptions
   for (std::size_t j = 1; j < s.size(); ++j) out.lambda.col(j) = match(out.lambda.col(j - 1), lam[j]);
   out.s = s;
   return out;
+}
+
+}  // namespace
+
+CharacteristicLoci characteristic_loci(const StateSpace& G, const ContourOptions& o) {
+  G.check_dimensions("characteristic loci");
+  if (G.inputs() != G.outputs()) throw DesignError("characteristic loci: G must be square");
+  return loci_on(G, build_contour(G, o), FrequencyEvaluator(G), o);
 }
 
 int loci_winding(const CharacteristicLoci& loci, std::complex<double> point) {
@@ -327,9 +330,11 @@ std::string NyquistGainRange::stabilising_set() const {
 
 NyquistGainRange stabilising_gain_range(const StateSpace& G, double k_max, const ContourOptions& o) {
   if (!(k_max > 0)) throw DesignError("stabilising_gain_range: k_max must be > 0");
-  const CharacteristicLoci loci = characteristic_loci(G, o);
+  G.check_dimensions("generalised Nyquist");
+  if (G.inputs() != G.outputs()) throw DesignError("generalised Nyquist: G must be square");
   const Contour c = build_contour(G, o);
   const FrequencyEvaluator eval(G);
+  const CharacteristicLoci loci = loci_on(G, c, eval, o);
   NyquistGainRange r;
   r.k_max = k_max;
   r.open_loop_rhp_poles = loci.rhp_poles;

@@ -49,7 +49,7 @@ HinfNorm hinf_norm(const StateSpace& sys, double tol) {
     }
   };
   consider(0.0);
-  std::vector<std::pair<double, double>> damping;  // (|Im/Re| / |p|-free measure, |p|)
+  std::vector<std::pair<double, double>> damping;  // (|Im p / Re p|, |p|): lightly damped first
   for (Eigen::Index i = 0; i < poles.size(); ++i)
     damping.emplace_back(std::abs(poles[i].imag() / poles[i].real()), std::abs(poles[i]));
   std::sort(damping.begin(), damping.end(), [](auto a, auto b) { return a.first > b.first; });

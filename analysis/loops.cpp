@@ -25,26 +25,25 @@ StateSpace append_integrator(const StateSpace& sys) {
 }
 
 
-StateSpace unity_feedback(const StateSpace& G, const Eigen::MatrixXd& K) {
+namespace {
+// x' = A x + B u, y = C x + D u with u = M w - K y; returns w -> sign * y.
+// With D, y = L (C x + D M w), L = (I + D K)^-1.
+StateSpace feedback_loop(const StateSpace& G, const Eigen::MatrixXd& K, const Eigen::MatrixXd& M, double sign) {
   const Eigen::Index p = G.outputs();
   const Eigen::MatrixXd L = (Eigen::MatrixXd::Identity(p, p) + G.D * K).inverse();
   StateSpace s;
   s.A = G.A - G.B * K * L * G.C;
-  s.B = G.B * K - G.B * K * L * G.D * K;
-  s.C = L * G.C;
-  s.D = L * G.D * K;
+  s.B = G.B * M - G.B * K * L * G.D * M;
+  s.C = sign * L * G.C;
+  s.D = sign * L * G.D * M;
   return s;
 }
+}  // namespace
+
+StateSpace unity_feedback(const StateSpace& G, const Eigen::MatrixXd& K) { return feedback_loop(G, K, K, 1.0); }
 
 StateSpace deviation_loop_g22(const StateSpace& G, const Eigen::MatrixXd& K) {
-  const Eigen::Index p = G.outputs();
-  const Eigen::MatrixXd L = (Eigen::MatrixXd::Identity(p, p) + G.D * K).inverse();
-  StateSpace s;
-  s.A = G.A - G.B * K * L * G.C;
-  s.B = G.B - G.B * K * L * G.D;
-  s.C = -L * G.C;
-  s.D = -L * G.D;
-  return s;
+  return feedback_loop(G, K, Eigen::MatrixXd::Identity(G.inputs(), G.inputs()), -1.0);
 }
 
 }  // namespace hfc

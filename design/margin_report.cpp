@@ -156,9 +156,8 @@ MarginReport run_design(const DesignSpec& spec, const PlantModel& model,
       throw DesignError(m);
     }
     say(s.key + ": gamma iteration");
-    GammaSearchOptions gso = s.gamma_search;
     try {
-      r.hinf = design_hinf_state_feedback(problem, gso);
+      r.hinf = design_hinf_state_feedback(problem, s.gamma_search);
     } catch (const DesignError& e) {
       throw DesignError(spec.file + ": /subsystems/" + s.key + ": " + e.what());
     }

@@ -25,7 +25,6 @@ struct AreSolution {
   double min_eigenvalue = 0;     ///< lambda_min(P)
   double rcond_x1 = 0;           ///< reciprocal condition estimate of X1 in P = X2 X1^-1
   double axis_distance = 0;      ///< min |Re lambda(H)| / ||H||_1
-  bool positive_semidefinite() const { return solved && failure.empty(); }
 };
 
 /// Solves  A'P + P A + Q - P S P = 0  (S, Q symmetric) for the stabilising P

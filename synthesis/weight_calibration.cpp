@@ -14,7 +14,8 @@ struct Evaluation {
   Eigen::MatrixXd F;
 };
 
-Eigen::MatrixXd& target(HinfProblem& p, CalibrationParameter::Matrix m) {
+template <class Problem>  // HinfProblem or const HinfProblem
+auto& target(Problem& p, CalibrationParameter::Matrix m) {
   switch (m) {
     case CalibrationParameter::Matrix::C: return p.C;
     case CalibrationParameter::Matrix::D: return p.D;
@@ -67,7 +68,7 @@ CalibrationResult calibrate_weights(const CalibrationProblem& cp) {
   std::vector<double> x(cp.free.size());
   for (std::size_t i = 0; i < x.size(); ++i) {
     const auto& par = cp.free[i];
-    const double v = target(const_cast<HinfProblem&>(cp.start), par.matrix)(par.row, par.col);
+    const double v = target(cp.start, par.matrix)(par.row, par.col);
     if (par.positive && !(v > 0))
       throw DesignError("weight calibration: a positive parameter must start > 0");
     x[i] = par.positive ? std::log(v) : v;
