@@ -6,5 +6,6 @@ add_library(hfc_analysis
   loops.cpp
   characteristic_loci.cpp
   tuning_margin.cpp
-  time_response.cpp)
-target_link_libraries(hfc_analysis PUBLIC hfc_synthesis)
+  time_response.cpp
+  formation_validator.cpp)
+target_link_libraries(hfc_analysis PUBLIC hfc_synthesis hfc_formation_geometry)

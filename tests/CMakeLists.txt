@@ -31,3 +31,8 @@ if(HFC_BUILD_BENCHMARKS)
   target_link_libraries(bench_design PRIVATE hfc_design_core benchmark::benchmark ${SLICOT_LIBRARY} ${LAPACK_LIBRARIES} gfortran)
   target_compile_definitions(bench_design PRIVATE HFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
+
+hfc_test(test_formation
+  formation/test_partition.cpp
+  formation/test_cell_controllers.cpp)
+target_link_libraries(test_formation PRIVATE hfc_formation)

@@ -1,0 +1,48 @@
+#pragma once
+// Judges a vertex-control table (the optimiser's, or the thesis's closed forms):
+// per cell and label, do the conditions of Corollaries 2-3 hold, with what
+// margin; and does the abstraction hold in simulation: from sampled interior
+// points, x' = u(x) stays in the cell (C0) or leaves it through the intended
+// edge only, through a detection element, in finite time (exit labels).
+#include <array>
+#include <string>
+#include <vector>
+
+#include "synthesis/formation/cell_controllers.hpp"
+
+namespace hfc::formation {
+
+struct LabelVerdict {
+  CellIndex cell;
+  ControlLabel label;
+  bool allowed = false;  ///< by the plant (alpha)
+  bool holds = false;    ///< every inequality at every vertex, u in U
+  double margin = 0;     ///< min over vertices of vertex_margin
+  std::array<double, 4> vertex_margin{};
+  std::string reason;    ///< the first violated condition, naming vertex and edge
+};
+
+LabelVerdict validate_entry(const PolarPartition& p, const VelocityBound& U, const CellLabelEntry& e);
+std::vector<LabelVerdict> validate_vertex_table(const VertexTable& t);
+
+struct SimulationOptions {
+  int samples_per_axis = 6;   ///< samples_per_axis^2 interior starting points per cell
+  double dt_s = 0.05;         ///< RK4 step
+  double invariant_horizon_s = 0;  ///< C0 is followed this long; 0 = 20 cell-crossing times at v_max
+  double exit_horizon_s = 0;       ///< exit labels must leave within this; 0 = 20 crossing times
+  double vertex_clearance = 1e-6;  ///< a crossing closer than this (relative to the cell size) to a vertex fails
+};
+
+struct SimulationCheck {
+  CellIndex cell;
+  ControlLabel label;
+  int samples = 0, passed = 0;
+  double worst_exit_time_s = 0, mean_exit_time_s = 0;  ///< exit labels
+  std::string first_failure;
+  bool ok() const { return samples > 0 && passed == samples; }
+};
+
+SimulationCheck simulate_entry(const PolarPartition& p, const VelocityBound& U, const CellLabelEntry& e,
+                               const SimulationOptions& o = {});
+
+}  // namespace hfc::formation

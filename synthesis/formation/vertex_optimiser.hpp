@@ -1,0 +1,41 @@
+#pragma once
+// Optimised vertex values (issue: formation abstraction, part 4). For each cell,
+// label and vertex, u(v_m) in U_m maximises the robustness margin t (the
+// smallest slack of the strict inequalities of cell_controllers.hpp, relative to
+// v_max); then, keeping at least (1 - secondary_slack) of that margin, a
+// secondary objective: progress along the exit edge's normal for exit labels,
+// the least speed for C0. Solved with Ipopt or NLopt (SLSQP) behind one
+// interface; the two are cross-checked in tests and benchmarks.
+#include <Eigen/Dense>
+#include <array>
+#include <string>
+#include <vector>
+
+#include "synthesis/formation/cell_controllers.hpp"
+
+namespace hfc::formation {
+
+enum class Solver { Ipopt, NLopt };
+std::string to_string(Solver s);
+
+struct VertexOptions {
+  Solver solver = Solver::Ipopt;
+  double secondary_slack = 0.1;  ///< fraction of the best margin the secondary objective may spend
+  double min_margin = 1e-6;      ///< a best margin below this counts as infeasible
+};
+
+struct VertexSolution {
+  Eigen::Vector2d u = Eigen::Vector2d::Zero();
+  double best_margin = 0;  ///< stage 1 optimum
+  double margin = 0;       ///< margin of the returned u (>= (1 - slack) best_margin)
+  bool feasible = false;
+};
+
+/// One vertex: the inequalities cs and the bound U.
+VertexSolution optimise_vertex(const std::vector<VertexConstraint>& cs, const VelocityBound& U,
+                               const Eigen::Vector2d& progress, bool least_speed, const VertexOptions& o);
+
+/// Every cell and every label the plant allows there.
+VertexTable optimise_vertex_table(const PolarPartition& p, const VelocityBound& U, const VertexOptions& o);
+
+}  // namespace hfc::formation
