@@ -36,3 +36,7 @@ hfc_test(test_formation
   formation/test_partition.cpp
   formation/test_cell_controllers.cpp)
 target_link_libraries(test_formation PRIVATE hfc_formation)
+if(HFC_BUILD_BENCHMARKS)
+  add_executable(bench_formation bench/bench_formation.cpp)
+  target_link_libraries(bench_formation PRIVATE hfc_analysis hfc_formation benchmark::benchmark)
+endif()

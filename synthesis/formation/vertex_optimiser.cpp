@@ -11,18 +11,34 @@
 namespace hfc::formation {
 namespace {
 
-// A small smooth problem both solvers read: variables z (2 or 3), objective
-// f(z) = q * |z_u|^2 + w'z, constraints a_k'z + b_k <= 0, and for a ball bound
-// |z_u|^2 - v^2 <= 0; variable bounds lo <= z <= hi.
+// A smooth problem both solvers read: variables z; velocity blocks (z[b], z[b+1])
+// for b in `blocks`; objective f(z) = w'z + sum_b q_b |u_b|^2; sparse linear
+// constraints a_k'z + b_k <= 0; for a ball bound |u_b|^2 - v^2 <= 0 for every
+// block; variable bounds lo <= z <= hi. Many independent vertex problems can be
+// stacked into one (block-separable: each keeps its own optimum), which spares
+// Ipopt its per-call set-up.
+struct Term {
+  int index;
+  double coef;
+};
+struct Linear {
+  std::vector<Term> terms;
+  double b = 0;
+};
 struct SmoothProblem {
-  int n = 3;
-  double q = 0;
+  int n = 0;
   Eigen::VectorXd w, lo, hi, start;
-  std::vector<Eigen::VectorXd> a;
-  std::vector<double> b;
+  std::vector<int> blocks;
+  std::vector<double> q;  // per block
+  std::vector<Linear> linear;
   bool ball = false;
   double v = 1;
-  int m() const { return static_cast<int>(a.size()) + (ball ? 1 : 0); }
+  int m() const { return static_cast<int>(linear.size() + (ball ? blocks.size() : 0)); }
+  int nnz_jac() const {
+    int k = ball ? 2 * static_cast<int>(blocks.size()) : 0;
+    for (const auto& l : linear) k += static_cast<int>(l.terms.size());
+    return k;
+  }
 };
 
 double objective(const SmoothProblem& P, const double* z, double* grad) {
@@ -31,30 +47,42 @@ double objective(const SmoothProblem& P, const double* z, double* grad) {
     f += P.w[i] * z[i];
     if (grad) grad[i] = P.w[i];
   }
-  for (int i = 0; i < 2; ++i) {
-    f += P.q * z[i] * z[i];
-    if (grad) grad[i] += 2 * P.q * z[i];
-  }
+  for (std::size_t k = 0; k < P.blocks.size(); ++k)
+    for (int i = P.blocks[k]; i < P.blocks[k] + 2; ++i) {
+      f += P.q[k] * z[i] * z[i];
+      if (grad) grad[i] += 2 * P.q[k] * z[i];
+    }
   return f;
 }
 
-void constraints(const SmoothProblem& P, const double* z, double* g, double* jac /* m x n row-major */) {
-  int k = 0;
-  for (; k < static_cast<int>(P.a.size()); ++k) {
-    g[k] = P.b[k];
-    for (int i = 0; i < P.n; ++i) {
-      g[k] += P.a[k][i] * z[i];
-      if (jac) jac[k * P.n + i] = P.a[k][i];
-    }
+void constraints(const SmoothProblem& P, const double* z, double* g) {
+  std::size_t k = 0;
+  for (; k < P.linear.size(); ++k) {
+    g[k] = P.linear[k].b;
+    for (const Term& t : P.linear[k].terms) g[k] += t.coef * z[t.index];
   }
-  if (P.ball) {
-    g[k] = z[0] * z[0] + z[1] * z[1] - P.v * P.v;
-    if (jac) {
-      for (int i = 0; i < P.n; ++i) jac[k * P.n + i] = 0;
-      jac[k * P.n] = 2 * z[0];
-      jac[k * P.n + 1] = 2 * z[1];
+  if (P.ball)
+    for (int b : P.blocks) g[k++] = z[b] * z[b] + z[b + 1] * z[b + 1] - P.v * P.v;
+}
+
+// Jacobian entries in a fixed order: the linear terms, then two per ball.
+void jacobian(const SmoothProblem& P, const double* z, int* rows, int* cols, double* values) {
+  int e = 0, k = 0;
+  for (; k < static_cast<int>(P.linear.size()); ++k)
+    for (const Term& t : P.linear[k].terms) {
+      if (rows) rows[e] = k, cols[e] = t.index;
+      if (values) values[e] = t.coef;
+      ++e;
     }
-  }
+  if (P.ball)
+    for (int b : P.blocks) {
+      for (int i = 0; i < 2; ++i) {
+        if (rows) rows[e] = k, cols[e] = b + i;
+        if (values) values[e] = 2 * z[b + i];
+        ++e;
+      }
+      ++k;
+    }
 }
 
 Eigen::VectorXd solve_nlopt(const SmoothProblem& P) {
@@ -64,12 +92,18 @@ Eigen::VectorXd solve_nlopt(const SmoothProblem& P) {
   opt.set_min_objective(
       [](unsigned, const double* z, double* g, void* d) { return objective(*static_cast<const SmoothProblem*>(d), z, g); },
       const_cast<SmoothProblem*>(&P));
-  const int m = P.m();
   opt.add_inequality_mconstraint(
-      [](unsigned, double* g, unsigned, const double* z, double* jac, void* d) {
-        constraints(*static_cast<const SmoothProblem*>(d), z, g, jac);
+      [](unsigned, double* g, unsigned n, const double* z, double* jac, void* d) {
+        const auto& Pr = *static_cast<const SmoothProblem*>(d);
+        constraints(Pr, z, g);
+        if (!jac) return;
+        std::fill(jac, jac + n * Pr.m(), 0.0);
+        std::vector<int> r(Pr.nnz_jac()), c(Pr.nnz_jac());
+        std::vector<double> v(Pr.nnz_jac());
+        jacobian(Pr, z, r.data(), c.data(), v.data());
+        for (std::size_t e = 0; e < v.size(); ++e) jac[r[e] * n + c[e]] += v[e];
       },
-      const_cast<SmoothProblem*>(&P), std::vector<double>(m, 1e-12));
+      const_cast<SmoothProblem*>(&P), std::vector<double>(P.m(), 1e-12));
   opt.set_xtol_abs(1e-12);
   opt.set_ftol_abs(1e-14);
   opt.set_maxeval(500);
@@ -91,8 +125,8 @@ class IpoptAdapter : public Ipopt::TNLP {
                     IndexStyleEnum& style) override {
     n = P_.n;
     m = P_.m();
-    nnz_jac = n * m;
-    nnz_h = 0;
+    nnz_jac = P_.nnz_jac();
+    nnz_h = 2 * static_cast<int>(P_.blocks.size());  // the Lagrangian's Hessian is diagonal in the u's
     style = C_STYLE;
     return true;
   }
@@ -122,21 +156,26 @@ class IpoptAdapter : public Ipopt::TNLP {
     return true;
   }
   bool eval_g(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Index, Ipopt::Number* g) override {
-    constraints(P_, x, g, nullptr);
+    constraints(P_, x, g);
     return true;
   }
-  bool eval_jac_g(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Index m, Ipopt::Index, Ipopt::Index* rows,
+  bool eval_jac_g(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Index, Ipopt::Index, Ipopt::Index* rows,
                   Ipopt::Index* cols, Ipopt::Number* values) override {
-    if (!values) {
-      for (int k = 0; k < m; ++k)
-        for (int i = 0; i < n; ++i) {
-          rows[k * n + i] = k;
-          cols[k * n + i] = i;
+    jacobian(P_, x, values ? nullptr : rows, values ? nullptr : cols, values);
+    return true;
+  }
+  bool eval_h(Ipopt::Index, const Ipopt::Number*, bool, Ipopt::Number obj_factor, Ipopt::Index,
+              const Ipopt::Number* lambda, bool, Ipopt::Index, Ipopt::Index* rows, Ipopt::Index* cols,
+              Ipopt::Number* values) override {
+    const std::size_t nb = P_.blocks.size(), nl = P_.linear.size();
+    for (std::size_t k = 0; k < nb; ++k)
+      for (int i = 0; i < 2; ++i) {
+        if (!values) {
+          rows[2 * k + i] = cols[2 * k + i] = P_.blocks[k] + i;
+        } else {
+          values[2 * k + i] = 2 * (obj_factor * P_.q[k] + (P_.ball ? lambda[nl + k] : 0.0));
         }
-      return true;
-    }
-    std::vector<double> g(m);
-    constraints(P_, x, g.data(), values);
+      }
     return true;
   }
   void finalize_solution(Ipopt::SolverReturn, Ipopt::Index n, const Ipopt::Number* x, const Ipopt::Number*,
@@ -157,7 +196,6 @@ Eigen::VectorXd solve_ipopt(const SmoothProblem& P) {
     app = IpoptApplicationFactory();
     app->Options()->SetIntegerValue("print_level", 0);
     app->Options()->SetStringValue("sb", "yes");
-    app->Options()->SetStringValue("hessian_approximation", "limited-memory");
     app->Options()->SetNumericValue("tol", 1e-10);
     app->Options()->SetNumericValue("constr_viol_tol", 1e-10);
     app->Options()->SetIntegerValue("max_iter", 500);
@@ -191,109 +229,147 @@ Eigen::Matrix2d rotation(double a) {
 
 std::string to_string(Solver s) { return s == Solver::Ipopt ? "ipopt" : "nlopt"; }
 
-VertexSolution optimise_vertex(const std::vector<VertexConstraint>& cs, const VelocityBound& U,
-                               const Eigen::Vector2d& progress, bool least_speed, const VertexOptions& o) {
+namespace {
+
+struct VertexTask {
+  const std::vector<VertexConstraint>* cs;
+  Eigen::Vector2d progress;
+  bool least_speed;
+};
+
+// Stage 1 (max t subject to c_k'u + t v <= 0, u in U) and stage 2 (the
+// secondary objective keeping (1 - slack) of the margin) for many vertices,
+// stacked into one problem per stage.
+std::vector<VertexSolution> solve_tasks(const std::vector<VertexTask>& tasks, const VelocityBound& U,
+                                        const VertexOptions& o) {
+  // SLSQP's dense quasi-Newton steps grow with the cube of the size: NLopt
+  // solves the vertices one by one; Ipopt (sparse) takes them stacked.
+  if (o.solver == Solver::NLopt && tasks.size() > 1) {
+    std::vector<VertexSolution> out;
+    for (const VertexTask& t : tasks) out.push_back(solve_tasks({t}, U, o).front());
+    return out;
+  }
   const double v = U.v_max;
-  const bool ball = U.kind == VelocityBound::Kind::Ball;
-  // Stage 1: max t  s.t.  c_k'u + t v <= 0,  u in U.
+  const int N = static_cast<int>(tasks.size());
   SmoothProblem P;
-  P.n = 3;
-  P.w = Eigen::Vector3d(0, 0, -1);
-  P.lo = Eigen::Vector3d(-v, -v, -2);
-  P.hi = Eigen::Vector3d(v, v, 2);
-  P.start = Eigen::Vector3d(0, 0, -1);
-  P.ball = ball;
+  P.n = 3 * N;
+  P.w = Eigen::VectorXd::Zero(P.n);
+  P.lo.resize(P.n);
+  P.hi.resize(P.n);
+  P.start = Eigen::VectorXd::Zero(P.n);
+  P.ball = U.kind == VelocityBound::Kind::Ball;
   P.v = v;
-  for (const auto& k : cs) {
-    P.a.push_back(Eigen::Vector3d(k.c.x(), k.c.y(), v));
-    P.b.push_back(0.0);
+  for (int p = 0; p < N; ++p) {
+    const int b = 3 * p;
+    P.blocks.push_back(b);
+    P.q.push_back(0.0);
+    P.w[b + 2] = -1;
+    P.lo.segment(b, 3) << -v, -v, -2;
+    P.hi.segment(b, 3) << v, v, 2;
+    P.start[b + 2] = -1;  // u = 0, t = -1 is feasible
+    for (const auto& k : *tasks[p].cs) P.linear.push_back({{{b, k.c.x()}, {b + 1, k.c.y()}, {b + 2, v}}, 0.0});
   }
   const Eigen::VectorXd z = solve(P, o.solver);
-  VertexSolution s;
-  s.u = project_into(U, z.head<2>());
-  s.best_margin = vertex_margin(cs, s.u, U);
-  if (!(s.best_margin > o.min_margin)) {
-    s.margin = s.best_margin;
-    return s;
-  }
-  // Stage 2: the secondary objective, keeping (1 - slack) of the margin.
-  const double t_min = (1 - o.secondary_slack) * s.best_margin;
+  std::vector<VertexSolution> out(N);
   SmoothProblem Q;
-  Q.n = 2;
-  Q.q = least_speed ? 1.0 : 0.0;
-  Q.w = least_speed ? Eigen::Vector2d::Zero().eval() : Eigen::Vector2d(-progress);
-  Q.lo = Eigen::Vector2d(-v, -v);
-  Q.hi = Eigen::Vector2d(v, v);
-  Q.start = s.u;
-  Q.ball = ball;
+  Q.n = 2 * N;
+  Q.w = Eigen::VectorXd::Zero(Q.n);
+  Q.lo = Eigen::VectorXd::Constant(Q.n, -v);
+  Q.hi = Eigen::VectorXd::Constant(Q.n, v);
+  Q.start = Eigen::VectorXd::Zero(Q.n);
+  Q.ball = P.ball;
   Q.v = v;
-  for (const auto& k : cs) {
-    Q.a.push_back(k.c);
-    Q.b.push_back(t_min * v);
+  std::vector<double> t_min(N, 0.0);
+  for (int p = 0; p < N; ++p) {
+    VertexSolution& s = out[p];
+    s.u = project_into(U, z.segment<2>(3 * p));
+    s.best_margin = vertex_margin(*tasks[p].cs, s.u, U);
+    const int b = 2 * p;
+    Q.blocks.push_back(b);
+    Q.start.segment<2>(b) = s.u;
+    const bool go = s.best_margin > o.min_margin;
+    t_min[p] = go ? (1 - o.secondary_slack) * s.best_margin : 0.0;
+    Q.q.push_back(go && tasks[p].least_speed ? 1.0 : 0.0);
+    if (go && !tasks[p].least_speed) Q.w.segment<2>(b) = -tasks[p].progress;
+    if (go)
+      for (const auto& k : *tasks[p].cs) Q.linear.push_back({{{b, k.c.x()}, {b + 1, k.c.y()}}, t_min[p] * v});
   }
-  const Eigen::Vector2d u2 = project_into(U, solve(Q, o.solver));
-  const double m2 = vertex_margin(cs, u2, U);
-  if (m2 >= t_min * (1 - 1e-6)) s.u = u2;  // else keep the stage-1 point
-  s.margin = vertex_margin(cs, s.u, U);
-  s.feasible = s.margin > o.min_margin;
-  return s;
+  const Eigen::VectorXd y = solve(Q, o.solver);
+  for (int p = 0; p < N; ++p) {
+    VertexSolution& s = out[p];
+    if (s.best_margin > o.min_margin) {
+      const Eigen::Vector2d u2 = project_into(U, y.segment<2>(2 * p));
+      if (vertex_margin(*tasks[p].cs, u2, U) >= t_min[p] * (1 - 1e-6)) s.u = u2;  // else keep the stage-1 point
+    }
+    s.margin = vertex_margin(*tasks[p].cs, s.u, U);
+    s.feasible = s.margin > o.min_margin;
+  }
+  return out;
+}
+
+}  // namespace
+
+VertexSolution optimise_vertex(const std::vector<VertexConstraint>& cs, const VelocityBound& U,
+                               const Eigen::Vector2d& progress, bool least_speed, const VertexOptions& o) {
+  return solve_tasks({{&cs, progress, least_speed}}, U, o).front();
 }
 
 VertexTable optimise_vertex_table(const PolarPartition& p, const VelocityBound& U, const VertexOptions& o) {
   if (!(U.v_max > 0) || !std::isfinite(U.v_max)) throw std::invalid_argument("v_max must be a positive finite speed");
   // A ball bound is rotation invariant, and the cells of a ring are rotated
-  // copies of its first sector (the constraints do not depend on the ring either,
-  // except ring 1 whose inner arc is a point): solve sector 1 of ring 1 and of
-  // ring 2 once per label, then rotate. A box bound is solved cell by cell.
+  // copies of its first sector (the constraints do not depend on the ring
+  // either, except ring 1 whose inner arc is a point): solve sector 1 of ring 1
+  // and of ring 2 once per label, then rotate. A box bound is solved cell by cell.
   const bool symmetric = U.kind == VelocityBound::Kind::Ball;
-  struct Solved {
-    std::array<VertexSolution, 4> v;
-    std::string reason;
+  struct Job {
+    CellIndex solved_as;  // the cell actually optimised
+    CellIndex cell;
+    ControlLabel label;
   };
-  auto solve_cell = [&](const CellIndex& c, ControlLabel l) {
-    const CellConstraints cc = cell_constraints(p, c, l);
-    Solved s{{}, cc.infeasible_reason};
-    if (!s.reason.empty()) return s;
-    for (int m = 0; m < 4; ++m)
-      s.v[m] = optimise_vertex(cc.at[m], U, progress_direction(p, c, l), l == ControlLabel::C0, o);
-    return s;
-  };
-  std::vector<std::pair<std::pair<int, ControlLabel>, Solved>> canonical;  // ((ring class, label), solution)
-  VertexTable t{p, U, {}};
+  std::vector<Job> jobs;
+  std::vector<std::pair<CellIndex, ControlLabel>> solved;  // distinct cells to optimise
   for (int i = 1; i <= p.rings(); ++i)
     for (int j = 1; j <= p.sectors(); ++j)
       for (ControlLabel l : kAllLabels) {
         const CellIndex c{i, j};
         if (!label_allowed(p, c, l)) continue;
-        Solved s;
-        if (symmetric) {
-          const int cls = i == 1 ? 1 : 2;
-          auto it = std::find_if(canonical.begin(), canonical.end(),
-                                 [&](const auto& k) { return k.first == std::make_pair(cls, l); });
-          if (it == canonical.end()) {
-            canonical.push_back({{cls, l}, solve_cell({cls, 1}, l)});
-            it = canonical.end() - 1;
-          }
-          s = it->second;
-          const Eigen::Matrix2d R = rotation(p.theta(j));
-          for (auto& v : s.v) v.u = project_into(U, R * v.u);
-        } else {
-          s = solve_cell(c, l);
-        }
-        const CellConstraints cc = cell_constraints(p, c, l);
-        CellLabelEntry e{c, l, {}, {}, std::numeric_limits<double>::infinity(), false, s.reason};
-        if (!s.reason.empty()) e.margin = -std::numeric_limits<double>::infinity();
-        for (int m = 0; m < 4 && s.reason.empty(); ++m) {
-          e.u[m] = s.v[m].u;
-          e.vertex_margin[m] = vertex_margin(cc.at[m], e.u[m], U);
-          e.margin = std::min(e.margin, e.vertex_margin[m]);
-          if (!(e.vertex_margin[m] > o.min_margin) && e.reason.empty())
-            e.reason = "R_{" + std::to_string(i) + "," + std::to_string(j) + "} " + to_string(l) + ": U_" +
-                       std::to_string(m) + " is empty (best margin " + std::to_string(s.v[m].best_margin) + ")";
-        }
-        e.feasible = e.reason.empty();
-        t.entries.push_back(std::move(e));
+        const CellIndex as = symmetric ? CellIndex{std::min(i, 2), 1} : c;
+        jobs.push_back({as, c, l});
+        if (std::find(solved.begin(), solved.end(), std::make_pair(as, l)) == solved.end()) solved.emplace_back(as, l);
       }
+  // One stacked problem for every vertex of every distinct cell.
+  std::vector<CellConstraints> constraints_of;
+  for (const auto& [c, l] : solved) constraints_of.push_back(cell_constraints(p, c, l));
+  std::vector<VertexTask> tasks;
+  for (std::size_t k = 0; k < solved.size(); ++k)
+    if (constraints_of[k].infeasible_reason.empty())
+      for (int m = 0; m < 4; ++m)
+        tasks.push_back({&constraints_of[k].at[m], progress_direction(p, solved[k].first, solved[k].second),
+                         solved[k].second == ControlLabel::C0});
+  const std::vector<VertexSolution> sol = tasks.empty() ? std::vector<VertexSolution>{} : solve_tasks(tasks, U, o);
+
+  VertexTable t{p, U, {}};
+  for (const Job& job : jobs) {
+    std::size_t k = 0, first = 0;
+    for (; solved[k] != std::make_pair(job.solved_as, job.label); ++k)
+      if (constraints_of[k].infeasible_reason.empty()) first += 4;
+    const CellConstraints cc = cell_constraints(p, job.cell, job.label);
+    CellLabelEntry e{job.cell, job.label, {}, {}, std::numeric_limits<double>::infinity(), false,
+                     constraints_of[k].infeasible_reason};
+    if (!e.reason.empty()) e.margin = -std::numeric_limits<double>::infinity();
+    const Eigen::Matrix2d R = rotation(p.theta(job.cell.sector) - p.theta(job.solved_as.sector));
+    for (int m = 0; m < 4 && e.reason.empty(); ++m) {
+      e.u[m] = project_into(U, R * sol[first + m].u);
+      e.vertex_margin[m] = vertex_margin(cc.at[m], e.u[m], U);
+      e.margin = std::min(e.margin, e.vertex_margin[m]);
+      if (!(e.vertex_margin[m] > o.min_margin) && e.reason.empty())
+        e.reason = "R_{" + std::to_string(job.cell.ring) + "," + std::to_string(job.cell.sector) + "} " +
+                   to_string(job.label) + ": U_" + std::to_string(m) + " is empty (best margin " +
+                   std::to_string(sol[first + m].best_margin) + ")";
+    }
+    e.feasible = e.reason.empty();
+    t.entries.push_back(std::move(e));
+  }
   return t;
 }
 

@@ -121,7 +121,14 @@ TEST_P(ThesisConfigurations, EverySupervisorLabelIsFeasibleValidatedAndSimulates
   const Config cfg = GetParam();
   const PolarPartition p(cfg.R_m, cfg.n_r, cfg.n_theta, CountConvention::Cells);
   const VelocityBound U{VelocityBound::Kind::Ball, 1.0};
-  const VertexTable t = optimise_vertex_table(p, U, {});
+  const VertexTable t = optimise_vertex_table(p, U, {});  // Ipopt, all vertices stacked
+  VertexOptions with_nlopt;
+  with_nlopt.solver = Solver::NLopt;
+  const VertexTable t2 = optimise_vertex_table(p, U, with_nlopt);  // NLopt, one vertex at a time
+  ASSERT_EQ(t.entries.size(), t2.entries.size());
+  for (std::size_t k = 0; k < t.entries.size(); ++k)
+    for (int m = 0; m < 4 && t.entries[k].feasible; ++m)
+      EXPECT_NEAR(t.entries[k].vertex_margin[m], t2.entries[k].vertex_margin[m], 1e-6) << t.entries[k].reason;
   int used = 0;
   for (const CellLabelEntry& e : t.entries) {
     const LabelVerdict v = validate_entry(p, U, e);

@@ -1,0 +1,42 @@
+// Google Benchmark: the full vertex-control table plus its validation, Ipopt and
+// NLopt side by side (issue 3). Results: docs/benchmarks.md.
+#include <benchmark/benchmark.h>
+
+#include "analysis/formation_validator.hpp"
+#include "synthesis/formation/vertex_optimiser.hpp"
+
+namespace hfc::formation {
+
+void BM_Table2D(benchmark::State& st, double R_m, int n_r, int n_theta, Solver solver) {
+  const PolarPartition p(R_m, n_r, n_theta, CountConvention::Cells);
+  const VelocityBound U{VelocityBound::Kind::Ball, 1.0};
+  VertexOptions o;
+  o.solver = solver;
+  double worst = 0;
+  for (auto _ : st) {
+    const VertexTable t = optimise_vertex_table(p, U, o);
+    const auto verdicts = validate_vertex_table(t);
+    worst = 1e9;
+    for (const auto& v : verdicts)
+      if (v.holds) worst = std::min(worst, v.margin);
+    benchmark::DoNotOptimize(verdicts.data());
+  }
+  st.counters["min_margin"] = worst;
+}
+
+}  // namespace hfc::formation
+
+int main(int argc, char** argv) {
+  using namespace hfc::formation;
+  for (auto [R, nr, nt] : {std::tuple{20.0, 5, 13}, std::tuple{50.0, 10, 20}})
+    for (Solver s : {Solver::Ipopt, Solver::NLopt}) {
+      const std::string name = "Table2D/R" + std::to_string(int(R)) + "_" + std::to_string(nr) + "x" +
+                               std::to_string(nt) + "/" + to_string(s);
+      benchmark::RegisterBenchmark(name.c_str(), [=](benchmark::State& st) { BM_Table2D(st, R, nr, nt, s); })
+          ->Unit(benchmark::kMillisecond);
+    }
+  benchmark::Initialize(&argc, argv);
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
