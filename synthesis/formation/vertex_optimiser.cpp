@@ -85,8 +85,9 @@ void jacobian(const SmoothProblem& P, const double* z, int* rows, int* cols, dou
     }
 }
 
-Eigen::VectorXd solve_nlopt(const SmoothProblem& P) {
-  nlopt::opt opt(nlopt::LD_SLSQP, P.n);
+Eigen::VectorXd run_nlopt(const SmoothProblem& P, nlopt::algorithm algorithm, std::vector<double> z,
+                          bool& stalled) {
+  nlopt::opt opt(algorithm, P.n);
   opt.set_lower_bounds(std::vector<double>(P.lo.data(), P.lo.data() + P.n));
   opt.set_upper_bounds(std::vector<double>(P.hi.data(), P.hi.data() + P.n));
   opt.set_min_objective(
@@ -105,15 +106,25 @@ Eigen::VectorXd solve_nlopt(const SmoothProblem& P) {
       },
       const_cast<SmoothProblem*>(&P), std::vector<double>(P.m(), 1e-12));
   opt.set_xtol_abs(1e-12);
-  opt.set_ftol_abs(1e-14);
-  opt.set_maxeval(500);
-  std::vector<double> z(P.start.data(), P.start.data() + P.n);
+  opt.set_maxeval(algorithm == nlopt::LD_SLSQP ? 500 : 4000);
+  if (algorithm != nlopt::LD_SLSQP) opt.set_initial_step(0.05 * P.v);
   double f = 0;
+  stalled = false;
   try {
     opt.optimize(z, f);
   } catch (const nlopt::roundoff_limited&) {
+    stalled = true;
   }
   return Eigen::Map<Eigen::VectorXd>(z.data(), P.n);
+}
+
+// SLSQP (exact and fast here); where it stalls on round-off, which it does from
+// some starts on a linear objective, COBYLA finishes from SLSQP's point.
+Eigen::VectorXd solve_nlopt(const SmoothProblem& P) {
+  bool stalled = false;
+  Eigen::VectorXd z = run_nlopt(P, nlopt::LD_SLSQP, std::vector<double>(P.start.data(), P.start.data() + P.n), stalled);
+  if (stalled) z = run_nlopt(P, nlopt::LN_COBYLA, std::vector<double>(z.data(), z.data() + P.n), stalled);
+  return z;
 }
 
 class IpoptAdapter : public Ipopt::TNLP {
@@ -286,7 +297,9 @@ std::vector<VertexSolution> solve_tasks(const std::vector<VertexTask>& tasks, co
     s.best_margin = vertex_margin(*tasks[p].cs, s.u, U);
     const int b = 2 * p;
     Q.blocks.push_back(b);
-    Q.start.segment<2>(b) = s.u;
+    // Start strictly inside: scaled by (1 - slack/2) the stage-1 point keeps
+    // margin above t_min and leaves the ball; SLSQP stalls when started on it.
+    Q.start.segment<2>(b) = (1 - 0.5 * o.secondary_slack) * s.u;
     const bool go = s.best_margin > o.min_margin;
     t_min[p] = go ? (1 - o.secondary_slack) * s.best_margin : 0.0;
     Q.q.push_back(go && tasks[p].least_speed ? 1.0 : 0.0);
