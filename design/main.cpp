@@ -7,11 +7,15 @@
 //       weight calibration: fits the diagonal weights of C12/D12 (and the named
 //       entries of E) so that the gamma iteration reproduces the reference F and
 //       gamma_star of the spec's reference file.
+//   hfc-design formation [SPEC] [--out TABLE.json] [--solver ipopt|nlopt]
+//       the formation abstraction: optimised vertex-control table, validation
+//       and simulation check (default: the thesis's 2-D flight-test partition).
 #include <cstdio>
 #include <iostream>
 #include <string>
 #include <vector>
 
+#include "design/formation_design.hpp"
 #include "design/json_io.hpp"
 #include "design/margin_report.hpp"
 #include "synthesis/weight_calibration.hpp"
@@ -24,7 +28,8 @@ namespace {
 
 int usage() {
   std::cerr << "usage: hfc-design [SPEC] [--out REPORT.json] [--quiet]\n"
-               "       hfc-design calibrate SUBSYSTEM [SPEC] [--free-E ROW,COL]... [--out FILE.json]\n";
+               "       hfc-design calibrate SUBSYSTEM [SPEC] [--free-E ROW,COL]... [--out FILE.json]\n"
+               "       hfc-design formation [SPEC] [--out TABLE.json] [--solver ipopt|nlopt]\n";
   return 2;
 }
 
@@ -125,6 +130,26 @@ int calibrate(const std::vector<std::string>& args) {
   return 0;
 }
 
+int formation(const std::vector<std::string>& args) {
+  std::string spec_file = std::string(HFC_DATA_DIR) + "/formation/flight_test_2d.json", out = "vertex_table.json",
+              solver;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    if (args[i] == "--out" && i + 1 < args.size()) out = args[++i];
+    else if (args[i] == "--solver" && i + 1 < args.size()) solver = args[++i];
+    else if (!args[i].empty() && args[i][0] != '-') spec_file = args[i];
+    else return usage();
+  }
+  hfc::FormationSpec spec = hfc::load_formation_spec(spec_file);
+  if (solver == "ipopt") spec.options.solver = hfc::formation::Solver::Ipopt;
+  else if (solver == "nlopt") spec.options.solver = hfc::formation::Solver::NLopt;
+  else if (!solver.empty()) throw hfc::DesignError("--solver must be ipopt or nlopt, got \"" + solver + "\"");
+  std::cerr << "[formation] optimising, validating and simulating every cell and label\n";
+  const hfc::FormationReport r = hfc::run_formation_design(spec);
+  hfc::io::write_file_atomically(out, hfc::to_json(r).dump(1) + "\n");
+  std::cout << hfc::to_text(r) << "wrote " << out << "\n";
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -132,6 +157,7 @@ int main(int argc, char** argv) {
   try {
     if (!args.empty() && (args[0] == "--help" || args[0] == "-h")) return usage(), 0;
     if (!args.empty() && args[0] == "calibrate") return calibrate({args.begin() + 1, args.end()});
+    if (!args.empty() && args[0] == "formation") return formation({args.begin() + 1, args.end()});
     return run(args);
   } catch (const hfc::DesignError& e) {
     std::cerr << "hfc-design: error: " << e.what() << "\nnothing was written.\n";

@@ -163,3 +163,60 @@ TEST(DesignCommand, MalformedJsonNamesTheFile) {
 
 }  // namespace
 }  // namespace hfc
+
+namespace hfc {
+namespace {
+
+std::string edited_formation_spec(const std::string& name, const std::function<void(io::json&)>& edit) {
+  io::json spec = io::read_json_file(testing::data_path("formation/simulation_2d.json"));
+  edit(spec);
+  const fs::path f = scratch("formation_" + name) / "spec.json";
+  std::ofstream(f) << spec.dump(1);
+  return f.string();
+}
+
+TEST(FormationCommand, ThesisSimulationPartitionIsFeasibleEverywhere) {
+  const fs::path out = scratch("formation_ok") / "table.json";
+  const CommandResult r = run_command("formation " + testing::data_path("formation/simulation_2d.json") + " --out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const io::json j = io::read_json_file(out.string());
+  EXPECT_EQ(j["schema"], "hfc.vertex_table/1");
+  EXPECT_EQ(j["partition"]["rings"], 5);
+  EXPECT_EQ(j["partition"]["sectors"], 13);
+  for (const auto& e : j["entries"]) EXPECT_TRUE(e["holds"].get<bool>()) << e.dump();
+  EXPECT_EQ(j["simulation_check"]["Cr-"]["samples"], j["simulation_check"]["Cr-"]["passed"]);
+}
+
+struct BadFormation {
+  const char* name;
+  std::function<void(io::json&)> edit;
+  const char* expected;
+};
+void PrintTo(const BadFormation& c, std::ostream* os) { *os << c.name; }
+class BadFormationSpec : public ::testing::TestWithParam<BadFormation> {};
+
+TEST_P(BadFormationSpec, IsRejectedClearlyAndWritesNothing) {
+  const BadFormation& c = GetParam();
+  const std::string spec = edited_formation_spec(c.name, c.edit);
+  const fs::path out = fs::path(spec).parent_path() / "table.json";
+  const CommandResult r = run_command("formation " + spec + " --out " + out.string());
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find(c.expected), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out));
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Cases, BadFormationSpec,
+    ::testing::Values(
+        BadFormation{"radius", [](io::json& s) { s["partition"]["R_m_m"] = 0; }, "/partition: R_m must be a positive"},
+        BadFormation{"rings", [](io::json& s) { s["partition"]["n_r"] = 0; }, "/partition: n_r = 0 gives no ring"},
+        BadFormation{"speed", [](io::json& s) { s["velocity_bound"]["v_max_m_s"] = -1; }, "/velocity_bound/v_max_m_s: must be > 0"},
+        BadFormation{"label", [](io::json& s) { s["required_labels"][0]["label"] = "Cz+"; }, "unknown label \"Cz+\""},
+        BadFormation{"forbidden", [](io::json& s) { s["required_labels"].push_back({{"label", "Cr-"}, {"rings", {1}}}); },
+                     "required label Cr- in R_{1,1}: not allowed by the plant"},
+        BadFormation{"infeasible", [](io::json& s) { s["partition"]["n_theta"] = 2; },
+                     "required label infeasible: the sector is 3.141593 rad wide"}),
+    [](const ::testing::TestParamInfo<BadFormation>& i) { return std::string(i.param.name); });
+
+}  // namespace
+}  // namespace hfc

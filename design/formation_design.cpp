@@ -1,0 +1,196 @@
+#include "design/formation_design.hpp"
+
+#include <algorithm>
+#include <map>
+#include <sstream>
+
+#include "design/json_io.hpp"
+#include "synthesis/state_space.hpp"
+
+namespace hfc {
+
+using namespace formation;
+
+namespace {
+std::string cell_name(const CellIndex& c) {
+  return "R_{" + std::to_string(c.ring) + "," + std::to_string(c.sector) + "}";
+}
+int integer(const io::json& v, const io::Where& at) {
+  const double d = io::number(v, at);
+  if (d != std::floor(d)) at.fail("expected an integer, got " + v.dump());
+  return static_cast<int>(d);
+}
+}  // namespace
+
+FormationSpec load_formation_spec(const std::string& file) {
+  const io::json j = io::read_json_file(file);
+  const io::Where root{file, ""};
+  io::only_keys(j, root, {"schema", "description", "partition", "velocity_bound", "solver", "secondary_slack",
+                          "required_labels", "simulation"});
+  if (io::string(io::member(j, root, "schema"), root / "schema") != "hfc.formation_spec/1")
+    (root / "schema").fail("unsupported schema (this build reads hfc.formation_spec/1)");
+  FormationSpec s;
+  s.file = file;
+  const io::Where pw = root / "partition";
+  const io::json& p = io::member(j, root, "partition");
+  io::only_keys(p, pw, {"kind", "R_m_m", "n_r", "n_theta", "count_convention"});
+  if (io::string(io::member(p, pw, "kind"), pw / "kind") != "polar")
+    (pw / "kind").fail("only \"polar\" partitions are designed by this build (spherical: partition and labels only)");
+  s.R_m = io::number(io::member(p, pw, "R_m_m"), pw / "R_m_m");
+  s.n_r = integer(io::member(p, pw, "n_r"), pw / "n_r");
+  s.n_theta = integer(io::member(p, pw, "n_theta"), pw / "n_theta");
+  try {
+    s.convention = parse_count_convention(io::string(io::member(p, pw, "count_convention"), pw / "count_convention"));
+    PolarPartition(s.R_m, s.n_r, s.n_theta, s.convention);  // validates
+  } catch (const std::invalid_argument& e) {
+    pw.fail(e.what());
+  }
+  const io::Where bw = root / "velocity_bound";
+  const io::json& b = io::member(j, root, "velocity_bound");
+  io::only_keys(b, bw, {"kind", "v_max_m_s"});
+  const std::string kind = io::string(io::member(b, bw, "kind"), bw / "kind");
+  if (kind != "ball" && kind != "box") (bw / "kind").fail("must be \"ball\" or \"box\"");
+  s.bound.kind = kind == "ball" ? VelocityBound::Kind::Ball : VelocityBound::Kind::Box;
+  s.bound.v_max = io::positive_number(io::member(b, bw, "v_max_m_s"), bw / "v_max_m_s");
+  const std::string solver = io::string(io::member(j, root, "solver"), root / "solver");
+  if (solver != "ipopt" && solver != "nlopt") (root / "solver").fail("must be \"ipopt\" or \"nlopt\"");
+  s.options.solver = solver == "ipopt" ? Solver::Ipopt : Solver::NLopt;
+  s.options.secondary_slack = io::number(io::member(j, root, "secondary_slack"), root / "secondary_slack");
+  if (!(s.options.secondary_slack >= 0 && s.options.secondary_slack < 1))
+    (root / "secondary_slack").fail("must lie in [0, 1)");
+  const io::Where rw = root / "required_labels";
+  const io::json& req = io::member(j, root, "required_labels");
+  if (!req.is_array()) rw.fail("expected an array of {label, rings}");
+  for (std::size_t k = 0; k < req.size(); ++k) {
+    io::only_keys(req[k], rw / k, {"label", "rings"});
+    const std::string name = io::string(io::member(req[k], rw / k, "label"), rw / k / "label");
+    const auto l = parse_label(name);
+    if (!l) (rw / k / "label").fail("unknown label \"" + name + "\" (known: C0, Cr+, Cr-, Ctheta+, Ctheta-)");
+    std::vector<int> rings;
+    if (req[k].contains("rings")) {
+      const Eigen::VectorXd r = io::vector(req[k]["rings"], rw / k / "rings");
+      for (Eigen::Index q = 0; q < r.size(); ++q) rings.push_back(static_cast<int>(r[q]));
+    }
+    s.required.emplace_back(*l, rings);
+  }
+  const io::Where sw = root / "simulation";
+  const io::json& sim = io::member(j, root, "simulation");
+  io::only_keys(sim, sw, {"samples_per_axis", "dt_s"});
+  s.simulation.samples_per_axis = integer(io::member(sim, sw, "samples_per_axis"), sw / "samples_per_axis");
+  if (s.simulation.samples_per_axis < 1) (sw / "samples_per_axis").fail("must be at least 1");
+  s.simulation.dt_s = io::positive_number(io::member(sim, sw, "dt_s"), sw / "dt_s");
+  return s;
+}
+
+FormationReport run_formation_design(const FormationSpec& spec) {
+  const PolarPartition p(spec.R_m, spec.n_r, spec.n_theta, spec.convention);
+  FormationReport r{spec, optimise_vertex_table(p, spec.bound, spec.options), {}, {}};
+  r.verdicts = validate_vertex_table(r.table);
+  for (std::size_t k = 0; k < r.table.entries.size(); ++k)
+    if (r.verdicts[k].holds) r.simulations.push_back(simulate_entry(p, spec.bound, r.table.entries[k], spec.simulation));
+  for (const auto& [label, rings] : spec.required)
+    for (int i = 1; i <= p.rings(); ++i) {
+      if (!rings.empty() && std::find(rings.begin(), rings.end(), i) == rings.end()) continue;
+      for (int j = 1; j <= p.sectors(); ++j) {
+        const CellIndex c{i, j};
+        if (!label_allowed(p, c, label)) {
+          if (!rings.empty())
+            throw DesignError(spec.file + ": required label " + to_string(label) + " in " + cell_name(c) +
+                              ": not allowed by the plant (alpha)");
+          continue;
+        }
+        const CellLabelEntry& e = r.table.at(c, label);
+        if (!e.feasible) throw DesignError(spec.file + ": required label infeasible: " + e.reason);
+        const auto it = std::find_if(r.simulations.begin(), r.simulations.end(),
+                                     [&](const SimulationCheck& s) { return s.cell == c && s.label == label; });
+        if (it == r.simulations.end() || !it->ok())
+          throw DesignError(spec.file + ": " + cell_name(c) + " " + to_string(label) + " fails the simulation check: " +
+                            (it == r.simulations.end() ? std::string("not simulated") : it->first_failure));
+      }
+    }
+  return r;
+}
+
+nlohmann::json to_json(const FormationReport& r) {
+  io::json j;
+  j["schema"] = "hfc.vertex_table/1";
+  j["spec"] = r.spec.file;
+  const PolarPartition& p = r.table.partition;
+  j["partition"] = {{"kind", "polar"}, {"R_m_m", p.horizon_radius()}, {"n_r", r.spec.n_r}, {"n_theta", r.spec.n_theta},
+                    {"count_convention", r.spec.convention == CountConvention::Cells ? "cells" : "curves"},
+                    {"rings", p.rings()}, {"sectors", p.sectors()}};
+  j["velocity_bound"] = {{"kind", r.spec.bound.kind == VelocityBound::Kind::Ball ? "ball" : "box"},
+                         {"v_max_m_s", r.spec.bound.v_max}};
+  j["solver"] = to_string(r.spec.options.solver);
+  io::json entries = io::json::array();
+  for (std::size_t k = 0; k < r.table.entries.size(); ++k) {
+    const CellLabelEntry& e = r.table.entries[k];
+    io::json u = io::json::array();
+    for (const auto& v : e.u) u.push_back({v.x(), v.y()});
+    io::json row = {{"ring", e.cell.ring}, {"sector", e.cell.sector}, {"label", to_string(e.label)},
+                    {"feasible", e.feasible}, {"holds", r.verdicts[k].holds}};
+    if (e.feasible) {
+      row["u_m_s"] = u;
+      row["vertex_margin"] = e.vertex_margin;
+      row["margin"] = e.margin;
+    } else {
+      row["reason"] = e.reason;
+    }
+    entries.push_back(row);
+  }
+  j["entries"] = entries;
+  std::map<std::string, std::tuple<int, int, double, double, int>> per_label;  // samples, passed, worst, sum mean, n
+  for (const auto& s : r.simulations) {
+    auto& [samples, passed, worst, mean_sum, n] = per_label[to_string(s.label)];
+    samples += s.samples;
+    passed += s.passed;
+    worst = std::max(worst, s.worst_exit_time_s);
+    mean_sum += s.mean_exit_time_s;
+    ++n;
+  }
+  io::json sims;
+  for (const auto& [label, v] : per_label) {
+    const auto& [samples, passed, worst, mean_sum, n] = v;
+    sims[label] = {{"cells", n}, {"samples", samples}, {"passed", passed}, {"worst_exit_time_s", worst},
+                   {"mean_exit_time_s", n ? mean_sum / n : 0.0}};
+  }
+  j["simulation_check"] = sims;
+  return j;
+}
+
+std::string to_text(const FormationReport& r) {
+  std::ostringstream o;
+  const PolarPartition& p = r.table.partition;
+  o << "hfc formation vertex table\n  partition: polar, R_m = " << p.horizon_radius() << " m, " << p.rings()
+    << " rings x " << p.sectors() << " sectors (n_r = " << r.spec.n_r << ", n_theta = " << r.spec.n_theta << ", counted as "
+    << (r.spec.convention == CountConvention::Cells ? "cells" : "curves") << ")\n  velocity bound: "
+    << (r.spec.bound.kind == VelocityBound::Kind::Ball ? "ball" : "box") << " v_max = " << r.spec.bound.v_max
+    << " m/s, solver " << to_string(r.spec.options.solver) << "\n";
+  for (ControlLabel l : kAllLabels) {
+    int n = 0, feasible = 0, sims_ok = 0, sims = 0;
+    double worst_margin = 1e300, worst_exit = 0;
+    for (std::size_t k = 0; k < r.table.entries.size(); ++k) {
+      const auto& e = r.table.entries[k];
+      if (e.label != l) continue;
+      ++n;
+      if (r.verdicts[k].holds) {
+        ++feasible;
+        worst_margin = std::min(worst_margin, r.verdicts[k].margin);
+      }
+    }
+    for (const auto& s : r.simulations)
+      if (s.label == l) {
+        ++sims;
+        sims_ok += s.ok();
+        worst_exit = std::max(worst_exit, s.worst_exit_time_s);
+      }
+    o << "  " << to_string(l) << ": " << feasible << "/" << n << " cells feasible and validated";
+    if (feasible) o << ", smallest margin " << worst_margin;
+    o << "; simulation " << sims_ok << "/" << sims << " cells pass";
+    if (exit_edge(l) && sims) o << ", worst exit time " << worst_exit << " s";
+    o << "\n";
+  }
+  return o.str();
+}
+
+}  // namespace hfc

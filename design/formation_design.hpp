@@ -1,0 +1,45 @@
+#pragma once
+// The formation-abstraction workflow (Chapter 4): read a formation spec, build
+// the optimised vertex-control table, validate it (Corollaries 2-3) and check it
+// in simulation, and report. Format: docs/formation.md.
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "analysis/formation_validator.hpp"
+#include "synthesis/formation/vertex_optimiser.hpp"
+
+namespace hfc {
+
+struct FormationSpec {
+  std::string file;
+  double R_m = 0;
+  int n_r = 0, n_theta = 0;
+  formation::CountConvention convention = formation::CountConvention::Cells;
+  formation::VelocityBound bound;
+  formation::VertexOptions options;
+  /// Labels the supervisor will command, with the rings they are needed in
+  /// (empty = every ring where the plant allows them). Each must be feasible.
+  std::vector<std::pair<formation::ControlLabel, std::vector<int>>> required;
+  formation::SimulationOptions simulation;
+};
+
+/// Throws DesignError naming the file and field (unknown label, R_m <= 0, n
+/// below its minimum, v_max <= 0, ...).
+FormationSpec load_formation_spec(const std::string& file);
+
+struct FormationReport {
+  FormationSpec spec;
+  formation::VertexTable table;
+  std::vector<formation::LabelVerdict> verdicts;
+  std::vector<formation::SimulationCheck> simulations;  ///< for every feasible entry
+};
+
+/// Throws DesignError naming the cell and label if a required label is infeasible
+/// or fails validation or simulation.
+FormationReport run_formation_design(const FormationSpec& spec);
+
+nlohmann::json to_json(const FormationReport& r);
+std::string to_text(const FormationReport& r);
+
+}  // namespace hfc
