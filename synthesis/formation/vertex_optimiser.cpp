@@ -11,7 +11,7 @@
 namespace hfc::formation {
 namespace {
 
-// A smooth problem both solvers read: variables z; velocity blocks (z[b], z[b+1])
+// A smooth problem both solvers read: variables z; velocity blocks z[b .. b+dim)
 // for b in `blocks`; objective f(z) = w'z + sum_b q_b |u_b|^2; sparse linear
 // constraints a_k'z + b_k <= 0; for a ball bound |u_b|^2 - v^2 <= 0 for every
 // block; variable bounds lo <= z <= hi. Many independent vertex problems can be
@@ -28,6 +28,7 @@ struct Linear {
 struct SmoothProblem {
   int n = 0;
   Eigen::VectorXd w, lo, hi, start;
+  int dim = 2;
   std::vector<int> blocks;
   std::vector<double> q;  // per block
   std::vector<Linear> linear;
@@ -35,7 +36,7 @@ struct SmoothProblem {
   double v = 1;
   int m() const { return static_cast<int>(linear.size() + (ball ? blocks.size() : 0)); }
   int nnz_jac() const {
-    int k = ball ? 2 * static_cast<int>(blocks.size()) : 0;
+    int k = ball ? dim * static_cast<int>(blocks.size()) : 0;
     for (const auto& l : linear) k += static_cast<int>(l.terms.size());
     return k;
   }
@@ -48,7 +49,7 @@ double objective(const SmoothProblem& P, const double* z, double* grad) {
     if (grad) grad[i] = P.w[i];
   }
   for (std::size_t k = 0; k < P.blocks.size(); ++k)
-    for (int i = P.blocks[k]; i < P.blocks[k] + 2; ++i) {
+    for (int i = P.blocks[k]; i < P.blocks[k] + P.dim; ++i) {
       f += P.q[k] * z[i] * z[i];
       if (grad) grad[i] += 2 * P.q[k] * z[i];
     }
@@ -62,10 +63,14 @@ void constraints(const SmoothProblem& P, const double* z, double* g) {
     for (const Term& t : P.linear[k].terms) g[k] += t.coef * z[t.index];
   }
   if (P.ball)
-    for (int b : P.blocks) g[k++] = z[b] * z[b] + z[b + 1] * z[b + 1] - P.v * P.v;
+    for (int b : P.blocks) {
+      g[k] = -P.v * P.v;
+      for (int i = 0; i < P.dim; ++i) g[k] += z[b + i] * z[b + i];
+      ++k;
+    }
 }
 
-// Jacobian entries in a fixed order: the linear terms, then two per ball.
+// Jacobian entries in a fixed order: the linear terms, then dim per ball.
 void jacobian(const SmoothProblem& P, const double* z, int* rows, int* cols, double* values) {
   int e = 0, k = 0;
   for (; k < static_cast<int>(P.linear.size()); ++k)
@@ -76,7 +81,7 @@ void jacobian(const SmoothProblem& P, const double* z, int* rows, int* cols, dou
     }
   if (P.ball)
     for (int b : P.blocks) {
-      for (int i = 0; i < 2; ++i) {
+      for (int i = 0; i < P.dim; ++i) {
         if (rows) rows[e] = k, cols[e] = b + i;
         if (values) values[e] = 2 * z[b + i];
         ++e;
@@ -137,7 +142,7 @@ class IpoptAdapter : public Ipopt::TNLP {
     n = P_.n;
     m = P_.m();
     nnz_jac = P_.nnz_jac();
-    nnz_h = 2 * static_cast<int>(P_.blocks.size());  // the Lagrangian's Hessian is diagonal in the u's
+    nnz_h = P_.dim * static_cast<int>(P_.blocks.size());  // the Lagrangian's Hessian is diagonal in the u's
     style = C_STYLE;
     return true;
   }
@@ -179,12 +184,13 @@ class IpoptAdapter : public Ipopt::TNLP {
               const Ipopt::Number* lambda, bool, Ipopt::Index, Ipopt::Index* rows, Ipopt::Index* cols,
               Ipopt::Number* values) override {
     const std::size_t nb = P_.blocks.size(), nl = P_.linear.size();
+    const int d = P_.dim;
     for (std::size_t k = 0; k < nb; ++k)
-      for (int i = 0; i < 2; ++i) {
+      for (int i = 0; i < d; ++i) {
         if (!values) {
-          rows[2 * k + i] = cols[2 * k + i] = P_.blocks[k] + i;
+          rows[d * k + i] = cols[d * k + i] = P_.blocks[k] + i;
         } else {
-          values[2 * k + i] = 2 * (obj_factor * P_.q[k] + (P_.ball ? lambda[nl + k] : 0.0));
+          values[d * k + i] = 2 * (obj_factor * P_.q[k] + (P_.ball ? lambda[nl + k] : 0.0));
         }
       }
     return true;
@@ -221,13 +227,16 @@ Eigen::VectorXd solve(const SmoothProblem& P, Solver s) { return s == Solver::Ip
 
 // Both solvers may end a hair outside U (within their constraint tolerance);
 // the vertex value must lie inside it, so project back.
-Eigen::Vector2d project_into(const VelocityBound& U, Eigen::Vector2d u) {
-  if (U.kind == VelocityBound::Kind::Ball) {
-    if (u.norm() > U.v_max) u *= U.v_max / u.norm();
+Eigen::VectorXd project_into(VelocityBound::Kind kind, double v_max, Eigen::VectorXd u) {
+  if (kind == VelocityBound::Kind::Ball) {
+    if (u.norm() > v_max) u *= v_max / u.norm();
   } else {
-    u = u.cwiseMax(-U.v_max).cwiseMin(U.v_max);
+    u = u.cwiseMax(-v_max).cwiseMin(v_max);
   }
   return u;
+}
+Eigen::Vector2d project_into(const VelocityBound& U, const Eigen::Vector2d& u) {
+  return project_into(U.kind, U.v_max, Eigen::VectorXd(u));
 }
 
 Eigen::Matrix2d rotation(double a) {
@@ -242,48 +251,59 @@ std::string to_string(Solver s) { return s == Solver::Ipopt ? "ipopt" : "nlopt";
 
 namespace {
 
-struct VertexTask {
-  const std::vector<VertexConstraint>* cs;
-  Eigen::Vector2d progress;
-  bool least_speed;
-};
+double linear_margin(const LinearVertexTask& t, const Eigen::VectorXd& u, VelocityBound::Kind kind, double v) {
+  const bool inside = kind == VelocityBound::Kind::Ball ? u.norm() <= v * (1 + 1e-9) : u.cwiseAbs().maxCoeff() <= v * (1 + 1e-9);
+  if (!inside) return -std::numeric_limits<double>::infinity();
+  double m = std::numeric_limits<double>::infinity();
+  for (const auto& c : t.c) m = std::min(m, -c.dot(u) / v);
+  return m;
+}
+
+}  // namespace
 
 // Stage 1 (max t subject to c_k'u + t v <= 0, u in U) and stage 2 (the
 // secondary objective keeping (1 - slack) of the margin) for many vertices,
 // stacked into one problem per stage.
-std::vector<VertexSolution> solve_tasks(const std::vector<VertexTask>& tasks, const VelocityBound& U,
-                                        const VertexOptions& o) {
+std::vector<LinearVertexResult> solve_linear_vertex_tasks(const std::vector<LinearVertexTask>& tasks,
+                                                          VelocityBound::Kind kind, double v, int dim,
+                                                          const VertexOptions& o) {
   // SLSQP's dense quasi-Newton steps grow with the cube of the size: NLopt
   // solves the vertices one by one; Ipopt (sparse) takes them stacked.
   if (o.solver == Solver::NLopt && tasks.size() > 1) {
-    std::vector<VertexSolution> out;
-    for (const VertexTask& t : tasks) out.push_back(solve_tasks({t}, U, o).front());
+    std::vector<LinearVertexResult> out;
+    for (const LinearVertexTask& t : tasks) out.push_back(solve_linear_vertex_tasks({t}, kind, v, dim, o).front());
     return out;
   }
-  const double v = U.v_max;
-  const int N = static_cast<int>(tasks.size());
+  const int N = static_cast<int>(tasks.size()), d = dim, s1 = dim + 1;
   SmoothProblem P;
-  P.n = 3 * N;
+  P.dim = d;
+  P.n = s1 * N;
   P.w = Eigen::VectorXd::Zero(P.n);
-  P.lo.resize(P.n);
-  P.hi.resize(P.n);
+  P.lo = Eigen::VectorXd::Constant(P.n, -v);
+  P.hi = Eigen::VectorXd::Constant(P.n, v);
   P.start = Eigen::VectorXd::Zero(P.n);
-  P.ball = U.kind == VelocityBound::Kind::Ball;
+  P.ball = kind == VelocityBound::Kind::Ball;
   P.v = v;
   for (int p = 0; p < N; ++p) {
-    const int b = 3 * p;
+    const int b = s1 * p;
     P.blocks.push_back(b);
     P.q.push_back(0.0);
-    P.w[b + 2] = -1;
-    P.lo.segment(b, 3) << -v, -v, -2;
-    P.hi.segment(b, 3) << v, v, 2;
-    P.start[b + 2] = -1;  // u = 0, t = -1 is feasible
-    for (const auto& k : *tasks[p].cs) P.linear.push_back({{{b, k.c.x()}, {b + 1, k.c.y()}, {b + 2, v}}, 0.0});
+    P.w[b + d] = -1;
+    P.lo[b + d] = -2;
+    P.hi[b + d] = 2;
+    P.start[b + d] = -1;  // u = 0, t = -1 is feasible
+    for (const auto& c : tasks[p].c) {
+      Linear l{{}, 0.0};
+      for (int i = 0; i < d; ++i) l.terms.push_back({b + i, c[i]});
+      l.terms.push_back({b + d, v});
+      P.linear.push_back(std::move(l));
+    }
   }
   const Eigen::VectorXd z = solve(P, o.solver);
-  std::vector<VertexSolution> out(N);
+  std::vector<LinearVertexResult> out(N);
   SmoothProblem Q;
-  Q.n = 2 * N;
+  Q.dim = d;
+  Q.n = d * N;
   Q.w = Eigen::VectorXd::Zero(Q.n);
   Q.lo = Eigen::VectorXd::Constant(Q.n, -v);
   Q.hi = Eigen::VectorXd::Constant(Q.n, v);
@@ -292,30 +312,61 @@ std::vector<VertexSolution> solve_tasks(const std::vector<VertexTask>& tasks, co
   Q.v = v;
   std::vector<double> t_min(N, 0.0);
   for (int p = 0; p < N; ++p) {
-    VertexSolution& s = out[p];
-    s.u = project_into(U, z.segment<2>(3 * p));
-    s.best_margin = vertex_margin(*tasks[p].cs, s.u, U);
-    const int b = 2 * p;
+    LinearVertexResult& s = out[p];
+    s.u = project_into(kind, v, z.segment(s1 * p, d));
+    s.best_margin = linear_margin(tasks[p], s.u, kind, v);
+    const int b = d * p;
     Q.blocks.push_back(b);
     // Start strictly inside: scaled by (1 - slack/2) the stage-1 point keeps
-    // margin above t_min and leaves the ball; SLSQP stalls when started on it.
-    Q.start.segment<2>(b) = (1 - 0.5 * o.secondary_slack) * s.u;
+    // its margin above t_min and leaves the ball, where SLSQP can stall.
+    Q.start.segment(b, d) = (1 - 0.5 * o.secondary_slack) * s.u;
     const bool go = s.best_margin > o.min_margin;
     t_min[p] = go ? (1 - o.secondary_slack) * s.best_margin : 0.0;
     Q.q.push_back(go && tasks[p].least_speed ? 1.0 : 0.0);
-    if (go && !tasks[p].least_speed) Q.w.segment<2>(b) = -tasks[p].progress;
+    if (go && !tasks[p].least_speed) Q.w.segment(b, d) = -tasks[p].progress;
     if (go)
-      for (const auto& k : *tasks[p].cs) Q.linear.push_back({{{b, k.c.x()}, {b + 1, k.c.y()}}, t_min[p] * v});
+      for (const auto& c : tasks[p].c) {
+        Linear l{{}, t_min[p] * v};
+        for (int i = 0; i < d; ++i) l.terms.push_back({b + i, c[i]});
+        Q.linear.push_back(std::move(l));
+      }
   }
   const Eigen::VectorXd y = solve(Q, o.solver);
   for (int p = 0; p < N; ++p) {
-    VertexSolution& s = out[p];
+    LinearVertexResult& s = out[p];
     if (s.best_margin > o.min_margin) {
-      const Eigen::Vector2d u2 = project_into(U, y.segment<2>(2 * p));
-      if (vertex_margin(*tasks[p].cs, u2, U) >= t_min[p] * (1 - 1e-6)) s.u = u2;  // else keep the stage-1 point
+      const Eigen::VectorXd u2 = project_into(kind, v, y.segment(d * p, d));
+      if (linear_margin(tasks[p], u2, kind, v) >= t_min[p] * (1 - 1e-6)) s.u = u2;  // else keep the stage-1 point
     }
-    s.margin = vertex_margin(*tasks[p].cs, s.u, U);
+    s.margin = linear_margin(tasks[p], s.u, kind, v);
     s.feasible = s.margin > o.min_margin;
+  }
+  return out;
+}
+
+namespace {
+
+struct VertexTask {
+  const std::vector<VertexConstraint>* cs;
+  Eigen::Vector2d progress;
+  bool least_speed;
+};
+
+std::vector<VertexSolution> solve_tasks(const std::vector<VertexTask>& tasks, const VelocityBound& U,
+                                        const VertexOptions& o) {
+  std::vector<LinearVertexTask> generic;
+  for (const VertexTask& t : tasks) {
+    LinearVertexTask g{{}, t.progress, t.least_speed};
+    for (const auto& k : *t.cs) g.c.push_back(k.c);
+    generic.push_back(std::move(g));
+  }
+  const auto r = solve_linear_vertex_tasks(generic, U.kind, U.v_max, 2, o);
+  std::vector<VertexSolution> out(r.size());
+  for (std::size_t p = 0; p < r.size(); ++p) {
+    out[p].u = r[p].u;
+    out[p].best_margin = r[p].best_margin;
+    out[p].margin = vertex_margin(*tasks[p].cs, out[p].u, U);
+    out[p].feasible = out[p].margin > o.min_margin;
   }
   return out;
 }

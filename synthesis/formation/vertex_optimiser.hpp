@@ -35,6 +35,23 @@ struct VertexSolution {
 VertexSolution optimise_vertex(const std::vector<VertexConstraint>& cs, const VelocityBound& U,
                                const Eigen::Vector2d& progress, bool least_speed, const VertexOptions& o);
 
+/// The solver core, in any dimension: for each task, stage 1 maximises the
+/// margin t subject to c_k'u + t v_max <= 0 and u in U; stage 2 spends up to
+/// secondary_slack of it on the secondary objective (least speed, or progress).
+struct LinearVertexTask {
+  std::vector<Eigen::VectorXd> c;  ///< strict inequalities c_k'u < 0
+  Eigen::VectorXd progress;
+  bool least_speed = false;
+};
+struct LinearVertexResult {
+  Eigen::VectorXd u;
+  double best_margin = 0, margin = 0;  ///< over the c_k
+  bool feasible = false;
+};
+std::vector<LinearVertexResult> solve_linear_vertex_tasks(const std::vector<LinearVertexTask>& tasks,
+                                                          VelocityBound::Kind kind, double v_max, int dim,
+                                                          const VertexOptions& o);
+
 /// Every cell and every label the plant allows there.
 VertexTable optimise_vertex_table(const PolarPartition& p, const VelocityBound& U, const VertexOptions& o);
 
