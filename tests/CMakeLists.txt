@@ -34,7 +34,8 @@ endif()
 
 hfc_test(test_formation
   formation/test_partition.cpp
-  formation/test_cell_controllers.cpp)
+  formation/test_cell_controllers.cpp
+  formation/test_spherical_controllers.cpp)
 target_link_libraries(test_formation PRIVATE hfc_formation)
 if(HFC_BUILD_BENCHMARKS)
   add_executable(bench_formation bench/bench_formation.cpp)

@@ -274,6 +274,18 @@ std::vector<LinearVertexResult> solve_linear_vertex_tasks(const std::vector<Line
     for (const LinearVertexTask& t : tasks) out.push_back(solve_linear_vertex_tasks({t}, kind, v, dim, o).front());
     return out;
   }
+  // Ipopt: stacked, but in chunks: its per-call set-up favours stacking, its
+  // linear algebra on tens of thousands of constraints does not.
+  constexpr std::size_t kChunk = 48;
+  if (tasks.size() > kChunk) {
+    std::vector<LinearVertexResult> out;
+    for (std::size_t a = 0; a < tasks.size(); a += kChunk) {
+      const std::vector<LinearVertexTask> part(tasks.begin() + a, tasks.begin() + std::min(tasks.size(), a + kChunk));
+      const auto r = solve_linear_vertex_tasks(part, kind, v, dim, o);
+      out.insert(out.end(), r.begin(), r.end());
+    }
+    return out;
+  }
   const int N = static_cast<int>(tasks.size()), d = dim, s1 = dim + 1;
   SmoothProblem P;
   P.dim = d;
@@ -434,6 +446,68 @@ VertexTable optimise_vertex_table(const PolarPartition& p, const VelocityBound& 
     e.feasible = e.reason.empty();
     t.entries.push_back(std::move(e));
   }
+  return t;
+}
+
+VertexTable3 optimise_vertex_table_3d(const SphericalPartition& p, const VelocityBound& U, const VertexOptions& o,
+                                      int facet_samples_per_axis) {
+  if (!(U.v_max > 0) || !std::isfinite(U.v_max)) throw std::invalid_argument("v_max must be a positive finite speed");
+  // As in 2-D: with a ball bound a cell is the rotation about the vertical of
+  // sector 1's, and rings >= 2 share their constraints; solve those once.
+  const bool symmetric = U.kind == VelocityBound::Kind::Ball;
+  std::vector<std::pair<SphericalCellIndex, Label3>> solved;
+  std::vector<CellConstraints3> constraints_of;
+  auto canonical = [&](const SphericalCellIndex& c) {
+    return symmetric ? SphericalCellIndex{std::min(c.ring, 2), 1, c.cone} : c;
+  };
+  for (int i = 1; i <= p.rings(); ++i)
+    for (int j = 1; j <= p.sectors(); ++j)
+      for (int k = 1; k <= p.cones(); ++k)
+        for (Label3 l : kAllLabels3) {
+          const SphericalCellIndex c{i, j, k};
+          if (!label_allowed(p, c, l)) continue;
+          const auto key = std::make_pair(canonical(c), l);
+          if (std::find(solved.begin(), solved.end(), key) == solved.end()) {
+            solved.push_back(key);
+            constraints_of.push_back(cell_constraints(p, key.first, l));
+          }
+        }
+  std::vector<LinearVertexTask> tasks;
+  for (std::size_t q = 0; q < solved.size(); ++q)
+    for (int m = 0; m < 8; ++m) {
+      LinearVertexTask t{{}, progress_direction(p, solved[q].first, solved[q].second), solved[q].second == Label3::C0};
+      for (const auto& f : constraints_of[q].at[m])
+        for (const auto& n : facet_samples(f, facet_samples_per_axis)) t.c.push_back(n);
+      tasks.push_back(std::move(t));
+    }
+  const auto sol = solve_linear_vertex_tasks(tasks, U.kind, U.v_max, 3, o);
+
+  VertexTable3 t{p, U, {}};
+  for (int i = 1; i <= p.rings(); ++i)
+    for (int j = 1; j <= p.sectors(); ++j)
+      for (int k = 1; k <= p.cones(); ++k)
+        for (Label3 l : kAllLabels3) {
+          const SphericalCellIndex c{i, j, k};
+          if (!label_allowed(p, c, l)) continue;
+          const auto key = std::make_pair(canonical(c), l);
+          const std::size_t q = std::find(solved.begin(), solved.end(), key) - solved.begin();
+          const double a = p.theta(j) - p.theta(key.first.sector);
+          Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+          R.topLeftCorner<2, 2>() = rotation(a);
+          const CellConstraints3 cc = cell_constraints(p, c, l);
+          CellLabelEntry3 e{c, l, {}, {}, std::numeric_limits<double>::infinity(), false, {}};
+          for (int m = 0; m < 8; ++m) {
+            e.u[m] = project_into(U.kind, U.v_max, Eigen::VectorXd(R * sol[8 * q + m].u));
+            e.vertex_margin[m] = vertex_margin(cc.at[m], e.u[m], U.kind, U.v_max);
+            e.margin = std::min(e.margin, e.vertex_margin[m]);
+            if (!(e.vertex_margin[m] > o.min_margin) && e.reason.empty())
+              e.reason = "R_{" + std::to_string(i) + "," + std::to_string(j) + "," + std::to_string(k) + "} " +
+                         to_string(l) + ": U_" + std::to_string(m) + " is empty (exact margin " +
+                         std::to_string(e.vertex_margin[m]) + ")";
+          }
+          e.feasible = e.reason.empty();
+          t.entries.push_back(std::move(e));
+        }
   return t;
 }
 

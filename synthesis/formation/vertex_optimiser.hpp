@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "synthesis/formation/cell_controllers.hpp"
+#include "synthesis/formation/spherical_controllers.hpp"
 
 namespace hfc::formation {
 
@@ -54,5 +55,17 @@ std::vector<LinearVertexResult> solve_linear_vertex_tasks(const std::vector<Line
 
 /// Every cell and every label the plant allows there.
 VertexTable optimise_vertex_table(const PolarPartition& p, const VelocityBound& U, const VertexOptions& o);
+
+/// The 3-D table: every cell of the spherical partition and every label the plant
+/// allows there. The optimiser sees each curved facet's normals on a grid of
+/// `facet_samples` points per swept coordinate; margins and feasibility are then
+/// the exact ones (facet_max).
+struct VertexTable3 {
+  SphericalPartition partition;
+  VelocityBound bound;
+  std::vector<CellLabelEntry3> entries;
+};
+VertexTable3 optimise_vertex_table_3d(const SphericalPartition& p, const VelocityBound& U, const VertexOptions& o,
+                                      int facet_samples = 5);
 
 }  // namespace hfc::formation

@@ -24,6 +24,22 @@ void BM_Table2D(benchmark::State& st, double R_m, int n_r, int n_theta, Solver s
   st.counters["min_margin"] = worst;
 }
 
+void BM_Table3D(benchmark::State& st, Solver solver) {
+  const SphericalPartition p(50, 15, 20, 10, CountConvention::Cells);
+  const VelocityBound U{VelocityBound::Kind::Ball, 1.0};
+  VertexOptions o;
+  o.solver = solver;
+  double worst = 0;
+  for (auto _ : st) {
+    const VertexTable3 t = optimise_vertex_table_3d(p, U, o);  // includes the exact validation of every entry
+    worst = 1e9;
+    for (const auto& e : t.entries)
+      if (e.feasible) worst = std::min(worst, e.margin);
+    benchmark::DoNotOptimize(t.entries.data());
+  }
+  st.counters["min_margin"] = worst;
+}
+
 }  // namespace hfc::formation
 
 int main(int argc, char** argv) {
@@ -35,6 +51,10 @@ int main(int argc, char** argv) {
       benchmark::RegisterBenchmark(name.c_str(), [=](benchmark::State& st) { BM_Table2D(st, R, nr, nt, s); })
           ->Unit(benchmark::kMillisecond);
     }
+  for (Solver s : {Solver::Ipopt, Solver::NLopt})
+    benchmark::RegisterBenchmark(("Table3D/R50_15x20x10/" + to_string(s)).c_str(),
+                                 [=](benchmark::State& st) { BM_Table3D(st, s); })
+        ->Unit(benchmark::kMillisecond);
   benchmark::Initialize(&argc, argv);
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();

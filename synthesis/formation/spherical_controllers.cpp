@@ -1,0 +1,177 @@
+#include "synthesis/formation/spherical_controllers.hpp"
+
+#include <cmath>
+#include <limits>
+
+namespace hfc::formation {
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+
+Eigen::Vector3d e_r(double th, double ph) { return {std::sin(ph) * std::cos(th), std::sin(ph) * std::sin(th), -std::cos(ph)}; }
+Eigen::Vector3d e_theta(double th) { return {-std::sin(th), std::cos(th), 0.0}; }
+Eigen::Vector3d e_phi(double th, double ph) { return {std::cos(ph) * std::cos(th), std::cos(ph) * std::sin(th), std::sin(ph)}; }
+
+bool angle_in(double x, double a, double b) {  // x in [a, b] modulo 2 pi
+  const double w = b - a;
+  double d = std::fmod(x - a, 2 * kPi);
+  if (d < 0) d += 2 * kPi;
+  return d <= w;
+}
+// max / min over theta in [a, b] of cos(theta - psi)
+double max_cos(double psi, double a, double b) {
+  return angle_in(psi, a, b) ? 1.0 : std::max(std::cos(a - psi), std::cos(b - psi));
+}
+double min_cos(double psi, double a, double b) {
+  return angle_in(psi + kPi, a, b) ? -1.0 : std::min(std::cos(a - psi), std::cos(b - psi));
+}
+
+double sign_of(const FacetCondition& f) {
+  const bool positive_facet = f.facet == Facet::RPlus || f.facet == Facet::ThetaPlus || f.facet == Facet::PhiPlus;
+  return (positive_facet ? 1.0 : -1.0) * (f.exit_condition ? -1.0 : 1.0);
+}
+
+std::array<int, 4> facet_vertices(Facet f) {
+  switch (f) {
+    case Facet::RPlus: return {1, 3, 5, 7};
+    case Facet::RMinus: return {0, 2, 4, 6};
+    case Facet::ThetaPlus: return {2, 3, 6, 7};
+    case Facet::ThetaMinus: return {0, 1, 4, 5};
+    case Facet::PhiPlus: return {4, 5, 6, 7};
+    default: return {0, 1, 2, 3};
+  }
+}
+
+std::optional<Facet> exit_facet(Label3 l) {
+  switch (l) {
+    case Label3::CrPlus: return Facet::RPlus;
+    case Label3::CrMinus: return Facet::RMinus;
+    case Label3::CthetaPlus: return Facet::ThetaPlus;
+    case Label3::CthetaMinus: return Facet::ThetaMinus;
+    case Label3::CphiPlus: return Facet::PhiPlus;
+    case Label3::CphiMinus: return Facet::PhiMinus;
+    default: return std::nullopt;
+  }
+}
+
+}  // namespace
+
+std::string to_string(Label3 l) {
+  switch (l) {
+    case Label3::C0: return "C0";
+    case Label3::CrPlus: return "Cr+";
+    case Label3::CrMinus: return "Cr-";
+    case Label3::CthetaPlus: return "Ctheta+";
+    case Label3::CthetaMinus: return "Ctheta-";
+    case Label3::CphiPlus: return "Cphi+";
+    default: return "Cphi-";
+  }
+}
+
+std::string to_string(Facet f) {
+  switch (f) {
+    case Facet::RPlus: return "F_r+";
+    case Facet::RMinus: return "F_r-";
+    case Facet::ThetaPlus: return "F_theta+";
+    case Facet::ThetaMinus: return "F_theta-";
+    case Facet::PhiPlus: return "F_phi+";
+    default: return "F_phi-";
+  }
+}
+
+bool label_allowed(const SphericalPartition& p, const SphericalCellIndex& c, Label3 l) {
+  if (l == Label3::CrMinus && c.ring == 1) return false;
+  if (l == Label3::CrPlus && c.ring == p.rings()) return false;
+  if (l == Label3::CphiMinus && c.cone == 1) return false;
+  if (l == Label3::CphiPlus && c.cone == p.cones()) return false;
+  return true;
+}
+
+double facet_max(const FacetCondition& f, const Eigen::Vector3d& u) {
+  const double s = sign_of(f);
+  const double uh = std::hypot(u.x(), u.y()), psi = std::atan2(u.y(), u.x());
+  switch (f.facet) {
+    case Facet::ThetaPlus:
+    case Facet::ThetaMinus: return s * e_theta(f.th_a).dot(u);
+    case Facet::PhiPlus:
+    case Facet::PhiMinus: {
+      // s e_phi(th, ph)'u = s cos(ph) |u_h| cos(th - psi) + s sin(ph) u_z
+      const double alpha = s * std::cos(f.ph_a) * uh;
+      const double c = alpha >= 0 ? max_cos(psi, f.th_a, f.th_b) : min_cos(psi, f.th_a, f.th_b);
+      return alpha * c + s * std::sin(f.ph_a) * u.z();
+    }
+    default: {
+      // s e_r'u = s sin(ph) |u_h| cos(th - psi) - s cos(ph) u_z; sin(ph) >= 0.
+      const double c = s >= 0 ? max_cos(psi, f.th_a, f.th_b) : min_cos(psi, f.th_a, f.th_b);
+      const double P = s * uh * c, Q = -s * u.z();  // maximise P sin(ph) + Q cos(ph) over [ph_a, ph_b]
+      double best = std::max(P * std::sin(f.ph_a) + Q * std::cos(f.ph_a), P * std::sin(f.ph_b) + Q * std::cos(f.ph_b));
+      const double star = std::atan2(P, Q);  // P sin + Q cos = rho cos(ph - star)
+      if ((star >= f.ph_a && star <= f.ph_b) || (star + 2 * kPi >= f.ph_a && star + 2 * kPi <= f.ph_b))
+        best = std::hypot(P, Q);
+      return best;
+    }
+  }
+}
+
+std::vector<Eigen::Vector3d> facet_samples(const FacetCondition& f, int per_axis) {
+  const double s = sign_of(f);
+  std::vector<Eigen::Vector3d> out;
+  auto at = [&](double a, double b, int k) { return per_axis == 1 ? 0.5 * (a + b) : a + (b - a) * k / (per_axis - 1); };
+  switch (f.facet) {
+    case Facet::ThetaPlus:
+    case Facet::ThetaMinus: out.push_back(s * e_theta(f.th_a)); break;
+    case Facet::PhiPlus:
+    case Facet::PhiMinus:
+      for (int k = 0; k < per_axis; ++k) out.push_back(s * e_phi(at(f.th_a, f.th_b, k), f.ph_a));
+      break;
+    default:
+      for (int k = 0; k < per_axis; ++k)
+        for (int q = 0; q < per_axis; ++q) out.push_back(s * e_r(at(f.th_a, f.th_b, k), at(f.ph_a, f.ph_b, q)));
+  }
+  return out;
+}
+
+CellConstraints3 cell_constraints(const SphericalPartition& p, const SphericalCellIndex& c, Label3 l) {
+  CellConstraints3 out{c, l, {}};
+  const double ta = p.theta(c.sector), tb = p.theta(c.sector + 1), pa = p.phi(c.cone), pb = p.phi(c.cone + 1);
+  const std::optional<Facet> exit = exit_facet(l);
+  for (Facet f : {Facet::RPlus, Facet::RMinus, Facet::ThetaPlus, Facet::ThetaMinus, Facet::PhiPlus, Facet::PhiMinus}) {
+    if (f == Facet::RMinus && p.r(c.ring) == 0.0) continue;
+    if (f == Facet::PhiMinus && pa == 0.0) continue;
+    if (f == Facet::PhiPlus && c.cone == p.cones()) continue;
+    FacetCondition fc{f, exit && *exit == f, ta, tb, pa, pb};
+    if (f == Facet::ThetaPlus) fc.th_a = tb;
+    if (f == Facet::PhiPlus) fc.ph_a = pb;
+    if (fc.exit_condition) {
+      for (int m = 0; m < 8; ++m) out.at[m].push_back(fc);
+    } else {
+      for (int m : facet_vertices(f)) out.at[m].push_back(fc);
+    }
+  }
+  return out;
+}
+
+double vertex_margin(const std::vector<FacetCondition>& cs, const Eigen::Vector3d& u, VelocityBound::Kind kind,
+                     double v_max) {
+  const bool inside = kind == VelocityBound::Kind::Ball ? u.norm() <= v_max * (1 + 1e-9)
+                                                        : u.cwiseAbs().maxCoeff() <= v_max * (1 + 1e-9);
+  if (!inside) return -std::numeric_limits<double>::infinity();
+  double m = std::numeric_limits<double>::infinity();
+  for (const auto& f : cs) m = std::min(m, -facet_max(f, u) / v_max);
+  return m;
+}
+
+Eigen::Vector3d progress_direction(const SphericalPartition& p, const SphericalCellIndex& c, Label3 l) {
+  const double th = p.theta(c.sector) + 0.5 * (p.theta(c.sector + 1) - p.theta(c.sector));
+  const double ph = 0.5 * (p.phi(c.cone) + p.phi(c.cone + 1));
+  switch (l) {
+    case Label3::CrPlus: return e_r(th, ph);
+    case Label3::CrMinus: return -e_r(th, ph);
+    case Label3::CthetaPlus: return e_theta(p.theta(c.sector + 1));
+    case Label3::CthetaMinus: return -e_theta(p.theta(c.sector));
+    case Label3::CphiPlus: return e_phi(th, p.phi(c.cone + 1));
+    case Label3::CphiMinus: return -e_phi(th, p.phi(c.cone));
+    default: return Eigen::Vector3d::Zero();
+  }
+}
+
+}  // namespace hfc::formation
