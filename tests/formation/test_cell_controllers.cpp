@@ -8,6 +8,7 @@
 #include <random>
 
 #include "analysis/formation_validator.hpp"
+#include "formation/thesis_closed_forms.hpp"
 #include "synthesis/formation/vertex_optimiser.hpp"
 
 namespace hfc::formation {
@@ -149,16 +150,7 @@ TEST_P(ThesisConfigurations, EverySupervisorLabelIsFeasibleValidatedAndSimulates
 
 INSTANTIATE_TEST_SUITE_P(Thesis, ThesisConfigurations, ::testing::Values(Config{20, 5, 13}, Config{50, 10, 20}));
 
-// Section 4.5's closed-form C0 vertex values (unit speed).
-CellLabelEntry thesis_c0(const PolarPartition& p, const CellIndex& c) {
-  const double a = p.theta(c.sector), b = p.theta(c.sector + 1), d = b - a;
-  CellLabelEntry e{c, ControlLabel::C0, {}, {}, 0, true, {}};
-  e.u[0] = polar_vec(1, kPi / 2 + a - 0.1 * d);
-  e.u[1] = polar_vec(1, kPi / 2 + b + 0.1 * d);
-  e.u[2] = polar_vec(1, 3 * kPi / 2 + b + 0.1 * d);
-  e.u[3] = polar_vec(1, 3 * kPi / 2 + a - 0.1 * d);
-  return e;
-}
+CellLabelEntry thesis_c0(const PolarPartition& p, const CellIndex& c) { return thesis::section_4_5_c0(p, c); }
 
 TEST(ThesisClosedForms, C0OfSection45HoldsAndTheOptimiserDoesAtLeastAsWell) {
   const PolarPartition p(20, 5, 13, CountConvention::Cells);
@@ -172,13 +164,41 @@ TEST(ThesisClosedForms, C0OfSection45HoldsAndTheOptimiserDoesAtLeastAsWell) {
       EXPECT_TRUE(theirs.holds) << theirs.reason;
       EXPECT_NEAR(theirs.margin, std::sin(0.1 * p.sector_width()), 1e-9);
       const LabelVerdict ours = validate_entry(p, U, t.at({i, j}, ControlLabel::C0));
-      // The optimiser spends up to 10 % of its best margin on the secondary objective.
-      double best = std::numeric_limits<double>::infinity();
-      for (double m : t.at({i, j}, ControlLabel::C0).vertex_margin) best = std::min(best, m);
       EXPECT_GE(ours.margin, theirs.margin) << "R_{" << i << "," << j << "}";
-      EXPECT_DOUBLE_EQ(ours.margin, best);
+      EXPECT_DOUBLE_EQ(ours.margin, t.at({i, j}, ControlLabel::C0).margin);
     }
 }
+
+class Section5212 : public ::testing::TestWithParam<Config> {};
+
+// Section 5.2.1.2's closed forms for all five labels: measured, they hold in
+// every cell of both thesis partitions and pass the simulation check. The
+// optimiser without a secondary objective is at least as robust everywhere
+// (with the default 10 % slack it trades up to 10 % of its margin for progress,
+// and may then fall below a closed form that is near the optimum).
+TEST_P(Section5212, ClosedFormsHoldAndTheOptimiserIsAtLeastAsRobust) {
+  const Config cfg = GetParam();
+  const PolarPartition p(cfg.R_m, cfg.n_r, cfg.n_theta, CountConvention::Cells);
+  const VelocityBound U{VelocityBound::Kind::Ball, 1.0};
+  VertexOptions pure;
+  pure.secondary_slack = 0;
+  const VertexTable t = optimise_vertex_table(p, U, pure);
+  for (const CellLabelEntry& ours : t.entries) {
+    const CellLabelEntry theirs = thesis::section_5_2_1_2(p, ours.cell, ours.label);
+    const LabelVerdict v = validate_entry(p, U, theirs);
+    ASSERT_TRUE(v.holds) << v.reason;
+    EXPECT_GE(ours.margin, v.margin - 1e-7) << "R_{" << ours.cell.ring << "," << ours.cell.sector << "} "
+                                            << to_string(ours.label);
+    if (ours.cell.sector == 1) {  // the rest are rotations of these
+      SimulationOptions so;
+      so.samples_per_axis = 4;
+      so.dt_s = 0.1;
+      EXPECT_TRUE(simulate_entry(p, U, theirs, so).ok());
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Thesis, Section5212, ::testing::Values(Config{20, 5, 13}, Config{50, 10, 20}));
 
 TEST(ThesisClosedForms, ValidatorNamesTheBrokenCondition) {
   const PolarPartition p(20, 5, 13, CountConvention::Cells);
