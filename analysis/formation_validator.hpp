@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "synthesis/formation/cell_controllers.hpp"
+#include "synthesis/formation/spherical_controllers.hpp"
 
 namespace hfc::formation {
 
@@ -44,5 +45,20 @@ struct SimulationCheck {
 
 SimulationCheck simulate_entry(const PolarPartition& p, const VelocityBound& U, const CellLabelEntry& e,
                                const SimulationOptions& o = {});
+
+/// The 3-D simulation check (Theorem 5 interpolation): from samples_per_axis^3
+/// interior points, C0 stays and exit labels leave through the intended facet,
+/// away from its edges, in finite time.
+struct SimulationCheck3 {
+  SphericalCellIndex cell;
+  Label3 label;
+  int samples = 0, passed = 0;
+  double worst_exit_time_s = 0, mean_exit_time_s = 0;
+  std::string first_failure;
+  bool ok() const { return samples > 0 && passed == samples; }
+};
+
+SimulationCheck3 simulate_entry_3d(const SphericalPartition& p, const VelocityBound& U, const CellLabelEntry3& e,
+                                   const SimulationOptions& o = {});
 
 }  // namespace hfc::formation

@@ -112,7 +112,20 @@ CellConstraints cell_constraints(const PolarPartition& p, const CellIndex& c, Co
         for (int k = 0; k < ends; ++k) out.at[m].push_back({normals[k], e, false});
     }
   }
+  // Remark 3: in ring 1, v0 and v2 are the same point (the centre). A field of
+  // x must take one value there, so both vertices get the union of their
+  // conditions (and the optimiser gives them the same value).
+  for (const auto& group : coincident_vertices(p, c)) {
+    std::vector<VertexConstraint> all;
+    for (int m : group) all.insert(all.end(), out.at[m].begin(), out.at[m].end());
+    for (int m : group) out.at[m] = all;
+  }
   return out;
+}
+
+std::vector<std::vector<int>> coincident_vertices(const PolarPartition& p, const CellIndex& c) {
+  if (p.r(c.ring) == 0.0) return {{0, 2}};
+  return {};
 }
 
 double vertex_margin(const std::vector<VertexConstraint>& cs, const Eigen::Vector2d& u, const VelocityBound& U) {

@@ -57,7 +57,11 @@ struct CellConstraints {
   std::string infeasible_reason;                    ///< non-empty if geometry alone rules the label out
 };
 
-/// The inequalities of Corollary 2 (C0) or 3 (C_q^s) for a cell.
+/// Groups of vertex indices that are one point (ring 1: v0 = v2 at the centre).
+std::vector<std::vector<int>> coincident_vertices(const PolarPartition& p, const CellIndex& c);
+
+/// The inequalities of Corollary 2 (C0) or 3 (C_q^s) for a cell. Coincident
+/// vertices carry the union of their conditions.
 CellConstraints cell_constraints(const PolarPartition& p, const CellIndex& c, ControlLabel l);
 
 /// The smallest slack min_k(-c_k'u) / v_max over a vertex's inequalities: the

@@ -147,7 +147,35 @@ CellConstraints3 cell_constraints(const SphericalPartition& p, const SphericalCe
       for (int m : facet_vertices(f)) out.at[m].push_back(fc);
     }
   }
+  // Vertices that are one point (the centre, or on the polar axis) get the
+  // union of their conditions, so that one value can serve them all.
+  for (const auto& group : coincident_vertices(p, c)) {
+    std::vector<FacetCondition> all;
+    for (int m : group) all.insert(all.end(), out.at[m].begin(), out.at[m].end());
+    for (int m : group) out.at[m] = all;
+  }
   return out;
+}
+
+std::vector<std::vector<int>> coincident_vertices(const SphericalPartition& p, const SphericalCellIndex& c) {
+  // Union-find over the 8 vertices: m ~ m' when they are the same point.
+  std::array<int, 8> root{0, 1, 2, 3, 4, 5, 6, 7};
+  const auto find = [&](int m) {
+    while (root[m] != m) m = root[m];
+    return m;
+  };
+  for (int a = 0; a < 8; ++a)
+    for (int b = a + 1; b < 8; ++b)
+      if ((p.vertex(c, a) - p.vertex(c, b)).norm() <= 1e-9 * p.horizon_radius()) root[find(b)] = find(a);
+  std::vector<std::vector<int>> groups;
+  for (int m = 0; m < 8; ++m) {
+    if (find(m) != m) continue;
+    std::vector<int> g;
+    for (int q = 0; q < 8; ++q)
+      if (find(q) == m) g.push_back(q);
+    if (g.size() > 1) groups.push_back(g);
+  }
+  return groups;
 }
 
 double vertex_margin(const std::vector<FacetCondition>& cs, const Eigen::Vector3d& u, VelocityBound::Kind kind,

@@ -56,6 +56,10 @@ struct CellConstraints3 {
   Label3 label;
   std::array<std::vector<FacetCondition>, 8> at;  ///< per vertex v_m, m = (m_phi m_theta m_r)_2
 };
+/// Groups of vertices that are one point: in ring 1 those at the centre, in the
+/// top and bottom cones those on the polar axis.
+std::vector<std::vector<int>> coincident_vertices(const SphericalPartition& p, const SphericalCellIndex& c);
+/// Conditions per vertex; coincident vertices carry the union of their conditions.
 CellConstraints3 cell_constraints(const SphericalPartition& p, const SphericalCellIndex& c, Label3 l);
 
 /// Exact margin: min over conditions of -facet_max / v_max; -inf outside the ball/box.

@@ -159,8 +159,16 @@ TEST(ThesisClosedForms, C0OfSection45HoldsAndTheOptimiserDoesAtLeastAsWell) {
   for (int i = 1; i <= p.rings(); ++i)
     for (int j = 1; j <= p.sectors(); ++j) {
       const LabelVerdict theirs = validate_entry(p, U, thesis_c0(p, {i, j}));
-      // Measured: the thesis's circulating C0 field satisfies Corollary 2 in every
-      // cell, with a margin of sin(0.1 dtheta) = 0.048 set by its outer-arc vertices.
+      if (i == 1) {
+        // Measured: in ring 1 the two centre vertices v0 = v2 get different
+        // values, and v0's points out across the other radial edge: the field
+        // is two-valued at the centre (Remark 3), so Corollary 2 fails there.
+        EXPECT_FALSE(theirs.holds);
+        EXPECT_NE(theirs.reason.find("R_{1," + std::to_string(j) + "} C0: at v0"), std::string::npos) << theirs.reason;
+        continue;
+      }
+      // Measured: elsewhere the thesis's circulating C0 field satisfies Corollary 2,
+      // with a margin of sin(0.1 dtheta) = 0.048 set by its outer-arc vertices.
       EXPECT_TRUE(theirs.holds) << theirs.reason;
       EXPECT_NEAR(theirs.margin, std::sin(0.1 * p.sector_width()), 1e-9);
       const LabelVerdict ours = validate_entry(p, U, t.at({i, j}, ControlLabel::C0));
@@ -172,7 +180,9 @@ TEST(ThesisClosedForms, C0OfSection45HoldsAndTheOptimiserDoesAtLeastAsWell) {
 class Section5212 : public ::testing::TestWithParam<Config> {};
 
 // Section 5.2.1.2's closed forms for all five labels: measured, they hold in
-// every cell of both thesis partitions and pass the simulation check. The
+// every cell outside ring 1 of both thesis partitions and pass the simulation
+// check; in ring 1 they give the centre two values (v0 != v2), which the
+// validator rejects. The
 // optimiser without a secondary objective is at least as robust everywhere
 // (with the default 10 % slack it trades up to 10 % of its margin for progress,
 // and may then fall below a closed form that is near the optimum).
@@ -186,6 +196,10 @@ TEST_P(Section5212, ClosedFormsHoldAndTheOptimiserIsAtLeastAsRobust) {
   for (const CellLabelEntry& ours : t.entries) {
     const CellLabelEntry theirs = thesis::section_5_2_1_2(p, ours.cell, ours.label);
     const LabelVerdict v = validate_entry(p, U, theirs);
+    if (ours.cell.ring == 1) {
+      EXPECT_FALSE(v.holds);
+      continue;
+    }
     ASSERT_TRUE(v.holds) << v.reason;
     EXPECT_GE(ours.margin, v.margin - 1e-7) << "R_{" << ours.cell.ring << "," << ours.cell.sector << "} "
                                             << to_string(ours.label);

@@ -4,6 +4,7 @@
 
 #include <random>
 
+#include "analysis/formation_validator.hpp"
 #include "synthesis/formation/spherical_controllers.hpp"
 #include "synthesis/formation/vertex_optimiser.hpp"
 
@@ -68,6 +69,23 @@ TEST(SphericalControllers, ThesisConfigurationIsFeasibleWithExactMargins) {
         EXPECT_NEAR(e.vertex_margin[m], t2.entries[q].vertex_margin[m], 1e-5) << e.reason;
   }
   EXPECT_EQ(used, 20 * 10 * (1 + 14 + 15));
+
+  // The simulation check on sector 1 (the other sectors are its rotations about
+  // the vertical, exactly, for the ball bound), every ring and cone, for the
+  // supervisor's labels.
+  SimulationOptions so;
+  so.samples_per_axis = 3;
+  so.dt_s = 0.1;
+  int simulated = 0;
+  for (const CellLabelEntry3& e : t.entries) {
+    if (e.cell.sector != 1) continue;
+    if (!((e.label == Label3::C0 && e.cell.ring == 1) || e.label == Label3::CrMinus || e.label == Label3::CthetaPlus))
+      continue;
+    const SimulationCheck3 s = simulate_entry_3d(p, U, e, so);
+    EXPECT_TRUE(s.ok()) << s.first_failure;
+    ++simulated;
+  }
+  EXPECT_EQ(simulated, 10 * (1 + 14 + 15));
 }
 
 }  // namespace
