@@ -33,15 +33,20 @@ FormationSpec load_formation_spec(const std::string& file) {
   s.file = file;
   const io::Where pw = root / "partition";
   const io::json& p = io::member(j, root, "partition");
-  io::only_keys(p, pw, {"kind", "R_m_m", "n_r", "n_theta", "count_convention"});
-  if (io::string(io::member(p, pw, "kind"), pw / "kind") != "polar")
-    (pw / "kind").fail("only \"polar\" partitions are designed by this build (spherical: partition and labels only)");
+  io::only_keys(p, pw, {"kind", "R_m_m", "n_r", "n_theta", "n_phi", "count_convention"});
+  const std::string pkind = io::string(io::member(p, pw, "kind"), pw / "kind");
+  if (pkind != "polar" && pkind != "spherical") (pw / "kind").fail("must be \"polar\" or \"spherical\"");
+  s.spherical = pkind == "spherical";
   s.R_m = io::number(io::member(p, pw, "R_m_m"), pw / "R_m_m");
   s.n_r = integer(io::member(p, pw, "n_r"), pw / "n_r");
   s.n_theta = integer(io::member(p, pw, "n_theta"), pw / "n_theta");
+  if (s.spherical) s.n_phi = integer(io::member(p, pw, "n_phi"), pw / "n_phi");
   try {
     s.convention = parse_count_convention(io::string(io::member(p, pw, "count_convention"), pw / "count_convention"));
-    PolarPartition(s.R_m, s.n_r, s.n_theta, s.convention);  // validates
+    if (s.spherical)
+      SphericalPartition(s.R_m, s.n_r, s.n_theta, s.n_phi, s.convention);  // validates
+    else
+      PolarPartition(s.R_m, s.n_r, s.n_theta, s.convention);
   } catch (const std::invalid_argument& e) {
     pw.fail(e.what());
   }
@@ -64,14 +69,17 @@ FormationSpec load_formation_spec(const std::string& file) {
   for (std::size_t k = 0; k < req.size(); ++k) {
     io::only_keys(req[k], rw / k, {"label", "rings"});
     const std::string name = io::string(io::member(req[k], rw / k, "label"), rw / k / "label");
-    const auto l = parse_label(name);
-    if (!l) (rw / k / "label").fail("unknown label \"" + name + "\" (known: C0, Cr+, Cr-, Ctheta+, Ctheta-)");
+    bool known = parse_label(name).has_value();
+    for (Label3 l : kAllLabels3) known = known || (s.spherical && to_string(l) == name);
+    if (!known)
+      (rw / k / "label").fail("unknown label \"" + name + "\" (known: C0, Cr+, Cr-, Ctheta+, Ctheta-" +
+                              std::string(s.spherical ? ", Cphi+, Cphi-" : "") + ")");
     std::vector<int> rings;
     if (req[k].contains("rings")) {
       const Eigen::VectorXd r = io::vector(req[k]["rings"], rw / k / "rings");
       for (Eigen::Index q = 0; q < r.size(); ++q) rings.push_back(static_cast<int>(r[q]));
     }
-    s.required.emplace_back(*l, rings);
+    s.required.emplace_back(name, rings);
   }
   const io::Where sw = root / "simulation";
   const io::json& sim = io::member(j, root, "simulation");
@@ -82,49 +90,135 @@ FormationSpec load_formation_spec(const std::string& file) {
   return s;
 }
 
+namespace {
+
+void run_3d(const FormationSpec& spec, FormationReport& r) {
+  const SphericalPartition p(spec.R_m, spec.n_r, spec.n_theta, spec.n_phi, spec.convention);
+  r.table3 = optimise_vertex_table_3d(p, spec.bound, spec.options);
+  for (const auto& e : r.table3->entries)
+    if (e.feasible && e.cell.sector == 1) r.simulations3.push_back(simulate_entry_3d(p, spec.bound, e, spec.simulation));
+  for (const auto& [name, rings] : spec.required)
+    for (const auto& e : r.table3->entries) {
+      if (to_string(e.label) != name) continue;
+      if (!rings.empty() && std::find(rings.begin(), rings.end(), e.cell.ring) == rings.end()) continue;
+      if (!e.feasible) throw DesignError(spec.file + ": required label infeasible: " + e.reason);
+      for (const auto& s : r.simulations3)
+        if (s.cell == e.cell && s.label == e.label && !s.ok())
+          throw DesignError(spec.file + ": fails the simulation check: " + s.first_failure);
+    }
+}
+
+}  // namespace
+
 FormationReport run_formation_design(const FormationSpec& spec) {
+  FormationReport r{spec, std::nullopt, {}, {}, std::nullopt, {}};
+  if (spec.spherical) {
+    run_3d(spec, r);
+    return r;
+  }
   const PolarPartition p(spec.R_m, spec.n_r, spec.n_theta, spec.convention);
-  FormationReport r{spec, optimise_vertex_table(p, spec.bound, spec.options), {}, {}};
-  r.verdicts = validate_vertex_table(r.table);
-  for (std::size_t k = 0; k < r.table.entries.size(); ++k)
-    if (r.verdicts[k].holds) r.simulations.push_back(simulate_entry(p, spec.bound, r.table.entries[k], spec.simulation));
-  for (const auto& [label, rings] : spec.required)
+  r.table = optimise_vertex_table(p, spec.bound, spec.options);
+  r.verdicts = validate_vertex_table(*r.table);
+  for (std::size_t k = 0; k < r.table->entries.size(); ++k)
+    if (r.verdicts[k].holds) r.simulations.push_back(simulate_entry(p, spec.bound, r.table->entries[k], spec.simulation));
+  for (const auto& [name, rings] : spec.required) {
+    const auto label = parse_label(name);
     for (int i = 1; i <= p.rings(); ++i) {
       if (!rings.empty() && std::find(rings.begin(), rings.end(), i) == rings.end()) continue;
       for (int j = 1; j <= p.sectors(); ++j) {
         const CellIndex c{i, j};
-        if (!label_allowed(p, c, label)) {
+        if (!label_allowed(p, c, *label)) {
           if (!rings.empty())
-            throw DesignError(spec.file + ": required label " + to_string(label) + " in " + cell_name(c) +
+            throw DesignError(spec.file + ": required label " + name + " in " + cell_name(c) +
                               ": not allowed by the plant (alpha)");
           continue;
         }
-        const CellLabelEntry& e = r.table.at(c, label);
+        const CellLabelEntry& e = r.table->at(c, *label);
         if (!e.feasible) throw DesignError(spec.file + ": required label infeasible: " + e.reason);
         const auto it = std::find_if(r.simulations.begin(), r.simulations.end(),
-                                     [&](const SimulationCheck& s) { return s.cell == c && s.label == label; });
+                                     [&](const SimulationCheck& s) { return s.cell == c && s.label == *label; });
         if (it == r.simulations.end() || !it->ok())
-          throw DesignError(spec.file + ": " + cell_name(c) + " " + to_string(label) + " fails the simulation check: " +
+          throw DesignError(spec.file + ": " + cell_name(c) + " " + name + " fails the simulation check: " +
                             (it == r.simulations.end() ? std::string("not simulated") : it->first_failure));
       }
     }
+  }
   return r;
 }
 
-nlohmann::json to_json(const FormationReport& r) {
+namespace {
+
+template <class Check>
+io::json simulation_summary(const std::vector<Check>& checks) {
+  std::map<std::string, std::tuple<int, int, double, double, int>> per_label;  // samples, passed, worst, sum mean, n
+  for (const auto& s : checks) {
+    auto& [samples, passed, worst, mean_sum, n] = per_label[to_string(s.label)];
+    samples += s.samples;
+    passed += s.passed;
+    worst = std::max(worst, s.worst_exit_time_s);
+    mean_sum += s.mean_exit_time_s;
+    ++n;
+  }
+  io::json sims = io::json::object();
+  for (const auto& [label, v] : per_label) {
+    const auto& [samples, passed, worst, mean_sum, n] = v;
+    sims[label] = {{"cells", n}, {"samples", samples}, {"passed", passed}, {"worst_exit_time_s", worst},
+                   {"mean_exit_time_s", n ? mean_sum / n : 0.0}};
+  }
+  return sims;
+}
+
+io::json bound_json(const FormationSpec& s) {
+  return {{"kind", s.bound.kind == VelocityBound::Kind::Ball ? "ball" : "box"}, {"v_max_m_s", s.bound.v_max}};
+}
+
+io::json to_json_3d(const FormationReport& r) {
   io::json j;
   j["schema"] = "hfc.vertex_table/1";
   j["spec"] = r.spec.file;
-  const PolarPartition& p = r.table.partition;
+  const SphericalPartition& p = r.table3->partition;
+  j["partition"] = {{"kind", "spherical"}, {"R_m_m", p.horizon_radius()}, {"n_r", r.spec.n_r},
+                    {"n_theta", r.spec.n_theta}, {"n_phi", r.spec.n_phi},
+                    {"count_convention", r.spec.convention == CountConvention::Cells ? "cells" : "curves"},
+                    {"rings", p.rings()}, {"sectors", p.sectors()}, {"cones", p.cones()}};
+  j["velocity_bound"] = bound_json(r.spec);
+  j["solver"] = to_string(r.spec.options.solver);
+  io::json entries = io::json::array();
+  for (const auto& e : r.table3->entries) {
+    io::json row = {{"ring", e.cell.ring}, {"sector", e.cell.sector}, {"cone", e.cell.cone},
+                    {"label", to_string(e.label)}, {"feasible", e.feasible}};
+    if (e.feasible) {
+      io::json u = io::json::array();
+      for (const auto& v : e.u) u.push_back({v.x(), v.y(), v.z()});
+      row["u_m_s"] = u;
+      row["vertex_margin"] = e.vertex_margin;
+      row["margin"] = e.margin;
+    } else {
+      row["reason"] = e.reason;
+    }
+    entries.push_back(row);
+  }
+  j["entries"] = entries;
+  j["simulation_check"] = simulation_summary(r.simulations3);
+  return j;
+}
+
+}  // namespace
+
+nlohmann::json to_json(const FormationReport& r) {
+  if (r.table3) return to_json_3d(r);
+  io::json j;
+  j["schema"] = "hfc.vertex_table/1";
+  j["spec"] = r.spec.file;
+  const PolarPartition& p = r.table->partition;
   j["partition"] = {{"kind", "polar"}, {"R_m_m", p.horizon_radius()}, {"n_r", r.spec.n_r}, {"n_theta", r.spec.n_theta},
                     {"count_convention", r.spec.convention == CountConvention::Cells ? "cells" : "curves"},
                     {"rings", p.rings()}, {"sectors", p.sectors()}};
-  j["velocity_bound"] = {{"kind", r.spec.bound.kind == VelocityBound::Kind::Ball ? "ball" : "box"},
-                         {"v_max_m_s", r.spec.bound.v_max}};
+  j["velocity_bound"] = bound_json(r.spec);
   j["solver"] = to_string(r.spec.options.solver);
   io::json entries = io::json::array();
-  for (std::size_t k = 0; k < r.table.entries.size(); ++k) {
-    const CellLabelEntry& e = r.table.entries[k];
+  for (std::size_t k = 0; k < r.table->entries.size(); ++k) {
+    const CellLabelEntry& e = r.table->entries[k];
     io::json u = io::json::array();
     for (const auto& v : e.u) u.push_back({v.x(), v.y()});
     io::json row = {{"ring", e.cell.ring}, {"sector", e.cell.sector}, {"label", to_string(e.label)},
@@ -139,28 +233,33 @@ nlohmann::json to_json(const FormationReport& r) {
     entries.push_back(row);
   }
   j["entries"] = entries;
-  std::map<std::string, std::tuple<int, int, double, double, int>> per_label;  // samples, passed, worst, sum mean, n
-  for (const auto& s : r.simulations) {
-    auto& [samples, passed, worst, mean_sum, n] = per_label[to_string(s.label)];
-    samples += s.samples;
-    passed += s.passed;
-    worst = std::max(worst, s.worst_exit_time_s);
-    mean_sum += s.mean_exit_time_s;
-    ++n;
-  }
-  io::json sims;
-  for (const auto& [label, v] : per_label) {
-    const auto& [samples, passed, worst, mean_sum, n] = v;
-    sims[label] = {{"cells", n}, {"samples", samples}, {"passed", passed}, {"worst_exit_time_s", worst},
-                   {"mean_exit_time_s", n ? mean_sum / n : 0.0}};
-  }
-  j["simulation_check"] = sims;
+  j["simulation_check"] = simulation_summary(r.simulations);
   return j;
 }
 
 std::string to_text(const FormationReport& r) {
   std::ostringstream o;
-  const PolarPartition& p = r.table.partition;
+  if (r.table3) {
+    const SphericalPartition& p = r.table3->partition;
+    o << "hfc formation vertex table\n  partition: spherical, R_m = " << p.horizon_radius() << " m, " << p.rings()
+      << " rings x " << p.sectors() << " sectors x " << p.cones() << " cones\n";
+    for (Label3 l : kAllLabels3) {
+      int n = 0, feasible = 0, sims = 0, sims_ok = 0;
+      double worst = 1e300;
+      for (const auto& e : r.table3->entries)
+        if (e.label == l) {
+          ++n;
+          if (e.feasible) ++feasible, worst = std::min(worst, e.margin);
+        }
+      for (const auto& s : r.simulations3)
+        if (s.label == l) ++sims, sims_ok += s.ok();
+      o << "  " << to_string(l) << ": " << feasible << "/" << n << " cells feasible (exact margins)";
+      if (feasible) o << ", smallest margin " << worst;
+      o << "; simulation (sector 1) " << sims_ok << "/" << sims << " cells pass\n";
+    }
+    return o.str();
+  }
+  const PolarPartition& p = r.table->partition;
   o << "hfc formation vertex table\n  partition: polar, R_m = " << p.horizon_radius() << " m, " << p.rings()
     << " rings x " << p.sectors() << " sectors (n_r = " << r.spec.n_r << ", n_theta = " << r.spec.n_theta << ", counted as "
     << (r.spec.convention == CountConvention::Cells ? "cells" : "curves") << ")\n  velocity bound: "
@@ -169,8 +268,8 @@ std::string to_text(const FormationReport& r) {
   for (ControlLabel l : kAllLabels) {
     int n = 0, feasible = 0, sims_ok = 0, sims = 0;
     double worst_margin = 1e300, worst_exit = 0;
-    for (std::size_t k = 0; k < r.table.entries.size(); ++k) {
-      const auto& e = r.table.entries[k];
+    for (std::size_t k = 0; k < r.table->entries.size(); ++k) {
+      const auto& e = r.table->entries[k];
       if (e.label != l) continue;
       ++n;
       if (r.verdicts[k].holds) {

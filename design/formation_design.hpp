@@ -3,6 +3,7 @@
 // the optimised vertex-control table, validate it (Corollaries 2-3) and check it
 // in simulation, and report. Format: docs/formation.md.
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -13,14 +14,16 @@ namespace hfc {
 
 struct FormationSpec {
   std::string file;
+  bool spherical = false;  ///< partition.kind "spherical" (3-D) or "polar" (2-D)
   double R_m = 0;
-  int n_r = 0, n_theta = 0;
+  int n_r = 0, n_theta = 0, n_phi = 0;
   formation::CountConvention convention = formation::CountConvention::Cells;
   formation::VelocityBound bound;
   formation::VertexOptions options;
-  /// Labels the supervisor will command, with the rings they are needed in
-  /// (empty = every ring where the plant allows them). Each must be feasible.
-  std::vector<std::pair<formation::ControlLabel, std::vector<int>>> required;
+  /// Labels the supervisor will command (by name: C0, Cr+, ..., Cphi-), with
+  /// the rings they are needed in (empty = every ring where the plant allows
+  /// them). Each must be feasible.
+  std::vector<std::pair<std::string, std::vector<int>>> required;
   formation::SimulationOptions simulation;
 };
 
@@ -30,9 +33,14 @@ FormationSpec load_formation_spec(const std::string& file);
 
 struct FormationReport {
   FormationSpec spec;
-  formation::VertexTable table;
+  // 2-D
+  std::optional<formation::VertexTable> table;
   std::vector<formation::LabelVerdict> verdicts;
   std::vector<formation::SimulationCheck> simulations;  ///< for every feasible entry
+  // 3-D: verdicts are the entries' exact margins; simulated: sector 1 of every
+  // ring and cone (the other sectors are its exact rotations for a ball bound)
+  std::optional<formation::VertexTable3> table3;
+  std::vector<formation::SimulationCheck3> simulations3;
 };
 
 /// Throws DesignError naming the cell and label if a required label is infeasible

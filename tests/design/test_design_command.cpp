@@ -187,6 +187,20 @@ TEST(FormationCommand, ThesisSimulationPartitionIsFeasibleEverywhere) {
   EXPECT_EQ(j["simulation_check"]["Cr-"]["samples"], j["simulation_check"]["Cr-"]["passed"]);
 }
 
+TEST(FormationCommand, ThesisSphericalPartitionIsFeasibleEverywhere) {
+  const fs::path out = scratch("formation_3d") / "table.json";
+  const CommandResult r = run_command("formation " + testing::data_path("formation/simulation_3d.json") + " --out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const io::json j = io::read_json_file(out.string());
+  EXPECT_EQ(j["partition"]["cones"], 10);
+  EXPECT_EQ(j["entries"].size(), 3000u * 7 - 2 * 200 - 2 * 300);  // alpha removes Cr-/Cr+ and Cphi-/Cphi+ at the ends
+  for (const auto& e : j["entries"]) {
+    EXPECT_TRUE(e["feasible"].get<bool>()) << e.dump();
+    EXPECT_EQ(e["u_m_s"].size(), 8u);
+  }
+  for (const auto& [label, s] : j["simulation_check"].items()) EXPECT_EQ(s["samples"], s["passed"]) << label;
+}
+
 struct BadFormation {
   const char* name;
   std::function<void(io::json&)> edit;
