@@ -512,3 +512,49 @@ VertexTable3 optimise_vertex_table_3d(const SphericalPartition& p, const Velocit
 }
 
 }  // namespace hfc::formation
+
+namespace hfc::formation {
+
+JointTable optimise_jointly(const PolarPartition& p, const VelocityBound& U, const VertexOptions& o,
+                            const std::function<ControlLabel(const CellIndex&)>& label_of) {
+  // Physical vertices: the centre (ring_curve 1), and (r_i, theta_j) for i = 2..rings+1.
+  std::vector<SharedVertex> vs;
+  vs.push_back({1, 1, {}});
+  for (int i = 2; i <= p.rings() + 1; ++i)
+    for (int j = 1; j <= p.sectors(); ++j) vs.push_back({i, j, {}});
+  auto index_of = [&](int i, int j) {
+    if (i == 1) return 0;
+    if (j > p.sectors()) j -= p.sectors();
+    return 1 + (i - 2) * p.sectors() + (j - 1);
+  };
+  std::vector<std::vector<VertexConstraint>> conditions(vs.size());
+  for (int i = 1; i <= p.rings(); ++i)
+    for (int j = 1; j <= p.sectors(); ++j) {
+      const CellIndex c{i, j};
+      const ControlLabel l = label_of(c);
+      const CellConstraints cc = cell_constraints(p, c, l);
+      for (int m = 0; m < 4; ++m) {
+        const int k = index_of(i + (m & 1), j + ((m >> 1) & 1));
+        vs[k].incident.emplace_back(c, m);
+        conditions[k].insert(conditions[k].end(), cc.at[m].begin(), cc.at[m].end());
+      }
+    }
+  std::vector<LinearVertexTask> tasks;
+  for (std::size_t k = 0; k < vs.size(); ++k) {
+    LinearVertexTask t{{}, Eigen::Vector2d::Zero(), true};
+    for (const auto& q : conditions[k]) t.c.push_back(q.c);
+    tasks.push_back(std::move(t));
+  }
+  const auto sol = solve_linear_vertex_tasks(tasks, U.kind, U.v_max, 2, o);
+  JointTable out;
+  for (std::size_t k = 0; k < vs.size(); ++k) {
+    vs[k].u = sol[k].u;
+    vs[k].margin = sol[k].best_margin;
+    vs[k].feasible = sol[k].feasible;
+    out.infeasible += !vs[k].feasible;
+  }
+  out.vertices = std::move(vs);
+  return out;
+}
+
+}  // namespace hfc::formation

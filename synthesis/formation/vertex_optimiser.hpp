@@ -8,6 +8,7 @@
 // interface; the two are cross-checked in tests and benchmarks.
 #include <Eigen/Dense>
 #include <array>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -67,5 +68,29 @@ struct VertexTable3 {
 };
 VertexTable3 optimise_vertex_table_3d(const SphericalPartition& p, const VelocityBound& U, const VertexOptions& o,
                                       int facet_samples = 5);
+
+}  // namespace hfc::formation
+
+namespace hfc::formation {
+
+/// Joint optimisation over the cells that share a vertex (2-D): given the label
+/// each cell is commanded with (the supervisor's pattern), give every physical
+/// vertex one value satisfying the conditions of all cells around it, so the
+/// multi-affine field is continuous across cell boundaries; where no such value
+/// exists (the union of the conditions is infeasible), say so.
+struct SharedVertex {
+  int ring_curve = 0, ray = 0;  ///< the vertex (r_i, theta_j): i = ring_curve (1 = centre), j = ray (1..sectors)
+  std::vector<std::pair<CellIndex, int>> incident;  ///< (cell, its local vertex index m)
+  Eigen::Vector2d u = Eigen::Vector2d::Zero();
+  double margin = 0;  ///< best joint margin; <= 0: no continuous choice here
+  bool feasible = false;
+};
+struct JointTable {
+  std::vector<SharedVertex> vertices;
+  int infeasible = 0;
+};
+/// `label_of(cell)` gives each cell's label.
+JointTable optimise_jointly(const PolarPartition& p, const VelocityBound& U, const VertexOptions& o,
+                            const std::function<ControlLabel(const CellIndex&)>& label_of);
 
 }  // namespace hfc::formation

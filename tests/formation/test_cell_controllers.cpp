@@ -245,3 +245,51 @@ TEST(VertexTable, BadInput) {
 
 }  // namespace
 }  // namespace hfc::formation
+
+namespace hfc::formation {
+namespace {
+
+TEST(JointOptimisation, ContinuityUnderTheSupervisorsPatternIsInfeasibleAcrossRadialEdges) {
+  // The usual pattern: C0 in ring 1, C_r^- outside. Two neighbours in a ring
+  // both forbid crossing the ray between them, one from each side: a shared
+  // value would have to be tangent to the ray, which the strict conditions rule
+  // out. So no vertex on a ray between two commanded cells admits one value:
+  // this is why the thesis blends vertex values over Delta t (Theorem 9).
+  const PolarPartition p(20, 5, 13, CountConvention::Cells);
+  const VelocityBound U{VelocityBound::Kind::Ball, 1.0};
+  const auto pattern = [](const CellIndex& c) { return c.ring == 1 ? ControlLabel::C0 : ControlLabel::CrMinus; };
+  for (Solver s : {Solver::Ipopt, Solver::NLopt}) {
+    VertexOptions o;
+    o.solver = s;
+    const JointTable t = optimise_jointly(p, U, o, pattern);
+    ASSERT_EQ(t.vertices.size(), 1u + 5 * 13);
+    for (const SharedVertex& v : t.vertices) {
+      EXPECT_FALSE(v.feasible) << "vertex (" << v.ring_curve << ", " << v.ray << ")";
+      EXPECT_LE(v.margin, 1e-7);
+    }
+    EXPECT_EQ(t.infeasible, 1 + 5 * 13);
+  }
+}
+
+TEST(JointOptimisation, WhereNeighboursAgreeTheyShareOneValue) {
+  // C_theta^+ in every cell: across a ray the two neighbours agree (one exits
+  // through it counter-clockwise, the other must not leave backwards), but
+  // across an arc both rings forbid crossing. So exactly the horizon vertices,
+  // shared only by two cells of the outer ring, admit one value, and that value
+  // satisfies every incident cell's conditions.
+  const PolarPartition p(20, 3, 6, CountConvention::Cells);
+  const VelocityBound U{VelocityBound::Kind::Ball, 1.0};
+  const JointTable t = optimise_jointly(p, U, {}, [](const CellIndex&) { return ControlLabel::CthetaPlus; });
+  int feasible = 0;
+  for (const SharedVertex& v : t.vertices) {
+    EXPECT_EQ(v.feasible, v.ring_curve == p.rings() + 1) << "vertex (" << v.ring_curve << ", " << v.ray << ")";
+    if (!v.feasible) continue;
+    ++feasible;
+    for (const auto& [cell, m] : v.incident)
+      EXPECT_GT(vertex_margin(cell_constraints(p, cell, ControlLabel::CthetaPlus).at[m], v.u, U), 0.0);
+  }
+  EXPECT_EQ(feasible, p.sectors());
+}
+
+}  // namespace
+}  // namespace hfc::formation
