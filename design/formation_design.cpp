@@ -111,7 +111,7 @@ void run_3d(const FormationSpec& spec, FormationReport& r) {
 }  // namespace
 
 FormationReport run_formation_design(const FormationSpec& spec) {
-  FormationReport r{spec, std::nullopt, {}, {}, std::nullopt, {}};
+  FormationReport r{spec, std::nullopt, {}, {}, std::nullopt, std::nullopt, {}};
   if (spec.spherical) {
     run_3d(spec, r);
     return r;
@@ -121,6 +121,9 @@ FormationReport run_formation_design(const FormationSpec& spec) {
   r.verdicts = validate_vertex_table(*r.table);
   for (std::size_t k = 0; k < r.table->entries.size(); ++k)
     if (r.verdicts[k].holds) r.simulations.push_back(simulate_entry(p, spec.bound, r.table->entries[k], spec.simulation));
+  r.continuity = optimise_jointly(p, spec.bound, spec.options, [](const CellIndex& c) {
+    return c.ring == 1 ? ControlLabel::C0 : ControlLabel::CrMinus;
+  });
   for (const auto& [name, rings] : spec.required) {
     const auto label = parse_label(name);
     for (int i = 1; i <= p.rings(); ++i) {
@@ -234,6 +237,15 @@ nlohmann::json to_json(const FormationReport& r) {
   }
   j["entries"] = entries;
   j["simulation_check"] = simulation_summary(r.simulations);
+  if (r.continuity) {
+    io::json bad = io::json::array();
+    for (const auto& v : r.continuity->vertices)
+      if (!v.feasible) bad.push_back({{"ring_curve", v.ring_curve}, {"ray", v.ray}, {"best_joint_margin", v.margin}});
+    j["continuity"] = {{"pattern", "C0 in ring 1, Cr- elsewhere"},
+                       {"vertices", r.continuity->vertices.size()},
+                       {"continuous_at", r.continuity->vertices.size() - r.continuity->infeasible},
+                       {"not_continuous_at", bad}};
+  }
   return j;
 }
 
@@ -289,6 +301,10 @@ std::string to_text(const FormationReport& r) {
     if (exit_edge(l) && sims) o << ", worst exit time " << worst_exit << " s";
     o << "\n";
   }
+  if (r.continuity)
+    o << "  continuity for the pattern C0 (ring 1) / Cr- (elsewhere): one value possible at "
+      << r.continuity->vertices.size() - r.continuity->infeasible << " of " << r.continuity->vertices.size()
+      << " vertices (elsewhere the Theorem 9 blend is needed)\n";
   return o.str();
 }
 

@@ -37,6 +37,9 @@ struct FormationReport {
   std::optional<formation::VertexTable> table;
   std::vector<formation::LabelVerdict> verdicts;
   std::vector<formation::SimulationCheck> simulations;  ///< for every feasible entry
+  /// Joint optimisation for the supervisor's usual pattern (C0 in ring 1, C_r^-
+  /// outside): where one value per physical vertex (a continuous field) exists.
+  std::optional<formation::JointTable> continuity;
   // 3-D: verdicts are the entries' exact margins; simulated: sector 1 of every
   // ring and cone (the other sectors are its exact rotations for a ball bound)
   std::optional<formation::VertexTable3> table3;
