@@ -170,18 +170,6 @@ std::optional<Facet> crossed_3d(const SphericalPartition& p, const SphericalCell
   return std::nullopt;
 }
 
-std::optional<Facet> exit_facet_of(Label3 l) {
-  switch (l) {
-    case Label3::CrPlus: return Facet::RPlus;
-    case Label3::CrMinus: return Facet::RMinus;
-    case Label3::CthetaPlus: return Facet::ThetaPlus;
-    case Label3::CthetaMinus: return Facet::ThetaMinus;
-    case Label3::CphiPlus: return Facet::PhiPlus;
-    case Label3::CphiMinus: return Facet::PhiMinus;
-    default: return std::nullopt;
-  }
-}
-
 }  // namespace
 
 SimulationCheck3 simulate_entry_3d(const SphericalPartition& p, const VelocityBound& U, const CellLabelEntry3& e,
@@ -191,7 +179,7 @@ SimulationCheck3 simulate_entry_3d(const SphericalPartition& p, const VelocityBo
   s.label = e.label;
   const double size = p.r(e.cell.ring + 1) - p.r(e.cell.ring) + p.r(e.cell.ring + 1) * (p.theta(2) - p.theta(1));
   const double crossing = size / U.v_max;
-  const std::optional<Facet> target = exit_facet_of(e.label);
+  const std::optional<Facet> target = exit_facet(e.label);
   const double horizon = target ? (o.exit_horizon_s > 0 ? o.exit_horizon_s : 20 * crossing)
                                 : (o.invariant_horizon_s > 0 ? o.invariant_horizon_s : 20 * crossing);
   const int N = o.samples_per_axis;

@@ -41,6 +41,8 @@ std::array<int, 4> facet_vertices(Facet f) {
   }
 }
 
+}  // namespace
+
 std::optional<Facet> exit_facet(Label3 l) {
   switch (l) {
     case Label3::CrPlus: return Facet::RPlus;
@@ -52,8 +54,6 @@ std::optional<Facet> exit_facet(Label3 l) {
     default: return std::nullopt;
   }
 }
-
-}  // namespace
 
 std::string to_string(Label3 l) {
   switch (l) {

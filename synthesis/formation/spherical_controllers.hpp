@@ -33,6 +33,8 @@ std::string to_string(Label3 l);
 
 enum class Facet { RPlus, RMinus, ThetaPlus, ThetaMinus, PhiPlus, PhiMinus };
 std::string to_string(Facet f);
+/// The facet an exit label leaves through (C0 has none).
+std::optional<Facet> exit_facet(Label3 l);
 
 /// alpha: no C_r^- in ring 1, no C_r^+ in the outer ring, no C_phi^- in the top
 /// cone (k = 1), no C_phi^+ in the bottom cone.

@@ -251,6 +251,14 @@ std::string to_string(Solver s) { return s == Solver::Ipopt ? "ipopt" : "nlopt";
 
 namespace {
 
+// c'u (+ coefficient v_coef on the margin variable at index t_index) + b <= 0.
+Linear velocity_row(const Eigen::VectorXd& c, int first, double b, int t_index = -1, double v_coef = 0) {
+  Linear l{{}, b};
+  for (int i = 0; i < c.size(); ++i) l.terms.push_back({first + i, c[i]});
+  if (t_index >= 0) l.terms.push_back({t_index, v_coef});
+  return l;
+}
+
 double linear_margin(const LinearVertexTask& t, const Eigen::VectorXd& u, VelocityBound::Kind kind, double v) {
   const bool inside = kind == VelocityBound::Kind::Ball ? u.norm() <= v * (1 + 1e-9) : u.cwiseAbs().maxCoeff() <= v * (1 + 1e-9);
   if (!inside) return -std::numeric_limits<double>::infinity();
@@ -304,12 +312,7 @@ std::vector<LinearVertexResult> solve_linear_vertex_tasks(const std::vector<Line
     P.lo[b + d] = -2;
     P.hi[b + d] = 2;
     P.start[b + d] = -1;  // u = 0, t = -1 is feasible
-    for (const auto& c : tasks[p].c) {
-      Linear l{{}, 0.0};
-      for (int i = 0; i < d; ++i) l.terms.push_back({b + i, c[i]});
-      l.terms.push_back({b + d, v});
-      P.linear.push_back(std::move(l));
-    }
+    for (const auto& c : tasks[p].c) P.linear.push_back(velocity_row(c, b, 0.0, b + d, v));
   }
   const Eigen::VectorXd z = solve(P, o.solver);
   std::vector<LinearVertexResult> out(N);
@@ -337,11 +340,7 @@ std::vector<LinearVertexResult> solve_linear_vertex_tasks(const std::vector<Line
     Q.q.push_back(go && tasks[p].least_speed ? 1.0 : 0.0);
     if (go && !tasks[p].least_speed) Q.w.segment(b, d) = -tasks[p].progress;
     if (go)
-      for (const auto& c : tasks[p].c) {
-        Linear l{{}, t_min[p] * v};
-        for (int i = 0; i < d; ++i) l.terms.push_back({b + i, c[i]});
-        Q.linear.push_back(std::move(l));
-      }
+      for (const auto& c : tasks[p].c) Q.linear.push_back(velocity_row(c, b, t_min[p] * v));
   }
   const Eigen::VectorXd y = solve(Q, o.solver);
   for (int p = 0; p < N; ++p) {
