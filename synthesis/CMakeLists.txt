@@ -10,3 +10,4 @@ add_library(hfc_synthesis
 target_include_directories(hfc_synthesis PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(hfc_synthesis PUBLIC Eigen3::Eigen PRIVATE ${LAPACK_LIBRARIES} NLopt::nlopt)
 add_subdirectory(formation)
+add_subdirectory(des)

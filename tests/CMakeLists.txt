@@ -41,3 +41,6 @@ if(HFC_BUILD_BENCHMARKS)
   add_executable(bench_formation bench/bench_formation.cpp)
   target_link_libraries(bench_formation PRIVATE hfc_analysis hfc_formation benchmark::benchmark)
 endif()
+
+hfc_test(test_des des/test_automaton.cpp)
+target_link_libraries(test_des PRIVATE hfc_des)

@@ -1,0 +1,6 @@
+# Discrete-event systems: automata, composition, controllability, SupCon, and
+# the formation plant and supervisors. No heavy dependencies (the flight module
+# may link it for the supervisor stepper).
+add_library(hfc_des automaton.cpp formation_supervisors.cpp)
+target_include_directories(hfc_des PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(hfc_des PUBLIC hfc_formation_geometry)

@@ -1,0 +1,273 @@
+#include "synthesis/des/automaton.hpp"
+
+#include <algorithm>
+#include <deque>
+#include <stdexcept>
+
+namespace hfc::des {
+
+int Automaton::add_state(const std::string& name, bool init, bool mark) {
+  if (!state_index_.emplace(name, states()).second) throw std::invalid_argument("state \"" + name + "\" defined twice");
+  state_names_.push_back(name);
+  initial_.push_back(init);
+  marked_.push_back(mark);
+  out_.emplace_back();
+  return states() - 1;
+}
+
+int Automaton::add_event(const std::string& name, bool controllable) {
+  if (!event_index_.emplace(name, events()).second) throw std::invalid_argument("event \"" + name + "\" defined twice");
+  events_.push_back({name, controllable});
+  return events() - 1;
+}
+
+void Automaton::add_transition(int from, int e, int to) {
+  if (from < 0 || from >= states() || to < 0 || to >= states()) throw std::invalid_argument("transition: unknown state");
+  if (e < 0 || e >= events()) throw std::invalid_argument("transition: unknown event");
+  const auto [it, fresh] = delta_.emplace(key(from, e), to);
+  if (!fresh) {
+    if (it->second != to)
+      throw std::invalid_argument("nondeterminism: \"" + state_names_[from] + "\" --" + events_[e].name + "--> both \"" +
+                                  state_names_[it->second] + "\" and \"" + state_names_[to] + "\"");
+    return;
+  }
+  out_[from].emplace_back(e, to);
+}
+
+std::optional<int> Automaton::next(int x, int e) const {
+  const auto it = delta_.find(key(x, e));
+  if (it == delta_.end()) return std::nullopt;
+  return it->second;
+}
+std::optional<int> Automaton::state(const std::string& n) const {
+  const auto it = state_index_.find(n);
+  return it == state_index_.end() ? std::nullopt : std::optional<int>(it->second);
+}
+std::optional<int> Automaton::event(const std::string& n) const {
+  const auto it = event_index_.find(n);
+  return it == event_index_.end() ? std::nullopt : std::optional<int>(it->second);
+}
+
+std::vector<bool> accessible_states(const Automaton& g) {
+  std::vector<bool> seen(g.states(), false);
+  std::deque<int> q;
+  for (int x = 0; x < g.states(); ++x)
+    if (g.initial(x)) seen[x] = true, q.push_back(x);
+  while (!q.empty()) {
+    const int x = q.front();
+    q.pop_front();
+    for (const auto& [e, y] : g.out(x))
+      if (!seen[y]) seen[y] = true, q.push_back(y);
+  }
+  return seen;
+}
+
+std::vector<bool> coaccessible_states(const Automaton& g) {
+  std::vector<std::vector<int>> in(g.states());
+  for (int x = 0; x < g.states(); ++x)
+    for (const auto& [e, y] : g.out(x)) in[y].push_back(x);
+  std::vector<bool> seen(g.states(), false);
+  std::deque<int> q;
+  for (int x = 0; x < g.states(); ++x)
+    if (g.marked(x)) seen[x] = true, q.push_back(x);
+  while (!q.empty()) {
+    const int y = q.front();
+    q.pop_front();
+    for (int x : in[y])
+      if (!seen[x]) seen[x] = true, q.push_back(x);
+  }
+  return seen;
+}
+
+Automaton restrict_to(const Automaton& g, const std::vector<bool>& keep) {
+  Automaton r;
+  for (int e = 0; e < g.events(); ++e) r.add_event(g.event_info(e).name, g.event_info(e).controllable);
+  std::vector<int> map(g.states(), -1);
+  for (int x = 0; x < g.states(); ++x)
+    if (keep[x]) map[x] = r.add_state(g.state_name(x), g.initial(x), g.marked(x));
+  for (int x = 0; x < g.states(); ++x)
+    if (keep[x])
+      for (const auto& [e, y] : g.out(x))
+        if (keep[y]) r.add_transition(map[x], e, map[y]);
+  return r;
+}
+
+Automaton trim(const Automaton& g) {
+  const auto a = accessible_states(g), c = coaccessible_states(g);
+  std::vector<bool> keep(g.states());
+  for (int x = 0; x < g.states(); ++x) keep[x] = a[x] && c[x];
+  return restrict_to(g, keep);
+}
+
+bool is_nonblocking(const Automaton& g) {
+  const auto a = accessible_states(g), c = coaccessible_states(g);
+  for (int x = 0; x < g.states(); ++x)
+    if (a[x] && !c[x]) return false;
+  return true;
+}
+
+namespace {
+
+struct Product {
+  Automaton g;
+  std::vector<std::pair<int, int>> pair_of;  // product state -> (a, b)
+};
+
+// Reachable synchronous product over the union alphabet.
+Product product(const Automaton& a, const Automaton& b, const std::vector<std::pair<int, int>>& coupling) {
+  Product p;
+  std::vector<int> ea(0), eb(0);  // union event index -> index in a / b (-1 if private to the other)
+  std::unordered_map<std::string, int> uni;
+  auto add = [&](const Automaton& src, bool first) {
+    for (int e = 0; e < src.events(); ++e) {
+      const auto& info = src.event_info(e);
+      auto it = uni.find(info.name);
+      if (it == uni.end()) {
+        it = uni.emplace(info.name, p.g.add_event(info.name, info.controllable)).first;
+        ea.push_back(-1);
+        eb.push_back(-1);
+      } else if (p.g.event_info(it->second).controllable != info.controllable) {
+        throw std::invalid_argument("event \"" + info.name + "\" is controllable in one automaton and not in the other");
+      }
+      (first ? ea : eb)[it->second] = e;
+    }
+  };
+  add(a, true);
+  add(b, false);
+  std::unordered_map<std::uint64_t, int> index;
+  std::deque<int> q;
+  auto visit = [&](int x, int y, bool init) {
+    const std::uint64_t k = (static_cast<std::uint64_t>(x) << 32) | static_cast<std::uint32_t>(y);
+    const auto it = index.find(k);
+    if (it != index.end()) return it->second;
+    const int s = p.g.add_state(a.state_name(x) + "|" + b.state_name(y), init, a.marked(x) && b.marked(y));
+    index.emplace(k, s);
+    p.pair_of.emplace_back(x, y);
+    q.push_back(s);
+    return s;
+  };
+  if (coupling.empty()) {
+    for (int x = 0; x < a.states(); ++x)
+      for (int y = 0; y < b.states(); ++y)
+        if (a.initial(x) && b.initial(y)) visit(x, y, true);
+  } else {
+    for (auto [x, y] : coupling) visit(x, y, true);
+  }
+  while (!q.empty()) {
+    const int s = q.front();
+    q.pop_front();
+    const auto [x, y] = p.pair_of[s];
+    for (int e = 0; e < p.g.events(); ++e) {
+      std::optional<int> nx = x, ny = y;
+      if (ea[e] >= 0) nx = a.next(x, ea[e]);
+      if (eb[e] >= 0) ny = b.next(y, eb[e]);
+      if (!nx || !ny) continue;
+      p.g.add_transition(s, e, visit(*nx, *ny, false));
+    }
+  }
+  return p;
+}
+
+}  // namespace
+
+Automaton parallel(const Automaton& a, const Automaton& b, const std::vector<std::pair<int, int>>& coupling) {
+  return product(a, b, coupling).g;
+}
+
+ControllabilityVerdict check_controllability(const Automaton& plant, const Automaton& spec,
+                                             const std::vector<std::pair<int, int>>& coupling) {
+  const Product p = product(plant, spec, coupling);
+  ControllabilityVerdict v;
+  for (int s = 0; s < p.g.states(); ++s) {
+    const auto [x, y] = p.pair_of[s];
+    for (const auto& [e, to] : plant.out(x)) {
+      if (plant.event_info(e).controllable) continue;
+      const auto ue = p.g.event(plant.event_info(e).name);
+      if (!p.g.next(s, *ue)) {
+        v.controllable = false;
+        v.violations.push_back("state (plant \"" + plant.state_name(x) + "\", spec \"" + spec.state_name(y) +
+                               "\"): uncontrollable event \"" + plant.event_info(e).name +
+                               "\" is possible in the plant but disabled by the specification");
+      }
+    }
+  }
+  return v;
+}
+
+Automaton supcon(const Automaton& plant, const Automaton& spec, const std::vector<std::pair<int, int>>& coupling) {
+  const Product p = product(plant, spec, coupling);
+  std::vector<bool> keep(p.g.states(), true);
+  for (bool changed = true; changed;) {
+    changed = false;
+    // Bad states: an uncontrollable plant event leads outside the kept product.
+    for (int s = 0; s < p.g.states(); ++s) {
+      if (!keep[s]) continue;
+      const int x = p.pair_of[s].first;
+      for (const auto& [e, to] : plant.out(x)) {
+        if (plant.event_info(e).controllable) continue;
+        const auto n = p.g.next(s, *p.g.event(plant.event_info(e).name));
+        if (!n || !keep[*n]) {
+          keep[s] = false;
+          changed = true;
+          break;
+        }
+      }
+    }
+    // Blocking states.
+    const Automaton kept = restrict_to(p.g, keep);
+    const auto co = coaccessible_states(kept);
+    for (int s = 0, k = 0; s < p.g.states(); ++s) {
+      if (!keep[s]) continue;
+      if (!co[k]) keep[s] = false, changed = true;
+      ++k;
+    }
+  }
+  return trim(restrict_to(p.g, keep));
+}
+
+bool language_included(const Automaton& a, const Automaton& b, bool marked) {
+  // Follow a together with the set of states b can be in (subset construction
+  // on b, so several initial states in b are handled exactly).
+  std::vector<int> e_in_b(a.events(), -1);
+  for (int e = 0; e < a.events(); ++e)
+    if (const auto eb = b.event(a.event_info(e).name)) e_in_b[e] = *eb;
+  std::vector<int> b0;
+  for (int y = 0; y < b.states(); ++y)
+    if (b.initial(y)) b0.push_back(y);
+  std::unordered_map<std::string, bool> seen;
+  std::deque<std::pair<int, std::vector<int>>> q;
+  for (int x = 0; x < a.states(); ++x)
+    if (a.initial(x)) {
+      if (b0.empty()) return false;
+      q.emplace_back(x, b0);
+    }
+  while (!q.empty()) {
+    auto [x, ys] = std::move(q.front());
+    q.pop_front();
+    std::string k = std::to_string(x);
+    for (int y : ys) k += "," + std::to_string(y);
+    if (!seen.emplace(k, true).second) continue;
+    if (marked && a.marked(x)) {
+      bool any = false;
+      for (int y : ys) any = any || b.marked(y);
+      if (!any) return false;
+    }
+    for (const auto& [e, nx] : a.out(x)) {
+      if (e_in_b[e] < 0) return false;
+      std::vector<int> next;
+      for (int y : ys)
+        if (const auto ny = b.next(y, e_in_b[e])) next.push_back(*ny);
+      std::sort(next.begin(), next.end());
+      next.erase(std::unique(next.begin(), next.end()), next.end());
+      if (next.empty()) return false;
+      q.emplace_back(nx, std::move(next));
+    }
+  }
+  return true;
+}
+
+bool language_equal(const Automaton& a, const Automaton& b, bool marked) {
+  return language_included(a, b, marked) && language_included(b, a, marked);
+}
+
+}  // namespace hfc::des

@@ -1,0 +1,89 @@
+#pragma once
+// Finite automata G = (X, Sigma, alpha, X0, Xm) for discrete supervisory control
+// (Section 4.4): events controllable or not (all observable), several initial
+// states, marked states, a deterministic partial transition function kept in a
+// hash map. Costs: lookups O(1) expected; every operation below is linear in
+// the states and transitions it visits (products: in the reachable product).
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+namespace hfc::des {
+
+struct EventInfo {
+  std::string name;
+  bool controllable = true;
+};
+
+class Automaton {
+ public:
+  /// Adds a state; throws std::invalid_argument if the name is taken.
+  int add_state(const std::string& name, bool initial = false, bool marked = false);
+  /// Adds an event; throws std::invalid_argument if the name is taken.
+  int add_event(const std::string& name, bool controllable);
+  /// alpha(from, event) = to; throws std::invalid_argument on an unknown index
+  /// or if alpha(from, event) is already defined differently (nondeterminism).
+  void add_transition(int from, int event, int to);
+
+  std::optional<int> next(int state, int event) const;
+  std::optional<int> state(const std::string& name) const;
+  std::optional<int> event(const std::string& name) const;
+
+  int states() const { return static_cast<int>(state_names_.size()); }
+  int events() const { return static_cast<int>(events_.size()); }
+  std::size_t transitions() const { return delta_.size(); }
+  const std::string& state_name(int x) const { return state_names_[x]; }
+  const EventInfo& event_info(int e) const { return events_[e]; }
+  bool initial(int x) const { return initial_[x]; }
+  bool marked(int x) const { return marked_[x]; }
+  void set_marked(int x, bool m) { marked_[x] = m; }
+  /// (event, target) pairs leaving x, in insertion order.
+  const std::vector<std::pair<int, int>>& out(int x) const { return out_[x]; }
+
+ private:
+  static std::uint64_t key(int x, int e) { return (static_cast<std::uint64_t>(x) << 32) | static_cast<std::uint32_t>(e); }
+  std::vector<std::string> state_names_;
+  std::vector<bool> initial_, marked_;
+  std::vector<EventInfo> events_;
+  std::unordered_map<std::string, int> state_index_, event_index_;
+  std::unordered_map<std::uint64_t, int> delta_;
+  std::vector<std::vector<std::pair<int, int>>> out_;
+};
+
+/// States reachable from an initial state / from which a marked state is reachable.
+std::vector<bool> accessible_states(const Automaton& g);
+std::vector<bool> coaccessible_states(const Automaton& g);
+/// The sub-automaton on the states kept (same events, names kept).
+Automaton restrict_to(const Automaton& g, const std::vector<bool>& keep);
+Automaton trim(const Automaton& g);
+/// Every reachable state can reach a marked state.
+bool is_nonblocking(const Automaton& g);
+
+/// Parallel composition (Definition 7): shared events (by name) synchronise,
+/// private ones interleave; initial pairs from the coupling relation Upsilon
+/// (all pairs of initial states if it is empty); marked = both marked. Only
+/// the reachable product is built. Throws if an event's controllability differs.
+Automaton parallel(const Automaton& a, const Automaton& b,
+                   const std::vector<std::pair<int, int>>& coupling = {});
+
+struct ControllabilityVerdict {
+  bool controllable = true;
+  /// "state (plant x, spec y): uncontrollable event e is possible in the plant but disabled"
+  std::vector<std::string> violations;
+};
+/// Is L(spec) controllable w.r.t. L(plant)? The spec's alphabet must equal the plant's.
+ControllabilityVerdict check_controllability(const Automaton& plant, const Automaton& spec,
+                                             const std::vector<std::pair<int, int>>& coupling = {});
+
+/// A trim automaton for the supremal controllable nonblocking sublanguage of
+/// L_m(plant || spec) (SupCon, by the standard fixpoint on the product).
+Automaton supcon(const Automaton& plant, const Automaton& spec, const std::vector<std::pair<int, int>>& coupling = {});
+
+/// L(a) subset of L(b) (generated languages from the initial states; b must be
+/// deterministic over a's alphabet, names matched). With `marked`, L_m too.
+bool language_included(const Automaton& a, const Automaton& b, bool marked = false);
+bool language_equal(const Automaton& a, const Automaton& b, bool marked = false);
+
+}  // namespace hfc::des

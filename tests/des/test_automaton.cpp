@@ -1,0 +1,164 @@
+// The DES library on textbook cases, and the thesis's formation supervisors:
+// controllable, nonblocking, every initial region reaches ring 1, and the alarm
+// is always answered by the turn C_theta^+.
+#include <gtest/gtest.h>
+
+#include "synthesis/des/automaton.hpp"
+#include "synthesis/des/formation_supervisors.hpp"
+
+namespace hfc::des {
+namespace {
+
+using formation::CountConvention;
+using formation::PolarPartition;
+
+// A machine: idle --start(c)--> working --finish(u)--> idle, --break(u)--> down --repair(c)--> idle.
+Automaton machine() {
+  Automaton m;
+  const int start = m.add_event("start", true), finish = m.add_event("finish", false);
+  const int brk = m.add_event("break", false), repair = m.add_event("repair", true);
+  const int idle = m.add_state("idle", true, true), work = m.add_state("working"), down = m.add_state("down");
+  m.add_transition(idle, start, work);
+  m.add_transition(work, finish, idle);
+  m.add_transition(work, brk, down);
+  m.add_transition(down, repair, idle);
+  return m;
+}
+
+TEST(Automaton, BadDefinitionsAreNamed) {
+  Automaton m = machine();
+  EXPECT_THROW(m.add_state("idle"), std::invalid_argument);
+  EXPECT_THROW(m.add_event("start", true), std::invalid_argument);
+  try {
+    m.add_transition(*m.state("idle"), *m.event("start"), *m.state("down"));
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("nondeterminism: \"idle\" --start--> both \"working\" and \"down\""),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(Automaton, AccessibleCoaccessibleTrim) {
+  Automaton m = machine();
+  const int dead = m.add_state("dead");  // unreachable
+  m.add_transition(dead, *m.event("repair"), *m.state("idle"));
+  const int trap = m.add_state("trap");  // reachable, blocking
+  m.add_transition(*m.state("down"), *m.event("start"), trap);
+  EXPECT_FALSE(accessible_states(m)[dead]);
+  EXPECT_FALSE(coaccessible_states(m)[trap]);
+  EXPECT_FALSE(is_nonblocking(m));
+  const Automaton t = trim(m);
+  EXPECT_EQ(t.states(), 3);
+  EXPECT_TRUE(is_nonblocking(t));
+}
+
+TEST(Automaton, ControllabilityAndSupCon) {
+  const Automaton plant = machine();
+  // A specification forbidding breakdowns is uncontrollable: "break" cannot be disabled.
+  Automaton no_break;
+  for (int e = 0; e < plant.events(); ++e) no_break.add_event(plant.event_info(e).name, plant.event_info(e).controllable);
+  const int a = no_break.add_state("a", true, true), b = no_break.add_state("b", false, true);
+  no_break.add_transition(a, *no_break.event("start"), b);
+  no_break.add_transition(b, *no_break.event("finish"), a);
+  const ControllabilityVerdict v = check_controllability(plant, no_break);
+  EXPECT_FALSE(v.controllable);
+  ASSERT_EQ(v.violations.size(), 1u);
+  EXPECT_NE(v.violations[0].find("uncontrollable event \"break\""), std::string::npos) << v.violations[0];
+  // SupCon repairs it: the only controllable nonblocking sublanguage never starts.
+  const Automaton s = supcon(plant, no_break);
+  EXPECT_TRUE(check_controllability(plant, s).controllable);
+  EXPECT_TRUE(is_nonblocking(s));
+  EXPECT_EQ(s.states(), 1);
+  EXPECT_TRUE(s.out(0).empty());
+  // The plant itself is a controllable, nonblocking specification of itself.
+  EXPECT_TRUE(check_controllability(plant, plant).controllable);
+  EXPECT_TRUE(language_equal(supcon(plant, plant), plant, true));
+}
+
+TEST(Automaton, ParallelCompositionSynchronisesSharedEventsOnly) {
+  Automaton a, b;
+  a.add_event("x", true);
+  a.add_event("s", true);
+  b.add_event("y", true);
+  b.add_event("s", true);
+  const int a0 = a.add_state("a0", true, true), a1 = a.add_state("a1", false, true);
+  const int b0 = b.add_state("b0", true, true), b1 = b.add_state("b1", false, true);
+  a.add_transition(a0, 0, a1);   // x private to a
+  a.add_transition(a1, 1, a0);   // s shared
+  b.add_transition(b0, 0, b1);   // y private to b
+  b.add_transition(b1, 1, b0);   // s shared
+  const Automaton p = parallel(a, b);
+  EXPECT_EQ(p.states(), 4);            // x and y interleave
+  const int both = *p.state("a1|b1");
+  EXPECT_TRUE(p.next(both, *p.event("s")).has_value());
+  EXPECT_FALSE(p.next(*p.state("a1|b0"), *p.event("s")).has_value());  // s needs both
+  EXPECT_TRUE(language_included(p, p));
+}
+
+class FormationSupervisors : public ::testing::TestWithParam<std::tuple<double, int, int>> {};
+
+TEST_P(FormationSupervisors, AreControllableNonblockingAndAnswerTheAlarm) {
+  const auto [R, nr, nt] = GetParam();
+  const PolarPartition p(R, nr, nt, CountConvention::Cells);
+  const Automaton g = formation_plant(p), sf = reach_keep_supervisor(p), sc = collision_supervisor(p);
+  // Regions, plus one detection state per command with a neighbour: C_theta^+-
+  // everywhere, C_r^+ outside the outer ring, C_r^- outside ring 1.
+  EXPECT_EQ(g.states(), p.cell_count() + 2 * p.cell_count() + 2 * (p.cell_count() - p.sectors()));
+  const ControllabilityVerdict vf = check_controllability(g, sf, region_coupling(g, sf, "S_F:"));
+  const ControllabilityVerdict vc = check_controllability(g, sc, region_coupling(g, sc, "S_C:"));
+  EXPECT_TRUE(vf.controllable) << (vf.violations.empty() ? "" : vf.violations[0]);
+  EXPECT_TRUE(vc.controllable) << (vc.violations.empty() ? "" : vc.violations[0]);
+  const Automaton cl = formation_closed_loop(p);
+  EXPECT_TRUE(is_nonblocking(cl));
+  const auto co = coaccessible_states(cl);
+  int initial = 0;
+  for (int x = 0; x < cl.states(); ++x) {
+    if (!cl.initial(x)) continue;
+    ++initial;
+    EXPECT_TRUE(co[x]) << cl.state_name(x) << " cannot reach ring 1";
+  }
+  EXPECT_EQ(initial, p.cell_count());
+  // After every alarm the only command the closed loop allows is the turn.
+  const int alarm = *cl.event("C");
+  int alarms = 0;
+  for (int x = 0; x < cl.states(); ++x)
+    for (const auto& [e, y] : cl.out(x)) {
+      if (e != alarm) continue;
+      ++alarms;
+      for (const auto& [e2, z] : cl.out(y))
+        if (cl.event_info(e2).controllable) EXPECT_EQ(cl.event_info(e2).name, "Ctheta+") << cl.state_name(y);
+    }
+  EXPECT_GT(alarms, 0);
+}
+
+INSTANTIATE_TEST_SUITE_P(Thesis, FormationSupervisors,
+                         ::testing::Values(std::tuple{20.0, 5, 13}, std::tuple{50.0, 10, 20}));
+
+TEST(FormationSupervisors, ASpecificationThatIgnoresTheAlarmIsRejectedAndRepaired) {
+  // S_F without its alarm self-loops disables the uncontrollable event C.
+  const PolarPartition p(20, 5, 13, CountConvention::Cells);
+  const Automaton g = formation_plant(p), sf = reach_keep_supervisor(p);
+  Automaton deaf;
+  for (int e = 0; e < sf.events(); ++e) deaf.add_event(sf.event_info(e).name, sf.event_info(e).controllable);
+  for (int x = 0; x < sf.states(); ++x) deaf.add_state(sf.state_name(x), sf.initial(x), sf.marked(x));
+  for (int x = 0; x < sf.states(); ++x)
+    for (const auto& [e, y] : sf.out(x))
+      if (sf.event_info(e).name != "C") deaf.add_transition(x, e, y);
+  const auto u = region_coupling(g, deaf, "S_F:");
+  const ControllabilityVerdict v = check_controllability(g, deaf, u);
+  EXPECT_FALSE(v.controllable);
+  EXPECT_NE(v.violations.at(0).find("uncontrollable event \"C\""), std::string::npos);
+  // SupCon keeps only what can be kept without disabling C: ring 1.
+  const Automaton s = supcon(g, deaf, u);
+  EXPECT_TRUE(is_nonblocking(s));
+  std::vector<std::pair<int, int>> coupling;  // plant region -> the SupCon state built from it
+  for (int y = 0; y < s.states(); ++y)
+    if (s.initial(y)) coupling.emplace_back(*g.state(s.state_name(y).substr(0, s.state_name(y).find('|'))), y);
+  EXPECT_EQ(coupling.size(), static_cast<std::size_t>(p.sectors()));
+  EXPECT_TRUE(check_controllability(g, s, coupling).controllable);
+  for (int x = 0; x < s.states(); ++x) EXPECT_EQ(s.state_name(x).rfind("R(1,", 0), 0u) << s.state_name(x);
+}
+
+}  // namespace
+}  // namespace hfc::des
