@@ -42,5 +42,5 @@ if(HFC_BUILD_BENCHMARKS)
   target_link_libraries(bench_formation PRIVATE hfc_analysis hfc_formation benchmark::benchmark)
 endif()
 
-hfc_test(test_des des/test_automaton.cpp)
-target_link_libraries(test_des PRIVATE hfc_des)
+hfc_test(test_des des/test_automaton.cpp des/test_scenario.cpp)
+target_link_libraries(test_des PRIVATE hfc_des hfc_formation)
