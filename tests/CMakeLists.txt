@@ -44,3 +44,7 @@ endif()
 
 hfc_test(test_des des/test_automaton.cpp des/test_scenario.cpp)
 target_link_libraries(test_des PRIVATE hfc_des hfc_formation)
+if(HFC_BUILD_BENCHMARKS)
+  add_executable(bench_des bench/bench_des.cpp)
+  target_link_libraries(bench_des PRIVATE hfc_des benchmark::benchmark)
+endif()

@@ -111,6 +111,7 @@ namespace {
 struct Product {
   Automaton g;
   std::vector<std::pair<int, int>> pair_of;  // product state -> (a, b)
+  std::vector<int> from_a;                   // a's event index -> product event index
 };
 
 // Reachable synchronous product over the union alphabet.
@@ -134,6 +135,14 @@ Product product(const Automaton& a, const Automaton& b, const std::vector<std::p
   };
   add(a, true);
   add(b, false);
+  // Per-automaton event maps, so the product follows each side's own
+  // transitions (cost linear in the product's transitions, not states x events).
+  std::vector<int> ua(a.events()), ub(b.events());
+  for (int e = 0; e < p.g.events(); ++e) {
+    if (ea[e] >= 0) ua[ea[e]] = e;
+    if (eb[e] >= 0) ub[eb[e]] = e;
+  }
+  p.from_a = ua;
   std::unordered_map<std::uint64_t, int> index;
   std::deque<int> q;
   auto visit = [&](int x, int y, bool init) {
@@ -157,12 +166,17 @@ Product product(const Automaton& a, const Automaton& b, const std::vector<std::p
     const int s = q.front();
     q.pop_front();
     const auto [x, y] = p.pair_of[s];
-    for (int e = 0; e < p.g.events(); ++e) {
-      std::optional<int> nx = x, ny = y;
-      if (ea[e] >= 0) nx = a.next(x, ea[e]);
-      if (eb[e] >= 0) ny = b.next(y, eb[e]);
-      if (!nx || !ny) continue;
-      p.g.add_transition(s, e, visit(*nx, *ny, false));
+    for (const auto& [e_a, nx] : a.out(x)) {
+      const int u = ua[e_a];
+      if (eb[u] < 0) {
+        p.g.add_transition(s, u, visit(nx, y, false));  // private to a
+      } else if (const auto ny = b.next(y, eb[u])) {
+        p.g.add_transition(s, u, visit(nx, *ny, false));  // shared: both move
+      }
+    }
+    for (const auto& [e_b, ny] : b.out(y)) {
+      const int u = ub[e_b];
+      if (ea[u] < 0) p.g.add_transition(s, u, visit(x, ny, false));  // private to b
     }
   }
   return p;
@@ -182,8 +196,7 @@ ControllabilityVerdict check_controllability(const Automaton& plant, const Autom
     const auto [x, y] = p.pair_of[s];
     for (const auto& [e, to] : plant.out(x)) {
       if (plant.event_info(e).controllable) continue;
-      const auto ue = p.g.event(plant.event_info(e).name);
-      if (!p.g.next(s, *ue)) {
+      if (!p.g.next(s, p.from_a[e])) {
         v.controllable = false;
         v.violations.push_back("state (plant \"" + plant.state_name(x) + "\", spec \"" + spec.state_name(y) +
                                "\"): uncontrollable event \"" + plant.event_info(e).name +
@@ -205,7 +218,7 @@ Automaton supcon(const Automaton& plant, const Automaton& spec, const std::vecto
       const int x = p.pair_of[s].first;
       for (const auto& [e, to] : plant.out(x)) {
         if (plant.event_info(e).controllable) continue;
-        const auto n = p.g.next(s, *p.g.event(plant.event_info(e).name));
+        const auto n = p.g.next(s, p.from_a[e]);
         if (!n || !keep[*n]) {
           keep[s] = false;
           changed = true;

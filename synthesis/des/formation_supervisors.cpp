@@ -6,131 +6,130 @@ namespace hfc::des {
 
 using formation::CellIndex;
 using formation::PolarPartition;
+using formation::SphericalCellIndex;
+using formation::SphericalPartition;
 
 std::string region_name(const CellIndex& c) { return "R(" + std::to_string(c.ring) + "," + std::to_string(c.sector) + ")"; }
+std::string region_name(const SphericalCellIndex& c) {
+  return "R(" + std::to_string(c.ring) + "," + std::to_string(c.sector) + "," + std::to_string(c.cone) + ")";
+}
+std::string detection_name(const std::string& a, const std::string& b) { return "d(" + a.substr(2, a.size() - 3) + ">" + b.substr(2, b.size() - 3) + ")"; }
+std::string detection_name(const CellIndex& a, const CellIndex& b) { return detection_name(region_name(a), region_name(b)); }
 
-std::string detection_name(const CellIndex& a, const CellIndex& b) {
-  return "d(" + std::to_string(a.ring) + "," + std::to_string(a.sector) + ">" + std::to_string(b.ring) + "," +
-         std::to_string(b.sector) + ")";
+CellGraph cell_graph(const PolarPartition& p) {
+  CellGraph g;
+  g.labels = {"C0", "Cr+", "Cr-", "Ctheta+", "Ctheta-"};
+  auto index = [&](const CellIndex& c) { return (c.ring - 1) * p.sectors() + (c.sector - 1); };
+  for (int i = 1; i <= p.rings(); ++i)
+    for (int j = 1; j <= p.sectors(); ++j) {
+      g.names.push_back(region_name(CellIndex{i, j}));
+      g.ring.push_back(i);
+      std::vector<CellGraph::Move> m;
+      // alpha's restrictions come from `across`: no C_r^- in ring 1, none beyond the horizon.
+      for (const auto& [label, dr, dt] : {std::tuple{"Cr+", 1, 0}, {"Cr-", -1, 0}, {"Ctheta+", 0, 1}, {"Ctheta-", 0, -1}}) {
+        const CellIndex b = p.across({i, j}, dr, dt);
+        if (b.ring != 0) m.push_back({label, index(b)});
+      }
+      g.moves.push_back(std::move(m));
+    }
+  return g;
+}
+
+CellGraph cell_graph(const SphericalPartition& p) {
+  CellGraph g;
+  g.labels = {"C0", "Cr+", "Cr-", "Ctheta+", "Ctheta-", "Cphi+", "Cphi-"};
+  const int S = p.sectors(), K = p.cones();
+  auto index = [&](int i, int j, int k) { return ((i - 1) * S + (j - 1)) * K + (k - 1); };
+  for (int i = 1; i <= p.rings(); ++i)
+    for (int j = 1; j <= S; ++j)
+      for (int k = 1; k <= K; ++k) {
+        g.names.push_back(region_name(SphericalCellIndex{i, j, k}));
+        g.ring.push_back(i);
+        std::vector<CellGraph::Move> m;
+        if (i < p.rings()) m.push_back({"Cr+", index(i + 1, j, k)});
+        if (i > 1) m.push_back({"Cr-", index(i - 1, j, k)});
+        m.push_back({"Ctheta+", index(i, j == S ? 1 : j + 1, k)});
+        m.push_back({"Ctheta-", index(i, j == 1 ? S : j - 1, k)});
+        if (k < K) m.push_back({"Cphi+", index(i, j, k + 1)});
+        if (k > 1) m.push_back({"Cphi-", index(i, j, k - 1)});
+        g.moves.push_back(std::move(m));
+      }
+  return g;
 }
 
 namespace {
 
-const char* kControllable[] = {"C0", "Cr+", "Cr-", "Ctheta+", "Ctheta-"};
-
-struct Move {
-  const char* label;
-  int dr, dtheta;
-};
-const Move kMoves[] = {{"Cr+", 1, 0}, {"Cr-", -1, 0}, {"Ctheta+", 0, 1}, {"Ctheta-", 0, -1}};
-
-// The full event set: the commands, the alarm, and one detection per pair of
-// cells adjacent across an edge the plant can be driven through.
-void add_events(Automaton& g, const PolarPartition& p) {
-  for (const char* e : kControllable) g.add_event(e, true);
-  g.add_event("C", false);
-  for (int i = 1; i <= p.rings(); ++i)
-    for (int j = 1; j <= p.sectors(); ++j)
-      for (const Move& m : kMoves) {
-        const CellIndex b = p.across({i, j}, m.dr, m.dtheta);
-        if (b.ring != 0) g.add_event(detection_name({i, j}, b), false);
-      }
+void add_events(Automaton& a, const CellGraph& g) {
+  for (const auto& l : g.labels) a.add_event(l, true);
+  a.add_event("C", false);
+  for (std::size_t c = 0; c < g.names.size(); ++c)
+    for (const auto& m : g.moves[c]) a.add_event(detection_name(g.names[c], g.names[m.to]), false);
 }
 
-// Adds, for every region, the states "<prefix>R(i,j)" and, for every command
-// `allowed` admits there, the detection state "<prefix>d(...)" and its transitions.
-void add_moves(Automaton& g, const PolarPartition& p, const std::string& prefix,
-               const std::function<bool(const CellIndex&, const Move&)>& allowed, bool initial, bool all_marked,
-               const std::string& region_prefix) {
-  for (int i = 1; i <= p.rings(); ++i)
-    for (int j = 1; j <= p.sectors(); ++j) {
-      const CellIndex a{i, j};
-      const int from = *g.state(region_prefix + region_name(a));
-      for (const Move& m : kMoves) {
-        const CellIndex b = p.across(a, m.dr, m.dtheta);
-        if (b.ring == 0 || !allowed(a, m)) continue;
-        const std::string d = detection_name(a, b);
-        auto ds = g.state(prefix + d);
-        if (!ds) ds = g.add_state(prefix + d, false, all_marked);
-        g.add_transition(from, *g.event(m.label), *ds);
-        g.add_transition(*ds, *g.event(d), *g.state(region_prefix + region_name(b)));
-      }
-    }
-  (void)initial;
+// For every move `allowed` admits from region c: "<prefix>R" --label--> "<prefix>d(..)" --d(..)--> "<prefix_to>R'".
+void add_move(Automaton& a, const CellGraph& g, std::size_t c, const CellGraph::Move& m, int from,
+              const std::string& detection_prefix, const std::string& region_prefix) {
+  const std::string d = detection_name(g.names[c], g.names[m.to]);
+  auto ds = a.state(detection_prefix + d);
+  if (!ds) ds = a.add_state(detection_prefix + d, false, true);
+  a.add_transition(from, *a.event(m.label), *ds);
+  a.add_transition(*ds, *a.event(d), *a.state(region_prefix + g.names[m.to]));
 }
 
 }  // namespace
 
-Automaton formation_plant(const PolarPartition& p) {
-  Automaton g;
-  add_events(g, p);
-  for (int i = 1; i <= p.rings(); ++i)
-    for (int j = 1; j <= p.sectors(); ++j) g.add_state(region_name({i, j}), true, i == 1);
-  for (int i = 1; i <= p.rings(); ++i)
-    for (int j = 1; j <= p.sectors(); ++j) {
-      const int x = *g.state(region_name({i, j}));
-      g.add_transition(x, *g.event("C0"), x);
-      if (i != 1) g.add_transition(x, *g.event("C"), x);  // the alarm: no collision possible at the target ring
-    }
-  // alpha's restrictions come from `across`: no C_r^- in ring 1, no C_r^+ at the horizon.
-  add_moves(g, p, "", [](const CellIndex&, const Move&) { return true; }, true, false, "");
-  return g;
+Automaton formation_plant(const CellGraph& g) {
+  Automaton a;
+  add_events(a, g);
+  for (std::size_t c = 0; c < g.names.size(); ++c) a.add_state(g.names[c], true, g.ring[c] == 1);
+  for (std::size_t c = 0; c < g.names.size(); ++c) {
+    const int x = static_cast<int>(c);
+    a.add_transition(x, *a.event("C0"), x);
+    if (g.ring[c] != 1) a.add_transition(x, *a.event("C"), x);  // no collision alarm in the target ring
+    for (const auto& m : g.moves[c]) add_move(a, g, c, m, x, "", "");
+  }
+  for (int x = static_cast<int>(g.names.size()); x < a.states(); ++x) a.set_marked(x, false);  // detection states
+  return a;
 }
 
-Automaton reach_keep_supervisor(const PolarPartition& p) {
+Automaton reach_keep_supervisor(const CellGraph& g) {
   Automaton s;
-  add_events(s, p);
+  add_events(s, g);
   const std::string pre = "S_F:";
-  for (int i = 1; i <= p.rings(); ++i)
-    for (int j = 1; j <= p.sectors(); ++j) s.add_state(pre + region_name({i, j}), true, true);
-  for (int i = 1; i <= p.rings(); ++i)
-    for (int j = 1; j <= p.sectors(); ++j) {
-      const int x = *s.state(pre + region_name({i, j}));
-      if (i == 1) s.add_transition(x, *s.event("C0"), x);  // keep the formation
-      else s.add_transition(x, *s.event("C"), x);          // the alarm is S_C's business
+  for (const auto& n : g.names) s.add_state(pre + n, true, true);
+  for (std::size_t c = 0; c < g.names.size(); ++c) {
+    const int x = *s.state(pre + g.names[c]);
+    if (g.ring[c] == 1) {
+      s.add_transition(x, *s.event("C0"), x);  // keep the formation
+      continue;
     }
-  // Reach: C_r^- outside ring 1; the turn C_theta^+ is allowed for S_C's sake.
-  add_moves(s, p, pre,
-            [](const CellIndex& a, const Move& m) {
-              return a.ring > 1 && (std::string(m.label) == "Cr-" || std::string(m.label) == "Ctheta+");
-            },
-            true, true, pre);
+    s.add_transition(x, *s.event("C"), x);  // the alarm is S_C's business
+    for (const auto& m : g.moves[c])        // reach: C_r^-; the turn is allowed for S_C's sake
+      if (m.label == "Cr-" || m.label == "Ctheta+") add_move(s, g, c, m, x, pre, pre);
+  }
   return s;
 }
 
-Automaton collision_supervisor(const PolarPartition& p) {
+Automaton collision_supervisor(const CellGraph& g) {
   Automaton s;
-  add_events(s, p);
+  add_events(s, g);
   const std::string normal = "S_C:", alarmed = "S_C:alarm:";
-  for (int i = 1; i <= p.rings(); ++i)
-    for (int j = 1; j <= p.sectors(); ++j) {
-      s.add_state(normal + region_name({i, j}), true, true);
-      s.add_state(alarmed + region_name({i, j}), false, true);
+  for (const auto& n : g.names) {
+    s.add_state(normal + n, true, true);
+    s.add_state(alarmed + n, false, true);
+  }
+  for (std::size_t c = 0; c < g.names.size(); ++c) {
+    const int n = *s.state(normal + g.names[c]), al = *s.state(alarmed + g.names[c]);
+    s.add_transition(n, *s.event("C0"), n);
+    if (g.ring[c] == 1) continue;
+    s.add_transition(n, *s.event("C"), al);
+    s.add_transition(al, *s.event("C"), al);  // a repeated alarm changes nothing
+    // Normal: any command but the turn; alarmed: only the turn, then back to normal.
+    for (const auto& m : g.moves[c]) {
+      const bool turn = m.label == "Ctheta+";
+      add_move(s, g, c, m, turn ? al : n, turn ? alarmed : normal, normal);
     }
-  for (int i = 1; i <= p.rings(); ++i)
-    for (int j = 1; j <= p.sectors(); ++j) {
-      const CellIndex a{i, j};
-      const int n = *s.state(normal + region_name(a)), al = *s.state(alarmed + region_name(a));
-      s.add_transition(n, *s.event("C0"), n);
-      if (i == 1) continue;
-      s.add_transition(n, *s.event("C"), al);
-      s.add_transition(al, *s.event("C"), al);  // a repeated alarm changes nothing
-      // Normal: any command but the turn; alarmed: only the turn, then back to normal.
-      for (const Move& m : kMoves) {
-        const CellIndex b = p.across(a, m.dr, m.dtheta);
-        if (b.ring == 0) continue;
-        const std::string d = detection_name(a, b);
-        const bool turn = std::string(m.label) == "Ctheta+";
-        const std::string prefix = turn ? alarmed : normal;
-        const int from = turn ? al : n;
-        auto ds = s.state(prefix + d);
-        if (!ds) ds = s.add_state(prefix + d, false, true);
-        s.add_transition(from, *s.event(m.label), *ds);
-        s.add_transition(*ds, *s.event(d), *s.state(normal + region_name(b)));
-      }
-    }
-  // Ring 1 cells are entered from ring 2 in normal mode; their detection
-  // states exist through the loop above.
+  }
   return s;
 }
 
@@ -139,16 +138,14 @@ std::vector<std::pair<int, int>> region_coupling(const Automaton& g, const Autom
   for (int x = 0; x < g.states(); ++x) {
     if (!g.initial(x)) continue;
     const std::string name = g.state_name(x);
-    const std::string region = name.substr(0, name.find('|'));
-    const auto y = s.state(prefix + region);
-    if (y) u.emplace_back(x, *y);
+    if (const auto y = s.state(prefix + name.substr(0, name.find('|')))) u.emplace_back(x, *y);
   }
   return u;
 }
 
-Automaton formation_closed_loop(const PolarPartition& p) {
-  const Automaton g = formation_plant(p), sf = reach_keep_supervisor(p), sc = collision_supervisor(p);
-  const Automaton gf = parallel(g, sf, region_coupling(g, sf, "S_F:"));
+Automaton formation_closed_loop(const CellGraph& g) {
+  const Automaton plant = formation_plant(g), sf = reach_keep_supervisor(g), sc = collision_supervisor(g);
+  const Automaton gf = parallel(plant, sf, region_coupling(plant, sf, "S_F:"));
   return parallel(gf, sc, region_coupling(gf, sc, "S_C:"));
 }
 

@@ -1,35 +1,64 @@
 #pragma once
-// The DES model of the polar-partitioned plant (alpha of Section 4.4.1) and the
-// thesis's modular supervisors (Section 4.4.2): S_F reaches and keeps the
-// formation (C_r^- outside ring 1, C0 in it), S_C answers the collision alarm C
-// with C_theta^+ (turn to R_{i,j+1}) and then lets S_F resume.
+// The DES model of the partitioned plant (alpha of Sections 4.4.1 and 4.6.2)
+// and the thesis's modular supervisors (Sections 4.4.2, 4.6.3): S_F reaches and
+// keeps the formation (C_r^- outside ring 1, C0 in it), S_C answers the
+// collision alarm C with C_theta^+ (turn to the next sector) and then lets S_F
+// resume. Built for any polar (2-D) or spherical (3-D) partition.
 //
-// Names: regions "R(i,j)", detection elements "d(i,j>k,l)", events "C0", "Cr+",
-// "Cr-", "Ctheta+", "Ctheta-" (controllable), "C" and "d(i,j>k,l)" (crossing
-// detections, uncontrollable).
+// Names: regions "R(i,j)" / "R(i,j,k)", detection elements "d(<from>><to>)",
+// events "C0", "Cr+", "Cr-", "Ctheta+", "Ctheta-", "Cphi+", "Cphi-"
+// (controllable), "C" and the detections (uncontrollable).
 #include <string>
 #include <vector>
 
 #include "synthesis/des/automaton.hpp"
 #include "synthesis/formation/polar_partition.hpp"
+#include "synthesis/formation/spherical_partition.hpp"
 
 namespace hfc::des {
 
+/// The partition as the DES sees it: cells, their ring, and for each cell the
+/// commands the plant allows with the neighbour each leads to.
+struct CellGraph {
+  struct Move {
+    std::string label;
+    int to;
+  };
+  std::vector<std::string> names;  ///< "R(i,j)" or "R(i,j,k)"
+  std::vector<int> ring;
+  std::vector<std::vector<Move>> moves;
+  std::vector<std::string> labels;  ///< every command label of this dimension
+};
+CellGraph cell_graph(const formation::PolarPartition& p);
+CellGraph cell_graph(const formation::SphericalPartition& p);
+
 std::string region_name(const formation::CellIndex& c);
+std::string region_name(const formation::SphericalCellIndex& c);
+std::string detection_name(const std::string& from_region, const std::string& to_region);
 std::string detection_name(const formation::CellIndex& from, const formation::CellIndex& to);
 
 /// G = (X, Sigma, alpha, X0, Xm): X0 = every region, Xm = ring 1.
-Automaton formation_plant(const formation::PolarPartition& p);
-/// S_F and S_C, every state marked; their initial states are named after the
-/// plant's ("S_F:R(i,j)", "S_C:R(i,j)") for the coupling relation Upsilon.
-Automaton reach_keep_supervisor(const formation::PolarPartition& p);
-Automaton collision_supervisor(const formation::PolarPartition& p);
+Automaton formation_plant(const CellGraph& g);
+/// S_F and S_C, every state marked; their region states are named
+/// "S_F:R(..)" / "S_C:R(..)" for the coupling relation Upsilon.
+Automaton reach_keep_supervisor(const CellGraph& g);
+Automaton collision_supervisor(const CellGraph& g);
 
-/// Upsilon: each plant region with the supervisor state of the same region.
-std::vector<std::pair<int, int>> region_coupling(const Automaton& plant_like, const Automaton& supervisor,
-                                                 const std::string& supervisor_prefix);
+/// Upsilon: each initial state of `g` (named "R(..)" or "R(..)|...") with the
+/// supervisor state `prefix` + that region.
+std::vector<std::pair<int, int>> region_coupling(const Automaton& g, const Automaton& supervisor,
+                                                 const std::string& prefix);
 
 /// G || S_F || S_C with the couplings above.
-Automaton formation_closed_loop(const formation::PolarPartition& p);
+Automaton formation_closed_loop(const CellGraph& g);
+
+template <class Partition>
+Automaton formation_plant(const Partition& p) { return formation_plant(cell_graph(p)); }
+template <class Partition>
+Automaton reach_keep_supervisor(const Partition& p) { return reach_keep_supervisor(cell_graph(p)); }
+template <class Partition>
+Automaton collision_supervisor(const Partition& p) { return collision_supervisor(cell_graph(p)); }
+template <class Partition>
+Automaton formation_closed_loop(const Partition& p) { return formation_closed_loop(cell_graph(p)); }
 
 }  // namespace hfc::des

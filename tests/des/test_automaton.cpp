@@ -135,6 +135,31 @@ TEST_P(FormationSupervisors, AreControllableNonblockingAndAnswerTheAlarm) {
 INSTANTIATE_TEST_SUITE_P(Thesis, FormationSupervisors,
                          ::testing::Values(std::tuple{20.0, 5, 13}, std::tuple{50.0, 10, 20}));
 
+TEST(FormationSupervisors, SphericalThesisConfiguration) {
+  // Section 4.6.3 on n_r = 15, n_theta = 20, n_phi = 10 (3000 regions).
+  const formation::SphericalPartition p(50, 15, 20, 10, CountConvention::Cells);
+  const CellGraph cg = cell_graph(p);
+  const Automaton g = formation_plant(cg), sf = reach_keep_supervisor(cg), sc = collision_supervisor(cg);
+  EXPECT_TRUE(check_controllability(g, sf, region_coupling(g, sf, "S_F:")).controllable);
+  EXPECT_TRUE(check_controllability(g, sc, region_coupling(g, sc, "S_C:")).controllable);
+  const Automaton cl = formation_closed_loop(cg);
+  EXPECT_TRUE(is_nonblocking(cl));
+  const auto co = coaccessible_states(cl);
+  int initial = 0;
+  for (int x = 0; x < cl.states(); ++x)
+    if (cl.initial(x)) {
+      ++initial;
+      EXPECT_TRUE(co[x]) << cl.state_name(x);
+    }
+  EXPECT_EQ(initial, 3000);
+  // The thesis's scenario labels: R_{8,13,5} with the leader in R_{7,13,5} turns to R_{8,14,5}.
+  int s = *cl.state("R(8,13,5)|S_F:R(8,13,5)|S_C:R(8,13,5)");
+  s = *cl.next(s, *cl.event("C"));
+  s = *cl.next(s, *cl.event("Ctheta+"));
+  EXPECT_TRUE(cl.next(s, *cl.event("d(8,13,5>8,14,5)")).has_value());
+  EXPECT_FALSE(cl.next(s, *cl.event("Cr-")).has_value());
+}
+
 TEST(FormationSupervisors, ASpecificationThatIgnoresTheAlarmIsRejectedAndRepaired) {
   // S_F without its alarm self-loops disables the uncontrollable event C.
   const PolarPartition p(20, 5, 13, CountConvention::Cells);
