@@ -42,7 +42,7 @@ if(HFC_BUILD_BENCHMARKS)
   target_link_libraries(bench_formation PRIVATE hfc_analysis hfc_formation benchmark::benchmark)
 endif()
 
-hfc_test(test_des des/test_automaton.cpp des/test_scenario.cpp)
+hfc_test(test_des des/test_automaton.cpp des/test_scenario.cpp des/test_export.cpp)
 target_link_libraries(test_des PRIVATE hfc_des hfc_formation)
 if(HFC_BUILD_BENCHMARKS)
   add_executable(bench_des bench/bench_des.cpp)
