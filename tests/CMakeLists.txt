@@ -48,3 +48,6 @@ if(HFC_BUILD_BENCHMARKS)
   add_executable(bench_des bench/bench_des.cpp)
   target_link_libraries(bench_des PRIVATE hfc_des benchmark::benchmark)
 endif()
+
+hfc_test(test_flight flight/test_supervisor_stepper.cpp)
+target_link_libraries(test_flight PRIVATE hfc_des hfc_flight)
