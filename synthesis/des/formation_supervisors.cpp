@@ -149,4 +149,56 @@ Automaton formation_closed_loop(const CellGraph& g) {
   return parallel(gf, sc, region_coupling(gf, sc, "S_C:"));
 }
 
+Automaton region_rule_specification(const CellGraph& cg) {
+  const Automaton g = formation_plant(cg);
+  Automaton s;
+  for (int e = 0; e < g.events(); ++e) s.add_event(g.event_info(e).name, g.event_info(e).controllable);
+  for (int x = 0; x < g.states(); ++x) s.add_state("K_F:" + g.state_name(x), g.initial(x), true);
+  const int n_regions = static_cast<int>(cg.names.size());
+  for (int x = 0; x < g.states(); ++x)
+    for (const auto& [e, y] : g.out(x)) {
+      const std::string& name = g.event_info(e).name;
+      if (x < n_regions && g.event_info(e).controllable) {
+        const bool ring1 = cg.ring[x] == 1;
+        if (ring1 ? name != "C0" : (name != "Cr-" && name != "Ctheta+")) continue;
+      }
+      s.add_transition(x, e, y);
+    }
+  return s;
+}
+
+Automaton alarm_memory_specification(const CellGraph& cg) {
+  Automaton s;
+  add_events(s, cg);
+  const int calm = s.add_state("K_C:calm", true, true), alarmed = s.add_state("K_C:alarmed", false, true);
+  for (int e = 0; e < s.events(); ++e) {
+    const auto& info = s.event_info(e);
+    if (info.name == "C") {
+      s.add_transition(calm, e, alarmed);
+      s.add_transition(alarmed, e, alarmed);
+    } else if (info.name == "Ctheta+") {
+      s.add_transition(alarmed, e, calm);
+    } else {
+      s.add_transition(calm, e, calm);
+      if (!info.controllable) s.add_transition(alarmed, e, alarmed);
+    }
+  }
+  return s;
+}
+
+Automaton formation_supcon(const CellGraph& cg) {
+  const Automaton g = formation_plant(cg);
+  const Automaton kf = region_rule_specification(cg), kc = alarm_memory_specification(cg);
+  const Automaton spec = parallel(kf, kc, [&] {
+    std::vector<std::pair<int, int>> v;
+    for (int x = 0; x < kf.states(); ++x)
+      if (kf.initial(x)) v.emplace_back(x, 0);
+    return v;
+  }());
+  std::vector<std::pair<int, int>> w;  // Upsilon: region x with the rule's copy of x, memory calm
+  for (int x = 0; x < g.states(); ++x)
+    if (g.initial(x)) w.emplace_back(x, *spec.state("K_F:" + g.state_name(x) + "|K_C:calm"));
+  return supcon(g, spec, w);
+}
+
 }  // namespace hfc::des

@@ -52,6 +52,16 @@ std::vector<std::pair<int, int>> region_coupling(const Automaton& g, const Autom
 /// G || S_F || S_C with the couplings above.
 Automaton formation_closed_loop(const CellGraph& g);
 
+/// The same specifications written declaratively, for SupCon: a rule on the
+/// plant's regions (ring 1: only C0; elsewhere only C_r^- and the turn) as a
+/// copy of G without the commands it forbids, and a two-state memory of the
+/// alarm (after C only the turn, and the turn only after C).
+Automaton region_rule_specification(const CellGraph& g);
+Automaton alarm_memory_specification(const CellGraph& g);
+/// SupCon(G, region rule || alarm memory): should generate and mark the same
+/// language as the hand-built G || S_F || S_C (tested).
+Automaton formation_supcon(const CellGraph& g);
+
 template <class Partition>
 Automaton formation_plant(const Partition& p) { return formation_plant(cell_graph(p)); }
 template <class Partition>

@@ -187,3 +187,23 @@ TEST(FormationSupervisors, ASpecificationThatIgnoresTheAlarmIsRejectedAndRepaire
 
 }  // namespace
 }  // namespace hfc::des
+
+namespace hfc::des {
+namespace {
+
+TEST(FormationSupervisors, SupConFromDeclarativeSpecificationsEqualsTheHandBuiltLoop) {
+  for (const auto& [R, nr, nt] : {std::tuple{20.0, 5, 13}, std::tuple{50.0, 10, 20}}) {
+    const CellGraph cg = cell_graph(PolarPartition(R, nr, nt, CountConvention::Cells));
+    const Automaton hand = formation_closed_loop(cg);
+    const Automaton synth = formation_supcon(cg);
+    EXPECT_TRUE(language_equal(hand, synth, false)) << "generated languages differ";
+    EXPECT_TRUE(language_equal(hand, synth, true)) << "marked languages differ";
+    EXPECT_TRUE(is_nonblocking(synth));
+    // The comparison has teeth: the open-loop plant generates strictly more.
+    EXPECT_TRUE(language_included(hand, formation_plant(cg)));
+    EXPECT_FALSE(language_included(formation_plant(cg), hand));
+  }
+}
+
+}  // namespace
+}  // namespace hfc::des
