@@ -126,8 +126,11 @@ TEST_P(FormationSupervisors, AreControllableNonblockingAndAnswerTheAlarm) {
     for (const auto& [e, y] : cl.out(x)) {
       if (e != alarm) continue;
       ++alarms;
-      for (const auto& [e2, z] : cl.out(y))
-        if (cl.event_info(e2).controllable) EXPECT_EQ(cl.event_info(e2).name, "Ctheta+") << cl.state_name(y);
+      for (const auto& [e2, z] : cl.out(y)) {
+        if (cl.event_info(e2).controllable) {
+          EXPECT_EQ(cl.event_info(e2).name, "Ctheta+") << cl.state_name(y);
+        }
+      }
     }
   EXPECT_GT(alarms, 0);
 }
