@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include "synthesis/state_space.hpp"
@@ -124,7 +125,7 @@ void write_file_atomically(const std::string& path, const std::string& contents)
   std::string tmpl = (dir / ("." + target.filename().string() + ".tmp.XXXXXX")).string();
   const int fd = ::mkstemp(tmpl.data());
   if (fd < 0) throw DesignError(path + ": cannot create a temporary file in " + dir.string());
-  bool ok = true;
+  bool ok = ::fchmod(fd, 0644) == 0;  // mkstemp makes 0600; reports are for everyone to read
   std::size_t done = 0;
   while (ok && done < contents.size()) {
     const ssize_t w = ::write(fd, contents.data() + done, contents.size() - done);

@@ -10,12 +10,21 @@
 //   hfc-design formation [SPEC] [--out TABLE.json] [--solver ipopt|nlopt]
 //       the formation abstraction: optimised vertex-control table, validation
 //       and simulation check (default: the thesis's 2-D flight-test partition).
+//   hfc-design supervisors [SPEC] [--out PREFIX]
+//       the DES plant and supervisors for SPEC's partition: verification verdicts,
+//       PREFIX.closed_loop.json, PREFIX.decision_table.json (and PREFIX.dot when small).
+//   hfc-design automaton FILE
+//       reads an automaton file (docs/des.md) and reports its size and whether
+//       it is nonblocking; a malformed file is an error naming the item.
 #include <cstdio>
 #include <iostream>
 #include <string>
 #include <vector>
 
 #include "design/formation_design.hpp"
+#include "synthesis/des/decision_table.hpp"
+#include "synthesis/des/export.hpp"
+#include "synthesis/des/formation_supervisors.hpp"
 #include "design/json_io.hpp"
 #include "design/margin_report.hpp"
 #include "synthesis/weight_calibration.hpp"
@@ -29,7 +38,9 @@ namespace {
 int usage() {
   std::cerr << "usage: hfc-design [SPEC] [--out REPORT.json] [--quiet]\n"
                "       hfc-design calibrate SUBSYSTEM [SPEC] [--free-E ROW,COL]... [--out FILE.json]\n"
-               "       hfc-design formation [SPEC] [--out TABLE.json] [--solver ipopt|nlopt]\n";
+               "       hfc-design formation [SPEC] [--out TABLE.json] [--solver ipopt|nlopt]\n"
+               "       hfc-design supervisors [SPEC] [--out PREFIX]\n"
+               "       hfc-design automaton FILE\n";
   return 2;
 }
 
@@ -150,6 +161,59 @@ int formation(const std::vector<std::string>& args) {
   return 0;
 }
 
+int supervisors(const std::vector<std::string>& args) {
+  std::string spec_file = std::string(HFC_DATA_DIR) + "/formation/flight_test_2d.json", prefix = "supervisor";
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    if (args[i] == "--out" && i + 1 < args.size()) prefix = args[++i];
+    else if (!args[i].empty() && args[i][0] != '-') spec_file = args[i];
+    else return usage();
+  }
+  const hfc::FormationSpec spec = hfc::load_formation_spec(spec_file);
+  const hfc::des::CellGraph cg =
+      spec.spherical ? hfc::des::cell_graph(hfc::formation::SphericalPartition(spec.R_m, spec.n_r, spec.n_theta, spec.n_phi, spec.convention))
+                     : hfc::des::cell_graph(hfc::formation::PolarPartition(spec.R_m, spec.n_r, spec.n_theta, spec.convention));
+  const hfc::des::Automaton g = hfc::des::formation_plant(cg), sf = hfc::des::reach_keep_supervisor(cg),
+                            sc = hfc::des::collision_supervisor(cg);
+  const auto vf = hfc::des::check_controllability(g, sf, hfc::des::region_coupling(g, sf, "S_F:"));
+  const auto vc = hfc::des::check_controllability(g, sc, hfc::des::region_coupling(g, sc, "S_C:"));
+  const hfc::des::Automaton cl = hfc::des::formation_closed_loop(cg);
+  const bool nonblocking = hfc::des::is_nonblocking(cl);
+  std::cout << "plant: " << g.states() << " states, " << g.transitions() << " transitions\n"
+            << "S_F controllable: " << (vf.controllable ? "yes" : "NO") << "\nS_C controllable: "
+            << (vc.controllable ? "yes" : "NO") << "\nclosed loop: " << cl.states() << " states, nonblocking: "
+            << (nonblocking ? "yes" : "NO") << "\n";
+  if (!vf.controllable || !vc.controllable || !nonblocking)
+    throw hfc::DesignError("the supervisors fail verification" +
+                           (vf.violations.empty() ? std::string() : ": " + vf.violations[0]) +
+                           (vc.violations.empty() ? std::string() : ": " + vc.violations[0]));
+  const hfc::des::DecisionTable t = hfc::des::decision_table(cl);
+  hfc::io::json dt = {{"states", t.state_names}, {"events", t.event_names}, {"controllable", t.controllable},
+                      {"initial", t.initial}, {"command", t.command}, {"next", t.next}};
+  hfc::io::write_file_atomically(prefix + ".closed_loop.json", hfc::des::to_json(cl).dump() + "\n");
+  hfc::io::write_file_atomically(prefix + ".decision_table.json", dt.dump() + "\n");
+  std::cout << "wrote " << prefix << ".closed_loop.json, " << prefix << ".decision_table.json";
+  if (cl.states() <= 2000) {
+    hfc::io::write_file_atomically(prefix + ".dot", hfc::des::to_dot(cl, "G||S_F||S_C"));
+    std::cout << ", " << prefix << ".dot";
+  }
+  std::cout << "\n";
+  return 0;
+}
+
+int automaton(const std::vector<std::string>& args) {
+  if (args.size() != 1) return usage();
+  const hfc::io::json j = hfc::io::read_json_file(args[0]);
+  hfc::des::Automaton g;
+  try {
+    g = hfc::des::automaton_from_json(j);
+  } catch (const std::invalid_argument& e) {
+    throw hfc::DesignError(args[0] + ": " + e.what());
+  }
+  std::cout << args[0] << ": " << g.states() << " states, " << g.events() << " events, " << g.transitions()
+            << " transitions, nonblocking: " << (hfc::des::is_nonblocking(g) ? "yes" : "no") << "\n";
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -158,6 +222,8 @@ int main(int argc, char** argv) {
     if (!args.empty() && (args[0] == "--help" || args[0] == "-h")) return usage(), 0;
     if (!args.empty() && args[0] == "calibrate") return calibrate({args.begin() + 1, args.end()});
     if (!args.empty() && args[0] == "formation") return formation({args.begin() + 1, args.end()});
+    if (!args.empty() && args[0] == "supervisors") return supervisors({args.begin() + 1, args.end()});
+    if (!args.empty() && args[0] == "automaton") return automaton({args.begin() + 1, args.end()});
     return run(args);
   } catch (const hfc::DesignError& e) {
     std::cerr << "hfc-design: error: " << e.what() << "\nnothing was written.\n";

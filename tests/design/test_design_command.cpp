@@ -201,6 +201,38 @@ TEST(FormationCommand, ThesisSphericalPartitionIsFeasibleEverywhere) {
   for (const auto& [label, s] : j["simulation_check"].items()) EXPECT_EQ(s["samples"], s["passed"]) << label;
 }
 
+TEST(SupervisorsCommand, VerifiesAndExports) {
+  const fs::path dir = scratch("supervisors");
+  const CommandResult r =
+      run_command("supervisors " + testing::data_path("formation/simulation_2d.json") + " --out " + (dir / "sup").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("closed loop: 221 states, nonblocking: yes"), std::string::npos) << r.output;
+  const io::json t = io::read_json_file((dir / "sup.decision_table.json").string());
+  EXPECT_EQ(t["states"].size(), 221u);
+  EXPECT_EQ(t["next"].size(), t["states"].size() * t["events"].size());
+  EXPECT_TRUE(fs::exists(dir / "sup.dot"));
+}
+
+TEST(AutomatonCommand, BadFilesAreRejectedNamingTheItem) {
+  const fs::path dir = scratch("automaton");
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {R"({"events":[{"name":"a","controllable":true}],"states":[{"name":"x"}],"transitions":[]})", "initial set is empty"},
+      {R"({"events":[{"name":"a","controllable":true}],"states":[{"name":"x","initial":true},{"name":"x"}],"transitions":[]})",
+       "state \"x\" defined twice"},
+      {R"({"events":[{"name":"a","controllable":true}],"states":[{"name":"x","initial":true}],"transitions":[[0,1,0]]})",
+       "unknown event"},
+      {R"({"events":[{"name":"a","controllable":true}],"states":[{"name":"x","initial":true},{"name":"y"}],"transitions":[[0,0,0],[0,0,1]]})",
+       "nondeterminism"}};
+  for (std::size_t k = 0; k < cases.size(); ++k) {
+    const fs::path f = dir / ("bad" + std::to_string(k) + ".json");
+    std::ofstream(f) << cases[k].first;
+    const CommandResult r = run_command("automaton " + f.string());
+    EXPECT_EQ(r.exit_code, 1) << cases[k].first;
+    EXPECT_NE(r.output.find("error: " + f.string() + ": "), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find(cases[k].second), std::string::npos) << r.output;
+  }
+}
+
 struct BadFormation {
   const char* name;
   std::function<void(io::json&)> edit;
