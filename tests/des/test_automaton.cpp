@@ -155,6 +155,8 @@ TEST(FormationSupervisors, SphericalThesisConfiguration) {
       EXPECT_TRUE(co[x]) << cl.state_name(x);
     }
   EXPECT_EQ(initial, 3000);
+  // SupCon from the declarative specifications gives the same closed loop in 3-D too.
+  EXPECT_TRUE(language_equal(cl, formation_supcon(cg), true));
   // The thesis's scenario labels: R_{8,13,5} with the leader in R_{7,13,5} turns to R_{8,14,5}.
   int s = *cl.state("R(8,13,5)|S_F:R(8,13,5)|S_C:R(8,13,5)");
   s = *cl.next(s, *cl.event("C"));

@@ -87,3 +87,74 @@ TEST(Section45Scenario, TurnsToTheNeighbouringSectorThenReachesRingOne) {
 
 }  // namespace
 }  // namespace hfc::des
+
+namespace hfc::des {
+namespace {
+
+using namespace formation;
+
+Eigen::Vector3d field(const SphericalPartition& p, const CellLabelEntry3& e, const Eigen::Vector3d& x) {
+  const Eigen::Vector3d l = p.local_coordinates(e.cell, x);
+  const auto w = multi_affine_weights_3d(l[0], l[1], l[2]);
+  Eigen::Vector3d u = Eigen::Vector3d::Zero();
+  for (int m = 0; m < 8; ++m) u += w[m] * e.u[m];
+  return u;
+}
+
+TEST(Section464Scenario, TurnsToTheNextSectorThenReachesTheInnerSphere) {
+  // Follower at (dx, dy, dz) = (-17, -18, -8) (R_{8,13,5}), leader in R_{7,13,5}:
+  // "the follower first has moved towards the region R_{8,14,5} to avoid the
+  // collision, and then it has resumed reaching the formation".
+  const SphericalPartition p(50, 15, 20, 10, CountConvention::Cells);
+  const VelocityBound U{VelocityBound::Kind::Ball, 1.0};
+  VertexOptions o;
+  o.solver = Solver::NLopt;
+  const VertexTable3 table = optimise_vertex_table_3d(p, U, o);
+  auto entry = [&](const SphericalCellIndex& c, Label3 l) -> const CellLabelEntry3& {
+    for (const auto& e : table.entries)
+      if (e.cell == c && e.label == l) return e;
+    throw std::out_of_range("no entry");
+  };
+  const Automaton cl = formation_closed_loop(p);
+  const SphericalCellIndex leader{7, 13, 5};
+  Eigen::Vector3d x(-17, -18, -8);
+  SphericalCellIndex cell = p.cell_of(x);
+  ASSERT_EQ(cell, (SphericalCellIndex{8, 13, 5}));
+  int s = *cl.state(region_name(cell) + "|S_F:" + region_name(cell) + "|S_C:" + region_name(cell));
+  std::vector<SphericalCellIndex> visited{cell};
+  for (int step = 0; step < 40 && cell.ring > 1; ++step) {
+    if (cell.sector == leader.sector && cell.cone == leader.cone && leader.ring < cell.ring) s = *cl.next(s, *cl.event("C"));
+    std::string command;
+    for (const auto& [e, y] : cl.out(s))
+      if (cl.event_info(e).controllable) command = cl.event_info(e).name;
+    ASSERT_FALSE(command.empty()) << cl.state_name(s);
+    Label3 label = Label3::C0;
+    for (Label3 l : kAllLabels3)
+      if (to_string(l) == command) label = l;
+    s = *cl.next(s, *cl.event(command));
+    const CellLabelEntry3& e = entry(cell, label);
+    SphericalCellIndex now = cell;
+    for (int k = 0; k < 200000 && now == cell; ++k) {
+      const double h = 0.02;
+      const Eigen::Vector3d k1 = field(p, e, x), k2 = field(p, e, x + 0.5 * h * k1), k3 = field(p, e, x + 0.5 * h * k2),
+                            k4 = field(p, e, x + h * k3);
+      x += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
+      now = p.cell_of(x);
+    }
+    ASSERT_NE(now, cell) << "did not leave " << region_name(cell);
+    const auto d = cl.event(detection_name(region_name(cell), region_name(now)));
+    ASSERT_TRUE(d.has_value()) << "not a facet crossing: " << region_name(cell) << " -> " << region_name(now);
+    const auto next = cl.next(s, *d);
+    ASSERT_TRUE(next.has_value()) << "unexpected " << cl.event_info(*d).name << " in " << cl.state_name(s);
+    s = *next;
+    cell = now;
+    visited.push_back(cell);
+  }
+  ASSERT_GE(visited.size(), 3u);
+  EXPECT_EQ(visited[1], (SphericalCellIndex{8, 14, 5}));  // the turn
+  for (std::size_t k = 2; k < visited.size(); ++k) EXPECT_EQ(visited[k].ring, visited[k - 1].ring - 1);  // then inwards
+  EXPECT_EQ(visited.back().ring, 1);
+}
+
+}  // namespace
+}  // namespace hfc::des
