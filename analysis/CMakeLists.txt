@@ -7,5 +7,6 @@ add_library(hfc_analysis
   characteristic_loci.cpp
   tuning_margin.cpp
   time_response.cpp
-  formation_validator.cpp)
-target_link_libraries(hfc_analysis PUBLIC hfc_synthesis hfc_formation_geometry)
+  formation_validator.cpp
+  des_verification.cpp)
+target_link_libraries(hfc_analysis PUBLIC hfc_synthesis hfc_formation_geometry hfc_des)

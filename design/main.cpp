@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "design/formation_design.hpp"
+#include "analysis/des_verification.hpp"
 #include "synthesis/des/decision_table.hpp"
 #include "synthesis/des/export.hpp"
 #include "synthesis/des/formation_supervisors.hpp"

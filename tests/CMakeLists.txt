@@ -46,7 +46,7 @@ hfc_test(test_des des/test_automaton.cpp des/test_scenario.cpp des/test_export.c
 target_link_libraries(test_des PRIVATE hfc_des hfc_formation)
 if(HFC_BUILD_BENCHMARKS)
   add_executable(bench_des bench/bench_des.cpp)
-  target_link_libraries(bench_des PRIVATE hfc_des benchmark::benchmark)
+  target_link_libraries(bench_des PRIVATE hfc_analysis benchmark::benchmark)
 endif()
 
 hfc_test(test_flight flight/test_supervisor_stepper.cpp)

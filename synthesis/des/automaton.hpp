@@ -1,6 +1,7 @@
 #pragma once
 // Finite automata G = (X, Sigma, alpha, X0, Xm) for discrete supervisory control
-// (Section 4.4): events controllable or not (all observable), several initial
+// (Section 4.4); their verification (controllability, nonblocking, language
+// inclusion) is in analysis/des_verification.hpp. events controllable or not (all observable), several initial
 // states, marked states, a deterministic partial transition function kept in a
 // hash map. Costs: lookups O(1) expected; every operation below is linear in
 // the states and transitions it visits (products: in the reachable product).
@@ -52,14 +53,12 @@ class Automaton {
   std::vector<std::vector<std::pair<int, int>>> out_;
 };
 
-/// States reachable from an initial state / from which a marked state is reachable.
+/// States reachable from an initial state / from which a marked state is reachable. O(|X| + |delta|).
 std::vector<bool> accessible_states(const Automaton& g);
 std::vector<bool> coaccessible_states(const Automaton& g);
 /// The sub-automaton on the states kept (same events, names kept).
 Automaton restrict_to(const Automaton& g, const std::vector<bool>& keep);
 Automaton trim(const Automaton& g);
-/// Every reachable state can reach a marked state.
-bool is_nonblocking(const Automaton& g);
 
 /// Parallel composition (Definition 7): shared events (by name) synchronise,
 /// private ones interleave; initial pairs from the coupling relation Upsilon
@@ -68,22 +67,20 @@ bool is_nonblocking(const Automaton& g);
 Automaton parallel(const Automaton& a, const Automaton& b,
                    const std::vector<std::pair<int, int>>& coupling = {});
 
-struct ControllabilityVerdict {
-  bool controllable = true;
-  /// "state (plant x, spec y): uncontrollable event e is possible in the plant but disabled"
-  std::vector<std::string> violations;
+/// The reachable synchronous product over the union alphabet (what parallel
+/// returns), with each product state's pair and the map from a's events to the
+/// product's: the shared machinery of composition, verification and SupCon.
+struct Product {
+  Automaton g;
+  std::vector<std::pair<int, int>> pair_of;  ///< product state -> (state of a, state of b)
+  std::vector<int> from_a;                   ///< a's event index -> product event index
 };
-/// Is L(spec) controllable w.r.t. L(plant)? The spec's alphabet must equal the plant's.
-ControllabilityVerdict check_controllability(const Automaton& plant, const Automaton& spec,
-                                             const std::vector<std::pair<int, int>>& coupling = {});
+Product synchronous_product(const Automaton& a, const Automaton& b, const std::vector<std::pair<int, int>>& coupling = {});
 
 /// A trim automaton for the supremal controllable nonblocking sublanguage of
-/// L_m(plant || spec) (SupCon, by the standard fixpoint on the product).
+/// L_m(plant || spec) (SupCon, by the standard fixpoint on the product): each
+/// round is linear in the product, and there are at most as many rounds as
+/// states removed (two to four on the thesis's cases).
 Automaton supcon(const Automaton& plant, const Automaton& spec, const std::vector<std::pair<int, int>>& coupling = {});
-
-/// L(a) subset of L(b) (generated languages from the initial states; b must be
-/// deterministic over a's alphabet, names matched). With `marked`, L_m too.
-bool language_included(const Automaton& a, const Automaton& b, bool marked = false);
-bool language_equal(const Automaton& a, const Automaton& b, bool marked = false);
 
 }  // namespace hfc::des

@@ -3,6 +3,7 @@
 // nonblocking, and SupCon(G, S_F). Results: docs/benchmarks.md.
 #include <benchmark/benchmark.h>
 
+#include "analysis/des_verification.hpp"
 #include "synthesis/des/formation_supervisors.hpp"
 
 namespace hfc::des {

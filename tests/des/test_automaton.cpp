@@ -3,6 +3,7 @@
 // is always answered by the turn C_theta^+.
 #include <gtest/gtest.h>
 
+#include "analysis/des_verification.hpp"
 #include "synthesis/des/automaton.hpp"
 #include "synthesis/des/formation_supervisors.hpp"
 

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include "synthesis/des/export.hpp"
+#include "analysis/des_verification.hpp"
 #include "synthesis/des/formation_supervisors.hpp"
 
 namespace hfc::des {
