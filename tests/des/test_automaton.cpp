@@ -156,6 +156,17 @@ TEST(FormationSupervisors, SphericalThesisConfiguration) {
       EXPECT_TRUE(co[x]) << cl.state_name(x);
     }
   EXPECT_EQ(initial, 3000);
+  // After every alarm the only command allowed is the turn.
+  const int alarm = *cl.event("C");
+  for (int x = 0; x < cl.states(); ++x)
+    for (const auto& [e, y] : cl.out(x)) {
+      if (e != alarm) continue;
+      for (const auto& [e2, z] : cl.out(y)) {
+        if (cl.event_info(e2).controllable) {
+          ASSERT_EQ(cl.event_info(e2).name, "Ctheta+") << cl.state_name(y);
+        }
+      }
+    }
   // SupCon from the declarative specifications gives the same closed loop in 3-D too.
   EXPECT_TRUE(language_equal(cl, formation_supcon(cg), true));
   // The thesis's scenario labels: R_{8,13,5} with the leader in R_{7,13,5} turns to R_{8,14,5}.
