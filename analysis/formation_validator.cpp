@@ -147,11 +147,7 @@ SimulationCheck simulate_entry(const PolarPartition& p, const VelocityBound& U, 
 namespace {
 
 Eigen::Vector3d field_3d(const SphericalPartition& p, const CellLabelEntry3& e, const Eigen::Vector3d& x) {
-  const Eigen::Vector3d l = p.local_coordinates(e.cell, x);
-  const auto w = multi_affine_weights_3d(l[0], l[1], l[2]);
-  Eigen::Vector3d u = Eigen::Vector3d::Zero();
-  for (int m = 0; m < 8; ++m) u += w[m] * e.u[m];
-  return u;
+  return interpolate(p, e.cell, e.u, x);
 }
 
 Eigen::Vector3d rk4_3d(const SphericalPartition& p, const CellLabelEntry3& e, const Eigen::Vector3d& x, double h) {

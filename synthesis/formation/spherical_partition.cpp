@@ -68,4 +68,13 @@ std::array<double, 8> multi_affine_weights_3d(double lr, double lt, double lp) {
   return w;
 }
 
+Eigen::Vector3d interpolate(const SphericalPartition& p, const SphericalCellIndex& c,
+                            const std::array<Eigen::Vector3d, 8>& u, const Eigen::Vector3d& x) {
+  const Eigen::Vector3d l = p.local_coordinates(c, x);
+  const auto w = multi_affine_weights_3d(l[0], l[1], l[2]);
+  Eigen::Vector3d out = Eigen::Vector3d::Zero();
+  for (int m = 0; m < 8; ++m) out += w[m] * u[m];
+  return out;
+}
+
 }  // namespace hfc::formation

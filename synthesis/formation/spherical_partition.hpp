@@ -53,4 +53,8 @@ class SphericalPartition {
 /// lambda_m of eq. (4.17), m = (m_phi m_theta m_r)_2 = 0..7.
 std::array<double, 8> multi_affine_weights_3d(double lambda_r, double lambda_theta, double lambda_phi);
 
+/// u(x) = sum_m lambda_m u(v_m) (eq. 4.16) with the vertex values of cell c.
+Eigen::Vector3d interpolate(const SphericalPartition& p, const SphericalCellIndex& c,
+                            const std::array<Eigen::Vector3d, 8>& vertex_values, const Eigen::Vector3d& x);
+
 }  // namespace hfc::formation

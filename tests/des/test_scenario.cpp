@@ -94,11 +94,7 @@ namespace {
 using namespace formation;
 
 Eigen::Vector3d field(const SphericalPartition& p, const CellLabelEntry3& e, const Eigen::Vector3d& x) {
-  const Eigen::Vector3d l = p.local_coordinates(e.cell, x);
-  const auto w = multi_affine_weights_3d(l[0], l[1], l[2]);
-  Eigen::Vector3d u = Eigen::Vector3d::Zero();
-  for (int m = 0; m < 8; ++m) u += w[m] * e.u[m];
-  return u;
+  return interpolate(p, e.cell, e.u, x);
 }
 
 TEST(Section464Scenario, TurnsToTheNextSectorThenReachesTheInnerSphere) {
