@@ -64,9 +64,9 @@ TEST(SphericalControllers, ThesisConfigurationIsFeasibleWithExactMargins) {
       ++used;
       EXPECT_TRUE(e.feasible) << e.reason;
     }
-    if (e.feasible && t2.entries[q].feasible)
-      for (int m = 0; m < 8; ++m)
-        EXPECT_NEAR(e.vertex_margin[m], t2.entries[q].vertex_margin[m], 1e-5) << e.reason;
+    if (e.feasible && t2.entries[q].feasible) {
+      for (int m = 0; m < 8; ++m) EXPECT_NEAR(e.vertex_margin[m], t2.entries[q].vertex_margin[m], 1e-5) << e.reason;
+    }
   }
   EXPECT_EQ(used, 20 * 10 * (1 + 14 + 15));
 
