@@ -1,1 +1,5 @@
-# plots: figures over OpenCV (issue 7). Nothing is built here yet.
+# plots: figures over OpenCV (issue 7). So far the plotting component itself.
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+add_library(hfc_plots figure.cpp)
+target_include_directories(hfc_plots PUBLIC ${PROJECT_SOURCE_DIR} ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(hfc_plots PUBLIC ${OpenCV_LIBS})

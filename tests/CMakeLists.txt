@@ -51,3 +51,6 @@ endif()
 
 hfc_test(test_flight flight/test_supervisor_stepper.cpp)
 target_link_libraries(test_flight PRIVATE hfc_des hfc_flight)
+
+hfc_test(test_plots plots/test_figure.cpp)
+target_link_libraries(test_plots PRIVATE hfc_plots)

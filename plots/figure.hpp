@@ -1,0 +1,48 @@
+#pragma once
+// A small plotting component over OpenCV: panels with linear or log axes,
+// well-chosen ticks and tick labels, titles, axis labels, legends, line and
+// scatter series, equal-aspect views, anti-aliased PNG output. Deterministic:
+// the same data give the same pixels.
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+namespace hfc::plots {
+
+struct Series {
+  std::string label;            ///< legend entry (empty: not in the legend)
+  std::vector<double> x, y;      ///< a NaN breaks the line (e.g. a locus leaving the view)
+  cv::Scalar colour{200, 0, 0};  ///< BGR
+  int thickness = 2;
+  bool line = true;             ///< line through the points, else markers only
+};
+
+struct Axis {
+  std::string label;            ///< with units, e.g. "time (s)"
+  bool log = false;
+  double min = 0, max = 0;      ///< both 0: from the data
+};
+
+struct Panel {
+  std::string title;
+  Axis x, y;
+  bool equal_aspect = false;
+  std::vector<Series> series;
+  std::vector<double> hlines;   ///< horizontal reference lines (e.g. a servo limit), dashed
+};
+
+/// "Nice" tick positions covering [lo, hi] (1-2-5 steps; decades on a log axis).
+std::vector<double> ticks(double lo, double hi, bool log, int target = 6);
+/// Tick label text: the shortest of %g forms that keeps neighbours distinct.
+std::string tick_label(double v);
+
+/// Renders panels in a grid (rows x cols) to a width x height BGR image.
+cv::Mat render(const std::vector<Panel>& panels, int rows, int cols, int width, int height);
+/// render() then an atomic PNG write; throws std::runtime_error naming the file.
+void save_png(const std::string& file, const std::vector<Panel>& panels, int rows, int cols, int width, int height);
+
+/// Where a data point lands in the rendered image of panel `index` (for tests).
+cv::Point2d data_to_pixel(const std::vector<Panel>& panels, int rows, int cols, int width, int height, int index,
+                          double x, double y);
+
+}  // namespace hfc::plots

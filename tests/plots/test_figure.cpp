@@ -1,0 +1,94 @@
+// The plotting component: ticks, and rendered content (not just existence).
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <limits>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "plots/figure.hpp"
+
+namespace hfc::plots {
+namespace {
+
+TEST(Ticks, NiceLinearAndDecadeSteps) {
+  EXPECT_EQ(ticks(0, 10, false), (std::vector<double>{0, 2, 4, 6, 8, 10}));
+  EXPECT_EQ(ticks(-0.3, 0.7, false), (std::vector<double>{-0.2, 0, 0.2, 0.4, 0.6}));
+  EXPECT_EQ(ticks(0.01, 1000, true), (std::vector<double>{0.01, 0.1, 1, 10, 100, 1000}));
+  EXPECT_EQ(tick_label(0.5), "0.5");
+  EXPECT_EQ(tick_label(1e-4), "0.0001");
+}
+
+// Is there a pixel close to `colour` within `r` pixels of p?
+bool colour_near(const cv::Mat& img, cv::Point2d p, const cv::Scalar& colour, int r = 2) {
+  for (int dy = -r; dy <= r; ++dy)
+    for (int dx = -r; dx <= r; ++dx) {
+      const int x = int(std::lround(p.x)) + dx, y = int(std::lround(p.y)) + dy;
+      if (x < 0 || y < 0 || x >= img.cols || y >= img.rows) continue;
+      const cv::Vec3b v = img.at<cv::Vec3b>(y, x);
+      if (std::abs(v[0] - colour[0]) < 40 && std::abs(v[1] - colour[1]) < 40 && std::abs(v[2] - colour[2]) < 40) return true;
+    }
+  return false;
+}
+
+TEST(Figure, SeriesLandWhereTheDataSayAndTicksAreDrawn) {
+  Panel a;
+  a.title = "ramp";
+  a.x.label = "time (s)";
+  a.y.label = "value (m)";
+  Series red{"y = x", {}, {}, cv::Scalar(0, 0, 220), 2, true};
+  for (int i = 0; i <= 100; ++i) red.x.push_back(0.1 * i), red.y.push_back(0.1 * i);
+  a.series.push_back(red);
+  a.hlines.push_back(8.0);
+  Panel b;
+  b.title = "log";
+  b.x.log = b.y.log = true;
+  Series blue{"", {0.01, 1, 100}, {1e-3, 1e-1, 10}, cv::Scalar(220, 0, 0), 2, false};
+  b.series.push_back(blue);
+  const std::vector<Panel> panels{a, b};
+  const cv::Mat img = render(panels, 1, 2, 1000, 400);
+  ASSERT_EQ(img.cols, 1000);
+  ASSERT_EQ(img.rows, 400);
+  // Not blank.
+  cv::Mat grey;
+  cv::cvtColor(img, grey, cv::COLOR_BGR2GRAY);
+  EXPECT_GT(cv::countNonZero(grey < 250), 2000);
+  // The series' colour where the data say, and not far away from it.
+  for (double v : {1.0, 5.0, 9.0}) EXPECT_TRUE(colour_near(img, data_to_pixel(panels, 1, 2, 1000, 400, 0, v, v), red.colour));
+  EXPECT_FALSE(colour_near(img, data_to_pixel(panels, 1, 2, 1000, 400, 0, 9.0, 1.0), red.colour, 1));
+  for (std::size_t i = 0; i < blue.x.size(); ++i)
+    EXPECT_TRUE(colour_near(img, data_to_pixel(panels, 1, 2, 1000, 400, 1, blue.x[i], blue.y[i]), blue.colour));
+  // Tick labels: dark text pixels in the band under the first panel's x axis.
+  const cv::Point2d origin = data_to_pixel(panels, 1, 2, 1000, 400, 0, 0.0, 0.0);
+  const cv::Rect band(int(origin.x) - 20, int(origin.y) + 6, 440, 14);
+  EXPECT_GT(cv::countNonZero(grey(band & cv::Rect(0, 0, 1000, 400)) < 128), 30);
+  // Deterministic.
+  EXPECT_EQ(cv::norm(img, render(panels, 1, 2, 1000, 400), cv::NORM_L1), 0.0);
+}
+
+TEST(Figure, NanBreaksTheLine) {
+  Panel p;
+  p.x.min = 0, p.x.max = 10, p.y.min = 0, p.y.max = 10;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  p.series.push_back({"", {1, 3, nan, 7, 9}, {5, 5, nan, 5, 5}, cv::Scalar(0, 150, 0), 2, true});
+  const cv::Mat img = render({p}, 1, 1, 600, 400);
+  EXPECT_TRUE(colour_near(img, data_to_pixel({p}, 1, 1, 600, 400, 0, 2, 5), p.series[0].colour));
+  EXPECT_TRUE(colour_near(img, data_to_pixel({p}, 1, 1, 600, 400, 0, 8, 5), p.series[0].colour));
+  EXPECT_FALSE(colour_near(img, data_to_pixel({p}, 1, 1, 600, 400, 0, 5, 5), p.series[0].colour));
+}
+
+TEST(Figure, SavesADecodablePngAtomically) {
+  Panel p;
+  p.series.push_back({"", {0, 1}, {0, 1}, cv::Scalar(0, 120, 0), 2, true});
+  const std::string f = (std::filesystem::temp_directory_path() / "hfc_plot_test.png").string();
+  save_png(f, {p}, 1, 1, 640, 480);
+  const cv::Mat back = cv::imread(f);
+  ASSERT_FALSE(back.empty());
+  EXPECT_EQ(back.cols, 640);
+  EXPECT_EQ(back.rows, 480);
+  EXPECT_FALSE(std::filesystem::exists(f + ".tmp.png"));
+  EXPECT_THROW(save_png("/nonexistent-dir/x.png", {p}, 1, 1, 640, 480), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace hfc::plots
