@@ -124,7 +124,7 @@ TEST(CharacteristicLoci, ContourIsClosedAndSymmetric) {
   const std::size_t n = loci.s.size();
   ASSERT_GT(n, 100u);
   EXPECT_NEAR(std::abs(loci.s.front() - std::conj(loci.s.back())), 0.0, 1e-12);
-  EXPECT_NEAR(loci.indentation_radius > 0 ? 1.0 : 0.0, 1.0, 0.0);
+  EXPECT_GT(loci.indentation_radius, 0.0);  // the pole at the origin is indented
   // Every sampled locus value is an eigenvalue of G at its point.
   for (std::size_t j = 0; j < n; j += 97)
     EXPECT_NEAR(std::abs(loci.lambda(0, j) - evaluate(s, loci.s[j])(0, 0)), 0.0,
