@@ -5,5 +5,5 @@ target_link_libraries(hfc_design_core PUBLIC hfc_analysis hfc_formation nlohmann
 target_compile_definitions(hfc_design_core PRIVATE HFC_GIT_COMMIT="${HFC_GIT_COMMIT}")
 
 add_executable(hfc-design main.cpp)
-target_link_libraries(hfc-design PRIVATE hfc_design_core hfc_des)
+target_link_libraries(hfc-design PRIVATE hfc_design_core hfc_des hfc_plots)
 target_compile_definitions(hfc-design PRIVATE HFC_DATA_DIR="${PROJECT_SOURCE_DIR}/data")

@@ -13,6 +13,9 @@
 //   hfc-design supervisors [SPEC] [--out PREFIX]
 //       the DES plant and supervisors for SPEC's partition: verification verdicts,
 //       PREFIX.closed_loop.json, PREFIX.decision_table.json (and PREFIX.dot when small).
+//   hfc-design figures [SPEC] [--out-dir DIR]
+//       the Chapter 2 design figures (characteristic loci, sigma(G22) with
+//       ||G22|| marked, Bode magnitude of G_in entries) as PNG files.
 //   hfc-design automaton FILE
 //       reads an automaton file (docs/des.md) and reports its size and whether
 //       it is nonblocking; a malformed file is an error naming the item.
@@ -21,7 +24,9 @@
 #include <string>
 #include <vector>
 
+#include "analysis/loops.hpp"
 #include "design/formation_design.hpp"
+#include "plots/design_figures.hpp"
 #include "analysis/des_verification.hpp"
 #include "synthesis/des/decision_table.hpp"
 #include "synthesis/des/export.hpp"
@@ -41,6 +46,7 @@ int usage() {
                "       hfc-design calibrate SUBSYSTEM [SPEC] [--free-E ROW,COL]... [--out FILE.json]\n"
                "       hfc-design formation [SPEC] [--out TABLE.json] [--solver ipopt|nlopt]\n"
                "       hfc-design supervisors [SPEC] [--out PREFIX]\n"
+               "       hfc-design figures [SPEC] [--out-dir DIR]\n"
                "       hfc-design automaton FILE\n";
   return 2;
 }
@@ -201,6 +207,33 @@ int supervisors(const std::vector<std::string>& args) {
   return 0;
 }
 
+int figures(const std::vector<std::string>& args) {
+  std::string spec_file = std::string(HFC_DATA_DIR) + "/helion/design_spec.json", dir = ".";
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    if (args[i] == "--out-dir" && i + 1 < args.size()) dir = args[++i];
+    else if (!args[i].empty() && args[i][0] != '-') spec_file = args[i];
+    else return usage();
+  }
+  const hfc::DesignSpec spec = hfc::load_design_spec(spec_file);
+  const hfc::PlantModel model = hfc::load_plant_model(spec.model_file);
+  const hfc::MarginReport rep = hfc::run_design(spec, model);
+  for (std::size_t k = 0; k < rep.subsystems.size(); ++k) {
+    const hfc::SubsystemReport& r = rep.subsystems[k];
+    const hfc::PlantSubsystem& p = model.subsystem(r.key);
+    const hfc::StateSpace velocity = hfc::closed_inner_loop(p.A, p.B, p.C, r.hinf.F, r.G);
+    const hfc::StateSpace g_in = hfc::append_integrator(velocity);
+    const auto loci = hfc::characteristic_loci(g_in);
+    const auto n = static_cast<Eigen::Index>(g_in.outputs());
+    const hfc::StateSpace g22 = hfc::deviation_loop_g22(g_in, r.margin.k_p * Eigen::MatrixXd::Identity(n, n));
+    const std::string base = dir + "/" + r.key;
+    hfc::plots::save_png(base + "_loci.png", {hfc::plots::loci_panel(loci, r.margin.k_p, 2.0, "Characteristic loci of G_in (" + r.key + ")")}, 1, 1, 800, 700);
+    hfc::plots::save_png(base + "_g22_sigma.png", {hfc::plots::singular_value_panel(g22, r.margin.g22, 1e-3, 1e3, "sigma(G22(jw)), ||G22|| dashed")}, 1, 1, 800, 500);
+    hfc::plots::save_png(base + "_bode.png", hfc::plots::bode_panels(velocity, 1e-2, 1e3, "G_in"), 2, 2, 1000, 700);
+    std::cout << "wrote " << base << "_loci.png, " << base << "_g22_sigma.png, " << base << "_bode.png\n";
+  }
+  return 0;
+}
+
 int automaton(const std::vector<std::string>& args) {
   if (args.size() != 1) return usage();
   const hfc::io::json j = hfc::io::read_json_file(args[0]);
@@ -225,6 +258,7 @@ int main(int argc, char** argv) {
     if (!args.empty() && args[0] == "formation") return formation({args.begin() + 1, args.end()});
     if (!args.empty() && args[0] == "supervisors") return supervisors({args.begin() + 1, args.end()});
     if (!args.empty() && args[0] == "automaton") return automaton({args.begin() + 1, args.end()});
+    if (!args.empty() && args[0] == "figures") return figures({args.begin() + 1, args.end()});
     return run(args);
   } catch (const hfc::DesignError& e) {
     std::cerr << "hfc-design: error: " << e.what() << "\nnothing was written.\n";

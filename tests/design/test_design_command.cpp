@@ -233,6 +233,28 @@ TEST(AutomatonCommand, BadFilesAreRejectedNamingTheItem) {
   }
 }
 
+TEST(FiguresCommand, WritesEveryDesignFigure) {
+  const fs::path dir = scratch("figures");
+  const CommandResult r = run_command("figures --out-dir " + dir.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  for (const char* key : {"subsystem_1", "subsystem_2"})
+    for (const auto& [name, w, h] : {std::tuple{"_loci.png", 800, 700}, {"_g22_sigma.png", 800, 500}, {"_bode.png", 1000, 700}}) {
+      const fs::path f = dir / (std::string(key) + name);
+      ASSERT_TRUE(fs::exists(f)) << f;
+      EXPECT_NE(r.output.find(f.string()), std::string::npos) << "the command says where it wrote";
+      // Size and content are checked by decoding in tests/plots; here the PNG
+      // header's width and height (bytes 16-23, big-endian).
+      std::ifstream in(f, std::ios::binary);
+      unsigned char hdr[24];
+      in.read(reinterpret_cast<char*>(hdr), 24);
+      const int width = (hdr[16] << 24) | (hdr[17] << 16) | (hdr[18] << 8) | hdr[19];
+      const int height = (hdr[20] << 24) | (hdr[21] << 16) | (hdr[22] << 8) | hdr[23];
+      EXPECT_EQ(width, w) << f;
+      EXPECT_EQ(height, h) << f;
+      EXPECT_GT(fs::file_size(f), 5000u) << f;  // anti-aliased curves, ticks and labels, not a blank page
+    }
+}
+
 struct BadFormation {
   const char* name;
   std::function<void(io::json&)> edit;

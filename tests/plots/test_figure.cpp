@@ -6,6 +6,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "plots/design_figures.hpp"
 #include "plots/figure.hpp"
 
 namespace hfc::plots {
@@ -75,6 +76,21 @@ TEST(Figure, NanBreaksTheLine) {
   EXPECT_TRUE(colour_near(img, data_to_pixel({p}, 1, 1, 600, 400, 0, 2, 5), p.series[0].colour));
   EXPECT_TRUE(colour_near(img, data_to_pixel({p}, 1, 1, 600, 400, 0, 8, 5), p.series[0].colour));
   EXPECT_FALSE(colour_near(img, data_to_pixel({p}, 1, 1, 600, 400, 0, 5, 5), p.series[0].colour));
+}
+
+TEST(DesignFigures, SingularValuePlotMarksTheNormWhereThePeakIs) {
+  // sigma of 1/(s^2 + 0.2 s + 1): peak 1/(2*0.1*sqrt(1-0.01)) = 5.025 at ~1 rad/s.
+  StateSpace g{Eigen::MatrixXd(2, 2), Eigen::MatrixXd(2, 1), Eigen::MatrixXd(1, 2), Eigen::MatrixXd::Zero(1, 1)};
+  g.A << 0, 1, -1, -0.2;
+  g.B << 0, 1;
+  g.C << 1, 0;
+  const HinfNorm n = hinf_norm(g);
+  const std::vector<Panel> panels{singular_value_panel(g, n, 1e-2, 1e2, "sigma")};
+  const cv::Mat img = render(panels, 1, 1, 800, 500);
+  // The curve's colour near the peak, and the dashed norm line through it.
+  EXPECT_TRUE(colour_near(img, data_to_pixel(panels, 1, 1, 800, 500, 0, n.peak_frequency, n.value()), panels[0].series[0].colour));
+  const cv::Point2d left = data_to_pixel(panels, 1, 1, 800, 500, 0, 1.5e-2, n.value());
+  EXPECT_TRUE(colour_near(img, left, cv::Scalar(0, 0, 0), 6));
 }
 
 TEST(Figure, SavesADecodablePngAtomically) {

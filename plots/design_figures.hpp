@@ -1,0 +1,24 @@
+#pragma once
+// Design figures of Chapter 2 from the analysis results (issue 7, part 2):
+// characteristic loci with the critical point -1/k (Fig. 2.8 style), the
+// singular values of G22 with ||G22|| marked, and the Bode magnitude of every
+// entry of a 2x2 G_in (Fig. 2.14).
+#include <string>
+#include <vector>
+
+#include "analysis/characteristic_loci.hpp"
+#include "analysis/hinf_norm.hpp"
+#include "plots/figure.hpp"
+
+namespace hfc::plots {
+
+/// Loci clipped to a view of half-width `view` around the origin (NaN breaks
+/// where they leave it: they run to infinity on the indentation), and -1/k.
+Panel loci_panel(const CharacteristicLoci& loci, double k, double view, const std::string& title);
+/// sigma_i(G(j w)) over [w_min, w_max] (log), with the exact norm as a dashed line.
+Panel singular_value_panel(const StateSpace& G, const HinfNorm& norm, double w_min, double w_max,
+                           const std::string& title);
+/// |G_ij(j w)| in dB for every entry, one panel each (row-major).
+std::vector<Panel> bode_panels(const StateSpace& G, double w_min, double w_max, const std::string& name);
+
+}  // namespace hfc::plots
