@@ -10,6 +10,75 @@ namespace {
 std::string cell_name(const CellIndex& c) {
   return "R_{" + std::to_string(c.ring) + "," + std::to_string(c.sector) + "}";
 }
+std::string cell_name(const SphericalCellIndex& c) {
+  return "R_{" + std::to_string(c.ring) + "," + std::to_string(c.sector) + "," + std::to_string(c.cone) + "}";
+}
+
+// Where a trajectory of x' = f(x) first leaves a cell: RK4 steps of dt until
+// `outside(next)`, then the step bisected to the crossing point.
+template <class Vec>
+struct Crossing {
+  bool found = false;
+  double t = 0;
+  Vec at;
+};
+
+template <class Vec, class Field, class Outside>
+Crossing<Vec> first_crossing(Vec x, const Field& f, const Outside& outside, double dt, double horizon) {
+  const auto rk4 = [&](const Vec& y, double h) {
+    const Vec k1 = f(y), k2 = f(y + 0.5 * h * k1), k3 = f(y + 0.5 * h * k2), k4 = f(y + h * k3);
+    return Vec(y + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4));
+  };
+  double t = 0;
+  while (t < horizon) {
+    const Vec next = rk4(x, dt);
+    if (!outside(next)) {
+      x = next;
+      t += dt;
+      continue;
+    }
+    double lo = 0, hi = dt;
+    for (int it = 0; it < 50; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      (outside(rk4(x, mid)) ? hi : lo) = mid;
+    }
+    return {true, t + hi, rk4(x, hi)};
+  }
+  return {false, t, x};
+}
+
+// The verdict on one sampled trajectory, shared by 2-D and 3-D: `face` is
+// where it left (none: stayed), `clear` whether it left away from the face's
+// boundary (through a detection element, not a vertex or edge).
+template <class Face, class Vec>
+std::string judge(const std::optional<Face>& target, const Crossing<Vec>& c, const std::optional<Face>& face,
+                  bool clear, double horizon) {
+  if (!c.found) return target ? "did not leave within " + std::to_string(horizon) + " s" : std::string();
+  if (!target) return "left through " + to_string(*face) + " at t = " + std::to_string(c.t) + " s";
+  if (*face != *target) return "left through " + to_string(*face) + " instead of " + to_string(*target);
+  return clear ? std::string() : "left through the boundary of " + to_string(*face) + " (a vertex or edge)";
+}
+
+template <class Check>
+void tally(Check& s, const std::string& failure, bool exit_label, double t, const std::string& where) {
+  ++s.samples;
+  if (failure.empty()) {
+    ++s.passed;
+    if (exit_label) {
+      s.worst_exit_time_s = std::max(s.worst_exit_time_s, t);
+      s.mean_exit_time_s += t;  // a sum until finish()
+    }
+  } else if (s.first_failure.empty()) {
+    s.first_failure = where + ": " + failure;
+  }
+}
+
+template <class Check>
+void finish(Check& s, bool exit_label) {
+  s.mean_exit_time_s = exit_label && s.passed ? s.mean_exit_time_s / s.passed : 0.0;
+}
+
+double default_horizon(double given, double crossing) { return given > 0 ? given : 20 * crossing; }
 
 // Which edge a point with local coordinates l has crossed, if any.
 std::optional<Edge> crossed(const Eigen::Vector2d& l, bool inner_arc_exists) {
@@ -20,10 +89,14 @@ std::optional<Edge> crossed(const Eigen::Vector2d& l, bool inner_arc_exists) {
   return std::nullopt;
 }
 
-Eigen::Vector2d rk4(const PolarPartition& p, const CellLabelEntry& e, const Eigen::Vector2d& x, double h) {
-  auto f = [&](const Eigen::Vector2d& y) { return interpolate(p, e.cell, e.u, y); };
-  const Eigen::Vector2d k1 = f(x), k2 = f(x + 0.5 * h * k1), k3 = f(x + 0.5 * h * k2), k4 = f(x + h * k3);
-  return x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
+std::optional<Facet> crossed_3d(const SphericalPartition& p, const SphericalCellIndex& c, const Eigen::Vector3d& l) {
+  if (l[0] > 1) return Facet::RPlus;
+  if (l[0] < 0 && p.r(c.ring) > 0) return Facet::RMinus;
+  if (l[2] > 1 && c.cone < p.cones()) return Facet::PhiPlus;
+  if (l[2] < 0 && c.cone > 1) return Facet::PhiMinus;
+  if (l[1] > 1) return Facet::ThetaPlus;
+  if (l[1] < 0) return Facet::ThetaMinus;
+  return std::nullopt;
 }
 
 }  // namespace
@@ -81,92 +154,34 @@ SimulationCheck simulate_entry(const PolarPartition& p, const VelocityBound& U, 
   SimulationCheck s;
   s.cell = e.cell;
   s.label = e.label;
-  const double size = std::max(p.ring_width(), p.r(e.cell.ring + 1) * p.sector_width());
-  const double crossing = size / U.v_max;
+  const double crossing = std::max(p.ring_width(), p.r(e.cell.ring + 1) * p.sector_width()) / U.v_max;
   const std::optional<Edge> target = exit_edge(e.label);
-  const double horizon = target ? (o.exit_horizon_s > 0 ? o.exit_horizon_s : 20 * crossing)
-                                : (o.invariant_horizon_s > 0 ? o.invariant_horizon_s : 20 * crossing);
+  const double horizon = default_horizon(target ? o.exit_horizon_s : o.invariant_horizon_s, crossing);
   const bool inner_arc = p.r(e.cell.ring) > 0;
+  const auto field = [&](const Eigen::Vector2d& y) { return interpolate(p, e.cell, e.u, y); };
+  const auto outside = [&](const Eigen::Vector2d& y) { return crossed(p.local_coordinates(e.cell, y), inner_arc).has_value(); };
   const int N = o.samples_per_axis;
-  double total_exit = 0;
   for (int a = 0; a < N; ++a)
     for (int b = 0; b < N; ++b) {
-      ++s.samples;
       const double lr = (a + 0.5) / N, lt = (b + 0.5) / N;
       const double rr = p.r(e.cell.ring) + lr * p.ring_width(), th = p.theta(e.cell.sector) + lt * p.sector_width();
-      Eigen::Vector2d x(rr * std::cos(th), rr * std::sin(th));
-      std::string failure;
-      double t = 0;
-      bool exited = false;
-      while (t < horizon && failure.empty() && !exited) {
-        const Eigen::Vector2d next = rk4(p, e, x, o.dt_s);
-        const std::optional<Edge> edge = crossed(p.local_coordinates(e.cell, next), inner_arc);
-        if (!edge) {
-          x = next;
-          t += o.dt_s;
-          continue;
-        }
-        // Bisect the step to the crossing point.
-        double lo = 0, hi = o.dt_s;
-        for (int it = 0; it < 50; ++it) {
-          const double mid = 0.5 * (lo + hi);
-          (crossed(p.local_coordinates(e.cell, rk4(p, e, x, mid)), inner_arc) ? hi : lo) = mid;
-        }
-        const Eigen::Vector2d l = p.local_coordinates(e.cell, rk4(p, e, x, hi));
-        t += hi;
-        if (!target) {
-          failure = "left through " + to_string(*edge) + " at t = " + std::to_string(t) + " s";
-        } else if (*edge != *target) {
-          failure = "left through " + to_string(*edge) + " instead of " + to_string(*target);
-        } else {
-          const double along = (*edge == Edge::RPlus || *edge == Edge::RMinus) ? l.y() : l.x();
-          if (along < o.vertex_clearance || along > 1 - o.vertex_clearance)
-            failure = "left through a vertex of " + to_string(*edge);
-          else
-            exited = true;
-        }
+      const Crossing<Eigen::Vector2d> c =
+          first_crossing(Eigen::Vector2d(rr * std::cos(th), rr * std::sin(th)), field, outside, o.dt_s, horizon);
+      std::optional<Edge> edge;
+      bool clear = false;
+      if (c.found) {
+        const Eigen::Vector2d l = p.local_coordinates(e.cell, c.at);
+        edge = crossed(l, inner_arc);
+        const double along = (*edge == Edge::RPlus || *edge == Edge::RMinus) ? l.y() : l.x();
+        clear = along > o.vertex_clearance && along < 1 - o.vertex_clearance;
       }
-      if (target && !exited && failure.empty()) failure = "did not leave within " + std::to_string(horizon) + " s";
-      if (failure.empty()) {
-        ++s.passed;
-        if (target) {
-          s.worst_exit_time_s = std::max(s.worst_exit_time_s, t);
-          total_exit += t;
-        }
-      } else if (s.first_failure.empty()) {
-        std::ostringstream m;
-        m << cell_name(e.cell) << " " << to_string(e.label) << " from (lambda_r, lambda_theta) = (" << lr << ", " << lt
-          << "): " << failure;
-        s.first_failure = m.str();
-      }
+      std::ostringstream where;
+      where << cell_name(e.cell) << " " << to_string(e.label) << " from (lambda_r, lambda_theta) = (" << lr << ", " << lt << ")";
+      tally(s, judge(target, c, edge, clear, horizon), target.has_value(), c.t, where.str());
     }
-  if (target && s.passed) s.mean_exit_time_s = total_exit / s.passed;
+  finish(s, target.has_value());
   return s;
 }
-
-namespace {
-
-Eigen::Vector3d field_3d(const SphericalPartition& p, const CellLabelEntry3& e, const Eigen::Vector3d& x) {
-  return interpolate(p, e.cell, e.u, x);
-}
-
-Eigen::Vector3d rk4_3d(const SphericalPartition& p, const CellLabelEntry3& e, const Eigen::Vector3d& x, double h) {
-  const Eigen::Vector3d k1 = field_3d(p, e, x), k2 = field_3d(p, e, x + 0.5 * h * k1),
-                        k3 = field_3d(p, e, x + 0.5 * h * k2), k4 = field_3d(p, e, x + h * k3);
-  return x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
-}
-
-std::optional<Facet> crossed_3d(const SphericalPartition& p, const SphericalCellIndex& c, const Eigen::Vector3d& l) {
-  if (l[0] > 1) return Facet::RPlus;
-  if (l[0] < 0 && p.r(c.ring) > 0) return Facet::RMinus;
-  if (l[2] > 1 && c.cone < p.cones()) return Facet::PhiPlus;
-  if (l[2] < 0 && c.cone > 1) return Facet::PhiMinus;
-  if (l[1] > 1) return Facet::ThetaPlus;
-  if (l[1] < 0) return Facet::ThetaMinus;
-  return std::nullopt;
-}
-
-}  // namespace
 
 SimulationCheck3 simulate_entry_3d(const SphericalPartition& p, const VelocityBound& U, const CellLabelEntry3& e,
                                    const SimulationOptions& o) {
@@ -174,68 +189,39 @@ SimulationCheck3 simulate_entry_3d(const SphericalPartition& p, const VelocityBo
   s.cell = e.cell;
   s.label = e.label;
   const double size = p.r(e.cell.ring + 1) - p.r(e.cell.ring) + p.r(e.cell.ring + 1) * (p.theta(2) - p.theta(1));
-  const double crossing = size / U.v_max;
   const std::optional<Facet> target = exit_facet(e.label);
-  const double horizon = target ? (o.exit_horizon_s > 0 ? o.exit_horizon_s : 20 * crossing)
-                                : (o.invariant_horizon_s > 0 ? o.invariant_horizon_s : 20 * crossing);
+  const double horizon = default_horizon(target ? o.exit_horizon_s : o.invariant_horizon_s, size / U.v_max);
+  const auto field = [&](const Eigen::Vector3d& y) { return interpolate(p, e.cell, e.u, y); };
+  const auto outside = [&](const Eigen::Vector3d& y) {
+    return crossed_3d(p, e.cell, p.local_coordinates(e.cell, y)).has_value();
+  };
+  const auto lerp = [](double x0, double x1, double t) { return x0 + t * (x1 - x0); };
   const int N = o.samples_per_axis;
-  double total = 0;
   for (int a = 0; a < N; ++a)
     for (int b = 0; b < N; ++b)
-      for (int c = 0; c < N; ++c) {
-        ++s.samples;
-        const double lr = (a + 0.5) / N, lt = (b + 0.5) / N, lp = (c + 0.5) / N;
-        const auto lerp = [](double x0, double x1, double t) { return x0 + t * (x1 - x0); };
-        Eigen::Vector3d x = SphericalPartition::cartesian(lerp(p.r(e.cell.ring), p.r(e.cell.ring + 1), lr),
-                                                          lerp(p.theta(e.cell.sector), p.theta(e.cell.sector + 1), lt),
-                                                          lerp(p.phi(e.cell.cone), p.phi(e.cell.cone + 1), lp));
-        std::string failure;
-        double t = 0;
-        bool exited = false;
-        while (t < horizon && failure.empty() && !exited) {
-          const Eigen::Vector3d next = rk4_3d(p, e, x, o.dt_s);
-          const std::optional<Facet> f = crossed_3d(p, e.cell, p.local_coordinates(e.cell, next));
-          if (!f) {
-            x = next;
-            t += o.dt_s;
-            continue;
-          }
-          double lo = 0, hi = o.dt_s;
-          for (int it = 0; it < 50; ++it) {
-            const double mid = 0.5 * (lo + hi);
-            (crossed_3d(p, e.cell, p.local_coordinates(e.cell, rk4_3d(p, e, x, mid))) ? hi : lo) = mid;
-          }
-          const Eigen::Vector3d l = p.local_coordinates(e.cell, rk4_3d(p, e, x, hi));
-          t += hi;
-          if (!target) {
-            failure = "left through " + to_string(*f) + " at t = " + std::to_string(t) + " s";
-          } else if (*f != *target) {
-            failure = "left through " + to_string(*f) + " instead of " + to_string(*target);
-          } else {
-            // Through the facet's interior: the other two coordinates clear of 0 and 1.
-            const int along = (*f == Facet::RPlus || *f == Facet::RMinus) ? 0 : (*f == Facet::ThetaPlus || *f == Facet::ThetaMinus) ? 1 : 2;
-            bool clear = true;
-            for (int q = 0; q < 3; ++q)
-              if (q != along) clear = clear && l[q] > o.vertex_clearance && l[q] < 1 - o.vertex_clearance;
-            if (clear) exited = true;
-            else failure = "left through an edge of " + to_string(*f);
-          }
+      for (int c3 = 0; c3 < N; ++c3) {
+        const double lr = (a + 0.5) / N, lt = (b + 0.5) / N, lp = (c3 + 0.5) / N;
+        const Eigen::Vector3d x0 = SphericalPartition::cartesian(lerp(p.r(e.cell.ring), p.r(e.cell.ring + 1), lr),
+                                                                 lerp(p.theta(e.cell.sector), p.theta(e.cell.sector + 1), lt),
+                                                                 lerp(p.phi(e.cell.cone), p.phi(e.cell.cone + 1), lp));
+        const Crossing<Eigen::Vector3d> c = first_crossing(x0, field, outside, o.dt_s, horizon);
+        std::optional<Facet> facet;
+        bool clear = false;
+        if (c.found) {
+          const Eigen::Vector3d l = p.local_coordinates(e.cell, c.at);
+          facet = crossed_3d(p, e.cell, l);
+          // Through the facet's interior: the other two coordinates clear of 0 and 1.
+          const int across = (*facet == Facet::RPlus || *facet == Facet::RMinus) ? 0
+                             : (*facet == Facet::ThetaPlus || *facet == Facet::ThetaMinus) ? 1 : 2;
+          clear = true;
+          for (int q = 0; q < 3; ++q)
+            if (q != across) clear = clear && l[q] > o.vertex_clearance && l[q] < 1 - o.vertex_clearance;
         }
-        if (target && !exited && failure.empty()) failure = "did not leave within " + std::to_string(horizon) + " s";
-        if (failure.empty()) {
-          ++s.passed;
-          if (target) {
-            s.worst_exit_time_s = std::max(s.worst_exit_time_s, t);
-            total += t;
-          }
-        } else if (s.first_failure.empty()) {
-          std::ostringstream m;
-          m << "R_{" << e.cell.ring << "," << e.cell.sector << "," << e.cell.cone << "} " << to_string(e.label)
-            << " from (" << lr << ", " << lt << ", " << lp << "): " << failure;
-          s.first_failure = m.str();
-        }
+        std::ostringstream where;
+        where << cell_name(e.cell) << " " << to_string(e.label) << " from (" << lr << ", " << lt << ", " << lp << ")";
+        tally(s, judge(target, c, facet, clear, horizon), target.has_value(), c.t, where.str());
       }
-  if (target && s.passed) s.mean_exit_time_s = total / s.passed;
+  finish(s, target.has_value());
   return s;
 }
 
