@@ -8,7 +8,6 @@
 #include "analysis/time_response.hpp"
 #include "design/json_io.hpp"
 #include "synthesis/feedforward.hpp"
-#include "synthesis/lapack.hpp"
 
 #ifndef HFC_GIT_COMMIT
 #define HFC_GIT_COMMIT "unknown"

@@ -259,6 +259,20 @@ Linear velocity_row(const Eigen::VectorXd& c, int first, double b, int t_index =
   return l;
 }
 
+// n variables in [-v, v], zero objective and start, velocity blocks of size d.
+SmoothProblem box_bounded_problem(int n, int d, double v, bool ball) {
+  SmoothProblem P;
+  P.dim = d;
+  P.n = n;
+  P.w = Eigen::VectorXd::Zero(n);
+  P.lo = Eigen::VectorXd::Constant(n, -v);
+  P.hi = Eigen::VectorXd::Constant(n, v);
+  P.start = Eigen::VectorXd::Zero(n);
+  P.ball = ball;
+  P.v = v;
+  return P;
+}
+
 double linear_margin(const LinearVertexTask& t, const Eigen::VectorXd& u, VelocityBound::Kind kind, double v) {
   const bool inside = kind == VelocityBound::Kind::Ball ? u.norm() <= v * (1 + 1e-9) : u.cwiseAbs().maxCoeff() <= v * (1 + 1e-9);
   if (!inside) return -std::numeric_limits<double>::infinity();
@@ -295,15 +309,8 @@ std::vector<LinearVertexResult> solve_linear_vertex_tasks(const std::vector<Line
     return out;
   }
   const int N = static_cast<int>(tasks.size()), d = dim, s1 = dim + 1;
-  SmoothProblem P;
-  P.dim = d;
-  P.n = s1 * N;
-  P.w = Eigen::VectorXd::Zero(P.n);
-  P.lo = Eigen::VectorXd::Constant(P.n, -v);
-  P.hi = Eigen::VectorXd::Constant(P.n, v);
-  P.start = Eigen::VectorXd::Zero(P.n);
-  P.ball = kind == VelocityBound::Kind::Ball;
-  P.v = v;
+  const bool ball = kind == VelocityBound::Kind::Ball;
+  SmoothProblem P = box_bounded_problem(s1 * N, d, v, ball);
   for (int p = 0; p < N; ++p) {
     const int b = s1 * p;
     P.blocks.push_back(b);
@@ -316,15 +323,7 @@ std::vector<LinearVertexResult> solve_linear_vertex_tasks(const std::vector<Line
   }
   const Eigen::VectorXd z = solve(P, o.solver);
   std::vector<LinearVertexResult> out(N);
-  SmoothProblem Q;
-  Q.dim = d;
-  Q.n = d * N;
-  Q.w = Eigen::VectorXd::Zero(Q.n);
-  Q.lo = Eigen::VectorXd::Constant(Q.n, -v);
-  Q.hi = Eigen::VectorXd::Constant(Q.n, v);
-  Q.start = Eigen::VectorXd::Zero(Q.n);
-  Q.ball = P.ball;
-  Q.v = v;
+  SmoothProblem Q = box_bounded_problem(d * N, d, v, ball);
   std::vector<double> t_min(N, 0.0);
   for (int p = 0; p < N; ++p) {
     LinearVertexResult& s = out[p];
