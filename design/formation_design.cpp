@@ -175,6 +175,24 @@ io::json bound_json(const FormationSpec& s) {
   return {{"kind", s.bound.kind == VelocityBound::Kind::Ball ? "ball" : "box"}, {"v_max_m_s", s.bound.v_max}};
 }
 
+// One table row: the cell's indices come in `row`; vertex values (m/s, all
+// components) and margins when feasible, else the reason.
+template <class Entry>
+io::json entry_json(const Entry& e, io::json row) {
+  row["label"] = to_string(e.label);
+  row["feasible"] = e.feasible;
+  if (!e.feasible) {
+    row["reason"] = e.reason;
+    return row;
+  }
+  io::json u = io::json::array();
+  for (const auto& v : e.u) u.push_back(std::vector<double>(v.data(), v.data() + v.size()));
+  row["u_m_s"] = u;
+  row["vertex_margin"] = e.vertex_margin;
+  row["margin"] = e.margin;
+  return row;
+}
+
 io::json to_json_3d(const FormationReport& r) {
   io::json j;
   j["schema"] = "hfc.vertex_table/1";
@@ -187,20 +205,8 @@ io::json to_json_3d(const FormationReport& r) {
   j["velocity_bound"] = bound_json(r.spec);
   j["solver"] = to_string(r.spec.options.solver);
   io::json entries = io::json::array();
-  for (const auto& e : r.table3->entries) {
-    io::json row = {{"ring", e.cell.ring}, {"sector", e.cell.sector}, {"cone", e.cell.cone},
-                    {"label", to_string(e.label)}, {"feasible", e.feasible}};
-    if (e.feasible) {
-      io::json u = io::json::array();
-      for (const auto& v : e.u) u.push_back({v.x(), v.y(), v.z()});
-      row["u_m_s"] = u;
-      row["vertex_margin"] = e.vertex_margin;
-      row["margin"] = e.margin;
-    } else {
-      row["reason"] = e.reason;
-    }
-    entries.push_back(row);
-  }
+  for (const auto& e : r.table3->entries)
+    entries.push_back(entry_json(e, {{"ring", e.cell.ring}, {"sector", e.cell.sector}, {"cone", e.cell.cone}}));
   j["entries"] = entries;
   j["simulation_check"] = simulation_summary(r.simulations3);
   return j;
@@ -222,18 +228,7 @@ nlohmann::json to_json(const FormationReport& r) {
   io::json entries = io::json::array();
   for (std::size_t k = 0; k < r.table->entries.size(); ++k) {
     const CellLabelEntry& e = r.table->entries[k];
-    io::json u = io::json::array();
-    for (const auto& v : e.u) u.push_back({v.x(), v.y()});
-    io::json row = {{"ring", e.cell.ring}, {"sector", e.cell.sector}, {"label", to_string(e.label)},
-                    {"feasible", e.feasible}, {"holds", r.verdicts[k].holds}};
-    if (e.feasible) {
-      row["u_m_s"] = u;
-      row["vertex_margin"] = e.vertex_margin;
-      row["margin"] = e.margin;
-    } else {
-      row["reason"] = e.reason;
-    }
-    entries.push_back(row);
+    entries.push_back(entry_json(e, {{"ring", e.cell.ring}, {"sector", e.cell.sector}, {"holds", r.verdicts[k].holds}}));
   }
   j["entries"] = entries;
   j["simulation_check"] = simulation_summary(r.simulations);

@@ -429,7 +429,7 @@ VertexTable optimise_vertex_table(const PolarPartition& p, const VelocityBound& 
       if (constraints_of[k].infeasible_reason.empty()) first += 4;
     const CellConstraints cc = cell_constraints(p, job.cell, job.label);
     CellLabelEntry e{job.cell, job.label, {}, {}, std::numeric_limits<double>::infinity(), false,
-                     constraints_of[k].infeasible_reason};
+               constraints_of[k].infeasible_reason};
     if (!e.reason.empty()) e.margin = -std::numeric_limits<double>::infinity();
     const Eigen::Matrix2d R = rotation(p.theta(job.cell.sector) - p.theta(job.solved_as.sector));
     for (int m = 0; m < 4 && e.reason.empty(); ++m) {
@@ -438,9 +438,9 @@ VertexTable optimise_vertex_table(const PolarPartition& p, const VelocityBound& 
       e.margin = std::min(e.margin, e.vertex_margin[m]);
       if (!(e.vertex_margin[m] > o.min_margin) && e.reason.empty())
         e.reason = "R_{" + std::to_string(job.cell.ring) + "," + std::to_string(job.cell.sector) + "} " +
-                   to_string(job.label) + ": U_" + std::to_string(m) + " is empty (best margin " +
-                   std::to_string(sol[first + m].best_margin) + ")";
-    }
+             to_string(job.label) + ": U_" + std::to_string(m) + " is empty (best margin " +
+             std::to_string(sol[first + m].best_margin) + ")";
+  }
     e.feasible = e.reason.empty();
     t.entries.push_back(std::move(e));
   }
@@ -453,8 +453,14 @@ VertexTable3 optimise_vertex_table_3d(const SphericalPartition& p, const Velocit
   // As in 2-D: with a ball bound a cell is the rotation about the vertical of
   // sector 1's, and rings >= 2 share their constraints; solve those once.
   const bool symmetric = U.kind == VelocityBound::Kind::Ball;
-  std::vector<std::pair<SphericalCellIndex, Label3>> solved;
+  std::vector<std::pair<SphericalCellIndex, Label3>> solved;  // distinct cells to optimise
   std::vector<CellConstraints3> constraints_of;
+  struct Job {
+    SphericalCellIndex cell;
+    Label3 label;
+    std::size_t solved_as;  // index into `solved`
+  };
+  std::vector<Job> jobs;
   auto canonical = [&](const SphericalCellIndex& c) {
     return symmetric ? SphericalCellIndex{std::min(c.ring, 2), 1, c.cone} : c;
   };
@@ -465,10 +471,13 @@ VertexTable3 optimise_vertex_table_3d(const SphericalPartition& p, const Velocit
           const SphericalCellIndex c{i, j, k};
           if (!label_allowed(p, c, l)) continue;
           const auto key = std::make_pair(canonical(c), l);
-          if (std::find(solved.begin(), solved.end(), key) == solved.end()) {
+          auto it = std::find(solved.begin(), solved.end(), key);
+          if (it == solved.end()) {
             solved.push_back(key);
             constraints_of.push_back(cell_constraints(p, key.first, l));
+            it = solved.end() - 1;
           }
+          jobs.push_back({c, l, static_cast<std::size_t>(it - solved.begin())});
         }
   std::vector<LinearVertexTask> tasks;
   for (std::size_t q = 0; q < solved.size(); ++q)
@@ -481,15 +490,12 @@ VertexTable3 optimise_vertex_table_3d(const SphericalPartition& p, const Velocit
   const auto sol = solve_linear_vertex_tasks(tasks, U.kind, U.v_max, 3, o);
 
   VertexTable3 t{p, U, {}};
-  for (int i = 1; i <= p.rings(); ++i)
-    for (int j = 1; j <= p.sectors(); ++j)
-      for (int k = 1; k <= p.cones(); ++k)
-        for (Label3 l : kAllLabels3) {
-          const SphericalCellIndex c{i, j, k};
-          if (!label_allowed(p, c, l)) continue;
-          const auto key = std::make_pair(canonical(c), l);
-          const std::size_t q = std::find(solved.begin(), solved.end(), key) - solved.begin();
-          const double a = p.theta(j) - p.theta(key.first.sector);
+  for (const Job& job : jobs) {
+          const SphericalCellIndex c = job.cell;
+          const Label3 l = job.label;
+          const std::size_t q = job.solved_as;
+          const int i = c.ring, j = c.sector, k = c.cone;
+          const double a = p.theta(j) - p.theta(solved[q].first.sector);
           Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
           R.topLeftCorner<2, 2>() = rotation(a);
           const CellConstraints3 cc = cell_constraints(p, c, l);
