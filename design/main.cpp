@@ -19,6 +19,12 @@
 //   hfc-design automaton FILE
 //       reads an automaton file (docs/des.md) and reports its size and whether
 //       it is nonblocking; a malformed file is an error naming the item.
+//   hfc-design gains export [GAINSET_SPEC] --out FILE [--override-kp-box]
+//       builds a gain set (docs/gain-set.md) and writes it only if every export
+//       check passes; otherwise lists the failed checks and writes nothing (exit 1).
+//   hfc-design gains verify FILE | show FILE | diff A B
+//       the flight loader's verdict with the validation summary; a readable
+//       summary; what changed between two gain sets.
 #include <cstdio>
 #include <iostream>
 #include <string>
@@ -26,6 +32,8 @@
 
 #include "analysis/loops.hpp"
 #include "design/formation_design.hpp"
+#include "design/gain_set_export.hpp"
+#include "design/gain_set_tools.hpp"
 #include "plots/design_figures.hpp"
 #include "analysis/des_verification.hpp"
 #include "synthesis/des/decision_table.hpp"
@@ -47,7 +55,9 @@ int usage() {
                "       hfc-design formation [SPEC] [--out TABLE.json] [--solver ipopt|nlopt]\n"
                "       hfc-design supervisors [SPEC] [--out PREFIX]\n"
                "       hfc-design figures [SPEC] [--out-dir DIR]\n"
-               "       hfc-design automaton FILE\n";
+               "       hfc-design automaton FILE\n"
+               "       hfc-design gains export [GAINSET_SPEC] --out FILE [--override-kp-box]\n"
+               "       hfc-design gains verify FILE | gains show FILE | gains diff A B\n";
   return 2;
 }
 
@@ -195,7 +205,8 @@ int supervisors(const std::vector<std::string>& args) {
                            (vc.violations.empty() ? std::string() : ": " + vc.violations[0]));
   const hfc::des::DecisionTable t = hfc::des::decision_table(cl);
   hfc::io::json dt = {{"states", t.state_names}, {"events", t.event_names}, {"controllable", t.controllable},
-                      {"initial", t.initial}, {"command", t.command}, {"next", t.next}};
+                      {"initial", t.initial}, {"command", t.command}, {"offset", t.offset},
+                      {"edge_event", t.edge_event}, {"edge_next", t.edge_next}};
   hfc::io::write_file_atomically(prefix + ".closed_loop.json", hfc::des::to_json(cl).dump() + "\n");
   hfc::io::write_file_atomically(prefix + ".decision_table.json", dt.dump() + "\n");
   std::cout << "wrote " << prefix << ".closed_loop.json, " << prefix << ".decision_table.json";
@@ -248,6 +259,52 @@ int automaton(const std::vector<std::string>& args) {
   return 0;
 }
 
+int gains(const std::vector<std::string>& args) {
+  if (args.empty()) return usage();
+  const std::string& what = args[0];
+  if (what == "export") {
+    std::string spec_file = std::string(HFC_DATA_DIR) + "/gainsets/flight_test_2d.json", out;
+    hfc::ExportOptions options;
+    for (std::size_t i = 1; i < args.size(); ++i) {
+      if (args[i] == "--out" && i + 1 < args.size()) out = args[++i];
+      else if (args[i] == "--override-kp-box") options.kp_override = true;
+      else if (!args[i].empty() && args[i][0] != '-') spec_file = args[i];
+      else return usage();
+    }
+    if (out.empty()) return usage();
+    const hfc::GainSetSpec spec = hfc::load_gain_set_spec(spec_file);
+    const hfc::GainSetCandidate c = hfc::build_gain_set_candidate(spec, [](const std::string& m) { std::cerr << "[gains] " << m << "\n"; });
+    const hfc::ExportResult r = hfc::export_gain_set(spec, c, out, options);
+    for (const auto& ch : r.checks) std::cout << "[" << (ch.passed ? "pass" : "FAIL") << "] " << ch.check << ": " << ch.figure << "\n";
+    if (!r.written) {
+      std::cerr << "hfc-design: refused: the checks marked FAIL did not pass; nothing was written.\n";
+      return 1;
+    }
+    std::cout << "wrote " << out << " (sha256 " << r.digest << ")\n";
+    return 0;
+  }
+  if ((what == "verify" || what == "show") && args.size() == 2) {
+    const hfc::flight::GainSetLoad load = hfc::flight::load_gain_set(args[1]);
+    if (what == "verify" || !load) {
+      std::cout << hfc::gain_set_verify_text(args[1], load);
+      return load ? 0 : 1;
+    }
+    std::cout << hfc::gain_set_show_text(*load.set);
+    return 0;
+  }
+  if (what == "diff" && args.size() == 3) {
+    const hfc::flight::GainSetLoad a = hfc::flight::load_gain_set(args[1]), b = hfc::flight::load_gain_set(args[2]);
+    for (const auto* l : {&a, &b})
+      if (!*l) {
+        std::cout << hfc::gain_set_verify_text("", *l);
+        return 1;
+      }
+    std::cout << hfc::gain_set_diff_text(*a.set, *b.set);
+    return 0;
+  }
+  return usage();
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -259,6 +316,7 @@ int main(int argc, char** argv) {
     if (!args.empty() && args[0] == "supervisors") return supervisors({args.begin() + 1, args.end()});
     if (!args.empty() && args[0] == "automaton") return automaton({args.begin() + 1, args.end()});
     if (!args.empty() && args[0] == "figures") return figures({args.begin() + 1, args.end()});
+    if (!args.empty() && args[0] == "gains") return gains({args.begin() + 1, args.end()});
     return run(args);
   } catch (const hfc::DesignError& e) {
     std::cerr << "hfc-design: error: " << e.what() << "\nnothing was written.\n";

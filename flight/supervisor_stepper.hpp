@@ -1,8 +1,9 @@
 #pragma once
 // Onboard: steps the discrete supervisor through its decision table. Real-time
-// code: no allocation, no exceptions, bounded work per step (one table lookup);
-// an event the supervisor does not expect in its state is a fault the caller
-// sees, and the state does not change.
+// code: no allocation, no exceptions, bounded work per step (one binary search
+// over the current state's transitions); an event the supervisor does not
+// expect in its state is a fault the caller sees, and the state does not change.
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <span>
@@ -13,23 +14,31 @@ enum class StepResult : std::uint8_t { Ok, UnexpectedEvent, BadEvent };
 
 class SupervisorStepper {
  public:
-  /// The table is borrowed (it lives in the loaded gain set): next[state * events + event], -1 = not expected.
-  SupervisorStepper(std::span<const int> next, std::span<const int> command, int events, int initial_state) noexcept
-      : next_(next), command_(command), events_(events), state_(initial_state) {}
+  /// The table is borrowed (it lives in the loaded gain set), in compressed-row
+  /// form: state x's transitions are edge_event/edge_next over [offset[x],
+  /// offset[x+1]), sorted by event; command[x] is -1 where none is issued.
+  SupervisorStepper(std::span<const int> offset, std::span<const int> edge_event, std::span<const int> edge_next,
+                    std::span<const int> command, int events, int initial_state) noexcept
+      : offset_(offset), edge_event_(edge_event), edge_next_(edge_next), command_(command), events_(events),
+        state_(initial_state) {}
 
   StepResult step(int event) noexcept {
     if (event < 0 || event >= events_) return StepResult::BadEvent;
-    const int n = next_[static_cast<std::size_t>(state_) * static_cast<std::size_t>(events_) + static_cast<std::size_t>(event)];
-    if (n < 0) return StepResult::UnexpectedEvent;
-    state_ = n;
+    const auto first = edge_event_.begin() + offset_[static_cast<std::size_t>(state_)];
+    const auto last = edge_event_.begin() + offset_[static_cast<std::size_t>(state_) + 1];
+    const auto it = std::lower_bound(first, last, event);
+    if (it == last || *it != event) return StepResult::UnexpectedEvent;
+    state_ = edge_next_[static_cast<std::size_t>(it - edge_event_.begin())];
     return StepResult::Ok;
   }
   /// The command the supervisor issues in its current state, -1 if none.
   int command() const noexcept { return command_[static_cast<std::size_t>(state_)]; }
   int state() const noexcept { return state_; }
+  /// Restarts in `state` (e.g. the initial state of the cell the vehicle is in).
+  void reset(int state) noexcept { state_ = state; }
 
  private:
-  std::span<const int> next_, command_;
+  std::span<const int> offset_, edge_event_, edge_next_, command_;
   int events_;
   int state_;
 };

@@ -1,5 +1,6 @@
 #include "synthesis/des/decision_table.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 
 namespace hfc::des {
@@ -8,8 +9,9 @@ DecisionTable decision_table(const Automaton& g) {
   DecisionTable t;
   t.states = g.states();
   t.events = g.events();
-  t.next.assign(static_cast<std::size_t>(t.states) * t.events, -1);
   t.command.assign(t.states, -1);
+  t.offset.reserve(t.states + 1);
+  t.offset.push_back(0);
   for (int e = 0; e < g.events(); ++e) {
     t.event_names.push_back(g.event_info(e).name);
     t.controllable.push_back(g.event_info(e).controllable);
@@ -17,14 +19,18 @@ DecisionTable decision_table(const Automaton& g) {
   for (int x = 0; x < g.states(); ++x) {
     t.state_names.push_back(g.state_name(x));
     if (g.initial(x)) t.initial.push_back(x);
-    for (const auto& [e, y] : g.out(x)) {
-      t.next[static_cast<std::size_t>(x) * t.events + e] = y;
+    std::vector<std::pair<int, int>> out = g.out(x);
+    std::sort(out.begin(), out.end());  // deterministic automata: one successor per event
+    for (const auto& [e, y] : out) {
+      t.edge_event.push_back(e);
+      t.edge_next.push_back(y);
       if (!g.event_info(e).controllable) continue;
       if (t.command[x] >= 0 && t.command[x] != e)
         throw std::invalid_argument("decision table: state \"" + g.state_name(x) + "\" enables both \"" +
                                     g.event_info(t.command[x]).name + "\" and \"" + g.event_info(e).name + "\"");
       t.command[x] = e;
     }
+    t.offset.push_back(static_cast<int>(t.edge_event.size()));
   }
   return t;
 }

@@ -209,7 +209,9 @@ TEST(SupervisorsCommand, VerifiesAndExports) {
   EXPECT_NE(r.output.find("closed loop: 221 states, nonblocking: yes"), std::string::npos) << r.output;
   const io::json t = io::read_json_file((dir / "sup.decision_table.json").string());
   EXPECT_EQ(t["states"].size(), 221u);
-  EXPECT_EQ(t["next"].size(), t["states"].size() * t["events"].size());
+  ASSERT_EQ(t["offset"].size(), t["states"].size() + 1);
+  EXPECT_EQ(t["edge_event"].size(), t["offset"].back().get<std::size_t>());
+  EXPECT_EQ(t["edge_next"].size(), t["edge_event"].size());
   EXPECT_TRUE(fs::exists(dir / "sup.dot"));
 }
 

@@ -38,7 +38,7 @@ TEST(SupervisorStepper, FollowsTheClosedLoopWithoutAllocating) {
   ASSERT_GE(start, 0);
   const int C = ev("C"), turn = ev("Ctheta+"), down = ev("Cr-"), d = ev("d(4,1>4,2)"), d2 = ev("d(4,2>3,2)");
   const long before = g_allocations.load();
-  flight::SupervisorStepper s(t.next, t.command, t.events, start);
+  flight::SupervisorStepper s(t.offset, t.edge_event, t.edge_next, t.command, t.events, start);
   const int first = s.command();
   const flight::StepResult alarm = s.step(C);
   const int after_alarm = s.command();

@@ -1,0 +1,440 @@
+#include "design/gain_set_export.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <ctime>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "analysis/des_verification.hpp"
+#include "analysis/loops.hpp"
+#include "analysis/tuning_margin.hpp"
+#include "design/json_io.hpp"
+#include "flight/packed_array.hpp"
+#include "flight/sha256.hpp"
+#include "synthesis/des/decision_table.hpp"
+
+namespace hfc {
+
+using io::json;
+using io::Where;
+
+namespace {
+
+std::string figure(double x, int digits = 4) {
+  std::ostringstream s;
+  s.precision(digits);
+  s << x;
+  return s.str();
+}
+
+std::string file_sha256(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw DesignError(path + ": cannot read the file to hash it");
+  std::ostringstream s;
+  s << in.rdbuf();
+  return flight::sha256_hex(s.str());
+}
+
+json q(double value, const char* unit) { return {{"value", value}, {"unit", unit}}; }
+json qm(const Eigen::MatrixXd& m, const std::string& unit) { return {{"value", io::to_json(m)}, {"unit", unit}}; }
+json qv(const Eigen::VectorXd& v, const std::string& unit) { return {{"value", io::to_json(v)}, {"unit", unit}}; }
+
+json signals(const std::vector<flight::NamedUnit>& s) {
+  json a = json::array();
+  for (const auto& x : s) a.push_back({{"name", x.name}, {"unit", x.unit}});
+  return a;
+}
+
+std::vector<flight::NamedUnit> named(const std::vector<Signal>& s) {
+  std::vector<flight::NamedUnit> out;
+  for (const auto& x : s) out.push_back({x.name, x.unit});
+  return out;
+}
+
+std::string now_utc() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+// The plant region a closed-loop state lies in: "R(..)|S_F:..|S_C:.." -> the cell; detection elements -> -1.
+int region_of(const std::string& state, const std::map<std::string, int>& cell_index) {
+  const std::string plant = state.substr(0, state.find('|'));
+  const auto it = cell_index.find(plant);
+  return it == cell_index.end() ? -1 : it->second;
+}
+
+std::map<std::string, int> cell_index_of(const des::CellGraph& g) {
+  std::map<std::string, int> m;
+  for (std::size_t c = 0; c < g.names.size(); ++c) m[g.names[c]] = static_cast<int>(c);
+  return m;
+}
+
+// The closed loop's initial states with the plant's (both are indexed by region).
+std::vector<std::pair<int, int>> plant_coupling(const des::Automaton& plant, const des::Automaton& cl) {
+  std::vector<std::pair<int, int>> u;
+  for (int y = 0; y < cl.states(); ++y) {
+    if (!cl.initial(y)) continue;
+    const std::string& name = cl.state_name(y);
+    if (const auto x = plant.state(name.substr(0, name.find('|')))) u.emplace_back(*x, y);
+  }
+  return u;
+}
+
+struct VertexRows {
+  std::vector<std::string> labels;
+  int cells = 0, vertices = 0, dim = 0;
+  std::vector<int> entry_of;
+  std::vector<double> values, margin;
+};
+
+// Every feasible, validated entry of the formation table in cell-major order.
+VertexRows vertex_rows(const GainSetCandidate& c) {
+  VertexRows v;
+  v.cells = static_cast<int>(c.cells.names.size());
+  v.labels = c.cells.labels;
+  const std::map<std::string, int> index = cell_index_of(c.cells);
+  const auto L = v.labels.size();
+  v.entry_of.assign(static_cast<std::size_t>(v.cells) * L, -1);
+  auto label_index = [&](const std::string& name) {
+    return static_cast<std::size_t>(std::find(v.labels.begin(), v.labels.end(), name) - v.labels.begin());
+  };
+  // Collect (slot, entry pointer) first, then number the entries in slot order.
+  std::vector<std::pair<std::size_t, std::vector<double>>> rows;
+  std::vector<double> margins_by_row;
+  if (c.formation->table) {
+    v.dim = 2, v.vertices = 4;
+    const auto& t = *c.formation->table;
+    for (std::size_t k = 0; k < t.entries.size(); ++k) {
+      const auto& e = t.entries[k];
+      if (!e.feasible || !c.formation->verdicts[k].holds) continue;
+      std::vector<double> u;
+      for (const auto& x : e.u) u.insert(u.end(), {x.x(), x.y()});
+      rows.emplace_back(index.at(des::region_name(e.cell)) * L + label_index(formation::to_string(e.label)), std::move(u));
+      margins_by_row.push_back(e.margin);
+    }
+  } else {
+    v.dim = 3, v.vertices = 8;
+    for (const auto& e : c.formation->table3->entries) {
+      if (!e.feasible || !(e.margin > 0)) continue;
+      std::vector<double> u;
+      for (const auto& x : e.u) u.insert(u.end(), {x.x(), x.y(), x.z()});
+      rows.emplace_back(index.at(des::region_name(e.cell)) * L + label_index(formation::to_string(e.label)), std::move(u));
+      margins_by_row.push_back(e.margin);
+    }
+  }
+  std::vector<std::size_t> order(rows.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return rows[a].first < rows[b].first; });
+  for (std::size_t i : order) {
+    v.entry_of[rows[i].first] = static_cast<int>(v.margin.size());
+    v.values.insert(v.values.end(), rows[i].second.begin(), rows[i].second.end());
+    v.margin.push_back(margins_by_row[i]);
+  }
+  return v;
+}
+
+}  // namespace
+
+GainSetSpec load_gain_set_spec(const std::string& file) {
+  const json j = io::read_json_file(file);
+  const Where root{file, ""};
+  io::only_keys(j, root, {"schema", "description", "design", "formation", "vehicles", "coordination", "interface"});
+  if (io::string(io::member(j, root, "schema"), root / "schema") != "hfc.gain_set_spec/1")
+    (root / "schema").fail("expected \"hfc.gain_set_spec/1\"");
+  GainSetSpec s;
+  s.file = file;
+  const std::string dir = file.find('/') == std::string::npos ? "." : file.substr(0, file.rfind('/'));
+  s.design_spec_file = dir + "/" + io::string(io::member(j, root, "design"), root / "design");
+  if (j.contains("formation")) s.formation_spec_file = dir + "/" + io::string(j["formation"], root / "formation");
+  const Where vw = root / "vehicles";
+  const json& vs = io::member(j, root, "vehicles");
+  if (!vs.is_array() || vs.empty()) vw.fail("expected a non-empty array of {id, role}");
+  bool follower = false;
+  for (std::size_t k = 0; k < vs.size(); ++k) {
+    io::only_keys(vs[k], vw / k, {"id", "role"});
+    GainSetSpec::Vehicle v{io::string(io::member(vs[k], vw / k, "id"), vw / k / "id"),
+                           io::string(io::member(vs[k], vw / k, "role"), vw / k / "role")};
+    if (v.role != "leader" && v.role != "follower") (vw / k / "role").fail("must be \"leader\" or \"follower\"");
+    for (const auto& w : s.vehicles)
+      if (w.id == v.id) (vw / k / "id").fail("duplicate vehicle id \"" + v.id + "\"");
+    follower = follower || v.role == "follower";
+    s.vehicles.push_back(v);
+  }
+  if (follower && s.formation_spec_file.empty()) (root / "formation").fail("a follower needs a formation spec");
+  const Where cw = root / "coordination";
+  const json& c = io::member(j, root, "coordination");
+  io::only_keys(c, cw, {"provenance", "ascend_rate_m_s", "descend_rate_m_s", "zigzag_speed_m_s", "zigzag_leg_m", "zigzag_width_m",
+                        "circle_radius_m", "circle_speed_m_s", "velocity_command_m_s", "position_capture_m"});
+  auto& k = s.coordination;
+  k.ascend_rate_m_s = io::positive_number(io::member(c, cw, "ascend_rate_m_s"), cw / "ascend_rate_m_s");
+  k.descend_rate_m_s = io::positive_number(io::member(c, cw, "descend_rate_m_s"), cw / "descend_rate_m_s");
+  k.zigzag_speed_m_s = io::positive_number(io::member(c, cw, "zigzag_speed_m_s"), cw / "zigzag_speed_m_s");
+  k.zigzag_leg_m = io::positive_number(io::member(c, cw, "zigzag_leg_m"), cw / "zigzag_leg_m");
+  k.zigzag_width_m = io::positive_number(io::member(c, cw, "zigzag_width_m"), cw / "zigzag_width_m");
+  k.circle_radius_m = io::positive_number(io::member(c, cw, "circle_radius_m"), cw / "circle_radius_m");
+  k.circle_speed_m_s = io::positive_number(io::member(c, cw, "circle_speed_m_s"), cw / "circle_speed_m_s");
+  k.velocity_command_m_s = io::vector(io::member(c, cw, "velocity_command_m_s"), cw / "velocity_command_m_s", 3);
+  k.position_capture_m = io::positive_number(io::member(c, cw, "position_capture_m"), cw / "position_capture_m");
+  const Where iw = root / "interface";
+  const json& i = io::member(j, root, "interface");
+  io::only_keys(i, iw, {"provenance", "tau_d_s", "smoothing_time_s", "desired_offset_m"});
+  s.tau_d_s = io::positive_number(io::member(i, iw, "tau_d_s"), iw / "tau_d_s");
+  s.smoothing_s = io::positive_number(io::member(i, iw, "smoothing_time_s"), iw / "smoothing_time_s");
+  s.desired_offset_m = io::vector(io::member(i, iw, "desired_offset_m"), iw / "desired_offset_m", 3);
+  return s;
+}
+
+GainSetCandidate build_gain_set_candidate(const GainSetSpec& spec, const std::function<void(const std::string&)>& progress) {
+  auto say = [&](const std::string& m) {
+    if (progress) progress(m);
+  };
+  GainSetCandidate c;
+  c.design_spec = load_design_spec(spec.design_spec_file);
+  c.model = load_plant_model(c.design_spec.model_file);
+  c.design = run_design(c.design_spec, c.model, progress);
+  for (std::size_t k = 0; k < c.design.subsystems.size(); ++k) {
+    const SubsystemReport& r = c.design.subsystems[k];
+    const PlantSubsystem& p = c.model.subsystem(r.key);
+    flight::SubsystemGains g;
+    g.key = r.key;
+    g.states = named(p.states), g.inputs = named(p.inputs), g.outputs = named(p.outputs);
+    g.A = p.A, g.B = p.B, g.C = p.C, g.F = r.hinf.F, g.G = r.G;
+    g.K_p = c.design_spec.subsystems[k].K_p;
+    g.gamma = r.hinf.gamma, g.gamma_star = r.hinf.gamma_star;
+    c.subsystems.push_back(std::move(g));
+    c.k_p_nominal.push_back(c.design_spec.subsystems[k].k_p_nominal);
+  }
+  if (spec.formation_spec_file.empty()) return c;
+  c.formation_spec = load_formation_spec(spec.formation_spec_file);
+  const FormationSpec& f = *c.formation_spec;
+  say("formation: optimising, validating and simulating the vertex table of " + f.file);
+  try {
+    c.formation = run_formation_design(f);
+  } catch (const DesignError& e) {
+    c.formation_error = e.what();
+  }
+  say("formation: plant, supervisors and closed loop");
+  c.cells = f.spherical ? des::cell_graph(formation::SphericalPartition(f.R_m, f.n_r, f.n_theta, f.n_phi, f.convention))
+                        : des::cell_graph(formation::PolarPartition(f.R_m, f.n_r, f.n_theta, f.convention));
+  c.plant = des::formation_plant(c.cells);
+  c.closed_loop = des::formation_closed_loop(c.cells);
+  return c;
+}
+
+std::vector<flight::ValidationItem> check_gain_set_candidate(const GainSetCandidate& c, const ExportOptions& o) {
+  std::vector<flight::ValidationItem> checks;
+  auto add = [&](std::string name, std::string fig, bool ok) { checks.push_back({std::move(name), std::move(fig), ok}); };
+  const double limit = c.model.servo_limit_rad;
+  for (std::size_t k = 0; k < c.subsystems.size(); ++k) {
+    const flight::SubsystemGains& g = c.subsystems[k];
+    const double abscissa = spectral_abscissa(g.A + g.B * g.F);
+    const bool hurwitz = abscissa < 0;
+    add(g.key + ": inner loop A + B F Hurwitz", "largest real part of its eigenvalues " + figure(abscissa) + " 1/s", hurwitz);
+    if (!hurwitz) {
+      add(g.key + ": outer-loop K_p", "not judged: the inner loop is unstable", false);
+      continue;
+    }
+    const StateSpace g_in = append_integrator(closed_inner_loop(g.A, g.B, g.C, g.F, g.G));
+    try {
+      const TuningMargin m = tuning_margin(g_in, c.k_p_nominal[k]);
+      const KpVerdict v = assess_kp(g_in, m, g.K_p);
+      const std::string fig = "||K_p - " + figure(m.k_p) + " I|| = " + figure(v.max_deviation) + " against 1/||G22|| = " +
+                              figure(m.admissible_delta) + "; closed-loop abscissa " + figure(v.closed_loop_abscissa) + " 1/s";
+      if (v.inside_guaranteed_box) add(g.key + ": outer-loop K_p inside the ||G22|| guaranteed box", fig, true);
+      else if (o.kp_override) add(g.key + ": outer-loop K_p outside the box, accepted by override as stable by eigenvalues", fig, v.stable);
+      else add(g.key + ": outer-loop K_p inside the ||G22|| guaranteed box", fig + " (outside; --override-kp-box accepts it if stable)", false);
+    } catch (const DesignError& e) {
+      add(g.key + ": outer-loop K_p", e.what(), false);
+    }
+  }
+  for (const SubsystemReport& r : c.design.subsystems) {
+    add(r.key + ": peak servo, initial deviation and gust", figure(r.inner.peak_servo_rad) + " rad against " + figure(limit) + " rad",
+        r.inner.within_servo_limit);
+    add(r.key + ": peak servo, reference step", figure(r.outer.peak_servo_rad) + " rad against " + figure(limit) + " rad",
+        r.outer.within_servo_limit);
+  }
+  if (!c.formation_spec) return checks;
+
+  if (!c.formation) {
+    add("formation: vertex table", c.formation_error, false);
+  } else {
+    const VertexRows rows = vertex_rows(c);
+    add("formation: vertex table", std::to_string(rows.margin.size()) + " validated cell/label entries", !rows.margin.empty());
+  }
+  // The supervisor: controllable w.r.t. the plant, nonblocking, one decision per state.
+  const auto verdict = des::check_controllability(c.plant, c.closed_loop, plant_coupling(c.plant, c.closed_loop));
+  add("supervisor: controllable with respect to the plant",
+      verdict.controllable ? std::to_string(c.closed_loop.states()) + " closed-loop states"
+                           : std::to_string(verdict.violations.size()) + " violations, first: " + verdict.violations.front(),
+      verdict.controllable);
+  const bool nonblocking = des::is_nonblocking(c.closed_loop);
+  add("supervisor: nonblocking", nonblocking ? "every reachable state reaches ring 1" : "a reachable state cannot reach ring 1", nonblocking);
+  std::optional<des::DecisionTable> table;
+  try {
+    table = des::decision_table(c.closed_loop);
+    add("supervisor: one command per state", std::to_string(table->states) + " states", true);
+  } catch (const std::invalid_argument& e) {
+    add("supervisor: one command per state", e.what(), false);
+  }
+  if (!c.formation || !table) return checks;
+  // Every cell/label the supervisor can command: validated with a positive margin and simulated.
+  const std::map<std::string, int> index = cell_index_of(c.cells);
+  std::map<std::pair<int, std::string>, bool> commanded;
+  for (int x = 0; x < table->states; ++x)
+    if (table->command[x] >= 0) {
+      const int cell = region_of(table->state_names[x], index);
+      commanded[{cell, table->event_names[table->command[x]]}] = true;
+    }
+  int ok = 0;
+  double worst = INFINITY;
+  std::string first_failure;
+  const VertexRows rows = vertex_rows(c);
+  for (const auto& [key, unused] : commanded) {
+    const auto& [cell, label] = key;
+    std::string failure;
+    const std::size_t l = static_cast<std::size_t>(std::find(rows.labels.begin(), rows.labels.end(), label) - rows.labels.begin());
+    const int entry = cell < 0 || l == rows.labels.size() ? -1 : rows.entry_of[static_cast<std::size_t>(cell) * rows.labels.size() + l];
+    if (entry < 0) failure = "no validated entry";
+    else worst = std::min(worst, rows.margin[static_cast<std::size_t>(entry)]);
+    if (failure.empty() && c.formation->table) {
+      const auto it = std::find_if(c.formation->simulations.begin(), c.formation->simulations.end(), [&](const auto& s) {
+        return des::region_name(s.cell) == c.cells.names[cell] && formation::to_string(s.label) == label;
+      });
+      if (it == c.formation->simulations.end()) failure = "not simulated";
+      else if (!it->ok()) failure = it->first_failure;
+    } else if (failure.empty()) {
+      // 3-D: sector 1 is simulated; the other sectors are its exact rotations (ball bound).
+      const formation::SphericalPartition p = c.formation->table3->partition;
+      const int K = p.cones(), S = p.sectors();
+      const int ring = cell / (S * K) + 1, cone = cell % K + 1;
+      const auto it = std::find_if(c.formation->simulations3.begin(), c.formation->simulations3.end(), [&](const auto& s) {
+        return s.cell.ring == ring && s.cell.cone == cone && formation::to_string(s.label) == label;
+      });
+      if (it == c.formation->simulations3.end()) failure = "not simulated (sector 1)";
+      else if (!it->ok()) failure = it->first_failure;
+    }
+    if (failure.empty()) ++ok;
+    else if (first_failure.empty()) first_failure = c.cells.names[cell < 0 ? 0 : cell] + " " + label + ": " + failure;
+  }
+  const int n = static_cast<int>(commanded.size());
+  add("formation: every cell/label the supervisor commands validated and simulated",
+      std::to_string(ok) + " of " + std::to_string(n) + " passed" + (ok == n ? ", smallest margin " + figure(worst) : "; first failure: " + first_failure) +
+          (c.formation->table3 ? " (3-D: sector 1 simulated, other sectors exact rotations)" : ""),
+      n > 0 && ok == n);
+  return checks;
+}
+
+std::string gain_set_document(const GainSetSpec& spec, const GainSetCandidate& c,
+                              const std::vector<flight::ValidationItem>& checks, const ExportOptions& o) {
+  json provenance = {
+      {"workbench_commit", c.design.workbench_commit},
+      {"gain_set_spec", {{"file", spec.file}, {"sha256", file_sha256(spec.file)}}},
+      {"design_spec", {{"file", c.design_spec.file}, {"sha256", file_sha256(c.design_spec.file)}}},
+      {"model", {{"name", c.model.name}, {"file", c.model.file}, {"sha256", file_sha256(c.model.file)}}},
+  };
+  if (c.formation_spec)
+    provenance["formation_spec"] = {{"file", c.formation_spec->file}, {"sha256", file_sha256(c.formation_spec->file)}};
+  const PlantModel& m = c.model;
+  json subsystems = json::array();
+  for (std::size_t k = 0; k < c.subsystems.size(); ++k) {
+    const flight::SubsystemGains& g = c.subsystems[k];
+    bool inside = true;
+    for (const auto& ch : checks)
+      if (ch.check.rfind(g.key + ": outer-loop K_p outside", 0) == 0) inside = false;
+    subsystems.push_back({{"key", g.key}, {"states", signals(g.states)}, {"inputs", signals(g.inputs)}, {"outputs", signals(g.outputs)},
+                          {"A", qm(g.A, "1/s (state units per state unit)")}, {"B", qm(g.B, "state unit/s per rad")},
+                          {"C", qm(g.C, "output unit per state unit")}, {"F", qm(g.F, "rad per state unit")},
+                          {"G", qm(g.G, "rad per output unit")}, {"K_p", qv(g.K_p, "1/s (output unit per position unit)")},
+                          {"gamma", q(g.gamma, "1")}, {"gamma_star", q(g.gamma_star, "1")}, {"kp_override", !inside}});
+  }
+  const auto& k = spec.coordination;
+  const json coordination = {{"ascend_rate", q(k.ascend_rate_m_s, "m/s")}, {"descend_rate", q(k.descend_rate_m_s, "m/s")},
+                             {"zigzag_speed", q(k.zigzag_speed_m_s, "m/s")}, {"zigzag_leg", q(k.zigzag_leg_m, "m")},
+                             {"zigzag_width", q(k.zigzag_width_m, "m")}, {"circle_radius", q(k.circle_radius_m, "m")},
+                             {"circle_speed", q(k.circle_speed_m_s, "m/s")},
+                             {"velocity_command", qv(k.velocity_command_m_s, "m/s")}, {"position_capture", q(k.position_capture_m, "m")}};
+  const json envelope = {{"altitude_min", q(m.envelope.altitude_min_m, "m")}, {"velocity_max", q(m.envelope.velocity_max_m_s, "m/s")},
+                         {"yaw_rate_max", q(m.envelope.yaw_rate_max_rad_s, "rad/s")}, {"angle_max", q(m.envelope.angle_max_rad, "rad")}};
+  json formation_part;
+  if (c.formation) {
+    const FormationSpec& f = *c.formation_spec;
+    const VertexRows rows = vertex_rows(c);
+    const des::DecisionTable t = des::decision_table(c.closed_loop);
+    const std::map<std::string, int> index = cell_index_of(c.cells);
+    std::map<std::string, std::pair<int, int>> detection;
+    for (std::size_t a = 0; a < c.cells.names.size(); ++a)
+      for (const auto& mv : c.cells.moves[a]) detection[des::detection_name(c.cells.names[a], c.cells.names[mv.to])] = {static_cast<int>(a), mv.to};
+    json events = json::array();
+    for (int e = 0; e < t.events; ++e) {
+      const std::string& name = t.event_names[e];
+      const auto l = std::find(rows.labels.begin(), rows.labels.end(), name);
+      if (l != rows.labels.end()) events.push_back({{"name", name}, {"kind", "command"}, {"label", l - rows.labels.begin()}});
+      else if (name == "C") events.push_back({{"name", name}, {"kind", "alarm"}});
+      else events.push_back({{"name", name}, {"kind", "detection"}, {"from", detection.at(name).first}, {"to", detection.at(name).second}});
+    }
+    std::vector<int> region(t.states), marked(t.states), initial_by_cell(c.cells.names.size(), -1);
+    for (int x = 0; x < t.states; ++x) {
+      region[x] = region_of(t.state_names[x], index);
+      marked[x] = c.closed_loop.marked(x) ? 1 : 0;
+    }
+    for (int x : t.initial) initial_by_cell.at(static_cast<std::size_t>(region[x])) = x;
+    json partition = {{"kind", f.spherical ? "spherical" : "polar"}, {"R_m", q(f.R_m, "m")}, {"n_r", f.n_r}, {"n_theta", f.n_theta},
+                      {"count_convention", f.convention == formation::CountConvention::Cells ? "cells" : "curves"}};
+    if (f.spherical) partition["n_phi"] = f.n_phi;
+    const std::vector<std::size_t> shape = {rows.margin.size(), static_cast<std::size_t>(rows.vertices), static_cast<std::size_t>(rows.dim)};
+    formation_part = {
+        {"partition", partition},
+        {"velocity_bound", {{"kind", f.bound.kind == formation::VelocityBound::Kind::Ball ? "ball" : "box"}, {"v_max", q(f.bound.v_max, "m/s")}}},
+        {"tau_d", q(spec.tau_d_s, "s")},
+        {"smoothing_time", q(spec.smoothing_s, "s")},
+        {"desired_offset", qv(spec.desired_offset_m, "m")},
+        {"labels", rows.labels},
+        {"vertex_table",
+         {{"cells", rows.cells}, {"vertices", rows.vertices}, {"entry_of", rows.entry_of},
+          {"values", {{"unit", "m/s"}, {"encoding", flight::kPackedFloat64}, {"shape", shape}, {"data", flight::pack_float64(rows.values)}}},
+          {"margin", {{"unit", "1"}, {"encoding", flight::kPackedFloat64}, {"shape", {rows.margin.size()}}, {"data", flight::pack_float64(rows.margin)}}}}},
+        {"supervisor",
+         {{"states", t.state_names}, {"marked", marked}, {"region", region}, {"events", events}, {"offset", t.offset},
+          {"edge_event", t.edge_event}, {"edge_next", t.edge_next}, {"command", t.command}, {"initial_by_cell", initial_by_cell}}}};
+  }
+  json vehicles = json::array();
+  for (const auto& v : spec.vehicles) {
+    json j = {{"id", v.id}, {"role", v.role}, {"servo_limit", q(m.servo_limit_rad, "rad")}, {"flight_envelope", envelope},
+              {"coordination", coordination}, {"subsystems", subsystems}};
+    if (v.role == "follower") j["formation"] = formation_part;
+    vehicles.push_back(std::move(j));
+  }
+  json validation = json::array();
+  for (const auto& ch : checks) validation.push_back({{"check", ch.check}, {"figure", ch.figure}, {"passed", ch.passed}});
+  const json content = {{"provenance", provenance}, {"vehicles", vehicles}, {"validation", validation}};
+  json doc = {{"schema", flight::kGainSetSchema},
+              {"created_utc", o.created_utc.empty() ? now_utc() : o.created_utc},
+              {"content", content}};
+  // The digest is defined on the flight side's canonical form; take it there so the two can never disagree.
+  const flight::json::ParseResult parsed = flight::json::parse(doc.dump(-1, ' ', true));
+  if (!parsed.value) throw DesignError("internal: the gain set does not parse back: " + parsed.error);
+  doc["digest"] = {{"algorithm", "sha256"}, {"value", *flight::gain_set_digest(*parsed.value)}};
+  return doc.dump(1, ' ', true) + "\n";
+}
+
+ExportResult export_gain_set(const GainSetSpec& spec, const GainSetCandidate& c, const std::string& out, const ExportOptions& o) {
+  ExportResult r;
+  r.checks = check_gain_set_candidate(c, o);
+  if (!std::all_of(r.checks.begin(), r.checks.end(), [](const auto& ch) { return ch.passed; })) return r;
+  const std::string text = gain_set_document(spec, c, r.checks, o);
+  // What we write must be what a vehicle accepts: load it back before it replaces anything.
+  const flight::GainSetLoad back = flight::parse_gain_set(text, out);
+  if (!back) throw DesignError("internal: the exported gain set does not load: " + back.error);
+  io::write_file_atomically(out, text);
+  r.written = true;
+  r.digest = back.set->digest;
+  return r;
+}
+
+}  // namespace hfc

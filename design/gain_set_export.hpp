@@ -1,0 +1,80 @@
+#pragma once
+// The design-to-flight contract, design side: build every part of a gain set
+// from a gain-set spec (the Chapter 2 design, the formation abstraction and its
+// supervisor), judge it with the export checks, and write the file only when
+// all of them pass. Format: docs/gain-set.md; the flight side reads it with
+// flight/gain_set.hpp.
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "design/design_spec.hpp"
+#include "design/formation_design.hpp"
+#include "design/margin_report.hpp"
+#include "design/plant_model.hpp"
+#include "flight/gain_set.hpp"
+#include "synthesis/des/automaton.hpp"
+#include "synthesis/des/formation_supervisors.hpp"
+
+namespace hfc {
+
+struct GainSetSpec {
+  std::string file, design_spec_file, formation_spec_file;  ///< formation: empty = no follower formation
+  struct Vehicle {
+    std::string id, role;
+  };
+  std::vector<Vehicle> vehicles;
+  flight::CoordinationParameters coordination;
+  double tau_d_s = 0, smoothing_s = 0;
+  Eigen::Vector3d desired_offset_m = Eigen::Vector3d::Zero();
+};
+
+/// Throws DesignError naming the file and field.
+GainSetSpec load_gain_set_spec(const std::string& file);
+
+/// Everything the checks judge and the file carries. Tests may alter a
+/// candidate (an unstable F, an uncontrollable supervisor) to see it refused.
+struct GainSetCandidate {
+  DesignSpec design_spec;
+  PlantModel model;
+  MarginReport design;
+  std::vector<flight::SubsystemGains> subsystems;  ///< as they go into the file
+  std::vector<double> k_p_nominal;                 ///< per subsystem, for the ||G22|| box
+
+  std::optional<FormationSpec> formation_spec;
+  std::optional<FormationReport> formation;  ///< empty if the formation design failed
+  std::string formation_error;               ///< why it failed
+  des::CellGraph cells;
+  des::Automaton plant, closed_loop;
+};
+
+/// Runs the design, the formation abstraction and the supervisor synthesis.
+/// A failure of the formation design is recorded, not thrown: it becomes a failed check.
+GainSetCandidate build_gain_set_candidate(const GainSetSpec& spec, const std::function<void(const std::string&)>& progress = {});
+
+struct ExportOptions {
+  /// Accept a K_p outside the ||G22|| guaranteed box if the loop is stable by
+  /// eigenvalues; recorded in the file (kp_override) and the validation summary.
+  bool kp_override = false;
+  std::string created_utc;  ///< empty: now
+};
+
+/// The export checks of docs/gain-set.md, each with its figure and verdict.
+std::vector<flight::ValidationItem> check_gain_set_candidate(const GainSetCandidate& c, const ExportOptions& o);
+
+/// The whole file text (digest included) for a candidate whose checks all passed.
+std::string gain_set_document(const GainSetSpec& spec, const GainSetCandidate& c,
+                              const std::vector<flight::ValidationItem>& checks, const ExportOptions& o);
+
+struct ExportResult {
+  std::vector<flight::ValidationItem> checks;
+  bool written = false;
+  std::string digest;
+};
+
+/// Checks, and only if every check passes writes `out` atomically.
+ExportResult export_gain_set(const GainSetSpec& spec, const GainSetCandidate& c, const std::string& out,
+                             const ExportOptions& o);
+
+}  // namespace hfc

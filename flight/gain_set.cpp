@@ -1,0 +1,494 @@
+#include "flight/gain_set.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include "flight/packed_array.hpp"
+#include "flight/sha256.hpp"
+#include "synthesis/formation/polar_partition.hpp"
+#include "synthesis/formation/spherical_partition.hpp"
+
+namespace hfc::flight {
+
+using json::Value;
+
+namespace {
+
+// Internal: every refusal is one of these, carrying the JSON path; it never
+// leaves parse_gain_set.
+struct Refusal : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+struct At {
+  std::string path;
+  At operator/(const std::string& k) const { return {path + "/" + k}; }
+  At operator/(std::size_t i) const { return {path + "/" + std::to_string(i)}; }
+  [[noreturn]] void fail(const std::string& m) const { throw Refusal((path.empty() ? "/" : path) + ": " + m); }
+};
+
+const Value& member(const Value& o, const At& at, const char* key) {
+  if (!o.is_object()) at.fail("expected an object");
+  const Value* v = o.find(key);
+  if (!v) at.fail(std::string("missing field \"") + key + "\"");
+  return *v;
+}
+
+void only_keys(const Value& o, const At& at, std::initializer_list<const char*> keys) {
+  if (!o.is_object()) at.fail("expected an object");
+  for (const auto& m : o.as_object()) {
+    bool known = false;
+    for (const char* a : keys) known = known || m.key == a;
+    if (!known) (at / m.key).fail("unknown field");
+  }
+}
+
+double number(const Value& v, const At& at) {
+  if (!v.is_number()) at.fail("expected a number");
+  const double x = v.as_double();
+  if (!std::isfinite(x)) at.fail("not a finite number");
+  return x;
+}
+
+int integer(const Value& v, const At& at, long lo, long hi) {
+  if (!v.is_integer()) at.fail("expected an integer");
+  const std::int64_t x = v.as_int();
+  if (x < lo || x > hi) at.fail("integer " + std::to_string(x) + " outside [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  return static_cast<int>(x);
+}
+
+std::string string(const Value& v, const At& at) {
+  if (!v.is_string()) at.fail("expected a string");
+  return v.as_string();
+}
+
+bool boolean(const Value& v, const At& at) {
+  if (!v.is_bool()) at.fail("expected true or false");
+  return v.as_bool();
+}
+
+const Value::Array& array(const Value& v, const At& at, std::size_t size = static_cast<std::size_t>(-1)) {
+  if (!v.is_array()) at.fail("expected an array");
+  const Value::Array& a = v.as_array();
+  if (size != static_cast<std::size_t>(-1) && a.size() != size)
+    at.fail("expected " + std::to_string(size) + " elements, found " + std::to_string(a.size()));
+  return a;
+}
+
+// {"value": x, "unit": u}: the unit must be the one the field is defined in.
+double quantity(const Value& o, const At& at, const char* unit) {
+  only_keys(o, at, {"value", "unit"});
+  const std::string u = string(member(o, at, "unit"), at / "unit");
+  if (u != unit) (at / "unit").fail("expected unit \"" + std::string(unit) + "\", found \"" + u + "\"");
+  return number(member(o, at, "value"), at / "value");
+}
+
+double positive_quantity(const Value& o, const At& at, const char* unit) {
+  const double x = quantity(o, at, unit);
+  if (!(x > 0)) (at / "value").fail("must be positive");
+  return x;
+}
+
+Eigen::MatrixXd matrix(const Value& o, const At& at, Eigen::Index rows, Eigen::Index cols) {
+  only_keys(o, at, {"value", "unit"});
+  string(member(o, at, "unit"), at / "unit");
+  const At av = at / "value";
+  const Value::Array& v = array(member(o, at, "value"), av, static_cast<std::size_t>(rows));
+  Eigen::MatrixXd m(rows, cols);
+  for (Eigen::Index i = 0; i < rows; ++i) {
+    const Value::Array& row = array(v[i], av / i, static_cast<std::size_t>(cols));
+    for (Eigen::Index j = 0; j < cols; ++j) m(i, j) = number(row[j], av / i / j);
+  }
+  return m;
+}
+
+Eigen::VectorXd vector(const Value& o, const At& at, Eigen::Index size) {
+  only_keys(o, at, {"value", "unit"});
+  string(member(o, at, "unit"), at / "unit");
+  const At av = at / "value";
+  const Value::Array& v = array(member(o, at, "value"), av, static_cast<std::size_t>(size));
+  Eigen::VectorXd x(size);
+  for (Eigen::Index i = 0; i < size; ++i) x(i) = number(v[i], av / i);
+  return x;
+}
+
+std::vector<NamedUnit> signals(const Value& v, const At& at) {
+  std::vector<NamedUnit> s;
+  const Value::Array& a = array(v, at);
+  if (a.empty()) at.fail("expected at least one signal");
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    only_keys(a[i], at / i, {"name", "unit"});
+    s.push_back({string(member(a[i], at / i, "name"), at / i / "name"), string(member(a[i], at / i, "unit"), at / i / "unit")});
+  }
+  return s;
+}
+
+std::vector<int> int_array(const Value& v, const At& at, std::size_t size, long lo, long hi) {
+  const Value::Array& a = array(v, at, size);
+  std::vector<int> out;
+  out.reserve(a.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const Value& e = a[i];  // the fast path first: this runs over every supervisor edge
+    if (!e.is_integer()) (at / i).fail("expected an integer");
+    const std::int64_t x = e.as_int();
+    if (x < lo || x > hi) (at / i).fail("integer " + std::to_string(x) + " outside [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    out.push_back(static_cast<int>(x));
+  }
+  return out;
+}
+
+std::vector<double> packed(const Value& o, const At& at, const char* unit, std::size_t count) {
+  only_keys(o, at, {"unit", "encoding", "shape", "data"});
+  const std::string u = string(member(o, at, "unit"), at / "unit");
+  if (u != unit) (at / "unit").fail("expected unit \"" + std::string(unit) + "\", found \"" + u + "\"");
+  if (string(member(o, at, "encoding"), at / "encoding") != kPackedFloat64)
+    (at / "encoding").fail(std::string("expected \"") + kPackedFloat64 + "\"");
+  const Value::Array& shape = array(member(o, at, "shape"), at / "shape");
+  std::size_t product = 1;
+  for (std::size_t i = 0; i < shape.size(); ++i) product *= static_cast<std::size_t>(integer(shape[i], at / "shape" / i, 0, 1L << 30));
+  if (product != count) (at / "shape").fail("holds " + std::to_string(product) + " values, expected " + std::to_string(count));
+  auto values = unpack_float64(string(member(o, at, "data"), at / "data"));
+  if (!values) (at / "data").fail("not valid base64 of float64 values");
+  if (values->size() != count)
+    (at / "data").fail("decodes to " + std::to_string(values->size()) + " values, expected " + std::to_string(count));
+  for (std::size_t i = 0; i < values->size(); ++i)
+    if (!std::isfinite((*values)[i])) (at / "data").fail("value " + std::to_string(i) + " is not finite");
+  return std::move(*values);
+}
+
+double spectral_abscissa(const Eigen::MatrixXd& M) {
+  const Eigen::VectorXcd ev = Eigen::EigenSolver<Eigen::MatrixXd>(M, false).eigenvalues();
+  double a = -INFINITY;
+  for (Eigen::Index i = 0; i < ev.size(); ++i) a = std::max(a, ev(i).real());
+  return a;
+}
+
+std::string figure(double x) {
+  std::ostringstream s;
+  s.precision(4);
+  s << x;
+  return s.str();
+}
+
+SubsystemGains read_subsystem(const Value& o, const At& at) {
+  only_keys(o, at, {"key", "states", "inputs", "outputs", "A", "B", "C", "F", "G", "K_p", "gamma", "gamma_star", "kp_override"});
+  SubsystemGains s;
+  s.key = string(member(o, at, "key"), at / "key");
+  s.states = signals(member(o, at, "states"), at / "states");
+  s.inputs = signals(member(o, at, "inputs"), at / "inputs");
+  s.outputs = signals(member(o, at, "outputs"), at / "outputs");
+  const auto n = static_cast<Eigen::Index>(s.states.size()), m = static_cast<Eigen::Index>(s.inputs.size()),
+             p = static_cast<Eigen::Index>(s.outputs.size());
+  s.A = matrix(member(o, at, "A"), at / "A", n, n);
+  s.B = matrix(member(o, at, "B"), at / "B", n, m);
+  s.C = matrix(member(o, at, "C"), at / "C", p, n);
+  s.F = matrix(member(o, at, "F"), at / "F", m, n);
+  s.G = matrix(member(o, at, "G"), at / "G", m, p);
+  s.K_p = vector(member(o, at, "K_p"), at / "K_p", p);
+  s.gamma = positive_quantity(member(o, at, "gamma"), at / "gamma", "1");
+  s.gamma_star = positive_quantity(member(o, at, "gamma_star"), at / "gamma_star", "1");
+  if (s.gamma < s.gamma_star) (at / "gamma").fail("gamma " + figure(s.gamma) + " is below gamma_star " + figure(s.gamma_star));
+  s.kp_override = boolean(member(o, at, "kp_override"), at / "kp_override");
+  // Re-check what is cheap to re-check: the inner loop must be Hurwitz on the model it was designed for.
+  const double abscissa = spectral_abscissa(s.A + s.B * s.F);
+  if (!(abscissa < 0))
+    (at / "F").fail("A + B F is not Hurwitz: largest real part of its eigenvalues " + figure(abscissa) + " >= 0");
+  for (Eigen::Index i = 0; i < p; ++i)
+    if (!(s.K_p(i) > 0)) (at / "K_p" / "value" / static_cast<std::size_t>(i)).fail("K_p entries must be positive");
+  return s;
+}
+
+SupervisorTable read_supervisor(const Value& o, const At& at, const FormationGains& f) {
+  only_keys(o, at, {"states", "marked", "region", "events", "offset", "edge_event", "edge_next", "command", "initial_by_cell"});
+  SupervisorTable t;
+  const Value::Array& names = array(member(o, at, "states"), at / "states");
+  if (names.empty()) (at / "states").fail("the supervisor has no states");
+  for (std::size_t i = 0; i < names.size(); ++i) t.state_names.push_back(string(names[i], at / "states" / i));
+  const std::size_t X = names.size();
+  const long Xl = static_cast<long>(X);
+  const Value::Array& events = array(member(o, at, "events"), at / "events");
+  if (events.empty()) (at / "events").fail("the supervisor has no events");
+  for (std::size_t e = 0; e < events.size(); ++e) {
+    const At ae = at / "events" / e;
+    const Value& ev = events[e];
+    if (!ev.is_object()) ae.fail("expected an object");
+    t.event_names.push_back(string(member(ev, ae, "name"), ae / "name"));
+    const std::string kind = string(member(ev, ae, "kind"), ae / "kind");
+    int label = -1, from = -1, to = -1;
+    if (kind == "command") {
+      only_keys(ev, ae, {"name", "kind", "label"});
+      label = integer(member(ev, ae, "label"), ae / "label", 0, static_cast<long>(f.labels.size()) - 1);
+      t.event_kind.push_back(SupervisorTable::EventKind::Command);
+    } else if (kind == "alarm") {
+      only_keys(ev, ae, {"name", "kind"});
+      t.event_kind.push_back(SupervisorTable::EventKind::Alarm);
+    } else if (kind == "detection") {
+      only_keys(ev, ae, {"name", "kind", "from", "to"});
+      from = integer(member(ev, ae, "from"), ae / "from", 0, f.cells - 1);
+      to = integer(member(ev, ae, "to"), ae / "to", 0, f.cells - 1);
+      t.event_kind.push_back(SupervisorTable::EventKind::Detection);
+    } else {
+      (ae / "kind").fail("expected \"command\", \"alarm\" or \"detection\", found \"" + kind + "\"");
+    }
+    t.event_label.push_back(label);
+    t.detection_from.push_back(from);
+    t.detection_to.push_back(to);
+  }
+  const long E = static_cast<long>(events.size());
+  const std::vector<int> marked = int_array(member(o, at, "marked"), at / "marked", X, 0, 1);
+  t.marked.assign(marked.begin(), marked.end());
+  t.region = int_array(member(o, at, "region"), at / "region", X, -1, f.cells - 1);
+  t.offset = int_array(member(o, at, "offset"), at / "offset", X + 1, 0, 1L << 30);
+  if (t.offset.front() != 0) (at / "offset" / 0).fail("must be 0");
+  for (std::size_t x = 0; x < X; ++x)
+    if (t.offset[x + 1] < t.offset[x]) (at / "offset" / (x + 1)).fail("offsets must not decrease");
+  const auto edges = static_cast<std::size_t>(t.offset.back());
+  t.edge_event = int_array(member(o, at, "edge_event"), at / "edge_event", edges, 0, E - 1);
+  t.edge_next = int_array(member(o, at, "edge_next"), at / "edge_next", edges, 0, Xl - 1);
+  t.command = int_array(member(o, at, "command"), at / "command", X, -1, E - 1);
+  t.initial_by_cell = int_array(member(o, at, "initial_by_cell"), at / "initial_by_cell", static_cast<std::size_t>(f.cells), 0, Xl - 1);
+  for (std::size_t x = 0; x < X; ++x) {
+    const At ax = at / "states" / x;
+    for (int k = t.offset[x] + 1; k < t.offset[x + 1]; ++k)
+      if (t.edge_event[k] <= t.edge_event[k - 1]) ax.fail("transitions not sorted by event, or an event twice (nondeterministic)");
+    const int c = t.command[x];
+    if (c < 0) continue;
+    if (t.event_kind[c] != SupervisorTable::EventKind::Command) ax.fail("its command \"" + t.event_names[c] + "\" is not a command event");
+    bool enabled = false;
+    for (int k = t.offset[x]; k < t.offset[x + 1]; ++k) enabled = enabled || t.edge_event[k] == c;
+    if (!enabled) ax.fail("its command \"" + t.event_names[c] + "\" has no transition there");
+    if (t.region[x] < 0) ax.fail("a command on a detection element");
+    if (f.entry_of[static_cast<std::size_t>(t.region[x]) * f.labels.size() + t.event_label[c]] < 0)
+      ax.fail("commands \"" + t.event_names[c] + "\" but the vertex table has no validated entry for that cell and label");
+  }
+  for (int c = 0; c < f.cells; ++c)
+    if (t.region[t.initial_by_cell[c]] != c) (at / "initial_by_cell" / static_cast<std::size_t>(c)).fail("state is not in that cell");
+  // Nonblocking re-check: every state reachable from an initial state reaches a marked one.
+  std::vector<unsigned char> reach(X, 0), coreach(X, 0);
+  std::vector<int> stack(t.initial_by_cell.begin(), t.initial_by_cell.end());
+  for (int x : stack) reach[x] = 1;
+  while (!stack.empty()) {
+    const int x = stack.back();
+    stack.pop_back();
+    for (int k = t.offset[x]; k < t.offset[x + 1]; ++k)
+      if (!reach[t.edge_next[k]]) reach[t.edge_next[k]] = 1, stack.push_back(t.edge_next[k]);
+  }
+  std::vector<int> in_offset(X + 1, 0), in_from(edges);
+  for (std::size_t k = 0; k < edges; ++k) ++in_offset[t.edge_next[k] + 1];
+  for (std::size_t x = 0; x < X; ++x) in_offset[x + 1] += in_offset[x];
+  std::vector<int> fill(in_offset.begin(), in_offset.end() - 1);
+  for (std::size_t x = 0; x < X; ++x)
+    for (int k = t.offset[x]; k < t.offset[x + 1]; ++k) in_from[fill[t.edge_next[k]]++] = static_cast<int>(x);
+  for (std::size_t x = 0; x < X; ++x)
+    if (t.marked[x]) coreach[x] = 1, stack.push_back(static_cast<int>(x));
+  while (!stack.empty()) {
+    const int y = stack.back();
+    stack.pop_back();
+    for (int k = in_offset[y]; k < in_offset[y + 1]; ++k)
+      if (!coreach[in_from[k]]) coreach[in_from[k]] = 1, stack.push_back(in_from[k]);
+  }
+  for (std::size_t x = 0; x < X; ++x)
+    if (reach[x] && !coreach[x]) (at / "states" / x).fail("blocking: reachable but cannot reach a marked state");
+  return t;
+}
+
+FormationGains read_formation(const Value& o, const At& at) {
+  only_keys(o, at, {"partition", "velocity_bound", "tau_d", "smoothing_time", "desired_offset", "labels", "vertex_table", "supervisor"});
+  FormationGains f;
+  const At ap = at / "partition";
+  const Value& p = member(o, at, "partition");
+  only_keys(p, ap, {"kind", "R_m", "n_r", "n_theta", "n_phi", "count_convention"});
+  const std::string kind = string(member(p, ap, "kind"), ap / "kind");
+  if (kind != "polar" && kind != "spherical") (ap / "kind").fail("expected \"polar\" or \"spherical\"");
+  f.spherical = kind == "spherical";
+  f.R_m = positive_quantity(member(p, ap, "R_m"), ap / "R_m", "m");
+  f.n_r = integer(member(p, ap, "n_r"), ap / "n_r", 1, 10000);
+  f.n_theta = integer(member(p, ap, "n_theta"), ap / "n_theta", 1, 10000);
+  f.n_phi = f.spherical ? integer(member(p, ap, "n_phi"), ap / "n_phi", 1, 10000) : 0;
+  if (!f.spherical && p.find("n_phi")) (ap / "n_phi").fail("only for a spherical partition");
+  f.convention = string(member(p, ap, "count_convention"), ap / "count_convention");
+  if (f.convention != "cells" && f.convention != "curves") (ap / "count_convention").fail("expected \"cells\" or \"curves\"");
+  const At ab = at / "velocity_bound";
+  const Value& b = member(o, at, "velocity_bound");
+  only_keys(b, ab, {"kind", "v_max"});
+  f.bound_kind = string(member(b, ab, "kind"), ab / "kind");
+  if (f.bound_kind != "ball" && f.bound_kind != "box") (ab / "kind").fail("expected \"ball\" or \"box\"");
+  f.v_max_m_s = positive_quantity(member(b, ab, "v_max"), ab / "v_max", "m/s");
+  f.tau_d_s = positive_quantity(member(o, at, "tau_d"), at / "tau_d", "s");
+  f.smoothing_s = positive_quantity(member(o, at, "smoothing_time"), at / "smoothing_time", "s");
+  f.dim = f.spherical ? 3 : 2;
+  const Eigen::VectorXd off = vector(member(o, at, "desired_offset"), at / "desired_offset", 3);
+  f.desired_offset_m = off;
+  const Value::Array& labels = array(member(o, at, "labels"), at / "labels", f.spherical ? 7 : 5);
+  for (std::size_t i = 0; i < labels.size(); ++i) f.labels.push_back(string(labels[i], at / "labels" / i));
+
+  const At av = at / "vertex_table";
+  const Value& v = member(o, at, "vertex_table");
+  only_keys(v, av, {"cells", "vertices", "entry_of", "values", "margin"});
+  f.cells = integer(member(v, av, "cells"), av / "cells", 1, 1L << 24);
+  long expected = 0;
+  try {
+    const auto conv = formation::parse_count_convention(f.convention);
+    expected = f.spherical ? formation::SphericalPartition(f.R_m, f.n_r, f.n_theta, f.n_phi, conv).cell_count()
+                           : formation::PolarPartition(f.R_m, f.n_r, f.n_theta, conv).cell_count();
+  } catch (const std::invalid_argument& e) {
+    ap.fail(e.what());
+  }
+  if (f.cells != expected) (av / "cells").fail(std::to_string(f.cells) + " cells, the partition has " + std::to_string(expected));
+  f.vertices = integer(member(v, av, "vertices"), av / "vertices", 4, 8);
+  if (f.vertices != (1 << f.dim)) (av / "vertices").fail("must be 2^dim");
+  const std::size_t L = f.labels.size();
+  f.entry_of = int_array(member(v, av, "entry_of"), av / "entry_of", static_cast<std::size_t>(f.cells) * L, -1, 1L << 30);
+  std::size_t entries = 0;
+  for (std::size_t i = 0; i < f.entry_of.size(); ++i)
+    if (f.entry_of[i] >= 0) {
+      if (static_cast<std::size_t>(f.entry_of[i]) != entries) (av / "entry_of" / i).fail("entries must be numbered in order");
+      ++entries;
+    }
+  f.values = packed(member(v, av, "values"), av / "values", "m/s", entries * static_cast<std::size_t>(f.vertices * f.dim));
+  f.margin = packed(member(v, av, "margin"), av / "margin", "1", entries);
+  const double tol = 1e-9 * f.v_max_m_s;
+  for (std::size_t e = 0; e < entries; ++e) {
+    if (!(f.margin[e] > 0)) (av / "margin").fail("entry " + std::to_string(e) + " has no positive validated margin");
+    for (int m = 0; m < f.vertices; ++m) {
+      const double* u = &f.values[(e * f.vertices + m) * f.dim];
+      double norm = 0, inf = 0;
+      for (int d = 0; d < f.dim; ++d) norm += u[d] * u[d], inf = std::max(inf, std::abs(u[d]));
+      const double size = f.bound_kind == "ball" ? std::sqrt(norm) : inf;
+      if (size > f.v_max_m_s + tol)
+        (av / "values").fail("entry " + std::to_string(e) + " vertex " + std::to_string(m) + ": |u| = " + figure(size) +
+                             " m/s exceeds the velocity bound " + figure(f.v_max_m_s) + " m/s");
+    }
+  }
+  f.supervisor = read_supervisor(member(o, at, "supervisor"), at / "supervisor", f);
+  return f;
+}
+
+VehicleGains read_vehicle(const Value& o, const At& at) {
+  only_keys(o, at, {"id", "role", "servo_limit", "flight_envelope", "coordination", "subsystems", "formation"});
+  VehicleGains v;
+  v.id = string(member(o, at, "id"), at / "id");
+  v.role = string(member(o, at, "role"), at / "role");
+  if (v.role != "leader" && v.role != "follower") (at / "role").fail("expected \"leader\" or \"follower\"");
+  v.servo_limit_rad = positive_quantity(member(o, at, "servo_limit"), at / "servo_limit", "rad");
+  const At ae = at / "flight_envelope";
+  const Value& e = member(o, at, "flight_envelope");
+  only_keys(e, ae, {"altitude_min", "velocity_max", "yaw_rate_max", "angle_max"});
+  v.envelope.altitude_min_m = quantity(member(e, ae, "altitude_min"), ae / "altitude_min", "m");
+  v.envelope.velocity_max_m_s = positive_quantity(member(e, ae, "velocity_max"), ae / "velocity_max", "m/s");
+  v.envelope.yaw_rate_max_rad_s = positive_quantity(member(e, ae, "yaw_rate_max"), ae / "yaw_rate_max", "rad/s");
+  v.envelope.angle_max_rad = positive_quantity(member(e, ae, "angle_max"), ae / "angle_max", "rad");
+  const At ac = at / "coordination";
+  const Value& c = member(o, at, "coordination");
+  only_keys(c, ac, {"ascend_rate", "descend_rate", "zigzag_speed", "zigzag_leg", "zigzag_width", "circle_radius",
+                    "circle_speed", "velocity_command", "position_capture"});
+  CoordinationParameters& k = v.coordination;
+  k.ascend_rate_m_s = positive_quantity(member(c, ac, "ascend_rate"), ac / "ascend_rate", "m/s");
+  k.descend_rate_m_s = positive_quantity(member(c, ac, "descend_rate"), ac / "descend_rate", "m/s");
+  k.zigzag_speed_m_s = positive_quantity(member(c, ac, "zigzag_speed"), ac / "zigzag_speed", "m/s");
+  k.zigzag_leg_m = positive_quantity(member(c, ac, "zigzag_leg"), ac / "zigzag_leg", "m");
+  k.zigzag_width_m = positive_quantity(member(c, ac, "zigzag_width"), ac / "zigzag_width", "m");
+  k.circle_radius_m = positive_quantity(member(c, ac, "circle_radius"), ac / "circle_radius", "m");
+  k.circle_speed_m_s = positive_quantity(member(c, ac, "circle_speed"), ac / "circle_speed", "m/s");
+  k.velocity_command_m_s = vector(member(c, ac, "velocity_command"), ac / "velocity_command", 3);
+  k.position_capture_m = positive_quantity(member(c, ac, "position_capture"), ac / "position_capture", "m");
+  const Value::Array& subs = array(member(o, at, "subsystems"), at / "subsystems", 2);
+  for (std::size_t i = 0; i < subs.size(); ++i) v.subsystems.push_back(read_subsystem(subs[i], at / "subsystems" / i));
+  if (v.subsystems[0].key != "subsystem_1" || v.subsystems[1].key != "subsystem_2")
+    (at / "subsystems").fail("expected subsystem_1 then subsystem_2");
+  if (v.role == "follower") v.formation = read_formation(member(o, at, "formation"), at / "formation");
+  else if (o.find("formation")) (at / "formation").fail("only a follower carries a formation");
+  return v;
+}
+
+GainSet read_content(const Value& content, const At& at) {
+  only_keys(content, at, {"provenance", "vehicles", "validation"});
+  GainSet g;
+  const Value& prov = member(content, at, "provenance");
+  if (!prov.is_object()) (at / "provenance").fail("expected an object");
+  g.provenance = json::canonical(prov);
+  g.workbench_commit = string(member(prov, at / "provenance", "workbench_commit"), at / "provenance" / "workbench_commit");
+  const Value::Array& vs = array(member(content, at, "vehicles"), at / "vehicles");
+  if (vs.empty()) (at / "vehicles").fail("no vehicles");
+  for (std::size_t i = 0; i < vs.size(); ++i) {
+    g.vehicles.push_back(read_vehicle(vs[i], at / "vehicles" / i));
+    for (std::size_t k = 0; k < i; ++k)
+      if (g.vehicles[k].id == g.vehicles[i].id) (at / "vehicles" / i / "id").fail("duplicate vehicle id \"" + g.vehicles[i].id + "\"");
+  }
+  const Value::Array& checks = array(member(content, at, "validation"), at / "validation");
+  if (checks.empty()) (at / "validation").fail("no validation summary");
+  for (std::size_t i = 0; i < checks.size(); ++i) {
+    const At ai = at / "validation" / i;
+    only_keys(checks[i], ai, {"check", "figure", "passed"});
+    ValidationItem c{string(member(checks[i], ai, "check"), ai / "check"), string(member(checks[i], ai, "figure"), ai / "figure"),
+                     boolean(member(checks[i], ai, "passed"), ai / "passed")};
+    if (!c.passed) ai.fail("the design check \"" + c.check + "\" did not pass (" + c.figure + ")");
+    g.validation.push_back(std::move(c));
+  }
+  return g;
+}
+
+}  // namespace
+
+const VehicleGains* GainSet::vehicle(std::string_view id) const {
+  for (const auto& v : vehicles)
+    if (v.id == id) return &v;
+  return nullptr;
+}
+
+std::optional<std::string> gain_set_digest(const Value& document) {
+  const Value* content = document.find("content");
+  const Value* schema = document.find("schema");
+  if (!content || !schema) return std::nullopt;
+  // The members are copied into a two-member object; for a 10 MB set this
+  // copy costs less than a second canonical writer that skips members would save.
+  std::string text = "{\"content\":";
+  json::write_canonical(*content, text);
+  text += ",\"schema\":";
+  json::write_canonical(*schema, text);
+  text += '}';
+  return sha256_hex(text);
+}
+
+GainSetLoad parse_gain_set(std::string_view bytes, const std::string& source) {
+  GainSetLoad r;
+  try {
+    json::ParseResult parsed = json::parse(bytes);
+    if (!parsed.value) throw Refusal("not valid JSON (truncated or corrupted?): " + parsed.error);
+    const Value& doc = *parsed.value;
+    const At root;
+    only_keys(doc, root, {"schema", "created_utc", "content", "digest"});
+    const std::string schema = string(member(doc, root, "schema"), root / "schema");
+    if (schema != kGainSetSchema)
+      (root / "schema").fail("unsupported schema \"" + schema + "\" (this loader reads " + kGainSetSchema + ")");
+    const Value& d = member(doc, root, "digest");
+    only_keys(d, root / "digest", {"algorithm", "value"});
+    if (string(member(d, root / "digest", "algorithm"), root / "digest" / "algorithm") != "sha256")
+      (root / "digest" / "algorithm").fail("expected \"sha256\"");
+    const std::string stated = string(member(d, root / "digest", "value"), root / "digest" / "value");
+    const Value& content = member(doc, root, "content");
+    const std::string actual = *gain_set_digest(doc);
+    if (stated != actual) (root / "digest" / "value").fail("digest mismatch: the file states " + stated + ", its content hashes to " + actual);
+    GainSet g = read_content(content, root / "content");
+    g.digest = actual;
+    g.created_utc = string(member(doc, root, "created_utc"), root / "created_utc");
+    r.set = std::move(g);
+  } catch (const Refusal& e) {
+    r.error = source + ": " + e.what();
+  } catch (const std::exception& e) {  // e.g. bad_alloc on absurd sizes: still a refusal, never a crash
+    r.error = source + ": " + e.what();
+  }
+  return r;
+}
+
+GainSetLoad load_gain_set(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return {std::nullopt, path + ": cannot open the file"};
+  std::ostringstream s;
+  s << in.rdbuf();
+  return parse_gain_set(s.str(), path);
+}
+
+}  // namespace hfc::flight

@@ -1,0 +1,127 @@
+#pragma once
+// The gain set: the one file the design tools export and a vehicle loads
+// (format: docs/gain-set.md). The loader trusts nothing it can verify: schema,
+// required fields, dimensions, finite values, the SHA-256 digest, and cheap
+// re-checks of its own (A + B F Hurwitz per subsystem, vertex values inside the
+// velocity bound, the supervisor table well formed and nonblocking, every
+// embedded validation check passed). Loading happens outside the control tick:
+// it allocates and may take milliseconds; what the tick reads is plain data.
+#include <Eigen/Dense>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "flight/json.hpp"
+
+namespace hfc::flight {
+
+inline constexpr const char* kGainSetSchema = "hfc.gain_set/1";
+
+struct NamedUnit {
+  std::string name, unit;
+};
+
+/// One decoupled subsystem of the inner/outer loop (Sections 2.4, 3.2).
+struct SubsystemGains {
+  std::string key;
+  std::vector<NamedUnit> states, inputs, outputs;
+  Eigen::MatrixXd A, B, C;  ///< the model the gains were designed on (for the load-time re-check)
+  Eigen::MatrixXd F;        ///< u = F x_in (+ ...), rad per state unit
+  Eigen::MatrixXd G;        ///< feedforward, rad per output unit
+  Eigen::VectorXd K_p;      ///< outer-loop P gains, (output unit/s) per m
+  double gamma = 0, gamma_star = 0;
+  bool kp_override = false; ///< K_p outside the ||G22|| box, accepted on eigenvalues by an explicit override
+};
+
+struct FlightEnvelope {  // Inv_R of Section 3.2.3
+  double altitude_min_m = 0, velocity_max_m_s = 0, yaw_rate_max_rad_s = 0, angle_max_rad = 0;
+};
+
+/// Reference-generator parameters of the coordination layer H_P1 (Section 3.3).
+struct CoordinationParameters {
+  double ascend_rate_m_s = 0, descend_rate_m_s = 0;
+  double zigzag_speed_m_s = 0, zigzag_leg_m = 0, zigzag_width_m = 0;
+  double circle_radius_m = 0, circle_speed_m_s = 0;
+  Eigen::Vector3d velocity_command_m_s = Eigen::Vector3d::Zero();  ///< Vel mode, NED
+  double position_capture_m = 0;  ///< distance at which Ascend/Descend count as done
+};
+
+/// The discrete supervisor G||S_F||S_C in compressed-row form: state x's
+/// transitions are edge_event/edge_next[offset[x] .. offset[x+1]), sorted by event.
+struct SupervisorTable {
+  enum class EventKind { Command, Alarm, Detection };
+  std::vector<std::string> state_names, event_names;
+  std::vector<EventKind> event_kind;
+  std::vector<int> event_label;           ///< Command: index into FormationGains::labels, else -1
+  std::vector<int> detection_from, detection_to;  ///< Detection: cell indices, else -1
+  std::vector<int> offset, edge_event, edge_next;
+  std::vector<int> command;               ///< per state: the enabled command event, -1 if none
+  std::vector<int> region;                ///< per state: the cell of its plant region, -1 on a detection element
+  std::vector<unsigned char> marked;
+  std::vector<int> initial_by_cell;       ///< per cell: the initial state when the vehicle starts there
+  int states() const { return static_cast<int>(state_names.size()); }
+  int events() const { return static_cast<int>(event_names.size()); }
+};
+
+/// The formation abstraction of Chapter 4 as the follower needs it onboard.
+struct FormationGains {
+  bool spherical = false;
+  double R_m = 0;
+  int n_r = 0, n_theta = 0, n_phi = 0;
+  std::string convention;            ///< "cells" or "curves" (polar_partition.hpp)
+  std::string bound_kind;            ///< "ball" or "box"
+  double v_max_m_s = 0;
+  double tau_d_s = 0;                ///< detection delay of Section 5.3.1
+  double smoothing_s = 0;            ///< Delta t of Theorem 9
+  Eigen::Vector3d desired_offset_m = Eigen::Vector3d::Zero();  ///< desired position relative to the leader (NED)
+  std::vector<std::string> labels;   ///< "C0", "Cr+", ...
+  int cells = 0, vertices = 0, dim = 0;  ///< vertices = 2^dim
+  std::vector<int> entry_of;         ///< [cell * labels + label] -> entry, -1 if not feasible
+  std::vector<double> values;        ///< [entry][vertex][dim], m/s
+  std::vector<double> margin;        ///< per entry: the validated robustness margin (> 0)
+  SupervisorTable supervisor;
+};
+
+struct VehicleGains {
+  std::string id, role;  ///< role: "leader" or "follower"
+  double servo_limit_rad = 0;
+  FlightEnvelope envelope;
+  std::vector<SubsystemGains> subsystems;
+  CoordinationParameters coordination;
+  std::optional<FormationGains> formation;  ///< followers only
+};
+
+struct ValidationItem {
+  std::string check, figure;
+  bool passed = false;
+};
+
+struct GainSet {
+  std::string digest;  ///< hex SHA-256 of the canonical serialisation
+  std::string created_utc;
+  std::string workbench_commit;
+  std::string provenance;  ///< the provenance object, canonical JSON
+  std::vector<VehicleGains> vehicles;
+  std::vector<ValidationItem> validation;
+  const VehicleGains* vehicle(std::string_view id) const;
+};
+
+struct GainSetLoad {
+  std::optional<GainSet> set;
+  std::string error;  ///< why the file was refused, naming the file and field
+  explicit operator bool() const { return set.has_value(); }
+};
+
+/// Parses and fully verifies a gain set held in memory; `source` names it in errors.
+GainSetLoad parse_gain_set(std::string_view bytes, const std::string& source);
+GainSetLoad load_gain_set(const std::string& path);
+
+/// The digest of a parsed gain-set document: hex SHA-256 of the canonical
+/// serialisation (json.hpp) of the object {"content": ..., "schema": ...} made
+/// of those two members of `document`. created_utc and the digest itself are
+/// outside it, so the same design gives the same digest on every run.
+/// std::nullopt if `document` lacks either member.
+std::optional<std::string> gain_set_digest(const json::Value& document);
+
+}  // namespace hfc::flight
