@@ -191,9 +191,6 @@ GainSetSpec load_gain_set_spec(const std::string& file) {
 }
 
 GainSetCandidate build_gain_set_candidate(const GainSetSpec& spec, const std::function<void(const std::string&)>& progress) {
-  auto say = [&](const std::string& m) {
-    if (progress) progress(m);
-  };
   GainSetCandidate c;
   c.design_spec = load_design_spec(spec.design_spec_file);
   c.model = load_plant_model(c.design_spec.model_file);
@@ -210,8 +207,17 @@ GainSetCandidate build_gain_set_candidate(const GainSetSpec& spec, const std::fu
     c.subsystems.push_back(std::move(g));
     c.k_p_nominal.push_back(c.design_spec.subsystems[k].k_p_nominal);
   }
-  if (spec.formation_spec_file.empty()) return c;
-  c.formation_spec = load_formation_spec(spec.formation_spec_file);
+  if (!spec.formation_spec_file.empty()) attach_formation(c, load_formation_spec(spec.formation_spec_file), progress);
+  return c;
+}
+
+void attach_formation(GainSetCandidate& c, const FormationSpec& spec, const std::function<void(const std::string&)>& progress) {
+  auto say = [&](const std::string& m) {
+    if (progress) progress(m);
+  };
+  c.formation_spec = spec;
+  c.formation.reset();
+  c.formation_error.clear();
   const FormationSpec& f = *c.formation_spec;
   say("formation: optimising, validating and simulating the vertex table of " + f.file);
   try {
@@ -220,11 +226,15 @@ GainSetCandidate build_gain_set_candidate(const GainSetSpec& spec, const std::fu
     c.formation_error = e.what();
   }
   say("formation: plant, supervisors and closed loop");
-  c.cells = f.spherical ? des::cell_graph(formation::SphericalPartition(f.R_m, f.n_r, f.n_theta, f.n_phi, f.convention))
-                        : des::cell_graph(formation::PolarPartition(f.R_m, f.n_r, f.n_theta, f.convention));
-  c.plant = des::formation_plant(c.cells);
-  c.closed_loop = des::formation_closed_loop(c.cells);
-  return c;
+  c.supervisor_error.clear();
+  try {
+    c.cells = f.spherical ? des::cell_graph(formation::SphericalPartition(f.R_m, f.n_r, f.n_theta, f.n_phi, f.convention))
+                          : des::cell_graph(formation::PolarPartition(f.R_m, f.n_r, f.n_theta, f.convention));
+    c.plant = des::formation_plant(c.cells);
+    c.closed_loop = des::formation_closed_loop(c.cells);
+  } catch (const std::invalid_argument& e) {  // e.g. two sectors: both turns lead to one neighbour
+    c.supervisor_error = e.what();
+  }
 }
 
 std::vector<flight::ValidationItem> check_gain_set_candidate(const GainSetCandidate& c, const ExportOptions& o) {
@@ -266,6 +276,10 @@ std::vector<flight::ValidationItem> check_gain_set_candidate(const GainSetCandid
   } else {
     const VertexRows rows = vertex_rows(c);
     add("formation: vertex table", std::to_string(rows.margin.size()) + " validated cell/label entries", !rows.margin.empty());
+  }
+  if (!c.supervisor_error.empty()) {
+    add("supervisor: built for the partition", c.supervisor_error, false);
+    return checks;
   }
   // The supervisor: controllable w.r.t. the plant, nonblocking, one decision per state.
   const auto verdict = des::check_controllability(c.plant, c.closed_loop, plant_coupling(c.plant, c.closed_loop));
@@ -419,7 +433,9 @@ std::string gain_set_document(const GainSetSpec& spec, const GainSetCandidate& c
   // The digest is defined on the flight side's canonical form; take it there so the two can never disagree.
   const flight::json::ParseResult parsed = flight::json::parse(doc.dump(-1, ' ', true));
   if (!parsed.value) throw DesignError("internal: the gain set does not parse back: " + parsed.error);
-  doc["digest"] = {{"algorithm", "sha256"}, {"value", *flight::gain_set_digest(*parsed.value)}};
+  doc["digest"] = {{"algorithm", "sha256"},
+                   {"value", *flight::gain_set_digest(*parsed.value)},
+                   {"document", *flight::gain_set_document_digest(*parsed.value)}};
   return doc.dump(1, ' ', true) + "\n";
 }
 

@@ -47,11 +47,14 @@ struct GainSetCandidate {
   std::string formation_error;               ///< why it failed
   des::CellGraph cells;
   des::Automaton plant, closed_loop;
+  std::string supervisor_error;              ///< why the DES model could not be built, if so
 };
 
 /// Runs the design, the formation abstraction and the supervisor synthesis.
 /// A failure of the formation design is recorded, not thrown: it becomes a failed check.
 GainSetCandidate build_gain_set_candidate(const GainSetSpec& spec, const std::function<void(const std::string&)>& progress = {});
+/// The formation part alone (replacing any): table, validation, simulation, plant and supervisor.
+void attach_formation(GainSetCandidate& c, const FormationSpec& spec, const std::function<void(const std::string&)>& progress = {});
 
 struct ExportOptions {
   /// Accept a K_p outside the ||G22|| guaranteed box if the loop is stable by

@@ -438,18 +438,45 @@ const VehicleGains* GainSet::vehicle(std::string_view id) const {
   return nullptr;
 }
 
-std::optional<std::string> gain_set_digest(const Value& document) {
+namespace {
+
+std::string hex(const std::array<std::uint8_t, 32>& d) {
+  static constexpr char kHex[] = "0123456789abcdef";
+  std::string h;
+  for (std::uint8_t b : d) h += kHex[b >> 4], h += kHex[b & 15];
+  return h;
+}
+
+// Both digests at once: their inputs share the prefix {"content":<content>,
+// so it is hashed once and the hash state copied. Member values are written
+// one by one rather than copied into new objects (for a 10 MB set the copy
+// would cost as much as the hash).
+std::optional<std::pair<std::string, std::string>> digests(const Value& document) {
   const Value* content = document.find("content");
+  const Value* created = document.find("created_utc");
   const Value* schema = document.find("schema");
-  if (!content || !schema) return std::nullopt;
-  // The members are copied into a two-member object; for a 10 MB set this
-  // copy costs less than a second canonical writer that skips members would save.
+  if (!content || !created || !schema) return std::nullopt;
   std::string text = "{\"content\":";
   json::write_canonical(*content, text);
-  text += ",\"schema\":";
-  json::write_canonical(*schema, text);
-  text += '}';
-  return sha256_hex(text);
+  text += ',';
+  Sha256 common;
+  common.update(text);
+  Sha256 of_document = common;
+  std::string tail = "\"schema\":" + json::canonical(*schema) + "}";
+  common.update(tail);
+  of_document.update("\"created_utc\":" + json::canonical(*created) + "," + tail);
+  return std::pair{hex(common.digest()), hex(of_document.digest())};
+}
+
+}  // namespace
+
+std::optional<std::string> gain_set_digest(const Value& document) {
+  const auto d = digests(document);
+  return d ? std::optional(d->first) : std::nullopt;
+}
+std::optional<std::string> gain_set_document_digest(const Value& document) {
+  const auto d = digests(document);
+  return d ? std::optional(d->second) : std::nullopt;
 }
 
 GainSetLoad parse_gain_set(std::string_view bytes, const std::string& source) {
@@ -464,13 +491,17 @@ GainSetLoad parse_gain_set(std::string_view bytes, const std::string& source) {
     if (schema != kGainSetSchema)
       (root / "schema").fail("unsupported schema \"" + schema + "\" (this loader reads " + kGainSetSchema + ")");
     const Value& d = member(doc, root, "digest");
-    only_keys(d, root / "digest", {"algorithm", "value"});
+    only_keys(d, root / "digest", {"algorithm", "value", "document"});
     if (string(member(d, root / "digest", "algorithm"), root / "digest" / "algorithm") != "sha256")
       (root / "digest" / "algorithm").fail("expected \"sha256\"");
     const std::string stated = string(member(d, root / "digest", "value"), root / "digest" / "value");
     const Value& content = member(doc, root, "content");
-    const std::string actual = *gain_set_digest(doc);
+    string(member(doc, root, "created_utc"), root / "created_utc");
+    const auto [actual, actual_doc] = *digests(doc);
     if (stated != actual) (root / "digest" / "value").fail("digest mismatch: the file states " + stated + ", its content hashes to " + actual);
+    const std::string stated_doc = string(member(d, root / "digest", "document"), root / "digest" / "document");
+    if (stated_doc != actual_doc)
+      (root / "digest" / "document").fail("digest mismatch: the file states " + stated_doc + ", the document hashes to " + actual_doc);
     GainSet g = read_content(content, root / "content");
     g.digest = actual;
     g.created_utc = string(member(doc, root, "created_utc"), root / "created_utc");

@@ -117,11 +117,15 @@ struct GainSetLoad {
 GainSetLoad parse_gain_set(std::string_view bytes, const std::string& source);
 GainSetLoad load_gain_set(const std::string& path);
 
-/// The digest of a parsed gain-set document: hex SHA-256 of the canonical
-/// serialisation (json.hpp) of the object {"content": ..., "schema": ...} made
-/// of those two members of `document`. created_utc and the digest itself are
-/// outside it, so the same design gives the same digest on every run.
-/// std::nullopt if `document` lacks either member.
+/// The digests of a parsed gain-set document (docs/gain-set.md), hex SHA-256
+/// of the canonical serialisation (json.hpp) of an object made of some of its
+/// members:
+///  - gain_set_digest: {"content", "schema"}, the design's identity: the same
+///    spec gives the same digest on every run (the creation time is outside);
+///  - gain_set_document_digest: {"content", "created_utc", "schema"}, so that
+///    no byte of the file's meaning can change unnoticed.
+/// std::nullopt if `document` lacks one of content, created_utc, schema.
 std::optional<std::string> gain_set_digest(const json::Value& document);
+std::optional<std::string> gain_set_document_digest(const json::Value& document);
 
 }  // namespace hfc::flight

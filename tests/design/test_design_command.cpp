@@ -8,6 +8,7 @@
 #include <functional>
 
 #include "design/margin_report.hpp"
+#include "command_runner.hpp"
 #include "helion_fixture.hpp"
 
 namespace hfc {
@@ -15,26 +16,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct CommandResult {
-  int exit_code;
-  std::string output;
-};
+using testing::CommandResult;
+using testing::run_command;
 
-CommandResult run_command(const std::string& args) {
-  const std::string cmd = std::string(HFC_DESIGN_EXE) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  while (std::size_t n = std::fread(buf, 1, sizeof buf, p)) out.append(buf, n);
-  const int status = pclose(p);
-  return {WEXITSTATUS(status), out};
-}
-
-fs::path scratch(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("hfc_test_design_" + std::to_string(::getpid())) / name;
-  fs::create_directories(d);
-  return d;
-}
+fs::path scratch(const std::string& name) { return testing::scratch("hfc_test_design", name); }
 
 // Writes the default spec (model path made absolute), edited by `edit`.
 std::string edited_spec(const std::string& name, const std::function<void(io::json&)>& edit) {

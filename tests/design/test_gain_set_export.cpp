@@ -1,0 +1,210 @@
+// Gain sets, design side: export only what passes (each deliberately broken
+// design refused with the right check named and no file written), the round
+// trip design -> export -> load bit for bit, a digest stable across runs, and
+// the engineer's commands (gains export | verify | show | diff).
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "command_runner.hpp"
+#include "design/json_io.hpp"
+#include "gain_set_fixture.hpp"
+#include "synthesis/des/decision_table.hpp"
+
+namespace hfc {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::flight_test_candidate;
+using testing::flight_test_gain_set_spec;
+using testing::fixed_time;
+
+fs::path scratch(const std::string& name) { return testing::scratch("hfc_test_gain_set", name); }
+
+const flight::ValidationItem* find_check(const std::vector<flight::ValidationItem>& checks, const std::string& prefix) {
+  for (const auto& c : checks)
+    if (c.check.rfind(prefix, 0) == 0) return &c;
+  return nullptr;
+}
+
+TEST(GainSetExport, RoundTripIsBitIdentical) {
+  const GainSetCandidate& c = flight_test_candidate();
+  const fs::path out = scratch("roundtrip") / "gains.json";
+  const ExportResult r = export_gain_set(flight_test_gain_set_spec(), c, out.string(), fixed_time());
+  for (const auto& ch : r.checks) EXPECT_TRUE(ch.passed) << ch.check << ": " << ch.figure;
+  ASSERT_TRUE(r.written);
+  const flight::GainSetLoad load = flight::load_gain_set(out.string());
+  ASSERT_TRUE(load) << load.error;
+  const flight::GainSet& g = *load.set;
+  EXPECT_EQ(g.digest, r.digest);
+  ASSERT_EQ(g.vehicles.size(), 2u);
+  for (const auto& v : g.vehicles) {
+    ASSERT_EQ(v.subsystems.size(), c.subsystems.size());
+    for (std::size_t k = 0; k < c.subsystems.size(); ++k) {
+      // Exact equality on purpose: the file must carry the very doubles the design computed.
+      EXPECT_TRUE((v.subsystems[k].F.array() == c.subsystems[k].F.array()).all()) << v.id << " " << c.subsystems[k].key;
+      EXPECT_TRUE((v.subsystems[k].G.array() == c.subsystems[k].G.array()).all());
+      EXPECT_TRUE((v.subsystems[k].K_p.array() == c.subsystems[k].K_p.array()).all());
+      EXPECT_EQ(v.subsystems[k].gamma, c.subsystems[k].gamma);
+      EXPECT_EQ(v.subsystems[k].gamma_star, c.subsystems[k].gamma_star);
+      EXPECT_FALSE(v.subsystems[k].kp_override);
+    }
+  }
+  const flight::VehicleGains* f = g.vehicle("follower");
+  ASSERT_NE(f, nullptr);
+  ASSERT_TRUE(f->formation.has_value());
+  EXPECT_FALSE(g.vehicle("leader")->formation.has_value());
+  const flight::FormationGains& fg = *f->formation;
+  // Every feasible, validated entry of the design's table, bit for bit, at its cell and label.
+  const auto& table = *c.formation->table;
+  std::size_t seen = 0;
+  for (std::size_t k = 0; k < table.entries.size(); ++k) {
+    const auto& e = table.entries[k];
+    const std::size_t cell = static_cast<std::size_t>((e.cell.ring - 1) * table.partition.sectors() + (e.cell.sector - 1));
+    const int entry = fg.entry_of[cell * fg.labels.size() + static_cast<std::size_t>(e.label)];
+    if (!e.feasible || !c.formation->verdicts[k].holds) {
+      EXPECT_EQ(entry, -1);
+      continue;
+    }
+    ASSERT_GE(entry, 0);
+    ++seen;
+    for (int m = 0; m < 4; ++m) {
+      EXPECT_EQ(fg.values[(static_cast<std::size_t>(entry) * 4 + m) * 2], e.u[m].x());
+      EXPECT_EQ(fg.values[(static_cast<std::size_t>(entry) * 4 + m) * 2 + 1], e.u[m].y());
+    }
+    EXPECT_EQ(fg.margin[static_cast<std::size_t>(entry)], e.margin);
+  }
+  EXPECT_EQ(seen, fg.margin.size());
+  // The supervisor as the design's decision table.
+  const des::DecisionTable t = des::decision_table(c.closed_loop);
+  EXPECT_EQ(fg.supervisor.offset, t.offset);
+  EXPECT_EQ(fg.supervisor.edge_event, t.edge_event);
+  EXPECT_EQ(fg.supervisor.edge_next, t.edge_next);
+  EXPECT_EQ(fg.supervisor.command, t.command);
+  EXPECT_EQ(fg.tau_d_s, flight_test_gain_set_spec().tau_d_s);
+  ASSERT_EQ(g.validation.size(), r.checks.size());
+  for (std::size_t i = 0; i < r.checks.size(); ++i) EXPECT_EQ(g.validation[i].figure, r.checks[i].figure);
+}
+
+TEST(GainSetExport, DigestIsStableAcrossRunsAndIndependentOfTheCreationTime) {
+  // A second, independent build of the same spec.
+  const GainSetCandidate again = build_gain_set_candidate(flight_test_gain_set_spec());
+  const std::string a = gain_set_document(flight_test_gain_set_spec(), flight_test_candidate(),
+                                          check_gain_set_candidate(flight_test_candidate(), fixed_time()), fixed_time());
+  const std::string b = gain_set_document(flight_test_gain_set_spec(), again, check_gain_set_candidate(again, fixed_time()),
+                                          fixed_time("2027-06-30T12:00:00Z"));
+  const auto la = flight::parse_gain_set(a, "a"), lb = flight::parse_gain_set(b, "b");
+  ASSERT_TRUE(la) << la.error;
+  ASSERT_TRUE(lb) << lb.error;
+  EXPECT_EQ(la.set->digest, lb.set->digest);
+  EXPECT_NE(la.set->created_utc, lb.set->created_utc);
+  EXPECT_EQ(la.set->digest.size(), 64u);
+}
+
+struct BrokenDesign {
+  std::string name, failed_check;
+  std::function<void(GainSetCandidate&)> breaks;
+};
+
+class GainSetRefusal : public ::testing::TestWithParam<BrokenDesign> {};
+
+TEST_P(GainSetRefusal, NamesTheFailedCheckAndWritesNothing) {
+  GainSetCandidate c = flight_test_candidate();
+  GetParam().breaks(c);
+  const fs::path out = scratch("refusal") / (GetParam().name + ".json");
+  const ExportResult r = export_gain_set(flight_test_gain_set_spec(), c, out.string(), fixed_time());
+  EXPECT_FALSE(r.written);
+  EXPECT_FALSE(fs::exists(out));
+  const flight::ValidationItem* ch = find_check(r.checks, GetParam().failed_check);
+  ASSERT_NE(ch, nullptr) << GetParam().failed_check;
+  EXPECT_FALSE(ch->passed) << ch->figure;
+  EXPECT_FALSE(ch->figure.empty());
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Broken, GainSetRefusal,
+    ::testing::Values(
+        BrokenDesign{"unstable_F", "subsystem_2: inner loop A + B F Hurwitz",
+                     [](GainSetCandidate& c) {
+                       auto& g = c.subsystems[1];
+                       g.F = 10 * g.B.transpose();  // positive feedback
+                       ASSERT_GT(spectral_abscissa(g.A + g.B * g.F), 0);
+                     }},
+        BrokenDesign{"kp_outside_box", "subsystem_1: outer-loop K_p inside the ||G22|| guaranteed box",
+                     [](GainSetCandidate& c) { c.subsystems[0].K_p = Eigen::Vector2d(3.0, 1.5); }},
+        BrokenDesign{"infeasible_vertex_table", "formation: vertex table",
+                     [](GainSetCandidate& c) {
+                       FormationSpec f = *c.formation_spec;
+                       f.n_theta = 3;  // 120 degree sectors: C0 in ring 1 has no admissible vertex value
+                       attach_formation(c, f);
+                       ASSERT_FALSE(c.formation.has_value());
+                     }},
+        BrokenDesign{"uncontrollable_supervisor", "supervisor: controllable",
+                     [](GainSetCandidate& c) {
+                       // Drop a region the plant reaches by a detection (uncontrollable): the
+                       // supervisor would have to prevent what it cannot.
+                       std::vector<bool> keep(c.closed_loop.states(), true);
+                       for (int x = 0; x < c.closed_loop.states(); ++x)
+                         if (c.closed_loop.state_name(x).rfind("R(5,3)|", 0) == 0) keep[x] = false;
+                       c.closed_loop = des::restrict_to(c.closed_loop, keep);
+                     }}),
+    [](const auto& info) { return info.param.name; });
+
+TEST(GainSetExport, KpOverrideAcceptsAStableKpOutsideTheBoxAndRecordsIt) {
+  GainSetCandidate c = flight_test_candidate();
+  c.subsystems[0].K_p = Eigen::Vector2d(3.0, 1.5);
+  ExportOptions o = fixed_time();
+  o.kp_override = true;
+  const fs::path out = scratch("override") / "gains.json";
+  const ExportResult r = export_gain_set(flight_test_gain_set_spec(), c, out.string(), o);
+  const flight::ValidationItem* ch = find_check(r.checks, "subsystem_1: outer-loop K_p outside the box, accepted by override");
+  ASSERT_NE(ch, nullptr);
+  ASSERT_TRUE(ch->passed) << ch->figure;  // stable by eigenvalues
+  ASSERT_TRUE(r.written);
+  const auto load = flight::load_gain_set(out.string());
+  ASSERT_TRUE(load) << load.error;
+  EXPECT_TRUE(load.set->vehicles[0].subsystems[0].kp_override);
+  EXPECT_FALSE(load.set->vehicles[0].subsystems[1].kp_override);
+}
+
+TEST(GainsCommand, ExportVerifyShowDiff) {
+  const fs::path dir = scratch("cli");
+  const std::string a = (dir / "a.json").string(), b = (dir / "b.json").string();
+  const auto exported = testing::run_command("gains export --out " + a);
+  ASSERT_EQ(exported.exit_code, 0) << exported.output;
+  EXPECT_NE(exported.output.find("[pass] supervisor: controllable"), std::string::npos);
+  EXPECT_NE(exported.output.find("wrote " + a), std::string::npos);
+
+  const auto verified = testing::run_command("gains verify " + a);
+  EXPECT_EQ(verified.exit_code, 0) << verified.output;
+  EXPECT_NE(verified.output.find("ACCEPTED"), std::string::npos);
+  EXPECT_NE(verified.output.find("[pass] formation: every cell/label the supervisor commands"), std::string::npos);
+
+  const auto shown = testing::run_command("gains show " + a);
+  EXPECT_EQ(shown.exit_code, 0);
+  EXPECT_NE(shown.output.find("subsystem_2: gamma"), std::string::npos) << shown.output;
+  EXPECT_NE(shown.output.find("Ctheta+"), std::string::npos);
+  EXPECT_NE(shown.output.find("supervisor: 740 states"), std::string::npos);
+
+  std::ifstream in(a);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  io::write_file_atomically(b, testing::edit_and_reseal(text, [](nlohmann::json& d) {
+    auto& F = d["content"]["vehicles"][1]["subsystems"][0]["F"]["value"];
+    F[0][0] = F[0][0].get<double>() * 1.1;
+  }));
+  const auto diff = testing::run_command("gains diff " + a + " " + b);
+  EXPECT_EQ(diff.exit_code, 0) << diff.output;
+  EXPECT_NE(diff.output.find("follower.subsystem_1.F(1,1)"), std::string::npos) << diff.output;
+  // F(1,1) < 0, so 1.1 F(1,1) is a change of -10 % relative to |F(1,1)|.
+  EXPECT_NE(diff.output.find("(-10 %)"), std::string::npos) << diff.output;
+  EXPECT_NE(diff.output.find("1 gain entries differ"), std::string::npos) << diff.output;
+
+  io::write_file_atomically(b, text.substr(0, text.size() / 2));
+  const auto refused = testing::run_command("gains verify " + b);
+  EXPECT_EQ(refused.exit_code, 1);
+  EXPECT_NE(refused.output.find("REFUSED"), std::string::npos) << refused.output;
+}
+
+}  // namespace
+}  // namespace hfc
