@@ -230,7 +230,7 @@ class Parser {
     }
     const char* first = s_.data() + start;
     const char* last = s_.data() + q;
-    if (integral) {
+    if (integral && !(q - start == 2 && s_[start] == '-' && s_[start + 1] == '0')) {  // "-0" stays a (negative zero) double
       std::int64_t i = 0;
       const auto r = std::from_chars(first, last, i);
       if (r.ec == std::errc() && r.ptr == last) {

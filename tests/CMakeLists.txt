@@ -49,7 +49,8 @@ if(HFC_BUILD_BENCHMARKS)
   target_link_libraries(bench_des PRIVATE hfc_analysis benchmark::benchmark)
 endif()
 
-hfc_test(test_flight flight/test_supervisor_stepper.cpp)
+hfc_test(test_flight flight/test_supervisor_stepper.cpp flight/test_sha256.cpp flight/test_json.cpp
+  flight/test_gain_set_loader.cpp)
 target_link_libraries(test_flight PRIVATE hfc_des hfc_flight)
 
 hfc_test(test_plots plots/test_figure.cpp)

@@ -1,0 +1,201 @@
+// The flight loader against a corpus of corrupted gain sets: each is refused
+// with a message naming the file and what is wrong, none crashes, and the
+// vehicle keeps flying its previous set. A sound set offered mid-mission waits
+// until the vehicle is idle.
+#include <gtest/gtest.h>
+
+#include <functional>
+
+#include "flight/active_gain_set.hpp"
+#include "flight/packed_array.hpp"
+#include "gain_set_fixture.hpp"
+
+namespace hfc::flight {
+namespace {
+
+using testing::edit_and_reseal;
+using testing::edit_only;
+using testing::flight_test_gain_set_text;
+
+nlohmann::json& subsystem(nlohmann::json& d, int vehicle, int k) { return d["content"]["vehicles"][vehicle]["subsystems"][k]; }
+
+struct Corruption {
+  std::string name;
+  std::function<std::string(const std::string&)> make;
+  std::string expected;  ///< part of the refusal message
+};
+
+std::string replace_first(std::string s, const std::string& from, const std::string& to) {
+  const auto p = s.find(from);
+  EXPECT_NE(p, std::string::npos) << from;
+  return p == std::string::npos ? s : s.replace(p, from.size(), to);
+}
+
+std::vector<Corruption> corpus() {
+  return {
+      {"truncated_half", [](const std::string& t) { return t.substr(0, t.size() / 2); }, "not valid JSON"},
+      {"truncated_to_10_bytes", [](const std::string& t) { return t.substr(0, 10); }, "not valid JSON"},
+      {"truncated_last_byte", [](const std::string& t) { return t.substr(0, t.size() - 2); }, "not valid JSON"},
+      {"empty", [](const std::string&) { return std::string(); }, "not valid JSON"},
+      {"wrong_schema_version",
+       [](const std::string& t) { return edit_and_reseal(t, [](nlohmann::json& d) { d["schema"] = "hfc.gain_set/2"; }); },
+       "unsupported schema \"hfc.gain_set/2\""},
+      {"nan_literal", [](const std::string& t) { return replace_first(t, "\"gamma\": {\n", "\"gamma\": {\"value\": NaN, \"x\":\n"); },
+       "not valid JSON"},
+      {"inf_literal", [](const std::string& t) { return replace_first(t, "\"gamma\": {\n", "\"gamma\": {\"value\": 1e999, \"x\":\n"); },
+       "number out of range"},
+      {"nan_resealed",  // nlohmann writes NaN as null
+       [](const std::string& t) {
+         return edit_and_reseal(t, [](nlohmann::json& d) { subsystem(d, 0, 1)["F"]["value"][0][3] = std::nan(""); });
+       },
+       "/content/vehicles/0/subsystems/1/F/value/0/3: expected a number"},
+      {"nan_in_packed_vertex_values",
+       [](const std::string& t) {
+         return edit_and_reseal(t, [](nlohmann::json& d) {
+           auto& values = d["content"]["vehicles"][1]["formation"]["vertex_table"]["values"]["data"];
+           auto v = *unpack_float64(values.get<std::string>());
+           v[17] = std::numeric_limits<double>::infinity();
+           values = pack_float64(v);
+         });
+       },
+       "value 17 is not finite"},
+      {"wrong_dimensions",
+       [](const std::string& t) { return edit_and_reseal(t, [](nlohmann::json& d) { subsystem(d, 0, 1)["F"]["value"][1].erase(7); }); },
+       "/content/vehicles/0/subsystems/1/F/value/1: expected 8 elements, found 7"},
+      {"missing_field",
+       [](const std::string& t) { return edit_and_reseal(t, [](nlohmann::json& d) { subsystem(d, 1, 0).erase("G"); }); },
+       "/content/vehicles/1/subsystems/0: missing field \"G\""},
+      {"unknown_field",
+       [](const std::string& t) { return edit_and_reseal(t, [](nlohmann::json& d) { subsystem(d, 1, 0)["Gain"] = 1; }); },
+       "/content/vehicles/1/subsystems/0/Gain: unknown field"},
+      {"digest_mismatch",
+       [](const std::string& t) {
+         return edit_only(t, [](nlohmann::json& d) {
+           auto& f = subsystem(d, 0, 0)["F"]["value"][0][0];
+           f = f.get<double>() * 1.001;
+         });
+       },
+       "digest mismatch"},
+      {"creation_time_altered",
+       [](const std::string& t) { return edit_only(t, [](nlohmann::json& d) { d["created_utc"] = "2020-01-01T00:00:00Z"; }); },
+       "the document hashes to"},
+      {"unstable_F_resealed",
+       [](const std::string& t) {
+         return edit_and_reseal(t, [](nlohmann::json& d) {
+           auto& s = subsystem(d, 1, 1);
+           const auto& B = s["B"]["value"];
+           for (std::size_t i = 0; i < 2; ++i)
+             for (std::size_t j = 0; j < 8; ++j) s["F"]["value"][i][j] = 10 * B[j][i].get<double>();  // positive feedback
+         });
+       },
+       "/content/vehicles/1/subsystems/1/F: A + B F is not Hurwitz"},
+      {"vertex_value_beyond_the_velocity_bound",
+       [](const std::string& t) {
+         return edit_and_reseal(t, [](nlohmann::json& d) {
+           auto& values = d["content"]["vehicles"][1]["formation"]["vertex_table"]["values"]["data"];
+           auto v = *unpack_float64(values.get<std::string>());
+           v[0] = 1.5, v[1] = 0;
+           values = pack_float64(v);
+         });
+       },
+       "exceeds the velocity bound"},
+      {"failed_validation_check",
+       [](const std::string& t) { return edit_and_reseal(t, [](nlohmann::json& d) { d["content"]["validation"][3]["passed"] = false; }); },
+       "did not pass"},
+      {"blocking_supervisor",
+       [](const std::string& t) {
+         return edit_and_reseal(t, [](nlohmann::json& d) {
+           for (auto& m : d["content"]["vehicles"][1]["formation"]["supervisor"]["marked"]) m = 0;
+         });
+       },
+       "blocking"},
+      {"supervisor_edge_out_of_range",
+       [](const std::string& t) {
+         return edit_and_reseal(t, [](nlohmann::json& d) { d["content"]["vehicles"][1]["formation"]["supervisor"]["edge_next"][5] = 99999; });
+       },
+       "edge_next/5: integer 99999 outside"},
+  };
+}
+
+class CorruptedGainSet : public ::testing::TestWithParam<std::size_t> {};
+
+TEST(GainSetLoader, AcceptsTheExportedSet) {
+  const GainSetLoad good = parse_gain_set(flight_test_gain_set_text(), "good.json");
+  ASSERT_TRUE(good) << good.error;
+  EXPECT_EQ(good.set->vehicles.size(), 2u);
+}
+
+TEST(GainSetLoader, EveryCorruptionIsRefusedAndThePreviousSetStaysActive) {
+  ActiveGainSet vehicle;
+  const GainSetLoad good = parse_gain_set(flight_test_gain_set_text(), "good.json");
+  ASSERT_TRUE(good) << good.error;
+  const std::string digest = good.set->digest;
+  ASSERT_EQ(vehicle.offer(good, VehicleActivity::ArmedIdle).outcome, ActiveGainSet::Outcome::Applied);
+  for (const Corruption& c : corpus()) {
+    const std::string text = c.make(flight_test_gain_set_text());
+    const GainSetLoad load = parse_gain_set(text, c.name + ".json");
+    EXPECT_FALSE(load) << c.name;
+    EXPECT_NE(load.error.find(c.expected), std::string::npos) << c.name << ": " << load.error;
+    EXPECT_EQ(load.error.rfind(c.name + ".json: ", 0), 0u) << load.error;  // names the file
+    const auto offer = vehicle.offer(load, VehicleActivity::ArmedIdle);
+    EXPECT_EQ(offer.outcome, ActiveGainSet::Outcome::Refused) << c.name;
+    ASSERT_NE(vehicle.active(), nullptr);
+    EXPECT_EQ(vehicle.active()->digest, digest) << c.name;
+    EXPECT_EQ(vehicle.last_refusal(), load.error);
+  }
+}
+
+TEST(GainSetLoader, EveryFlippedByteThatChangesTheContentIsRefused) {
+  // A flip is accepted only if the file still means exactly the same thing: the
+  // same canonical content (e.g. the 17th digit of a double changed to another
+  // decimal that rounds to the same double). Anything else must be refused.
+  const std::string& good = flight_test_gain_set_text();
+  const std::string meaning = json::canonical(*json::parse(good).value);
+  int refused = 0, same_meaning = 0, tried = 0;
+  for (std::size_t p = 0; p < good.size(); p += good.size() / 400 + 1, ++tried) {
+    std::string t = good;
+    t[p] = static_cast<char>(t[p] ^ 0x01);
+    if (!parse_gain_set(t, "flip")) {
+      ++refused;
+      continue;
+    }
+    const auto parsed = json::parse(t);
+    if (parsed.value && json::canonical(*parsed.value) == meaning) ++same_meaning;
+    else ADD_FAILURE() << "accepted with byte " << p << " flipped: ..." << good.substr(p > 20 ? p - 20 : 0, 40) << "...";
+  }
+  EXPECT_EQ(refused + same_meaning, tried);
+  EXPECT_GT(refused, 390);
+  EXPECT_GE(tried, 400);
+}
+
+TEST(GainSetLoader, ASoundSetOfferedMidMissionWaitsUntilTheVehicleIsIdle) {
+  const GainSetLoad first = parse_gain_set(flight_test_gain_set_text(), "first.json");
+  ASSERT_TRUE(first);
+  const std::string second_text = edit_and_reseal(flight_test_gain_set_text(), [](nlohmann::json& d) {
+    auto& k = subsystem(d, 0, 0)["K_p"]["value"];
+    k[0] = 0.6;  // still inside the box (the loader does not judge it; the design did)
+  });
+  const GainSetLoad second = parse_gain_set(second_text, "second.json");
+  ASSERT_TRUE(second) << second.error;
+  ASSERT_NE(first.set->digest, second.set->digest);
+
+  ActiveGainSet vehicle;
+  EXPECT_EQ(vehicle.offer(first, VehicleActivity::Disarmed).outcome, ActiveGainSet::Outcome::Applied);
+  const auto offer = vehicle.offer(second, VehicleActivity::FlyingMission);
+  EXPECT_EQ(offer.outcome, ActiveGainSet::Outcome::Pending) << offer.message;
+  EXPECT_EQ(vehicle.active()->digest, first.set->digest);  // not mid-manoeuvre
+  EXPECT_FALSE(vehicle.apply_pending(VehicleActivity::FlyingMission));
+  EXPECT_EQ(vehicle.active()->digest, first.set->digest);
+  EXPECT_TRUE(vehicle.apply_pending(VehicleActivity::ArmedIdle));
+  EXPECT_EQ(vehicle.active()->digest, second.set->digest);
+  EXPECT_FALSE(vehicle.has_pending());
+}
+
+TEST(GainSetLoader, AMissingFileIsRefusedByName) {
+  const GainSetLoad r = load_gain_set("/nonexistent/gains.json");
+  EXPECT_FALSE(r);
+  EXPECT_NE(r.error.find("/nonexistent/gains.json: cannot open"), std::string::npos) << r.error;
+}
+
+}  // namespace
+}  // namespace hfc::flight
