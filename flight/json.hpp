@@ -26,15 +26,22 @@ class Value {
   using Array = std::vector<Value>;
   using Object = std::vector<Member>;  ///< sorted by key (byte order)
 
-  Value() = default;
-  explicit Value(bool b) : v_(b) {}
-  explicit Value(std::int64_t i) : v_(i) {}
-  explicit Value(double d) : v_(d) {}
-  explicit Value(std::string s) : v_(std::move(s)) {}
-  explicit Value(Array a) : v_(std::move(a)) {}
-  explicit Value(Object o);
+  // Every member that touches the variant is defined below Member, which the
+  // variant holds a vector of and which is incomplete here.
+  Value();
+  explicit Value(bool b);
+  explicit Value(std::int64_t i);
+  explicit Value(double d);
+  explicit Value(std::string s);
+  explicit Value(Array a);
+  explicit Value(Object o);  ///< sorts the members by key
+  ~Value();
+  Value(const Value&);
+  Value(Value&&) noexcept;
+  Value& operator=(const Value&);
+  Value& operator=(Value&&) noexcept;
 
-  Type type() const { return static_cast<Type>(v_.index()); }
+  Type type() const;
   bool is_object() const { return type() == Type::Object; }
   bool is_array() const { return type() == Type::Array; }
   bool is_string() const { return type() == Type::String; }
@@ -43,12 +50,12 @@ class Value {
   bool is_number() const { return type() == Type::Int || type() == Type::Double; }
 
   /// Preconditions: the matching is_*() holds.
-  bool as_bool() const { return std::get<bool>(v_); }
-  std::int64_t as_int() const { return std::get<std::int64_t>(v_); }
-  double as_double() const { return is_integer() ? static_cast<double>(as_int()) : std::get<double>(v_); }
-  const std::string& as_string() const { return std::get<std::string>(v_); }
-  const Array& as_array() const { return std::get<Array>(v_); }
-  const Object& as_object() const { return std::get<Object>(v_); }
+  bool as_bool() const;
+  std::int64_t as_int() const;
+  double as_double() const;  ///< an Int converted
+  const std::string& as_string() const;
+  const Array& as_array() const;
+  const Object& as_object() const;
 
   /// Object member by key, nullptr if absent (or not an object).
   const Value* find(std::string_view key) const;
@@ -61,6 +68,25 @@ struct Member {
   std::string key;
   Value value;
 };
+
+inline Value::Value() = default;
+inline Value::Value(bool b) : v_(b) {}
+inline Value::Value(std::int64_t i) : v_(i) {}
+inline Value::Value(double d) : v_(d) {}
+inline Value::Value(std::string s) : v_(std::move(s)) {}
+inline Value::Value(Array a) : v_(std::move(a)) {}
+inline Value::~Value() = default;
+inline Value::Value(const Value&) = default;
+inline Value::Value(Value&&) noexcept = default;
+inline Value& Value::operator=(const Value&) = default;
+inline Value& Value::operator=(Value&&) noexcept = default;
+inline Value::Type Value::type() const { return static_cast<Type>(v_.index()); }
+inline bool Value::as_bool() const { return std::get<bool>(v_); }
+inline std::int64_t Value::as_int() const { return std::get<std::int64_t>(v_); }
+inline double Value::as_double() const { return is_integer() ? static_cast<double>(as_int()) : std::get<double>(v_); }
+inline const std::string& Value::as_string() const { return std::get<std::string>(v_); }
+inline const Value::Array& Value::as_array() const { return std::get<Array>(v_); }
+inline const Value::Object& Value::as_object() const { return std::get<Object>(v_); }
 
 struct ParseResult {
   std::optional<Value> value;

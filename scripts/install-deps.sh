@@ -14,6 +14,7 @@ packages=(
   libgtest-dev libgmock-dev googletest
   libbenchmark-dev         # benchmarks (Google Benchmark)
   libslicot-dev            # independent oracle in tests and benchmarks (SB02MD, AB13DD)
+  clang-14 libclang-rt-14-dev  # libFuzzer + sanitizers for the gain-set loader fuzz target
 )
 
 missing=()

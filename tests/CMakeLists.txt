@@ -55,3 +55,37 @@ target_link_libraries(test_flight PRIVATE hfc_des hfc_flight)
 
 hfc_test(test_plots plots/test_figure.cpp)
 target_link_libraries(test_plots PRIVATE hfc_plots)
+
+# Fuzzing the gain-set loader (libFuzzer, clang from Debian's clang-14 and
+# libclang-rt-14-dev), built outside the GCC build with the sanitizers, run for
+# a bounded time from seeds that hfc-design exports.
+find_program(HFC_FUZZ_CXX NAMES clang++-14 clang++)
+if(HFC_FUZZ_CXX)
+  get_target_property(HFC_EIGEN_INCLUDE Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
+  set(HFC_FUZZ_SOURCES
+    ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_gain_set_loader.cpp
+    ${PROJECT_SOURCE_DIR}/flight/json.cpp ${PROJECT_SOURCE_DIR}/flight/sha256.cpp
+    ${PROJECT_SOURCE_DIR}/flight/packed_array.cpp ${PROJECT_SOURCE_DIR}/flight/gain_set.cpp
+    ${PROJECT_SOURCE_DIR}/synthesis/formation/polar_partition.cpp
+    ${PROJECT_SOURCE_DIR}/synthesis/formation/spherical_partition.cpp)
+  set(HFC_FUZZ_EXE ${CMAKE_CURRENT_BINARY_DIR}/fuzz_gain_set_loader)
+  add_custom_command(OUTPUT ${HFC_FUZZ_EXE}
+    COMMAND ${HFC_FUZZ_CXX} -std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
+            -I${PROJECT_SOURCE_DIR} -I${HFC_EIGEN_INCLUDE} ${HFC_FUZZ_SOURCES} -o ${HFC_FUZZ_EXE}
+    DEPENDS ${HFC_FUZZ_SOURCES} ${PROJECT_SOURCE_DIR}/flight/gain_set.hpp ${PROJECT_SOURCE_DIR}/flight/json.hpp
+    COMMENT "Building the gain-set loader fuzz target (clang, libFuzzer, ASan, UBSan)")
+  add_custom_target(fuzz_gain_set_loader ALL DEPENDS ${HFC_FUZZ_EXE})
+  set(HFC_FUZZ_DIR ${CMAKE_CURRENT_BINARY_DIR}/fuzz_gain_set_loader.d)
+  add_test(NAME fuzz.gain_set_loader.seeds
+    COMMAND sh -c "rm -rf '${HFC_FUZZ_DIR}' && mkdir -p '${HFC_FUZZ_DIR}/seeds' '${HFC_FUZZ_DIR}/work' && \
+'$<TARGET_FILE:hfc-design>' gains export '${PROJECT_SOURCE_DIR}/data/gainsets/single_vehicle.json' --out '${HFC_FUZZ_DIR}/seeds/single_vehicle.json' && \
+'$<TARGET_FILE:hfc-design>' gains export --out '${HFC_FUZZ_DIR}/seeds/flight_test_2d.json'")
+  set_tests_properties(fuzz.gain_set_loader.seeds PROPERTIES FIXTURES_SETUP fuzz_seeds)
+  # 30 s of mutations; any crash, leak, sanitizer report or hang (> 10 s per input) fails the test.
+  add_test(NAME fuzz.gain_set_loader
+    COMMAND ${HFC_FUZZ_EXE} -max_total_time=30 -timeout=10 -rss_limit_mb=4096 -print_final_stats=1
+            ${HFC_FUZZ_DIR}/work ${HFC_FUZZ_DIR}/seeds)
+  set_tests_properties(fuzz.gain_set_loader PROPERTIES FIXTURES_REQUIRED fuzz_seeds TIMEOUT 120)
+else()
+  message(WARNING "clang++ not found: the gain-set loader fuzz target is not built (scripts/install-deps.sh installs it)")
+endif()
