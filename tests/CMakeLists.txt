@@ -52,6 +52,11 @@ endif()
 hfc_test(test_flight flight/test_supervisor_stepper.cpp flight/test_sha256.cpp flight/test_json.cpp
   flight/test_gain_set_loader.cpp)
 target_link_libraries(test_flight PRIVATE hfc_des hfc_flight)
+if(HFC_BUILD_BENCHMARKS)
+  add_executable(bench_gain_set bench/bench_gain_set.cpp)
+  target_link_libraries(bench_gain_set PRIVATE hfc_design_core benchmark::benchmark)
+  target_compile_definitions(bench_gain_set PRIVATE HFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()
 
 hfc_test(test_plots plots/test_figure.cpp)
 target_link_libraries(test_plots PRIVATE hfc_plots)

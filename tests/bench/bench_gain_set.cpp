@@ -1,0 +1,104 @@
+// Google Benchmark (gain-set issue): loading and fully verifying the 3-D
+// formation gain set (n_r = 15, n_theta = 20, n_phi = 10; goal < 100 ms) and
+// the 2-D flight-test set, side by side with a peer: nlohmann's parser on the
+// same bytes (parse only, no verification: what the design side's reader would
+// cost). Peak heap during a load is counted by replacing operator new.
+// Results: docs/benchmarks.md.
+#include <benchmark/benchmark.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <new>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "design/gain_set_export.hpp"
+#include "flight/gain_set.hpp"
+#include "flight/sha256.hpp"
+
+namespace {
+std::atomic<long long> g_live{0}, g_peak{0};
+}
+void* operator new(std::size_t n) {
+  void* p = std::malloc(n + 16);
+  if (!p) throw std::bad_alloc();
+  *static_cast<std::size_t*>(p) = n;
+  const long long live = g_live += static_cast<long long>(n);
+  long long peak = g_peak.load();
+  while (live > peak && !g_peak.compare_exchange_weak(peak, live)) {}
+  return static_cast<char*>(p) + 16;
+}
+void operator delete(void* p) noexcept {
+  if (!p) return;
+  void* base = static_cast<char*>(p) - 16;
+  g_live -= static_cast<long long>(*static_cast<std::size_t*>(base));
+  std::free(base);
+}
+void operator delete(void* p, std::size_t) noexcept { operator delete(p); }
+
+namespace hfc {
+namespace {
+
+const std::string& gain_set_text(const std::string& spec) {
+  static std::map<std::string, std::string> cache;
+  auto& t = cache[spec];
+  if (t.empty()) {
+    const GainSetSpec s = load_gain_set_spec(std::string(HFC_SOURCE_DIR) + "/data/gainsets/" + spec);
+    const GainSetCandidate c = build_gain_set_candidate(s);
+    ExportOptions o;
+    o.created_utc = "2026-01-01T00:00:00Z";
+    t = gain_set_document(s, c, check_gain_set_candidate(c, o), o);
+  }
+  return t;
+}
+
+void BM_LoadAndVerify(benchmark::State& st, const std::string& spec) {
+  const std::string& text = gain_set_text(spec);
+  long long peak = 0;
+  for (auto _ : st) {
+    const long long before = g_live.load();
+    g_peak = before;
+    const auto load = flight::parse_gain_set(text, spec);
+    if (!load) st.SkipWithError(load.error.c_str());
+    peak = g_peak.load() - before;
+    benchmark::DoNotOptimize(load.set->digest.data());
+  }
+  st.counters["file_MB"] = static_cast<double>(text.size()) / 1e6;
+  st.counters["peak_heap_MB"] = static_cast<double>(peak) / 1e6;
+}
+BENCHMARK_CAPTURE(BM_LoadAndVerify, formation_3d, std::string("formation_3d.json"))->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_LoadAndVerify, flight_test_2d, std::string("flight_test_2d.json"))->Unit(benchmark::kMillisecond);
+
+void BM_NlohmannParseOnly(benchmark::State& st, const std::string& spec) {
+  const std::string& text = gain_set_text(spec);
+  long long peak = 0;
+  for (auto _ : st) {
+    const long long before = g_live.load();
+    g_peak = before;
+    const nlohmann::json j = nlohmann::json::parse(text);
+    peak = g_peak.load() - before;
+    benchmark::DoNotOptimize(j.size());
+  }
+  st.counters["peak_heap_MB"] = static_cast<double>(peak) / 1e6;
+}
+BENCHMARK_CAPTURE(BM_NlohmannParseOnly, formation_3d, std::string("formation_3d.json"))->Unit(benchmark::kMillisecond);
+
+void BM_Sha256(benchmark::State& st) {
+  const bool hardware = st.range(0) != 0;
+  const std::string data(8 << 20, 'x');
+  for (auto _ : st) {
+    flight::Sha256 h(hardware);
+    h.update(data);
+    benchmark::DoNotOptimize(h.digest());
+  }
+  st.SetBytesProcessed(static_cast<long long>(st.iterations()) * static_cast<long long>(data.size()));
+  st.SetLabel(hardware && flight::Sha256::hardware_accelerated() ? "SHA-NI" : "portable");
+}
+BENCHMARK(BM_Sha256)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace hfc
+
+BENCHMARK_MAIN();
