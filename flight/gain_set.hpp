@@ -74,7 +74,7 @@ struct FormationGains {
   double v_max_m_s = 0;
   double tau_d_s = 0;                ///< detection delay of Section 5.3.1
   double smoothing_s = 0;            ///< Delta t of Theorem 9
-  Eigen::Vector3d desired_offset_m = Eigen::Vector3d::Zero();  ///< desired position relative to the leader (NED)
+  Eigen::Vector3d desired_offset_m = Eigen::Vector3d::Zero();  ///< desired position relative to the leader (north, east, up)
   std::vector<std::string> labels;   ///< "C0", "Cr+", ...
   int cells = 0, vertices = 0, dim = 0;  ///< vertices = 2^dim
   std::vector<int> entry_of;         ///< [cell * labels + label] -> entry, -1 if not feasible

@@ -1,0 +1,91 @@
+#include "flight/coordination_layer.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace hfc::flight {
+
+const char* to_string(CoordinationMode m) noexcept {
+  switch (m) {
+    case CoordinationMode::Start: return "Start";
+    case CoordinationMode::PathZ: return "PathZ";
+    case CoordinationMode::PathC: return "PathC";
+    case CoordinationMode::Ascend: return "Ascend";
+    case CoordinationMode::Hover: return "Hover";
+    case CoordinationMode::Vel: return "Vel";
+    case CoordinationMode::Descend: return "Descend";
+    case CoordinationMode::Emergency: return "Emergency";
+    case CoordinationMode::FormationVel: return "Formation";
+  }
+  return "?";
+}
+
+void CoordinationLayer::enter(CoordinationMode mode, const StateEstimate& x, double height_m, double radius_m) noexcept {
+  mode_ = mode;
+  entry_ = x.position;
+  entry_psi_ = x.psi;
+  entry_t_ = x.time_s;
+  height_ = height_m;
+  radius_ = radius_m > 0 ? radius_m : p_.circle_radius_m;
+  entered_ = true;
+  done_ = false;
+}
+
+RegulationCommand CoordinationLayer::step(const StateEstimate& x, double t, const Eigen::Vector3d& formation_velocity) noexcept {
+  RegulationCommand c;
+  if (!entered_) enter(mode_, x);
+  const double tau = std::max(0.0, t - entry_t_);
+  auto position = [&](const Eigen::Vector3d& p) {
+    c.mode = RegulationMode::PositionControl;
+    c.reference << p, entry_psi_;
+  };
+  switch (mode_) {
+    case CoordinationMode::Start:
+      c.mode = RegulationMode::Start;
+      break;
+    case CoordinationMode::Hover:
+      position(entry_);
+      break;
+    case CoordinationMode::Ascend:
+    case CoordinationMode::Descend: {
+      const double rate = mode_ == CoordinationMode::Ascend ? p_.ascend_rate_m_s : -p_.descend_rate_m_s;
+      const double target = entry_.z() + (mode_ == CoordinationMode::Ascend ? height_ : -height_);
+      const double z = std::abs(rate * tau) >= height_ ? target : entry_.z() + rate * tau;
+      position({entry_.x(), entry_.y(), z});
+      done_ = z == target && std::abs(x.position.z() - target) < p_.position_capture_m;
+      break;
+    }
+    case CoordinationMode::PathZ: {
+      // Legs of zigzag_leg north, alternating zigzag_width east and back, at zigzag_speed.
+      const double L = std::hypot(p_.zigzag_leg_m, p_.zigzag_width_m);
+      const double s = p_.zigzag_speed_m_s * tau;
+      const double k = std::floor(s / L), f = s / L - k;
+      const bool odd = std::fmod(k, 2.0) != 0;
+      const double east = p_.zigzag_width_m * (odd ? 1 - f : f);
+      position(entry_ + Eigen::Vector3d((k + f) * p_.zigzag_leg_m, east, 0));
+      break;
+    }
+    case CoordinationMode::PathC: {
+      // The circle through the entry point with its centre circle_radius east of it, flown at circle_speed.
+      const double R = radius_, a = -1.5707963267948966 - p_.circle_speed_m_s * tau / R;
+      position(entry_ + Eigen::Vector3d(R * std::cos(a), R + R * std::sin(a), 0));
+      break;
+    }
+    case CoordinationMode::Vel:
+      c.mode = RegulationMode::VelocityControl;
+      c.reference << p_.velocity_command_m_s, 0;
+      break;
+    case CoordinationMode::Emergency:
+      c.mode = RegulationMode::VelocityControl;  // stop where it is: zero velocity, zero yaw rate
+      c.reference.setZero();
+      break;
+    case CoordinationMode::FormationVel:
+      c.mode = RegulationMode::VelocityControl;
+      c.reference << formation_velocity.x(), formation_velocity.y(), formation_velocity.z(), 0;
+      break;
+  }
+  last_ = c;
+  return c;
+}
+
+}  // namespace hfc::flight

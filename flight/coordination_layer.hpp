@@ -1,0 +1,43 @@
+#pragma once
+// The coordination layer H_P1 (Section 3.3): its modes and their reference
+// generators f_*. Each mode commands the regulation layer in pc (Start, PathZ,
+// PathC, Ascend, Hover, Descend) or vc (Vel, Emergency) mode, as Y_DP1 of the
+// thesis. The references are generated from the position and heading at the
+// moment the mode was entered. Real-time: noexcept, no allocation.
+#include <cstdint>
+
+#include "flight/gain_set.hpp"
+#include "flight/vehicle_types.hpp"
+
+namespace hfc::flight {
+
+enum class CoordinationMode : std::uint8_t { Start, PathZ, PathC, Ascend, Hover, Vel, Descend, Emergency, FormationVel };
+const char* to_string(CoordinationMode m) noexcept;
+
+class CoordinationLayer {
+ public:
+  explicit CoordinationLayer(const CoordinationParameters& p) : p_(p) {}
+
+  /// cmd_*: enter `mode` now (from the estimate `x`); `height_m` for Ascend/Descend,
+  /// `radius_m` for PathC (0: the gain set's circle_radius).
+  void enter(CoordinationMode mode, const StateEstimate& x, double height_m = 0, double radius_m = 0) noexcept;
+  /// The regulation command for time `t`. FormationVel passes `formation_velocity`
+  /// (ground frame, m/s) through in vc mode with zero yaw rate.
+  RegulationCommand step(const StateEstimate& x, double t, const Eigen::Vector3d& formation_velocity = Eigen::Vector3d::Zero()) noexcept;
+
+  CoordinationMode mode() const noexcept { return mode_; }
+  /// Ascend/Descend: the target height is reached (within position_capture).
+  bool done() const noexcept { return done_; }
+  /// pc modes: the position reference of the last step.
+  const Eigen::Vector4d& reference() const noexcept { return last_.reference; }
+
+ private:
+  CoordinationParameters p_;
+  CoordinationMode mode_ = CoordinationMode::Start;
+  Eigen::Vector3d entry_ = Eigen::Vector3d::Zero();
+  double entry_psi_ = 0, entry_t_ = 0, height_ = 0, radius_ = 0;
+  bool entered_ = false, done_ = false;
+  RegulationCommand last_;
+};
+
+}  // namespace hfc::flight

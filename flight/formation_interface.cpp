@@ -1,0 +1,207 @@
+#include "flight/formation_interface.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace hfc::flight {
+
+using formation::CellIndex;
+using formation::SphericalCellIndex;
+
+FormationInterface::FormationInterface(const FormationGains& g, const FormationOptions& o)
+    : g_(g), o_(o), offset_(g.desired_offset_m),
+      stepper_(g.supervisor.offset, g.supervisor.edge_event, g.supervisor.edge_next, g.supervisor.command,
+               g.supervisor.events(), 0) {
+  old_.fill(Vertex::Zero());
+  new_.fill(Vertex::Zero());
+  const auto conv = formation::parse_count_convention(g.convention);
+  if (g.spherical) sphere_.emplace(g.R_m, g.n_r, g.n_theta, g.n_phi, conv);
+  else polar_.emplace(g.R_m, g.n_r, g.n_theta, conv);
+  // Per cell, its outgoing detection events, for a lookup that allocates nothing in the tick.
+  const SupervisorTable& s = g.supervisor;
+  std::vector<std::vector<std::pair<int, int>>> by_cell(static_cast<std::size_t>(g.cells));
+  for (int e = 0; e < s.events(); ++e) {
+    if (s.event_kind[e] == SupervisorTable::EventKind::Detection)
+      by_cell[static_cast<std::size_t>(s.detection_from[e])].emplace_back(s.detection_to[e], e);
+    if (s.event_kind[e] == SupervisorTable::EventKind::Alarm) alarm_event_ = e;
+  }
+  detection_offset_.push_back(0);
+  for (const auto& v : by_cell) {
+    for (const auto& [to, e] : v) detection_to_.push_back(to), detection_event_.push_back(e);
+    detection_offset_.push_back(static_cast<int>(detection_to_.size()));
+  }
+}
+
+int FormationInterface::detection_event(int from, int to) const noexcept {
+  for (int k = detection_offset_[from]; k < detection_offset_[from + 1]; ++k)
+    if (detection_to_[k] == to) return detection_event_[k];
+  return -1;
+}
+
+int FormationInterface::locate(const Eigen::Vector3d& x, bool& outside, int& ring, int& sector, int& cone) const noexcept {
+  // Beyond the control horizon the point is pulled radially just inside it (cell_of would throw there).
+  const double r = g_.spherical ? x.norm() : x.head<2>().norm();
+  const double limit = g_.R_m * (1 - 1e-9);
+  outside = r > limit;
+  const Eigen::Vector3d p = outside ? Eigen::Vector3d(x * (limit / r)) : x;
+  if (polar_) {
+    const CellIndex c = polar_->cell_of(p.head<2>());
+    ring = c.ring, sector = c.sector, cone = 1;
+    return (c.ring - 1) * polar_->sectors() + (c.sector - 1);
+  }
+  const SphericalCellIndex c = sphere_->cell_of(p);
+  ring = c.ring, sector = c.sector, cone = c.cone;
+  return ((c.ring - 1) * sphere_->sectors() + (c.sector - 1)) * sphere_->cones() + (c.cone - 1);
+}
+
+FormationInterface::Vertex FormationInterface::vertex_position(int cell, int m) const noexcept {
+  if (polar_) {
+    const int S = polar_->sectors();
+    const Eigen::Vector2d v = polar_->vertex({cell / S + 1, cell % S + 1}, m);
+    return {v.x(), v.y(), 0};
+  }
+  const int S = sphere_->sectors(), K = sphere_->cones();
+  return sphere_->vertex({cell / (S * K) + 1, (cell / K) % S + 1, cell % K + 1}, m);
+}
+
+namespace {
+
+// Theorem 9's rotation from a to b, s in [0, 1]: the direction turns along the
+// shortest arc, the magnitude moves linearly (both ends lie in the velocity bound, so every step does).
+Eigen::Vector3d rotate(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double s) noexcept {
+  const double ra = a.norm(), rb = b.norm(), r = (1 - s) * ra + s * rb;
+  if (ra < 1e-12 || rb < 1e-12) return (1 - s) * a + s * b;
+  const Eigen::Vector3d ua = a / ra, ub = b / rb;
+  const double c = std::clamp(ua.dot(ub), -1.0, 1.0), angle = std::acos(c);
+  if (angle < 1e-9) return r * ub;
+  Eigen::Vector3d axis = ua.cross(ub);
+  if (axis.norm() < 1e-12) {  // opposite: turn about any axis perpendicular to a
+    axis = ua.cross(std::abs(ua.z()) < 0.9 ? Eigen::Vector3d::UnitZ() : Eigen::Vector3d::UnitX());
+  }
+  axis.normalize();
+  const double t = s * angle;
+  const Eigen::Vector3d u = ua * std::cos(t) + axis.cross(ua) * std::sin(t) + axis * axis.dot(ua) * (1 - std::cos(t));
+  return r * u;
+}
+
+}  // namespace
+
+void FormationInterface::set_field(double t, int cell, int label) noexcept {
+  if (cell == field_cell_ && label == label_) return;
+  const int entry = label < 0 ? -1 : g_.entry_of[static_cast<std::size_t>(cell) * g_.labels.size() + static_cast<std::size_t>(label)];
+  std::array<Vertex, kMaxVertices> values;
+  values.fill(Vertex::Zero());  // Eigen leaves its vectors uninitialised; 2-D values have z = 0
+  for (int m = 0; m < g_.vertices && entry >= 0; ++m)
+    for (int d = 0; d < g_.dim; ++d) values[m](d) = g_.values[(static_cast<std::size_t>(entry) * g_.vertices + m) * g_.dim + d];
+  // The value each new vertex has now: where it is a vertex of the previous field too, what that field shows there.
+  std::array<Vertex, kMaxVertices> shown = values;
+  if (field_cell_ >= 0) {
+    const double s = std::min(1.0, (t - switch_t_) / g_.smoothing_s);
+    for (int m = 0; m < g_.vertices; ++m) {
+      const Vertex p = vertex_position(cell, m);
+      for (int k = 0; k < g_.vertices; ++k) {
+        if (field_cell_ == cell && k != m) continue;  // a new label in the same cell: vertex by vertex
+        if ((vertex_position(field_cell_, k) - p).norm() > 1e-9 * g_.R_m) continue;
+        shown[m] = rotate(old_[k], new_[k], s);
+        break;
+      }
+    }
+  }
+  old_ = shown;
+  new_ = values;
+  switch_t_ = t;
+  field_cell_ = cell;
+  label_ = label;
+}
+
+Eigen::Vector3d FormationInterface::field(double t, const Eigen::Vector3d& x) const noexcept {
+  const double s = std::min(1.0, std::max(0.0, (t - switch_t_) / g_.smoothing_s));
+  Eigen::Vector3d u = Eigen::Vector3d::Zero();
+  if (polar_) {
+    const int S = polar_->sectors();
+    const Eigen::Vector2d l = polar_->local_coordinates({field_cell_ / S + 1, field_cell_ % S + 1}, x.head<2>());
+    const auto w = formation::multi_affine_weights(l(0), l(1));
+    for (int m = 0; m < 4; ++m) u += w[m] * rotate(old_[m], new_[m], s);
+  } else {
+    const int S = sphere_->sectors(), K = sphere_->cones();
+    const Eigen::Vector3d l = sphere_->local_coordinates({field_cell_ / (S * K) + 1, (field_cell_ / K) % S + 1, field_cell_ % K + 1}, x);
+    const auto w = formation::multi_affine_weights_3d(l(0), l(1), l(2));
+    for (int m = 0; m < 8; ++m) u += w[m] * rotate(old_[m], new_[m], s);
+  }
+  return u;
+}
+
+FormationInterface::Output FormationInterface::step(double t, const StateEstimate& own, const LeaderLink& leader) noexcept {
+  Output out;
+  if (!leader.received) return out;  // NeverHeard: nothing to fly relative to
+  const double age = t - leader.time_s;
+  out.link = age > o_.link_lost_s ? LinkState::Lost : age > o_.link_hold_s ? LinkState::Holding : LinkState::Fresh;
+  if (out.link == LinkState::Lost) return out;
+  const Eigen::Vector3d leader_now = leader.position + leader.velocity * std::max(0.0, age);
+  // The partition frame: 2-D (north, east); 3-D the thesis's NED (z down).
+  Eigen::Vector3d rel = own.position - (leader_now + offset_);
+  Eigen::Vector3d leader_rel = -offset_;
+  if (g_.spherical) rel.z() = -rel.z(), leader_rel.z() = -leader_rel.z();
+  else rel.z() = 0, leader_rel.z() = 0;
+  out.relative = rel;
+  out.distance = rel.norm();
+  int ring = 0, sector = 0, cone = 0;
+  const int cell = locate(rel, out.outside_horizon, ring, sector, cone);
+
+  if (!started_) {
+    started_ = true;
+    confirmed_ = candidate_ = cell;
+    stepper_.reset(g_.supervisor.initial_by_cell[cell]);
+    last_command_ = t;
+  } else if (cell != confirmed_) {
+    if (cell != candidate_) candidate_ = cell, candidate_since_ = t;
+    if (t - candidate_since_ >= g_.tau_d_s - 1e-9) {  // the new region held for tau_d: detection d(confirmed > cell)
+      const int e = detection_event(confirmed_, cell);
+      if (e < 0 || stepper_.step(e) != StepResult::Ok) {
+        stepper_.reset(g_.supervisor.initial_by_cell[cell]);  // not what the supervisor expected: restart it in this cell
+        ++resyncs_;
+      }
+      confirmed_ = cell;
+      out.detection = true;
+      last_crossing_ = candidate_since_;
+      alarm_active_ = false;
+    }
+  } else {
+    candidate_ = cell;
+  }
+  // Collision alarm: the leader on the way in (same sector, an inner ring), answered at once. The DES
+  // admits C in region states only, i.e. on entering a region, before its command is issued.
+  const SupervisorTable& s = g_.supervisor;
+  if (s.region[stepper_.state()] >= 0 && ring > 1 && alarm_event_ >= 0) {
+    bool outside = false;
+    int leader_ring = 0, leader_sector = 0, leader_cone = 0;
+    locate(leader_rel, outside, leader_ring, leader_sector, leader_cone);
+    const bool on_the_way = leader_sector == sector && leader_cone == cone && leader_ring < ring;
+    if (on_the_way && !alarm_active_ && stepper_.step(alarm_event_) == StepResult::Ok) alarm_active_ = out.alarm = true;
+  }
+  const int command = stepper_.command();
+  const int label = command >= 0 ? s.event_label[command] : label_;
+  if (command >= 0 && s.region[stepper_.state()] >= 0) {
+    const int before = label_;
+    const int before_cell = field_cell_;
+    set_field(t, confirmed_, label);
+    if (label_ != before || field_cell_ != before_cell) last_command_ = t;
+    // The command moves the supervisor into the detection element it expects next.
+    stepper_.step(command);
+  } else if (field_cell_ < 0) {
+    set_field(t, confirmed_, label);
+  }
+  Eigen::Vector3d u = field(t, rel);
+  if (g_.spherical) u.z() = -u.z();  // NED back to z up
+  out.velocity = leader.velocity + u;
+  out.cell = confirmed_;
+  out.ring = ring;
+  out.label = label_;
+  out.supervisor_state = stepper_.state();
+  out.last_crossing_s = last_crossing_;
+  out.last_command_s = last_command_;
+  out.resynchronisations = resyncs_;
+  return out;
+}
+
+}  // namespace hfc::flight

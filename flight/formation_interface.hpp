@@ -1,0 +1,92 @@
+#pragma once
+// The follower's formation interface layer (Sections 5.2-5.3): the detector
+// turns the position relative to the desired one into region-crossing events
+// d(from>to), confirmed once the new region has held for tau_d (Section
+// 5.3.1: a new actuation command no earlier than tau_d after the crossing,
+// which also rules out Zeno behaviour), and raises the collision alarm C when
+// the leader lies on the follower's way in (same sector, an inner ring); the
+// supervisor stepper issues the next label; the actuator turns (cell, label)
+// into the multi-affine relative velocity of the gain set's vertex table,
+// rotating changed vertex values smoothly over Delta t (Theorem 9). The
+// follower flies V_leader + V_rel.
+//
+// Link loss (documented policy, docs/flight.md): leader data older than
+// link_hold_s -> follow the leader extrapolated from its last state (holds
+// the formation relative to it); older than link_lost_s -> LinkLost, which the
+// stack turns into a Fault (Emergency: stop and hover).
+//
+// Real-time: step() is noexcept and allocates nothing; construction allocates.
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "flight/gain_set.hpp"
+#include "flight/supervisor_stepper.hpp"
+#include "flight/vehicle_types.hpp"
+#include "synthesis/formation/polar_partition.hpp"
+#include "synthesis/formation/spherical_partition.hpp"
+
+namespace hfc::flight {
+
+/// What the follower hears from the leader over the inter-vehicle link.
+struct LeaderLink {
+  bool received = false;  ///< at least one message so far
+  double time_s = 0;      ///< when the leader's state was measured
+  Eigen::Vector3d position = Eigen::Vector3d::Zero(), velocity = Eigen::Vector3d::Zero();
+};
+
+struct FormationOptions {
+  double link_hold_s = 1.0, link_lost_s = 5.0;
+};
+
+enum class LinkState : std::uint8_t { Fresh, Holding, Lost, NeverHeard };
+
+class FormationInterface {
+ public:
+  struct Output {
+    Eigen::Vector3d velocity = Eigen::Vector3d::Zero();  ///< V_follower, ground frame (z up)
+    Eigen::Vector3d relative = Eigen::Vector3d::Zero();  ///< position relative to the desired one (partition frame)
+    double distance = 0;        ///< |relative|, m
+    int cell = -1, ring = 0, label = -1, supervisor_state = -1;
+    bool detection = false;     ///< a crossing was confirmed this step
+    bool alarm = false;         ///< C was raised this step
+    bool outside_horizon = false;
+    LinkState link = LinkState::NeverHeard;
+    double last_crossing_s = -1, last_command_s = -1;  ///< for the (5.2) time-sequencing check
+    int resynchronisations = 0;  ///< so far: confirmed crossings the supervisor did not expect (it restarts in the new cell)
+  };
+
+  /// Preconditions: `g` comes from a verified gain set and outlives this object.
+  FormationInterface(const FormationGains& g, const FormationOptions& o);
+
+  Output step(double t, const StateEstimate& own, const LeaderLink& leader) noexcept;
+  /// The desired position relative to the leader (ground frame, z up); the gain set's by default.
+  void set_offset(const Eigen::Vector3d& offset) noexcept { offset_ = offset; }
+
+ private:
+  static constexpr int kMaxVertices = 8;
+  using Vertex = Eigen::Vector3d;  // 2-D values use x, y
+
+  /// The flat cell index of x (partition frame), with its ring, sector and cone (2-D: cone 1).
+  int locate(const Eigen::Vector3d& x, bool& outside, int& ring, int& sector, int& cone) const noexcept;
+  int detection_event(int from, int to) const noexcept;
+  void set_field(double t, int cell, int label) noexcept;
+  Eigen::Vector3d field(double t, const Eigen::Vector3d& x) const noexcept;
+  Vertex vertex_position(int cell, int m) const noexcept;
+
+  const FormationGains& g_;
+  FormationOptions o_;
+  Eigen::Vector3d offset_;
+  std::optional<formation::PolarPartition> polar_;
+  std::optional<formation::SphericalPartition> sphere_;
+  SupervisorStepper stepper_;
+  std::vector<int> detection_offset_, detection_to_, detection_event_;  // per cell, its outgoing detections
+  int alarm_event_ = -1;
+  bool started_ = false, alarm_active_ = false;
+  int confirmed_ = -1, candidate_ = -1, label_ = -1, field_cell_ = -1, resyncs_ = 0;
+  double candidate_since_ = 0, switch_t_ = -1e300, last_crossing_ = -1, last_command_ = -1;
+  std::array<Vertex, kMaxVertices> old_{}, new_{};
+};
+
+}  // namespace hfc::flight

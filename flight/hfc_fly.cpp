@@ -1,0 +1,97 @@
+// hfc-fly: the flight module against software-in-the-loop helicopters.
+//
+//   hfc-fly run SCENARIO --gains GAINSET --out DIR
+//       flies the scenario (docs/flight.md) with the verified gain set: one
+//       telemetry log per vehicle in DIR and DIR/summary.json.
+//   hfc-fly csv LOG [--out FILE.csv]
+//       every complete record of a telemetry log as CSV (stdout by default).
+//
+// Exit status: 0 success, 1 bad input (named), 2 usage.
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "flight/gain_set.hpp"
+#include "flight/sil_scenario.hpp"
+#include "flight/telemetry_log.hpp"
+
+namespace {
+
+int usage() {
+  std::cerr << "usage: hfc-fly run SCENARIO --gains GAINSET --out DIR\n       hfc-fly csv LOG [--out FILE.csv]\n";
+  return 2;
+}
+
+bool write_atomically(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream o(tmp, std::ios::binary | std::ios::trunc);
+    if (!(o << text) || !o.flush()) return false;
+  }
+  return std::rename(tmp.c_str(), path.c_str()) == 0;
+}
+
+int run(const std::vector<std::string>& a) {
+  std::string scenario, gains, out;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (a[i] == "--gains" && i + 1 < a.size()) gains = a[++i];
+    else if (a[i] == "--out" && i + 1 < a.size()) out = a[++i];
+    else if (scenario.empty() && !a[i].empty() && a[i][0] != '-') scenario = a[i];
+    else return usage();
+  }
+  if (scenario.empty() || gains.empty() || out.empty()) return usage();
+  const hfc::flight::ScenarioLoad s = hfc::flight::load_scenario(scenario);
+  if (!s.error.empty()) return std::cerr << "hfc-fly: error: " << s.error << "\n", 1;
+  const hfc::flight::GainSetLoad g = hfc::flight::load_gain_set(gains);
+  if (!g) return std::cerr << "hfc-fly: refused the gain set: " << g.error << "\n", 1;
+  std::filesystem::create_directories(out);
+  hfc::flight::RunSummary sum;
+  try {
+    sum = hfc::flight::run_scenario(s.scenario, *g.set, out, [](const std::string& m) { std::cerr << "[fly] " << m << "\n"; });
+  } catch (const std::invalid_argument& e) {
+    return std::cerr << "hfc-fly: error: " << e.what() << "\n", 1;
+  }
+  const std::string summary = out + "/summary.json";
+  if (!write_atomically(summary, sum.json())) return std::cerr << "hfc-fly: error: cannot write " << summary << "\n", 1;
+  for (const auto& v : sum.vehicles) {
+    std::cout << v.id << ": " << v.final_phase << ", peak servo " << v.peak_servo_rad << " rad, invariant violations "
+              << v.invariant_violation_ticks << " ticks, tick p99 " << v.tick_p99_us << " us";
+    if (v.time_to_ring1_s >= 0) std::cout << ", ring 1 after " << v.time_to_ring1_s << " s, final distance " << v.final_distance_m << " m";
+    if (v.fault_time_s >= 0) std::cout << ", fault at " << v.fault_time_s << " s: " << v.fault_cause;
+    std::cout << "\n  modes:";
+    for (const auto& [t, m] : v.mode_timeline) std::cout << " " << t << " s " << m << ";";
+    std::cout << "\n  log: " << v.log_file << "\n";
+  }
+  std::cout << "simulated " << sum.duration_s << " s in " << sum.wall_s << " s wall; wrote " << summary << "\n";
+  return 0;
+}
+
+int csv(const std::vector<std::string>& a) {
+  if (a.empty()) return usage();
+  std::string out;
+  if (a.size() == 3 && a[1] == "--out") out = a[2];
+  else if (a.size() != 1) return usage();
+  const hfc::flight::TelemetryRead r = hfc::flight::read_telemetry(a[0]);
+  if (!r.error.empty()) return std::cerr << "hfc-fly: error: " << r.error << "\n", 1;
+  const std::string text = hfc::flight::telemetry_csv(r);
+  if (out.empty()) std::cout << text;
+  else if (!write_atomically(out, text)) return std::cerr << "hfc-fly: error: cannot write " << out << "\n", 1;
+  std::cerr << a[0] << ": " << r.samples.size() << " records, " << r.dropped_samples << " dropped by the writer, "
+            << r.skipped_bytes << " bytes skipped\n";
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<std::string> a(argv + 1, argv + argc);
+  if (a.empty()) return usage();
+  const std::string cmd = a[0];
+  a.erase(a.begin());
+  if (cmd == "run") return run(a);
+  if (cmd == "csv") return csv(a);
+  return usage();
+}

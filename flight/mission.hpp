@@ -1,0 +1,60 @@
+#pragma once
+// The supervision layer H_S1 (Section 3.4): a timed mission automaton read
+// from a mission file (docs/flight.md), driven by the external events
+// StartMission and Fault. Before StartMission the vehicle is armed-but-idle
+// (Start); then each task runs for its duration, or, for Ascend/Descend, until
+// the coordination layer reports the height reached; the last task has no end.
+// Fault, at any moment, leads to Emergency, which nothing leaves.
+#include <string>
+#include <vector>
+
+#include "flight/coordination_layer.hpp"
+
+namespace hfc::flight {
+
+struct MissionTask {
+  CoordinationMode mode = CoordinationMode::Hover;
+  double duration_s = 0;  ///< 0: until done (Ascend/Descend) or for ever (the last task)
+  double height_m = 0;    ///< Ascend / Descend
+  double radius_m = 0;    ///< PathC: circle radius (0: the gain set's circle_radius)
+  bool has_offset = false;  ///< Formation: fly at offset_m from the leader instead of the gain set's desired_offset
+  Eigen::Vector3d offset_m = Eigen::Vector3d::Zero();  ///< ground frame (north, east, up)
+};
+
+struct Mission {
+  std::string name;
+  std::vector<MissionTask> tasks;
+};
+
+struct MissionLoad {
+  Mission mission;
+  std::string error;  ///< empty when sound; names the file and field otherwise
+};
+MissionLoad load_mission(const std::string& path);
+MissionLoad parse_mission(std::string_view text, const std::string& source);
+
+class SupervisionLayer {
+ public:
+  enum class Phase : std::uint8_t { Idle, Flying, Finished, Emergency };
+  /// Borrows the mission (it must outlive the layer).
+  explicit SupervisionLayer(const Mission& m) noexcept : m_(&m) {}
+
+  /// The external events; both take effect at the next step.
+  void start_mission() noexcept { start_requested_ = true; }
+  void fault() noexcept { fault_ = true; }
+
+  /// One tick: returns true and sets `next` when the coordination layer must enter a new mode.
+  bool step(double t, bool coordination_done, MissionTask& next) noexcept;
+
+  Phase phase() const noexcept { return phase_; }
+  int task() const noexcept { return task_; }  ///< index of the running task, -1 before the mission
+
+ private:
+  const Mission* m_;
+  Phase phase_ = Phase::Idle;
+  int task_ = -1;
+  double task_start_ = 0;
+  bool start_requested_ = false, fault_ = false;
+};
+
+}  // namespace hfc::flight

@@ -1,0 +1,438 @@
+#include "flight/sil_scenario.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "flight/json.hpp"
+#include "flight/telemetry_log.hpp"
+
+namespace hfc::flight {
+
+namespace {
+
+struct Reader {
+  std::string source, error;
+  bool fail(const std::string& at, const std::string& what) {
+    if (error.empty()) error = source + ": " + at + ": " + what;
+    return false;
+  }
+  bool number(const json::Value& o, const char* key, const std::string& at, double& out, bool required = true) {
+    const json::Value* v = o.find(key);
+    if (!v) return required ? fail(at + "/" + key, "missing") : true;
+    if (!v->is_number()) return fail(at + "/" + key, "expected a number");
+    out = v->as_double();
+    return true;
+  }
+  bool vec3(const json::Value& o, const char* key, const std::string& at, Eigen::Vector3d& out, bool required = true) {
+    const json::Value* v = o.find(key);
+    if (!v) return required ? fail(at + "/" + key, "missing") : true;
+    if (!v->is_array() || v->as_array().size() != 3) return fail(at + "/" + key, "expected [x, y, z]");
+    for (int i = 0; i < 3; ++i) {
+      if (!v->as_array()[static_cast<std::size_t>(i)].is_number()) return fail(at + "/" + key, "expected numbers");
+      out(i) = v->as_array()[static_cast<std::size_t>(i)].as_double();
+    }
+    return true;
+  }
+  bool keys(const json::Value& o, const std::string& at, std::initializer_list<const char*> allowed) {
+    if (!o.is_object()) return fail(at, "expected an object");
+    for (const auto& m : o.as_object()) {
+      bool ok = false;
+      for (const char* a : allowed) ok = ok || m.key == a;
+      if (!ok) return fail(at + "/" + m.key, "unknown field");
+    }
+    return true;
+  }
+};
+
+std::string dir_of(const std::string& f) { return f.find('/') == std::string::npos ? "." : f.substr(0, f.rfind('/')); }
+
+}  // namespace
+
+ScenarioLoad load_scenario(const std::string& path) {
+  ScenarioLoad r;
+  Reader rd{path, ""};
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return {{}, path + ": cannot open the file"};
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  const json::ParseResult p = json::parse(ss.str());
+  if (!p.value) return {{}, path + ": not valid JSON: " + p.error};
+  const json::Value& d = *p.value;
+  Scenario& s = r.scenario;
+  s.file = path;
+  if (!rd.keys(d, "", {"schema", "name", "description", "model", "duration_s", "control_rate_hz", "integration_step_s", "seed",
+                       "gps", "wind", "vehicles", "events", "thesis"}))
+    return {{}, rd.error};
+  const json::Value* schema = d.find("schema");
+  if (!schema || !schema->is_string() || schema->as_string() != "hfc.scenario/1") return {{}, path + ": /schema: expected \"hfc.scenario/1\""};
+  if (const auto* n = d.find("name"); n && n->is_string()) s.name = n->as_string();
+  if (const auto* n = d.find("description"); n && n->is_string()) s.description = n->as_string();
+  const json::Value* model = d.find("model");
+  if (!model || !model->is_string()) return {{}, path + ": /model: expected the SIL model file"};
+  s.model_file = dir_of(path) + "/" + model->as_string();
+  double seed = 1;
+  if (!rd.number(d, "duration_s", "", s.duration_s) || !rd.number(d, "control_rate_hz", "", s.control_rate_hz, false) ||
+      !rd.number(d, "integration_step_s", "", s.sil.integration_step_s, false) || !rd.number(d, "seed", "", seed, false))
+    return {{}, rd.error};
+  if (!(s.duration_s > 0) || !(s.control_rate_hz > 0) || !(s.sil.integration_step_s > 0) ||
+      s.sil.integration_step_s > 1 / s.control_rate_hz + 1e-12)
+    return {{}, path + ": duration_s, control_rate_hz must be positive and integration_step_s no longer than the control tick"};
+  s.sil.seed = static_cast<unsigned>(seed);
+  s.sil.sensor_period_s = 1 / s.control_rate_hz;
+  if (const json::Value* g = d.find("gps")) {
+    if (!rd.keys(*g, "/gps", {"own_sigma_m", "common_sigma_m", "correlation_s"}) || !rd.number(*g, "own_sigma_m", "/gps", s.sil.gps_sigma_m) ||
+        !rd.number(*g, "common_sigma_m", "/gps", s.gps_common_sigma_m) || !rd.number(*g, "correlation_s", "/gps", s.sil.gps_correlation_s))
+      return {{}, rd.error};
+  }
+  if (const json::Value* w = d.find("wind")) {
+    if (!rd.keys(*w, "/wind", {"steps", "turbulence_sigma_m_s", "turbulence_time_constant_s"}) ||
+        !rd.number(*w, "turbulence_sigma_m_s", "/wind", s.sil.turbulence_sigma_m_s, false) ||
+        !rd.number(*w, "turbulence_time_constant_s", "/wind", s.sil.turbulence_time_constant_s, false))
+      return {{}, rd.error};
+    if (const json::Value* st = w->find("steps")) {
+      if (!st->is_array()) return {{}, path + ": /wind/steps: expected an array"};
+      for (std::size_t i = 0; i < st->as_array().size(); ++i) {
+        WindStep ws;
+        const std::string at = "/wind/steps/" + std::to_string(i);
+        if (!rd.number(st->as_array()[i], "time_s", at, ws.time_s) || !rd.vec3(st->as_array()[i], "wind_m_s", at, ws.wind_m_s)) return {{}, rd.error};
+        s.sil.wind_steps.push_back(ws);
+      }
+    }
+  }
+  const json::Value* vs = d.find("vehicles");
+  if (!vs || !vs->is_array() || vs->as_array().empty()) return {{}, path + ": /vehicles: expected a non-empty array"};
+  for (std::size_t i = 0; i < vs->as_array().size(); ++i) {
+    const json::Value& v = vs->as_array()[i];
+    const std::string at = "/vehicles/" + std::to_string(i);
+    ScenarioVehicle sv;
+    if (!rd.keys(v, at, {"id", "mission", "virtual_fixed", "initial_position_m", "initial_psi_rad", "start_mission_s"})) return {{}, rd.error};
+    const json::Value* id = v.find("id");
+    if (!id || !id->is_string()) return {{}, path + ": " + at + "/id: missing"};
+    sv.id = id->as_string();
+    if (const json::Value* vf = v.find("virtual_fixed"); vf && vf->is_bool()) sv.virtual_fixed = vf->as_bool();
+    if (!rd.vec3(v, "initial_position_m", at, sv.initial_position) || !rd.number(v, "initial_psi_rad", at, sv.initial_psi, false) ||
+        !rd.number(v, "start_mission_s", at, sv.start_mission_s, false))
+      return {{}, rd.error};
+    if (!sv.virtual_fixed) {
+      const json::Value* m = v.find("mission");
+      if (!m || !m->is_string()) return {{}, path + ": " + at + "/mission: missing"};
+      sv.mission_file = dir_of(path) + "/" + m->as_string();
+      MissionLoad ml = load_mission(sv.mission_file);
+      if (!ml.error.empty()) return {{}, ml.error};
+      sv.mission = std::move(ml.mission);
+    }
+    s.vehicles.push_back(std::move(sv));
+  }
+  if (const json::Value* es = d.find("events")) {
+    if (!es->is_array()) return {{}, path + ": /events: expected an array"};
+    for (std::size_t i = 0; i < es->as_array().size(); ++i) {
+      const json::Value& e = es->as_array()[i];
+      const std::string at = "/events/" + std::to_string(i);
+      ScenarioEvent ev;
+      const json::Value *kind = e.find("event"), *veh = e.find("vehicle");
+      if (!rd.keys(e, at, {"time_s", "event", "vehicle"}) || !rd.number(e, "time_s", at, ev.time_s)) return {{}, rd.error};
+      if (!kind || !kind->is_string() || (kind->as_string() != "Fault" && kind->as_string() != "KillLink"))
+        return {{}, path + ": " + at + "/event: expected \"Fault\" or \"KillLink\""};
+      if (!veh || !veh->is_string()) return {{}, path + ": " + at + "/vehicle: missing"};
+      ev.kind = kind->as_string() == "Fault" ? ScenarioEvent::Kind::Fault : ScenarioEvent::Kind::KillLink;
+      ev.vehicle = veh->as_string();
+      s.events.push_back(ev);
+    }
+  }
+  if (const json::Value* t = d.find("thesis")) {
+    if (!rd.keys(*t, "/thesis", {"time_to_ring1_s", "source"}) || !rd.number(*t, "time_to_ring1_s", "/thesis", s.thesis_time_to_ring1_s, false))
+      return {{}, rd.error};
+  }
+  return r;
+}
+
+namespace {
+
+std::vector<TelemetryField> telemetry_fields() {
+  std::vector<TelemetryField> f = {{"t", "s"}, {"phase", "enum"}, {"task", "index"}, {"coordination_mode", "enum"},
+                                   {"regulation_mode", "enum"}, {"fault", "enum"}};
+  for (const char* n : {"x", "y", "z"}) f.push_back({std::string("est_") + n, "m"});
+  f.push_back({"est_psi", "rad"});
+  for (const char* n : {"V_zb", "omega_zb", "w_zf"}) f.push_back({std::string("est_") + n, n[0] == 'V' ? "m/s" : "rad/s"});
+  for (const char* n : {"V_xb", "V_yb", "omega_xb", "omega_yb", "phi", "theta", "a_s", "b_s"})
+    f.push_back({std::string("est_") + n, n[0] == 'V' ? "m/s" : n[0] == 'o' ? "rad/s" : "rad"});
+  for (const char* n : {"ref_0", "ref_1", "ref_2", "ref_3"}) f.push_back({n, "m|m/s|rad"});
+  for (const char* n : {"delta_col", "delta_pedal", "delta_roll", "delta_pitch"}) f.push_back({n, "rad"});
+  f.push_back({"saturated", "bool"});
+  for (const char* n : {"true_x", "true_y", "true_z"}) f.push_back({n, "m"});
+  f.push_back({"true_psi", "rad"});
+  f.push_back({"formation_active", "bool"});
+  for (const char* n : {"cell", "ring", "label", "supervisor_state"}) f.push_back({n, "index"});
+  for (const char* n : {"rel_x", "rel_y", "rel_z"}) f.push_back({n, "m"});
+  f.push_back({"distance", "m"});
+  f.push_back({"true_distance", "m"});
+  for (const char* n : {"v_cmd_x", "v_cmd_y", "v_cmd_z"}) f.push_back({n, "m/s"});
+  for (const char* n : {"detection", "alarm"}) f.push_back({n, "bool"});
+  f.push_back({"link", "enum"});
+  for (const char* n : {"leader_x", "leader_y", "leader_z"}) f.push_back({n, "m"});
+  return f;
+}
+
+struct Vehicle {
+  const ScenarioVehicle* spec;
+  std::optional<SilHelicopter> heli;
+  std::optional<VehicleStack> stack;
+  std::optional<TelemetryWriter> log;
+  VehicleRunSummary sum;
+  bool transmitting = true;
+  LeaderLink last_sent;
+  std::vector<double> tick_us;
+  CoordinationMode last_mode = CoordinationMode::Start;
+  bool reached = false;
+  double last_detection = -1;
+  Eigen::Vector3d offset = Eigen::Vector3d::Zero();
+  bool follower = false, spherical = false;
+  long after_ticks = 0, in_ring1_ticks = 0;
+};
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v[static_cast<std::size_t>(std::min<double>(v.size() - 1, std::floor(q * (v.size() - 1) + 0.5)))];
+}
+
+}  // namespace
+
+RunSummary run_scenario(const Scenario& s, const GainSet& g, const std::string& out_dir,
+                        const std::function<void(const std::string&)>& progress) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  const SilModelLoad model = load_sil_model(s.model_file);
+  if (!model.error.empty()) throw std::invalid_argument(model.error);
+  RunSummary out;
+  out.scenario = s.name;
+  out.gain_set_digest = g.digest;
+  out.duration_s = s.duration_s;
+  out.thesis_time_to_ring1_s = s.thesis_time_to_ring1_s;
+  const double dt = 1 / s.control_rate_hz;
+  const auto fields = telemetry_fields();
+  std::vector<Vehicle> vs(s.vehicles.size());
+  const Vehicle* leader = nullptr;
+  for (std::size_t i = 0; i < vs.size(); ++i) {
+    Vehicle& v = vs[i];
+    v.spec = &s.vehicles[i];
+    v.sum.id = v.spec->id;
+    if (v.spec->virtual_fixed) {
+      v.last_sent = {true, 0, v.spec->initial_position, Eigen::Vector3d::Zero()};
+    } else {
+      SilOptions o = s.sil;
+      o.initial_position = v.spec->initial_position;
+      o.initial_psi = v.spec->initial_psi;
+      o.seed = s.sil.seed * 1000003u + static_cast<unsigned>(i);
+      v.heli.emplace(model.model, o);
+      v.stack.emplace(g, v.spec->id, v.spec->mission, StackOptions{});
+      const VehicleGains& vg = v.stack->gains();
+      v.follower = vg.role == "follower";
+      if (vg.formation) v.offset = vg.formation->desired_offset_m, v.spherical = vg.formation->spherical;
+      for (const MissionTask& task : v.spec->mission.tasks)
+        if (task.has_offset) v.offset = task.offset_m;
+      v.sum.log_file = out_dir + "/" + v.spec->id + ".log";
+      std::string error;
+      auto log = TelemetryWriter::open(v.sum.log_file, fields, {}, error);
+      if (!log) throw std::invalid_argument(error);
+      v.log.emplace(std::move(*log));
+      v.tick_us.reserve(static_cast<std::size_t>(s.duration_s * s.control_rate_hz) + 2);
+    }
+    if (!leader && (v.spec->virtual_fixed || g.vehicle(v.spec->id)->role == "leader")) leader = &v;
+  }
+  // The GPS error common to receivers close together (Gauss-Markov, as each receiver's own part).
+  std::mt19937_64 common_rng(s.sil.seed ^ 0x9E3779B97F4A7C15ull);
+  std::normal_distribution<double> normal(0, 1);
+  Eigen::Vector3d common = s.gps_common_sigma_m * Eigen::Vector3d(normal(common_rng), normal(common_rng), normal(common_rng));
+  const double ca = std::exp(-dt / s.sil.gps_correlation_s), cb = s.gps_common_sigma_m * std::sqrt(1 - ca * ca);
+
+  const long ticks = static_cast<long>(std::floor(s.duration_s * s.control_rate_hz + 1e-9));
+  std::vector<double> row(fields.size());
+  int next_progress = 1;
+  for (long k = 0; k <= ticks; ++k) {
+    const double t = static_cast<double>(k) * dt;
+    for (int i = 0; i < 3; ++i) common(i) = ca * common(i) + cb * normal(common_rng);
+    for (const ScenarioEvent& e : s.events)
+      if (e.kind == ScenarioEvent::Kind::KillLink && t >= e.time_s)
+        for (auto& v : vs)
+          if (v.spec->id == e.vehicle) v.transmitting = false;
+    for (auto& v : vs) {
+      if (v.spec->virtual_fixed && v.transmitting) v.last_sent.time_s = t;  // a virtual leader always answers
+      if (!v.heli) continue;
+      v.heli->advance_to(t);
+      StateEstimate est = v.heli->measurement();
+      est.position += common;
+      TickInput in;
+      in.t = t;
+      in.estimate = est;
+      in.start_mission = std::abs(t - v.spec->start_mission_s) < 0.5 * dt;
+      in.last_ground_message_s = t;
+      for (const ScenarioEvent& e : s.events)
+        if (e.kind == ScenarioEvent::Kind::Fault && e.vehicle == v.spec->id && std::abs(t - e.time_s) < 0.5 * dt) in.fault = true;
+      if (leader && leader != &v) in.leader = leader->last_sent;
+      const auto c0 = std::chrono::steady_clock::now();
+      const TickOutput o = v.stack->tick(in);
+      const auto c1 = std::chrono::steady_clock::now();
+      v.heli->command(o.servo);
+      const double us = std::chrono::duration<double, std::micro>(c1 - c0).count();
+      v.tick_us.push_back(us);
+      if (us > dt * 1e6) ++v.sum.overruns;
+      if (v.transmitting) v.last_sent = {true, est.time_s, est.position, est.ground_velocity()};
+      // Judge the run (outside the tick).
+      const StateEstimate& tr = v.heli->truth();
+      const FlightEnvelope& env = v.stack->gains().envelope;
+      const bool violated = !(tr.position.z() > env.altitude_min_m) || std::abs(tr.x2(0)) >= env.velocity_max_m_s ||
+                            std::abs(tr.x2(1)) >= env.velocity_max_m_s || std::abs(tr.x1(0)) >= env.velocity_max_m_s ||
+                            std::abs(tr.x1(1)) >= env.yaw_rate_max_rad_s || tr.x2.segment<4>(4).cwiseAbs().maxCoeff() >= env.angle_max_rad;
+      v.sum.invariant_violation_ticks += violated;
+      v.sum.peak_servo_rad = std::max(v.sum.peak_servo_rad, o.servo.peak());
+      v.sum.saturated_ticks += o.servo.saturated;
+      if (k == 0 || o.coordination != v.last_mode) v.sum.mode_timeline.emplace_back(t, to_string(o.coordination)), v.last_mode = o.coordination;
+      if (o.fault != FaultCause::None && v.sum.fault_time_s < 0) v.sum.fault_time_s = t, v.sum.fault_cause = to_string(o.fault);
+      if (o.coordination == CoordinationMode::Emergency && v.sum.emergency_time_s < 0) v.sum.emergency_time_s = t;
+      if (o.regulation.mode == RegulationMode::PositionControl && !v.sum.mode_timeline.empty() && t - v.sum.mode_timeline.back().first >= 5)
+      {
+        const double e = (o.regulation.reference.head<2>() - est.position.head<2>()).norm();
+        const std::string mode = to_string(o.coordination);
+        auto it = std::find_if(v.sum.worst_tracking_error_m.begin(), v.sum.worst_tracking_error_m.end(), [&](const auto& p) { return p.first == mode; });
+        if (it == v.sum.worst_tracking_error_m.end()) v.sum.worst_tracking_error_m.emplace_back(mode, e);
+        else it->second = std::max(it->second, e);
+      }
+      double true_distance = -1;
+      if (o.formation_active && leader) {
+        const LeaderLink& l = leader->last_sent;
+        const Eigen::Vector3d leader_true = leader->heli ? leader->heli->truth().position : l.position;
+        Eigen::Vector3d rel = tr.position - (leader_true + v.offset);
+        if (!v.spherical) rel.z() = 0;
+        true_distance = rel.norm();
+        const auto& f = o.formation;
+        if (f.detection) {
+          ++v.sum.detections;
+          if (v.last_detection >= 0) {
+            const double gap = t - v.last_detection;
+            v.sum.min_detection_spacing_s = v.sum.min_detection_spacing_s < 0 ? gap : std::min(v.sum.min_detection_spacing_s, gap);
+          }
+          v.last_detection = t;
+          const double delay = f.last_command_s - f.last_crossing_s;
+          if (f.last_command_s >= f.last_crossing_s)
+            v.sum.min_command_delay_after_crossing_s =
+                v.sum.min_command_delay_after_crossing_s < 0 ? delay : std::min(v.sum.min_command_delay_after_crossing_s, delay);
+          v.sum.region_timeline.emplace_back(t, "cell " + std::to_string(f.cell) + " ring " + std::to_string(f.ring));
+        }
+        v.sum.alarms += f.alarm;
+        v.sum.resynchronisations = f.resynchronisations;
+        if (f.ring == 1 && f.cell >= 0 && !v.reached) v.reached = true, v.sum.time_to_ring1_s = t - v.sum.mode_timeline.back().first;
+        if (v.reached) {
+          v.sum.worst_distance_after_ring1_m = std::max(v.sum.worst_distance_after_ring1_m, f.distance);
+          v.sum.worst_true_distance_after_ring1_m = std::max(v.sum.worst_true_distance_after_ring1_m, true_distance);
+          v.sum.left_ring1_after_reaching = v.sum.left_ring1_after_reaching || f.ring != 1;
+          v.sum.max_ring_after_ring1 = std::max(v.sum.max_ring_after_ring1, f.ring);
+          ++v.after_ticks;
+          v.in_ring1_ticks += f.ring == 1;
+        }
+        v.sum.final_distance_m = f.distance;
+        v.sum.final_true_distance_m = true_distance;
+      }
+      // The telemetry record.
+      std::size_t q = 0;
+      auto put = [&](double x) { row[q++] = x; };
+      put(t), put(static_cast<double>(o.phase)), put(o.task), put(static_cast<double>(o.coordination)),
+          put(static_cast<double>(o.regulation.mode)), put(static_cast<double>(o.fault));
+      for (int i = 0; i < 3; ++i) put(est.position(i));
+      put(est.psi);
+      for (int i = 0; i < 3; ++i) put(est.x1(i));
+      for (int i = 0; i < 8; ++i) put(est.x2(i));
+      for (int i = 0; i < 4; ++i) put(o.regulation.reference(i));
+      put(o.servo.u1(0)), put(o.servo.u1(1)), put(o.servo.u2(0)), put(o.servo.u2(1)), put(o.servo.saturated);
+      for (int i = 0; i < 3; ++i) put(tr.position(i));
+      put(tr.psi);
+      const auto& f = o.formation;
+      put(o.formation_active), put(f.cell), put(f.ring), put(f.label), put(f.supervisor_state);
+      for (int i = 0; i < 3; ++i) put(f.relative(i));
+      put(f.distance), put(true_distance);
+      for (int i = 0; i < 3; ++i) put(f.velocity(i));
+      put(f.detection), put(f.alarm), put(static_cast<double>(f.link));
+      const Eigen::Vector3d lp = leader && leader != &v ? leader->last_sent.position : Eigen::Vector3d::Zero();
+      for (int i = 0; i < 3; ++i) put(lp(i));
+      v.log->record(row);
+      if (k % 25 == 0) v.log->flush(t);
+      v.sum.final_phase = o.phase == SupervisionLayer::Phase::Idle       ? "Idle"
+                          : o.phase == SupervisionLayer::Phase::Flying   ? "Flying"
+                          : o.phase == SupervisionLayer::Phase::Finished ? "Finished"
+                                                                         : "Emergency";
+    }
+    if (progress && k * 10 >= next_progress * ticks) {
+      progress(s.name + ": " + std::to_string(next_progress * 10) + " % (" + std::to_string(static_cast<int>(t)) + " s simulated)");
+      ++next_progress;
+    }
+  }
+  for (auto& v : vs) {
+    if (!v.heli) continue;
+    v.log->flush(1e300);
+    if (v.after_ticks > 0) v.sum.ring1_time_fraction = static_cast<double>(v.in_ring1_ticks) / static_cast<double>(v.after_ticks);
+    v.sum.ticks = static_cast<long>(v.tick_us.size());
+    v.sum.tick_p50_us = percentile(v.tick_us, 0.5);
+    v.sum.tick_p99_us = percentile(v.tick_us, 0.99);
+    v.sum.tick_max_us = v.tick_us.empty() ? 0 : *std::max_element(v.tick_us.begin(), v.tick_us.end());
+    out.vehicles.push_back(v.sum);
+  }
+  out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  return out;
+}
+
+namespace {
+
+std::string num(double x) {
+  if (!std::isfinite(x)) return "null";
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, x);
+  return std::string(buf, r.ptr);
+}
+std::string str(const std::string& s) {
+  json::Value v(s);
+  return json::canonical(v);
+}
+
+}  // namespace
+
+std::string RunSummary::json() const {
+  std::string o = "{\n  \"schema\": \"hfc.run_summary/1\",\n  \"scenario\": " + str(scenario) + ",\n  \"gain_set_digest\": " + str(gain_set_digest) +
+                  ",\n  \"duration_s\": " + num(duration_s) + ",\n  \"wall_s\": " + num(wall_s) + ",\n  \"vehicles\": [";
+  for (std::size_t i = 0; i < vehicles.size(); ++i) {
+    const VehicleRunSummary& v = vehicles[i];
+    o += std::string(i ? "," : "") + "\n    {\n      \"id\": " + str(v.id) + ",\n      \"log\": " + str(v.log_file) + ",\n      \"mode_timeline\": [";
+    for (std::size_t k = 0; k < v.mode_timeline.size(); ++k)
+      o += std::string(k ? ", " : "") + "{\"t_s\": " + num(v.mode_timeline[k].first) + ", \"mode\": " + str(v.mode_timeline[k].second) + "}";
+    o += "],\n      \"final_phase\": " + str(v.final_phase) + ",\n      \"fault\": " +
+         (v.fault_time_s < 0 ? std::string("null") : "{\"t_s\": " + num(v.fault_time_s) + ", \"cause\": " + str(v.fault_cause) + "}") +
+         ",\n      \"emergency_t_s\": " + (v.emergency_time_s < 0 ? std::string("null") : num(v.emergency_time_s)) +
+         ",\n      \"peak_servo_rad\": " + num(v.peak_servo_rad) + ",\n      \"saturated_ticks\": " + std::to_string(v.saturated_ticks) +
+         ",\n      \"invariant_violation_ticks\": " + std::to_string(v.invariant_violation_ticks) +
+         ",\n      \"worst_tracking_error_m\": {";
+    for (std::size_t k = 0; k < v.worst_tracking_error_m.size(); ++k)
+      o += std::string(k ? ", " : "") + str(v.worst_tracking_error_m[k].first) + ": " + num(v.worst_tracking_error_m[k].second);
+    o += "}";
+    if (v.detections > 0 || v.time_to_ring1_s >= 0 || v.final_distance_m >= 0) {
+      o += ",\n      \"formation\": {\"time_to_ring1_s\": " + (v.time_to_ring1_s < 0 ? std::string("null") : num(v.time_to_ring1_s)) +
+           ", \"final_distance_m\": " + num(v.final_distance_m) + ", \"final_true_distance_m\": " + num(v.final_true_distance_m) +
+           ", \"worst_distance_after_ring1_m\": " + num(v.worst_distance_after_ring1_m) +
+           ", \"worst_true_distance_after_ring1_m\": " + num(v.worst_true_distance_after_ring1_m) +
+           ", \"left_ring1_after_reaching\": " + (v.left_ring1_after_reaching ? "true" : "false") +
+           ", \"max_ring_after_ring1\": " + std::to_string(v.max_ring_after_ring1) + ", \"ring1_time_fraction\": " + num(v.ring1_time_fraction) +
+           ", \"thesis_time_to_ring1_s\": " + (thesis_time_to_ring1_s < 0 ? std::string("null") : num(thesis_time_to_ring1_s)) +
+           ", \"resynchronisations\": " + std::to_string(v.resynchronisations) +
+           ", \"detections\": " + std::to_string(v.detections) + ", \"alarms\": " + std::to_string(v.alarms) +
+           ", \"min_command_delay_after_crossing_s\": " + num(v.min_command_delay_after_crossing_s) +
+           ", \"min_detection_spacing_s\": " + num(v.min_detection_spacing_s) + "}";
+    }
+    o += ",\n      \"ticks\": {\"count\": " + std::to_string(v.ticks) + ", \"p50_us\": " + num(v.tick_p50_us) + ", \"p99_us\": " +
+         num(v.tick_p99_us) + ", \"max_us\": " + num(v.tick_max_us) + ", \"overruns\": " + std::to_string(v.overruns) + "}\n    }";
+  }
+  return o + "\n  ]\n}\n";
+}
+
+}  // namespace hfc::flight

@@ -1,0 +1,86 @@
+#pragma once
+// Scenarios flown against software-in-the-loop helicopters, in one process:
+// every vehicle's stack ticks at the control rate in simulated time (as fast
+// as the CPU allows), each against its own SilHelicopter; the leader's state
+// reaches the follower as a link message each tick. Scenario file format:
+// docs/flight.md (hfc.scenario/1). Each run writes one telemetry log per
+// vehicle and a summary JSON.
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "flight/gain_set.hpp"
+#include "flight/mission.hpp"
+#include "flight/sil_helicopter.hpp"
+#include "flight/vehicle_stack.hpp"
+
+namespace hfc::flight {
+
+struct ScenarioVehicle {
+  std::string id, mission_file;
+  Mission mission;
+  bool virtual_fixed = false;  ///< a virtual leader standing still at its initial position (Section 5.4, test 1)
+  Eigen::Vector3d initial_position = Eigen::Vector3d::Zero();
+  double initial_psi = 0;
+  double start_mission_s = 0;  ///< when the ground station sends StartMission
+};
+
+struct ScenarioEvent {
+  enum class Kind { Fault, KillLink } kind = Kind::Fault;
+  double time_s = 0;
+  std::string vehicle;  ///< Fault: who receives it; KillLink: whose transmissions stop
+};
+
+struct Scenario {
+  std::string file, name, description, model_file;
+  double duration_s = 0, control_rate_hz = 50;
+  SilOptions sil;                      ///< gps_sigma_m is each receiver's own error here
+  double gps_common_sigma_m = 0;       ///< the error shared by receivers close together
+  std::vector<ScenarioVehicle> vehicles;
+  std::vector<ScenarioEvent> events;
+  double thesis_time_to_ring1_s = -1;  ///< for the summary's comparison, where the thesis states it
+};
+
+struct ScenarioLoad {
+  Scenario scenario;
+  std::string error;
+};
+ScenarioLoad load_scenario(const std::string& path);
+
+struct VehicleRunSummary {
+  std::string id, log_file;
+  std::vector<std::pair<double, std::string>> mode_timeline;
+  std::string final_phase, fault_cause;
+  double fault_time_s = -1, emergency_time_s = -1;
+  double peak_servo_rad = 0;
+  long saturated_ticks = 0, invariant_violation_ticks = 0;
+  /// Per pc mode, from 5 s after each entry: the largest horizontal |reference - estimate|, m.
+  std::vector<std::pair<std::string, double>> worst_tracking_error_m;
+  // followers
+  double time_to_ring1_s = -1, final_distance_m = -1, final_true_distance_m = -1;
+  double worst_distance_after_ring1_m = -1, worst_true_distance_after_ring1_m = -1;
+  bool left_ring1_after_reaching = false;
+  int max_ring_after_ring1 = 0;          ///< the outermost ring the estimate reached after first reaching ring 1
+  double ring1_time_fraction = -1;       ///< of the time after first reaching ring 1
+  int detections = 0, alarms = 0, resynchronisations = 0;
+  double min_command_delay_after_crossing_s = -1, min_detection_spacing_s = -1;
+  std::vector<std::pair<double, std::string>> region_timeline;  ///< (t, "R(i,j)") at each confirmed crossing
+  // tick timing (wall clock, not in the log: the log is bit-identical between runs)
+  double tick_p50_us = 0, tick_p99_us = 0, tick_max_us = 0;
+  long ticks = 0, overruns = 0;
+};
+
+struct RunSummary {
+  std::string scenario, gain_set_digest;
+  double duration_s = 0, wall_s = 0;
+  double thesis_time_to_ring1_s = -1;  ///< the scenario's thesis figure, if it states one
+  std::vector<VehicleRunSummary> vehicles;
+  std::string json() const;  ///< documented in docs/flight.md
+};
+
+/// Flies the scenario; logs go to out_dir/<vehicle>.log. `progress` gets a line per 10 % of the run.
+RunSummary run_scenario(const Scenario& s, const GainSet& g, const std::string& out_dir,
+                        const std::function<void(const std::string&)>& progress = {});
+
+}  // namespace hfc::flight

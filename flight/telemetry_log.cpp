@@ -1,0 +1,226 @@
+#include "flight/telemetry_log.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <array>
+#include <charconv>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+#include "flight/json.hpp"
+
+namespace hfc::flight {
+namespace {
+
+constexpr char kMagic[8] = {'H', 'F', 'C', 'L', 'O', 'G', '1', '\n'};
+constexpr unsigned char kSync[16] = {0xFF, 'H', 'F', 'C', '-', 'S', 'Y', 'N', 'C', '-', 'M', 'A', 'R', 'K', 0xFF, 0x00};
+constexpr std::uint8_t kSample = 1, kDropout = 2, kSyncRecord = 3;
+constexpr std::size_t kRecordHead = 12, kRecordTail = 4;
+
+constexpr std::array<std::uint32_t, 256> crc_table() {
+  std::array<std::uint32_t, 256> t{};
+  for (std::uint32_t i = 0; i < 256; ++i) {
+    std::uint32_t c = i;
+    for (int k = 0; k < 8; ++k) c = (c & 1) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
+    t[i] = c;
+  }
+  return t;
+}
+constexpr auto kCrc = crc_table();
+
+bool write_all(int fd, const unsigned char* p, std::size_t n) {
+  while (n > 0) {
+    const ssize_t w = ::write(fd, p, n);
+    if (w <= 0) return false;
+    p += w;
+    n -= static_cast<std::size_t>(w);
+  }
+  return true;
+}
+
+template <class T>
+void put(std::vector<unsigned char>& out, T v) {
+  unsigned char b[sizeof(T)];
+  std::memcpy(b, &v, sizeof(T));
+  out.insert(out.end(), b, b + sizeof(T));
+}
+
+}  // namespace
+
+std::uint32_t crc32(const void* data, std::size_t n, std::uint32_t crc) noexcept {
+  const auto* p = static_cast<const unsigned char*>(data);
+  crc = ~crc;
+  for (std::size_t i = 0; i < n; ++i) crc = kCrc[(crc ^ p[i]) & 0xFF] ^ (crc >> 8);
+  return ~crc;
+}
+
+std::optional<TelemetryWriter> TelemetryWriter::open(const std::string& path, const std::vector<TelemetryField>& fields,
+                                                     const TelemetryOptions& o, std::string& error) {
+  if (fields.empty() || fields.size() * 8 > 65535) {
+    error = path + ": a log needs 1 to 8191 fields";
+    return std::nullopt;
+  }
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_APPEND | O_CLOEXEC, 0644);
+  if (fd < 0) {
+    error = path + ": cannot create the log: " + std::strerror(errno);
+    return std::nullopt;
+  }
+  std::string header = "{\"schema\":\"hfc.telemetry/1\",\"sync_every\":" + std::to_string(o.sync_every) + ",\"fields\":[";
+  for (std::size_t i = 0; i < fields.size(); ++i)
+    header += std::string(i ? "," : "") + "{\"name\":\"" + fields[i].name + "\",\"type\":\"float64\",\"unit\":\"" + fields[i].unit + "\"}";
+  header += "]}";
+  std::vector<unsigned char> h(kMagic, kMagic + 8);
+  put(h, static_cast<std::uint32_t>(header.size()));
+  h.insert(h.end(), header.begin(), header.end());
+  put(h, crc32(header.data(), header.size()));
+  if (!write_all(fd, h.data(), h.size()) || ::fdatasync(fd) != 0) {
+    error = path + ": cannot write the log header: " + std::strerror(errno);
+    ::close(fd);
+    return std::nullopt;
+  }
+  return TelemetryWriter(fd, fields.size(), o);
+}
+
+TelemetryWriter::TelemetryWriter(int fd, std::size_t fields, const TelemetryOptions& o)
+    : fd_(fd), fields_(fields), o_(o), ring_(o.ring_samples * fields) {
+  out_.reserve((kRecordHead + fields * 8 + kRecordTail) * 64);
+}
+
+TelemetryWriter::TelemetryWriter(TelemetryWriter&& w) noexcept
+    : fd_(w.fd_), fields_(w.fields_), o_(w.o_), ring_(std::move(w.ring_)), head_(w.head_), count_(w.count_), seq_(w.seq_),
+      pending_drops_(w.pending_drops_), dropped_total_(w.dropped_total_), since_sync_(w.since_sync_),
+      last_sync_(w.last_sync_), out_(std::move(w.out_)) {
+  w.fd_ = -1;
+}
+
+TelemetryWriter::~TelemetryWriter() {
+  if (fd_ < 0) return;
+  flush(1e300);
+  ::close(fd_);
+}
+
+void TelemetryWriter::record(std::span<const double> v) noexcept {
+  if (count_ == o_.ring_samples || v.size() != fields_) {
+    ++pending_drops_;
+    ++dropped_total_;
+    return;
+  }
+  const std::size_t slot = (head_ + count_) % o_.ring_samples;
+  std::memcpy(&ring_[slot * fields_], v.data(), fields_ * sizeof(double));
+  ++count_;
+}
+
+void TelemetryWriter::append_record(std::uint8_t kind, const void* payload, std::uint16_t bytes) {
+  if (kind != kSyncRecord && ++since_sync_ >= o_.sync_every) {
+    since_sync_ = 0;
+    append_record(kSyncRecord, kSync, sizeof kSync);
+  }
+  const std::size_t start = out_.size();
+  out_.push_back(kind);
+  out_.push_back(0);
+  put(out_, bytes);
+  put(out_, seq_++);
+  const auto* p = static_cast<const unsigned char*>(payload);
+  out_.insert(out_.end(), p, p + bytes);
+  put(out_, crc32(out_.data() + start, out_.size() - start));
+}
+
+bool TelemetryWriter::flush(double now) {
+  out_.clear();
+  if (pending_drops_ > 0) {
+    append_record(kDropout, &pending_drops_, sizeof pending_drops_);
+    pending_drops_ = 0;
+  }
+  for (; count_ > 0; --count_, head_ = (head_ + 1) % o_.ring_samples)
+    append_record(kSample, &ring_[head_ * fields_], static_cast<std::uint16_t>(fields_ * sizeof(double)));
+  bool ok = write_all(fd_, out_.data(), out_.size());
+  if (now - last_sync_ >= o_.sync_period_s) {
+    ok = ::fdatasync(fd_) == 0 && ok;
+    last_sync_ = now;
+  }
+  return ok;
+}
+
+TelemetryRead read_telemetry(const std::string& path) {
+  TelemetryRead r;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return r.error = path + ": cannot open the log", r;
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  const std::string d = ss.str();
+  const auto* b = reinterpret_cast<const unsigned char*>(d.data());
+  if (d.size() < 16 || std::memcmp(b, kMagic, 8) != 0) return r.error = path + ": not an hfc telemetry log", r;
+  std::uint32_t hl = 0;
+  std::memcpy(&hl, b + 8, 4);
+  if (12 + static_cast<std::size_t>(hl) + 4 > d.size()) return r.error = path + ": truncated header", r;
+  std::uint32_t hc = 0;
+  std::memcpy(&hc, b + 12 + hl, 4);
+  if (crc32(b + 12, hl) != hc) return r.error = path + ": header CRC mismatch", r;
+  const json::ParseResult h = json::parse(std::string_view(d.data() + 12, hl));
+  const json::Value* fields = h.value ? h.value->find("fields") : nullptr;
+  if (!fields || !fields->is_array()) return r.error = path + ": malformed header", r;
+  for (const auto& f : fields->as_array()) {
+    const json::Value *n = f.find("name"), *u = f.find("unit");
+    if (!n || !u || !n->is_string() || !u->is_string()) return r.error = path + ": malformed field in the header", r;
+    r.fields.push_back({n->as_string(), u->as_string()});
+  }
+  const std::size_t N = r.fields.size();
+  std::size_t p = 12 + hl + 4;
+  auto resync = [&](std::size_t from) {  // the next sync marker, or the end
+    for (std::size_t q = from; q + sizeof kSync <= d.size(); ++q)
+      if (std::memcmp(b + q, kSync, sizeof kSync) == 0) return q >= kRecordHead ? q - kRecordHead : q;
+    return d.size();
+  };
+  while (p + kRecordHead + kRecordTail <= d.size()) {
+    const std::uint8_t kind = b[p];
+    std::uint16_t bytes = 0;
+    std::memcpy(&bytes, b + p + 2, 2);
+    const std::size_t end = p + kRecordHead + bytes + kRecordTail;
+    std::uint32_t crc = 0;
+    const bool fits = end <= d.size();
+    if (fits) std::memcpy(&crc, b + end - 4, 4);
+    const bool good = fits && b[p + 1] == 0 && crc32(b + p, end - 4 - p) == crc &&
+                      ((kind == kSample && bytes == N * 8) || (kind == kDropout && bytes == 8) || (kind == kSyncRecord && bytes == sizeof kSync));
+    if (!good) {
+      const std::size_t next = resync(p + 1);
+      r.skipped_bytes += next - p;
+      p = next;
+      continue;
+    }
+    std::uint64_t seq = 0;
+    std::memcpy(&seq, b + p + 4, 8);
+    if (kind == kSample) {
+      std::vector<double> row(N);
+      std::memcpy(row.data(), b + p + kRecordHead, N * 8);
+      r.samples.push_back(std::move(row));
+      r.sample_sequence.push_back(seq);
+    } else if (kind == kDropout) {
+      std::uint64_t lost = 0;
+      std::memcpy(&lost, b + p + kRecordHead, 8);
+      r.dropped_samples += lost;
+    }
+    p = end;
+  }
+  r.skipped_bytes += d.size() - std::min(p, d.size());
+  return r;
+}
+
+std::string telemetry_csv(const TelemetryRead& r) {
+  std::string out;
+  for (std::size_t i = 0; i < r.fields.size(); ++i) out += (i ? "," : "") + r.fields[i].name + " [" + r.fields[i].unit + "]";
+  out += "\n";
+  char buf[32];
+  for (const auto& row : r.samples) {
+    for (std::size_t i = 0; i < row.size(); ++i) {
+      if (i) out += ',';
+      const auto res = std::to_chars(buf, buf + sizeof buf, row[i]);
+      out.append(buf, res.ptr);
+    }
+    out += "\n";
+  }
+  return out;
+}
+
+}  // namespace hfc::flight

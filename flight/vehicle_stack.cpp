@@ -1,0 +1,79 @@
+#include "flight/vehicle_stack.hpp"
+
+#include <stdexcept>
+
+namespace hfc::flight {
+
+namespace {
+const VehicleGains& vehicle_of(const GainSet& g, const std::string& id) {
+  const VehicleGains* v = g.vehicle(id);
+  if (!v) throw std::invalid_argument("the gain set has no vehicle \"" + id + "\"");
+  return *v;
+}
+}  // namespace
+
+std::vector<HybridSignature> VehicleStack::signatures(bool follower) {
+  std::vector<HybridSignature> h = {
+      {"H_S1", {"Idle", "Task_k", "Finished", "Emergency_s"}, {"clock_s"}, {"StartMission", "Fault", "V_P1", "done_P1"}, {"cmd_task"}},
+      {"H_P1",
+       {"Start_p", "PathZ_p", "PathC_p", "Ascend_p", "Hover_p", "Vel_p", "Descend_p", "Emergency_p", "Formation_p"},
+       {"x_r", "y_r", "z_r", "psi_r"},
+       {"cmd_task", "x_out", "V_rel_follower"},
+       {"cmd_V", "cmd_P", "r", "V_P1", "done_P1"}},
+      {"H_R", {"start", "vc", "pc"}, {"x_in", "x_out_state"}, {"cmd_V", "cmd_P", "r", "x_in_measured", "x_out_measured"}, {"u", "x_out", "V_R"}},
+  };
+  if (follower)
+    h.push_back({"H_F", {"detecting", "confirming"}, {"candidate_clock_s", "smoothing_clock_s"},
+                 {"x_out", "leader_state", "supervisor_table"}, {"V_rel_follower", "d_hat", "C"}});
+  else
+    h[1].inputs.pop_back();  // a leader has no formation velocity to follow
+  return h;
+}
+
+std::vector<std::string> VehicleStack::external_inputs() {
+  return {"StartMission", "Fault", "x_in_measured", "x_out_measured", "leader_state", "supervisor_table"};
+}
+
+VehicleStack::VehicleStack(const GainSet& gains, const std::string& id, const Mission& mission, const StackOptions& o)
+    : v_(&vehicle_of(gains, id)), supervision_(mission), coordination_(v_->coordination), regulation_(*v_),
+      monitor_(v_->envelope, o.monitor) {
+  bool needs_formation = false;
+  for (const MissionTask& t : mission.tasks) needs_formation = needs_formation || t.mode == CoordinationMode::FormationVel;
+  if (needs_formation && !v_->formation)
+    throw std::invalid_argument("vehicle \"" + id + "\": its mission has a Formation task but its gain set has no formation");
+  if (v_->formation) formation_.emplace(*v_->formation, o.formation);
+  const std::string bad = composability_violations(signatures(formation_.has_value()), external_inputs());
+  if (!bad.empty()) throw std::invalid_argument("the layers are not composable (Definition 1):\n" + bad);
+}
+
+TickOutput VehicleStack::tick(const TickInput& in) noexcept {
+  TickOutput out;
+  if (in.start_mission) supervision_.start_mission();
+  FaultCause cause = in.fault ? FaultCause::External : monitor_.check(in.estimate, in.t, in.last_ground_message_s);
+  // The formation layer runs while its task does (it needs the leader's state).
+  Eigen::Vector3d formation_velocity = Eigen::Vector3d::Zero();
+  if (formation_ && coordination_.mode() == CoordinationMode::FormationVel) {
+    out.formation = formation_->step(in.t, in.estimate, in.leader);
+    out.formation_active = true;
+    formation_velocity = out.formation.velocity;
+    if (cause == FaultCause::None && (out.formation.link == LinkState::Lost || out.formation.link == LinkState::NeverHeard))
+      cause = FaultCause::LeaderLinkLost;
+  }
+  if (cause != FaultCause::None && fault_ == FaultCause::None) fault_ = cause;
+  if (fault_ != FaultCause::None) supervision_.fault();
+  MissionTask next;
+  if (supervision_.step(in.t, coordination_.done(), next)) {
+    coordination_.enter(next.mode, in.estimate, next.height_m, next.radius_m);
+    if (formation_ && next.mode == CoordinationMode::FormationVel)
+      formation_->set_offset(next.has_offset ? next.offset_m : v_->formation->desired_offset_m);
+  }
+  out.regulation = coordination_.step(in.estimate, in.t, formation_velocity);
+  out.servo = regulation_.step(in.estimate, out.regulation);
+  out.coordination = coordination_.mode();
+  out.phase = supervision_.phase();
+  out.task = supervision_.task();
+  out.fault = fault_;
+  return out;
+}
+
+}  // namespace hfc::flight

@@ -1,0 +1,68 @@
+#pragma once
+// One vehicle's onboard stack: supervision H_S1, coordination H_P1,
+// regulation H_R and, for a follower, the formation interface layer H_F,
+// composed per Definitions 1-2 (composability is checked when the stack is
+// built), with the envelope monitor raising Fault. tick() is the control tick:
+// noexcept, no allocation, bounded work, deterministic for the same inputs.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "flight/coordination_layer.hpp"
+#include "flight/envelope_monitor.hpp"
+#include "flight/formation_interface.hpp"
+#include "flight/gain_set.hpp"
+#include "flight/hybrid_automaton.hpp"
+#include "flight/mission.hpp"
+#include "flight/regulation_layer.hpp"
+
+namespace hfc::flight {
+
+struct StackOptions {
+  MonitorOptions monitor;
+  FormationOptions formation;
+};
+
+struct TickInput {
+  double t = 0;
+  StateEstimate estimate;
+  bool start_mission = false, fault = false;  ///< ground-station events received since the last tick
+  double last_ground_message_s = 0;
+  LeaderLink leader;                          ///< followers
+};
+
+struct TickOutput {
+  ServoCommand servo;
+  RegulationCommand regulation;
+  CoordinationMode coordination = CoordinationMode::Start;
+  SupervisionLayer::Phase phase = SupervisionLayer::Phase::Idle;
+  int task = -1;
+  FaultCause fault = FaultCause::None;  ///< the latched first fault
+  bool formation_active = false;
+  FormationInterface::Output formation;
+};
+
+class VehicleStack {
+ public:
+  /// Throws std::invalid_argument naming the problem (no such vehicle in the
+  /// set, a follower's mission without a formation, layers not composable).
+  VehicleStack(const GainSet& gains, const std::string& vehicle_id, const Mission& mission, const StackOptions& o);
+
+  TickOutput tick(const TickInput& in) noexcept;
+
+  /// The layers' hybrid I/O signatures (Section 3.2-3.4, 5.2) as this stack composes them.
+  static std::vector<HybridSignature> signatures(bool follower);
+  static std::vector<std::string> external_inputs();
+  const VehicleGains& gains() const { return *v_; }
+
+ private:
+  const VehicleGains* v_;
+  SupervisionLayer supervision_;
+  CoordinationLayer coordination_;
+  RegulationLayer regulation_;
+  EnvelopeMonitor monitor_;
+  std::optional<FormationInterface> formation_;
+  FaultCause fault_ = FaultCause::None;
+};
+
+}  // namespace hfc::flight
