@@ -168,27 +168,38 @@ TelemetryRead read_telemetry(const std::string& path) {
   }
   const std::size_t N = r.fields.size();
   std::size_t p = 12 + hl + 4;
-  auto resync = [&](std::size_t from) {  // the next sync marker, or the end
-    for (std::size_t q = from; q + sizeof kSync <= d.size(); ++q)
-      if (std::memcmp(b + q, kSync, sizeof kSync) == 0) return q >= kRecordHead ? q - kRecordHead : q;
+  // The start of the next sync record after `bad` (a record that failed its checks), or the end.
+  auto resync = [&](std::size_t bad) {
+    for (std::size_t q = bad + kRecordHead + 1; q + sizeof kSync <= d.size(); ++q)
+      if (std::memcmp(b + q, kSync, sizeof kSync) == 0) return q - kRecordHead;
     return d.size();
   };
-  while (p + kRecordHead + kRecordTail <= d.size()) {
-    const std::uint8_t kind = b[p];
+  // A record at q that passes every check (kind, length, CRC); its end, or 0.
+  auto valid_at = [&](std::size_t q) -> std::size_t {
+    if (q + kRecordHead + kRecordTail > d.size()) return 0;
+    const std::uint8_t kind = b[q];
     std::uint16_t bytes = 0;
-    std::memcpy(&bytes, b + p + 2, 2);
-    const std::size_t end = p + kRecordHead + bytes + kRecordTail;
+    std::memcpy(&bytes, b + q + 2, 2);
+    const std::size_t end = q + kRecordHead + bytes + kRecordTail;
+    if (end > d.size() || b[q + 1] != 0) return 0;
+    if (!((kind == kSample && bytes == N * 8) || (kind == kDropout && bytes == 8) || (kind == kSyncRecord && bytes == sizeof kSync))) return 0;
     std::uint32_t crc = 0;
-    const bool fits = end <= d.size();
-    if (fits) std::memcpy(&crc, b + end - 4, 4);
-    const bool good = fits && b[p + 1] == 0 && crc32(b + p, end - 4 - p) == crc &&
-                      ((kind == kSample && bytes == N * 8) || (kind == kDropout && bytes == 8) || (kind == kSyncRecord && bytes == sizeof kSync));
-    if (!good) {
-      const std::size_t next = resync(p + 1);
-      r.skipped_bytes += next - p;
-      p = next;
+    std::memcpy(&crc, b + end - 4, 4);
+    return crc32(b + q, end - 4 - q) == crc ? end : 0;
+  };
+  while (p + kRecordHead + kRecordTail <= d.size()) {
+    const std::size_t end = valid_at(p);
+    if (end == 0) {
+      // Damaged or torn: the next offset, up to the next sync marker, where an intact record starts
+      // (a CRC-32 match by chance has odds of 2^-32 per offset).
+      const std::size_t marker = resync(p);
+      std::size_t q = p + 1;
+      while (q < marker && valid_at(q) == 0) ++q;
+      r.skipped_bytes += q - p;
+      p = q;
       continue;
     }
+    const std::uint8_t kind = b[p];
     std::uint64_t seq = 0;
     std::memcpy(&seq, b + p + 4, 8);
     if (kind == kSample) {

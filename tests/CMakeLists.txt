@@ -7,8 +7,19 @@ function(hfc_test name)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(${name} PRIVATE hfc_design_core GTest::gtest_main ${SLICOT_LIBRARY} ${LAPACK_LIBRARIES} gfortran)
   target_compile_definitions(${name} PRIVATE HFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  if(HFC_TEST_PROPERTIES)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${HFC_TEST_PROPERTIES})
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  endif()
 endfunction()
+
+# The gain sets the flight tests fly, exported once per test run.
+set(HFC_TEST_GAINSET_DIR ${CMAKE_BINARY_DIR}/test_gainsets)
+add_test(NAME gainsets.export COMMAND sh -c "mkdir -p '${HFC_TEST_GAINSET_DIR}' && \
+for g in single_vehicle flight_test_2d formation_3d simulation_2d; do \
+'$<TARGET_FILE:hfc-design>' gains export '${PROJECT_SOURCE_DIR}/data/gainsets/'$g.json --out '${HFC_TEST_GAINSET_DIR}/'$g.json > /dev/null || exit 1; done")
+set_tests_properties(gainsets.export PROPERTIES FIXTURES_SETUP gainsets)
 
 hfc_test(test_synthesis
   synthesis/test_riccati.cpp
@@ -49,9 +60,13 @@ if(HFC_BUILD_BENCHMARKS)
   target_link_libraries(bench_des PRIVATE hfc_analysis benchmark::benchmark)
 endif()
 
-hfc_test(test_flight flight/test_supervisor_stepper.cpp flight/test_sha256.cpp flight/test_json.cpp
-  flight/test_gain_set_loader.cpp)
+set(HFC_TEST_PROPERTIES FIXTURES_REQUIRED gainsets)
+hfc_test(test_flight allocation_counter.cpp flight/test_supervisor_stepper.cpp flight/test_sha256.cpp flight/test_json.cpp
+  flight/test_gain_set_loader.cpp flight/test_telemetry_log.cpp flight/test_vehicle_stack.cpp flight/test_scenarios.cpp)
+unset(HFC_TEST_PROPERTIES)
 target_link_libraries(test_flight PRIVATE hfc_des hfc_flight)
+target_compile_definitions(test_flight PRIVATE HFC_TEST_GAINSET_DIR="${HFC_TEST_GAINSET_DIR}" HFC_FLY_EXE="$<TARGET_FILE:hfc-fly>")
+add_dependencies(test_flight hfc-fly hfc-design)
 if(HFC_BUILD_BENCHMARKS)
   add_executable(bench_gain_set bench/bench_gain_set.cpp)
   target_link_libraries(bench_gain_set PRIVATE hfc_design_core benchmark::benchmark)

@@ -107,6 +107,8 @@ struct BrokenDesign {
   std::function<void(GainSetCandidate&)> breaks;
 };
 
+void PrintTo(const BrokenDesign& b, std::ostream* os) { *os << b.name; }
+
 class GainSetRefusal : public ::testing::TestWithParam<BrokenDesign> {};
 
 TEST_P(GainSetRefusal, NamesTheFailedCheckAndWritesNothing) {

@@ -2,24 +2,10 @@
 // an unexpected event without moving, and allocates nothing while stepping.
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
-
+#include "allocation_counter.hpp"
 #include "flight/supervisor_stepper.hpp"
 #include "synthesis/des/decision_table.hpp"
 #include "synthesis/des/formation_supervisors.hpp"
-
-namespace {
-std::atomic<long> g_allocations{0};
-}
-void* operator new(std::size_t n) {
-  ++g_allocations;
-  if (void* p = std::malloc(n)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace hfc {
 namespace {
@@ -37,7 +23,7 @@ TEST(SupervisorStepper, FollowsTheClosedLoopWithoutAllocating) {
     if (t.state_names[x].rfind("R(4,1)|", 0) == 0) start = x;
   ASSERT_GE(start, 0);
   const int C = ev("C"), turn = ev("Ctheta+"), down = ev("Cr-"), d = ev("d(4,1>4,2)"), d2 = ev("d(4,2>3,2)");
-  const long before = g_allocations.load();
+  const long before = testing::allocations();
   flight::SupervisorStepper s(t.offset, t.edge_event, t.edge_next, t.command, t.events, start);
   const int first = s.command();
   const flight::StepResult alarm = s.step(C);
@@ -49,7 +35,7 @@ TEST(SupervisorStepper, FollowsTheClosedLoopWithoutAllocating) {
   const flight::StepResult det = s.step(d);
   const int next_cmd = s.command();
   const flight::StepResult bad = s.step(-5);
-  const long allocations = g_allocations.load() - before;
+  const long allocations = testing::allocations() - before;
 
   EXPECT_EQ(first, down);  // reach: C_r^-
   EXPECT_EQ(alarm, flight::StepResult::Ok);

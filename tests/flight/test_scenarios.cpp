@@ -1,0 +1,215 @@
+// Scenarios flown against the SIL helicopters (data/scenarios): the Chapter 3
+// mission, the Section 5.4 flight tests, the collision scenarios of Sections
+// 4.5 and 4.6.4, the link-loss policy, and bit-identical logs for the same seed.
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "flight/telemetry_log.hpp"
+#include "flight_fixture.hpp"
+
+namespace hfc::flight {
+namespace {
+
+const VehicleRunSummary& vehicle(const RunSummary& s, const std::string& id) {
+  for (const auto& v : s.vehicles)
+    if (v.id == id) return v;
+  throw std::out_of_range(id);
+}
+
+double tracking(const VehicleRunSummary& v, const std::string& mode) {
+  for (const auto& [m, e] : v.worst_tracking_error_m)
+    if (m == mode) return e;
+  return -1;
+}
+
+TEST(Chapter3Mission, FliesItsModesInOrderWithTheirDurationsWithinTheEnvelope) {
+  const Scenario s = testing::scenario("chapter3_mission");
+  const RunSummary r = run_scenario(s, testing::loaded_gain_set("single_vehicle"), testing::run_dir("chapter3"));
+  const VehicleRunSummary& v = vehicle(r, "helion");
+  std::vector<std::string> modes;
+  for (const auto& [t, m] : v.mode_timeline) modes.push_back(m);
+  ASSERT_EQ(modes, (std::vector<std::string>{"Start", "Ascend", "Hover", "PathZ", "Vel", "PathC", "Hover", "Descend", "Hover"}));
+  auto lasted = [&](std::size_t k) { return v.mode_timeline[k + 1].first - v.mode_timeline[k].first; };
+  const double tick = 1 / s.control_rate_hz;
+  EXPECT_NEAR(lasted(2), 15, tick);
+  EXPECT_NEAR(lasted(3), 60, tick);
+  EXPECT_NEAR(lasted(4), 35, tick);
+  EXPECT_NEAR(lasted(5), 42, tick);
+  EXPECT_NEAR(lasted(6), 20, tick);
+  // 8 m at 0.5 m/s is 16 s of ramp; the height is reached (0.3 m) within 3 s more.
+  EXPECT_GE(lasted(1), 16);
+  EXPECT_LE(lasted(1), 19);
+  EXPECT_GE(lasted(7), 16);
+  EXPECT_LE(lasted(7), 19);
+  EXPECT_EQ(v.invariant_violation_ticks, 0);
+  EXPECT_LE(v.peak_servo_rad, 0.5);
+  EXPECT_EQ(v.saturated_ticks, 0);
+  EXPECT_EQ(v.fault_time_s, -1);
+  // Tracking (reference against the estimate the loop sees). The P outer loop of
+  // Section 3.2.2 is a type-1 loop: a reference moving at v is followed v / k_p
+  // behind (k_p = 0.3 1/s horizontally): 3.3 m on the 1 m/s zigzag, at most 5 m
+  // on the 1.5 m/s circle. GPS error adds what the loop cannot follow of a
+  // Gauss-Markov drift (sigma 3 m, correlation tau 60 s): the high-passed drift
+  // has sigma / sqrt(1 + k_p tau) = 0.69 m, and 4 sigma of it is 2.75 m.
+  const double k_p = 0.3, gps = 4 * 3.0 / std::sqrt(1 + k_p * 60);
+  EXPECT_LE(tracking(v, "PathZ"), 1.0 / k_p + gps);
+  EXPECT_LE(tracking(v, "PathC"), 1.5 / k_p + gps);
+  EXPECT_LE(tracking(v, "Hover"), 1.5 / k_p * std::exp(-k_p * 5) + gps);  // measured from 5 s after entry
+  // 1000 x faster than real time (measured: ~2400 x on this machine; benchmarks give the figure).
+  EXPECT_LT(r.wall_s, s.duration_s / 1000);
+}
+
+TEST(Chapter3Mission, WithExactSensingTheTrackingErrorIsTheOuterLoopLagAlone) {
+  Scenario s = testing::scenario("chapter3_mission");
+  s.sil.gps_sigma_m = s.gps_common_sigma_m = 0;
+  s.sil.velocity_noise_m_s = s.sil.rate_noise_rad_s = s.sil.angle_noise_rad = 0;
+  const RunSummary r = run_scenario(s, testing::loaded_gain_set("single_vehicle"), testing::run_dir("chapter3_exact"));
+  const VehicleRunSummary& v = vehicle(r, "helion");
+  const double k_p = 0.3;
+  EXPECT_LE(tracking(v, "PathZ"), 1.0 / k_p + 0.1);  // 0.1 m: the corners and the inner loop's own lag
+  EXPECT_GE(tracking(v, "PathZ"), 1.0 / k_p - 0.1);
+  const double omega = 1.5 / 10;  // on the circle the lag is v / sqrt(omega^2 + k_p^2) once settled, v / k_p at most
+  EXPECT_LE(tracking(v, "PathC"), 1.5 / k_p);
+  EXPECT_GE(tracking(v, "PathC"), 1.5 / std::sqrt(omega * omega + k_p * k_p) - 0.1);
+  EXPECT_LE(tracking(v, "Hover"), 1.5 / k_p * std::exp(-k_p * 5));
+}
+
+struct FlightTest {
+  std::string scenario, gains;
+};
+
+class Section54 : public ::testing::TestWithParam<FlightTest> {};
+
+TEST_P(Section54, TheFollowerReachesRingOneAndKeepsTheFormation) {
+  const Scenario s = testing::scenario(GetParam().scenario);
+  const GainSet& g = testing::loaded_gain_set(GetParam().gains);
+  const RunSummary r = run_scenario(s, g, testing::run_dir(GetParam().scenario));
+  const VehicleRunSummary& f = vehicle(r, "follower");
+  const FormationGains& fg = *g.vehicle("follower")->formation;
+  const double ring_width = fg.R_m / fg.n_r;
+  ASSERT_GE(f.time_to_ring1_s, 0) << "never reached ring 1";
+  EXPECT_EQ(f.fault_time_s, -1) << f.fault_cause;
+  EXPECT_EQ(f.invariant_violation_ticks, 0);
+  EXPECT_LE(f.peak_servo_rad, 0.5);
+  // Keeping: GPS errors (1 m per receiver, 3 m against a virtual leader) push the
+  // estimate across ring 1's edge now and then; the supervisor's C_r^- brings it
+  // back. It never gets beyond ring 2, spends most of the time in ring 1, and ends there.
+  EXPECT_LE(f.max_ring_after_ring1, 2);
+  EXPECT_GE(f.ring1_time_fraction, 0.9);
+  EXPECT_LT(f.final_distance_m, ring_width);
+  // Section 5.3.1: commands no earlier than tau_d after the crossing; no Zeno behaviour.
+  EXPECT_GE(f.min_command_delay_after_crossing_s, fg.tau_d_s - 1e-9);
+  EXPECT_GE(f.min_detection_spacing_s, fg.tau_d_s - 1e-9);
+  for (const auto& v : r.vehicles) EXPECT_EQ(v.invariant_violation_ticks, 0) << v.id;
+}
+
+INSTANTIATE_TEST_SUITE_P(FlightTests, Section54,
+                         ::testing::Values(FlightTest{"section54_fixed_leader", "flight_test_2d"},
+                                           FlightTest{"section54_line", "flight_test_2d"},
+                                           FlightTest{"section54_circle", "flight_test_2d"},
+                                           FlightTest{"section54_3d", "formation_3d"}),
+                         [](const auto& info) { return info.param.scenario; });
+
+// The follower's confirmed cells from its log, in order, with whether an alarm was raised there.
+std::vector<std::pair<int, bool>> cells_flown(const std::string& log) {
+  const TelemetryRead r = read_telemetry(log);
+  std::size_t cell = 0, alarm = 0;
+  for (std::size_t i = 0; i < r.fields.size(); ++i) {
+    if (r.fields[i].name == "cell") cell = i;
+    if (r.fields[i].name == "alarm") alarm = i;
+  }
+  std::vector<std::pair<int, bool>> out;
+  for (const auto& row : r.samples) {
+    const int c = static_cast<int>(row[cell]);
+    if (c < 0) continue;
+    if (out.empty() || out.back().first != c) out.emplace_back(c, false);
+    out.back().second = out.back().second || row[alarm] != 0;
+  }
+  return out;
+}
+
+TEST(CollisionAvoidance, Section45TurnsToTheNextSectorThenReachesRingOne) {
+  const GainSet& g = testing::loaded_gain_set("simulation_2d");
+  const RunSummary r = run_scenario(testing::scenario("section45_collision"), g, testing::run_dir("collision2d"));
+  const auto cells = cells_flown(vehicle(r, "follower").log_file);
+  const int S = g.vehicle("follower")->formation->n_theta;  // sectors (cells convention)
+  auto ring = [&](int c) { return c / S + 1; };
+  auto sector = [&](int c) { return c % S + 1; };
+  ASSERT_GE(cells.size(), 3u);
+  EXPECT_EQ(ring(cells[0].first), 4);
+  EXPECT_EQ(sector(cells[0].first), 1);
+  EXPECT_TRUE(cells[0].second) << "no collision alarm in R(4,1)";
+  EXPECT_EQ(ring(cells[1].first), 4);  // the turn: R(4,2), as the thesis describes
+  EXPECT_EQ(sector(cells[1].first), 2);
+  for (std::size_t k = 2; k < cells.size() && ring(cells[k - 1].first) > 1; ++k)
+    EXPECT_EQ(ring(cells[k].first), ring(cells[k - 1].first) - 1) << "then inwards, ring by ring";
+  EXPECT_GE(vehicle(r, "follower").time_to_ring1_s, 0);
+}
+
+TEST(CollisionAvoidance, Section464TurnsToTheNextSectorThenMovesInRingByRing) {
+  const GainSet& g = testing::loaded_gain_set("formation_3d");
+  const RunSummary r = run_scenario(testing::scenario("section464_collision"), g, testing::run_dir("collision3d"));
+  const auto cells = cells_flown(vehicle(r, "follower").log_file);
+  const FormationGains& f = *g.vehicle("follower")->formation;
+  const int S = f.n_theta, K = f.n_phi;
+  auto id = [&](int c) { return std::array<int, 3>{c / (S * K) + 1, (c / K) % S + 1, c % K + 1}; };
+  ASSERT_GE(cells.size(), 3u);
+  EXPECT_EQ(id(cells[0].first), (std::array<int, 3>{8, 13, 5}));
+  EXPECT_TRUE(cells[0].second) << "no collision alarm in R(8,13,5)";
+  EXPECT_EQ(id(cells[1].first), (std::array<int, 3>{8, 14, 5}));
+  for (std::size_t k = 2; k < cells.size() && id(cells[k - 1].first)[0] > 1; ++k)
+    EXPECT_EQ(id(cells[k].first)[0], id(cells[k - 1].first)[0] - 1);
+  EXPECT_GE(vehicle(r, "follower").time_to_ring1_s, 0);
+}
+
+TEST(LinkLoss, TheFollowerHoldsRelativeToTheLastLeaderStateThenGoesToEmergency) {
+  Scenario s = testing::scenario("section54_line");
+  s.events.push_back({ScenarioEvent::Kind::KillLink, 60.0, "leader"});
+  const RunSummary r = run_scenario(s, testing::loaded_gain_set("flight_test_2d"), testing::run_dir("linkloss"));
+  const VehicleRunSummary& f = vehicle(r, "follower");
+  EXPECT_EQ(f.fault_cause, "leader link lost beyond its timeout");
+  const FormationOptions policy;
+  EXPECT_NEAR(f.fault_time_s, 60 + policy.link_lost_s, 0.05);
+  EXPECT_EQ(f.emergency_time_s, f.fault_time_s);
+  // In between, the link reads Holding and the formation goes on.
+  const TelemetryRead log = read_telemetry(f.log_file);
+  std::size_t link = 0, t = 0, active = 0;
+  for (std::size_t i = 0; i < log.fields.size(); ++i) {
+    if (log.fields[i].name == "link") link = i;
+    if (log.fields[i].name == "t") t = i;
+    if (log.fields[i].name == "formation_active") active = i;
+  }
+  int holding = 0;
+  for (const auto& row : log.samples)
+    if (row[t] > 61.1 && row[t] < 64.9) {
+      EXPECT_EQ(row[link], static_cast<double>(LinkState::Holding)) << row[t];
+      EXPECT_EQ(row[active], 1);
+      ++holding;
+    }
+  EXPECT_GT(holding, 150);
+}
+
+std::string bytes_of(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+TEST(Determinism, TheSameScenarioAndSeedGiveABitIdenticalLog) {
+  const Scenario s = testing::scenario("section54_circle");
+  const GainSet& g = testing::loaded_gain_set("flight_test_2d");
+  const RunSummary a = run_scenario(s, g, testing::run_dir("det_a"));
+  const RunSummary b = run_scenario(s, g, testing::run_dir("det_b"));
+  for (const std::string id : {"leader", "follower"}) {
+    const std::string la = bytes_of(vehicle(a, id).log_file), lb = bytes_of(vehicle(b, id).log_file);
+    EXPECT_GT(la.size(), 100000u);
+    EXPECT_TRUE(la == lb) << id;
+  }
+  Scenario other = s;
+  other.sil.seed = 2;
+  const RunSummary c = run_scenario(other, g, testing::run_dir("det_c"));
+  EXPECT_NE(bytes_of(vehicle(a, "follower").log_file), bytes_of(vehicle(c, "follower").log_file));  // the seed matters
+}
+
+}  // namespace
+}  // namespace hfc::flight

@@ -1,0 +1,127 @@
+// The telemetry log: what is written is read back bit for bit; after a
+// truncation at any byte or a torn/corrupted record the reader recovers every
+// complete record; a full ring is recorded as a dropout; CSV export.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+#include "flight/telemetry_log.hpp"
+#include "flight_fixture.hpp"
+
+namespace hfc::flight {
+namespace {
+
+std::vector<TelemetryField> fields() { return {{"t", "s"}, {"x", "m"}, {"mode", "enum"}}; }
+
+std::string write_log(const std::string& name, int n, TelemetryOptions o = {}) {
+  const std::string path = testing::run_dir("telemetry") + "/" + name;
+  std::string error;
+  auto w = TelemetryWriter::open(path, fields(), o, error);
+  EXPECT_TRUE(w.has_value()) << error;
+  for (int i = 0; i < n; ++i) {
+    const double row[3] = {0.02 * i, std::sin(0.1 * i), static_cast<double>(i % 7)};
+    w->record(row);
+    if (i % 10 == 9) w->flush(0.02 * i);
+  }
+  return path;
+}
+
+std::string bytes_of(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+void put(const std::string& path, const std::string& b) { std::ofstream(path, std::ios::binary | std::ios::trunc) << b; }
+
+TEST(TelemetryLog, RoundTripsEveryRecordBitForBit) {
+  const std::string path = write_log("round.log", 1000);
+  const TelemetryRead r = read_telemetry(path);
+  ASSERT_TRUE(r.error.empty()) << r.error;
+  ASSERT_EQ(r.fields.size(), 3u);
+  EXPECT_EQ(r.fields[1].name, "x");
+  EXPECT_EQ(r.fields[1].unit, "m");
+  ASSERT_EQ(r.samples.size(), 1000u);
+  for (int i = 0; i < 1000; ++i) {
+    EXPECT_EQ(r.samples[i][0], 0.02 * i);
+    EXPECT_EQ(r.samples[i][1], std::sin(0.1 * i));
+  }
+  EXPECT_EQ(r.skipped_bytes, 0u);
+  EXPECT_EQ(r.dropped_samples, 0u);
+}
+
+TEST(TelemetryLog, RecoversEveryCompleteRecordAfterTruncationAtAnyByte) {
+  const std::string path = write_log("trunc.log", 300);
+  const std::string full = bytes_of(path);
+  const std::size_t record = 12 + 3 * 8 + 4;
+  const std::size_t header_end = full.size() - 300 * record - (300 / 50) * (12 + 16 + 4);
+  for (std::size_t cut = header_end; cut <= full.size(); cut += 7) {
+    put(path, full.substr(0, cut));
+    const TelemetryRead r = read_telemetry(path);
+    ASSERT_TRUE(r.error.empty()) << cut;
+    // Every record that lies wholly before the cut survives, in order.
+    for (std::size_t i = 0; i < r.samples.size(); ++i) ASSERT_EQ(r.samples[i][0], 0.02 * static_cast<double>(i)) << cut;
+    std::size_t complete = 0, p = header_end;
+    for (std::size_t i = 0, since_sync = 0; i < 300; ++i) {
+      if (++since_sync >= 50) since_sync = 0, p += 12 + 16 + 4;
+      p += record;
+      if (p <= cut) complete = i + 1;
+    }
+    EXPECT_EQ(r.samples.size(), complete) << "cut at " << cut;
+  }
+}
+
+TEST(TelemetryLog, ACorruptedStretchCostsOnlyTheRecordsItTouches) {
+  const std::string path = write_log("torn.log", 400);
+  std::string b = bytes_of(path);
+  std::mt19937 rng(3);
+  for (int k = 0; k < 5; ++k) b[b.size() / 2 + rng() % 1000] ^= 0x5A;  // a torn / corrupted stretch mid-file
+  put(path, b);
+  const TelemetryRead r = read_telemetry(path);
+  ASSERT_TRUE(r.error.empty());
+  EXPECT_GT(r.skipped_bytes, 0u);
+  EXPECT_LT(r.samples.size(), 400u);
+  EXPECT_GE(r.samples.size(), 400u - 5);  // each damaged byte costs at most the one record it lies in
+  for (std::size_t i = 0; i < r.samples.size(); ++i) {
+    const std::uint64_t seq_i = static_cast<std::uint64_t>(std::llround(r.samples[i][0] / 0.02));
+    EXPECT_EQ(r.samples[i][1], std::sin(0.1 * static_cast<double>(seq_i)));  // what survives is intact
+  }
+}
+
+TEST(TelemetryLog, AFullRingBecomesADropoutRecordAndRecordingGoesOn) {
+  TelemetryOptions o;
+  o.ring_samples = 8;
+  const std::string path = testing::run_dir("telemetry") + "/drop.log";
+  std::string error;
+  auto w = TelemetryWriter::open(path, fields(), o, error);
+  ASSERT_TRUE(w);
+  for (int i = 0; i < 20; ++i) {  // logging falls behind: no flush for 20 samples
+    const double row[3] = {double(i), 0, 0};
+    w->record(row);
+  }
+  w->flush(0);
+  const double row[3] = {99, 0, 0};
+  w->record(row);
+  w.reset();
+  const TelemetryRead r = read_telemetry(path);
+  EXPECT_EQ(r.dropped_samples, 12u);
+  ASSERT_EQ(r.samples.size(), 9u);
+  EXPECT_EQ(r.samples.back()[0], 99);
+}
+
+TEST(TelemetryLog, ExportsCsvWithNamedColumnsAndUnits) {
+  const TelemetryRead r = read_telemetry(write_log("csv.log", 3));
+  const std::string csv = telemetry_csv(r);
+  EXPECT_EQ(csv.substr(0, csv.find('\n')), "t [s],x [m],mode [enum]");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 4);
+}
+
+TEST(TelemetryLog, RefusesWhatIsNotALog) {
+  const std::string path = testing::run_dir("telemetry") + "/bad.log";
+  put(path, "not a log at all");
+  EXPECT_NE(read_telemetry(path).error.find("not an hfc telemetry log"), std::string::npos);
+  EXPECT_NE(read_telemetry("/nonexistent.log").error.find("cannot open"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace hfc::flight

@@ -1,0 +1,145 @@
+// The onboard stack: composability (Definition 1) checked at assembly, mission
+// files refused with the field named, Fault at any moment reaching Emergency
+// within one tick, no allocation in the tick over a whole mission, and the
+// same inputs giving the same outputs.
+#include <gtest/gtest.h>
+
+#include "allocation_counter.hpp"
+#include "flight/sil_helicopter.hpp"
+#include "flight/vehicle_stack.hpp"
+#include "flight_fixture.hpp"
+
+namespace hfc::flight {
+namespace {
+
+TEST(Composability, TheThesisLayersComposeAndABrokenSignatureIsNamed) {
+  EXPECT_EQ(composability_violations(VehicleStack::signatures(false), VehicleStack::external_inputs()), "");
+  EXPECT_EQ(composability_violations(VehicleStack::signatures(true), VehicleStack::external_inputs()), "");
+  auto h = VehicleStack::signatures(true);
+  h[3].outputs.push_back("r");         // H_F would also drive the regulation reference
+  h[0].inputs.push_back("wind_gauge");  // fed by nobody
+  const std::string v = composability_violations(h, VehicleStack::external_inputs());
+  EXPECT_NE(v.find("H_P1 and H_F both have the output r"), std::string::npos) << v;
+  EXPECT_NE(v.find("H_S1 input wind_gauge is neither another automaton's output nor an external input"), std::string::npos) << v;
+}
+
+TEST(MissionFile, ThesisMissionLoadsAndBadTasksAreNamed) {
+  const MissionLoad m = load_mission(testing::data_path("missions/chapter3.json"));
+  ASSERT_TRUE(m.error.empty()) << m.error;
+  ASSERT_EQ(m.mission.tasks.size(), 8u);
+  EXPECT_EQ(m.mission.tasks[0].mode, CoordinationMode::Ascend);
+  EXPECT_EQ(m.mission.tasks[0].height_m, 8);
+  EXPECT_EQ(m.mission.tasks[2].duration_s, 60);
+  const std::vector<std::pair<std::string, std::string>> bad = {
+      {R"({"schema":"hfc.mission/1","tasks":[{"mode":"Loop","duration_s":3}]})", "/tasks/0/mode: unknown task \"Loop\""},
+      {R"({"schema":"hfc.mission/1","tasks":[{"mode":"Hover","height_m":3}]})", "height_m only for Ascend/Descend"},
+      {R"({"schema":"hfc.mission/1","tasks":[{"mode":"Ascend"}]})", "Ascend/Descend need height_m"},
+      {R"({"schema":"hfc.mission/1","tasks":[{"mode":"Hover"},{"mode":"Vel","duration_s":1}]})", "only the last task may run for ever"},
+      {R"({"schema":"hfc.mission/1","tasks":[{"mode":"Hover","duration_s":-1}]})", "/tasks/0/duration_s: must be a positive number"},
+      {R"({"schema":"hfc.mission/2","tasks":[]})", "/schema"},
+      {R"({"schema":"hfc.mission/1","tasks":[{"mode":"Hover","offset_m":[1,2,3]}]})", "only for Formation"},
+  };
+  for (const auto& [text, what] : bad) {
+    const MissionLoad r = parse_mission(text, "m.json");
+    EXPECT_NE(r.error.find(what), std::string::npos) << text << " -> " << r.error;
+    EXPECT_EQ(r.error.rfind("m.json: ", 0), 0u);
+  }
+}
+
+// Flies the Chapter 3 mission tick by tick against the SIL helicopter, calling `each` after every tick.
+template <class F>
+void fly_mission(double seconds, F each) {
+  const GainSet& g = testing::loaded_gain_set("single_vehicle");
+  static const Mission m = load_mission(testing::data_path("missions/chapter3.json")).mission;
+  const SilModelLoad model = load_sil_model(testing::data_path("helion/model.json"));
+  ASSERT_TRUE(model.error.empty()) << model.error;
+  SilHelicopter heli(model.model, SilOptions{});
+  VehicleStack stack(g, "helion", m, StackOptions{});
+  for (int k = 0; k <= static_cast<int>(seconds * 50); ++k) {
+    const double t = 0.02 * k;
+    heli.advance_to(t);
+    TickInput in;
+    in.t = t;
+    in.estimate = heli.measurement();
+    in.start_mission = k == 50;
+    in.last_ground_message_s = t;
+    each(stack, in, heli, k);
+  }
+}
+
+TEST(VehicleStack, NoAllocationInTheTickOverAWholeMission) {
+  long allocations = 0, ticks = 0;
+  fly_mission(240, [&](VehicleStack& s, TickInput& in, SilHelicopter& heli, int) {
+    const long before = testing::allocations();
+    const TickOutput o = s.tick(in);
+    allocations += testing::allocations() - before;
+    ++ticks;
+    heli.command(o.servo);
+  });
+  EXPECT_EQ(ticks, 12001);
+  EXPECT_EQ(allocations, 0);
+}
+
+TEST(VehicleStack, FaultAtAnyMomentReachesEmergencyWithinOneTick) {
+  for (const double fault_at : {0.5, 1.0, 5.0, 17.3, 40.0, 95.0, 130.0, 200.0}) {
+    int fault_tick = static_cast<int>(fault_at * 50), emergency_tick = -1;
+    FaultCause cause = FaultCause::None;
+    fly_mission(fault_at + 2, [&](VehicleStack& s, TickInput& in, SilHelicopter& heli, int k) {
+      in.fault = k == fault_tick;
+      const TickOutput o = s.tick(in);
+      heli.command(o.servo);
+      if (o.coordination == CoordinationMode::Emergency && emergency_tick < 0) emergency_tick = k, cause = o.fault;
+    });
+    EXPECT_EQ(emergency_tick, fault_tick) << "fault at " << fault_at << " s";  // the same tick
+    EXPECT_EQ(cause, FaultCause::External);
+  }
+}
+
+TEST(VehicleStack, AStaleOrNonFiniteSensorOrAnEnvelopeBreachRaisesFaultWithItsCause) {
+  const GainSet& g = testing::loaded_gain_set("single_vehicle");
+  const Mission m = load_mission(testing::data_path("missions/chapter3.json")).mission;
+  struct Case {
+    std::function<void(TickInput&)> spoil;
+    FaultCause cause;
+  };
+  const std::vector<Case> cases = {
+      {[](TickInput& in) { in.estimate.x2(4) = std::nan(""); }, FaultCause::NonFiniteSensor},
+      {[](TickInput& in) { in.estimate.time_s -= 1; }, FaultCause::StaleSensor},
+      {[](TickInput& in) { in.estimate.x2(0) = 3.6; }, FaultCause::Velocity},
+      {[](TickInput& in) { in.estimate.x2(5) = 0.6; }, FaultCause::Angle},
+      {[](TickInput& in) { in.estimate.x1(1) = 0.3; }, FaultCause::YawRate},
+      {[](TickInput& in) { in.estimate.position.z() = -0.1; }, FaultCause::Altitude},
+      {[](TickInput& in) { in.last_ground_message_s = in.t - 10; }, FaultCause::GroundLinkLost},
+  };
+  for (const Case& c : cases) {
+    VehicleStack s(g, "helion", m, StackOptions{});
+    TickInput in;
+    in.t = 1;
+    in.estimate.time_s = 1;
+    in.estimate.position.z() = 10;
+    in.last_ground_message_s = 1;
+    in.start_mission = true;
+    EXPECT_EQ(s.tick(in).fault, FaultCause::None);
+    in.t = in.estimate.time_s = 1.02;
+    in.last_ground_message_s = 1.02;
+    c.spoil(in);
+    const TickOutput o = s.tick(in);
+    EXPECT_EQ(o.fault, c.cause) << to_string(c.cause);
+    EXPECT_EQ(o.coordination, CoordinationMode::Emergency) << to_string(c.cause);
+  }
+}
+
+TEST(VehicleStack, AFollowerMissionNeedsAFormationAndAnUnknownVehicleIsNamed) {
+  const GainSet& g = testing::loaded_gain_set("single_vehicle");
+  const Mission f = load_mission(testing::data_path("missions/follower_formation.json")).mission;
+  EXPECT_THROW(VehicleStack(g, "helion", f, StackOptions{}), std::invalid_argument);
+  try {
+    VehicleStack(g, "nobody", f, StackOptions{});
+    ADD_FAILURE();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("no vehicle \"nobody\""), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace hfc::flight
