@@ -150,8 +150,9 @@ GainSetSpec load_gain_set_spec(const std::string& file) {
   GainSetSpec s;
   s.file = file;
   const std::string dir = file.find('/') == std::string::npos ? "." : file.substr(0, file.rfind('/'));
-  s.design_spec_file = dir + "/" + io::string(io::member(j, root, "design"), root / "design");
-  if (j.contains("formation")) s.formation_spec_file = dir + "/" + io::string(j["formation"], root / "formation");
+  auto resolve = [&](const std::string& name) { return !name.empty() && name[0] == '/' ? name : dir + "/" + name; };
+  s.design_spec_file = resolve(io::string(io::member(j, root, "design"), root / "design"));
+  if (j.contains("formation")) s.formation_spec_file = resolve(io::string(j["formation"], root / "formation"));
   const Where vw = root / "vehicles";
   const json& vs = io::member(j, root, "vehicles");
   if (!vs.is_array() || vs.empty()) vw.fail("expected a non-empty array of {id, role}");

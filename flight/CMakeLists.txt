@@ -2,7 +2,8 @@
 # uses Eigen, the Eigen-only formation geometry and the standard library.
 add_library(hfc_flight json.cpp sha256.cpp packed_array.cpp gain_set.cpp active_gain_set.cpp
   regulation_layer.cpp coordination_layer.cpp mission.cpp envelope_monitor.cpp hybrid_automaton.cpp
-  formation_interface.cpp vehicle_stack.cpp sil_helicopter.cpp telemetry_log.cpp sil_scenario.cpp)
+  formation_interface.cpp vehicle_stack.cpp sil_helicopter.cpp telemetry_log.cpp vehicle_telemetry.cpp sil_scenario.cpp
+  udp_link.cpp vehicle_process.cpp)
 target_include_directories(hfc_flight PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(hfc_flight PUBLIC Eigen3::Eigen hfc_formation_geometry)
 

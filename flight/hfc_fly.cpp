@@ -5,6 +5,11 @@
 //       telemetry log per vehicle in DIR and DIR/summary.json.
 //   hfc-fly csv LOG [--out FILE.csv]
 //       every complete record of a telemetry log as CSV (stdout by default).
+//   hfc-fly vehicle SCENARIO --id ID --gains GAINSET --out DIR [--port-base P] [--time-scale K] [--start-at NS]
+//   hfc-fly ground SCENARIO --out DIR [--port-base P] [--time-scale K] [--start-at NS]
+//       one vehicle, or the ground station, as its own process on 127.0.0.1
+//       (flight/vehicle_process.hpp), paced in real time (K times faster with
+//       --time-scale), starting at the CLOCK_REALTIME instant NS (ns since the epoch).
 //
 // Exit status: 0 success, 1 bad input (named), 2 usage.
 #include <cstdio>
@@ -17,11 +22,14 @@
 #include "flight/gain_set.hpp"
 #include "flight/sil_scenario.hpp"
 #include "flight/telemetry_log.hpp"
+#include "flight/vehicle_process.hpp"
 
 namespace {
 
 int usage() {
-  std::cerr << "usage: hfc-fly run SCENARIO --gains GAINSET --out DIR\n       hfc-fly csv LOG [--out FILE.csv]\n";
+  std::cerr << "usage: hfc-fly run SCENARIO --gains GAINSET --out DIR\n       hfc-fly csv LOG [--out FILE.csv]\n"
+               "       hfc-fly vehicle SCENARIO --id ID --gains GAINSET --out DIR [--port-base P] [--time-scale K] [--start-at NS]\n"
+               "       hfc-fly ground SCENARIO --out DIR [--port-base P] [--time-scale K] [--start-at NS]\n";
   return 2;
 }
 
@@ -84,6 +92,41 @@ int csv(const std::vector<std::string>& a) {
   return 0;
 }
 
+int process(const std::vector<std::string>& a, bool ground) {
+  std::string scenario, gains;
+  hfc::flight::ProcessOptions o;
+  try {
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      const bool more = i + 1 < a.size();
+      if (a[i] == "--id" && more) o.vehicle_id = a[++i];
+      else if (a[i] == "--gains" && more) gains = a[++i];
+      else if (a[i] == "--out" && more) o.out_dir = a[++i];
+      else if (a[i] == "--port-base" && more) o.port_base = std::stoi(a[++i]);
+      else if (a[i] == "--time-scale" && more) o.time_scale = std::stod(a[++i]);
+      else if (a[i] == "--start-at" && more) o.start_at_ns = std::stoll(a[++i]);
+      else if (scenario.empty() && !a[i].empty() && a[i][0] != '-') scenario = a[i];
+      else return usage();
+    }
+  } catch (const std::exception&) {
+    return usage();
+  }
+  if (scenario.empty() || (!ground && (o.vehicle_id.empty() || gains.empty())) || !(o.time_scale > 0)) return usage();
+  const hfc::flight::ScenarioLoad s = hfc::flight::load_scenario(scenario);
+  if (!s.error.empty()) return std::cerr << "hfc-fly: error: " << s.error << "\n", 1;
+  std::filesystem::create_directories(o.out_dir);
+  std::string error;
+  int rc = 0;
+  if (ground) {
+    rc = hfc::flight::run_ground_station(s.scenario, o, error);
+  } else {
+    const hfc::flight::GainSetLoad g = hfc::flight::load_gain_set(gains);
+    if (!g) return std::cerr << "hfc-fly: refused the gain set: " << g.error << "\n", 1;
+    rc = hfc::flight::run_vehicle_process(s.scenario, *g.set, o, error);
+  }
+  if (rc != 0) std::cerr << "hfc-fly: error: " << error << "\n";
+  return rc;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -93,5 +136,7 @@ int main(int argc, char** argv) {
   a.erase(a.begin());
   if (cmd == "run") return run(a);
   if (cmd == "csv") return csv(a);
+  if (cmd == "vehicle") return process(a, false);
+  if (cmd == "ground") return process(a, true);
   return usage();
 }

@@ -10,6 +10,7 @@
 
 #include "flight/json.hpp"
 #include "flight/telemetry_log.hpp"
+#include "flight/vehicle_telemetry.hpp"
 
 namespace hfc::flight {
 
@@ -50,6 +51,10 @@ struct Reader {
 };
 
 std::string dir_of(const std::string& f) { return f.find('/') == std::string::npos ? "." : f.substr(0, f.rfind('/')); }
+// A file named in a scenario: absolute as it is, relative to the scenario's folder otherwise.
+std::string resolve(const std::string& scenario, const std::string& name) {
+  return !name.empty() && name[0] == '/' ? name : dir_of(scenario) + "/" + name;
+}
 
 }  // namespace
 
@@ -74,7 +79,7 @@ ScenarioLoad load_scenario(const std::string& path) {
   if (const auto* n = d.find("description"); n && n->is_string()) s.description = n->as_string();
   const json::Value* model = d.find("model");
   if (!model || !model->is_string()) return {{}, path + ": /model: expected the SIL model file"};
-  s.model_file = dir_of(path) + "/" + model->as_string();
+  s.model_file = resolve(path, model->as_string());
   double seed = 1;
   if (!rd.number(d, "duration_s", "", s.duration_s) || !rd.number(d, "control_rate_hz", "", s.control_rate_hz, false) ||
       !rd.number(d, "integration_step_s", "", s.sil.integration_step_s, false) || !rd.number(d, "seed", "", seed, false))
@@ -121,7 +126,7 @@ ScenarioLoad load_scenario(const std::string& path) {
     if (!sv.virtual_fixed) {
       const json::Value* m = v.find("mission");
       if (!m || !m->is_string()) return {{}, path + ": " + at + "/mission: missing"};
-      sv.mission_file = dir_of(path) + "/" + m->as_string();
+      sv.mission_file = resolve(path, m->as_string());
       MissionLoad ml = load_mission(sv.mission_file);
       if (!ml.error.empty()) return {{}, ml.error};
       sv.mission = std::move(ml.mission);
@@ -152,31 +157,6 @@ ScenarioLoad load_scenario(const std::string& path) {
 }
 
 namespace {
-
-std::vector<TelemetryField> telemetry_fields() {
-  std::vector<TelemetryField> f = {{"t", "s"}, {"phase", "enum"}, {"task", "index"}, {"coordination_mode", "enum"},
-                                   {"regulation_mode", "enum"}, {"fault", "enum"}};
-  for (const char* n : {"x", "y", "z"}) f.push_back({std::string("est_") + n, "m"});
-  f.push_back({"est_psi", "rad"});
-  for (const char* n : {"V_zb", "omega_zb", "w_zf"}) f.push_back({std::string("est_") + n, n[0] == 'V' ? "m/s" : "rad/s"});
-  for (const char* n : {"V_xb", "V_yb", "omega_xb", "omega_yb", "phi", "theta", "a_s", "b_s"})
-    f.push_back({std::string("est_") + n, n[0] == 'V' ? "m/s" : n[0] == 'o' ? "rad/s" : "rad"});
-  for (const char* n : {"ref_0", "ref_1", "ref_2", "ref_3"}) f.push_back({n, "m|m/s|rad"});
-  for (const char* n : {"delta_col", "delta_pedal", "delta_roll", "delta_pitch"}) f.push_back({n, "rad"});
-  f.push_back({"saturated", "bool"});
-  for (const char* n : {"true_x", "true_y", "true_z"}) f.push_back({n, "m"});
-  f.push_back({"true_psi", "rad"});
-  f.push_back({"formation_active", "bool"});
-  for (const char* n : {"cell", "ring", "label", "supervisor_state"}) f.push_back({n, "index"});
-  for (const char* n : {"rel_x", "rel_y", "rel_z"}) f.push_back({n, "m"});
-  f.push_back({"distance", "m"});
-  f.push_back({"true_distance", "m"});
-  for (const char* n : {"v_cmd_x", "v_cmd_y", "v_cmd_z"}) f.push_back({n, "m/s"});
-  for (const char* n : {"detection", "alarm"}) f.push_back({n, "bool"});
-  f.push_back({"link", "enum"});
-  for (const char* n : {"leader_x", "leader_y", "leader_z"}) f.push_back({n, "m"});
-  return f;
-}
 
 struct Vehicle {
   const ScenarioVehicle* spec;
@@ -337,27 +317,8 @@ RunSummary run_scenario(const Scenario& s, const GainSet& g, const std::string& 
         v.sum.final_distance_m = f.distance;
         v.sum.final_true_distance_m = true_distance;
       }
-      // The telemetry record.
-      std::size_t q = 0;
-      auto put = [&](double x) { row[q++] = x; };
-      put(t), put(static_cast<double>(o.phase)), put(o.task), put(static_cast<double>(o.coordination)),
-          put(static_cast<double>(o.regulation.mode)), put(static_cast<double>(o.fault));
-      for (int i = 0; i < 3; ++i) put(est.position(i));
-      put(est.psi);
-      for (int i = 0; i < 3; ++i) put(est.x1(i));
-      for (int i = 0; i < 8; ++i) put(est.x2(i));
-      for (int i = 0; i < 4; ++i) put(o.regulation.reference(i));
-      put(o.servo.u1(0)), put(o.servo.u1(1)), put(o.servo.u2(0)), put(o.servo.u2(1)), put(o.servo.saturated);
-      for (int i = 0; i < 3; ++i) put(tr.position(i));
-      put(tr.psi);
-      const auto& f = o.formation;
-      put(o.formation_active), put(f.cell), put(f.ring), put(f.label), put(f.supervisor_state);
-      for (int i = 0; i < 3; ++i) put(f.relative(i));
-      put(f.distance), put(true_distance);
-      for (int i = 0; i < 3; ++i) put(f.velocity(i));
-      put(f.detection), put(f.alarm), put(static_cast<double>(f.link));
       const Eigen::Vector3d lp = leader && leader != &v ? leader->last_sent.position : Eigen::Vector3d::Zero();
-      for (int i = 0; i < 3; ++i) put(lp(i));
+      telemetry_row(in, o, tr, true_distance, lp, row);
       v.log->record(row);
       if (k % 25 == 0) v.log->flush(t);
       v.sum.final_phase = o.phase == SupervisionLayer::Phase::Idle       ? "Idle"

@@ -62,7 +62,8 @@ endif()
 
 set(HFC_TEST_PROPERTIES FIXTURES_REQUIRED gainsets)
 hfc_test(test_flight allocation_counter.cpp flight/test_supervisor_stepper.cpp flight/test_sha256.cpp flight/test_json.cpp
-  flight/test_gain_set_loader.cpp flight/test_telemetry_log.cpp flight/test_vehicle_stack.cpp flight/test_scenarios.cpp)
+  flight/test_gain_set_loader.cpp flight/test_telemetry_log.cpp flight/test_vehicle_stack.cpp flight/test_scenarios.cpp
+  flight/test_processes.cpp)
 unset(HFC_TEST_PROPERTIES)
 target_link_libraries(test_flight PRIVATE hfc_des hfc_flight)
 target_compile_definitions(test_flight PRIVATE HFC_TEST_GAINSET_DIR="${HFC_TEST_GAINSET_DIR}" HFC_FLY_EXE="$<TARGET_FILE:hfc-fly>")

@@ -1,0 +1,188 @@
+#include "flight/vehicle_process.hpp"
+
+#include <time.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <random>
+
+#include "flight/telemetry_log.hpp"
+#include "flight/udp_link.hpp"
+#include "flight/vehicle_telemetry.hpp"
+
+namespace hfc::flight {
+
+namespace {
+
+std::int64_t now_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
+}
+
+void sleep_until(std::int64_t ns) {
+  timespec ts{static_cast<time_t>(ns / 1000000000), static_cast<long>(ns % 1000000000)};
+  while (clock_nanosleep(CLOCK_REALTIME, TIMER_ABSTIME, &ts, nullptr) == EINTR) {}
+}
+
+int index_of(const Scenario& s, const std::string& id) {
+  for (std::size_t i = 0; i < s.vehicles.size(); ++i)
+    if (s.vehicles[i].id == id) return static_cast<int>(i);
+  return -1;
+}
+
+}  // namespace
+
+int run_vehicle_process(const Scenario& s, const GainSet& g, const ProcessOptions& o, std::string& error) {
+  const int me = index_of(s, o.vehicle_id);
+  if (me < 0) return error = s.file + ": no vehicle \"" + o.vehicle_id + "\" in the scenario", 1;
+  const ScenarioVehicle& sv = s.vehicles[static_cast<std::size_t>(me)];
+  if (sv.virtual_fixed) return error = "vehicle \"" + sv.id + "\" is virtual: it has no process", 1;
+  const SilModelLoad model = load_sil_model(s.model_file);
+  if (!model.error.empty()) return error = model.error, 1;
+  const VehicleGains* vg = g.vehicle(sv.id);
+  if (!vg) return error = "the gain set has no vehicle \"" + sv.id + "\"", 1;
+  std::optional<VehicleStack> stack;
+  try {
+    stack.emplace(g, sv.id, sv.mission, StackOptions{});
+  } catch (const std::invalid_argument& e) {
+    return error = e.what(), 1;
+  }
+  SilOptions so = s.sil;
+  so.initial_position = sv.initial_position;
+  so.initial_psi = sv.initial_psi;
+  so.seed = s.sil.seed * 1000003u + static_cast<unsigned>(me);
+  SilHelicopter heli(model.model, so);
+  auto link = UdpLink::open(o.port_base + 1 + me, error);
+  if (!link) return 1;
+  const std::string log_path = o.out_dir + "/" + sv.id + ".log";
+  const auto fields = telemetry_fields();
+  auto log = TelemetryWriter::open(log_path, fields, {}, error);
+  if (!log) return 1;
+  std::vector<int> followers;
+  for (std::size_t i = 0; i < s.vehicles.size(); ++i)
+    if (static_cast<int>(i) != me && !s.vehicles[i].virtual_fixed && g.vehicle(s.vehicles[i].id) &&
+        g.vehicle(s.vehicles[i].id)->role == "follower" && vg->role == "leader")
+      followers.push_back(o.port_base + 1 + static_cast<int>(i));
+  // The common GPS error, drawn from the scenario's seed exactly as in-process runs do.
+  const double dt = 1 / s.control_rate_hz;
+  std::mt19937_64 common_rng(s.sil.seed ^ 0x9E3779B97F4A7C15ull);
+  std::normal_distribution<double> normal(0, 1);
+  Eigen::Vector3d common = s.gps_common_sigma_m * Eigen::Vector3d(normal(common_rng), normal(common_rng), normal(common_rng));
+  const double ca = std::exp(-dt / s.sil.gps_correlation_s), cb = s.gps_common_sigma_m * std::sqrt(1 - ca * ca);
+
+  const long ticks = static_cast<long>(std::floor(s.duration_s * s.control_rate_hz + 1e-9));
+  std::vector<double> row(fields.size()), tick_us;
+  tick_us.reserve(static_cast<std::size_t>(ticks) + 1);
+  LeaderLink leader;
+  double last_ground = 0;
+  long overruns = 0;
+  std::uint64_t seq = 0;
+  TickOutput o_last;
+  const std::int64_t start = o.start_at_ns > 0 ? o.start_at_ns : now_ns();
+  const double period_ns = dt * 1e9 / o.time_scale;
+  for (long k = 0; k <= ticks; ++k) {
+    const std::int64_t deadline = start + static_cast<std::int64_t>(std::llround(static_cast<double>(k) * period_ns));
+    sleep_until(deadline);
+    const auto c0 = std::chrono::steady_clock::now();
+    const double t = static_cast<double>(k) * dt;
+    for (int i = 0; i < 3; ++i) common(i) = ca * common(i) + cb * normal(common_rng);
+    heli.advance_to(t);
+    TickInput in;
+    in.t = t;
+    in.estimate = heli.measurement();
+    in.estimate.position += common;
+    while (const auto m = link->receive()) {  // bounded by the socket buffer, non-blocking
+      if (m->kind == LinkMessage::Kind::LeaderState) {
+        leader.received = true;
+        leader.time_s = m->time_s;
+        leader.position = Eigen::Vector3d(m->position[0], m->position[1], m->position[2]);
+        leader.velocity = Eigen::Vector3d(m->velocity[0], m->velocity[1], m->velocity[2]);
+      } else if (m->kind == LinkMessage::Kind::GroundCommand) {
+        last_ground = t;
+        in.start_mission = in.start_mission || m->command == LinkMessage::Command::StartMission;
+        in.fault = in.fault || m->command == LinkMessage::Command::Fault;
+      }
+    }
+    in.last_ground_message_s = last_ground;
+    in.leader = leader;
+    const TickOutput out = stack->tick(in);
+    heli.command(out.servo);
+    LinkMessage state;
+    state.kind = LinkMessage::Kind::LeaderState;
+    state.sender = static_cast<std::uint32_t>(me + 1);
+    state.sequence = seq++;
+    state.time_s = in.estimate.time_s;
+    const Eigen::Vector3d v = in.estimate.ground_velocity();
+    for (int i = 0; i < 3; ++i) state.position[i] = in.estimate.position(i), state.velocity[i] = v(i);
+    for (int port : followers) link->send(port, state);
+    if (k % 5 == 0) {
+      LinkMessage tel = state;
+      tel.kind = LinkMessage::Kind::Telemetry;
+      tel.mode = static_cast<std::uint8_t>(out.coordination);
+      tel.phase = static_cast<std::uint8_t>(out.phase);
+      tel.fault = static_cast<std::uint8_t>(out.fault);
+      link->send(o.port_base, tel);
+    }
+    const auto c1 = std::chrono::steady_clock::now();
+    const double us = std::chrono::duration<double, std::micro>(c1 - c0).count();
+    tick_us.push_back(us);
+    if (us * 1e3 > period_ns) ++overruns;
+    telemetry_row(in, out, heli.truth(), -1, leader.position, row);
+    log->record(row);
+    if (k % 25 == 0) log->flush(t);  // outside the measured tick: write(2) and, once a second, fdatasync
+    o_last = out;
+  }
+  log->flush(1e300);
+  std::sort(tick_us.begin(), tick_us.end());
+  auto pct = [&](double q) { return tick_us.empty() ? 0.0 : tick_us[static_cast<std::size_t>(q * (tick_us.size() - 1))]; };
+  std::ofstream sum(o.out_dir + "/" + sv.id + ".summary.json.tmp");
+  sum << "{\"schema\": \"hfc.process_summary/1\", \"vehicle\": \"" << sv.id << "\", \"ticks\": " << tick_us.size()
+      << ", \"overruns\": " << overruns << ", \"tick_p50_us\": " << pct(0.5) << ", \"tick_p99_us\": " << pct(0.99)
+      << ", \"final_mode\": \"" << to_string(o_last.coordination) << "\", \"fault\": \"" << to_string(o_last.fault)
+      << "\", \"link_rejected\": " << link->rejected() << "}\n";
+  sum.close();
+  std::rename((o.out_dir + "/" + sv.id + ".summary.json.tmp").c_str(), (o.out_dir + "/" + sv.id + ".summary.json").c_str());
+  return 0;
+}
+
+int run_ground_station(const Scenario& s, const ProcessOptions& o, std::string& error) {
+  auto link = UdpLink::open(o.port_base, error);
+  if (!link) return 1;
+  const double dt = 1 / s.control_rate_hz;
+  const std::int64_t start = o.start_at_ns > 0 ? o.start_at_ns : now_ns();
+  const double period_ns = dt * 1e9 / o.time_scale;
+  const long ticks = static_cast<long>(std::floor(s.duration_s * s.control_rate_hz + 1e-9));
+  const std::string csv_path = o.out_dir + "/ground.csv";
+  std::ofstream csv(csv_path);
+  csv << "t [s],sender,mode,phase,fault,x [m],y [m],z [m]\n";
+  const long heartbeat_every = std::max(1L, std::lround(o.heartbeat_period_s / dt));
+  std::uint64_t seq = 0;
+  for (long k = 0; k <= ticks; ++k) {
+    sleep_until(start + static_cast<std::int64_t>(std::llround(static_cast<double>(k) * period_ns)));
+    const double t = static_cast<double>(k) * dt;
+    for (std::size_t i = 0; i < s.vehicles.size(); ++i) {
+      if (s.vehicles[i].virtual_fixed) continue;
+      LinkMessage m;
+      m.kind = LinkMessage::Kind::GroundCommand;
+      m.sequence = seq++;
+      m.time_s = t;
+      // StartMission for one second from its time (UDP may drop a datagram; the vehicle acts once).
+      if (t >= s.vehicles[i].start_mission_s && t < s.vehicles[i].start_mission_s + 1) m.command = LinkMessage::Command::StartMission;
+      for (const ScenarioEvent& e : s.events)
+        if (e.kind == ScenarioEvent::Kind::Fault && e.vehicle == s.vehicles[i].id && t >= e.time_s && t < e.time_s + 1)
+          m.command = LinkMessage::Command::Fault;
+      if (m.command != LinkMessage::Command::None || k % heartbeat_every == 0) link->send(o.port_base + 1 + static_cast<int>(i), m);
+    }
+    while (const auto m = link->receive())
+      if (m->kind == LinkMessage::Kind::Telemetry)
+        csv << m->time_s << "," << m->sender << "," << int(m->mode) << "," << int(m->phase) << "," << int(m->fault) << ","
+            << m->position[0] << "," << m->position[1] << "," << m->position[2] << "\n";
+    if (k % 50 == 0) csv.flush();
+  }
+  return 0;
+}
+
+}  // namespace hfc::flight

@@ -1,0 +1,129 @@
+// Three processes on 127.0.0.1 (ground station, leader, follower; hfc-fly
+// ground / vehicle) fly the Section 5.4 line-tracking scenario. Killing the
+// leader process triggers the link-loss policy in the follower; then the
+// follower is killed with SIGKILL, and its log keeps every complete record.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <fstream>
+#include <thread>
+
+#include "flight/formation_interface.hpp"
+#include "flight/telemetry_log.hpp"
+#include "flight_fixture.hpp"
+
+namespace hfc::flight {
+namespace {
+
+pid_t spawn(const std::vector<std::string>& args) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    std::vector<char*> argv;
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    execv(HFC_FLY_EXE, argv.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+std::size_t column(const TelemetryRead& r, const std::string& name) {
+  for (std::size_t i = 0; i < r.fields.size(); ++i)
+    if (r.fields[i].name == name) return i;
+  ADD_FAILURE() << "no column " << name;
+  return 0;
+}
+
+TEST(Processes, LeaderFollowerAndGroundStationOverUdpThenLinkLossThenKill9) {
+  const std::string dir = testing::run_dir("processes");
+  // The line scenario, 80 s long, with absolute paths (it is rewritten into the scratch folder).
+  nlohmann::json sc = nlohmann::json::parse(std::ifstream(testing::data_path("scenarios/section54_line.json")));
+  sc["duration_s"] = 80;
+  sc["model"] = testing::data_path("helion/model.json");
+  for (auto& v : sc["vehicles"]) v["mission"] = testing::data_path("missions/" + v["mission"].get<std::string>().substr(12));
+  const std::string scenario = dir + "/line.json";
+  std::ofstream(scenario) << sc.dump(1);
+  const std::string gains = testing::exported_gain_set("flight_test_2d");
+
+  const double scale = 10;  // 10 x real time: 80 s of flight in 8 s
+  const int port = 20000 + static_cast<int>(getpid() % 20000) * 2;
+  const auto start = std::chrono::system_clock::now() + std::chrono::milliseconds(700);
+  const std::string at = std::to_string(std::chrono::duration_cast<std::chrono::nanoseconds>(start.time_since_epoch()).count());
+  auto common = [&](std::vector<std::string> a) {
+    for (const std::string& x : std::vector<std::string>{"--out", dir, "--port-base", std::to_string(port), "--time-scale", std::to_string(scale), "--start-at", at})
+      a.push_back(x);
+    return a;
+  };
+  const pid_t ground = spawn(common({"hfc-fly", "ground", scenario}));
+  const pid_t leader = spawn(common({"hfc-fly", "vehicle", scenario, "--id", "leader", "--gains", gains}));
+  const pid_t follower = spawn(common({"hfc-fly", "vehicle", scenario, "--id", "follower", "--gains", gains}));
+  ASSERT_GT(ground, 0);
+  ASSERT_GT(leader, 0);
+  ASSERT_GT(follower, 0);
+  std::this_thread::sleep_until(start + std::chrono::milliseconds(3000));  // 30 s into the flight
+  kill(leader, SIGKILL);
+  // 65 s: the follower has been in Emergency for ~30 s (margin for a loaded machine falling behind its deadlines).
+  std::this_thread::sleep_until(start + std::chrono::milliseconds(6500));
+  kill(follower, SIGKILL);
+  int status = 0;
+  waitpid(leader, &status, 0);
+  waitpid(follower, &status, 0);
+  EXPECT_TRUE(WIFSIGNALED(status));
+  waitpid(ground, &status, 0);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+
+  // The leader's log (also killed) tells when it went silent.
+  const TelemetryRead lead = read_telemetry(dir + "/leader.log");
+  ASSERT_TRUE(lead.error.empty()) << lead.error;
+  ASSERT_FALSE(lead.samples.empty());
+  const double leader_died = lead.samples.back()[0];
+  EXPECT_GT(leader_died, 20);
+  EXPECT_LT(leader_died, 40);
+
+  // The follower's log survived SIGKILL: every record readable, consecutive from the first tick.
+  const TelemetryRead f = read_telemetry(dir + "/follower.log");
+  ASSERT_TRUE(f.error.empty()) << f.error;
+  ASSERT_GT(f.samples.size(), 2000u);
+  for (std::size_t k = 1; k < f.samples.size(); ++k) ASSERT_GT(f.sample_sequence[k], f.sample_sequence[k - 1]);
+  for (std::size_t k = 0; k < f.samples.size(); ++k) ASSERT_NEAR(f.samples[k][0], 0.02 * static_cast<double>(k), 1e-9);
+  EXPECT_GT(f.samples.back()[0], leader_died + 10);  // it was still flying (in Emergency) when killed
+
+  // Before the leader died the follower flew the formation on a fresh link; afterwards it held,
+  // then went to Emergency link_lost_s after the leader's last state.
+  const std::size_t t = column(f, "t"), link = column(f, "link"), mode = column(f, "coordination_mode"), fault = column(f, "fault");
+  double emergency = -1;
+  int fresh = 0, holding = 0;
+  for (const auto& row : f.samples) {
+    if (row[t] > 5 && row[t] < leader_died - 1) fresh += row[link] == static_cast<double>(LinkState::Fresh);
+    if (row[t] > leader_died + 1.5 && row[t] < leader_died + 4.5) holding += row[link] == static_cast<double>(LinkState::Holding);
+    if (emergency < 0 && row[mode] == static_cast<double>(CoordinationMode::Emergency)) {
+      emergency = row[t];
+      EXPECT_EQ(row[fault], static_cast<double>(FaultCause::LeaderLinkLost));
+    }
+  }
+  const FormationOptions policy;
+  EXPECT_GT(fresh, 0.9 * 50 * (leader_died - 6));
+  EXPECT_GT(holding, 0.9 * 50 * 3);
+  EXPECT_GE(emergency, leader_died + policy.link_lost_s - 0.1);
+  EXPECT_LE(emergency, leader_died + policy.link_lost_s + 0.6);  // + the leader log's flush interval (0.5 s)
+
+  // The ground station heard both vehicles.
+  std::ifstream g(dir + "/ground.csv");
+  std::string line;
+  int from_leader = 0, from_follower = 0;
+  std::getline(g, line);
+  while (std::getline(g, line)) {
+    const auto c = line.find(',');
+    const int sender = std::stoi(line.substr(c + 1));
+    from_leader += sender == 1;
+    from_follower += sender == 2;
+  }
+  EXPECT_GT(from_leader, 100);
+  EXPECT_GT(from_follower, 100);
+}
+
+}  // namespace
+}  // namespace hfc::flight
