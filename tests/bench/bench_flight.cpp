@@ -1,0 +1,146 @@
+// Google Benchmark (flight issue): the full onboard tick of a follower (formation
+// interface + supervision + coordination + regulation + the telemetry record),
+// 2-D (10 x 20) and 3-D (15 x 20 x 10), side by side with a leader's tick
+// (no formation layer) and the regulation layer alone; allocations per tick are
+// counted; and a 300 s SIL mission end to end. Results: docs/benchmarks.md.
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <new>
+
+#include "design/gain_set_export.hpp"
+#include "flight/regulation_layer.hpp"
+#include "flight/sil_scenario.hpp"
+#include "flight/telemetry_log.hpp"
+#include "flight/vehicle_telemetry.hpp"
+
+namespace {
+std::atomic<long> g_allocations{0};
+}
+void* operator new(std::size_t n) {
+  ++g_allocations;
+  if (void* p = std::malloc(n)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+namespace hfc::flight {
+namespace {
+
+std::string data(const std::string& rel) { return std::string(HFC_SOURCE_DIR) + "/data/" + rel; }
+
+const GainSet& gain_set(const std::string& spec) {
+  static std::map<std::string, GainSet> cache;
+  auto it = cache.find(spec);
+  if (it == cache.end()) {
+    const GainSetSpec s = load_gain_set_spec(data("gainsets/" + spec + ".json"));
+    const GainSetCandidate c = build_gain_set_candidate(s);
+    ExportOptions o;
+    o.created_utc = "2026-01-01T00:00:00Z";
+    it = cache.emplace(spec, *parse_gain_set(gain_set_document(s, c, check_gain_set_candidate(c, o), o), spec).set).first;
+  }
+  return it->second;
+}
+
+// Replays a scenario's follower (or leader) tick by tick through the SIL so that the
+// timed ticks see realistic inputs, timing each tick with its telemetry record.
+void tick_benchmark(benchmark::State& st, const std::string& scenario, const std::string& gains, const std::string& id) {
+  const ScenarioLoad sl = load_scenario(data("scenarios/" + scenario + ".json"));
+  const Scenario& s = sl.scenario;
+  const GainSet& g = gain_set(gains);
+  const SilModelLoad model = load_sil_model(s.model_file);
+  const ScenarioVehicle* me = nullptr;
+  for (const auto& v : s.vehicles)
+    if (v.id == id) me = &v;
+  const std::string log = (std::filesystem::temp_directory_path() / ("bench_flight_" + id + ".log")).string();
+  std::string error;
+  auto writer = TelemetryWriter::open(log, telemetry_fields(), {}, error);
+  std::vector<double> row(telemetry_fields().size()), times;
+  long allocations = 0, ticks = 0, formation_ticks = 0, emergency_ticks = 0;
+  for (auto _ : st) {
+    st.PauseTiming();
+    SilOptions o = s.sil;
+    o.initial_position = me->initial_position;
+    SilHelicopter heli(model.model, o);
+    VehicleStack stack(g, id, me->mission, StackOptions{});
+    // The scenario's leader, flying north at 1 m/s.
+    const Eigen::Vector3d start = s.vehicles[0].initial_position;
+    LeaderLink leader{true, 0, start, Eigen::Vector3d(1, 0, 0)};
+    st.ResumeTiming();
+    for (int k = 0; k < 3000; ++k) {  // 60 s of flight per iteration
+      st.PauseTiming();
+      const double t = 0.02 * k;
+      heli.advance_to(t);
+      TickInput in;
+      in.t = t;
+      in.estimate = heli.measurement();
+      in.start_mission = k == 1;
+      in.last_ground_message_s = t;
+      leader.time_s = t;
+      leader.position = start + Eigen::Vector3d(t, 0, 0);
+      in.leader = leader;
+      st.ResumeTiming();
+      const long a0 = g_allocations.load();
+      const auto c0 = std::chrono::steady_clock::now();
+      const TickOutput out = stack.tick(in);
+      telemetry_row(in, out, heli.truth(), -1, leader.position, row);
+      writer->record(row);
+      const auto c1 = std::chrono::steady_clock::now();
+      allocations += g_allocations.load() - a0;
+      ++ticks;
+      st.PauseTiming();
+      formation_ticks += out.formation_active;
+      emergency_ticks += out.coordination == CoordinationMode::Emergency;
+      times.push_back(std::chrono::duration<double, std::micro>(c1 - c0).count());
+      heli.command(out.servo);
+      if (k % 25 == 0) writer->flush(t);
+      st.ResumeTiming();
+    }
+  }
+  std::sort(times.begin(), times.end());
+  st.counters["p50_us"] = times[times.size() / 2];
+  st.counters["p99_us"] = times[static_cast<std::size_t>(0.99 * (times.size() - 1))];
+  st.counters["max_us"] = times.back();
+  st.counters["allocs_per_tick"] = static_cast<double>(allocations) / static_cast<double>(ticks);
+  st.counters["formation_share"] = static_cast<double>(formation_ticks) / static_cast<double>(ticks);
+  st.counters["emergency_share"] = static_cast<double>(emergency_ticks) / static_cast<double>(ticks);
+}
+
+void BM_FollowerTick2D(benchmark::State& st) { tick_benchmark(st, "section54_line", "flight_test_2d", "follower"); }
+void BM_FollowerTick3D(benchmark::State& st) { tick_benchmark(st, "section54_3d", "formation_3d", "follower"); }
+void BM_LeaderTick(benchmark::State& st) { tick_benchmark(st, "section54_line", "flight_test_2d", "leader"); }
+BENCHMARK(BM_FollowerTick2D)->Iterations(3)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FollowerTick3D)->Iterations(3)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_LeaderTick)->Iterations(3)->Unit(benchmark::kMillisecond);
+
+void BM_RegulationLayerOnly(benchmark::State& st) {
+  RegulationLayer r(*gain_set("flight_test_2d").vehicle("leader"));
+  StateEstimate x;
+  x.x2.setConstant(0.01);
+  RegulationCommand c;
+  c.mode = RegulationMode::PositionControl;
+  c.reference << 1, 2, 3, 0.1;
+  for (auto _ : st) benchmark::DoNotOptimize(r.step(x, c));
+}
+BENCHMARK(BM_RegulationLayerOnly);
+
+void BM_Mission300sSil(benchmark::State& st) {
+  ScenarioLoad sl = load_scenario(data("scenarios/chapter3_mission.json"));
+  sl.scenario.duration_s = 300;
+  const GainSet& g = gain_set("single_vehicle");
+  const std::string dir = std::filesystem::temp_directory_path().string();
+  double wall = 0;
+  for (auto _ : st) wall = run_scenario(sl.scenario, g, dir).wall_s;
+  st.counters["x_real_time"] = 300 / wall;
+}
+BENCHMARK(BM_Mission300sSil)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace hfc::flight
+
+BENCHMARK_MAIN();
