@@ -22,6 +22,10 @@
 //   hfc-design gains export [GAINSET_SPEC] --out FILE [--override-kp-box]
 //       builds a gain set (docs/gain-set.md) and writes it only if every export
 //       check passes; otherwise lists the failed checks and writes nothing (exit 1).
+//   hfc-design plot LOG... [--gains GAINSET] [--out-dir DIR] [--video]
+//       the flight-test figure set from telemetry logs or CSV files (several
+//       overlay), the partition drawn from GAINSET's follower; --video also
+//       writes formation.avi from the first follower log.
 //   hfc-design gains verify FILE | show FILE | diff A B
 //       the flight loader's verdict with the validation summary; a readable
 //       summary; what changed between two gain sets.
@@ -35,6 +39,7 @@
 #include "design/gain_set_export.hpp"
 #include "design/gain_set_tools.hpp"
 #include "plots/design_figures.hpp"
+#include "plots/flight_figures.hpp"
 #include "analysis/des_verification.hpp"
 #include "synthesis/des/decision_table.hpp"
 #include "synthesis/des/export.hpp"
@@ -57,7 +62,8 @@ int usage() {
                "       hfc-design figures [SPEC] [--out-dir DIR]\n"
                "       hfc-design automaton FILE\n"
                "       hfc-design gains export [GAINSET_SPEC] --out FILE [--override-kp-box]\n"
-               "       hfc-design gains verify FILE | gains show FILE | gains diff A B\n";
+               "       hfc-design gains verify FILE | gains show FILE | gains diff A B\n"
+               "       hfc-design plot LOG... [--gains GAINSET] [--out-dir DIR] [--video]\n";
   return 2;
 }
 
@@ -259,6 +265,61 @@ int automaton(const std::vector<std::string>& args) {
   return 0;
 }
 
+int plot(const std::vector<std::string>& args) {
+  std::vector<std::string> files;
+  std::string gains, dir = ".";
+  bool video = false;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    if (args[i] == "--gains" && i + 1 < args.size()) gains = args[++i];
+    else if (args[i] == "--out-dir" && i + 1 < args.size()) dir = args[++i];
+    else if (args[i] == "--video") video = true;
+    else if (!args[i].empty() && args[i][0] != '-') files.push_back(args[i]);
+    else return usage();
+  }
+  if (files.empty()) return usage();
+  hfc::plots::PartitionOverlay part;
+  if (!gains.empty()) {
+    const hfc::flight::GainSetLoad g = hfc::flight::load_gain_set(gains);
+    if (!g) throw hfc::DesignError("refused the gain set: " + g.error);
+    for (const auto& v : g.set->vehicles)
+      if (v.formation) {
+        const hfc::flight::FormationGains& f = *v.formation;
+        const auto conv = hfc::formation::parse_count_convention(f.convention);
+        part.present = true;
+        part.spherical = f.spherical;
+        part.R_m = f.R_m;
+        if (f.spherical) {
+          const hfc::formation::SphericalPartition p(f.R_m, f.n_r, f.n_theta, f.n_phi, conv);
+          part.rings = p.rings(), part.sectors = p.sectors();
+        } else {
+          const hfc::formation::PolarPartition p(f.R_m, f.n_r, f.n_theta, conv);
+          part.rings = p.rings(), part.sectors = p.sectors();
+        }
+        break;
+      }
+  }
+  std::vector<hfc::plots::FlightLog> logs;
+  try {
+    for (const auto& f : files) logs.push_back(hfc::plots::read_flight_log(f));
+  } catch (const std::invalid_argument& e) {
+    throw hfc::DesignError(e.what());
+  }
+  std::cerr << "[plot] " << logs.size() << " log(s), " << logs[0].rows() << " records in the first\n";
+  for (const auto& f : hfc::plots::flight_figures(logs, part, dir)) std::cout << "wrote " << f.path << " (" << f.what << ")\n";
+  if (video) {
+    for (const auto& l : logs)
+      if (l.column("formation_active")) {
+        try {
+          hfc::plots::formation_video(l, part, dir + "/formation.avi");
+          std::cout << "wrote " << dir << "/formation.avi (the formation from " << l.source << ")\n";
+          break;
+        } catch (const std::invalid_argument&) {
+        }
+      }
+  }
+  return 0;
+}
+
 int gains(const std::vector<std::string>& args) {
   if (args.empty()) return usage();
   const std::string& what = args[0];
@@ -317,6 +378,7 @@ int main(int argc, char** argv) {
     if (!args.empty() && args[0] == "automaton") return automaton({args.begin() + 1, args.end()});
     if (!args.empty() && args[0] == "figures") return figures({args.begin() + 1, args.end()});
     if (!args.empty() && args[0] == "gains") return gains({args.begin() + 1, args.end()});
+    if (!args.empty() && args[0] == "plot") return plot({args.begin() + 1, args.end()});
     return run(args);
   } catch (const hfc::DesignError& e) {
     std::cerr << "hfc-design: error: " << e.what() << "\nnothing was written.\n";

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <charconv>
 #include <chrono>
+#include <filesystem>
 #include <cmath>
 #include <fstream>
 #include <map>
@@ -188,6 +189,8 @@ RunSummary run_scenario(const Scenario& s, const GainSet& g, const std::string& 
   const auto wall0 = std::chrono::steady_clock::now();
   const SilModelLoad model = load_sil_model(s.model_file);
   if (!model.error.empty()) throw std::invalid_argument(model.error);
+  std::error_code ec;
+  std::filesystem::create_directories(out_dir, ec);
   RunSummary out;
   out.scenario = s.name;
   out.gain_set_digest = g.digest;
@@ -336,6 +339,10 @@ RunSummary run_scenario(const Scenario& s, const GainSet& g, const std::string& 
     v.log->flush(1e300);
     if (v.after_ticks > 0) v.sum.ring1_time_fraction = static_cast<double>(v.in_ring1_ticks) / static_cast<double>(v.after_ticks);
     v.sum.ticks = static_cast<long>(v.tick_us.size());
+    {  // per-tick compute time beside the log (wall clock: not in the log, which stays bit-identical)
+      std::ofstream ticks(v.sum.log_file + ".ticks");
+      for (double us : v.tick_us) ticks << us << "\n";
+    }
     v.sum.tick_p50_us = percentile(v.tick_us, 0.5);
     v.sum.tick_p99_us = percentile(v.tick_us, 0.99);
     v.sum.tick_max_us = v.tick_us.empty() ? 0 : *std::max_element(v.tick_us.begin(), v.tick_us.end());

@@ -136,6 +136,10 @@ int run_vehicle_process(const Scenario& s, const GainSet& g, const ProcessOption
     o_last = out;
   }
   log->flush(1e300);
+  {
+    std::ofstream ticks(log_path + ".ticks");
+    for (double us : tick_us) ticks << us << "\n";
+  }
   std::sort(tick_us.begin(), tick_us.end());
   auto pct = [&](double q) { return tick_us.empty() ? 0.0 : tick_us[static_cast<std::size_t>(q * (tick_us.size() - 1))]; };
   std::ofstream sum(o.out_dir + "/" + sv.id + ".summary.json.tmp");

@@ -119,6 +119,13 @@ cv::Mat render(const std::vector<Panel>& panels, int rows, int cols, int width, 
   for (std::size_t k = 0; k < panels.size(); ++k) {
     const Panel& p = panels[k];
     const Frame f = frame_of(p, static_cast<int>(k), rows, cols, width, height);
+    for (const Band& b : p.bands) {
+      const double a = std::clamp(f.map(b.x0, f.y.lo).x, double(f.area.x), double(f.area.x + f.area.width));
+      const double z = std::clamp(f.map(b.x1, f.y.lo).x, double(f.area.x), double(f.area.x + f.area.width));
+      if (z - a < 1) continue;
+      cv::rectangle(img, cv::Rect(int(std::lround(a)), f.area.y, int(std::lround(z - a)), f.area.height), b.colour, cv::FILLED);
+      if (z - a > 8 * static_cast<double>(b.label.size()) * 0.8) text(img, b.label, {int(std::lround((a + z) / 2)), f.area.y + 12}, 0.35, 1);
+    }
     for (double t : ticks(f.x.lo, f.x.hi, f.logx)) {
       const double px = f.map(t, f.logy ? f.y.lo : f.y.lo).x;
       cv::line(img, {int(std::lround(px)), f.area.y}, {int(std::lround(px)), f.area.y + f.area.height}, kGrid, 1);
@@ -156,6 +163,13 @@ cv::Mat render(const std::vector<Panel>& panels, int rows, int cols, int width, 
         pts.emplace_back(int(std::lround(q.x)) - f.area.x, int(std::lround(q.y)) - f.area.y);
       }
       flush();
+      for (std::size_t i = 0; i < std::min({s.u.size(), s.v.size(), s.x.size(), s.y.size()}); ++i) {
+        if (!std::isfinite(s.u[i]) || !std::isfinite(s.v[i]) || !std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) continue;
+        const cv::Point2d a = f.map(s.x[i], s.y[i]), b = f.map(s.x[i] + s.u[i], s.y[i] + s.v[i]);
+        const cv::Point pa(int(std::lround(a.x)) - f.area.x, int(std::lround(a.y)) - f.area.y),
+            pb(int(std::lround(b.x)) - f.area.x, int(std::lround(b.y)) - f.area.y);
+        cv::arrowedLine(roi, pa, pb, s.colour, 1, cv::LINE_AA, 0, 0.3);
+      }
     }
     int ly = f.area.y + 16;
     for (const Series& s : p.series) {

@@ -15,6 +15,15 @@ struct Series {
   cv::Scalar colour{200, 0, 0};  ///< BGR
   int thickness = 2;
   bool line = true;             ///< line through the points, else markers only
+  /// Quiver: when non-empty (one per point), an arrow from (x, y) to (x + u, y + v), data units.
+  std::vector<double> u, v;
+};
+
+/// A shaded span of x (e.g. a flight mode), labelled at its top.
+struct Band {
+  double x0 = 0, x1 = 0;
+  std::string label;
+  cv::Scalar colour{235, 235, 235};
 };
 
 struct Axis {
@@ -29,6 +38,7 @@ struct Panel {
   bool equal_aspect = false;
   std::vector<Series> series;
   std::vector<double> hlines;   ///< horizontal reference lines (e.g. a servo limit), dashed
+  std::vector<Band> bands;      ///< drawn behind the grid and the series
 };
 
 /// "Nice" tick positions covering [lo, hi] (1-2-5 steps; decades on a log axis).

@@ -77,8 +77,11 @@ if(HFC_BUILD_BENCHMARKS)
   target_compile_definitions(bench_gain_set PRIVATE HFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
 
-hfc_test(test_plots plots/test_figure.cpp)
+set(HFC_TEST_PROPERTIES FIXTURES_REQUIRED gainsets)
+hfc_test(test_plots plots/test_figure.cpp plots/test_flight_figures.cpp)
+unset(HFC_TEST_PROPERTIES)
 target_link_libraries(test_plots PRIVATE hfc_plots)
+target_compile_definitions(test_plots PRIVATE HFC_TEST_GAINSET_DIR="${HFC_TEST_GAINSET_DIR}")
 
 # Fuzzing the gain-set loader (libFuzzer, clang from Debian's clang-14 and
 # libclang-rt-14-dev), built outside the GCC build with the sanitizers, run for

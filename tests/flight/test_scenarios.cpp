@@ -5,6 +5,7 @@
 
 #include <fstream>
 
+#include "flight/sil_helicopter.hpp"
 #include "flight/telemetry_log.hpp"
 #include "flight_fixture.hpp"
 
@@ -73,6 +74,37 @@ TEST(Chapter3Mission, WithExactSensingTheTrackingErrorIsTheOuterLoopLagAlone) {
   EXPECT_LE(tracking(v, "PathC"), 1.5 / k_p);
   EXPECT_GE(tracking(v, "PathC"), 1.5 / std::sqrt(omega * omega + k_p * k_p) - 0.1);
   EXPECT_LE(tracking(v, "Hover"), 1.5 / k_p * std::exp(-k_p * 5));
+}
+
+TEST(Chapter2, HoverThroughAWindStepAndTurbulenceAndTheTwentyMetreCircle) {
+  const GainSet& g = testing::loaded_gain_set("single_vehicle");
+  const double k_p = 0.3, gps = 4 * 3.0 / std::sqrt(1 + k_p * 60);
+  {
+    const RunSummary r = run_scenario(testing::scenario("chapter2_hover"), g, testing::run_dir("hover"));
+    const VehicleRunSummary& v = vehicle(r, "helion");
+    EXPECT_EQ(v.fault_time_s, -1) << v.fault_cause;
+    EXPECT_EQ(v.invariant_violation_ticks, 0);
+    EXPECT_LE(v.peak_servo_rad, 0.5);
+    // Without integral action a steady wind leaves a steady position offset: at rest
+    // C x = 0 and x = -(A + B F)^-1 (B G K_p e + E w), and since G = -(C (A + B F)^-1 B)^-1,
+    // e = K_p^-1 C (A + B F)^-1 E w (subsystem 2, wind 3 m/s from the north).
+    const SubsystemGains& s2 = g.vehicle("helion")->subsystems[1];
+    const SilModelLoad m = load_sil_model(testing::data_path("helion/model.json"));
+    const Eigen::Vector2d e_ss = s2.K_p.cwiseInverse().asDiagonal() * (s2.C * (s2.A + s2.B * s2.F).inverse() * m.model.E2 * Eigen::Vector2d(3, 0));
+    // Turbulence (sigma 0.5 m/s) moves it by up to 3 sigma / 3 m/s of that; GPS adds its 4 sigma.
+    EXPECT_LE(tracking(v, "Hover"), e_ss.norm() * (1 + 3 * 0.5 / 3) + gps) << e_ss.transpose();
+    EXPECT_GE(tracking(v, "Hover"), 0.5 * e_ss.norm());  // the offset is there: the bound is not vacuous
+  }
+  {
+    const RunSummary r = run_scenario(testing::scenario("chapter2_circle"), g, testing::run_dir("circle"));
+    const VehicleRunSummary& v = vehicle(r, "helion");
+    ASSERT_GE(v.mode_timeline.size(), 3u);
+    EXPECT_EQ(v.mode_timeline[1].second, "PathC");
+    EXPECT_NEAR(v.mode_timeline[2].first - v.mode_timeline[1].first, 84, 0.02);  // two laps of 62.8 m at 1.5 m/s
+    EXPECT_LE(tracking(v, "PathC"), 1.5 / k_p + gps);
+    EXPECT_EQ(v.invariant_violation_ticks, 0);
+    EXPECT_LE(v.peak_servo_rad, 0.5);
+  }
 }
 
 struct FlightTest {

@@ -1,0 +1,382 @@
+#include "plots/flight_figures.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+#include <sstream>
+#include <stdexcept>
+
+#include "flight/telemetry_log.hpp"
+
+namespace hfc::plots {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+// Coordination modes as logged (flight/coordination_layer.hpp).
+const char* const kModes[] = {"Start", "PathZ", "PathC", "Ascend", "Hover", "Vel", "Descend", "Emergency", "Formation"};
+const cv::Scalar kModeShade[] = {{245, 245, 245}, {230, 245, 230}, {245, 235, 225}, {230, 240, 250}, {240, 240, 240},
+                                 {225, 235, 245}, {240, 230, 245}, {210, 210, 250}, {235, 250, 250}};
+
+std::string stem(const std::string& path) { return std::filesystem::path(path).stem().string(); }
+
+std::vector<Band> mode_bands(const FlightLog& log) {
+  std::vector<Band> bands;
+  const auto* t = log.column("t");
+  const auto* m = log.column("coordination_mode");
+  if (!t || !m || t->empty()) return bands;
+  std::size_t start = 0;
+  for (std::size_t i = 1; i <= t->size(); ++i)
+    if (i == t->size() || (*m)[i] != (*m)[start]) {
+      const int mode = static_cast<int>((*m)[start]);
+      if (mode >= 0 && mode < 9) bands.push_back({(*t)[start], (*t)[i - 1], kModes[mode], kModeShade[mode]});
+      start = i;
+    }
+  return bands;
+}
+
+// One panel of columns against time, for every log; `names` in the order of the colours within a log.
+Panel time_panel(const std::vector<FlightLog>& logs, const std::vector<std::string>& names, const std::string& title,
+                 const std::string& y_label, const std::vector<double>& hlines = {}) {
+  Panel p;
+  p.title = title;
+  p.x.label = "time (s)";
+  p.y.label = y_label;
+  p.hlines = hlines;
+  if (!logs.empty()) p.bands = mode_bands(logs[0]);
+  for (std::size_t k = 0; k < logs.size(); ++k)
+    for (std::size_t n = 0; n < names.size(); ++n) {
+      const auto* t = logs[k].column("t");
+      const auto* y = logs[k].column(names[n]);
+      if (!t || !y) continue;
+      Series s;
+      s.label = (logs.size() > 1 ? logs[k].label + ": " : std::string()) + names[n];
+      s.x = *t;
+      s.y = *y;
+      const cv::Scalar c = log_colour(k * names.size() + n);
+      s.colour = c;
+      s.thickness = 1;
+      p.series.push_back(std::move(s));
+    }
+  return p;
+}
+
+bool any_series(const std::vector<Panel>& panels) {
+  for (const auto& p : panels)
+    if (!p.series.empty()) return true;
+  return false;
+}
+
+std::vector<Series> partition_lines(const PartitionOverlay& o, bool with_rays) {
+  std::vector<Series> out;
+  if (!o.present) return out;
+  for (int i = 1; i <= o.rings; ++i) {
+    Series c;
+    const double r = o.R_m * i / o.rings;
+    for (int k = 0; k <= 180; ++k) c.x.push_back(r * std::cos(2 * kPi * k / 180)), c.y.push_back(r * std::sin(2 * kPi * k / 180));
+    c.colour = cv::Scalar(190, 190, 190);
+    c.thickness = 1;
+    out.push_back(std::move(c));
+  }
+  for (int j = 0; with_rays && j < o.sectors; ++j) {
+    Series ray;
+    const double a = 2 * kPi * j / o.sectors;
+    ray.x = {0, o.R_m * std::cos(a)};
+    ray.y = {0, o.R_m * std::sin(a)};
+    ray.colour = cv::Scalar(210, 210, 210);
+    ray.thickness = 1;
+    out.push_back(std::move(ray));
+  }
+  return out;
+}
+
+// Plot convention for ground tracks: east to the right, north up.
+Series track(const FlightLog& log, const std::string& x, const std::string& y, const std::string& label, cv::Scalar colour) {
+  Series s;
+  s.label = label;
+  if (const auto* cx = log.column(x)) s.y = *cx;
+  if (const auto* cy = log.column(y)) s.x = *cy;
+  s.colour = colour;
+  s.thickness = 1;
+  return s;
+}
+
+bool formation(const FlightLog& log) {
+  const auto* a = log.column("formation_active");
+  if (!a) return false;
+  for (double v : *a)
+    if (v != 0) return true;
+  return false;
+}
+
+// Only the samples where the formation layer ran.
+Series formation_series(const FlightLog& log, const std::string& xs, const std::string& ys, double sx, double sy) {
+  Series s;
+  const auto *a = log.column("formation_active"), *x = log.column(xs), *y = log.column(ys);
+  for (std::size_t i = 0; a && x && y && i < a->size(); ++i) {
+    s.x.push_back((*a)[i] != 0 ? sx * (*x)[i] : NAN);
+    s.y.push_back((*a)[i] != 0 ? sy * (*y)[i] : NAN);
+  }
+  return s;
+}
+
+}  // namespace
+
+cv::Scalar log_colour(std::size_t i) {
+  static const cv::Scalar c[] = {{180, 60, 20}, {30, 30, 200}, {40, 150, 40}, {0, 140, 230}, {150, 40, 150}, {120, 120, 0}};
+  return c[i % 6];
+}
+
+const std::vector<double>* FlightLog::column(const std::string& name) const {
+  for (std::size_t i = 0; i < names.size(); ++i)
+    if (names[i] == name) return &columns[i];
+  return nullptr;
+}
+
+FlightLog read_flight_log(const std::string& path) {
+  FlightLog log;
+  log.source = path;
+  log.label = stem(path);
+  std::ifstream probe(path, std::ios::binary);
+  if (!probe) throw std::invalid_argument(path + ": cannot open the log");
+  char magic[8] = {};
+  probe.read(magic, 8);
+  if (std::string(magic, 6) == "HFCLOG") {
+    const flight::TelemetryRead r = flight::read_telemetry(path);
+    if (!r.error.empty()) throw std::invalid_argument(r.error);
+    for (const auto& f : r.fields) log.names.push_back(f.name);
+    log.columns.assign(log.names.size(), {});
+    for (const auto& row : r.samples)
+      for (std::size_t i = 0; i < row.size(); ++i) log.columns[i].push_back(row[i]);
+  } else {
+    std::ifstream in(path);
+    std::string line;
+    if (!std::getline(in, line)) throw std::invalid_argument(path + ": empty CSV file");
+    std::stringstream header(line);
+    for (std::string cell; std::getline(header, cell, ',');) {
+      const auto b = cell.find(" [");
+      const std::string name = b == std::string::npos ? cell : cell.substr(0, b);
+      if (name.empty()) throw std::invalid_argument(path + ": header column " + std::to_string(log.names.size() + 1) + " has no name");
+      log.names.push_back(name);
+    }
+    log.columns.assign(log.names.size(), {});
+    for (std::size_t row = 2; std::getline(in, line); ++row) {
+      if (line.empty()) continue;
+      std::stringstream cells(line);
+      std::size_t c = 0;
+      for (std::string cell; std::getline(cells, cell, ','); ++c) {
+        if (c >= log.names.size()) throw std::invalid_argument(path + ": row " + std::to_string(row) + " has more values than the header names");
+        char* end = nullptr;
+        const double v = std::strtod(cell.c_str(), &end);
+        if (cell.empty() || end != cell.c_str() + cell.size())
+          throw std::invalid_argument(path + ": row " + std::to_string(row) + ", column \"" + log.names[c] + "\": not a number: \"" + cell + "\"");
+        log.columns[c].push_back(v);
+      }
+      if (c != log.names.size())
+        throw std::invalid_argument(path + ": row " + std::to_string(row) + " has " + std::to_string(c) + " values, the header names " +
+                                    std::to_string(log.names.size()));
+    }
+  }
+  if (!log.column("t")) throw std::invalid_argument(path + ": no column \"t\" (time, s)");
+  // Tick timing beside the log (the log itself stays bit-identical between runs).
+  std::ifstream ticks(path + ".ticks");
+  for (double us; ticks >> us;) log.tick_us.push_back(us);
+  return log;
+}
+
+std::vector<FlightFigure> flight_figure_set(const std::vector<FlightLog>& logs, const PartitionOverlay& part) {
+  std::vector<FlightFigure> out;
+  auto save = [&](const std::string& name, const std::string& what, const std::vector<Panel>& panels, int rows, int cols) {
+    if (any_series(panels)) out.push_back({name, what, panels, rows, cols});
+  };
+  save("states.png", "states against time, flight modes shaded",
+       {time_panel(logs, {"est_x", "true_x"}, "north position", "x (m)"), time_panel(logs, {"est_y", "true_y"}, "east position", "y (m)"),
+        time_panel(logs, {"est_z", "true_z"}, "altitude", "z (m)"), time_panel(logs, {"est_psi"}, "heading", "psi (rad)"),
+        time_panel(logs, {"est_V_xb", "est_V_yb", "est_V_zb"}, "body velocities", "V (m/s)"),
+        time_panel(logs, {"est_phi", "est_theta"}, "roll and pitch", "angle (rad)")},
+       3, 2);
+  save("controls.png", "servo commands against time with the 0.5 rad limit",
+       {time_panel(logs, {"delta_col"}, "collective", "delta_col (rad)", {-0.5, 0.5}),
+        time_panel(logs, {"delta_pedal"}, "pedal", "delta_pedal (rad)", {-0.5, 0.5}),
+        time_panel(logs, {"delta_roll"}, "roll cyclic", "delta_roll (rad)", {-0.5, 0.5}),
+        time_panel(logs, {"delta_pitch"}, "pitch cyclic", "delta_pitch (rad)", {-0.5, 0.5})},
+       2, 2);
+  // x-y: every vehicle's track, and the leader's as its follower heard it.
+  {
+    Panel ground;
+    ground.title = "x-y trajectories";
+    ground.x.label = "east (m)";
+    ground.y.label = "north (m)";
+    ground.equal_aspect = true;
+    for (std::size_t k = 0; k < logs.size(); ++k) {
+      ground.series.push_back(track(logs[k], "true_x", "true_y", logs[k].label, log_colour(k)));
+      if (formation(logs[k])) {
+        Series l = formation_series(logs[k], "leader_y", "leader_x", 1, 1);
+        l.label = logs[k].label + ": leader";
+        l.colour = log_colour(k + 3);
+        l.thickness = 1;
+        ground.series.push_back(std::move(l));
+      }
+    }
+    std::vector<Panel> panels = {ground};
+    for (std::size_t k = 0; k < logs.size(); ++k) {
+      if (!formation(logs[k]) || !part.present) continue;
+      Panel rel;
+      rel.title = "relative to the desired position, over the partition";
+      rel.x.label = "east (m)";
+      rel.y.label = "north (m)";
+      rel.equal_aspect = true;
+      rel.series = partition_lines(part, true);
+      Series s = formation_series(logs[k], "rel_y", "rel_x", 1, 1);
+      s.label = logs[k].label;
+      s.colour = log_colour(k);
+      rel.series.push_back(std::move(s));
+      panels.push_back(std::move(rel));
+      break;
+    }
+    save("trajectory_xy.png", "x-y trajectories, and the relative one over the partition", panels, 1, static_cast<int>(panels.size()));
+  }
+  // Distance to the desired position with the ring radii.
+  {
+    Panel d = time_panel({}, {}, "distance to the desired position", "distance (m)");
+    for (std::size_t k = 0; k < logs.size(); ++k) {
+      if (!formation(logs[k])) continue;
+      for (const char* name : {"distance", "true_distance"}) {
+        Series s = formation_series(logs[k], "t", name, 1, 1);
+        s.label = logs[k].label + ": " + (std::string(name) == "distance" ? "estimated" : "true");
+        s.colour = log_colour(2 * k + (std::string(name) == "distance" ? 0 : 1));
+        s.thickness = 1;
+        d.series.push_back(std::move(s));
+      }
+      if (d.bands.empty()) d.bands = mode_bands(logs[k]);
+    }
+    for (int i = 1; part.present && i <= std::min(part.rings, 4); ++i) d.hlines.push_back(part.R_m * i / part.rings);
+    save("distance.png", "distance to the desired position with ring radii", {d}, 1, 1);
+  }
+  // 3-D: projections of the relative trajectory and an oblique view (NED partition frame shown with up positive).
+  {
+    std::vector<Panel> panels;
+    const struct {
+      const char *x, *y, *title, *xl, *yl;
+      double sy;
+    } views[] = {{"rel_y", "rel_x", "x-y projection", "east (m)", "north (m)", 1},
+                 {"rel_x", "rel_z", "x-z projection", "north (m)", "up (m)", -1},
+                 {"rel_y", "rel_z", "y-z projection", "east (m)", "up (m)", -1}};
+    bool spherical = part.present && part.spherical;
+    for (const auto& v : views) {
+      Panel p;
+      p.title = v.title;
+      p.x.label = v.xl;
+      p.y.label = v.yl;
+      p.equal_aspect = true;
+      p.series = partition_lines(part, false);
+      for (std::size_t k = 0; k < logs.size() && spherical; ++k)
+        if (formation(logs[k])) {
+          Series s = formation_series(logs[k], v.x, v.y, 1, v.sy);
+          s.label = logs[k].label;
+          s.colour = log_colour(k);
+          p.series.push_back(std::move(s));
+        }
+      panels.push_back(std::move(p));
+    }
+    Panel oblique;
+    oblique.title = "oblique view";
+    oblique.x.label = "(m)";
+    oblique.y.label = "(m)";
+    oblique.equal_aspect = true;
+    for (std::size_t k = 0; k < logs.size() && spherical; ++k) {
+      if (!formation(logs[k])) continue;
+      const Series n = formation_series(logs[k], "rel_x", "rel_y", 1, 1), u = formation_series(logs[k], "t", "rel_z", 1, -1);
+      Series s;
+      s.label = logs[k].label;
+      s.colour = log_colour(k);
+      for (std::size_t i = 0; i < n.x.size(); ++i) {  // azimuth 30 deg, elevation 25 deg
+        const double e = n.y[i], no = n.x[i], up = u.y[i];
+        s.x.push_back(e * std::cos(0.52) - no * std::sin(0.52));
+        s.y.push_back(up * std::cos(0.44) + (e * std::sin(0.52) + no * std::cos(0.52)) * std::sin(0.44));
+      }
+      oblique.series.push_back(std::move(s));
+    }
+    panels.push_back(std::move(oblique));
+    bool any = false;
+    for (const auto& p : panels)
+      for (const auto& s : p.series) any = any || !s.label.empty();
+    if (any) save("trajectory_3d.png", "3-D relative trajectory: projections and an oblique view", panels, 2, 2);
+  }
+  // Tick-time histogram.
+  {
+    Panel h;
+    h.title = "control tick compute time";
+    h.x.label = "tick time (us)";
+    h.y.label = "ticks";
+    for (std::size_t k = 0; k < logs.size(); ++k) {
+      const auto& v = logs[k].tick_us;
+      if (v.empty()) continue;
+      const double hi = *std::max_element(v.begin(), v.end());
+      const int bins = 40;
+      std::vector<double> count(bins, 0);
+      for (double x : v) count[std::min(bins - 1, static_cast<int>(x / hi * bins))] += 1;
+      Series s;
+      s.label = logs[k].label;
+      s.colour = log_colour(k);
+      for (int b = 0; b < bins; ++b) {  // steps
+        s.x.insert(s.x.end(), {hi * b / bins, hi * (b + 1) / bins});
+        s.y.insert(s.y.end(), {count[b], count[b]});
+      }
+      h.series.push_back(std::move(s));
+    }
+    save("tick_histogram.png", "histogram of the control tick's compute time", {h}, 1, 1);
+  }
+  return out;
+}
+
+std::vector<FigureFile> flight_figures(const std::vector<FlightLog>& logs, const PartitionOverlay& part, const std::string& dir,
+                                       int width, int height) {
+  std::filesystem::create_directories(dir);
+  std::vector<FigureFile> out;
+  for (const FlightFigure& f : flight_figure_set(logs, part)) {
+    save_png(dir + "/" + f.file, f.panels, f.rows, f.cols, width, height);
+    out.push_back({dir + "/" + f.file, f.what});
+  }
+  return out;
+}
+
+void formation_video(const FlightLog& log, const PartitionOverlay& part, const std::string& path, double speedup, int fps, int size) {
+  if (!formation(log)) throw std::invalid_argument(log.source + ": no formation columns (formation_active, rel_x, rel_y): not a follower's log");
+  const auto *t = log.column("t"), *rx = log.column("rel_x"), *ry = log.column("rel_y"), *a = log.column("formation_active");
+  const std::string tmp = path + ".tmp.avi";
+  cv::VideoWriter w(tmp, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), fps, cv::Size(size, size));
+  if (!w.isOpened()) throw std::runtime_error(path + ": cannot open a video writer (MJPEG/AVI)");
+  const double frame_dt = speedup / fps;
+  const double R = part.present ? part.R_m : 50;
+  std::size_t i = 0;
+  for (double ft = t->front(); ft <= t->back(); ft += frame_dt) {
+    while (i + 1 < t->size() && (*t)[i + 1] <= ft) ++i;
+    Panel p;
+    p.title = log.label + "  t = " + std::to_string(static_cast<int>(ft)) + " s";
+    p.x.label = "east (m)";
+    p.y.label = "north (m)";
+    p.x.min = p.y.min = -R;
+    p.x.max = p.y.max = R;
+    p.equal_aspect = true;
+    p.series = partition_lines(part, true);
+    Series trail, now;
+    for (std::size_t k = 0; k <= i; ++k)
+      if ((*a)[k] != 0) trail.x.push_back((*ry)[k]), trail.y.push_back((*rx)[k]);
+    trail.colour = log_colour(0);
+    trail.thickness = 1;
+    now.line = false;
+    now.thickness = 4;
+    now.colour = log_colour(1);
+    if (!trail.x.empty()) now.x = {trail.x.back()}, now.y = {trail.y.back()};
+    p.series.push_back(std::move(trail));
+    p.series.push_back(std::move(now));
+    w.write(render({p}, 1, 1, size, size));
+  }
+  w.release();
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw std::runtime_error(path + ": cannot move the video into place");
+}
+
+}  // namespace hfc::plots

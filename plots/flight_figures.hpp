@@ -1,0 +1,67 @@
+#pragma once
+// Flight-test figures from telemetry logs (or CSV files with named columns):
+// states and controls against time with the flight modes shaded and labelled
+// (Figs. 2.17-2.23, 3.8-3.10, 5.4-5.18), x-y trajectories of leader and
+// follower and the relative trajectory over the partition (Figs. 4.14, 4.17,
+// 5.6, 5.8, 5.14), the distance to the desired position with the ring radii
+// (Figs. 4.16, 5.12, 5.19), 3-D trajectories in projections and an oblique view
+// (Figs. 4.23-4.25, 5.20-5.21), the tick-time histogram, and a video of the
+// formation (cv::VideoWriter). Several logs overlay in one figure set.
+#include <string>
+#include <vector>
+
+#include "plots/figure.hpp"
+
+namespace hfc::plots {
+
+/// A flight log as named columns.
+struct FlightLog {
+  std::string source, label;  ///< label: the legend entry (the file's stem)
+  std::vector<std::string> names;
+  std::vector<std::vector<double>> columns;
+  std::vector<double> tick_us;  ///< per-tick compute time, from <log>.ticks when it exists
+  /// The column, or nullptr.
+  const std::vector<double>* column(const std::string& name) const;
+  std::size_t rows() const { return columns.empty() ? 0 : columns[0].size(); }
+};
+
+/// Reads an hfc telemetry log, or a CSV file whose header row names its
+/// columns ("name" or "name [unit]"). Throws std::invalid_argument naming the
+/// file and, for CSV, the row and column of a malformed value; a log without a
+/// "t" column is refused by name.
+FlightLog read_flight_log(const std::string& path);
+
+struct PartitionOverlay {  ///< the formation partition to draw (from the gain set)
+  bool present = false, spherical = false;
+  double R_m = 0;
+  int rings = 0, sectors = 0;
+};
+
+struct FigureFile {
+  std::string path, what;
+};
+
+/// One figure of the set, before rendering.
+struct FlightFigure {
+  std::string file, what;
+  std::vector<Panel> panels;
+  int rows = 1, cols = 1;
+};
+/// The figure set for `logs` (overlaid); a figure whose columns no log has is left out.
+std::vector<FlightFigure> flight_figure_set(const std::vector<FlightLog>& logs, const PartitionOverlay& partition);
+
+/// flight_figure_set rendered to PNG files in `dir`. Returns what was written.
+std::vector<FigureFile> flight_figures(const std::vector<FlightLog>& logs, const PartitionOverlay& partition,
+                                       const std::string& dir, int width = 1200, int height = 800);
+
+/// A video of the formation from a follower's log: the relative position over
+/// the partition with its trail, `fps` frames per second of video at `speedup`
+/// times real time (MJPEG in AVI). Throws std::invalid_argument if the log has
+/// no formation columns, std::runtime_error if the file cannot be written.
+void formation_video(const FlightLog& log, const PartitionOverlay& partition, const std::string& path, double speedup = 10,
+                     int fps = 10, int size = 640);
+
+/// Colours (BGR) given to overlaid logs in order.
+cv::Scalar log_colour(std::size_t index);
+
+}  // namespace hfc::plots

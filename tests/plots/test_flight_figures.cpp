@@ -1,0 +1,151 @@
+// Flight-test figures from the logs of each Section 5.4 scenario: every figure
+// is produced, decodes at the requested size, is not blank, shows the plotted
+// series' colour where the data says and draws tick labels; CSV logs are
+// accepted with a clear error naming a missing or malformed column; several
+// logs overlay; the formation video is written and readable.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "flight/telemetry_log.hpp"
+#include "flight_fixture.hpp"
+#include "plots/flight_figures.hpp"
+
+namespace hfc::plots {
+namespace {
+
+PartitionOverlay overlay(const flight::GainSet& g) {
+  const flight::FormationGains& f = *g.vehicle("follower")->formation;
+  PartitionOverlay p;
+  p.present = true;
+  p.spherical = f.spherical;
+  p.R_m = f.R_m;
+  p.rings = f.n_r;  // "cells" convention: n_r rings, n_theta sectors
+  p.sectors = f.n_theta;
+  return p;
+}
+
+// Some pixel within `radius` of `at` has a colour within `tol` of `c`.
+bool colour_near(const cv::Mat& img, cv::Point2d at, cv::Scalar c, int radius = 3, int tol = 40) {
+  for (int dy = -radius; dy <= radius; ++dy)
+    for (int dx = -radius; dx <= radius; ++dx) {
+      const int x = int(std::lround(at.x)) + dx, y = int(std::lround(at.y)) + dy;
+      if (x < 0 || y < 0 || x >= img.cols || y >= img.rows) continue;
+      const cv::Vec3b p = img.at<cv::Vec3b>(y, x);
+      if (std::abs(p[0] - c[0]) < tol && std::abs(p[1] - c[1]) < tol && std::abs(p[2] - c[2]) < tol) return true;
+    }
+  return false;
+}
+
+struct Case {
+  std::string scenario, gains;
+};
+void PrintTo(const Case& c, std::ostream* os) { *os << c.scenario; }
+class FlightFigures : public ::testing::TestWithParam<Case> {};
+
+TEST_P(FlightFigures, EveryFigureIsDrawnWithItsDataWhereItBelongs) {
+  const flight::GainSet& g = testing::loaded_gain_set(GetParam().gains);
+  const std::string dir = testing::run_dir("figures_" + GetParam().scenario);
+  const flight::RunSummary r = flight::run_scenario(testing::scenario(GetParam().scenario), g, dir);
+  const FlightLog follower = read_flight_log(dir + "/follower.log");
+  ASSERT_FALSE(follower.tick_us.empty());
+  std::vector<FlightLog> logs = {follower};
+  if (std::filesystem::exists(dir + "/leader.log")) logs.push_back(read_flight_log(dir + "/leader.log"));  // not for a virtual leader
+  const PartitionOverlay part = overlay(g);
+  const std::vector<FigureFile> files = flight_figures(logs, part, dir + "/fig", 1200, 800);
+  std::vector<std::string> names;
+  for (const auto& f : files) names.push_back(std::filesystem::path(f.path).filename().string());
+  std::vector<std::string> expected = {"states.png", "controls.png", "trajectory_xy.png", "distance.png"};
+  if (part.spherical) expected.push_back("trajectory_3d.png");
+  expected.push_back("tick_histogram.png");
+  EXPECT_EQ(names, expected);
+  for (const auto& f : files) {
+    const cv::Mat img = cv::imread(f.path);
+    ASSERT_FALSE(img.empty()) << f.path;
+    EXPECT_EQ(img.cols, 1200);
+    EXPECT_EQ(img.rows, 800);
+    cv::Mat grey;
+    cv::cvtColor(img, grey, cv::COLOR_BGR2GRAY);
+    EXPECT_GT(cv::countNonZero(grey < 250), 20000) << f.path << " looks blank";
+    // Tick labels: dark pixels in the left margin of the first panel.
+    EXPECT_GT(cv::countNonZero(grey(cv::Rect(5, 40, 55, 300)) < 100), 30) << f.path;
+  }
+  // The estimated distance series (colour 0) passes through its data points.
+  const std::vector<FlightFigure> set = flight_figure_set(logs, part);
+  const FlightFigure& d = *std::find_if(set.begin(), set.end(), [](const FlightFigure& f) { return f.file == "distance.png"; });
+  const cv::Mat img = cv::imread(dir + "/fig/distance.png");
+  const auto* t = follower.column("t");
+  const auto* dist = follower.column("distance");
+  const auto* active = follower.column("formation_active");
+  int checked = 0;
+  for (std::size_t i = 200; i < t->size(); i += t->size() / 7) {
+    if ((*active)[i] == 0) continue;
+    const cv::Point2d at = data_to_pixel(d.panels, d.rows, d.cols, 1200, 800, 0, (*t)[i], (*dist)[i]);
+    EXPECT_TRUE(colour_near(img, at, log_colour(0))) << "t = " << (*t)[i];
+    ++checked;
+  }
+  EXPECT_GE(checked, 5);
+  EXPECT_EQ(r.vehicles.size(), logs.size());
+}
+
+INSTANTIATE_TEST_SUITE_P(Section54, FlightFigures,
+                         ::testing::Values(Case{"section54_fixed_leader", "flight_test_2d"}, Case{"section54_line", "flight_test_2d"},
+                                           Case{"section54_circle", "flight_test_2d"}, Case{"section54_3d", "formation_3d"}),
+                         [](const auto& info) { return info.param.scenario; });
+
+TEST(FlightLogs, CsvIsAcceptedAndBadColumnsAreNamed) {
+  const flight::GainSet& g = testing::loaded_gain_set("flight_test_2d");
+  const std::string dir = testing::run_dir("csv");
+  flight::run_scenario(testing::scenario("section54_line"), g, dir);
+  const std::string csv = dir + "/follower.csv";
+  std::ofstream(csv) << flight::telemetry_csv(flight::read_telemetry(dir + "/follower.log"));
+  const FlightLog a = read_flight_log(dir + "/follower.log"), b = read_flight_log(csv);
+  ASSERT_EQ(a.names, b.names);
+  ASSERT_EQ(a.rows(), b.rows());
+  EXPECT_EQ(*a.column("distance"), *b.column("distance"));  // shortest round-trip text: the same doubles
+  std::ofstream(dir + "/no_t.csv") << "time [s],x [m]\n0,1\n";
+  std::ofstream(dir + "/bad.csv") << "t [s],x [m]\n0,1\n0.02,abc\n";
+  std::ofstream(dir + "/short.csv") << "t [s],x [m]\n0,1\n0.02\n";
+  auto error = [](const std::string& f) {
+    try {
+      read_flight_log(f);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(error(dir + "/no_t.csv").find("no column \"t\""), std::string::npos);
+  EXPECT_NE(error(dir + "/bad.csv").find("row 3, column \"x\": not a number: \"abc\""), std::string::npos) << error(dir + "/bad.csv");
+  EXPECT_NE(error(dir + "/short.csv").find("row 3 has 1 values"), std::string::npos);
+}
+
+TEST(FlightLogs, TwoRunsOverlayAndTheFormationVideoIsWritten) {
+  const flight::GainSet& g = testing::loaded_gain_set("flight_test_2d");
+  const std::string dir = testing::run_dir("overlay");
+  flight::Scenario s = testing::scenario("section54_line");
+  flight::run_scenario(s, g, dir + "/a");
+  s.sil.seed = 7;
+  flight::run_scenario(s, g, dir + "/b");
+  FlightLog a = read_flight_log(dir + "/a/follower.log"), b = read_flight_log(dir + "/b/follower.log");
+  a.label = "seed 1", b.label = "seed 7";
+  const auto set = flight_figure_set({a, b}, overlay(g));
+  const auto& d = *std::find_if(set.begin(), set.end(), [](const FlightFigure& f) { return f.file == "distance.png"; });
+  ASSERT_EQ(d.panels[0].series.size(), 4u);  // estimated and true, per run
+  EXPECT_EQ(d.panels[0].series[0].label, "seed 1: estimated");
+  EXPECT_EQ(d.panels[0].series[2].label, "seed 7: estimated");
+  const std::string video = dir + "/formation.avi";
+  formation_video(a, overlay(g), video, 20, 10, 400);
+  cv::VideoCapture cap(video);
+  ASSERT_TRUE(cap.isOpened());
+  int frames = 0;
+  for (cv::Mat f; cap.read(f); ++frames) ASSERT_EQ(f.cols, 400);
+  EXPECT_GE(frames, 55);  // 120 s at 20 x real time, 10 frames per second
+  EXPECT_THROW(formation_video(read_flight_log(dir + "/a/leader.log"), overlay(g), dir + "/x.avi"), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace hfc::plots
