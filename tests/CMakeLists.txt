@@ -82,6 +82,11 @@ hfc_test(test_plots plots/test_figure.cpp plots/test_flight_figures.cpp)
 unset(HFC_TEST_PROPERTIES)
 target_link_libraries(test_plots PRIVATE hfc_plots)
 target_compile_definitions(test_plots PRIVATE HFC_TEST_GAINSET_DIR="${HFC_TEST_GAINSET_DIR}")
+if(HFC_BUILD_BENCHMARKS)
+  add_executable(bench_plots bench/bench_plots.cpp)
+  target_link_libraries(bench_plots PRIVATE hfc_design_core hfc_plots benchmark::benchmark)
+  target_compile_definitions(bench_plots PRIVATE HFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()
 
 # Fuzzing the gain-set loader (libFuzzer, clang from Debian's clang-14 and
 # libclang-rt-14-dev), built outside the GCC build with the sanitizers, run for

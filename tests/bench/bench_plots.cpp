@@ -1,0 +1,67 @@
+// Google Benchmark (plots issue): the full flight-test figure set from 300 s
+// logs at 50 Hz (the Section 5.4 circle scenario, leader and follower overlaid,
+// 15 001 records each), rendered and written as PNG; goal under 2 s. Peer in
+// the same run: encoding the same number of blank PNGs of that size (the
+// share of the time that is zlib, not drawing).
+#include <benchmark/benchmark.h>
+
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+
+#include "design/gain_set_export.hpp"
+#include "flight/sil_scenario.hpp"
+#include "plots/flight_figures.hpp"
+
+namespace hfc::plots {
+namespace {
+
+std::string data(const std::string& rel) { return std::string(HFC_SOURCE_DIR) + "/data/" + rel; }
+
+struct Logs {
+  std::vector<FlightLog> logs;
+  PartitionOverlay part;
+};
+
+const Logs& logs_300s() {
+  static const Logs l = [] {
+    const GainSetSpec spec = load_gain_set_spec(data("gainsets/flight_test_2d.json"));
+    const GainSetCandidate c = build_gain_set_candidate(spec);
+    ExportOptions o;
+    o.created_utc = "2026-01-01T00:00:00Z";
+    const flight::GainSet g = *flight::parse_gain_set(gain_set_document(spec, c, check_gain_set_candidate(c, o), o), "bench").set;
+    flight::Scenario s = flight::load_scenario(data("scenarios/section54_circle.json")).scenario;
+    s.duration_s = 300;
+    const std::string dir = (std::filesystem::temp_directory_path() / "bench_plots").string();
+    flight::run_scenario(s, g, dir);
+    Logs r;
+    r.logs = {read_flight_log(dir + "/follower.log"), read_flight_log(dir + "/leader.log")};
+    const auto& f = *g.vehicle("follower")->formation;
+    r.part = {true, false, f.R_m, f.n_r, f.n_theta};
+    return r;
+  }();
+  return l;
+}
+
+void BM_FlightFigureSet300s(benchmark::State& st) {
+  const Logs& l = logs_300s();
+  const std::string dir = (std::filesystem::temp_directory_path() / "bench_plots" / "fig").string();
+  std::size_t n = 0;
+  for (auto _ : st) n = flight_figures(l.logs, l.part, dir).size();
+  st.counters["figures"] = static_cast<double>(n);
+  st.counters["records_per_log"] = static_cast<double>(l.logs[0].rows());
+}
+BENCHMARK(BM_FlightFigureSet300s)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+void BM_BlankPngPeer(benchmark::State& st) {
+  const std::size_t n = flight_figure_set(logs_300s().logs, logs_300s().part).size();
+  const cv::Mat blank(800, 1200, CV_8UC3, cv::Scalar(255, 255, 255));
+  const std::string file = (std::filesystem::temp_directory_path() / "bench_plots" / "blank.png").string();
+  for (auto _ : st)
+    for (std::size_t i = 0; i < n; ++i) cv::imwrite(file, blank);
+}
+BENCHMARK(BM_BlankPngPeer)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace hfc::plots
+
+BENCHMARK_MAIN();
