@@ -22,6 +22,8 @@
 //   hfc-design gains export [GAINSET_SPEC] --out FILE [--override-kp-box]
 //       builds a gain set (docs/gain-set.md) and writes it only if every export
 //       check passes; otherwise lists the failed checks and writes nothing (exit 1).
+//   hfc-design report [SPEC_OR_GAINSET_SPEC] [--out-dir DIR]
+//       the stability-margin report: DIR/report.html (figures embedded) and its PNGs.
 //   hfc-design plot LOG... [--gains GAINSET] [--out-dir DIR] [--video]
 //       the flight-test figure set from telemetry logs or CSV files (several
 //       overlay), the partition drawn from GAINSET's follower; --video also
@@ -34,11 +36,10 @@
 #include <string>
 #include <vector>
 
-#include "analysis/loops.hpp"
 #include "design/formation_design.hpp"
 #include "design/gain_set_export.hpp"
 #include "design/gain_set_tools.hpp"
-#include "plots/design_figures.hpp"
+#include "design/html_report.hpp"
 #include "plots/flight_figures.hpp"
 #include "analysis/des_verification.hpp"
 #include "synthesis/des/decision_table.hpp"
@@ -63,7 +64,8 @@ int usage() {
                "       hfc-design automaton FILE\n"
                "       hfc-design gains export [GAINSET_SPEC] --out FILE [--override-kp-box]\n"
                "       hfc-design gains verify FILE | gains show FILE | gains diff A B\n"
-               "       hfc-design plot LOG... [--gains GAINSET] [--out-dir DIR] [--video]\n";
+               "       hfc-design plot LOG... [--gains GAINSET] [--out-dir DIR] [--video]\n"
+               "       hfc-design report [SPEC_OR_GAINSET_SPEC] [--out-dir DIR]\n";
   return 2;
 }
 
@@ -233,21 +235,34 @@ int figures(const std::vector<std::string>& args) {
   }
   const hfc::DesignSpec spec = hfc::load_design_spec(spec_file);
   const hfc::PlantModel model = hfc::load_plant_model(spec.model_file);
-  const hfc::MarginReport rep = hfc::run_design(spec, model);
-  for (std::size_t k = 0; k < rep.subsystems.size(); ++k) {
-    const hfc::SubsystemReport& r = rep.subsystems[k];
-    const hfc::PlantSubsystem& p = model.subsystem(r.key);
-    const hfc::StateSpace velocity = hfc::closed_inner_loop(p.A, p.B, p.C, r.hinf.F, r.G);
-    const hfc::StateSpace g_in = hfc::append_integrator(velocity);
-    const auto loci = hfc::characteristic_loci(g_in);
-    const auto n = static_cast<Eigen::Index>(g_in.outputs());
-    const hfc::StateSpace g22 = hfc::deviation_loop_g22(g_in, r.margin.k_p * Eigen::MatrixXd::Identity(n, n));
-    const std::string base = dir + "/" + r.key;
-    hfc::plots::save_png(base + "_loci.png", {hfc::plots::loci_panel(loci, r.margin.k_p, 2.0, "Characteristic loci of G_in (" + r.key + ")")}, 1, 1, 800, 700);
-    hfc::plots::save_png(base + "_g22_sigma.png", {hfc::plots::singular_value_panel(g22, r.margin.g22, 1e-3, 1e3, "sigma(G22(jw)), ||G22|| dashed")}, 1, 1, 800, 500);
-    hfc::plots::save_png(base + "_bode.png", hfc::plots::bode_panels(velocity, 1e-2, 1e3, "G_in"), 2, 2, 1000, 700);
-    std::cout << "wrote " << base << "_loci.png, " << base << "_g22_sigma.png, " << base << "_bode.png\n";
+  for (const auto& f : hfc::design_figure_files(hfc::run_design(spec, model), model, dir)) std::cout << "wrote " << f << "\n";
+  return 0;
+}
+
+int report(const std::vector<std::string>& args) {
+  std::string file = std::string(HFC_DATA_DIR) + "/gainsets/flight_test_2d.json", dir = ".";
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    if (args[i] == "--out-dir" && i + 1 < args.size()) dir = args[++i];
+    else if (!args[i].empty() && args[i][0] != '-') file = args[i];
+    else return usage();
   }
+  const hfc::io::json j = hfc::io::read_json_file(file);
+  const std::string schema = j.value("schema", std::string());
+  hfc::GainSetSpec spec;
+  if (schema == "hfc.gain_set_spec/1") {
+    spec = hfc::load_gain_set_spec(file);
+  } else if (schema == "hfc.design_spec/1") {  // the Chapter 2 design alone
+    spec.file = spec.design_spec_file = file;
+    spec.vehicles = {{"vehicle", "leader"}};
+  } else {
+    throw hfc::DesignError(file + ": /schema: report takes a design spec (hfc.design_spec/1) or a gain-set spec (hfc.gain_set_spec/1), found \"" +
+                           schema + "\"");
+  }
+  const hfc::GainSetCandidate c = hfc::build_gain_set_candidate(spec, [](const std::string& m) { std::cerr << "[report] " << m << "\n"; });
+  const auto checks = hfc::check_gain_set_candidate(c, {});
+  const hfc::ReportFiles r = hfc::write_html_report(spec, c, checks, dir);
+  for (const auto& f : r.figures) std::cout << "wrote " << f << "\n";
+  std::cout << "wrote " << r.html << "\n";
   return 0;
 }
 
@@ -379,6 +394,7 @@ int main(int argc, char** argv) {
     if (!args.empty() && args[0] == "figures") return figures({args.begin() + 1, args.end()});
     if (!args.empty() && args[0] == "gains") return gains({args.begin() + 1, args.end()});
     if (!args.empty() && args[0] == "plot") return plot({args.begin() + 1, args.end()});
+    if (!args.empty() && args[0] == "report") return report({args.begin() + 1, args.end()});
     return run(args);
   } catch (const hfc::DesignError& e) {
     std::cerr << "hfc-design: error: " << e.what() << "\nnothing was written.\n";

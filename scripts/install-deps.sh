@@ -15,6 +15,7 @@ packages=(
   libbenchmark-dev         # benchmarks (Google Benchmark)
   libslicot-dev            # independent oracle in tests and benchmarks (SB02MD, AB13DD)
   clang-14 libclang-rt-14-dev  # libFuzzer + sanitizers for the gain-set loader fuzz target
+  chromium                 # headless browser test of the HTML stability-margin report
 )
 
 missing=()

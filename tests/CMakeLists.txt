@@ -31,7 +31,7 @@ hfc_test(test_analysis
   analysis/test_characteristic_loci.cpp
   analysis/test_tuning_margin.cpp
   analysis/test_time_response.cpp)
-hfc_test(test_design design/test_design_command.cpp design/test_gain_set_export.cpp)
+hfc_test(test_design design/test_design_command.cpp design/test_gain_set_export.cpp design/test_html_report.cpp)
 target_compile_definitions(test_design PRIVATE HFC_DESIGN_EXE="$<TARGET_FILE:hfc-design>")
 add_dependencies(test_design hfc-design)
 

@@ -1,0 +1,189 @@
+#include "design/html_report.hpp"
+
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+
+#include "analysis/loops.hpp"
+#include "design/json_io.hpp"
+#include "plots/design_figures.hpp"
+
+namespace hfc {
+
+namespace {
+
+std::string escape(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    if (c == '<') o += "&lt;";
+    else if (c == '>') o += "&gt;";
+    else if (c == '&') o += "&amp;";
+    else if (c == '"') o += "&quot;";
+    else o += c;
+  }
+  return o;
+}
+
+std::string num(double x, int p = 5) {
+  std::ostringstream s;
+  s << std::setprecision(p) << x;
+  return s.str();
+}
+
+std::string base64_file(const std::string& path) {
+  static constexpr char kAlphabet[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::ifstream in(path, std::ios::binary);
+  const std::string d((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::string out;
+  for (std::size_t i = 0; i < d.size(); i += 3) {
+    const std::uint32_t b0 = static_cast<unsigned char>(d[i]), b1 = i + 1 < d.size() ? static_cast<unsigned char>(d[i + 1]) : 0,
+                        b2 = i + 2 < d.size() ? static_cast<unsigned char>(d[i + 2]) : 0;
+    const std::uint32_t v = (b0 << 16) | (b1 << 8) | b2;
+    out += kAlphabet[(v >> 18) & 63];
+    out += kAlphabet[(v >> 12) & 63];
+    out += i + 1 < d.size() ? kAlphabet[(v >> 6) & 63] : '=';
+    out += i + 2 < d.size() ? kAlphabet[v & 63] : '=';
+  }
+  return out;
+}
+
+std::string matrix_table(const Eigen::MatrixXd& m) {
+  std::string o = "<table class=\"m\">";
+  for (Eigen::Index i = 0; i < m.rows(); ++i) {
+    o += "<tr>";
+    for (Eigen::Index j = 0; j < m.cols(); ++j) o += "<td>" + num(m(i, j)) + "</td>";
+    o += "</tr>";
+  }
+  return o + "</table>";
+}
+
+std::string figure(const std::string& path, const std::string& caption) {
+  return "<figure><img alt=\"" + escape(caption) + "\" src=\"data:image/png;base64," + base64_file(path) + "\"><figcaption>" +
+         escape(caption) + "</figcaption></figure>\n";
+}
+
+}  // namespace
+
+std::vector<std::string> design_figure_files(const MarginReport& rep, const PlantModel& model, const std::string& dir) {
+  std::filesystem::create_directories(dir);
+  std::vector<std::string> files;
+  for (const SubsystemReport& r : rep.subsystems) {
+    const PlantSubsystem& p = model.subsystem(r.key);
+    const StateSpace velocity = closed_inner_loop(p.A, p.B, p.C, r.hinf.F, r.G);
+    const StateSpace g_in = append_integrator(velocity);
+    const auto loci = characteristic_loci(g_in);
+    const auto n = static_cast<Eigen::Index>(g_in.outputs());
+    const StateSpace g22 = deviation_loop_g22(g_in, r.margin.k_p * Eigen::MatrixXd::Identity(n, n));
+    const std::string base = dir + "/" + r.key;
+    plots::save_png(base + "_loci.png", {plots::loci_panel(loci, r.margin.k_p, 2.0, "Characteristic loci of G_in (" + r.key + ")")}, 1, 1, 800, 700);
+    plots::save_png(base + "_g22_sigma.png", {plots::singular_value_panel(g22, r.margin.g22, 1e-3, 1e3, "sigma(G22(jw)), ||G22|| dashed")}, 1, 1, 800, 500);
+    plots::save_png(base + "_bode.png", plots::bode_panels(velocity, 1e-2, 1e3, "G_in"), 2, 2, 1000, 700);
+    files.insert(files.end(), {base + "_loci.png", base + "_g22_sigma.png", base + "_bode.png"});
+  }
+  return files;
+}
+
+ReportFiles write_html_report(const GainSetSpec& spec, const GainSetCandidate& c, const std::vector<flight::ValidationItem>& checks,
+                              const std::string& dir) {
+  ReportFiles out;
+  out.figures = design_figure_files(c.design, c.model, dir);
+  const bool all = std::all_of(checks.begin(), checks.end(), [](const auto& ch) { return ch.passed; });
+  std::string h = R"(<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8"><title>hfc stability-margin report</title>
+<style>
+body{font-family:sans-serif;max-width:1100px;margin:auto;padding:1em;color:#222}
+table{border-collapse:collapse;margin:.5em 0}td,th{border:1px solid #ccc;padding:.2em .5em;text-align:left}
+table.m td{text-align:right;font-family:monospace}
+.pass{color:#176117}.fail{color:#a11;font-weight:bold}
+figure{display:inline-block;margin:.5em}figure img{max-width:520px}
+</style>
+<script>window.hfcErrors=[];window.addEventListener('error',function(e){window.hfcErrors.push(String(e.message||e))});</script>
+</head><body>
+)";
+  h += "<h1>Stability-margin report</h1>\n<p>Gain-set spec <code>" + escape(spec.file) + "</code>; design spec <code>" +
+       escape(c.design_spec.file) + "</code>; model <code>" + escape(c.model.name) + "</code>; workbench " +
+       escape(c.design.workbench_commit) + ".</p>\n";
+  h += std::string("<h2>Summary: ") + (all ? "<span class=\"pass\">every check passes</span>" : "<span class=\"fail\">checks fail</span>") +
+       "</h2>\n<table><tr><th>check</th><th>figure</th><th>verdict</th></tr>\n";
+  for (const auto& ch : checks)
+    h += "<tr><td>" + escape(ch.check) + "</td><td>" + escape(ch.figure) + "</td><td class=\"" + (ch.passed ? "pass\">pass" : "fail\">FAIL") +
+         "</td></tr>\n";
+  h += "</table>\n";
+  for (std::size_t k = 0; k < c.design.subsystems.size(); ++k) {
+    const SubsystemReport& r = c.design.subsystems[k];
+    h += "<h2>" + escape(r.title.empty() ? r.key : r.title) + "</h2>\n";
+    h += "<p>gamma* = " + num(r.hinf.gamma_star, 6) + ", design gamma = " + num(r.hinf.gamma, 6) + ", ||T_hw||&infin; = " +
+         num(r.closed_loop_tzw.value(), 6) + " (must not exceed gamma), Riccati residual " + num(r.hinf.relative_residual, 3) + ".</p>\n";
+    h += "<h3>Gains</h3><p>F (u = F x):</p>" + matrix_table(r.hinf.F) + "<p>G (feedforward):</p>" + matrix_table(r.G) +
+         "<p>K_p = diag(" + [&] {
+           std::string s;
+           for (Eigen::Index i = 0; i < c.subsystems[k].K_p.size(); ++i) s += (i ? ", " : "") + num(c.subsystems[k].K_p(i));
+           return s;
+         }() + ")</p>\n";
+    h += "<h3>Closed-loop poles of A + B F</h3><p>";
+    for (Eigen::Index i = 0; i < r.hinf.closed_loop_poles.size(); ++i)
+      h += (i ? ", " : "") + num(r.hinf.closed_loop_poles(i).real(), 4) +
+           (r.hinf.closed_loop_poles(i).imag() != 0 ? (r.hinf.closed_loop_poles(i).imag() > 0 ? " + " : " − ") +
+                                                          num(std::abs(r.hinf.closed_loop_poles(i).imag()), 4) + "j"
+                                                    : std::string());
+    h += " (largest real part " + num(r.hinf.spectral_abscissa, 4) + ")</p>\n";
+    h += "<h3>Loci, norms and margins</h3><p>Stabilising k for K = k I (generalised Nyquist): " + escape(r.k_range.stabilising_set()) +
+         ". At k_p = " + num(r.margin.k_p) + ": ||G22||&infin; = " + num(r.margin.g22.value(), 6) + " at " +
+         num(r.margin.g22.peak_frequency, 4) + " rad/s, so every diagonal K_p with ||K_p − k_p I||&infin; &lt; " +
+         num(r.margin.admissible_delta, 5) + " is guaranteed stable.</p>\n<table><tr><th>K_p</th><th>verdict</th></tr>";
+    h += "<tr><td>proposed</td><td>" + escape(r.proposed.verdict) + "</td></tr>";
+    for (const auto& pr : r.probes) h += "<tr><td>probe</td><td>" + escape(pr.verdict) + "</td></tr>";
+    h += "</table>\n<h3>Time responses and servo checks (Section 2.4)</h3><table><tr><th>response</th><th>settling (s)</th><th>peak servo (rad)</th><th>within " +
+         num(c.model.servo_limit_rad) + " rad</th></tr>";
+    h += "<tr><td>inner loop, initial deviation and gust</td><td>" + num(r.inner.settling_time_s, 4) + "</td><td>" + num(r.inner.peak_servo_rad, 4) +
+         "</td><td class=\"" + (r.inner.within_servo_limit ? "pass\">yes" : "fail\">NO") + "</td></tr>";
+    h += "<tr><td>outer loop, reference step</td><td>" + num(r.outer.settling_time_s, 4) + "</td><td>" + num(r.outer.peak_servo_rad, 4) +
+         "</td><td class=\"" + (r.outer.within_servo_limit ? "pass\">yes" : "fail\">NO") + "</td></tr></table>\n";
+    const std::string base = dir + "/" + r.key;
+    h += figure(base + "_loci.png", "characteristic loci of G_in (" + r.key + ") with the critical point -1/k");
+    h += figure(base + "_g22_sigma.png", "singular values of G22 (" + r.key + "), ||G22|| dashed");
+    h += figure(base + "_bode.png", "Bode magnitude of every entry of G_in (" + r.key + ")");
+  }
+  if (c.formation_spec) {
+    h += "<h2>Formation and supervisor</h2>\n";
+    const FormationSpec& f = *c.formation_spec;
+    h += "<p>" + std::string(f.spherical ? "Spherical" : "Polar") + " partition R_m = " + num(f.R_m) + " m, n_r = " + std::to_string(f.n_r) +
+         ", n_theta = " + std::to_string(f.n_theta) + (f.spherical ? ", n_phi = " + std::to_string(f.n_phi) : std::string()) +
+         "; |u| &le; " + num(f.bound.v_max) + " m/s; tau_d = " + num(spec.tau_d_s) + " s, Delta t = " + num(spec.smoothing_s) + " s.</p>\n";
+    if (c.formation) {
+      h += "<table><tr><th>label</th><th>feasible cells</th><th>smallest margin</th></tr>";
+      const auto row = [&](const std::string& label, int n, double m) {
+        h += "<tr><td>" + escape(label) + "</td><td>" + std::to_string(n) + "</td><td>" + (n ? num(m, 4) : std::string("—")) + "</td></tr>";
+      };
+      for (const std::string& label : c.cells.labels) {
+        int n = 0;
+        double m = INFINITY;
+        if (c.formation->table)
+          for (const auto& e : c.formation->table->entries)
+            if (e.feasible && formation::to_string(e.label) == label) ++n, m = std::min(m, e.margin);
+        if (c.formation->table3)
+          for (const auto& e : c.formation->table3->entries)
+            if (e.feasible && formation::to_string(e.label) == label) ++n, m = std::min(m, e.margin);
+        row(label, n, m);
+      }
+      h += "</table>\n";
+    } else {
+      h += "<p class=\"fail\">The formation design failed: " + escape(c.formation_error) + "</p>\n";
+    }
+    h += "<p>Closed loop G || S_F || S_C: " + std::to_string(c.closed_loop.states()) + " states, " +
+         std::to_string(c.closed_loop.transitions()) + " transitions; plant " + std::to_string(c.plant.states()) +
+         " states (the summary above gives its controllability and nonblocking verdicts).</p>\n";
+  }
+  h += R"(<script>window.addEventListener('load',function(){var imgs=Array.prototype.slice.call(document.images);
+var broken=imgs.filter(function(i){return !i.complete||i.naturalWidth===0}).length;
+document.body.setAttribute('data-images',imgs.length);document.body.setAttribute('data-broken',broken);
+document.body.setAttribute('data-errors',window.hfcErrors.length);});</script>
+</body></html>
+)";
+  out.html = dir + "/report.html";
+  io::write_file_atomically(out.html, h);
+  return out;
+}
+
+}  // namespace hfc
