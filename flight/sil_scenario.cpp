@@ -72,7 +72,7 @@ ScenarioLoad load_scenario(const std::string& path) {
   Scenario& s = r.scenario;
   s.file = path;
   if (!rd.keys(d, "", {"schema", "name", "description", "model", "duration_s", "control_rate_hz", "integration_step_s", "seed",
-                       "gps", "wind", "vehicles", "events", "thesis"}))
+                       "gps", "wind", "vehicles", "events", "thesis", "layer_rates"}))
     return {{}, rd.error};
   const json::Value* schema = d.find("schema");
   if (!schema || !schema->is_string() || schema->as_string() != "hfc.scenario/1") return {{}, path + ": /schema: expected \"hfc.scenario/1\""};
@@ -150,6 +150,17 @@ ScenarioLoad load_scenario(const std::string& path) {
       s.events.push_back(ev);
     }
   }
+  if (const json::Value* lr = d.find("layer_rates")) {
+    double sup = 1, coord = 1;
+    if (!rd.keys(*lr, "/layer_rates", {"supervision_every_ticks", "coordination_every_ticks"}) ||
+        !rd.number(*lr, "supervision_every_ticks", "/layer_rates", sup, false) ||
+        !rd.number(*lr, "coordination_every_ticks", "/layer_rates", coord, false))
+      return {{}, rd.error};
+    if (sup < 1 || coord < 1 || sup != std::floor(sup) || coord != std::floor(coord))
+      return {{}, path + ": /layer_rates: whole numbers of control ticks, at least 1"};
+    s.stack.supervision_every = static_cast<int>(sup);
+    s.stack.coordination_every = static_cast<int>(coord);
+  }
   if (const json::Value* t = d.find("thesis")) {
     if (!rd.keys(*t, "/thesis", {"time_to_ring1_s", "source"}) || !rd.number(*t, "time_to_ring1_s", "/thesis", s.thesis_time_to_ring1_s, false))
       return {{}, rd.error};
@@ -212,7 +223,7 @@ RunSummary run_scenario(const Scenario& s, const GainSet& g, const std::string& 
       o.initial_psi = v.spec->initial_psi;
       o.seed = s.sil.seed * 1000003u + static_cast<unsigned>(i);
       v.heli.emplace(model.model, o);
-      v.stack.emplace(g, v.spec->id, v.spec->mission, StackOptions{});
+      v.stack.emplace(g, v.spec->id, v.spec->mission, s.stack);
       const VehicleGains& vg = v.stack->gains();
       v.follower = vg.role == "follower";
       if (vg.formation) v.offset = vg.formation->desired_offset_m, v.spherical = vg.formation->spherical;

@@ -40,6 +40,7 @@ struct Scenario {
   std::vector<ScenarioVehicle> vehicles;
   std::vector<ScenarioEvent> events;
   double thesis_time_to_ring1_s = -1;  ///< for the summary's comparison, where the thesis states it
+  StackOptions stack;                  ///< layer rates (supervision_every, coordination_every ticks)
 };
 
 struct ScenarioLoad {

@@ -46,7 +46,7 @@ int run_vehicle_process(const Scenario& s, const GainSet& g, const ProcessOption
   if (!vg) return error = "the gain set has no vehicle \"" + sv.id + "\"", 1;
   std::optional<VehicleStack> stack;
   try {
-    stack.emplace(g, sv.id, sv.mission, StackOptions{});
+    stack.emplace(g, sv.id, sv.mission, s.stack);
   } catch (const std::invalid_argument& e) {
     return error = e.what(), 1;
   }

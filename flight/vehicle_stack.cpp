@@ -36,7 +36,8 @@ std::vector<std::string> VehicleStack::external_inputs() {
 
 VehicleStack::VehicleStack(const GainSet& gains, const std::string& id, const Mission& mission, const StackOptions& o)
     : v_(&vehicle_of(gains, id)), supervision_(mission), coordination_(v_->coordination), regulation_(*v_),
-      monitor_(v_->envelope, o.monitor) {
+      monitor_(v_->envelope, o.monitor), supervision_every_(o.supervision_every), coordination_every_(o.coordination_every) {
+  if (supervision_every_ < 1 || coordination_every_ < 1) throw std::invalid_argument("layer rates: supervision_every and coordination_every must be >= 1");
   bool needs_formation = false;
   for (const MissionTask& t : mission.tasks) needs_formation = needs_formation || t.mode == CoordinationMode::FormationVel;
   if (needs_formation && !v_->formation)
@@ -62,12 +63,19 @@ TickOutput VehicleStack::tick(const TickInput& in) noexcept {
   if (cause != FaultCause::None && fault_ == FaultCause::None) fault_ = cause;
   if (fault_ != FaultCause::None) supervision_.fault();
   MissionTask next;
-  if (supervision_.step(in.t, coordination_.done(), next)) {
+  const bool supervise = tick_ % supervision_every_ == 0 || (fault_ != FaultCause::None && supervision_.phase() != SupervisionLayer::Phase::Emergency);
+  bool entered = false;
+  if (supervise && supervision_.step(in.t, coordination_.done(), next)) {
     coordination_.enter(next.mode, in.estimate, next.height_m, next.radius_m);
     if (formation_ && next.mode == CoordinationMode::FormationVel)
       formation_->set_offset(next.has_offset ? next.offset_m : v_->formation->desired_offset_m);
+    entered = true;
   }
-  out.regulation = coordination_.step(in.estimate, in.t, formation_velocity);
+  // The formation velocity is the interface layer's output: it passes at the control rate.
+  if (entered || tick_ % coordination_every_ == 0 || coordination_.mode() == CoordinationMode::FormationVel)
+    held_ = coordination_.step(in.estimate, in.t, formation_velocity);
+  ++tick_;
+  out.regulation = held_;
   out.servo = regulation_.step(in.estimate, out.regulation);
   out.coordination = coordination_.mode();
   out.phase = supervision_.phase();

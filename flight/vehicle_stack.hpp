@@ -21,6 +21,11 @@ namespace hfc::flight {
 struct StackOptions {
   MonitorOptions monitor;
   FormationOptions formation;
+  /// Slower layers at their own rates: the supervision layer steps every
+  /// `supervision_every` control ticks, the coordination layer's reference
+  /// generators every `coordination_every` (held in between). A Fault is
+  /// handled at the tick it is raised whatever the rates.
+  int supervision_every = 1, coordination_every = 1;
 };
 
 struct TickInput {
@@ -63,6 +68,9 @@ class VehicleStack {
   EnvelopeMonitor monitor_;
   std::optional<FormationInterface> formation_;
   FaultCause fault_ = FaultCause::None;
+  int supervision_every_, coordination_every_;
+  long tick_ = 0;
+  RegulationCommand held_;
 };
 
 }  // namespace hfc::flight

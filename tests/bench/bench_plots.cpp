@@ -1,4 +1,4 @@
-// Google Benchmark (plots issue): the full flight-test figure set from 300 s
+// Google Benchmark (plots issue): the margin report end to end (goal < 5 s), and the full flight-test figure set from 300 s
 // logs at 50 Hz (the Section 5.4 circle scenario, leader and follower overlaid,
 // 15 001 records each), rendered and written as PNG; goal under 2 s. Peer in
 // the same run: encoding the same number of blank PNGs of that size (the
@@ -9,6 +9,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "design/gain_set_export.hpp"
+#include "design/html_report.hpp"
 #include "flight/sil_scenario.hpp"
 #include "plots/flight_figures.hpp"
 
@@ -60,6 +61,26 @@ void BM_BlankPngPeer(benchmark::State& st) {
     for (std::size_t i = 0; i < n; ++i) cv::imwrite(file, blank);
 }
 BENCHMARK(BM_BlankPngPeer)->Unit(benchmark::kMillisecond);
+
+// The stability-margin report end to end for the default gain-set spec: the
+// design, the formation abstraction and supervisors, the checks, the figures and
+// the page (goal under 5 s); peer: the Chapter 2 design alone.
+void BM_MarginReport(benchmark::State& st) {
+  const GainSetSpec spec = load_gain_set_spec(data("gainsets/flight_test_2d.json"));
+  const std::string dir = (std::filesystem::temp_directory_path() / "bench_plots" / "report").string();
+  for (auto _ : st) {
+    const GainSetCandidate c = build_gain_set_candidate(spec);
+    benchmark::DoNotOptimize(write_html_report(spec, c, check_gain_set_candidate(c, {}), dir).html.size());
+  }
+}
+BENCHMARK(BM_MarginReport)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+void BM_Chapter2DesignOnly(benchmark::State& st) {
+  const DesignSpec spec = load_design_spec(data("helion/design_spec.json"));
+  const PlantModel model = load_plant_model(spec.model_file);
+  for (auto _ : st) benchmark::DoNotOptimize(run_design(spec, model).subsystems.size());
+}
+BENCHMARK(BM_Chapter2DesignOnly)->Unit(benchmark::kMillisecond)->Iterations(3);
 
 }  // namespace
 }  // namespace hfc::plots

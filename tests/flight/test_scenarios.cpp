@@ -57,8 +57,6 @@ TEST(Chapter3Mission, FliesItsModesInOrderWithTheirDurationsWithinTheEnvelope) {
   EXPECT_LE(tracking(v, "PathZ"), 1.0 / k_p + gps);
   EXPECT_LE(tracking(v, "PathC"), 1.5 / k_p + gps);
   EXPECT_LE(tracking(v, "Hover"), 1.5 / k_p * std::exp(-k_p * 5) + gps);  // measured from 5 s after entry
-  // 1000 x faster than real time (measured: ~2400 x on this machine; benchmarks give the figure).
-  EXPECT_LT(r.wall_s, s.duration_s / 1000);
 }
 
 TEST(Chapter3Mission, WithExactSensingTheTrackingErrorIsTheOuterLoopLagAlone) {

@@ -95,6 +95,38 @@ TEST(VehicleStack, FaultAtAnyMomentReachesEmergencyWithinOneTick) {
   }
 }
 
+TEST(VehicleStack, SlowerLayersRunAtTheirOwnRatesAndAFaultStillActsWithinOneTick) {
+  const GainSet& g = testing::loaded_gain_set("single_vehicle");
+  const Mission m = load_mission(testing::data_path("missions/chapter3.json")).mission;
+  StackOptions o;
+  o.supervision_every = 5;    // 10 Hz at a 50 Hz control rate
+  o.coordination_every = 5;
+  VehicleStack s(g, "helion", m, o);
+  TickInput in;
+  in.estimate.position.z() = 10;
+  int reference_changes = 0, ticks = 0;
+  Eigen::Vector4d last = Eigen::Vector4d::Constant(NAN);
+  int started_at = -1, emergency_at = -1;
+  for (int k = 0; k < 500; ++k) {
+    in.t = in.estimate.time_s = in.last_ground_message_s = 0.02 * k;
+    in.estimate.position.z() = 10 + 0.01 * k;  // climbing: the Ascend reference moves every tick it is generated
+    in.start_mission = k == 3;                  // between two supervision steps
+    in.fault = k == 401;
+    const TickOutput out = s.tick(in);
+    if (started_at < 0 && out.coordination == CoordinationMode::Ascend) started_at = k;
+    if (emergency_at < 0 && out.coordination == CoordinationMode::Emergency) emergency_at = k;
+    if (k > 10 && k < 400) {
+      ++ticks;
+      reference_changes += !(out.regulation.reference.array() == last.array()).all();
+    }
+    last = out.regulation.reference;
+  }
+  EXPECT_EQ(started_at, 5);     // StartMission waits for the next supervision step
+  EXPECT_EQ(emergency_at, 401); // a Fault does not
+  EXPECT_NEAR(reference_changes, ticks / 5, 2);  // the reference generator at a fifth of the control rate
+  EXPECT_THROW(VehicleStack(g, "helion", m, StackOptions{{}, {}, 0, 1}), std::invalid_argument);
+}
+
 TEST(VehicleStack, AStaleOrNonFiniteSensorOrAnEnvelopeBreachRaisesFaultWithItsCause) {
   const GainSet& g = testing::loaded_gain_set("single_vehicle");
   const Mission m = load_mission(testing::data_path("missions/chapter3.json")).mission;
