@@ -7,6 +7,7 @@
 
 #include "analysis/loops.hpp"
 #include "design/json_io.hpp"
+#include "flight/packed_array.hpp"
 #include "plots/design_figures.hpp"
 
 namespace hfc {
@@ -32,20 +33,9 @@ std::string num(double x, int p = 5) {
 }
 
 std::string base64_file(const std::string& path) {
-  static constexpr char kAlphabet[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
   std::ifstream in(path, std::ios::binary);
   const std::string d((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  std::string out;
-  for (std::size_t i = 0; i < d.size(); i += 3) {
-    const std::uint32_t b0 = static_cast<unsigned char>(d[i]), b1 = i + 1 < d.size() ? static_cast<unsigned char>(d[i + 1]) : 0,
-                        b2 = i + 2 < d.size() ? static_cast<unsigned char>(d[i + 2]) : 0;
-    const std::uint32_t v = (b0 << 16) | (b1 << 8) | b2;
-    out += kAlphabet[(v >> 18) & 63];
-    out += kAlphabet[(v >> 12) & 63];
-    out += i + 1 < d.size() ? kAlphabet[(v >> 6) & 63] : '=';
-    out += i + 2 < d.size() ? kAlphabet[v & 63] : '=';
-  }
-  return out;
+  return flight::base64(d.data(), d.size());
 }
 
 std::string matrix_table(const Eigen::MatrixXd& m) {

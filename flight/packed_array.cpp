@@ -21,9 +21,8 @@ static_assert(std::endian::native == std::endian::little, "packed arrays assume 
 
 }  // namespace
 
-std::string pack_float64(const std::vector<double>& values) {
-  const std::size_t n = values.size() * sizeof(double);
-  const auto* bytes = reinterpret_cast<const unsigned char*>(values.data());
+std::string base64(const void* data, std::size_t n) {
+  const auto* bytes = static_cast<const unsigned char*>(data);
   std::string out;
   out.reserve((n + 2) / 3 * 4);
   for (std::size_t i = 0; i < n; i += 3) {
@@ -36,6 +35,8 @@ std::string pack_float64(const std::vector<double>& values) {
   }
   return out;
 }
+
+std::string pack_float64(const std::vector<double>& values) { return base64(values.data(), values.size() * sizeof(double)); }
 
 std::optional<std::vector<double>> unpack_float64(std::string_view s) {
   if (s.size() % 4 != 0) return std::nullopt;

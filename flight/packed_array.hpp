@@ -14,6 +14,8 @@ namespace hfc::flight {
 inline constexpr const char* kPackedFloat64 = "base64-float64le";
 
 std::string pack_float64(const std::vector<double>& values);
+/// Standard base64 (with padding) of any bytes.
+std::string base64(const void* data, std::size_t bytes);
 /// std::nullopt if `text` is not canonical base64 of a whole number of float64.
 std::optional<std::vector<double>> unpack_float64(std::string_view text);
 

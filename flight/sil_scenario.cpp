@@ -183,7 +183,7 @@ struct Vehicle {
   bool reached = false;
   double last_detection = -1;
   Eigen::Vector3d offset = Eigen::Vector3d::Zero();
-  bool follower = false, spherical = false;
+  bool spherical = false;
   long after_ticks = 0, in_ring1_ticks = 0;
 };
 
@@ -225,7 +225,6 @@ RunSummary run_scenario(const Scenario& s, const GainSet& g, const std::string& 
       v.heli.emplace(model.model, o);
       v.stack.emplace(g, v.spec->id, v.spec->mission, s.stack);
       const VehicleGains& vg = v.stack->gains();
-      v.follower = vg.role == "follower";
       if (vg.formation) v.offset = vg.formation->desired_offset_m, v.spherical = vg.formation->spherical;
       for (const MissionTask& task : v.spec->mission.tasks)
         if (task.has_offset) v.offset = task.offset_m;

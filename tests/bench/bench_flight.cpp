@@ -6,28 +6,15 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
-#include <cstdlib>
 #include <filesystem>
-#include <new>
 
+#include "allocation_counter.hpp"
 #include "design/gain_set_export.hpp"
 #include "flight/regulation_layer.hpp"
 #include "flight/sil_scenario.hpp"
 #include "flight/telemetry_log.hpp"
 #include "flight/vehicle_telemetry.hpp"
-
-namespace {
-std::atomic<long> g_allocations{0};
-}
-void* operator new(std::size_t n) {
-  ++g_allocations;
-  if (void* p = std::malloc(n)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace hfc::flight {
 namespace {
@@ -85,13 +72,13 @@ void tick_benchmark(benchmark::State& st, const std::string& scenario, const std
       leader.position = start + Eigen::Vector3d(t, 0, 0);
       in.leader = leader;
       st.ResumeTiming();
-      const long a0 = g_allocations.load();
+      const long a0 = hfc::testing::allocations();
       const auto c0 = std::chrono::steady_clock::now();
       const TickOutput out = stack.tick(in);
       telemetry_row(in, out, heli.truth(), -1, leader.position, row);
       writer->record(row);
       const auto c1 = std::chrono::steady_clock::now();
-      allocations += g_allocations.load() - a0;
+      allocations += hfc::testing::allocations() - a0;
       ++ticks;
       st.PauseTiming();
       formation_ticks += out.formation_active;
