@@ -9,6 +9,7 @@
 #include "design/json_io.hpp"
 #include "flight/packed_array.hpp"
 #include "plots/design_figures.hpp"
+#include "plots/flight_figures.hpp"
 
 namespace hfc {
 
@@ -70,6 +71,33 @@ std::vector<std::string> design_figure_files(const MarginReport& rep, const Plan
     plots::save_png(base + "_g22_sigma.png", {plots::singular_value_panel(g22, r.margin.g22, 1e-3, 1e3, "sigma(G22(jw)), ||G22|| dashed")}, 1, 1, 800, 500);
     plots::save_png(base + "_bode.png", plots::bode_panels(velocity, 1e-2, 1e3, "G_in"), 2, 2, 1000, 700);
     files.insert(files.end(), {base + "_loci.png", base + "_g22_sigma.png", base + "_bode.png"});
+    // Section 2.4's time responses (Figs. 2.5, 2.11, 2.12, 2.16) with the servo limit.
+    auto response = [&](const Trajectory& tr, const std::string& what, const std::vector<Signal>& outputs, const std::string& file) {
+      plots::Panel y, u;
+      y.title = what + ": outputs";
+      y.x.label = u.x.label = "time (s)";
+      y.y.label = "output";
+      u.title = what + ": servo commands";
+      u.y.label = "u (rad)";
+      u.hlines = {-model.servo_limit_rad, model.servo_limit_rad};
+      const auto ny = static_cast<Eigen::Index>(outputs.size());
+      for (Eigen::Index i = 0; i < tr.y.rows(); ++i) {
+        plots::Series s;
+        s.x = tr.t;
+        for (Eigen::Index k = 0; k < tr.y.cols(); ++k) s.y.push_back(tr.y(i, k));
+        s.colour = plots::log_colour(static_cast<std::size_t>(i));
+        s.thickness = 1;
+        if (i < ny) s.label = outputs[static_cast<std::size_t>(i)].name;
+        else s.label = p.inputs[static_cast<std::size_t>(i - ny)].name;
+        (i < ny ? y : u).series.push_back(std::move(s));
+      }
+      plots::save_png(file, {y, u}, 2, 1, 900, 700);
+      files.push_back(file);
+    };
+    response(r.inner.trace, "inner loop, initial deviation and gust", p.outputs, base + "_inner_response.png");
+    std::vector<Signal> positions;
+    for (const Signal& s : p.outputs) positions.push_back({"integral of " + s.name, ""});
+    response(r.outer.trace, "outer loop, reference step", positions, base + "_outer_response.png");
   }
   return files;
 }
@@ -134,6 +162,8 @@ figure{display:inline-block;margin:.5em}figure img{max-width:520px}
     h += figure(base + "_loci.png", "characteristic loci of G_in (" + r.key + ") with the critical point -1/k");
     h += figure(base + "_g22_sigma.png", "singular values of G22 (" + r.key + "), ||G22|| dashed");
     h += figure(base + "_bode.png", "Bode magnitude of every entry of G_in (" + r.key + ")");
+    h += figure(base + "_inner_response.png", "inner loop (" + r.key + "): initial deviation and gust, servo limit dashed");
+    h += figure(base + "_outer_response.png", "outer loop (" + r.key + "): reference step, servo limit dashed");
   }
   if (c.formation_spec) {
     h += "<h2>Formation and supervisor</h2>\n";

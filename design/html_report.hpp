@@ -16,7 +16,8 @@ struct ReportFiles {
 };
 
 /// The Chapter 2 design figures of every subsystem (loci with -1/k, sigma(G22)
-/// with ||G22|| marked, Bode magnitude of G_in's entries) as PNGs in `dir`.
+/// with ||G22|| marked, Bode magnitude of G_in's entries, and the Section 2.4
+/// inner- and outer-loop time responses with the servo limit) as PNGs in `dir`.
 std::vector<std::string> design_figure_files(const MarginReport& r, const PlantModel& model, const std::string& dir);
 
 /// Writes dir/report.html and its figures for a built candidate and its checks.

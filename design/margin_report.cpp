@@ -45,6 +45,7 @@ InnerLoopResponse inner_response(const PlantSubsystem& p, const SubsystemSpec& s
   const Trajectory both = simulate(cl, s.x0, gust, dt, s.inner_duration_s);
   r.peak_servo_rad = both.y.bottomRows(m).cwiseAbs().maxCoeff();
   r.within_servo_limit = r.peak_servo_rad <= servo_limit;
+  r.trace = both;
   return r;
 }
 
@@ -79,6 +80,7 @@ OuterLoopResponse outer_response(const PlantSubsystem& p, const SubsystemSpec& s
   r.final_output = tr.y.col(tr.y.cols() - 1).head(y);
   r.peak_servo_rad = tr.y.bottomRows(m).cwiseAbs().maxCoeff();
   r.within_servo_limit = r.peak_servo_rad <= servo_limit;
+  r.trace = tr;
   return r;
 }
 

@@ -10,6 +10,7 @@
 
 #include "analysis/characteristic_loci.hpp"
 #include "analysis/hinf_norm.hpp"
+#include "analysis/time_response.hpp"
 #include "analysis/tuning_margin.hpp"
 #include "design/design_spec.hpp"
 #include "design/plant_model.hpp"
@@ -24,6 +25,7 @@ struct InnerLoopResponse {
   double open_loop_gust_peak = -1;///< the same without feedback; -1 if the open loop is unstable
   double peak_servo_rad = 0;      ///< peak |u| with x0 and the gust together
   bool within_servo_limit = false;
+  Trajectory trace;               ///< x0 and the gust together: outputs [C x; u]
 };
 
 struct OuterLoopResponse {
@@ -32,6 +34,7 @@ struct OuterLoopResponse {
   Eigen::VectorXd final_output;
   double peak_servo_rad = 0;
   bool within_servo_limit = false;
+  Trajectory trace;               ///< outputs [position/heading; u] for the reference step
 };
 
 struct SubsystemReport {
