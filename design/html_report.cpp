@@ -1,5 +1,6 @@
 #include "design/html_report.hpp"
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -171,6 +172,82 @@ figure{display:inline-block;margin:.5em}figure img{max-width:520px}
     h += "<p>" + std::string(f.spherical ? "Spherical" : "Polar") + " partition R_m = " + num(f.R_m) + " m, n_r = " + std::to_string(f.n_r) +
          ", n_theta = " + std::to_string(f.n_theta) + (f.spherical ? ", n_phi = " + std::to_string(f.n_phi) : std::string()) +
          "; |u| &le; " + num(f.bound.v_max) + " m/s; tau_d = " + num(spec.tau_d_s) + " s, Delta t = " + num(spec.smoothing_s) + " s.</p>\n";
+    if (c.formation && c.formation->table) {
+      // The partition, and for one cell every label's vertex vectors and multi-affine field (Figs. 4.5-4.9).
+      const formation::VertexTable& t = *c.formation->table;
+      const formation::PolarPartition& p = t.partition;
+      const formation::CellIndex cell{std::min(2, p.rings()), 1};
+      std::vector<plots::Panel> panels;
+      plots::Panel whole;
+      whole.title = "polar partition, R_m = " + num(p.horizon_radius()) + " m";
+      whole.x.label = whole.y.label = "(m)";
+      whole.equal_aspect = true;
+      for (int i = 2; i <= p.rings() + 1; ++i) {
+        plots::Series ring;
+        for (int k = 0; k <= 120; ++k) ring.x.push_back(p.r(i) * std::cos(2 * M_PI * k / 120)), ring.y.push_back(p.r(i) * std::sin(2 * M_PI * k / 120));
+        ring.colour = cv::Scalar(150, 150, 150);
+        ring.thickness = 1;
+        whole.series.push_back(std::move(ring));
+      }
+      for (int j = 1; j <= p.sectors(); ++j) {
+        plots::Series ray;
+        ray.x = {0, p.horizon_radius() * std::cos(p.theta(j))};
+        ray.y = {0, p.horizon_radius() * std::sin(p.theta(j))};
+        ray.colour = cv::Scalar(150, 150, 150);
+        ray.thickness = 1;
+        whole.series.push_back(std::move(ray));
+      }
+      panels.push_back(std::move(whole));
+      for (formation::ControlLabel l : formation::kAllLabels) {
+        if (!formation::label_allowed(p, cell, l)) continue;
+        const formation::CellLabelEntry& e = t.at(cell, l);
+        plots::Panel q;
+        q.title = "R(" + std::to_string(cell.ring) + "," + std::to_string(cell.sector) + ") " + formation::to_string(l) +
+                  (e.feasible ? ", margin " + num(e.margin, 3) : ", infeasible");
+        q.x.label = q.y.label = "(m)";
+        q.equal_aspect = true;
+        plots::Series outline;
+        for (const auto& [lr, lt] : {std::pair{0.0, 0.0}, {1.0, 0.0}, {1.0, 0.5}, {1.0, 1.0}, {0.0, 1.0}, {0.0, 0.5}, {0.0, 0.0}}) {
+          const double r = p.r(cell.ring) + lr * p.ring_width(), th = p.theta(cell.sector) + lt * p.sector_width();
+          outline.x.push_back(r * std::cos(th));
+          outline.y.push_back(r * std::sin(th));
+        }
+        outline.colour = cv::Scalar(0, 0, 0);
+        outline.thickness = 1;
+        q.series.push_back(std::move(outline));
+        if (e.feasible) {
+          const double scale = 0.15 * p.ring_width() / t.bound.v_max;  // arrows shorter than the grid spacing
+          plots::Series field, vertices;
+          field.line = vertices.line = false;
+          field.thickness = 0;
+          vertices.thickness = 1;
+          field.colour = cv::Scalar(180, 60, 20);
+          vertices.colour = cv::Scalar(30, 30, 200);
+          for (int a = 1; a <= 4; ++a)
+            for (int b = 1; b <= 4; ++b) {
+              const double r = p.r(cell.ring) + a / 5.0 * p.ring_width(), th = p.theta(cell.sector) + b / 5.0 * p.sector_width();
+              const Eigen::Vector2d x(r * std::cos(th), r * std::sin(th));
+              const Eigen::Vector2d u = formation::interpolate(p, cell, e.u, x);
+              field.x.push_back(x.x()), field.y.push_back(x.y()), field.u.push_back(scale * u.x()), field.v.push_back(scale * u.y());
+            }
+          for (int m = 0; m < 4; ++m) {
+            const Eigen::Vector2d v = p.vertex(cell, m);
+            vertices.x.push_back(v.x()), vertices.y.push_back(v.y());
+            vertices.u.push_back(scale * e.u[m].x()), vertices.v.push_back(scale * e.u[m].y());
+          }
+          field.label = "u(x)";
+          vertices.label = "u(v_m)";
+          q.series.push_back(std::move(field));
+          q.series.push_back(std::move(vertices));
+        }
+        panels.push_back(std::move(q));
+      }
+      const std::string file = dir + "/formation_cell_fields.png";
+      plots::save_png(file, panels, 2, 3, 1200, 800);
+      out.figures.push_back(file);
+      h += figure(file, "the partition, and in R(" + std::to_string(cell.ring) + "," + std::to_string(cell.sector) +
+                            ") every label's vertex values (red) and multi-affine field (blue)");
+    }
     if (c.formation) {
       h += "<table><tr><th>label</th><th>feasible cells</th><th>smallest margin</th></tr>";
       const auto row = [&](const std::string& label, int n, double m) {
