@@ -71,7 +71,8 @@ std::vector<std::string> design_figure_files(const MarginReport& rep, const Plan
     plots::save_png(base + "_loci.png", {plots::loci_panel(loci, r.margin.k_p, 2.0, "Characteristic loci of G_in (" + r.key + ")")}, 1, 1, 800, 700);
     plots::save_png(base + "_g22_sigma.png", {plots::singular_value_panel(g22, r.margin.g22, 1e-3, 1e3, "sigma(G22(jw)), ||G22|| dashed")}, 1, 1, 800, 500);
     plots::save_png(base + "_bode.png", plots::bode_panels(velocity, 1e-2, 1e3, "G_in"), 2, 2, 1000, 700);
-    files.insert(files.end(), {base + "_loci.png", base + "_g22_sigma.png", base + "_bode.png"});
+    plots::save_png(base + "_nyquist_contour.png", plots::contour_panels(loci, "G_in (" + r.key + ")"), 1, 2, 1200, 600);
+    files.insert(files.end(), {base + "_loci.png", base + "_g22_sigma.png", base + "_bode.png", base + "_nyquist_contour.png"});
     // Section 2.4's time responses (Figs. 2.5, 2.11, 2.12, 2.16) with the servo limit.
     auto response = [&](const Trajectory& tr, const std::string& what, const std::vector<Signal>& outputs, const std::string& file) {
       plots::Panel y, u;
@@ -163,6 +164,7 @@ figure{display:inline-block;margin:.5em}figure img{max-width:520px}
     h += figure(base + "_loci.png", "characteristic loci of G_in (" + r.key + ") with the critical point -1/k");
     h += figure(base + "_g22_sigma.png", "singular values of G22 (" + r.key + "), ||G22|| dashed");
     h += figure(base + "_bode.png", "Bode magnitude of every entry of G_in (" + r.key + ")");
+    h += figure(base + "_nyquist_contour.png", "the generalised-Nyquist contour's indentation around the integrators, and the loci along it (" + r.key + ")");
     h += figure(base + "_inner_response.png", "inner loop (" + r.key + "): initial deviation and gust, servo limit dashed");
     h += figure(base + "_outer_response.png", "outer loop (" + r.key + "): reference step, servo limit dashed");
   }

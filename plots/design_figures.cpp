@@ -33,6 +33,41 @@ Panel loci_panel(const CharacteristicLoci& loci, double k, double view, const st
   return p;
 }
 
+std::vector<Panel> contour_panels(const CharacteristicLoci& loci, const std::string& title) {
+  Panel c, images;
+  c.title = title + ": contour near s = 0";
+  c.x.label = "Re s";
+  c.y.label = "Im s";
+  const double e = loci.indentation_radius > 0 ? loci.indentation_radius : 1e-6;
+  c.x.min = -3 * e, c.x.max = 3 * e, c.y.min = -3 * e, c.y.max = 3 * e;
+  c.equal_aspect = true;
+  Series path{"D-contour", {}, {}, cv::Scalar(0, 0, 0), 2, true};
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (std::size_t j = 0; j < loci.s.size(); ++j) {
+    const bool near = std::abs(loci.s[j]) <= 4 * e;
+    path.x.push_back(near ? loci.s[j].real() : nan);
+    path.y.push_back(near ? loci.s[j].imag() : nan);
+  }
+  c.series.push_back(std::move(path));
+  Series poles{"axis poles", {}, {}, cv::Scalar(30, 30, 200), 3, false};
+  for (const auto& p : loci.axis_poles) poles.x.push_back(p.real()), poles.y.push_back(p.imag());
+  c.series.push_back(std::move(poles));
+  images.title = title + ": loci along the indentation";
+  images.x.label = "Re";
+  images.y.label = "Im";
+  images.equal_aspect = true;
+  for (Eigen::Index i = 0; i < loci.lambda.rows(); ++i) {
+    Series s{"locus " + std::to_string(i + 1), {}, {}, kColours[i % 4], 2, true};
+    for (Eigen::Index j = 0; j < loci.lambda.cols(); ++j) {
+      const bool on = loci.piece[static_cast<std::size_t>(j)] == ContourPiece::Indentation;
+      s.x.push_back(on ? loci.lambda(i, j).real() : nan);
+      s.y.push_back(on ? loci.lambda(i, j).imag() : nan);
+    }
+    images.series.push_back(std::move(s));
+  }
+  return {c, images};
+}
+
 Panel singular_value_panel(const StateSpace& G, const HinfNorm& norm, double w_min, double w_max,
                            const std::string& title) {
   Panel p;

@@ -15,6 +15,11 @@ namespace hfc::plots {
 /// Loci clipped to a view of half-width `view` around the origin (NaN breaks
 /// where they leave it: they run to infinity on the indentation), and -1/k.
 Panel loci_panel(const CharacteristicLoci& loci, double k, double view, const std::string& title);
+/// The generalised-Nyquist contour near the origin, with its indentation around
+/// the open-loop poles on the imaginary axis (first panel), and the loci's
+/// images of that indentation: the large arcs the loci sweep at "infinity"
+/// while s turns around an integrator, which close them (second panel).
+std::vector<Panel> contour_panels(const CharacteristicLoci& loci, const std::string& title);
 /// sigma_i(G(j w)) over [w_min, w_max] (log), with the exact norm as a dashed line.
 Panel singular_value_panel(const StateSpace& G, const HinfNorm& norm, double w_min, double w_max,
                            const std::string& title);

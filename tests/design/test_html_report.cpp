@@ -24,7 +24,7 @@ TEST(HtmlReport, WritesEverySectionAndRendersInHeadlessChromium) {
                               "supervisor: controllable with respect to the plant", "data:image/png;base64,"})
     EXPECT_NE(html.find(s), std::string::npos) << s;
   for (const std::string f : {"subsystem_1_loci.png", "subsystem_2_g22_sigma.png", "subsystem_2_bode.png", "subsystem_1_inner_response.png",
-                              "subsystem_2_outer_response.png", "formation_cell_fields.png"})
+                              "subsystem_2_outer_response.png", "formation_cell_fields.png", "subsystem_1_nyquist_contour.png"})
     EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;
 
   // The browser: installed by scripts/install-deps.sh.
@@ -36,7 +36,7 @@ TEST(HtmlReport, WritesEverySectionAndRendersInHeadlessChromium) {
   std::ifstream d(dom);
   const std::string rendered((std::istreambuf_iterator<char>(d)), std::istreambuf_iterator<char>());
   // The page's own load handler counts images that did not decode and script errors.
-  EXPECT_NE(rendered.find("data-images=\"11\""), std::string::npos) << rendered.substr(0, 400);
+  EXPECT_NE(rendered.find("data-images=\"13\""), std::string::npos) << rendered.substr(0, 400);
   EXPECT_NE(rendered.find("data-broken=\"0\""), std::string::npos);
   EXPECT_NE(rendered.find("data-errors=\"0\""), std::string::npos);
 }

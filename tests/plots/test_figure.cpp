@@ -93,6 +93,24 @@ TEST(DesignFigures, SingularValuePlotMarksTheNormWhereThePeakIs) {
   EXPECT_TRUE(colour_near(img, left, cv::Scalar(0, 0, 0), 6));
 }
 
+TEST(DesignFigures, TheContourIndentsAroundTheIntegratorAndItsImageIsTheArcAtInfinity) {
+  // G = 1/s: the contour's semicircle s = e exp(j t), t in [-pi/2, pi/2], maps to
+  // lambda = (1/e) exp(-j t), a right half circle of radius 1/e.
+  StateSpace g{Eigen::MatrixXd::Zero(1, 1), Eigen::MatrixXd::Ones(1, 1), Eigen::MatrixXd::Ones(1, 1), Eigen::MatrixXd::Zero(1, 1)};
+  ContourOptions o;
+  o.indentation_radius = 1e-3;
+  const CharacteristicLoci loci = characteristic_loci(g, o);
+  const std::vector<Panel> panels = contour_panels(loci, "1/s");
+  ASSERT_EQ(panels.size(), 2u);
+  const cv::Mat img = render(panels, 1, 2, 1200, 600);
+  const double e = loci.indentation_radius;
+  EXPECT_TRUE(colour_near(img, data_to_pixel(panels, 1, 2, 1200, 600, 0, e, 0), cv::Scalar(0, 0, 0)));  // the detour's rightmost point
+  EXPECT_TRUE(colour_near(img, data_to_pixel(panels, 1, 2, 1200, 600, 0, e / std::sqrt(2), e / std::sqrt(2)), cv::Scalar(0, 0, 0)));
+  EXPECT_FALSE(colour_near(img, data_to_pixel(panels, 1, 2, 1200, 600, 0, -e / 2, e / 2), cv::Scalar(0, 0, 0)));  // left of the axis: no contour
+  EXPECT_TRUE(colour_near(img, data_to_pixel(panels, 1, 2, 1200, 600, 1, 1 / e, 0), panels[1].series[0].colour));
+  EXPECT_TRUE(colour_near(img, data_to_pixel(panels, 1, 2, 1200, 600, 1, 0.7071 / e, -0.7071 / e), panels[1].series[0].colour));
+}
+
 TEST(Figure, SavesADecodablePngAtomically) {
   Panel p;
   p.series.push_back({"", {0, 1}, {0, 1}, cv::Scalar(0, 120, 0), 2, true});
