@@ -6,16 +6,6 @@
 #include "design/plant_model.hpp"
 
 namespace hfc {
-namespace {
-
-std::string resolve(const std::string& spec_file, const std::string& relative) {
-  namespace fs = std::filesystem;
-  const fs::path p(relative);
-  if (p.is_absolute()) return p.string();
-  return (fs::path(spec_file).parent_path() / p).lexically_normal().string();
-}
-
-}  // namespace
 
 DesignSpec load_design_spec(const std::string& file) {
   const io::json j = io::read_json_file(file);
@@ -27,8 +17,8 @@ DesignSpec load_design_spec(const std::string& file) {
     (root / "schema").fail("unsupported schema \"" + schema + "\" (this build reads hfc.design_spec/1)");
   DesignSpec d;
   d.file = file;
-  d.model_file = resolve(file, io::string(io::member(j, root, "model"), root / "model"));
-  if (j.contains("reference")) d.reference_file = resolve(file, io::string(j["reference"], root / "reference"));
+  d.model_file = io::resolve_path(file, io::string(io::member(j, root, "model"), root / "model"));
+  if (j.contains("reference")) d.reference_file = io::resolve_path(file, io::string(j["reference"], root / "reference"));
   d.simulation_step_s = io::positive_number(io::member(j, root, "simulation_step_s"), root / "simulation_step_s");
   d.settling_band = io::positive_number(io::member(j, root, "settling_band"), root / "settling_band");
   if (d.settling_band >= 1) (root / "settling_band").fail("must be a fraction below 1");

@@ -5,6 +5,7 @@
 #include <ctime>
 #include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
 
 #include "analysis/des_verification.hpp"
@@ -149,10 +150,8 @@ GainSetSpec load_gain_set_spec(const std::string& file) {
     (root / "schema").fail("expected \"hfc.gain_set_spec/1\"");
   GainSetSpec s;
   s.file = file;
-  const std::string dir = file.find('/') == std::string::npos ? "." : file.substr(0, file.rfind('/'));
-  auto resolve = [&](const std::string& name) { return !name.empty() && name[0] == '/' ? name : dir + "/" + name; };
-  s.design_spec_file = resolve(io::string(io::member(j, root, "design"), root / "design"));
-  if (j.contains("formation")) s.formation_spec_file = resolve(io::string(j["formation"], root / "formation"));
+  s.design_spec_file = io::resolve_path(file, io::string(io::member(j, root, "design"), root / "design"));
+  if (j.contains("formation")) s.formation_spec_file = io::resolve_path(file, io::string(j["formation"], root / "formation"));
   const Where vw = root / "vehicles";
   const json& vs = io::member(j, root, "vehicles");
   if (!vs.is_array() || vs.empty()) vw.fail("expected a non-empty array of {id, role}");
@@ -272,11 +271,12 @@ std::vector<flight::ValidationItem> check_gain_set_candidate(const GainSetCandid
   }
   if (!c.formation_spec) return checks;
 
+  std::optional<VertexRows> table_rows;  // built once: the 3-D table has 20 000 entries
   if (!c.formation) {
     add("formation: vertex table", c.formation_error, false);
   } else {
-    const VertexRows rows = vertex_rows(c);
-    add("formation: vertex table", std::to_string(rows.margin.size()) + " validated cell/label entries", !rows.margin.empty());
+    table_rows = vertex_rows(c);
+    add("formation: vertex table", std::to_string(table_rows->margin.size()) + " validated cell/label entries", !table_rows->margin.empty());
   }
   if (!c.supervisor_error.empty()) {
     add("supervisor: built for the partition", c.supervisor_error, false);
@@ -300,18 +300,14 @@ std::vector<flight::ValidationItem> check_gain_set_candidate(const GainSetCandid
   if (!c.formation || !table) return checks;
   // Every cell/label the supervisor can command: validated with a positive margin and simulated.
   const std::map<std::string, int> index = cell_index_of(c.cells);
-  std::map<std::pair<int, std::string>, bool> commanded;
+  std::set<std::pair<int, std::string>> commanded;
   for (int x = 0; x < table->states; ++x)
-    if (table->command[x] >= 0) {
-      const int cell = region_of(table->state_names[x], index);
-      commanded[{cell, table->event_names[table->command[x]]}] = true;
-    }
+    if (table->command[x] >= 0) commanded.emplace(region_of(table->state_names[x], index), table->event_names[table->command[x]]);
   int ok = 0;
   double worst = INFINITY;
   std::string first_failure;
-  const VertexRows rows = vertex_rows(c);
-  for (const auto& [key, unused] : commanded) {
-    const auto& [cell, label] = key;
+  const VertexRows& rows = *table_rows;
+  for (const auto& [cell, label] : commanded) {
     std::string failure;
     const std::size_t l = static_cast<std::size_t>(std::find(rows.labels.begin(), rows.labels.end(), label) - rows.labels.begin());
     const int entry = cell < 0 || l == rows.labels.size() ? -1 : rows.entry_of[static_cast<std::size_t>(cell) * rows.labels.size() + l];

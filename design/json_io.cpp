@@ -12,6 +12,12 @@
 
 namespace hfc::io {
 
+std::string resolve_path(const std::string& spec_file, const std::string& name) {
+  const std::filesystem::path p(name);
+  if (p.is_absolute()) return p.string();
+  return (std::filesystem::path(spec_file).parent_path() / p).lexically_normal().string();
+}
+
 void Where::fail(const std::string& message) const {
   throw DesignError(file + ": " + (path.empty() ? "/" : path) + ": " + message);
 }

@@ -20,6 +20,9 @@ struct Where {
   [[noreturn]] void fail(const std::string& message) const;
 };
 
+/// A file named inside `spec_file`: absolute as it is, else relative to spec_file's folder.
+std::string resolve_path(const std::string& spec_file, const std::string& name);
+
 /// Parses a file; a syntax error names the file, line and column.
 json read_json_file(const std::string& file);
 

@@ -59,6 +59,26 @@ std::string resolve(const std::string& scenario, const std::string& name) {
 
 }  // namespace
 
+SilOptions vehicle_sil_options(const Scenario& s, int index) {
+  const ScenarioVehicle& v = s.vehicles[static_cast<std::size_t>(index)];
+  SilOptions o = s.sil;
+  o.initial_position = v.initial_position;
+  o.initial_psi = v.initial_psi;
+  o.seed = s.sil.seed * 1000003u + static_cast<unsigned>(index);
+  return o;
+}
+
+CommonGpsError::CommonGpsError(const Scenario& s) : rng_(s.sil.seed ^ 0x9E3779B97F4A7C15ull) {
+  e_ = s.gps_common_sigma_m * Eigen::Vector3d(normal_(rng_), normal_(rng_), normal_(rng_));
+  a_ = std::exp(-(1 / s.control_rate_hz) / s.sil.gps_correlation_s);
+  b_ = s.gps_common_sigma_m * std::sqrt(1 - a_ * a_);
+}
+
+const Eigen::Vector3d& CommonGpsError::step() noexcept {
+  for (int i = 0; i < 3; ++i) e_(i) = a_ * e_(i) + b_ * normal_(rng_);
+  return e_;
+}
+
 ScenarioLoad load_scenario(const std::string& path) {
   ScenarioLoad r;
   Reader rd{path, ""};
@@ -218,11 +238,7 @@ RunSummary run_scenario(const Scenario& s, const GainSet& g, const std::string& 
     if (v.spec->virtual_fixed) {
       v.last_sent = {true, 0, v.spec->initial_position, Eigen::Vector3d::Zero()};
     } else {
-      SilOptions o = s.sil;
-      o.initial_position = v.spec->initial_position;
-      o.initial_psi = v.spec->initial_psi;
-      o.seed = s.sil.seed * 1000003u + static_cast<unsigned>(i);
-      v.heli.emplace(model.model, o);
+      v.heli.emplace(model.model, vehicle_sil_options(s, static_cast<int>(i)));
       v.stack.emplace(g, v.spec->id, v.spec->mission, s.stack);
       const VehicleGains& vg = v.stack->gains();
       if (vg.formation) v.offset = vg.formation->desired_offset_m, v.spherical = vg.formation->spherical;
@@ -237,18 +253,14 @@ RunSummary run_scenario(const Scenario& s, const GainSet& g, const std::string& 
     }
     if (!leader && (v.spec->virtual_fixed || g.vehicle(v.spec->id)->role == "leader")) leader = &v;
   }
-  // The GPS error common to receivers close together (Gauss-Markov, as each receiver's own part).
-  std::mt19937_64 common_rng(s.sil.seed ^ 0x9E3779B97F4A7C15ull);
-  std::normal_distribution<double> normal(0, 1);
-  Eigen::Vector3d common = s.gps_common_sigma_m * Eigen::Vector3d(normal(common_rng), normal(common_rng), normal(common_rng));
-  const double ca = std::exp(-dt / s.sil.gps_correlation_s), cb = s.gps_common_sigma_m * std::sqrt(1 - ca * ca);
+  CommonGpsError gps(s);
 
   const long ticks = static_cast<long>(std::floor(s.duration_s * s.control_rate_hz + 1e-9));
   std::vector<double> row(fields.size());
   int next_progress = 1;
   for (long k = 0; k <= ticks; ++k) {
     const double t = static_cast<double>(k) * dt;
-    for (int i = 0; i < 3; ++i) common(i) = ca * common(i) + cb * normal(common_rng);
+    const Eigen::Vector3d& common = gps.step();
     for (const ScenarioEvent& e : s.events)
       if (e.kind == ScenarioEvent::Kind::KillLink && t >= e.time_s)
         for (auto& v : vs)

@@ -43,6 +43,25 @@ struct Scenario {
   StackOptions stack;                  ///< layer rates (supervision_every, coordination_every ticks)
 };
 
+/// The SIL options of the scenario's vehicle `index`: its start and a seed of its own
+/// (the same in-process and in a vehicle process, so both fly the same helicopter).
+SilOptions vehicle_sil_options(const Scenario& s, int index);
+
+/// The GPS error common to the scenario's receivers (they are close together):
+/// Gauss-Markov with gps_common_sigma_m and the scenario's correlation time,
+/// drawn from the scenario's seed, one step per control tick.
+class CommonGpsError {
+ public:
+  explicit CommonGpsError(const Scenario& s);
+  const Eigen::Vector3d& step() noexcept;  ///< advances one control tick
+
+ private:
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> normal_{0.0, 1.0};
+  Eigen::Vector3d e_;
+  double a_, b_;
+};
+
 struct ScenarioLoad {
   Scenario scenario;
   std::string error;

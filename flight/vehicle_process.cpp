@@ -6,7 +6,6 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
-#include <random>
 
 #include "flight/telemetry_log.hpp"
 #include "flight/udp_link.hpp"
@@ -50,11 +49,7 @@ int run_vehicle_process(const Scenario& s, const GainSet& g, const ProcessOption
   } catch (const std::invalid_argument& e) {
     return error = e.what(), 1;
   }
-  SilOptions so = s.sil;
-  so.initial_position = sv.initial_position;
-  so.initial_psi = sv.initial_psi;
-  so.seed = s.sil.seed * 1000003u + static_cast<unsigned>(me);
-  SilHelicopter heli(model.model, so);
+  SilHelicopter heli(model.model, vehicle_sil_options(s, me));
   auto link = UdpLink::open(o.port_base + 1 + me, error);
   if (!link) return 1;
   const std::string log_path = o.out_dir + "/" + sv.id + ".log";
@@ -66,12 +61,8 @@ int run_vehicle_process(const Scenario& s, const GainSet& g, const ProcessOption
     if (static_cast<int>(i) != me && !s.vehicles[i].virtual_fixed && g.vehicle(s.vehicles[i].id) &&
         g.vehicle(s.vehicles[i].id)->role == "follower" && vg->role == "leader")
       followers.push_back(o.port_base + 1 + static_cast<int>(i));
-  // The common GPS error, drawn from the scenario's seed exactly as in-process runs do.
   const double dt = 1 / s.control_rate_hz;
-  std::mt19937_64 common_rng(s.sil.seed ^ 0x9E3779B97F4A7C15ull);
-  std::normal_distribution<double> normal(0, 1);
-  Eigen::Vector3d common = s.gps_common_sigma_m * Eigen::Vector3d(normal(common_rng), normal(common_rng), normal(common_rng));
-  const double ca = std::exp(-dt / s.sil.gps_correlation_s), cb = s.gps_common_sigma_m * std::sqrt(1 - ca * ca);
+  CommonGpsError gps(s);  // the same draws as the in-process run
 
   const long ticks = static_cast<long>(std::floor(s.duration_s * s.control_rate_hz + 1e-9));
   std::vector<double> row(fields.size()), tick_us;
@@ -88,7 +79,7 @@ int run_vehicle_process(const Scenario& s, const GainSet& g, const ProcessOption
     sleep_until(deadline);
     const auto c0 = std::chrono::steady_clock::now();
     const double t = static_cast<double>(k) * dt;
-    for (int i = 0; i < 3; ++i) common(i) = ca * common(i) + cb * normal(common_rng);
+    const Eigen::Vector3d& common = gps.step();
     heli.advance_to(t);
     TickInput in;
     in.t = t;

@@ -35,8 +35,15 @@ TEST(HtmlReport, WritesEverySectionAndRendersInHeadlessChromium) {
   ASSERT_EQ(std::system(cmd.c_str()), 0);
   std::ifstream d(dom);
   const std::string rendered((std::istreambuf_iterator<char>(d)), std::istreambuf_iterator<char>());
-  // The page's own load handler counts images that did not decode and script errors.
-  EXPECT_NE(rendered.find("data-images=\"13\""), std::string::npos) << rendered.substr(0, 400);
+  // The page's own load handler counts images that did not decode and script errors;
+  // every <img> of the page (one per figure file) must be among those it saw.
+  std::size_t images = 0;
+  for (std::size_t p = html.find("<img "); p != std::string::npos; p = html.find("<img ", p + 1)) ++images;
+  std::size_t pngs = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) pngs += e.path().extension() == ".png";
+  EXPECT_EQ(images, pngs);
+  EXPECT_GE(images, 5u);
+  EXPECT_NE(rendered.find("data-images=\"" + std::to_string(images) + "\""), std::string::npos) << rendered.substr(0, 400);
   EXPECT_NE(rendered.find("data-broken=\"0\""), std::string::npos);
   EXPECT_NE(rendered.find("data-errors=\"0\""), std::string::npos);
 }
