@@ -10,6 +10,27 @@ StateSpace closed_inner_loop(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
   return s;
 }
 
+StateSpace closed_outer_loop(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& C,
+                             const Eigen::MatrixXd& F, const Eigen::MatrixXd& G, const Eigen::VectorXd& K_p) {
+  const Eigen::Index n = A.rows(), y = C.rows(), m = B.cols();
+  const Eigen::MatrixXd K = K_p.asDiagonal();
+  StateSpace cl;
+  cl.A = Eigen::MatrixXd::Zero(n + y, n + y);
+  cl.A.topLeftCorner(n, n) = A + B * F;
+  cl.A.topRightCorner(n, y) = -B * G * K;
+  cl.A.bottomLeftCorner(y, n) = C;
+  cl.B = Eigen::MatrixXd::Zero(n + y, y);
+  cl.B.topRows(n) = B * G * K;
+  cl.C = Eigen::MatrixXd::Zero(y + m, n + y);
+  cl.C.topRightCorner(y, y).setIdentity();
+  cl.C.bottomLeftCorner(m, n) = F;
+  cl.C.bottomRightCorner(m, y) = -G * K;
+  cl.D = Eigen::MatrixXd::Zero(y + m, y);
+  cl.D.bottomRows(m) = G * K;
+  cl.check_dimensions("closed outer loop");
+  return cl;
+}
+
 StateSpace append_integrator(const StateSpace& sys) {
   const Eigen::Index n = sys.states(), m = sys.inputs(), p = sys.outputs();
   StateSpace s;

@@ -14,6 +14,13 @@ StateSpace closed_inner_loop(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
 /// reference to position. Square systems only.
 StateSpace append_integrator(const StateSpace& sys);
 
+/// The whole outer loop of Section 2.4 around the closed inner loop: states
+/// [x; z] with z the integral of C x (position / heading), u = F x + G K_p (r - z).
+/// Input r; outputs [z; u], so a reference step shows the tracked position and
+/// the servo commands together.
+StateSpace closed_outer_loop(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& C,
+                             const Eigen::MatrixXd& F, const Eigen::MatrixXd& G, const Eigen::VectorXd& K_p);
+
 /// Negative-feedback closed loop  u = K (r - y):  r -> y, i.e. G K (I + G K)^-1.
 StateSpace unity_feedback(const StateSpace& G, const Eigen::MatrixXd& K);
 

@@ -87,16 +87,17 @@ std::vector<std::pair<int, int>> plant_coupling(const des::Automaton& plant, con
   return u;
 }
 
-struct VertexRows {
-  std::vector<std::string> labels;
-  int cells = 0, vertices = 0, dim = 0;
-  std::vector<int> entry_of;
-  std::vector<double> values, margin;
-};
+}  // namespace
 
-// Every feasible, validated entry of the formation table in cell-major order.
-VertexRows vertex_rows(const GainSetCandidate& c) {
-  VertexRows v;
+flight::FormationGains formation_gains(const GainSetCandidate& c) {
+  flight::FormationGains v;
+  const FormationSpec& f = *c.formation_spec;
+  v.spherical = f.spherical;
+  v.R_m = f.R_m;
+  v.n_r = f.n_r, v.n_theta = f.n_theta, v.n_phi = f.n_phi;
+  v.convention = f.convention == formation::CountConvention::Cells ? "cells" : "curves";
+  v.bound_kind = f.bound.kind == formation::VelocityBound::Kind::Ball ? "ball" : "box";
+  v.v_max_m_s = f.bound.v_max;
   v.cells = static_cast<int>(c.cells.names.size());
   v.labels = c.cells.labels;
   const std::map<std::string, int> index = cell_index_of(c.cells);
@@ -139,8 +140,6 @@ VertexRows vertex_rows(const GainSetCandidate& c) {
   }
   return v;
 }
-
-}  // namespace
 
 GainSetSpec load_gain_set_spec(const std::string& file) {
   const json j = io::read_json_file(file);
@@ -271,11 +270,11 @@ std::vector<flight::ValidationItem> check_gain_set_candidate(const GainSetCandid
   }
   if (!c.formation_spec) return checks;
 
-  std::optional<VertexRows> table_rows;  // built once: the 3-D table has 20 000 entries
+  std::optional<flight::FormationGains> table_rows;  // built once: the 3-D table has 20 000 entries
   if (!c.formation) {
     add("formation: vertex table", c.formation_error, false);
   } else {
-    table_rows = vertex_rows(c);
+    table_rows = formation_gains(c);
     add("formation: vertex table", std::to_string(table_rows->margin.size()) + " validated cell/label entries", !table_rows->margin.empty());
   }
   if (!c.supervisor_error.empty()) {
@@ -306,7 +305,7 @@ std::vector<flight::ValidationItem> check_gain_set_candidate(const GainSetCandid
   int ok = 0;
   double worst = INFINITY;
   std::string first_failure;
-  const VertexRows& rows = *table_rows;
+  const flight::FormationGains& rows = *table_rows;
   for (const auto& [cell, label] : commanded) {
     std::string failure;
     const std::size_t l = static_cast<std::size_t>(std::find(rows.labels.begin(), rows.labels.end(), label) - rows.labels.begin());
@@ -375,7 +374,7 @@ std::string gain_set_document(const GainSetSpec& spec, const GainSetCandidate& c
   json formation_part;
   if (c.formation) {
     const FormationSpec& f = *c.formation_spec;
-    const VertexRows rows = vertex_rows(c);
+    const flight::FormationGains rows = formation_gains(c);
     const des::DecisionTable t = des::decision_table(c.closed_loop);
     const std::map<std::string, int> index = cell_index_of(c.cells);
     std::map<std::string, std::pair<int, int>> detection;

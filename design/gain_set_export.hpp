@@ -56,6 +56,12 @@ GainSetCandidate build_gain_set_candidate(const GainSetSpec& spec, const std::fu
 /// The formation part alone (replacing any): table, validation, simulation, plant and supervisor.
 void attach_formation(GainSetCandidate& c, const FormationSpec& spec, const std::function<void(const std::string&)>& progress = {});
 
+/// The formation as it goes into the file: partition, velocity bound, labels
+/// and every validated vertex-table entry (cells numbered ring-major as in
+/// docs/gain-set.md); tau_d, smoothing, offset and the supervisor are not
+/// filled. Precondition: c.formation holds a design.
+flight::FormationGains formation_gains(const GainSetCandidate& c);
+
 struct ExportOptions {
   /// Accept a K_p outside the ||G22|| guaranteed box if the loop is stable by
   /// eigenvalues; recorded in the file (kp_override) and the validation summary.

@@ -4,9 +4,16 @@
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
+#include <set>
 #include <sstream>
 
 #include "analysis/loops.hpp"
+#include "analysis/tuning_margin.hpp"
+#include "analysis/time_response.hpp"
+#include "plots/automaton_figures.hpp"
+#include "plots/formation_figures.hpp"
+#include "synthesis/des/export.hpp"
+#include "synthesis/des/formation_supervisors.hpp"
 #include "design/json_io.hpp"
 #include "flight/packed_array.hpp"
 #include "plots/design_figures.hpp"
@@ -57,60 +64,102 @@ std::string figure(const std::string& path, const std::string& caption) {
 
 }  // namespace
 
-std::vector<std::string> design_figure_files(const MarginReport& rep, const PlantModel& model, const std::string& dir) {
+namespace {
+
+// One subsystem's loops as the figures need them, from a design or a gain-set file.
+struct SubsystemLoops {
+  std::string key;
+  std::vector<std::string> input_names, output_names;
+  StateSpace velocity;  ///< closed inner loop, reference to velocity
+  double k_p = 0;       ///< the nominal k of K = k I
+  HinfNorm g22;
+  struct Response {
+    const Trajectory* trace;
+    std::string what, file_suffix;
+    std::vector<std::string> output_names;
+  };
+  std::vector<Response> responses;
+};
+
+struct FigureRef {
+  std::string file, caption;
+};
+
+// The Chapter 2 figures of one subsystem (loci with -1/k, sigma(G22), Bode,
+// the Nyquist contour's indentation, the time responses with the servo limit).
+std::vector<FigureRef> subsystem_figures(const SubsystemLoops& s, double servo_limit, const std::string& dir) {
   std::filesystem::create_directories(dir);
-  std::vector<std::string> files;
-  for (const SubsystemReport& r : rep.subsystems) {
-    const PlantSubsystem& p = model.subsystem(r.key);
-    const StateSpace velocity = closed_inner_loop(p.A, p.B, p.C, r.hinf.F, r.G);
-    const StateSpace g_in = append_integrator(velocity);
-    const auto loci = characteristic_loci(g_in);
-    const auto n = static_cast<Eigen::Index>(g_in.outputs());
-    const StateSpace g22 = deviation_loop_g22(g_in, r.margin.k_p * Eigen::MatrixXd::Identity(n, n));
-    const std::string base = dir + "/" + r.key;
-    plots::save_png(base + "_loci.png", {plots::loci_panel(loci, r.margin.k_p, 2.0, "Characteristic loci of G_in (" + r.key + ")")}, 1, 1, 800, 700);
-    plots::save_png(base + "_g22_sigma.png", {plots::singular_value_panel(g22, r.margin.g22, 1e-3, 1e3, "sigma(G22(jw)), ||G22|| dashed")}, 1, 1, 800, 500);
-    plots::save_png(base + "_bode.png", plots::bode_panels(velocity, 1e-2, 1e3, "G_in"), 2, 2, 1000, 700);
-    plots::save_png(base + "_nyquist_contour.png", plots::contour_panels(loci, "G_in (" + r.key + ")"), 1, 2, 1200, 600);
-    files.insert(files.end(), {base + "_loci.png", base + "_g22_sigma.png", base + "_bode.png", base + "_nyquist_contour.png"});
-    // Section 2.4's time responses (Figs. 2.5, 2.11, 2.12, 2.16) with the servo limit.
-    auto response = [&](const Trajectory& tr, const std::string& what, const std::vector<Signal>& outputs, const std::string& file) {
-      plots::Panel y, u;
-      y.title = what + ": outputs";
-      y.x.label = u.x.label = "time (s)";
-      y.y.label = "output";
-      u.title = what + ": servo commands";
-      u.y.label = "u (rad)";
-      u.hlines = {-model.servo_limit_rad, model.servo_limit_rad};
-      const auto ny = static_cast<Eigen::Index>(outputs.size());
-      for (Eigen::Index i = 0; i < tr.y.rows(); ++i) {
-        plots::Series s;
-        s.x = tr.t;
-        for (Eigen::Index k = 0; k < tr.y.cols(); ++k) s.y.push_back(tr.y(i, k));
-        s.colour = plots::log_colour(static_cast<std::size_t>(i));
-        s.thickness = 1;
-        if (i < ny) s.label = outputs[static_cast<std::size_t>(i)].name;
-        else s.label = p.inputs[static_cast<std::size_t>(i - ny)].name;
-        (i < ny ? y : u).series.push_back(std::move(s));
-      }
-      plots::save_png(file, {y, u}, 2, 1, 900, 700);
-      files.push_back(file);
-    };
-    response(r.inner.trace, "inner loop, initial deviation and gust", p.outputs, base + "_inner_response.png");
-    std::vector<Signal> positions;
-    for (const Signal& s : p.outputs) positions.push_back({"integral of " + s.name, ""});
-    response(r.outer.trace, "outer loop, reference step", positions, base + "_outer_response.png");
+  const StateSpace g_in = append_integrator(s.velocity);
+  const auto loci = characteristic_loci(g_in);
+  const auto n = static_cast<Eigen::Index>(g_in.outputs());
+  const StateSpace g22 = deviation_loop_g22(g_in, s.k_p * Eigen::MatrixXd::Identity(n, n));
+  const std::string base = dir + "/" + s.key;
+  std::vector<FigureRef> out;
+  plots::save_png(base + "_loci.png", {plots::loci_panel(loci, s.k_p, 2.0, "Characteristic loci of G_in (" + s.key + ")")}, 1, 1, 800, 700);
+  out.push_back({base + "_loci.png", "characteristic loci of G_in (" + s.key + ") with the critical point -1/k, k = " + num(s.k_p)});
+  plots::save_png(base + "_g22_sigma.png", {plots::singular_value_panel(g22, s.g22, 1e-3, 1e3, "sigma(G22(jw)), ||G22|| dashed")}, 1, 1, 800, 500);
+  out.push_back({base + "_g22_sigma.png", "singular values of G22 (" + s.key + "), ||G22|| dashed"});
+  plots::save_png(base + "_bode.png", plots::bode_panels(s.velocity, 1e-2, 1e3, "G_in"), 2, 2, 1000, 700);
+  out.push_back({base + "_bode.png", "Bode magnitude of every entry of G_in (" + s.key + ")"});
+  plots::save_png(base + "_nyquist_contour.png", plots::contour_panels(loci, "G_in (" + s.key + ")"), 1, 2, 1200, 600);
+  out.push_back({base + "_nyquist_contour.png",
+                 "the generalised-Nyquist contour's indentation around the integrators, and the loci along it (" + s.key + ")"});
+  for (const SubsystemLoops::Response& r : s.responses) {
+    plots::Panel y, u;
+    y.title = r.what + ": outputs";
+    y.x.label = u.x.label = "time (s)";
+    y.y.label = "output";
+    u.title = r.what + ": servo commands";
+    u.y.label = "u (rad)";
+    u.hlines = {-servo_limit, servo_limit};
+    const auto ny = static_cast<Eigen::Index>(r.output_names.size());
+    for (Eigen::Index i = 0; i < r.trace->y.rows(); ++i) {
+      plots::Series line;
+      line.x = r.trace->t;
+      for (Eigen::Index k = 0; k < r.trace->y.cols(); ++k) line.y.push_back(r.trace->y(i, k));
+      line.colour = plots::log_colour(static_cast<std::size_t>(i));
+      line.thickness = 1;
+      line.label = i < ny ? r.output_names[static_cast<std::size_t>(i)] : s.input_names.at(static_cast<std::size_t>(i - ny));
+      (i < ny ? y : u).series.push_back(std::move(line));
+    }
+    const std::string file = base + "_" + r.file_suffix + ".png";
+    plots::save_png(file, {y, u}, 2, 1, 900, 700);
+    out.push_back({file, r.what + " (" + s.key + "), servo limit dashed"});
   }
+  return out;
+}
+
+std::vector<std::string> names_of(const std::vector<Signal>& s) {
+  std::vector<std::string> o;
+  for (const auto& x : s) o.push_back(x.name);
+  return o;
+}
+
+std::vector<FigureRef> design_subsystem_figures(const SubsystemReport& r, const PlantModel& model, const std::string& dir) {
+  const PlantSubsystem& p = model.subsystem(r.key);
+  SubsystemLoops s{r.key, names_of(p.inputs), names_of(p.outputs), closed_inner_loop(p.A, p.B, p.C, r.hinf.F, r.G), r.margin.k_p, r.margin.g22, {}};
+  std::vector<std::string> positions;
+  for (const Signal& o : p.outputs) positions.push_back("integral of " + o.name);
+  // Section 2.4's time responses (Figs. 2.5, 2.11, 2.12, 2.16).
+  s.responses = {{&r.inner.trace, "inner loop, initial deviation and gust", "inner_response", names_of(p.outputs)},
+                 {&r.outer.trace, "outer loop, reference step", "outer_response", positions}};
+  return subsystem_figures(s, model.servo_limit_rad, dir);
+}
+
+}  // namespace
+
+std::vector<std::string> design_figure_files(const MarginReport& rep, const PlantModel& model, const std::string& dir) {
+  std::vector<std::string> files;
+  for (const SubsystemReport& r : rep.subsystems)
+    for (const FigureRef& f : design_subsystem_figures(r, model, dir)) files.push_back(f.file);
   return files;
 }
 
-ReportFiles write_html_report(const GainSetSpec& spec, const GainSetCandidate& c, const std::vector<flight::ValidationItem>& checks,
-                              const std::string& dir) {
-  ReportFiles out;
-  out.figures = design_figure_files(c.design, c.model, dir);
-  const bool all = std::all_of(checks.begin(), checks.end(), [](const auto& ch) { return ch.passed; });
-  std::string h = R"(<!DOCTYPE html>
-<html lang="en"><head><meta charset="utf-8"><title>hfc stability-margin report</title>
+namespace {
+
+std::string page_begin(const std::string& title) {
+  return R"(<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8"><title>)" + escape(title) + R"(</title>
 <style>
 body{font-family:sans-serif;max-width:1100px;margin:auto;padding:1em;color:#222}
 table{border-collapse:collapse;margin:.5em 0}td,th{border:1px solid #ccc;padding:.2em .5em;text-align:left}
@@ -121,33 +170,140 @@ figure{display:inline-block;margin:.5em}figure img{max-width:520px}
 <script>window.hfcErrors=[];window.addEventListener('error',function(e){window.hfcErrors.push(String(e.message||e))});</script>
 </head><body>
 )";
+}
+
+// The browser test reads these attributes (tests/design/test_html_report.cpp).
+std::string page_end() {
+  return R"(<script>window.addEventListener('load',function(){var imgs=Array.prototype.slice.call(document.images);
+var broken=imgs.filter(function(i){return !i.complete||i.naturalWidth===0}).length;
+document.body.setAttribute('data-images',imgs.length);document.body.setAttribute('data-broken',broken);
+document.body.setAttribute('data-errors',window.hfcErrors.length);});</script>
+</body></html>
+)";
+}
+
+std::string checks_table(const std::vector<flight::ValidationItem>& checks) {
+  std::string h = "<table><tr><th>check</th><th>figure</th><th>verdict</th></tr>\n";
+  for (const auto& ch : checks)
+    h += "<tr><td>" + escape(ch.check) + "</td><td>" + escape(ch.figure) + "</td><td class=\"" + (ch.passed ? "pass\">pass" : "fail\">FAIL") +
+         "</td></tr>\n";
+  return h + "</table>\n";
+}
+
+std::string vector_text(const Eigen::VectorXd& v) {
+  std::string s;
+  for (Eigen::Index i = 0; i < v.size(); ++i) s += (i ? ", " : "") + num(v(i));
+  return s;
+}
+
+std::string poles_text(const Eigen::VectorXcd& poles) {
+  std::string h;
+  for (Eigen::Index i = 0; i < poles.size(); ++i)
+    h += (i ? ", " : "") + num(poles(i).real(), 4) +
+         (poles(i).imag() != 0 ? (poles(i).imag() > 0 ? " + " : " − ") + num(std::abs(poles(i).imag()), 4) + "j" : std::string());
+  return h;
+}
+
+std::string figures_html(const std::vector<FigureRef>& figs, std::vector<std::string>& files) {
+  std::string h;
+  for (const FigureRef& f : figs) {
+    h += figure(f.file, f.caption);
+    files.push_back(f.file);
+  }
+  return h;
+}
+
+// The cells around R(2,1) (2-D) or R(2,1,k) at the horizon cone (3-D): the
+// block one cell either side in every coordinate, as "i,j[,k]" for region_neighbourhood.
+std::set<std::string> neighbourhood_cells(const flight::FormationGains& f) {
+  std::set<std::string> cells;
+  const auto conv = formation::parse_count_convention(f.convention);
+  if (!f.spherical) {
+    const formation::PolarPartition p(f.R_m, f.n_r, f.n_theta, conv);
+    for (int i = 1; i <= std::min(3, p.rings()); ++i)
+      for (int j : {p.sectors(), 1, 2}) cells.insert(std::to_string(i) + "," + std::to_string(j));
+  } else {
+    const formation::SphericalPartition p(f.R_m, f.n_r, f.n_theta, f.n_phi, conv);
+    const int k0 = (p.cones() + 1) / 2;
+    for (int i = 1; i <= std::min(3, p.rings()); ++i)
+      for (int j : {p.sectors(), 1, 2})
+        for (int k = std::max(1, k0 - 1); k <= std::min(p.cones(), k0 + 1); ++k)
+          cells.insert(std::to_string(i) + "," + std::to_string(j) + "," + std::to_string(k));
+  }
+  return cells;
+}
+
+// Automata through Graphviz: the part of each around a few cells.
+std::string automata_section(const std::vector<std::pair<std::string, const des::Automaton*>>& automata, const flight::FormationGains& f,
+                             const std::string& dir, std::vector<std::string>& files) {
+  const std::set<std::string> cells = neighbourhood_cells(f);
+  std::string list;
+  for (const auto& c : cells) list += (list.empty() ? "" : " ") + std::string("R(") + c + ")";
+  std::string h = "<h3>Automata</h3><p>Each automaton restricted to the states whose regions lie in " + escape(list) +
+                  " (a whole automaton of this partition has too many states to read); the DOT files beside the figures hold the same parts.</p>\n";
+  if (!plots::graphviz_available())
+    h += "<p class=\"fail\">Graphviz is not installed (Debian package graphviz), so the automata are written as DOT files only.</p>\n";
+  for (const auto& [name, g] : automata) {
+    const des::Automaton part = plots::region_neighbourhood(*g, cells);
+    const std::string stem = dir + "/automaton_" + name;
+    io::write_file_atomically(stem + ".dot", des::to_dot(part, name));
+    files.push_back(stem + ".dot");
+    const std::string caption = name + ": " + std::to_string(part.states()) + " of " + std::to_string(g->states()) + " states, " +
+                                std::to_string(part.transitions()) + " of " + std::to_string(g->transitions()) +
+                                " transitions (double outlines marked, dashed edges uncontrollable events)";
+    if (!plots::graphviz_available()) {
+      h += "<p>" + escape(caption) + ": <code>" + escape(stem) + ".dot</code></p>\n";
+      continue;
+    }
+    if (const std::string why = plots::render_dot_png(des::to_dot(part, name), stem + ".png"); !why.empty())
+      throw DesignError(stem + ".png: Graphviz failed: " + why);
+    h += figures_html({{stem + ".png", caption}}, files);
+  }
+  return h;
+}
+
+// Partition, fields and the per-label table of a formation vertex table.
+std::string formation_section(const flight::FormationGains& f, const std::string& dir, std::vector<std::string>& files) {
+  std::string h = "<p>" + std::string(f.spherical ? "Spherical" : "Polar") + " partition R_m = " + num(f.R_m) + " m, n_r = " + std::to_string(f.n_r) +
+                  ", n_theta = " + std::to_string(f.n_theta) + (f.spherical ? ", n_phi = " + std::to_string(f.n_phi) : std::string()) +
+                  " (counted as " + escape(f.convention) + "); " + escape(f.bound_kind) + " bound |u| &le; " + num(f.v_max_m_s) + " m/s.</p>\n";
+  h += "<table><tr><th>label</th><th>cells with a validated entry</th><th>smallest margin</th></tr>";
+  for (std::size_t l = 0; l < f.labels.size(); ++l) {
+    int n = 0;
+    double m = INFINITY;
+    for (int c = 0; c < f.cells; ++c)
+      if (const int e = f.entry_of[static_cast<std::size_t>(c) * f.labels.size() + l]; e >= 0) ++n, m = std::min(m, f.margin[static_cast<std::size_t>(e)]);
+    h += "<tr><td>" + escape(f.labels[l]) + "</td><td>" + std::to_string(n) + " of " + std::to_string(f.cells) + "</td><td>" +
+         (n ? num(m, 4) : std::string("—")) + "</td></tr>";
+  }
+  h += "</table>\n";
+  std::vector<FigureRef> figs;
+  for (const plots::FigureFile& ff : plots::formation_figures(f, dir)) figs.push_back({ff.path, ff.what});
+  return h + figures_html(figs, files);
+}
+
+}  // namespace
+
+ReportFiles write_html_report(const GainSetSpec& spec, const GainSetCandidate& c, const std::vector<flight::ValidationItem>& checks,
+                              const std::string& dir) {
+  std::filesystem::create_directories(dir);
+  ReportFiles out;
+  const bool all = std::all_of(checks.begin(), checks.end(), [](const auto& ch) { return ch.passed; });
+  std::string h = page_begin("hfc stability-margin report");
   h += "<h1>Stability-margin report</h1>\n<p>Gain-set spec <code>" + escape(spec.file) + "</code>; design spec <code>" +
        escape(c.design_spec.file) + "</code>; model <code>" + escape(c.model.name) + "</code>; workbench " +
        escape(c.design.workbench_commit) + ".</p>\n";
   h += std::string("<h2>Summary: ") + (all ? "<span class=\"pass\">every check passes</span>" : "<span class=\"fail\">checks fail</span>") +
-       "</h2>\n<table><tr><th>check</th><th>figure</th><th>verdict</th></tr>\n";
-  for (const auto& ch : checks)
-    h += "<tr><td>" + escape(ch.check) + "</td><td>" + escape(ch.figure) + "</td><td class=\"" + (ch.passed ? "pass\">pass" : "fail\">FAIL") +
-         "</td></tr>\n";
-  h += "</table>\n";
+       "</h2>\n" + checks_table(checks);
   for (std::size_t k = 0; k < c.design.subsystems.size(); ++k) {
     const SubsystemReport& r = c.design.subsystems[k];
     h += "<h2>" + escape(r.title.empty() ? r.key : r.title) + "</h2>\n";
     h += "<p>gamma* = " + num(r.hinf.gamma_star, 6) + ", design gamma = " + num(r.hinf.gamma, 6) + ", ||T_hw||&infin; = " +
          num(r.closed_loop_tzw.value(), 6) + " (must not exceed gamma), Riccati residual " + num(r.hinf.relative_residual, 3) + ".</p>\n";
-    h += "<h3>Gains</h3><p>F (u = F x):</p>" + matrix_table(r.hinf.F) + "<p>G (feedforward):</p>" + matrix_table(r.G) +
-         "<p>K_p = diag(" + [&] {
-           std::string s;
-           for (Eigen::Index i = 0; i < c.subsystems[k].K_p.size(); ++i) s += (i ? ", " : "") + num(c.subsystems[k].K_p(i));
-           return s;
-         }() + ")</p>\n";
-    h += "<h3>Closed-loop poles of A + B F</h3><p>";
-    for (Eigen::Index i = 0; i < r.hinf.closed_loop_poles.size(); ++i)
-      h += (i ? ", " : "") + num(r.hinf.closed_loop_poles(i).real(), 4) +
-           (r.hinf.closed_loop_poles(i).imag() != 0 ? (r.hinf.closed_loop_poles(i).imag() > 0 ? " + " : " − ") +
-                                                          num(std::abs(r.hinf.closed_loop_poles(i).imag()), 4) + "j"
-                                                    : std::string());
-    h += " (largest real part " + num(r.hinf.spectral_abscissa, 4) + ")</p>\n";
+    h += "<h3>Gains</h3><p>F (u = F x):</p>" + matrix_table(r.hinf.F) + "<p>G (feedforward):</p>" + matrix_table(r.G) + "<p>K_p = diag(" +
+         vector_text(c.subsystems[k].K_p) + ")</p>\n";
+    h += "<h3>Closed-loop poles of A + B F</h3><p>" + poles_text(r.hinf.closed_loop_poles) + " (largest real part " +
+         num(r.hinf.spectral_abscissa, 4) + ")</p>\n";
     h += "<h3>Loci, norms and margins</h3><p>Stabilising k for K = k I (generalised Nyquist): " + escape(r.k_range.stabilising_set()) +
          ". At k_p = " + num(r.margin.k_p) + ": ||G22||&infin; = " + num(r.margin.g22.value(), 6) + " at " +
          num(r.margin.g22.peak_frequency, 4) + " rad/s, so every diagonal K_p with ||K_p − k_p I||&infin; &lt; " +
@@ -160,128 +316,134 @@ figure{display:inline-block;margin:.5em}figure img{max-width:520px}
          "</td><td class=\"" + (r.inner.within_servo_limit ? "pass\">yes" : "fail\">NO") + "</td></tr>";
     h += "<tr><td>outer loop, reference step</td><td>" + num(r.outer.settling_time_s, 4) + "</td><td>" + num(r.outer.peak_servo_rad, 4) +
          "</td><td class=\"" + (r.outer.within_servo_limit ? "pass\">yes" : "fail\">NO") + "</td></tr></table>\n";
-    const std::string base = dir + "/" + r.key;
-    h += figure(base + "_loci.png", "characteristic loci of G_in (" + r.key + ") with the critical point -1/k");
-    h += figure(base + "_g22_sigma.png", "singular values of G22 (" + r.key + "), ||G22|| dashed");
-    h += figure(base + "_bode.png", "Bode magnitude of every entry of G_in (" + r.key + ")");
-    h += figure(base + "_nyquist_contour.png", "the generalised-Nyquist contour's indentation around the integrators, and the loci along it (" + r.key + ")");
-    h += figure(base + "_inner_response.png", "inner loop (" + r.key + "): initial deviation and gust, servo limit dashed");
-    h += figure(base + "_outer_response.png", "outer loop (" + r.key + "): reference step, servo limit dashed");
+    h += figures_html(design_subsystem_figures(r, c.model, dir), out.figures);
   }
   if (c.formation_spec) {
-    h += "<h2>Formation and supervisor</h2>\n";
-    const FormationSpec& f = *c.formation_spec;
-    h += "<p>" + std::string(f.spherical ? "Spherical" : "Polar") + " partition R_m = " + num(f.R_m) + " m, n_r = " + std::to_string(f.n_r) +
-         ", n_theta = " + std::to_string(f.n_theta) + (f.spherical ? ", n_phi = " + std::to_string(f.n_phi) : std::string()) +
-         "; |u| &le; " + num(f.bound.v_max) + " m/s; tau_d = " + num(spec.tau_d_s) + " s, Delta t = " + num(spec.smoothing_s) + " s.</p>\n";
-    if (c.formation && c.formation->table) {
-      // The partition, and for one cell every label's vertex vectors and multi-affine field (Figs. 4.5-4.9).
-      const formation::VertexTable& t = *c.formation->table;
-      const formation::PolarPartition& p = t.partition;
-      const formation::CellIndex cell{std::min(2, p.rings()), 1};
-      std::vector<plots::Panel> panels;
-      plots::Panel whole;
-      whole.title = "polar partition, R_m = " + num(p.horizon_radius()) + " m";
-      whole.x.label = whole.y.label = "(m)";
-      whole.equal_aspect = true;
-      for (int i = 2; i <= p.rings() + 1; ++i) {
-        plots::Series ring;
-        for (int k = 0; k <= 120; ++k) ring.x.push_back(p.r(i) * std::cos(2 * M_PI * k / 120)), ring.y.push_back(p.r(i) * std::sin(2 * M_PI * k / 120));
-        ring.colour = cv::Scalar(150, 150, 150);
-        ring.thickness = 1;
-        whole.series.push_back(std::move(ring));
-      }
-      for (int j = 1; j <= p.sectors(); ++j) {
-        plots::Series ray;
-        ray.x = {0, p.horizon_radius() * std::cos(p.theta(j))};
-        ray.y = {0, p.horizon_radius() * std::sin(p.theta(j))};
-        ray.colour = cv::Scalar(150, 150, 150);
-        ray.thickness = 1;
-        whole.series.push_back(std::move(ray));
-      }
-      panels.push_back(std::move(whole));
-      for (formation::ControlLabel l : formation::kAllLabels) {
-        if (!formation::label_allowed(p, cell, l)) continue;
-        const formation::CellLabelEntry& e = t.at(cell, l);
-        plots::Panel q;
-        q.title = "R(" + std::to_string(cell.ring) + "," + std::to_string(cell.sector) + ") " + formation::to_string(l) +
-                  (e.feasible ? ", margin " + num(e.margin, 3) : ", infeasible");
-        q.x.label = q.y.label = "(m)";
-        q.equal_aspect = true;
-        plots::Series outline;
-        for (const auto& [lr, lt] : {std::pair{0.0, 0.0}, {1.0, 0.0}, {1.0, 0.5}, {1.0, 1.0}, {0.0, 1.0}, {0.0, 0.5}, {0.0, 0.0}}) {
-          const double r = p.r(cell.ring) + lr * p.ring_width(), th = p.theta(cell.sector) + lt * p.sector_width();
-          outline.x.push_back(r * std::cos(th));
-          outline.y.push_back(r * std::sin(th));
-        }
-        outline.colour = cv::Scalar(0, 0, 0);
-        outline.thickness = 1;
-        q.series.push_back(std::move(outline));
-        if (e.feasible) {
-          const double scale = 0.15 * p.ring_width() / t.bound.v_max;  // arrows shorter than the grid spacing
-          plots::Series field, vertices;
-          field.line = vertices.line = false;
-          field.thickness = 0;
-          vertices.thickness = 1;
-          field.colour = cv::Scalar(180, 60, 20);
-          vertices.colour = cv::Scalar(30, 30, 200);
-          for (int a = 1; a <= 4; ++a)
-            for (int b = 1; b <= 4; ++b) {
-              const double r = p.r(cell.ring) + a / 5.0 * p.ring_width(), th = p.theta(cell.sector) + b / 5.0 * p.sector_width();
-              const Eigen::Vector2d x(r * std::cos(th), r * std::sin(th));
-              const Eigen::Vector2d u = formation::interpolate(p, cell, e.u, x);
-              field.x.push_back(x.x()), field.y.push_back(x.y()), field.u.push_back(scale * u.x()), field.v.push_back(scale * u.y());
-            }
-          for (int m = 0; m < 4; ++m) {
-            const Eigen::Vector2d v = p.vertex(cell, m);
-            vertices.x.push_back(v.x()), vertices.y.push_back(v.y());
-            vertices.u.push_back(scale * e.u[m].x()), vertices.v.push_back(scale * e.u[m].y());
-          }
-          field.label = "u(x)";
-          vertices.label = "u(v_m)";
-          q.series.push_back(std::move(field));
-          q.series.push_back(std::move(vertices));
-        }
-        panels.push_back(std::move(q));
-      }
-      const std::string file = dir + "/formation_cell_fields.png";
-      plots::save_png(file, panels, 2, 3, 1200, 800);
-      out.figures.push_back(file);
-      h += figure(file, "the partition, and in R(" + std::to_string(cell.ring) + "," + std::to_string(cell.sector) +
-                            ") every label's vertex values (red) and multi-affine field (blue)");
-    }
+    h += "<h2>Formation and supervisor</h2>\n<p>tau_d = " + num(spec.tau_d_s) + " s, Delta t = " + num(spec.smoothing_s) + " s.</p>\n";
     if (c.formation) {
-      h += "<table><tr><th>label</th><th>feasible cells</th><th>smallest margin</th></tr>";
-      const auto row = [&](const std::string& label, int n, double m) {
-        h += "<tr><td>" + escape(label) + "</td><td>" + std::to_string(n) + "</td><td>" + (n ? num(m, 4) : std::string("—")) + "</td></tr>";
-      };
-      for (const std::string& label : c.cells.labels) {
-        int n = 0;
-        double m = INFINITY;
-        if (c.formation->table)
-          for (const auto& e : c.formation->table->entries)
-            if (e.feasible && formation::to_string(e.label) == label) ++n, m = std::min(m, e.margin);
-        if (c.formation->table3)
-          for (const auto& e : c.formation->table3->entries)
-            if (e.feasible && formation::to_string(e.label) == label) ++n, m = std::min(m, e.margin);
-        row(label, n, m);
+      const flight::FormationGains f = formation_gains(c);
+      h += formation_section(f, dir, out.figures);
+      if (c.supervisor_error.empty()) {
+        h += "<p>Closed loop G || S_F || S_C: " + std::to_string(c.closed_loop.states()) + " states, " +
+             std::to_string(c.closed_loop.transitions()) + " transitions; plant " + std::to_string(c.plant.states()) +
+             " states (the summary above gives its controllability and nonblocking verdicts).</p>\n";
+        const des::Automaton s_f = des::reach_keep_supervisor(c.cells), s_c = des::collision_supervisor(c.cells);
+        h += automata_section({{"plant_G", &c.plant}, {"S_F", &s_f}, {"S_C", &s_c}, {"closed_loop", &c.closed_loop}}, f, dir, out.figures);
+      } else {
+        h += "<p class=\"fail\">The DES model could not be built: " + escape(c.supervisor_error) + "</p>\n";
       }
-      h += "</table>\n";
     } else {
       h += "<p class=\"fail\">The formation design failed: " + escape(c.formation_error) + "</p>\n";
     }
-    h += "<p>Closed loop G || S_F || S_C: " + std::to_string(c.closed_loop.states()) + " states, " +
-         std::to_string(c.closed_loop.transitions()) + " transitions; plant " + std::to_string(c.plant.states()) +
-         " states (the summary above gives its controllability and nonblocking verdicts).</p>\n";
   }
-  h += R"(<script>window.addEventListener('load',function(){var imgs=Array.prototype.slice.call(document.images);
-var broken=imgs.filter(function(i){return !i.complete||i.naturalWidth===0}).length;
-document.body.setAttribute('data-images',imgs.length);document.body.setAttribute('data-broken',broken);
-document.body.setAttribute('data-errors',window.hfcErrors.length);});</script>
-</body></html>
-)";
   out.html = dir + "/report.html";
-  io::write_file_atomically(out.html, h);
+  io::write_file_atomically(out.html, h + page_end());
+  return out;
+}
+
+namespace {
+
+// The closed loop G || S_F || S_C of a gain-set file as an automaton (for its figure).
+des::Automaton automaton_of(const flight::SupervisorTable& t) {
+  des::Automaton g;
+  for (int e = 0; e < t.events(); ++e) g.add_event(t.event_names[e], t.event_kind[e] == flight::SupervisorTable::EventKind::Command);
+  std::vector<bool> initial(static_cast<std::size_t>(t.states()));
+  for (int x : t.initial_by_cell)
+    if (x >= 0) initial[static_cast<std::size_t>(x)] = true;
+  for (int x = 0; x < t.states(); ++x) g.add_state(t.state_names[x], initial[static_cast<std::size_t>(x)], t.marked[x] != 0);
+  for (int x = 0; x < t.states(); ++x)
+    for (int k = t.offset[x]; k < t.offset[x + 1]; ++k) g.add_transition(x, t.edge_event[k], t.edge_next[k]);
+  return g;
+}
+
+bool same_gains(const flight::SubsystemGains& a, const flight::SubsystemGains& b) {
+  return a.key == b.key && a.A == b.A && a.B == b.B && a.C == b.C && a.F == b.F && a.G == b.G && a.K_p == b.K_p;
+}
+
+std::vector<std::string> names_of(const std::vector<flight::NamedUnit>& s) {
+  std::vector<std::string> o;
+  for (const auto& x : s) o.push_back(x.name);
+  return o;
+}
+
+// What the file's gains give, recomputed: poles, k range, ||G22|| at the centre
+// of K_p, the K_p verdict, a unit reference step of the outer loop, figures.
+std::string file_subsystem_section(const flight::SubsystemGains& g, double servo_limit, const std::string& id, const std::string& dir,
+                                   std::vector<std::string>& files) {
+  std::string h = "<h3>" + escape(id) + ": " + escape(g.key) + "</h3>\n";
+  h += "<p>gamma* = " + num(g.gamma_star, 6) + ", design gamma = " + num(g.gamma, 6) + (g.kp_override ? "; K_p accepted by override" : "") +
+       ".</p><p>F (u = F x):</p>" + matrix_table(g.F) + "<p>G (feedforward):</p>" + matrix_table(g.G) + "<p>K_p = diag(" + vector_text(g.K_p) + ")</p>\n";
+  const Eigen::VectorXcd poles = (g.A + g.B * g.F).eigenvalues();
+  h += "<p>Poles of A + B F: " + poles_text(poles) + " (largest real part " + num(poles.real().maxCoeff(), 4) + ")</p>\n";
+  const StateSpace velocity = closed_inner_loop(g.A, g.B, g.C, g.F, g.G);
+  const StateSpace g_in = append_integrator(velocity);
+  constexpr double kMax = 1000;
+  const NyquistGainRange range = stabilising_gain_range(g_in, kMax);
+  // The box is centred where it needs the smallest radius to hold K_p.
+  const double k_c = 0.5 * (g.K_p.maxCoeff() + g.K_p.minCoeff());
+  const TuningMargin tm = tuning_margin(g_in, k_c);
+  const KpVerdict v = assess_kp(g_in, tm, g.K_p);
+  h += "<p>Stabilising k for K = k I (generalised Nyquist, k &le; " + num(kMax) + "): " + escape(range.stabilising_set()) +
+       ". Centre of K_p k_c = " + num(k_c) + ": ||G22||&infin; = " + num(tm.g22.value(), 6) + " at " + num(tm.g22.peak_frequency, 4) +
+       " rad/s, admissible ||Delta||&infin; &lt; " + num(tm.admissible_delta, 5) + ". K_p: <span class=\"" +
+       (v.inside_guaranteed_box ? "pass" : (v.stable ? "" : "fail")) + "\">" + escape(v.verdict) + "</span></p>\n";
+  const StateSpace outer = closed_outer_loop(g.A, g.B, g.C, g.F, g.G, g.K_p);
+  const Trajectory step = simulate(outer, Eigen::VectorXd::Zero(outer.states()), [&](double) { return Eigen::VectorXd::Ones(g.C.rows()).eval(); },
+                                   0.01, 20.0);
+  const double peak = step.y.bottomRows(g.B.cols()).cwiseAbs().maxCoeff();
+  h += "<p>Outer loop, unit reference step in every channel: peak servo " + num(peak, 4) + " rad per unit (so steps up to " +
+       num(servo_limit / peak, 4) + " units stay within the " + num(servo_limit) + " rad limit).</p>\n";
+  std::vector<std::string> positions;
+  for (const auto& o : g.outputs) positions.push_back("integral of " + o.name);
+  SubsystemLoops s{id + "_" + g.key, names_of(g.inputs), names_of(g.outputs), velocity, k_c, tm.g22,
+                   {{&step, "outer loop, unit reference step", "outer_response", positions}}};
+  return h + figures_html(subsystem_figures(s, servo_limit, dir), files);
+}
+
+}  // namespace
+
+ReportFiles write_gain_set_file_report(const std::string& gain_set_file, const std::string& dir) {
+  const flight::GainSetLoad load = flight::load_gain_set(gain_set_file);
+  if (!load) throw DesignError(load.error + " (the report describes only gain sets the flight loader accepts)");
+  const flight::GainSet& set = *load.set;
+  std::filesystem::create_directories(dir);
+  ReportFiles out;
+  std::string h = page_begin("hfc gain-set report");
+  h += "<h1>Gain-set report</h1>\n<p>File <code>" + escape(gain_set_file) + "</code>, digest <code>" + escape(set.digest) + "</code>, created " +
+       escape(set.created_utc) + " by workbench " + escape(set.workbench_commit) +
+       ". <span class=\"pass\">ACCEPTED</span> by the flight loader (digests, dimensions and its own re-checks).</p>\n";
+  h += "<p>Provenance: <code>" + escape(set.provenance) + "</code></p>\n";
+  const bool all = std::all_of(set.validation.begin(), set.validation.end(), [](const auto& ch) { return ch.passed; });
+  h += std::string("<h2>Summary: the export checks embedded in the file ") +
+       (all ? "<span class=\"pass\">all pass</span>" : "<span class=\"fail\">do not all pass</span>") + "</h2>\n" + checks_table(set.validation);
+  h += "<h2>Inner and outer loops, recomputed from the file's model and gains</h2>\n";
+  std::vector<const flight::VehicleGains*> analysed;
+  for (const flight::VehicleGains& v : set.vehicles) {
+    h += "<h3>Vehicle " + escape(v.id) + " (" + escape(v.role) + ")</h3>\n";
+    const auto same = std::find_if(analysed.begin(), analysed.end(), [&](const flight::VehicleGains* a) {
+      return a->subsystems.size() == v.subsystems.size() &&
+             std::equal(v.subsystems.begin(), v.subsystems.end(), a->subsystems.begin(), same_gains) && a->servo_limit_rad == v.servo_limit_rad;
+    });
+    if (same != analysed.end()) {
+      h += "<p>The same model, gains and servo limit as vehicle " + escape((*same)->id) + ".</p>\n";
+      continue;
+    }
+    analysed.push_back(&v);
+    for (const flight::SubsystemGains& g : v.subsystems) h += file_subsystem_section(g, v.servo_limit_rad, v.id, dir, out.figures);
+  }
+  for (const flight::VehicleGains& v : set.vehicles) {
+    if (!v.formation) continue;
+    const flight::FormationGains& f = *v.formation;
+    h += "<h2>Formation and supervisor of " + escape(v.id) + "</h2>\n<p>tau_d = " + num(f.tau_d_s) + " s, Delta t = " + num(f.smoothing_s) +
+         " s; desired offset (" + num(f.desired_offset_m.x()) + ", " + num(f.desired_offset_m.y()) + ", " + num(f.desired_offset_m.z()) + ") m.</p>\n";
+    h += formation_section(f, dir + "/" + v.id, out.figures);
+    const des::Automaton closed = automaton_of(f.supervisor);
+    h += "<p>Supervisor G || S_F || S_C: " + std::to_string(closed.states()) + " states, " + std::to_string(closed.transitions()) +
+         " transitions.</p>\n";
+    h += automata_section({{"closed_loop", &closed}}, f, dir + "/" + v.id, out.figures);
+  }
+  out.html = dir + "/report.html";
+  io::write_file_atomically(out.html, h + page_end());
   return out;
 }
 

@@ -22,8 +22,9 @@
 //   hfc-design gains export [GAINSET_SPEC] --out FILE [--override-kp-box]
 //       builds a gain set (docs/gain-set.md) and writes it only if every export
 //       check passes; otherwise lists the failed checks and writes nothing (exit 1).
-//   hfc-design report [SPEC_OR_GAINSET_SPEC] [--out-dir DIR]
-//       the stability-margin report: DIR/report.html (figures embedded) and its PNGs.
+//   hfc-design report [SPEC | GAINSET_SPEC | GAINSET] [--out-dir DIR]
+//       the stability-margin report: DIR/report.html (figures embedded) and its
+//       PNGs; for a gain-set file, the report on what it would fly (verified first).
 //   hfc-design plot LOG... [--gains GAINSET] [--out-dir DIR] [--video]
 //       the flight-test figure set from telemetry logs or CSV files (several
 //       overlay), the partition drawn from GAINSET's follower; --video also
@@ -65,7 +66,7 @@ int usage() {
                "       hfc-design gains export [GAINSET_SPEC] --out FILE [--override-kp-box]\n"
                "       hfc-design gains verify FILE | gains show FILE | gains diff A B\n"
                "       hfc-design plot LOG... [--gains GAINSET] [--out-dir DIR] [--video]\n"
-               "       hfc-design report [SPEC_OR_GAINSET_SPEC] [--out-dir DIR]\n";
+               "       hfc-design report [SPEC | GAINSET_SPEC | GAINSET] [--out-dir DIR]\n";
   return 2;
 }
 
@@ -249,13 +250,19 @@ int report(const std::vector<std::string>& args) {
   const hfc::io::json j = hfc::io::read_json_file(file);
   const std::string schema = j.value("schema", std::string());
   hfc::GainSetSpec spec;
+  if (schema == hfc::flight::kGainSetSchema) {  // a file as it would fly
+    const hfc::ReportFiles r = hfc::write_gain_set_file_report(file, dir);
+    for (const auto& f : r.figures) std::cout << "wrote " << f << "\n";
+    std::cout << "wrote " << r.html << "\n";
+    return 0;
+  }
   if (schema == "hfc.gain_set_spec/1") {
     spec = hfc::load_gain_set_spec(file);
   } else if (schema == "hfc.design_spec/1") {  // the Chapter 2 design alone
     spec.file = spec.design_spec_file = file;
     spec.vehicles = {{"vehicle", "leader"}};
   } else {
-    throw hfc::DesignError(file + ": /schema: report takes a design spec (hfc.design_spec/1) or a gain-set spec (hfc.gain_set_spec/1), found \"" +
+    throw hfc::DesignError(file + ": /schema: report takes a design spec (hfc.design_spec/1) a gain-set spec (hfc.gain_set_spec/1) or a gain set (hfc.gain_set/1), found \"" +
                            schema + "\"");
   }
   const hfc::GainSetCandidate c = hfc::build_gain_set_candidate(spec, [](const std::string& m) { std::cerr << "[report] " << m << "\n"; });

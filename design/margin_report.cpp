@@ -51,22 +51,8 @@ InnerLoopResponse inner_response(const PlantSubsystem& p, const SubsystemSpec& s
 
 OuterLoopResponse outer_response(const PlantSubsystem& p, const SubsystemSpec& s, const Eigen::MatrixXd& F,
                                  const Eigen::MatrixXd& G, double dt, double band, double servo_limit) {
-  // States [x; z], z = integral of C x (position / heading); u = F x + G K (r - z).
-  const Eigen::Index n = p.A.rows(), y = p.C.rows(), m = p.B.cols();
-  const Eigen::MatrixXd K = s.K_p.asDiagonal();
-  StateSpace cl;
-  cl.A = Eigen::MatrixXd::Zero(n + y, n + y);
-  cl.A.topLeftCorner(n, n) = p.A + p.B * F;
-  cl.A.topRightCorner(n, y) = -p.B * G * K;
-  cl.A.bottomLeftCorner(y, n) = p.C;
-  cl.B = Eigen::MatrixXd::Zero(n + y, y);
-  cl.B.topRows(n) = p.B * G * K;
-  cl.C = Eigen::MatrixXd::Zero(y + m, n + y);
-  cl.C.topRightCorner(y, y).setIdentity();
-  cl.C.bottomLeftCorner(m, n) = F;
-  cl.C.bottomRightCorner(m, y) = -G * K;
-  cl.D = Eigen::MatrixXd::Zero(y + m, y);
-  cl.D.bottomRows(m) = G * K;
+  const Eigen::Index n = p.A.rows(), y = p.C.rows();
+  const StateSpace cl = closed_outer_loop(p.A, p.B, p.C, F, G, s.K_p);
   const Eigen::VectorXd r_step = s.reference_step;
   const Trajectory tr = simulate(cl, Eigen::VectorXd::Zero(n + y), [&](double) { return r_step; }, dt,
                                  s.outer_duration_s);
@@ -78,7 +64,7 @@ OuterLoopResponse outer_response(const PlantSubsystem& p, const SubsystemSpec& s
     r.overshoot = std::max(r.overshoot, (tr.y.row(i) / r_step[i]).maxCoeff() - 1.0);
   }
   r.final_output = tr.y.col(tr.y.cols() - 1).head(y);
-  r.peak_servo_rad = tr.y.bottomRows(m).cwiseAbs().maxCoeff();
+  r.peak_servo_rad = tr.y.bottomRows(p.B.cols()).cwiseAbs().maxCoeff();
   r.within_servo_limit = r.peak_servo_rad <= servo_limit;
   r.trace = tr;
   return r;

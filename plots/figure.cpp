@@ -171,6 +171,13 @@ cv::Mat render(const std::vector<Panel>& panels, int rows, int cols, int width, 
         cv::arrowedLine(roi, pa, pb, s.colour, 1, cv::LINE_AA, 0, 0.3);
       }
     }
+    for (const Note& n : p.notes) {
+      int base = 0;
+      const cv::Size sz = cv::getTextSize(n.text, cv::FONT_HERSHEY_SIMPLEX, n.scale, 1, &base);
+      const cv::Point2d q = f.map(n.x, n.y);
+      const cv::Point at(int(std::lround(q.x)) - f.area.x - sz.width / 2, int(std::lround(q.y)) - f.area.y + sz.height / 2);
+      cv::putText(roi, n.text, at, cv::FONT_HERSHEY_SIMPLEX, n.scale, kBlack, 1, cv::LINE_AA);
+    }
     int ly = f.area.y + 16;
     for (const Series& s : p.series) {
       if (s.label.empty()) continue;
@@ -191,6 +198,11 @@ void save_png(const std::string& file, const std::vector<Panel>& panels, int row
     std::remove(tmp.c_str());
     throw std::runtime_error(file + ": cannot move the PNG into place");
   }
+}
+
+cv::Size note_size(const Note& n) {
+  int base = 0;
+  return cv::getTextSize(n.text, cv::FONT_HERSHEY_SIMPLEX, n.scale, 1, &base);
 }
 
 cv::Point2d data_to_pixel(const std::vector<Panel>& panels, int rows, int cols, int width, int height, int index,

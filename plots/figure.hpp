@@ -26,6 +26,13 @@ struct Band {
   cv::Scalar colour{235, 235, 235};
 };
 
+/// A text annotation centred on a data point (e.g. a cell label), drawn above the series.
+struct Note {
+  double x = 0, y = 0;
+  std::string text;
+  double scale = 0.35;  ///< Hershey font scale
+};
+
 struct Axis {
   std::string label;            ///< with units, e.g. "time (s)"
   bool log = false;
@@ -39,7 +46,11 @@ struct Panel {
   std::vector<Series> series;
   std::vector<double> hlines;   ///< horizontal reference lines (e.g. a servo limit), dashed
   std::vector<Band> bands;      ///< drawn behind the grid and the series
+  std::vector<Note> notes;      ///< clipped to the plotting area
 };
+
+/// The pixel size of a note's text (to decide whether it fits where it goes).
+cv::Size note_size(const Note& n);
 
 /// "Nice" tick positions covering [lo, hi] (1-2-5 steps; decades on a log axis).
 std::vector<double> ticks(double lo, double hi, bool log, int target = 6);

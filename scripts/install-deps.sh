@@ -16,6 +16,7 @@ packages=(
   libslicot-dev            # independent oracle in tests and benchmarks (SB02MD, AB13DD)
   clang-14 libclang-rt-14-dev  # libFuzzer + sanitizers for the gain-set loader fuzz target
   chromium                 # headless browser test of the HTML stability-margin report
+  graphviz                 # automata figures in the report (dot)
 )
 
 missing=()

@@ -31,8 +31,10 @@ hfc_test(test_analysis
   analysis/test_characteristic_loci.cpp
   analysis/test_tuning_margin.cpp
   analysis/test_time_response.cpp)
+set(HFC_TEST_PROPERTIES FIXTURES_REQUIRED gainsets)
 hfc_test(test_design design/test_design_command.cpp design/test_gain_set_export.cpp design/test_html_report.cpp)
-target_compile_definitions(test_design PRIVATE HFC_DESIGN_EXE="$<TARGET_FILE:hfc-design>")
+unset(HFC_TEST_PROPERTIES)
+target_compile_definitions(test_design PRIVATE HFC_DESIGN_EXE="$<TARGET_FILE:hfc-design>" HFC_TEST_GAINSET_DIR="${HFC_TEST_GAINSET_DIR}")
 add_dependencies(test_design hfc-design)
 
 if(HFC_BUILD_BENCHMARKS)
@@ -79,7 +81,7 @@ if(HFC_BUILD_BENCHMARKS)
 endif()
 
 set(HFC_TEST_PROPERTIES FIXTURES_REQUIRED gainsets)
-hfc_test(test_plots plots/test_figure.cpp plots/test_flight_figures.cpp)
+hfc_test(test_plots plots/test_figure.cpp plots/test_flight_figures.cpp plots/test_formation_figures.cpp)
 unset(HFC_TEST_PROPERTIES)
 target_link_libraries(test_plots PRIVATE hfc_plots)
 target_compile_definitions(test_plots PRIVATE HFC_TEST_GAINSET_DIR="${HFC_TEST_GAINSET_DIR}")

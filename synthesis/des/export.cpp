@@ -14,9 +14,9 @@ std::string quoted(const std::string& s) {
 
 std::string to_dot(const Automaton& g, const std::string& name) {
   std::ostringstream o;
-  o << "digraph " << quoted(name) << " {\n  rankdir=LR;\n  node [shape=circle];\n";
+  o << "digraph " << quoted(name) << " {\n  rankdir=LR;\n  node [shape=box, style=rounded, fontsize=11];\n";
   for (int x = 0; x < g.states(); ++x) {
-    o << "  s" << x << " [label=" << quoted(g.state_name(x)) << (g.marked(x) ? ", shape=doublecircle" : "") << "];\n";
+    o << "  s" << x << " [label=" << quoted(g.state_name(x)) << (g.marked(x) ? ", peripheries=2" : "") << "];\n";
     if (g.initial(x)) o << "  i" << x << " [shape=point]; i" << x << " -> s" << x << ";\n";
   }
   for (int x = 0; x < g.states(); ++x)

@@ -8,8 +8,9 @@
 
 namespace hfc::des {
 
-/// Graphviz DOT: initial states get an entering arrow, marked states a double
-/// circle, uncontrollable events dashed edges.
+/// Graphviz DOT: states as rounded boxes (composed state names are long),
+/// initial states get an entering arrow, marked states a double outline,
+/// uncontrollable events dashed edges.
 std::string to_dot(const Automaton& g, const std::string& graph_name = "G");
 
 /// {"events": [{"name", "controllable"}], "states": [{"name", "initial", "marked"}],

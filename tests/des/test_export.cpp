@@ -24,7 +24,7 @@ TEST(Export, DotMarksInitialMarkedAndUncontrollable) {
   g.add_transition(a, 0, b);
   g.add_transition(b, 1, a);
   const std::string dot = to_dot(g);
-  EXPECT_NE(dot.find("s1 [label=\"b\", shape=doublecircle]"), std::string::npos) << dot;
+  EXPECT_NE(dot.find("s1 [label=\"b\", peripheries=2]"), std::string::npos) << dot;
   EXPECT_NE(dot.find("i0 -> s0"), std::string::npos);
   EXPECT_NE(dot.find("label=\"alarm\", style=dashed"), std::string::npos);
 }

@@ -11,41 +11,84 @@
 namespace hfc {
 namespace {
 
-TEST(HtmlReport, WritesEverySectionAndRendersInHeadlessChromium) {
-  const auto dir = testing::scratch("hfc_test_report", "default");
-  const testing::CommandResult r = testing::run_command("report --out-dir " + dir.string());
-  ASSERT_EQ(r.exit_code, 0) << r.output;
-  const std::string html_path = (dir / "report.html").string();
-  EXPECT_NE(r.output.find("wrote " + html_path), std::string::npos);
-  std::ifstream in(html_path);
-  const std::string html((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  for (const std::string s : {"<h2>Summary: <span class=\"pass\">every check passes</span>", "Subsystem 1", "Subsystem 2",
-                              "Closed-loop poles of A + B F", "||G22||&infin; = ", "peak servo", "Formation and supervisor",
-                              "supervisor: controllable with respect to the plant", "data:image/png;base64,"})
-    EXPECT_NE(html.find(s), std::string::npos) << s;
-  for (const std::string f : {"subsystem_1_loci.png", "subsystem_2_g22_sigma.png", "subsystem_2_bode.png", "subsystem_1_inner_response.png",
-                              "subsystem_2_outer_response.png", "formation_cell_fields.png", "subsystem_1_nyquist_contour.png"})
-    EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;
+std::string read(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  return {(std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>()};
+}
 
-  // The browser: installed by scripts/install-deps.sh.
+// Opens the page in headless Chromium (installed by scripts/install-deps.sh):
+// every <img> of the page, one per PNG written under `dir`, decodes, and no
+// script error is raised (the page's own load handler counts both).
+void expect_renders_in_chromium(const std::filesystem::path& dir) {
+  const std::string html_path = (dir / "report.html").string(), html = read(html_path);
   ASSERT_EQ(std::system("command -v chromium > /dev/null"), 0) << "chromium is not installed (scripts/install-deps.sh installs it)";
   const std::string dom = (dir / "dom.html").string();
   const std::string cmd = "chromium --headless --no-sandbox --disable-gpu --virtual-time-budget=5000 --dump-dom 'file://" + html_path +
                           "' > '" + dom + "' 2> /dev/null";
   ASSERT_EQ(std::system(cmd.c_str()), 0);
-  std::ifstream d(dom);
-  const std::string rendered((std::istreambuf_iterator<char>(d)), std::istreambuf_iterator<char>());
-  // The page's own load handler counts images that did not decode and script errors;
-  // every <img> of the page (one per figure file) must be among those it saw.
+  const std::string rendered = read(dom);
   std::size_t images = 0;
   for (std::size_t p = html.find("<img "); p != std::string::npos; p = html.find("<img ", p + 1)) ++images;
   std::size_t pngs = 0;
-  for (const auto& e : std::filesystem::directory_iterator(dir)) pngs += e.path().extension() == ".png";
+  for (const auto& e : std::filesystem::recursive_directory_iterator(dir)) pngs += e.path().extension() == ".png";
   EXPECT_EQ(images, pngs);
   EXPECT_GE(images, 5u);
   EXPECT_NE(rendered.find("data-images=\"" + std::to_string(images) + "\""), std::string::npos) << rendered.substr(0, 400);
   EXPECT_NE(rendered.find("data-broken=\"0\""), std::string::npos);
   EXPECT_NE(rendered.find("data-errors=\"0\""), std::string::npos);
+}
+
+TEST(HtmlReport, WritesEverySectionAndRendersInHeadlessChromium) {
+  const auto dir = testing::scratch("hfc_test_report", "default");
+  const testing::CommandResult r = testing::run_command("report --out-dir " + dir.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("wrote " + (dir / "report.html").string()), std::string::npos);
+  const std::string html = read(dir / "report.html");
+  for (const std::string s : {"<h2>Summary: <span class=\"pass\">every check passes</span>", "Subsystem 1", "Subsystem 2",
+                              "Closed-loop poles of A + B F", "||G22||&infin; = ", "peak servo", "Formation and supervisor",
+                              "supervisor: controllable with respect to the plant", "data:image/png;base64,", "<h3>Automata</h3>"})
+    EXPECT_NE(html.find(s), std::string::npos) << s;
+  EXPECT_EQ(html.find("Graphviz is not installed"), std::string::npos);
+  // Every Chapter 2 figure, the partition, each label's field over every cell,
+  // one cell's labels, and the four automata (plant, S_F, S_C, closed loop).
+  for (const std::string f : {"subsystem_1_loci.png", "subsystem_2_g22_sigma.png", "subsystem_2_bode.png", "subsystem_1_inner_response.png",
+                              "subsystem_2_outer_response.png", "subsystem_1_nyquist_contour.png", "formation_partition.png",
+                              "formation_field_0.png", "formation_field_1.png", "formation_field_2.png", "formation_field_3.png",
+                              "formation_field_4.png", "formation_cell.png", "automaton_plant_G.png", "automaton_S_F.png",
+                              "automaton_S_C.png", "automaton_closed_loop.png", "automaton_closed_loop.dot"})
+    EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;
+  expect_renders_in_chromium(dir);
+}
+
+// The report on a gain-set file: what would fly, recomputed from the file.
+TEST(HtmlReport, AGainSetFileIsReportedFromWhatItCarries) {
+  const auto dir = testing::scratch("hfc_test_report", "gain_set_file");
+  const std::string file = std::string(HFC_TEST_GAINSET_DIR) + "/formation_3d.json";
+  const testing::CommandResult r = testing::run_command("report " + file + " --out-dir " + dir.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string html = read(dir / "report.html");
+  for (const std::string s : {"<h1>Gain-set report</h1>", "ACCEPTED</span> by the flight loader", "the export checks embedded in the file",
+                              "Vehicle leader", "Vehicle follower", "The same model, gains and servo limit as vehicle leader",
+                              "Poles of A + B F", "Centre of K_p", "unit reference step", "Spherical partition", "Supervisor G || S_F || S_C"})
+    EXPECT_NE(html.find(s), std::string::npos) << s;
+  for (const std::string f : {"leader_subsystem_1_loci.png", "leader_subsystem_2_outer_response.png", "follower/formation_partition.png",
+                              "follower/formation_field_6.png", "follower/automaton_closed_loop.png"})
+    EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;
+  expect_renders_in_chromium(dir);
+}
+
+TEST(HtmlReport, ARefusedGainSetFileIsNotReported) {
+  const auto dir = testing::scratch("hfc_test_report", "refused");
+  std::string text = read(std::string(HFC_TEST_GAINSET_DIR) + "/single_vehicle.json");
+  const std::size_t at = text.find("\"gamma_star\"");
+  ASSERT_NE(at, std::string::npos);
+  text.insert(text.find("\"value\": ", at) + 9, "1");  // another number: the digest no longer matches
+  std::ofstream(dir / "tampered.json") << text;
+  const testing::CommandResult r = testing::run_command("report " + (dir / "tampered.json").string() + " --out-dir " + dir.string());
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("digest"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("the report describes only gain sets the flight loader accepts"), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "report.html"));
 }
 
 TEST(HtmlReport, RefusesAFileThatIsNeitherSpec) {
