@@ -75,6 +75,22 @@ void BM_MarginReport(benchmark::State& st) {
 }
 BENCHMARK(BM_MarginReport)->Unit(benchmark::kMillisecond)->Iterations(3);
 
+// The report on an exported gain-set file: load and verify, recompute the
+// loops, every figure (formation fields, automata via Graphviz) and the page.
+void BM_GainSetFileReport(benchmark::State& st) {
+  const GainSetSpec spec = load_gain_set_spec(data("gainsets/flight_test_2d.json"));
+  const std::string dir = (std::filesystem::temp_directory_path() / "bench_plots" / "file_report").string();
+  std::filesystem::create_directories(dir);
+  const GainSetCandidate c = build_gain_set_candidate(spec);
+  const std::string file = dir + "/gains.json";
+  if (!export_gain_set(spec, c, file, {}).written) {
+    st.SkipWithError("the gain set was not exported");
+    return;
+  }
+  for (auto _ : st) benchmark::DoNotOptimize(write_gain_set_file_report(file, dir).html.size());
+}
+BENCHMARK(BM_GainSetFileReport)->Unit(benchmark::kMillisecond)->Iterations(3);
+
 void BM_Chapter2DesignOnly(benchmark::State& st) {
   const DesignSpec spec = load_design_spec(data("helion/design_spec.json"));
   const PlantModel model = load_plant_model(spec.model_file);
