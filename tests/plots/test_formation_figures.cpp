@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "plots/automaton_figures.hpp"
 #include "plots/formation_figures.hpp"
@@ -181,6 +182,9 @@ TEST(AutomatonFigures, GraphvizRendersAPngOrSaysWhyNotLeavingNoFile) {
   const cv::Mat img = cv::imread(png);
   ASSERT_FALSE(img.empty());
   EXPECT_GT(img.cols, 100);
+  cv::Mat grey;
+  cv::cvtColor(img, grey, cv::COLOR_BGR2GRAY);
+  EXPECT_GT(cv::countNonZero(grey < 128), 500) << "the drawing is blank";
 
   const std::string bad = (dir / "bad.png").string();
   const std::string why = render_dot_png("digraph { a -> ", bad);
