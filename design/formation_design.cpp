@@ -95,17 +95,21 @@ namespace {
 void run_3d(const FormationSpec& spec, FormationReport& r) {
   const SphericalPartition p(spec.R_m, spec.n_r, spec.n_theta, spec.n_phi, spec.convention);
   r.table3 = optimise_vertex_table_3d(p, spec.bound, spec.options);
-  for (const auto& e : r.table3->entries)
-    if (e.feasible && e.cell.sector == 1) r.simulations3.push_back(simulate_entry_3d(p, spec.bound, e, spec.simulation));
-  for (const auto& [name, rings] : spec.required)
-    for (const auto& e : r.table3->entries) {
-      if (to_string(e.label) != name) continue;
-      if (!rings.empty() && std::find(rings.begin(), rings.end(), e.cell.ring) == rings.end()) continue;
-      if (!e.feasible) throw DesignError(spec.file + ": required label infeasible: " + e.reason);
-      for (const auto& s : r.simulations3)
-        if (s.cell == e.cell && s.label == e.label && !s.ok())
-          throw DesignError(spec.file + ": fails the simulation check: " + s.first_failure);
-    }
+  auto required = [&](const CellLabelEntry3& e) {
+    for (const auto& [name, rings] : spec.required)
+      if (to_string(e.label) == name && (rings.empty() || std::find(rings.begin(), rings.end(), e.cell.ring) != rings.end())) return true;
+    return false;
+  };
+  // The labels the supervisor needs are simulated in every cell; the others in
+  // sector 1 (their other sectors are exact rotations for a ball bound), which
+  // keeps the 20 000-entry table's check to seconds.
+  for (const auto& e : r.table3->entries) {
+    if (required(e) && !e.feasible) throw DesignError(spec.file + ": required label infeasible: " + e.reason);
+    if (!e.feasible || (!required(e) && e.cell.sector != 1)) continue;
+    r.simulations3.push_back(simulate_entry_3d(p, spec.bound, e, spec.simulation));
+    if (required(e) && !r.simulations3.back().ok())
+      throw DesignError(spec.file + ": fails the simulation check: " + r.simulations3.back().first_failure);
+  }
 }
 
 }  // namespace
@@ -262,7 +266,7 @@ std::string to_text(const FormationReport& r) {
         if (s.label == l) ++sims, sims_ok += s.ok();
       o << "  " << to_string(l) << ": " << feasible << "/" << n << " cells feasible (exact margins)";
       if (feasible) o << ", smallest margin " << worst;
-      o << "; simulation (sector 1) " << sims_ok << "/" << sims << " cells pass\n";
+      o << "; simulation " << sims_ok << "/" << sims << " cells pass" << (sims < feasible ? " (required cells all, the rest in sector 1: the others are its rotations)" : "") << "\n";
     }
     return o.str();
   }

@@ -306,36 +306,27 @@ std::vector<flight::ValidationItem> check_gain_set_candidate(const GainSetCandid
   double worst = INFINITY;
   std::string first_failure;
   const flight::FormationGains& rows = *table_rows;
+  // (region, label) -> its simulation check's failure ("" if it passed).
+  std::map<std::pair<std::string, std::string>, std::string> simulated;
+  for (const auto& s : c.formation->simulations) simulated[{des::region_name(s.cell), formation::to_string(s.label)}] = s.ok() ? "" : s.first_failure;
+  for (const auto& s : c.formation->simulations3) simulated[{des::region_name(s.cell), formation::to_string(s.label)}] = s.ok() ? "" : s.first_failure;
   for (const auto& [cell, label] : commanded) {
     std::string failure;
     const std::size_t l = static_cast<std::size_t>(std::find(rows.labels.begin(), rows.labels.end(), label) - rows.labels.begin());
     const int entry = cell < 0 || l == rows.labels.size() ? -1 : rows.entry_of[static_cast<std::size_t>(cell) * rows.labels.size() + l];
     if (entry < 0) failure = "no validated entry";
     else worst = std::min(worst, rows.margin[static_cast<std::size_t>(entry)]);
-    if (failure.empty() && c.formation->table) {
-      const auto it = std::find_if(c.formation->simulations.begin(), c.formation->simulations.end(), [&](const auto& s) {
-        return des::region_name(s.cell) == c.cells.names[cell] && formation::to_string(s.label) == label;
-      });
-      if (it == c.formation->simulations.end()) failure = "not simulated";
-      else if (!it->ok()) failure = it->first_failure;
-    } else if (failure.empty()) {
-      // 3-D: sector 1 is simulated; the other sectors are its exact rotations (ball bound).
-      const formation::SphericalPartition p = c.formation->table3->partition;
-      const int K = p.cones(), S = p.sectors();
-      const int ring = cell / (S * K) + 1, cone = cell % K + 1;
-      const auto it = std::find_if(c.formation->simulations3.begin(), c.formation->simulations3.end(), [&](const auto& s) {
-        return s.cell.ring == ring && s.cell.cone == cone && formation::to_string(s.label) == label;
-      });
-      if (it == c.formation->simulations3.end()) failure = "not simulated (sector 1)";
-      else if (!it->ok()) failure = it->first_failure;
+    if (failure.empty()) {
+      const auto it = cell < 0 ? simulated.end() : simulated.find({c.cells.names[cell], label});
+      if (it == simulated.end()) failure = "not simulated (a label the supervisor commands must be a required label of the formation spec)";
+      else failure = it->second;
     }
     if (failure.empty()) ++ok;
     else if (first_failure.empty()) first_failure = c.cells.names[cell < 0 ? 0 : cell] + " " + label + ": " + failure;
   }
   const int n = static_cast<int>(commanded.size());
   add("formation: every cell/label the supervisor commands validated and simulated",
-      std::to_string(ok) + " of " + std::to_string(n) + " passed" + (ok == n ? ", smallest margin " + figure(worst) : "; first failure: " + first_failure) +
-          (c.formation->table3 ? " (3-D: sector 1 simulated, other sectors exact rotations)" : ""),
+      std::to_string(ok) + " of " + std::to_string(n) + " passed" + (ok == n ? ", smallest margin " + figure(worst) : "; first failure: " + first_failure),
       n > 0 && ok == n);
   return checks;
 }

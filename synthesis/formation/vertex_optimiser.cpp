@@ -283,27 +283,34 @@ double linear_margin(const LinearVertexTask& t, const Eigen::VectorXd& u, Veloci
 
 }  // namespace
 
+namespace {
+
+// What the stacked core returns per task: the result and the stage-1 point.
+struct StackedResult {
+  LinearVertexResult r;
+  Eigen::VectorXd u1;
+};
+
 // Stage 1 (max t subject to c_k'u + t v <= 0, u in U) and stage 2 (the
 // secondary objective keeping (1 - slack) of the margin) for many vertices,
 // stacked into one problem per stage.
-std::vector<LinearVertexResult> solve_linear_vertex_tasks(const std::vector<LinearVertexTask>& tasks,
-                                                          VelocityBound::Kind kind, double v, int dim,
-                                                          const VertexOptions& o) {
+std::vector<StackedResult> solve_stacked(const std::vector<LinearVertexTask>& tasks, VelocityBound::Kind kind, double v, int dim,
+                                         const VertexOptions& o) {
   // SLSQP's dense quasi-Newton steps grow with the cube of the size: NLopt
   // solves the vertices one by one; Ipopt (sparse) takes them stacked.
   if (o.solver == Solver::NLopt && tasks.size() > 1) {
-    std::vector<LinearVertexResult> out;
-    for (const LinearVertexTask& t : tasks) out.push_back(solve_linear_vertex_tasks({t}, kind, v, dim, o).front());
+    std::vector<StackedResult> out;
+    for (const LinearVertexTask& t : tasks) out.push_back(solve_stacked({t}, kind, v, dim, o).front());
     return out;
   }
   // Ipopt: stacked, but in chunks: its per-call set-up favours stacking, its
   // linear algebra on tens of thousands of constraints does not.
   constexpr std::size_t kChunk = 48;
   if (tasks.size() > kChunk) {
-    std::vector<LinearVertexResult> out;
+    std::vector<StackedResult> out;
     for (std::size_t a = 0; a < tasks.size(); a += kChunk) {
       const std::vector<LinearVertexTask> part(tasks.begin() + a, tasks.begin() + std::min(tasks.size(), a + kChunk));
-      const auto r = solve_linear_vertex_tasks(part, kind, v, dim, o);
+      const auto r = solve_stacked(part, kind, v, dim, o);
       out.insert(out.end(), r.begin(), r.end());
     }
     return out;
@@ -322,12 +329,13 @@ std::vector<LinearVertexResult> solve_linear_vertex_tasks(const std::vector<Line
     for (const auto& c : tasks[p].c) P.linear.push_back(velocity_row(c, b, 0.0, b + d, v));
   }
   const Eigen::VectorXd z = solve(P, o.solver);
-  std::vector<LinearVertexResult> out(N);
+  std::vector<StackedResult> stacked(N);
   SmoothProblem Q = box_bounded_problem(d * N, d, v, ball);
   std::vector<double> t_min(N, 0.0);
   for (int p = 0; p < N; ++p) {
-    LinearVertexResult& s = out[p];
+    LinearVertexResult& s = stacked[p].r;
     s.u = project_into(kind, v, z.segment(s1 * p, d));
+    stacked[p].u1 = s.u;
     s.best_margin = linear_margin(tasks[p], s.u, kind, v);
     const int b = d * p;
     Q.blocks.push_back(b);
@@ -343,13 +351,95 @@ std::vector<LinearVertexResult> solve_linear_vertex_tasks(const std::vector<Line
   }
   const Eigen::VectorXd y = solve(Q, o.solver);
   for (int p = 0; p < N; ++p) {
-    LinearVertexResult& s = out[p];
+    LinearVertexResult& s = stacked[p].r;
     if (s.best_margin > o.min_margin) {
       const Eigen::VectorXd u2 = project_into(kind, v, y.segment(d * p, d));
       if (linear_margin(tasks[p], u2, kind, v) >= t_min[p] * (1 - 1e-6)) s.u = u2;  // else keep the stage-1 point
     }
     s.margin = linear_margin(tasks[p], s.u, kind, v);
     s.feasible = s.margin > o.min_margin;
+  }
+  return stacked;
+}
+
+}  // namespace
+
+// Constraint generation: a vertex's task carries every sampled normal of its
+// facets (up to ~100 in 3-D), but only a few are active at the optimum. Each
+// task starts with a spread subset; after a solve, a task whose stage-1 point
+// does not keep the relaxed margin under all its constraints, or whose final
+// point loses more than stage 2 allows, gets its violated constraints added
+// and is solved again. A relaxation's optimum that is feasible for the whole
+// set is optimal for it, so the result is the full problem's (the loop ends:
+// each round adds at least one constraint to every task it repeats, and a task
+// with all its constraints is not repeated).
+std::vector<LinearVertexResult> solve_linear_vertex_tasks(const std::vector<LinearVertexTask>& tasks,
+                                                          VelocityBound::Kind kind, double v, int dim,
+                                                          const VertexOptions& o) {
+  constexpr std::size_t kInitial = 8;  // constraints per task in the first round
+  const double tol = 1e-9 * v;
+  std::vector<std::vector<std::size_t>> in(tasks.size());
+  std::vector<std::vector<bool>> used(tasks.size());
+  // The first subset: the most spread-out directions (farthest-point
+  // sampling on the unit normals), which are the swept sets' extremes.
+  for (std::size_t p = 0; p < tasks.size(); ++p) {
+    const auto& c = tasks[p].c;
+    const std::size_t n = c.size();
+    used[p].assign(n, false);
+    if (n == 0) continue;
+    std::vector<double> closest(n, -2.0);  // max cosine to a chosen direction
+    std::size_t next = 0;
+    for (std::size_t pick = 0; pick < std::min(n, kInitial); ++pick) {
+      in[p].push_back(next), used[p][next] = true;
+      const Eigen::VectorXd a = c[next].normalized();
+      std::size_t best = n;
+      for (std::size_t k = 0; k < n; ++k) {
+        if (used[p][k]) continue;
+        closest[k] = std::max(closest[k], a.dot(c[k].normalized()));
+        if (best == n || closest[k] < closest[best]) best = k;
+      }
+      if (best == n) break;
+      next = best;
+    }
+  }
+  std::vector<LinearVertexResult> out(tasks.size());
+  std::vector<std::size_t> pending(tasks.size());
+  for (std::size_t p = 0; p < tasks.size(); ++p) pending[p] = p;
+  while (!pending.empty()) {
+    std::vector<LinearVertexTask> reduced;
+    for (std::size_t p : pending) {
+      LinearVertexTask t{{}, tasks[p].progress, tasks[p].least_speed};
+      for (std::size_t k : in[p]) t.c.push_back(tasks[p].c[k]);
+      reduced.push_back(std::move(t));
+    }
+    const std::vector<StackedResult> r = solve_stacked(reduced, kind, v, dim, o);
+    std::vector<std::size_t> again;
+    for (std::size_t q = 0; q < pending.size(); ++q) {
+      const std::size_t p = pending[q];
+      const LinearVertexResult& s = r[q].r;
+      // The relaxed optimum t' bounds the full one from above; the stage-1
+      // point must keep it, and the final point the stage-2 floor, under every constraint.
+      const bool go = s.best_margin > o.min_margin;
+      const double floor1 = s.best_margin * v, floor2 = go ? (1 - o.secondary_slack) * s.best_margin * v : -INFINITY;
+      bool added = false;
+      for (std::size_t k = 0; k < tasks[p].c.size(); ++k) {
+        if (used[p][k]) continue;
+        const double c1 = tasks[p].c[k].dot(r[q].u1), c2 = tasks[p].c[k].dot(s.u);
+        if (c1 + floor1 > tol || (go && c2 + floor2 > tol)) in[p].push_back(k), used[p][k] = added = true;
+      }
+      if (added) {
+        again.push_back(p);
+      } else {
+        out[p] = s;
+        out[p].best_margin = linear_margin(tasks[p], r[q].u1, kind, v);
+      }
+    }
+    pending = std::move(again);
+  }
+  // The margins over every constraint (the reduced solve reported them over its subset).
+  for (std::size_t p = 0; p < tasks.size(); ++p) {
+    out[p].margin = linear_margin(tasks[p], out[p].u, kind, v);
+    out[p].feasible = out[p].margin > o.min_margin;
   }
   return out;
 }
@@ -452,32 +542,56 @@ VertexTable3 optimise_vertex_table_3d(const SphericalPartition& p, const Velocit
   if (!(U.v_max > 0) || !std::isfinite(U.v_max)) throw std::invalid_argument("v_max must be a positive finite speed");
   // As in 2-D: with a ball bound a cell is the rotation about the vertical of
   // sector 1's, and rings >= 2 share their constraints; solve those once.
+  // For a ball bound the problem is invariant under rotations about the
+  // vertical axis, the reflection z -> -z (cone k <-> cone n_phi + 1 - k,
+  // C_phi^+ <-> C_phi^-, m_phi flipped), and the reflection through the
+  // mid-plane of a sector (C_theta^+ <-> C_theta^-, m_theta flipped); rings
+  // >= 2 are alike. So only sector 1 of rings 1-2, the upper half of the cones
+  // and one of C_theta^+- are optimised; every other entry is an exact image
+  // of one of them, and every entry's margin is then judged exactly on its own
+  // cell. A box bound is solved cell by cell.
   const bool symmetric = U.kind == VelocityBound::Kind::Ball;
+  struct Canonical {
+    SphericalCellIndex cell;
+    Label3 label;
+    bool flip_phi = false, flip_theta = false;
+  };
+  auto canonical = [&](const SphericalCellIndex& c, Label3 l) {
+    if (!symmetric) return Canonical{c, l};
+    Canonical k{{std::min(c.ring, 2), 1, c.cone}, l};
+    if (c.cone > p.cones() + 1 - c.cone) {
+      k.flip_phi = true;
+      k.cell.cone = p.cones() + 1 - c.cone;
+      if (l == Label3::CphiPlus) k.label = Label3::CphiMinus;
+      else if (l == Label3::CphiMinus) k.label = Label3::CphiPlus;
+    }
+    if (k.label == Label3::CthetaMinus) k.flip_theta = true, k.label = Label3::CthetaPlus;
+    return k;
+  };
   std::vector<std::pair<SphericalCellIndex, Label3>> solved;  // distinct cells to optimise
   std::vector<CellConstraints3> constraints_of;
   struct Job {
     SphericalCellIndex cell;
     Label3 label;
+    Canonical as;
     std::size_t solved_as;  // index into `solved`
   };
   std::vector<Job> jobs;
-  auto canonical = [&](const SphericalCellIndex& c) {
-    return symmetric ? SphericalCellIndex{std::min(c.ring, 2), 1, c.cone} : c;
-  };
   for (int i = 1; i <= p.rings(); ++i)
     for (int j = 1; j <= p.sectors(); ++j)
       for (int k = 1; k <= p.cones(); ++k)
         for (Label3 l : kAllLabels3) {
           const SphericalCellIndex c{i, j, k};
           if (!label_allowed(p, c, l)) continue;
-          const auto key = std::make_pair(canonical(c), l);
+          const Canonical as = canonical(c, l);
+          const auto key = std::make_pair(as.cell, as.label);
           auto it = std::find(solved.begin(), solved.end(), key);
           if (it == solved.end()) {
             solved.push_back(key);
-            constraints_of.push_back(cell_constraints(p, key.first, l));
+            constraints_of.push_back(cell_constraints(p, key.first, key.second));
             it = solved.end() - 1;
           }
-          jobs.push_back({c, l, static_cast<std::size_t>(it - solved.begin())});
+          jobs.push_back({c, l, as, static_cast<std::size_t>(it - solved.begin())});
         }
   std::vector<LinearVertexTask> tasks;
   for (std::size_t q = 0; q < solved.size(); ++q)
@@ -489,29 +603,35 @@ VertexTable3 optimise_vertex_table_3d(const SphericalPartition& p, const Velocit
     }
   const auto sol = solve_linear_vertex_tasks(tasks, U.kind, U.v_max, 3, o);
 
+  // The image of a canonical solution: reflect within sector 1 of the
+  // canonical cell, then rotate to the cell's sector.
+  const double mid = p.theta(1) + 0.5 * (p.theta(2) - p.theta(1));
+  const Eigen::Vector3d sector_normal(-std::sin(mid), std::cos(mid), 0.0);
+  const Eigen::Matrix3d mirror_theta = Eigen::Matrix3d::Identity() - 2 * sector_normal * sector_normal.transpose();
+  const Eigen::Matrix3d mirror_phi = Eigen::Vector3d(1, 1, -1).asDiagonal();
   VertexTable3 t{p, U, {}};
   for (const Job& job : jobs) {
-          const SphericalCellIndex c = job.cell;
-          const Label3 l = job.label;
-          const std::size_t q = job.solved_as;
-          const int i = c.ring, j = c.sector, k = c.cone;
-          const double a = p.theta(j) - p.theta(solved[q].first.sector);
-          Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
-          R.topLeftCorner<2, 2>() = rotation(a);
-          const CellConstraints3 cc = cell_constraints(p, c, l);
-          CellLabelEntry3 e{c, l, {}, {}, std::numeric_limits<double>::infinity(), false, {}};
-          for (int m = 0; m < 8; ++m) {
-            e.u[m] = project_into(U.kind, U.v_max, Eigen::VectorXd(R * sol[8 * q + m].u));
-            e.vertex_margin[m] = vertex_margin(cc.at[m], e.u[m], U.kind, U.v_max);
-            e.margin = std::min(e.margin, e.vertex_margin[m]);
-            if (!(e.vertex_margin[m] > o.min_margin) && e.reason.empty())
-              e.reason = "R_{" + std::to_string(i) + "," + std::to_string(j) + "," + std::to_string(k) + "} " +
-                         to_string(l) + ": U_" + std::to_string(m) + " is empty (exact margin " +
-                         std::to_string(e.vertex_margin[m]) + ")";
-          }
-          e.feasible = e.reason.empty();
-          t.entries.push_back(std::move(e));
-        }
+    const SphericalCellIndex c = job.cell;
+    const std::size_t q = job.solved_as;
+    Eigen::Matrix3d T = Eigen::Matrix3d::Identity();
+    T.topLeftCorner<2, 2>() = rotation(p.theta(c.sector) - p.theta(job.as.cell.sector));
+    if (job.as.flip_phi) T = T * mirror_phi;
+    if (job.as.flip_theta) T = T * mirror_theta;
+    const CellConstraints3 cc = cell_constraints(p, c, job.label);
+    CellLabelEntry3 e{c, job.label, {}, {}, std::numeric_limits<double>::infinity(), false, {}};
+    for (int m = 0; m < 8; ++m) {
+      const int image = m ^ (job.as.flip_phi ? 4 : 0) ^ (job.as.flip_theta ? 2 : 0);  // m = (m_phi m_theta m_r)_2
+      e.u[m] = project_into(U.kind, U.v_max, Eigen::VectorXd(T * sol[8 * q + static_cast<std::size_t>(image)].u));
+      e.vertex_margin[m] = vertex_margin(cc.at[m], e.u[m], U.kind, U.v_max);
+      e.margin = std::min(e.margin, e.vertex_margin[m]);
+      if (!(e.vertex_margin[m] > o.min_margin) && e.reason.empty())
+        e.reason = "R_{" + std::to_string(c.ring) + "," + std::to_string(c.sector) + "," + std::to_string(c.cone) + "} " +
+                   to_string(job.label) + ": U_" + std::to_string(m) + " is empty (exact margin " +
+                   std::to_string(e.vertex_margin[m]) + ")";
+    }
+    e.feasible = e.reason.empty();
+    t.entries.push_back(std::move(e));
+  }
   return t;
 }
 

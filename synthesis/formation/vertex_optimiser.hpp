@@ -40,6 +40,9 @@ VertexSolution optimise_vertex(const std::vector<VertexConstraint>& cs, const Ve
 /// The solver core, in any dimension: for each task, stage 1 maximises the
 /// margin t subject to c_k'u + t v_max <= 0 and u in U; stage 2 spends up to
 /// secondary_slack of it on the secondary objective (least speed, or progress).
+/// By constraint generation: each task starts with its 8 most spread-out
+/// constraints and gains the violated ones until its solution satisfies all
+/// (the result is the full problem's optimum, not a relaxation's).
 struct LinearVertexTask {
   std::vector<Eigen::VectorXd> c;  ///< strict inequalities c_k'u < 0
   Eigen::VectorXd progress;
@@ -58,7 +61,11 @@ std::vector<LinearVertexResult> solve_linear_vertex_tasks(const std::vector<Line
 VertexTable optimise_vertex_table(const PolarPartition& p, const VelocityBound& U, const VertexOptions& o);
 
 /// The 3-D table: every cell of the spherical partition and every label the plant
-/// allows there. The optimiser sees each curved facet's normals on a grid of
+/// allows there. For a ball bound only the canonical cells are optimised
+/// (sector 1 of rings 1-2, the upper half of the cones, C_theta^+ for both
+/// C_theta labels); the others are their exact images under rotation about
+/// the vertical and the two mirror symmetries, and each entry's margin is then
+/// computed exactly on its own cell. The optimiser sees each curved facet's normals on a grid of
 /// `facet_samples` points per swept coordinate; margins and feasibility are then
 /// the exact ones (facet_max).
 struct VertexTable3 {

@@ -70,22 +70,85 @@ TEST(SphericalControllers, ThesisConfigurationIsFeasibleWithExactMargins) {
   }
   EXPECT_EQ(used, 20 * 10 * (1 + 14 + 15));
 
-  // The simulation check on sector 1 (the other sectors are its rotations about
-  // the vertical, exactly, for the ball bound), every ring and cone, for the
-  // supervisor's labels.
+  // The simulation check in every cell (every sector, ring and cone) for the
+  // supervisor's labels: 27 sampled start points each.
   SimulationOptions so;
   so.samples_per_axis = 3;
   so.dt_s = 0.1;
   int simulated = 0;
   for (const CellLabelEntry3& e : t.entries) {
-    if (e.cell.sector != 1) continue;
     if (!((e.label == Label3::C0 && e.cell.ring == 1) || e.label == Label3::CrMinus || e.label == Label3::CthetaPlus))
       continue;
     const SimulationCheck3 s = simulate_entry_3d(p, U, e, so);
     EXPECT_TRUE(s.ok()) << s.first_failure;
     ++simulated;
   }
-  EXPECT_EQ(simulated, 10 * (1 + 14 + 15));
+  EXPECT_EQ(simulated, 20 * 10 * (1 + 14 + 15));
+}
+
+// The symmetric entries (mirrored cones, C_theta^- from C_theta^+, rotated
+// sectors) are images of a few optimised ones; every entry's exact margin is
+// computed on its own cell, so a wrong image would show as a different margin
+// from its mirror partner's (the exact problem is mirror symmetric).
+TEST(SphericalControllers, MirrorImagesHaveTheirPartnersExactMargins) {
+  const SphericalPartition p(30, 4, 6, 6, CountConvention::Cells);
+  const VertexTable3 t = optimise_vertex_table_3d(p, {VelocityBound::Kind::Ball, 1.0}, {});
+  auto find = [&](const SphericalCellIndex& c, Label3 l) -> const CellLabelEntry3& {
+    for (const auto& e : t.entries)
+      if (e.cell == c && e.label == l) return e;
+    throw std::runtime_error("missing entry");
+  };
+  auto mirror_phi = [](Label3 l) { return l == Label3::CphiPlus ? Label3::CphiMinus : l == Label3::CphiMinus ? Label3::CphiPlus : l; };
+  int pairs = 0;
+  for (const auto& e : t.entries) {
+    ASSERT_TRUE(e.feasible) << e.reason;
+    const CellLabelEntry3& m = find({e.cell.ring, e.cell.sector, p.cones() + 1 - e.cell.cone}, mirror_phi(e.label));
+    EXPECT_NEAR(e.margin, m.margin, 1e-9) << to_string(e.label) << " in R(" << e.cell.ring << "," << e.cell.sector << "," << e.cell.cone << ")";
+    if (e.label == Label3::CthetaMinus) EXPECT_NEAR(e.margin, find(e.cell, Label3::CthetaPlus).margin, 1e-9);
+    const CellLabelEntry3& r = find({e.cell.ring, 1, e.cell.cone}, e.label);
+    EXPECT_NEAR(e.margin, r.margin, 1e-9);
+    ++pairs;
+  }
+  EXPECT_GT(pairs, 100);
+}
+
+// Constraint generation solves the whole problem, not a relaxation: with 300
+// sampled normals in a cone, the result's margin over all of them is at least
+// that of every point of a 61^3 grid over the ball, and within the grid's
+// resolution of the best one.
+TEST(VertexOptimiser, ConstraintGenerationReachesTheFullProblemsOptimum) {
+  std::mt19937 rng(7);
+  std::normal_distribution<double> g(0, 1);
+  LinearVertexTask task;
+  task.progress = Eigen::Vector3d(1, 0, 0);
+  for (int k = 0; k < 300; ++k) {
+    const Eigen::Vector3d c = (Eigen::Vector3d(-1.0, 0.0, 0.0) + 0.25 * Eigen::Vector3d(g(rng), g(rng), g(rng))).normalized();
+    task.c.push_back(c);
+  }
+  auto margin = [&](const Eigen::Vector3d& u) {
+    double m = INFINITY;
+    for (const auto& c : task.c) m = std::min(m, -c.dot(u));
+    return m;
+  };
+  double grid_best = -INFINITY;
+  const int n = 61;
+  for (int a = 0; a < n; ++a)
+    for (int b = 0; b < n; ++b)
+      for (int c = 0; c < n; ++c) {
+        const Eigen::Vector3d u(-1 + 2.0 * a / (n - 1), -1 + 2.0 * b / (n - 1), -1 + 2.0 * c / (n - 1));
+        if (u.norm() <= 1) grid_best = std::max(grid_best, margin(u));
+      }
+  for (Solver s : {Solver::Ipopt, Solver::NLopt}) {
+    VertexOptions o;
+    o.solver = s;
+    const LinearVertexResult r = solve_linear_vertex_tasks({task}, VelocityBound::Kind::Ball, 1.0, 3, o).front();
+    ASSERT_EQ(r.u.size(), 3);
+    ASSERT_GT(grid_best, 0.3);  // a strictly feasible cone of normals (within ~40 degrees of -x)
+    EXPECT_GE(r.best_margin, grid_best - 1e-9) << to_string(s);
+    EXPECT_LE(r.best_margin, grid_best + 2.0 * std::sqrt(3.0) / (n - 1)) << to_string(s);  // a grid point lies within half a diagonal
+    EXPECT_GE(r.margin, 0.9 * r.best_margin * (1 - 1e-6)) << to_string(s);  // stage 2 keeps (1 - slack) of it
+    EXPECT_NEAR(r.margin, margin(Eigen::Vector3d(r.u)), 1e-12);
+  }
 }
 
 }  // namespace
