@@ -110,6 +110,9 @@ void run_3d(const FormationSpec& spec, FormationReport& r) {
     if (required(e) && !r.simulations3.back().ok())
       throw DesignError(spec.file + ": fails the simulation check: " + r.simulations3.back().first_failure);
   }
+  r.continuity3 = optimise_jointly_3d(p, spec.bound, spec.options, [](const SphericalCellIndex& c) {
+    return c.ring == 1 ? Label3::C0 : Label3::CrMinus;
+  });
 }
 
 }  // namespace
@@ -213,6 +216,15 @@ io::json to_json_3d(const FormationReport& r) {
     entries.push_back(entry_json(e, {{"ring", e.cell.ring}, {"sector", e.cell.sector}, {"cone", e.cell.cone}}));
   j["entries"] = entries;
   j["simulation_check"] = simulation_summary(r.simulations3);
+  if (r.continuity3) {
+    io::json bad = io::json::array();
+    for (const auto& v : r.continuity3->vertices)
+      if (!v.feasible) bad.push_back({{"position_m", io::to_json(Eigen::VectorXd(v.position))}, {"best_joint_margin", v.margin}});
+    j["continuity"] = {{"pattern", "C0 in ring 1, Cr- elsewhere"},
+                       {"vertices", r.continuity3->vertices.size()},
+                       {"continuous_at", r.continuity3->vertices.size() - r.continuity3->infeasible},
+                       {"not_continuous_at", bad}};
+  }
   return j;
 }
 
@@ -248,6 +260,13 @@ nlohmann::json to_json(const FormationReport& r) {
   return j;
 }
 
+namespace {
+void continuity_line(std::ostream& o, std::size_t vertices, int infeasible) {
+  o << "  continuity for the pattern C0 (ring 1) / Cr- (elsewhere): one value possible at " << vertices - static_cast<std::size_t>(infeasible)
+    << " of " << vertices << " vertices (elsewhere the Theorem 9 blend is needed)\n";
+}
+}  // namespace
+
 std::string to_text(const FormationReport& r) {
   std::ostringstream o;
   if (r.table3) {
@@ -268,6 +287,7 @@ std::string to_text(const FormationReport& r) {
       if (feasible) o << ", smallest margin " << worst;
       o << "; simulation " << sims_ok << "/" << sims << " cells pass" << (sims < feasible ? " (required cells all, the rest in sector 1: the others are its rotations)" : "") << "\n";
     }
+    if (r.continuity3) continuity_line(o, r.continuity3->vertices.size(), r.continuity3->infeasible);
     return o.str();
   }
   const PolarPartition& p = r.table->partition;
@@ -300,10 +320,7 @@ std::string to_text(const FormationReport& r) {
     if (exit_edge(l) && sims) o << ", worst exit time " << worst_exit << " s";
     o << "\n";
   }
-  if (r.continuity)
-    o << "  continuity for the pattern C0 (ring 1) / Cr- (elsewhere): one value possible at "
-      << r.continuity->vertices.size() - r.continuity->infeasible << " of " << r.continuity->vertices.size()
-      << " vertices (elsewhere the Theorem 9 blend is needed)\n";
+  if (r.continuity) continuity_line(o, r.continuity->vertices.size(), r.continuity->infeasible);
   return o.str();
 }
 

@@ -40,10 +40,13 @@ struct FormationReport {
   /// Joint optimisation for the supervisor's usual pattern (C0 in ring 1, C_r^-
   /// outside): where one value per physical vertex (a continuous field) exists.
   std::optional<formation::JointTable> continuity;
-  // 3-D: verdicts are the entries' exact margins; simulated: sector 1 of every
-  // ring and cone (the other sectors are its exact rotations for a ball bound)
+  // 3-D: verdicts are the entries' exact margins; simulated: the spec's
+  // required labels in every cell, the others in sector 1 of every ring and
+  // cone (the other sectors are its exact rotations for a ball bound)
   std::optional<formation::VertexTable3> table3;
   std::vector<formation::SimulationCheck3> simulations3;
+  /// The same joint optimisation in 3-D (C0 in ring 1, C_r^- outside).
+  std::optional<formation::JointTable3> continuity3;
 };
 
 /// Throws DesignError naming the cell and label if a required label is infeasible

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <nlopt.hpp>
 #include <stdexcept>
 
@@ -676,6 +677,54 @@ JointTable optimise_jointly(const PolarPartition& p, const VelocityBound& U, con
     vs[k].margin = sol[k].best_margin;
     vs[k].feasible = sol[k].feasible;
     out.infeasible += !vs[k].feasible;
+  }
+  out.vertices = std::move(vs);
+  return out;
+}
+
+JointTable3 optimise_jointly_3d(const SphericalPartition& p, const VelocityBound& U, const VertexOptions& o,
+                                const std::function<Label3(const SphericalCellIndex&)>& label_of, int facet_samples_per_axis) {
+  if (!(U.v_max > 0) || !std::isfinite(U.v_max)) throw std::invalid_argument("v_max must be a positive finite speed");
+  // Group every cell's local vertices by position (quantised far below any
+  // cell size), so coincident ones are one physical vertex.
+  const double quantum = 1e-9 * p.horizon_radius();
+  std::map<std::array<long long, 3>, std::size_t> group_of;
+  std::vector<SharedVertex3> vs;
+  std::vector<CellConstraints3> constraints;  // per cell, ring-major
+  auto cell_number = [&](const SphericalCellIndex& c) {
+    return static_cast<std::size_t>(((c.ring - 1) * p.sectors() + (c.sector - 1)) * p.cones() + (c.cone - 1));
+  };
+  for (int i = 1; i <= p.rings(); ++i)
+    for (int j = 1; j <= p.sectors(); ++j)
+      for (int k = 1; k <= p.cones(); ++k) {
+        const SphericalCellIndex c{i, j, k};
+        constraints.push_back(cell_constraints(p, c, label_of(c)));
+        for (int m = 0; m < 8; ++m) {
+          const Eigen::Vector3d x = p.vertex(c, m);
+          const std::array<long long, 3> key = {std::llround(x.x() / quantum), std::llround(x.y() / quantum), std::llround(x.z() / quantum)};
+          auto [it, fresh] = group_of.emplace(key, vs.size());
+          if (fresh) vs.push_back({x, {}});
+          vs[it->second].incident.emplace_back(c, m);
+        }
+      }
+  std::vector<LinearVertexTask> tasks;
+  for (const SharedVertex3& v : vs) {
+    LinearVertexTask t{{}, Eigen::Vector3d::Zero(), true};
+    for (const auto& [c, m] : v.incident)
+      for (const auto& f : constraints[cell_number(c)].at[static_cast<std::size_t>(m)])
+        for (const auto& n : facet_samples(f, facet_samples_per_axis)) t.c.push_back(n);
+    tasks.push_back(std::move(t));
+  }
+  const auto sol = solve_linear_vertex_tasks(tasks, U.kind, U.v_max, 3, o);
+  JointTable3 out;
+  for (std::size_t q = 0; q < vs.size(); ++q) {
+    SharedVertex3& v = vs[q];
+    v.u = project_into(U.kind, U.v_max, sol[q].u);
+    v.margin = std::numeric_limits<double>::infinity();
+    for (const auto& [c, m] : v.incident)
+      v.margin = std::min(v.margin, vertex_margin(constraints[cell_number(c)].at[static_cast<std::size_t>(m)], v.u, U.kind, U.v_max));
+    v.feasible = v.margin > o.min_margin;
+    out.infeasible += !v.feasible;
   }
   out.vertices = std::move(vs);
   return out;

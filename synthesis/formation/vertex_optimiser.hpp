@@ -100,4 +100,24 @@ struct JointTable {
 JointTable optimise_jointly(const PolarPartition& p, const VelocityBound& U, const VertexOptions& o,
                             const std::function<ControlLabel(const CellIndex&)>& label_of);
 
+/// The same in 3-D. Physical vertices are found by position, so the
+/// degenerate ones are one vertex each: the centre (every cell of ring 1) and
+/// the points on the polar axis (every sector's cell of the top or bottom cone
+/// of the two rings beside them). The solver sees each facet's normals on a
+/// grid of `facet_samples` points per swept coordinate; `margin` is the exact
+/// one (facet_max), the minimum over every incident cell's conditions.
+struct SharedVertex3 {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  std::vector<std::pair<SphericalCellIndex, int>> incident;  ///< (cell, its local vertex index m)
+  Eigen::Vector3d u = Eigen::Vector3d::Zero();
+  double margin = 0;  ///< exact joint margin; <= min_margin: no continuous choice here
+  bool feasible = false;
+};
+struct JointTable3 {
+  std::vector<SharedVertex3> vertices;
+  int infeasible = 0;
+};
+JointTable3 optimise_jointly_3d(const SphericalPartition& p, const VelocityBound& U, const VertexOptions& o,
+                                const std::function<Label3(const SphericalCellIndex&)>& label_of, int facet_samples = 5);
+
 }  // namespace hfc::formation

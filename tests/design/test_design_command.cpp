@@ -184,6 +184,14 @@ TEST(FormationCommand, ThesisSphericalPartitionIsFeasibleEverywhere) {
     EXPECT_EQ(e["u_m_s"].size(), 8u);
   }
   for (const auto& [label, s] : j["simulation_check"].items()) EXPECT_EQ(s["samples"], s["passed"]) << label;
+  // The supervisor's labels are simulated in every cell (C0: ring 1).
+  EXPECT_EQ(j["simulation_check"]["Cr-"]["cells"], 2800);
+  EXPECT_EQ(j["simulation_check"]["Ctheta+"]["cells"], 3000);
+  EXPECT_EQ(j["simulation_check"]["C0"]["cells"], 200 + 140);
+  // Joint optimisation in 3-D: 1 + 15 (2 + 20 x 9) physical vertices, none continuous.
+  EXPECT_EQ(j["continuity"]["vertices"], 2731);
+  EXPECT_EQ(j["continuity"]["continuous_at"], 0);
+  EXPECT_EQ(j["continuity"]["not_continuous_at"].size(), 2731u);
 }
 
 TEST(SupervisorsCommand, VerifiesAndExports) {

@@ -151,5 +151,50 @@ TEST(VertexOptimiser, ConstraintGenerationReachesTheFullProblemsOptimum) {
   }
 }
 
+// Joint optimisation in 3-D: physical vertices found by position, degenerate
+// ones included once; and what it finds. Every vertex off the polar axis lies
+// on a theta-plane and on a cone; one value there needs the two cells beside it
+// in theta to cross the plane the same way (both C_theta^+ or both C_theta^-)
+// and the two beside it in phi to cross the cone the same way (both C_phi^+ or
+// both C_phi^-), and the four cells around the vertex cannot all carry both.
+// So with one label per cell no off-axis vertex admits a continuous choice,
+// whatever the pattern, and under the supervisor's pattern none at all.
+TEST(JointOptimisation3D, VerticesAreFoundOnceAndNoneAdmitsOneValueWithOneLabelPerCell) {
+  const SphericalPartition p(30, 3, 4, 4, CountConvention::Cells);
+  const VelocityBound U{VelocityBound::Kind::Ball, 1.0};
+  const int R = p.rings(), S = p.sectors(), K = p.cones();
+  const auto pattern = [](const SphericalCellIndex& c) { return c.ring == 1 ? Label3::C0 : Label3::CrMinus; };
+  for (Solver s : {Solver::Ipopt, Solver::NLopt}) {
+    VertexOptions o;
+    o.solver = s;
+    const JointTable3 t = optimise_jointly_3d(p, U, o, pattern);
+    // The centre, two axis points per ring curve, and S (K - 1) off-axis points per ring curve.
+    ASSERT_EQ(t.vertices.size(), static_cast<std::size_t>(1 + R * (2 + S * (K - 1))));
+    for (const SharedVertex3& v : t.vertices) {
+      const double r = v.position.norm(), rho = v.position.head<2>().norm();
+      std::size_t expected;
+      const bool horizon = std::abs(r - 30) < 1e-9;
+      if (r < 1e-9) expected = 4u * S * K;                     // every ring-1 cell, its four vertices at r = 0
+      else if (rho < 1e-9) expected = (horizon ? 2u : 4u) * S;  // every sector's top (bottom) cone, m_theta = 0, 1
+      else expected = horizon ? 4u : 8u;
+      EXPECT_EQ(v.incident.size(), expected) << v.position.transpose();
+      EXPECT_FALSE(v.feasible) << v.position.transpose();
+      EXPECT_LE(v.margin, 1e-7);
+    }
+    EXPECT_EQ(t.infeasible, static_cast<int>(t.vertices.size()));
+  }
+  // Any pattern: here a pseudo-random one over the labels each cell allows.
+  std::mt19937 rng(3);
+  const auto any = [&](const SphericalCellIndex& c) {
+    std::vector<Label3> allowed;
+    for (Label3 l : kAllLabels3)
+      if (label_allowed(p, c, l)) allowed.push_back(l);
+    return allowed[std::uniform_int_distribution<std::size_t>(0, allowed.size() - 1)(rng)];
+  };
+  const JointTable3 t = optimise_jointly_3d(p, U, {}, any);
+  for (const SharedVertex3& v : t.vertices)
+    if (v.position.head<2>().norm() > 1e-9) EXPECT_FALSE(v.feasible) << v.position.transpose();
+}
+
 }  // namespace
 }  // namespace hfc::formation
