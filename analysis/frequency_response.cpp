@@ -3,6 +3,22 @@
 #include <cmath>
 
 namespace hfc {
+namespace {
+
+// sigma_max from the smaller Gram matrix: the largest eigenvalue of G^H G or
+// G G^H carries a relative error of a few eps (it is the Gram matrix's norm),
+// at a fraction of an SVD's cost; 2 x 2 in closed form.
+double largest_singular_value(const Eigen::MatrixXcd& g) {
+  if (g.rows() == 1 || g.cols() == 1) return g.norm();
+  const Eigen::MatrixXcd gram = g.rows() <= g.cols() ? Eigen::MatrixXcd(g * g.adjoint()) : Eigen::MatrixXcd(g.adjoint() * g);
+  if (gram.rows() == 2) {
+    const double a = gram(0, 0).real(), d = gram(1, 1).real(), half = 0.5 * (a - d);
+    return std::sqrt(0.5 * (a + d) + std::sqrt(half * half + std::norm(gram(0, 1))));
+  }
+  return std::sqrt(std::max(0.0, Eigen::SelfAdjointEigenSolver<Eigen::MatrixXcd>(gram, Eigen::EigenvaluesOnly).eigenvalues().maxCoeff()));
+}
+
+}  // namespace
 
 FrequencyEvaluator::FrequencyEvaluator(const StateSpace& sys) : D_(sys.D) {
   if (sys.states() == 0) {
@@ -40,11 +56,7 @@ Eigen::MatrixXcd FrequencyEvaluator::operator()(std::complex<double> s) const {
   return C_.cast<cd>() * X + D_.cast<cd>();
 }
 
-double FrequencyEvaluator::sigma_max(double omega) const {
-  const Eigen::MatrixXcd g = (*this)({0.0, omega});
-  if (g.rows() == 1 || g.cols() == 1) return g.norm();
-  return Eigen::JacobiSVD<Eigen::MatrixXcd>(g).singularValues()[0];
-}
+double FrequencyEvaluator::sigma_max(double omega) const { return largest_singular_value((*this)({0.0, omega})); }
 
 Eigen::MatrixXcd evaluate(const StateSpace& sys, std::complex<double> s) {
   const Eigen::Index n = sys.states();
@@ -59,11 +71,7 @@ Eigen::VectorXd singular_values(const StateSpace& sys, double omega) {
   return Eigen::JacobiSVD<Eigen::MatrixXcd>(evaluate(sys, {0.0, omega})).singularValues();
 }
 
-double sigma_max(const StateSpace& sys, double omega) {
-  const Eigen::MatrixXcd g = evaluate(sys, {0.0, omega});
-  if (g.rows() == 1 || g.cols() == 1) return g.norm();
-  return Eigen::JacobiSVD<Eigen::MatrixXcd>(g).singularValues()[0];
-}
+double sigma_max(const StateSpace& sys, double omega) { return largest_singular_value(evaluate(sys, {0.0, omega})); }
 
 std::vector<double> log_frequencies(double w_min, double w_max, int n) {
   std::vector<double> w(n);

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "analysis/frequency_response.hpp"
+#include "synthesis/hamiltonian_eigenvalues.hpp"
 #include "synthesis/lapack.hpp"
 
 namespace hfc {
@@ -74,11 +75,34 @@ HinfNorm hinf_norm(const StateSpace& sys, double tol) {
   for (int it = 0; it < 100; ++it) {
     out.iterations = it + 1;
     const double g = (1 + 2 * tol) * out.lower;
-    const Eigen::VectorXcd ev = eigenvalues(level_hamiltonian(sys, g));
+    // Imaginary eigenvalues +-j w of the Hamiltonian are the real mu = -w^2 of
+    // its square (Van Loan's square-reduced method: an n x n Hessenberg
+    // eigenvalue problem instead of a 2n x 2n one). A simple real mu stays
+    // real under rounding, but two crossings close together (a narrow band
+    // above the level) are an ill-conditioned pair of mu, which a perturbation
+    // delta ~ eps ||N|| can turn into a complex pair with |Im mu| up to about
+    // sqrt(delta ||N||) ~ 1e-7 ||N||. Where a pair with Re mu < 0 lies that
+    // close to the axis (bound 1e-6 ||M||_F^2 >= 1e-6 ||N||), the level is
+    // decided by the backward-stable eigenvalues of the full Hamiltonian instead
+    // (LAPACK dgeev), with the same tolerance as before carried over.
+    const Eigen::MatrixXd H = level_hamiltonian(sys, g);
+    const Eigen::VectorXcd mu = hamiltonian_squared_eigenvalues(H);
+    const double doubt = 1e-6 * H.squaredNorm();
     std::vector<double> w;
-    for (Eigen::Index i = 0; i < ev.size(); ++i)
-      if (std::abs(ev[i].real()) <= 1e-8 * std::max(1.0, std::abs(ev[i])) && ev[i].imag() >= 0)
-        w.push_back(ev[i].imag());
+    bool doubtful = false;
+    for (Eigen::Index i = 0; i < mu.size(); ++i) {
+      const double size = std::sqrt(std::abs(mu[i]));
+      if (mu[i].real() > 0) continue;
+      if (std::abs(mu[i].imag()) <= 2e-8 * std::max(1.0, size) * size) w.push_back(std::sqrt(-mu[i].real()));
+      else if (std::abs(mu[i].imag()) <= doubt) doubtful = true;
+    }
+    if (doubtful) {
+      ++out.full_eigenvalue_levels;
+      w.clear();
+      const Eigen::VectorXcd ev = eigenvalues(H);
+      for (Eigen::Index i = 0; i < ev.size(); ++i)
+        if (std::abs(ev[i].real()) <= 1e-8 * std::max(1.0, std::abs(ev[i])) && ev[i].imag() >= 0) w.push_back(ev[i].imag());
+    }
     std::sort(w.begin(), w.end());
     if (w.empty()) {
       out.upper = g;

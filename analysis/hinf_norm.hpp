@@ -4,6 +4,9 @@
 // Steinbuch (1990): for a level gamma, the imaginary eigenvalues of a
 // Hamiltonian M(gamma) are the frequencies where a singular value of G(jw)
 // equals gamma; the midpoints between them raise the lower bound quadratically.
+// The imaginary eigenvalues come from Van Loan's square-reduced method
+// (synthesis/hamiltonian_eigenvalues.hpp), with the full eigenvalue problem as
+// the fallback where its accuracy is in doubt.
 #include "synthesis/state_space.hpp"
 
 namespace hfc {
@@ -13,6 +16,7 @@ struct HinfNorm {
   double upper = 0;           ///< no singular value exceeds it anywhere
   double peak_frequency = 0;  ///< rad/s
   int iterations = 0;
+  int full_eigenvalue_levels = 0;  ///< levels decided by dgeev on the full Hamiltonian (see hinf_norm.cpp)
   double value() const { return lower; }
 };
 

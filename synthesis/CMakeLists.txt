@@ -2,6 +2,7 @@
 # weight calibration). Depends on Eigen, LAPACK and NLopt.
 add_library(hfc_synthesis
   lapack.cpp
+  hamiltonian_eigenvalues.cpp
   state_space.cpp
   riccati.cpp
   hinf_state_feedback.cpp

@@ -50,5 +50,66 @@ TEST_P(HinfNormRandom, MatchesSlicotAndBoundsTheGrid) {
 
 INSTANTIATE_TEST_SUITE_P(Sizes, HinfNormRandom, ::testing::Values(3, 8, 11, 16, 32, 64));
 
+// Many small systems, with and without feedthrough: the square-reduced
+// eigenvalues never lose a crossing that AB13DD sees.
+TEST(HinfNorm, ManySmallRandomSystemsMatchSlicot) {
+  for (int trial = 0; trial < 120; ++trial) {
+    std::mt19937 rng(7000 + trial);
+    const int n = 1 + trial % 20;
+    const StateSpace s = testing::random_stable_system(rng, n, 1 + trial % 3, 1 + trial % 2, trial % 2 == 1);
+    const double ours = hinf_norm(s, 1e-10).value();
+    const double ref = oracle::slicot_linf_norm(s.A, s.B, s.C, s.D, 1e-10).value;
+    EXPECT_NEAR(ours, ref, 1e-8 * ref) << "trial " << trial << ", n = " << n;
+  }
+}
+
+// Two resonances 0.1 % apart: near the peak four crossings crowd together, the
+// clustered case where the square-reduced eigenvalues are least accurate.
+TEST(HinfNorm, TwoNearlyCoincidentResonancesMatchSlicot) {
+  for (const double gap : {1e-3, 1e-5}) {
+    StateSpace s{Eigen::MatrixXd::Zero(4, 4), Eigen::MatrixXd::Zero(4, 1), Eigen::MatrixXd::Zero(1, 4), Eigen::MatrixXd::Zero(1, 1)};
+    const double z = 0.001;
+    for (int k = 0; k < 2; ++k) {
+      const double wn = 1 + k * gap;
+      s.A(2 * k, 2 * k + 1) = 1, s.A(2 * k + 1, 2 * k) = -wn * wn, s.A(2 * k + 1, 2 * k + 1) = -2 * z * wn;
+      s.B(2 * k + 1, 0) = wn * wn;
+      s.C(0, 2 * k) = k ? 0.9 : 1.0;
+    }
+    std::mt19937 rng(3);
+    const Eigen::MatrixXd Q = Eigen::HouseholderQR<Eigen::MatrixXd>(testing::random_matrix(rng, 4, 4)).householderQ();
+    const StateSpace t{Q.transpose() * s.A * Q, Q.transpose() * s.B, s.C * Q, s.D};
+    const HinfNorm ours = hinf_norm(t, 1e-10);
+    const double ref = oracle::slicot_linf_norm(t.A, t.B, t.C, t.D, 1e-10).value;
+    EXPECT_NEAR(ours.value(), ref, 1e-8 * ref) << "gap " << gap;
+    const HinfNorm grid = grid_peak_gain(t, 0.99, 1.01, 20001);
+    EXPECT_LE(grid.lower, ours.upper * (1 + 1e-12)) << "gap " << gap;
+  }
+}
+
+// The square-reduced method's weak spot: an eigenvalue of the Hamiltonian that
+// is small against its norm carries an error ~ eps ||M||^2 / |lambda|. A
+// resonance at 0.01 rad/s beside poles at -1000 (hidden by an orthogonal change
+// of basis) and one at 1000 rad/s beside poles at -0.001: the closed-form peak.
+TEST(HinfNorm, ResonancesFarFromTheOtherPolesKeepTheirClosedFormPeak) {
+  for (const auto& [wn, fast] : {std::pair{0.01, -1000.0}, std::pair{1000.0, -0.001}}) {
+    const double z = 0.02;
+    StateSpace s{Eigen::MatrixXd::Zero(4, 4), Eigen::MatrixXd::Zero(4, 1), Eigen::MatrixXd::Zero(1, 4), Eigen::MatrixXd::Zero(1, 1)};
+    s.A(0, 1) = 1, s.A(1, 0) = -wn * wn, s.A(1, 1) = -2 * z * wn;
+    s.A(2, 2) = fast, s.A(3, 3) = 2 * fast;
+    s.B << 0, wn * wn, 1, 1;
+    s.C << 1, 0, 1e-3, 1e-3;  // the other modes contribute little near the resonance
+    std::mt19937 rng(11);
+    const Eigen::MatrixXd Q = Eigen::HouseholderQR<Eigen::MatrixXd>(testing::random_matrix(rng, 4, 4)).householderQ();
+    const StateSpace t{Q.transpose() * s.A * Q, Q.transpose() * s.B, s.C * Q, s.D};
+    const HinfNorm ours = hinf_norm(t, 1e-10);
+    const double ref = oracle::slicot_linf_norm(t.A, t.B, t.C, t.D, 1e-10).value;
+    EXPECT_NEAR(ours.value(), ref, 1e-8 * ref) << "w_n = " << wn;
+    EXPECT_NEAR(ours.peak_frequency, wn * std::sqrt(1 - 2 * z * z), 1e-3 * wn) << "w_n = " << wn;
+    // Direct and Hessenberg evaluations of sigma agree to eps times the
+    // conditioning of (j w I - A) here (~1e3 / (z w_n) at the slow resonance).
+    EXPECT_NEAR(sigma_max(t, ours.peak_frequency), ours.value(), 1e-8 * ours.value());
+  }
+}
+
 }  // namespace
 }  // namespace hfc

@@ -5,6 +5,8 @@
 // Results and the command line: docs/benchmarks.md.
 #include <benchmark/benchmark.h>
 
+#include <chrono>
+
 #include "analysis/hinf_norm.hpp"
 #include "helion_fixture.hpp"
 #include "oracle/slicot.hpp"
@@ -71,6 +73,35 @@ void BM_HinfNorm_AB13DD(benchmark::State& st) {
   st.counters["norm"] = v;
 }
 
+// Both solvers on the same system, alternating call by call, each timed on its
+// own: temporal noise on this shared machine then hits both alike, and the
+// ratio counter is the robust figure. Also a batch of 20 random systems per
+// size (other seeds, with and without feedthrough), so that one system's
+// iteration count does not decide the comparison.
+void BM_HinfNorm_interleaved(benchmark::State& st) {
+  const int n = static_cast<int>(st.range(0));
+  std::vector<StateSpace> systems;
+  for (int k = 0; k < 20; ++k) {
+    std::mt19937 rng(9100 + 37 * n + k);
+    systems.push_back(testing::random_stable_system(rng, n, 3, 2, k % 2 == 1));
+  }
+  double t_hfc = 0, t_ref = 0;
+  using clock = std::chrono::steady_clock;
+  for (auto _ : st) {
+    const auto a = clock::now();
+    for (const auto& s : systems) benchmark::DoNotOptimize(hinf_norm(s, 1e-10).value());
+    const auto b = clock::now();
+    for (const auto& s : systems) benchmark::DoNotOptimize(oracle::slicot_linf_norm(s.A, s.B, s.C, s.D, 1e-10).value);
+    const auto c = clock::now();
+    t_hfc += std::chrono::duration<double, std::micro>(b - a).count();
+    t_ref += std::chrono::duration<double, std::micro>(c - b).count();
+  }
+  const double per = static_cast<double>(st.iterations()) * systems.size();
+  st.counters["hfc_us"] = t_hfc / per;
+  st.counters["ab13dd_us"] = t_ref / per;
+  st.counters["ratio"] = t_hfc / t_ref;
+}
+
 // gamma* search plus the gain for both HeLion subsystems.
 void BM_GammaStarHelion_hfc(benchmark::State& st) {
   const HinfProblem p1 = testing::helion_problem("subsystem_1"), p2 = testing::helion_problem("subsystem_2");
@@ -130,6 +161,8 @@ int main(int argc, char** argv) {
     benchmark::RegisterBenchmark("HinfNorm/hfc", BM_HinfNorm_hfc)->Arg(n)->Unit(benchmark::kMicrosecond);
     benchmark::RegisterBenchmark("HinfNorm/AB13DD", BM_HinfNorm_AB13DD)->Arg(n)->Unit(benchmark::kMicrosecond);
   }
+  for (int n : {3, 8, 11, 16, 32, 64})
+    benchmark::RegisterBenchmark("HinfNorm/interleaved20", BM_HinfNorm_interleaved)->Arg(n)->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("GammaStarHelion/hfc", BM_GammaStarHelion_hfc)->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("GammaStarHelion/SB02MD", BM_GammaStarHelion_SB02MD)->Unit(benchmark::kMillisecond);
   benchmark::Initialize(&argc, argv);
