@@ -156,9 +156,11 @@ HinfDesign design_hinf_state_feedback(const HinfProblem& p, const GammaSearchOpt
   double low = 0.0, high = o.upper_bound;
   const double floor = o.upper_bound * 1e-12;  // below this gamma_star is reported as 0-resolution
   int it = 0;
+  AreOptions step = o.are;  // a step needs only the verdict; the design's solve below reports the residual
+  step.compute_residual = false;
   for (; it < o.max_iterations && (high - low) > o.relative_tolerance * high && high > floor; ++it) {
     const double mid = low > 0 ? std::sqrt(low * high) : 0.5 * high;
-    if (solve_reduced(r, p, mid, o.are).solved)
+    if (solve_reduced(r, p, mid, step).solved)
       high = mid;
     else
       low = mid;
@@ -180,7 +182,7 @@ HinfDesign design_hinf_state_feedback(const HinfProblem& p, const GammaSearchOpt
   d.P = s.P;
   d.F = -(r.RinvDtC + r.RinvBt * s.P);
   d.relative_residual = s.relative_residual;
-  d.min_eigenvalue_P = s.min_eigenvalue;
+  d.min_eigenvalue_P = s.min_eigenvalue();
   d.closed_loop_poles = eigenvalues(p.A + p.B * d.F);
   d.spectral_abscissa = d.closed_loop_poles.real().maxCoeff();
   return d;

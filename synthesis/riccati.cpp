@@ -17,6 +17,10 @@ double are_relative_residual(const Eigen::MatrixXd& A, const Eigen::MatrixXd& S,
   return scale > 0 ? r / scale : r;
 }
 
+double AreSolution::min_eigenvalue() const {
+  return P.size() ? Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(P, Eigen::EigenvaluesOnly).eigenvalues().minCoeff() : 0.0;
+}
+
 AreSolution solve_hamiltonian_are(const Eigen::MatrixXd& A, const Eigen::MatrixXd& S,
                                   const Eigen::MatrixXd& Q, const AreOptions& options,
                                   bool require_psd) {
@@ -54,19 +58,18 @@ AreSolution solve_hamiltonian_are(const Eigen::MatrixXd& A, const Eigen::MatrixX
   Eigen::MatrixXd P = lu.solve(X2.transpose()).transpose();
   P = 0.5 * (P + P.transpose()).eval();
   sol.P = P;
-  sol.relative_residual = are_relative_residual(A, S, Q, P);
-  sol.min_eigenvalue = n ? Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(P, Eigen::EigenvaluesOnly)
-                               .eigenvalues()
-                               .minCoeff()
-                         : 0.0;
-  if (!std::isfinite(sol.relative_residual)) {
+  if (options.compute_residual) sol.relative_residual = are_relative_residual(A, S, Q, P);
+  if (!P.allFinite()) {
     sol.failure = "the solution is not finite";
     return sol;
   }
-  const double p_norm = P.cwiseAbs().maxCoeff();
-  if (require_psd && sol.min_eigenvalue < -options.psd_tolerance * std::max(p_norm, 1.0)) {
-    sol.failure = "the stabilising solution is not positive semi-definite (lambda_min = " +
-                  std::to_string(sol.min_eigenvalue) + ")";
+  // P >= -tau I, tau = psd_tolerance max(|P|, 1): a Cholesky factorisation of
+  // P + tau I (n^3/3 flops) decides it; the eigenvalue is computed only to
+  // name it when the test fails (min_eigenvalue() computes it on demand).
+  const double tau = options.psd_tolerance * std::max(P.cwiseAbs().maxCoeff(), 1.0);
+  sol.psd = n == 0 || Eigen::LLT<Eigen::MatrixXd>(P + tau * Eigen::MatrixXd::Identity(n, n)).info() == Eigen::Success;
+  if (require_psd && !sol.psd) {
+    sol.failure = "the stabilising solution is not positive semi-definite (lambda_min = " + std::to_string(sol.min_eigenvalue()) + ")";
     return sol;
   }
   sol.solved = true;

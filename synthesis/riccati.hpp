@@ -3,6 +3,7 @@
 // subspace of the Hamiltonian, computed by an ordered real Schur decomposition
 // (Laub 1979). One core serves both the LQR/CARE and the H-infinity ARE (2.17).
 #include <Eigen/Dense>
+#include <limits>
 #include <string>
 
 namespace hfc {
@@ -15,14 +16,18 @@ struct AreOptions {
   double min_rcond = 1e-14;
   /// Accept P as positive semi-definite if lambda_min(P) >= -psd_tolerance * ||P||.
   double psd_tolerance = 1e-9;
+  /// The relative residual is a diagnostic (it decides nothing); a bisection
+  /// step that only needs "solved or not" may skip it (relative_residual stays NaN).
+  bool compute_residual = true;
 };
 
 struct AreSolution {
   bool solved = false;       ///< a stabilising solution was found
   std::string failure;       ///< why not, in words (empty when solved)
   Eigen::MatrixXd P;         ///< the stabilising solution, symmetrised
-  double relative_residual = 0;  ///< see are_relative_residual
-  double min_eigenvalue = 0;     ///< lambda_min(P)
+  double relative_residual = std::numeric_limits<double>::quiet_NaN();  ///< see are_relative_residual (NaN if not computed)
+  bool psd = false;              ///< P >= -psd_tolerance max(|P_ij|, 1) I (Cholesky test)
+  double min_eigenvalue() const;  ///< lambda_min(P), computed on demand (O(n^3))
   double rcond_x1 = 0;           ///< reciprocal condition estimate of X1 in P = X2 X1^-1
   double axis_distance = 0;      ///< min |Re lambda(H)| / ||H||_1
 };

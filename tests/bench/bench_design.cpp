@@ -21,8 +21,8 @@ struct AreCase {
   Eigen::MatrixXd A, S, Q;
 };
 
-AreCase are_case(int n) {
-  std::mt19937 rng(1000 + n);
+AreCase are_case(int n, unsigned seed = 0) {
+  std::mt19937 rng(seed ? seed : 1000 + n);
   AreCase c;
   c.A = testing::random_matrix(rng, n, n) / std::sqrt(double(n));
   const Eigen::MatrixXd B = testing::random_matrix(rng, n, std::max(1, n / 3));
@@ -102,6 +102,29 @@ void BM_HinfNorm_interleaved(benchmark::State& st) {
   st.counters["ratio"] = t_hfc / t_ref;
 }
 
+// The ARE the same way: hfc (with its checks) and SB02MD alternating on 20
+// random problems per size.
+void BM_Are_interleaved(benchmark::State& st) {
+  const int n = static_cast<int>(st.range(0));
+  std::vector<AreCase> cases;
+  for (int k = 0; k < 20; ++k) cases.push_back(are_case(n, 5000 + 100 * n + k));
+  double t_hfc = 0, t_ref = 0;
+  using clock = std::chrono::steady_clock;
+  for (auto _ : st) {
+    const auto a = clock::now();
+    for (const auto& c : cases) benchmark::DoNotOptimize(solve_hamiltonian_are(c.A, c.S, c.Q).P.data());
+    const auto b = clock::now();
+    for (const auto& c : cases) benchmark::DoNotOptimize(oracle::slicot_care(c.A, c.S, c.Q).data());
+    const auto e = clock::now();
+    t_hfc += std::chrono::duration<double, std::micro>(b - a).count();
+    t_ref += std::chrono::duration<double, std::micro>(e - b).count();
+  }
+  const double per = static_cast<double>(st.iterations()) * cases.size();
+  st.counters["hfc_us"] = t_hfc / per;
+  st.counters["sb02md_us"] = t_ref / per;
+  st.counters["ratio"] = t_hfc / t_ref;
+}
+
 // gamma* search plus the gain for both HeLion subsystems.
 void BM_GammaStarHelion_hfc(benchmark::State& st) {
   const HinfProblem p1 = testing::helion_problem("subsystem_1"), p2 = testing::helion_problem("subsystem_2");
@@ -161,6 +184,8 @@ int main(int argc, char** argv) {
     benchmark::RegisterBenchmark("HinfNorm/hfc", BM_HinfNorm_hfc)->Arg(n)->Unit(benchmark::kMicrosecond);
     benchmark::RegisterBenchmark("HinfNorm/AB13DD", BM_HinfNorm_AB13DD)->Arg(n)->Unit(benchmark::kMicrosecond);
   }
+  for (int n : {3, 8, 11, 16, 32, 64})
+    benchmark::RegisterBenchmark("Are/interleaved20", BM_Are_interleaved)->Arg(n)->Unit(benchmark::kMillisecond);
   for (int n : {3, 8, 11, 16, 32, 64})
     benchmark::RegisterBenchmark("HinfNorm/interleaved20", BM_HinfNorm_interleaved)->Arg(n)->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("GammaStarHelion/hfc", BM_GammaStarHelion_hfc)->Unit(benchmark::kMillisecond);
