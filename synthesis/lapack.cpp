@@ -20,20 +20,21 @@ namespace {
 int select_open_left_half_plane(const double* wr, const double* /*wi*/) { return *wr < 0.0 ? 1 : 0; }
 }  // namespace
 
-OrderedSchur ordered_real_schur(const Eigen::MatrixXd& M) {
+OrderedSchur ordered_real_schur(Eigen::MatrixXd M) {
   const int n = static_cast<int>(M.rows());
   OrderedSchur out;
-  out.T = M;
+  out.T = std::move(M);
   out.U.resize(n, n);
-  std::vector<double> wr(n), wi(n);
+  // One buffer for wr, wi and the workspace: enough for dgehrd's blocked code
+  // (block size 32) without a workspace query, which would cost a second call.
+  int lwork = std::max(1, 34 * n);
+  std::vector<double> buffer(static_cast<std::size_t>(2 * n + lwork));
+  double* wr = buffer.data();
+  double* wi = wr + n;
   std::vector<int> bwork(n);
   int sdim = 0, info = 0;
-  // Enough for dgehrd's blocked code (block size 32) without a workspace query,
-  // which would cost a second call.
-  int lwork = std::max(1, 34 * n);
-  std::vector<double> work(lwork);
-  dgees_("V", "S", select_open_left_half_plane, &n, out.T.data(), &n, &sdim, wr.data(), wi.data(),
-         out.U.data(), &n, work.data(), &lwork, bwork.data(), &info, 1, 1);
+  dgees_("V", "S", select_open_left_half_plane, &n, out.T.data(), &n, &sdim, wr, wi,
+         out.U.data(), &n, wi + n, &lwork, bwork.data(), &info, 1, 1);
   // info == n+2: rounding changed an eigenvalue's side during reordering; the
   // caller checks the distance of the spectrum to the imaginary axis anyway.
   if (info != 0 && info != n + 2)

@@ -14,7 +14,7 @@ struct OrderedSchur {
   Eigen::VectorXcd eigenvalues;  // in the order of T's diagonal
   int stable_count = 0;
 };
-OrderedSchur ordered_real_schur(const Eigen::MatrixXd& M);
+OrderedSchur ordered_real_schur(Eigen::MatrixXd M);  ///< M by value: pass an rvalue to spare a copy
 
 /// Eigenvalues only (LAPACK dgeev without eigenvectors).
 Eigen::VectorXcd eigenvalues(const Eigen::MatrixXd& M);

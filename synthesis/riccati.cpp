@@ -10,10 +10,16 @@ namespace hfc {
 double are_relative_residual(const Eigen::MatrixXd& A, const Eigen::MatrixXd& S,
                              const Eigen::MatrixXd& Q, const Eigen::MatrixXd& P) {
   const Eigen::MatrixXd AtP = A.transpose() * P;
-  const Eigen::MatrixXd PA = P * A;
-  const Eigen::MatrixXd PSP = P * S * P;
-  const double scale = AtP.norm() + PA.norm() + Q.norm() + PSP.norm();
-  const double r = (AtP + PA + Q - PSP).norm();
+  const Eigen::MatrixXd PSP = P * (S * P);
+  double scale, r;
+  if (P == P.transpose()) {  // every solution hfc returns: P A = (A'P)', one product fewer
+    scale = 2 * AtP.norm() + Q.norm() + PSP.norm();
+    r = (AtP + AtP.transpose() + Q - PSP).norm();
+  } else {
+    const Eigen::MatrixXd PA = P * A;
+    scale = AtP.norm() + PA.norm() + Q.norm() + PSP.norm();
+    r = (AtP + PA + Q - PSP).norm();
+  }
   return scale > 0 ? r / scale : r;
 }
 
@@ -33,7 +39,7 @@ AreSolution solve_hamiltonian_are(const Eigen::MatrixXd& A, const Eigen::MatrixX
   H << A, -S, -Q, -A.transpose();
   const double h_norm = std::max(H.cwiseAbs().colwise().sum().maxCoeff(), 1e-300);
 
-  const OrderedSchur schur = ordered_real_schur(H);
+  const OrderedSchur schur = ordered_real_schur(std::move(H));
   sol.axis_distance = schur.eigenvalues.real().cwiseAbs().minCoeff() / h_norm;
   if (sol.axis_distance <= options.axis_tolerance) {
     sol.failure = "the Hamiltonian has eigenvalues on the imaginary axis (distance " +
