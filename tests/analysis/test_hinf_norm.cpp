@@ -63,6 +63,15 @@ TEST(HinfNorm, ManySmallRandomSystemsMatchSlicot) {
   }
 }
 
+// The same system in a random orthonormal basis (so that no solver sees the
+// block structure the test built it with).
+StateSpace in_random_basis(const StateSpace& s, unsigned seed) {
+  std::mt19937 rng(seed);
+  const auto n = s.states();
+  const Eigen::MatrixXd Q = Eigen::HouseholderQR<Eigen::MatrixXd>(testing::random_matrix(rng, n, n)).householderQ();
+  return {Q.transpose() * s.A * Q, Q.transpose() * s.B, s.C * Q, s.D};
+}
+
 // Two resonances 0.1 % apart: near the peak four crossings crowd together, the
 // clustered case where the square-reduced eigenvalues are least accurate.
 TEST(HinfNorm, TwoNearlyCoincidentResonancesMatchSlicot) {
@@ -75,9 +84,7 @@ TEST(HinfNorm, TwoNearlyCoincidentResonancesMatchSlicot) {
       s.B(2 * k + 1, 0) = wn * wn;
       s.C(0, 2 * k) = k ? 0.9 : 1.0;
     }
-    std::mt19937 rng(3);
-    const Eigen::MatrixXd Q = Eigen::HouseholderQR<Eigen::MatrixXd>(testing::random_matrix(rng, 4, 4)).householderQ();
-    const StateSpace t{Q.transpose() * s.A * Q, Q.transpose() * s.B, s.C * Q, s.D};
+    const StateSpace t = in_random_basis(s, 3);
     const HinfNorm ours = hinf_norm(t, 1e-10);
     const double ref = oracle::slicot_linf_norm(t.A, t.B, t.C, t.D, 1e-10).value;
     EXPECT_NEAR(ours.value(), ref, 1e-8 * ref) << "gap " << gap;
@@ -98,9 +105,7 @@ TEST(HinfNorm, ResonancesFarFromTheOtherPolesKeepTheirClosedFormPeak) {
     s.A(2, 2) = fast, s.A(3, 3) = 2 * fast;
     s.B << 0, wn * wn, 1, 1;
     s.C << 1, 0, 1e-3, 1e-3;  // the other modes contribute little near the resonance
-    std::mt19937 rng(11);
-    const Eigen::MatrixXd Q = Eigen::HouseholderQR<Eigen::MatrixXd>(testing::random_matrix(rng, 4, 4)).householderQ();
-    const StateSpace t{Q.transpose() * s.A * Q, Q.transpose() * s.B, s.C * Q, s.D};
+    const StateSpace t = in_random_basis(s, 11);
     const HinfNorm ours = hinf_norm(t, 1e-10);
     const double ref = oracle::slicot_linf_norm(t.A, t.B, t.C, t.D, 1e-10).value;
     EXPECT_NEAR(ours.value(), ref, 1e-8 * ref) << "w_n = " << wn;

@@ -73,11 +73,31 @@ void BM_HinfNorm_AB13DD(benchmark::State& st) {
   st.counters["norm"] = v;
 }
 
-// Both solvers on the same system, alternating call by call, each timed on its
-// own: temporal noise on this shared machine then hits both alike, and the
-// ratio counter is the robust figure. Also a batch of 20 random systems per
-// size (other seeds, with and without feedthrough), so that one system's
-// iteration count does not decide the comparison.
+// Two solvers over the same batch, alternating batch by batch inside one
+// benchmark, each timed on its own: temporal noise on this shared machine then
+// hits both alike, and the `ratio` counter (ours / SLICOT) is the robust figure.
+template <class Ours, class Theirs>
+void interleave(benchmark::State& st, std::size_t batch, const char* theirs_name, Ours&& ours, Theirs&& theirs) {
+  double t_ours = 0, t_theirs = 0;
+  using clock = std::chrono::steady_clock;
+  for (auto _ : st) {
+    const auto a = clock::now();
+    ours();
+    const auto b = clock::now();
+    theirs();
+    const auto c = clock::now();
+    t_ours += std::chrono::duration<double, std::micro>(b - a).count();
+    t_theirs += std::chrono::duration<double, std::micro>(c - b).count();
+  }
+  const double per = static_cast<double>(st.iterations()) * static_cast<double>(batch);
+  st.counters["hfc_us"] = t_ours / per;
+  st.counters[theirs_name] = t_theirs / per;
+  st.counters["ratio"] = t_ours / t_theirs;
+}
+
+// 20 random systems per size (other seeds than the single-system case, with
+// and without feedthrough), so that one system's iteration count does not
+// decide the comparison.
 void BM_HinfNorm_interleaved(benchmark::State& st) {
   const int n = static_cast<int>(st.range(0));
   std::vector<StateSpace> systems;
@@ -85,44 +105,19 @@ void BM_HinfNorm_interleaved(benchmark::State& st) {
     std::mt19937 rng(9100 + 37 * n + k);
     systems.push_back(testing::random_stable_system(rng, n, 3, 2, k % 2 == 1));
   }
-  double t_hfc = 0, t_ref = 0;
-  using clock = std::chrono::steady_clock;
-  for (auto _ : st) {
-    const auto a = clock::now();
-    for (const auto& s : systems) benchmark::DoNotOptimize(hinf_norm(s, 1e-10).value());
-    const auto b = clock::now();
-    for (const auto& s : systems) benchmark::DoNotOptimize(oracle::slicot_linf_norm(s.A, s.B, s.C, s.D, 1e-10).value);
-    const auto c = clock::now();
-    t_hfc += std::chrono::duration<double, std::micro>(b - a).count();
-    t_ref += std::chrono::duration<double, std::micro>(c - b).count();
-  }
-  const double per = static_cast<double>(st.iterations()) * systems.size();
-  st.counters["hfc_us"] = t_hfc / per;
-  st.counters["ab13dd_us"] = t_ref / per;
-  st.counters["ratio"] = t_hfc / t_ref;
+  interleave(
+      st, systems.size(), "ab13dd_us", [&] { for (const auto& s : systems) benchmark::DoNotOptimize(hinf_norm(s, 1e-10).value()); },
+      [&] { for (const auto& s : systems) benchmark::DoNotOptimize(oracle::slicot_linf_norm(s.A, s.B, s.C, s.D, 1e-10).value); });
 }
 
-// The ARE the same way: hfc (with its checks) and SB02MD alternating on 20
-// random problems per size.
+// The ARE the same way: hfc (with its checks) and SB02MD on 20 random problems per size.
 void BM_Are_interleaved(benchmark::State& st) {
   const int n = static_cast<int>(st.range(0));
   std::vector<AreCase> cases;
   for (int k = 0; k < 20; ++k) cases.push_back(are_case(n, 5000 + 100 * n + k));
-  double t_hfc = 0, t_ref = 0;
-  using clock = std::chrono::steady_clock;
-  for (auto _ : st) {
-    const auto a = clock::now();
-    for (const auto& c : cases) benchmark::DoNotOptimize(solve_hamiltonian_are(c.A, c.S, c.Q).P.data());
-    const auto b = clock::now();
-    for (const auto& c : cases) benchmark::DoNotOptimize(oracle::slicot_care(c.A, c.S, c.Q).data());
-    const auto e = clock::now();
-    t_hfc += std::chrono::duration<double, std::micro>(b - a).count();
-    t_ref += std::chrono::duration<double, std::micro>(e - b).count();
-  }
-  const double per = static_cast<double>(st.iterations()) * cases.size();
-  st.counters["hfc_us"] = t_hfc / per;
-  st.counters["sb02md_us"] = t_ref / per;
-  st.counters["ratio"] = t_hfc / t_ref;
+  interleave(
+      st, cases.size(), "sb02md_us", [&] { for (const auto& c : cases) benchmark::DoNotOptimize(solve_hamiltonian_are(c.A, c.S, c.Q).P.data()); },
+      [&] { for (const auto& c : cases) benchmark::DoNotOptimize(oracle::slicot_care(c.A, c.S, c.Q).data()); });
 }
 
 // gamma* search plus the gain for both HeLion subsystems.

@@ -1,6 +1,8 @@
 // The plotting component: ticks, and rendered content (not just existence).
 #include <gtest/gtest.h>
 
+#include "image_checks.hpp"
+
 #include <filesystem>
 #include <limits>
 #include <opencv2/imgcodecs.hpp>
@@ -20,17 +22,7 @@ TEST(Ticks, NiceLinearAndDecadeSteps) {
   EXPECT_EQ(tick_label(1e-4), "0.0001");
 }
 
-// Is there a pixel close to `colour` within `r` pixels of p?
-bool colour_near(const cv::Mat& img, cv::Point2d p, const cv::Scalar& colour, int r = 2) {
-  for (int dy = -r; dy <= r; ++dy)
-    for (int dx = -r; dx <= r; ++dx) {
-      const int x = int(std::lround(p.x)) + dx, y = int(std::lround(p.y)) + dy;
-      if (x < 0 || y < 0 || x >= img.cols || y >= img.rows) continue;
-      const cv::Vec3b v = img.at<cv::Vec3b>(y, x);
-      if (std::abs(v[0] - colour[0]) < 40 && std::abs(v[1] - colour[1]) < 40 && std::abs(v[2] - colour[2]) < 40) return true;
-    }
-  return false;
-}
+using testing::colour_near;
 
 TEST(Figure, SeriesLandWhereTheDataSayAndTicksAreDrawn) {
   Panel a;

@@ -5,6 +5,8 @@
 // logs overlay; the formation video is written and readable.
 #include <gtest/gtest.h>
 
+#include "image_checks.hpp"
+
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
@@ -29,17 +31,7 @@ PartitionOverlay overlay(const flight::GainSet& g) {
   return p;
 }
 
-// Some pixel within `radius` of `at` has a colour within `tol` of `c`.
-bool colour_near(const cv::Mat& img, cv::Point2d at, cv::Scalar c, int radius = 3, int tol = 40) {
-  for (int dy = -radius; dy <= radius; ++dy)
-    for (int dx = -radius; dx <= radius; ++dx) {
-      const int x = int(std::lround(at.x)) + dx, y = int(std::lround(at.y)) + dy;
-      if (x < 0 || y < 0 || x >= img.cols || y >= img.rows) continue;
-      const cv::Vec3b p = img.at<cv::Vec3b>(y, x);
-      if (std::abs(p[0] - c[0]) < tol && std::abs(p[1] - c[1]) < tol && std::abs(p[2] - c[2]) < tol) return true;
-    }
-  return false;
-}
+using testing::colour_near;
 
 struct Case {
   std::string scenario, gains;
@@ -85,7 +77,7 @@ TEST_P(FlightFigures, EveryFigureIsDrawnWithItsDataWhereItBelongs) {
   for (std::size_t i = 200; i < t->size(); i += t->size() / 7) {
     if ((*active)[i] == 0) continue;
     const cv::Point2d at = data_to_pixel(d.panels, d.rows, d.cols, 1200, 800, 0, (*t)[i], (*dist)[i]);
-    EXPECT_TRUE(colour_near(img, at, log_colour(0))) << "t = " << (*t)[i];
+    EXPECT_TRUE(colour_near(img, at, log_colour(0), 3)) << "t = " << (*t)[i];
     ++checked;
   }
   EXPECT_GE(checked, 5);

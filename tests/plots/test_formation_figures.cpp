@@ -6,6 +6,8 @@
 // Graphviz renders a decodable PNG or says why not, leaving no file.
 #include <gtest/gtest.h>
 
+#include "image_checks.hpp"
+
 #include <cstdlib>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
@@ -20,16 +22,7 @@
 namespace hfc::plots {
 namespace {
 
-bool colour_near(const cv::Mat& img, cv::Point2d at, cv::Scalar c, int radius = 2, int tol = 60) {
-  for (int dy = -radius; dy <= radius; ++dy)
-    for (int dx = -radius; dx <= radius; ++dx) {
-      const int x = int(std::lround(at.x)) + dx, y = int(std::lround(at.y)) + dy;
-      if (x < 0 || y < 0 || x >= img.cols || y >= img.rows) continue;
-      const cv::Vec3b p = img.at<cv::Vec3b>(y, x);
-      if (std::abs(p[0] - c[0]) < tol && std::abs(p[1] - c[1]) < tol && std::abs(p[2] - c[2]) < tol) return true;
-    }
-  return false;
-}
+using testing::colour_near;
 
 // A 2-D table on R_m = 20 m, 3 rings x 4 sectors: C0 everywhere with every
 // vertex value (0.5, 0) m/s, Cr+ only in R(1,1) with (0, 0.5) m/s.
@@ -129,31 +122,23 @@ TEST(FormationFigures, TheSphericalPartitionIsDrawnInTwoProjectionsWithTheProjec
   EXPECT_FALSE(colour_near(img, data_to_pixel(field.panels, 1, 2, 1500, 750, 0, x + 2, y), kFieldArrowColour, 1));
 }
 
+// The refusal's message, or "accepted".
+std::string refusal(const flight::FormationGains& f) {
+  try {
+    formation_figure_set(f);
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "accepted";
+}
+
 TEST(FormationFigures, ATableThatDoesNotFitItsPartitionIsRefusedByName) {
   flight::FormationGains f = polar_table();
   f.entry_of.pop_back();
-  EXPECT_THROW(
-      {
-        try {
-          formation_figure_set(f);
-        } catch (const std::invalid_argument& e) {
-          EXPECT_NE(std::string(e.what()).find("entry_of"), std::string::npos) << e.what();
-          throw;
-        }
-      },
-      std::invalid_argument);
+  EXPECT_NE(refusal(f).find("entry_of"), std::string::npos) << refusal(f);
   f = polar_table();
   f.n_theta = 5;
-  EXPECT_THROW(
-      {
-        try {
-          formation_figure_set(f);
-        } catch (const std::invalid_argument& e) {
-          EXPECT_NE(std::string(e.what()).find("15 cells, the vertex table 12"), std::string::npos) << e.what();
-          throw;
-        }
-      },
-      std::invalid_argument);
+  EXPECT_NE(refusal(f).find("15 cells, the vertex table 12"), std::string::npos) << refusal(f);
 }
 
 TEST(AutomatonFigures, TheNeighbourhoodKeepsExactlyTheStatesOfTheChosenCells) {
