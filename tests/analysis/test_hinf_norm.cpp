@@ -5,6 +5,7 @@
 #include "analysis/hinf_norm.hpp"
 #include "oracle/slicot.hpp"
 #include "random_systems.hpp"
+#include "synthesis/lapack.hpp"
 
 namespace hfc {
 namespace {
@@ -50,13 +51,15 @@ TEST_P(HinfNormRandom, MatchesSlicotAndBoundsTheGrid) {
 
 INSTANTIATE_TEST_SUITE_P(Sizes, HinfNormRandom, ::testing::Values(3, 8, 11, 16, 32, 64));
 
-// Many small systems, with and without feedthrough: the square-reduced
-// eigenvalues never lose a crossing that AB13DD sees.
+// Many small systems, with and without feedthrough, a fifth of them moved
+// close to the imaginary axis (lightly damped: crossings crowd at the peaks):
+// the square-reduced eigenvalues never lose a crossing that AB13DD sees.
 TEST(HinfNorm, ManySmallRandomSystemsMatchSlicot) {
-  for (int trial = 0; trial < 120; ++trial) {
-    std::mt19937 rng(7000 + trial);
-    const int n = 1 + trial % 20;
-    const StateSpace s = testing::random_stable_system(rng, n, 1 + trial % 3, 1 + trial % 2, trial % 2 == 1);
+  for (int trial = 0; trial < 600; ++trial) {
+    std::mt19937 rng(424242 + trial);
+    const int n = 1 + trial % 24;
+    StateSpace s = testing::random_stable_system(rng, n, 1 + trial % 4, 1 + (trial / 4) % 3, trial % 3 == 0);
+    if (trial % 5 == 0) s.A -= 0.98 * eigenvalues(s.A).real().maxCoeff() * Eigen::MatrixXd::Identity(n, n);
     const double ours = hinf_norm(s, 1e-10).value();
     const double ref = oracle::slicot_linf_norm(s.A, s.B, s.C, s.D, 1e-10).value;
     EXPECT_NEAR(ours, ref, 1e-8 * ref) << "trial " << trial << ", n = " << n;
