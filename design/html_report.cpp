@@ -412,7 +412,16 @@ ReportFiles write_gain_set_file_report(const std::string& gain_set_file, const s
   h += "<h1>Gain-set report</h1>\n<p>File <code>" + escape(gain_set_file) + "</code>, digest <code>" + escape(set.digest) + "</code>, created " +
        escape(set.created_utc) + " by workbench " + escape(set.workbench_commit) +
        ". <span class=\"pass\">ACCEPTED</span> by the flight loader (digests, dimensions and its own re-checks).</p>\n";
-  h += "<p>Provenance: <code>" + escape(set.provenance) + "</code></p>\n";
+  // Provenance: one row per source file (canonical JSON in the set).
+  h += "<table><tr><th>source</th><th>file</th><th>SHA-256</th></tr>";
+  const io::json prov = io::json::parse(set.provenance, nullptr, false);
+  if (prov.is_object())
+    for (const auto& [what, v] : prov.items())
+      if (v.is_object())
+        h += "<tr><td>" + escape(what) + "</td><td><code>" + escape(v.value("file", std::string())) + "</code>" +
+             (v.contains("name") ? " (" + escape(v.value("name", std::string())) + ")" : std::string()) + "</td><td><code>" +
+             escape(v.value("sha256", std::string())) + "</code></td></tr>";
+  h += "</table>\n";
   const bool all = std::all_of(set.validation.begin(), set.validation.end(), [](const auto& ch) { return ch.passed; });
   h += std::string("<h2>Summary: the export checks embedded in the file ") +
        (all ? "<span class=\"pass\">all pass</span>" : "<span class=\"fail\">do not all pass</span>") + "</h2>\n" + checks_table(set.validation);
