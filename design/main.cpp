@@ -305,18 +305,7 @@ int plot(const std::vector<std::string>& args) {
     if (!g) throw hfc::DesignError("refused the gain set: " + g.error);
     for (const auto& v : g.set->vehicles)
       if (v.formation) {
-        const hfc::flight::FormationGains& f = *v.formation;
-        const auto conv = hfc::formation::parse_count_convention(f.convention);
-        part.present = true;
-        part.spherical = f.spherical;
-        part.R_m = f.R_m;
-        if (f.spherical) {
-          const hfc::formation::SphericalPartition p(f.R_m, f.n_r, f.n_theta, f.n_phi, conv);
-          part.rings = p.rings(), part.sectors = p.sectors();
-        } else {
-          const hfc::formation::PolarPartition p(f.R_m, f.n_r, f.n_theta, conv);
-          part.rings = p.rings(), part.sectors = p.sectors();
-        }
+        part = hfc::plots::partition_overlay(*v.formation);
         break;
       }
   }

@@ -8,6 +8,9 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "synthesis/formation/polar_partition.hpp"
+#include "synthesis/formation/spherical_partition.hpp"
+
 #include "flight/telemetry_log.hpp"
 
 namespace hfc::plots {
@@ -69,29 +72,6 @@ bool any_series(const std::vector<Panel>& panels) {
   return false;
 }
 
-std::vector<Series> partition_lines(const PartitionOverlay& o, bool with_rays) {
-  std::vector<Series> out;
-  if (!o.present) return out;
-  for (int i = 1; i <= o.rings; ++i) {
-    Series c;
-    const double r = o.R_m * i / o.rings;
-    for (int k = 0; k <= 180; ++k) c.x.push_back(r * std::cos(2 * kPi * k / 180)), c.y.push_back(r * std::sin(2 * kPi * k / 180));
-    c.colour = cv::Scalar(190, 190, 190);
-    c.thickness = 1;
-    out.push_back(std::move(c));
-  }
-  for (int j = 0; with_rays && j < o.sectors; ++j) {
-    Series ray;
-    const double a = 2 * kPi * j / o.sectors;
-    ray.x = {0, o.R_m * std::cos(a)};
-    ray.y = {0, o.R_m * std::sin(a)};
-    ray.colour = cv::Scalar(210, 210, 210);
-    ray.thickness = 1;
-    out.push_back(std::move(ray));
-  }
-  return out;
-}
-
 // Plot convention for ground tracks: east to the right, north up.
 Series track(const FlightLog& log, const std::string& x, const std::string& y, const std::string& label, cv::Scalar colour) {
   Series s;
@@ -127,6 +107,45 @@ Series formation_series(const FlightLog& log, const std::string& xs, const std::
 cv::Scalar log_colour(std::size_t i) {
   static const cv::Scalar c[] = {{180, 60, 20}, {30, 30, 200}, {40, 150, 40}, {0, 140, 230}, {150, 40, 150}, {120, 120, 0}};
   return c[i % 6];
+}
+
+PartitionOverlay partition_overlay(const flight::FormationGains& f) {
+  PartitionOverlay o;
+  const auto conv = formation::parse_count_convention(f.convention);
+  o.present = true;
+  o.spherical = f.spherical;
+  o.R_m = f.R_m;
+  if (f.spherical) {
+    const formation::SphericalPartition p(f.R_m, f.n_r, f.n_theta, f.n_phi, conv);
+    o.rings = p.rings(), o.sectors = p.sectors();
+  } else {
+    const formation::PolarPartition p(f.R_m, f.n_r, f.n_theta, conv);
+    o.rings = p.rings(), o.sectors = p.sectors();
+  }
+  return o;
+}
+
+std::vector<Series> partition_lines(const PartitionOverlay& o, bool with_rays) {
+  std::vector<Series> out;
+  if (!o.present) return out;
+  for (int i = 1; i <= o.rings; ++i) {
+    Series c;
+    const double r = o.R_m * i / o.rings;
+    for (int k = 0; k <= 180; ++k) c.x.push_back(r * std::cos(2 * kPi * k / 180)), c.y.push_back(r * std::sin(2 * kPi * k / 180));
+    c.colour = cv::Scalar(190, 190, 190);
+    c.thickness = 1;
+    out.push_back(std::move(c));
+  }
+  for (int j = 0; with_rays && j < o.sectors; ++j) {
+    Series ray;
+    const double a = 2 * kPi * j / o.sectors;
+    ray.x = {0, o.R_m * std::sin(a)};
+    ray.y = {0, o.R_m * std::cos(a)};
+    ray.colour = cv::Scalar(210, 210, 210);
+    ray.thickness = 1;
+    out.push_back(std::move(ray));
+  }
+  return out;
 }
 
 const std::vector<double>* FlightLog::column(const std::string& name) const {

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "flight/gain_set.hpp"
 #include "plots/figure.hpp"
 
 namespace hfc::plots {
@@ -36,6 +37,15 @@ struct PartitionOverlay {  ///< the formation partition to draw (from the gain s
   double R_m = 0;
   int rings = 0, sectors = 0;
 };
+
+/// The overlay for a follower's partition as its gain set describes it (rings
+/// and sectors from n_r, n_theta and the count convention).
+PartitionOverlay partition_overlay(const flight::FormationGains& f);
+
+/// The overlay's ring circles and (with_rays) sector rays as grey lines, in the
+/// plot convention of every x-y figure here: east to the right, north up, so a
+/// ray at theta (from north towards east) runs to (R sin theta, R cos theta).
+std::vector<Series> partition_lines(const PartitionOverlay& o, bool with_rays);
 
 struct FigureFile {
   std::string path, what;

@@ -57,11 +57,11 @@ Series grid_line() {
   s.thickness = 1;
   return s;
 }
-Series arc(double radius, double a0, double a1, int n, double sx = 1) {
+Series arc(double radius, double a0, double a1, int n) {
   Series s = grid_line();
   for (int k = 0; k <= n; ++k) {
     const double a = a0 + (a1 - a0) * k / n;
-    s.x.push_back(sx * radius * std::cos(a));
+    s.x.push_back(radius * std::cos(a));
     s.y.push_back(radius * std::sin(a));
   }
   return s;
@@ -72,6 +72,15 @@ Series segment(double x0, double y0, double x1, double y1) {
   s.y = {y0, y1};
   return s;
 }
+// Every x-y figure of plots/ shows east to the right and north up
+// (flight_figures.hpp): a NED (north, east) point or vector plots as (east, north).
+Eigen::Vector2d plotted(const Eigen::Vector2d& ned) { return {ned.y(), ned.x()}; }
+
+// An arrow from `at` to `at + u`, both in the panel's coordinates.
+void add_arrow(Series& s, const Eigen::Vector2d& at, const Eigen::Vector2d& u) {
+  s.x.push_back(at.x()), s.y.push_back(at.y()), s.u.push_back(u.x()), s.v.push_back(u.y());
+}
+
 Series arrows(const cv::Scalar& colour, const std::string& label) {
   Series s;
   s.line = false;
@@ -79,9 +88,6 @@ Series arrows(const cv::Scalar& colour, const std::string& label) {
   s.colour = colour;
   s.label = label;
   return s;
-}
-void add_arrow(Series& s, double x, double y, double u, double v) {
-  s.x.push_back(x), s.y.push_back(y), s.u.push_back(u), s.v.push_back(v);
 }
 
 // Pixels per metre in a square panel of `panel_px` showing [-R, R] (5 % padding
@@ -94,9 +100,9 @@ cv::Size figure_size(int rows, int cols) {
   return {1500, 500 * rows};
 }
 
-// A note where its text fits inside a cell of the given extent in metres.
-void note_if_it_fits(Panel& p, double x, double y, const std::string& text, double across_m, double along_m, double ppm) {
-  Note n{x, y, text, 0.33};
+// A note at `at` (panel coordinates) where its text fits inside a cell of the given extent in metres.
+void note_if_it_fits(Panel& p, const Eigen::Vector2d& at, const std::string& text, double across_m, double along_m, double ppm) {
+  Note n{at.x(), at.y(), text, 0.33};
   const cv::Size sz = note_size(n);
   if (sz.width < 0.9 * across_m * ppm && sz.height < 0.8 * along_m * ppm) p.notes.push_back(std::move(n));
 }
@@ -104,21 +110,15 @@ void note_if_it_fits(Panel& p, double x, double y, const std::string& text, doub
 Panel square_panel(const std::string& title) {
   Panel p;
   p.title = title;
-  p.x.label = "x (m)";
-  p.y.label = "y (m)";
+  p.x.label = "east (m)";
+  p.y.label = "north (m)";
   p.equal_aspect = true;
   return p;
 }
 
 // ---- 2-D: polar partition --------------------------------------------------
 
-std::vector<Series> polar_grid(const PolarPartition& p) {
-  std::vector<Series> out;
-  for (int i = 2; i <= p.rings() + 1; ++i) out.push_back(arc(p.r(i), 0, 2 * M_PI, 180));
-  for (int j = 1; j <= p.sectors(); ++j)
-    out.push_back(segment(0, 0, p.horizon_radius() * std::cos(p.theta(j)), p.horizon_radius() * std::sin(p.theta(j))));
-  return out;
-}
+// A cell's point at local coordinates (lambda_r, lambda_theta), NED (north, east).
 Eigen::Vector2d polar_point(const PolarPartition& p, const CellIndex& c, double lr, double lt) {
   const double r = p.r(c.ring) + lr * p.ring_width(), th = p.theta(c.sector) + lt * p.sector_width();
   return {r * std::cos(th), r * std::sin(th)};
@@ -142,15 +142,16 @@ void polar_figures(const flight::FormationGains& f, std::vector<FlightFigure>& o
   if (p.cell_count() != f.cells) throw std::invalid_argument("formation figures: the partition has " + std::to_string(p.cell_count()) +
                                                              " cells, the vertex table " + std::to_string(f.cells));
   const double ppm = pixels_per_metre(p.horizon_radius(), kSize);
+  const std::vector<Series> grid = partition_lines(partition_overlay(f), true);
   {
     Panel whole = square_panel("polar partition R_m = " + fixed(p.horizon_radius(), 4) + " m, " + std::to_string(p.rings()) + " rings x " +
                                std::to_string(p.sectors()) + " sectors; cell labels i,j of R(i,j) where they fit");
-    whole.series = polar_grid(p);
+    whole.series = grid;
     for (int i = 1; i <= p.rings(); ++i)
       for (int j = 1; j <= p.sectors(); ++j) {
-        const Eigen::Vector2d c = polar_point(p, {i, j}, 0.5, 0.5);
         const double mid = p.r(i) + 0.5 * p.ring_width();
-        note_if_it_fits(whole, c.x(), c.y(), std::to_string(i) + "," + std::to_string(j), mid * p.sector_width(), p.ring_width(), ppm);
+        note_if_it_fits(whole, plotted(polar_point(p, {i, j}, 0.5, 0.5)), std::to_string(i) + "," + std::to_string(j), mid * p.sector_width(),
+                        p.ring_width(), ppm);
       }
     out.push_back({"formation_partition.png", "the polar partition with its cell labels", {whole}, 1, 1});
   }
@@ -159,7 +160,7 @@ void polar_figures(const flight::FormationGains& f, std::vector<FlightFigure>& o
   // vertex), and the field at the cell centre.
   for (std::size_t l = 0; l < f.labels.size(); ++l) {
     Panel q = square_panel(label_title(f, l) + "; arrows 0.4 x cell size at v_max");
-    q.series = polar_grid(p);
+    q.series = grid;
     Series vertices = arrows(kVertexArrowColour, "u(v_m), corners"), field = arrows(kFieldArrowColour, "u(x), centre");
     for (int i = 1; i <= p.rings(); ++i)
       for (int j = 1; j <= p.sectors(); ++j) {
@@ -167,12 +168,9 @@ void polar_figures(const flight::FormationGains& f, std::vector<FlightFigure>& o
         const double* u = entry_values(f, polar_cell_number(p, c), l);
         if (!u) continue;
         const double s = polar_arrow_scale(p, c, f.v_max_m_s);
-        for (int m = 0; m < 4; ++m) {
-          const Eigen::Vector2d at = polar_point(p, c, (m & 1) ? 0.88 : 0.12, (m & 2) ? 0.88 : 0.12);
-          add_arrow(vertices, at.x(), at.y(), s * vertex_value(u, m).x(), s * vertex_value(u, m).y());
-        }
-        const Eigen::Vector2d at = polar_point(p, c, 0.5, 0.5), v = field_2d(u, 0.5, 0.5);
-        add_arrow(field, at.x(), at.y(), s * v.x(), s * v.y());
+        for (int m = 0; m < 4; ++m)
+          add_arrow(vertices, plotted(polar_point(p, c, (m & 1) ? 0.88 : 0.12, (m & 2) ? 0.88 : 0.12)), plotted(s * vertex_value(u, m)));
+        add_arrow(field, plotted(polar_point(p, c, 0.5, 0.5)), plotted(s * field_2d(u, 0.5, 0.5)));
       }
     q.series.push_back(std::move(vertices));
     q.series.push_back(std::move(field));
@@ -186,7 +184,7 @@ void polar_figures(const flight::FormationGains& f, std::vector<FlightFigure>& o
     Panel q = square_panel("R(" + std::to_string(cell.ring) + "," + std::to_string(cell.sector) + ") " + f.labels[l] + (u ? "" : ": no entry"));
     Series outline;
     for (const auto& [lr, lt] : {std::pair{0.0, 0.0}, {1.0, 0.0}, {1.0, 0.5}, {1.0, 1.0}, {0.0, 1.0}, {0.0, 0.5}, {0.0, 0.0}}) {
-      const Eigen::Vector2d x = polar_point(p, cell, lr, lt);
+      const Eigen::Vector2d x = plotted(polar_point(p, cell, lr, lt));
       outline.x.push_back(x.x()), outline.y.push_back(x.y());
     }
     outline.colour = cv::Scalar(0, 0, 0);
@@ -196,14 +194,9 @@ void polar_figures(const flight::FormationGains& f, std::vector<FlightFigure>& o
       const double s = 0.5 * polar_arrow_scale(p, cell, f.v_max_m_s);
       Series vertices = arrows(kVertexArrowColour, "u(v_m)"), field = arrows(kFieldArrowColour, "u(x)");
       for (int a = 1; a <= 4; ++a)
-        for (int b = 1; b <= 4; ++b) {
-          const Eigen::Vector2d x = polar_point(p, cell, a / 5.0, b / 5.0), v = field_2d(u, a / 5.0, b / 5.0);
-          add_arrow(field, x.x(), x.y(), s * v.x(), s * v.y());
-        }
-      for (int m = 0; m < 4; ++m) {
-        const Eigen::Vector2d v = p.vertex(cell, m);
-        add_arrow(vertices, v.x(), v.y(), s * vertex_value(u, m).x(), s * vertex_value(u, m).y());
-      }
+        for (int b = 1; b <= 4; ++b)
+          add_arrow(field, plotted(polar_point(p, cell, a / 5.0, b / 5.0)), plotted(s * field_2d(u, a / 5.0, b / 5.0)));
+      for (int m = 0; m < 4; ++m) add_arrow(vertices, plotted(p.vertex(cell, m)), plotted(s * vertex_value(u, m)));
       q.series.push_back(std::move(field));
       q.series.push_back(std::move(vertices));
     }
@@ -230,8 +223,10 @@ Panel top_panel(const Projections& v, const std::string& title) {
   Panel q = square_panel(title);
   const double s = std::sin(v.phi_mid());
   for (int i = 2; i <= v.p.rings() + 1; ++i) q.series.push_back(arc(v.p.r(i) * s, 0, 2 * M_PI, 180));
-  for (int j = 1; j <= v.p.sectors(); ++j)
-    q.series.push_back(segment(0, 0, v.p.horizon_radius() * s * std::cos(v.p.theta(j)), v.p.horizon_radius() * s * std::sin(v.p.theta(j))));
+  for (int j = 1; j <= v.p.sectors(); ++j) {
+    const Eigen::Vector2d end = plotted(v.p.horizon_radius() * s * Eigen::Vector2d(std::cos(v.p.theta(j)), std::sin(v.p.theta(j))));
+    q.series.push_back(segment(0, 0, end.x(), end.y()));
+  }
   return q;
 }
 Panel side_panel(const Projections& v, const std::string& title) {
@@ -280,11 +275,11 @@ void spherical_figures(const flight::FormationGains& f, std::vector<FlightFigure
       const double mid = p.r(i) + 0.5 * dr;
       for (int j = 1; j <= p.sectors(); ++j) {
         const Eigen::Vector3d c = spherical_point(p, {i, j, v.cone}, 0.5, 0.5, 0.5);
-        note_if_it_fits(top, c.x(), c.y(), std::to_string(i) + "," + std::to_string(j), mid * s * (p.theta(2) - p.theta(1)), dr * s, ppm);
+        note_if_it_fits(top, plotted(c.head<2>()), std::to_string(i) + "," + std::to_string(j), mid * s * (p.theta(2) - p.theta(1)), dr * s, ppm);
       }
       for (int k = 1; k <= p.cones(); ++k) {
         const double ph = p.phi(k) + 0.5 * (p.phi(k + 1) - p.phi(k));
-        note_if_it_fits(side, mid * std::sin(ph), mid * std::cos(ph), std::to_string(i) + "," + std::to_string(k), mid * (p.phi(2) - p.phi(1)), dr, ppm);
+        note_if_it_fits(side, Eigen::Vector2d(mid * std::sin(ph), mid * std::cos(ph)), std::to_string(i) + "," + std::to_string(k), mid * (p.phi(2) - p.phi(1)), dr, ppm);
       }
     }
     out.push_back({"formation_partition.png", "the spherical partition in two projections with its cell labels", {top, side}, 1, 2});
@@ -301,14 +296,15 @@ void spherical_figures(const flight::FormationGains& f, std::vector<FlightFigure
         if (const double* u = entry_values(f, spherical_cell_number(p, {i, j, v.cone}), l))
           for (const auto& [a, b] : at) {
             const Eigen::Vector3d x = spherical_point(p, {i, j, v.cone}, a, b, 0.5), w = field_3d(u, a, b, 0.5);
-            add_arrow(top_field, x.x(), x.y(), scale * w.x(), scale * w.y());
+            add_arrow(top_field, plotted(x.head<2>()), plotted(scale * w.head<2>()));
           }
       for (int k = 1; k <= p.cones(); ++k)
         if (const double* u = entry_values(f, spherical_cell_number(p, {i, 1, k}), l))
           for (const auto& [a, b] : at) {
             const Eigen::Vector3d x = spherical_point(p, {i, 1, k}, a, 0.5, b), w = field_3d(u, a, 0.5, b);
             const Eigen::Vector2d e_rho(std::cos(v.theta), std::sin(v.theta));
-            add_arrow(side_field, e_rho.dot(x.head<2>()), -x.z(), scale * e_rho.dot(w.head<2>()), -scale * w.z());
+            // The side view: (horizontal distance, up).
+            add_arrow(side_field, Eigen::Vector2d(e_rho.dot(x.head<2>()), -x.z()), scale * Eigen::Vector2d(e_rho.dot(w.head<2>()), -w.z()));
           }
     }
     top.series.push_back(std::move(top_field));

@@ -37,7 +37,7 @@ const Logs& logs_300s() {
     Logs r;
     r.logs = {read_flight_log(dir + "/follower.log"), read_flight_log(dir + "/leader.log")};
     const auto& f = *g.vehicle("follower")->formation;
-    r.part = {true, false, f.R_m, f.n_r, f.n_theta};
+    r.part = partition_overlay(f);
     return r;
   }();
   return l;

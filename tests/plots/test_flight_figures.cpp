@@ -20,16 +20,7 @@
 namespace hfc::plots {
 namespace {
 
-PartitionOverlay overlay(const flight::GainSet& g) {
-  const flight::FormationGains& f = *g.vehicle("follower")->formation;
-  PartitionOverlay p;
-  p.present = true;
-  p.spherical = f.spherical;
-  p.R_m = f.R_m;
-  p.rings = f.n_r;  // "cells" convention: n_r rings, n_theta sectors
-  p.sectors = f.n_theta;
-  return p;
-}
+PartitionOverlay overlay(const flight::GainSet& g) { return partition_overlay(*g.vehicle("follower")->formation); }
 
 using testing::colour_near;
 

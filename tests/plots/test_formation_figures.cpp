@@ -55,9 +55,10 @@ TEST(FormationFigures, EachLabelsFieldIsDrawnInTheCellsWithAnEntryPointingAsTheV
   ASSERT_EQ(set.size(), 4u);  // partition, one figure per label, one cell
   const formation::PolarPartition p(20, 3, 4, formation::CountConvention::Cells);
   const double sector = p.sector_width(), width = p.ring_width();
+  // A cell centre in plot coordinates: east to the right, north up (theta runs from north towards east).
   auto centre = [&](int i, int j) {
     const double r = p.r(i) + 0.5 * width, th = p.theta(j) + 0.5 * sector;
-    return Eigen::Vector2d(r * std::cos(th), r * std::sin(th));
+    return Eigen::Vector2d(r * std::sin(th), r * std::cos(th));
   };
   auto scale = [&](int i) { return 0.4 * std::min(width, (p.r(i) + 0.5 * width) * sector); };  // the title's convention, v_max = 1
 
@@ -68,10 +69,11 @@ TEST(FormationFigures, EachLabelsFieldIsDrawnInTheCellsWithAnEntryPointingAsTheV
     for (int j = 1; j <= 4; ++j) {
       const Eigen::Vector2d x = centre(i, j);
       const double s = scale(i);
-      auto px = [&](double dx) { return data_to_pixel(c0.panels, 1, 1, 1000, 1000, 0, x.x() + dx, x.y()); };
+      // The values point north (0.5 m/s along x of NED): the arrow goes up.
+      auto px = [&](double dn) { return data_to_pixel(c0.panels, 1, 1, 1000, 1000, 0, x.x(), x.y() + dn); };
       EXPECT_TRUE(colour_near(img, px(0), kFieldArrowColour)) << i << "," << j;
-      EXPECT_TRUE(colour_near(img, px(0.5 * 0.5 * s), kFieldArrowColour)) << "along +x in " << i << "," << j;
-      EXPECT_FALSE(colour_near(img, px(-0.5 * 0.5 * s), kFieldArrowColour, 1)) << "no arrow along -x in " << i << "," << j;
+      EXPECT_TRUE(colour_near(img, px(0.5 * 0.5 * s), kFieldArrowColour)) << "northwards in " << i << "," << j;
+      EXPECT_FALSE(colour_near(img, px(-0.5 * 0.5 * s), kFieldArrowColour, 1)) << "no arrow southwards in " << i << "," << j;
     }
 
   const FlightFigure& crp = figure_named(set, "formation_field_1.png");
@@ -86,10 +88,31 @@ TEST(FormationFigures, CellLabelsAreWrittenWhereTheyFit) {
   const auto set = formation_figure_set(polar_table());
   const Panel& part = figure_named(set, "formation_partition.png").panels[0];
   bool outer = false;
-  for (const Note& n : part.notes) outer = outer || n.text == "3,1";
+  for (const Note& n : part.notes) {
+    outer = outer || n.text == "3,1";
+    // As the flight figures draw the partition: east to the right, north up,
+    // theta from north towards east, so sector 2 (90-180 deg) lies south-east.
+    if (n.text == "3,2") EXPECT_TRUE(n.x > 0 && n.y < 0) << n.x << ", " << n.y;
+    if (n.text == "3,4") EXPECT_TRUE(n.x < 0 && n.y > 0) << n.x << ", " << n.y;
+  }
   EXPECT_TRUE(outer);
   const cv::Mat img = render({part}, 1, 1, 1000, 1000);
   for (const Note& n : part.notes) EXPECT_TRUE(colour_near(img, data_to_pixel({part}, 1, 1, 1000, 1000, 0, n.x, n.y), {0, 0, 0}, 4, 80)) << n.text;
+}
+
+// The partition overlay of every x-y figure: n_r, n_theta read with the count
+// convention, and the rays where theta (from north towards east) puts them.
+TEST(FormationFigures, ThePartitionOverlayFollowsTheConventionAndThePlotAxes) {
+  flight::FormationGains f = polar_table();
+  f.n_r = 6, f.n_theta = 14, f.convention = "curves";  // 5 rings, 13 sectors
+  const PartitionOverlay o = partition_overlay(f);
+  EXPECT_EQ(o.rings, 5);
+  EXPECT_EQ(o.sectors, 13);
+  const std::vector<Series> lines = partition_lines(o, true);
+  ASSERT_EQ(lines.size(), 5u + 13u);
+  const Series& ray = lines[5 + 1];  // the ray at theta = 2 pi / 13
+  EXPECT_NEAR(ray.x[1], 20 * std::sin(2 * M_PI / 13), 1e-12);  // east
+  EXPECT_NEAR(ray.y[1], 20 * std::cos(2 * M_PI / 13), 1e-12);  // north
 }
 
 TEST(FormationFigures, TheSphericalPartitionIsDrawnInTwoProjectionsWithTheProjectedField) {
@@ -117,7 +140,7 @@ TEST(FormationFigures, TheSphericalPartitionIsDrawnInTwoProjectionsWithTheProjec
   EXPECT_FALSE(colour_near(img, data_to_pixel(field.panels, 1, 2, 1500, 750, 1, rho, up + 0.6 * len), kFieldArrowColour, 1));
   // Top view of the horizon cone: no horizontal component, a marker at the centre only.
   const double th = M_PI / 4, ph_top = 67.5 * M_PI / 180;
-  const double x = r * std::sin(ph_top) * std::cos(th), y = r * std::sin(ph_top) * std::sin(th);
+  const double y = r * std::sin(ph_top) * std::cos(th), x = r * std::sin(ph_top) * std::sin(th);  // plot: (east, north)
   EXPECT_TRUE(colour_near(img, data_to_pixel(field.panels, 1, 2, 1500, 750, 0, x, y), kFieldArrowColour));
   EXPECT_FALSE(colour_near(img, data_to_pixel(field.panels, 1, 2, 1500, 750, 0, x + 2, y), kFieldArrowColour, 1));
 }
