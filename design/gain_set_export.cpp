@@ -15,6 +15,7 @@
 #include "flight/packed_array.hpp"
 #include "flight/sha256.hpp"
 #include "synthesis/des/decision_table.hpp"
+#include "flight/read_file.hpp"
 
 namespace hfc {
 
@@ -31,11 +32,9 @@ std::string figure(double x, int digits = 4) {
 }
 
 std::string file_sha256(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw DesignError(path + ": cannot read the file to hash it");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return flight::sha256_hex(s.str());
+  const auto bytes = flight::read_file(path);
+  if (!bytes) throw DesignError(path + ": cannot read the file to hash it");
+  return flight::sha256_hex(*bytes);
 }
 
 json q(double value, const char* unit) { return {{"value", value}, {"unit", unit}}; }

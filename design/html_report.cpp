@@ -18,6 +18,7 @@
 #include "flight/packed_array.hpp"
 #include "plots/design_figures.hpp"
 #include "plots/flight_figures.hpp"
+#include "flight/read_file.hpp"
 
 namespace hfc {
 
@@ -42,9 +43,9 @@ std::string num(double x, int p = 5) {
 }
 
 std::string base64_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  const std::string d((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  return flight::base64(d.data(), d.size());
+  const auto d = flight::read_file(path);
+  if (!d) throw DesignError(path + ": cannot read the figure to embed it");
+  return flight::base64(d->data(), d->size());
 }
 
 std::string matrix_table(const Eigen::MatrixXd& m) {

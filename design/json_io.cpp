@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include "synthesis/state_space.hpp"
+#include "flight/read_file.hpp"
 
 namespace hfc::io {
 
@@ -23,12 +24,10 @@ void Where::fail(const std::string& message) const {
 }
 
 json read_json_file(const std::string& file) {
-  std::ifstream in(file);
-  if (!in) throw DesignError(file + ": cannot open the file");
-  std::stringstream buf;
-  buf << in.rdbuf();
+  const auto text = flight::read_file(file);
+  if (!text) throw DesignError(file + ": cannot open the file");
   try {
-    return json::parse(buf.str());
+    return json::parse(*text);
   } catch (const json::exception& e) {  // syntax errors, and number overflow such as 1e999
     throw DesignError(file + ": not valid JSON: " + e.what());
   }

@@ -1,7 +1,6 @@
 #include "flight/gain_set.hpp"
 
 #include <cmath>
-#include <fstream>
 #include <sstream>
 #include <stdexcept>
 
@@ -9,6 +8,7 @@
 #include "flight/sha256.hpp"
 #include "synthesis/formation/polar_partition.hpp"
 #include "synthesis/formation/spherical_partition.hpp"
+#include "flight/read_file.hpp"
 
 namespace hfc::flight {
 
@@ -515,11 +515,9 @@ GainSetLoad parse_gain_set(std::string_view bytes, const std::string& source) {
 }
 
 GainSetLoad load_gain_set(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return {std::nullopt, path + ": cannot open the file"};
-  std::ostringstream s;
-  s << in.rdbuf();
-  return parse_gain_set(s.str(), path);
+  const auto bytes = read_file(path);
+  if (!bytes) return {std::nullopt, path + ": cannot open the file"};
+  return parse_gain_set(*bytes, path);
 }
 
 }  // namespace hfc::flight

@@ -1,10 +1,9 @@
 #include "flight/mission.hpp"
 
 #include <algorithm>
-#include <fstream>
-#include <sstream>
 
 #include "flight/json.hpp"
+#include "flight/read_file.hpp"
 
 namespace hfc::flight {
 
@@ -64,11 +63,9 @@ MissionLoad parse_mission(std::string_view text, const std::string& source) {
 }
 
 MissionLoad load_mission(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return {{}, path + ": cannot open the file"};
-  std::ostringstream s;
-  s << in.rdbuf();
-  return parse_mission(s.str(), path);
+  const auto bytes = read_file(path);
+  if (!bytes) return {{}, path + ": cannot open the file"};
+  return parse_mission(*bytes, path);
 }
 
 bool SupervisionLayer::step(double t, bool coordination_done, MissionTask& next) noexcept {

@@ -1,10 +1,9 @@
 #include "flight/sil_helicopter.hpp"
 
 #include <cmath>
-#include <fstream>
-#include <sstream>
 
 #include "flight/json.hpp"
+#include "flight/read_file.hpp"
 
 namespace hfc::flight {
 
@@ -34,11 +33,9 @@ std::string read_matrix(const json::Value& subsystems, const char* key, const ch
 
 SilModelLoad load_sil_model(const std::string& path) {
   SilModelLoad r;
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return {{}, path + ": cannot open the file"};
-  std::ostringstream s;
-  s << in.rdbuf();
-  const json::ParseResult p = json::parse(s.str());
+  const auto bytes = read_file(path);
+  if (!bytes) return {{}, path + ": cannot open the file"};
+  const json::ParseResult p = json::parse(*bytes);
   if (!p.value) return {{}, path + ": not valid JSON: " + p.error};
   const json::Value* subs = p.value->find("subsystems");
   const json::Value* limit = p.value->find("servo_limit_rad");

@@ -12,6 +12,7 @@
 #include "flight/json.hpp"
 #include "flight/telemetry_log.hpp"
 #include "flight/vehicle_telemetry.hpp"
+#include "flight/read_file.hpp"
 
 namespace hfc::flight {
 
@@ -82,11 +83,9 @@ const Eigen::Vector3d& CommonGpsError::step() noexcept {
 ScenarioLoad load_scenario(const std::string& path) {
   ScenarioLoad r;
   Reader rd{path, ""};
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return {{}, path + ": cannot open the file"};
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  const json::ParseResult p = json::parse(ss.str());
+  const auto bytes = read_file(path);
+  if (!bytes) return {{}, path + ": cannot open the file"};
+  const json::ParseResult p = json::parse(*bytes);
   if (!p.value) return {{}, path + ": not valid JSON: " + p.error};
   const json::Value& d = *p.value;
   Scenario& s = r.scenario;

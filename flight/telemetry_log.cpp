@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "flight/json.hpp"
+#include "flight/read_file.hpp"
 
 namespace hfc::flight {
 namespace {
@@ -145,11 +146,9 @@ bool TelemetryWriter::flush(double now) {
 
 TelemetryRead read_telemetry(const std::string& path) {
   TelemetryRead r;
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return r.error = path + ": cannot open the log", r;
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  const std::string d = ss.str();
+  const auto bytes = read_file(path);
+  if (!bytes) return r.error = path + ": cannot open the log", r;
+  const std::string& d = *bytes;
   const auto* b = reinterpret_cast<const unsigned char*>(d.data());
   if (d.size() < 16 || std::memcmp(b, kMagic, 8) != 0) return r.error = path + ": not an hfc telemetry log", r;
   std::uint32_t hl = 0;

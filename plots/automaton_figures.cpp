@@ -12,6 +12,8 @@
 #include <sstream>
 #include <vector>
 
+#include "flight/read_file.hpp"
+
 extern char** environ;
 
 namespace hfc::plots {
@@ -35,12 +37,6 @@ int run(const std::vector<std::string>& argv, const std::string& err_file) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
 }
 
-std::string read_all(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 // The cells a state name refers to: the text inside each R(...), and a and b of each d(a>b).
 std::vector<std::string> regions_in(const std::string& name) {
@@ -80,7 +76,7 @@ std::string render_dot_png(const std::string& dot_text, const std::string& png) 
   }
   const int rc = run({"dot", "-Tpng", dot_file, "-o", tmp}, err);
   std::string why;
-  if (rc != 0) why = "dot exited with status " + std::to_string(rc) + ": " + read_all(err);
+  if (rc != 0) why = "dot exited with status " + std::to_string(rc) + ": " + flight::read_file(err).value_or("");
   else if (std::rename(tmp.c_str(), png.c_str()) != 0) why = png + ": cannot move the PNG into place";
   std::remove(dot_file.c_str());
   std::remove(err.c_str());
