@@ -34,6 +34,9 @@
 //       summary; what changed between two gain sets.
 #include <cstdio>
 #include <iostream>
+#include <set>
+#include <optional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -70,18 +73,50 @@ int usage() {
   return 2;
 }
 
-int run(const std::vector<std::string>& args) {
-  std::string spec_file = std::string(HFC_DATA_DIR) + "/helion/design_spec.json";
-  std::string out = "margin_report.json";
-  bool quiet = false, spec_given = false;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    if (args[i] == "--out" && i + 1 < args.size()) out = args[++i];
-    else if (args[i] == "--quiet") quiet = true;
-    else if (!args[i].empty() && args[i][0] == '-') return usage();
-    else if (!spec_given) { spec_file = args[i]; spec_given = true; }
-    else return usage();
+// A command's words: options that take a value (--out FILE, repeatable),
+// switches (--quiet), and the positional words, in order.
+struct Words {
+  std::vector<std::string> positional;
+  std::map<std::string, std::vector<std::string>> values;
+  std::set<std::string> switches;
+  std::string value(const std::string& option, const std::string& fallback) const {
+    const auto it = values.find(option);
+    return it == values.end() ? fallback : it->second.back();
   }
-  const hfc::DesignSpec spec = hfc::load_design_spec(spec_file);
+  /// The only positional word, the fallback without one; nullopt if there are more.
+  std::optional<std::string> one_positional(const std::string& fallback) const {
+    if (positional.size() > 1) return std::nullopt;
+    return positional.empty() ? fallback : positional[0];
+  }
+};
+
+/// std::nullopt on an unknown option or an option missing its value.
+std::optional<Words> parse_words(const std::vector<std::string>& args, const std::set<std::string>& valued,
+                                 const std::set<std::string>& switches = {}) {
+  Words w;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    if (valued.count(a)) {
+      if (i + 1 == args.size()) return std::nullopt;
+      w.values[a].push_back(args[++i]);
+    } else if (switches.count(a)) {
+      w.switches.insert(a);
+    } else if (!a.empty() && a[0] == '-') {
+      return std::nullopt;
+    } else {
+      w.positional.push_back(a);
+    }
+  }
+  return w;
+}
+
+int run(const std::vector<std::string>& args) {
+  const auto w = parse_words(args, {"--out"}, {"--quiet"});
+  const auto spec_file = w ? w->one_positional(std::string(HFC_DATA_DIR) + "/helion/design_spec.json") : std::nullopt;
+  if (!spec_file) return usage();
+  const std::string out = w->value("--out", "margin_report.json");
+  const bool quiet = w->switches.count("--quiet") > 0;
+  const hfc::DesignSpec spec = hfc::load_design_spec(*spec_file);
   const hfc::PlantModel model = hfc::load_plant_model(spec.model_file);
   const hfc::MarginReport rep = hfc::run_design(spec, model, [&](const std::string& m) {
     if (!quiet) std::cerr << "[design] " << m << "\n";
@@ -95,17 +130,17 @@ int run(const std::vector<std::string>& args) {
 int calibrate(const std::vector<std::string>& args) {
   if (args.empty()) return usage();
   const std::string key = args[0];
-  std::string spec_file = std::string(HFC_DATA_DIR) + "/helion/design_spec.json", out;
+  const auto w = parse_words({args.begin() + 1, args.end()}, {"--out", "--free-E"});
+  const auto given = w ? w->one_positional(std::string(HFC_DATA_DIR) + "/helion/design_spec.json") : std::nullopt;
+  if (!given) return usage();
+  const std::string spec_file = *given, out = w->value("--out", "");
   std::vector<std::pair<int, int>> free_e;
-  for (std::size_t i = 1; i < args.size(); ++i) {
-    if (args[i] == "--out" && i + 1 < args.size()) out = args[++i];
-    else if (args[i] == "--free-E" && i + 1 < args.size()) {
+  if (const auto it = w->values.find("--free-E"); it != w->values.end())
+    for (const std::string& rc : it->second) {
       int r = 0, c = 0;
-      if (std::sscanf(args[++i].c_str(), "%d,%d", &r, &c) != 2) return usage();
+      if (std::sscanf(rc.c_str(), "%d,%d", &r, &c) != 2) return usage();
       free_e.emplace_back(r, c);
-    } else if (args[i][0] != '-') spec_file = args[i];
-    else return usage();
-  }
+    }
   const hfc::DesignSpec spec = hfc::load_design_spec(spec_file);
   const hfc::PlantModel model = hfc::load_plant_model(spec.model_file);
   hfc::check_against_model(spec, model);
@@ -168,14 +203,10 @@ int calibrate(const std::vector<std::string>& args) {
 }
 
 int formation(const std::vector<std::string>& args) {
-  std::string spec_file = std::string(HFC_DATA_DIR) + "/formation/flight_test_2d.json", out = "vertex_table.json",
-              solver;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    if (args[i] == "--out" && i + 1 < args.size()) out = args[++i];
-    else if (args[i] == "--solver" && i + 1 < args.size()) solver = args[++i];
-    else if (!args[i].empty() && args[i][0] != '-') spec_file = args[i];
-    else return usage();
-  }
+  const auto w = parse_words(args, {"--out", "--solver"});
+  const auto given = w ? w->one_positional(std::string(HFC_DATA_DIR) + "/formation/flight_test_2d.json") : std::nullopt;
+  if (!given) return usage();
+  const std::string spec_file = *given, out = w->value("--out", "vertex_table.json"), solver = w->value("--solver", "");
   hfc::FormationSpec spec = hfc::load_formation_spec(spec_file);
   if (solver == "ipopt") spec.options.solver = hfc::formation::Solver::Ipopt;
   else if (solver == "nlopt") spec.options.solver = hfc::formation::Solver::NLopt;
@@ -188,12 +219,10 @@ int formation(const std::vector<std::string>& args) {
 }
 
 int supervisors(const std::vector<std::string>& args) {
-  std::string spec_file = std::string(HFC_DATA_DIR) + "/formation/flight_test_2d.json", prefix = "supervisor";
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    if (args[i] == "--out" && i + 1 < args.size()) prefix = args[++i];
-    else if (!args[i].empty() && args[i][0] != '-') spec_file = args[i];
-    else return usage();
-  }
+  const auto w = parse_words(args, {"--out"});
+  const auto given = w ? w->one_positional(std::string(HFC_DATA_DIR) + "/formation/flight_test_2d.json") : std::nullopt;
+  if (!given) return usage();
+  const std::string spec_file = *given, prefix = w->value("--out", "supervisor");
   const hfc::FormationSpec spec = hfc::load_formation_spec(spec_file);
   const hfc::des::CellGraph cg =
       spec.spherical ? hfc::des::cell_graph(hfc::formation::SphericalPartition(spec.R_m, spec.n_r, spec.n_theta, spec.n_phi, spec.convention))
@@ -228,12 +257,10 @@ int supervisors(const std::vector<std::string>& args) {
 }
 
 int figures(const std::vector<std::string>& args) {
-  std::string spec_file = std::string(HFC_DATA_DIR) + "/helion/design_spec.json", dir = ".";
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    if (args[i] == "--out-dir" && i + 1 < args.size()) dir = args[++i];
-    else if (!args[i].empty() && args[i][0] != '-') spec_file = args[i];
-    else return usage();
-  }
+  const auto w = parse_words(args, {"--out-dir"});
+  const auto given = w ? w->one_positional(std::string(HFC_DATA_DIR) + "/helion/design_spec.json") : std::nullopt;
+  if (!given) return usage();
+  const std::string spec_file = *given, dir = w->value("--out-dir", ".");
   const hfc::DesignSpec spec = hfc::load_design_spec(spec_file);
   const hfc::PlantModel model = hfc::load_plant_model(spec.model_file);
   for (const auto& f : hfc::design_figure_files(hfc::run_design(spec, model), model, dir)) std::cout << "wrote " << f << "\n";
@@ -241,12 +268,10 @@ int figures(const std::vector<std::string>& args) {
 }
 
 int report(const std::vector<std::string>& args) {
-  std::string file = std::string(HFC_DATA_DIR) + "/gainsets/flight_test_2d.json", dir = ".";
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    if (args[i] == "--out-dir" && i + 1 < args.size()) dir = args[++i];
-    else if (!args[i].empty() && args[i][0] != '-') file = args[i];
-    else return usage();
-  }
+  const auto w = parse_words(args, {"--out-dir"});
+  const auto given = w ? w->one_positional(std::string(HFC_DATA_DIR) + "/gainsets/flight_test_2d.json") : std::nullopt;
+  if (!given) return usage();
+  const std::string file = *given, dir = w->value("--out-dir", ".");
   const hfc::io::json j = hfc::io::read_json_file(file);
   const std::string schema = j.value("schema", std::string());
   hfc::GainSetSpec spec;
@@ -288,17 +313,11 @@ int automaton(const std::vector<std::string>& args) {
 }
 
 int plot(const std::vector<std::string>& args) {
-  std::vector<std::string> files;
-  std::string gains, dir = ".";
-  bool video = false;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    if (args[i] == "--gains" && i + 1 < args.size()) gains = args[++i];
-    else if (args[i] == "--out-dir" && i + 1 < args.size()) dir = args[++i];
-    else if (args[i] == "--video") video = true;
-    else if (!args[i].empty() && args[i][0] != '-') files.push_back(args[i]);
-    else return usage();
-  }
-  if (files.empty()) return usage();
+  const auto w = parse_words(args, {"--gains", "--out-dir"}, {"--video"});
+  if (!w || w->positional.empty()) return usage();
+  const std::vector<std::string>& files = w->positional;
+  const std::string gains = w->value("--gains", ""), dir = w->value("--out-dir", ".");
+  const bool video = w->switches.count("--video") > 0;
   hfc::plots::PartitionOverlay part;
   if (!gains.empty()) {
     const hfc::flight::GainSetLoad g = hfc::flight::load_gain_set(gains);
@@ -335,15 +354,12 @@ int gains(const std::vector<std::string>& args) {
   if (args.empty()) return usage();
   const std::string& what = args[0];
   if (what == "export") {
-    std::string spec_file = std::string(HFC_DATA_DIR) + "/gainsets/flight_test_2d.json", out;
+    const auto w = parse_words({args.begin() + 1, args.end()}, {"--out"}, {"--override-kp-box"});
+    const auto given = w ? w->one_positional(std::string(HFC_DATA_DIR) + "/gainsets/flight_test_2d.json") : std::nullopt;
+    if (!given || !w->values.count("--out")) return usage();
+    const std::string spec_file = *given, out = w->value("--out", "");
     hfc::ExportOptions options;
-    for (std::size_t i = 1; i < args.size(); ++i) {
-      if (args[i] == "--out" && i + 1 < args.size()) out = args[++i];
-      else if (args[i] == "--override-kp-box") options.kp_override = true;
-      else if (!args[i].empty() && args[i][0] != '-') spec_file = args[i];
-      else return usage();
-    }
-    if (out.empty()) return usage();
+    options.kp_override = w->switches.count("--override-kp-box") > 0;
     const hfc::GainSetSpec spec = hfc::load_gain_set_spec(spec_file);
     const hfc::GainSetCandidate c = hfc::build_gain_set_candidate(spec, [](const std::string& m) { std::cerr << "[gains] " << m << "\n"; });
     const hfc::ExportResult r = hfc::export_gain_set(spec, c, out, options);

@@ -52,6 +52,19 @@ TEST(DesignCommand, DefaultDesignWritesTheReport) {
   EXPECT_FALSE(j["reference_comparison"]["subsystem_2"]["F"]["reproduces_printed_digits"].get<bool>());
 }
 
+// Every subcommand reads its words the same way: an unknown option, an option
+// without its value, or a second file where one is expected is a usage error
+// (exit 2), not silently resolved.
+TEST(DesignCommand, MalformedCommandLinesAreUsageErrors) {
+  for (const std::string line : {"--bogus", "--out", "a.json b.json", "formation a.json b.json", "supervisors --out",
+                                 "figures x y", "report --out-dir", "report a b", "plot", "plot --video",
+                                 "gains export spec.json", "calibrate subsystem_1 --free-E 1", "calibrate subsystem_1 a b"}) {
+    const CommandResult r = run_command(line);
+    EXPECT_EQ(r.exit_code, 2) << line << "\n" << r.output;
+    EXPECT_NE(r.output.find("usage: hfc-design"), std::string::npos) << line;
+  }
+}
+
 TEST(DesignCommand, ReportIsDeterministic) {
   const fs::path a = scratch("det") / "a.json", b = scratch("det") / "b.json";
   ASSERT_EQ(run_command("--quiet --out " + a.string()).exit_code, 0);
