@@ -54,34 +54,35 @@ const std::string& gain_set_text(const std::string& spec) {
   return t;
 }
 
-void BM_LoadAndVerify(benchmark::State& st, const std::string& spec) {
-  const std::string& text = gain_set_text(spec);
+// Runs `work` once per iteration and records its peak heap growth (the
+// counting allocator above) in the peak_heap_MB counter.
+template <class Work>
+void with_peak_heap(benchmark::State& st, Work&& work) {
   long long peak = 0;
   for (auto _ : st) {
     const long long before = g_live.load();
     g_peak = before;
+    work();
+    peak = g_peak.load() - before;
+  }
+  st.counters["peak_heap_MB"] = static_cast<double>(peak) / 1e6;
+}
+
+void BM_LoadAndVerify(benchmark::State& st, const std::string& spec) {
+  const std::string& text = gain_set_text(spec);
+  with_peak_heap(st, [&] {
     const auto load = flight::parse_gain_set(text, spec);
     if (!load) st.SkipWithError(load.error.c_str());
-    peak = g_peak.load() - before;
-    benchmark::DoNotOptimize(load.set->digest.data());
-  }
+    else benchmark::DoNotOptimize(load.set->digest.data());
+  });
   st.counters["file_MB"] = static_cast<double>(text.size()) / 1e6;
-  st.counters["peak_heap_MB"] = static_cast<double>(peak) / 1e6;
 }
 BENCHMARK_CAPTURE(BM_LoadAndVerify, formation_3d, std::string("formation_3d.json"))->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_LoadAndVerify, flight_test_2d, std::string("flight_test_2d.json"))->Unit(benchmark::kMillisecond);
 
 void BM_NlohmannParseOnly(benchmark::State& st, const std::string& spec) {
   const std::string& text = gain_set_text(spec);
-  long long peak = 0;
-  for (auto _ : st) {
-    const long long before = g_live.load();
-    g_peak = before;
-    const nlohmann::json j = nlohmann::json::parse(text);
-    peak = g_peak.load() - before;
-    benchmark::DoNotOptimize(j.size());
-  }
-  st.counters["peak_heap_MB"] = static_cast<double>(peak) / 1e6;
+  with_peak_heap(st, [&] { benchmark::DoNotOptimize(nlohmann::json::parse(text).size()); });
 }
 BENCHMARK_CAPTURE(BM_NlohmannParseOnly, formation_3d, std::string("formation_3d.json"))->Unit(benchmark::kMillisecond);
 

@@ -198,13 +198,17 @@ TEST(FormationCommand, ThesisSphericalPartitionIsFeasibleEverywhere) {
   }
   for (const auto& [label, s] : j["simulation_check"].items()) EXPECT_EQ(s["samples"], s["passed"]) << label;
   // The supervisor's labels are simulated in every cell (C0: ring 1).
-  EXPECT_EQ(j["simulation_check"]["Cr-"]["cells"], 2800);
-  EXPECT_EQ(j["simulation_check"]["Ctheta+"]["cells"], 3000);
-  EXPECT_EQ(j["simulation_check"]["C0"]["cells"], 200 + 140);
-  // Joint optimisation in 3-D: 1 + 15 (2 + 20 x 9) physical vertices, none continuous.
-  EXPECT_EQ(j["continuity"]["vertices"], 2731);
+  // The supervisor's labels in every cell where alpha allows them (C0: ring 1, plus sector 1 elsewhere).
+  EXPECT_EQ(j["simulation_check"]["Cr-"]["cells"], (15 - 1) * 20 * 10);
+  EXPECT_EQ(j["simulation_check"]["Ctheta+"]["cells"], 15 * 20 * 10);
+  EXPECT_EQ(j["simulation_check"]["C0"]["cells"], 20 * 10 + (15 - 1) * 10);
+  // Joint optimisation in 3-D: the centre, and per ring curve two axis points
+  // and n_theta (n_phi - 1) others; none continuous.
+  const int rings = j["partition"]["rings"], sectors = j["partition"]["sectors"], cones = j["partition"]["cones"];
+  const int vertices = 1 + rings * (2 + sectors * (cones - 1));
+  EXPECT_EQ(j["continuity"]["vertices"], vertices);
   EXPECT_EQ(j["continuity"]["continuous_at"], 0);
-  EXPECT_EQ(j["continuity"]["not_continuous_at"].size(), 2731u);
+  EXPECT_EQ(j["continuity"]["not_continuous_at"].size(), static_cast<std::size_t>(vertices));
 }
 
 TEST(SupervisorsCommand, VerifiesAndExports) {
