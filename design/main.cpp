@@ -83,11 +83,6 @@ struct Words {
     const auto it = values.find(option);
     return it == values.end() ? fallback : it->second.back();
   }
-  /// The only positional word, the fallback without one; nullopt if there are more.
-  std::optional<std::string> one_positional(const std::string& fallback) const {
-    if (positional.size() > 1) return std::nullopt;
-    return positional.empty() ? fallback : positional[0];
-  }
 };
 
 /// std::nullopt on an unknown option or an option missing its value.
@@ -110,13 +105,23 @@ std::optional<Words> parse_words(const std::vector<std::string>& args, const std
   return w;
 }
 
+/// The usual shape: options and at most one file, `default_file` when none is
+/// given (then positional = {file}).
+std::optional<Words> parse_one_file(const std::vector<std::string>& args, const std::string& default_file,
+                                    const std::set<std::string>& valued, const std::set<std::string>& switches = {}) {
+  auto w = parse_words(args, valued, switches);
+  if (!w || w->positional.size() > 1) return std::nullopt;
+  if (w->positional.empty()) w->positional.push_back(default_file);
+  return w;
+}
+
 int run(const std::vector<std::string>& args) {
-  const auto w = parse_words(args, {"--out"}, {"--quiet"});
-  const auto spec_file = w ? w->one_positional(std::string(HFC_DATA_DIR) + "/helion/design_spec.json") : std::nullopt;
-  if (!spec_file) return usage();
+  const auto w = parse_one_file(args, std::string(HFC_DATA_DIR) + "/helion/design_spec.json", {"--out"}, {"--quiet"});
+  if (!w) return usage();
+  const std::string& spec_file = w->positional[0];
   const std::string out = w->value("--out", "margin_report.json");
   const bool quiet = w->switches.count("--quiet") > 0;
-  const hfc::DesignSpec spec = hfc::load_design_spec(*spec_file);
+  const hfc::DesignSpec spec = hfc::load_design_spec(spec_file);
   const hfc::PlantModel model = hfc::load_plant_model(spec.model_file);
   const hfc::MarginReport rep = hfc::run_design(spec, model, [&](const std::string& m) {
     if (!quiet) std::cerr << "[design] " << m << "\n";
@@ -130,10 +135,10 @@ int run(const std::vector<std::string>& args) {
 int calibrate(const std::vector<std::string>& args) {
   if (args.empty()) return usage();
   const std::string key = args[0];
-  const auto w = parse_words({args.begin() + 1, args.end()}, {"--out", "--free-E"});
-  const auto given = w ? w->one_positional(std::string(HFC_DATA_DIR) + "/helion/design_spec.json") : std::nullopt;
-  if (!given) return usage();
-  const std::string spec_file = *given, out = w->value("--out", "");
+  const auto w = parse_one_file({args.begin() + 1, args.end()}, std::string(HFC_DATA_DIR) + "/helion/design_spec.json", {"--out", "--free-E"});
+  if (!w) return usage();
+  const std::string& spec_file = w->positional[0];
+  const std::string out = w->value("--out", "");
   std::vector<std::pair<int, int>> free_e;
   if (const auto it = w->values.find("--free-E"); it != w->values.end())
     for (const std::string& rc : it->second) {
@@ -203,10 +208,10 @@ int calibrate(const std::vector<std::string>& args) {
 }
 
 int formation(const std::vector<std::string>& args) {
-  const auto w = parse_words(args, {"--out", "--solver"});
-  const auto given = w ? w->one_positional(std::string(HFC_DATA_DIR) + "/formation/flight_test_2d.json") : std::nullopt;
-  if (!given) return usage();
-  const std::string spec_file = *given, out = w->value("--out", "vertex_table.json"), solver = w->value("--solver", "");
+  const auto w = parse_one_file(args, std::string(HFC_DATA_DIR) + "/formation/flight_test_2d.json", {"--out", "--solver"});
+  if (!w) return usage();
+  const std::string& spec_file = w->positional[0];
+  const std::string out = w->value("--out", "vertex_table.json"), solver = w->value("--solver", "");
   hfc::FormationSpec spec = hfc::load_formation_spec(spec_file);
   if (solver == "ipopt") spec.options.solver = hfc::formation::Solver::Ipopt;
   else if (solver == "nlopt") spec.options.solver = hfc::formation::Solver::NLopt;
@@ -219,10 +224,10 @@ int formation(const std::vector<std::string>& args) {
 }
 
 int supervisors(const std::vector<std::string>& args) {
-  const auto w = parse_words(args, {"--out"});
-  const auto given = w ? w->one_positional(std::string(HFC_DATA_DIR) + "/formation/flight_test_2d.json") : std::nullopt;
-  if (!given) return usage();
-  const std::string spec_file = *given, prefix = w->value("--out", "supervisor");
+  const auto w = parse_one_file(args, std::string(HFC_DATA_DIR) + "/formation/flight_test_2d.json", {"--out"});
+  if (!w) return usage();
+  const std::string& spec_file = w->positional[0];
+  const std::string prefix = w->value("--out", "supervisor");
   const hfc::FormationSpec spec = hfc::load_formation_spec(spec_file);
   const hfc::des::CellGraph cg =
       spec.spherical ? hfc::des::cell_graph(hfc::formation::SphericalPartition(spec.R_m, spec.n_r, spec.n_theta, spec.n_phi, spec.convention))
@@ -257,10 +262,10 @@ int supervisors(const std::vector<std::string>& args) {
 }
 
 int figures(const std::vector<std::string>& args) {
-  const auto w = parse_words(args, {"--out-dir"});
-  const auto given = w ? w->one_positional(std::string(HFC_DATA_DIR) + "/helion/design_spec.json") : std::nullopt;
-  if (!given) return usage();
-  const std::string spec_file = *given, dir = w->value("--out-dir", ".");
+  const auto w = parse_one_file(args, std::string(HFC_DATA_DIR) + "/helion/design_spec.json", {"--out-dir"});
+  if (!w) return usage();
+  const std::string& spec_file = w->positional[0];
+  const std::string dir = w->value("--out-dir", ".");
   const hfc::DesignSpec spec = hfc::load_design_spec(spec_file);
   const hfc::PlantModel model = hfc::load_plant_model(spec.model_file);
   for (const auto& f : hfc::design_figure_files(hfc::run_design(spec, model), model, dir)) std::cout << "wrote " << f << "\n";
@@ -268,10 +273,10 @@ int figures(const std::vector<std::string>& args) {
 }
 
 int report(const std::vector<std::string>& args) {
-  const auto w = parse_words(args, {"--out-dir"});
-  const auto given = w ? w->one_positional(std::string(HFC_DATA_DIR) + "/gainsets/flight_test_2d.json") : std::nullopt;
-  if (!given) return usage();
-  const std::string file = *given, dir = w->value("--out-dir", ".");
+  const auto w = parse_one_file(args, std::string(HFC_DATA_DIR) + "/gainsets/flight_test_2d.json", {"--out-dir"});
+  if (!w) return usage();
+  const std::string& file = w->positional[0];
+  const std::string dir = w->value("--out-dir", ".");
   const hfc::io::json j = hfc::io::read_json_file(file);
   const std::string schema = j.value("schema", std::string());
   hfc::GainSetSpec spec;
@@ -354,10 +359,10 @@ int gains(const std::vector<std::string>& args) {
   if (args.empty()) return usage();
   const std::string& what = args[0];
   if (what == "export") {
-    const auto w = parse_words({args.begin() + 1, args.end()}, {"--out"}, {"--override-kp-box"});
-    const auto given = w ? w->one_positional(std::string(HFC_DATA_DIR) + "/gainsets/flight_test_2d.json") : std::nullopt;
-    if (!given || !w->values.count("--out")) return usage();
-    const std::string spec_file = *given, out = w->value("--out", "");
+    const auto w = parse_one_file({args.begin() + 1, args.end()}, std::string(HFC_DATA_DIR) + "/gainsets/flight_test_2d.json", {"--out"}, {"--override-kp-box"});
+    if (!w || !w->values.count("--out")) return usage();
+    const std::string& spec_file = w->positional[0];
+    const std::string out = w->value("--out", "");
     hfc::ExportOptions options;
     options.kp_override = w->switches.count("--override-kp-box") > 0;
     const hfc::GainSetSpec spec = hfc::load_gain_set_spec(spec_file);
