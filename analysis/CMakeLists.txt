@@ -5,6 +5,7 @@ add_library(hfc_analysis
   hinf_norm.cpp
   loops.cpp
   characteristic_loci.cpp
+  gain_certificate.cpp
   tuning_margin.cpp
   time_response.cpp
   formation_validator.cpp

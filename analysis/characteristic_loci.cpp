@@ -21,6 +21,13 @@ struct Piece {
   int initial_samples;
 };
 
+// The loop closed with u = -k y: A - k B (I + k D)^-1 C.
+Eigen::MatrixXd closed_loop_matrix(const StateSpace& G, double k) {
+  const Eigen::Index p = G.outputs();
+  const Eigen::MatrixXd L = (Eigen::MatrixXd::Identity(p, p) + k * G.D).inverse();
+  return G.A - k * G.B * L * G.C;
+}
+
 Eigen::VectorXcd locus_values(const FrequencyEvaluator& G, cd s) {
   const Eigen::MatrixXcd g = G(s);
   if (g.rows() == 1) return g.col(0);
@@ -74,9 +81,18 @@ struct Sample {
   ContourPiece kind;
 };
 
+// A locus of a rank-deficient G is zero to rounding: its argument is noise,
+// so it neither steers the sampling nor crosses the axis. 1e-11 of the largest
+// locus at that point is ~1e5 times the rounding of a dense eigenvalue.
+constexpr double kZeroLocus = 1e-11;
+bool numerically_zero(cd value, const Eigen::VectorXcd& at) {
+  return std::abs(value) <= kZeroLocus * at.cwiseAbs().maxCoeff();
+}
+
 bool needs_refinement(const Eigen::VectorXcd& a, const Eigen::VectorXcd& b_matched, const ContourOptions& o) {
   const double gap = std::min(min_gap(a), min_gap(b_matched));
   for (Eigen::Index i = 0; i < a.size(); ++i) {
+    if (numerically_zero(a[i], a) && numerically_zero(b_matched[i], b_matched)) continue;
     const double d = std::abs(b_matched[i] - a[i]);
     const double scale = std::max(std::abs(a[i]), std::abs(b_matched[i]));
     if (d > o.max_relative_step * scale + 1e-300) return true;
@@ -209,13 +225,13 @@ Contour build_contour(const StateSpace& G, const ContourOptions& o) {
   return c;
 }
 
-cd det_return_difference(const FrequencyEvaluator& G, cd s, double k) {
+cd det_return_difference(const FrequencyEvaluator& G, cd s, const Eigen::MatrixXd& K) {
   const Eigen::MatrixXcd g = G(s);
-  return (Eigen::MatrixXcd::Identity(g.rows(), g.cols()) + k * g).determinant();
+  return (Eigen::MatrixXcd::Identity(g.rows(), K.cols()) + g * K).determinant();
 }
 
-// Argument increment of det(I + kG) along the upper half contour, adaptively sampled.
-double upper_half_phase(const FrequencyEvaluator& G, const Contour& c, double k) {
+// Argument increment of det(I + G K) along the upper half contour, adaptively sampled.
+double upper_half_phase(const FrequencyEvaluator& G, const Contour& c, const Eigen::MatrixXd& k) {
   double total = 0;
   for (const Piece& p : c.upper) {
     const int n = std::max(p.initial_samples, 8);
@@ -298,43 +314,62 @@ int loci_winding(const CharacteristicLoci& loci, std::complex<double> point) {
 }
 
 double closed_loop_abscissa(const StateSpace& G, double k) {
-  const Eigen::Index p = G.outputs();
-  const Eigen::MatrixXd L = (Eigen::MatrixXd::Identity(p, p) + k * G.D).inverse();
-  const Eigen::MatrixXd Acl = G.A - k * G.B * L * G.C;
+  const Eigen::MatrixXd Acl = closed_loop_matrix(G, k);
   return Acl.rows() ? eigenvalues(Acl).real().maxCoeff() : -std::numeric_limits<double>::infinity();
 }
 
 bool NyquistGainRange::consistent() const {
-  return std::all_of(intervals.begin(), intervals.end(), [](const GainInterval& g) { return g.consistent; });
+  return std::all_of(intervals.begin(), intervals.end(), [](const GainInterval& g) { return g.consistent; }) &&
+         std::all_of(crossings.begin(), crossings.end(), [](const LociCrossing& c) { return c.confirmed; });
 }
+
+bool NyquistGainRange::verified() const { return consistent() && certificate.valid && certificate_agrees; }
 
 bool NyquistGainRange::all_stable() const {
   return !intervals.empty() &&
          std::all_of(intervals.begin(), intervals.end(), [](const GainInterval& g) { return g.stable; });
 }
 
-std::string NyquistGainRange::stabilising_set() const {
-  std::ostringstream o;
-  bool any = false;
-  for (std::size_t i = 0; i < intervals.size(); ++i) {
-    if (!intervals[i].stable) continue;
-    std::size_t j = i;
-    while (j + 1 < intervals.size() && intervals[j + 1].stable) ++j;
-    if (any) o << " U ";
-    o << "(" << intervals[i].low << ", " << intervals[j].high << (j + 1 == intervals.size() ? "]" : ")");
-    any = true;
-    i = j;
+std::vector<std::pair<double, double>> NyquistGainRange::stable_intervals() const {
+  std::vector<std::pair<double, double>> out;
+  for (const GainInterval& g : intervals) {
+    if (!g.stable) continue;
+    if (!out.empty() && out.back().second == g.low)
+      out.back().second = g.high;
+    else
+      out.emplace_back(g.low, g.high);
   }
-  return any ? o.str() : std::string("empty");
+  return out;
+}
+
+std::string NyquistGainRange::stabilising_set() const { return interval_set_text(stable_intervals(), k_max); }
+
+void require_verified(const NyquistGainRange& r, const std::string& what) {
+  if (r.verified()) return;
+  throw DesignError(what + ": the stabilising k set is not certified, refusing to report it: generalised Nyquist gives " +
+                    r.stabilising_set() + ", the closed-loop eigenvalue certificate gives " +
+                    (r.certificate.valid ? r.certificate.stabilising_set() : std::string("no answer")) + " (" +
+                    r.disagreement + ")");
+}
+
+int nyquist_closed_loop_rhp(const StateSpace& G, const Eigen::MatrixXd& K, const ContourOptions& o) {
+  G.check_dimensions("generalised Nyquist");
+  if (K.rows() != G.outputs() || K.cols() != G.inputs() || G.inputs() != G.outputs())
+    throw DesignError("generalised Nyquist: G must be square and K of its size");
+  const Contour c = build_contour(G, o);
+  const double wind = 2 * upper_half_phase(FrequencyEvaluator(G), c, K) / (2 * kPi);
+  return c.rhp - static_cast<int>(std::lround(wind));
 }
 
 NyquistGainRange stabilising_gain_range(const StateSpace& G, double k_max, const ContourOptions& o) {
-  if (!(k_max > 0)) throw DesignError("stabilising_gain_range: k_max must be > 0");
+  if (!(k_max > 0) || !std::isfinite(k_max)) throw DesignError("stabilising_gain_range: k_max must be finite and > 0");
   G.check_dimensions("generalised Nyquist");
   if (G.inputs() != G.outputs()) throw DesignError("generalised Nyquist: G must be square");
   const Contour c = build_contour(G, o);
   const FrequencyEvaluator eval(G);
   const CharacteristicLoci loci = loci_on(G, c, eval, o);
+  const Eigen::Index m = G.outputs();
+  const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(m, m);
   NyquistGainRange r;
   r.k_max = k_max;
   r.open_loop_rhp_poles = loci.rhp_poles;
@@ -342,17 +377,17 @@ NyquistGainRange stabilising_gain_range(const StateSpace& G, double k_max, const
 
   // Crossings of the negative real axis: where Im(lambda) changes sign along a
   // locus. A sample exactly on the axis gives the crossing directly; otherwise
-  // the crossing is refined by bisection along the contour chord.
-  auto add_crossing = [&](double x, bool on_indentation) {
+  // the crossing is refined by bisection along the contour chord (on the
+  // imaginary axis the chord is the contour, so the bisection ends at rounding).
+  auto add_crossing = [&](double x, cd s, bool on_indentation) {
     if (!(x < 0)) return;
     const double kc = -1.0 / x;
     if (on_indentation) {
       // A closed-loop pole within the indentation radius of an open-loop axis
       // pole: gains this small are below the resolution of the contour.
       r.k_resolution = std::max(r.k_resolution, kc);
-    } else if (kc <= k_max && std::none_of(r.critical_gains.begin(), r.critical_gains.end(),
-                                           [&](double g) { return std::abs(g - kc) <= 1e-7 * kc; })) {
-      r.critical_gains.push_back(kc);
+    } else if (kc <= k_max) {
+      r.crossings.push_back({kc, std::abs(s.imag()), false});
     }
   };
   const Eigen::Index np = loci.lambda.cols();
@@ -360,11 +395,11 @@ NyquistGainRange stabilising_gain_range(const StateSpace& G, double k_max, const
     Eigen::Index last = -1;  // last sample with nonzero imaginary part
     for (Eigen::Index j = 0; j < np; ++j) {
       const double im = loci.lambda(i, j).imag();
-      if (im == 0) continue;
+      if (im == 0 || numerically_zero(loci.lambda(i, j), loci.lambda.col(j))) continue;
       if (last >= 0 && (loci.lambda(i, last).imag() > 0) != (im > 0)) {
         const bool indent = loci.piece[last] == ContourPiece::Indentation || loci.piece[j] == ContourPiece::Indentation;
         if (j - last > 1) {
-          for (Eigen::Index q = last + 1; q < j; ++q) add_crossing(loci.lambda(i, q).real(), indent);
+          for (Eigen::Index q = last + 1; q < j; ++q) add_crossing(loci.lambda(i, q).real(), loci.s[q], indent);
         } else {
           cd a = loci.lambda(i, last), b = loci.lambda(i, j);
           cd sa = loci.s[last], sb = loci.s[j];
@@ -378,6 +413,7 @@ NyquistGainRange stabilising_gain_range(const StateSpace& G, double k_max, const
             const cd mval = v[best];
             if (mval.imag() == 0) {
               a = b = mval;
+              sa = sb = sm;
               break;
             }
             if ((a.imag() > 0) == (mval.imag() > 0)) {
@@ -388,43 +424,95 @@ NyquistGainRange stabilising_gain_range(const StateSpace& G, double k_max, const
               sb = sm;
             }
           }
-          add_crossing(0.5 * (a.real() + b.real()), indent);
+          add_crossing(0.5 * (a.real() + b.real()), 0.5 * (sa + sb), indent);
         }
       }
       last = j;
     }
   }
-  std::erase_if(r.critical_gains, [&](double g) { return g <= r.k_resolution; });
+  // Ascending in k (the loci meet the axis in contour order, not gain order),
+  // duplicates (the mirror half, several loci at one point) merged.
+  std::sort(r.crossings.begin(), r.crossings.end(), [](const LociCrossing& a, const LociCrossing& b) { return a.k < b.k; });
+  std::erase_if(r.crossings, [&](const LociCrossing& x) { return x.k <= r.k_resolution; });
+  std::vector<LociCrossing> unique;
+  for (const LociCrossing& x : r.crossings)
+    if (unique.empty() || x.k - unique.back().k > 1e-7 * x.k) unique.push_back(x);
+  r.crossings = std::move(unique);
+  // The end check: at a crossing the closed loop has an eigenvalue at j w.
+  for (LociCrossing& x : r.crossings) {
+    const Eigen::VectorXcd ev = eigenvalues(closed_loop_matrix(G, x.k));
+    for (Eigen::Index q = 0; q < ev.size(); ++q)
+      if (std::abs(ev[q] - cd(0, x.w)) <= 1e-6 * std::max(1.0, x.w) ||
+          std::abs(ev[q] - cd(0, -x.w)) <= 1e-6 * std::max(1.0, x.w))
+        x.confirmed = true;
+    r.critical_gains.push_back(x.k);
+  }
+
   std::vector<double> edges{r.k_resolution};
   edges.insert(edges.end(), r.critical_gains.begin(), r.critical_gains.end());
-  edges.push_back(k_max);
+  if (edges.back() < k_max) edges.push_back(k_max);
   for (std::size_t e = 0; e + 1 < edges.size(); ++e) {
     GainInterval g;
     g.low = edges[e];
     g.high = edges[e + 1];
-    if (g.high <= g.low) continue;
     const double lo = g.low > 0 ? g.low : g.high * 1e-3;
     g.representative = std::sqrt(lo * g.high);
     const double k = g.representative;
-    const double wind = 2 * upper_half_phase(eval, c, k) / (2 * kPi);
+    const double wind = 2 * upper_half_phase(eval, c, k * I) / (2 * kPi);
     g.nyquist_closed_loop_rhp = loci.rhp_poles - static_cast<int>(std::lround(wind));
     g.loci_closed_loop_rhp = loci.rhp_poles - loci_winding(loci, cd(-1.0 / k, 0.0));
     g.stable = g.nyquist_closed_loop_rhp == 0;
-    // Eigenvalue confirmation at the representative and across the interval
-    // (including k_max itself for the last, closed, interval).
+    // Eigenvalues at the representative and across the whole interval, from
+    // just above its low end to just below its high end (and k_max itself
+    // for the last, closed, interval).
     g.closed_loop_abscissa = -std::numeric_limits<double>::infinity();
     bool eig_agree = true;
     std::vector<double> ks{k};
-    for (int q = 1; q <= 5; ++q) ks.push_back(lo * std::pow(g.high / lo, q / 6.0));
+    const double a = g.low > 0 ? g.low * (1 + 1e-4) : lo, b = g.high * (1 - 1e-4);
+    for (int q = 0; q <= 8; ++q) ks.push_back(a * std::pow(b / a, q / 8.0));
     if (e + 2 == edges.size()) ks.push_back(g.high);
     for (double kk : ks) {
-      const double a = closed_loop_abscissa(G, kk);
-      g.closed_loop_abscissa = std::max(g.closed_loop_abscissa, a);
-      if ((a < 0) != g.stable) eig_agree = false;
+      const Eigen::MatrixXd Acl = closed_loop_matrix(G, kk);
+      g.closed_loop_abscissa = std::max(g.closed_loop_abscissa, Acl.rows() ? eigenvalues(Acl).real().maxCoeff() : -1.0);
+      if (certifiably_hurwitz(Acl) != g.stable) eig_agree = false;
     }
     g.consistent = eig_agree && g.loci_closed_loop_rhp == g.nyquist_closed_loop_rhp;
     r.intervals.push_back(g);
   }
+
+  // The independent certificate, and the comparison on (k_resolution, k_max].
+  std::ostringstream why;
+  if (G.D.size() && G.D.cwiseAbs().maxCoeff() != 0) {
+    r.certificate.failure = "the eigenvalue certificate needs a strictly proper loop (D = 0)";
+  } else {
+    r.certificate = eigenvalue_gain_certificate(G, k_max);
+  }
+  if (!r.certificate.valid) {
+    why << "certificate: " << r.certificate.failure;
+  } else {
+    std::vector<std::pair<double, double>> cert;
+    for (auto [lo, hi] : r.certificate.stable_intervals())
+      if (hi > r.k_resolution) cert.emplace_back(std::max(lo, r.k_resolution), hi);
+    const auto loci_set = r.stable_intervals();
+    auto near = [](double x, double y) { return std::abs(x - y) <= 1e-6 * std::max(std::abs(x), std::abs(y)); };
+    r.certificate_agrees = cert.size() == loci_set.size();
+    for (std::size_t q = 0; r.certificate_agrees && q < cert.size(); ++q)
+      r.certificate_agrees = near(cert[q].first, loci_set[q].first) && near(cert[q].second, loci_set[q].second);
+    if (!r.certificate_agrees)
+      why << "the loci give " << r.stabilising_set() << ", the closed-loop eigenvalue certificate gives "
+          << interval_set_text(cert, k_max);
+  }
+  if (!r.consistent()) {
+    for (const GainInterval& g : r.intervals)
+      if (!g.consistent)
+        why << (why.tellp() ? "; " : "") << "interval (" << g.low << ", " << g.high << "): Nyquist " << g.nyquist_closed_loop_rhp
+            << " RHP poles, loci " << g.loci_closed_loop_rhp << ", eigenvalues disagree or max Re = " << g.closed_loop_abscissa;
+    for (const LociCrossing& x : r.crossings)
+      if (!x.confirmed)
+        why << (why.tellp() ? "; " : "") << "crossing k = " << x.k << " at w = " << x.w
+            << " rad/s has no closed-loop eigenvalue at j w";
+  }
+  r.disagreement = why.str();
   return r;
 }
 

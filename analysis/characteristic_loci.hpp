@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "analysis/gain_certificate.hpp"
 #include "synthesis/state_space.hpp"
 
 namespace hfc {
@@ -57,6 +58,13 @@ struct GainInterval {
   bool consistent = false;          ///< Nyquist, loci and eigenvalue verdicts all agree
 };
 
+/// A crossing of the negative real axis by a locus on the imaginary axis:
+/// det(I + k G(j w)) = 0, so the loop closed with k has an eigenvalue at j w.
+struct LociCrossing {
+  double k = 0, w = 0;
+  bool confirmed = false;  ///< A(k) has an eigenvalue at j w (relative 1e-6)
+};
+
 struct NyquistGainRange {
   double k_max = 0;
   int open_loop_rhp_poles = 0;
@@ -65,9 +73,25 @@ struct NyquistGainRange {
   /// open-loop axis pole, where the contour cannot see it; 0 when no locus
   /// crosses the negative real axis on an indentation. Verdicts hold above it.
   double k_resolution = 0;
-  std::vector<double> critical_gains;  ///< k = -1/x where a locus crosses the real axis at x < 0
-  std::vector<GainInterval> intervals; ///< a partition of (k_resolution, k_max]
+  /// k = -1/x where a locus crosses the real axis at x < 0, ascending
+  std::vector<double> critical_gains;
+  std::vector<LociCrossing> crossings;  ///< the same with their frequencies, ascending in k
+  std::vector<GainInterval> intervals;  ///< a partition of (k_resolution, k_max]
+  /// The independent certificate from the closed-loop matrix alone.
+  GainCertificate certificate;
+  /// The loci's stable set equals the certificate's on (k_resolution, k_max],
+  /// every end to 1e-6 relative (crossings are bisected to rounding along the
+  /// axis, the certificate's gains are QZ eigenvalues: both ~1e-12 here).
+  bool certificate_agrees = false;
+  std::string disagreement;  ///< why not verified, for the refusal
+  /// Nyquist, loci and eigenvalue verdicts agree in every interval, every
+  /// crossing is confirmed by an eigenvalue at j w.
   bool consistent() const;
+  /// consistent() and the certificate is valid and agrees: the only state in
+  /// which a k set may be printed as a result.
+  bool verified() const;
+  /// The stable intervals merged, as (low, high) pairs.
+  std::vector<std::pair<double, double>> stable_intervals() const;
   /// The stabilising set as text, e.g. "(0, 10000]" or "(0, 2.5) U (4, 10000]".
   std::string stabilising_set() const;
   /// True if every k in (0, k_max] stabilises.
@@ -75,9 +99,22 @@ struct NyquistGainRange {
 };
 
 /// The set of k in (0, k_max] for which u = -k y stabilises G, by the
-/// generalised Nyquist theorem, confirmed by closed-loop eigenvalues.
+/// generalised Nyquist theorem, confirmed by closed-loop eigenvalues and by
+/// the independent certificate (gain_certificate.hpp). Check verified()
+/// before using the set: callers that print it must refuse otherwise.
 NyquistGainRange stabilising_gain_range(const StateSpace& G, double k_max,
                                         const ContourOptions& options = {});
+
+/// Throws DesignError naming `what`, with the loci's set, the certificate's
+/// set and every disagreement, unless r.verified(): the refusal behind every
+/// printed k set.
+void require_verified(const NyquistGainRange& r, const std::string& what);
+
+/// Closed-loop RHP poles of u = -K y around G by the generalised Nyquist
+/// theorem: Z = P - (ccw winding of det(I + G K) about 0) on the D-contour.
+/// Independent of the closed-loop eigenvalues; holds when no closed-loop pole
+/// lies inside an indentation (radius in ContourOptions).
+int nyquist_closed_loop_rhp(const StateSpace& G, const Eigen::MatrixXd& K, const ContourOptions& options = {});
 
 /// Max real part of the eigenvalues of the loop closed with u = -k y.
 double closed_loop_abscissa(const StateSpace& G, double k);

@@ -2,6 +2,8 @@
 
 #include <sstream>
 
+#include "analysis/characteristic_loci.hpp"
+#include "analysis/gain_certificate.hpp"
 #include "analysis/loops.hpp"
 #include "synthesis/lapack.hpp"
 
@@ -11,7 +13,7 @@ TuningMargin tuning_margin(const StateSpace& G_in, double k_p) {
   if (G_in.inputs() != G_in.outputs()) throw DesignError("tuning margin: G_in must be square");
   const Eigen::Index m = G_in.outputs();
   const StateSpace g22 = deviation_loop_g22(G_in, k_p * Eigen::MatrixXd::Identity(m, m));
-  if (g22.states() && spectral_abscissa(g22.A) >= 0) {
+  if (g22.states() && !certifiably_hurwitz(g22.A)) {
     std::ostringstream o;
     o << "tuning margin: the nominal outer loop with k_p = " << k_p
       << " is not stable, so G22 is unstable and the small-gain margin (2.23) does not apply";
@@ -31,19 +33,33 @@ KpVerdict assess_kp(const StateSpace& G_in, const TuningMargin& margin, const Ei
   v.diagonal = diagonal;
   v.max_deviation = (diagonal.array() - margin.k_p).abs().maxCoeff();
   v.inside_guaranteed_box = v.max_deviation < margin.admissible_delta;
-  const StateSpace loop = unity_feedback(G_in, diagonal.asDiagonal().toDenseMatrix());
+  const Eigen::MatrixXd K = diagonal.asDiagonal().toDenseMatrix();
+  const StateSpace loop = unity_feedback(G_in, K);
   v.closed_loop_abscissa = loop.states() ? spectral_abscissa(loop.A) : -1.0;
-  v.stable = v.closed_loop_abscissa < 0;
+  const bool by_eigenvalues = certifiably_hurwitz(loop.A);
+  v.nyquist_closed_loop_rhp = nyquist_closed_loop_rhp(G_in, K);
+  const bool by_nyquist = v.nyquist_closed_loop_rhp == 0;
   std::ostringstream o;
   o << "K_p = diag(";
   for (Eigen::Index i = 0; i < diagonal.size(); ++i) o << (i ? ", " : "") << diagonal[i];
-  o << "): ||Delta||_inf = " << v.max_deviation << (v.inside_guaranteed_box ? " < " : " >= ")
+  o << ")";
+  if (by_eigenvalues != by_nyquist || (v.inside_guaranteed_box && !by_eigenvalues)) {
+    std::ostringstream e;
+    e << "K_p verdicts disagree for " << o.str() << ": closed-loop eigenvalues say "
+      << (by_eigenvalues ? "stable" : "not stable") << " (max Re = " << v.closed_loop_abscissa
+      << "), the generalised Nyquist count says " << v.nyquist_closed_loop_rhp << " RHP poles"
+      << (v.inside_guaranteed_box ? ", and ||Delta|| is inside the (2.23) box, which guarantees stability" : "")
+      << "; refusing to report a verdict";
+    throw DesignError(e.str());
+  }
+  v.stable = by_eigenvalues;
+  o << ": ||Delta||_inf = " << v.max_deviation << (v.inside_guaranteed_box ? " < " : " >= ")
     << margin.admissible_delta << " -> ";
   if (v.inside_guaranteed_box)
-    o << "inside the guaranteed box (stable by (2.23))";
+    o << "inside the guaranteed box (stable by (2.23), by its eigenvalues and by the Nyquist count)";
   else
-    o << "NOT guaranteed by (2.23); closed-loop eigenvalues say " << (v.stable ? "stable" : "UNSTABLE")
-      << " (max Re = " << v.closed_loop_abscissa << ")";
+    o << "NOT guaranteed by (2.23); closed-loop eigenvalues and the Nyquist count say "
+      << (v.stable ? "stable" : "UNSTABLE") << " (max Re = " << v.closed_loop_abscissa << ")";
   v.verdict = o.str();
   return v;
 }

@@ -26,10 +26,15 @@ struct KpVerdict {
   double max_deviation = 0;     ///< max_i |K_ii - k_p| = ||Delta||_inf
   bool inside_guaranteed_box = false;
   double closed_loop_abscissa = 0;  ///< max Re eig of the loop closed with K_p
-  bool stable = false;
+  int nyquist_closed_loop_rhp = 0;  ///< the independent count: Z = P - winding of det(I + G K_p)
+  bool stable = false;          ///< certified: eigenvalues, Nyquist and (inside the box) (2.23) agree
   std::string verdict;          ///< one line for the report
 };
 
+/// Judges K_p by its closed-loop eigenvalues (certifiably_hurwitz) and by the
+/// generalised Nyquist count of det(I + G_in K_p); inside the guaranteed box
+/// (2.23) claims stability too. Throws DesignError, naming K_p and every
+/// verdict, when they disagree: a verdict that is not certified is never returned.
 KpVerdict assess_kp(const StateSpace& G_in, const TuningMargin& margin, const Eigen::VectorXd& diagonal);
 
 }  // namespace hfc

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "analysis/des_verification.hpp"
+#include "analysis/gain_certificate.hpp"
 #include "analysis/loops.hpp"
 #include "analysis/tuning_margin.hpp"
 #include "design/json_io.hpp"
@@ -241,9 +242,9 @@ std::vector<flight::ValidationItem> check_gain_set_candidate(const GainSetCandid
   const double limit = c.model.servo_limit_rad;
   for (std::size_t k = 0; k < c.subsystems.size(); ++k) {
     const flight::SubsystemGains& g = c.subsystems[k];
-    const double abscissa = spectral_abscissa(g.A + g.B * g.F);
-    const bool hurwitz = abscissa < 0;
-    add(g.key + ": inner loop A + B F Hurwitz", "largest real part of its eigenvalues " + figure(abscissa) + " 1/s", hurwitz);
+    const HurwitzCertificate h = certify_hurwitz(g.A + g.B * g.F);
+    const bool hurwitz = h.hurwitz();
+    add(g.key + ": inner loop A + B F Hurwitz (eigenvalues and Lyapunov agree)", h.text(), hurwitz);
     if (!hurwitz) {
       add(g.key + ": outer-loop K_p", "not judged: the inner loop is unstable", false);
       continue;

@@ -380,6 +380,7 @@ std::string file_subsystem_section(const flight::SubsystemGains& g, double servo
   const StateSpace g_in = append_integrator(velocity);
   constexpr double kMax = 1000;
   const NyquistGainRange range = stabilising_gain_range(g_in, kMax);
+  require_verified(range, id + ": " + g.key);
   // The box is centred where it needs the smallest radius to hold K_p.
   const double k_c = 0.5 * (g.K_p.maxCoeff() + g.K_p.minCoeff());
   const TuningMargin tm = tuning_margin(g_in, k_c);

@@ -70,11 +70,26 @@ OuterLoopResponse outer_response(const PlantSubsystem& p, const SubsystemSpec& s
   return r;
 }
 
+io::json certificate_json(const GainCertificate& c) {
+  io::json pieces = io::json::array();
+  for (const CertifiedPiece& p : c.pieces)
+    pieces.push_back({{"low", p.low}, {"high", p.high}, {"sample_k", p.sample_k}, {"closed_loop_max_real_part", p.closed_loop_abscissa},
+                      {"closed_loop_rhp_poles", p.closed_loop_rhp}, {"stable", p.stable}});
+  return {{"method", "axis-crossing gains of det(A - k B C) and the bialternate product 2 A(k) (.) I, pieces judged by eigenvalues"},
+          {"valid", c.valid},
+          {"stabilising_set", c.stabilising_set()},
+          {"candidate_gains", c.candidate_gains},
+          {"boundaries", c.boundaries},
+          {"singular_pencil", c.singular_pencil},
+          {"pieces", pieces}};
+}
+
 io::json verdict_json(const KpVerdict& v) {
   return {{"diagonal", io::to_json(v.diagonal)},
           {"max_deviation", v.max_deviation},
           {"inside_guaranteed_box", v.inside_guaranteed_box},
           {"closed_loop_max_real_part", v.closed_loop_abscissa},
+          {"nyquist_closed_loop_rhp_poles", v.nyquist_closed_loop_rhp},
           {"stable", v.stable},
           {"verdict", v.verdict}};
 }
@@ -156,12 +171,17 @@ MarginReport run_design(const DesignSpec& spec, const PlantModel& model,
     }
     const StateSpace tzw{p.A + p.B * r.hinf.F, p.E, s.C12 + s.D12 * r.hinf.F,
                          Eigen::MatrixXd::Zero(s.C12.rows(), p.E.cols())};
+    r.inner_hurwitz = certify_hurwitz(tzw.A);
+    if (!r.inner_hurwitz.agree())
+      throw DesignError(spec.file + ": /subsystems/" + s.key + ": the inner loop A + B F is judged twice and the verdicts disagree, " +
+                        r.inner_hurwitz.text());
     r.closed_loop_tzw = hinf_norm(tzw);
     r.G = feedforward_gain(p.A, p.B, p.C, r.hinf.F);
 
     say(s.key + ": characteristic loci and generalised Nyquist test");
     const StateSpace g_in = append_integrator(closed_inner_loop(p.A, p.B, p.C, r.hinf.F, r.G));
     r.k_range = stabilising_gain_range(g_in, s.k_max);
+    require_verified(r.k_range, spec.file + ": /subsystems/" + s.key);
     say(s.key + ": ||G22|| tuning margin");
     r.margin = tuning_margin(g_in, s.k_p_nominal);
     r.proposed = assess_kp(g_in, r.margin, s.K_p);
@@ -200,6 +220,9 @@ nlohmann::json to_json(const MarginReport& rep) {
                  {"P_min_eigenvalue", s.hinf.min_eigenvalue_P},
                  {"closed_loop_poles", io::to_json(s.hinf.closed_loop_poles)},
                  {"closed_loop_max_real_part", s.hinf.spectral_abscissa},
+                 {"closed_loop_hurwitz", {{"by_eigenvalues", s.inner_hurwitz.by_eigenvalues},
+                                          {"by_lyapunov", s.inner_hurwitz.by_lyapunov},
+                                          {"lyapunov_min_eigenvalue", s.inner_hurwitz.lyapunov_min_eigenvalue}}},
                  {"closed_loop_hinf_norm", s.closed_loop_tzw.value()},
                  {"closed_loop_hinf_norm_upper", s.closed_loop_tzw.upper},
                  {"closed_loop_hinf_peak_frequency_rad_s", s.closed_loop_tzw.peak_frequency},
@@ -215,6 +238,9 @@ nlohmann::json to_json(const MarginReport& rep) {
                            {"closed_loop_max_real_part", g.closed_loop_abscissa},
                            {"stable", g.stable},
                            {"consistent", g.consistent}});
+    io::json crossings = io::json::array();
+    for (const LociCrossing& x : s.k_range.crossings)
+      crossings.push_back({{"k", x.k}, {"frequency_rad_s", x.w}, {"closed_loop_eigenvalue_at_jw", x.confirmed}});
     k["k_range"] = {{"k_max", s.k_range.k_max},
                     {"open_loop_rhp_poles", s.k_range.open_loop_rhp_poles},
                     {"open_loop_imaginary_axis_poles", s.k_range.open_loop_axis_poles},
@@ -222,6 +248,9 @@ nlohmann::json to_json(const MarginReport& rep) {
                     {"stabilising_set", s.k_range.stabilising_set()},
                     {"all_stable", s.k_range.all_stable()},
                     {"verified_by_eigenvalues", s.k_range.consistent()},
+                    {"certified", s.k_range.verified()},
+                    {"certificate", certificate_json(s.k_range.certificate)},
+                    {"crossings", crossings},
                     {"intervals", intervals}};
     io::json probes = io::json::array();
     for (const auto& v : s.probes) probes.push_back(verdict_json(v));
@@ -263,13 +292,14 @@ std::string to_text(const MarginReport& rep) {
       << s.hinf.gamma_high << "], " << s.hinf.iterations << " bisections), gamma = " << s.hinf.gamma << "\n";
     o << "    Riccati relative residual " << s.hinf.relative_residual << ", lambda_min(P) = "
       << s.hinf.min_eigenvalue_P << "\n";
-    o << "    closed loop max Re(pole) = " << s.hinf.spectral_abscissa << " [" << yes(s.hinf.spectral_abscissa < 0)
+    o << "    closed loop max Re(pole) = " << s.hinf.spectral_abscissa << " [" << yes(s.inner_hurwitz.hurwitz())
       << "], ||T_hw||_inf = " << s.closed_loop_tzw.value() << " <= gamma [" << yes(s.closed_loop_tzw.upper <= s.hinf.gamma)
       << "]\n";
     o << "    F =\n" << s.hinf.F << "\n    G =\n" << s.G << "\n";
     o << "  K = k I on G_in: stabilising for k in " << s.k_range.stabilising_set() << " (checked to k = "
       << s.k_range.k_max << "; " << s.k_range.open_loop_axis_poles << " open-loop poles on the axis, "
-      << s.k_range.open_loop_rhp_poles << " in the RHP; eigenvalues agree: " << yes(s.k_range.consistent()) << ")\n";
+      << s.k_range.open_loop_rhp_poles << " in the RHP; certified by the closed-loop eigenvalue certificate "
+      << s.k_range.certificate.stabilising_set() << ": " << yes(s.k_range.verified()) << ")\n";
     o << "  tuning margin at k_p = " << s.margin.k_p << ": ||G22||_inf = " << s.margin.g22.value() << " at "
       << s.margin.g22.peak_frequency << " rad/s, admissible ||Delta||_inf < " << s.margin.admissible_delta << "\n";
     o << "    proposed " << s.proposed.verdict << "\n";

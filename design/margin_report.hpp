@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "analysis/characteristic_loci.hpp"
+#include "analysis/gain_certificate.hpp"
 #include "analysis/hinf_norm.hpp"
 #include "analysis/time_response.hpp"
 #include "analysis/tuning_margin.hpp"
@@ -41,6 +42,7 @@ struct SubsystemReport {
   std::string key, title;
   RegularityCheck regularity;
   HinfDesign hinf;
+  HurwitzCertificate inner_hurwitz;  ///< A + B F judged by eigenvalues and by Lyapunov
   HinfNorm closed_loop_tzw;       ///< ||T_hw||_inf of the closed inner loop, must not exceed gamma
   Eigen::MatrixXd G;              ///< feedforward gain
   NyquistGainRange k_range;       ///< K = k I on G_in

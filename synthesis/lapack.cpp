@@ -13,6 +13,9 @@ void dgees_(const char* jobvs, const char* sort, lapack_select2 select, const in
 void dgeev_(const char* jobvl, const char* jobvr, const int* n, double* a, const int* lda, double* wr,
             double* wi, double* vl, const int* ldvl, double* vr, const int* ldvr, double* work,
             const int* lwork, int* info, std::size_t, std::size_t);
+void dggev_(const char* jobvl, const char* jobvr, const int* n, double* a, const int* lda, double* b,
+            const int* ldb, double* alphar, double* alphai, double* beta, double* vl, const int* ldvl,
+            double* vr, const int* ldvr, double* work, const int* lwork, int* info, std::size_t, std::size_t);
 }
 
 namespace hfc {
@@ -61,6 +64,30 @@ Eigen::VectorXcd eigenvalues(const Eigen::MatrixXd& M) {
   Eigen::VectorXcd ev(n);
   for (int i = 0; i < n; ++i) ev[i] = {wr[i], wi[i]};
   return ev;
+}
+
+GeneralisedEigenvalues generalised_eigenvalues(const Eigen::MatrixXd& P, const Eigen::MatrixXd& Q) {
+  if (P.rows() != P.cols() || Q.rows() != P.rows() || Q.cols() != P.cols())
+    throw std::invalid_argument("generalised_eigenvalues: P and Q must be square and of one size");
+  const int n = static_cast<int>(P.rows());
+  GeneralisedEigenvalues out;
+  out.alpha.resize(n);
+  out.beta.resize(n);
+  if (n == 0) return out;
+  Eigen::MatrixXd a = P, b = Q;
+  std::vector<double> ar(n), ai(n);
+  int info = 0, lwork = -1, one = 1;
+  double query = 0, dummy = 0;
+  dggev_("N", "N", &n, a.data(), &n, b.data(), &n, ar.data(), ai.data(), out.beta.data(), &dummy, &one, &dummy,
+         &one, &query, &lwork, &info, 1, 1);
+  lwork = std::max(static_cast<int>(query), 8 * n);
+  std::vector<double> work(lwork);
+  dggev_("N", "N", &n, a.data(), &n, b.data(), &n, ar.data(), ai.data(), out.beta.data(), &dummy, &one, &dummy,
+         &one, work.data(), &lwork, &info, 1, 1);
+  // info > 0 is a QZ failure (no convergence): reported, never a partial answer.
+  if (info != 0) throw std::runtime_error("dggev failed with info=" + std::to_string(info));
+  for (int i = 0; i < n; ++i) out.alpha[i] = {ar[i], ai[i]};
+  return out;
 }
 
 }  // namespace hfc

@@ -19,4 +19,14 @@ OrderedSchur ordered_real_schur(Eigen::MatrixXd M);  ///< M by value: pass an rv
 /// Eigenvalues only (LAPACK dgeev without eigenvectors).
 Eigen::VectorXcd eigenvalues(const Eigen::MatrixXd& M);
 
+/// Generalised eigenvalues of the pencil (P, Q): det(P - lambda Q) = 0, as the
+/// pairs lambda_i = alpha_i / beta_i (LAPACK dggev, QZ). beta_i = 0 is an
+/// infinite eigenvalue; alpha_i = beta_i = 0 (to rounding) marks a singular
+/// pencil, which the caller must test for. Preconditions: P, Q square, same size.
+struct GeneralisedEigenvalues {
+  Eigen::VectorXcd alpha;
+  Eigen::VectorXd beta;
+};
+GeneralisedEigenvalues generalised_eigenvalues(const Eigen::MatrixXd& P, const Eigen::MatrixXd& Q);
+
 }  // namespace hfc
