@@ -6,6 +6,7 @@ add_library(hfc_analysis
   loops.cpp
   characteristic_loci.cpp
   gain_certificate.cpp
+  stability_margins.cpp
   tuning_margin.cpp
   time_response.cpp
   formation_validator.cpp

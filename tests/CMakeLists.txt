@@ -31,6 +31,7 @@ hfc_test(test_analysis
   analysis/test_hinf_norm.cpp
   analysis/test_characteristic_loci.cpp
   analysis/test_gain_certificate.cpp
+  analysis/test_stability_margins.cpp
   analysis/test_tuning_margin.cpp
   analysis/test_time_response.cpp)
 set(HFC_TEST_PROPERTIES FIXTURES_REQUIRED gainsets)

@@ -1,0 +1,130 @@
+// Stability margins against closed forms of first-, second- and third-order
+// loops, the disk margin against a dense evaluation of |S - T| / 2, and the
+// multiloop disk margin against its bounds.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "analysis/frequency_response.hpp"
+#include "analysis/stability_margins.hpp"
+#include "random_systems.hpp"
+
+namespace hfc {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+StateSpace siso(const std::vector<double>& num_low_first, const std::vector<double>& den_low_first) {
+  const int n = static_cast<int>(den_low_first.size()) - 1;
+  StateSpace s{Eigen::MatrixXd::Zero(n, n), Eigen::MatrixXd::Zero(n, 1), Eigen::MatrixXd::Zero(1, n),
+               Eigen::MatrixXd::Zero(1, 1)};
+  for (int i = 0; i + 1 < n; ++i) s.A(i, i + 1) = 1;
+  for (int i = 0; i < n; ++i) s.A(n - 1, i) = -den_low_first[i];
+  s.B(n - 1, 0) = 1;
+  for (std::size_t i = 0; i < num_low_first.size(); ++i) s.C(0, i) = num_low_first[i];
+  return s;
+}
+
+// Tolerances: crossovers are bisected to 1e-14 in frequency, so the margins
+// are good to ~1e-10; 1e-7 leaves room for the dense eigenvalue routines.
+TEST(StabilityMargins, FirstOrderLoopHasInfiniteGainMarginAndPhaseMargin120) {
+  // l = 2 / (s + 1): |l| = 1 at w = sqrt(3), angle -60 deg.
+  const LoopMargins m = loop_margins(siso({2}, {1, 1}), {"u"}, "test").loops[0];
+  EXPECT_TRUE(std::isinf(m.gain_margin_up_db) && m.gain_margin_up_db > 0);
+  EXPECT_TRUE(std::isinf(m.gain_margin_down_db) && m.gain_margin_down_db < 0);
+  EXPECT_NEAR(m.phase_crossover_frequency, std::sqrt(3.0), 1e-7);
+  EXPECT_NEAR(m.phase_margin_deg, 120.0, 1e-7);
+  EXPECT_NEAR(m.delay_margin_s, (120.0 * kPi / 180) / std::sqrt(3.0), 1e-7);
+  // S - T = (1 - l) / (1 + l) peaks at w -> inf with 1: alpha = 2, the whole
+  // gain range (0, inf) and 90 degrees.
+  EXPECT_NEAR(m.disk_alpha, 2.0, 1e-6);
+  EXPECT_NEAR(m.disk_phase_margin_deg, 90.0, 1e-3);
+  EXPECT_TRUE(m.certified);
+}
+
+TEST(StabilityMargins, SecondOrderTypeOneLoopMatchesTheDampingFormula) {
+  // l = wn^2 / (s (s + 2 zeta wn)): PM = atan(2 zeta / sqrt(sqrt(1 + 4 zeta^4) - 2 zeta^2)).
+  const double wn = 3, zeta = 0.4;
+  const LoopMargins m = loop_margins(siso({wn * wn}, {0, 2 * zeta * wn, 1}), {"u"}, "test").loops[0];
+  const double root = std::sqrt(std::sqrt(1 + 4 * std::pow(zeta, 4)) - 2 * zeta * zeta);
+  EXPECT_NEAR(m.phase_margin_deg, std::atan(2 * zeta / root) * 180 / kPi, 1e-7);
+  EXPECT_NEAR(m.phase_crossover_frequency, wn * root, 1e-7);
+  EXPECT_TRUE(std::isinf(m.gain_margin_up_db));
+  EXPECT_TRUE(m.certified);
+}
+
+TEST(StabilityMargins, ThirdOrderTypeOneLoopHasGainMarginSixAtRootTwo) {
+  // l = 1 / (s (s+1) (s+2)): closed loop s^3 + 3 s^2 + 2 s + k, stable for k < 6,
+  // the pole pair at +-j sqrt(2); |l| = 1 where x = w^2 solves x^3 + 5x^2 + 4x - 1 = 0.
+  const LoopMargins m = loop_margins(siso({1}, {0, 2, 3, 1}), {"u"}, "test").loops[0];
+  EXPECT_NEAR(m.gain_margin_up_db, 20 * std::log10(6.0), 1e-7);
+  EXPECT_NEAR(m.gain_margin_up_frequency, std::sqrt(2.0), 1e-7);
+  EXPECT_TRUE(std::isinf(m.gain_margin_down_db));
+  Eigen::Matrix3d companion;
+  companion << -5, -4, 1, 1, 0, 0, 0, 1, 0;
+  double x = 0;
+  for (auto e : companion.eigenvalues())
+    if (std::abs(e.imag()) < 1e-12 && e.real() > 0) x = e.real();
+  const double wc = std::sqrt(x);
+  EXPECT_NEAR(m.phase_crossover_frequency, wc, 1e-7);
+  const double pm = 90 - (std::atan(wc) + std::atan(wc / 2)) * 180 / kPi;
+  EXPECT_NEAR(m.phase_margin_deg, pm, 1e-7);
+  EXPECT_NEAR(m.delay_margin_s, pm * kPi / 180 / wc, 1e-7);
+  EXPECT_TRUE(m.certified);
+  // The disk margin against a dense evaluation of |S - T| / 2 = |1 - l| / (2 |1 + l|).
+  double peak = 0.5;  // w -> infinity: l -> 0
+  for (double w : log_frequencies(1e-4, 1e3, 200000)) {
+    const std::complex<double> s(0, w), l = 1.0 / (s * (s + 1.0) * (s + 2.0));
+    peak = std::max(peak, std::abs(1.0 - l) / (2 * std::abs(1.0 + l)));
+  }
+  EXPECT_NEAR(m.disk_alpha, 1 / peak, 1e-6 / peak);
+  // The disk's gain range lies inside the classical one.
+  EXPECT_LT(m.disk_gain_high, 6.0);
+}
+
+TEST(StabilityMargins, OpenLoopUnstableLoopHasALowerGainMargin) {
+  // l = 2 (s + 1) / (s (s - 1)): closed loop s^2 + (2k - 1) s + 2k, stable for k > 1/2.
+  const LoopMargins m = loop_margins(siso({2, 2}, {0, -1, 1}), {"u"}, "test").loops[0];
+  EXPECT_NEAR(m.gain_margin_down_db, 20 * std::log10(0.5), 1e-7);
+  EXPECT_TRUE(std::isinf(m.gain_margin_up_db));
+  EXPECT_TRUE(m.certified);
+}
+
+TEST(StabilityMargins, DiskToMarginsIsSeilersBalancedCase) {
+  // sigma = 0: gain range ((2 - a)/(2 + a), (2 + a)/(2 - a)), phase 2 atan(a / 2).
+  double lo = 0, hi = 0, ph = 0;
+  disk_to_margins(0.75, 0.0, lo, hi, ph);
+  EXPECT_NEAR(lo, 1.25 / 2.75, 1e-12);
+  EXPECT_NEAR(hi, 2.75 / 1.25, 1e-12);
+  EXPECT_NEAR(ph, 2 * std::atan(0.375) * 180 / kPi, 1e-9);
+}
+
+TEST(StabilityMargins, MultiloopDiskMarginLiesBetweenItsBounds) {
+  std::mt19937 rng(11);
+  for (int t = 0; t < 20; ++t) {
+    // A stable closed loop: L = plant times a gain small enough.
+    StateSpace L = testing::random_stable_system(rng, 4, 2, 2, false);
+    L.B *= 0.3;
+    if (!is_hurwitz(L.A - L.B * L.C)) continue;
+    const BreakPointMargins b = loop_margins(L, {"a", "b"}, "test");
+    const double loop_min = std::min(b.loops[0].disk_alpha, b.loops[1].disk_alpha);
+    EXPECT_LE(b.multiloop.alpha_lower_bound, b.multiloop.alpha * (1 + 1e-9)) << t;
+    EXPECT_LE(b.multiloop.alpha, loop_min * (1 + 1e-6)) << t;
+  }
+  // Decoupled channels: mu of a diagonal matrix is its largest entry, so the
+  // multiloop margin is the smaller loop-at-a-time margin.
+  StateSpace L{Eigen::MatrixXd::Zero(2, 2), Eigen::MatrixXd::Identity(2, 2), Eigen::MatrixXd::Identity(2, 2),
+               Eigen::MatrixXd::Zero(2, 2)};
+  L.A(0, 0) = -1, L.A(1, 1) = -3;
+  L.C(0, 0) = 2, L.C(1, 1) = 5;
+  const BreakPointMargins b = loop_margins(L, {"a", "b"}, "test");
+  EXPECT_NEAR(b.multiloop.alpha, std::min(b.loops[0].disk_alpha, b.loops[1].disk_alpha), 1e-6);
+}
+
+TEST(StabilityMargins, AnUnstableLoopIsRefused) {
+  EXPECT_THROW(loop_margins(siso({10}, {0, 2, 3, 1}), {"u"}, "test"), DesignError);
+  EXPECT_THROW(loop_margins(siso({1}, {0, 2, 3, 1}), {"u", "v"}, "test"), DesignError);
+}
+
+}  // namespace
+}  // namespace hfc
