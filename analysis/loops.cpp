@@ -67,4 +67,26 @@ StateSpace deviation_loop_g22(const StateSpace& G, const Eigen::MatrixXd& K) {
   return feedback_loop(G, K, Eigen::MatrixXd::Identity(G.inputs(), G.inputs()), -1.0);
 }
 
+StateSpace plant_input_loop(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& C,
+                            const Eigen::MatrixXd& F, const Eigen::MatrixXd& G, const Eigen::VectorXd& K_p) {
+  const Eigen::Index n = A.rows(), y = C.rows(), m = B.cols();
+  if (F.rows() != m || F.cols() != n || G.rows() != m || G.cols() != y || K_p.size() != y || C.cols() != n || B.rows() != n)
+    throw DesignError("plant input loop: A, B, C, F, G and K_p do not conform");
+  StateSpace L;
+  L.A = Eigen::MatrixXd::Zero(n + y, n + y);
+  L.A.topLeftCorner(n, n) = A;
+  L.A.bottomLeftCorner(y, n) = C;
+  L.B = Eigen::MatrixXd::Zero(n + y, m);
+  L.B.topRows(n) = B;
+  L.C.resize(m, n + y);
+  L.C << -F, G * K_p.asDiagonal();
+  L.D = Eigen::MatrixXd::Zero(m, m);
+  return L;
+}
+
+StateSpace outer_output_loop(const StateSpace& G_in, const Eigen::VectorXd& K_p) {
+  if (K_p.size() != G_in.inputs()) throw DesignError("outer output loop: K_p must have one entry per input of G_in");
+  return {G_in.A, G_in.B * K_p.asDiagonal(), G_in.C, G_in.D * K_p.asDiagonal()};
+}
+
 }  // namespace hfc

@@ -28,4 +28,14 @@ StateSpace unity_feedback(const StateSpace& G, const Eigen::MatrixXd& K);
 /// deviation Delta of eq. (2.19) around the nominal loop with gain K.
 StateSpace deviation_loop_g22(const StateSpace& G, const Eigen::MatrixXd& K);
 
+/// The whole loop of Section 2.4 broken at the plant input (the servo
+/// commands u), everything else closed: with states [x; z] and the controller
+/// u = F x - G K_p z, L_u(s) = -[F, -G K_p] (sI - [A 0; C 0])^-1 [B; 0], so
+/// that I + L_u closed is closed_outer_loop's state matrix. m x m, D = 0.
+StateSpace plant_input_loop(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& C,
+                            const Eigen::MatrixXd& F, const Eigen::MatrixXd& G, const Eigen::VectorXd& K_p);
+
+/// The outer loop broken at its output (position / heading): L_z = G_in K_p.
+StateSpace outer_output_loop(const StateSpace& G_in, const Eigen::VectorXd& K_p);
+
 }  // namespace hfc

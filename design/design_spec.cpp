@@ -11,7 +11,7 @@ DesignSpec load_design_spec(const std::string& file) {
   const io::json j = io::read_json_file(file);
   const io::Where root{file, ""};
   io::only_keys(j, root, {"schema", "description", "model", "reference", "simulation_step_s", "settling_band",
-                          "subsystems"});
+                          "disk_margin_skew", "gates", "subsystems"});
   const std::string schema = io::string(io::member(j, root, "schema"), root / "schema");
   if (schema != "hfc.design_spec/1")
     (root / "schema").fail("unsupported schema \"" + schema + "\" (this build reads hfc.design_spec/1)");
@@ -22,6 +22,32 @@ DesignSpec load_design_spec(const std::string& file) {
   d.simulation_step_s = io::positive_number(io::member(j, root, "simulation_step_s"), root / "simulation_step_s");
   d.settling_band = io::positive_number(io::member(j, root, "settling_band"), root / "settling_band");
   if (d.settling_band >= 1) (root / "settling_band").fail("must be a fraction below 1");
+  if (j.contains("disk_margin_skew")) {
+    d.disk_margin_skew = io::number(j["disk_margin_skew"], root / "disk_margin_skew");
+    if (!(d.disk_margin_skew > -1 && d.disk_margin_skew < 1)) (root / "disk_margin_skew").fail("must be in (-1, 1)");
+  }
+  if (j.contains("gates")) {
+    const io::Where gw = root / "gates";
+    const io::json& g = j["gates"];
+    io::only_keys(g, gw, {"min_disk_margin", "min_gain_margin_db", "min_phase_margin_deg", "max_overshoot",
+                          "max_gust_attenuation", "min_damping_ratio", "settled_within_fraction"});
+    auto opt = [&](const char* name, double& field, bool positive) {
+      if (!g.contains(name)) return;
+      field = positive ? io::positive_number(g[name], gw / name) : io::number(g[name], gw / name);
+    };
+    opt("min_disk_margin", d.gates.min_disk_margin, false);
+    opt("min_gain_margin_db", d.gates.min_gain_margin_db, false);
+    opt("min_phase_margin_deg", d.gates.min_phase_margin_deg, false);
+    opt("max_overshoot", d.gates.max_overshoot, true);
+    opt("max_gust_attenuation", d.gates.max_gust_attenuation, true);
+    opt("min_damping_ratio", d.gates.min_damping_ratio, false);
+    opt("settled_within_fraction", d.gates.settled_within_fraction, true);
+    if (d.gates.min_disk_margin < 0 || d.gates.min_disk_margin >= 2) (gw / "min_disk_margin").fail("must be in [0, 2)");
+    if (d.gates.min_damping_ratio < 0 || d.gates.min_damping_ratio >= 1) (gw / "min_damping_ratio").fail("must be in [0, 1)");
+    if (d.gates.settled_within_fraction > 1) (gw / "settled_within_fraction").fail("must be at most 1");
+    if (d.gates.min_phase_margin_deg < 0 || d.gates.min_phase_margin_deg >= 180)
+      (gw / "min_phase_margin_deg").fail("must be in [0, 180)");
+  }
 
   const io::Where ss = root / "subsystems";
   const io::json& subs = io::member(j, root, "subsystems");
@@ -37,12 +63,18 @@ DesignSpec load_design_spec(const std::string& file) {
 
     const io::Where g = at / "gamma_search";
     const io::json& gs = io::member(s, at, "gamma_search");
-    io::only_keys(gs, g, {"upper_bound", "relative_tolerance", "margin"});
+    io::only_keys(gs, g, {"upper_bound", "relative_tolerance", "margin", "relative_margin"});
     p.gamma_search.upper_bound = io::positive_number(io::member(gs, g, "upper_bound"), g / "upper_bound");
     p.gamma_search.relative_tolerance =
         io::positive_number(io::member(gs, g, "relative_tolerance"), g / "relative_tolerance");
     if (p.gamma_search.relative_tolerance >= 1e-1) (g / "relative_tolerance").fail("must be below 0.1");
-    p.gamma_search.margin = io::positive_number(io::member(gs, g, "margin"), g / "margin");
+    // gamma = gamma* + max(margin, relative_margin gamma*): an absolute margin
+    // alone (the thesis's +0.01) keeps its meaning; neither given: 5 %.
+    p.gamma_search.margin = gs.contains("margin") ? io::positive_number(gs["margin"], g / "margin") : 0.0;
+    p.gamma_search.relative_margin = gs.contains("relative_margin")
+                                         ? io::positive_number(gs["relative_margin"], g / "relative_margin")
+                                         : (gs.contains("margin") ? 0.0 : 0.05);
+    if (p.gamma_search.relative_margin >= 1) (g / "relative_margin").fail("must be a fraction below 1");
 
     const io::Where o = at / "outer_loop";
     const io::json& ol = io::member(s, at, "outer_loop");

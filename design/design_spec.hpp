@@ -29,10 +29,28 @@ struct SubsystemSpec {
   double outer_duration_s = 0;
 };
 
+/// What a design must show before its gains are exported (hfc-design gains
+/// export refuses, naming the gate and the figure). Defaults: the classical
+/// aerospace 6 dB / 45 deg (MIL-F-9490D's for most modes), a disk margin of
+/// 0.4 (balanced: +-3.5 dB and 22.6 deg for simultaneous gain and phase
+/// change), 25 % overshoot, gusts attenuated (ratio below 1), closed-loop
+/// damping at least 0.1, and settled before 80 % of the simulated time.
+struct DesignGates {
+  double min_disk_margin = 0.4;          ///< alpha, loop-at-a-time and multiloop, both break points
+  double min_gain_margin_db = 6;         ///< both directions, loop-at-a-time, both break points
+  double min_phase_margin_deg = 45;
+  double max_overshoot = 0.25;           ///< fraction, outer-loop reference step
+  double max_gust_attenuation = 1.0;     ///< inner loop: peak |C x| over peak gust, below this
+  double min_damping_ratio = 0.1;        ///< every closed-loop pole (outer loop closed)
+  double settled_within_fraction = 0.8;  ///< settling time below this fraction of the simulated time
+};
+
 struct DesignSpec {
   std::string file, model_file, reference_file;  ///< paths resolved against the spec's folder
   double simulation_step_s = 0;
   double settling_band = 0;       ///< fraction of the step (or initial deviation)
+  double disk_margin_skew = 0;    ///< sigma of the disk margins: 0 balanced, in (-1, 1)
+  DesignGates gates;
   std::vector<SubsystemSpec> subsystems;
 };
 

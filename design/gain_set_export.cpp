@@ -267,6 +267,17 @@ std::vector<flight::ValidationItem> check_gain_set_candidate(const GainSetCandid
         r.inner.within_servo_limit);
     add(r.key + ": peak servo, reference step", figure(r.outer.peak_servo_rad) + " rad against " + figure(limit) + " rad",
         r.outer.within_servo_limit);
+    // The spec's gates (DesignGates); the first failure also carries the
+    // numbers that guide the next try.
+    bool guided = false;
+    for (const GateResult& g : r.gates) {
+      std::string fig = g.figure + " against " + figure(g.limit);
+      if (!g.passed && !guided) {
+        fig += " [next try: " + r.guide() + "]";
+        guided = true;
+      }
+      add(r.key + ": gate " + g.gate, fig, g.passed);
+    }
   }
   if (!c.formation_spec) return checks;
 

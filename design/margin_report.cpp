@@ -1,6 +1,8 @@
 #include "design/margin_report.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <iomanip>
 #include <sstream>
 
@@ -8,6 +10,7 @@
 #include "analysis/time_response.hpp"
 #include "design/json_io.hpp"
 #include "synthesis/feedforward.hpp"
+#include "synthesis/lapack.hpp"
 
 #ifndef HFC_GIT_COMMIT
 #define HFC_GIT_COMMIT "unknown"
@@ -68,6 +71,95 @@ OuterLoopResponse outer_response(const PlantSubsystem& p, const SubsystemSpec& s
   r.within_servo_limit = r.peak_servo_rad <= servo_limit;
   r.trace = tr;
   return r;
+}
+
+double min_damping_ratio(const Eigen::MatrixXd& A) {
+  double z = 1;
+  const Eigen::VectorXcd ev = eigenvalues(A);
+  for (Eigen::Index i = 0; i < ev.size(); ++i)
+    z = std::min(z, std::abs(ev[i]) > 0 ? -ev[i].real() / std::abs(ev[i]) : 0.0);
+  return z;
+}
+
+std::string db_text(double v) {
+  std::ostringstream o;
+  o << std::setprecision(4);
+  if (std::isinf(v)) o << (v > 0 ? "inf" : "-inf");
+  else o << v;
+  o << " dB";
+  return o.str();
+}
+
+std::vector<GateResult> judge_gates(const DesignGates& g, const SubsystemReport& r, const SubsystemSpec& s) {
+  std::vector<GateResult> out;
+  auto add = [&](const std::string& gate, const std::string& figure, double value, double limit, bool passed) {
+    out.push_back({gate, figure, value, limit, passed});
+  };
+  for (const BreakPointMargins* b : {&r.margins_input, &r.margins_output}) {
+    for (const LoopMargins& l : b->loops) {
+      const std::string at = " (" + l.channel + " broken at the " + b->where + ")";
+      const double gm = std::min(l.gain_margin_up_db, -l.gain_margin_down_db);
+      add("min_gain_margin_db", "gain margin " + db_text(l.gain_margin_up_db) + " / " + db_text(l.gain_margin_down_db) + at, gm,
+          g.min_gain_margin_db, gm >= g.min_gain_margin_db);
+      std::ostringstream pm;
+      pm << "phase margin " << l.phase_margin_deg << " deg at " << l.phase_crossover_frequency << " rad/s" << at;
+      add("min_phase_margin_deg", pm.str(), l.phase_margin_deg, g.min_phase_margin_deg, l.phase_margin_deg >= g.min_phase_margin_deg);
+      std::ostringstream dm;
+      dm << "disk margin " << l.disk_alpha << at;
+      add("min_disk_margin", dm.str(), l.disk_alpha, g.min_disk_margin, l.disk_alpha >= g.min_disk_margin);
+    }
+    std::ostringstream dm;
+    dm << "multiloop disk margin " << b->multiloop.alpha << " at the " << b->where;
+    add("min_disk_margin", dm.str(), b->multiloop.alpha, g.min_disk_margin, b->multiloop.alpha >= g.min_disk_margin);
+  }
+  std::ostringstream os;
+  os << "outer-loop overshoot " << 100 * r.outer.overshoot << " %";
+  add("max_overshoot", os.str(), r.outer.overshoot, g.max_overshoot, r.outer.overshoot <= g.max_overshoot);
+  // A response that never settles reports the run length: the gate asks for
+  // the band to be reached before the given fraction of the simulated time.
+  std::ostringstream si, so;
+  si << "inner loop settles at " << r.inner.settling_time_s << " s of " << s.inner_duration_s << " s simulated";
+  add("settled_within_fraction", si.str(), r.inner.settling_time_s / s.inner_duration_s, g.settled_within_fraction,
+      r.inner.settling_time_s < g.settled_within_fraction * s.inner_duration_s);
+  so << "outer loop settles at " << r.outer.settling_time_s << " s of " << s.outer_duration_s << " s simulated";
+  add("settled_within_fraction", so.str(), r.outer.settling_time_s / s.outer_duration_s, g.settled_within_fraction,
+      r.outer.settling_time_s < g.settled_within_fraction * s.outer_duration_s);
+  std::ostringstream ga;
+  ga << "gust attenuation " << r.inner.gust_attenuation << " (peak |C x| over peak gust)";
+  add("max_gust_attenuation", ga.str(), r.inner.gust_attenuation, g.max_gust_attenuation,
+      r.inner.gust_attenuation < g.max_gust_attenuation);
+  std::ostringstream dr;
+  dr << "smallest closed-loop damping ratio " << r.min_damping_ratio;
+  add("min_damping_ratio", dr.str(), r.min_damping_ratio, g.min_damping_ratio, r.min_damping_ratio >= g.min_damping_ratio);
+  return out;
+}
+
+io::json margins_json(const BreakPointMargins& b) {
+  auto num = [](double v) { return std::isfinite(v) ? io::json(v) : io::json(nullptr); };
+  io::json loops = io::json::array();
+  for (const LoopMargins& l : b.loops)
+    loops.push_back({{"channel", l.channel},
+                     {"gain_margin_up_db", num(l.gain_margin_up_db)},
+                     {"gain_margin_up_frequency_rad_s", l.gain_margin_up_frequency},
+                     {"gain_margin_down_db", num(l.gain_margin_down_db)},
+                     {"gain_margin_down_frequency_rad_s", l.gain_margin_down_frequency},
+                     {"phase_margin_deg", num(l.phase_margin_deg)},
+                     {"phase_margin_frequency_rad_s", l.phase_crossover_frequency},
+                     {"delay_margin_s", num(l.delay_margin_s)},
+                     {"delay_margin_frequency_rad_s", l.delay_margin_frequency},
+                     {"disk_margin", l.disk_alpha},
+                     {"disk_gain_range", {l.disk_gain_low, num(l.disk_gain_high)}},
+                     {"disk_phase_margin_deg", l.disk_phase_margin_deg},
+                     {"disk_peak_frequency_rad_s", l.disk_peak_frequency},
+                     {"gain_margins_certified", l.certified}});
+  return {{"where", b.where},
+          {"skew", b.skew},
+          {"loop_at_a_time", loops},
+          {"multiloop", {{"disk_margin", b.multiloop.alpha},
+                         {"disk_margin_lower_bound", b.multiloop.alpha_lower_bound},
+                         {"peak_frequency_rad_s", b.multiloop.peak_frequency},
+                         {"disk_gain_range", {b.multiloop.gain_low, num(b.multiloop.gain_high)}},
+                         {"disk_phase_margin_deg", b.multiloop.phase_margin_deg}}}};
 }
 
 io::json certificate_json(const GainCertificate& c) {
@@ -186,14 +278,57 @@ MarginReport run_design(const DesignSpec& spec, const PlantModel& model,
     r.margin = tuning_margin(g_in, s.k_p_nominal);
     r.proposed = assess_kp(g_in, r.margin, s.K_p);
     for (const auto& probe : s.K_p_probes) r.probes.push_back(assess_kp(g_in, r.margin, probe));
+    say(s.key + ": stability margins at the plant input and the outer-loop output");
+    try {
+      std::vector<std::string> in_names, out_names;
+      for (const auto& u : p.inputs) in_names.push_back(u.name);
+      for (const auto& y : p.outputs) out_names.push_back("integral of " + y.name);
+      r.margins_input = loop_margins(plant_input_loop(p.A, p.B, p.C, r.hinf.F, r.G, s.K_p), in_names,
+                                     "plant input (servo commands)", spec.disk_margin_skew);
+      r.margins_output = loop_margins(outer_output_loop(g_in, s.K_p), out_names, "outer-loop output (position / heading)",
+                                      spec.disk_margin_skew);
+    } catch (const DesignError& e) {
+      throw DesignError(spec.file + ": /subsystems/" + s.key + ": " + e.what() + " (k set " + r.k_range.stabilising_set() +
+                        ", K_p verdict: " + r.proposed.verdict + ")");
+    }
+    for (const BreakPointMargins* b : {&r.margins_input, &r.margins_output})
+      if (!b->certified())
+        throw DesignError(spec.file + ": /subsystems/" + s.key + ": the gain margins at the " + b->where +
+                          " from the frequency response and from the closed-loop eigenvalues disagree; refusing to report them");
     say(s.key + ": time responses");
     r.inner = inner_response(p, s, r.hinf.F, spec.simulation_step_s, spec.settling_band, model.servo_limit_rad);
     r.outer = outer_response(p, s, r.hinf.F, r.G, spec.simulation_step_s, spec.settling_band,
                              model.servo_limit_rad);
+    r.min_damping_ratio = min_damping_ratio(closed_outer_loop(p.A, p.B, p.C, r.hinf.F, r.G, s.K_p).A);
+    r.gates = judge_gates(spec.gates, r, s);
     rep.subsystems.push_back(std::move(r));
   }
   if (!spec.reference_file.empty()) rep.reference_comparison = compare_with_reference(spec.reference_file, rep);
   return rep;
+}
+
+bool SubsystemReport::gates_passed() const {
+  return std::all_of(gates.begin(), gates.end(), [](const GateResult& g) { return g.passed; });
+}
+
+std::string SubsystemReport::guide() const {
+  std::ostringstream o;
+  o << std::setprecision(5) << key << ": gamma* = " << hinf.gamma_star << " (gamma = " << hinf.gamma << "), k set "
+    << k_range.stabilising_set() << ", K_p = diag(";
+  for (Eigen::Index i = 0; i < proposed.diagonal.size(); ++i) o << (i ? ", " : "") << proposed.diagonal[i];
+  o << ")";
+  for (const BreakPointMargins* b : {&margins_input, &margins_output}) {
+    double gm = std::numeric_limits<double>::infinity(), pm = gm, disk = gm;
+    for (const LoopMargins& l : b->loops) {
+      gm = std::min({gm, l.gain_margin_up_db, -l.gain_margin_down_db});
+      pm = std::min(pm, l.phase_margin_deg);
+      disk = std::min(disk, l.disk_alpha);
+    }
+    o << "; at the " << b->where << ": GM " << db_text(gm) << ", PM " << pm << " deg, disk " << disk << " (multiloop "
+      << b->multiloop.alpha << ")";
+  }
+  o << "; damping " << min_damping_ratio << ", overshoot " << 100 * outer.overshoot << " %";
+  return o.str();
 }
 
 nlohmann::json to_json(const MarginReport& rep) {
@@ -269,6 +404,13 @@ nlohmann::json to_json(const MarginReport& rep) {
                                                             : io::json(s.inner.open_loop_gust_peak)},
                                 {"peak_servo_rad", s.inner.peak_servo_rad},
                                 {"within_servo_limit", s.inner.within_servo_limit}};
+    k["margins"] = {{"plant_input", margins_json(s.margins_input)}, {"outer_loop_output", margins_json(s.margins_output)}};
+    k["min_closed_loop_damping_ratio"] = s.min_damping_ratio;
+    io::json gates = io::json::array();
+    for (const GateResult& g : s.gates)
+      gates.push_back({{"gate", g.gate}, {"figure", g.figure}, {"value", g.value}, {"limit", g.limit}, {"passed", g.passed}});
+    k["gates"] = gates;
+    k["gates_passed"] = s.gates_passed();
     k["outer_loop_response"] = {{"settling_time_s", s.outer.settling_time_s},
                                 {"overshoot", s.outer.overshoot},
                                 {"final_output", io::to_json(s.outer.final_output)},
@@ -311,6 +453,24 @@ std::string to_text(const MarginReport& rep) {
     o << ", peak servo " << s.inner.peak_servo_rad << " rad [" << yes(s.inner.within_servo_limit) << "]\n";
     o << "  outer loop: settles in " << s.outer.settling_time_s << " s, overshoot " << 100 * s.outer.overshoot
       << " %, peak servo " << s.outer.peak_servo_rad << " rad [" << yes(s.outer.within_servo_limit) << "]\n";
+    for (const BreakPointMargins* b : {&s.margins_input, &s.margins_output}) {
+      o << "  margins at the " << b->where << " (loop at a time; disk skew " << b->skew << "):\n";
+      for (const LoopMargins& l : b->loops)
+        o << "    " << std::left << std::setw(34) << l.channel << std::right << " GM " << db_text(l.gain_margin_up_db) << " / "
+          << db_text(l.gain_margin_down_db) << ", PM " << l.phase_margin_deg << " deg at " << l.phase_crossover_frequency
+          << " rad/s, delay " << l.delay_margin_s << " s, disk " << l.disk_alpha << " (+-" << l.disk_phase_margin_deg
+          << " deg)\n";
+      o << "    multiloop disk margin " << b->multiloop.alpha << " (full-complex lower bound " << b->multiloop.alpha_lower_bound
+        << "), +-" << b->multiloop.phase_margin_deg << " deg\n";
+    }
+    o << "  export gates:";
+    bool all = true;
+    for (const GateResult& g : s.gates)
+      if (!g.passed) {
+        o << "\n    FAIL " << g.gate << " = " << g.limit << ": " << g.figure;
+        all = false;
+      }
+    o << (all ? " all " + std::to_string(s.gates.size()) + " pass\n" : "\n");
     if (!rep.reference_comparison.is_null() && rep.reference_comparison.contains(s.key)) {
       o << "  against the thesis:\n";
       for (const auto& [name, c] : rep.reference_comparison[s.key].items()) {

@@ -11,6 +11,7 @@
 #include "analysis/characteristic_loci.hpp"
 #include "analysis/gain_certificate.hpp"
 #include "analysis/hinf_norm.hpp"
+#include "analysis/stability_margins.hpp"
 #include "analysis/time_response.hpp"
 #include "analysis/tuning_margin.hpp"
 #include "design/design_spec.hpp"
@@ -38,6 +39,14 @@ struct OuterLoopResponse {
   Trajectory trace;               ///< outputs [position/heading; u] for the reference step
 };
 
+/// One export gate of the spec (DesignGates) judged on the design.
+struct GateResult {
+  std::string gate;    ///< the spec field, e.g. "min_phase_margin_deg"
+  std::string figure;  ///< what was measured, with where
+  double value = 0, limit = 0;
+  bool passed = false;
+};
+
 struct SubsystemReport {
   std::string key, title;
   RegularityCheck regularity;
@@ -51,6 +60,14 @@ struct SubsystemReport {
   std::vector<KpVerdict> probes;
   InnerLoopResponse inner;
   OuterLoopResponse outer;
+  /// With K_p closed: broken at the servo commands and at the outer-loop
+  /// output (position / heading), loop-at-a-time and multiloop.
+  BreakPointMargins margins_input, margins_output;
+  double min_damping_ratio = 0;   ///< over the poles of the whole loop (K_p closed)
+  std::vector<GateResult> gates;
+  bool gates_passed() const;
+  /// The numbers that guide the next try: gamma*, the k set, the margins.
+  std::string guide() const;
 };
 
 struct MarginReport {

@@ -143,8 +143,9 @@ HinfDesign design_hinf_state_feedback(const HinfProblem& p, const GammaSearchOpt
     throw DesignError("gamma search: upper_bound must be a positive finite number");
   if (!(o.relative_tolerance > 0 && o.relative_tolerance < 1))
     throw DesignError("gamma search: relative_tolerance must lie in (0, 1)");
-  if (!(o.margin > 0) || !std::isfinite(o.margin))
-    throw DesignError("gamma search: margin must be positive (the gain is never computed at the bisection edge)");
+  if (!(o.margin >= 0) || !std::isfinite(o.margin) || !(o.relative_margin >= 0) || !std::isfinite(o.relative_margin) ||
+      !(o.margin > 0 || o.relative_margin > 0))
+    throw DesignError("gamma search: margin or relative_margin must be positive (the gain is never computed at the bisection edge)");
 
   const Reduced r = reduce(p);
   const AreSolution at_top = solve_reduced(r, p, o.upper_bound, o.are);
@@ -173,7 +174,7 @@ HinfDesign design_hinf_state_feedback(const HinfProblem& p, const GammaSearchOpt
   d.gamma_high = high;
   d.gamma_star = high;
   d.iterations = it;
-  d.gamma = d.gamma_star + o.margin;
+  d.gamma = d.gamma_star + std::max(o.margin, o.relative_margin * d.gamma_star);
 
   const AreSolution s = solve_reduced(r, p, d.gamma, o.are);
   if (!s.solved)

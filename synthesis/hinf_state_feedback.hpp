@@ -34,7 +34,12 @@ RegularityCheck check_regular_problem(const HinfProblem& p, double tolerance = 1
 struct GammaSearchOptions {
   double upper_bound = 1e3;          ///< the search starts here; it must be feasible
   double relative_tolerance = 1e-6;  ///< (gamma_high - gamma_low) / gamma_high at exit
-  double margin = 0.01;              ///< gamma = gamma_star + margin (absolute, > 0)
+  /// gamma = gamma_star + max(margin, relative_margin * gamma_star); their
+  /// maximum must be > 0. An absolute margin alone is 12 % of the HeLion's
+  /// gamma* = 0.08 but 0.06 % of a gamma* = 17, whose gains then sit at the
+  /// edge of feasibility; the relative one scales with the problem.
+  double margin = 0.01;
+  double relative_margin = 0;
   int max_iterations = 200;
   AreOptions are;
   /// Called after every bisection step with (iteration, gamma_low, gamma_high).
@@ -50,7 +55,7 @@ struct HinfDesign {
   double gamma_star = 0;   ///< = gamma_high, the smallest gamma found feasible
   double gamma_low = 0;    ///< largest gamma found infeasible (0 if none below gamma_high was)
   double gamma_high = 0;
-  double gamma = 0;        ///< the design gamma, gamma_star + margin
+  double gamma = 0;        ///< the design gamma, gamma_star + max(margin, relative_margin gamma_star)
   int iterations = 0;
   Eigen::MatrixXd F, P;
   double relative_residual = 0;  ///< of (2.17) at gamma

@@ -111,6 +111,14 @@ void PrintTo(const BrokenDesign& b, std::ostream* os) { *os << b.name; }
 
 class GainSetRefusal : public ::testing::TestWithParam<BrokenDesign> {};
 
+// The design redone after a change to its spec (gates, gains, run lengths),
+// with the exported gains following it.
+void redesign(GainSetCandidate& c, const std::function<void(DesignSpec&)>& change) {
+  change(c.design_spec);
+  c.design = run_design(c.design_spec, c.model);
+  for (std::size_t k = 0; k < c.subsystems.size(); ++k) c.subsystems[k].K_p = c.design_spec.subsystems[k].K_p;
+}
+
 TEST_P(GainSetRefusal, NamesTheFailedCheckAndWritesNothing) {
   GainSetCandidate c = flight_test_candidate();
   GetParam().breaks(c);
@@ -118,10 +126,21 @@ TEST_P(GainSetRefusal, NamesTheFailedCheckAndWritesNothing) {
   const ExportResult r = export_gain_set(flight_test_gain_set_spec(), c, out.string(), fixed_time());
   EXPECT_FALSE(r.written);
   EXPECT_FALSE(fs::exists(out));
+  // A check may be listed once per channel or loop: the one that failed.
   const flight::ValidationItem* ch = find_check(r.checks, GetParam().failed_check);
+  for (const auto& x : r.checks)
+    if (x.check.rfind(GetParam().failed_check, 0) == 0 && !x.passed) ch = &x;
   ASSERT_NE(ch, nullptr) << GetParam().failed_check;
   EXPECT_FALSE(ch->passed) << ch->figure;
   EXPECT_FALSE(ch->figure.empty());
+  // A failed gate is followed by the numbers that guide the next try.
+  for (const auto& x : r.checks)
+    if (!x.passed && x.check.find(": gate ") != std::string::npos) {
+      EXPECT_NE(x.figure.find("next try: "), std::string::npos) << x.figure;
+      EXPECT_NE(x.figure.find("gamma* = "), std::string::npos) << x.figure;
+      EXPECT_NE(x.figure.find("k set "), std::string::npos) << x.figure;
+      break;
+    }
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -135,6 +154,23 @@ INSTANTIATE_TEST_SUITE_P(
                      }},
         BrokenDesign{"kp_outside_box", "subsystem_1: outer-loop K_p inside the ||G22|| guaranteed box",
                      [](GainSetCandidate& c) { c.subsystems[0].K_p = Eigen::Vector2d(3.0, 1.5); }},
+        // K_p2 = 2 I: inside the stabilising set (0, 2.19) but at its edge.
+        BrokenDesign{"kp_at_the_edge_gain_margin", "subsystem_2: gate min_gain_margin_db",
+                     [](GainSetCandidate& c) { redesign(c, [](DesignSpec& s) { s.subsystems[1].K_p = Eigen::Vector2d(2.0, 2.0); }); }},
+        BrokenDesign{"kp_at_the_edge_phase_margin", "subsystem_2: gate min_phase_margin_deg",
+                     [](GainSetCandidate& c) { redesign(c, [](DesignSpec& s) { s.subsystems[1].K_p = Eigen::Vector2d(2.0, 2.0); }); }},
+        BrokenDesign{"kp_at_the_edge_disk_margin", "subsystem_2: gate min_disk_margin",
+                     [](GainSetCandidate& c) { redesign(c, [](DesignSpec& s) { s.subsystems[1].K_p = Eigen::Vector2d(2.0, 2.0); }); }},
+        BrokenDesign{"kp_at_the_edge_overshoot", "subsystem_2: gate max_overshoot",
+                     [](GainSetCandidate& c) { redesign(c, [](DesignSpec& s) { s.subsystems[1].K_p = Eigen::Vector2d(2.0, 2.0); }); }},
+        BrokenDesign{"kp_at_the_edge_damping", "subsystem_2: gate min_damping_ratio",
+                     [](GainSetCandidate& c) { redesign(c, [](DesignSpec& s) { s.subsystems[1].K_p = Eigen::Vector2d(2.0, 2.0); }); }},
+        // A run too short to settle in: it used to report the run length and pass.
+        BrokenDesign{"never_settles", "subsystem_1: gate settled_within_fraction",
+                     [](GainSetCandidate& c) { redesign(c, [](DesignSpec& s) { s.subsystems[0].outer_duration_s = 2.0; }); }},
+        // Gusts amplified: the spec asks for a ratio below 0.2, Subsystem 1 gives 0.27.
+        BrokenDesign{"gust_not_attenuated", "subsystem_1: gate max_gust_attenuation",
+                     [](GainSetCandidate& c) { redesign(c, [](DesignSpec& s) { s.gates.max_gust_attenuation = 0.2; }); }},
         BrokenDesign{"infeasible_vertex_table", "formation: vertex table",
                      [](GainSetCandidate& c) {
                        FormationSpec f = *c.formation_spec;

@@ -30,6 +30,20 @@ TEST(HinfStateFeedback, ScalarClosedForms) {
   EXPECT_NEAR(design_hinf_state_feedback(scalar_problem(1.0), o).gamma_star, 1.0, 1e-8);
 }
 
+TEST(HinfStateFeedback, RelativeMarginScalesWithGammaStarAndTheLargerMarginWins) {
+  GammaSearchOptions o;
+  o.relative_tolerance = 1e-9;
+  o.margin = 0;
+  o.relative_margin = 0.05;
+  const HinfDesign d = design_hinf_state_feedback(scalar_problem(-1.0), o);
+  EXPECT_DOUBLE_EQ(d.gamma, d.gamma_star * 1.05);
+  o.margin = 0.2;  // larger than 5 % of 0.707
+  EXPECT_DOUBLE_EQ(design_hinf_state_feedback(scalar_problem(-1.0), o).gamma, d.gamma_star + 0.2);
+  o.margin = 0;
+  o.relative_margin = 0;
+  EXPECT_THROW(design_hinf_state_feedback(scalar_problem(-1.0), o), DesignError);
+}
+
 TEST(HinfStateFeedback, HelionSubsystem1ReproducesThePublishedDesign) {
   const HinfProblem p = testing::helion_problem("subsystem_1");
   const HinfDesign d = design_hinf_state_feedback(p, testing::helion_subsystem_spec("subsystem_1").gamma_search);
