@@ -42,6 +42,27 @@ std::string num(double x, int p = 5) {
   return s.str();
 }
 
+// Loop-at-a-time and multiloop margins at one break point, as a table.
+std::string margins_html(const BreakPointMargins& b) {
+  auto db = [](double v) { return std::isinf(v) ? std::string(v > 0 ? "&infin;" : "&minus;&infin;") : num(v, 4); };
+  std::string h = "<h3>Margins at the " + escape(b.where) + "</h3>\n<p>One channel broken, the others closed; disk skew " + num(b.skew) +
+                  ". Gain margins certified by the phase crossovers and by the closed-loop eigenvalues: " +
+                  (b.certified() ? "<span class=\"pass\">yes</span>" : "<span class=\"fail\">NO</span>") + ".</p>\n"
+                  "<table><tr><th>channel</th><th>GM up (dB)</th><th>GM down (dB)</th><th>PM (deg) at rad/s</th><th>delay margin (s)</th>"
+                  "<th>disk margin &alpha;</th><th>disk gain range</th><th>disk PM (deg)</th></tr>";
+  for (const LoopMargins& l : b.loops)
+    h += "<tr><td>" + escape(l.channel) + "</td><td>" + db(l.gain_margin_up_db) + "</td><td>" + db(l.gain_margin_down_db) + "</td><td>" +
+         num(l.phase_margin_deg, 4) + " at " + num(l.phase_crossover_frequency, 4) + "</td><td>" + num(l.delay_margin_s, 4) + "</td><td>" +
+         num(l.disk_alpha, 4) + "</td><td>[" + num(l.disk_gain_low, 3) + ", " + (std::isinf(l.disk_gain_high) ? std::string("&infin;") : num(l.disk_gain_high, 3)) +
+         "]</td><td>" + num(l.disk_phase_margin_deg, 4) + "</td></tr>";
+  h += "<tr><td><b>multiloop</b> (all at once)</td><td colspan=\"4\">guaranteed lower bound (full complex &Delta;) " +
+       num(b.multiloop.alpha_lower_bound, 4) + "</td><td>" + num(b.multiloop.alpha, 4) + "</td><td>[" + num(b.multiloop.gain_low, 3) + ", " +
+       (std::isinf(b.multiloop.gain_high) ? std::string("&infin;") : num(b.multiloop.gain_high, 3)) + "]</td><td>" +
+       num(b.multiloop.phase_margin_deg, 4) + "</td></tr></table>\n";
+  return h;
+}
+
+
 std::string base64_file(const std::string& path) {
   const auto d = flight::read_file(path);
   if (!d) throw DesignError(path + ": cannot read the figure to embed it");
@@ -366,26 +387,6 @@ std::vector<std::string> names_of(const std::vector<flight::NamedUnit>& s) {
   std::vector<std::string> o;
   for (const auto& x : s) o.push_back(x.name);
   return o;
-}
-
-// Loop-at-a-time and multiloop margins at one break point, as a table.
-std::string margins_html(const BreakPointMargins& b) {
-  auto db = [](double v) { return std::isinf(v) ? std::string(v > 0 ? "&infin;" : "&minus;&infin;") : num(v, 4); };
-  std::string h = "<h3>Margins at the " + escape(b.where) + "</h3>\n<p>One channel broken, the others closed; disk skew " + num(b.skew) +
-                  ". Gain margins certified by the phase crossovers and by the closed-loop eigenvalues: " +
-                  (b.certified() ? "<span class=\"pass\">yes</span>" : "<span class=\"fail\">NO</span>") + ".</p>\n"
-                  "<table><tr><th>channel</th><th>GM up (dB)</th><th>GM down (dB)</th><th>PM (deg) at rad/s</th><th>delay margin (s)</th>"
-                  "<th>disk margin &alpha;</th><th>disk gain range</th><th>disk PM (deg)</th></tr>";
-  for (const LoopMargins& l : b.loops)
-    h += "<tr><td>" + escape(l.channel) + "</td><td>" + db(l.gain_margin_up_db) + "</td><td>" + db(l.gain_margin_down_db) + "</td><td>" +
-         num(l.phase_margin_deg, 4) + " at " + num(l.phase_crossover_frequency, 4) + "</td><td>" + num(l.delay_margin_s, 4) + "</td><td>" +
-         num(l.disk_alpha, 4) + "</td><td>[" + num(l.disk_gain_low, 3) + ", " + (std::isinf(l.disk_gain_high) ? std::string("&infin;") : num(l.disk_gain_high, 3)) +
-         "]</td><td>" + num(l.disk_phase_margin_deg, 4) + "</td></tr>";
-  h += "<tr><td><b>multiloop</b> (all at once)</td><td colspan=\"4\">guaranteed lower bound (full complex &Delta;) " +
-       num(b.multiloop.alpha_lower_bound, 4) + "</td><td>" + num(b.multiloop.alpha, 4) + "</td><td>[" + num(b.multiloop.gain_low, 3) + ", " +
-       (std::isinf(b.multiloop.gain_high) ? std::string("&infin;") : num(b.multiloop.gain_high, 3)) + "]</td><td>" +
-       num(b.multiloop.phase_margin_deg, 4) + "</td></tr></table>\n";
-  return h;
 }
 
 // What the file's gains give, recomputed: poles, k range, ||G22|| at the centre
