@@ -36,8 +36,22 @@ OrderedSchur ordered_real_schur(Eigen::MatrixXd M) {
   double* wi = wr + n;
   std::vector<int> bwork(n);
   int sdim = 0, info = 0;
+  Eigen::MatrixXd copy;
+  if (n > 64) copy = out.T;  // kept for the retry below (the small Hamiltonians of the designs never need it)
   dgees_("V", "S", select_open_left_half_plane, &n, out.T.data(), &n, &sdim, wr, wi,
          out.U.data(), &n, wi + n, &lwork, bwork.data(), &info, 1, 1);
+  if (info == n + 1 && n > 64) {
+    // The reordering failed to swap two close eigenvalues. dgees with the
+    // workspace of SB02MD (8 n^2) takes other blocking paths in the QR
+    // sweeps, and on CAREX 4.4 (n = 421) that Schur form reorders; measured.
+    lwork = std::max(lwork, 8 * n * n);
+    buffer.assign(static_cast<std::size_t>(2 * n + lwork), 0.0);
+    wr = buffer.data();
+    wi = wr + n;
+    out.T = copy;
+    dgees_("V", "S", select_open_left_half_plane, &n, out.T.data(), &n, &sdim, wr, wi,
+           out.U.data(), &n, wi + n, &lwork, bwork.data(), &info, 1, 1);
+  }
   // info == n+2: rounding changed an eigenvalue's side during reordering; the
   // caller checks the distance of the spectrum to the imaginary axis anyway.
   if (info != 0 && info != n + 2)

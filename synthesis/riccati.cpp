@@ -1,6 +1,8 @@
 #include "synthesis/riccati.hpp"
 
 #include <cmath>
+#include <cstdio>
+#include <stdexcept>
 
 #include "synthesis/lapack.hpp"
 #include "synthesis/state_space.hpp"
@@ -34,16 +36,35 @@ AreSolution solve_hamiltonian_are(const Eigen::MatrixXd& A, const Eigen::MatrixX
   AreSolution sol;
   if (A.cols() != n || S.rows() != n || S.cols() != n || Q.rows() != n || Q.cols() != n)
     throw DesignError("solve_hamiltonian_are: A, S, Q must all be n-by-n");
+  if (!A.allFinite() || !S.allFinite() || !Q.allFinite()) {
+    sol.failure = "A, S or Q has a non-finite entry";
+    return sol;
+  }
+  auto fmt = [](double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.3g", v);
+    return std::string(b);
+  };
 
+  // SB02MD's general scaling: solve for Y = P / rho with (rho S, Q / rho).
+  const double q_norm = Q.cwiseAbs().colwise().sum().maxCoeff(), s_norm = S.cwiseAbs().colwise().sum().maxCoeff();
+  const double rho = options.scale && n > 0 && q_norm > s_norm && s_norm > 0 ? q_norm / s_norm : 1.0;
+  sol.scaling = rho;
   Eigen::MatrixXd H(2 * n, 2 * n);
-  H << A, -S, -Q, -A.transpose();
+  H << A, -rho * S, -Q / rho, -A.transpose();
   const double h_norm = std::max(H.cwiseAbs().colwise().sum().maxCoeff(), 1e-300);
 
-  const OrderedSchur schur = ordered_real_schur(std::move(H));
-  sol.axis_distance = schur.eigenvalues.real().cwiseAbs().minCoeff() / h_norm;
+  OrderedSchur schur;
+  try {
+    schur = ordered_real_schur(std::move(H));
+  } catch (const std::runtime_error& e) {
+    sol.failure = std::string("the Schur decomposition of the Hamiltonian failed (") + e.what() + ")";
+    return sol;
+  }
+  sol.axis_distance = n ? schur.eigenvalues.real().cwiseAbs().minCoeff() / h_norm : 1.0;
   if (sol.axis_distance <= options.axis_tolerance) {
-    sol.failure = "the Hamiltonian has eigenvalues on the imaginary axis (distance " +
-                  std::to_string(sol.axis_distance) + " relative to ||H||)";
+    sol.failure = "the Hamiltonian has eigenvalues on the imaginary axis (distance " + fmt(sol.axis_distance) +
+                  " relative to ||H||, tolerance " + fmt(options.axis_tolerance) + ")";
     return sol;
   }
   if (schur.stable_count != n) {
@@ -56,17 +77,36 @@ AreSolution solve_hamiltonian_are(const Eigen::MatrixXd& A, const Eigen::MatrixX
   const Eigen::PartialPivLU<Eigen::MatrixXd> lu(X1.transpose());
   sol.rcond_x1 = lu.rcond();
   if (!(sol.rcond_x1 > options.min_rcond)) {
-    sol.failure = "X1 of the stable subspace is singular (rcond " + std::to_string(sol.rcond_x1) +
+    sol.failure = "X1 of the stable subspace is singular (rcond " + fmt(sol.rcond_x1) +
                   "): no finite stabilising solution";
     return sol;
   }
-  // P X1 = X2  <=>  X1' P' = X2'
-  Eigen::MatrixXd P = lu.solve(X2.transpose()).transpose();
+  // P X1 = X2  <=>  X1' P' = X2', then undo the scaling.
+  Eigen::MatrixXd P = rho * lu.solve(X2.transpose()).transpose();
   P = 0.5 * (P + P.transpose()).eval();
   sol.P = P;
-  if (options.compute_residual) sol.relative_residual = are_relative_residual(A, S, Q, P);
   if (!P.allFinite()) {
     sol.failure = "the solution is not finite";
+    return sol;
+  }
+  // The explicit checks: A - S P Hurwitz (the solution is the stabilising
+  // one), and the residual small (it solves the equation at all).
+  const Eigen::MatrixXd Acl = A - S * P;
+  try {
+    sol.closed_loop_abscissa = n ? eigenvalues(Acl).real().maxCoeff() : -1.0;
+  } catch (const std::runtime_error& e) {
+    sol.failure = std::string("the eigenvalues of A - S P could not be computed (") + e.what() + ")";
+    return sol;
+  }
+  if (!(sol.closed_loop_abscissa < 0)) {
+    sol.failure = "A - S P is not Hurwitz (max Re = " + fmt(sol.closed_loop_abscissa) + "): no stabilising solution";
+    return sol;
+  }
+  const bool need_residual = options.compute_residual || options.max_relative_residual < 1;
+  if (need_residual) sol.relative_residual = are_relative_residual(A, S, Q, P);
+  if (need_residual && !(sol.relative_residual <= options.max_relative_residual)) {
+    sol.failure = "the relative residual " + fmt(sol.relative_residual) + " exceeds " + fmt(options.max_relative_residual) +
+                  ": no accurate solution";
     return sol;
   }
   // P >= -tau I, tau = psd_tolerance max(|P|, 1): a Cholesky factorisation of
@@ -75,7 +115,7 @@ AreSolution solve_hamiltonian_are(const Eigen::MatrixXd& A, const Eigen::MatrixX
   const double tau = options.psd_tolerance * std::max(P.cwiseAbs().maxCoeff(), 1.0);
   sol.psd = n == 0 || Eigen::LLT<Eigen::MatrixXd>(P + tau * Eigen::MatrixXd::Identity(n, n)).info() == Eigen::Success;
   if (require_psd && !sol.psd) {
-    sol.failure = "the stabilising solution is not positive semi-definite (lambda_min = " + std::to_string(sol.min_eigenvalue()) + ")";
+    sol.failure = "the stabilising solution is not positive semi-definite (lambda_min = " + fmt(sol.min_eigenvalue()) + ")";
     return sol;
   }
   sol.solved = true;

@@ -23,6 +23,7 @@ set_tests_properties(gainsets.export PROPERTIES FIXTURES_SETUP gainsets)
 
 hfc_test(test_synthesis
   synthesis/test_riccati.cpp
+  synthesis/test_carex.cpp
   synthesis/test_hamiltonian_eigenvalues.cpp
   synthesis/test_hinf_state_feedback.cpp
   synthesis/test_feedforward.cpp
