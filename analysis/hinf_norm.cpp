@@ -27,8 +27,12 @@ Eigen::MatrixXd level_hamiltonian(const StateSpace& s, double g) {
 
 }  // namespace
 
-HinfNorm hinf_norm(const StateSpace& sys, double tol) {
-  sys.check_dimensions("hinf_norm");
+HinfNorm hinf_norm(const StateSpace& sys_in, double tol) {
+  sys_in.check_dimensions("hinf_norm");
+  // Balanced coordinates: the norm is invariant, the frequency evaluations
+  // and Hamiltonians of a badly scaled realisation are not (states scaled by
+  // 1e+-4 lost 2e-7 relative and the bracket excluded the true value).
+  const StateSpace sys = balanced(sys_in);
   HinfNorm out;
   const Eigen::VectorXcd poles = eigenvalues(sys.A);
   if (poles.size() && poles.real().maxCoeff() >= 0)

@@ -24,6 +24,14 @@ struct StateSpace {
   void check_dimensions(const std::string& what) const;
 };
 
+/// The same transfer function in balanced state coordinates: x = T z with T
+/// diagonal, powers of two (so exact in floating point), chosen by Osborne's
+/// iteration so that each state's row of [A B] and column of [A; C] have
+/// equal 1-norms (as LAPACK's dgebal does for A alone, and MATLAB's ssbal for
+/// the system). Frequency responses of badly scaled models lose digits
+/// without it.
+StateSpace balanced(const StateSpace& sys);
+
 /// True if every eigenvalue of M has real part < -tolerance.
 bool is_hurwitz(const Eigen::MatrixXd& M, double tolerance = 0.0);
 /// Largest real part of the eigenvalues of M (the spectral abscissa).

@@ -121,3 +121,33 @@ TEST(HinfNorm, ResonancesFarFromTheOtherPolesKeepTheirClosedFormPeak) {
 
 }  // namespace
 }  // namespace hfc
+
+namespace hfc {
+namespace {
+
+// States scaled by diag(10^(4 u)), u in [-1, 1]: the same transfer function
+// in coordinates eight decades apart. The norm must come out as AB13DD gives
+// it on the well-scaled realisation, within 1e-10 relative (AB13DD is asked
+// for 1e-12, hfc for 1e-12: both well inside), and the certified bracket
+// must contain it.
+TEST(HinfNorm, BadlyScaledCoordinatesGiveTheWellScaledNorm) {
+  std::mt19937 rng(99);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int t = 0; t < 40; ++t) {
+    const int n = 3 + t % 6;
+    const StateSpace s = testing::random_stable_system(rng, n, 2, 2, t % 2 == 0);
+    Eigen::VectorXd d(n);
+    for (int i = 0; i < n; ++i) d[i] = std::pow(10.0, 4 * u(rng));
+    // x = T z: A_z = T^-1 A T, B_z = T^-1 B, C_z = C T.
+    const StateSpace bad{d.cwiseInverse().asDiagonal() * s.A * d.asDiagonal(), d.cwiseInverse().asDiagonal() * s.B,
+                         s.C * d.asDiagonal(), s.D};
+    const double ref = oracle::slicot_linf_norm(s.A, s.B, s.C, s.D, 1e-12).value;
+    const HinfNorm h = hinf_norm(bad, 1e-12);
+    EXPECT_NEAR(h.value(), ref, 1e-10 * ref) << "trial " << t;
+    EXPECT_LE(h.lower, ref * (1 + 1e-12)) << "trial " << t;
+    EXPECT_GE(h.upper, ref * (1 - 1e-12)) << "trial " << t;
+  }
+}
+
+}  // namespace
+}  // namespace hfc
