@@ -222,6 +222,14 @@ void disk_to_margins(double alpha, double skew, double& gain_low, double& gain_h
   phase_deg = (c <= -1 ? 180.0 : c >= 1 ? 0.0 : std::acos(c) * 180.0 / kPi);
 }
 
+StateSpace loop_at_a_time(const StateSpace& L, Eigen::Index i) {
+  if (i < 0 || i >= L.inputs() || L.inputs() != L.outputs()) throw DesignError("loop_at_a_time: no channel " + std::to_string(i));
+  Eigen::MatrixXd A = L.A;
+  for (Eigen::Index j = 0; j < L.inputs(); ++j)
+    if (j != i) A -= L.B.col(j) * L.C.row(j);
+  return {A, L.B.col(i), L.C.row(i), Eigen::MatrixXd::Zero(1, 1)};
+}
+
 bool BreakPointMargins::certified() const {
   return std::all_of(loops.begin(), loops.end(), [](const LoopMargins& l) { return l.certified; });
 }
@@ -243,12 +251,7 @@ BreakPointMargins loop_margins(const StateSpace& L, const std::vector<std::strin
   out.where = where;
   out.skew = skew;
   for (Eigen::Index i = 0; i < m; ++i) {
-    // Channel i broken, the others closed: A - B_rest C_rest.
-    Eigen::MatrixXd A = L.A;
-    for (Eigen::Index j = 0; j < m; ++j)
-      if (j != i) A -= L.B.col(j) * L.C.row(j);
-    const StateSpace l{A, L.B.col(i), L.C.row(i), Eigen::MatrixXd::Zero(1, 1)};
-    out.loops.push_back(siso_margins(l, channels[i], skew));
+    out.loops.push_back(siso_margins(loop_at_a_time(L, i), channels[i], skew));
   }
   const StateSpace M = sensitivity_plus(L, skew);
   const HinfNorm full = hinf_norm(M);

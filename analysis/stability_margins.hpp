@@ -64,6 +64,10 @@ struct BreakPointMargins {
 BreakPointMargins loop_margins(const StateSpace& L, const std::vector<std::string>& channels,
                                const std::string& where, double skew = 0);
 
+/// Channel i of L broken with the others closed: l_i = C_i (sI - (A - B_r C_r))^-1 B_i,
+/// r the other channels (the SISO loop behind LoopMargins). Precondition: D = 0.
+StateSpace loop_at_a_time(const StateSpace& L, Eigen::Index i);
+
 /// The disk of alpha and skew as a gain interval and phase margin (deg).
 void disk_to_margins(double alpha, double skew, double& gain_low, double& gain_high, double& phase_deg);
 

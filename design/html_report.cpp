@@ -157,6 +157,17 @@ std::vector<std::string> names_of(const std::vector<Signal>& s) {
   return o;
 }
 
+// Bode magnitude and phase of every loop-at-a-time loop at one break point,
+// margins marked; the loops are rebuilt as loop_margins built them.
+FigureRef margin_bode_figure(const StateSpace& L, const BreakPointMargins& b, const std::string& file, const std::string& key) {
+  std::vector<plots::Panel> panels;
+  for (std::size_t i = 0; i < b.loops.size(); ++i)
+    for (plots::Panel& p : plots::loop_bode_panels(loop_at_a_time(L, static_cast<Eigen::Index>(i)), b.loops[i], 1e-3, 1e3, b.loops[i].channel))
+      panels.push_back(std::move(p));
+  plots::save_png(file, panels, static_cast<int>(b.loops.size()), 2, 1200, 380 * static_cast<int>(b.loops.size()));
+  return {file, "Bode magnitude and phase, one channel broken at the " + b.where + " with the others closed, margins marked (" + key + ")"};
+}
+
 std::vector<FigureRef> design_subsystem_figures(const SubsystemReport& r, const PlantModel& model, const std::string& dir) {
   const PlantSubsystem& p = model.subsystem(r.key);
   SubsystemLoops s{r.key, names_of(p.inputs), names_of(p.outputs), closed_inner_loop(p.A, p.B, p.C, r.hinf.F, r.G), r.margin.k_p, r.margin.g22, {}};
@@ -165,7 +176,13 @@ std::vector<FigureRef> design_subsystem_figures(const SubsystemReport& r, const 
   // Section 2.4's time responses (Figs. 2.5, 2.11, 2.12, 2.16).
   s.responses = {{&r.inner.trace, "inner loop, initial deviation and gust", "inner_response", names_of(p.outputs)},
                  {&r.outer.trace, "outer loop, reference step", "outer_response", positions}};
-  return subsystem_figures(s, model.servo_limit_rad, dir);
+  std::vector<FigureRef> out = subsystem_figures(s, model.servo_limit_rad, dir);
+  const Eigen::VectorXd K_p = r.proposed.diagonal;
+  const StateSpace g_in = append_integrator(s.velocity);
+  out.push_back(margin_bode_figure(plant_input_loop(p.A, p.B, p.C, r.hinf.F, r.G, K_p), r.margins_input,
+                                   dir + "/" + r.key + "_bode_margins_input.png", r.key));
+  out.push_back(margin_bode_figure(outer_output_loop(g_in, K_p), r.margins_output, dir + "/" + r.key + "_bode_margins_output.png", r.key));
+  return out;
 }
 
 }  // namespace

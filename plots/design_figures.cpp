@@ -1,6 +1,8 @@
 #include "plots/design_figures.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 #include "analysis/frequency_response.hpp"
@@ -108,6 +110,65 @@ std::vector<Panel> bode_panels(const StateSpace& G, double w_min, double w_max, 
       out.push_back(std::move(p));
     }
   return out;
+}
+
+std::vector<Panel> loop_bode_panels(const StateSpace& l, const LoopMargins& m, double w_min, double w_max,
+                                    const std::string& title) {
+  if (l.inputs() != 1 || l.outputs() != 1) throw std::invalid_argument("loop_bode_panels: the loop must be SISO");
+  constexpr double kPi = 3.14159265358979323846;
+  Panel mag, ph;
+  mag.title = title + ": |l(jw)|";
+  ph.title = title + ": phase of l(jw)";
+  mag.x.label = ph.x.label = "frequency (rad/s)";
+  mag.x.log = ph.x.log = true;
+  mag.y.label = "magnitude (dB)";
+  ph.y.label = "phase (deg)";
+  mag.hlines = {0.0};
+  ph.hlines = {-180.0};
+  Series sm{"", {}, {}, kColours[0], 2, true}, sp{"", {}, {}, kColours[0], 2, true};
+  double last = 0;
+  bool first = true;
+  auto phase_at = [&](double w) {
+    double p = std::arg(evaluate(l, {0.0, w})(0, 0)) * 180 / kPi;
+    if (!first) {  // unwrap against the previous point
+      while (p - last > 180) p -= 360;
+      while (p - last < -180) p += 360;
+    }
+    first = false;
+    last = p;
+    return p;
+  };
+  std::vector<double> w = log_frequencies(w_min, w_max, 600);
+  for (double x : {m.phase_crossover_frequency, m.gain_margin_up_frequency, m.gain_margin_down_frequency})
+    if (x > w_min && x < w_max) w.push_back(x);
+  std::sort(w.begin(), w.end());
+  double pc_phase = NAN;
+  for (double x : w) {
+    sm.x.push_back(x);
+    sm.y.push_back(20 * std::log10(std::max(std::abs(evaluate(l, {0.0, x})(0, 0)), 1e-12)));
+    sp.x.push_back(x);
+    sp.y.push_back(phase_at(x));
+    if (x == m.phase_crossover_frequency) pc_phase = sp.y.back();
+  }
+  mag.series.push_back(std::move(sm));
+  ph.series.push_back(std::move(sp));
+  char text[96];
+  if (std::isfinite(m.phase_margin_deg) && m.phase_crossover_frequency > 0) {
+    // The margin drawn from the -180 line (shifted by the unwrapping's turns) to the curve.
+    const double ref = std::isfinite(pc_phase) ? pc_phase - m.phase_margin_deg : -180.0;
+    mag.series.push_back({"gain crossover", {m.phase_crossover_frequency}, {0.0}, kColours[1], 8, false});
+    ph.series.push_back({"phase margin", {m.phase_crossover_frequency, m.phase_crossover_frequency},
+                         {ref, ref + m.phase_margin_deg}, kColours[1], 3, true});
+    std::snprintf(text, sizeof text, "PM %.1f deg at %.3g rad/s", m.phase_margin_deg, m.phase_crossover_frequency);
+    ph.notes.push_back({m.phase_crossover_frequency, ref + 0.5 * m.phase_margin_deg, text});
+  }
+  if (std::isfinite(m.gain_margin_up_db) && m.gain_margin_up_frequency > 0) {
+    mag.series.push_back({"gain margin", {m.gain_margin_up_frequency, m.gain_margin_up_frequency}, {-m.gain_margin_up_db, 0.0},
+                          kColours[2], 3, true});
+    std::snprintf(text, sizeof text, "GM %.1f dB at %.3g rad/s", m.gain_margin_up_db, m.gain_margin_up_frequency);
+    mag.notes.push_back({m.gain_margin_up_frequency, -0.5 * m.gain_margin_up_db, text});
+  }
+  return {mag, ph};
 }
 
 }  // namespace hfc::plots

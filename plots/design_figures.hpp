@@ -8,6 +8,7 @@
 
 #include "analysis/characteristic_loci.hpp"
 #include "analysis/hinf_norm.hpp"
+#include "analysis/stability_margins.hpp"
 #include "plots/figure.hpp"
 
 namespace hfc::plots {
@@ -23,6 +24,11 @@ std::vector<Panel> contour_panels(const CharacteristicLoci& loci, const std::str
 /// sigma_i(G(j w)) over [w_min, w_max] (log), with the exact norm as a dashed line.
 Panel singular_value_panel(const StateSpace& G, const HinfNorm& norm, double w_min, double w_max,
                            const std::string& title);
+/// Bode magnitude (dB) and phase (deg, unwrapped) of a SISO loop l(s) with
+/// its margins marked: the gain crossover on 0 dB and the phase margin above
+/// -180 deg, the gain margin at its phase crossover. Two panels.
+std::vector<Panel> loop_bode_panels(const StateSpace& l, const LoopMargins& m, double w_min, double w_max,
+                                    const std::string& title);
 /// |G_ij(j w)| in dB for every entry, one panel each (row-major).
 std::vector<Panel> bode_panels(const StateSpace& G, double w_min, double w_max, const std::string& name);
 

@@ -2,12 +2,18 @@
 //   ARE:        solve_hamiltonian_are            vs SB02MD (Schur method, no scaling)
 //   H-inf norm: hinf_norm (tol 1e-10)            vs AB13DD (tol 1e-10)
 //   gamma*:     design_hinf_state_feedback       vs the same bisection with SB02MD inside
+//   main job:   run_design on the HeLion spec, and the share of it taken by
+//               the k-set certificates and the stability margins
 // Results and the command line: docs/benchmarks.md.
 #include <benchmark/benchmark.h>
 
 #include <chrono>
 
+#include "analysis/gain_certificate.hpp"
 #include "analysis/hinf_norm.hpp"
+#include "analysis/loops.hpp"
+#include "analysis/stability_margins.hpp"
+#include "design/margin_report.hpp"
 #include "helion_fixture.hpp"
 #include "oracle/slicot.hpp"
 #include "random_systems.hpp"
@@ -50,6 +56,17 @@ void BM_Are_SB02MD(benchmark::State& st) {
     const Eigen::MatrixXd X = oracle::slicot_care(c.A, c.S, c.Q);
     benchmark::DoNotOptimize(X.data());
     res = are_relative_residual(c.A, c.S, c.Q, X);
+  }
+  st.counters["residual"] = res;
+}
+
+void BM_Are_SB02MD_scaled(benchmark::State& st) {
+  const AreCase c = are_case(static_cast<int>(st.range(0)));
+  double res = 0;
+  for (auto _ : st) {
+    const oracle::SlicotCare x = oracle::slicot_care_scaled(c.A, c.S, c.Q, 'G');
+    benchmark::DoNotOptimize(x.X.data());
+    res = are_relative_residual(c.A, c.S, c.Q, x.X);
   }
   st.counters["residual"] = res;
 }
@@ -120,6 +137,65 @@ void BM_Are_interleaved(benchmark::State& st) {
       [&] { for (const auto& c : cases) benchmark::DoNotOptimize(oracle::slicot_care(c.A, c.S, c.Q).data()); });
 }
 
+// The same against SB02MD with its general scaling (SCAL = 'G').
+void BM_Are_interleaved_scaled(benchmark::State& st) {
+  const int n = static_cast<int>(st.range(0));
+  std::vector<AreCase> cases;
+  for (int k = 0; k < 20; ++k) cases.push_back(are_case(n, 5000 + 100 * n + k));
+  interleave(
+      st, cases.size(), "sb02md_scaled_us",
+      [&] { for (const auto& c : cases) benchmark::DoNotOptimize(solve_hamiltonian_are(c.A, c.S, c.Q).P.data()); },
+      [&] { for (const auto& c : cases) benchmark::DoNotOptimize(oracle::slicot_care_scaled(c.A, c.S, c.Q, 'G').X.data()); });
+}
+
+// The main job (hfc-design on the HeLion spec, in process, no file output),
+// and the two pieces issue 12 added to it, timed alone on the same loops.
+void BM_MainJob(benchmark::State& st) {
+  const DesignSpec& spec = testing::helion_spec();
+  const PlantModel& model = testing::helion_model();
+  for (auto _ : st) benchmark::DoNotOptimize(run_design(spec, model).subsystems.size());
+}
+
+struct MainJobLoops {
+  std::vector<StateSpace> g_in, input, output;
+  std::vector<double> k_max;
+};
+const MainJobLoops& main_job_loops() {
+  static const MainJobLoops l = [] {
+    MainJobLoops m;
+    const MarginReport r = run_design(testing::helion_spec(), testing::helion_model());
+    for (std::size_t k = 0; k < r.subsystems.size(); ++k) {
+      const SubsystemReport& s = r.subsystems[k];
+      const PlantSubsystem& p = testing::helion_model().subsystem(s.key);
+      const Eigen::VectorXd K_p = testing::helion_spec().subsystems[k].K_p;
+      const StateSpace g = append_integrator(closed_inner_loop(p.A, p.B, p.C, s.hinf.F, s.G));
+      m.g_in.push_back(g);
+      m.k_max.push_back(testing::helion_spec().subsystems[k].k_max);
+      m.input.push_back(plant_input_loop(p.A, p.B, p.C, s.hinf.F, s.G, K_p));
+      m.output.push_back(outer_output_loop(g, K_p));
+    }
+    return m;
+  }();
+  return l;
+}
+
+void BM_MainJob_certificates(benchmark::State& st) {
+  const MainJobLoops& l = main_job_loops();
+  for (auto _ : st)
+    for (std::size_t k = 0; k < l.g_in.size(); ++k)
+      benchmark::DoNotOptimize(eigenvalue_gain_certificate(l.g_in[k], l.k_max[k]).pieces.size());
+}
+
+void BM_MainJob_margins(benchmark::State& st) {
+  const MainJobLoops& l = main_job_loops();
+  for (auto _ : st)
+    for (std::size_t k = 0; k < l.g_in.size(); ++k) {
+      const std::vector<std::string> a{"1", "2"};
+      benchmark::DoNotOptimize(loop_margins(l.input[k], a, "input").multiloop.alpha);
+      benchmark::DoNotOptimize(loop_margins(l.output[k], a, "output").multiloop.alpha);
+    }
+}
+
 // gamma* search plus the gain for both HeLion subsystems.
 void BM_GammaStarHelion_hfc(benchmark::State& st) {
   const HinfProblem p1 = testing::helion_problem("subsystem_1"), p2 = testing::helion_problem("subsystem_2");
@@ -174,6 +250,7 @@ int main(int argc, char** argv) {
   for (int n : {3, 8, 11, 16, 32, 64}) {
     benchmark::RegisterBenchmark("Are/hfc", BM_Are_hfc)->Arg(n)->Unit(benchmark::kMicrosecond);
     benchmark::RegisterBenchmark("Are/SB02MD", BM_Are_SB02MD)->Arg(n)->Unit(benchmark::kMicrosecond);
+    benchmark::RegisterBenchmark("Are/SB02MD_scaled", BM_Are_SB02MD_scaled)->Arg(n)->Unit(benchmark::kMicrosecond);
   }
   for (int n : {3, 8, 11, 16, 32, 64}) {
     benchmark::RegisterBenchmark("HinfNorm/hfc", BM_HinfNorm_hfc)->Arg(n)->Unit(benchmark::kMicrosecond);
@@ -182,9 +259,14 @@ int main(int argc, char** argv) {
   for (int n : {3, 8, 11, 16, 32, 64})
     benchmark::RegisterBenchmark("Are/interleaved20", BM_Are_interleaved)->Arg(n)->Unit(benchmark::kMillisecond);
   for (int n : {3, 8, 11, 16, 32, 64})
+    benchmark::RegisterBenchmark("Are/interleaved20_scaled", BM_Are_interleaved_scaled)->Arg(n)->Unit(benchmark::kMillisecond);
+  for (int n : {3, 8, 11, 16, 32, 64})
     benchmark::RegisterBenchmark("HinfNorm/interleaved20", BM_HinfNorm_interleaved)->Arg(n)->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("GammaStarHelion/hfc", BM_GammaStarHelion_hfc)->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("GammaStarHelion/SB02MD", BM_GammaStarHelion_SB02MD)->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("MainJob/run_design", BM_MainJob)->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("MainJob/certificates", BM_MainJob_certificates)->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("MainJob/margins", BM_MainJob_margins)->Unit(benchmark::kMillisecond);
   benchmark::Initialize(&argc, argv);
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();

@@ -103,6 +103,30 @@ TEST(DesignFigures, TheContourIndentsAroundTheIntegratorAndItsImageIsTheArcAtInf
   EXPECT_TRUE(colour_near(img, data_to_pixel(panels, 1, 2, 1200, 600, 1, 0.7071 / e, -0.7071 / e), panels[1].series[0].colour));
 }
 
+TEST(DesignFigures, LoopBodeMarksThePhaseAndGainMarginsWhereTheyAre) {
+  // l = 1 / (s (s+1) (s+2)): GM 20 log10 6 at sqrt 2, PM ~53.4 deg at ~0.446 rad/s.
+  StateSpace l{Eigen::MatrixXd::Zero(3, 3), Eigen::MatrixXd::Zero(3, 1), Eigen::MatrixXd::Zero(1, 3), Eigen::MatrixXd::Zero(1, 1)};
+  l.A << 0, 1, 0, 0, 0, 1, 0, -2, -3;
+  l.B << 0, 0, 1;
+  l.C << 1, 0, 0;
+  const LoopMargins m = loop_margins(l, {"u"}, "test").loops[0];
+  const std::vector<Panel> panels = loop_bode_panels(l, m, 1e-2, 1e2, "l");
+  ASSERT_EQ(panels.size(), 2u);
+  const cv::Mat img = render(panels, 1, 2, 1200, 500);
+  // The magnitude curve through 0 dB at the gain crossover, the phase curve at
+  // -180 + PM there (an integrator: the phase starts at -90 and needs no turn).
+  EXPECT_TRUE(colour_near(img, data_to_pixel(panels, 1, 2, 1200, 500, 0, m.phase_crossover_frequency, 0.0), panels[0].series[1].colour));
+  EXPECT_TRUE(colour_near(img, data_to_pixel(panels, 1, 2, 1200, 500, 1, m.phase_crossover_frequency, -180 + m.phase_margin_deg),
+                          panels[1].series[0].colour));
+  // The gain-margin bar at sqrt 2 from -GM dB to 0 dB, and the PM bar from -180.
+  EXPECT_TRUE(colour_near(img, data_to_pixel(panels, 1, 2, 1200, 500, 0, std::sqrt(2.0), -0.5 * m.gain_margin_up_db),
+                          panels[0].series[2].colour));
+  EXPECT_TRUE(colour_near(img, data_to_pixel(panels, 1, 2, 1200, 500, 1, m.phase_crossover_frequency, -180 + 0.3 * m.phase_margin_deg),
+                          panels[1].series[1].colour));
+  // The phase curve is continuous: it reaches -270 at high frequency, not +90.
+  EXPECT_LT(panels[1].series[0].y.back(), -260.0);
+}
+
 TEST(Figure, SavesADecodablePngAtomically) {
   Panel p;
   p.series.push_back({"", {0, 1}, {0, 1}, cv::Scalar(0, 120, 0), 2, true});
