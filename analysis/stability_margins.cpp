@@ -18,7 +18,9 @@ using cd = std::complex<double>;
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kGainCeiling = 1e6;  // 120 dB: beyond it a gain margin is reported as infinite
-constexpr int kGridPoints = 3000;
+// 1000 points over the ~10 decades of grid_for: ~2.3 % apart, enough to
+// separate the crossovers of the loops here (each is then bisected).
+constexpr int kGridPoints = 1000;
 
 // Frequencies spanning the dynamics: three decades beyond the slowest and
 // fastest poles.
@@ -35,16 +37,17 @@ std::vector<double> grid_for(const Eigen::MatrixXd& A) {
   return log_frequencies(1e-3 * lo, 1e3 * hi, kGridPoints);
 }
 
-// Roots of f on the grid (sign changes), refined by bisection in log w.
+// Roots of f on the grid (sign changes of the precomputed f(w[i])), refined
+// by bisection in log w to 1e-14 relative (neighbours are ~2 % apart: 41
+// halvings; 50 allowed).
 template <class F>
-std::vector<double> grid_roots(const std::vector<double>& w, F f) {
+std::vector<double> grid_roots(const std::vector<double>& w, const std::vector<double>& fw, F f) {
   std::vector<double> roots;
-  double fa = f(w[0]);
   for (std::size_t i = 1; i < w.size(); ++i) {
-    const double fb = f(w[i]);
+    const double fa = fw[i - 1], fb = fw[i];
     if (std::isfinite(fa) && std::isfinite(fb) && (fa < 0) != (fb < 0)) {
       double a = w[i - 1], b = w[i], ya = fa;
-      for (int it = 0; it < 80 && b - a > 1e-14 * b; ++it) {
+      for (int it = 0; it < 50 && b - a > 1e-14 * b; ++it) {
         const double m = std::sqrt(a * b);
         const double ym = f(m);
         if ((ym < 0) == (ya < 0)) {
@@ -56,7 +59,6 @@ std::vector<double> grid_roots(const std::vector<double>& w, F f) {
       }
       roots.push_back(std::sqrt(a * b));
     }
-    fa = fb;
   }
   return roots;
 }
@@ -160,8 +162,15 @@ LoopMargins siso_margins(const StateSpace& l, const std::string& channel, double
   // The same margins from the frequency response: phase crossovers
   // (Im l = 0, Re l < 0) give the gains -1 / l(jw) that put a closed-loop
   // pole on the axis; w = 0 counts where l(0) is finite and negative.
+  std::vector<cd> lw(w.size());
+  std::vector<double> im(w.size()), mag(w.size());
+  for (std::size_t i = 0; i < w.size(); ++i) {
+    lw[i] = at(w[i]);
+    im[i] = lw[i].imag();
+    mag[i] = std::abs(lw[i]) - 1.0;
+  }
   std::vector<double> crossover_gains;
-  for (double x : grid_roots(w, [&](double x) { return at(x).imag(); })) {
+  for (double x : grid_roots(w, im, [&](double x) { return at(x).imag(); })) {
     const cd v = at(x);
     if (v.real() < 0) crossover_gains.push_back(-1.0 / v.real());
   }
@@ -182,7 +191,7 @@ LoopMargins siso_margins(const StateSpace& l, const std::string& channel, double
   // Phase and delay margins at the gain crossovers |l(jw)| = 1.
   r.phase_margin_deg = kInf;
   r.delay_margin_s = kInf;
-  for (double x : grid_roots(w, [&](double x) { return std::abs(at(x)) - 1.0; })) {
+  for (double x : grid_roots(w, mag, [&](double x) { return std::abs(at(x)) - 1.0; })) {
     double pm = 180.0 + std::arg(at(x)) * 180.0 / kPi;
     if (pm > 180) pm -= 360;
     if (pm < r.phase_margin_deg) {

@@ -157,8 +157,7 @@ HinfDesign design_hinf_state_feedback(const HinfProblem& p, const GammaSearchOpt
   double low = 0.0, high = o.upper_bound;
   const double floor = o.upper_bound * 1e-12;  // below this gamma_star is reported as 0-resolution
   int it = 0;
-  AreOptions step = o.are;  // a step needs only the verdict; the design's solve below reports the residual
-  step.compute_residual = false;
+  const AreOptions& step = o.are;  // every step is checked as the final solve is (residual, A - S P Hurwitz)
   for (; it < o.max_iterations && (high - low) > o.relative_tolerance * high && high > floor; ++it) {
     const double mid = low > 0 ? std::sqrt(low * high) : 0.5 * high;
     if (solve_reduced(r, p, mid, step).solved)

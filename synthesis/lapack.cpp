@@ -65,15 +65,16 @@ OrderedSchur ordered_real_schur(Eigen::MatrixXd M) {
 Eigen::VectorXcd eigenvalues(const Eigen::MatrixXd& M) {
   const int n = static_cast<int>(M.rows());
   Eigen::MatrixXd a = M;
-  std::vector<double> wr(n), wi(n);
-  int info = 0, lwork = -1, one = 1;
-  double query = 0, dummy = 0;
-  dgeev_("N", "N", &n, a.data(), &n, wr.data(), wi.data(), &dummy, &one, &dummy, &one, &query, &lwork,
-         &info, 1, 1);
-  lwork = static_cast<int>(query);
-  std::vector<double> work(std::max(lwork, 1));
-  dgeev_("N", "N", &n, a.data(), &n, wr.data(), wi.data(), &dummy, &one, &dummy, &one, work.data(),
-         &lwork, &info, 1, 1);
+  // One buffer for wr, wi and a workspace large enough for dgehrd's blocked
+  // code (block size 32), so no workspace query: the query was a second
+  // dgeev call, measured at ~10 % of the time for n <= 11.
+  int lwork = std::max(1, 34 * n);
+  std::vector<double> buffer(static_cast<std::size_t>(2 * n + lwork));
+  double* wr = buffer.data();
+  double* wi = wr + n;
+  int info = 0, one = 1;
+  double dummy = 0;
+  dgeev_("N", "N", &n, a.data(), &n, wr, wi, &dummy, &one, &dummy, &one, wi + n, &lwork, &info, 1, 1);
   if (info != 0) throw std::runtime_error("dgeev failed with info=" + std::to_string(info));
   Eigen::VectorXcd ev(n);
   for (int i = 0; i < n; ++i) ev[i] = {wr[i], wi[i]};

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <stdexcept>
 
 #include "synthesis/lapack.hpp"
@@ -91,23 +92,42 @@ AreSolution solve_hamiltonian_are(const Eigen::MatrixXd& A, const Eigen::MatrixX
   }
   // The explicit checks: A - S P Hurwitz (the solution is the stabilising
   // one), and the residual small (it solves the equation at all).
-  const Eigen::MatrixXd Acl = A - S * P;
-  try {
-    sol.closed_loop_abscissa = n ? eigenvalues(Acl).real().maxCoeff() : -1.0;
-  } catch (const std::runtime_error& e) {
-    sol.failure = std::string("the eigenvalues of A - S P could not be computed (") + e.what() + ")";
-    return sol;
+  // The explicit checks: the residual (it solves the equation at all) and
+  // A - S P Hurwitz (it is the stabilising solution). The latter by
+  // Lyapunov's theorem where it applies: with M = A - S P,
+  //   M'P + P M = A'P + P A - 2 P S P =: -W,
+  // so P > 0 and W > 0 (two Cholesky factorisations, from the products the
+  // residual needs anyway) prove M Hurwitz; otherwise (P or W only
+  // semi-definite, or S indefinite as in H-infinity) by M's eigenvalues.
+  // Measured: dgeev on M cost ~20 % of the whole solve for n <= 16.
+  const Eigen::MatrixXd SP = S * P;
+  const Eigen::MatrixXd AtP = A.transpose() * P;
+  const Eigen::MatrixXd PSP = P * SP;
+  {
+    const double scale = 2 * AtP.norm() + Q.norm() + PSP.norm();
+    const double r = (AtP + AtP.transpose() + Q - PSP).norm();
+    sol.relative_residual = scale > 0 ? r / scale : r;
   }
-  if (!(sol.closed_loop_abscissa < 0)) {
-    sol.failure = "A - S P is not Hurwitz (max Re = " + fmt(sol.closed_loop_abscissa) + "): no stabilising solution";
-    return sol;
-  }
-  const bool need_residual = options.compute_residual || options.max_relative_residual < 1;
-  if (need_residual) sol.relative_residual = are_relative_residual(A, S, Q, P);
-  if (need_residual && !(sol.relative_residual <= options.max_relative_residual)) {
+  if (!(sol.relative_residual <= options.max_relative_residual)) {
     sol.failure = "the relative residual " + fmt(sol.relative_residual) + " exceeds " + fmt(options.max_relative_residual) +
                   ": no accurate solution";
     return sol;
+  }
+  const Eigen::MatrixXd W = 2 * PSP - AtP - AtP.transpose();
+  sol.hurwitz_by_lyapunov = n > 0 && Eigen::LLT<Eigen::MatrixXd>(P).info() == Eigen::Success &&
+                            Eigen::LLT<Eigen::MatrixXd>(W).info() == Eigen::Success;
+  sol.closed_loop_abscissa = std::numeric_limits<double>::quiet_NaN();
+  if (!sol.hurwitz_by_lyapunov && n > 0) {
+    try {
+      sol.closed_loop_abscissa = eigenvalues(A - SP).real().maxCoeff();
+    } catch (const std::runtime_error& e) {
+      sol.failure = std::string("the eigenvalues of A - S P could not be computed (") + e.what() + ")";
+      return sol;
+    }
+    if (!(sol.closed_loop_abscissa < 0)) {
+      sol.failure = "A - S P is not Hurwitz (max Re = " + fmt(sol.closed_loop_abscissa) + "): no stabilising solution";
+      return sol;
+    }
   }
   // P >= -tau I, tau = psd_tolerance max(|P|, 1): a Cholesky factorisation of
   // P + tau I (n^3/3 flops) decides it; the eigenvalue is computed only to

@@ -34,22 +34,23 @@ struct AreOptions {
   /// rho, rho = ||Q||_1 / ||S||_1 when ||Q|| > ||S|| > 0), and the solution
   /// back by rho. Off reproduces the unscaled Schur method.
   bool scale = true;
-  /// The relative residual is a diagnostic (it decides nothing); a bisection
-  /// step that only needs "solved or not" may skip it (relative_residual stays NaN).
-  bool compute_residual = true;
 };
 
 struct AreSolution {
   bool solved = false;       ///< a stabilising solution was found
   std::string failure;       ///< why not, in words (empty when solved)
   Eigen::MatrixXd P;         ///< the stabilising solution, symmetrised
-  double relative_residual = std::numeric_limits<double>::quiet_NaN();  ///< see are_relative_residual (NaN if not computed)
+  double relative_residual = std::numeric_limits<double>::quiet_NaN();  ///< see are_relative_residual (NaN before the solve)
   bool psd = false;              ///< P >= -psd_tolerance max(|P_ij|, 1) I (Cholesky test)
   double min_eigenvalue() const;  ///< lambda_min(P), computed on demand (O(n^3))
   double rcond_x1 = 0;           ///< reciprocal condition estimate of X1 in P = X2 X1^-1
   double axis_distance = 0;      ///< min |Re lambda(H)| / ||H||_1 (the scaled H)
   double scaling = 1;            ///< rho of AreOptions::scale (1: none)
-  double closed_loop_abscissa = 0;  ///< max Re eig(A - S P)
+  /// A - S P proved Hurwitz by Lyapunov (P > 0 and -(M'P + P M) > 0); when
+  /// false it was proved by its eigenvalues and closed_loop_abscissa holds
+  /// their max real part (NaN when Lyapunov decided).
+  bool hurwitz_by_lyapunov = false;
+  double closed_loop_abscissa = 0;
 };
 
 /// Solves  A'P + P A + Q - P S P = 0  (S, Q symmetric) for the stabilising P

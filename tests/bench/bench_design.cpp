@@ -9,6 +9,7 @@
 
 #include <chrono>
 
+#include "analysis/characteristic_loci.hpp"
 #include "analysis/gain_certificate.hpp"
 #include "analysis/hinf_norm.hpp"
 #include "analysis/loops.hpp"
@@ -159,6 +160,8 @@ void BM_MainJob(benchmark::State& st) {
 struct MainJobLoops {
   std::vector<StateSpace> g_in, input, output;
   std::vector<double> k_max;
+  std::vector<Eigen::MatrixXd> inner;              // A + B F
+  std::vector<std::vector<Eigen::VectorXd>> k_p;  // K_p and its probes
 };
 const MainJobLoops& main_job_loops() {
   static const MainJobLoops l = [] {
@@ -173,17 +176,27 @@ const MainJobLoops& main_job_loops() {
       m.k_max.push_back(testing::helion_spec().subsystems[k].k_max);
       m.input.push_back(plant_input_loop(p.A, p.B, p.C, s.hinf.F, s.G, K_p));
       m.output.push_back(outer_output_loop(g, K_p));
+      m.inner.push_back(p.A + p.B * s.hinf.F);
+      std::vector<Eigen::VectorXd> kp{K_p};
+      for (const auto& probe : testing::helion_spec().subsystems[k].K_p_probes) kp.push_back(probe);
+      m.k_p.push_back(kp);
     }
     return m;
   }();
   return l;
 }
 
+// The second computations: the k-set certificate, the Nyquist count of every
+// K_p verdict, the Lyapunov check of A + B F.
 void BM_MainJob_certificates(benchmark::State& st) {
   const MainJobLoops& l = main_job_loops();
   for (auto _ : st)
-    for (std::size_t k = 0; k < l.g_in.size(); ++k)
+    for (std::size_t k = 0; k < l.g_in.size(); ++k) {
       benchmark::DoNotOptimize(eigenvalue_gain_certificate(l.g_in[k], l.k_max[k]).pieces.size());
+      for (const Eigen::VectorXd& kp : l.k_p[k])
+        benchmark::DoNotOptimize(nyquist_closed_loop_rhp(l.g_in[k], kp.asDiagonal().toDenseMatrix()));
+      benchmark::DoNotOptimize(certify_hurwitz(l.inner[k]).by_lyapunov);
+    }
 }
 
 void BM_MainJob_margins(benchmark::State& st) {

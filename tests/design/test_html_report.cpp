@@ -46,7 +46,11 @@ TEST(HtmlReport, WritesEverySectionAndRendersInHeadlessChromium) {
   const std::string html = read(dir / "report.html");
   for (const std::string s : {"<h2>Summary: <span class=\"pass\">every check passes</span>", "Subsystem 1", "Subsystem 2",
                               "Closed-loop poles of A + B F", "||G22||&infin; = ", "peak servo", "Formation and supervisor",
-                              "supervisor: controllable with respect to the plant", "data:image/png;base64,", "<h3>Automata</h3>"})
+                              "supervisor: controllable with respect to the plant", "data:image/png;base64,", "<h3>Automata</h3>",
+                              "<h3>Margins at the plant input (servo commands)</h3>",
+                              "<h3>Margins at the outer-loop output (position / heading)</h3>",
+                              "Gain margins certified by the phase crossovers and by the closed-loop eigenvalues: <span class=\"pass\">yes",
+                              "subsystem_2: gate min_disk_margin"})
     EXPECT_NE(html.find(s), std::string::npos) << s;
   EXPECT_EQ(html.find("Graphviz is not installed"), std::string::npos);
   // Every Chapter 2 figure, the partition, each label's field over every cell,
@@ -55,7 +59,8 @@ TEST(HtmlReport, WritesEverySectionAndRendersInHeadlessChromium) {
                               "subsystem_2_outer_response.png", "subsystem_1_nyquist_contour.png", "formation_partition.png",
                               "formation_field_0.png", "formation_field_1.png", "formation_field_2.png", "formation_field_3.png",
                               "formation_field_4.png", "formation_cell.png", "automaton_plant_G.png", "automaton_S_F.png",
-                              "automaton_S_C.png", "automaton_closed_loop.png", "automaton_closed_loop.dot"})
+                              "automaton_S_C.png", "automaton_closed_loop.png", "automaton_closed_loop.dot",
+                              "subsystem_1_bode_margins_input.png", "subsystem_2_bode_margins_output.png"})
     EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;
   expect_renders_in_chromium(dir);
 }

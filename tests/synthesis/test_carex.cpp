@@ -136,7 +136,7 @@ TEST(Carex, AnInaccurateOrNonStabilisingSolutionIsRefusedNotReturned) {
   const AreSolution good = solve_hamiltonian_are(e.A, e.G, e.Q, {}, false);
   ASSERT_TRUE(good.solved) << good.failure;
   EXPECT_LT(good.relative_residual, 1e-14);
-  EXPECT_LT(good.closed_loop_abscissa, 0.0);
+  EXPECT_TRUE(good.hurwitz_by_lyapunov || good.closed_loop_abscissa < 0);
   // The collection's exact solution, to the conditioning of the problem.
   ASSERT_EQ(e.X.rows(), 3);
   EXPECT_LT((good.P - e.X).norm() / e.X.norm(), 1e-8);
