@@ -344,6 +344,14 @@ std::vector<std::pair<double, double>> NyquistGainRange::stable_intervals() cons
 
 std::string NyquistGainRange::stabilising_set() const { return interval_set_text(stable_intervals(), k_max); }
 
+std::string NyquistGainRange::below_resolution_set() const {
+  std::vector<std::pair<double, double>> below;
+  if (certificate.valid)
+    for (auto [lo, hi] : certificate.stable_intervals())
+      if (lo < k_resolution) below.emplace_back(lo, std::min(hi, k_resolution));
+  return interval_set_text(below, k_max);
+}
+
 void require_verified(const NyquistGainRange& r, const std::string& what) {
   if (r.verified()) return;
   throw DesignError(what + ": the stabilising k set is not certified, refusing to report it: generalised Nyquist gives " +

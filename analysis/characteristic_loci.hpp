@@ -94,6 +94,10 @@ struct NyquistGainRange {
   std::vector<std::pair<double, double>> stable_intervals() const;
   /// The stabilising set as text, e.g. "(0, 10000]" or "(0, 2.5) U (4, 10000]".
   std::string stabilising_set() const;
+  /// The certificate's stable set within (0, k_resolution], where the loci
+  /// cannot judge ("empty" when k_resolution is 0): one computation only,
+  /// reported as such.
+  std::string below_resolution_set() const;
   /// True if every k in (0, k_max] stabilises.
   bool all_stable() const;
 };

@@ -275,9 +275,17 @@ MarginReport run_design(const DesignSpec& spec, const PlantModel& model,
     r.k_range = stabilising_gain_range(g_in, s.k_max);
     require_verified(r.k_range, spec.file + ": /subsystems/" + s.key);
     say(s.key + ": ||G22|| tuning margin");
-    r.margin = tuning_margin(g_in, s.k_p_nominal);
-    r.proposed = assess_kp(g_in, r.margin, s.K_p);
-    for (const auto& probe : s.K_p_probes) r.probes.push_back(assess_kp(g_in, r.margin, probe));
+    try {
+      r.margin = tuning_margin(g_in, s.k_p_nominal);
+      r.proposed = assess_kp(g_in, r.margin, s.K_p);
+      for (const auto& probe : s.K_p_probes) r.probes.push_back(assess_kp(g_in, r.margin, probe));
+    } catch (const DesignError& e) {
+      // The numbers for the next try, not only "not stable".
+      std::ostringstream m;
+      m << spec.file << ": /subsystems/" << s.key << "/outer_loop: " << e.what() << " [certified stabilising k set "
+        << r.k_range.stabilising_set() << "; gamma* = " << r.hinf.gamma_star << ", gamma = " << r.hinf.gamma << "]";
+      throw DesignError(m.str());
+    }
     say(s.key + ": stability margins at the plant input and the outer-loop output");
     try {
       std::vector<std::string> in_names, out_names;
@@ -384,6 +392,8 @@ nlohmann::json to_json(const MarginReport& rep) {
                     {"all_stable", s.k_range.all_stable()},
                     {"verified_by_eigenvalues", s.k_range.consistent()},
                     {"certified", s.k_range.verified()},
+                    {"k_resolution", s.k_range.k_resolution},
+                    {"below_resolution_by_certificate_only", s.k_range.below_resolution_set()},
                     {"certificate", certificate_json(s.k_range.certificate)},
                     {"crossings", crossings},
                     {"intervals", intervals}};
@@ -438,6 +448,9 @@ std::string to_text(const MarginReport& rep) {
       << "], ||T_hw||_inf = " << s.closed_loop_tzw.value() << " <= gamma [" << yes(s.closed_loop_tzw.upper <= s.hinf.gamma)
       << "]\n";
     o << "    F =\n" << s.hinf.F << "\n    G =\n" << s.G << "\n";
+    if (s.k_range.k_resolution > 0)
+      o << "  below k = " << s.k_range.k_resolution << " the contour cannot resolve the loop; the eigenvalue certificate alone says "
+        << s.k_range.below_resolution_set() << " there\n";
     o << "  K = k I on G_in: stabilising for k in " << s.k_range.stabilising_set() << " (checked to k = "
       << s.k_range.k_max << "; " << s.k_range.open_loop_axis_poles << " open-loop poles on the axis, "
       << s.k_range.open_loop_rhp_poles << " in the RHP; certified by the closed-loop eigenvalue certificate "

@@ -212,6 +212,19 @@ TEST(GainCertificate, PropertyRandomLoopsAgainstADenseEigenvalueSweep) {
   EXPECT_EQ(loci_verified + static_cast<int>(loci_failures.size()), loops);
 }
 
+TEST(GainCertificate, BelowTheContoursResolutionOnlyTheCertificateSpeaksAndSaysSo) {
+  // (s + 1) / (s (s - 1)): stable for k > 1; the indentation hides k below ~1e-4.
+  const NyquistGainRange r = stabilising_gain_range(siso({1, 1}, {0, -1, 1}), 1000);
+  ASSERT_TRUE(r.verified()) << r.disagreement;
+  ASSERT_GT(r.k_resolution, 0.0);
+  EXPECT_EQ(r.below_resolution_set(), "empty");  // unstable below k = 1, so below k_resolution too
+  // 1 / (s (s + 1)) is stable for every k > 0, also below any resolution.
+  const NyquistGainRange s = stabilising_gain_range(siso({1}, {0, 1, 1}), 1000);
+  if (s.k_resolution > 0)
+    EXPECT_EQ(s.below_resolution_set(), interval_set_text({{0, s.k_resolution}}, 1000));
+  EXPECT_TRUE(s.certificate.stable_at(1e-6));
+}
+
 TEST(GainCertificate, AnUnverifiedSetIsRefusedWithBothSets) {
   NyquistGainRange r = stabilising_gain_range(siso({1}, {0, 2, 3, 1}), 100);
   ASSERT_TRUE(r.verified());
