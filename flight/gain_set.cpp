@@ -6,6 +6,7 @@
 
 #include "flight/packed_array.hpp"
 #include "flight/sha256.hpp"
+#include "flight/vehicle_types.hpp"
 #include "synthesis/formation/polar_partition.hpp"
 #include "synthesis/formation/spherical_partition.hpp"
 #include "flight/read_file.hpp"
@@ -170,6 +171,25 @@ std::string figure(double x) {
   s.precision(4);
   s << x;
   return s.str();
+}
+
+// The set must fit the stack that flies it, signal by signal (names in
+// order): sizes alone would let an airframe with other states of the same
+// count through.
+void check_onboard_layout(const SubsystemGains& s, const OnboardSubsystemLayout& l, const At& at) {
+  auto check = [&](const std::vector<NamedUnit>& got, int count, const char* const* names, const char* field) {
+    bool same = static_cast<int>(got.size()) == count;
+    for (int i = 0; same && i < count; ++i) same = got[static_cast<std::size_t>(i)].name == names[i];
+    if (same) return;
+    std::string want, have;
+    for (int i = 0; i < count; ++i) want += (i ? ", " : "") + std::string(names[i]);
+    for (std::size_t i = 0; i < got.size(); ++i) have += (i ? ", " : "") + got[i].name;
+    (at / field).fail("this onboard stack flies " + std::string(l.key) + " with " + field + " (" + want + "); the gain set has (" +
+                      have + "): a set for another airframe is refused");
+  };
+  check(s.states, l.states, l.state_names, "states");
+  check(s.inputs, l.inputs, l.input_names, "inputs");
+  check(s.outputs, l.outputs, l.output_names, "outputs");
 }
 
 SubsystemGains read_subsystem(const Value& o, const At& at) {
@@ -398,6 +418,7 @@ VehicleGains read_vehicle(const Value& o, const At& at) {
   for (std::size_t i = 0; i < subs.size(); ++i) v.subsystems.push_back(read_subsystem(subs[i], at / "subsystems" / i));
   if (v.subsystems[0].key != "subsystem_1" || v.subsystems[1].key != "subsystem_2")
     (at / "subsystems").fail("expected subsystem_1 then subsystem_2");
+  for (std::size_t k = 0; k < 2; ++k) check_onboard_layout(v.subsystems[k], kOnboardLayout[k], at / "subsystems" / k);
   if (v.role == "follower") v.formation = read_formation(member(o, at, "formation"), at / "formation");
   else if (o.find("formation")) (at / "formation").fail("only a follower carries a formation");
   return v;

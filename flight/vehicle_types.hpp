@@ -15,6 +15,24 @@ namespace hfc::flight {
 using Sub1State = Eigen::Matrix<double, 3, 1>;  ///< x1 = [V_zb, omega_zb, w_zf] (2.10)
 using Sub2State = Eigen::Matrix<double, 8, 1>;  ///< x2 = [V_xb, V_yb, omega_xb, omega_yb, phi, theta, a_s, b_s] (2.11)
 
+/// The signal layout this onboard stack is built for, subsystem by
+/// subsystem, in the order of Sub1State / Sub2State and ServoCommand: the
+/// gain-set loader refuses a set whose subsystems name other signals (a set
+/// designed for another airframe would otherwise be assigned into these
+/// fixed-size matrices). Issue 13 makes the layout data; until then it is this.
+struct OnboardSubsystemLayout {
+  const char* key;
+  int states, inputs, outputs;
+  const char* state_names[8];
+  const char* input_names[2];
+  const char* output_names[2];
+};
+inline constexpr OnboardSubsystemLayout kOnboardLayout[2] = {
+    {"subsystem_1", 3, 2, 2, {"V_zb", "omega_zb", "w_zf"}, {"delta_col", "delta_pedal"}, {"V_zb", "omega_zb"}},
+    {"subsystem_2", 8, 2, 2, {"V_xb", "V_yb", "omega_xb", "omega_yb", "phi", "theta", "a_s", "b_s"}, {"delta_roll", "delta_pitch"},
+     {"V_xb", "V_yb"}},
+};
+
 /// What the INS/GPS delivers to the stack.
 struct StateEstimate {
   double time_s = 0;        ///< when it was measured

@@ -62,6 +62,25 @@ std::vector<Corruption> corpus() {
       {"wrong_dimensions",
        [](const std::string& t) { return edit_and_reseal(t, [](nlohmann::json& d) { subsystem(d, 0, 1)["F"]["value"][1].erase(7); }); },
        "/content/vehicles/0/subsystems/1/F/value/1: expected 8 elements, found 7"},
+      {"another_airframe_with_two_heave_yaw_states",  // the issue-13 defect: it was accepted and flown
+       [](const std::string& t) {
+         return edit_and_reseal(t, [](nlohmann::json& d) {
+           auto& s = subsystem(d, 0, 0);
+           s["states"].erase(2);
+           auto drop_col = [](nlohmann::json& m) { for (auto& row : m) row.erase(2); };
+           s["A"]["value"].erase(2);
+           drop_col(s["A"]["value"]);
+           s["B"]["value"].erase(2);
+           drop_col(s["C"]["value"]);
+           drop_col(s["F"]["value"]);
+         });
+       },
+       "/content/vehicles/0/subsystems/0/states: this onboard stack flies subsystem_1 with states (V_zb, omega_zb, w_zf); the gain "
+       "set has (V_zb, omega_zb): a set for another airframe is refused"},
+      {"renamed_state", [](const std::string& t) {
+         return edit_and_reseal(t, [](nlohmann::json& d) { subsystem(d, 1, 1)["states"][6]["name"] = "flap_lateral"; });
+       },
+       "/content/vehicles/1/subsystems/1/states: this onboard stack flies subsystem_2 with states"},
       {"missing_field",
        [](const std::string& t) { return edit_and_reseal(t, [](nlohmann::json& d) { subsystem(d, 1, 0).erase("G"); }); },
        "/content/vehicles/1/subsystems/0: missing field \"G\""},
