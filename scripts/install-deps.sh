@@ -17,6 +17,7 @@ packages=(
   clang-14 libclang-rt-14-dev  # libFuzzer + sanitizers for the gain-set loader fuzz target
   chromium                 # headless browser test of the HTML stability-margin report
   graphviz                 # automata figures in the report (dot)
+  octave octave-control    # independent oracle in tests: the control package's margin()
 )
 
 missing=()

@@ -5,8 +5,19 @@
 
 #include <cmath>
 
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
 #include "analysis/frequency_response.hpp"
+#include "analysis/loops.hpp"
 #include "analysis/stability_margins.hpp"
+#include "design/margin_report.hpp"
+#include "helion_fixture.hpp"
 #include "random_systems.hpp"
 #include "siso_systems.hpp"
 
@@ -111,6 +122,83 @@ TEST(StabilityMargins, MultiloopDiskMarginLiesBetweenItsBounds) {
   L.C(0, 0) = 2, L.C(1, 1) = 5;
   const BreakPointMargins b = loop_margins(L, {"a", "b"}, "test");
   EXPECT_NEAR(b.multiloop.alpha, std::min(b.loops[0].disk_alpha, b.loops[1].disk_alpha), 1e-6);
+}
+
+// Octave's control package (margin(), on SLICOT's own routines underneath)
+// as an independent implementation, on every loop-at-a-time loop of the
+// shipped design: 2 subsystems x 2 break points x 2 channels. Octave returns
+// one gain margin (the smallest distance to instability, as a factor) and the
+// smallest phase margin with their frequencies. Tolerance 1e-6 relative: both
+// locate crossings to near rounding; 1e-6 leaves room for Octave's own
+// crossing search.
+TEST(StabilityMargins, AgreeWithOctavesControlPackageOnTheHelionLoops) {
+  const MarginReport rep = run_design(testing::helion_spec(), testing::helion_model());
+  std::vector<StateSpace> loops;
+  std::vector<const LoopMargins*> ours;
+  for (std::size_t k = 0; k < rep.subsystems.size(); ++k) {
+    const SubsystemReport& r = rep.subsystems[k];
+    const PlantSubsystem& p = testing::helion_model().subsystem(r.key);
+    const Eigen::VectorXd K_p = testing::helion_spec().subsystems[k].K_p;
+    const StateSpace g_in = append_integrator(closed_inner_loop(p.A, p.B, p.C, r.hinf.F, r.G));
+    const StateSpace L[2] = {plant_input_loop(p.A, p.B, p.C, r.hinf.F, r.G, K_p), outer_output_loop(g_in, K_p)};
+    const BreakPointMargins* b[2] = {&r.margins_input, &r.margins_output};
+    for (int q = 0; q < 2; ++q)
+      for (Eigen::Index i = 0; i < 2; ++i) {
+        loops.push_back(loop_at_a_time(L[q], i));
+        ours.push_back(&b[q]->loops[static_cast<std::size_t>(i)]);
+      }
+  }
+  const auto dir = std::filesystem::temp_directory_path() / ("hfc_test_margins_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string script = (dir / "margins.m").string();
+  {
+    std::ofstream m(script);
+    m.precision(17);
+    m << "pkg load control\n";
+    auto mat = [&](const char* name, const Eigen::MatrixXd& X) {
+      m << name << " = [";
+      for (Eigen::Index i = 0; i < X.rows(); ++i) {
+        for (Eigen::Index j = 0; j < X.cols(); ++j) m << X(i, j) << (j + 1 < X.cols() ? " " : "");
+        m << (i + 1 < X.rows() ? "; " : "");
+      }
+      m << "];\n";
+    };
+    for (const StateSpace& l : loops) {
+      mat("A", l.A);
+      mat("B", l.B);
+      mat("C", l.C);
+      m << "[g, p, wg, wp] = margin(ss(A, B, C, 0));\nprintf(\"%.17g %.17g %.17g %.17g\\n\", g, p, wg, wp);\n";
+    }
+  }
+  FILE* pipe = popen(("octave-cli --no-gui --norc -q " + script + " 2>/dev/null").c_str(), "r");
+  ASSERT_NE(pipe, nullptr);
+  std::string out;
+  char buf[4096];
+  while (std::size_t n = std::fread(buf, 1, sizeof buf, pipe)) out.append(buf, n);
+  pclose(pipe);
+  std::istringstream in(out);
+  for (std::size_t q = 0; q < loops.size(); ++q) {
+    std::string t[4];
+    ASSERT_TRUE(in >> t[0] >> t[1] >> t[2] >> t[3]) << "Octave (octave-cli with octave-control, scripts/install-deps.sh) gave: " << out;
+    // strtod reads Octave's "Inf" and "NaN" (a NaN frequency: no phase crossover).
+    const double g = std::strtod(t[0].c_str(), nullptr), p = std::strtod(t[1].c_str(), nullptr),
+                 wg = std::strtod(t[2].c_str(), nullptr), wp = std::strtod(t[3].c_str(), nullptr);
+    const LoopMargins& m = *ours[q];
+    SCOPED_TRACE(m.channel);
+    EXPECT_NEAR(m.phase_margin_deg, p, 1e-6 * std::abs(p));
+    EXPECT_NEAR(m.phase_crossover_frequency, wp, 1e-6 * wp);
+    if (std::isinf(g)) {
+      EXPECT_TRUE(std::isinf(m.gain_margin_up_db) && std::isinf(m.gain_margin_down_db));
+    } else {
+      // Octave's one gain margin is the nearer of our two, in dB.
+      const double g_db = 20 * std::log10(g);
+      const double ours_db = std::abs(m.gain_margin_up_db - g_db) < std::abs(m.gain_margin_down_db - g_db) ? m.gain_margin_up_db
+                                                                                                             : m.gain_margin_down_db;
+      EXPECT_NEAR(ours_db, g_db, 1e-6 * std::abs(g_db));
+      const double w_ours = ours_db == m.gain_margin_up_db ? m.gain_margin_up_frequency : m.gain_margin_down_frequency;
+      EXPECT_NEAR(w_ours, wg, 1e-6 * wg);
+    }
+  }
 }
 
 TEST(StabilityMargins, AnUnstableLoopIsRefused) {
