@@ -136,8 +136,6 @@ std::vector<Corruption> corpus() {
   };
 }
 
-class CorruptedGainSet : public ::testing::TestWithParam<std::size_t> {};
-
 TEST(GainSetLoader, AcceptsTheExportedSet) {
   const GainSetLoad good = parse_gain_set(flight_test_gain_set_text(), "good.json");
   ASSERT_TRUE(good) << good.error;

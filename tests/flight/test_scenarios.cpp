@@ -18,6 +18,17 @@ const VehicleRunSummary& vehicle(const RunSummary& s, const std::string& id) {
   throw std::out_of_range(id);
 }
 
+// The horizontal outer-loop gain the set flies (K_p2's first entry), not a typed-in 0.3.
+double horizontal_k_p(const GainSet& g, const std::string& id) { return g.vehicle(id)->subsystems[1].K_p(0); }
+
+// 4 sigma of the GPS drift the P outer loop cannot follow: a Gauss-Markov
+// error (own and common parts, correlation tau) high-passed by the loop has
+// sigma / sqrt(1 + k_p tau).
+double gps_allowance(const Scenario& s, double k_p) {
+  const double sigma = std::hypot(s.sil.gps_sigma_m, s.gps_common_sigma_m);
+  return 4 * sigma / std::sqrt(1 + k_p * s.sil.gps_correlation_s);
+}
+
 double tracking(const VehicleRunSummary& v, const std::string& mode) {
   for (const auto& [m, e] : v.worst_tracking_error_m)
     if (m == mode) return e;
@@ -44,8 +55,7 @@ TEST(Chapter3Mission, FliesItsModesInOrderWithTheirDurationsWithinTheEnvelope) {
   EXPECT_GE(lasted(7), 16);
   EXPECT_LE(lasted(7), 19);
   EXPECT_EQ(v.invariant_violation_ticks, 0);
-  EXPECT_LE(v.peak_servo_rad, 0.5);
-  EXPECT_EQ(v.saturated_ticks, 0);
+  EXPECT_EQ(v.saturated_ticks, 0);  // the clipped peak cannot exceed the limit; whether the limit was hit can
   EXPECT_EQ(v.fault_time_s, -1);
   // Tracking (reference against the estimate the loop sees). The P outer loop of
   // Section 3.2.2 is a type-1 loop: a reference moving at v is followed v / k_p
@@ -53,7 +63,8 @@ TEST(Chapter3Mission, FliesItsModesInOrderWithTheirDurationsWithinTheEnvelope) {
   // on the 1.5 m/s circle. GPS error adds what the loop cannot follow of a
   // Gauss-Markov drift (sigma 3 m, correlation tau 60 s): the high-passed drift
   // has sigma / sqrt(1 + k_p tau) = 0.69 m, and 4 sigma of it is 2.75 m.
-  const double k_p = 0.3, gps = 4 * 3.0 / std::sqrt(1 + k_p * 60);
+  const double k_p = horizontal_k_p(testing::loaded_gain_set("single_vehicle"), "helion");
+  const double gps = gps_allowance(s, k_p);
   EXPECT_LE(tracking(v, "PathZ"), 1.0 / k_p + gps);
   EXPECT_LE(tracking(v, "PathC"), 1.5 / k_p + gps);
   EXPECT_LE(tracking(v, "Hover"), 1.5 / k_p * std::exp(-k_p * 5) + gps);  // measured from 5 s after entry
@@ -65,7 +76,7 @@ TEST(Chapter3Mission, WithExactSensingTheTrackingErrorIsTheOuterLoopLagAlone) {
   s.sil.velocity_noise_m_s = s.sil.rate_noise_rad_s = s.sil.angle_noise_rad = 0;
   const RunSummary r = run_scenario(s, testing::loaded_gain_set("single_vehicle"), testing::run_dir("chapter3_exact"));
   const VehicleRunSummary& v = vehicle(r, "helion");
-  const double k_p = 0.3;
+  const double k_p = horizontal_k_p(testing::loaded_gain_set("single_vehicle"), "helion");
   EXPECT_LE(tracking(v, "PathZ"), 1.0 / k_p + 0.1);  // 0.1 m: the corners and the inner loop's own lag
   EXPECT_GE(tracking(v, "PathZ"), 1.0 / k_p - 0.1);
   const double omega = 1.5 / 10;  // on the circle the lag is v / sqrt(omega^2 + k_p^2) once settled, v / k_p at most
@@ -76,13 +87,14 @@ TEST(Chapter3Mission, WithExactSensingTheTrackingErrorIsTheOuterLoopLagAlone) {
 
 TEST(Chapter2, HoverThroughAWindStepAndTurbulenceAndTheTwentyMetreCircle) {
   const GainSet& g = testing::loaded_gain_set("single_vehicle");
-  const double k_p = 0.3, gps = 4 * 3.0 / std::sqrt(1 + k_p * 60);
+  const double k_p = horizontal_k_p(g, "helion");
+  const double gps = gps_allowance(testing::scenario("chapter2_hover"), k_p);
   {
     const RunSummary r = run_scenario(testing::scenario("chapter2_hover"), g, testing::run_dir("hover"));
     const VehicleRunSummary& v = vehicle(r, "helion");
     EXPECT_EQ(v.fault_time_s, -1) << v.fault_cause;
     EXPECT_EQ(v.invariant_violation_ticks, 0);
-    EXPECT_LE(v.peak_servo_rad, 0.5);
+    EXPECT_EQ(v.saturated_ticks, 0);
     // Without integral action a steady wind leaves a steady position offset: at rest
     // C x = 0 and x = -(A + B F)^-1 (B G K_p e + E w), and since G = -(C (A + B F)^-1 B)^-1,
     // e = K_p^-1 C (A + B F)^-1 E w (subsystem 2, wind 3 m/s from the north).
@@ -101,7 +113,7 @@ TEST(Chapter2, HoverThroughAWindStepAndTurbulenceAndTheTwentyMetreCircle) {
     EXPECT_NEAR(v.mode_timeline[2].first - v.mode_timeline[1].first, 84, 0.02);  // two laps of 62.8 m at 1.5 m/s
     EXPECT_LE(tracking(v, "PathC"), 1.5 / k_p + gps);
     EXPECT_EQ(v.invariant_violation_ticks, 0);
-    EXPECT_LE(v.peak_servo_rad, 0.5);
+    EXPECT_EQ(v.saturated_ticks, 0);
   }
 }
 
@@ -121,7 +133,7 @@ TEST_P(Section54, TheFollowerReachesRingOneAndKeepsTheFormation) {
   ASSERT_GE(f.time_to_ring1_s, 0) << "never reached ring 1";
   EXPECT_EQ(f.fault_time_s, -1) << f.fault_cause;
   EXPECT_EQ(f.invariant_violation_ticks, 0);
-  EXPECT_LE(f.peak_servo_rad, 0.5);
+  EXPECT_EQ(f.saturated_ticks, 0);
   // Keeping: GPS errors (1 m per receiver, 3 m against a virtual leader) push the
   // estimate across ring 1's edge now and then; the supervisor's C_r^- brings it
   // back. It never gets beyond ring 2, spends most of the time in ring 1, and ends there.
