@@ -2,16 +2,23 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 find_library(SLICOT_LIBRARY NAMES slicot REQUIRED)
 
+# hfc_test(NAME LABELS label [FIXTURE f] sources...): one GoogleTest
+# executable whose tests carry one CTest label (docs/testing.md):
+#   fast     the edit-compile-test loop: `ctest -L fast` (no exported gain sets, no browser)
+#   slow     whole designs and exports, flights, figures, CAREX
+#   browser  headless Chromium;  process  several processes over UDP;  fuzz  libFuzzer
+# (one label each: gtest_discover_tests loses a list value; `ctest -LE fast` runs the rest)
 function(hfc_test name)
-  add_executable(${name} ${ARGN})
+  cmake_parse_arguments(T "" "FIXTURE;LABELS" "" ${ARGN})
+  add_executable(${name} ${T_UNPARSED_ARGUMENTS})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(${name} PRIVATE hfc_design_core GTest::gtest_main ${SLICOT_LIBRARY} ${LAPACK_LIBRARIES} gfortran)
   target_compile_definitions(${name} PRIVATE HFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  if(HFC_TEST_PROPERTIES)
-    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${HFC_TEST_PROPERTIES})
-  else()
-    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  set(props LABELS "${T_LABELS}")
+  if(T_FIXTURE)
+    list(APPEND props FIXTURES_REQUIRED ${T_FIXTURE})
   endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${props})
 endfunction()
 
 # The gain sets the flight tests fly, exported once per test run.
@@ -19,27 +26,28 @@ set(HFC_TEST_GAINSET_DIR ${CMAKE_BINARY_DIR}/test_gainsets)
 add_test(NAME gainsets.export COMMAND sh -c "mkdir -p '${HFC_TEST_GAINSET_DIR}' && \
 for g in single_vehicle flight_test_2d formation_3d simulation_2d; do \
 '$<TARGET_FILE:hfc-design>' gains export '${PROJECT_SOURCE_DIR}/data/gainsets/'$g.json --out '${HFC_TEST_GAINSET_DIR}/'$g.json > /dev/null || exit 1; done")
-set_tests_properties(gainsets.export PROPERTIES FIXTURES_SETUP gainsets)
+set_tests_properties(gainsets.export PROPERTIES FIXTURES_SETUP gainsets LABELS slow)
 
-hfc_test(test_synthesis
+hfc_test(test_synthesis LABELS fast
   synthesis/test_riccati.cpp
-  synthesis/test_carex.cpp
   synthesis/test_hamiltonian_eigenvalues.cpp
   synthesis/test_hinf_state_feedback.cpp
   synthesis/test_feedforward.cpp
   synthesis/test_weight_calibration.cpp)
-hfc_test(test_analysis
+hfc_test(test_carex LABELS slow synthesis/test_carex.cpp)
+hfc_test(test_analysis LABELS fast
   analysis/test_hinf_norm.cpp
   analysis/test_characteristic_loci.cpp
   analysis/test_gain_certificate.cpp
   analysis/test_stability_margins.cpp
   analysis/test_tuning_margin.cpp
   analysis/test_time_response.cpp)
-set(HFC_TEST_PROPERTIES FIXTURES_REQUIRED gainsets)
-hfc_test(test_design design/test_design_command.cpp design/test_gain_set_export.cpp design/test_html_report.cpp)
-unset(HFC_TEST_PROPERTIES)
-target_compile_definitions(test_design PRIVATE HFC_DESIGN_EXE="$<TARGET_FILE:hfc-design>" HFC_TEST_GAINSET_DIR="${HFC_TEST_GAINSET_DIR}")
-add_dependencies(test_design hfc-design)
+hfc_test(test_design LABELS slow FIXTURE gainsets design/test_design_command.cpp design/test_gain_set_export.cpp)
+hfc_test(test_html_report LABELS browser FIXTURE gainsets design/test_html_report.cpp)
+foreach(t test_design test_html_report)
+  target_compile_definitions(${t} PRIVATE HFC_DESIGN_EXE="$<TARGET_FILE:hfc-design>" HFC_TEST_GAINSET_DIR="${HFC_TEST_GAINSET_DIR}")
+  add_dependencies(${t} hfc-design)
+endforeach()
 
 if(HFC_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
@@ -49,31 +57,31 @@ if(HFC_BUILD_BENCHMARKS)
   target_compile_definitions(bench_design PRIVATE HFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
 
-hfc_test(test_formation
-  formation/test_partition.cpp
-  formation/test_cell_controllers.cpp
-  formation/test_spherical_controllers.cpp)
+hfc_test(test_formation LABELS fast formation/test_partition.cpp formation/test_cell_controllers.cpp)
+hfc_test(test_formation_3d LABELS slow formation/test_spherical_controllers.cpp)
 target_link_libraries(test_formation PRIVATE hfc_formation)
+target_link_libraries(test_formation_3d PRIVATE hfc_formation)
 if(HFC_BUILD_BENCHMARKS)
   add_executable(bench_formation bench/bench_formation.cpp)
   target_link_libraries(bench_formation PRIVATE hfc_analysis hfc_formation benchmark::benchmark)
 endif()
 
-hfc_test(test_des des/test_automaton.cpp des/test_scenario.cpp des/test_export.cpp)
+hfc_test(test_des LABELS fast des/test_automaton.cpp des/test_scenario.cpp des/test_export.cpp)
 target_link_libraries(test_des PRIVATE hfc_des hfc_formation)
 if(HFC_BUILD_BENCHMARKS)
   add_executable(bench_des bench/bench_des.cpp)
   target_link_libraries(bench_des PRIVATE hfc_analysis benchmark::benchmark)
 endif()
 
-set(HFC_TEST_PROPERTIES FIXTURES_REQUIRED gainsets)
-hfc_test(test_flight allocation_counter.cpp flight/test_supervisor_stepper.cpp flight/test_sha256.cpp flight/test_json.cpp
-  flight/test_gain_set_loader.cpp flight/test_telemetry_log.cpp flight/test_vehicle_stack.cpp flight/test_scenarios.cpp
-  flight/test_processes.cpp)
-unset(HFC_TEST_PROPERTIES)
-target_link_libraries(test_flight PRIVATE hfc_des hfc_flight)
-target_compile_definitions(test_flight PRIVATE HFC_TEST_GAINSET_DIR="${HFC_TEST_GAINSET_DIR}" HFC_FLY_EXE="$<TARGET_FILE:hfc-fly>")
-add_dependencies(test_flight hfc-fly hfc-design)
+hfc_test(test_flight LABELS slow FIXTURE gainsets allocation_counter.cpp flight/test_supervisor_stepper.cpp flight/test_sha256.cpp
+  flight/test_json.cpp flight/test_gain_set_loader.cpp flight/test_telemetry_log.cpp flight/test_vehicle_stack.cpp
+  flight/test_scenarios.cpp)
+hfc_test(test_processes LABELS process FIXTURE gainsets flight/test_processes.cpp)
+foreach(t test_flight test_processes)
+  target_link_libraries(${t} PRIVATE hfc_des hfc_flight)
+  target_compile_definitions(${t} PRIVATE HFC_TEST_GAINSET_DIR="${HFC_TEST_GAINSET_DIR}" HFC_FLY_EXE="$<TARGET_FILE:hfc-fly>")
+  add_dependencies(${t} hfc-fly hfc-design)
+endforeach()
 if(HFC_BUILD_BENCHMARKS)
   add_executable(bench_flight bench/bench_flight.cpp allocation_counter.cpp)
   target_include_directories(bench_flight PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -84,9 +92,7 @@ if(HFC_BUILD_BENCHMARKS)
   target_compile_definitions(bench_gain_set PRIVATE HFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
 
-set(HFC_TEST_PROPERTIES FIXTURES_REQUIRED gainsets)
-hfc_test(test_plots plots/test_figure.cpp plots/test_flight_figures.cpp plots/test_formation_figures.cpp)
-unset(HFC_TEST_PROPERTIES)
+hfc_test(test_plots LABELS slow FIXTURE gainsets plots/test_figure.cpp plots/test_flight_figures.cpp plots/test_formation_figures.cpp)
 target_link_libraries(test_plots PRIVATE hfc_plots)
 target_compile_definitions(test_plots PRIVATE HFC_TEST_GAINSET_DIR="${HFC_TEST_GAINSET_DIR}")
 if(HFC_BUILD_BENCHMARKS)
@@ -119,12 +125,12 @@ if(HFC_FUZZ_CXX)
     COMMAND sh -c "rm -rf '${HFC_FUZZ_DIR}' && mkdir -p '${HFC_FUZZ_DIR}/seeds' '${HFC_FUZZ_DIR}/work' && \
 '$<TARGET_FILE:hfc-design>' gains export '${PROJECT_SOURCE_DIR}/data/gainsets/single_vehicle.json' --out '${HFC_FUZZ_DIR}/seeds/single_vehicle.json' && \
 '$<TARGET_FILE:hfc-design>' gains export --out '${HFC_FUZZ_DIR}/seeds/flight_test_2d.json'")
-  set_tests_properties(fuzz.gain_set_loader.seeds PROPERTIES FIXTURES_SETUP fuzz_seeds)
+  set_tests_properties(fuzz.gain_set_loader.seeds PROPERTIES FIXTURES_SETUP fuzz_seeds LABELS fuzz)
   # 30 s of mutations; any crash, leak, sanitizer report or hang (> 10 s per input) fails the test.
   add_test(NAME fuzz.gain_set_loader
     COMMAND ${HFC_FUZZ_EXE} -max_total_time=30 -timeout=10 -rss_limit_mb=4096 -print_final_stats=1
             ${HFC_FUZZ_DIR}/work ${HFC_FUZZ_DIR}/seeds)
-  set_tests_properties(fuzz.gain_set_loader PROPERTIES FIXTURES_REQUIRED fuzz_seeds TIMEOUT 120)
+  set_tests_properties(fuzz.gain_set_loader PROPERTIES FIXTURES_REQUIRED fuzz_seeds TIMEOUT 120 LABELS fuzz)
 else()
   message(WARNING "clang++ not found: the gain-set loader fuzz target is not built (scripts/install-deps.sh installs it)")
 endif()
