@@ -242,9 +242,14 @@ std::vector<flight::ValidationItem> check_gain_set_candidate(const GainSetCandid
   const double limit = c.model.servo_limit_rad;
   for (std::size_t k = 0; k < c.subsystems.size(); ++k) {
     const flight::SubsystemGains& g = c.subsystems[k];
-    const HurwitzCertificate h = certify_hurwitz(g.A + g.B * g.F);
-    const bool hurwitz = h.hurwitz();
-    add(g.key + ": inner loop A + B F Hurwitz (eigenvalues and Lyapunov agree)", h.text(), hurwitz);
+    bool hurwitz = false;
+    try {
+      const HurwitzCertificate h = certify_hurwitz(g.A + g.B * g.F);
+      hurwitz = h.hurwitz();
+      add(g.key + ": inner loop A + B F Hurwitz (eigenvalues and Lyapunov agree)", h.text(), hurwitz);
+    } catch (const DesignError& e) {  // beyond the dense Lyapunov check's size: not certified, so not passed
+      add(g.key + ": inner loop A + B F Hurwitz (eigenvalues and Lyapunov agree)", e.what(), false);
+    }
     if (!hurwitz) {
       add(g.key + ": outer-loop K_p", "not judged: the inner loop is unstable", false);
       continue;

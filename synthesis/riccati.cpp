@@ -114,8 +114,8 @@ AreSolution solve_hamiltonian_are(const Eigen::MatrixXd& A, const Eigen::MatrixX
     return sol;
   }
   const Eigen::MatrixXd W = 2 * PSP - AtP - AtP.transpose();
-  sol.hurwitz_by_lyapunov = n > 0 && Eigen::LLT<Eigen::MatrixXd>(P).info() == Eigen::Success &&
-                            Eigen::LLT<Eigen::MatrixXd>(W).info() == Eigen::Success;
+  const bool p_definite = n > 0 && Eigen::LLT<Eigen::MatrixXd>(P).info() == Eigen::Success;
+  sol.hurwitz_by_lyapunov = p_definite && Eigen::LLT<Eigen::MatrixXd>(W).info() == Eigen::Success;
   sol.closed_loop_abscissa = std::numeric_limits<double>::quiet_NaN();
   if (!sol.hurwitz_by_lyapunov && n > 0) {
     try {
@@ -133,7 +133,7 @@ AreSolution solve_hamiltonian_are(const Eigen::MatrixXd& A, const Eigen::MatrixX
   // P + tau I (n^3/3 flops) decides it; the eigenvalue is computed only to
   // name it when the test fails (min_eigenvalue() computes it on demand).
   const double tau = options.psd_tolerance * std::max(P.cwiseAbs().maxCoeff(), 1.0);
-  sol.psd = n == 0 || Eigen::LLT<Eigen::MatrixXd>(P + tau * Eigen::MatrixXd::Identity(n, n)).info() == Eigen::Success;
+  sol.psd = n == 0 || p_definite || Eigen::LLT<Eigen::MatrixXd>(P + tau * Eigen::MatrixXd::Identity(n, n)).info() == Eigen::Success;
   if (require_psd && !sol.psd) {
     sol.failure = "the stabilising solution is not positive semi-definite (lambda_min = " + fmt(sol.min_eigenvalue()) + ")";
     return sol;
