@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "allocation_counter.hpp"
+#include "flight/regulation_layer.hpp"
 #include "flight/sil_helicopter.hpp"
 #include "flight/vehicle_stack.hpp"
 #include "flight_fixture.hpp"
@@ -21,6 +22,26 @@ TEST(Composability, TheThesisLayersComposeAndABrokenSignatureIsNamed) {
   const std::string v = composability_violations(h, VehicleStack::external_inputs());
   EXPECT_NE(v.find("H_P1 and H_F both have the output r"), std::string::npos) << v;
   EXPECT_NE(v.find("H_S1 input wind_gauge is neither another automaton's output nor an external input"), std::string::npos) << v;
+}
+
+// Remark 1: every servo command is clipped to the gain set's servo limit and
+// the clip is flagged; a command within the limit passes unchanged.
+TEST(RegulationLayer, ClipsEveryServoToTheLimitAndFlagsIt) {
+  const VehicleGains& g = *testing::loaded_gain_set("single_vehicle").vehicle("helion");
+  RegulationLayer reg(g);
+  StateEstimate x;
+  RegulationCommand c;
+  c.mode = RegulationMode::VelocityControl;
+  c.reference << 0.01, 0.0, 0.0, 0.0;  // a small velocity demand: no clipping
+  const ServoCommand small = reg.step(x, c);
+  EXPECT_FALSE(small.saturated);
+  const Eigen::Vector2d u2 = g.subsystems[1].G * Eigen::Vector2d(0.01, 0.0);  // psi = 0: body = ground frame
+  EXPECT_NEAR(small.u2(0), u2(0), 1e-15);
+  EXPECT_NEAR(small.u2(1), u2(1), 1e-15);
+  c.reference << 1e4, -1e4, 1e4, -1e4;  // far beyond what the servos can give
+  const ServoCommand big = reg.step(x, c);
+  EXPECT_TRUE(big.saturated);
+  for (double u : {big.u1(0), big.u1(1), big.u2(0), big.u2(1)}) EXPECT_EQ(std::abs(u), g.servo_limit_rad) << u;
 }
 
 TEST(MissionFile, ThesisMissionLoadsAndBadTasksAreNamed) {
