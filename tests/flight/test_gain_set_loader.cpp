@@ -94,7 +94,7 @@ std::vector<Corruption> corpus() {
            f = f.get<double>() * 1.001;
          });
        },
-       "digest mismatch"},
+       "its content hashes to"},  // the content digest's own message (the document digest would catch it too)
       {"creation_time_altered",
        [](const std::string& t) { return edit_only(t, [](nlohmann::json& d) { d["created_utc"] = "2020-01-01T00:00:00Z"; }); },
        "the document hashes to"},

@@ -1,0 +1,64 @@
+#!/usr/bin/env bash
+# Mutation check of the suite's central checks: each mutation below breaks one
+# check the product relies on (the Hurwitz test, the k-set verdict, the vertex
+# bound, the supervisor's controllability, the digest comparison, the servo
+# clip) in a copy of the tree, rebuilds only the test that should notice, and
+# requires that test to FAIL. A mutation that survives means the suite cannot
+# see that check break: the script then exits 1.
+#
+# Usage: scripts/mutation-check.sh [WORK_DIR]   (default: a fresh temp dir;
+# about 10 min on the 2-core machine, most of it the first build).
+set -euo pipefail
+src="$(cd "$(dirname "$0")/.." && pwd)"
+work="${1:-$(mktemp -d /tmp/hfc-mutation.XXXXXX)}"
+mkdir -p "$work/src"
+# The tracked tree only (no build outputs), as a clean clone would have it.
+(cd "$src" && git ls-files -z | xargs -0 tar cf -) | tar xf - -C "$work/src"
+cmake -S "$work/src" -B "$work/build" -DCMAKE_BUILD_TYPE=Release -DHFC_BUILD_BENCHMARKS=OFF > "$work/configure.log"
+
+# name | file | original text | mutated text | test binary | gtest filter
+mutations=(
+  "hurwitz_test|analysis/gain_certificate.cpp|if (!(ev[i].real() < -kMarginalTolerance * std::max(1.0, std::abs(ev[i])))) j.stable = false;|if (false) j.stable = false;|test_analysis|HurwitzCertificate.*:GainCertificate.*"
+  "k_set_order|analysis/characteristic_loci.cpp|{ return a.k < b.k; }|{ return a.k > b.k; }|test_analysis|GainCertificate.*:GeneralisedNyquist.*"
+  "vertex_bound|flight/gain_set.cpp|if (size > f.v_max_m_s + tol)|if (size > 1e300)|test_flight|GainSetLoader.*"
+  "controllability|analysis/des_verification.cpp|        v.controllable = false;|        v.controllable = true;|test_des|*"
+  "digest_comparison|flight/gain_set.cpp|if (stated != actual)|if (false)|test_flight|GainSetLoader.*"
+  "servo_clip|flight/regulation_layer.cpp|if (*u > limit_) *u = limit_, s.saturated = true;|if (false) *u = limit_, s.saturated = true;|test_flight|RegulationLayer.*:Chapter*"
+)
+
+# Baseline: every test run below must pass on the unmutated tree, or a
+# "killed" mutant would mean nothing.
+binaries=$(printf '%s\n' "${mutations[@]}" | cut -d'|' -f5 | sort -u)
+for b in $binaries; do
+  cmake --build "$work/build" -j2 --target "$b" > "$work/baseline.build.log" 2>&1
+  filters=$(printf '%s\n' "${mutations[@]}" | awk -F'|' -v b="$b" '$5 == b {print $6}' | paste -sd: -)
+  (cd "$work/build/tests" && "./$b" --gtest_filter="$filters" > "$work/baseline.$b.log" 2>&1) ||
+    { echo "mutation-check: $b fails on the unmutated tree (see $work/baseline.$b.log)" >&2; exit 2; }
+done
+
+survived=0
+for m in "${mutations[@]}"; do
+  IFS='|' read -r name file from to binary filter <<< "$m"
+  f="$work/src/$file"
+  cp "$f" "$f.orig"
+  FROM="$from" TO="$to" perl -0pi -e 's/\Q$ENV{FROM}\E/$ENV{TO}/ or die "mutation text not found\n"' "$f" ||
+    { echo "mutation-check: $name: the text to mutate is no longer in $file; update this script" >&2; exit 2; }
+  echo "mutation-check: $name ($file): building $binary"
+  cmake --build "$work/build" -j2 --target "$binary" > "$work/$name.build.log" 2>&1 ||
+    { echo "mutation-check: $name: the mutant does not build (see $work/$name.build.log)" >&2; exit 2; }
+  if (cd "$work/build/tests" && "./$binary" --gtest_filter="$filter" > "$work/$name.test.log" 2>&1); then
+    echo "mutation-check: $name SURVIVED: no test in $binary ($filter) failed"
+    survived=$((survived + 1))
+  else
+    echo "mutation-check: $name killed ($(grep -c '^\[  FAILED  \] ' "$work/$name.test.log" || true) failing test lines)"
+  fi
+  mv "$f.orig" "$f"
+  touch "$f"  # newer than the mutant's objects, so the next build recompiles it
+done
+# The unmutated tree must build again (the last mutant's objects replaced).
+cmake --build "$work/build" -j2 --target test_analysis test_flight test_des > /dev/null
+if [ "$survived" -ne 0 ]; then
+  echo "mutation-check: $survived of ${#mutations[@]} mutations survived" >&2
+  exit 1
+fi
+echo "mutation-check: all ${#mutations[@]} mutations killed"
