@@ -2,6 +2,7 @@
 
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace hfc::flight {
 
@@ -24,35 +25,46 @@ int demand_slot(int role) {
   }
 }
 
-template <int N>
-inline double dot(const double* a, const double* b) noexcept {
-  double s = 0;
-  for (int j = 0; j < N; ++j) s += a[j] * b[j];
-  return s;
+// u = W [x; d] for a column-major inputs x (states + 4) block W, its shape a
+// compile-time constant: Eigen unrolls it and vectorises across the servos.
+template <int I, int S>
+void fixed_kernel(const double* w, const double* x, const double* d, double* u, int, int) noexcept {
+  Eigen::Map<const Eigen::Matrix<double, I, S + 4>> W(w);
+  Eigen::Map<Eigen::Matrix<double, I, 1>> out(u);
+  out.noalias() = W.template leftCols<S>() * Eigen::Map<const Eigen::Matrix<double, S, 1>>(x);
+  out.noalias() += W.template rightCols<4>() * Eigen::Map<const Eigen::Vector4d>(d);
 }
 
-// A dot product over a subsystem's states, its length a compile-time constant
-// up to 12 (unrolled), a loop beyond.
-double dot_states(const double* a, const double* b, int n) noexcept {
-  switch (n) {
-    case 1: return dot<1>(a, b);
-    case 2: return dot<2>(a, b);
-    case 3: return dot<3>(a, b);
-    case 4: return dot<4>(a, b);
-    case 5: return dot<5>(a, b);
-    case 6: return dot<6>(a, b);
-    case 7: return dot<7>(a, b);
-    case 8: return dot<8>(a, b);
-    case 9: return dot<9>(a, b);
-    case 10: return dot<10>(a, b);
-    case 11: return dot<11>(a, b);
-    case 12: return dot<12>(a, b);
-    default: {
-      double s = 0;
-      for (int j = 0; j < n; ++j) s += a[j] * b[j];
-      return s;
-    }
+// Any other shape (within the map's capacity): the same product, runtime sizes.
+void runtime_kernel(const double* w, const double* x, const double* d, double* u, int inputs, int states) noexcept {
+  for (int i = 0; i < inputs; ++i) u[i] = 0;
+  for (int j = 0; j < states + 4; ++j) {
+    const double z = j < states ? x[j] : d[j - states];
+    const double* col = w + j * inputs;
+    for (int i = 0; i < inputs; ++i) u[i] += col[i] * z;
   }
+}
+
+using RegulationLayerKernel = detail::RegulationKernel;
+constexpr int kFixedInputs = 4, kFixedStates = 12;
+
+template <int I, int... S>
+constexpr std::array<RegulationLayerKernel, sizeof...(S)> kernel_row(std::integer_sequence<int, S...>) {
+  return {&fixed_kernel<I, S + 1>...};
+}
+
+// kernel_table()[i - 1][s - 1]: the kernel for i inputs and s states.
+const std::array<std::array<RegulationLayerKernel, kFixedStates>, kFixedInputs>& kernel_table() {
+  static constexpr std::array<std::array<RegulationLayerKernel, kFixedStates>, kFixedInputs> table = {
+      kernel_row<1>(std::make_integer_sequence<int, kFixedStates>{}), kernel_row<2>(std::make_integer_sequence<int, kFixedStates>{}),
+      kernel_row<3>(std::make_integer_sequence<int, kFixedStates>{}), kernel_row<4>(std::make_integer_sequence<int, kFixedStates>{})};
+  return table;
+}
+
+RegulationLayerKernel select_kernel(int inputs, int states) {
+  if (inputs >= 1 && inputs <= kFixedInputs && states >= 1 && states <= kFixedStates)
+    return kernel_table()[static_cast<std::size_t>(inputs - 1)][static_cast<std::size_t>(states - 1)];
+  return &runtime_kernel;
 }
 
 }  // namespace
@@ -67,12 +79,14 @@ RegulationLayer::RegulationLayer(const VehicleGains& g) : map_(signal_map(g)), l
     check_size(s.F, d.inputs, d.states, g, ks, "F");
     check_size(s.G, d.inputs, d.outputs, g, ks, "G");
     check_size(s.K_p, d.outputs, 1, g, ks, "K_p");
+    Block& block = blocks_[ks];
+    block = {select_kernel(d.inputs, d.states), d.state_offset, d.states, d.input_offset, d.inputs,
+             k == 0 ? 0 : blocks_[ks - 1].w_offset + blocks_[ks - 1].inputs * (blocks_[ks - 1].states + 4)};
+    double* w = w_.data() + block.w_offset;  // column-major: W(i, j) at w[j * inputs + i]
     for (int i = 0; i < d.inputs; ++i) {
-      Row& row = rows_[static_cast<std::size_t>(d.input_offset + i)];
-      row.state_offset = d.state_offset, row.states = d.states;
-      for (int j = 0; j < d.states; ++j) row.w[static_cast<std::size_t>(j)] = s.F(i, j);
+      for (int j = 0; j < d.states; ++j) w[j * d.inputs + i] = s.F(i, j);
       for (int l = 0; l < d.outputs; ++l)
-        row.w[static_cast<std::size_t>(d.states + demand_slot(d.output_role[static_cast<std::size_t>(l)]))] += s.G(i, l);
+        w[(d.states + demand_slot(d.output_role[static_cast<std::size_t>(l)])) * d.inputs + i] += s.G(i, l);
     }
     for (int l = 0; l < d.outputs; ++l) k_p_[static_cast<std::size_t>(d.output_role[static_cast<std::size_t>(l)])] = s.K_p(l);
   }
@@ -100,10 +114,9 @@ ServoCommand RegulationLayer::step(const StateEstimate& x, const RegulationComma
   // Omega(Theta): the horizontal demand into the body frame, R(psi) of eq. (2.9).
   const double cp = std::cos(x.psi), sp = std::sin(x.psi);
   const double demand[4] = {cp * v(0) + sp * v(1), -sp * v(0) + cp * v(1), v(2), v(3)};
-  const double* xs = x.x.data();
-  for (int i = 0; i < map_.inputs; ++i) {
-    const Row& row = rows_[static_cast<std::size_t>(i)];
-    s.u(i) = dot_states(row.w.data(), xs + row.state_offset, row.states) + dot<4>(row.w.data() + row.states, demand);
+  for (int k = 0; k < map_.subsystems; ++k) {
+    const Block& b = blocks_[static_cast<std::size_t>(k)];
+    b.kernel(w_.data() + b.w_offset, x.x.data() + b.state_offset, demand, s.u.data() + b.input_offset, b.inputs, b.states);
   }
   for (int i = 0; i < map_.inputs; ++i) {
     double* u = &s.u(i);

@@ -16,6 +16,11 @@
 
 namespace hfc::flight {
 
+namespace detail {
+/// u = W [x; d] for one subsystem's column-major block W (inputs x (states + 4)).
+using RegulationKernel = void (*)(const double* w, const double* x, const double* d, double* u, int inputs, int states) noexcept;
+}  // namespace detail
+
 class RegulationLayer {
  public:
   /// Precondition: the vehicle's gain set was bound to its airframe
@@ -31,18 +36,23 @@ class RegulationLayer {
   const SignalMap& signals() const noexcept { return map_; }
 
  private:
-  // Per servo i of every subsystem, one row [F_k(i, :), G~_k(i, 0..3)]: F
-  // on the subsystem's states, then G taken to the demand d = (u, v, w, r)
-  // by output role. step() runs each row as one dot product of a length
-  // fixed at compile time for the common sizes (Eigen's runtime-sized
-  // products cost two to three times the fixed-size HeLion code: measured,
-  // docs/benchmarks.md, issue 13).
-  struct Row {
-    int state_offset = 0, states = 0;
-    alignas(16) std::array<double, kMaxStates + 4> w{};
+  // Per subsystem k, one column-major block W_k = [F_k, G~_k] (inputs x
+  // (states + 4)): F on the subsystem's states, then G taken to the demand
+  // d = (u, v, w, r) by output role, so u_k = W_k [x_k; d]. The product runs
+  // in a kernel compiled for the block's shape (inputs 1..4, states 1..12),
+  // chosen at construction; other shapes take a runtime-sized loop. Why:
+  // runtime-sized products cost the HeLion 40-60 % of its regulation step
+  // against the fixed-size code (measured, docs/benchmarks.md, issue 13); a
+  // fixed-shape column-major block lets the compiler keep both servos of a
+  // subsystem in one SIMD register, as the HeLion-only code did.
+  struct Block {
+    detail::RegulationKernel kernel = nullptr;
+    int state_offset = 0, states = 0, input_offset = 0, inputs = 0, w_offset = 0;
   };
+  static constexpr int kBlockCapacity = kMaxInputs * (kMaxStates + 4);
   SignalMap map_;
-  std::array<Row, kMaxInputs> rows_{};
+  std::array<Block, kMaxSubsystems> blocks_{};
+  alignas(16) std::array<double, kBlockCapacity> w_{};
   std::array<double, kRoleCount> k_p_{};  ///< outer-loop gain of the output with each role (u, v, w, r)
   double limit_;
   RegulationMode mode_ = RegulationMode::Start;

@@ -4,6 +4,9 @@
 // same inputs giving the same outputs.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <random>
+
 #include "allocation_counter.hpp"
 #include "flight/regulation_layer.hpp"
 #include "flight/sil_helicopter.hpp"
@@ -45,6 +48,95 @@ TEST(RegulationLayer, ClipsEveryServoToTheLimitAndFlagsIt) {
   EXPECT_TRUE(big.saturated);
   ASSERT_EQ(big.u.size(), 4);
   for (double u : big.u) EXPECT_EQ(std::abs(u), g.servo_limit_rad) << u;
+}
+
+// Property: for random airframes (1 to 4 subsystems, 1 to 5 servos and 1 to
+// 14 states each, so both the kernels compiled for a shape and the runtime
+// loop run; roles scattered over the states), every servo equals
+// F_k x_k + G_k d_k computed directly with Eigen, d_k the body-frame demand
+// K_p (r - x_out) taken by output role, clipped to the limit. 1e-12 relative:
+// the two differ only in the order of the sums.
+TEST(RegulationLayer, EveryShapeMatchesTheDirectProductOnRandomAirframes) {
+  std::mt19937 rng(20261216);
+  auto uniform = [&](double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng); };
+  auto pick = [&](int a, int b) { return std::uniform_int_distribution<int>(a, b)(rng); };
+  const std::array<const char*, 4> output_roles = {"u", "v", "w", "r"};
+  const std::array<const char*, 6> needed_states = {"u", "v", "w", "r", "phi", "theta"};
+  int fixed_shapes = 0, runtime_shapes = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    VehicleGains g;
+    g.id = "random";
+    g.servo_limit_rad = uniform(0.05, 1.0);
+    const int subsystems = pick(1, 4);
+    std::vector<int> owner(4);  // subsystem of each output role; every subsystem owns at least one
+    for (int l = 0; l < 4; ++l) owner[static_cast<std::size_t>(l)] = l < subsystems ? l : pick(0, subsystems - 1);
+    std::shuffle(owner.begin(), owner.end(), rng);
+    int states_left = kMaxStates, inputs_left = kMaxInputs;
+    for (int k = 0; k < subsystems; ++k) {
+      SubsystemGains s;
+      const int n = pick(1, std::min(14, states_left - (subsystems - 1 - k)));
+      const int m = pick(1, std::min(5, inputs_left - (subsystems - 1 - k)));
+      states_left -= n, inputs_left -= m;
+      for (int j = 0; j < n; ++j) s.states.push_back({"x" + std::to_string(k) + "_" + std::to_string(j), "1", ""});
+      for (int i = 0; i < m; ++i) s.inputs.push_back({"u" + std::to_string(k) + "_" + std::to_string(i), "rad", ""});
+      for (int l = 0; l < 4; ++l)
+        if (owner[static_cast<std::size_t>(l)] == k) s.outputs.push_back({std::string("y_") + output_roles[static_cast<std::size_t>(l)], "1", output_roles[static_cast<std::size_t>(l)]});
+      s.F = Eigen::MatrixXd::Random(m, n);
+      s.G = Eigen::MatrixXd::Random(m, static_cast<Eigen::Index>(s.outputs.size()));
+      s.K_p = Eigen::VectorXd::Random(static_cast<Eigen::Index>(s.outputs.size())).cwiseAbs();
+      (m <= 4 && n <= 12 ? fixed_shapes : runtime_shapes)++;
+      g.subsystems.push_back(std::move(s));
+    }
+    // The six roles the stack reads, on distinct random states of the airframe.
+    std::vector<std::pair<int, int>> slots;
+    for (int k = 0; k < subsystems; ++k)
+      for (int j = 0; j < static_cast<int>(g.subsystems[static_cast<std::size_t>(k)].states.size()); ++j) slots.emplace_back(k, j);
+    if (slots.size() < needed_states.size()) continue;
+    std::shuffle(slots.begin(), slots.end(), rng);
+    for (std::size_t r = 0; r < needed_states.size(); ++r)
+      g.subsystems[static_cast<std::size_t>(slots[r].first)].states[static_cast<std::size_t>(slots[r].second)].role = needed_states[r];
+
+    RegulationLayer reg(g);
+    StateEstimate x;
+    x.x = StateVector::Random(reg.signals().states);
+    x.position = Eigen::Vector3d::Random() * 20;
+    x.psi = uniform(-3.1, 3.1);
+    RegulationCommand c;
+    c.mode = trial % 2 ? RegulationMode::PositionControl : RegulationMode::VelocityControl;
+    c.reference = Eigen::Vector4d::Random() * (c.mode == RegulationMode::PositionControl ? 20.0 : 0.5);
+    const ServoCommand got = reg.step(x, c);
+    ASSERT_EQ(got.u.size(), reg.signals().inputs);
+
+    Eigen::Vector4d v = c.reference;  // by role: u v w r
+    if (c.mode == RegulationMode::PositionControl) {
+      std::array<double, 4> k_p{};
+      for (const SubsystemGains& s : g.subsystems)
+        for (std::size_t l = 0; l < s.outputs.size(); ++l)
+          for (std::size_t q = 0; q < 4; ++q)
+            if (s.outputs[l].role == output_roles[q]) k_p[q] = s.K_p(static_cast<Eigen::Index>(l));
+      v << k_p[0] * (c.reference(0) - x.position(0)), k_p[1] * (c.reference(1) - x.position(1)), k_p[2] * (c.reference(2) - x.position(2)),
+          k_p[3] * wrap_angle(c.reference(3) - x.psi);
+    }
+    const Eigen::Vector4d demand(std::cos(x.psi) * v(0) + std::sin(x.psi) * v(1), -std::sin(x.psi) * v(0) + std::cos(x.psi) * v(1), v(2), v(3));
+    bool saturated = false;
+    for (int k = 0; k < subsystems; ++k) {
+      const SubsystemGains& s = g.subsystems[static_cast<std::size_t>(k)];
+      const SignalMap::Subsystem& d = reg.signals().subsystem[static_cast<std::size_t>(k)];
+      Eigen::VectorXd y(static_cast<Eigen::Index>(s.outputs.size()));
+      for (std::size_t l = 0; l < s.outputs.size(); ++l)
+        for (std::size_t q = 0; q < 4; ++q)
+          if (s.outputs[l].role == output_roles[q]) y(static_cast<Eigen::Index>(l)) = demand(static_cast<Eigen::Index>(q));
+      const Eigen::VectorXd want = s.F * x.x.segment(d.state_offset, d.states) + s.G * y;
+      for (int i = 0; i < d.inputs; ++i) {
+        const double w = want(i), clipped = std::clamp(w, -g.servo_limit_rad, g.servo_limit_rad);
+        saturated |= clipped != w;
+        EXPECT_NEAR(got.u(d.input_offset + i), clipped, 1e-12 * std::max(1.0, std::abs(w))) << "trial " << trial << " subsystem " << k << " servo " << i;
+      }
+    }
+    EXPECT_EQ(got.saturated, saturated) << "trial " << trial;
+  }
+  EXPECT_GT(fixed_shapes, 100);  // both paths were exercised
+  EXPECT_GT(runtime_shapes, 50);
 }
 
 TEST(MissionFile, ThesisMissionLoadsAndBadTasksAreNamed) {
