@@ -46,15 +46,18 @@ endif()
 add_compile_options(-Wall -Wextra -Wpedantic)
 
 if(HFC_FLIGHT_ONLY)
+  add_subdirectory(common)
   add_subdirectory(synthesis/formation)  # the geometry part only
   add_subdirectory(flight)
   if(HFC_BUILD_TESTS)
     enable_testing()
+    add_subdirectory(tests/common)
     add_subdirectory(tests/flight)
   endif()
   return()
 endif()
 
+add_subdirectory(common)
 add_subdirectory(synthesis)
 add_subdirectory(analysis)
 add_subdirectory(design)

@@ -12,11 +12,11 @@
 #include "analysis/gain_certificate.hpp"
 #include "analysis/loops.hpp"
 #include "analysis/tuning_margin.hpp"
+#include "common/packed_array.hpp"
+#include "common/read_file.hpp"
+#include "common/sha256.hpp"
 #include "design/json_io.hpp"
-#include "flight/packed_array.hpp"
-#include "flight/sha256.hpp"
 #include "synthesis/des/decision_table.hpp"
-#include "flight/read_file.hpp"
 
 namespace hfc {
 
@@ -33,9 +33,9 @@ std::string figure(double x, int digits = 4) {
 }
 
 std::string file_sha256(const std::string& path) {
-  const auto bytes = flight::read_file(path);
+  const auto bytes = common::read_file(path);
   if (!bytes) throw DesignError(path + ": cannot read the file to hash it");
-  return flight::sha256_hex(*bytes);
+  return common::sha256_hex(*bytes);
 }
 
 json q(double value, const char* unit) { return {{"value", value}, {"unit", unit}}; }
@@ -427,8 +427,8 @@ std::string gain_set_document(const GainSetSpec& spec, const GainSetCandidate& c
         {"labels", rows.labels},
         {"vertex_table",
          {{"cells", rows.cells}, {"vertices", rows.vertices}, {"entry_of", rows.entry_of},
-          {"values", {{"unit", "m/s"}, {"encoding", flight::kPackedFloat64}, {"shape", shape}, {"data", flight::pack_float64(rows.values)}}},
-          {"margin", {{"unit", "1"}, {"encoding", flight::kPackedFloat64}, {"shape", {rows.margin.size()}}, {"data", flight::pack_float64(rows.margin)}}}}},
+          {"values", {{"unit", "m/s"}, {"encoding", common::kPackedFloat64}, {"shape", shape}, {"data", common::pack_float64(rows.values)}}},
+          {"margin", {{"unit", "1"}, {"encoding", common::kPackedFloat64}, {"shape", {rows.margin.size()}}, {"data", common::pack_float64(rows.margin)}}}}},
         {"supervisor",
          {{"states", t.state_names}, {"marked", marked}, {"region", region}, {"events", events}, {"offset", t.offset},
           {"edge_event", t.edge_event}, {"edge_next", t.edge_next}, {"command", t.command}, {"initial_by_cell", initial_by_cell}}}};
@@ -449,7 +449,7 @@ std::string gain_set_document(const GainSetSpec& spec, const GainSetCandidate& c
               {"created_utc", o.created_utc.empty() ? now_utc() : o.created_utc},
               {"content", content}};
   // The digest is defined on the flight side's canonical form; take it there so the two can never disagree.
-  const flight::json::ParseResult parsed = flight::json::parse(doc.dump(-1, ' ', true));
+  const common::json::ParseResult parsed = common::json::parse(doc.dump(-1, ' ', true));
   if (!parsed.value) throw DesignError("internal: the gain set does not parse back: " + parsed.error);
   doc["digest"] = {{"algorithm", "sha256"},
                    {"value", *flight::gain_set_digest(*parsed.value)},

@@ -6,8 +6,8 @@
 #include <map>
 #include <sstream>
 
-#include "flight/json.hpp"
-#include "flight/packed_array.hpp"
+#include "common/json.hpp"
+#include "common/packed_array.hpp"
 
 namespace hfc {
 namespace {
@@ -35,7 +35,7 @@ void matrix(std::ostringstream& o, const std::string& name, const Eigen::MatrixX
   }
 }
 
-using flight::json::Value;
+using common::json::Value;
 
 // A diff of two gain-set content trees, every field (issue 13: the typed diff
 // skipped C, the envelope, the coordination parameters and the offset). Paths
@@ -54,7 +54,7 @@ struct TreeDiff {
     if (v.is_number()) return num(v.as_double());
     if (v.is_string()) return "\"" + v.as_string() + "\"";
     if (v.is_bool()) return v.as_bool() ? "true" : "false";
-    return flight::json::canonical(v);
+    return common::json::canonical(v);
   }
   static std::string label(const Value& element, std::size_t i) {
     for (const char* k : {"id", "key", "check"})
@@ -69,7 +69,7 @@ struct TreeDiff {
   }
 
   void packed(const std::string& path, const Value& a, const Value& b) {
-    const auto va = flight::unpack_float64(a.find("data")->as_string()), vb = flight::unpack_float64(b.find("data")->as_string());
+    const auto va = common::unpack_float64(a.find("data")->as_string()), vb = common::unpack_float64(b.find("data")->as_string());
     if (!va || !vb) return line(path, "packed values unreadable");
     if (va->size() != vb->size()) return line(path, std::to_string(va->size()) + " -> " + std::to_string(vb->size()) + " values");
     std::size_t moved = 0;
@@ -131,7 +131,7 @@ struct TreeDiff {
         line(path, num(a.as_double()) + " -> " + num(b.as_double()) + " (" + relative(a.as_double(), b.as_double()) + ")");
       return;
     }
-    if (flight::json::canonical(a) != flight::json::canonical(b)) line(path, text(a) + " -> " + text(b));
+    if (common::json::canonical(a) != common::json::canonical(b)) line(path, text(a) + " -> " + text(b));
   }
 };
 
@@ -198,8 +198,8 @@ std::string gain_set_show_text(const flight::GainSet& g) {
   return o.str();
 }
 
-std::string gain_set_diff_text(const flight::GainSet& a, const flight::GainSet& b, const flight::json::Value& content_a,
-                               const flight::json::Value& content_b) {
+std::string gain_set_diff_text(const flight::GainSet& a, const flight::GainSet& b, const common::json::Value& content_a,
+                               const common::json::Value& content_b) {
   std::ostringstream o;
   o << "a: " << a.digest.substr(0, 16) << "...  b: " << b.digest.substr(0, 16) << "...\n";
   TreeDiff gains{o};

@@ -2,8 +2,8 @@
 // Readable views of gain sets for the engineer (hfc-design gains verify | show | diff).
 #include <string>
 
+#include "common/json.hpp"
 #include "flight/gain_set.hpp"
-#include "flight/json.hpp"
 
 namespace hfc {
 
@@ -16,7 +16,7 @@ std::string gain_set_show_text(const flight::GainSet& g);
 /// and by how much at most), the provenance apart, and which validation
 /// figures moved. `content_a`, `content_b`: the files' "content" members
 /// (the loaded sets a, b came from them).
-std::string gain_set_diff_text(const flight::GainSet& a, const flight::GainSet& b, const flight::json::Value& content_a,
-                               const flight::json::Value& content_b);
+std::string gain_set_diff_text(const flight::GainSet& a, const flight::GainSet& b, const common::json::Value& content_a,
+                               const common::json::Value& content_b);
 
 }  // namespace hfc

@@ -8,17 +8,17 @@
 #include <sstream>
 
 #include "analysis/loops.hpp"
-#include "analysis/tuning_margin.hpp"
 #include "analysis/time_response.hpp"
+#include "analysis/tuning_margin.hpp"
+#include "common/packed_array.hpp"
+#include "common/read_file.hpp"
+#include "design/json_io.hpp"
 #include "plots/automaton_figures.hpp"
+#include "plots/design_figures.hpp"
+#include "plots/flight_figures.hpp"
 #include "plots/formation_figures.hpp"
 #include "synthesis/des/export.hpp"
 #include "synthesis/des/formation_supervisors.hpp"
-#include "design/json_io.hpp"
-#include "flight/packed_array.hpp"
-#include "plots/design_figures.hpp"
-#include "plots/flight_figures.hpp"
-#include "flight/read_file.hpp"
 
 namespace hfc {
 
@@ -64,9 +64,9 @@ std::string margins_html(const BreakPointMargins& b) {
 
 
 std::string base64_file(const std::string& path) {
-  const auto d = flight::read_file(path);
+  const auto d = common::read_file(path);
   if (!d) throw DesignError(path + ": cannot read the figure to embed it");
-  return flight::base64(d->data(), d->size());
+  return common::base64(d->data(), d->size());
 }
 
 std::string matrix_table(const Eigen::MatrixXd& m) {

@@ -1,15 +1,13 @@
 #include "design/json_io.hpp"
 
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
-#include <sys/stat.h>
-#include <unistd.h>
 
+#include "common/atomic_write.hpp"
+#include "common/read_file.hpp"
 #include "synthesis/state_space.hpp"
-#include "flight/read_file.hpp"
 
 namespace hfc::io {
 
@@ -24,7 +22,7 @@ void Where::fail(const std::string& message) const {
 }
 
 json read_json_file(const std::string& file) {
-  const auto text = flight::read_file(file);
+  const auto text = common::read_file(file);
   if (!text) throw DesignError(file + ": cannot open the file");
   try {
     return json::parse(*text);
@@ -124,24 +122,8 @@ json to_json(const Eigen::VectorXcd& v) {
 }
 
 void write_file_atomically(const std::string& path, const std::string& contents) {
-  namespace fs = std::filesystem;
-  const fs::path target(path);
-  const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
-  std::string tmpl = (dir / ("." + target.filename().string() + ".tmp.XXXXXX")).string();
-  const int fd = ::mkstemp(tmpl.data());
-  if (fd < 0) throw DesignError(path + ": cannot create a temporary file in " + dir.string());
-  bool ok = ::fchmod(fd, 0644) == 0;  // mkstemp makes 0600; reports are for everyone to read
-  std::size_t done = 0;
-  while (ok && done < contents.size()) {
-    const ssize_t w = ::write(fd, contents.data() + done, contents.size() - done);
-    if (w <= 0) ok = false; else done += static_cast<std::size_t>(w);
-  }
-  ok = ok && ::fsync(fd) == 0;
-  ok = (::close(fd) == 0) && ok;
-  if (!ok || std::rename(tmpl.c_str(), path.c_str()) != 0) {
-    std::remove(tmpl.c_str());
-    throw DesignError(path + ": writing failed; nothing was written");
-  }
+  std::string error;
+  if (!common::write_file_atomically(path, contents, error)) throw DesignError(error);
 }
 
 }  // namespace hfc::io

@@ -1,11 +1,11 @@
 # flight: the onboard runtime. It must never link Ipopt, NLopt or OpenCV: it
 # uses Eigen, the Eigen-only formation geometry and the standard library.
-add_library(hfc_flight json.cpp sha256.cpp packed_array.cpp gain_set.cpp airframe.cpp signal_map.cpp active_gain_set.cpp
+add_library(hfc_flight gain_set.cpp airframe.cpp signal_map.cpp active_gain_set.cpp
   regulation_layer.cpp coordination_layer.cpp mission.cpp envelope_monitor.cpp hybrid_automaton.cpp
   formation_interface.cpp vehicle_stack.cpp sil_helicopter.cpp telemetry_log.cpp vehicle_telemetry.cpp sil_scenario.cpp
   udp_link.cpp vehicle_process.cpp)
 target_include_directories(hfc_flight PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(hfc_flight PUBLIC Eigen3::Eigen hfc_formation_geometry)
+target_link_libraries(hfc_flight PUBLIC Eigen3::Eigen hfc_common hfc_formation_geometry)
 
 add_executable(hfc-fly hfc_fly.cpp)
 target_link_libraries(hfc-fly PRIVATE hfc_flight)

@@ -2,15 +2,19 @@
 
 #include <algorithm>
 
-#include "flight/read_file.hpp"
-#include "flight/sha256.hpp"
-#include "flight/strict_reader.hpp"
+#include "common/read_file.hpp"
+#include "common/sha256.hpp"
+#include "common/strict_reader.hpp"
 #include "flight/signal_map.hpp"
 
 namespace hfc::flight {
 
+namespace json = common::json;
+using common::read_file;
+using common::sha256_hex;
+
 using json::Value;
-using namespace strict;
+using namespace common::strict;
 
 namespace {
 

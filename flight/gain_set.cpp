@@ -4,21 +4,28 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "common/packed_array.hpp"
+#include "common/read_file.hpp"
+#include "common/sha256.hpp"
+#include "common/strict_reader.hpp"
 #include "flight/airframe.hpp"
-#include "flight/packed_array.hpp"
-#include "flight/sha256.hpp"
-#include "flight/strict_reader.hpp"
 #include "synthesis/formation/polar_partition.hpp"
 #include "synthesis/formation/spherical_partition.hpp"
-#include "flight/read_file.hpp"
 
 namespace hfc::flight {
+
+namespace json = common::json;
+using common::read_file;
+using common::Sha256;
+using common::kPackedFloat64;
+using common::unpack_float64;
+using common::base64;
 
 using json::Value;
 
 namespace {
 
-using namespace strict;
+using namespace common::strict;
 
 // Schema /2 signals may carry a role (airframe.hpp), /1 signals do not.
 std::vector<NamedUnit> signals(const Value& v, const At& at, bool v2) {

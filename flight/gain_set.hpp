@@ -12,7 +12,7 @@
 #include <string_view>
 #include <vector>
 
-#include "flight/json.hpp"
+#include "common/json.hpp"
 
 namespace hfc::flight {
 
@@ -133,7 +133,7 @@ GainSetLoad load_gain_set(const std::string& path);
 ///  - gain_set_document_digest: {"content", "created_utc", "schema"}, so that
 ///    no byte of the file's meaning can change unnoticed.
 /// std::nullopt if `document` lacks one of content, created_utc, schema.
-std::optional<std::string> gain_set_digest(const json::Value& document);
-std::optional<std::string> gain_set_document_digest(const json::Value& document);
+std::optional<std::string> gain_set_digest(const common::json::Value& document);
+std::optional<std::string> gain_set_document_digest(const common::json::Value& document);
 
 }  // namespace hfc::flight

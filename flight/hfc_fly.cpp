@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "common/atomic_write.hpp"
 #include "flight/airframe.hpp"
 #include "flight/gain_set.hpp"
 #include "flight/sil_scenario.hpp"
@@ -32,15 +33,6 @@ int usage() {
                "       hfc-fly vehicle SCENARIO --id ID --gains GAINSET --out DIR [--port-base P] [--time-scale K] [--start-at NS]\n"
                "       hfc-fly ground SCENARIO --out DIR [--port-base P] [--time-scale K] [--start-at NS]\n";
   return 2;
-}
-
-bool write_atomically(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream o(tmp, std::ios::binary | std::ios::trunc);
-    if (!(o << text) || !o.flush()) return false;
-  }
-  return std::rename(tmp.c_str(), path.c_str()) == 0;
 }
 
 int run(const std::vector<std::string>& a) {
@@ -66,7 +58,7 @@ int run(const std::vector<std::string>& a) {
     return std::cerr << "hfc-fly: error: " << e.what() << "\n", 1;
   }
   const std::string summary = out + "/summary.json";
-  if (!write_atomically(summary, sum.json())) return std::cerr << "hfc-fly: error: cannot write " << summary << "\n", 1;
+  if (std::string error; !hfc::common::write_file_atomically(summary, sum.json(), error)) return std::cerr << "hfc-fly: error: " << error << "\n", 1;
   for (const auto& v : sum.vehicles) {
     std::cout << v.id << ": " << hfc::flight::SupervisionLayer::to_string(v.final_phase) << ", peak servo " << v.peak_servo_rad << " rad, invariant violations "
               << v.invariant_violation_ticks << " ticks, tick p99 " << v.tick_p99_us << " us";
@@ -89,7 +81,7 @@ int csv(const std::vector<std::string>& a) {
   if (!r.error.empty()) return std::cerr << "hfc-fly: error: " << r.error << "\n", 1;
   const std::string text = hfc::flight::telemetry_csv(r);
   if (out.empty()) std::cout << text;
-  else if (!write_atomically(out, text)) return std::cerr << "hfc-fly: error: cannot write " << out << "\n", 1;
+  else if (std::string error; !hfc::common::write_file_atomically(out, text, error)) return std::cerr << "hfc-fly: error: " << error << "\n", 1;
   std::cerr << a[0] << ": " << r.samples.size() << " records, " << r.dropped_samples << " dropped by the writer, "
             << r.skipped_bytes << " bytes skipped\n";
   return 0;

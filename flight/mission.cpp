@@ -2,10 +2,13 @@
 
 #include <algorithm>
 
-#include "flight/json.hpp"
-#include "flight/read_file.hpp"
+#include "common/json.hpp"
+#include "common/read_file.hpp"
 
 namespace hfc::flight {
+
+namespace json = common::json;
+using common::read_file;
 
 MissionLoad parse_mission(std::string_view text, const std::string& source) {
   MissionLoad r;

@@ -9,13 +9,16 @@
 #include <map>
 #include <sstream>
 
+#include "common/json.hpp"
+#include "common/read_file.hpp"
 #include "flight/airframe.hpp"
-#include "flight/json.hpp"
 #include "flight/telemetry_log.hpp"
 #include "flight/vehicle_telemetry.hpp"
-#include "flight/read_file.hpp"
 
 namespace hfc::flight {
+
+namespace json = common::json;
+using common::read_file;
 
 namespace {
 

@@ -9,10 +9,13 @@
 #include <fstream>
 #include <sstream>
 
-#include "flight/json.hpp"
-#include "flight/read_file.hpp"
+#include "common/json.hpp"
+#include "common/read_file.hpp"
 
 namespace hfc::flight {
+
+namespace json = common::json;
+using common::read_file;
 namespace {
 
 constexpr char kMagic[8] = {'H', 'F', 'C', 'L', 'O', 'G', '1', '\n'};

@@ -7,7 +7,9 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <sstream>
 
+#include "common/atomic_write.hpp"
 #include "flight/telemetry_log.hpp"
 #include "flight/udp_link.hpp"
 #include "flight/vehicle_telemetry.hpp"
@@ -135,13 +137,12 @@ int run_vehicle_process(const Scenario& s, const GainSet& g, const ProcessOption
   }
   std::sort(tick_us.begin(), tick_us.end());
   auto pct = [&](double q) { return tick_us.empty() ? 0.0 : tick_us[static_cast<std::size_t>(q * (tick_us.size() - 1))]; };
-  std::ofstream sum(o.out_dir + "/" + sv.id + ".summary.json.tmp");
+  std::ostringstream sum;
   sum << "{\"schema\": \"hfc.process_summary/1\", \"vehicle\": \"" << sv.id << "\", \"ticks\": " << tick_us.size()
       << ", \"overruns\": " << overruns << ", \"tick_p50_us\": " << pct(0.5) << ", \"tick_p99_us\": " << pct(0.99)
       << ", \"final_mode\": \"" << to_string(o_last.coordination) << "\", \"fault\": \"" << to_string(o_last.fault)
       << "\", \"link_rejected\": " << link->rejected() << "}\n";
-  sum.close();
-  std::rename((o.out_dir + "/" + sv.id + ".summary.json.tmp").c_str(), (o.out_dir + "/" + sv.id + ".summary.json").c_str());
+  if (!common::write_file_atomically(o.out_dir + "/" + sv.id + ".summary.json", sum.str(), error)) return 1;
   return 0;
 }
 

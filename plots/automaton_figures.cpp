@@ -12,7 +12,7 @@
 #include <sstream>
 #include <vector>
 
-#include "flight/read_file.hpp"
+#include "common/read_file.hpp"
 
 extern char** environ;
 
@@ -76,7 +76,7 @@ std::string render_dot_png(const std::string& dot_text, const std::string& png) 
   }
   const int rc = run({"dot", "-Tpng", dot_file, "-o", tmp}, err);
   std::string why;
-  if (rc != 0) why = "dot exited with status " + std::to_string(rc) + ": " + flight::read_file(err).value_or("");
+  if (rc != 0) why = "dot exited with status " + std::to_string(rc) + ": " + common::read_file(err).value_or("");
   else if (std::rename(tmp.c_str(), png.c_str()) != 0) why = png + ": cannot move the PNG into place";
   std::remove(dot_file.c_str());
   std::remove(err.c_str());

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The flight and gain-set tests under AddressSanitizer and
+# The flight, gain-set and shared-utility tests under AddressSanitizer and
 # UndefinedBehaviorSanitizer: a Debug build (assertions on, Eigen's size
 # asserts included) of the flight-only configuration (HFC_FLIGHT_ONLY, so no
 # design library is found, built or linked; Ipopt's pkg-config, NLopt, LAPACK
@@ -25,7 +25,9 @@ cmake -S "$src" -B "$out" -DCMAKE_BUILD_TYPE=Debug -DHFC_FLIGHT_ONLY=ON -DHFC_SA
   { echo "sanitizer-check: configure failed (see $out.configure.log)" >&2; exit 2; }
 cmake --build "$out" -j2 > "$out.build.log" 2>&1 ||
   { echo "sanitizer-check: build failed (see $out.build.log)" >&2; exit 2; }
-# The multi-process test (label "process") is timing-based: it runs in the main suite only.
+# Every test of that build (the flight tests, the shared utilities of common/,
+# the include checks) but the multi-process one (label "process"), which is
+# timing-based: it runs in the main suite only.
 export ASAN_OPTIONS=detect_leaks=1:halt_on_error=1:strict_string_checks=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
-ctest --test-dir "$out" -L slow -j2 --output-on-failure
+ctest --test-dir "$out" -LE process -j2 --output-on-failure

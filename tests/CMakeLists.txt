@@ -77,6 +77,7 @@ if(HFC_BUILD_BENCHMARKS)
   target_link_libraries(bench_des PRIVATE hfc_analysis benchmark::benchmark)
 endif()
 
+add_subdirectory(common)  # the shared utilities' tests (also built with HFC_FLIGHT_ONLY)
 add_subdirectory(flight)  # the flight tests: they link the flight library alone (also built with HFC_FLIGHT_ONLY)
 if(HFC_BUILD_BENCHMARKS)
   add_executable(bench_flight bench/bench_flight.cpp allocation_counter.cpp)
@@ -107,8 +108,8 @@ if(HFC_FUZZ_CXX)
   get_target_property(HFC_EIGEN_INCLUDE Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
   set(HFC_FUZZ_SOURCES
     ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_gain_set_loader.cpp
-    ${PROJECT_SOURCE_DIR}/flight/json.cpp ${PROJECT_SOURCE_DIR}/flight/sha256.cpp
-    ${PROJECT_SOURCE_DIR}/flight/packed_array.cpp ${PROJECT_SOURCE_DIR}/flight/gain_set.cpp ${PROJECT_SOURCE_DIR}/flight/airframe.cpp
+    ${PROJECT_SOURCE_DIR}/common/json.cpp ${PROJECT_SOURCE_DIR}/common/sha256.cpp
+    ${PROJECT_SOURCE_DIR}/common/packed_array.cpp ${PROJECT_SOURCE_DIR}/flight/gain_set.cpp ${PROJECT_SOURCE_DIR}/flight/airframe.cpp
     ${PROJECT_SOURCE_DIR}/flight/signal_map.cpp
     ${PROJECT_SOURCE_DIR}/synthesis/formation/polar_partition.cpp
     ${PROJECT_SOURCE_DIR}/synthesis/formation/spherical_partition.cpp)
@@ -116,8 +117,8 @@ if(HFC_FUZZ_CXX)
   add_custom_command(OUTPUT ${HFC_FUZZ_EXE}
     COMMAND ${HFC_FUZZ_CXX} -std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
             -I${PROJECT_SOURCE_DIR} -I${HFC_EIGEN_INCLUDE} ${HFC_FUZZ_SOURCES} -o ${HFC_FUZZ_EXE}
-    DEPENDS ${HFC_FUZZ_SOURCES} ${PROJECT_SOURCE_DIR}/flight/gain_set.hpp ${PROJECT_SOURCE_DIR}/flight/json.hpp
-            ${PROJECT_SOURCE_DIR}/flight/strict_reader.hpp ${PROJECT_SOURCE_DIR}/flight/airframe.hpp ${PROJECT_SOURCE_DIR}/flight/signal_map.hpp
+    DEPENDS ${HFC_FUZZ_SOURCES} ${PROJECT_SOURCE_DIR}/flight/gain_set.hpp ${PROJECT_SOURCE_DIR}/common/json.hpp
+            ${PROJECT_SOURCE_DIR}/common/strict_reader.hpp ${PROJECT_SOURCE_DIR}/flight/airframe.hpp ${PROJECT_SOURCE_DIR}/flight/signal_map.hpp
     COMMENT "Building the gain-set loader fuzz target (clang, libFuzzer, ASan, UBSan)")
   add_custom_target(fuzz_gain_set_loader DEPENDS ${HFC_FUZZ_EXE})
   set(HFC_FUZZ_DIR ${CMAKE_CURRENT_BINARY_DIR}/fuzz_gain_set_loader.d)

@@ -8,8 +8,8 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "common/json.hpp"
 #include "flight/gain_set.hpp"
-#include "flight/json.hpp"
 #include "flight_fixture.hpp"
 
 namespace hfc::testing {
@@ -31,7 +31,7 @@ inline std::string edit_and_reseal(const std::string& text, const std::function<
   nlohmann::json doc = nlohmann::json::parse(text);
   edit(doc);
   doc.erase("digest");
-  const auto parsed = flight::json::parse(doc.dump(-1, ' ', true));
+  const auto parsed = common::json::parse(doc.dump(-1, ' ', true));
   doc["digest"] = {{"algorithm", "sha256"},
                    {"value", flight::gain_set_digest(*parsed.value).value_or("")},
                    {"document", flight::gain_set_document_digest(*parsed.value).value_or("")}};

@@ -14,9 +14,9 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "common/sha256.hpp"
 #include "design/gain_set_export.hpp"
 #include "flight/gain_set.hpp"
-#include "flight/sha256.hpp"
 
 namespace {
 std::atomic<long long> g_live{0}, g_peak{0};
@@ -90,12 +90,12 @@ void BM_Sha256(benchmark::State& st) {
   const bool hardware = st.range(0) != 0;
   const std::string data(8 << 20, 'x');
   for (auto _ : st) {
-    flight::Sha256 h(hardware);
+    common::Sha256 h(hardware);
     h.update(data);
     benchmark::DoNotOptimize(h.digest());
   }
   st.SetBytesProcessed(static_cast<long long>(st.iterations()) * static_cast<long long>(data.size()));
-  st.SetLabel(hardware && flight::Sha256::hardware_accelerated() ? "SHA-NI" : "portable");
+  st.SetLabel(hardware && common::Sha256::hardware_accelerated() ? "SHA-NI" : "portable");
 }
 BENCHMARK(BM_Sha256)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 

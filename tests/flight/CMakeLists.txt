@@ -29,16 +29,16 @@ function(hfc_flight_test name label)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${props})
 endfunction()
 
-hfc_flight_test(test_flight slow ../allocation_counter.cpp test_sha256.cpp test_json.cpp test_gain_set_loader.cpp
+hfc_flight_test(test_flight slow ../allocation_counter.cpp test_gain_set_loader.cpp
   test_telemetry_log.cpp test_vehicle_stack.cpp test_scenarios.cpp)
 hfc_flight_test(test_processes process test_processes.cpp)
 
 # flight/ includes nothing outside its allow-list; the check itself refuses a
 # sample that includes nlohmann and a design header, naming both.
 add_test(NAME flight.include_allow_list
-  COMMAND ${CMAKE_COMMAND} -DFLIGHT_DIR=${PROJECT_SOURCE_DIR}/flight -P ${CMAKE_CURRENT_SOURCE_DIR}/check_includes.cmake)
+  COMMAND ${CMAKE_COMMAND} -DCHECK_DIR=${PROJECT_SOURCE_DIR}/flight -P ${CMAKE_CURRENT_SOURCE_DIR}/check_includes.cmake)
 add_test(NAME flight.include_allow_list.refuses_a_design_include
-  COMMAND ${CMAKE_COMMAND} -DFLIGHT_DIR=${CMAKE_CURRENT_SOURCE_DIR}/include_check_sample -DMIN_FILES=1
+  COMMAND ${CMAKE_COMMAND} -DCHECK_DIR=${CMAKE_CURRENT_SOURCE_DIR}/include_check_sample -DMIN_FILES=1
           -P ${CMAKE_CURRENT_SOURCE_DIR}/check_includes.cmake)
 set_tests_properties(flight.include_allow_list PROPERTIES LABELS fast)
 set_tests_properties(flight.include_allow_list.refuses_a_design_include PROPERTIES LABELS fast

@@ -1,9 +1,15 @@
-# Fails when a file of flight/ includes anything outside its allow-list: the
-# C++ standard library, POSIX and compiler intrinsics, Eigen, flight/ itself
-# and the Eigen-only formation geometry. The onboard runtime must never reach
-# the design tools' libraries (Ipopt, NLopt, OpenCV, nlohmann, SLICOT).
-# Usage: cmake -DFLIGHT_DIR=<source>/flight [-DMIN_FILES=10] -P check_includes.cmake
-file(GLOB sources "${FLIGHT_DIR}/*.hpp" "${FLIGHT_DIR}/*.cpp")
+# Fails when a file of an onboard component includes anything outside its
+# allow-list. COMPONENT=flight (default): the C++ standard library, POSIX and
+# compiler intrinsics, Eigen, flight/ itself, the shared common/ and the
+# Eigen-only formation geometry; the onboard runtime must never reach the
+# design tools' libraries (Ipopt, NLopt, OpenCV, nlohmann, SLICOT).
+# COMPONENT=common: the standard library, POSIX, intrinsics, Eigen and common/
+# itself (both the design tools and flight/ link it, so it depends on neither).
+# Usage: cmake -DCHECK_DIR=<source>/flight [-DCOMPONENT=flight|common] [-DMIN_FILES=10] -P check_includes.cmake
+if(NOT DEFINED COMPONENT)
+  set(COMPONENT flight)
+endif()
+file(GLOB sources "${CHECK_DIR}/*.hpp" "${CHECK_DIR}/*.cpp")
 set(bad "")
 foreach(f ${sources})
   file(STRINGS "${f}" lines REGEX "^[ \t]*#[ \t]*include")
@@ -14,12 +20,13 @@ foreach(f ${sources})
     if(inc MATCHES "^<[a-z0-9_]+>$")                                    # the C++ standard library
     elseif(inc MATCHES "^<(unistd|fcntl|time|signal|errno|cpuid|immintrin)\\.h>$")  # POSIX, intrinsics
     elseif(inc MATCHES "^<(sys|netinet|arpa)/[a-z0-9_]+\\.h>$")         # POSIX
+    elseif(inc MATCHES "^\"common/[a-z0-9_]+\\.hpp\"$")                 # the shared utilities
     elseif(inc MATCHES "^<Eigen/[A-Za-z]+>$")                        # Eigen
-    elseif(inc MATCHES "^\"flight/[a-z0-9_]+\\.hpp\"$")                 # the onboard runtime itself
-    elseif(inc MATCHES "^\"synthesis/formation/(polar|spherical)_partition\\.hpp\"$")  # the Eigen-only geometry
+    elseif(COMPONENT STREQUAL "flight" AND inc MATCHES "^\"flight/[a-z0-9_]+\\.hpp\"$")  # the onboard runtime itself
+    elseif(COMPONENT STREQUAL "flight" AND inc MATCHES "^\"synthesis/formation/(polar|spherical)_partition\\.hpp\"$")  # the Eigen-only geometry
     else()
       get_filename_component(name "${f}" NAME)
-      list(APPEND bad "flight/${name}: #include ${inc}")
+      list(APPEND bad "${COMPONENT}/${name}: #include ${inc}")
     endif()
   endforeach()
 endforeach()
@@ -28,10 +35,10 @@ if(NOT DEFINED MIN_FILES)
 endif()
 list(LENGTH sources n)
 if(n LESS MIN_FILES)
-  message(FATAL_ERROR "check_includes: only ${n} files under ${FLIGHT_DIR}: wrong folder?")
+  message(FATAL_ERROR "check_includes: only ${n} files under ${CHECK_DIR}: wrong folder?")
 endif()
 if(bad)
   string(REPLACE ";" "\n  " bad "${bad}")
-  message(FATAL_ERROR "flight/ includes outside its allow-list (tests/flight/check_includes.cmake):\n  ${bad}")
+  message(FATAL_ERROR "${COMPONENT}/ includes outside its allow-list (tests/flight/check_includes.cmake):\n  ${bad}")
 endif()
-message(STATUS "check_includes: ${n} files of flight/, every include allowed")
+message(STATUS "check_includes: ${n} files of ${COMPONENT}/, every include allowed")

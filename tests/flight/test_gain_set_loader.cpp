@@ -6,13 +6,18 @@
 
 #include <functional>
 
+#include "common/packed_array.hpp"
+#include "common/read_file.hpp"
 #include "flight/active_gain_set.hpp"
 #include "flight/airframe.hpp"
-#include "flight/read_file.hpp"
-#include "flight/packed_array.hpp"
 #include "gain_set_edits.hpp"
 
 namespace hfc::flight {
+
+namespace json = common::json;
+using common::read_file;
+using common::pack_float64;
+using common::unpack_float64;
 namespace {
 
 using testing::edit_and_reseal;

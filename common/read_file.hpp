@@ -6,7 +6,7 @@
 #include <sstream>
 #include <string>
 
-namespace hfc::flight {
+namespace hfc::common {
 
 /// The file's bytes, or std::nullopt if it cannot be opened or read.
 inline std::optional<std::string> read_file(const std::string& path) {
@@ -18,4 +18,4 @@ inline std::optional<std::string> read_file(const std::string& path) {
   return std::move(s).str();
 }
 
-}  // namespace hfc::flight
+}  // namespace hfc::common

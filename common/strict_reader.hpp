@@ -11,9 +11,9 @@
 #include <stdexcept>
 #include <string>
 
-#include "flight/json.hpp"
+#include "common/json.hpp"
 
-namespace hfc::flight::strict {
+namespace hfc::common::strict {
 
 using json::Value;
 
@@ -113,4 +113,4 @@ inline Eigen::VectorXd vector(const Value& o, const At& at, Eigen::Index size) {
   return x;
 }
 
-}  // namespace hfc::flight::strict
+}  // namespace hfc::common::strict

@@ -16,7 +16,7 @@
 #include <variant>
 #include <vector>
 
-namespace hfc::flight::json {
+namespace hfc::common::json {
 
 struct Member;
 
@@ -101,4 +101,4 @@ ParseResult parse(std::string_view text);
 void write_canonical(const Value& v, std::string& out);
 std::string canonical(const Value& v);
 
-}  // namespace hfc::flight::json
+}  // namespace hfc::common::json

@@ -9,7 +9,7 @@
 #include <string_view>
 #include <vector>
 
-namespace hfc::flight {
+namespace hfc::common {
 
 inline constexpr const char* kPackedFloat64 = "base64-float64le";
 
@@ -19,4 +19,4 @@ std::string base64(const void* data, std::size_t bytes);
 /// std::nullopt if `text` is not canonical base64 of a whole number of float64.
 std::optional<std::vector<double>> unpack_float64(std::string_view text);
 
-}  // namespace hfc::flight
+}  // namespace hfc::common

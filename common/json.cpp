@@ -1,11 +1,11 @@
-#include "flight/json.hpp"
+#include "common/json.hpp"
 
 #include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstring>
 
-namespace hfc::flight::json {
+namespace hfc::common::json {
 
 Value::Value(Object o) {
   std::sort(o.begin(), o.end(), [](const Member& a, const Member& b) { return a.key < b.key; });
@@ -333,4 +333,4 @@ std::string canonical(const Value& v) {
   return s;
 }
 
-}  // namespace hfc::flight::json
+}  // namespace hfc::common::json

@@ -1,10 +1,10 @@
-#include "flight/packed_array.hpp"
+#include "common/packed_array.hpp"
 
 #include <array>
 #include <bit>
 #include <cstring>
 
-namespace hfc::flight {
+namespace hfc::common {
 namespace {
 
 constexpr char kAlphabet[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
@@ -63,4 +63,4 @@ std::optional<std::vector<double>> unpack_float64(std::string_view s) {
   return out;
 }
 
-}  // namespace hfc::flight
+}  // namespace hfc::common

@@ -8,7 +8,7 @@
 #include <string>
 #include <string_view>
 
-namespace hfc::flight {
+namespace hfc::common {
 
 class Sha256 {
  public:
@@ -33,4 +33,4 @@ class Sha256 {
 /// Lower-case hex of SHA-256(bytes).
 std::string sha256_hex(std::string_view bytes);
 
-}  // namespace hfc::flight
+}  // namespace hfc::common

@@ -9,10 +9,10 @@
 #include <nlohmann/json.hpp>
 #include <random>
 
-#include "flight/json.hpp"
-#include "flight/packed_array.hpp"
+#include "common/json.hpp"
+#include "common/packed_array.hpp"
 
-namespace hfc::flight {
+namespace hfc::common {
 namespace {
 
 TEST(FlightJson, ParsesAndWritesCanonically) {
@@ -99,4 +99,4 @@ TEST(PackedFloat64, RoundTripsEveryBitPatternAndRefusesNonCanonicalText) {
 }
 
 }  // namespace
-}  // namespace hfc::flight
+}  // namespace hfc::common

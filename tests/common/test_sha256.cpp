@@ -4,9 +4,9 @@
 
 #include <random>
 
-#include "flight/sha256.hpp"
+#include "common/sha256.hpp"
 
-namespace hfc::flight {
+namespace hfc::common {
 namespace {
 
 std::string hex(const std::array<std::uint8_t, 32>& d) {
@@ -48,4 +48,4 @@ TEST(Sha256, HardwareAndPortablePathsAgreeOnEveryLengthAndSplit) {
 }
 
 }  // namespace
-}  // namespace hfc::flight
+}  // namespace hfc::common

@@ -1,4 +1,4 @@
-#include "flight/sha256.hpp"
+#include "common/sha256.hpp"
 
 #include <cstring>
 
@@ -8,7 +8,7 @@
 #define HFC_SHA_NI 1
 #endif
 
-namespace hfc::flight {
+namespace hfc::common {
 namespace {
 
 constexpr std::array<std::uint32_t, 64> kRound = {
@@ -154,4 +154,4 @@ std::string sha256_hex(std::string_view bytes) {
   return hex;
 }
 
-}  // namespace hfc::flight
+}  // namespace hfc::common
