@@ -42,19 +42,20 @@
 #include <string>
 #include <vector>
 
+#include "analysis/des_verification.hpp"
+#include "common/json.hpp"
+#include "common/read_file.hpp"
 #include "design/formation_design.hpp"
 #include "design/gain_set_export.hpp"
 #include "design/gain_set_tools.hpp"
 #include "design/html_report.hpp"
+#include "design/json_io.hpp"
+#include "design/margin_report.hpp"
+#include "flight/airframe.hpp"
 #include "plots/flight_figures.hpp"
-#include "analysis/des_verification.hpp"
 #include "synthesis/des/decision_table.hpp"
 #include "synthesis/des/export.hpp"
 #include "synthesis/des/formation_supervisors.hpp"
-#include "design/json_io.hpp"
-#include "flight/json.hpp"
-#include "flight/read_file.hpp"
-#include "design/margin_report.hpp"
 #include "synthesis/weight_calibration.hpp"
 
 #ifndef HFC_INSTALLED_DATA_DIR
@@ -140,6 +141,12 @@ int run(const std::vector<std::string>& args) {
   const bool quiet = w->switches.count("--quiet") > 0;
   const hfc::DesignSpec spec = hfc::load_design_spec(spec_file);
   const hfc::PlantModel model = hfc::load_plant_model(spec.model_file);
+  // Before hours of design: the onboard stack must be able to fly this model
+  // (the roles it reads, its capacity), or export would refuse the result.
+  if (const hfc::flight::AirframeLoad a = hfc::flight::load_airframe(spec.model_file); !a)
+    throw hfc::DesignError(a.error);
+  else if (const std::string why = hfc::flight::check_airframe_fits_stack(*a.airframe); !why.empty())
+    throw hfc::DesignError("the onboard stack cannot fly this model (docs/model-format.md, Roles): " + why);
   const hfc::MarginReport rep = hfc::run_design(spec, model, [&](const std::string& m) {
     if (!quiet) std::cerr << "[design] " << m << "\n";
   });
@@ -423,8 +430,8 @@ int gains(const std::vector<std::string>& args) {
       }
     // Both files loaded, so both parse: the diff walks their content trees.
     auto content = [](const std::string& path) {
-      const auto bytes = hfc::flight::read_file(path);
-      hfc::flight::json::ParseResult p = hfc::flight::json::parse(bytes ? *bytes : std::string());
+      const auto bytes = hfc::common::read_file(path);
+      hfc::common::json::ParseResult p = hfc::common::json::parse(bytes ? *bytes : std::string());
       if (!p.value || !p.value->find("content")) throw hfc::DesignError(path + ": changed while being read");
       return *p.value->find("content");
     };

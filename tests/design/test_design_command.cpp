@@ -163,6 +163,25 @@ TEST(DesignCommand, NonStabilisablePlantIsRejected) {
   EXPECT_FALSE(fs::exists(dir / "report.json"));
 }
 
+// The main job checks, before designing, that the onboard stack can fly the
+// model: a model whose roll angle lost its role is refused naming the role.
+TEST(DesignCommand, AModelTheStackCannotFlyIsRefusedNamingTheMissingRole) {
+  io::json model = io::read_json_file(testing::data_path("helion/model.json"));
+  bool removed = false;
+  for (auto& [key, sub] : model["subsystems"].items())
+    for (auto& x : sub["states"])
+      if (x.value("role", "") == "phi") x.erase("role"), removed = true;
+  ASSERT_TRUE(removed);
+  const fs::path dir = scratch("no_phi_role");
+  std::ofstream(dir / "model.json") << model.dump(1);
+  const std::string spec = edited_spec("no_phi_role", [&](io::json& s) { s["model"] = (dir / "model.json").string(); });
+  const CommandResult r = run_command(spec + " --quiet --out " + (dir / "report.json").string());
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("the onboard stack cannot fly this model"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("no state has the role \"phi\""), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "report.json"));
+}
+
 TEST(DesignCommand, NonFiniteNumbersAreRejected) {
   // JSON has no NaN or Inf; the ways they arrive are overflowing literals and bare words.
   for (const char* bad : {"1e999", "NaN", "-Infinity"}) {
