@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <initializer_list>
 #include <stdexcept>
+#include <span>
 #include <string>
 
 #include "common/json.hpp"
@@ -35,13 +36,18 @@ inline const Value& member(const Value& o, const At& at, const char* key) {
   return *v;
 }
 
-inline void only_keys(const Value& o, const At& at, std::initializer_list<const char*> keys) {
+/// Refuses any key of `o` outside `keys` and `more` (a schema's lists).
+inline void only_keys(const Value& o, const At& at, std::span<const char* const> keys, std::span<const char* const> more = {}) {
   if (!o.is_object()) at.fail("expected an object");
   for (const auto& m : o.as_object()) {
     bool known = false;
     for (const char* a : keys) known = known || m.key == a;
+    for (const char* a : more) known = known || m.key == a;
     if (!known) (at / m.key).fail("unknown field");
   }
+}
+inline void only_keys(const Value& o, const At& at, std::initializer_list<const char*> keys) {
+  only_keys(o, at, std::span<const char* const>(keys.begin(), keys.size()));
 }
 
 inline double number(const Value& v, const At& at) {
@@ -103,9 +109,11 @@ inline Eigen::MatrixXd matrix(const Value& o, const At& at, Eigen::Index rows, E
   return m;
 }
 
-inline Eigen::VectorXd vector(const Value& o, const At& at, Eigen::Index size) {
+/// A {"value": [...], "unit": u} vector of `size` numbers; `unit`, where given, must be u.
+inline Eigen::VectorXd vector(const Value& o, const At& at, Eigen::Index size, const char* unit = nullptr) {
   only_keys(o, at, {"value", "unit"});
-  string(member(o, at, "unit"), at / "unit");
+  const std::string u = string(member(o, at, "unit"), at / "unit");
+  if (unit && u != unit) (at / "unit").fail("expected unit \"" + std::string(unit) + "\", found \"" + u + "\"");
   const At av = at / "value";
   const Value::Array& v = array(member(o, at, "value"), av, static_cast<std::size_t>(size));
   Eigen::VectorXd x(size);

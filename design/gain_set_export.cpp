@@ -16,6 +16,7 @@
 #include "common/read_file.hpp"
 #include "common/sha256.hpp"
 #include "design/json_io.hpp"
+#include "flight/gain_set_schema.hpp"
 #include "synthesis/des/decision_table.hpp"
 
 namespace hfc {
@@ -50,12 +51,6 @@ json signals(const std::vector<flight::NamedUnit>& s) {
     a.push_back(std::move(j));
   }
   return a;
-}
-
-std::vector<flight::NamedUnit> named(const std::vector<Signal>& s) {
-  std::vector<flight::NamedUnit> out;
-  for (const auto& x : s) out.push_back({x.name, x.unit, x.role});
-  return out;
 }
 
 std::string now_utc() {
@@ -204,7 +199,7 @@ GainSetCandidate build_gain_set_candidate(const GainSetSpec& spec, const std::fu
     const PlantSubsystem& p = c.model.subsystem(r.key);
     flight::SubsystemGains g;
     g.key = r.key;
-    g.states = named(p.states), g.inputs = named(p.inputs), g.outputs = named(p.outputs);
+    g.states = p.states, g.inputs = p.inputs, g.outputs = p.outputs;
     g.A = p.A, g.B = p.B, g.C = p.C, g.F = r.hinf.F, g.G = r.G;
     g.K_p = c.design_spec.subsystems[k].K_p;
     g.gamma = r.hinf.gamma, g.gamma_star = r.hinf.gamma_star;
@@ -383,14 +378,11 @@ std::string gain_set_document(const GainSetSpec& spec, const GainSetCandidate& c
                           {"G", qm(g.G, "rad per output unit")}, {"K_p", qv(g.K_p, "1/s (output unit per position unit)")},
                           {"gamma", q(g.gamma, "1")}, {"gamma_star", q(g.gamma_star, "1")}, {"kp_override", !inside}});
   }
-  const auto& k = spec.coordination;
-  const json coordination = {{"ascend_rate", q(k.ascend_rate_m_s, "m/s")}, {"descend_rate", q(k.descend_rate_m_s, "m/s")},
-                             {"zigzag_speed", q(k.zigzag_speed_m_s, "m/s")}, {"zigzag_leg", q(k.zigzag_leg_m, "m")},
-                             {"zigzag_width", q(k.zigzag_width_m, "m")}, {"circle_radius", q(k.circle_radius_m, "m")},
-                             {"circle_speed", q(k.circle_speed_m_s, "m/s")},
-                             {"velocity_command", qv(k.velocity_command_m_s, "m/s")}, {"position_capture", q(k.position_capture_m, "m")}};
-  const json envelope = {{"altitude_min", q(m.envelope.altitude_min_m, "m")}, {"velocity_max", q(m.envelope.velocity_max_m_s, "m/s")},
-                         {"yaw_rate_max", q(m.envelope.yaw_rate_max_rad_s, "rad/s")}, {"angle_max", q(m.envelope.angle_max_rad, "rad")}};
+  // The flat objects through the schema's tables (flight/gain_set_schema.hpp), as the loader reads them.
+  json coordination = json::object(), envelope = json::object();
+  for (const auto& x : flight::schema::kCoordination) coordination[x.key] = q(spec.coordination.*x.field, x.unit);
+  coordination[flight::schema::kVelocityCommand] = qv(spec.coordination.velocity_command_m_s, flight::schema::kVelocityCommandUnit);
+  for (const auto& x : flight::schema::kFlightEnvelope) envelope[x.key] = q(m.envelope.*x.field, x.unit);
   json formation_part;
   if (c.formation) {
     const FormationSpec& f = *c.formation_spec;

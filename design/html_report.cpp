@@ -403,12 +403,6 @@ bool same_gains(const flight::SubsystemGains& a, const flight::SubsystemGains& b
   return a.key == b.key && a.A == b.A && a.B == b.B && a.C == b.C && a.F == b.F && a.G == b.G && a.K_p == b.K_p;
 }
 
-std::vector<std::string> names_of(const std::vector<flight::NamedUnit>& s) {
-  std::vector<std::string> o;
-  for (const auto& x : s) o.push_back(x.name);
-  return o;
-}
-
 // What the file's gains give, recomputed: poles, k range, ||G22|| at the centre
 // of K_p, the K_p verdict, a unit reference step of the outer loop, figures.
 std::string file_subsystem_section(const flight::SubsystemGains& g, double servo_limit, const std::string& id, const std::string& dir,

@@ -14,7 +14,7 @@ std::vector<Signal> signals(const io::json& v, const io::Where& at) {
     io::only_keys(v[i], at / i, {"name", "unit", "role"});
     Signal s{io::string(io::member(v[i], at / i, "name"), at / i / "name"), io::string(io::member(v[i], at / i, "unit"), at / i / "unit"),
              v[i].contains("role") ? io::string(v[i]["role"], at / i / "role") : std::string()};
-    if (const std::string e = flight::role_error({s.name, s.unit, s.role}); !e.empty()) (at / i).fail(e);
+    if (const std::string e = flight::role_error(s); !e.empty()) (at / i).fail(e);
     out.push_back(std::move(s));
   }
   return out;

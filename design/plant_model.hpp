@@ -6,12 +6,13 @@
 #include <string>
 #include <vector>
 
+#include "flight/gain_set.hpp"
+
 namespace hfc {
 
-struct Signal {
-  std::string name, unit;
-  std::string role;  ///< what the onboard stack reads it as (flight/airframe.hpp); "" if nothing
-};
+/// A state, input, disturbance or output: name, unit and the role the onboard
+/// stack reads it as (flight/signal_map.hpp; "" if none), as the gain set carries it.
+using Signal = flight::NamedUnit;
 
 struct PlantSubsystem {
   std::string key;    ///< "subsystem_1" (heave/yaw) or "subsystem_2" (lateral/longitudinal)
@@ -20,12 +21,7 @@ struct PlantSubsystem {
   Eigen::MatrixXd A, B, E, C;  ///< x' = A x + B u + E w, tracked velocities C x
 };
 
-struct FlightEnvelope {      // Inv_R of Section 3.2.3
-  double altitude_min_m = 0;         ///< z > altitude_min
-  double velocity_max_m_s = 0;       ///< |V_xb|, |V_yb|, |V_zb| <
-  double yaw_rate_max_rad_s = 0;     ///< |omega_z| <
-  double angle_max_rad = 0;          ///< |a|, |b|, |theta|, |phi| <
-};
+using FlightEnvelope = flight::FlightEnvelope;  // Inv_R of Section 3.2.3, as the gain set carries it
 
 struct PlantModel {
   std::string file, name;

@@ -1,6 +1,8 @@
 #include "flight/gain_set.hpp"
 
+#include <array>
 #include <cmath>
+#include <span>
 #include <sstream>
 #include <stdexcept>
 
@@ -9,6 +11,7 @@
 #include "common/sha256.hpp"
 #include "common/strict_reader.hpp"
 #include "flight/airframe.hpp"
+#include "flight/gain_set_schema.hpp"
 #include "synthesis/formation/polar_partition.hpp"
 #include "synthesis/formation/spherical_partition.hpp"
 
@@ -27,14 +30,26 @@ namespace {
 
 using namespace common::strict;
 
+// A flat object of {"value", "unit"} members read through its schema table
+// (gain_set_schema.hpp): exactly the table's keys (and `more`, read by the
+// caller), each in its unit, positive where the table says so.
+template <class T, std::size_t N>
+void read_quantities(const Value& o, const At& at, const std::array<schema::Quantity<T>, N>& table, T& out,
+                     std::span<const char* const> more = {}) {
+  const std::array<const char*, N> keys = schema::keys_of(table);
+  only_keys(o, at, keys, more);
+  for (const schema::Quantity<T>& q : table)
+    out.*q.field = q.positive ? positive_quantity(member(o, at, q.key), at / q.key, q.unit) : quantity(member(o, at, q.key), at / q.key, q.unit);
+}
+
 // Schema /2 signals may carry a role (airframe.hpp), /1 signals do not.
 std::vector<NamedUnit> signals(const Value& v, const At& at, bool v2) {
   std::vector<NamedUnit> s;
   const Value::Array& a = array(v, at);
   if (a.empty()) at.fail("expected at least one signal");
   for (std::size_t i = 0; i < a.size(); ++i) {
-    if (v2) only_keys(a[i], at / i, {"name", "unit", "role"});
-    else only_keys(a[i], at / i, {"name", "unit"});
+    if (v2) only_keys(a[i], at / i, schema::kSignal);
+    else only_keys(a[i], at / i, schema::kSignalV1);
     NamedUnit n{string(member(a[i], at / i, "name"), at / i / "name"), string(member(a[i], at / i, "unit"), at / i / "unit"), ""};
     if (const Value* r = a[i].find("role")) n.role = string(*r, at / i / "role");
     if (const std::string e = role_error(n); !e.empty()) (at / i).fail(e);
@@ -58,7 +73,7 @@ std::vector<int> int_array(const Value& v, const At& at, std::size_t size, long 
 }
 
 std::vector<double> packed(const Value& o, const At& at, const char* unit, std::size_t count) {
-  only_keys(o, at, {"unit", "encoding", "shape", "data"});
+  only_keys(o, at, schema::kPackedArray);
   const std::string u = string(member(o, at, "unit"), at / "unit");
   if (u != unit) (at / "unit").fail("expected unit \"" + std::string(unit) + "\", found \"" + u + "\"");
   if (string(member(o, at, "encoding"), at / "encoding") != kPackedFloat64)
@@ -91,7 +106,7 @@ std::string figure(double x) {
 }
 
 SubsystemGains read_subsystem(const Value& o, const At& at, bool v2) {
-  only_keys(o, at, {"key", "states", "inputs", "outputs", "A", "B", "C", "F", "G", "K_p", "gamma", "gamma_star", "kp_override"});
+  only_keys(o, at, schema::kSubsystem);
   SubsystemGains s;
   s.key = string(member(o, at, "key"), at / "key");
   s.states = signals(member(o, at, "states"), at / "states", v2);
@@ -119,7 +134,7 @@ SubsystemGains read_subsystem(const Value& o, const At& at, bool v2) {
 }
 
 SupervisorTable read_supervisor(const Value& o, const At& at, const FormationGains& f) {
-  only_keys(o, at, {"states", "marked", "region", "events", "offset", "edge_event", "edge_next", "command", "initial_by_cell"});
+  only_keys(o, at, schema::kSupervisor);
   SupervisorTable t;
   const Value::Array& names = array(member(o, at, "states"), at / "states");
   if (names.empty()) (at / "states").fail("the supervisor has no states");
@@ -136,14 +151,14 @@ SupervisorTable read_supervisor(const Value& o, const At& at, const FormationGai
     const std::string kind = string(member(ev, ae, "kind"), ae / "kind");
     int label = -1, from = -1, to = -1;
     if (kind == "command") {
-      only_keys(ev, ae, {"name", "kind", "label"});
+      only_keys(ev, ae, schema::kCommandEvent);
       label = integer(member(ev, ae, "label"), ae / "label", 0, static_cast<long>(f.labels.size()) - 1);
       t.event_kind.push_back(SupervisorTable::EventKind::Command);
     } else if (kind == "alarm") {
-      only_keys(ev, ae, {"name", "kind"});
+      only_keys(ev, ae, schema::kAlarmEvent);
       t.event_kind.push_back(SupervisorTable::EventKind::Alarm);
     } else if (kind == "detection") {
-      only_keys(ev, ae, {"name", "kind", "from", "to"});
+      only_keys(ev, ae, schema::kDetectionEvent);
       from = integer(member(ev, ae, "from"), ae / "from", 0, f.cells - 1);
       to = integer(member(ev, ae, "to"), ae / "to", 0, f.cells - 1);
       t.event_kind.push_back(SupervisorTable::EventKind::Detection);
@@ -213,11 +228,11 @@ SupervisorTable read_supervisor(const Value& o, const At& at, const FormationGai
 }
 
 FormationGains read_formation(const Value& o, const At& at) {
-  only_keys(o, at, {"partition", "velocity_bound", "tau_d", "smoothing_time", "desired_offset", "labels", "vertex_table", "supervisor"});
+  only_keys(o, at, schema::kFormation);
   FormationGains f;
   const At ap = at / "partition";
   const Value& p = member(o, at, "partition");
-  only_keys(p, ap, {"kind", "R_m", "n_r", "n_theta", "n_phi", "count_convention"});
+  only_keys(p, ap, schema::kPartition);
   const std::string kind = string(member(p, ap, "kind"), ap / "kind");
   if (kind != "polar" && kind != "spherical") (ap / "kind").fail("expected \"polar\" or \"spherical\"");
   f.spherical = kind == "spherical";
@@ -230,7 +245,7 @@ FormationGains read_formation(const Value& o, const At& at) {
   if (f.convention != "cells" && f.convention != "curves") (ap / "count_convention").fail("expected \"cells\" or \"curves\"");
   const At ab = at / "velocity_bound";
   const Value& b = member(o, at, "velocity_bound");
-  only_keys(b, ab, {"kind", "v_max"});
+  only_keys(b, ab, schema::kVelocityBound);
   f.bound_kind = string(member(b, ab, "kind"), ab / "kind");
   if (f.bound_kind != "ball" && f.bound_kind != "box") (ab / "kind").fail("expected \"ball\" or \"box\"");
   f.v_max_m_s = positive_quantity(member(b, ab, "v_max"), ab / "v_max", "m/s");
@@ -244,7 +259,7 @@ FormationGains read_formation(const Value& o, const At& at) {
 
   const At av = at / "vertex_table";
   const Value& v = member(o, at, "vertex_table");
-  only_keys(v, av, {"cells", "vertices", "entry_of", "values", "margin"});
+  only_keys(v, av, schema::kVertexTable);
   f.cells = integer(member(v, av, "cells"), av / "cells", 1, 1L << 24);
   long expected = 0;
   try {
@@ -285,14 +300,14 @@ FormationGains read_formation(const Value& o, const At& at) {
 }
 
 VehicleGains read_vehicle(const Value& o, const At& at, bool v2) {
-  if (v2) only_keys(o, at, {"id", "role", "airframe", "servo_limit", "flight_envelope", "coordination", "subsystems", "formation"});
-  else only_keys(o, at, {"id", "role", "servo_limit", "flight_envelope", "coordination", "subsystems", "formation"});
+  if (v2) only_keys(o, at, schema::kVehicle);
+  else only_keys(o, at, schema::kVehicleV1);
   VehicleGains v;
   v.id = string(member(o, at, "id"), at / "id");
   if (v2) {
     const At aa = at / "airframe";
     const Value& a = member(o, at, "airframe");
-    only_keys(a, aa, {"name", "model_digest"});
+    only_keys(a, aa, schema::kAirframe);
     v.airframe = string(member(a, aa, "name"), aa / "name");
     v.model_digest = string(member(a, aa, "model_digest"), aa / "model_digest");
     if (v.model_digest.size() != 64 || v.model_digest.find_first_not_of("0123456789abcdef") != std::string::npos)
@@ -303,25 +318,13 @@ VehicleGains read_vehicle(const Value& o, const At& at, bool v2) {
   v.servo_limit_rad = positive_quantity(member(o, at, "servo_limit"), at / "servo_limit", "rad");
   const At ae = at / "flight_envelope";
   const Value& e = member(o, at, "flight_envelope");
-  only_keys(e, ae, {"altitude_min", "velocity_max", "yaw_rate_max", "angle_max"});
-  v.envelope.altitude_min_m = quantity(member(e, ae, "altitude_min"), ae / "altitude_min", "m");
-  v.envelope.velocity_max_m_s = positive_quantity(member(e, ae, "velocity_max"), ae / "velocity_max", "m/s");
-  v.envelope.yaw_rate_max_rad_s = positive_quantity(member(e, ae, "yaw_rate_max"), ae / "yaw_rate_max", "rad/s");
-  v.envelope.angle_max_rad = positive_quantity(member(e, ae, "angle_max"), ae / "angle_max", "rad");
+  read_quantities(e, ae, schema::kFlightEnvelope, v.envelope);
   const At ac = at / "coordination";
   const Value& c = member(o, at, "coordination");
-  only_keys(c, ac, {"ascend_rate", "descend_rate", "zigzag_speed", "zigzag_leg", "zigzag_width", "circle_radius",
-                    "circle_speed", "velocity_command", "position_capture"});
-  CoordinationParameters& k = v.coordination;
-  k.ascend_rate_m_s = positive_quantity(member(c, ac, "ascend_rate"), ac / "ascend_rate", "m/s");
-  k.descend_rate_m_s = positive_quantity(member(c, ac, "descend_rate"), ac / "descend_rate", "m/s");
-  k.zigzag_speed_m_s = positive_quantity(member(c, ac, "zigzag_speed"), ac / "zigzag_speed", "m/s");
-  k.zigzag_leg_m = positive_quantity(member(c, ac, "zigzag_leg"), ac / "zigzag_leg", "m");
-  k.zigzag_width_m = positive_quantity(member(c, ac, "zigzag_width"), ac / "zigzag_width", "m");
-  k.circle_radius_m = positive_quantity(member(c, ac, "circle_radius"), ac / "circle_radius", "m");
-  k.circle_speed_m_s = positive_quantity(member(c, ac, "circle_speed"), ac / "circle_speed", "m/s");
-  k.velocity_command_m_s = vector(member(c, ac, "velocity_command"), ac / "velocity_command", 3);
-  k.position_capture_m = positive_quantity(member(c, ac, "position_capture"), ac / "position_capture", "m");
+  static constexpr std::array<const char*, 1> velocity_command = {schema::kVelocityCommand};
+  read_quantities(c, ac, schema::kCoordination, v.coordination, velocity_command);
+  v.coordination.velocity_command_m_s =
+      vector(member(c, ac, schema::kVelocityCommand), ac / schema::kVelocityCommand, 3, schema::kVelocityCommandUnit);
   // Any number of subsystems of any size: whether this vehicle can fly them is
   // bind_gain_set's and check_airframe_fits_stack's question (airframe.hpp).
   const Value::Array& subs = array(member(o, at, "subsystems"), at / "subsystems");
@@ -337,7 +340,7 @@ VehicleGains read_vehicle(const Value& o, const At& at, bool v2) {
 }
 
 GainSet read_content(const Value& content, const At& at, bool v2) {
-  only_keys(content, at, {"provenance", "vehicles", "validation"});
+  only_keys(content, at, schema::kContent);
   GainSet g;
   const Value& prov = member(content, at, "provenance");
   if (!prov.is_object()) (at / "provenance").fail("expected an object");
@@ -354,7 +357,7 @@ GainSet read_content(const Value& content, const At& at, bool v2) {
   if (checks.empty()) (at / "validation").fail("no validation summary");
   for (std::size_t i = 0; i < checks.size(); ++i) {
     const At ai = at / "validation" / i;
-    only_keys(checks[i], ai, {"check", "figure", "passed"});
+    only_keys(checks[i], ai, schema::kValidationItem);
     ValidationItem c{string(member(checks[i], ai, "check"), ai / "check"), string(member(checks[i], ai, "figure"), ai / "figure"),
                      boolean(member(checks[i], ai, "passed"), ai / "passed")};
     if (!c.passed) ai.fail("the design check \"" + c.check + "\" did not pass (" + c.figure + ")");
@@ -419,12 +422,12 @@ GainSetLoad parse_gain_set(std::string_view bytes, const std::string& source) {
     if (!parsed.value) throw Refusal("not valid JSON (truncated or corrupted?): " + parsed.error);
     const Value& doc = *parsed.value;
     const At root;
-    only_keys(doc, root, {"schema", "created_utc", "content", "digest"});
+    only_keys(doc, root, schema::kDocument);
     const std::string schema = string(member(doc, root, "schema"), root / "schema");
     if (schema != kGainSetSchema && schema != kGainSetSchemaV1)
       (root / "schema").fail("unsupported schema \"" + schema + "\" (this loader reads " + kGainSetSchema + " and " + kGainSetSchemaV1 + ")");
     const Value& d = member(doc, root, "digest");
-    only_keys(d, root / "digest", {"algorithm", "value", "document"});
+    only_keys(d, root / "digest", schema::kDigest);
     if (string(member(d, root / "digest", "algorithm"), root / "digest" / "algorithm") != "sha256")
       (root / "digest" / "algorithm").fail("expected \"sha256\"");
     const std::string stated = string(member(d, root / "digest", "value"), root / "digest" / "value");

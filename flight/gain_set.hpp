@@ -38,8 +38,11 @@ struct SubsystemGains {
   bool kp_override = false; ///< K_p outside the ||G22|| box, accepted on eigenvalues by an explicit override
 };
 
-struct FlightEnvelope {  // Inv_R of Section 3.2.3
-  double altitude_min_m = 0, velocity_max_m_s = 0, yaw_rate_max_rad_s = 0, angle_max_rad = 0;
+struct FlightEnvelope {              // Inv_R of Section 3.2.3
+  double altitude_min_m = 0;         ///< z > altitude_min
+  double velocity_max_m_s = 0;       ///< |V_xb|, |V_yb|, |V_zb| <
+  double yaw_rate_max_rad_s = 0;     ///< |omega_z| <
+  double angle_max_rad = 0;          ///< |a|, |b|, |theta|, |phi| <
 };
 
 /// Reference-generator parameters of the coordination layer H_P1 (Section 3.3).

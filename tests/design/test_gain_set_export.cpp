@@ -4,11 +4,16 @@
 // the engineer's commands (gains export | verify | show | diff).
 #include <gtest/gtest.h>
 
+#include <array>
 #include <filesystem>
 #include <fstream>
+#include <set>
+#include <span>
 
 #include "command_runner.hpp"
 #include "design/json_io.hpp"
+#include "flight/gain_set_schema.hpp"
+#include "flight_fixture.hpp"
 #include "gain_set_fixture.hpp"
 #include "synthesis/des/decision_table.hpp"
 
@@ -289,6 +294,104 @@ TEST(GainsCommand, ExportVerifyShowDiff) {
   const auto refused = testing::run_command("gains verify " + b);
   EXPECT_EQ(refused.exit_code, 1);
   EXPECT_NE(refused.output.find("REFUSED"), std::string::npos) << refused.output;
+}
+
+}  // namespace
+}  // namespace hfc
+
+namespace hfc {
+namespace {
+
+// The writer and the schema agree (flight/gain_set_schema.hpp, defined once):
+// in exported documents of every shape (leader, polar follower, spherical
+// follower, one coupled subsystem), every object carries exactly the keys of
+// its schema list, the optional ones only where the schema says.
+class SchemaWalk {
+ public:
+  void object(const io::json& o, const std::string& at, std::span<const char* const> keys, const std::set<std::string>& optional = {}) {
+    ++objects;
+    ASSERT_TRUE(o.is_object()) << at;
+    std::set<std::string> want(keys.begin(), keys.end());
+    for (const auto& [k, v] : o.items()) EXPECT_TRUE(want.count(k)) << at << "/" << k << ": written, but not in the schema";
+    for (const std::string& k : want)
+      if (!optional.count(k)) EXPECT_TRUE(o.contains(k)) << at << "/" << k << ": in the schema, not written";
+  }
+  template <class T, std::size_t N>
+  void quantities(const io::json& o, const std::string& at, const std::array<flight::schema::Quantity<T>, N>& table) {
+    for (const auto& q : table) {
+      ASSERT_TRUE(o.contains(q.key)) << at << "/" << q.key;
+      object(o[q.key], at + "/" + q.key, flight::schema::kQuantity);
+      EXPECT_EQ(o[q.key]["unit"], q.unit) << at << "/" << q.key;
+    }
+  }
+  void signals(const io::json& a, const std::string& at) {
+    for (std::size_t i = 0; i < a.size(); ++i) object(a[i], at + "/" + std::to_string(i), flight::schema::kSignal, {"role"});
+  }
+  int objects = 0;
+};
+
+TEST(GainSetSchema, ExportedDocumentsCarryExactlyTheSchemasKeys) {
+  namespace s = flight::schema;
+  int followers = 0, spherical = 0;
+  for (const std::string name : {"flight_test_2d", "formation_3d", "synthetic_coupled", "single_vehicle"}) {
+    const io::json d = io::read_json_file(testing::exported_gain_set(name));
+    SchemaWalk w;
+    w.object(d, name, s::kDocument);
+    w.object(d["digest"], name + "/digest", s::kDigest);
+    const io::json& c = d["content"];
+    w.object(c, name + "/content", s::kContent);
+    for (std::size_t i = 0; i < c["validation"].size(); ++i) w.object(c["validation"][i], name + "/validation", s::kValidationItem);
+    for (std::size_t i = 0; i < c["vehicles"].size(); ++i) {
+      const io::json& v = c["vehicles"][i];
+      const std::string at = name + "/vehicles/" + std::to_string(i);
+      const bool follower = v["role"] == "follower";
+      w.object(v, at, s::kVehicle, follower ? std::set<std::string>{} : std::set<std::string>{"formation"});
+      if (!follower) EXPECT_FALSE(v.contains("formation")) << at;
+      w.object(v["airframe"], at + "/airframe", s::kAirframe);
+      w.object(v["flight_envelope"], at + "/flight_envelope", s::keys_of(s::kFlightEnvelope));
+      w.quantities(v["flight_envelope"], at + "/flight_envelope", s::kFlightEnvelope);
+      static constexpr auto coordination_keys = [] {
+        std::array<const char*, s::kCoordination.size() + 1> k{};
+        for (std::size_t j = 0; j < s::kCoordination.size(); ++j) k[j] = s::kCoordination[j].key;
+        k.back() = s::kVelocityCommand;
+        return k;
+      }();
+      w.object(v["coordination"], at + "/coordination", coordination_keys);
+      w.quantities(v["coordination"], at + "/coordination", s::kCoordination);
+      for (std::size_t k = 0; k < v["subsystems"].size(); ++k) {
+        const io::json& sub = v["subsystems"][k];
+        const std::string as = at + "/subsystems/" + std::to_string(k);
+        w.object(sub, as, s::kSubsystem);
+        for (const char* sig : {"states", "inputs", "outputs"}) w.signals(sub[sig], as + "/" + sig);
+      }
+      if (!follower) continue;
+      ++followers;
+      const io::json& f = v["formation"];
+      w.object(f, at + "/formation", s::kFormation);
+      const bool sph = f["partition"]["kind"] == "spherical";
+      spherical += sph;
+      w.object(f["partition"], at + "/formation/partition", s::kPartition, sph ? std::set<std::string>{} : std::set<std::string>{"n_phi"});
+      if (!sph) EXPECT_FALSE(f["partition"].contains("n_phi"));
+      w.object(f["velocity_bound"], at + "/formation/velocity_bound", s::kVelocityBound);
+      w.object(f["vertex_table"], at + "/formation/vertex_table", s::kVertexTable);
+      w.object(f["vertex_table"]["values"], at + "/formation/vertex_table/values", s::kPackedArray);
+      w.object(f["vertex_table"]["margin"], at + "/formation/vertex_table/margin", s::kPackedArray);
+      w.object(f["supervisor"], at + "/formation/supervisor", s::kSupervisor);
+      std::set<std::string> kinds;
+      for (const io::json& e : f["supervisor"]["events"]) {
+        const std::string kind = e["kind"];
+        kinds.insert(kind);
+        if (kind == "command") w.object(e, at + "/formation/supervisor/events", s::kCommandEvent);
+        else if (kind == "alarm") w.object(e, at + "/formation/supervisor/events", s::kAlarmEvent);
+        else if (kind == "detection") w.object(e, at + "/formation/supervisor/events", s::kDetectionEvent);
+        else ADD_FAILURE() << at << ": event kind " << kind << " is not in the schema";
+      }
+      EXPECT_EQ(kinds.size(), 3u) << at;  // every event kind occurs
+    }
+    EXPECT_GT(w.objects, 40) << name;
+  }
+  EXPECT_GE(followers, 2);
+  EXPECT_EQ(spherical, 1);
 }
 
 }  // namespace
