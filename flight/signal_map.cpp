@@ -9,11 +9,17 @@ namespace {
 struct RoleInfo {
   const char* name;
   const char* unit;
+  const char* description;  ///< for people: plot labels, reports
 };
-constexpr RoleInfo kRoles[kRoleCount] = {{"u", "m/s"},      {"v", "m/s"},      {"w", "m/s"},      {"p", "rad/s"},
-                                         {"q", "rad/s"},    {"r", "rad/s"},    {"phi", "rad"},    {"theta", "rad"},
-                                         {"flap_a", "rad"}, {"flap_b", "rad"}, {"wind_u", "m/s"}, {"wind_v", "m/s"},
-                                         {"wind_w", "m/s"}};
+// Body axes as in eq. (2.1)-(2.5): x forward (longitudinal), y right (lateral), z of the body.
+constexpr RoleInfo kRoles[kRoleCount] = {
+    {"u", "m/s", "longitudinal body velocity"},  {"v", "m/s", "lateral body velocity"},
+    {"w", "m/s", "vertical body velocity"},      {"p", "rad/s", "roll rate"},
+    {"q", "rad/s", "pitch rate"},                {"r", "rad/s", "yaw rate"},
+    {"phi", "rad", "roll angle"},                {"theta", "rad", "pitch angle"},
+    {"flap_a", "rad", "longitudinal flapping"},  {"flap_b", "rad", "lateral flapping"},
+    {"wind_u", "m/s", "longitudinal wind"},      {"wind_v", "m/s", "lateral wind"},
+    {"wind_w", "m/s", "vertical wind"}};
 
 bool is_state_role(Role r) { return r <= Role::flap_b; }
 bool is_output_role(Role r) { return r == Role::u || r == Role::v || r == Role::w || r == Role::r; }
@@ -28,6 +34,12 @@ std::optional<Role> role_of(std::string_view name) noexcept {
 }
 const char* role_name(Role r) noexcept { return kRoles[static_cast<int>(r)].name; }
 const char* role_unit(Role r) noexcept { return kRoles[static_cast<int>(r)].unit; }
+const char* role_description(Role r) noexcept { return kRoles[static_cast<int>(r)].description; }
+
+std::string human_label(const NamedUnit& s) {
+  const auto r = role_of(s.role);
+  return r ? std::string(role_description(*r)) + " " + s.name : s.name;
+}
 
 SignalMap make_signal_map(const std::vector<SubsystemSignals>& subs, const std::string& what) {
   auto fail = [&](const std::string& m) { throw std::invalid_argument(what + ": " + m); };

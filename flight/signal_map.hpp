@@ -29,6 +29,11 @@ inline constexpr int kRoleCount = 13;
 std::optional<Role> role_of(std::string_view name) noexcept;
 const char* role_name(Role r) noexcept;
 const char* role_unit(Role r) noexcept;
+/// What the role means to a person ("lateral body velocity", "roll angle").
+const char* role_description(Role r) noexcept;
+/// A signal's label for people: its role's description and its model name
+/// ("lateral body velocity V_yb"), or the name alone where it has no role.
+std::string human_label(const NamedUnit& s);
 
 struct SignalMap {
   struct Subsystem {

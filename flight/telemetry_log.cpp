@@ -72,8 +72,14 @@ std::optional<TelemetryWriter> TelemetryWriter::open(const std::string& path, co
     return std::nullopt;
   }
   std::string header = "{\"schema\":\"hfc.telemetry/1\",\"sync_every\":" + std::to_string(o.sync_every) + ",\"fields\":[";
-  for (std::size_t i = 0; i < fields.size(); ++i)
-    header += std::string(i ? "," : "") + "{\"name\":\"" + fields[i].name + "\",\"type\":\"float64\",\"unit\":\"" + fields[i].unit + "\"}";
+  // Strings through the canonical writer: a model's name with a quote or a
+  // backslash in it stays one JSON string.
+  auto str = [](const std::string& x) { return json::canonical(json::Value(x)); };
+  for (std::size_t i = 0; i < fields.size(); ++i) {
+    header += std::string(i ? "," : "") + "{\"name\":" + str(fields[i].name) + ",\"type\":\"float64\",\"unit\":" + str(fields[i].unit);
+    if (!fields[i].label.empty()) header += ",\"label\":" + str(fields[i].label);
+    header += "}";
+  }
   header += "]}";
   std::vector<unsigned char> h(kMagic, kMagic + 8);
   put(h, static_cast<std::uint32_t>(header.size()));
@@ -164,9 +170,9 @@ TelemetryRead read_telemetry(const std::string& path) {
   const json::Value* fields = h.value ? h.value->find("fields") : nullptr;
   if (!fields || !fields->is_array()) return r.error = path + ": malformed header", r;
   for (const auto& f : fields->as_array()) {
-    const json::Value *n = f.find("name"), *u = f.find("unit");
-    if (!n || !u || !n->is_string() || !u->is_string()) return r.error = path + ": malformed field in the header", r;
-    r.fields.push_back({n->as_string(), u->as_string()});
+    const json::Value *n = f.find("name"), *u = f.find("unit"), *l = f.find("label");
+    if (!n || !u || !n->is_string() || !u->is_string() || (l && !l->is_string())) return r.error = path + ": malformed field in the header", r;
+    r.fields.push_back({n->as_string(), u->as_string(), l ? l->as_string() : std::string()});
   }
   const std::size_t N = r.fields.size();
   std::size_t p = 12 + hl + 4;

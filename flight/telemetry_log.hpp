@@ -25,6 +25,7 @@ namespace hfc::flight {
 
 struct TelemetryField {
   std::string name, unit;  ///< type: float64 for every field
+  std::string label;       ///< for people (plots): "lateral body velocity V_yb"; "" = the name
 };
 
 struct TelemetryOptions {

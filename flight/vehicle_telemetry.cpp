@@ -10,10 +10,10 @@ std::vector<TelemetryField> telemetry_fields(const VehicleGains& v) {
   for (const char* n : {"x", "y", "z"}) f.push_back({std::string("est_") + n, "m"});
   f.push_back({"est_psi", "rad"});
   for (const SubsystemGains& s : v.subsystems)
-    for (const NamedUnit& x : s.states) f.push_back({"est_" + x.name, x.unit});
+    for (const NamedUnit& x : s.states) f.push_back({"est_" + x.name, x.unit, human_label(x)});
   for (const char* n : {"ref_0", "ref_1", "ref_2", "ref_3"}) f.push_back({n, "m|m/s|rad"});
   for (const SubsystemGains& s : v.subsystems)
-    for (const NamedUnit& u : s.inputs) f.push_back({u.name, u.unit});
+    for (const NamedUnit& u : s.inputs) f.push_back({u.name, u.unit, human_label(u)});
   f.push_back({"saturated", "bool"});
   for (const char* n : {"true_x", "true_y", "true_z"}) f.push_back({n, "m"});
   f.push_back({"true_psi", "rad"});

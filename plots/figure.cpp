@@ -1,6 +1,7 @@
 #include "plots/figure.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -77,6 +78,12 @@ void text(cv::Mat& img, const std::string& s, cv::Point at, double scale = 0.45,
   if (align == 1) at.x -= sz.width / 2;
   if (align == 2) at.x -= sz.width;
   cv::putText(img, s, at, cv::FONT_HERSHEY_SIMPLEX, scale, kBlack, 1, cv::LINE_AA);
+}
+
+constexpr double kLegendScale = 0.4;
+int text_width(const std::string& s, double scale) {
+  int base = 0;
+  return cv::getTextSize(s, cv::FONT_HERSHEY_SIMPLEX, scale, 1, &base).width;
 }
 
 }  // namespace
@@ -178,13 +185,45 @@ cv::Mat render(const std::vector<Panel>& panels, int rows, int cols, int width, 
       const cv::Point at(int(std::lround(q.x)) - f.area.x - sz.width / 2, int(std::lround(q.y)) - f.area.y + sz.height / 2);
       cv::putText(roi, n.text, at, cv::FONT_HERSHEY_SIMPLEX, n.scale, kBlack, 1, cv::LINE_AA);
     }
-    int ly = f.area.y + 16;
+    // The legend: top right inside the plot, on an opaque box as wide as its
+    // widest entry (at most 60 % of the plot; longer labels are shortened
+    // with "..." rather than run past the frame).
+    std::vector<std::pair<const Series*, std::string>> entries;
+    const int max_text = static_cast<int>(f.area.width * 0.6) - 36;
+    int widest = 0;
     for (const Series& s : p.series) {
       if (s.label.empty()) continue;
-      const int lx = f.area.x + f.area.width - 150;
-      cv::line(img, {lx, ly - 4}, {lx + 24, ly - 4}, s.colour, 2, cv::LINE_AA);
-      text(img, s.label, {lx + 30, ly}, 0.4);
-      ly += 16;
+      std::string label = s.label;
+      while (label.size() > 4 && text_width(label, kLegendScale) > max_text) label = label.substr(0, label.size() - 4) + "...";
+      widest = std::max(widest, text_width(label, kLegendScale));
+      entries.emplace_back(&s, std::move(label));
+    }
+    if (!entries.empty()) {
+      // Of the four corners, the one whose box hides the fewest data points.
+      const int w = widest + 40, h = static_cast<int>(entries.size()) * 16 + 6;
+      const std::array<cv::Rect, 4> corners = {cv::Rect(f.area.x + f.area.width - w - 4, f.area.y + 4, w, h),
+                                               cv::Rect(f.area.x + f.area.width - w - 4, f.area.y + f.area.height - h - 4, w, h),
+                                               cv::Rect(f.area.x + 4, f.area.y + 4, w, h),
+                                               cv::Rect(f.area.x + 4, f.area.y + f.area.height - h - 4, w, h)};
+      std::array<long, 4> hidden{};
+      for (const Series& s : p.series) {
+        const std::size_t step = std::max<std::size_t>(1, s.x.size() / 2000);  // a sample is enough to choose
+        for (std::size_t i = 0; i < s.x.size() && i < s.y.size(); i += step) {
+          if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) continue;
+          const cv::Point2d q = f.map(s.x[i], s.y[i]);
+          for (std::size_t c = 0; c < corners.size(); ++c) hidden[c] += corners[c].contains(cv::Point(int(q.x), int(q.y)));
+        }
+      }
+      const cv::Rect box = corners[static_cast<std::size_t>(std::min_element(hidden.begin(), hidden.end()) - hidden.begin())];
+      cv::rectangle(img, box, kWhite, cv::FILLED);
+      cv::rectangle(img, box, kGrid, 1);
+      const int lx = box.x + 4;
+      int ly = box.y + 12;
+      for (const auto& [s, label] : entries) {
+        cv::line(img, {lx, ly - 4}, {lx + 24, ly - 4}, s->colour, 2, cv::LINE_AA);
+        text(img, label, {lx + 30, ly}, kLegendScale);
+        ly += 16;
+      }
     }
   }
   return img;

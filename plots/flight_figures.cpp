@@ -56,7 +56,7 @@ Panel time_panel(const std::vector<FlightLog>& logs, const std::vector<std::stri
       const auto* y = logs[k].column(names[n]);
       if (!t || !y) continue;
       Series s;
-      s.label = (logs.size() > 1 ? logs[k].label + ": " : std::string()) + names[n];
+      s.label = (logs.size() > 1 ? logs[k].label + ": " : std::string()) + logs[k].label_of(names[n]);
       s.x = *t;
       s.y = *y;
       const cv::Scalar c = log_colour(k * names.size() + n);
@@ -155,6 +155,12 @@ const std::vector<double>* FlightLog::column(const std::string& name) const {
   return nullptr;
 }
 
+std::string FlightLog::label_of(const std::string& name) const {
+  for (std::size_t i = 0; i < names.size(); ++i)
+    if (names[i] == name) return i < labels.size() && !labels[i].empty() ? labels[i] : name;
+  return name;
+}
+
 FlightLog read_flight_log(const std::string& path) {
   FlightLog log;
   log.source = path;
@@ -166,7 +172,7 @@ FlightLog read_flight_log(const std::string& path) {
   if (std::string(magic, 6) == "HFCLOG") {
     const flight::TelemetryRead r = flight::read_telemetry(path);
     if (!r.error.empty()) throw std::invalid_argument(r.error);
-    for (const auto& f : r.fields) log.names.push_back(f.name), log.units.push_back(f.unit);
+    for (const auto& f : r.fields) log.names.push_back(f.name), log.units.push_back(f.unit), log.labels.push_back(f.label.empty() ? f.name : f.label);
     log.columns.assign(log.names.size(), {});
     for (const auto& row : r.samples)
       for (std::size_t i = 0; i < row.size(); ++i) log.columns[i].push_back(row[i]);
@@ -180,6 +186,7 @@ FlightLog read_flight_log(const std::string& path) {
       const std::string name = b == std::string::npos ? cell : cell.substr(0, b);
       if (name.empty()) throw std::invalid_argument(path + ": header column " + std::to_string(log.names.size() + 1) + " has no name");
       log.names.push_back(name);
+      log.labels.push_back(name);  // a CSV header carries names and units only
       const auto e = cell.rfind(']');
       log.units.push_back(b == std::string::npos || e == std::string::npos || e < b + 2 ? "" : cell.substr(b + 2, e - b - 2));
     }
@@ -250,7 +257,7 @@ std::vector<FlightFigure> flight_figure_set(const std::vector<FlightLog>& logs, 
   {  // one panel per servo of the model, named as the model names it
     std::vector<Panel> servos;
     for (const auto& [name, unit] : model.inputs)
-      servos.push_back(time_panel(logs, {name}, name, name + " (" + (unit.empty() ? "rad" : unit) + ")", {-0.5, 0.5}));
+      servos.push_back(time_panel(logs, {name}, logs[0].label_of(name), name + " (" + (unit.empty() ? "rad" : unit) + ")", {-0.5, 0.5}));
     const int n = static_cast<int>(servos.size()), cols = n > 1 ? 2 : 1;
     if (n > 0) save("controls.png", "servo commands against time with the 0.5 rad limit", servos, (n + cols - 1) / cols, cols);
   }

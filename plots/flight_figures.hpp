@@ -20,10 +20,13 @@ struct FlightLog {
   std::string source, label;  ///< label: the legend entry (the file's stem)
   std::vector<std::string> names;
   std::vector<std::string> units;  ///< per column ("" where a CSV header gives none)
+  std::vector<std::string> labels; ///< per column, for people (the log's label, else the name)
   std::vector<std::vector<double>> columns;
   std::vector<double> tick_us;  ///< per-tick compute time, from <log>.ticks when it exists
   /// The column, or nullptr.
   const std::vector<double>* column(const std::string& name) const;
+  /// The column's label for people ("lateral body velocity V_yb"), or the name itself.
+  std::string label_of(const std::string& name) const;
   std::size_t rows() const { return columns.empty() ? 0 : columns[0].size(); }
 };
 

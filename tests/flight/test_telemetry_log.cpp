@@ -3,11 +3,14 @@
 // complete record; a full ring is recorded as a dropout; CSV export.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <random>
 
+#include "flight/signal_map.hpp"
 #include "flight/telemetry_log.hpp"
+#include "flight/vehicle_telemetry.hpp"
 #include "flight_fixture.hpp"
 
 namespace hfc::flight {
@@ -48,6 +51,46 @@ TEST(TelemetryLog, RoundTripsEveryRecordBitForBit) {
   }
   EXPECT_EQ(r.skipped_bytes, 0u);
   EXPECT_EQ(r.dropped_samples, 0u);
+}
+
+// Labels for people travel in the header; names with JSON's special
+// characters stay one string; the stack's fields label each model state by
+// its role ("lateral body velocity ...") and fall back to the name.
+TEST(TelemetryLog, LabelsAndAwkwardNamesRoundTrip) {
+  const std::string path = testing::run_dir("telemetry") + "/labels.log";
+  const std::vector<TelemetryField> f = {{"t", "s", ""}, {"est_\"q\\uote", "m/s", "lateral body velocity \"q\\uote"}};
+  std::string error;
+  {
+    auto w = TelemetryWriter::open(path, f, {}, error);
+    ASSERT_TRUE(w.has_value()) << error;
+    const double row[2] = {0, 1};
+    w->record(row);
+    w->flush(0);
+  }
+  const TelemetryRead r = read_telemetry(path);
+  ASSERT_TRUE(r.error.empty()) << r.error;
+  ASSERT_EQ(r.fields.size(), 2u);
+  EXPECT_EQ(r.fields[0].label, "");
+  EXPECT_EQ(r.fields[1].name, f[1].name);
+  EXPECT_EQ(r.fields[1].label, f[1].label);
+
+  const VehicleGains& g = *testing::loaded_gain_set("single_vehicle").vehicle("helion");
+  const std::vector<TelemetryField> stack = telemetry_fields(g);
+  int labelled = 0;
+  for (const SubsystemGains& s : g.subsystems)
+    for (const NamedUnit& x : s.states) {
+      const auto it = std::find_if(stack.begin(), stack.end(), [&](const TelemetryField& t) { return t.name == "est_" + x.name; });
+      ASSERT_NE(it, stack.end()) << x.name;
+      if (const auto role = role_of(x.role)) {
+        EXPECT_EQ(it->label, std::string(role_description(*role)) + " " + x.name);
+        ++labelled;
+      } else {
+        EXPECT_EQ(it->label, x.name);
+      }
+    }
+  EXPECT_GE(labelled, 8);  // u v w p q r phi theta at least
+  const auto v = std::find_if(stack.begin(), stack.end(), [](const TelemetryField& t) { return t.label.rfind("lateral body velocity", 0) == 0; });
+  EXPECT_NE(v, stack.end());
 }
 
 TEST(TelemetryLog, RecoversEveryCompleteRecordAfterTruncationAtAnyByte) {

@@ -70,6 +70,37 @@ TEST(Figure, NanBreaksTheLine) {
   EXPECT_FALSE(colour_near(img, data_to_pixel({p}, 1, 1, 600, 400, 0, 5, 5), p.series[0].colour));
 }
 
+// The legend sits in the corner that hides the fewest data points, on an
+// opaque box, and a label too long for the plot is shortened, never drawn
+// past the frame: data only in the top-right and bottom-left quarters puts
+// it top left or bottom right, and every data point stays visible.
+TEST(Figure, TheLegendHidesNoDataAndStaysInsideTheFrame) {
+  Panel p;
+  p.x.min = 0, p.x.max = 10, p.y.min = 0, p.y.max = 10;
+  Series a{std::string(200, 'w') + " a very long label", {}, {}, cv::Scalar(0, 0, 220), 2, false};
+  Series b{"short", {}, {}, cv::Scalar(220, 0, 0), 2, false};
+  for (int i = 0; i <= 20; ++i) {
+    a.x.push_back(7 + 0.15 * i), a.y.push_back(8.6 + 0.2 * (i % 7));  // top right, up to the frame
+    b.x.push_back(0.5 + 0.15 * i), b.y.push_back(0.5 + 0.15 * (i % 7));  // bottom left
+  }
+  p.series = {a, b};
+  const cv::Mat img = render({p}, 1, 1, 800, 500);
+  for (const Series* s : {&p.series[0], &p.series[1]})
+    for (std::size_t i = 0; i < s->x.size(); ++i)
+      EXPECT_TRUE(colour_near(img, data_to_pixel({p}, 1, 1, 800, 500, 0, s->x[i], s->y[i]), s->colour)) << s->label.substr(200) << " point " << i;
+  // The legend's swatch of series a is inside the plot area, and nothing is
+  // drawn right of the frame (without the shortening, the label ran ~1000 px past it).
+  const cv::Point2d lo = data_to_pixel({p}, 1, 1, 800, 500, 0, 0, 0), hi = data_to_pixel({p}, 1, 1, 800, 500, 0, 10, 10);
+  const cv::Rect area(cv::Point(int(lo.x), int(hi.y)), cv::Point(int(hi.x), int(lo.y)));
+  cv::Mat red_mask;
+  cv::inRange(img, cv::Scalar(0, 0, 180), cv::Scalar(60, 60, 255), red_mask);
+  EXPECT_GT(cv::countNonZero(red_mask(area)), 0);
+  const cv::Rect right_of_frame(int(hi.x) + 2, area.y, 800 - int(hi.x) - 2, area.height);  // beside the plot (the x ticks' "10" is below it)
+  cv::Mat grey;
+  cv::cvtColor(img, grey, cv::COLOR_BGR2GRAY);
+  EXPECT_EQ(cv::countNonZero(grey(right_of_frame) < 128), 0);
+}
+
 TEST(DesignFigures, SingularValuePlotMarksTheNormWhereThePeakIs) {
   // sigma of 1/(s^2 + 0.2 s + 1): peak 1/(2*0.1*sqrt(1-0.01)) = 5.025 at ~1 rad/s.
   StateSpace g{Eigen::MatrixXd(2, 2), Eigen::MatrixXd(2, 1), Eigen::MatrixXd(1, 2), Eigen::MatrixXd::Zero(1, 1)};

@@ -90,6 +90,12 @@ TEST(FlightLogs, CsvIsAcceptedAndBadColumnsAreNamed) {
   ASSERT_EQ(a.names, b.names);
   ASSERT_EQ(a.rows(), b.rows());
   EXPECT_EQ(*a.column("distance"), *b.column("distance"));  // shortest round-trip text: the same doubles
+  // The binary log carries labels for people (the legend's series names), the CSV names only.
+  const flight::NamedUnit& v = g.vehicle("follower")->subsystems[1].states[1];
+  ASSERT_EQ(v.role, "v");
+  EXPECT_EQ(a.label_of("est_" + v.name), "lateral body velocity " + v.name);
+  EXPECT_EQ(b.label_of("est_" + v.name), "est_" + v.name);
+  EXPECT_EQ(a.label_of("distance"), "distance");
   std::ofstream(dir + "/no_t.csv") << "time [s],x [m]\n0,1\n";
   std::ofstream(dir + "/bad.csv") << "t [s],x [m]\n0,1\n0.02,abc\n";
   std::ofstream(dir + "/short.csv") << "t [s],x [m]\n0,1\n0.02\n";
