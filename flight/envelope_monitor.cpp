@@ -1,6 +1,8 @@
 #include "flight/envelope_monitor.hpp"
 
+#include <bit>
 #include <cmath>
+#include <cstdint>
 
 namespace hfc::flight {
 
@@ -21,23 +23,43 @@ const char* to_string(FaultCause c) noexcept {
   return "?";
 }
 
-FaultCause envelope_violation(const StateEstimate& x, const FlightEnvelope& e, const SignalMap& m) noexcept {
-  if (!(x.position.z() > e.altitude_min_m)) return FaultCause::Altitude;
-  for (Role r : {Role::u, Role::v, Role::w})
-    if (std::abs(x.x(m.state(r))) >= e.velocity_max_m_s) return FaultCause::Velocity;
-  if (std::abs(x.x(m.state(Role::r))) >= e.yaw_rate_max_rad_s) return FaultCause::YawRate;
+EnvelopeIndices::EnvelopeIndices(const SignalMap& m) noexcept {
+  velocity = {m.state(Role::u), m.state(Role::v), m.state(Role::w)};
+  yaw_rate = m.state(Role::r);
   for (Role r : {Role::phi, Role::theta, Role::flap_a, Role::flap_b})
-    if (m.state(r) >= 0 && std::abs(x.x(m.state(r))) >= e.angle_max_rad) return FaultCause::Angle;
+    if (m.state(r) >= 0) angle[static_cast<std::size_t>(angles++)] = m.state(r);
+}
+
+FaultCause envelope_violation(const StateEstimate& x, const FlightEnvelope& e, const EnvelopeIndices& at) noexcept {
+  if (!(x.position.z() > e.altitude_min_m)) return FaultCause::Altitude;
+  const double* s = x.x.data();
+  for (int i : at.velocity)
+    if (std::abs(s[i]) >= e.velocity_max_m_s) return FaultCause::Velocity;
+  if (std::abs(s[at.yaw_rate]) >= e.yaw_rate_max_rad_s) return FaultCause::YawRate;
+  for (int k = 0; k < at.angles; ++k)
+    if (std::abs(s[at.angle[static_cast<std::size_t>(k)]]) >= e.angle_max_rad) return FaultCause::Angle;
   return FaultCause::None;
 }
 
+// NaN or +-Inf anywhere: the exponent bits all set. Branch-free over the
+// runtime length (Eigen's allFinite on the fixed-capacity vector was half of
+// this check's time in the tick's profile).
+namespace {
+bool all_finite(const double* p, Eigen::Index n) noexcept {
+  constexpr std::uint64_t kExponent = 0x7ff0000000000000ULL;
+  std::uint64_t bad = 0;
+  for (Eigen::Index i = 0; i < n; ++i) bad |= static_cast<std::uint64_t>((std::bit_cast<std::uint64_t>(p[i]) & kExponent) == kExponent);
+  return bad == 0;
+}
+}  // namespace
+
 FaultCause EnvelopeMonitor::check(const StateEstimate& x, double now, double last_ground) const noexcept {
-  if (x.x.size() != m_.states) return FaultCause::SensorLayout;
-  if (!x.x.allFinite() || !x.position.allFinite() || !std::isfinite(x.psi) || !std::isfinite(x.time_s))
+  if (x.x.size() != states_) return FaultCause::SensorLayout;
+  if (!all_finite(x.x.data(), x.x.size()) || !x.position.allFinite() || !std::isfinite(x.psi) || !std::isfinite(x.time_s))
     return FaultCause::NonFiniteSensor;
   if (now - x.time_s > o_.stale_after_s) return FaultCause::StaleSensor;
   if (now - last_ground > o_.ground_link_timeout_s) return FaultCause::GroundLinkLost;
-  return envelope_violation(x, e_, m_);
+  return envelope_violation(x, e_, at_);
 }
 
 }  // namespace hfc::flight

@@ -3,6 +3,7 @@
 // state estimate, and the health of the inputs (a stale or non-finite sensor
 // reading, a lost ground-station link). Any of them is a Fault with its cause.
 // Real-time: noexcept, no allocation.
+#include <array>
 #include <cstdint>
 
 #include "flight/gain_set.hpp"
@@ -21,22 +22,37 @@ struct MonitorOptions {
   double ground_link_timeout_s = 5.0;    ///< no ground-station message for this long
 };
 
+/// Where Inv_R reads the state vector: the body velocities (u, v, w), the yaw
+/// rate (r) and the angles (phi, theta and, where the model has them, flap_a,
+/// flap_b), looked up by role once, at load.
+struct EnvelopeIndices {
+  explicit EnvelopeIndices(const SignalMap& m) noexcept;
+  std::array<int, 3> velocity{};
+  int yaw_rate = 0;
+  std::array<int, 4> angle{};
+  int angles = 0;  ///< how many of `angle` the model has
+};
+
 /// Inv_R of Section 3.2.3 on one state (altitude, velocity, yaw rate, angles),
 /// or None. Precondition: x.x has the map's size.
-FaultCause envelope_violation(const StateEstimate& x, const FlightEnvelope& e, const SignalMap& m) noexcept;
+FaultCause envelope_violation(const StateEstimate& x, const FlightEnvelope& e, const EnvelopeIndices& at) noexcept;
+inline FaultCause envelope_violation(const StateEstimate& x, const FlightEnvelope& e, const SignalMap& m) noexcept {
+  return envelope_violation(x, e, EnvelopeIndices(m));
+}
 
 class EnvelopeMonitor {
  public:
   /// Reads the body velocities (u, v, w), the yaw rate (r) and the angles
   /// (phi, theta and, where the model has them, flap_a, flap_b) by role.
-  EnvelopeMonitor(const FlightEnvelope& e, const MonitorOptions& o, const SignalMap& m) noexcept : e_(e), o_(o), m_(m) {}
+  EnvelopeMonitor(const FlightEnvelope& e, const MonitorOptions& o, const SignalMap& m) noexcept : e_(e), o_(o), states_(m.states), at_(m) {}
   /// The first violated condition at time `now`, or None.
   FaultCause check(const StateEstimate& x, double now, double last_ground_message_s) const noexcept;
 
  private:
   FlightEnvelope e_;
   MonitorOptions o_;
-  SignalMap m_;
+  int states_;  ///< the model's number of states
+  EnvelopeIndices at_;
 };
 
 }  // namespace hfc::flight

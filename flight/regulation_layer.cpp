@@ -92,15 +92,15 @@ RegulationLayer::RegulationLayer(const VehicleGains& g) : map_(signal_map(g)), l
   }
 }
 
-ServoCommand RegulationLayer::step(const StateEstimate& x, const RegulationCommand& c) noexcept {
+void RegulationLayer::step(const StateEstimate& x, const RegulationCommand& c, ServoCommand& s) noexcept {
   mode_ = c.mode;
-  ServoCommand s;
+  s.saturated = false;
   // Within the fixed capacity: no allocation. Trim at Start (initialisation)
   // and for an estimate of another size (the monitor raises SensorLayout),
   // which cannot be read: servos at trim rather than a read past its end.
   if (c.mode == RegulationMode::Start || x.x.size() != map_.states) {
     s.u.setZero(map_.inputs);
-    return s;
+    return;
   }
   s.u.resize(map_.inputs);
   Eigen::Vector4d v;  // ground-frame velocity and yaw-rate demand
@@ -123,7 +123,6 @@ ServoCommand RegulationLayer::step(const StateEstimate& x, const RegulationComma
     if (*u > limit_) *u = limit_, s.saturated = true;
     if (*u < -limit_) *u = -limit_, s.saturated = true;
   }
-  return s;
 }
 
 }  // namespace hfc::flight

@@ -31,7 +31,14 @@ class RegulationLayer {
 
   /// An estimate whose x does not have signals().states entries (the
   /// envelope monitor raises SensorLayout for it) gives the servos at trim.
-  ServoCommand step(const StateEstimate& x, const RegulationCommand& command) noexcept;
+  ServoCommand step(const StateEstimate& x, const RegulationCommand& command) noexcept {
+    ServoCommand s;
+    step(x, command, s);
+    return s;
+  }
+  /// The same, written into `out` (the tick's own output: no copy of the
+  /// fixed-capacity vector, which the profile showed as a memmove per tick).
+  void step(const StateEstimate& x, const RegulationCommand& command, ServoCommand& out) noexcept;
   RegulationMode mode() const noexcept { return mode_; }
   const SignalMap& signals() const noexcept { return map_; }
 

@@ -76,7 +76,7 @@ TickOutput VehicleStack::tick(const TickInput& in) noexcept {
     held_ = coordination_.step(in.estimate, in.t, formation_velocity);
   ++tick_;
   out.regulation = held_;
-  out.servo = regulation_.step(in.estimate, out.regulation);
+  regulation_.step(in.estimate, out.regulation, out.servo);
   out.coordination = coordination_.mode();
   out.phase = supervision_.phase();
   out.task = supervision_.task();

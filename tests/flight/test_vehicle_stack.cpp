@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <limits>
 #include <random>
 
 #include "allocation_counter.hpp"
@@ -288,6 +289,32 @@ TEST(VehicleStack, SlowerLayersRunAtTheirOwnRatesAndAFaultStillActsWithinOneTick
   EXPECT_EQ(emergency_at, 401); // a Fault does not
   EXPECT_NEAR(reference_changes, ticks / 5, 2);  // the reference generator at a fifth of the control rate
   EXPECT_THROW(VehicleStack(g, "helion", m, StackOptions{{}, {}, 0, 1}), std::invalid_argument);
+}
+
+// NaN, +Inf and -Inf in any one state of the estimate, read by the envelope
+// or not, raise NonFiniteSensor in that tick.
+TEST(VehicleStack, ANonFiniteValueInAnyStateRaisesNonFiniteSensor) {
+  const GainSet& g = testing::loaded_gain_set("single_vehicle");
+  const Mission m = load_mission(testing::data_path("missions/chapter3.json")).mission;
+  const double inf = std::numeric_limits<double>::infinity();
+  int cases = 0;
+  for (double bad : {std::nan(""), inf, -inf}) {
+    VehicleStack probe(g, "helion", m, StackOptions{});
+    for (int i = 0; i < probe.signals().states; ++i) {
+      VehicleStack s(g, "helion", m, StackOptions{});
+      TickInput in;
+      in.estimate.x.setZero(s.signals().states);
+      in.t = in.estimate.time_s = in.last_ground_message_s = 1;
+      in.estimate.position.z() = 10;
+      in.start_mission = true;
+      ASSERT_EQ(s.tick(in).fault, FaultCause::None);
+      in.t = in.estimate.time_s = in.last_ground_message_s = 1.02;
+      in.estimate.x(i) = bad;
+      EXPECT_EQ(s.tick(in).fault, FaultCause::NonFiniteSensor) << "state " << i << " = " << bad;
+      ++cases;
+    }
+  }
+  EXPECT_EQ(cases, 33);  // the HeLion's 11 states, three values each
 }
 
 TEST(VehicleStack, AStaleOrNonFiniteSensorOrAnEnvelopeBreachRaisesFaultWithItsCause) {
