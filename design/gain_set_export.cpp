@@ -241,9 +241,9 @@ std::vector<flight::ValidationItem> check_gain_set_candidate(const GainSetCandid
   auto add = [&](std::string name, std::string fig, bool ok) { checks.push_back({std::move(name), std::move(fig), ok}); };
   const double limit = c.model.servo_limit_rad;
   {  // the model as the vehicle will read it: it loads there, and this onboard stack can fly it
-    std::string why = c.airframe ? flight::check_airframe_fits_stack(*c.airframe.airframe) : c.airframe.error;
-    const std::string fig = why.empty() ? "model digest " + c.airframe.airframe->model_digest.substr(0, 16) + "..., " +
-                                              std::to_string(c.airframe.airframe->subsystems.size()) + " subsystems, roles in place"
+    std::string why = c.airframe ? flight::check_airframe_fits_stack(*c.airframe) : c.airframe.error;
+    const std::string fig = why.empty() ? "model digest " + c.airframe->model_digest.substr(0, 16) + "..., " +
+                                              std::to_string(c.airframe->subsystems.size()) + " subsystems, roles in place"
                                         : why;
     add("airframe: the onboard stack can fly this model (sizes and roles)", fig, why.empty());
   }
@@ -428,7 +428,7 @@ std::string gain_set_document(const GainSetSpec& spec, const GainSetCandidate& c
   json vehicles = json::array();
   for (const auto& v : spec.vehicles) {
     json j = {{"id", v.id}, {"role", v.role},
-              {"airframe", {{"name", c.airframe.airframe->name}, {"model_digest", c.airframe.airframe->model_digest}}},
+              {"airframe", {{"name", c.airframe->name}, {"model_digest", c.airframe->model_digest}}},
               {"servo_limit", q(m.servo_limit_rad, "rad")}, {"flight_envelope", envelope},
               {"coordination", coordination}, {"subsystems", subsystems}};
     if (v.role == "follower") j["formation"] = formation_part;
@@ -457,11 +457,11 @@ ExportResult export_gain_set(const GainSetSpec& spec, const GainSetCandidate& c,
   // What we write must be what a vehicle accepts: load it back before it replaces anything.
   const flight::GainSetLoad back = flight::parse_gain_set(text, out);
   if (!back) throw DesignError("internal: the exported gain set does not load: " + back.error);
-  if (const std::string e = flight::bind_gain_set(*back.set, *c.airframe.airframe); !e.empty())
+  if (const std::string e = flight::bind_gain_set(*back, *c.airframe); !e.empty())
     throw DesignError("internal: the exported gain set does not bind to its own model: " + e);
   io::write_file_atomically(out, text);
   r.written = true;
-  r.digest = back.set->digest;
+  r.digest = back->digest;
   return r;
 }
 

@@ -143,7 +143,7 @@ std::string gain_set_verify_text(const std::string& path, const flight::GainSetL
     o << "REFUSED " << load.error << "\n";
     return o.str();
   }
-  const flight::GainSet& g = *load.set;
+  const flight::GainSet& g = *load;
   o << "ACCEPTED " << path << "\n  digest sha256 " << g.digest << "\n  created " << g.created_utc << ", workbench "
     << g.workbench_commit << "\n  vehicles:";
   for (const auto& v : g.vehicles) o << " " << v.id << " (" << v.role << ")";

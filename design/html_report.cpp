@@ -443,7 +443,7 @@ std::string file_subsystem_section(const flight::SubsystemGains& g, double servo
 ReportFiles write_gain_set_file_report(const std::string& gain_set_file, const std::string& dir) {
   const flight::GainSetLoad load = flight::load_gain_set(gain_set_file);
   if (!load) throw DesignError(load.error + " (the report describes only gain sets the flight loader accepts)");
-  const flight::GainSet& set = *load.set;
+  const flight::GainSet& set = *load;
   std::filesystem::create_directories(dir);
   ReportFiles out;
   std::string h = page_begin("hfc gain-set report");

@@ -145,7 +145,7 @@ int run(const std::vector<std::string>& args) {
   // (the roles it reads, its capacity), or export would refuse the result.
   if (const hfc::flight::AirframeLoad a = hfc::flight::load_airframe(spec.model_file); !a)
     throw hfc::DesignError(a.error);
-  else if (const std::string why = hfc::flight::check_airframe_fits_stack(*a.airframe); !why.empty())
+  else if (const std::string why = hfc::flight::check_airframe_fits_stack(*a); !why.empty())
     throw hfc::DesignError("the onboard stack cannot fly this model (docs/model-format.md, Roles): " + why);
   const hfc::MarginReport rep = hfc::run_design(spec, model, [&](const std::string& m) {
     if (!quiet) std::cerr << "[design] " << m << "\n";
@@ -351,7 +351,7 @@ int plot(const std::vector<std::string>& args) {
   if (!gains.empty()) {
     const hfc::flight::GainSetLoad g = hfc::flight::load_gain_set(gains);
     if (!g) throw hfc::DesignError("refused the gain set: " + g.error);
-    for (const auto& v : g.set->vehicles)
+    for (const auto& v : g->vehicles)
       if (v.formation) {
         part = hfc::plots::partition_overlay(*v.formation);
         break;
@@ -405,7 +405,7 @@ int gains(const std::vector<std::string>& args) {
     const hfc::flight::GainSetLoad load = hfc::flight::load_gain_set(args[1]);
     std::cout << hfc::gain_set_verify_text(args[1], load);
     if (!load) return 1;
-    if (const std::string e = hfc::flight::check_flight_binding(*load.set, args[3]); !e.empty()) {
+    if (const std::string e = hfc::flight::check_flight_binding(*load, args[3]); !e.empty()) {
       std::cout << "REFUSED for this airframe: " << e << "\n";
       return 1;
     }
@@ -418,7 +418,7 @@ int gains(const std::vector<std::string>& args) {
       std::cout << hfc::gain_set_verify_text(args[1], load);
       return load ? 0 : 1;
     }
-    std::cout << hfc::gain_set_show_text(*load.set);
+    std::cout << hfc::gain_set_show_text(*load);
     return 0;
   }
   if (what == "diff" && args.size() == 3) {
@@ -435,7 +435,7 @@ int gains(const std::vector<std::string>& args) {
       if (!p.value || !p.value->find("content")) throw hfc::DesignError(path + ": changed while being read");
       return *p.value->find("content");
     };
-    std::cout << hfc::gain_set_diff_text(*a.set, *b.set, content(args[1]), content(args[2]));
+    std::cout << hfc::gain_set_diff_text(*a, *b, content(args[1]), content(args[2]));
     return 0;
   }
   return usage();

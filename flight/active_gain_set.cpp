@@ -8,9 +8,9 @@ ActiveGainSet::Offer ActiveGainSet::offer_file(const std::string& path, VehicleA
 
 ActiveGainSet::Offer ActiveGainSet::offer(GainSetLoad load, VehicleActivity now) {
   if (load) {
-    if (std::string e = bind_gain_set(*load.set, airframe_); !e.empty()) {
-      load.error = "gain set " + load.set->digest.substr(0, 16) + "... does not fit airframe " + airframe_.model_file + ": " + e;
-      load.set.reset();
+    if (std::string e = bind_gain_set(*load, airframe_); !e.empty()) {
+      load.error = "gain set " + load->digest.substr(0, 16) + "... does not fit airframe " + airframe_.model_file + ": " + e;
+      load.value.reset();
     }
   }
   if (!load) {
@@ -18,7 +18,7 @@ ActiveGainSet::Offer ActiveGainSet::offer(GainSetLoad load, VehicleActivity now)
     return {Outcome::Refused, "refused, keeping " + (active_ ? "gain set " + active_->digest.substr(0, 12) : std::string("no gain set")) +
                                   ": " + load.error};
   }
-  auto set = std::make_shared<const GainSet>(std::move(*load.set));
+  auto set = std::make_shared<const GainSet>(std::move(*load));
   if (now == VehicleActivity::FlyingMission) {
     pending_ = std::move(set);
     return {Outcome::Pending, "gain set " + pending_->digest.substr(0, 12) + " verified; applied when the mission ends (not mid-manoeuvre)"};

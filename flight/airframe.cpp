@@ -153,8 +153,8 @@ std::string check_airframe_fits_stack(const Airframe& a) {
 std::string check_flight_binding(const GainSet& g, const std::string& model_file) {
   const AirframeLoad a = load_airframe(model_file);
   if (!a) return a.error;
-  if (std::string e = check_airframe_fits_stack(*a.airframe); !e.empty()) return e;
-  if (std::string e = bind_gain_set(g, *a.airframe); !e.empty())
+  if (std::string e = check_airframe_fits_stack(*a); !e.empty()) return e;
+  if (std::string e = bind_gain_set(g, *a); !e.empty())
     return "gain set " + g.digest.substr(0, 16) + "... refused for airframe " + model_file + ": " + e;
   return "";
 }

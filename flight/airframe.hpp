@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "common/load_result.hpp"
 #include "flight/gain_set.hpp"
 
 namespace hfc::flight {
@@ -47,11 +48,7 @@ struct Airframe {
   const AirframeSubsystem* subsystem(const std::string& key) const;
 };
 
-struct AirframeLoad {
-  std::optional<Airframe> airframe;
-  std::string error;  ///< names the file and the JSON path
-  explicit operator bool() const { return airframe.has_value(); }
-};
+using AirframeLoad = common::LoadResult<Airframe>;
 AirframeLoad load_airframe(const std::string& model_file);
 AirframeLoad parse_airframe(std::string_view text, const std::string& source);
 

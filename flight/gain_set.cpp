@@ -442,7 +442,7 @@ GainSetLoad parse_gain_set(std::string_view bytes, const std::string& source) {
     g.schema = schema;
     g.digest = actual;
     g.created_utc = string(member(doc, root, "created_utc"), root / "created_utc");
-    r.set = std::move(g);
+    r.value = std::move(g);
   } catch (const Refusal& e) {
     r.error = source + ": " + e.what();
   } catch (const std::exception& e) {  // e.g. bad_alloc on absurd sizes: still a refusal, never a crash

@@ -12,6 +12,7 @@
 #include <string_view>
 #include <vector>
 
+#include "common/load_result.hpp"
 #include "common/json.hpp"
 
 namespace hfc::flight {
@@ -118,11 +119,7 @@ struct GainSet {
   const VehicleGains* vehicle(std::string_view id) const;
 };
 
-struct GainSetLoad {
-  std::optional<GainSet> set;
-  std::string error;  ///< why the file was refused, naming the file and field
-  explicit operator bool() const { return set.has_value(); }
-};
+using GainSetLoad = common::LoadResult<GainSet>;
 
 /// Parses and fully verifies a gain set held in memory; `source` names it in errors.
 GainSetLoad parse_gain_set(std::string_view bytes, const std::string& source);

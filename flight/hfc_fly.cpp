@@ -48,12 +48,12 @@ int run(const std::vector<std::string>& a) {
   if (!s.error.empty()) return std::cerr << "hfc-fly: error: " << s.error << "\n", 1;
   const hfc::flight::GainSetLoad g = hfc::flight::load_gain_set(gains);
   if (!g) return std::cerr << "hfc-fly: refused the gain set: " << g.error << "\n", 1;
-  if (const std::string e = hfc::flight::check_flight_binding(*g.set, s.scenario.model_file); !e.empty())
+  if (const std::string e = hfc::flight::check_flight_binding(*g, s->model_file); !e.empty())
     return std::cerr << "hfc-fly: refused the gain set: " << e << "\n", 1;
   std::filesystem::create_directories(out);
   hfc::flight::RunSummary sum;
   try {
-    sum = hfc::flight::run_scenario(s.scenario, *g.set, out, [](const std::string& m) { std::cerr << "[fly] " << m << "\n"; });
+    sum = hfc::flight::run_scenario(*s, *g, out, [](const std::string& m) { std::cerr << "[fly] " << m << "\n"; });
   } catch (const std::invalid_argument& e) {
     return std::cerr << "hfc-fly: error: " << e.what() << "\n", 1;
   }
@@ -112,11 +112,11 @@ int process(const std::vector<std::string>& a, bool ground) {
   std::string error;
   int rc = 0;
   if (ground) {
-    rc = hfc::flight::run_ground_station(s.scenario, o, error);
+    rc = hfc::flight::run_ground_station(*s, o, error);
   } else {
     const hfc::flight::GainSetLoad g = hfc::flight::load_gain_set(gains);
     if (!g) return std::cerr << "hfc-fly: refused the gain set: " << g.error << "\n", 1;
-    rc = hfc::flight::run_vehicle_process(s.scenario, *g.set, o, error);
+    rc = hfc::flight::run_vehicle_process(*s, *g, o, error);
   }
   if (rc != 0) std::cerr << "hfc-fly: error: " << error << "\n";
   return rc;

@@ -11,11 +11,8 @@ namespace json = common::json;
 using common::read_file;
 
 MissionLoad parse_mission(std::string_view text, const std::string& source) {
-  MissionLoad r;
-  auto fail = [&](const std::string& where, const std::string& what) {
-    r.error = source + ": " + where + ": " + what;
-    return r;
-  };
+  Mission mission;
+  auto fail = [&](const std::string& where, const std::string& what) { return MissionLoad::refused(source + ": " + where + ": " + what); };
   const json::ParseResult p = json::parse(text);
   if (!p.value) return fail("/", "not valid JSON: " + p.error);
   const json::Value& d = *p.value;
@@ -23,7 +20,7 @@ MissionLoad parse_mission(std::string_view text, const std::string& source) {
   if (!schema || !schema->is_string() || schema->as_string() != "hfc.mission/1") return fail("/schema", "expected \"hfc.mission/1\"");
   for (const auto& m : d.as_object())
     if (m.key != "schema" && m.key != "description" && m.key != "name" && m.key != "tasks") return fail("/" + m.key, "unknown field");
-  if (const json::Value* n = d.find("name"); n && n->is_string()) r.mission.name = n->as_string();
+  if (const json::Value* n = d.find("name"); n && n->is_string()) mission.name = n->as_string();
   const json::Value* tasks = d.find("tasks");
   if (!tasks || !tasks->is_array() || tasks->as_array().empty()) return fail("/tasks", "expected a non-empty array");
   const auto& a = tasks->as_array();
@@ -60,9 +57,9 @@ MissionLoad parse_mission(std::string_view text, const std::string& source) {
     if (t.radius_m > 0 && t.mode != CoordinationMode::PathC) return fail(at + "/radius_m", "only for PathC");
     if (vertical && t.duration_s > 0) return fail(at + "/duration_s", "Ascend/Descend end when the height is reached");
     if (!vertical && t.duration_s == 0 && i + 1 != a.size()) return fail(at + "/duration_s", "only the last task may run for ever");
-    r.mission.tasks.push_back(t);
+    mission.tasks.push_back(t);
   }
-  return r;
+  return {std::move(mission), ""};
 }
 
 MissionLoad load_mission(const std::string& path) {

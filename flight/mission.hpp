@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "common/load_result.hpp"
 #include "flight/coordination_layer.hpp"
 
 namespace hfc::flight {
@@ -26,10 +27,7 @@ struct Mission {
   std::vector<MissionTask> tasks;
 };
 
-struct MissionLoad {
-  Mission mission;
-  std::string error;  ///< empty when sound; names the file and field otherwise
-};
+using MissionLoad = common::LoadResult<Mission>;
 MissionLoad load_mission(const std::string& path);
 MissionLoad parse_mission(std::string_view text, const std::string& source);
 

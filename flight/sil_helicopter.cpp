@@ -12,7 +12,7 @@ SilModelLoad load_sil_model(const std::string& path) {
   if (!a) return {{}, a.error};
   SilModel m;
   std::vector<SubsystemSignals> signals;
-  for (const AirframeSubsystem& k : a.airframe->subsystems) {
+  for (const AirframeSubsystem& k : a->subsystems) {
     signals.push_back({&k.states, &k.inputs, &k.outputs, &k.disturbances});
     m.subsystems.push_back({k.A, k.B, k.E});
   }
@@ -21,7 +21,7 @@ SilModelLoad load_sil_model(const std::string& path) {
   } catch (const std::invalid_argument& e) {
     return {{}, e.what()};
   }
-  m.servo_limit_rad = a.airframe->servo_limit_rad;
+  m.servo_limit_rad = a->servo_limit_rad;
   return {std::move(m), ""};
 }
 

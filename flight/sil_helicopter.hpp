@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "common/load_result.hpp"
 #include "flight/vehicle_types.hpp"
 
 namespace hfc::flight {
@@ -29,10 +30,7 @@ struct SilModel {
   std::vector<Subsystem> subsystems;
   double servo_limit_rad = 0.5;
 };
-struct SilModelLoad {
-  SilModel model;
-  std::string error;
-};
+using SilModelLoad = common::LoadResult<SilModel>;
 /// The model file as a SIL plant; error names the file and what the stack cannot fly.
 SilModelLoad load_sil_model(const std::string& path);
 

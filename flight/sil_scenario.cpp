@@ -85,14 +85,13 @@ const Eigen::Vector3d& CommonGpsError::step() noexcept {
 }
 
 ScenarioLoad load_scenario(const std::string& path) {
-  ScenarioLoad r;
   Reader rd{path, ""};
   const auto bytes = read_file(path);
   if (!bytes) return {{}, path + ": cannot open the file"};
   const json::ParseResult p = json::parse(*bytes);
   if (!p.value) return {{}, path + ": not valid JSON: " + p.error};
   const json::Value& d = *p.value;
-  Scenario& s = r.scenario;
+  Scenario s;
   s.file = path;
   if (!rd.keys(d, "", {"schema", "name", "description", "model", "duration_s", "control_rate_hz", "integration_step_s", "seed",
                        "gps", "wind", "vehicles", "events", "thesis", "layer_rates"}))
@@ -153,7 +152,7 @@ ScenarioLoad load_scenario(const std::string& path) {
       sv.mission_file = resolve(path, m->as_string());
       MissionLoad ml = load_mission(sv.mission_file);
       if (!ml.error.empty()) return {{}, ml.error};
-      sv.mission = std::move(ml.mission);
+      sv.mission = std::move(*ml);
     }
     s.vehicles.push_back(std::move(sv));
   }
@@ -188,7 +187,7 @@ ScenarioLoad load_scenario(const std::string& path) {
     if (!rd.keys(*t, "/thesis", {"time_to_ring1_s", "source"}) || !rd.number(*t, "time_to_ring1_s", "/thesis", s.thesis_time_to_ring1_s, false))
       return {{}, rd.error};
   }
-  return r;
+  return {std::move(s), ""};
 }
 
 namespace {
@@ -242,7 +241,7 @@ RunSummary run_scenario(const Scenario& s, const GainSet& g, const std::string& 
     if (v.spec->virtual_fixed) {
       v.last_sent = {true, 0, v.spec->initial_position, Eigen::Vector3d::Zero()};
     } else {
-      v.heli.emplace(model.model, vehicle_sil_options(s, static_cast<int>(i)));
+      v.heli.emplace(*model, vehicle_sil_options(s, static_cast<int>(i)));
       v.stack.emplace(g, v.spec->id, v.spec->mission, s.stack);
       const VehicleGains& vg = v.stack->gains();
       if (vg.formation) v.offset = vg.formation->desired_offset_m, v.spherical = vg.formation->spherical;

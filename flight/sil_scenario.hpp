@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "common/load_result.hpp"
 #include "flight/gain_set.hpp"
 #include "flight/mission.hpp"
 #include "flight/sil_helicopter.hpp"
@@ -62,10 +63,7 @@ class CommonGpsError {
   double a_, b_;
 };
 
-struct ScenarioLoad {
-  Scenario scenario;
-  std::string error;
-};
+using ScenarioLoad = common::LoadResult<Scenario>;
 ScenarioLoad load_scenario(const std::string& path);
 
 struct VehicleRunSummary {

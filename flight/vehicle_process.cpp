@@ -53,7 +53,7 @@ int run_vehicle_process(const Scenario& s, const GainSet& g, const ProcessOption
   } catch (const std::invalid_argument& e) {
     return error = e.what(), 1;
   }
-  SilHelicopter heli(model.model, vehicle_sil_options(s, me));
+  SilHelicopter heli(*model, vehicle_sil_options(s, me));
   auto link = UdpLink::open(o.port_base + 1 + me, error);
   if (!link) return 1;
   const std::string log_path = o.out_dir + "/" + sv.id + ".log";

@@ -30,15 +30,13 @@ inline const flight::GainSet& loaded_gain_set(const std::string& name) {
   if (it == cache.end()) {
     flight::GainSetLoad l = flight::load_gain_set(exported_gain_set(name));
     if (!l) throw std::runtime_error(l.error);  // the test fails with the loader's message
-    it = cache.emplace(name, std::move(*l.set)).first;
+    it = cache.emplace(name, std::move(*l)).first;
   }
   return it->second;
 }
 
 inline flight::Scenario scenario(const std::string& name) {
-  flight::ScenarioLoad s = flight::load_scenario(data_path("scenarios/" + name + ".json"));
-  EXPECT_TRUE(s.error.empty()) << s.error;
-  return s.scenario;
+  return flight::load_scenario(data_path("scenarios/" + name + ".json")).get();  // a refusal throws its reason
 }
 
 inline std::string run_dir(const std::string& name) {

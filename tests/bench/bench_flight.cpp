@@ -30,7 +30,7 @@ const GainSet& gain_set(const std::string& spec) {
     const GainSetCandidate c = build_gain_set_candidate(s);
     ExportOptions o;
     o.created_utc = "2026-01-01T00:00:00Z";
-    it = cache.emplace(spec, *parse_gain_set(gain_set_document(s, c, check_gain_set_candidate(c, o), o), spec).set).first;
+    it = cache.emplace(spec, parse_gain_set(gain_set_document(s, c, check_gain_set_candidate(c, o), o), spec).get()).first;
   }
   return it->second;
 }
@@ -39,7 +39,7 @@ const GainSet& gain_set(const std::string& spec) {
 // timed ticks see realistic inputs, timing each tick with its telemetry record.
 void tick_benchmark(benchmark::State& st, const std::string& scenario, const std::string& gains, const std::string& id) {
   const ScenarioLoad sl = load_scenario(data("scenarios/" + scenario + ".json"));
-  const Scenario& s = sl.scenario;
+  const Scenario& s = sl.get();
   const GainSet& g = gain_set(gains);
   const SilModelLoad model = load_sil_model(s.model_file);
   const ScenarioVehicle* me = nullptr;
@@ -55,7 +55,7 @@ void tick_benchmark(benchmark::State& st, const std::string& scenario, const std
     st.PauseTiming();
     SilOptions o = s.sil;
     o.initial_position = me->initial_position;
-    SilHelicopter heli(model.model, o);
+    SilHelicopter heli(*model, o);
     VehicleStack stack(g, id, me->mission, StackOptions{});
     // The scenario's leader, flying north at 1 m/s.
     const Eigen::Vector3d start = s.vehicles[0].initial_position;
@@ -123,11 +123,11 @@ BENCHMARK(BM_RegulationLayerOnly);
 
 void BM_Mission300sSil(benchmark::State& st) {
   ScenarioLoad sl = load_scenario(data("scenarios/chapter3_mission.json"));
-  sl.scenario.duration_s = 300;
+  sl.get().duration_s = 300;
   const GainSet& g = gain_set("single_vehicle");
   const std::string dir = std::filesystem::temp_directory_path().string();
   double wall = 0;
-  for (auto _ : st) wall = run_scenario(sl.scenario, g, dir).wall_s;
+  for (auto _ : st) wall = run_scenario(*sl, g, dir).wall_s;
   st.counters["x_real_time"] = 300 / wall;
 }
 BENCHMARK(BM_Mission300sSil)->Unit(benchmark::kMillisecond);
@@ -137,7 +137,7 @@ BENCHMARK(BM_Mission300sSil)->Unit(benchmark::kMillisecond);
 void BM_StackTickOnly(benchmark::State& st) {
   const GainSet& g = gain_set("single_vehicle");
   const MissionLoad m = load_mission(data("missions/chapter3.json"));
-  VehicleStack stack(g, "helion", m.mission, StackOptions{});
+  VehicleStack stack(g, "helion", m.get(), StackOptions{});
   TickInput in;
   in.estimate.x.setZero(stack.signals().states);
   in.estimate.position.z() = 10;

@@ -73,7 +73,7 @@ void BM_LoadAndVerify(benchmark::State& st, const std::string& spec) {
   with_peak_heap(st, [&] {
     const auto load = flight::parse_gain_set(text, spec);
     if (!load) st.SkipWithError(load.error.c_str());
-    else benchmark::DoNotOptimize(load.set->digest.data());
+    else benchmark::DoNotOptimize(load->digest.data());
   });
   st.counters["file_MB"] = static_cast<double>(text.size()) / 1e6;
 }

@@ -29,8 +29,8 @@ const Logs& logs_300s() {
     const GainSetCandidate c = build_gain_set_candidate(spec);
     ExportOptions o;
     o.created_utc = "2026-01-01T00:00:00Z";
-    const flight::GainSet g = *flight::parse_gain_set(gain_set_document(spec, c, check_gain_set_candidate(c, o), o), "bench").set;
-    flight::Scenario s = flight::load_scenario(data("scenarios/section54_circle.json")).scenario;
+    const flight::GainSet g = flight::parse_gain_set(gain_set_document(spec, c, check_gain_set_candidate(c, o), o), "bench").get();
+    flight::Scenario s = flight::load_scenario(data("scenarios/section54_circle.json")).get();
     s.duration_s = 300;
     const std::string dir = (std::filesystem::temp_directory_path() / "bench_plots").string();
     flight::run_scenario(s, g, dir);

@@ -41,7 +41,7 @@ TEST(GainSetExport, RoundTripIsBitIdentical) {
   ASSERT_TRUE(r.written);
   const flight::GainSetLoad load = flight::load_gain_set(out.string());
   ASSERT_TRUE(load) << load.error;
-  const flight::GainSet& g = *load.set;
+  const flight::GainSet& g = *load;
   EXPECT_EQ(g.digest, r.digest);
   ASSERT_EQ(g.vehicles.size(), 2u);
   for (const auto& v : g.vehicles) {
@@ -102,9 +102,9 @@ TEST(GainSetExport, DigestIsStableAcrossRunsAndIndependentOfTheCreationTime) {
   const auto la = flight::parse_gain_set(a, "a"), lb = flight::parse_gain_set(b, "b");
   ASSERT_TRUE(la) << la.error;
   ASSERT_TRUE(lb) << lb.error;
-  EXPECT_EQ(la.set->digest, lb.set->digest);
-  EXPECT_NE(la.set->created_utc, lb.set->created_utc);
-  EXPECT_EQ(la.set->digest.size(), 64u);
+  EXPECT_EQ(la->digest, lb->digest);
+  EXPECT_NE(la->created_utc, lb->created_utc);
+  EXPECT_EQ(la->digest.size(), 64u);
 }
 
 // The design redone after a change to its spec (gates, gains, run lengths),
@@ -158,9 +158,9 @@ std::vector<BrokenDesign> broken_designs() {
          for (auto p = text.find(role); p != std::string::npos; p = text.find(role)) text.erase(p, role.size());
          c.airframe = flight::parse_airframe(text, "no_u_role.json");
          ASSERT_TRUE(c.airframe) << c.airframe.error;
-         EXPECT_NE(flight::check_airframe_fits_stack(*c.airframe.airframe).find("no_u_role.json: subsystem 1: output V_xb has no role"),
+         EXPECT_NE(flight::check_airframe_fits_stack(*c.airframe).find("no_u_role.json: subsystem 1: output V_xb has no role"),
                    std::string::npos)
-             << flight::check_airframe_fits_stack(*c.airframe.airframe);
+             << flight::check_airframe_fits_stack(*c.airframe);
        }},
       {"uncontrollable_supervisor", {"supervisor: controllable"},
        [](GainSetCandidate& c) {
@@ -217,8 +217,8 @@ TEST(GainSetExport, KpOverrideAcceptsAStableKpOutsideTheBoxAndRecordsIt) {
   ASSERT_TRUE(r.written);
   const auto load = flight::load_gain_set(out.string());
   ASSERT_TRUE(load) << load.error;
-  EXPECT_TRUE(load.set->vehicles[0].subsystems[0].kp_override);
-  EXPECT_FALSE(load.set->vehicles[0].subsystems[1].kp_override);
+  EXPECT_TRUE(load->vehicles[0].subsystems[0].kp_override);
+  EXPECT_FALSE(load->vehicles[0].subsystems[1].kp_override);
 }
 
 TEST(GainsCommand, ExportVerifyShowDiff) {

@@ -201,7 +201,7 @@ const Airframe& helion() {
   static const Airframe a = [] {
     AirframeLoad l = load_airframe(testing::data_path("helion/model.json"));
     if (!l) throw std::runtime_error(l.error);
-    return std::move(*l.airframe);
+    return std::move(*l);
   }();
   return a;
 }
@@ -227,14 +227,14 @@ TEST(GainSetBinding, EveryMismatchWithTheAirframeIsRefusedNamingTheFieldAndNothi
     SCOPED_TRACE(c.name);
     const GainSetLoad load = parse_gain_set(c.make(flight_test_gain_set_text()), c.name + ".json");
     ASSERT_TRUE(load) << load.error;  // the file agrees with itself
-    EXPECT_NE(bind_gain_set(*load.set, helion()).find(c.expected), std::string::npos) << bind_gain_set(*load.set, helion());
+    EXPECT_NE(bind_gain_set(*load, helion()).find(c.expected), std::string::npos) << bind_gain_set(*load, helion());
     const auto offer = vehicle.offer(load, VehicleActivity::ArmedIdle);
     EXPECT_EQ(offer.outcome, ActiveGainSet::Outcome::Refused);
     EXPECT_NE(offer.message.find(c.expected), std::string::npos) << offer.message;
-    EXPECT_EQ(vehicle.active()->digest, good.set->digest);
+    EXPECT_EQ(vehicle.active()->digest, good->digest);
     // The SIL executive refuses to fly it and writes no log.
     const std::string dir = testing::run_dir("binding_" + c.name);
-    EXPECT_THROW(run_scenario(line, *load.set, dir), std::invalid_argument);
+    EXPECT_THROW(run_scenario(line, *load, dir), std::invalid_argument);
     EXPECT_TRUE(std::filesystem::is_empty(dir));
   }
 }
@@ -243,12 +243,12 @@ TEST(GainSetBinding, EveryMismatchWithTheAirframeIsRefusedNamingTheFieldAndNothi
 TEST(GainSetBinding, EachShippedAirframeFliesOnlyItsOwnSets) {
   const AirframeLoad synthetic = load_airframe(testing::data_path("synthetic_coupled/model.json"));
   ASSERT_TRUE(synthetic) << synthetic.error;
-  EXPECT_EQ(check_airframe_fits_stack(*synthetic.airframe), "");
+  EXPECT_EQ(check_airframe_fits_stack(*synthetic), "");
   const GainSet& own = testing::loaded_gain_set("synthetic_coupled");
-  EXPECT_EQ(bind_gain_set(own, *synthetic.airframe), "");
+  EXPECT_EQ(bind_gain_set(own, *synthetic), "");
   EXPECT_NE(bind_gain_set(own, helion()).find("/content/vehicles/0/airframe/model_digest: the set was designed on model \"Synthetic"),
             std::string::npos);
-  EXPECT_NE(bind_gain_set(testing::loaded_gain_set("single_vehicle"), *synthetic.airframe).find("designed on model \"NUS HeLion"),
+  EXPECT_NE(bind_gain_set(testing::loaded_gain_set("single_vehicle"), *synthetic).find("designed on model \"NUS HeLion"),
             std::string::npos);
 }
 
@@ -281,7 +281,7 @@ TEST(GainSetBinding, TheModelDigestIgnoresDocumentationButNotNumbersOrRoles) {
   auto digest_of = [](const std::string& t) {
     const AirframeLoad l = parse_airframe(t, "edited.json");
     EXPECT_TRUE(l) << l.error;
-    return l ? l.airframe->model_digest : std::string();
+    return l ? l->model_digest : std::string();
   };
   ASSERT_EQ(digest_of(text), helion().model_digest);
   auto edited = [&](const std::string& from, const std::string& to) {
@@ -299,14 +299,14 @@ TEST(GainSetBinding, TheModelDigestIgnoresDocumentationButNotNumbersOrRoles) {
 TEST(GainSetLoader, AcceptsTheExportedSet) {
   const GainSetLoad good = parse_gain_set(flight_test_gain_set_text(), "good.json");
   ASSERT_TRUE(good) << good.error;
-  EXPECT_EQ(good.set->vehicles.size(), 2u);
+  EXPECT_EQ(good->vehicles.size(), 2u);
 }
 
 TEST(GainSetLoader, EveryCorruptionIsRefusedAndThePreviousSetStaysActive) {
   ActiveGainSet vehicle(helion());
   const GainSetLoad good = parse_gain_set(flight_test_gain_set_text(), "good.json");
   ASSERT_TRUE(good) << good.error;
-  const std::string digest = good.set->digest;
+  const std::string digest = good->digest;
   ASSERT_EQ(vehicle.offer(good, VehicleActivity::ArmedIdle).outcome, ActiveGainSet::Outcome::Applied);
   for (const Corruption& c : corpus()) {
     const std::string text = c.make(flight_test_gain_set_text());
@@ -354,17 +354,17 @@ TEST(GainSetLoader, ASoundSetOfferedMidMissionWaitsUntilTheVehicleIsIdle) {
   });
   const GainSetLoad second = parse_gain_set(second_text, "second.json");
   ASSERT_TRUE(second) << second.error;
-  ASSERT_NE(first.set->digest, second.set->digest);
+  ASSERT_NE(first->digest, second->digest);
 
   ActiveGainSet vehicle(helion());
   EXPECT_EQ(vehicle.offer(first, VehicleActivity::Disarmed).outcome, ActiveGainSet::Outcome::Applied);
   const auto offer = vehicle.offer(second, VehicleActivity::FlyingMission);
   EXPECT_EQ(offer.outcome, ActiveGainSet::Outcome::Pending) << offer.message;
-  EXPECT_EQ(vehicle.active()->digest, first.set->digest);  // not mid-manoeuvre
+  EXPECT_EQ(vehicle.active()->digest, first->digest);  // not mid-manoeuvre
   EXPECT_FALSE(vehicle.apply_pending(VehicleActivity::FlyingMission));
-  EXPECT_EQ(vehicle.active()->digest, first.set->digest);
+  EXPECT_EQ(vehicle.active()->digest, first->digest);
   EXPECT_TRUE(vehicle.apply_pending(VehicleActivity::ArmedIdle));
-  EXPECT_EQ(vehicle.active()->digest, second.set->digest);
+  EXPECT_EQ(vehicle.active()->digest, second->digest);
   EXPECT_FALSE(vehicle.has_pending());
 }
 

@@ -103,7 +103,7 @@ TEST(Chapter2, HoverThroughAWindStepAndTurbulenceAndTheTwentyMetreCircle) {
     const SubsystemGains& s2 = g.vehicle("helion")->subsystems[1];
     const SilModelLoad m = load_sil_model(testing::data_path("helion/model.json"));
     ASSERT_TRUE(m.error.empty()) << m.error;
-    const Eigen::MatrixXd& E2 = m.model.subsystems[1].E;  // body-frame wind (u_wind, v_wind)
+    const Eigen::MatrixXd& E2 = m->subsystems[1].E;  // body-frame wind (u_wind, v_wind)
     const Eigen::Vector2d e_ss = s2.K_p.cwiseInverse().asDiagonal() * (s2.C * (s2.A + s2.B * s2.F).inverse() * E2 * Eigen::Vector2d(3, 0));
     // Turbulence (sigma 0.5 m/s) moves it by up to 3 sigma / 3 m/s of that; GPS adds its 4 sigma.
     EXPECT_LE(tracking(v, "Hover"), e_ss.norm() * (1 + 3 * 0.5 / 3) + gps) << e_ss.transpose();
@@ -163,7 +163,7 @@ TEST(OtherAirframes, TheSyntheticCoupledModelHoldsItsHoverThroughWindAndFliesThe
     const SubsystemGains& c = vg.subsystems[0];
     const SilModelLoad m = load_sil_model(testing::data_path("synthetic_coupled/model.json"));
     ASSERT_TRUE(m.error.empty()) << m.error;
-    const Eigen::VectorXd e_ss = c.K_p.cwiseInverse().asDiagonal() * (c.C * (c.A + c.B * c.F).inverse() * m.model.subsystems[0].E *
+    const Eigen::VectorXd e_ss = c.K_p.cwiseInverse().asDiagonal() * (c.C * (c.A + c.B * c.F).inverse() * m->subsystems[0].E *
                                                                      Eigen::Vector3d(3, 0, 0));
     const double horizontal = e_ss.head(2).norm(), gps = gps_allowance(s, k_p);
     EXPECT_LE(tracking(v, "Hover"), horizontal * (1 + 3 * 0.5 / 3) + gps) << e_ss.transpose();

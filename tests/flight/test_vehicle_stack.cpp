@@ -143,10 +143,11 @@ TEST(RegulationLayer, EveryShapeMatchesTheDirectProductOnRandomAirframes) {
 TEST(MissionFile, ThesisMissionLoadsAndBadTasksAreNamed) {
   const MissionLoad m = load_mission(testing::data_path("missions/chapter3.json"));
   ASSERT_TRUE(m.error.empty()) << m.error;
-  ASSERT_EQ(m.mission.tasks.size(), 8u);
-  EXPECT_EQ(m.mission.tasks[0].mode, CoordinationMode::Ascend);
-  EXPECT_EQ(m.mission.tasks[0].height_m, 8);
-  EXPECT_EQ(m.mission.tasks[2].duration_s, 60);
+  ASSERT_TRUE(m) << m.error;
+  ASSERT_EQ(m->tasks.size(), 8u);
+  EXPECT_EQ(m->tasks[0].mode, CoordinationMode::Ascend);
+  EXPECT_EQ(m->tasks[0].height_m, 8);
+  EXPECT_EQ(m->tasks[2].duration_s, 60);
   const std::vector<std::pair<std::string, std::string>> bad = {
       {R"({"schema":"hfc.mission/1","tasks":[{"mode":"Loop","duration_s":3}]})", "/tasks/0/mode: unknown task \"Loop\""},
       {R"({"schema":"hfc.mission/1","tasks":[{"mode":"Hover","height_m":3}]})", "height_m only for Ascend/Descend"},
@@ -174,14 +175,14 @@ double control_period_s() { return 1 / chapter3().control_rate_hz; }
 template <class F>
 void fly_mission(double seconds, F each) {
   const GainSet& g = testing::loaded_gain_set("single_vehicle");
-  static const Mission m = load_mission(testing::data_path("missions/chapter3.json")).mission;
+  static const Mission m = load_mission(testing::data_path("missions/chapter3.json")).get();
   const SilModelLoad model = load_sil_model(testing::data_path("helion/model.json"));
   ASSERT_TRUE(model.error.empty()) << model.error;
   const Scenario& sc = chapter3();
   const double dt = control_period_s();
   SilOptions sil;
   sil.sensor_period_s = dt;
-  SilHelicopter heli(model.model, sil);
+  SilHelicopter heli(*model, sil);
   VehicleStack stack(g, "helion", m, StackOptions{});
   const int start_tick = static_cast<int>(std::lround(sc.vehicles.at(0).start_mission_s / dt));
   for (int k = 0; k <= static_cast<int>(seconds / dt); ++k) {
@@ -218,7 +219,7 @@ TEST(VehicleStack, NoAllocationInTheTickForAnotherAirframe) {
   ASSERT_TRUE(model.error.empty()) << model.error;
   SilOptions sil = sc.sil;
   sil.initial_position = sc.vehicles[0].initial_position;
-  SilHelicopter heli(model.model, sil);
+  SilHelicopter heli(*model, sil);
   VehicleStack stack(g, "synthetic", sc.vehicles[0].mission, StackOptions{});
   EXPECT_EQ(stack.signals().states, 8);
   EXPECT_EQ(stack.signals().inputs, 4);
@@ -260,7 +261,7 @@ TEST(VehicleStack, FaultAtAnyMomentReachesEmergencyWithinOneTick) {
 
 TEST(VehicleStack, SlowerLayersRunAtTheirOwnRatesAndAFaultStillActsWithinOneTick) {
   const GainSet& g = testing::loaded_gain_set("single_vehicle");
-  const Mission m = load_mission(testing::data_path("missions/chapter3.json")).mission;
+  const Mission m = load_mission(testing::data_path("missions/chapter3.json")).get();
   StackOptions o;
   o.supervision_every = 5;    // 10 Hz at a 50 Hz control rate
   o.coordination_every = 5;
@@ -295,7 +296,7 @@ TEST(VehicleStack, SlowerLayersRunAtTheirOwnRatesAndAFaultStillActsWithinOneTick
 // or not, raise NonFiniteSensor in that tick.
 TEST(VehicleStack, ANonFiniteValueInAnyStateRaisesNonFiniteSensor) {
   const GainSet& g = testing::loaded_gain_set("single_vehicle");
-  const Mission m = load_mission(testing::data_path("missions/chapter3.json")).mission;
+  const Mission m = load_mission(testing::data_path("missions/chapter3.json")).get();
   const double inf = std::numeric_limits<double>::infinity();
   int cases = 0;
   for (double bad : {std::nan(""), inf, -inf}) {
@@ -319,7 +320,7 @@ TEST(VehicleStack, ANonFiniteValueInAnyStateRaisesNonFiniteSensor) {
 
 TEST(VehicleStack, AStaleOrNonFiniteSensorOrAnEnvelopeBreachRaisesFaultWithItsCause) {
   const GainSet& g = testing::loaded_gain_set("single_vehicle");
-  const Mission m = load_mission(testing::data_path("missions/chapter3.json")).mission;
+  const Mission m = load_mission(testing::data_path("missions/chapter3.json")).get();
   struct Case {
     std::function<void(TickInput&, const SignalMap&)> spoil;
     FaultCause cause;
@@ -363,7 +364,7 @@ TEST(VehicleStack, AStaleOrNonFiniteSensorOrAnEnvelopeBreachRaisesFaultWithItsCa
 
 TEST(VehicleStack, AFollowerMissionNeedsAFormationAndAnUnknownVehicleIsNamed) {
   const GainSet& g = testing::loaded_gain_set("single_vehicle");
-  const Mission f = load_mission(testing::data_path("missions/follower_formation.json")).mission;
+  const Mission f = load_mission(testing::data_path("missions/follower_formation.json")).get();
   EXPECT_THROW(VehicleStack(g, "helion", f, StackOptions{}), std::invalid_argument);
   try {
     VehicleStack(g, "nobody", f, StackOptions{});
