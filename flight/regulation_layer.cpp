@@ -121,7 +121,8 @@ void RegulationLayer::step(const StateEstimate& x, const RegulationCommand& c, S
   for (int i = 0; i < map_.inputs; ++i) {
     double* u = &s.u(i);
     if (*u > limit_) *u = limit_, s.saturated = true;
-    if (*u < -limit_) *u = -limit_, s.saturated = true;
+    else if (*u < -limit_) *u = -limit_, s.saturated = true;
+    else if (!(*u == *u)) *u = 0, s.saturated = true;  // NaN passes both comparisons: trim, never a NaN to a servo
   }
 }
 

@@ -5,7 +5,8 @@
 // with F, G, K_p per subsystem from the gain set, Omega(Theta) =
 // diag(R(psi), 1, 1) of eq. (2.8)-(2.9) applied to the demand, which each
 // subsystem's outputs take by role (u, v, w, r: signal_map.hpp), and every
-// servo clipped to the servo limit (Remark 1) with the clipping flagged.
+// servo clipped to the servo limit (Remark 1) with the clipping flagged (a
+// NaN, which passes every comparison, becomes trim and is flagged too).
 // Sized at construction from the gain set (any subsystems within the map's
 // capacity); real-time step: noexcept, no allocation.
 #include <array>

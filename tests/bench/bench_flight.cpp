@@ -117,7 +117,11 @@ void BM_RegulationLayerOnly(benchmark::State& st) {
   RegulationCommand c;
   c.mode = RegulationMode::PositionControl;
   c.reference << 1, 2, 3, 0.1;
-  for (auto _ : st) benchmark::DoNotOptimize(r.step(x, c));
+  ServoCommand out;  // written in place, as the tick does
+  for (auto _ : st) {
+    r.step(x, c, out);
+    benchmark::DoNotOptimize(out);
+  }
 }
 BENCHMARK(BM_RegulationLayerOnly);
 

@@ -49,6 +49,18 @@ TEST(RegulationLayer, ClipsEveryServoToTheLimitAndFlagsIt) {
   EXPECT_TRUE(big.saturated);
   ASSERT_EQ(big.u.size(), 4);
   for (double u : big.u) EXPECT_EQ(std::abs(u), g.servo_limit_rad) << u;
+  // A NaN reaching the layer (the envelope monitor faults the same tick, but
+  // the servos are still commanded) becomes trim on the servos it reaches, flagged.
+  x.x(reg.signals().state(Role::v)) = std::nan("");
+  c.reference << 0.01, 0.0, 0.0, 0.0;
+  const ServoCommand nan = reg.step(x, c);
+  EXPECT_TRUE(nan.saturated);
+  int trimmed = 0;
+  for (double u : nan.u) {
+    EXPECT_TRUE(std::isfinite(u)) << u;
+    trimmed += u == 0;
+  }
+  EXPECT_GE(trimmed, 1);
 }
 
 // Property: for random airframes (1 to 4 subsystems, 1 to 5 servos and 1 to
