@@ -3,8 +3,9 @@ project(hfc VERSION 0.1.0 LANGUAGES C CXX)
 
 # hfc: controller-design workbench for hybrid formation control of unmanned
 # helicopters. One folder per component; dependencies point one way:
+#   common                                   (shared utilities: standard library, POSIX, Eigen)
 #   synthesis <- analysis <- design          (design tools, may use NLopt/Ipopt/OpenCV)
-#   flight                                   (onboard runtime: Eigen only, never the heavy libraries)
+#   flight                                   (onboard runtime: common and Eigen, never the heavy libraries)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

@@ -8,7 +8,7 @@
 #
 # Usage: scripts/sanitizer-check.sh [FULL_BUILD_DIR] [SANITIZER_BUILD_DIR]
 #   (defaults: build, build-sanitize; run after the README's test command,
-#   which exports FULL_BUILD_DIR/test_gainsets). About 3 min on 2 cores.
+#   which exports FULL_BUILD_DIR/test_gainsets). About 5 min on 2 cores.
 set -euo pipefail
 src="$(cd "$(dirname "$0")/.." && pwd)"
 full="$(cd "${1:-$src/build}" && pwd)"
@@ -20,6 +20,22 @@ done
 # The design libraries are made unfindable: the flight side must not look for them.
 no_design_libs=(-DCMAKE_DISABLE_FIND_PACKAGE_NLopt=ON -DCMAKE_DISABLE_FIND_PACKAGE_OpenCV=ON
   -DCMAKE_DISABLE_FIND_PACKAGE_LAPACK=ON -DCMAKE_DISABLE_FIND_PACKAGE_PkgConfig=ON)
+# First the onboard program alone, as a vehicle would build it: no tests, and
+# nlohmann, GoogleTest and Google Benchmark unfindable too (only a compiler
+# and Eigen); hfc-fly must build and answer its usage (exit 2).
+bare="$out-bare"
+cmake -S "$src" -B "$bare" -DCMAKE_BUILD_TYPE=Release -DHFC_FLIGHT_ONLY=ON -DHFC_BUILD_TESTS=OFF -DHFC_BUILD_BENCHMARKS=OFF \
+  "${no_design_libs[@]}" -DCMAKE_DISABLE_FIND_PACKAGE_nlohmann_json=ON -DCMAKE_DISABLE_FIND_PACKAGE_GTest=ON \
+  -DCMAKE_DISABLE_FIND_PACKAGE_benchmark=ON > "$bare.configure.log" 2>&1 ||
+  { echo "sanitizer-check: the bare flight-only configure failed (see $bare.configure.log)" >&2; exit 2; }
+cmake --build "$bare" -j2 --target hfc-fly > "$bare.build.log" 2>&1 ||
+  { echo "sanitizer-check: the bare flight-only build failed (see $bare.build.log)" >&2; exit 2; }
+set +e
+"$bare/flight/hfc-fly" > /dev/null 2>&1
+rc=$?
+set -e
+[ "$rc" -eq 2 ] || { echo "sanitizer-check: the bare flight-only hfc-fly exited $rc, expected its usage (2)" >&2; exit 2; }
+echo "sanitizer-check: flight-only build without nlohmann, GoogleTest, NLopt, OpenCV, LAPACK: hfc-fly built"
 cmake -S "$src" -B "$out" -DCMAKE_BUILD_TYPE=Debug -DHFC_FLIGHT_ONLY=ON -DHFC_SANITIZE=ON "${no_design_libs[@]}" \
   -DHFC_TEST_GAINSET_DIR="$gains" > "$out.configure.log" 2>&1 ||
   { echo "sanitizer-check: configure failed (see $out.configure.log)" >&2; exit 2; }
