@@ -135,6 +135,13 @@ FormationInterface::Output FormationInterface::step(double t, const StateEstimat
   Output out;
   if (!leader.received) return out;  // NeverHeard: nothing to fly relative to
   const double age = t - leader.time_s;
+  // A leader state that cannot be flown relative to (non-finite, or stamped
+  // further in the future than the link may lead: a forged or corrupted time
+  // would keep the link "fresh" for ever) counts as a lost link.
+  if (!leader.position.allFinite() || !leader.velocity.allFinite() || !std::isfinite(age) || age < -o_.link_hold_s) {
+    out.link = LinkState::Lost;
+    return out;
+  }
   out.link = age > o_.link_lost_s ? LinkState::Lost : age > o_.link_hold_s ? LinkState::Holding : LinkState::Fresh;
   if (out.link == LinkState::Lost) return out;
   const Eigen::Vector3d leader_now = leader.position + leader.velocity * std::max(0.0, age);

@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 
 #include "flight/telemetry_log.hpp"
@@ -36,6 +37,11 @@ bool decode(const unsigned char* w, std::size_t n, LinkMessage& m) noexcept {
   auto get = [&](void* v, std::size_t k) { std::memcpy(v, w + p, k), p += k; };
   get(&m.kind, 1), get(&m.command, 1), get(&m.mode, 1), get(&m.phase, 1), get(&m.fault, 1);
   get(&m.sender, 4), get(&m.sequence, 8), get(&m.time_s, 8), get(m.position, 24), get(m.velocity, 24);
+  // A NaN or an infinity in a received number is refused here, before any
+  // layer reads it (one such LeaderState made the follower's commands NaN).
+  if (!std::isfinite(m.time_s)) return false;
+  for (int i = 0; i < 3; ++i)
+    if (!std::isfinite(m.position[i]) || !std::isfinite(m.velocity[i])) return false;
   return m.kind == LinkMessage::Kind::LeaderState || m.kind == LinkMessage::Kind::GroundCommand || m.kind == LinkMessage::Kind::Telemetry;
 }
 
