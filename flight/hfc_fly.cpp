@@ -31,6 +31,8 @@ namespace {
 int usage() {
   std::cerr << "usage: hfc-fly run SCENARIO --gains GAINSET --out DIR\n       hfc-fly csv LOG [--out FILE.csv]\n"
                "       hfc-fly vehicle SCENARIO --id ID --gains GAINSET --out DIR [--port-base P] [--time-scale K] [--start-at NS]\n"
+               "               [--rt-policy fifo|rr|other] [--rt-priority 1..99] [--rt-cpu N] [--rt-lock-memory]\n"
+               "               [--rt-prefault-stack BYTES] [--rt-required]   (docs/flight.md, Real-time set-up)\n"
                "       hfc-fly ground SCENARIO --out DIR [--port-base P] [--time-scale K] [--start-at NS]\n";
   return 2;
 }
@@ -99,6 +101,15 @@ int process(const std::vector<std::string>& a, bool ground) {
       else if (a[i] == "--port-base" && more) o.port_base = std::stoi(a[++i]);
       else if (a[i] == "--time-scale" && more) o.time_scale = std::stod(a[++i]);
       else if (a[i] == "--start-at" && more) o.start_at_ns = std::stoll(a[++i]);
+      else if (a[i] == "--rt-policy" && more) {
+        const auto p = hfc::flight::policy_of(a[++i]);
+        if (!p) return usage();
+        o.realtime.policy = *p;
+      } else if (a[i] == "--rt-priority" && more) o.realtime.priority = std::stoi(a[++i]);
+      else if (a[i] == "--rt-cpu" && more) o.realtime.cpu = std::stoi(a[++i]);
+      else if (a[i] == "--rt-prefault-stack" && more) o.realtime.prefault_stack_bytes = std::stoul(a[++i]);
+      else if (a[i] == "--rt-lock-memory") o.realtime.lock_memory = true;
+      else if (a[i] == "--rt-required") o.realtime.required = true;
       else if (scenario.empty() && !a[i].empty() && a[i][0] != '-') scenario = a[i];
       else return usage();
     }

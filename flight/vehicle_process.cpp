@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 
@@ -53,6 +54,14 @@ int run_vehicle_process(const Scenario& s, const GainSet& g, const ProcessOption
   } catch (const std::invalid_argument& e) {
     return error = e.what(), 1;
   }
+  // The stack is built: now the real-time set-up, reported step by step (the
+  // link, the log and the buffers that follow are locked too under
+  // MCL_FUTURE); a required one that fails refuses before anything is written.
+  const RealtimeReport rt = apply_realtime(o.realtime);
+  if (!rt.steps.empty()) std::fprintf(stderr, "vehicle %s real-time set-up:\n%s", sv.id.c_str(), rt.text().c_str());
+  if (rt.refused()) return error = "the required real-time set-up failed; not flying:\n" + rt.text(), 1;
+  long rt_failed = 0;
+  for (const RealtimeStep& st : rt.steps) rt_failed += !st.ok;
   SilHelicopter heli(*model, vehicle_sil_options(s, me));
   auto link = UdpLink::open(o.port_base + 1 + me, error);
   if (!link) return 1;
@@ -141,7 +150,8 @@ int run_vehicle_process(const Scenario& s, const GainSet& g, const ProcessOption
   sum << "{\"schema\": \"hfc.process_summary/1\", \"vehicle\": \"" << sv.id << "\", \"ticks\": " << tick_us.size()
       << ", \"overruns\": " << overruns << ", \"tick_p50_us\": " << pct(0.5) << ", \"tick_p99_us\": " << pct(0.99)
       << ", \"final_mode\": \"" << to_string(o_last.coordination) << "\", \"fault\": \"" << to_string(o_last.fault)
-      << "\", \"link_rejected\": " << link->rejected() << "}\n";
+      << "\", \"link_rejected\": " << link->rejected() << ", \"realtime_steps\": " << rt.steps.size()
+      << ", \"realtime_failed\": " << rt_failed << "}\n";
   if (!common::write_file_atomically(o.out_dir + "/" + sv.id + ".summary.json", sum.str(), error)) return 1;
   return 0;
 }

@@ -14,6 +14,7 @@
 #include <string>
 
 #include "flight/gain_set.hpp"
+#include "flight/realtime_setup.hpp"
 #include "flight/sil_scenario.hpp"
 
 namespace hfc::flight {
@@ -25,6 +26,7 @@ struct ProcessOptions {
   std::int64_t start_at_ns = 0;  ///< CLOCK_REALTIME; 0 = now
   std::string out_dir = ".";
   double heartbeat_period_s = 0.2;  ///< ground station
+  RealtimeOptions realtime;         ///< vehicle: applied after loading, before the first tick
 };
 
 /// Flies one vehicle of the scenario; writes out_dir/<id>.log and out_dir/<id>.summary.json.
