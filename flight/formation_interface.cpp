@@ -131,6 +131,18 @@ Eigen::Vector3d FormationInterface::field(double t, const Eigen::Vector3d& x) co
   return u;
 }
 
+bool take_leader_state(LeaderLink& link, double time_s, const Eigen::Vector3d& position, const Eigen::Vector3d& velocity,
+                       double now, double max_lead_s) noexcept {
+  if (!std::isfinite(time_s) || !position.allFinite() || !velocity.allFinite()) return false;
+  if (time_s > now + max_lead_s) return false;
+  if (link.received && time_s <= link.time_s) return false;
+  link.received = true;
+  link.time_s = time_s;
+  link.position = position;
+  link.velocity = velocity;
+  return true;
+}
+
 FormationInterface::Output FormationInterface::step(double t, const StateEstimate& own, const LeaderLink& leader) noexcept {
   Output out;
   if (!leader.received) return out;  // NeverHeard: nothing to fly relative to

@@ -36,6 +36,13 @@ struct LeaderLink {
   Eigen::Vector3d position = Eigen::Vector3d::Zero(), velocity = Eigen::Vector3d::Zero();
 };
 
+/// Takes a received leader state into the link, or drops it (false): a state
+/// older than the one held (a replay would move the leader back or revive a
+/// dead link), a non-finite number, or a time stamp more than `max_lead_s`
+/// ahead of `now`. Real-time safe.
+bool take_leader_state(LeaderLink& link, double time_s, const Eigen::Vector3d& position, const Eigen::Vector3d& velocity,
+                       double now, double max_lead_s) noexcept;
+
 struct FormationOptions {
   double link_hold_s = 1.0, link_lost_s = 5.0;
 };

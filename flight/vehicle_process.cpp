@@ -81,6 +81,7 @@ int run_vehicle_process(const Scenario& s, const GainSet& g, const ProcessOption
   std::vector<double> row(fields.size()), tick_us;
   tick_us.reserve(static_cast<std::size_t>(ticks) + 1);
   LeaderLink leader;
+  long leader_dropped = 0;  ///< replayed, out of order, non-finite or from the future
   double last_ground = 0;
   long overruns = 0;
   std::uint64_t seq = 0;
@@ -100,10 +101,8 @@ int run_vehicle_process(const Scenario& s, const GainSet& g, const ProcessOption
     in.estimate.position += common;
     while (const auto m = link->receive()) {  // bounded by the socket buffer, non-blocking
       if (m->kind == LinkMessage::Kind::LeaderState) {
-        leader.received = true;
-        leader.time_s = m->time_s;
-        leader.position = Eigen::Vector3d(m->position[0], m->position[1], m->position[2]);
-        leader.velocity = Eigen::Vector3d(m->velocity[0], m->velocity[1], m->velocity[2]);
+        const Eigen::Vector3d p(m->position[0], m->position[1], m->position[2]), v(m->velocity[0], m->velocity[1], m->velocity[2]);
+        if (!take_leader_state(leader, m->time_s, p, v, t, s.stack.formation.link_hold_s)) ++leader_dropped;
       } else if (m->kind == LinkMessage::Kind::GroundCommand) {
         last_ground = t;
         in.start_mission = in.start_mission || m->command == LinkMessage::Command::StartMission;
@@ -150,7 +149,7 @@ int run_vehicle_process(const Scenario& s, const GainSet& g, const ProcessOption
   sum << "{\"schema\": \"hfc.process_summary/1\", \"vehicle\": \"" << sv.id << "\", \"ticks\": " << tick_us.size()
       << ", \"overruns\": " << overruns << ", \"tick_p50_us\": " << pct(0.5) << ", \"tick_p99_us\": " << pct(0.99)
       << ", \"final_mode\": \"" << to_string(o_last.coordination) << "\", \"fault\": \"" << to_string(o_last.fault)
-      << "\", \"link_rejected\": " << link->rejected() << ", \"realtime_steps\": " << rt.steps.size()
+      << "\", \"link_rejected\": " << link->rejected() << ", \"leader_dropped\": " << leader_dropped << ", \"realtime_steps\": " << rt.steps.size()
       << ", \"realtime_failed\": " << rt_failed << "}\n";
   if (!common::write_file_atomically(o.out_dir + "/" + sv.id + ".summary.json", sum.str(), error)) return 1;
   return 0;

@@ -1,7 +1,8 @@
 // Link inputs the follower must not fly on (issue 14, first items): a datagram
 // with a NaN or an infinity is refused by the link and counted; a leader state
 // that is non-finite or stamped in the future counts as a lost link in the
-// formation interface, whatever path it arrived by.
+// formation interface, whatever path it arrived by; the process takes only
+// newer states into its link.
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -90,6 +91,27 @@ TEST(FormationInterface, ALeaderStateThatCannotBeFlownIsALostLink) {
   EXPECT_EQ(link_after(future).link, LinkState::Lost);
   future.time_s = 10.5;  // a little ahead (clocks, latency): still flown
   EXPECT_EQ(link_after(future).link, LinkState::Fresh);
+}
+
+// What the vehicle process takes into the leader link: only newer, finite
+// states not stamped beyond now + the lead allowed; a replay of an older state
+// (which forced "leader link lost" or moved the leader back) is dropped.
+TEST(LeaderLink, OnlyANewerFiniteStateIsTaken) {
+  LeaderLink l;
+  const Eigen::Vector3d p(1, 2, 10), v(1, 0, 0);
+  EXPECT_TRUE(take_leader_state(l, 5.0, p, v, 5.02, 1.0));
+  EXPECT_TRUE(l.received);
+  EXPECT_EQ(l.time_s, 5.0);
+  EXPECT_TRUE(take_leader_state(l, 5.1, p + v * 0.1, v, 5.12, 1.0));
+  const LeaderLink held = l;
+  EXPECT_FALSE(take_leader_state(l, 4.0, Eigen::Vector3d(30, 0, 10), v, 5.14, 1.0));  // a replay of an old state
+  EXPECT_FALSE(take_leader_state(l, 5.1, Eigen::Vector3d(30, 0, 10), v, 5.14, 1.0));  // the same time again
+  EXPECT_FALSE(take_leader_state(l, 1e300, p, v, 5.14, 1.0));                         // from the future
+  EXPECT_FALSE(take_leader_state(l, 5.2, Eigen::Vector3d(std::nan(""), 0, 0), v, 5.2, 1.0));
+  EXPECT_FALSE(take_leader_state(l, 5.2, p, Eigen::Vector3d(0, std::numeric_limits<double>::infinity(), 0), 5.2, 1.0));
+  EXPECT_EQ(l.time_s, held.time_s);
+  EXPECT_EQ(l.position, held.position);
+  EXPECT_TRUE(take_leader_state(l, 5.9, p, v, 5.2, 1.0));  // ahead by less than the lead allowed: taken
 }
 
 }  // namespace
