@@ -19,11 +19,13 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace hfc::flight {
 
 struct TelemetryField {
+  TelemetryField(std::string n, std::string u, std::string l = {}) : name(std::move(n)), unit(std::move(u)), label(std::move(l)) {}
   std::string name, unit;  ///< type: float64 for every field
   std::string label;       ///< for people (plots): "lateral body velocity V_yb"; "" = the name
 };

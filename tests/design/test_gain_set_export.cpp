@@ -314,7 +314,9 @@ class SchemaWalk {
     std::set<std::string> want(keys.begin(), keys.end());
     for (const auto& [k, v] : o.items()) EXPECT_TRUE(want.count(k)) << at << "/" << k << ": written, but not in the schema";
     for (const std::string& k : want)
-      if (!optional.count(k)) EXPECT_TRUE(o.contains(k)) << at << "/" << k << ": in the schema, not written";
+      if (!optional.count(k)) {
+        EXPECT_TRUE(o.contains(k)) << at << "/" << k << ": in the schema, not written";
+      }
   }
   template <class T, std::size_t N>
   void quantities(const io::json& o, const std::string& at, const std::array<flight::schema::Quantity<T>, N>& table) {
@@ -346,7 +348,9 @@ TEST(GainSetSchema, ExportedDocumentsCarryExactlyTheSchemasKeys) {
       const std::string at = name + "/vehicles/" + std::to_string(i);
       const bool follower = v["role"] == "follower";
       w.object(v, at, s::kVehicle, follower ? std::set<std::string>{} : std::set<std::string>{"formation"});
-      if (!follower) EXPECT_FALSE(v.contains("formation")) << at;
+      if (!follower) {
+        EXPECT_FALSE(v.contains("formation")) << at;
+      }
       w.object(v["airframe"], at + "/airframe", s::kAirframe);
       w.object(v["flight_envelope"], at + "/flight_envelope", s::keys_of(s::kFlightEnvelope));
       w.quantities(v["flight_envelope"], at + "/flight_envelope", s::kFlightEnvelope);
@@ -371,7 +375,9 @@ TEST(GainSetSchema, ExportedDocumentsCarryExactlyTheSchemasKeys) {
       const bool sph = f["partition"]["kind"] == "spherical";
       spherical += sph;
       w.object(f["partition"], at + "/formation/partition", s::kPartition, sph ? std::set<std::string>{} : std::set<std::string>{"n_phi"});
-      if (!sph) EXPECT_FALSE(f["partition"].contains("n_phi"));
+      if (!sph) {
+        EXPECT_FALSE(f["partition"].contains("n_phi"));
+      }
       w.object(f["velocity_bound"], at + "/formation/velocity_bound", s::kVelocityBound);
       w.object(f["vertex_table"], at + "/formation/vertex_table", s::kVertexTable);
       w.object(f["vertex_table"]["values"], at + "/formation/vertex_table/values", s::kPackedArray);
