@@ -149,14 +149,21 @@ INSTANTIATE_TEST_SUITE_P(
                 "/subsystems/subsystem_1: missing required field \"outer_loop\""}),
     [](const ::testing::TestParamInfo<BadCase>& i) { return std::string(i.param.name); });
 
+// The main job on the default spec pointed at an edited copy of the HeLion
+// model (written to scratch folder `name`, beside the report it would write).
+CommandResult design_with_model(const std::string& name, const io::json& model, fs::path& dir) {
+  dir = scratch(name);
+  std::ofstream(dir / "model.json") << model.dump(1);
+  const std::string spec = edited_spec(name, [&](io::json& s) { s["model"] = (dir / "model.json").string(); });
+  return run_command(spec + " --quiet --out " + (dir / "report.json").string());
+}
+
 TEST(DesignCommand, NonStabilisablePlantIsRejected) {
   // Subsystem 2's open loop is unstable; with its servos disconnected it cannot be stabilised.
   io::json model = io::read_json_file(testing::data_path("helion/model.json"));
   for (auto& row : model["subsystems"]["subsystem_2"]["B"]) row = {0.0, 0.0};
-  const fs::path dir = scratch("unstabilisable");
-  std::ofstream(dir / "model.json") << model.dump(1);
-  const std::string spec = edited_spec("unstabilisable", [&](io::json& s) { s["model"] = (dir / "model.json").string(); });
-  const CommandResult r = run_command(spec + " --quiet --out " + (dir / "report.json").string());
+  fs::path dir;
+  const CommandResult r = design_with_model("unstabilisable", model, dir);
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.output.find("subsystem_2"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("is not stabilisable"), std::string::npos) << r.output;
@@ -172,10 +179,8 @@ TEST(DesignCommand, AModelTheStackCannotFlyIsRefusedNamingTheMissingRole) {
     for (auto& x : sub["states"])
       if (x.value("role", "") == "phi") x.erase("role"), removed = true;
   ASSERT_TRUE(removed);
-  const fs::path dir = scratch("no_phi_role");
-  std::ofstream(dir / "model.json") << model.dump(1);
-  const std::string spec = edited_spec("no_phi_role", [&](io::json& s) { s["model"] = (dir / "model.json").string(); });
-  const CommandResult r = run_command(spec + " --quiet --out " + (dir / "report.json").string());
+  fs::path dir;
+  const CommandResult r = design_with_model("no_phi_role", model, dir);
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.output.find("the onboard stack cannot fly this model"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("no state has the role \"phi\""), std::string::npos) << r.output;
