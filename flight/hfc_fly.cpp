@@ -1,8 +1,11 @@
 // hfc-fly: the flight module against software-in-the-loop helicopters.
 //
-//   hfc-fly run SCENARIO --gains GAINSET --out DIR
+//   hfc-fly run SCENARIO --gains GAINSET --out DIR [--plant linear|nonlinear] [--compare]
 //       flies the scenario (docs/flight.md) with the verified gain set: one
-//       telemetry log per vehicle in DIR and DIR/summary.json.
+//       telemetry log per vehicle in DIR and DIR/summary.json. The plant is the
+//       scenario's (nonlinear by default) unless --plant names one; --compare
+//       flies both, into DIR/linear and DIR/nonlinear, and writes
+//       DIR/comparison.json with the key figures side by side.
 //   hfc-fly csv LOG [--out FILE.csv]
 //       every complete record of a telemetry log as CSV (stdout by default).
 //   hfc-fly vehicle SCENARIO --id ID --gains GAINSET --out DIR [--port-base P] [--time-scale K] [--start-at NS]
@@ -24,12 +27,14 @@
 #include "flight/gain_set.hpp"
 #include "flight/sil_scenario.hpp"
 #include "flight/telemetry_log.hpp"
+#include "flight/plant_comparison.hpp"
 #include "flight/vehicle_process.hpp"
 
 namespace {
 
 int usage() {
-  std::cerr << "usage: hfc-fly run SCENARIO --gains GAINSET --out DIR\n       hfc-fly csv LOG [--out FILE.csv]\n"
+  std::cerr << "usage: hfc-fly run SCENARIO --gains GAINSET --out DIR [--plant linear|nonlinear] [--compare]\n"
+               "       hfc-fly csv LOG [--out FILE.csv]\n"
                "       hfc-fly vehicle SCENARIO --id ID --gains GAINSET --out DIR [--port-base P] [--time-scale K] [--start-at NS]\n"
                "               [--rt-policy fifo|rr|other] [--rt-priority 1..99] [--rt-cpu N] [--rt-lock-memory]\n"
                "               [--rt-prefault-stack BYTES] [--rt-required]   (docs/flight.md, Real-time set-up)\n"
@@ -37,40 +42,81 @@ int usage() {
   return 2;
 }
 
-int run(const std::vector<std::string>& a) {
-  std::string scenario, gains, out;
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    if (a[i] == "--gains" && i + 1 < a.size()) gains = a[++i];
-    else if (a[i] == "--out" && i + 1 < a.size()) out = a[++i];
-    else if (scenario.empty() && !a[i].empty() && a[i][0] != '-') scenario = a[i];
-    else return usage();
+void print(const hfc::flight::RunSummary& sum) {
+  using namespace hfc::flight;
+  for (const auto& v : sum.vehicles) {
+    std::cout << v.id << ": " << SupervisionLayer::to_string(v.final_phase) << ", peak servo " << v.peak_servo_rad << " rad, invariant violations "
+              << v.invariant_violation_ticks << " ticks, tick p99 " << v.tick_p99_us << " us";
+    if (v.time_to_ring1_s >= 0) std::cout << ", ring 1 after " << v.time_to_ring1_s << " s, final distance " << v.final_distance_m << " m";
+    if (v.fault_time_s >= 0) std::cout << ", fault at " << v.fault_time_s << " s: " << to_string(v.fault);
+    std::cout << "\n  modes:";
+    for (const auto& [t, m] : v.mode_timeline) std::cout << " " << t << " s " << to_string(m) << ";";
+    const PlantExcursions& x = v.excursions;
+    std::cout << "\n  " << to_string(sum.plant) << " plant: largest tilt " << x.max_tilt_rad * 180 / 3.14159265358979 << " deg, body speed "
+              << x.max_body_speed_m_s << " m/s, body rate " << x.max_rate_rad_s << " rad/s";
+    if (sum.plant == PlantKind::Nonlinear) {
+      std::cout << "; the linear model misses up to " << 100 * x.max_linearisation_error << " % of the plant's derivative";
+      if (x.first_linearisation_error_above_10pct_s >= 0)
+        std::cout << " (over 10 % for " << x.time_linearisation_error_above_10pct_s << " s, first at " << x.first_linearisation_error_above_10pct_s << " s)";
+      if (x.thrust_limited_samples > 0) std::cout << "; rotor thrust at its limit in " << x.thrust_limited_samples << " samples";
+    }
+    std::cout << "\n  log: " << v.log_file << "\n";
   }
-  if (scenario.empty() || gains.empty() || out.empty()) return usage();
-  const hfc::flight::ScenarioLoad s = hfc::flight::load_scenario(scenario);
-  if (!s.error.empty()) return std::cerr << "hfc-fly: error: " << s.error << "\n", 1;
-  const hfc::flight::GainSetLoad g = hfc::flight::load_gain_set(gains);
-  if (!g) return std::cerr << "hfc-fly: refused the gain set: " << g.error << "\n", 1;
-  if (const std::string e = hfc::flight::check_flight_binding(*g, s->model_file); !e.empty())
-    return std::cerr << "hfc-fly: refused the gain set: " << e << "\n", 1;
+  std::cout << "simulated " << sum.duration_s << " s in " << sum.wall_s << " s wall\n";
+}
+
+// Flies one plant into `out`; 0, or 1 with the reason printed.
+int fly(const hfc::flight::Scenario& s, const hfc::flight::GainSet& g, const std::string& out, hfc::flight::RunSummary& sum) {
   std::filesystem::create_directories(out);
-  hfc::flight::RunSummary sum;
   try {
-    sum = hfc::flight::run_scenario(*s, *g, out, [](const std::string& m) { std::cerr << "[fly] " << m << "\n"; });
+    sum = hfc::flight::run_scenario(s, g, out, [](const std::string& m) { std::cerr << "[fly] " << m << "\n"; });
   } catch (const std::invalid_argument& e) {
     return std::cerr << "hfc-fly: error: " << e.what() << "\n", 1;
   }
   const std::string summary = out + "/summary.json";
   if (std::string error; !hfc::common::write_file_atomically(summary, sum.json(), error)) return std::cerr << "hfc-fly: error: " << error << "\n", 1;
-  for (const auto& v : sum.vehicles) {
-    std::cout << v.id << ": " << hfc::flight::SupervisionLayer::to_string(v.final_phase) << ", peak servo " << v.peak_servo_rad << " rad, invariant violations "
-              << v.invariant_violation_ticks << " ticks, tick p99 " << v.tick_p99_us << " us";
-    if (v.time_to_ring1_s >= 0) std::cout << ", ring 1 after " << v.time_to_ring1_s << " s, final distance " << v.final_distance_m << " m";
-    if (v.fault_time_s >= 0) std::cout << ", fault at " << v.fault_time_s << " s: " << hfc::flight::to_string(v.fault);
-    std::cout << "\n  modes:";
-    for (const auto& [t, m] : v.mode_timeline) std::cout << " " << t << " s " << hfc::flight::to_string(m) << ";";
-    std::cout << "\n  log: " << v.log_file << "\n";
+  print(sum);
+  std::cout << "wrote " << summary << "\n";
+  return 0;
+}
+
+int run(const std::vector<std::string>& a) {
+  std::string scenario, gains, out, plant;
+  bool compare = false;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (a[i] == "--gains" && i + 1 < a.size()) gains = a[++i];
+    else if (a[i] == "--out" && i + 1 < a.size()) out = a[++i];
+    else if (a[i] == "--plant" && i + 1 < a.size()) plant = a[++i];
+    else if (a[i] == "--compare") compare = true;
+    else if (scenario.empty() && !a[i].empty() && a[i][0] != '-') scenario = a[i];
+    else return usage();
   }
-  std::cout << "simulated " << sum.duration_s << " s in " << sum.wall_s << " s wall; wrote " << summary << "\n";
+  if (scenario.empty() || gains.empty() || out.empty() || (!plant.empty() && plant != "linear" && plant != "nonlinear") ||
+      (compare && !plant.empty()))
+    return usage();
+  hfc::flight::ScenarioLoad s = hfc::flight::load_scenario(scenario);
+  if (!s.error.empty()) return std::cerr << "hfc-fly: error: " << s.error << "\n", 1;
+  const hfc::flight::GainSetLoad g = hfc::flight::load_gain_set(gains);
+  if (!g) return std::cerr << "hfc-fly: refused the gain set: " << g.error << "\n", 1;
+  if (const std::string e = hfc::flight::check_flight_binding(*g, s->model_file); !e.empty())
+    return std::cerr << "hfc-fly: refused the gain set: " << e << "\n", 1;
+  using hfc::flight::PlantKind;
+  if (!plant.empty()) s->plant = plant == "linear" ? PlantKind::Linear : PlantKind::Nonlinear;
+  if ((compare || s->plant == PlantKind::Nonlinear) && !s->rigid_body)
+    return std::cerr << "hfc-fly: error: " << scenario << ": the nonlinear plant needs the airframe's rigid body (rigid_body.json beside the model)\n", 1;
+  if (!compare) {
+    hfc::flight::RunSummary sum;
+    return fly(*s, *g, out, sum);
+  }
+  hfc::flight::RunSummary lin, nl;
+  s->plant = PlantKind::Linear;
+  if (const int rc = fly(*s, *g, out + "/linear", lin); rc != 0) return rc;
+  s->plant = PlantKind::Nonlinear;
+  if (const int rc = fly(*s, *g, out + "/nonlinear", nl); rc != 0) return rc;
+  const std::string c = out + "/comparison.json";
+  if (std::string error; !hfc::common::write_file_atomically(c, hfc::flight::plant_comparison_json(lin, nl), error))
+    return std::cerr << "hfc-fly: error: " << error << "\n", 1;
+  std::cout << hfc::flight::plant_comparison_text(lin, nl) << "wrote " << c << "\n";
   return 0;
 }
 

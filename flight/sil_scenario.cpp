@@ -94,7 +94,7 @@ ScenarioLoad load_scenario(const std::string& path) {
   Scenario s;
   s.file = path;
   if (!rd.keys(d, "", {"schema", "name", "description", "model", "duration_s", "control_rate_hz", "integration_step_s", "seed",
-                       "gps", "wind", "vehicles", "events", "thesis", "layer_rates"}))
+                       "gps", "wind", "vehicles", "events", "thesis", "layer_rates", "plant"}))
     return {{}, rd.error};
   const json::Value* schema = d.find("schema");
   if (!schema || !schema->is_string() || schema->as_string() != "hfc.scenario/1") return {{}, path + ": /schema: expected \"hfc.scenario/1\""};
@@ -112,6 +112,29 @@ ScenarioLoad load_scenario(const std::string& path) {
     return {{}, path + ": duration_s, control_rate_hz must be positive and integration_step_s no longer than the control tick"};
   s.sil.seed = static_cast<unsigned>(seed);
   s.sil.sensor_period_s = 1 / s.control_rate_hz;
+  std::string rigid_body_file = dir_of(s.model_file) + "/rigid_body.json";
+  if (const json::Value* pl = d.find("plant")) {
+    if (!rd.keys(*pl, "/plant", {"kind", "rigid_body", "command_delay_s", "sensor_delay_s"})) return {{}, rd.error};
+    if (const json::Value* k = pl->find("kind")) {
+      if (!k->is_string() || (k->as_string() != "linear" && k->as_string() != "nonlinear"))
+        return {{}, path + ": /plant/kind: expected \"linear\" or \"nonlinear\""};
+      s.plant = k->as_string() == "linear" ? PlantKind::Linear : PlantKind::Nonlinear;
+    }
+    if (const json::Value* r = pl->find("rigid_body")) {
+      if (!r->is_string()) return {{}, path + ": /plant/rigid_body: expected a file name"};
+      rigid_body_file = resolve(path, r->as_string());
+    }
+    for (const auto& [key, out] : {std::pair{"command_delay_s", &s.sil.command_delay_s}, std::pair{"sensor_delay_s", &s.sil.sensor_delay_s}}) {
+      if (!rd.number(*pl, key, "/plant", *out, false)) return {{}, rd.error};
+      const double steps = *out / s.sil.integration_step_s;
+      if (!(*out >= 0) || *out > kMaxTransportDelay_s || std::abs(steps - std::round(steps)) > 1e-6)
+        return {{}, path + ": /plant/" + key + ": expected whole integration steps (" + std::to_string(s.sil.integration_step_s) +
+                        " s) from 0 to " + std::to_string(kMaxTransportDelay_s) + " s"};
+    }
+  }
+  // The rigid body is loaded whatever the plant, so that a scenario can be flown on either.
+  if (RigidBodyLoad rb = load_rigid_body(rigid_body_file); rb) s.rigid_body = std::move(*rb);
+  else if (s.plant == PlantKind::Nonlinear) return {{}, path + ": /plant: the nonlinear plant needs the airframe's rigid body: " + rb.error};
   if (const json::Value* g = d.find("gps")) {
     if (!rd.keys(*g, "/gps", {"own_sigma_m", "common_sigma_m", "correlation_s"}) || !rd.number(*g, "own_sigma_m", "/gps", s.sil.gps_sigma_m) ||
         !rd.number(*g, "common_sigma_m", "/gps", s.gps_common_sigma_m) || !rd.number(*g, "correlation_s", "/gps", s.sil.gps_correlation_s))
@@ -194,7 +217,7 @@ namespace {
 
 struct Vehicle {
   const ScenarioVehicle* spec;
-  std::optional<SilHelicopter> heli;
+  std::unique_ptr<SilPlant> heli;
   std::optional<VehicleStack> stack;
   std::optional<TelemetryWriter> log;
   std::vector<double> row;  // one telemetry record, sized for this vehicle's signals
@@ -228,6 +251,7 @@ RunSummary run_scenario(const Scenario& s, const GainSet& g, const std::string& 
   std::filesystem::create_directories(out_dir, ec);
   RunSummary out;
   out.scenario = s.name;
+  out.plant = s.plant;
   out.gain_set_digest = g.digest;
   out.duration_s = s.duration_s;
   out.thesis_time_to_ring1_s = s.thesis_time_to_ring1_s;
@@ -241,7 +265,11 @@ RunSummary run_scenario(const Scenario& s, const GainSet& g, const std::string& 
     if (v.spec->virtual_fixed) {
       v.last_sent = {true, 0, v.spec->initial_position, Eigen::Vector3d::Zero()};
     } else {
-      v.heli.emplace(*model, vehicle_sil_options(s, static_cast<int>(i)));
+      try {
+        v.heli = make_sil_plant(s.plant, *model, s.rigid_body ? &*s.rigid_body : nullptr, vehicle_sil_options(s, static_cast<int>(i)));
+      } catch (const std::invalid_argument& e) {
+        throw std::invalid_argument(s.model_file + ": " + e.what());
+      }
       v.stack.emplace(g, v.spec->id, v.spec->mission, s.stack);
       const VehicleGains& vg = v.stack->gains();
       if (vg.formation) v.offset = vg.formation->desired_offset_m, v.spherical = vg.formation->spherical;
@@ -367,6 +395,7 @@ RunSummary run_scenario(const Scenario& s, const GainSet& g, const std::string& 
     v.sum.tick_p50_us = percentile(v.tick_us, 0.5);
     v.sum.tick_p99_us = percentile(v.tick_us, 0.99);
     v.sum.tick_max_us = v.tick_us.empty() ? 0 : *std::max_element(v.tick_us.begin(), v.tick_us.end());
+    v.sum.excursions = v.heli->excursions();
     out.vehicles.push_back(v.sum);
   }
   out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
@@ -389,7 +418,8 @@ std::string str(const std::string& s) {
 }  // namespace
 
 std::string RunSummary::json() const {
-  std::string o = "{\n  \"schema\": \"hfc.run_summary/1\",\n  \"scenario\": " + str(scenario) + ",\n  \"gain_set_digest\": " + str(gain_set_digest) +
+  std::string o = "{\n  \"schema\": \"hfc.run_summary/1\",\n  \"scenario\": " + str(scenario) + ",\n  \"plant\": " + str(to_string(plant)) +
+                  ",\n  \"gain_set_digest\": " + str(gain_set_digest) +
                   ",\n  \"duration_s\": " + num(duration_s) + ",\n  \"wall_s\": " + num(wall_s) + ",\n  \"vehicles\": [";
   for (std::size_t i = 0; i < vehicles.size(); ++i) {
     const VehicleRunSummary& v = vehicles[i];
@@ -419,7 +449,14 @@ std::string RunSummary::json() const {
            ", \"min_detection_spacing_s\": " + num(v.min_detection_spacing_s) + "}";
     }
     o += ",\n      \"ticks\": {\"count\": " + std::to_string(v.ticks) + ", \"p50_us\": " + num(v.tick_p50_us) + ", \"p99_us\": " +
-         num(v.tick_p99_us) + ", \"max_us\": " + num(v.tick_max_us) + ", \"overruns\": " + std::to_string(v.overruns) + "}\n    }";
+         num(v.tick_p99_us) + ", \"max_us\": " + num(v.tick_max_us) + ", \"overruns\": " + std::to_string(v.overruns) + "}";
+    const PlantExcursions& x = v.excursions;
+    o += ",\n      \"excursions\": {\"max_tilt_rad\": " + num(x.max_tilt_rad) + ", \"max_body_speed_m_s\": " + num(x.max_body_speed_m_s) +
+         ", \"max_rate_rad_s\": " + num(x.max_rate_rad_s) + ", \"max_linearisation_error\": " + num(x.max_linearisation_error) +
+         ", \"first_linearisation_error_above_10pct_s\": " +
+         (x.first_linearisation_error_above_10pct_s < 0 ? std::string("null") : num(x.first_linearisation_error_above_10pct_s)) +
+         ", \"time_linearisation_error_above_10pct_s\": " + num(x.time_linearisation_error_above_10pct_s) +
+         ", \"thrust_limited_samples\": " + std::to_string(x.thrust_limited_samples) + "}\n    }";
   }
   return o + "\n  ]\n}\n";
 }

@@ -1,19 +1,21 @@
 #pragma once
 // Scenarios flown against software-in-the-loop helicopters, in one process:
 // every vehicle's stack ticks at the control rate in simulated time (as fast
-// as the CPU allows), each against its own SilHelicopter; the leader's state
+// as the CPU allows), each against its own SIL plant (the scenario's "plant":
+// nonlinear by default, or the linear design model); the leader's state
 // reaches the follower as a link message each tick. Scenario file format:
 // docs/flight.md (hfc.scenario/1). Each run writes one telemetry log per
 // vehicle and a summary JSON.
 #include <functional>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "common/load_result.hpp"
 #include "flight/gain_set.hpp"
 #include "flight/mission.hpp"
-#include "flight/sil_helicopter.hpp"
+#include "flight/sil_plant.hpp"
 #include "flight/vehicle_stack.hpp"
 
 namespace hfc::flight {
@@ -35,6 +37,8 @@ struct ScenarioEvent {
 
 struct Scenario {
   std::string file, name, description, model_file;
+  PlantKind plant = PlantKind::Nonlinear;  ///< what the vehicles fly against
+  std::optional<RigidBody> rigid_body;     ///< the nonlinear plant's airframe data (loaded with the scenario)
   double duration_s = 0, control_rate_hz = 50;
   SilOptions sil;                      ///< gps_sigma_m is each receiver's own error here
   double gps_common_sigma_m = 0;       ///< the error shared by receivers close together
@@ -88,10 +92,12 @@ struct VehicleRunSummary {
   // tick timing (wall clock, not in the log: the log is bit-identical between runs)
   double tick_p50_us = 0, tick_p99_us = 0, tick_max_us = 0;
   long ticks = 0, overruns = 0;
+  PlantExcursions excursions;  ///< of the true state, and where the linear model stops describing the plant
 };
 
 struct RunSummary {
   std::string scenario, gain_set_digest;
+  PlantKind plant = PlantKind::Nonlinear;
   double duration_s = 0, wall_s = 0;
   double thesis_time_to_ring1_s = -1;  ///< the scenario's thesis figure, if it states one
   std::vector<VehicleRunSummary> vehicles;

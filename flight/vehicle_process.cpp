@@ -62,7 +62,13 @@ int run_vehicle_process(const Scenario& s, const GainSet& g, const ProcessOption
   if (rt.refused()) return error = "the required real-time set-up failed; not flying:\n" + rt.text(), 1;
   long rt_failed = 0;
   for (const RealtimeStep& st : rt.steps) rt_failed += !st.ok;
-  SilHelicopter heli(*model, vehicle_sil_options(s, me));
+  std::unique_ptr<SilPlant> plant;
+  try {
+    plant = make_sil_plant(s.plant, *model, s.rigid_body ? &*s.rigid_body : nullptr, vehicle_sil_options(s, me));
+  } catch (const std::invalid_argument& e) {
+    return error = s.model_file + ": " + e.what(), 1;
+  }
+  SilPlant& heli = *plant;
   auto link = UdpLink::open(o.port_base + 1 + me, error);
   if (!link) return 1;
   const std::string log_path = o.out_dir + "/" + sv.id + ".log";

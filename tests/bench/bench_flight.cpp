@@ -11,6 +11,7 @@
 
 #include "allocation_counter.hpp"
 #include "design/gain_set_export.hpp"
+#include "flight/linear_helicopter.hpp"
 #include "flight/mission.hpp"
 #include "flight/regulation_layer.hpp"
 #include "flight/sil_scenario.hpp"
@@ -55,7 +56,7 @@ void tick_benchmark(benchmark::State& st, const std::string& scenario, const std
     st.PauseTiming();
     SilOptions o = s.sil;
     o.initial_position = me->initial_position;
-    SilHelicopter heli(*model, o);
+    LinearHelicopter heli(*model, o);
     VehicleStack stack(g, id, me->mission, StackOptions{});
     // The scenario's leader, flying north at 1 m/s.
     const Eigen::Vector3d start = s.vehicles[0].initial_position;

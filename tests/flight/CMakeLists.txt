@@ -30,7 +30,7 @@ function(hfc_flight_test name label)
 endfunction()
 
 hfc_flight_test(test_flight slow ../allocation_counter.cpp test_gain_set_loader.cpp test_link_inputs.cpp test_realtime_setup.cpp
-  test_telemetry_log.cpp test_vehicle_stack.cpp test_scenarios.cpp)
+  test_telemetry_log.cpp test_vehicle_stack.cpp test_scenarios.cpp test_plant_choice.cpp)
 hfc_flight_test(test_processes process test_processes.cpp)
 
 # flight/ includes nothing outside its allow-list; the check itself refuses a
@@ -43,3 +43,12 @@ add_test(NAME flight.include_allow_list.refuses_a_design_include
 set_tests_properties(flight.include_allow_list PROPERTIES LABELS fast)
 set_tests_properties(flight.include_allow_list.refuses_a_design_include PROPERTIES LABELS fast
   PASS_REGULAR_EXPRESSION "not_onboard.hpp: #include <nlohmann/json.hpp>.*not_onboard.hpp: #include \"design/plant_model.hpp\"")
+
+# The SIL plants alone (no gain set, no fixture): closed forms, the Jacobian at
+# hover, servo and delay models, the rigid-body data file.
+add_executable(test_plant test_rigid_body.cpp)
+set_target_properties(test_plant PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+target_include_directories(test_plant PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(test_plant PRIVATE hfc_flight GTest::gtest_main)
+target_compile_definitions(test_plant PRIVATE HFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(test_plant DISCOVERY_TIMEOUT 60 PROPERTIES LABELS fast)

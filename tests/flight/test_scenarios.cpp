@@ -1,11 +1,14 @@
 // Scenarios flown against the SIL helicopters (data/scenarios): the Chapter 3
 // mission, the Section 5.4 flight tests, the collision scenarios of Sections
 // 4.5 and 4.6.4, the link-loss policy, and bit-identical logs for the same seed.
+// Every shipped scenario flies against both plants, the linear design model and
+// the nonlinear rigid body, with the same acceptance (where the nonlinear plant
+// shows what the linear one hides, the test measures it and says why).
 #include <gtest/gtest.h>
 
 #include <fstream>
 
-#include "flight/sil_helicopter.hpp"
+#include "flight/linear_helicopter.hpp"
 #include "flight/telemetry_log.hpp"
 #include "flight_fixture.hpp"
 
@@ -29,6 +32,13 @@ double gps_allowance(const Scenario& s, double k_p) {
   return 4 * sigma / std::sqrt(1 + k_p * s.sil.gps_correlation_s);
 }
 
+constexpr PlantKind kPlants[] = {PlantKind::Linear, PlantKind::Nonlinear};
+Scenario on(Scenario s, PlantKind k) {
+  s.plant = k;
+  return s;
+}
+std::string dir(const std::string& name, PlantKind k) { return testing::run_dir(name + "_" + to_string(k)); }
+
 double tracking(const VehicleRunSummary& v, const std::string& mode) {
   for (const auto& [m, e] : v.worst_tracking_error_m)
     if (m == mode) return e;
@@ -36,88 +46,98 @@ double tracking(const VehicleRunSummary& v, const std::string& mode) {
 }
 
 TEST(Chapter3Mission, FliesItsModesInOrderWithTheirDurationsWithinTheEnvelope) {
-  const Scenario s = testing::scenario("chapter3_mission");
-  const RunSummary r = run_scenario(s, testing::loaded_gain_set("single_vehicle"), testing::run_dir("chapter3"));
-  const VehicleRunSummary& v = vehicle(r, "helion");
-  std::vector<CoordinationMode> modes;
-  for (const auto& [t, m] : v.mode_timeline) modes.push_back(m);
-  using enum CoordinationMode;
-  ASSERT_EQ(modes, (std::vector<CoordinationMode>{Start, Ascend, Hover, PathZ, Vel, PathC, Hover, Descend, Hover}));
-  auto lasted = [&](std::size_t k) { return v.mode_timeline[k + 1].first - v.mode_timeline[k].first; };
-  const double tick = 1 / s.control_rate_hz;
-  EXPECT_NEAR(lasted(2), 15, tick);
-  EXPECT_NEAR(lasted(3), 60, tick);
-  EXPECT_NEAR(lasted(4), 35, tick);
-  EXPECT_NEAR(lasted(5), 42, tick);
-  EXPECT_NEAR(lasted(6), 20, tick);
-  // 8 m at 0.5 m/s is 16 s of ramp; the height is reached (0.3 m) within 3 s more.
-  EXPECT_GE(lasted(1), 16);
-  EXPECT_LE(lasted(1), 19);
-  EXPECT_GE(lasted(7), 16);
-  EXPECT_LE(lasted(7), 19);
-  EXPECT_EQ(v.invariant_violation_ticks, 0);
-  EXPECT_EQ(v.saturated_ticks, 0);  // the clipped peak cannot exceed the limit; whether the limit was hit can
-  EXPECT_EQ(v.fault_time_s, -1);
-  // Tracking (reference against the estimate the loop sees). The P outer loop of
-  // Section 3.2.2 is a type-1 loop: a reference moving at v is followed v / k_p
-  // behind (k_p = 0.3 1/s horizontally): 3.3 m on the 1 m/s zigzag, at most 5 m
-  // on the 1.5 m/s circle. GPS error adds what the loop cannot follow of a
-  // Gauss-Markov drift (sigma 3 m, correlation tau 60 s): the high-passed drift
-  // has sigma / sqrt(1 + k_p tau) = 0.69 m, and 4 sigma of it is 2.75 m.
-  const double k_p = horizontal_k_p(testing::loaded_gain_set("single_vehicle"), "helion");
-  const double gps = gps_allowance(s, k_p);
-  EXPECT_LE(tracking(v, "PathZ"), 1.0 / k_p + gps);
-  EXPECT_LE(tracking(v, "PathC"), 1.5 / k_p + gps);
-  EXPECT_LE(tracking(v, "Hover"), 1.5 / k_p * std::exp(-k_p * 5) + gps);  // measured from 5 s after entry
+  for (const PlantKind plant : kPlants) {
+    SCOPED_TRACE(to_string(plant));
+    const Scenario s = on(testing::scenario("chapter3_mission"), plant);
+    const RunSummary r = run_scenario(s, testing::loaded_gain_set("single_vehicle"), dir("chapter3", plant));
+    EXPECT_EQ(r.plant, plant);
+    const VehicleRunSummary& v = vehicle(r, "helion");
+    std::vector<CoordinationMode> modes;
+    for (const auto& [t, m] : v.mode_timeline) modes.push_back(m);
+    using enum CoordinationMode;
+    ASSERT_EQ(modes, (std::vector<CoordinationMode>{Start, Ascend, Hover, PathZ, Vel, PathC, Hover, Descend, Hover}));
+    auto lasted = [&](std::size_t k) { return v.mode_timeline[k + 1].first - v.mode_timeline[k].first; };
+    const double tick = 1 / s.control_rate_hz;
+    EXPECT_NEAR(lasted(2), 15, tick);
+    EXPECT_NEAR(lasted(3), 60, tick);
+    EXPECT_NEAR(lasted(4), 35, tick);
+    EXPECT_NEAR(lasted(5), 42, tick);
+    EXPECT_NEAR(lasted(6), 20, tick);
+    // 8 m at 0.5 m/s is 16 s of ramp; the height is reached (0.3 m) within 3 s more.
+    EXPECT_GE(lasted(1), 16);
+    EXPECT_LE(lasted(1), 19);
+    EXPECT_GE(lasted(7), 16);
+    EXPECT_LE(lasted(7), 19);
+    EXPECT_EQ(v.invariant_violation_ticks, 0);
+    EXPECT_EQ(v.saturated_ticks, 0);  // the clipped peak cannot exceed the limit; whether the limit was hit can
+    EXPECT_EQ(v.fault_time_s, -1);
+    // Tracking (reference against the estimate the loop sees). The P outer loop of
+    // Section 3.2.2 is a type-1 loop: a reference moving at v is followed v / k_p
+    // behind (k_p = 0.3 1/s horizontally): 3.3 m on the 1 m/s zigzag, at most 5 m
+    // on the 1.5 m/s circle. GPS error adds what the loop cannot follow of a
+    // Gauss-Markov drift (sigma 3 m, correlation tau 60 s): the high-passed drift
+    // has sigma / sqrt(1 + k_p tau) = 0.69 m, and 4 sigma of it is 2.75 m.
+    const double k_p = horizontal_k_p(testing::loaded_gain_set("single_vehicle"), "helion");
+    const double gps = gps_allowance(s, k_p);
+    EXPECT_LE(tracking(v, "PathZ"), 1.0 / k_p + gps);
+    EXPECT_LE(tracking(v, "PathC"), 1.5 / k_p + gps);
+    EXPECT_LE(tracking(v, "Hover"), 1.5 / k_p * std::exp(-k_p * 5) + gps);  // measured from 5 s after entry
+  }
 }
 
 TEST(Chapter3Mission, WithExactSensingTheTrackingErrorIsTheOuterLoopLagAlone) {
-  Scenario s = testing::scenario("chapter3_mission");
-  s.sil.gps_sigma_m = s.gps_common_sigma_m = 0;
-  s.sil.velocity_noise_m_s = s.sil.rate_noise_rad_s = s.sil.angle_noise_rad = 0;
-  const RunSummary r = run_scenario(s, testing::loaded_gain_set("single_vehicle"), testing::run_dir("chapter3_exact"));
-  const VehicleRunSummary& v = vehicle(r, "helion");
-  const double k_p = horizontal_k_p(testing::loaded_gain_set("single_vehicle"), "helion");
-  EXPECT_LE(tracking(v, "PathZ"), 1.0 / k_p + 0.1);  // 0.1 m: the corners and the inner loop's own lag
-  EXPECT_GE(tracking(v, "PathZ"), 1.0 / k_p - 0.1);
-  const double omega = 1.5 / 10;  // on the circle the lag is v / sqrt(omega^2 + k_p^2) once settled, v / k_p at most
-  EXPECT_LE(tracking(v, "PathC"), 1.5 / k_p);
-  EXPECT_GE(tracking(v, "PathC"), 1.5 / std::sqrt(omega * omega + k_p * k_p) - 0.1);
-  EXPECT_LE(tracking(v, "Hover"), 1.5 / k_p * std::exp(-k_p * 5));
+  for (const PlantKind plant : kPlants) {
+    SCOPED_TRACE(to_string(plant));
+    Scenario s = on(testing::scenario("chapter3_mission"), plant);
+    s.sil.gps_sigma_m = s.gps_common_sigma_m = 0;
+    s.sil.velocity_noise_m_s = s.sil.rate_noise_rad_s = s.sil.angle_noise_rad = 0;
+    const RunSummary r = run_scenario(s, testing::loaded_gain_set("single_vehicle"), dir("chapter3_exact", plant));
+    const VehicleRunSummary& v = vehicle(r, "helion");
+    const double k_p = horizontal_k_p(testing::loaded_gain_set("single_vehicle"), "helion");
+    EXPECT_LE(tracking(v, "PathZ"), 1.0 / k_p + 0.1);  // 0.1 m: the corners and the inner loop's own lag
+    EXPECT_GE(tracking(v, "PathZ"), 1.0 / k_p - 0.1);
+    const double omega = 1.5 / 10;  // on the circle the lag is v / sqrt(omega^2 + k_p^2) once settled, v / k_p at most
+    EXPECT_LE(tracking(v, "PathC"), 1.5 / k_p);
+    EXPECT_GE(tracking(v, "PathC"), 1.5 / std::sqrt(omega * omega + k_p * k_p) - 0.1);
+    EXPECT_LE(tracking(v, "Hover"), 1.5 / k_p * std::exp(-k_p * 5));
+  }
 }
 
 TEST(Chapter2, HoverThroughAWindStepAndTurbulenceAndTheTwentyMetreCircle) {
   const GainSet& g = testing::loaded_gain_set("single_vehicle");
   const double k_p = horizontal_k_p(g, "helion");
   const double gps = gps_allowance(testing::scenario("chapter2_hover"), k_p);
-  {
-    const RunSummary r = run_scenario(testing::scenario("chapter2_hover"), g, testing::run_dir("hover"));
-    const VehicleRunSummary& v = vehicle(r, "helion");
-    EXPECT_EQ(v.fault, FaultCause::None) << to_string(v.fault);
-    EXPECT_EQ(v.fault_time_s, -1);
-    EXPECT_EQ(v.invariant_violation_ticks, 0);
-    EXPECT_EQ(v.saturated_ticks, 0);
-    // Without integral action a steady wind leaves a steady position offset: at rest
-    // C x = 0 and x = -(A + B F)^-1 (B G K_p e + E w), and since G = -(C (A + B F)^-1 B)^-1,
-    // e = K_p^-1 C (A + B F)^-1 E w (subsystem 2, wind 3 m/s from the north).
-    const SubsystemGains& s2 = g.vehicle("helion")->subsystems[1];
-    const SilModelLoad m = load_sil_model(testing::data_path("helion/model.json"));
-    ASSERT_TRUE(m.error.empty()) << m.error;
-    const Eigen::MatrixXd& E2 = m->subsystems[1].E;  // body-frame wind (u_wind, v_wind)
-    const Eigen::Vector2d e_ss = s2.K_p.cwiseInverse().asDiagonal() * (s2.C * (s2.A + s2.B * s2.F).inverse() * E2 * Eigen::Vector2d(3, 0));
-    // Turbulence (sigma 0.5 m/s) moves it by up to 3 sigma / 3 m/s of that; GPS adds its 4 sigma.
-    EXPECT_LE(tracking(v, "Hover"), e_ss.norm() * (1 + 3 * 0.5 / 3) + gps) << e_ss.transpose();
-    EXPECT_GE(tracking(v, "Hover"), 0.5 * e_ss.norm());  // the offset is there: the bound is not vacuous
-  }
-  {
-    const RunSummary r = run_scenario(testing::scenario("chapter2_circle"), g, testing::run_dir("circle"));
-    const VehicleRunSummary& v = vehicle(r, "helion");
-    ASSERT_GE(v.mode_timeline.size(), 3u);
-    EXPECT_EQ(v.mode_timeline[1].second, CoordinationMode::PathC);
-    EXPECT_NEAR(v.mode_timeline[2].first - v.mode_timeline[1].first, 84, 0.02);  // two laps of 62.8 m at 1.5 m/s
-    EXPECT_LE(tracking(v, "PathC"), 1.5 / k_p + gps);
-    EXPECT_EQ(v.invariant_violation_ticks, 0);
-    EXPECT_EQ(v.saturated_ticks, 0);
+  for (const PlantKind plant : kPlants) {
+    SCOPED_TRACE(to_string(plant));
+    {
+      const RunSummary r = run_scenario(on(testing::scenario("chapter2_hover"), plant), g, dir("hover", plant));
+      const VehicleRunSummary& v = vehicle(r, "helion");
+      EXPECT_EQ(v.fault, FaultCause::None) << to_string(v.fault);
+      EXPECT_EQ(v.fault_time_s, -1);
+      EXPECT_EQ(v.invariant_violation_ticks, 0);
+      EXPECT_EQ(v.saturated_ticks, 0);
+      // Without integral action a steady wind leaves a steady position offset: at rest
+      // C x = 0 and x = -(A + B F)^-1 (B G K_p e + E w), and since G = -(C (A + B F)^-1 B)^-1,
+      // e = K_p^-1 C (A + B F)^-1 E w (subsystem 2, wind 3 m/s from the north).
+      const SubsystemGains& s2 = g.vehicle("helion")->subsystems[1];
+      const SilModelLoad m = load_sil_model(testing::data_path("helion/model.json"));
+      ASSERT_TRUE(m.error.empty()) << m.error;
+      const Eigen::MatrixXd& E2 = m->subsystems[1].E;  // body-frame wind (u_wind, v_wind)
+      const Eigen::Vector2d e_ss = s2.K_p.cwiseInverse().asDiagonal() * (s2.C * (s2.A + s2.B * s2.F).inverse() * E2 * Eigen::Vector2d(3, 0));
+      // Turbulence (sigma 0.5 m/s) moves it by up to 3 sigma / 3 m/s of that; GPS adds its 4 sigma.
+      EXPECT_LE(tracking(v, "Hover"), e_ss.norm() * (1 + 3 * 0.5 / 3) + gps) << e_ss.transpose();
+      EXPECT_GE(tracking(v, "Hover"), 0.5 * e_ss.norm());  // the offset is there: the bound is not vacuous
+    }
+    {
+      const RunSummary r = run_scenario(on(testing::scenario("chapter2_circle"), plant), g, dir("circle", plant));
+      const VehicleRunSummary& v = vehicle(r, "helion");
+      ASSERT_GE(v.mode_timeline.size(), 3u);
+      EXPECT_EQ(v.mode_timeline[1].second, CoordinationMode::PathC);
+      EXPECT_NEAR(v.mode_timeline[2].first - v.mode_timeline[1].first, 84, 0.02);  // two laps of 62.8 m at 1.5 m/s
+      EXPECT_LE(tracking(v, "PathC"), 1.5 / k_p + gps);
+      EXPECT_EQ(v.invariant_violation_ticks, 0);
+      EXPECT_EQ(v.saturated_ticks, 0);
+    }
   }
 }
 
@@ -136,7 +156,7 @@ double k_p_of_role(const VehicleGains& v, const std::string& role) {
 // no fault, no envelope violation, no saturated servo, and exactly one mode
 // after Start, the mission's own.
 RunSummary fly_clean(const Scenario& s, const GainSet& g, const std::string& id, CoordinationMode mission_mode) {
-  const RunSummary r = run_scenario(s, g, testing::run_dir(s.name));
+  const RunSummary r = run_scenario(s, g, dir(s.name, s.plant));
   const VehicleRunSummary& v = vehicle(r, id);
   EXPECT_EQ(v.fault, FaultCause::None) << s.name << ": " << to_string(v.fault);
   EXPECT_EQ(v.invariant_violation_ticks, 0) << s.name;
@@ -154,58 +174,77 @@ TEST(OtherAirframes, TheSyntheticCoupledModelHoldsItsHoverThroughWindAndFliesThe
   ASSERT_EQ(vg.subsystems.size(), 1u);
   ASSERT_EQ(vg.subsystems[0].states.size(), 8u);
   const double k_p = k_p_of_role(vg, "u");
-  {
-    const Scenario s = testing::scenario("synthetic_hover");
-    const RunSummary r = fly_clean(s, g, "synthetic", CoordinationMode::Hover);
-    const VehicleRunSummary& v = vehicle(r, "synthetic");
-    // The steady wind's position offset, derived as for the HeLion (Chapter2 test):
-    // e = K_p^-1 C (A + B F)^-1 E w, w the body-frame wind (3 m/s from the north, psi ~ 0).
-    const SubsystemGains& c = vg.subsystems[0];
-    const SilModelLoad m = load_sil_model(testing::data_path("synthetic_coupled/model.json"));
-    ASSERT_TRUE(m.error.empty()) << m.error;
-    const Eigen::VectorXd e_ss = c.K_p.cwiseInverse().asDiagonal() * (c.C * (c.A + c.B * c.F).inverse() * m->subsystems[0].E *
-                                                                     Eigen::Vector3d(3, 0, 0));
-    const double horizontal = e_ss.head(2).norm(), gps = gps_allowance(s, k_p);
-    EXPECT_LE(tracking(v, "Hover"), horizontal * (1 + 3 * 0.5 / 3) + gps) << e_ss.transpose();
-  }
-  {
-    const Scenario s = testing::scenario("synthetic_line");
-    const RunSummary r = fly_clean(s, g, "synthetic", CoordinationMode::Vel);
-    const VehicleRunSummary& v = vehicle(r, "synthetic");
-    // Velocity control at the gain set's command: G is the inner loop's DC inverse, so
-    // the true track runs at the commanded speed once the inner loop has settled
-    // (the design report: 1.6 s), in calm air and without GPS in the loop.
-    const TelemetryRead log = read_telemetry(v.log_file);
-    ASSERT_TRUE(log.error.empty()) << log.error;
-    std::size_t tx = 0, ty = 0, tz = 0;
-    for (std::size_t i = 0; i < log.fields.size(); ++i) {
-      if (log.fields[i].name == "true_x") tx = i;
-      if (log.fields[i].name == "true_y") ty = i;
-      if (log.fields[i].name == "true_z") tz = i;
+  for (const PlantKind plant : kPlants) {
+    SCOPED_TRACE(to_string(plant));
+    {
+      const Scenario s = on(testing::scenario("synthetic_hover"), plant);
+      const RunSummary r = fly_clean(s, g, "synthetic", CoordinationMode::Hover);
+      const VehicleRunSummary& v = vehicle(r, "synthetic");
+      // The steady wind's position offset, derived as for the HeLion (Chapter2 test):
+      // e = K_p^-1 C (A + B F)^-1 E w, w the body-frame wind (3 m/s from the north, psi ~ 0).
+      const SubsystemGains& c = vg.subsystems[0];
+      const SilModelLoad m = load_sil_model(testing::data_path("synthetic_coupled/model.json"));
+      ASSERT_TRUE(m.error.empty()) << m.error;
+      const Eigen::VectorXd e_ss = c.K_p.cwiseInverse().asDiagonal() * (c.C * (c.A + c.B * c.F).inverse() * m->subsystems[0].E *
+                                                                       Eigen::Vector3d(3, 0, 0));
+      const double horizontal = e_ss.head(2).norm(), gps = gps_allowance(s, k_p);
+      EXPECT_LE(tracking(v, "Hover"), horizontal * (1 + 3 * 0.5 / 3) + gps) << e_ss.transpose();
     }
-    const double speed = vg.coordination.velocity_command_m_s.x(), flown = s.duration_s - s.vehicles[0].start_mission_s;
-    EXPECT_NEAR(log.samples.back()[tx] - log.samples.front()[tx], speed * flown, speed * 2.0);  // within 2 s of lag
-    double worst_cross = 0, worst_height = 0;
-    for (const auto& row : log.samples) {
-      worst_cross = std::max(worst_cross, std::abs(row[ty] - log.samples.front()[ty]));
-      worst_height = std::max(worst_height, std::abs(row[tz] - log.samples.front()[tz]));
+    {
+      const Scenario s = on(testing::scenario("synthetic_line"), plant);
+      const RunSummary r = fly_clean(s, g, "synthetic", CoordinationMode::Vel);
+      const VehicleRunSummary& v = vehicle(r, "synthetic");
+      // Velocity control at the gain set's command: G is the inner loop's DC inverse, so
+      // the true track runs at the commanded speed once the inner loop has settled
+      // (the design report: 1.6 s), in calm air and without GPS in the loop.
+      const TelemetryRead log = read_telemetry(v.log_file);
+      ASSERT_TRUE(log.error.empty()) << log.error;
+      std::size_t tx = 0, ty = 0, tz = 0, eu = 0, eth = 0;
+      for (std::size_t i = 0; i < log.fields.size(); ++i) {
+        if (log.fields[i].name == "true_x") tx = i;
+        if (log.fields[i].name == "true_y") ty = i;
+        if (log.fields[i].name == "true_z") tz = i;
+        if (log.fields[i].name == "est_u") eu = i;
+        if (log.fields[i].name == "est_theta") eth = i;
+      }
+      const double speed = vg.coordination.velocity_command_m_s.x(), flown = s.duration_s - s.vehicles[0].start_mission_s;
+      EXPECT_NEAR(log.samples.back()[tx] - log.samples.front()[tx], speed * flown, speed * 2.0);  // within 2 s of lag
+      // Velocity control holds the body's V_zb, not the climb rate. Flying forward at u
+      // with pitch theta, eq. (2.4) climbs at u sin(theta) more than V_zb; the linear
+      // kinematics (2.8) drop that term. So on the nonlinear plant the height drifts by
+      // the integral of u sin(theta) (here the drag trim, theta ~ -0.4 deg at 1 m/s: about
+      // -0.6 m in 2 minutes), measured from the log's estimates, and is otherwise held
+      // as on the linear plant.
+      double worst_cross = 0, worst_height = 0, drift = 0;
+      const double dt = 1 / s.control_rate_hz;
+      for (const auto& row : log.samples) {
+        worst_cross = std::max(worst_cross, std::abs(row[ty] - log.samples.front()[ty]));
+        if (plant == PlantKind::Nonlinear) drift += row[eu] * std::sin(row[eth]) * dt;
+        worst_height = std::max(worst_height, std::abs(row[tz] - log.samples.front()[tz] - drift));
+      }
+      EXPECT_LT(worst_cross, 0.5);
+      EXPECT_LT(worst_height, 0.5);
+      if (plant == PlantKind::Nonlinear) {
+        EXPECT_LT(drift, -0.3);  // the drift is there: the correction is not vacuous
+        std::cout << "synthetic_line on the nonlinear plant: height drift from u sin(theta) " << drift << " m, true "
+                  << log.samples.back()[tz] - log.samples.front()[tz] << " m\n";
+      }
     }
-    EXPECT_LT(worst_cross, 0.5);
-    EXPECT_LT(worst_height, 0.5);
   }
 }
 
 struct FlightTest {
   std::string scenario, gains;
+  PlantKind plant;
 };
-void PrintTo(const FlightTest& t, std::ostream* os) { *os << t.scenario << " with " << t.gains; }
+void PrintTo(const FlightTest& t, std::ostream* os) { *os << t.scenario << " with " << t.gains << " on the " << to_string(t.plant) << " plant"; }
 
 class Section54 : public ::testing::TestWithParam<FlightTest> {};
 
 TEST_P(Section54, TheFollowerReachesRingOneAndKeepsTheFormation) {
-  const Scenario s = testing::scenario(GetParam().scenario);
+  const Scenario s = on(testing::scenario(GetParam().scenario), GetParam().plant);
   const GainSet& g = testing::loaded_gain_set(GetParam().gains);
-  const RunSummary r = run_scenario(s, g, testing::run_dir(GetParam().scenario));
+  const RunSummary r = run_scenario(s, g, dir(GetParam().scenario, GetParam().plant));
   const VehicleRunSummary& f = vehicle(r, "follower");
   const FormationGains& fg = *g.vehicle("follower")->formation;
   const double ring_width = fg.R_m / fg.n_r;
@@ -227,11 +266,15 @@ TEST_P(Section54, TheFollowerReachesRingOneAndKeepsTheFormation) {
 }
 
 INSTANTIATE_TEST_SUITE_P(FlightTests, Section54,
-                         ::testing::Values(FlightTest{"section54_fixed_leader", "flight_test_2d"},
-                                           FlightTest{"section54_line", "flight_test_2d"},
-                                           FlightTest{"section54_circle", "flight_test_2d"},
-                                           FlightTest{"section54_3d", "formation_3d"}),
-                         [](const auto& info) { return info.param.scenario; });
+                         ::testing::Values(FlightTest{"section54_fixed_leader", "flight_test_2d", PlantKind::Linear},
+                                           FlightTest{"section54_line", "flight_test_2d", PlantKind::Linear},
+                                           FlightTest{"section54_circle", "flight_test_2d", PlantKind::Linear},
+                                           FlightTest{"section54_3d", "formation_3d", PlantKind::Linear},
+                                           FlightTest{"section54_fixed_leader", "flight_test_2d", PlantKind::Nonlinear},
+                                           FlightTest{"section54_line", "flight_test_2d", PlantKind::Nonlinear},
+                                           FlightTest{"section54_circle", "flight_test_2d", PlantKind::Nonlinear},
+                                           FlightTest{"section54_3d", "formation_3d", PlantKind::Nonlinear}),
+                         [](const auto& info) { return info.param.scenario + "_" + to_string(info.param.plant); });
 
 // The follower's confirmed cells from its log, in order, with whether an alarm was raised there.
 std::vector<std::pair<int, bool>> cells_flown(const std::string& log) {
@@ -252,37 +295,43 @@ std::vector<std::pair<int, bool>> cells_flown(const std::string& log) {
 }
 
 TEST(CollisionAvoidance, Section45TurnsToTheNextSectorThenReachesRingOne) {
-  const GainSet& g = testing::loaded_gain_set("simulation_2d");
-  const RunSummary r = run_scenario(testing::scenario("section45_collision"), g, testing::run_dir("collision2d"));
-  const auto cells = cells_flown(vehicle(r, "follower").log_file);
-  const int S = g.vehicle("follower")->formation->n_theta;  // sectors (cells convention)
-  auto ring = [&](int c) { return c / S + 1; };
-  auto sector = [&](int c) { return c % S + 1; };
-  ASSERT_GE(cells.size(), 3u);
-  EXPECT_EQ(ring(cells[0].first), 4);
-  EXPECT_EQ(sector(cells[0].first), 1);
-  EXPECT_TRUE(cells[0].second) << "no collision alarm in R(4,1)";
-  EXPECT_EQ(ring(cells[1].first), 4);  // the turn: R(4,2), as the thesis describes
-  EXPECT_EQ(sector(cells[1].first), 2);
-  for (std::size_t k = 2; k < cells.size() && ring(cells[k - 1].first) > 1; ++k)
-    EXPECT_EQ(ring(cells[k].first), ring(cells[k - 1].first) - 1) << "then inwards, ring by ring";
-  EXPECT_GE(vehicle(r, "follower").time_to_ring1_s, 0);
+  for (const PlantKind plant : kPlants) {
+    SCOPED_TRACE(to_string(plant));
+    const GainSet& g = testing::loaded_gain_set("simulation_2d");
+    const RunSummary r = run_scenario(on(testing::scenario("section45_collision"), plant), g, dir("collision2d", plant));
+    const auto cells = cells_flown(vehicle(r, "follower").log_file);
+    const int S = g.vehicle("follower")->formation->n_theta;  // sectors (cells convention)
+    auto ring = [&](int c) { return c / S + 1; };
+    auto sector = [&](int c) { return c % S + 1; };
+    ASSERT_GE(cells.size(), 3u);
+    EXPECT_EQ(ring(cells[0].first), 4);
+    EXPECT_EQ(sector(cells[0].first), 1);
+    EXPECT_TRUE(cells[0].second) << "no collision alarm in R(4,1)";
+    EXPECT_EQ(ring(cells[1].first), 4);  // the turn: R(4,2), as the thesis describes
+    EXPECT_EQ(sector(cells[1].first), 2);
+    for (std::size_t k = 2; k < cells.size() && ring(cells[k - 1].first) > 1; ++k)
+      EXPECT_EQ(ring(cells[k].first), ring(cells[k - 1].first) - 1) << "then inwards, ring by ring";
+    EXPECT_GE(vehicle(r, "follower").time_to_ring1_s, 0);
+  }
 }
 
 TEST(CollisionAvoidance, Section464TurnsToTheNextSectorThenMovesInRingByRing) {
-  const GainSet& g = testing::loaded_gain_set("formation_3d");
-  const RunSummary r = run_scenario(testing::scenario("section464_collision"), g, testing::run_dir("collision3d"));
-  const auto cells = cells_flown(vehicle(r, "follower").log_file);
-  const FormationGains& f = *g.vehicle("follower")->formation;
-  const int S = f.n_theta, K = f.n_phi;
-  auto id = [&](int c) { return std::array<int, 3>{c / (S * K) + 1, (c / K) % S + 1, c % K + 1}; };
-  ASSERT_GE(cells.size(), 3u);
-  EXPECT_EQ(id(cells[0].first), (std::array<int, 3>{8, 13, 5}));
-  EXPECT_TRUE(cells[0].second) << "no collision alarm in R(8,13,5)";
-  EXPECT_EQ(id(cells[1].first), (std::array<int, 3>{8, 14, 5}));
-  for (std::size_t k = 2; k < cells.size() && id(cells[k - 1].first)[0] > 1; ++k)
-    EXPECT_EQ(id(cells[k].first)[0], id(cells[k - 1].first)[0] - 1);
-  EXPECT_GE(vehicle(r, "follower").time_to_ring1_s, 0);
+  for (const PlantKind plant : kPlants) {
+    SCOPED_TRACE(to_string(plant));
+    const GainSet& g = testing::loaded_gain_set("formation_3d");
+    const RunSummary r = run_scenario(on(testing::scenario("section464_collision"), plant), g, dir("collision3d", plant));
+    const auto cells = cells_flown(vehicle(r, "follower").log_file);
+    const FormationGains& f = *g.vehicle("follower")->formation;
+    const int S = f.n_theta, K = f.n_phi;
+    auto id = [&](int c) { return std::array<int, 3>{c / (S * K) + 1, (c / K) % S + 1, c % K + 1}; };
+    ASSERT_GE(cells.size(), 3u);
+    EXPECT_EQ(id(cells[0].first), (std::array<int, 3>{8, 13, 5}));
+    EXPECT_TRUE(cells[0].second) << "no collision alarm in R(8,13,5)";
+    EXPECT_EQ(id(cells[1].first), (std::array<int, 3>{8, 14, 5}));
+    for (std::size_t k = 2; k < cells.size() && id(cells[k - 1].first)[0] > 1; ++k)
+      EXPECT_EQ(id(cells[k].first)[0], id(cells[k - 1].first)[0] - 1);
+    EXPECT_GE(vehicle(r, "follower").time_to_ring1_s, 0);
+  }
 }
 
 TEST(LinkLoss, TheFollowerHoldsRelativeToTheLastLeaderStateThenGoesToEmergency) {

@@ -10,7 +10,7 @@
 
 #include "allocation_counter.hpp"
 #include "flight/regulation_layer.hpp"
-#include "flight/sil_helicopter.hpp"
+#include "flight/linear_helicopter.hpp"
 #include "flight/vehicle_stack.hpp"
 #include "flight_fixture.hpp"
 
@@ -194,7 +194,7 @@ void fly_mission(double seconds, F each) {
   const double dt = control_period_s();
   SilOptions sil;
   sil.sensor_period_s = dt;
-  SilHelicopter heli(*model, sil);
+  LinearHelicopter heli(*model, sil);
   VehicleStack stack(g, "helion", m, StackOptions{});
   const int start_tick = static_cast<int>(std::lround(sc.vehicles.at(0).start_mission_s / dt));
   for (int k = 0; k <= static_cast<int>(seconds / dt); ++k) {
@@ -211,7 +211,7 @@ void fly_mission(double seconds, F each) {
 
 TEST(VehicleStack, NoAllocationInTheTickOverAWholeMission) {
   long allocations = 0, ticks = 0;
-  fly_mission(240, [&](VehicleStack& s, TickInput& in, SilHelicopter& heli, int) {
+  fly_mission(240, [&](VehicleStack& s, TickInput& in, LinearHelicopter& heli, int) {
     const long before = testing::allocations();
     const TickOutput o = s.tick(in);
     allocations += testing::allocations() - before;
@@ -231,7 +231,7 @@ TEST(VehicleStack, NoAllocationInTheTickForAnotherAirframe) {
   ASSERT_TRUE(model.error.empty()) << model.error;
   SilOptions sil = sc.sil;
   sil.initial_position = sc.vehicles[0].initial_position;
-  SilHelicopter heli(*model, sil);
+  LinearHelicopter heli(*model, sil);
   VehicleStack stack(g, "synthetic", sc.vehicles[0].mission, StackOptions{});
   EXPECT_EQ(stack.signals().states, 8);
   EXPECT_EQ(stack.signals().inputs, 4);
@@ -260,7 +260,7 @@ TEST(VehicleStack, FaultAtAnyMomentReachesEmergencyWithinOneTick) {
   for (const double fault_at : {0.5, 1.0, 5.0, 17.3, 40.0, 95.0, 130.0, 200.0}) {
     int fault_tick = static_cast<int>(std::lround(fault_at / control_period_s())), emergency_tick = -1;
     FaultCause cause = FaultCause::None;
-    fly_mission(fault_at + 2, [&](VehicleStack& s, TickInput& in, SilHelicopter& heli, int k) {
+    fly_mission(fault_at + 2, [&](VehicleStack& s, TickInput& in, LinearHelicopter& heli, int k) {
       in.fault = k == fault_tick;
       const TickOutput o = s.tick(in);
       heli.command(o.servo);
