@@ -126,16 +126,41 @@ void BM_RegulationLayerOnly(benchmark::State& st) {
 }
 BENCHMARK(BM_RegulationLayerOnly);
 
-void BM_Mission300sSil(benchmark::State& st) {
+// The 300 s Chapter 3 mission with the full stack and telemetry, on each plant
+// (side by side in one run: the linear plant is the peer).
+void mission_300s(benchmark::State& st, PlantKind plant) {
   ScenarioLoad sl = load_scenario(data("scenarios/chapter3_mission.json"));
   sl.get().duration_s = 300;
+  sl.get().plant = plant;
   const GainSet& g = gain_set("single_vehicle");
   const std::string dir = std::filesystem::temp_directory_path().string();
   double wall = 0;
   for (auto _ : st) wall = run_scenario(*sl, g, dir).wall_s;
   st.counters["x_real_time"] = 300 / wall;
 }
-BENCHMARK(BM_Mission300sSil)->Unit(benchmark::kMillisecond);
+void BM_Mission300sLinearPlant(benchmark::State& st) { mission_300s(st, PlantKind::Linear); }
+void BM_Mission300sNonlinearPlant(benchmark::State& st) { mission_300s(st, PlantKind::Nonlinear); }
+BENCHMARK(BM_Mission300sLinearPlant)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Mission300sNonlinearPlant)->Unit(benchmark::kMillisecond);
+
+// The plant alone over 300 s (15 000 ticks of 4 RK4 steps and a sensor sample),
+// under a fixed small command: its share of the mission's time.
+void plant_300s(benchmark::State& st, PlantKind plant) {
+  const ScenarioLoad sl = load_scenario(data("scenarios/chapter3_mission.json"));
+  const SilModel model = load_sil_model(sl->model_file).get();
+  ServoCommand c;
+  c.u = InputVector::Constant(model.map.inputs, 0.01);
+  for (auto _ : st) {
+    const auto p = make_sil_plant(plant, model, sl->rigid_body ? &*sl->rigid_body : nullptr, sl->sil);
+    p->command(c);
+    for (int k = 1; k <= 15000; ++k) p->advance_to(0.02 * k);
+    benchmark::DoNotOptimize(p->truth().position);
+  }
+}
+void BM_Plant300sLinear(benchmark::State& st) { plant_300s(st, PlantKind::Linear); }
+void BM_Plant300sNonlinear(benchmark::State& st) { plant_300s(st, PlantKind::Nonlinear); }
+BENCHMARK(BM_Plant300sLinear)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Plant300sNonlinear)->Unit(benchmark::kMillisecond);
 
 // The stack's tick alone, on a steady hover estimate (the mission started, so
 // the regulation layer runs in pc mode every tick): no SIL, no telemetry.
