@@ -363,6 +363,7 @@ int plot(const std::vector<std::string>& args) {
   } catch (const std::invalid_argument& e) {
     throw hfc::DesignError(e.what());
   }
+  hfc::plots::label_logs_apart(logs);  // e.g. linear/follower and nonlinear/follower from `hfc-fly run --compare`
   std::cerr << "[plot] " << logs.size() << " log(s), " << logs[0].rows() << " records in the first\n";
   for (const auto& f : hfc::plots::flight_figures(logs, part, dir)) std::cout << "wrote " << f.path << " (" << f.what << ")\n";
   if (video) {

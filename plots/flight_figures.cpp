@@ -242,6 +242,19 @@ ModelColumns model_columns(const FlightLog& log) {
 
 }  // namespace
 
+void label_logs_apart(std::vector<FlightLog>& logs) {
+  std::vector<bool> shared(logs.size(), false);
+  for (std::size_t i = 0; i < logs.size(); ++i)
+    for (std::size_t j = i + 1; j < logs.size(); ++j)
+      if (logs[i].label == logs[j].label) shared[i] = shared[j] = true;
+  for (std::size_t i = 0; i < logs.size(); ++i)
+    if (shared[i]) {
+      const std::filesystem::path p(logs[i].source);
+      const std::string folder = p.parent_path().filename().string();
+      logs[i].label = (folder.empty() ? std::string(".") : folder) + "/" + p.stem().string();
+    }
+}
+
 std::vector<FlightFigure> flight_figure_set(const std::vector<FlightLog>& logs, const PartitionOverlay& part) {
   std::vector<FlightFigure> out;
   const ModelColumns model = logs.empty() ? ModelColumns{} : model_columns(logs[0]);

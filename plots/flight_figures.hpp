@@ -36,6 +36,11 @@ struct FlightLog {
 /// "t" column is refused by name.
 FlightLog read_flight_log(const std::string& path);
 
+/// Where logs to be overlaid share a label (the same vehicle flown twice, e.g.
+/// `hfc-fly run --compare`'s linear/follower.log and nonlinear/follower.log),
+/// labels each of them by its folder and stem ("nonlinear/follower").
+void label_logs_apart(std::vector<FlightLog>& logs);
+
 struct PartitionOverlay {  ///< the formation partition to draw (from the gain set)
   bool present = false, spherical = false;
   double R_m = 0;

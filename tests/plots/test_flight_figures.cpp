@@ -136,5 +136,27 @@ TEST(FlightLogs, TwoRunsOverlayAndTheFormationVideoIsWritten) {
   EXPECT_THROW(formation_video(read_flight_log(dir + "/a/leader.log"), overlay(g), dir + "/x.avi"), std::invalid_argument);
 }
 
+// hfc-fly run --compare's two logs of one vehicle overlay with the plant in their labels.
+TEST(FlightLogs, TheSameVehicleOnBothPlantsOverlaysLabelledByPlant) {
+  const flight::GainSet& g = testing::loaded_gain_set("flight_test_2d");
+  const std::string dir = testing::run_dir("plants_overlay");
+  flight::Scenario s = testing::scenario("section54_line");
+  s.plant = flight::PlantKind::Linear;
+  flight::run_scenario(s, g, dir + "/linear");
+  s.plant = flight::PlantKind::Nonlinear;
+  flight::run_scenario(s, g, dir + "/nonlinear");
+  std::vector<FlightLog> logs{read_flight_log(dir + "/linear/follower.log"), read_flight_log(dir + "/nonlinear/follower.log"),
+                              read_flight_log(dir + "/nonlinear/leader.log")};
+  label_logs_apart(logs);
+  EXPECT_EQ(logs[0].label, "linear/follower");
+  EXPECT_EQ(logs[1].label, "nonlinear/follower");
+  EXPECT_EQ(logs[2].label, "leader");  // not shared: left as it is
+  const auto set = flight_figure_set({logs[0], logs[1]}, overlay(g));
+  const auto& d = *std::find_if(set.begin(), set.end(), [](const FlightFigure& f) { return f.file == "distance.png"; });
+  ASSERT_EQ(d.panels[0].series.size(), 4u);
+  EXPECT_EQ(d.panels[0].series[0].label, "linear/follower: estimated");
+  EXPECT_EQ(d.panels[0].series[2].label, "nonlinear/follower: estimated");
+}
+
 }  // namespace
 }  // namespace hfc::plots
