@@ -1,6 +1,8 @@
 #include "flight/rigid_body_helicopter.hpp"
 
 #include <cmath>
+#include <random>
+#include <vector>
 #include <stdexcept>
 #include <string>
 
@@ -29,7 +31,7 @@ double wrap(double a) noexcept { return std::remainder(a, 2 * 3.1415926535897932
 
 }  // namespace
 
-RigidBodyDynamics::RigidBodyDynamics(const SilModel& m, const RigidBody& b)
+RigidBodyDynamics::RigidBodyDynamics(const SilModel& m, const RigidBody& b, double cross_coupling_bound, unsigned cross_coupling_seed)
     : b_(b), J_inv_(b.inertia_kg_m2.inverse()), n_(m.map.states), m_(m.map.inputs), servo_limit_(m.servo_limit_rad) {
   if (const std::string e = check_rigid_body(b); !e.empty()) throw std::invalid_argument(b.file + ": " + e);
   auto need = [&](Role r) {
@@ -53,8 +55,27 @@ RigidBodyDynamics::RigidBodyDynamics(const SilModel& m, const RigidBody& b)
       if (col >= 0) E_.block(q.state_offset, col, q.states, 1) += p.E.col(j);
     }
   }
+  // The declared cross-coupling: only between subsystems, never on the kinematic rows.
+  coupling_ = Eigen::MatrixXd::Zero(n_, n_);
+  if (!(cross_coupling_bound >= 0) || !std::isfinite(cross_coupling_bound))
+    throw std::invalid_argument("cross_coupling_bound: must be zero or positive");
+  if (cross_coupling_bound > 0) {
+    std::mt19937_64 rng(cross_coupling_seed);
+    std::uniform_real_distribution<double> unit(-1.0, 1.0);
+    std::vector<int> subsystem_of(static_cast<std::size_t>(n_));
+    for (int k = 0; k < m.map.subsystems; ++k)
+      for (int i = 0; i < m.map.subsystem[static_cast<std::size_t>(k)].states; ++i)
+        subsystem_of[static_cast<std::size_t>(m.map.subsystem[static_cast<std::size_t>(k)].state_offset + i)] = k;
+    for (int i = 0; i < n_; ++i) {
+      if (i == iphi_ || i == itheta_) continue;
+      const double row = A_.row(i).cwiseAbs().maxCoeff();
+      for (int j = 0; j < n_; ++j)
+        if (subsystem_of[static_cast<std::size_t>(i)] != subsystem_of[static_cast<std::size_t>(j)])
+          coupling_(i, j) = unit(rng) * cross_coupling_bound * row;
+    }
+  }
   // J_rb: what the rigid body itself contributes at hover (gravity through B_b, the kinematics (2.3)).
-  L_ = A_;
+  L_ = A_ + coupling_;
   const double g = b.gravity_m_s2;
   L_(iu_, itheta_) += g;
   L_(iv_, iphi_) -= g;
@@ -169,7 +190,8 @@ StateVector RigidBodyDynamics::linear_derivative(const StateVector& x, double ps
   return d;
 }
 
-RigidBodyHelicopter::RigidBodyHelicopter(const SilModel& m, const RigidBody& b, const SilOptions& o) : SilPlant(m, o), d_(m, b) {
+RigidBodyHelicopter::RigidBodyHelicopter(const SilModel& m, const RigidBody& b, const SilOptions& o)
+    : SilPlant(m, o), d_(m, b, o.cross_coupling_bound, o.cross_coupling_seed) {
   StateEstimate rest;
   rest.x = StateVector::Zero(n_);
   rest.position = o.initial_position;

@@ -33,6 +33,10 @@
 //
 // Servos: a first-order lag with a rate limit (rigid_body.json), after the
 // clip to the servo limit (Remark 1) and the command delay.
+//
+// Cross-coupling beyond the rigid body's: none unless the scenario declares a
+// bound (SilOptions::cross_coupling_bound); then f gains Delta x, Delta drawn
+// once per scenario, only between states of different subsystems.
 #include "flight/sil_plant.hpp"
 
 namespace hfc::flight {
@@ -43,7 +47,7 @@ class RigidBodyDynamics {
   /// Throws std::invalid_argument: a role the rigid body needs is missing
   /// (u, v, w, p, q, r, phi, theta), or the model's phi/theta rows are not the
   /// hover kinematics phi' = p, theta' = q (the attitude is integrated exactly).
-  RigidBodyDynamics(const SilModel& m, const RigidBody& b);
+  RigidBodyDynamics(const SilModel& m, const RigidBody& b, double cross_coupling_bound = 0, unsigned cross_coupling_seed = 1);
 
   static constexpr int kMaxZ = kMaxStates + 7 + kMaxInputs;
   using Z = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxZ, 1>;  // [x (n), quaternion (4), position NED (3), servo (m)]
@@ -64,6 +68,8 @@ class RigidBodyDynamics {
   /// The rotor's specific thrust at this state is at one of its limits.
   bool thrust_limited(const Z& z, const Eigen::Vector3d& wind_neu) const noexcept;
   const RigidBody& body() const noexcept { return b_; }
+  /// The drawn cross-coupling (SilOptions::cross_coupling_bound), n x n; zero within each subsystem.
+  const Eigen::MatrixXd& cross_coupling() const noexcept { return coupling_; }
 
  private:
   using Mat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxStates, kMaxStates>;
@@ -80,6 +86,7 @@ class RigidBodyDynamics {
   Mat A_, L_;  // L = A - J_rb
   MatB B_;
   MatE E_;  // per state, the coefficient of the body wind (wind_u, wind_v, wind_w up)
+  Eigen::MatrixXd coupling_;
 };
 
 class RigidBodyHelicopter final : public SilPlant {

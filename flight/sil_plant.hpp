@@ -64,6 +64,12 @@ struct SilOptions {
   /// it is given; a measurement reaches the stack this long after it was
   /// taken (stamped with the time it was taken).
   double command_delay_s = 0, sensor_delay_s = 0;
+  /// Nonlinear plant only: coupling between the model's subsystems beyond the
+  /// rigid body's, as a declared bounded uncertainty (no coupled model of the
+  /// airframe exists): every A entry linking states of different subsystems
+  /// gets Delta_ij ~ U(-1, 1) * bound * max_k |A_ik|, drawn from its own seed.
+  double cross_coupling_bound = 0;
+  unsigned cross_coupling_seed = 1;
   unsigned seed = 1;
 };
 

@@ -114,7 +114,18 @@ ScenarioLoad load_scenario(const std::string& path) {
   s.sil.sensor_period_s = 1 / s.control_rate_hz;
   std::string rigid_body_file = dir_of(s.model_file) + "/rigid_body.json";
   if (const json::Value* pl = d.find("plant")) {
-    if (!rd.keys(*pl, "/plant", {"kind", "rigid_body", "command_delay_s", "sensor_delay_s"})) return {{}, rd.error};
+    if (!rd.keys(*pl, "/plant", {"kind", "rigid_body", "command_delay_s", "sensor_delay_s", "cross_coupling"})) return {{}, rd.error};
+    if (const json::Value* cc = pl->find("cross_coupling")) {
+      double seed_cc = 1;
+      if (!rd.keys(*cc, "/plant/cross_coupling", {"bound", "seed"}) || !rd.number(*cc, "bound", "/plant/cross_coupling", s.sil.cross_coupling_bound) ||
+          !rd.number(*cc, "seed", "/plant/cross_coupling", seed_cc, false))
+        return {{}, rd.error};
+      if (!(s.sil.cross_coupling_bound >= 0) || s.sil.cross_coupling_bound > 1)
+        return {{}, path + ": /plant/cross_coupling/bound: expected 0 to 1 (a fraction of each row's largest entry)"};
+      if (seed_cc < 0 || seed_cc != std::floor(seed_cc) || seed_cc > 4294967295.0)
+        return {{}, path + ": /plant/cross_coupling/seed: expected a whole number from 0 to 4294967295"};
+      s.sil.cross_coupling_seed = static_cast<unsigned>(seed_cc);
+    }
     if (const json::Value* k = pl->find("kind")) {
       if (!k->is_string() || (k->as_string() != "linear" && k->as_string() != "nonlinear"))
         return {{}, path + ": /plant/kind: expected \"linear\" or \"nonlinear\""};

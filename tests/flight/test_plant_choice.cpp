@@ -37,6 +37,9 @@ TEST(PlantChoice, TheScenarioSaysWhichPlantAndTheDefaultIsTheNonlinearOne) {
   const Scenario d = load_scenario(scenario_with(R"({"command_delay_s": 0.04, "sensor_delay_s": 0.02})", "delays")).get();
   EXPECT_DOUBLE_EQ(d.sil.command_delay_s, 0.04);
   EXPECT_DOUBLE_EQ(d.sil.sensor_delay_s, 0.02);
+  const Scenario c = load_scenario(scenario_with(R"({"cross_coupling": {"bound": 0.05, "seed": 9}})", "coupling")).get();
+  EXPECT_DOUBLE_EQ(c.sil.cross_coupling_bound, 0.05);
+  EXPECT_EQ(c.sil.cross_coupling_seed, 9u);
 }
 
 TEST(PlantChoice, RefusesAPlantItCannotBuildNamingTheField) {
@@ -47,6 +50,9 @@ TEST(PlantChoice, RefusesAPlantItCannotBuildNamingTheField) {
       {R"({"sensor_delay_s": 5})", "/plant/sensor_delay_s"},
       {R"({"sensor_delay_s": -0.005})", "/plant/sensor_delay_s"},
       {R"({"rigid_body": "no_such_file.json"})", "/plant: the nonlinear plant needs the airframe's rigid body"},
+      {R"({"cross_coupling": {"bound": 2}})", "/plant/cross_coupling/bound"},
+      {R"({"cross_coupling": {"bound": 0.1, "seed": 1.5}})", "/plant/cross_coupling/seed"},
+      {R"({"cross_coupling": {"seed": 3}})", "/plant/cross_coupling/bound: missing"},
   };
   int i = 0;
   for (const auto& [plant, field] : cases) {

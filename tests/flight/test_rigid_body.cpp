@@ -70,6 +70,31 @@ TEST(RigidBodyPlant, JacobianAtHoverIsTheIdentifiedModelForEveryShippedAirframe)
   }
 }
 
+TEST(RigidBodyPlant, DeclaredCrossCouplingIsBoundedBetweenSubsystemsOnlyAndShowsInTheJacobian) {
+  const SilModel m = model("helion");
+  const Full ref = full(m);
+  const double bound = 0.05;
+  const RigidBodyDynamics d(m, body("helion"), bound, 7), same(m, body("helion"), bound, 7), other(m, body("helion"), bound, 8);
+  const Eigen::MatrixXd& D = d.cross_coupling();
+  EXPECT_TRUE(D.isApprox(same.cross_coupling()));        // reproducible per seed
+  EXPECT_FALSE(D.isApprox(other.cross_coupling()));      // and the seed matters
+  const auto& s1 = m.map.subsystem[0];
+  for (int i = 0; i < m.map.states; ++i)
+    for (int j = 0; j < m.map.states; ++j) {
+      const bool same_subsystem = (i < s1.states) == (j < s1.states);
+      if (same_subsystem) {
+        EXPECT_EQ(D(i, j), 0) << i << "," << j;
+      } else {
+        EXPECT_LE(std::abs(D(i, j)), bound * ref.A.row(i).cwiseAbs().maxCoeff()) << i << "," << j;
+      }
+    }
+  EXPECT_EQ(D.row(m.map.state(Role::phi)).cwiseAbs().maxCoeff(), 0);  // the kinematics stay exact
+  EXPECT_GT(D.cwiseAbs().maxCoeff(), 0.1 * bound);  // something was drawn
+  const Full J = jacobian(d, StateVector::Zero(m.map.states), InputVector::Zero(m.map.inputs));
+  EXPECT_LE((J.A - ref.A - D).cwiseAbs().maxCoeff(), kJacobianTol * std::fmax(1.0, ref.A.cwiseAbs().maxCoeff()));
+  EXPECT_EQ(RigidBodyDynamics(m, body("helion")).cross_coupling().cwiseAbs().maxCoeff(), 0);  // none unless declared
+}
+
 // A trimmed forward flight at U0 (Gauss-Newton on every state but u and every input, least norm).
 struct Trim {
   StateVector x;
