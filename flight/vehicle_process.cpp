@@ -156,7 +156,8 @@ int run_vehicle_process(const Scenario& s, const GainSet& g, const ProcessOption
       << ", \"overruns\": " << overruns << ", \"tick_p50_us\": " << pct(0.5) << ", \"tick_p99_us\": " << pct(0.99)
       << ", \"final_mode\": \"" << to_string(o_last.coordination) << "\", \"fault\": \"" << to_string(o_last.fault)
       << "\", \"link_rejected\": " << link->rejected() << ", \"leader_dropped\": " << leader_dropped << ", \"realtime_steps\": " << rt.steps.size()
-      << ", \"realtime_failed\": " << rt_failed << "}\n";
+      << ", \"realtime_failed\": " << rt_failed << ", \"plant\": \"" << to_string(heli.kind()) << "\", \"max_tilt_rad\": " << heli.excursions().max_tilt_rad
+      << ", \"max_linearisation_error\": " << heli.excursions().max_linearisation_error << "}\n";
   if (!common::write_file_atomically(o.out_dir + "/" + sv.id + ".summary.json", sum.str(), error)) return 1;
   return 0;
 }

@@ -11,6 +11,7 @@
 #include "allocation_counter.hpp"
 #include "flight/regulation_layer.hpp"
 #include "flight/linear_helicopter.hpp"
+#include "flight/rigid_body_helicopter.hpp"
 #include "flight/vehicle_stack.hpp"
 #include "flight_fixture.hpp"
 
@@ -183,7 +184,8 @@ const Scenario& chapter3() {
 }
 double control_period_s() { return 1 / chapter3().control_rate_hz; }
 
-// Flies the Chapter 3 mission tick by tick against the SIL helicopter, calling `each` after every tick.
+// Flies the Chapter 3 mission tick by tick against the nonlinear SIL helicopter
+// (the default plant), calling `each` after every tick.
 template <class F>
 void fly_mission(double seconds, F each) {
   const GainSet& g = testing::loaded_gain_set("single_vehicle");
@@ -194,7 +196,7 @@ void fly_mission(double seconds, F each) {
   const double dt = control_period_s();
   SilOptions sil;
   sil.sensor_period_s = dt;
-  LinearHelicopter heli(*model, sil);
+  RigidBodyHelicopter heli(*model, load_rigid_body(testing::data_path("helion/rigid_body.json")).get(), sil);
   VehicleStack stack(g, "helion", m, StackOptions{});
   const int start_tick = static_cast<int>(std::lround(sc.vehicles.at(0).start_mission_s / dt));
   for (int k = 0; k <= static_cast<int>(seconds / dt); ++k) {
@@ -211,7 +213,7 @@ void fly_mission(double seconds, F each) {
 
 TEST(VehicleStack, NoAllocationInTheTickOverAWholeMission) {
   long allocations = 0, ticks = 0;
-  fly_mission(240, [&](VehicleStack& s, TickInput& in, LinearHelicopter& heli, int) {
+  fly_mission(240, [&](VehicleStack& s, TickInput& in, SilPlant& heli, int) {
     const long before = testing::allocations();
     const TickOutput o = s.tick(in);
     allocations += testing::allocations() - before;
@@ -260,7 +262,7 @@ TEST(VehicleStack, FaultAtAnyMomentReachesEmergencyWithinOneTick) {
   for (const double fault_at : {0.5, 1.0, 5.0, 17.3, 40.0, 95.0, 130.0, 200.0}) {
     int fault_tick = static_cast<int>(std::lround(fault_at / control_period_s())), emergency_tick = -1;
     FaultCause cause = FaultCause::None;
-    fly_mission(fault_at + 2, [&](VehicleStack& s, TickInput& in, LinearHelicopter& heli, int k) {
+    fly_mission(fault_at + 2, [&](VehicleStack& s, TickInput& in, SilPlant& heli, int k) {
       in.fault = k == fault_tick;
       const TickOutput o = s.tick(in);
       heli.command(o.servo);
