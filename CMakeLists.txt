@@ -31,6 +31,13 @@ if(HFC_SANITIZE)
 endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+# libsodium (Debian libsodium-dev): the links' authentication, flight-only
+# builds included. Found without pkg-config (the bare flight-only build has none).
+find_path(SODIUM_INCLUDE_DIR sodium.h REQUIRED)
+find_library(SODIUM_LIBRARY sodium REQUIRED)
+add_library(hfc_sodium INTERFACE)
+target_include_directories(hfc_sodium INTERFACE ${SODIUM_INCLUDE_DIR})
+target_link_libraries(hfc_sodium INTERFACE ${SODIUM_LIBRARY})
 if(NOT HFC_FLIGHT_ONLY)
   find_package(nlohmann_json 3 REQUIRED)
   find_package(LAPACK REQUIRED)

@@ -11,7 +11,7 @@
 
 namespace hfc::common {
 
-bool write_file_atomically(const std::string& path, std::string_view bytes, std::string& error) {
+bool write_file_atomically(const std::string& path, std::string_view bytes, std::string& error, unsigned mode) {
   namespace fs = std::filesystem;
   const fs::path target(path);
   const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
@@ -27,7 +27,7 @@ bool write_file_atomically(const std::string& path, std::string_view bytes, std:
   const char* step = nullptr;  // the first step that failed, and its errno
   int why = 0;
   auto failed = [&](const char* what) { step = what, why = errno; };
-  if (::fchmod(fd, 0644) != 0) failed("setting its mode");  // mkstemp makes 0600; outputs are for everyone to read
+  if (::fchmod(fd, static_cast<mode_t>(mode)) != 0) failed("setting its mode");  // mkstemp makes 0600
   std::size_t done = 0;
   while (!step && done < bytes.size()) {
     const ssize_t w = ::write(fd, bytes.data() + done, bytes.size() - done);

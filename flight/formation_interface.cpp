@@ -131,16 +131,29 @@ Eigen::Vector3d FormationInterface::field(double t, const Eigen::Vector3d& x) co
   return u;
 }
 
-bool take_leader_state(LeaderLink& link, double time_s, const Eigen::Vector3d& position, const Eigen::Vector3d& velocity,
-                       double now, double max_lead_s) noexcept {
-  if (!std::isfinite(time_s) || !position.allFinite() || !velocity.allFinite()) return false;
-  if (time_s > now + max_lead_s) return false;
-  if (link.received && time_s <= link.time_s) return false;
+const char* to_string(LeaderDrop d) noexcept {
+  switch (d) {
+    case LeaderDrop::None: return "taken";
+    case LeaderDrop::NonFinite: return "non-finite";
+    case LeaderDrop::Future: return "from the future";
+    case LeaderDrop::NotNewer: return "not newer";
+    case LeaderDrop::Implausible: return "implausible jump";
+  }
+  return "?";
+}
+
+LeaderDrop take_leader_state(LeaderLink& link, double time_s, const Eigen::Vector3d& position, const Eigen::Vector3d& velocity, double now,
+                             double max_lead_s, double max_speed_m_s, double jump_allowance_m) noexcept {
+  if (!std::isfinite(time_s) || !position.allFinite() || !velocity.allFinite()) return LeaderDrop::NonFinite;
+  if (time_s > now + max_lead_s) return LeaderDrop::Future;
+  if (link.received && time_s <= link.time_s) return LeaderDrop::NotNewer;
+  if (link.received && (position - link.position).norm() > max_speed_m_s * (time_s - link.time_s) + jump_allowance_m)
+    return LeaderDrop::Implausible;
   link.received = true;
   link.time_s = time_s;
   link.position = position;
   link.velocity = velocity;
-  return true;
+  return LeaderDrop::None;
 }
 
 FormationInterface::Output FormationInterface::step(double t, const StateEstimate& own, const LeaderLink& leader) noexcept {

@@ -18,6 +18,7 @@
 // Real-time: step() is noexcept and allocates nothing; construction allocates.
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <vector>
 
@@ -36,12 +37,20 @@ struct LeaderLink {
   Eigen::Vector3d position = Eigen::Vector3d::Zero(), velocity = Eigen::Vector3d::Zero();
 };
 
-/// Takes a received leader state into the link, or drops it (false): a state
-/// older than the one held (a replay would move the leader back or revive a
-/// dead link), a non-finite number, or a time stamp more than `max_lead_s`
-/// ahead of `now`. Real-time safe.
-bool take_leader_state(LeaderLink& link, double time_s, const Eigen::Vector3d& position, const Eigen::Vector3d& velocity,
-                       double now, double max_lead_s) noexcept;
+/// Why a received leader state was not taken (None: it was).
+enum class LeaderDrop : std::uint8_t { None, NonFinite, Future, NotNewer, Implausible };
+inline constexpr int kLeaderDropCount = 5;
+const char* to_string(LeaderDrop d) noexcept;
+
+/// Takes a received leader state into the link, or says why not: a
+/// non-finite number, a time stamp more than `max_lead_s` ahead of `now`, a
+/// state not newer than the one held (a replay would move the leader back or
+/// revive a dead link), or a jump farther than the leader could have flown
+/// since the held state (`max_speed_m_s` times the time between them, plus
+/// `jump_allowance_m` for the two estimates' errors). Real-time safe.
+LeaderDrop take_leader_state(LeaderLink& link, double time_s, const Eigen::Vector3d& position, const Eigen::Vector3d& velocity, double now,
+                             double max_lead_s, double max_speed_m_s = std::numeric_limits<double>::infinity(),
+                             double jump_allowance_m = 0) noexcept;
 
 struct FormationOptions {
   double link_hold_s = 1.0, link_lost_s = 5.0;

@@ -8,8 +8,11 @@
 //       DIR/comparison.json with the key figures side by side.
 //   hfc-fly csv LOG [--out FILE.csv]
 //       every complete record of a telemetry log as CSV (stdout by default).
-//   hfc-fly vehicle SCENARIO --id ID --gains GAINSET --out DIR [--port-base P] [--time-scale K] [--start-at NS]
-//   hfc-fly ground SCENARIO --out DIR [--port-base P] [--time-scale K] [--start-at NS]
+//   hfc-fly keys SCENARIO --out FILE
+//       provisions fresh link keys for the scenario's ground station and vehicles
+//       (mode 0600; docs/flight.md "Link authentication").
+//   hfc-fly vehicle SCENARIO --id ID --gains GAINSET --keys FILE --out DIR [--port-base P] [--time-scale K] [--start-at NS]
+//   hfc-fly ground SCENARIO --keys FILE --out DIR [--port-base P] [--time-scale K] [--start-at NS]
 //       one vehicle, or the ground station, as its own process on 127.0.0.1
 //       (flight/vehicle_process.hpp), paced in real time (K times faster with
 //       --time-scale), starting at the CLOCK_REALTIME instant NS (ns since the epoch).
@@ -25,6 +28,7 @@
 #include "common/atomic_write.hpp"
 #include "flight/airframe.hpp"
 #include "flight/gain_set.hpp"
+#include "flight/link_keys.hpp"
 #include "flight/sil_scenario.hpp"
 #include "flight/telemetry_log.hpp"
 #include "flight/plant_comparison.hpp"
@@ -35,10 +39,11 @@ namespace {
 int usage() {
   std::cerr << "usage: hfc-fly run SCENARIO --gains GAINSET --out DIR [--plant linear|nonlinear] [--compare]\n"
                "       hfc-fly csv LOG [--out FILE.csv]\n"
-               "       hfc-fly vehicle SCENARIO --id ID --gains GAINSET --out DIR [--port-base P] [--time-scale K] [--start-at NS]\n"
+               "       hfc-fly keys SCENARIO --out FILE\n"
+               "       hfc-fly vehicle SCENARIO --id ID --gains GAINSET --keys FILE --out DIR [--port-base P] [--time-scale K] [--start-at NS]\n"
                "               [--rt-policy fifo|rr|other] [--rt-priority 1..99] [--rt-cpu N] [--rt-lock-memory]\n"
                "               [--rt-prefault-stack BYTES] [--rt-required]   (docs/flight.md, Real-time set-up)\n"
-               "       hfc-fly ground SCENARIO --out DIR [--port-base P] [--time-scale K] [--start-at NS]\n";
+               "       hfc-fly ground SCENARIO --keys FILE --out DIR [--port-base P] [--time-scale K] [--start-at NS]\n";
   return 2;
 }
 
@@ -144,6 +149,7 @@ int process(const std::vector<std::string>& a, bool ground) {
       if (a[i] == "--id" && more) o.vehicle_id = a[++i];
       else if (a[i] == "--gains" && more) gains = a[++i];
       else if (a[i] == "--out" && more) o.out_dir = a[++i];
+      else if (a[i] == "--keys" && more) o.keys_file = a[++i];
       else if (a[i] == "--port-base" && more) o.port_base = std::stoi(a[++i]);
       else if (a[i] == "--time-scale" && more) o.time_scale = std::stod(a[++i]);
       else if (a[i] == "--start-at" && more) o.start_at_ns = std::stoll(a[++i]);
@@ -162,7 +168,7 @@ int process(const std::vector<std::string>& a, bool ground) {
   } catch (const std::exception&) {
     return usage();
   }
-  if (scenario.empty() || (!ground && (o.vehicle_id.empty() || gains.empty())) || !(o.time_scale > 0)) return usage();
+  if (scenario.empty() || o.keys_file.empty() || (!ground && (o.vehicle_id.empty() || gains.empty())) || !(o.time_scale > 0)) return usage();
   const hfc::flight::ScenarioLoad s = hfc::flight::load_scenario(scenario);
   if (!s.error.empty()) return std::cerr << "hfc-fly: error: " << s.error << "\n", 1;
   std::filesystem::create_directories(o.out_dir);
@@ -179,6 +185,21 @@ int process(const std::vector<std::string>& a, bool ground) {
   return rc;
 }
 
+// Fresh keys for the ground station (sender 0) and each vehicle with a process (i + 1).
+int keys(const std::vector<std::string>& a) {
+  if (a.size() != 3 || a[1] != "--out") return usage();
+  const hfc::flight::ScenarioLoad s = hfc::flight::load_scenario(a[0]);
+  if (!s) return std::cerr << "hfc-fly: error: " << s.error << "\n", 1;
+  std::vector<std::uint32_t> senders{0};
+  for (std::size_t i = 0; i < s->vehicles.size(); ++i)
+    if (!s->vehicles[i].virtual_fixed) senders.push_back(static_cast<std::uint32_t>(i + 1));
+  std::string error;
+  if (!hfc::flight::write_link_keys(a[2], hfc::flight::generate_link_keys(senders), error)) return std::cerr << "hfc-fly: error: " << error << "\n", 1;
+  std::cout << "wrote " << a[2] << " (mode 0600): keys for the ground station and " << senders.size() - 1
+            << " vehicle(s); copy it to each of them over a trusted channel, never into the repository\n";
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -188,6 +209,7 @@ int main(int argc, char** argv) {
   a.erase(a.begin());
   if (cmd == "run") return run(a);
   if (cmd == "csv") return csv(a);
+  if (cmd == "keys") return keys(a);
   if (cmd == "vehicle") return process(a, false);
   if (cmd == "ground") return process(a, true);
   return usage();

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "common/atomic_write.hpp"
+#include "flight/link_keys.hpp"
 #include "flight/telemetry_log.hpp"
 #include "flight/udp_link.hpp"
 #include "flight/vehicle_telemetry.hpp"
@@ -28,6 +29,23 @@ std::int64_t now_ns() {
 void sleep_until(std::int64_t ns) {
   timespec ts{static_cast<time_t>(ns / 1000000000), static_cast<long>(ns % 1000000000)};
   while (clock_nanosleep(CLOCK_REALTIME, TIMER_ABSTIME, &ts, nullptr) == EINTR) {}
+}
+
+// A sender's first counter: microseconds since the epoch, so that counters keep
+// increasing across a restart of the process (the receivers refuse any counter
+// they have seen or passed) as long as it sends under a million messages a second.
+std::uint64_t first_counter() { return static_cast<std::uint64_t>(now_ns() / 1000); }
+
+// The process's link on `port`, signing as `self` with the keys of o.keys_file.
+std::optional<UdpLink> open_link(const ProcessOptions& o, int port, std::uint32_t self, std::string& error) {
+  if (o.keys_file.empty()) return error = "no link keys (--keys FILE; provision them with `hfc-fly keys`)", std::nullopt;
+  const LinkKeysLoad keys = load_link_keys(o.keys_file);
+  if (!keys) return error = keys.error, std::nullopt;
+  try {
+    return UdpLink::open(port, LinkAuthenticator(*keys, self, o.link_policy), error);
+  } catch (const std::invalid_argument& e) {
+    return error = o.keys_file + ": " + e.what(), std::nullopt;
+  }
 }
 
 int index_of(const Scenario& s, const std::string& id) {
@@ -69,7 +87,7 @@ int run_vehicle_process(const Scenario& s, const GainSet& g, const ProcessOption
     return error = s.model_file + ": " + e.what(), 1;
   }
   SilPlant& heli = *plant;
-  auto link = UdpLink::open(o.port_base + 1 + me, error);
+  auto link = open_link(o, o.port_base + 1 + me, static_cast<std::uint32_t>(me + 1), error);
   if (!link) return 1;
   const std::string log_path = o.out_dir + "/" + sv.id + ".log";
   const auto fields = telemetry_fields(*vg);
@@ -87,10 +105,13 @@ int run_vehicle_process(const Scenario& s, const GainSet& g, const ProcessOption
   std::vector<double> row(fields.size()), tick_us;
   tick_us.reserve(static_cast<std::size_t>(ticks) + 1);
   LeaderLink leader;
-  long leader_dropped = 0;  ///< replayed, out of order, non-finite or from the future
+  std::array<long, kLeaderDropCount> leader_drops{};  // by LeaderDrop (index 0, None, unused)
+  // The leader flies within the envelope: per axis |V_b| < velocity_max, so its
+  // ground speed is below sqrt(3) velocity_max; 2 m covers the two estimates' errors between states.
+  const double leader_speed_max = std::sqrt(3.0) * vg->envelope.velocity_max_m_s, jump_allowance_m = 2.0;
   double last_ground = 0;
   long overruns = 0;
-  std::uint64_t seq = 0;
+  std::uint64_t seq = first_counter();
   TickOutput o_last;
   const std::int64_t start = o.start_at_ns > 0 ? o.start_at_ns : now_ns();
   const double period_ns = dt * 1e9 / o.time_scale;
@@ -105,10 +126,11 @@ int run_vehicle_process(const Scenario& s, const GainSet& g, const ProcessOption
     in.t = t;
     in.estimate = heli.measurement();
     in.estimate.position += common;
-    while (const auto m = link->receive()) {  // bounded by the socket buffer, non-blocking
+    while (const auto m = link->receive(t)) {  // bounded by the socket buffer, non-blocking
       if (m->kind == LinkMessage::Kind::LeaderState) {
         const Eigen::Vector3d p(m->position[0], m->position[1], m->position[2]), v(m->velocity[0], m->velocity[1], m->velocity[2]);
-        if (!take_leader_state(leader, m->time_s, p, v, t, s.stack.formation.link_hold_s)) ++leader_dropped;
+        ++leader_drops[static_cast<std::size_t>(
+            take_leader_state(leader, m->time_s, p, v, t, s.stack.formation.link_hold_s, leader_speed_max, jump_allowance_m))];
       } else if (m->kind == LinkMessage::Kind::GroundCommand) {
         last_ground = t;
         in.start_mission = in.start_mission || m->command == LinkMessage::Command::StartMission;
@@ -130,6 +152,7 @@ int run_vehicle_process(const Scenario& s, const GainSet& g, const ProcessOption
     if (k % 5 == 0) {
       LinkMessage tel = state;
       tel.kind = LinkMessage::Kind::Telemetry;
+      tel.sequence = seq++;  // every message its own counter: the receiver refuses a repeated one
       tel.mode = static_cast<std::uint8_t>(out.coordination);
       tel.phase = static_cast<std::uint8_t>(out.phase);
       tel.fault = static_cast<std::uint8_t>(out.fault);
@@ -151,11 +174,19 @@ int run_vehicle_process(const Scenario& s, const GainSet& g, const ProcessOption
   }
   std::sort(tick_us.begin(), tick_us.end());
   auto pct = [&](double q) { return tick_us.empty() ? 0.0 : tick_us[static_cast<std::size_t>(q * (tick_us.size() - 1))]; };
+  long leader_dropped = 0;
+  std::string drops = "{";
+  for (int d = 1; d < kLeaderDropCount; ++d) {
+    leader_dropped += leader_drops[static_cast<std::size_t>(d)];
+    drops += std::string(d > 1 ? ", " : "") + "\"" + to_string(static_cast<LeaderDrop>(d)) + "\": " + std::to_string(leader_drops[static_cast<std::size_t>(d)]);
+  }
+  drops += "}";
   std::ostringstream sum;
   sum << "{\"schema\": \"hfc.process_summary/1\", \"vehicle\": \"" << sv.id << "\", \"ticks\": " << tick_us.size()
       << ", \"overruns\": " << overruns << ", \"tick_p50_us\": " << pct(0.5) << ", \"tick_p99_us\": " << pct(0.99)
       << ", \"final_mode\": \"" << to_string(o_last.coordination) << "\", \"fault\": \"" << to_string(o_last.fault)
-      << "\", \"link_rejected\": " << link->rejected() << ", \"leader_dropped\": " << leader_dropped << ", \"realtime_steps\": " << rt.steps.size()
+      << "\", \"link_rejected\": " << link->rejected() << ", \"link_rejections\": " << link->rejections_json() << ", \"leader_dropped\": " << leader_dropped
+      << ", \"leader_drops\": " << drops << ", \"realtime_steps\": " << rt.steps.size()
       << ", \"realtime_failed\": " << rt_failed << ", \"plant\": \"" << to_string(heli.kind()) << "\", \"max_tilt_rad\": " << heli.excursions().max_tilt_rad
       << ", \"max_linearisation_error\": " << heli.excursions().max_linearisation_error << "}\n";
   if (!common::write_file_atomically(o.out_dir + "/" + sv.id + ".summary.json", sum.str(), error)) return 1;
@@ -163,7 +194,7 @@ int run_vehicle_process(const Scenario& s, const GainSet& g, const ProcessOption
 }
 
 int run_ground_station(const Scenario& s, const ProcessOptions& o, std::string& error) {
-  auto link = UdpLink::open(o.port_base, error);
+  auto link = open_link(o, o.port_base, 0, error);
   if (!link) return 1;
   const double dt = 1 / s.control_rate_hz;
   const std::int64_t start = o.start_at_ns > 0 ? o.start_at_ns : now_ns();
@@ -173,7 +204,7 @@ int run_ground_station(const Scenario& s, const ProcessOptions& o, std::string& 
   std::ofstream csv(csv_path);
   csv << "t [s],sender,mode,phase,fault,x [m],y [m],z [m]\n";
   const long heartbeat_every = std::max(1L, std::lround(o.heartbeat_period_s / dt));
-  std::uint64_t seq = 0;
+  std::uint64_t seq = first_counter();
   for (long k = 0; k <= ticks; ++k) {
     sleep_until(start + static_cast<std::int64_t>(std::llround(static_cast<double>(k) * period_ns)));
     const double t = static_cast<double>(k) * dt;
@@ -190,12 +221,17 @@ int run_ground_station(const Scenario& s, const ProcessOptions& o, std::string& 
           m.command = LinkMessage::Command::Fault;
       if (m.command != LinkMessage::Command::None || k % heartbeat_every == 0) link->send(o.port_base + 1 + static_cast<int>(i), m);
     }
-    while (const auto m = link->receive())
+    while (const auto m = link->receive(t))
       if (m->kind == LinkMessage::Kind::Telemetry)
         csv << m->time_s << "," << m->sender << "," << int(m->mode) << "," << int(m->phase) << "," << int(m->fault) << ","
             << m->position[0] << "," << m->position[1] << "," << m->position[2] << "\n";
     if (k % 50 == 0) csv.flush();
   }
+  csv.flush();
+  // Refused datagrams (spoofed or replayed telemetry among them) are counted, never written to ground.csv.
+  const std::string summary = "{\"schema\": \"hfc.ground_summary/1\", \"link_rejected\": " + std::to_string(link->rejected()) +
+                              ", \"link_rejections\": " + link->rejections_json() + "}\n";
+  if (!common::write_file_atomically(o.out_dir + "/ground.summary.json", summary, error)) return 1;
   return 0;
 }
 

@@ -7,13 +7,15 @@
 // station's StartMission / Fault / heartbeat, and telemetry back.
 //
 // Ports: the ground station listens on port_base, vehicle i of the scenario on
-// port_base + 1 + i. Every process derives the same simulated time from a
+// port_base + 1 + i. Links are authenticated (link_auth.hpp): the ground
+// station signs as sender 0, vehicle i as i + 1, with the keys of keys_file. Every process derives the same simulated time from a
 // common start instant (CLOCK_REALTIME) and the time scale (10 = ten times
 // faster than real time).
 #include <cstdint>
 #include <string>
 
 #include "flight/gain_set.hpp"
+#include "flight/link_auth.hpp"
 #include "flight/realtime_setup.hpp"
 #include "flight/sil_scenario.hpp"
 
@@ -27,6 +29,8 @@ struct ProcessOptions {
   std::string out_dir = ".";
   double heartbeat_period_s = 0.2;  ///< ground station
   RealtimeOptions realtime;         ///< vehicle: applied after loading, before the first tick
+  std::string keys_file;            ///< the link keys (hfc.link_keys/1, mode 0600); required
+  LinkPolicy link_policy;           ///< what the link accepts (link_auth.hpp)
 };
 
 /// Flies one vehicle of the scenario; writes out_dir/<id>.log and out_dir/<id>.summary.json.

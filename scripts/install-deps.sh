@@ -6,6 +6,7 @@ set -euo pipefail
 packages=(
   build-essential cmake pkg-config
   libeigen3-dev            # linear algebra (Eigen 3.4)
+  libsodium-dev            # flight/: the links' authentication (crypto_auth)
   liblapack-dev libblas-dev gfortran  # ordered real Schur (dgees) for the Riccati solvers
   coinor-libipopt-dev      # vertex optimisation (formation abstraction)
   libnlopt-cxx-dev         # weight calibration, vertex optimisation

@@ -14,7 +14,9 @@
 #include <thread>
 
 #include "flight/formation_interface.hpp"
+#include "flight/link_keys.hpp"
 #include "flight/telemetry_log.hpp"
+#include "flight/udp_link.hpp"
 #include "flight_fixture.hpp"
 
 namespace hfc::flight {
@@ -51,13 +53,22 @@ TEST(Processes, LeaderFollowerAndGroundStationOverUdpThenLinkLossThenKill9) {
   const std::string scenario = dir + "/line.json";
   std::ofstream(scenario) << sc.dump(1);
   const std::string gains = testing::exported_gain_set("flight_test_2d");
+  // Link keys provisioned for this run (never in the repository), mode 0600.
+  const std::string keys = dir + "/keys.json";
+  {
+    int st = 0;
+    const pid_t k = spawn({"hfc-fly", "keys", scenario, "--out", keys});
+    waitpid(k, &st, 0);
+    ASSERT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 0);
+  }
 
   const double scale = 10;  // 10 x real time: 80 s of flight in 8 s
   const int port = 20000 + static_cast<int>(getpid() % 20000) * 2;
   const auto start = std::chrono::system_clock::now() + std::chrono::milliseconds(700);
   const std::string at = std::to_string(std::chrono::duration_cast<std::chrono::nanoseconds>(start.time_since_epoch()).count());
   auto common = [&](std::vector<std::string> a) {
-    for (const std::string& x : std::vector<std::string>{"--out", dir, "--port-base", std::to_string(port), "--time-scale", std::to_string(scale), "--start-at", at})
+    for (const std::string& x :
+         std::vector<std::string>{"--out", dir, "--keys", keys, "--port-base", std::to_string(port), "--time-scale", std::to_string(scale), "--start-at", at})
       a.push_back(x);
     return a;
   };
@@ -67,6 +78,28 @@ TEST(Processes, LeaderFollowerAndGroundStationOverUdpThenLinkLossThenKill9) {
   ASSERT_GT(ground, 0);
   ASSERT_GT(leader, 0);
   ASSERT_GT(follower, 0);
+  // An attacker without the keys, from 5 s to 15 s of flight: Fault commands "from the ground
+  // station" to the follower, telemetry "from the leader" to the ground station. Neither may act.
+  const LinkKeys stolen_ids = generate_link_keys({0, 1});
+  std::string error;
+  {
+    auto as_ground = UdpLink::open(port + 10, LinkAuthenticator(stolen_ids, 0), error);
+    auto as_leader = UdpLink::open(port + 11, LinkAuthenticator(stolen_ids, 1), error);
+    ASSERT_TRUE(as_ground && as_leader) << error;
+    std::this_thread::sleep_until(start + std::chrono::milliseconds(500));
+    for (int i = 0; i < 100; ++i) {
+      LinkMessage fault, tel;
+      fault.kind = LinkMessage::Kind::GroundCommand;
+      fault.command = LinkMessage::Command::Fault;
+      fault.sequence = tel.sequence = std::uint64_t{1} << 62;  // far ahead of any genuine counter
+      fault.time_s = tel.time_s = 5 + 0.1 * i;
+      tel.kind = LinkMessage::Kind::Telemetry;
+      tel.position[0] = 9999;
+      as_ground->send(port + 2, fault);  // the follower (vehicle 1)
+      as_leader->send(port, tel);        // the ground station
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+  }
   std::this_thread::sleep_until(start + std::chrono::milliseconds(3000));  // 30 s into the flight
   kill(leader, SIGKILL);
   // 65 s: the follower has been in Emergency for ~30 s (margin for a loaded machine falling behind its deadlines).
@@ -127,6 +160,12 @@ TEST(Processes, LeaderFollowerAndGroundStationOverUdpThenLinkLossThenKill9) {
   }
   EXPECT_GT(from_leader, 100);
   EXPECT_GT(from_follower, 100);
+  // The spoofed telemetry was refused and counted, never recorded as real.
+  std::ifstream all(dir + "/ground.csv");
+  const std::string csv((std::istreambuf_iterator<char>(all)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(csv.find(",9999,"), std::string::npos);
+  const nlohmann::json gs = nlohmann::json::parse(std::ifstream(dir + "/ground.summary.json"));
+  EXPECT_EQ(gs["link_rejections"]["bad authentication tag"].get<int>(), 100) << gs.dump();
 }
 
 }  // namespace
