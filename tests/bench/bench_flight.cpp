@@ -11,11 +11,13 @@
 
 #include "allocation_counter.hpp"
 #include "design/gain_set_export.hpp"
+#include "flight/link_auth.hpp"
 #include "flight/linear_helicopter.hpp"
 #include "flight/mission.hpp"
 #include "flight/regulation_layer.hpp"
 #include "flight/sil_scenario.hpp"
 #include "flight/telemetry_log.hpp"
+#include "flight/udp_link.hpp"
 #include "flight/vehicle_telemetry.hpp"
 
 namespace hfc::flight {
@@ -161,6 +163,29 @@ void BM_Plant300sLinear(benchmark::State& st) { plant_300s(st, PlantKind::Linear
 void BM_Plant300sNonlinear(benchmark::State& st) { plant_300s(st, PlantKind::Nonlinear); }
 BENCHMARK(BM_Plant300sLinear)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Plant300sNonlinear)->Unit(benchmark::kMillisecond);
+
+// Judging one received datagram (its HMAC-SHA-512-256 tag, counter, time and
+// rate) against its peer, the CRC-32 the link computes anyway.
+void BM_LinkJudgeDatagram(benchmark::State& st) {
+  const LinkKeys keys = generate_link_keys({0, 1});
+  const LinkAuthenticator tx(keys, 1);
+  LinkPolicy open_rate;
+  open_rate.rate_hz = 1e12, open_rate.burst = 1e12;  // measure the checks, not the bucket running dry
+  LinkAuthenticator rx(keys, 0, open_rate);
+  unsigned char body[UdpLink::kWireBytes - kLinkTagBytes] = {}, tag[kLinkTagBytes];
+  tx.tag(body, sizeof body, tag);
+  std::uint64_t counter = 1;
+  for (auto _ : st) benchmark::DoNotOptimize(rx.judge(body, sizeof body, tag, 1, counter++, 1.0, true, 1.0));
+}
+BENCHMARK(BM_LinkJudgeDatagram);
+void BM_LinkCrcPeer(benchmark::State& st) {
+  unsigned char body[UdpLink::kWireBytes - kLinkTagBytes] = {};
+  for (auto _ : st) {
+    benchmark::DoNotOptimize(crc32(body, sizeof body));
+    benchmark::ClobberMemory();
+  }
+}
+BENCHMARK(BM_LinkCrcPeer);
 
 // The stack's tick alone, on a steady hover estimate (the mission started, so
 // the regulation layer runs in pc mode every tick): no SIL, no telemetry.
