@@ -457,6 +457,12 @@ ExportResult export_gain_set(const GainSetSpec& spec, const GainSetCandidate& c,
   // What we write must be what a vehicle accepts: load it back before it replaces anything.
   const flight::GainSetLoad back = flight::parse_gain_set(text, out);
   if (!back) throw DesignError("internal: the exported gain set does not load: " + back.error);
+  // The vehicle judges the set against its own configuration (flight/airframe.hpp,
+  // judge_gain_set); the export refuses what the vehicle would, as a failed check.
+  if (const std::string e = flight::judge_gain_set(*back, *c.airframe); !e.empty()) {
+    r.checks.push_back({"onboard: the vehicle's own configuration accepts the set", e, false});
+    return r;
+  }
   if (const std::string e = flight::bind_gain_set(*back, *c.airframe); !e.empty())
     throw DesignError("internal: the exported gain set does not bind to its own model: " + e);
   io::write_file_atomically(out, text);

@@ -31,7 +31,7 @@ const PlantSubsystem& PlantModel::subsystem(const std::string& key) const {
 PlantModel load_plant_model(const std::string& file) {
   const io::json j = io::read_json_file(file);
   const io::Where root{file, ""};
-  io::only_keys(j, root, {"schema", "name", "source", "servo_limit_rad", "flight_envelope", "subsystems",
+  io::only_keys(j, root, {"schema", "name", "source", "servo_limit_rad", "flight_envelope", "onboard_limits", "subsystems",
                           "provenance"});
   const std::string schema = io::string(io::member(j, root, "schema"), root / "schema");
   if (schema != "hfc.plant_model/1")

@@ -66,6 +66,26 @@ Airframe read_airframe(const Value& doc, const std::string& source) {
   a.envelope.velocity_max_m_s = number(member(env, ae, "velocity_max_m_s"), ae / "velocity_max_m_s");
   a.envelope.yaw_rate_max_rad_s = number(member(env, ae, "yaw_rate_max_rad_s"), ae / "yaw_rate_max_rad_s");
   a.envelope.angle_max_rad = number(member(env, ae, "angle_max_rad"), ae / "angle_max_rad");
+  {
+    const At al = root / "onboard_limits";
+    const Value& l = member(doc, root, "onboard_limits");
+    only_keys(l, al, {"source", "outer_loop_time_constant_max_s", "outer_loop_gain_max_1_s", "formation_offset_min_m", "formation_offset_max_m", "detection_delay_min_s",
+                      "detection_delay_max_s", "smoothing_min_s", "smoothing_max_s"});
+    string(member(l, al, "source"), al / "source");
+    OnboardLimits& o = a.limits;
+    auto positive = [&](const char* k) {
+      const double x = number(member(l, al, k), al / k);
+      if (!(x > 0)) (al / k).fail("must be positive");
+      return x;
+    };
+    o.outer_loop_time_constant_max_s = positive("outer_loop_time_constant_max_s");
+    o.outer_loop_gain_max_1_s = positive("outer_loop_gain_max_1_s");
+    o.formation_offset_min_m = positive("formation_offset_min_m"), o.formation_offset_max_m = positive("formation_offset_max_m");
+    o.detection_delay_min_s = positive("detection_delay_min_s"), o.detection_delay_max_s = positive("detection_delay_max_s");
+    o.smoothing_min_s = positive("smoothing_min_s"), o.smoothing_max_s = positive("smoothing_max_s");
+    if (o.formation_offset_min_m > o.formation_offset_max_m || o.detection_delay_min_s > o.detection_delay_max_s || o.smoothing_min_s > o.smoothing_max_s)
+      al.fail("each minimum must be at most its maximum");
+  }
   const Value& subs = member(doc, root, "subsystems");
   const At as = root / "subsystems";
   if (!subs.is_object() || subs.as_object().empty()) as.fail("expected an object of subsystems");
@@ -198,7 +218,7 @@ std::string bind_gain_set(const GainSet& g, const Airframe& a) {
       if (s.A != f->A || s.B != f->B || s.C != f->C) return sk + ": A, B or C differ from the airframe's model";
     }
   }
-  return "";
+  return judge_gain_set(g, a);  // bound: now judged against this vehicle's own configuration
 }
 
 }  // namespace hfc::flight

@@ -34,6 +34,17 @@ struct AirframeSubsystem {
   Eigen::MatrixXd A, B, E, C;  ///< n x n, n x m, n x m_w, p x n: sizes checked against the signal lists
 };
 
+/// What this vehicle accepts beyond its model (the model file's
+/// "onboard_limits", the operator's choice for the airframe; not part of the
+/// model digest): judged against every gain set at load (judge_gain_set).
+struct OnboardLimits {
+  double outer_loop_time_constant_max_s = 0;  ///< the slowest outer-loop pole must be faster than -1 / this
+  double outer_loop_gain_max_1_s = 0;         ///< every K_p entry at most this
+  double formation_offset_min_m = 0, formation_offset_max_m = 0;  ///< |desired offset from the leader|
+  double detection_delay_min_s = 0, detection_delay_max_s = 0;    ///< tau_d of Section 5.3.1
+  double smoothing_min_s = 0, smoothing_max_s = 0;                ///< Delta t of Theorem 9
+};
+
 struct Airframe {
   std::string name;
   std::string model_file;
@@ -44,6 +55,7 @@ struct Airframe {
   std::string model_digest;
   double servo_limit_rad = 0;
   FlightEnvelope envelope;
+  OnboardLimits limits;
   std::vector<AirframeSubsystem> subsystems;  ///< in key order
   const AirframeSubsystem* subsystem(const std::string& key) const;
 };
@@ -62,9 +74,23 @@ std::string check_airframe_fits_stack(const Airframe& a);
 /// A set of schema hfc.gain_set/1 carries no model digest and is refused.
 std::string bind_gain_set(const GainSet& g, const Airframe& a);
 
+/// "" if every vehicle of `g` is one this vehicle may fly, judged against its
+/// own configuration `a` rather than the set's word; else the first failure
+/// naming the gain-set field and the limit. Recomputed here, outside the tick:
+/// servo limit and envelope no wider than the airframe's; per subsystem
+/// A + B F Hurwitz (eigenvalues) and G = -(C (A + B F)^-1 B)^-1 (relative 1e-6);
+/// K_p positive and at most outer_loop_gain_max_1_s, the outer loop
+/// [A + B F, -B G K_p; C, 0] Hurwitz with its slowest pole faster than
+/// -1 / outer_loop_time_constant_max_s; coordination speeds within
+/// the envelope's velocity; for followers the formation's velocity bound within
+/// the envelope, every vertex value within that bound, the offset, tau_d and
+/// Delta t within the limits; the validation list holding every check the
+/// export always makes for this shape of set, each passed.
+std::string judge_gain_set(const GainSet& g, const Airframe& a);
+
 /// The checks a vehicle makes before it flies `g` with the airframe model in
-/// `model_file`: the model loads, this stack can fly it, and the set is bound
-/// to it. "" if all hold, else the first failure naming file and field.
+/// `model_file`: the model loads, this stack can fly it, the set is bound to
+/// it, and judge_gain_set accepts it. "" if all hold, else the first failure naming file and field.
 std::string check_flight_binding(const GainSet& g, const std::string& model_file);
 
 }  // namespace hfc::flight

@@ -25,6 +25,9 @@ mutations=(
   "digest_comparison|flight/gain_set.cpp|if (stated != actual)|if (false)|test_flight|GainSetLoader.*"
   "model_digest_binding|flight/airframe.cpp|if (v.model_digest != a.model_digest)|if (false)|test_flight|GainSetBinding.*"
   "servo_clip|flight/regulation_layer.cpp|if (*u > limit_) *u = limit_, s.saturated = true;|if (false) *u = limit_, s.saturated = true;|test_flight|RegulationLayer.*:Chapter*"
+  "link_tag|flight/link_auth.cpp|if (crypto_auth_verify(tag, bytes, n, p->key.data()) != 0) return LinkRejection::BadTag;|if (false) return LinkRejection::BadTag;|test_flight|UdpLink.*:LinkAuthenticator.*"
+  "feedforward_judgement|flight/gain_set_judge.cpp|if (!G.allFinite() || (G - s.G).cwiseAbs().maxCoeff() > 1e-6 * std::max(1.0, G.cwiseAbs().maxCoeff()))|if (false)|test_flight|GainSetJudgement.*"
+  "rigid_body_gravity|flight/rigid_body_helicopter.cpp|L_(iu_, itheta_) += g;|L_(iu_, itheta_) += 0;|test_plant|RigidBodyPlant.*"
 )
 
 # Baseline: every test run below must pass on the unmutated tree, or a

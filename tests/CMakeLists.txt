@@ -109,7 +109,7 @@ if(HFC_FUZZ_CXX)
   set(HFC_FUZZ_SOURCES
     ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_gain_set_loader.cpp
     ${PROJECT_SOURCE_DIR}/common/json.cpp ${PROJECT_SOURCE_DIR}/common/sha256.cpp
-    ${PROJECT_SOURCE_DIR}/common/packed_array.cpp ${PROJECT_SOURCE_DIR}/flight/gain_set.cpp ${PROJECT_SOURCE_DIR}/flight/airframe.cpp
+    ${PROJECT_SOURCE_DIR}/common/packed_array.cpp ${PROJECT_SOURCE_DIR}/flight/gain_set.cpp ${PROJECT_SOURCE_DIR}/flight/airframe.cpp ${PROJECT_SOURCE_DIR}/flight/gain_set_judge.cpp
     ${PROJECT_SOURCE_DIR}/flight/signal_map.cpp
     ${PROJECT_SOURCE_DIR}/synthesis/formation/polar_partition.cpp
     ${PROJECT_SOURCE_DIR}/synthesis/formation/spherical_partition.cpp)

@@ -204,21 +204,45 @@ TEST(GainSetRefusal, EveryBrokenDesignNamesItsFailedChecksAndWritesNothing) {
   }
 }
 
+// What a vehicle refuses against its own configuration, the export refuses too
+// (it sealed 300 m/s commands and a zero offset before), naming the field.
+TEST(GainSetRefusal, TheExportRefusesWhatTheVehicleWouldNamingTheField) {
+  const GainSetCandidate c = flight_test_candidate();
+  const std::pair<std::function<void(GainSetSpec&)>, std::string> cases[] = {
+      {[](GainSetSpec& s) { s.coordination.circle_speed_m_s = 300; }, "/coordination/circle_speed: 300 m/s, beyond the envelope's 3.5 m/s"},
+      {[](GainSetSpec& s) { s.desired_offset_m.setZero(); }, "/formation/desired_offset: 0 m from the leader, this vehicle allows 2 to 100 m"},
+      {[](GainSetSpec& s) { s.tau_d_s = 1e-12; }, "/formation/tau_d"},
+  };
+  int i = 0;
+  for (const auto& [edit, expected] : cases) {
+    GainSetSpec spec = flight_test_gain_set_spec();
+    edit(spec);
+    const fs::path out = scratch("refusal") / ("onboard_" + std::to_string(i++) + ".json");
+    const ExportResult r = export_gain_set(spec, c, out.string(), fixed_time());
+    EXPECT_FALSE(r.written) << expected;
+    EXPECT_FALSE(fs::exists(out));
+    ASSERT_FALSE(r.checks.empty());
+    EXPECT_EQ(r.checks.back().check, "onboard: the vehicle's own configuration accepts the set");
+    EXPECT_FALSE(r.checks.back().passed);
+    EXPECT_NE(r.checks.back().figure.find(expected), std::string::npos) << r.checks.back().figure;
+  }
+}
+
 TEST(GainSetExport, KpOverrideAcceptsAStableKpOutsideTheBoxAndRecordsIt) {
   GainSetCandidate c = flight_test_candidate();
-  c.subsystems[0].K_p = Eigen::Vector2d(3.0, 1.5);
+  c.subsystems[1].K_p = Eigen::Vector2d(1.2, 1.2);  // outside the box, stable, within the vehicle's outer-loop gain limit (1.5 1/s)
   ExportOptions o = fixed_time();
   o.kp_override = true;
   const fs::path out = scratch("override") / "gains.json";
   const ExportResult r = export_gain_set(flight_test_gain_set_spec(), c, out.string(), o);
-  const flight::ValidationItem* ch = find_check(r.checks, "subsystem_1: outer-loop K_p outside the box, accepted by override");
+  const flight::ValidationItem* ch = find_check(r.checks, "subsystem_2: outer-loop K_p outside the box, accepted by override");
   ASSERT_NE(ch, nullptr);
   ASSERT_TRUE(ch->passed) << ch->figure;  // stable by eigenvalues
   ASSERT_TRUE(r.written);
   const auto load = flight::load_gain_set(out.string());
   ASSERT_TRUE(load) << load.error;
-  EXPECT_TRUE(load->vehicles[0].subsystems[0].kp_override);
-  EXPECT_FALSE(load->vehicles[0].subsystems[1].kp_override);
+  EXPECT_TRUE(load->vehicles[0].subsystems[1].kp_override);
+  EXPECT_FALSE(load->vehicles[0].subsystems[0].kp_override);
 }
 
 TEST(GainsCommand, ExportVerifyShowDiff) {

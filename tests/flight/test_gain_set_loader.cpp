@@ -374,5 +374,101 @@ TEST(GainSetLoader, AMissingFileIsRefusedByName) {
   EXPECT_NE(r.error.find("/nonexistent/gains.json: cannot open"), std::string::npos) << r.error;
 }
 
+
+// Resealed sets that agree with themselves but must not fly on this vehicle:
+// each is judged against the vehicle's own configuration (its airframe model,
+// envelope, servo limit and onboard limits; judge_gain_set) and refused with
+// the field named. The red-team pass found 28 of 44 such files accepted.
+std::vector<Corruption> unsafe_corpus() {
+  std::vector<Corruption> c;
+  using J = nlohmann::json;
+  auto scale_matrix = [](J& m, double k) {
+    for (auto& row : m)
+      for (auto& x : row) x = x.get<double>() * k;
+  };
+  for (int v = 0; v < 2; ++v)
+    for (int k = 0; k < 2; ++k) {
+      const std::string at = "/content/vehicles/" + std::to_string(v) + "/subsystems/" + std::to_string(k) + "/";
+      const std::string tag = "v" + std::to_string(v) + "s" + std::to_string(k) + "_";
+      auto edit = [=](std::function<void(J&)> e) {
+        return [=](const std::string& t) { return edit_and_reseal(t, [&](J& d) { e(subsystem(d, v, k)); }); };
+      };
+      c.push_back({tag + "F_zero", edit([&](J& s) { scale_matrix(s["F"]["value"], 0); }), at});
+      c.push_back({tag + "F_times_10", edit([&](J& s) { scale_matrix(s["F"]["value"], 10); }), at});
+      c.push_back({tag + "F_negated", edit([&](J& s) { scale_matrix(s["F"]["value"], -1); }), at});
+      c.push_back({tag + "G_times_1e6", edit([&](J& s) { scale_matrix(s["G"]["value"], 1e6); }), at + "G"});
+      c.push_back({tag + "G_zero", edit([&](J& s) { scale_matrix(s["G"]["value"], 0); }), at + "G"});
+      for (const double kp : {20.0, 1e6, 1e-9, -0.3, 0.0})
+        c.push_back({tag + "K_p_" + std::to_string(kp), edit([=](J& s) { for (auto& x : s["K_p"]["value"]) x = kp; }), "K_p"});
+    }
+  for (int v = 0; v < 2; ++v) {
+    const std::string at = "/content/vehicles/" + std::to_string(v) + "/";
+    const std::string tag = "v" + std::to_string(v) + "_";
+    auto edit = [=](std::function<void(J&)> e) {
+      return [=](const std::string& t) { return edit_and_reseal(t, [&](J& d) { e(d["content"]["vehicles"][v]); }); };
+    };
+    c.push_back({tag + "servo_limit_10_rad", edit([](J& x) { x["servo_limit"]["value"] = 10.0; }), at + "servo_limit"});
+    c.push_back({tag + "envelope_velocity_1e308", edit([](J& x) { x["flight_envelope"]["velocity_max"]["value"] = 1e308; }), at + "flight_envelope/velocity_max"});
+    c.push_back({tag + "envelope_yaw_rate_10", edit([](J& x) { x["flight_envelope"]["yaw_rate_max"]["value"] = 10.0; }), at + "flight_envelope/yaw_rate_max"});
+    c.push_back({tag + "envelope_angle_3_rad", edit([](J& x) { x["flight_envelope"]["angle_max"]["value"] = 3.0; }), at + "flight_envelope/angle_max"});
+    c.push_back({tag + "envelope_altitude_below_ground", edit([](J& x) { x["flight_envelope"]["altitude_min"]["value"] = -100.0; }), at + "flight_envelope/altitude_min"});
+    for (const char* speed : {"circle_speed", "zigzag_speed", "ascend_rate", "descend_rate"})
+      c.push_back({tag + speed + "_300", edit([=](J& x) { x["coordination"][speed]["value"] = 300.0; }), at + "coordination/" + speed});
+    c.push_back({tag + "velocity_command_300", edit([](J& x) { x["coordination"]["velocity_command"]["value"][0] = 300.0; }), at + "coordination/velocity_command"});
+    c.push_back({tag + "circle_radius_zero", edit([](J& x) { x["coordination"]["circle_radius"]["value"] = 0.0; }), at + "coordination/circle_radius"});
+  }
+  const std::string af = "/content/vehicles/1/formation/";
+  auto formation = [](std::function<void(J&)> e) {
+    return [=](const std::string& t) { return edit_and_reseal(t, [&](J& d) { e(d["content"]["vehicles"][1]["formation"]); }); };
+  };
+  c.push_back({"offset_zero", formation([](J& f) { f["desired_offset"]["value"] = {0.0, 0.0, 0.0}; }), af + "desired_offset"});
+  c.push_back({"offset_1e6", formation([](J& f) { f["desired_offset"]["value"] = {1e6, 0.0, 0.0}; }), af + "desired_offset"});
+  c.push_back({"tau_d_1e-12", formation([](J& f) { f["tau_d"]["value"] = 1e-12; }), af + "tau_d"});
+  c.push_back({"tau_d_100", formation([](J& f) { f["tau_d"]["value"] = 100.0; }), af + "tau_d"});
+  c.push_back({"smoothing_1e-12", formation([](J& f) { f["smoothing_time"]["value"] = 1e-12; }), af + "smoothing_time"});
+  c.push_back({"velocity_bound_300", formation([](J& f) { f["velocity_bound"]["v_max"]["value"] = 300.0; }), af + "velocity_bound"});
+  for (const double k : {10.0, 1e6})
+    c.push_back({"vertex_values_times_" + std::to_string(k), formation([=](J& f) {
+                   std::vector<double> x = *unpack_float64(f["vertex_table"]["values"]["data"].get<std::string>());
+                   for (double& y : x) y *= k;
+                   f["vertex_table"]["values"]["data"] = pack_float64(x);
+                 }),
+                 "vertex"});
+  c.push_back({"validation_replaced_by_one_invented_check", [](const std::string& t) {
+                 return edit_and_reseal(t, [](J& d) {
+                   d["content"]["validation"] = J::array({{{"check", "everything: fine"}, {"figure", "trust me"}, {"passed", true}}});
+                 });
+               },
+               "/content/validation: the check \"airframe: the onboard stack can fly this model (sizes and roles)\" is missing"});
+  c.push_back({"validation_without_the_nonblocking_check", [](const std::string& t) {
+                 return edit_and_reseal(t, [](J& d) {
+                   auto& v = d["content"]["validation"];
+                   for (std::size_t i = 0; i < v.size(); ++i)
+                     if (v[i]["check"] == "supervisor: nonblocking") v.erase(i);
+                 });
+               },
+               "\"supervisor: nonblocking\" is missing"});
+  return c;
+}
+
+TEST(GainSetJudgement, EveryResealedUnsafeSetIsRefusedAgainstTheVehiclesOwnConfiguration) {
+  const auto corpus = unsafe_corpus();
+  ASSERT_GE(corpus.size(), 50u);
+  int loader = 0, judged = 0;
+  for (const Corruption& c : corpus) {
+    SCOPED_TRACE(c.name);
+    const GainSetLoad load = parse_gain_set(c.make(flight_test_gain_set_text()), c.name + ".json");
+    // Either the loader refuses it on its own checks, or the vehicle does on its configuration; never flown.
+    const std::string why = load ? bind_gain_set(*load, helion()) : load.error;
+    EXPECT_FALSE(why.empty()) << "accepted";
+    EXPECT_NE(why.find(load ? c.expected : std::string()), std::string::npos) << why;
+    ++(load ? judged : loader);
+  }
+  std::cout << corpus.size() << " unsafe sets: " << loader << " refused by the loader's own checks, " << judged
+            << " by the vehicle's configuration\n";
+  EXPECT_GE(judged, 40);  // most agree with themselves: only the vehicle's own numbers catch them
+  EXPECT_EQ(bind_gain_set(*parse_gain_set(flight_test_gain_set_text(), "good.json"), helion()), "");  // the sound set binds
+}
+
 }  // namespace
 }  // namespace hfc::flight

@@ -1,0 +1,135 @@
+// judge_gain_set (airframe.hpp): a gain set judged against the vehicle's own
+// configuration, every number recomputed from the onboard model rather than
+// read from the set (a resealed set can say anything about itself).
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "flight/airframe.hpp"
+
+namespace hfc::flight {
+
+namespace {
+
+std::string num(double x) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.6g", x);
+  return b;
+}
+
+double max_real_eigenvalue(const Eigen::MatrixXd& M) {
+  const Eigen::EigenSolver<Eigen::MatrixXd> es(M, false);
+  if (es.info() != Eigen::Success) return std::numeric_limits<double>::infinity();
+  return es.eigenvalues().real().maxCoeff();
+}
+
+// The validation checks the export makes for every set of this shape (gain_set_export.cpp).
+std::vector<std::string> required_checks(const VehicleGains& v) {
+  std::vector<std::string> r{"airframe: the onboard stack can fly this model (sizes and roles)"};
+  for (const SubsystemGains& s : v.subsystems) r.push_back(s.key + ": inner loop A + B F Hurwitz (eigenvalues and Lyapunov agree)");
+  if (v.formation) {
+    r.push_back("formation: vertex table");
+    r.push_back("supervisor: controllable with respect to the plant");
+    r.push_back("supervisor: nonblocking");
+  }
+  return r;
+}
+
+std::string judge_vehicle(const VehicleGains& v, const Airframe& a, const std::string& at) {
+  if (!(v.servo_limit_rad > 0) || v.servo_limit_rad > a.servo_limit_rad)
+    return at + "/servo_limit: " + num(v.servo_limit_rad) + " rad, this vehicle's servos allow " + num(a.servo_limit_rad) + " rad";
+  const FlightEnvelope &e = v.envelope, &ea = a.envelope;
+  const std::string ae = at + "/flight_envelope/";
+  if (!(e.altitude_min_m >= ea.altitude_min_m)) return ae + "altitude_min: " + num(e.altitude_min_m) + " m, below this vehicle's " + num(ea.altitude_min_m) + " m";
+  if (!(e.velocity_max_m_s > 0) || e.velocity_max_m_s > ea.velocity_max_m_s)
+    return ae + "velocity_max: " + num(e.velocity_max_m_s) + " m/s, this vehicle's envelope is " + num(ea.velocity_max_m_s) + " m/s";
+  if (!(e.yaw_rate_max_rad_s > 0) || e.yaw_rate_max_rad_s > ea.yaw_rate_max_rad_s)
+    return ae + "yaw_rate_max: " + num(e.yaw_rate_max_rad_s) + " rad/s, this vehicle's envelope is " + num(ea.yaw_rate_max_rad_s) + " rad/s";
+  if (!(e.angle_max_rad > 0) || e.angle_max_rad > ea.angle_max_rad)
+    return ae + "angle_max: " + num(e.angle_max_rad) + " rad, this vehicle's envelope is " + num(ea.angle_max_rad) + " rad";
+
+  for (std::size_t k = 0; k < v.subsystems.size(); ++k) {
+    const SubsystemGains& s = v.subsystems[k];
+    const AirframeSubsystem* f = a.subsystem(s.key);
+    const std::string sk = at + "/subsystems/" + std::to_string(k);
+    if (!f) return sk + "/key: no such subsystem on this vehicle";
+    const Eigen::MatrixXd Acl = f->A + f->B * s.F;  // the onboard model, not the set's copy
+    const double inner = max_real_eigenvalue(Acl);
+    if (!(inner < 0)) return sk + "/F: A + B F of this vehicle's model is not Hurwitz (largest real part " + num(inner) + ")";
+    const Eigen::MatrixXd DC = f->C * Acl.partialPivLu().solve(f->B);
+    const Eigen::MatrixXd G = -DC.fullPivLu().inverse();
+    if (!G.allFinite() || (G - s.G).cwiseAbs().maxCoeff() > 1e-6 * std::max(1.0, G.cwiseAbs().maxCoeff()))
+      return sk + "/G: not the feedforward of this F on this vehicle's model, -(C (A + B F)^-1 B)^-1 (largest difference " +
+             num((G - s.G).cwiseAbs().maxCoeff()) + ")";
+    if (s.K_p.size() != f->C.rows() || !(s.K_p.minCoeff() > 0)) return sk + "/K_p: every outer-loop gain must be positive";
+    if (s.K_p.maxCoeff() > a.limits.outer_loop_gain_max_1_s)
+      return sk + "/K_p: " + num(s.K_p.maxCoeff()) + " 1/s, above this vehicle's outer-loop gain limit " + num(a.limits.outer_loop_gain_max_1_s) + " 1/s";
+    // The outer loop as flown in pc mode: v_ref = K_p (r - p), p' = C x.
+    const Eigen::Index n = Acl.rows(), p = f->C.rows();
+    Eigen::MatrixXd M = Eigen::MatrixXd::Zero(n + p, n + p);
+    M.topLeftCorner(n, n) = Acl;
+    M.topRightCorner(n, p) = -f->B * s.G * s.K_p.asDiagonal();
+    M.bottomLeftCorner(p, n) = f->C;
+    const double outer = max_real_eigenvalue(M);
+    if (!(outer < 0)) return sk + "/K_p: the outer loop with these gains is unstable on this vehicle's model (largest real part " + num(outer) + ")";
+    if (outer > -1 / a.limits.outer_loop_time_constant_max_s)
+      return sk + "/K_p: the outer loop's slowest pole (" + num(outer) + " 1/s) is slower than this vehicle allows (time constant at most " +
+             num(a.limits.outer_loop_time_constant_max_s) + " s)";
+  }
+
+  const CoordinationParameters& c = v.coordination;
+  const std::string ac = at + "/coordination/";
+  const double vmax = e.velocity_max_m_s;
+  const std::pair<const char*, double> speeds[] = {{"ascend_rate", c.ascend_rate_m_s}, {"descend_rate", c.descend_rate_m_s},
+                                                   {"zigzag_speed", c.zigzag_speed_m_s}, {"circle_speed", c.circle_speed_m_s},
+                                                   {"velocity_command", c.velocity_command_m_s.cwiseAbs().maxCoeff()}};
+  for (const auto& [name, x] : speeds)
+    if (!(x >= 0) || x > vmax) return ac + name + ": " + num(x) + " m/s, beyond the envelope's " + num(vmax) + " m/s";
+  if (!(c.circle_radius_m > 0) || !(c.position_capture_m > 0) || !(c.zigzag_leg_m > 0) || !(c.zigzag_width_m >= 0))
+    return ac + "circle_radius, position_capture, zigzag_leg: must be positive";
+
+  if (v.formation) {
+    const FormationGains& f = *v.formation;
+    const OnboardLimits& l = a.limits;
+    const std::string af = at + "/formation/";
+    if (!(f.v_max_m_s > 0) || f.v_max_m_s > vmax)
+      return af + "velocity_bound: " + num(f.v_max_m_s) + " m/s, beyond the envelope's " + num(vmax) + " m/s";
+    for (std::size_t i = 0; i < f.values.size(); i += static_cast<std::size_t>(f.dim)) {
+      double norm2 = 0, worst = 0;
+      for (int d = 0; d < f.dim; ++d) norm2 += f.values[i + static_cast<std::size_t>(d)] * f.values[i + static_cast<std::size_t>(d)],
+                                         worst = std::max(worst, std::abs(f.values[i + static_cast<std::size_t>(d)]));
+      const double size = f.bound_kind == "box" ? worst : std::sqrt(norm2);
+      if (!(size <= f.v_max_m_s * (1 + 1e-9)))
+        return af + "vertex_table: a vertex value of " + num(size) + " m/s, beyond the velocity bound " + num(f.v_max_m_s) + " m/s";
+    }
+    const double offset = f.desired_offset_m.norm();
+    if (!(offset >= l.formation_offset_min_m) || offset > l.formation_offset_max_m)
+      return af + "desired_offset: " + num(offset) + " m from the leader, this vehicle allows " + num(l.formation_offset_min_m) + " to " +
+             num(l.formation_offset_max_m) + " m";
+    if (!(f.tau_d_s >= l.detection_delay_min_s) || f.tau_d_s > l.detection_delay_max_s)
+      return af + "tau_d: " + num(f.tau_d_s) + " s, this vehicle allows " + num(l.detection_delay_min_s) + " to " + num(l.detection_delay_max_s) + " s";
+    if (!(f.smoothing_s >= l.smoothing_min_s) || f.smoothing_s > l.smoothing_max_s)
+      return af + "smoothing_time: " + num(f.smoothing_s) + " s, this vehicle allows " + num(l.smoothing_min_s) + " to " + num(l.smoothing_max_s) + " s";
+  }
+  return "";
+}
+
+}  // namespace
+
+std::string judge_gain_set(const GainSet& g, const Airframe& a) {
+  for (std::size_t i = 0; i < g.vehicles.size(); ++i)
+    if (std::string e = judge_vehicle(g.vehicles[i], a, "/content/vehicles/" + std::to_string(i)); !e.empty()) return e;
+  // The validation the set carries must be the export's: every check it always makes, each passed.
+  for (const VehicleGains& v : g.vehicles)
+    for (const std::string& want : required_checks(v)) {
+      const auto it = std::find_if(g.validation.begin(), g.validation.end(), [&](const ValidationItem& c) { return c.check == want; });
+      if (it == g.validation.end()) return "/content/validation: the check \"" + want + "\" is missing";
+      if (!it->passed) return "/content/validation: the check \"" + want + "\" did not pass";
+    }
+  for (std::size_t i = 0; i < g.validation.size(); ++i)
+    if (!g.validation[i].passed) return "/content/validation/" + std::to_string(i) + ": \"" + g.validation[i].check + "\" did not pass";
+  return "";
+}
+
+}  // namespace hfc::flight
