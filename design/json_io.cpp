@@ -23,7 +23,7 @@ void Where::fail(const std::string& message) const {
 
 json read_json_file(const std::string& file) {
   const auto text = common::read_file(file);
-  if (!text) throw DesignError(file + ": cannot open the file");
+  if (!text) throw DesignError(common::cannot_read(file));
   try {
     return json::parse(*text);
   } catch (const json::exception& e) {  // syntax errors, and number overflow such as 1e999

@@ -155,7 +155,7 @@ AirframeLoad parse_airframe(std::string_view text, const std::string& source) {
 
 AirframeLoad load_airframe(const std::string& model_file) {
   const auto bytes = read_file(model_file);
-  if (!bytes) return {std::nullopt, model_file + ": cannot open the file"};
+  if (!bytes) return {std::nullopt, common::cannot_read(model_file)};
   return parse_airframe(*bytes, model_file);
 }
 

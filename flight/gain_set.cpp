@@ -453,7 +453,7 @@ GainSetLoad parse_gain_set(std::string_view bytes, const std::string& source) {
 
 GainSetLoad load_gain_set(const std::string& path) {
   const auto bytes = read_file(path);
-  if (!bytes) return {std::nullopt, path + ": cannot open the file"};
+  if (!bytes) return {std::nullopt, common::cannot_read(path)};
   return parse_gain_set(*bytes, path);
 }
 

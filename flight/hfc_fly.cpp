@@ -17,7 +17,8 @@
 //       (flight/vehicle_process.hpp), paced in real time (K times faster with
 //       --time-scale), starting at the CLOCK_REALTIME instant NS (ns since the epoch).
 //
-// Exit status: 0 success, 1 bad input (named), 2 usage.
+// Exit status: 0 success, 1 bad input (named), 2 usage, 3 internal error (with its message).
+#include <charconv>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -35,6 +36,15 @@
 #include "flight/vehicle_process.hpp"
 
 namespace {
+
+// A whole-string number (std::stoi reads "47a00" as 47): throws std::invalid_argument otherwise.
+template <class T>
+T whole(const std::string& s) {
+  T x{};
+  const auto r = std::from_chars(s.data(), s.data() + s.size(), x);
+  if (r.ec != std::errc() || r.ptr != s.data() + s.size()) throw std::invalid_argument(s);
+  return x;
+}
 
 int usage() {
   std::cerr << "usage: hfc-fly run SCENARIO --gains GAINSET --out DIR [--plant linear|nonlinear] [--compare]\n"
@@ -71,8 +81,19 @@ void print(const hfc::flight::RunSummary& sum) {
 }
 
 // Flies one plant into `out`; 0, or 1 with the reason printed.
+// The output folder, made if missing; false with the reason printed (a file, /proc, no permission).
+bool output_folder(const std::string& out) {
+  std::error_code ec;
+  std::filesystem::create_directories(out, ec);
+  if (ec || !std::filesystem::is_directory(out)) {
+    std::cerr << "hfc-fly: error: --out " << out << ": cannot use it as the output folder" << (ec ? " (" + ec.message() + ")" : std::string()) << "\n";
+    return false;
+  }
+  return true;
+}
+
 int fly(const hfc::flight::Scenario& s, const hfc::flight::GainSet& g, const std::string& out, hfc::flight::RunSummary& sum) {
-  std::filesystem::create_directories(out);
+  if (!output_folder(out)) return 1;
   try {
     sum = hfc::flight::run_scenario(s, g, out, [](const std::string& m) { std::cerr << "[fly] " << m << "\n"; });
   } catch (const std::invalid_argument& e) {
@@ -150,16 +171,16 @@ int process(const std::vector<std::string>& a, bool ground) {
       else if (a[i] == "--gains" && more) gains = a[++i];
       else if (a[i] == "--out" && more) o.out_dir = a[++i];
       else if (a[i] == "--keys" && more) o.keys_file = a[++i];
-      else if (a[i] == "--port-base" && more) o.port_base = std::stoi(a[++i]);
-      else if (a[i] == "--time-scale" && more) o.time_scale = std::stod(a[++i]);
-      else if (a[i] == "--start-at" && more) o.start_at_ns = std::stoll(a[++i]);
+      else if (a[i] == "--port-base" && more) o.port_base = whole<int>(a[++i]);
+      else if (a[i] == "--time-scale" && more) o.time_scale = whole<double>(a[++i]);
+      else if (a[i] == "--start-at" && more) o.start_at_ns = whole<std::int64_t>(a[++i]);
       else if (a[i] == "--rt-policy" && more) {
         const auto p = hfc::flight::policy_of(a[++i]);
         if (!p) return usage();
         o.realtime.policy = *p;
-      } else if (a[i] == "--rt-priority" && more) o.realtime.priority = std::stoi(a[++i]);
-      else if (a[i] == "--rt-cpu" && more) o.realtime.cpu = std::stoi(a[++i]);
-      else if (a[i] == "--rt-prefault-stack" && more) o.realtime.prefault_stack_bytes = std::stoul(a[++i]);
+      } else if (a[i] == "--rt-priority" && more) o.realtime.priority = whole<int>(a[++i]);
+      else if (a[i] == "--rt-cpu" && more) o.realtime.cpu = whole<int>(a[++i]);
+      else if (a[i] == "--rt-prefault-stack" && more) o.realtime.prefault_stack_bytes = whole<std::size_t>(a[++i]);
       else if (a[i] == "--rt-lock-memory") o.realtime.lock_memory = true;
       else if (a[i] == "--rt-required") o.realtime.required = true;
       else if (scenario.empty() && !a[i].empty() && a[i][0] != '-') scenario = a[i];
@@ -168,10 +189,17 @@ int process(const std::vector<std::string>& a, bool ground) {
   } catch (const std::exception&) {
     return usage();
   }
-  if (scenario.empty() || o.keys_file.empty() || (!ground && (o.vehicle_id.empty() || gains.empty())) || !(o.time_scale > 0)) return usage();
+  if (scenario.empty() || o.keys_file.empty() || (!ground && (o.vehicle_id.empty() || gains.empty())) || !(o.time_scale > 0) ||
+      o.time_scale > 1000)
+    return usage();
   const hfc::flight::ScenarioLoad s = hfc::flight::load_scenario(scenario);
   if (!s.error.empty()) return std::cerr << "hfc-fly: error: " << s.error << "\n", 1;
-  std::filesystem::create_directories(o.out_dir);
+  if (!output_folder(o.out_dir)) return 1;
+  // Ports: the ground station's and one per vehicle, all unprivileged and below 65536.
+  if (o.port_base < 1024 || o.port_base + static_cast<long>(s->vehicles.size()) > 65535)
+    return std::cerr << "hfc-fly: error: --port-base " << o.port_base << ": the ports " << o.port_base << " to " << o.port_base + static_cast<long>(s->vehicles.size())
+                     << " must lie in 1024..65535\n",
+           1;
   std::string error;
   int rc = 0;
   if (ground) {
@@ -203,14 +231,22 @@ int keys(const std::vector<std::string>& a) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::vector<std::string> a(argv + 1, argv + argc);
-  if (a.empty()) return usage();
-  const std::string cmd = a[0];
-  a.erase(a.begin());
-  if (cmd == "run") return run(a);
-  if (cmd == "csv") return csv(a);
-  if (cmd == "keys") return keys(a);
-  if (cmd == "vehicle") return process(a, false);
-  if (cmd == "ground") return process(a, true);
-  return usage();
+  // No exception leaves main: anything unexpected is exit 3 with its message (not abort's 134).
+  try {
+    std::vector<std::string> a(argv + 1, argv + argc);
+    if (a.empty()) return usage();
+    const std::string cmd = a[0];
+    a.erase(a.begin());
+    if (cmd == "run") return run(a);
+    if (cmd == "csv") return csv(a);
+    if (cmd == "keys") return keys(a);
+    if (cmd == "vehicle") return process(a, false);
+    if (cmd == "ground") return process(a, true);
+    return usage();
+  } catch (const std::bad_alloc&) {
+    std::cerr << "hfc-fly: internal error: out of memory\n";
+  } catch (const std::exception& e) {
+    std::cerr << "hfc-fly: internal error: " << e.what() << "\n";
+  }
+  return 3;
 }

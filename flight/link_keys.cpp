@@ -69,7 +69,7 @@ LinkKeysLoad load_link_keys(const std::string& path) {
                                  std::to_string((st.st_mode >> 6) & 7) + std::to_string((st.st_mode >> 3) & 7) + std::to_string(st.st_mode & 7) +
                                  "): chmod 600 it, and provision new keys if others may have read it");
   const auto bytes = common::read_file(path);
-  if (!bytes) return LinkKeysLoad::refused(path + ": cannot open the file");
+  if (!bytes) return LinkKeysLoad::refused(common::cannot_read(path));
   return parse_link_keys(*bytes, path);
 }
 

@@ -64,7 +64,7 @@ MissionLoad parse_mission(std::string_view text, const std::string& source) {
 
 MissionLoad load_mission(const std::string& path) {
   const auto bytes = read_file(path);
-  if (!bytes) return {{}, path + ": cannot open the file"};
+  if (!bytes) return {{}, common::cannot_read(path)};
   return parse_mission(*bytes, path);
 }
 

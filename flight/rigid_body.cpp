@@ -65,7 +65,7 @@ RigidBodyLoad parse_rigid_body(std::string_view text, const std::string& source)
 
 RigidBodyLoad load_rigid_body(const std::string& path) {
   const auto bytes = common::read_file(path);
-  if (!bytes) return RigidBodyLoad::refused(path + ": cannot open the file");
+  if (!bytes) return RigidBodyLoad::refused(common::cannot_read(path));
   return parse_rigid_body(*bytes, path);
 }
 

@@ -87,7 +87,7 @@ const Eigen::Vector3d& CommonGpsError::step() noexcept {
 ScenarioLoad load_scenario(const std::string& path) {
   Reader rd{path, ""};
   const auto bytes = read_file(path);
-  if (!bytes) return {{}, path + ": cannot open the file"};
+  if (!bytes) return {{}, common::cannot_read(path)};
   const json::ParseResult p = json::parse(*bytes);
   if (!p.value) return {{}, path + ": not valid JSON: " + p.error};
   const json::Value& d = *p.value;
@@ -107,9 +107,13 @@ ScenarioLoad load_scenario(const std::string& path) {
   if (!rd.number(d, "duration_s", "", s.duration_s) || !rd.number(d, "control_rate_hz", "", s.control_rate_hz, false) ||
       !rd.number(d, "integration_step_s", "", s.sil.integration_step_s, false) || !rd.number(d, "seed", "", seed, false))
     return {{}, rd.error};
-  if (!(s.duration_s > 0) || !(s.control_rate_hz > 0) || !(s.sil.integration_step_s > 0) ||
-      s.sil.integration_step_s > 1 / s.control_rate_hz + 1e-12)
-    return {{}, path + ": duration_s, control_rate_hz must be positive and integration_step_s no longer than the control tick"};
+  // Documented limits (docs/flight.md), checked before any work starts.
+  if (!(s.duration_s > 0) || s.duration_s > kMaxScenarioDuration_s)
+    return {{}, path + ": /duration_s: expected more than 0 and at most " + std::to_string(static_cast<int>(kMaxScenarioDuration_s)) + " s (24 h)"};
+  if (!(s.control_rate_hz >= 1) || s.control_rate_hz > 1000) return {{}, path + ": /control_rate_hz: expected 1 to 1000 Hz"};
+  if (!(s.sil.integration_step_s >= 1e-4) || s.sil.integration_step_s > 1 / s.control_rate_hz + 1e-12)
+    return {{}, path + ": /integration_step_s: expected at least 0.0001 s and no longer than the control tick"};
+  if (!(seed >= 0) || seed != std::floor(seed) || seed > 4294967295.0) return {{}, path + ": /seed: expected a whole number from 0 to 4294967295"};
   s.sil.seed = static_cast<unsigned>(seed);
   s.sil.sensor_period_s = 1 / s.control_rate_hz;
   std::string rigid_body_file = dir_of(s.model_file) + "/rigid_body.json";
@@ -176,6 +180,10 @@ ScenarioLoad load_scenario(const std::string& path) {
     const json::Value* id = v.find("id");
     if (!id || !id->is_string()) return {{}, path + ": " + at + "/id: missing"};
     sv.id = id->as_string();
+    for (const ScenarioVehicle& o : s.vehicles)
+      if (o.id == sv.id) return {{}, path + ": " + at + "/id: \"" + sv.id + "\" is already a vehicle of the scenario (one log and one link per id)"};
+    if (s.vehicles.size() >= kMaxScenarioVehicles)
+      return {{}, path + ": /vehicles: more than " + std::to_string(kMaxScenarioVehicles) + " vehicles"};
     if (const json::Value* vf = v.find("virtual_fixed"); vf && vf->is_bool()) sv.virtual_fixed = vf->as_bool();
     if (!rd.vec3(v, "initial_position_m", at, sv.initial_position) || !rd.number(v, "initial_psi_rad", at, sv.initial_psi, false) ||
         !rd.number(v, "start_mission_s", at, sv.start_mission_s, false))

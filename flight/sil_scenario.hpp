@@ -20,6 +20,10 @@
 
 namespace hfc::flight {
 
+/// Limits of a scenario file, checked at load (docs/flight.md).
+inline constexpr double kMaxScenarioDuration_s = 86400;
+inline constexpr std::size_t kMaxScenarioVehicles = 16;
+
 struct ScenarioVehicle {
   std::string id, mission_file;
   Mission mission;

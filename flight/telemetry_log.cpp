@@ -156,7 +156,7 @@ bool TelemetryWriter::flush(double now) {
 TelemetryRead read_telemetry(const std::string& path) {
   TelemetryRead r;
   const auto bytes = read_file(path);
-  if (!bytes) return r.error = path + ": cannot open the log", r;
+  if (!bytes) return r.error = common::cannot_read(path), r;
   const std::string& d = *bytes;
   const auto* b = reinterpret_cast<const unsigned char*>(d.data());
   if (d.size() < 16 || std::memcmp(b, kMagic, 8) != 0) return r.error = path + ": not an hfc telemetry log", r;

@@ -16,7 +16,7 @@ mkdir -p "$work/src"
 (cd "$src" && git ls-files -z | xargs -0 tar cf -) | tar xf - -C "$work/src"
 cmake -S "$work/src" -B "$work/build" -DCMAKE_BUILD_TYPE=Release -DHFC_BUILD_BENCHMARKS=OFF > "$work/configure.log"
 
-# name | file | original text | mutated text | test binary | gtest filter
+# name | file | original text | mutated text | test binary | gtest filter  (no "|" inside a field)
 mutations=(
   "hurwitz_test|analysis/gain_certificate.cpp|if (!(ev[i].real() < -kMarginalTolerance * std::max(1.0, std::abs(ev[i])))) j.stable = false;|if (false) j.stable = false;|test_analysis|HurwitzCertificate.*:GainCertificate.*"
   "k_set_order|analysis/characteristic_loci.cpp|{ return a.k < b.k; }|{ return a.k > b.k; }|test_analysis|GainCertificate.*:GeneralisedNyquist.*"
@@ -26,7 +26,7 @@ mutations=(
   "model_digest_binding|flight/airframe.cpp|if (v.model_digest != a.model_digest)|if (false)|test_flight|GainSetBinding.*"
   "servo_clip|flight/regulation_layer.cpp|if (*u > limit_) *u = limit_, s.saturated = true;|if (false) *u = limit_, s.saturated = true;|test_flight|RegulationLayer.*:Chapter*"
   "link_tag|flight/link_auth.cpp|if (crypto_auth_verify(tag, bytes, n, p->key.data()) != 0) return LinkRejection::BadTag;|if (false) return LinkRejection::BadTag;|test_flight|UdpLink.*:LinkAuthenticator.*"
-  "feedforward_judgement|flight/gain_set_judge.cpp|if (!G.allFinite() || (G - s.G).cwiseAbs().maxCoeff() > 1e-6 * std::max(1.0, G.cwiseAbs().maxCoeff()))|if (false)|test_flight|GainSetJudgement.*"
+  "feedforward_judgement|flight/gain_set_judge.cpp|.maxCoeff() > 1e-6 * std::max(1.0, G.cwiseAbs().maxCoeff())|.maxCoeff() > 1e300|test_flight|GainSetJudgement.*"
   "rigid_body_gravity|flight/rigid_body_helicopter.cpp|L_(iu_, itheta_) += g;|L_(iu_, itheta_) += 0;|test_plant|RigidBodyPlant.*"
 )
 
