@@ -30,6 +30,8 @@
 //       overlay), the partition drawn from GAINSET's follower; --video also
 //       writes formation.avi from the first follower log.
 //   hfc-design gains verify FILE [--airframe MODEL] | show FILE | diff A B
+//   hfc-design gains keygen --out PREFIX       (PREFIX.secret.json, PREFIX.public.json)
+//   hfc-design gains sign FILE --key PREFIX.secret.json --out SIGNED
 //       the flight loader's verdict with the validation summary; a readable
 //       summary; what changed between two gain sets.
 #include <cstdio>
@@ -47,6 +49,7 @@
 #include "common/read_file.hpp"
 #include "design/formation_design.hpp"
 #include "design/gain_set_export.hpp"
+#include "design/gain_set_signing.hpp"
 #include "design/gain_set_tools.hpp"
 #include "design/html_report.hpp"
 #include "design/json_io.hpp"
@@ -85,6 +88,7 @@ int usage() {
                "       hfc-design automaton FILE\n"
                "       hfc-design gains export [GAINSET_SPEC] --out FILE [--override-kp-box]\n"
                "       hfc-design gains verify FILE [--airframe MODEL] | gains show FILE | gains diff A B\n"
+               "       hfc-design gains keygen --out PREFIX | gains sign FILE --key SECRET --out SIGNED\n"
                "       hfc-design plot LOG... [--gains GAINSET] [--out-dir DIR] [--video]\n"
                "       hfc-design report [SPEC | GAINSET_SPEC | GAINSET] [--out-dir DIR]\n";
   return 2;
@@ -420,6 +424,17 @@ int gains(const std::vector<std::string>& args) {
       return load ? 0 : 1;
     }
     std::cout << hfc::gain_set_show_text(*load);
+    return 0;
+  }
+  if (what == "keygen" && args.size() == 3 && args[1] == "--out") {
+    hfc::write_signing_key_pair(args[2]);
+    std::cout << "wrote " << args[2] << ".secret.json (mode 0600: keep it on the design station) and " << args[2]
+              << ".public.json (provision it to every vehicle)\n";
+    return 0;
+  }
+  if (what == "sign" && args.size() == 6 && args[2] == "--key" && args[4] == "--out") {
+    hfc::sign_gain_set(args[1], args[3], args[5]);
+    std::cout << "signed " << args[1] << " -> " << args[5] << "\n";
     return 0;
   }
   if (what == "diff" && args.size() == 3) {

@@ -422,7 +422,7 @@ GainSetLoad parse_gain_set(std::string_view bytes, const std::string& source) {
     if (!parsed.value) throw Refusal("not valid JSON (truncated or corrupted?): " + parsed.error);
     const Value& doc = *parsed.value;
     const At root;
-    only_keys(doc, root, schema::kDocument);
+    only_keys(doc, root, schema::kDocument, schema::kDocumentOptional);
     const std::string schema = string(member(doc, root, "schema"), root / "schema");
     if (schema != kGainSetSchema && schema != kGainSetSchemaV1)
       (root / "schema").fail("unsupported schema \"" + schema + "\" (this loader reads " + kGainSetSchema + " and " + kGainSetSchemaV1 + ")");
@@ -441,6 +441,15 @@ GainSetLoad parse_gain_set(std::string_view bytes, const std::string& source) {
     GainSet g = read_content(content, root / "content", schema == kGainSetSchema);
     g.schema = schema;
     g.digest = actual;
+    g.document_digest = actual_doc;
+    if (const Value* sg = doc.find("signature")) {
+      const At as = root / "signature";
+      only_keys(*sg, as, schema::kSignature);
+      if (string(member(*sg, as, "algorithm"), as / "algorithm") != "ed25519") (as / "algorithm").fail("expected \"ed25519\"");
+      g.signature_public_key = string(member(*sg, as, "public_key"), as / "public_key");
+      g.signature = string(member(*sg, as, "value"), as / "value");
+      if (g.signature_public_key.size() != 64 || g.signature.size() != 128) as.fail("expected a 64-hex-digit public key and a 128-hex-digit value");
+    }
     g.created_utc = string(member(doc, root, "created_utc"), root / "created_utc");
     r.value = std::move(g);
   } catch (const Refusal& e) {

@@ -111,6 +111,8 @@ struct ValidationItem {
 struct GainSet {
   std::string schema;  ///< kGainSetSchema or kGainSetSchemaV1
   std::string digest;  ///< hex SHA-256 of the canonical serialisation
+  std::string document_digest;  ///< hex SHA-256 of content, created_utc and schema: what a signature signs
+  std::string signature_public_key, signature;  ///< hex; empty when unsigned (gain_set_signature.hpp)
   std::string created_utc;
   std::string workbench_commit;
   std::string provenance;  ///< the provenance object, canonical JSON

@@ -16,6 +16,9 @@ using Keys = const char* const;
 // Objects, their keys in the order the writer emits them.
 inline constexpr std::array<Keys, 4> kDocument = {"schema", "created_utc", "content", "digest"};
 inline constexpr std::array<Keys, 3> kDigest = {"algorithm", "value", "document"};
+/// Optional document members: "signature" (a signed set, gain_set_signature.hpp).
+inline constexpr std::array<Keys, 1> kDocumentOptional = {"signature"};
+inline constexpr std::array<Keys, 3> kSignature = {"algorithm", "public_key", "value"};
 inline constexpr std::array<Keys, 3> kContent = {"provenance", "vehicles", "validation"};
 /// "formation": followers only. Schema /1 had no "airframe" (kVehicleV1).
 inline constexpr std::array<Keys, 8> kVehicle = {"id", "role", "airframe", "servo_limit", "flight_envelope", "coordination", "subsystems", "formation"};

@@ -23,12 +23,14 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "common/atomic_write.hpp"
 #include "flight/airframe.hpp"
 #include "flight/gain_set.hpp"
+#include "flight/gain_set_signature.hpp"
 #include "flight/link_keys.hpp"
 #include "flight/sil_scenario.hpp"
 #include "flight/telemetry_log.hpp"
@@ -46,11 +48,40 @@ T whole(const std::string& s) {
   return x;
 }
 
+// Which gain sets this vehicle flies (docs/gain-set.md "Signatures"): one of
+// --gain-set-key FILE (signed by the design station) or --development-keys
+// (unsigned accepted) must be given; false with the reason printed.
+bool trust_of(const std::string& key_file, bool development, hfc::flight::GainSetTrust& t) {
+  if (key_file.empty() && !development) {
+    std::cerr << "hfc-fly: say which gain sets this vehicle flies: --gain-set-key PUBLIC_KEY_FILE (sets signed by the design station) "
+                 "or --development-keys (unsigned sets accepted)\n";
+    return false;
+  }
+  t.development = development;
+  if (!key_file.empty()) {
+    const auto k = hfc::flight::load_signing_public_key(key_file);
+    if (!k) return std::cerr << "hfc-fly: error: " << k.error << "\n", false;
+    t.public_key = *k;
+  }
+  return true;
+}
+
+// The set at `path`, loaded and its signature judged; nullopt with the reason printed.
+std::optional<hfc::flight::GainSet> trusted_gain_set(const std::string& path, const hfc::flight::GainSetTrust& t) {
+  hfc::flight::GainSetLoad g = hfc::flight::load_gain_set(path);
+  if (!g) return std::cerr << "hfc-fly: refused the gain set: " << g.error << "\n", std::nullopt;
+  if (const std::string e = hfc::flight::check_gain_set_signature(*g, t); !e.empty())
+    return std::cerr << "hfc-fly: refused the gain set: " << path << ": " << e << "\n", std::nullopt;
+  if (g->signature.empty()) std::cerr << "hfc-fly: warning: " << path << " is not signed (accepted: development keys)\n";
+  return std::move(*g);
+}
+
 int usage() {
-  std::cerr << "usage: hfc-fly run SCENARIO --gains GAINSET --out DIR [--plant linear|nonlinear] [--compare]\n"
+  std::cerr << "usage: hfc-fly run SCENARIO --gains GAINSET (--gain-set-key PUB | --development-keys) --out DIR [--plant linear|nonlinear] [--compare]\n"
                "       hfc-fly csv LOG [--out FILE.csv]\n"
                "       hfc-fly keys SCENARIO --out FILE\n"
-               "       hfc-fly vehicle SCENARIO --id ID --gains GAINSET --keys FILE --out DIR [--port-base P] [--time-scale K] [--start-at NS]\n"
+               "       hfc-fly vehicle SCENARIO --id ID --gains GAINSET (--gain-set-key PUB | --development-keys) --keys FILE --out DIR\n"
+               "               [--port-base P] [--time-scale K] [--start-at NS]\n"
                "               [--rt-policy fifo|rr|other] [--rt-priority 1..99] [--rt-cpu N] [--rt-lock-memory]\n"
                "               [--rt-prefault-stack BYTES] [--rt-required]   (docs/flight.md, Real-time set-up)\n"
                "       hfc-fly ground SCENARIO --keys FILE --out DIR [--port-base P] [--time-scale K] [--start-at NS]\n";
@@ -107,10 +138,12 @@ int fly(const hfc::flight::Scenario& s, const hfc::flight::GainSet& g, const std
 }
 
 int run(const std::vector<std::string>& a) {
-  std::string scenario, gains, out, plant;
-  bool compare = false;
+  std::string scenario, gains, out, plant, gain_set_key;
+  bool compare = false, development = false;
   for (std::size_t i = 0; i < a.size(); ++i) {
     if (a[i] == "--gains" && i + 1 < a.size()) gains = a[++i];
+    else if (a[i] == "--gain-set-key" && i + 1 < a.size()) gain_set_key = a[++i];
+    else if (a[i] == "--development-keys") development = true;
     else if (a[i] == "--out" && i + 1 < a.size()) out = a[++i];
     else if (a[i] == "--plant" && i + 1 < a.size()) plant = a[++i];
     else if (a[i] == "--compare") compare = true;
@@ -120,10 +153,12 @@ int run(const std::vector<std::string>& a) {
   if (scenario.empty() || gains.empty() || out.empty() || (!plant.empty() && plant != "linear" && plant != "nonlinear") ||
       (compare && !plant.empty()))
     return usage();
+  hfc::flight::GainSetTrust trust;
+  if (!trust_of(gain_set_key, development, trust)) return 2;
   hfc::flight::ScenarioLoad s = hfc::flight::load_scenario(scenario);
   if (!s.error.empty()) return std::cerr << "hfc-fly: error: " << s.error << "\n", 1;
-  const hfc::flight::GainSetLoad g = hfc::flight::load_gain_set(gains);
-  if (!g) return std::cerr << "hfc-fly: refused the gain set: " << g.error << "\n", 1;
+  const std::optional<hfc::flight::GainSet> g = trusted_gain_set(gains, trust);
+  if (!g) return 1;
   if (const std::string e = hfc::flight::check_flight_binding(*g, s->model_file); !e.empty())
     return std::cerr << "hfc-fly: refused the gain set: " << e << "\n", 1;
   using hfc::flight::PlantKind;
@@ -162,7 +197,8 @@ int csv(const std::vector<std::string>& a) {
 }
 
 int process(const std::vector<std::string>& a, bool ground) {
-  std::string scenario, gains;
+  std::string scenario, gains, gain_set_key;
+  bool development = false;
   hfc::flight::ProcessOptions o;
   try {
     for (std::size_t i = 0; i < a.size(); ++i) {
@@ -171,6 +207,8 @@ int process(const std::vector<std::string>& a, bool ground) {
       else if (a[i] == "--gains" && more) gains = a[++i];
       else if (a[i] == "--out" && more) o.out_dir = a[++i];
       else if (a[i] == "--keys" && more) o.keys_file = a[++i];
+      else if (a[i] == "--gain-set-key" && more) gain_set_key = a[++i];
+      else if (a[i] == "--development-keys") development = true;
       else if (a[i] == "--port-base" && more) o.port_base = whole<int>(a[++i]);
       else if (a[i] == "--time-scale" && more) o.time_scale = whole<double>(a[++i]);
       else if (a[i] == "--start-at" && more) o.start_at_ns = whole<std::int64_t>(a[++i]);
@@ -205,8 +243,10 @@ int process(const std::vector<std::string>& a, bool ground) {
   if (ground) {
     rc = hfc::flight::run_ground_station(*s, o, error);
   } else {
-    const hfc::flight::GainSetLoad g = hfc::flight::load_gain_set(gains);
-    if (!g) return std::cerr << "hfc-fly: refused the gain set: " << g.error << "\n", 1;
+    hfc::flight::GainSetTrust trust;
+    if (!trust_of(gain_set_key, development, trust)) return 2;
+    const std::optional<hfc::flight::GainSet> g = trusted_gain_set(gains, trust);
+    if (!g) return 1;
     rc = hfc::flight::run_vehicle_process(*s, *g, o, error);
   }
   if (rc != 0) std::cerr << "hfc-fly: error: " << error << "\n";

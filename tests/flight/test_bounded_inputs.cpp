@@ -54,7 +54,7 @@ TEST(BoundedInputs, OnlyRegularFilesUnderTheLimitAreReadAndAFifoNeverHangs) {
   ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
   const std::string sc = testing::data_path("scenarios/section54_line.json");
   for (const std::string& gains : {fifo, std::string("/dev/zero"), dir}) {
-    const FlyResult r = fly("run " + sc + " --gains " + gains + " --out " + dir + "/out");
+    const FlyResult r = fly("run " + sc + " --gains " + gains + " --development-keys --out " + dir + "/out");
     EXPECT_EQ(r.status, 1) << gains << ": " << r.out;
     EXPECT_NE(r.out.find(gains + ": not a regular file"), std::string::npos) << r.out;
   }
@@ -67,7 +67,7 @@ TEST(BoundedInputs, AnUnusableOutputFolderIsRefusedNotAborted) {
   const std::string sc = testing::data_path("scenarios/section54_line.json"), gains = testing::exported_gain_set("flight_test_2d");
   std::ofstream(dir + "/a_file") << "x";
   for (const std::string& out : {dir + "/a_file", std::string("/proc/hfc_out")}) {
-    const FlyResult r = fly("run " + sc + " --gains " + gains + " --out " + out);
+    const FlyResult r = fly("run " + sc + " --gains " + gains + " --development-keys --out " + out);
     EXPECT_EQ(r.status, 1) << out << ": " << r.out;
     EXPECT_NE(r.out.find("--out " + out + ": cannot use it as the output folder"), std::string::npos) << r.out;
   }
@@ -94,7 +94,7 @@ TEST(BoundedInputs, CommandLineNumbersAreWholeAndInRange) {
   std::string error;
   ASSERT_TRUE(write_link_keys(dir + "/keys.json", generate_link_keys({0, 1, 2}), error)) << error;
   const std::string base = "vehicle " + testing::data_path("scenarios/section54_line.json") + " --id leader --gains " +
-                           testing::exported_gain_set("flight_test_2d") + " --keys " + dir + "/keys.json --out " + dir;
+                           testing::exported_gain_set("flight_test_2d") + " --development-keys --keys " + dir + "/keys.json --out " + dir;
   EXPECT_EQ(fly(base + " --port-base 47a00").status, 2);  // std::stoi read it as 47 and bound port 48
   EXPECT_EQ(fly(base + " --time-scale 1e-300x").status, 2);
   const FlyResult wrap = fly(base + " --port-base 70000");

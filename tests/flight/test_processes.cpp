@@ -73,8 +73,8 @@ TEST(Processes, LeaderFollowerAndGroundStationOverUdpThenLinkLossThenKill9) {
     return a;
   };
   const pid_t ground = spawn(common({"hfc-fly", "ground", scenario}));
-  const pid_t leader = spawn(common({"hfc-fly", "vehicle", scenario, "--id", "leader", "--gains", gains}));
-  const pid_t follower = spawn(common({"hfc-fly", "vehicle", scenario, "--id", "follower", "--gains", gains}));
+  const pid_t leader = spawn(common({"hfc-fly", "vehicle", scenario, "--id", "leader", "--gains", gains, "--development-keys"}));
+  const pid_t follower = spawn(common({"hfc-fly", "vehicle", scenario, "--id", "follower", "--gains", gains, "--development-keys"}));
   ASSERT_GT(ground, 0);
   ASSERT_GT(leader, 0);
   ASSERT_GT(follower, 0);
