@@ -10,7 +10,7 @@ namespace hfc::flight {
 
 namespace {
 
-// Body -> NED rotation of the unit quaternion (w, x, y, z) stored at z[at..at+3].
+// Body -> NED rotation of the unit quaternion (w, x, y, z).
 Eigen::Matrix3d rotation(double w, double x, double y, double z) noexcept {
   return Eigen::Quaterniond(w, x, y, z).toRotationMatrix();
 }
