@@ -226,9 +226,19 @@ TelemetryRead read_telemetry(const std::string& path) {
   return r;
 }
 
+namespace {
+// A CSV header cell as RFC 4180 quotes it: in double quotes, quotes doubled, where it holds a comma, quote or line break.
+std::string csv_cell(const std::string& s) {
+  if (s.find_first_of(",\"\r\n") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+}  // namespace
+
 std::string telemetry_csv(const TelemetryRead& r) {
   std::string out;
-  for (std::size_t i = 0; i < r.fields.size(); ++i) out += (i ? "," : "") + r.fields[i].name + " [" + r.fields[i].unit + "]";
+  for (std::size_t i = 0; i < r.fields.size(); ++i) out += (i ? "," : "") + csv_cell(r.fields[i].name + " [" + r.fields[i].unit + "]");
   out += "\n";
   char buf[32];
   for (const auto& row : r.samples) {

@@ -73,6 +73,19 @@ TEST(TelemetryLog, LabelsAndAwkwardNamesRoundTrip) {
   EXPECT_EQ(r.fields[0].label, "");
   EXPECT_EQ(r.fields[1].name, f[1].name);
   EXPECT_EQ(r.fields[1].label, f[1].label);
+  // In CSV the awkward name is one quoted cell (RFC 4180), not a broken header.
+  const std::string csv = telemetry_csv(r);
+  EXPECT_EQ(csv.substr(0, csv.find('\n')), "t [s],\"est_\"\"q\\uote [m/s]\"");
+  const TelemetryRead comma = [&] {
+    const std::string p2 = testing::run_dir("telemetry") + "/comma.log";
+    auto w = TelemetryWriter::open(p2, {{"a,b", "m"}}, {}, error);
+    if (!w) return TelemetryRead{};  // the EXPECT below then fails, naming nothing worse
+    const double row[1] = {1};
+    w->record(row);
+    w->flush(0);
+    return read_telemetry(p2);
+  }();
+  EXPECT_EQ(telemetry_csv(comma).substr(0, telemetry_csv(comma).find('\n')), "\"a,b [m]\"");
 
   const VehicleGains& g = *testing::loaded_gain_set("single_vehicle").vehicle("helion");
   const std::vector<TelemetryField> stack = telemetry_fields(g);
