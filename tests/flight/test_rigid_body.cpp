@@ -183,24 +183,48 @@ Z integrate(const RigidBodyDynamics& d, Z z, const InputVector& u, double T, dou
 
 Eigen::Matrix3d body_to_ned(const Z& z, int n) { return Eigen::Quaterniond(z(n), z(n + 1), z(n + 2), z(n + 3)).normalized().toRotationMatrix(); }
 
+// The bare airframe's plant (gravity g, collective gain, principal inertia J),
+// the closed-form tests' common set-up.
+struct BarePlant {
+  SilModel model;
+  RigidBody body;
+  RigidBodyDynamics d;
+  BarePlant(double g, double collective_gain, const Eigen::Vector3d& J)
+      : model(bare_airframe(g, collective_gain)), body(bare_body(g, J)), d(model, body) {}
+  /// All eight states zero, at the origin, heading north: the tests set what they need.
+  static StateEstimate rest() {
+    StateEstimate s;
+    s.x = StateVector::Zero(8);
+    return s;
+  }
+  /// The collective servo already at -0.5 rad in z, and that command: f_w = -0.5 * gain < -g cuts the thrust to zero.
+  static InputVector cut_thrust(Z& z) {
+    z(8 + 7) = -0.5;
+    return InputVector::Constant(1, -0.5);
+  }
+  /// z integrated for T s (step h) under u, in the model's coordinates.
+  StateEstimate after(const Z& z, const InputVector& u, double T, double h = 1e-3) const {
+    StateEstimate out;
+    d.observe(integrate(d, z, u, T, h), out);
+    return out;
+  }
+};
+
 TEST(RigidBodyPlant, TumblingFreeFallKeepsEnergyAndAngularMomentumAndFallsAsAStone) {
   const double g = 9.81;
-  const SilModel m = bare_airframe(g, 100);
-  const RigidBody b = bare_body(g, {0.2, 0.5, 0.4});
-  const RigidBodyDynamics d(m, b);
-  StateEstimate s;
-  s.x = StateVector::Zero(8);
+  const BarePlant plant(g, 100, {0.2, 0.5, 0.4});
+  const RigidBodyDynamics& d = plant.d;
+  StateEstimate s = BarePlant::rest();
   s.x(3) = 1.0, s.x(4) = 0.3, s.x(5) = -2.0;  // p, q, r: an asymmetric body tumbling
   s.x(6) = 0.2, s.x(7) = -0.1, s.psi = 0.7;
   s.position = Eigen::Vector3d(5, -3, 100);
   Z z = d.initial(s);
-  InputVector cut = InputVector::Constant(1, -0.5);  // f_w = -50 < -g: thrust clipped to zero
-  z(8 + 7) = -0.5;                                  // the servo already there
+  const InputVector cut = BarePlant::cut_thrust(z);
   const Eigen::Vector3d w0 = s.x.segment<3>(3);
-  const Eigen::Matrix3d J = b.inertia_kg_m2;
+  const Eigen::Matrix3d J = plant.body.inertia_kg_m2;
   const double T = 3, E0 = 0.5 * w0.dot(J * w0);
   const Eigen::Vector3d H0 = body_to_ned(z, 8) * J * w0;
-  const Z zt = integrate(d, z, cut, T, 1e-3);
+  const Z zt = integrate(d, z, cut, T, 1e-3);  // kept: the angular momentum needs the attitude
   StateEstimate out;
   d.observe(zt, out);
   EXPECT_NEAR(out.position(0), 5, 1e-9);
@@ -216,17 +240,12 @@ TEST(RigidBodyPlant, TumblingFreeFallKeepsEnergyAndAngularMomentumAndFallsAsASto
 }
 
 TEST(RigidBodyPlant, ConstantRateYawTurnsTheHeadingAtThatRateAndNothingElse) {
-  const double g = 9.78;
-  const SilModel m = bare_airframe(g, 10);
-  const RigidBodyDynamics d(m, bare_body(g, {0.2, 0.5, 0.4}));
-  StateEstimate s;
-  s.x = StateVector::Zero(8);
+  const BarePlant plant(9.78, 10, {0.2, 0.5, 0.4});
+  StateEstimate s = BarePlant::rest();
   s.x(5) = 0.4;  // r
   s.psi = -0.2;
   s.position = Eigen::Vector3d(1, 2, 10);
-  const Z zt = integrate(d, d.initial(s), InputVector::Zero(1), 5, 1e-3);
-  StateEstimate out;
-  d.observe(zt, out);
+  const StateEstimate out = plant.after(plant.d.initial(s), InputVector::Zero(1), 5);
   EXPECT_NEAR(out.psi, -0.2 + 0.4 * 5, 1e-9);  // psi' = r: 2 rad in 5 s, inside (-pi, pi]
   EXPECT_NEAR(out.x(6), 0, 1e-12);
   EXPECT_NEAR(out.x(7), 0, 1e-12);
@@ -238,20 +257,16 @@ TEST(RigidBodyPlant, TranslationWithAttitudeFollowsTheRotatedKinematics) {
   // omega = 0, thrust cut: V_b' = B_b g (constant), P' = B_b' V_b, so
   // P(t) = P0 + R V_b0 t + g t^2 / 2 (down) in any fixed attitude.
   const double g = 9.81;
-  const SilModel m = bare_airframe(g, 100);
-  const RigidBodyDynamics d(m, bare_body(g, {0.2, 0.5, 0.4}));
-  StateEstimate s;
-  s.x = StateVector::Zero(8);
+  const BarePlant plant(g, 100, {0.2, 0.5, 0.4});
+  StateEstimate s = BarePlant::rest();
   s.x(0) = 2.0, s.x(1) = -1.0, s.x(2) = 0.5;  // u, v, w (up)
   s.x(6) = 0.3, s.x(7) = -0.4, s.psi = 2.0;
   s.position = Eigen::Vector3d(0, 0, 50);
-  Z z = d.initial(s);
-  z(8 + 7) = -0.5;
+  Z z = plant.d.initial(s);
+  const InputVector cut = BarePlant::cut_thrust(z);
   const Eigen::Matrix3d R = body_to_ned(z, 8);
   const double T = 2;
-  const Z zt = integrate(d, z, InputVector::Constant(1, -0.5), T, 1e-3);
-  StateEstimate out;
-  d.observe(zt, out);
+  const StateEstimate out = plant.after(z, cut, T);
   const Eigen::Vector3d p_ned = Eigen::Vector3d(0, 0, -50) + R * Eigen::Vector3d(2, -1, -0.5) * T + Eigen::Vector3d(0, 0, 0.5 * g * T * T);
   EXPECT_LE((out.position - Eigen::Vector3d(p_ned(0), p_ned(1), -p_ned(2))).norm(), 1e-9);
   EXPECT_NEAR(out.x(6), 0.3, 1e-12);  // the attitude did not move
@@ -262,18 +277,13 @@ TEST(RigidBodyPlant, TranslationWithAttitudeFollowsTheRotatedKinematics) {
 TEST(RigidBodyPlant, TheQuaternionAttitudeAgreesWithEulerAnglesIntegratedBy2_3) {
   // An isotropic body keeps its body rates (no gyroscopic torque): integrate
   // (2.3) for the Euler angles with the same constant rates and compare.
-  const double g = 9.81;
-  const SilModel m = bare_airframe(g, 10);
-  const RigidBodyDynamics d(m, bare_body(g, {0.3, 0.3, 0.3}));
+  const BarePlant plant(9.81, 10, {0.3, 0.3, 0.3});
   const Eigen::Vector3d w(0.3, -0.2, 0.5);
-  StateEstimate s;
-  s.x = StateVector::Zero(8);
+  StateEstimate s = BarePlant::rest();
   s.x.segment<3>(3) = w;
   s.x(6) = 0.1, s.x(7) = 0.2, s.psi = -1.0;
   const double T = 4, h = 1e-3;
-  const Z zt = integrate(d, d.initial(s), InputVector::Zero(1), T, h);
-  StateEstimate out;
-  d.observe(zt, out);
+  const StateEstimate out = plant.after(plant.d.initial(s), InputVector::Zero(1), T, h);
   auto rates = [&](const Eigen::Vector3d& e) {  // eq. (2.3)
     const double ph = e(0), th = e(1);
     return Eigen::Vector3d(w(0) + std::tan(th) * (w(1) * std::sin(ph) + w(2) * std::cos(ph)), w(1) * std::cos(ph) - w(2) * std::sin(ph),
@@ -291,13 +301,10 @@ TEST(RigidBodyPlant, TheQuaternionAttitudeAgreesWithEulerAnglesIntegratedBy2_3) 
 }
 
 TEST(RigidBodyPlant, TheQuaternionPassesThroughPitch90DegreesWhereEulerAnglesAreSingular) {
-  const double g = 9.81;
-  const SilModel m = bare_airframe(g, 10);
-  const RigidBodyDynamics d(m, bare_body(g, {0.3, 0.3, 0.3}));
-  StateEstimate s;
-  s.x = StateVector::Zero(8);
+  const BarePlant plant(9.81, 10, {0.3, 0.3, 0.3});
+  StateEstimate s = BarePlant::rest();
   s.x(4) = 1.0;  // q = 1 rad/s: pitch through 90 deg at t = pi/2 and on to 180 deg
-  const Z zt = integrate(d, d.initial(s), InputVector::Zero(1), M_PI, M_PI / 3000);
+  const Z zt = integrate(plant.d, plant.d.initial(s), InputVector::Zero(1), M_PI, M_PI / 3000);
   // Pitched through 180 deg: upside down, heading reversed.
   const Eigen::Matrix3d R = body_to_ned(zt, 8);
   EXPECT_LE((R - Eigen::Vector3d(-1, 1, -1).asDiagonal().toDenseMatrix()).cwiseAbs().maxCoeff(), 1e-9);
