@@ -192,7 +192,8 @@ int csv(const std::vector<std::string>& a) {
   if (out.empty()) std::cout << text;
   else if (std::string error; !hfc::common::write_file_atomically(out, text, error)) return std::cerr << "hfc-fly: error: " << error << "\n", 1;
   std::cerr << a[0] << ": " << r.samples.size() << " records, " << r.dropped_samples << " dropped by the writer, "
-            << r.skipped_bytes << " bytes skipped\n";
+            << r.skipped_bytes << " bytes skipped" << (r.header_from_copy ? "; the primary header was damaged, the layout came from its copy" : "")
+            << "\n";
   return 0;
 }
 

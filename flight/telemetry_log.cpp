@@ -20,7 +20,7 @@ namespace {
 
 constexpr char kMagic[8] = {'H', 'F', 'C', 'L', 'O', 'G', '1', '\n'};
 constexpr unsigned char kSync[16] = {0xFF, 'H', 'F', 'C', '-', 'S', 'Y', 'N', 'C', '-', 'M', 'A', 'R', 'K', 0xFF, 0x00};
-constexpr std::uint8_t kSample = 1, kDropout = 2, kSyncRecord = 3;
+constexpr std::uint8_t kSample = 1, kDropout = 2, kSyncRecord = 3, kHeaderCopy = 4;
 constexpr std::size_t kRecordHead = 12, kRecordTail = 4;
 
 constexpr std::array<std::uint32_t, 256> crc_table() {
@@ -71,7 +71,7 @@ std::optional<TelemetryWriter> TelemetryWriter::open(const std::string& path, co
     error = path + ": cannot create the log: " + std::strerror(errno);
     return std::nullopt;
   }
-  std::string header = "{\"schema\":\"hfc.telemetry/1\",\"sync_every\":" + std::to_string(o.sync_every) + ",\"fields\":[";
+  std::string header = "{\"schema\":\"hfc.telemetry/2\",\"sync_every\":" + std::to_string(o.sync_every) + ",\"fields\":[";
   // Strings through the canonical writer: a model's name with a quote or a
   // backslash in it stays one JSON string.
   auto str = [](const std::string& x) { return json::canonical(json::Value(x)); };
@@ -81,27 +81,40 @@ std::optional<TelemetryWriter> TelemetryWriter::open(const std::string& path, co
     header += "}";
   }
   header += "]}";
+  if (header.size() > 65535) {
+    // The header's copies are records, whose payload length is a u16.
+    error = path + ": the log header (" + std::to_string(header.size()) + " bytes) exceeds the 65535 a header copy holds: fewer fields or shorter names";
+    return std::nullopt;
+  }
   std::vector<unsigned char> h(kMagic, kMagic + 8);
   put(h, static_cast<std::uint32_t>(header.size()));
   h.insert(h.end(), header.begin(), header.end());
   put(h, crc32(header.data(), header.size()));
+  TelemetryWriter w(fd, fields.size(), o, std::vector<unsigned char>(header.begin(), header.end()));
+  // The first copy follows the primary at once: one flipped bit in the primary costs no record.
+  w.append_header_copy();
+  h.insert(h.end(), w.out_.begin(), w.out_.end());
+  w.out_.clear();
   if (!write_all(fd, h.data(), h.size()) || ::fdatasync(fd) != 0) {
     error = path + ": cannot write the log header: " + std::strerror(errno);
-    ::close(fd);
-    return std::nullopt;
+    return std::nullopt;  // w closes fd
   }
-  return TelemetryWriter(fd, fields.size(), o);
+  return w;
 }
 
-TelemetryWriter::TelemetryWriter(int fd, std::size_t fields, const TelemetryOptions& o)
-    : fd_(fd), fields_(fields), o_(o), ring_(o.ring_samples * fields) {
-  out_.reserve((kRecordHead + fields * 8 + kRecordTail) * 64);
+TelemetryWriter::TelemetryWriter(int fd, std::size_t fields, const TelemetryOptions& o, std::vector<unsigned char> header)
+    : fd_(fd), fields_(fields), o_(o), ring_(o.ring_samples * fields), header_(std::move(header)) {
+  out_.reserve((kRecordHead + fields * 8 + kRecordTail) * 64 + kRecordHead + header_.size() + kRecordTail);
+}
+
+void TelemetryWriter::append_header_copy() {
+  append_record(kHeaderCopy, header_.data(), static_cast<std::uint16_t>(header_.size()));
 }
 
 TelemetryWriter::TelemetryWriter(TelemetryWriter&& w) noexcept
     : fd_(w.fd_), fields_(w.fields_), o_(w.o_), ring_(std::move(w.ring_)), head_(w.head_), count_(w.count_), seq_(w.seq_),
       pending_drops_(w.pending_drops_), dropped_total_(w.dropped_total_), since_sync_(w.since_sync_),
-      last_sync_(w.last_sync_), out_(std::move(w.out_)) {
+      syncs_since_copy_(w.syncs_since_copy_), last_sync_(w.last_sync_), header_(std::move(w.header_)), out_(std::move(w.out_)) {
   w.fd_ = -1;
 }
 
@@ -123,9 +136,13 @@ void TelemetryWriter::record(std::span<const double> v) noexcept {
 }
 
 void TelemetryWriter::append_record(std::uint8_t kind, const void* payload, std::uint16_t bytes) {
-  if (kind != kSyncRecord && ++since_sync_ >= o_.sync_every) {
+  if ((kind == kSample || kind == kDropout) && ++since_sync_ >= o_.sync_every) {
     since_sync_ = 0;
     append_record(kSyncRecord, kSync, sizeof kSync);
+    if (o_.header_copy_every_syncs > 0 && ++syncs_since_copy_ >= o_.header_copy_every_syncs) {
+      syncs_since_copy_ = 0;
+      append_header_copy();
+    }
   }
   const std::size_t start = out_.size();
   out_.push_back(kind);
@@ -159,50 +176,87 @@ TelemetryRead read_telemetry(const std::string& path) {
   if (!bytes) return r.error = common::cannot_read(path), r;
   const std::string& d = *bytes;
   const auto* b = reinterpret_cast<const unsigned char*>(d.data());
-  if (d.size() < 16 || std::memcmp(b, kMagic, 8) != 0) return r.error = path + ": not an hfc telemetry log", r;
-  std::uint32_t hl = 0;
-  std::memcpy(&hl, b + 8, 4);
-  if (12 + static_cast<std::size_t>(hl) + 4 > d.size()) return r.error = path + ": truncated header", r;
-  std::uint32_t hc = 0;
-  std::memcpy(&hc, b + 12 + hl, 4);
-  if (crc32(b + 12, hl) != hc) return r.error = path + ": header CRC mismatch", r;
-  const json::ParseResult h = json::parse(std::string_view(d.data() + 12, hl));
-  const json::Value* fields = h.value ? h.value->find("fields") : nullptr;
-  if (!fields || !fields->is_array()) return r.error = path + ": malformed header", r;
-  for (const auto& f : fields->as_array()) {
-    const json::Value *n = f.find("name"), *u = f.find("unit"), *l = f.find("label");
-    if (!n || !u || !n->is_string() || !u->is_string() || (l && !l->is_string())) return r.error = path + ": malformed field in the header", r;
-    r.fields.push_back({n->as_string(), u->as_string(), l ? l->as_string() : std::string()});
-  }
-  const std::size_t N = r.fields.size();
-  std::size_t p = 12 + hl + 4;
-  // The start of the next sync record after `bad` (a record that failed its checks), or the end.
-  auto resync = [&](std::size_t bad) {
-    for (std::size_t q = bad + kRecordHead + 1; q + sizeof kSync <= d.size(); ++q)
-      if (std::memcmp(b + q, kSync, sizeof kSync) == 0) return q - kRecordHead;
-    return d.size();
-  };
-  // A record at q that passes every check (kind, length, CRC); its end, or 0.
-  auto valid_at = [&](std::size_t q) -> std::size_t {
+  if (d.size() < 16) return r.error = path + ": not an hfc telemetry log", r;
+  // One damaged byte in the magic is damage, not another format: the layout then has to come from a copy.
+  int magic_diff = 0;
+  for (int i = 0; i < 8; ++i) magic_diff += b[i] != static_cast<unsigned char>(kMagic[i]);
+  if (magic_diff > 1) return r.error = path + ": not an hfc telemetry log", r;
+  // A record at q that passes every check (kind, length, CRC) for a layout of n fields
+  // (n = 0: the layout is not known yet, only header copies pass); its end, or 0.
+  auto valid_at = [&](std::size_t q, std::size_t n) -> std::size_t {
     if (q + kRecordHead + kRecordTail > d.size()) return 0;
     const std::uint8_t kind = b[q];
     std::uint16_t bytes = 0;
     std::memcpy(&bytes, b + q + 2, 2);
     const std::size_t end = q + kRecordHead + bytes + kRecordTail;
     if (end > d.size() || b[q + 1] != 0) return 0;
-    if (!((kind == kSample && bytes == N * 8) || (kind == kDropout && bytes == 8) || (kind == kSyncRecord && bytes == sizeof kSync))) return 0;
+    const bool fits = n == 0 ? kind == kHeaderCopy && bytes > 0
+                             : (kind == kSample && bytes == n * 8) || (kind == kDropout && bytes == 8) ||
+                                   (kind == kSyncRecord && bytes == sizeof kSync) || (kind == kHeaderCopy && bytes > 0);
+    if (!fits) return 0;
     std::uint32_t crc = 0;
     std::memcpy(&crc, b + end - 4, 4);
     return crc32(b + q, end - 4 - q) == crc ? end : 0;
   };
+  // The layout: fields, from the header's JSON; "" or what is wrong with it.
+  auto parse_layout = [&](std::string_view text) -> std::string {
+    const json::ParseResult h = json::parse(text);
+    const json::Value* fields = h.value ? h.value->find("fields") : nullptr;
+    if (!fields || !fields->is_array() || fields->as_array().empty()) return "malformed header";
+    r.fields.clear();
+    for (const auto& f : fields->as_array()) {
+      const json::Value *n = f.find("name"), *u = f.find("unit"), *l = f.find("label");
+      if (!n || !u || !n->is_string() || !u->is_string() || (l && !l->is_string())) return "malformed field in the header";
+      r.fields.push_back({n->as_string(), u->as_string(), l ? l->as_string() : std::string()});
+    }
+    return "";
+  };
+  std::uint32_t hl = 0;
+  std::memcpy(&hl, b + 8, 4);
+  std::string primary_problem;
+  std::size_t p = 12;
+  if (magic_diff != 0) {
+    primary_problem = "damaged magic";
+  } else if (12 + static_cast<std::size_t>(hl) + 4 > d.size()) {
+    primary_problem = "truncated header";
+  } else {
+    std::uint32_t hc = 0;
+    std::memcpy(&hc, b + 12 + hl, 4);
+    if (crc32(b + 12, hl) != hc) primary_problem = "header CRC mismatch";
+    else primary_problem = parse_layout(std::string_view(d.data() + 12, hl));
+    if (primary_problem.empty()) p = 12 + hl + 4;
+  }
+  if (!primary_problem.empty()) {
+    // The primary is damaged: the first intact copy gives the layout, and the
+    // records are read from just after the magic (the damaged primary is skipped as bytes).
+    std::size_t q = 12, end = 0;
+    for (; q + kRecordHead + kRecordTail <= d.size(); ++q)
+      if ((end = valid_at(q, 0)) != 0) break;
+    if (end == 0 || !parse_layout(std::string_view(d.data() + q + kRecordHead, end - q - kRecordHead - kRecordTail)).empty())
+      return r.fields.clear(), r.error = path + ": " + primary_problem + " and no intact header copy", r;
+    r.header_from_copy = true;
+  }
+  const std::size_t N = r.fields.size();
+  // The start of the next sync record at or after `from`, or the end. p only moves forward, so
+  // the answer is remembered: no stretch is searched twice (linear in the file's size however
+  // many records are damaged).
+  std::size_t searched_from = 0, marker = 0;
+  auto next_marker = [&](std::size_t from) {
+    if (from >= searched_from && from <= marker) return marker;
+    std::size_t q = from + kRecordHead;
+    while (q + sizeof kSync <= d.size() && std::memcmp(b + q, kSync, sizeof kSync) != 0) ++q;
+    searched_from = from;
+    marker = q + sizeof kSync <= d.size() ? q - kRecordHead : d.size();
+    return marker;
+  };
   while (p + kRecordHead + kRecordTail <= d.size()) {
-    const std::size_t end = valid_at(p);
+    const std::size_t end = valid_at(p, N);
     if (end == 0) {
       // Damaged or torn: the next offset, up to the next sync marker, where an intact record starts
       // (a CRC-32 match by chance has odds of 2^-32 per offset).
-      const std::size_t marker = resync(p);
+      const std::size_t stop = next_marker(p + 1);
       std::size_t q = p + 1;
-      while (q < marker && valid_at(q) == 0) ++q;
+      while (q < stop && valid_at(q, N) == 0) ++q;
       r.skipped_bytes += q - p;
       p = q;
       continue;
@@ -218,7 +272,8 @@ TelemetryRead read_telemetry(const std::string& path) {
     } else if (kind == kDropout) {
       std::uint64_t lost = 0;
       std::memcpy(&lost, b + p + kRecordHead, 8);
-      r.dropped_samples += lost;
+      // Saturating: a count that would wrap is reported as the most a u64 says, not as a few.
+      r.dropped_samples = lost > UINT64_MAX - r.dropped_samples ? UINT64_MAX : r.dropped_samples + lost;
     }
     p = end;
   }

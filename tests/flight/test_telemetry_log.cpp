@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -142,6 +143,97 @@ TEST(TelemetryLog, ACorruptedStretchCostsOnlyTheRecordsItTouches) {
     const std::uint64_t seq_i = static_cast<std::uint64_t>(std::llround(r.samples[i][0] / 0.02));
     EXPECT_EQ(r.samples[i][1], std::sin(0.1 * static_cast<double>(seq_i)));  // what survives is intact
   }
+}
+
+// A flipped bit anywhere in the primary header (magic, length, JSON, CRC) costs
+// no sample: the layout comes from the copy that follows it.
+TEST(TelemetryLog, AnyFlippedBitInThePrimaryHeaderLosesNoRecord) {
+  const std::string path = write_log("header.log", 200);
+  const std::string full = bytes_of(path);
+  std::uint32_t hl = 0;
+  std::memcpy(&hl, full.data() + 8, 4);
+  const std::size_t primary = 12 + hl + 4;
+  std::mt19937 rng(11);
+  for (std::size_t byte = 0; byte < primary; ++byte) {
+    std::string b = full;
+    b[byte] = static_cast<char>(b[byte] ^ (1u << (rng() % 8)));
+    put(path, b);
+    const TelemetryRead r = read_telemetry(path);
+    ASSERT_TRUE(r.error.empty()) << "byte " << byte << ": " << r.error;
+    ASSERT_EQ(r.fields.size(), 3u) << byte;
+    EXPECT_EQ(r.fields[2].name, "mode");
+    ASSERT_EQ(r.samples.size(), 200u) << "byte " << byte;
+    EXPECT_EQ(r.samples[199][1], std::sin(0.1 * 199));
+    // A flip in the JSON text may leave it parseable but different; the CRC still marks it damaged.
+    EXPECT_TRUE(r.header_from_copy) << byte;
+  }
+  // Both the primary and its first copy gone: a later copy (every 2 syncs here) still gives the layout,
+  // and the records before it are read too.
+  TelemetryOptions o;
+  o.sync_every = 10;
+  o.header_copy_every_syncs = 2;
+  const std::string many = bytes_of(write_log("copies.log", 200, o));
+  std::string b = many;
+  for (std::size_t i = 12; i < primary + 12 + hl + 4; ++i) b[i] = 0;
+  put(path, b);
+  const TelemetryRead r = read_telemetry(path);
+  ASSERT_TRUE(r.error.empty()) << r.error;
+  EXPECT_TRUE(r.header_from_copy);
+  EXPECT_EQ(r.samples.size(), 200u);
+  // No intact copy at all: refused, saying why.
+  b = full;
+  for (std::size_t i = 12; i < primary + 12 + hl + 4; ++i) b[i] = 0;
+  put(path, b);
+  EXPECT_NE(read_telemetry(path).error.find("no intact header copy"), std::string::npos);
+}
+
+// Damage in every record and no sync marker to jump to: each intact record is
+// still found (the search for the next marker is remembered, not repeated).
+TEST(TelemetryLog, DamageInEveryRecordWithoutMarkersKeepsTheIntactOnes) {
+  TelemetryOptions o;
+  o.sync_every = 1 << 30;
+  const std::string path = write_log("nomarkers.log", 2000, o);
+  std::string b = bytes_of(path);
+  const std::size_t record = 12 + 3 * 8 + 4;
+  const std::size_t first = b.size() - 2000 * record;
+  for (std::size_t i = 0; i < 2000; i += 2) b[first + i * record + 20] ^= 0x01;  // every other record's payload
+  put(path, b);
+  const TelemetryRead r = read_telemetry(path);
+  ASSERT_TRUE(r.error.empty());
+  ASSERT_EQ(r.samples.size(), 1000u);
+  for (std::size_t k = 0; k < r.samples.size(); ++k) EXPECT_EQ(r.samples[k][0], 0.02 * static_cast<double>(2 * k + 1));
+  EXPECT_EQ(r.skipped_bytes, 1000 * record);
+}
+
+// Dropout counts add without wrapping: 2^64 - 1 plus more stays 2^64 - 1.
+TEST(TelemetryLog, DropoutCountsSaturateInsteadOfWrapping) {
+  const std::string path = write_log("dropcount.log", 5);
+  std::string b = bytes_of(path);
+  auto dropout = [](std::uint64_t lost, std::uint64_t seq) {
+    std::string rec(12 + 8 + 4, '\0');
+    rec[0] = 2;
+    const std::uint16_t bytes = 8;
+    std::memcpy(rec.data() + 2, &bytes, 2);
+    std::memcpy(rec.data() + 4, &seq, 8);
+    std::memcpy(rec.data() + 12, &lost, 8);
+    const std::uint32_t crc = crc32(rec.data(), 20);
+    std::memcpy(rec.data() + 20, &crc, 4);
+    return rec;
+  };
+  b += dropout(UINT64_MAX, 100) + dropout(5, 101);
+  put(path, b);
+  const TelemetryRead r = read_telemetry(path);
+  ASSERT_TRUE(r.error.empty());
+  EXPECT_EQ(r.dropped_samples, UINT64_MAX);
+  EXPECT_EQ(r.samples.size(), 5u);
+}
+
+TEST(TelemetryLog, RefusesAHeaderTooLargeForItsCopies) {
+  std::vector<TelemetryField> f;
+  for (int i = 0; i < 2000; ++i) f.push_back({"field_with_a_long_name_" + std::to_string(i), "m/s"});
+  std::string error;
+  EXPECT_FALSE(TelemetryWriter::open(testing::run_dir("telemetry") + "/big.log", f, {}, error));
+  EXPECT_NE(error.find("exceeds the 65535 a header copy holds"), std::string::npos) << error;
 }
 
 TEST(TelemetryLog, AFullRingBecomesADropoutRecordAndRecordingGoesOn) {
