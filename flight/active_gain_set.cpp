@@ -8,7 +8,10 @@ ActiveGainSet::Offer ActiveGainSet::offer_file(const std::string& path, VehicleA
 
 ActiveGainSet::Offer ActiveGainSet::offer(GainSetLoad load, VehicleActivity now) {
   if (load) {
-    if (std::string e = bind_gain_set(*load, airframe_); !e.empty()) {
+    if (std::string e = check_gain_set_signature(*load, trust_); !e.empty()) {
+      load.error = "gain set " + load->digest.substr(0, 16) + "... is not trusted: " + e;
+      load.value.reset();
+    } else if (std::string e = bind_gain_set(*load, airframe_); !e.empty()) {
       load.error = "gain set " + load->digest.substr(0, 16) + "... does not fit airframe " + airframe_.model_file + ": " + e;
       load.value.reset();
     }

@@ -83,7 +83,9 @@ std::string bind_gain_set(const GainSet& g, const Airframe& a);
 /// [A + B F, -B G K_p; C, 0] Hurwitz with its slowest pole faster than
 /// -1 / outer_loop_time_constant_max_s; coordination speeds within
 /// the envelope's velocity; for followers the formation's velocity bound within
-/// the envelope, every vertex value within that bound, the offset, tau_d and
+/// the envelope, every vertex value within that bound and inside the
+/// admissible set of its cell and label (Corollaries 2-3, Theorems 6-7,
+/// recomputed on the partition; the set's stated margin no larger), the offset, tau_d and
 /// Delta t within the limits; the validation list holding every check the
 /// export always makes for this shape of set, each passed.
 std::string judge_gain_set(const GainSet& g, const Airframe& a);

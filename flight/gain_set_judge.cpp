@@ -7,6 +7,8 @@
 #include <string>
 
 #include "flight/airframe.hpp"
+#include "synthesis/formation/cell_controllers.hpp"
+#include "synthesis/formation/spherical_controllers.hpp"
 
 namespace hfc::flight {
 
@@ -22,6 +24,74 @@ double max_real_eigenvalue(const Eigen::MatrixXd& M) {
   const Eigen::EigenSolver<Eigen::MatrixXd> es(M, false);
   if (es.info() != Eigen::Success) return std::numeric_limits<double>::infinity();
   return es.eigenvalues().real().maxCoeff();
+}
+
+// Corollaries 2-3 (2-D) and Theorems 6-7 (3-D) for every entry of the vertex
+// table, on the partition rebuilt from the set's parameters, with the cell and
+// label each table slot has when flown (formation_interface.cpp's numbering):
+// every vertex value strictly inside its admissible set, the label allowed in
+// its cell (alpha), and the set's stated margin no larger than what holds.
+// A zeroed, negated or reshuffled table within the velocity bound fails here.
+std::string judge_cell_conditions(const FormationGains& f, const std::string& af) {
+  using namespace formation;
+  const CountConvention conv = parse_count_convention(f.convention);  // the loader checked the name
+  const std::size_t L = f.labels.size();
+  const VelocityBound::Kind kind = f.bound_kind == "box" ? VelocityBound::Kind::Box : VelocityBound::Kind::Ball;
+  const VelocityBound U{kind, f.v_max_m_s};
+  const std::string at = af + "vertex_table: ";
+  auto judged = [&](std::size_t slot, const std::string& cell, double recomputed, const std::string& why) -> std::string {
+    const int e = f.entry_of[slot];
+    const std::string where = "cell " + cell + " label " + f.labels[slot % L] + " (entry " + std::to_string(e) + ")";
+    if (!why.empty()) return at + where + ": " + why;
+    if (!(recomputed > 0))
+      return at + where + ": the vertex values do not satisfy the cell conditions (Corollaries 2-3; margin " + num(recomputed) + ")";
+    const double stated = f.margin[static_cast<std::size_t>(e)];
+    if (stated > recomputed * (1 + 1e-6) + 1e-12)
+      return at + where + ": states a margin of " + num(stated) + ", the conditions hold with " + num(recomputed);
+    return "";
+  };
+  if (!f.spherical) {
+    const PolarPartition p(f.R_m, f.n_r, f.n_theta, conv);
+    for (std::size_t slot = 0; slot < f.entry_of.size(); ++slot) {
+      const int e = f.entry_of[slot];
+      if (e < 0) continue;
+      const int cell = static_cast<int>(slot / L);
+      const CellIndex c{cell / p.sectors() + 1, cell % p.sectors() + 1};
+      const std::string name = "R" + std::to_string(c.ring) + "," + std::to_string(c.sector);
+      const std::optional<ControlLabel> l = parse_label(f.labels[slot % L]);
+      if (!l) return judged(slot, name, 0, "unknown label");
+      if (!label_allowed(p, c, *l)) return judged(slot, name, 0, "a label the plant does not allow in this cell (alpha)");
+      const CellConstraints cs = cell_constraints(p, c, *l);
+      if (!cs.infeasible_reason.empty()) return judged(slot, name, 0, cs.infeasible_reason);
+      double m = std::numeric_limits<double>::infinity();
+      for (int v = 0; v < 4; ++v) {
+        const double* u = &f.values[(static_cast<std::size_t>(e) * 4 + static_cast<std::size_t>(v)) * 2];
+        m = std::min(m, vertex_margin(cs.at[static_cast<std::size_t>(v)], Eigen::Vector2d(u[0], u[1]), U));
+      }
+      if (std::string r = judged(slot, name, m, ""); !r.empty()) return r;
+    }
+    return "";
+  }
+  const SphericalPartition p(f.R_m, f.n_r, f.n_theta, f.n_phi, conv);
+  const int S = p.sectors(), K = p.cones();
+  for (std::size_t slot = 0; slot < f.entry_of.size(); ++slot) {
+    const int e = f.entry_of[slot];
+    if (e < 0) continue;
+    const int cell = static_cast<int>(slot / L);
+    const SphericalCellIndex c{cell / (S * K) + 1, (cell / K) % S + 1, cell % K + 1};
+    const std::string name = "R" + std::to_string(c.ring) + "," + std::to_string(c.sector) + "," + std::to_string(c.cone);
+    const auto l = std::find_if(kAllLabels3.begin(), kAllLabels3.end(), [&](Label3 x) { return to_string(x) == f.labels[slot % L]; });
+    if (l == kAllLabels3.end()) return judged(slot, name, 0, "unknown label");
+    if (!label_allowed(p, c, *l)) return judged(slot, name, 0, "a label the plant does not allow in this cell (alpha)");
+    const CellConstraints3 cs = cell_constraints(p, c, *l);
+    double m = std::numeric_limits<double>::infinity();
+    for (int v = 0; v < 8; ++v) {
+      const double* u = &f.values[(static_cast<std::size_t>(e) * 8 + static_cast<std::size_t>(v)) * 3];
+      m = std::min(m, vertex_margin(cs.at[static_cast<std::size_t>(v)], Eigen::Vector3d(u[0], u[1], u[2]), kind, f.v_max_m_s));
+    }
+    if (std::string r = judged(slot, name, m, ""); !r.empty()) return r;
+  }
+  return "";
 }
 
 // The validation checks the export makes for every set of this shape (gain_set_export.cpp).
@@ -103,6 +173,7 @@ std::string judge_vehicle(const VehicleGains& v, const Airframe& a, const std::s
       if (!(size <= f.v_max_m_s * (1 + 1e-9)))
         return af + "vertex_table: a vertex value of " + num(size) + " m/s, beyond the velocity bound " + num(f.v_max_m_s) + " m/s";
     }
+    if (std::string r = judge_cell_conditions(f, af); !r.empty()) return r;
     const double offset = f.desired_offset_m.norm();
     if (!(offset >= l.formation_offset_min_m) || offset > l.formation_offset_max_m)
       return af + "desired_offset: " + num(offset) + " m from the leader, this vehicle allows " + num(l.formation_offset_min_m) + " to " +

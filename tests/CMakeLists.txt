@@ -112,7 +112,9 @@ if(HFC_FUZZ_CXX)
     ${PROJECT_SOURCE_DIR}/common/packed_array.cpp ${PROJECT_SOURCE_DIR}/flight/gain_set.cpp ${PROJECT_SOURCE_DIR}/flight/airframe.cpp ${PROJECT_SOURCE_DIR}/flight/gain_set_judge.cpp
     ${PROJECT_SOURCE_DIR}/flight/signal_map.cpp
     ${PROJECT_SOURCE_DIR}/synthesis/formation/polar_partition.cpp
-    ${PROJECT_SOURCE_DIR}/synthesis/formation/spherical_partition.cpp)
+    ${PROJECT_SOURCE_DIR}/synthesis/formation/spherical_partition.cpp
+    ${PROJECT_SOURCE_DIR}/synthesis/formation/cell_controllers.cpp
+    ${PROJECT_SOURCE_DIR}/synthesis/formation/spherical_controllers.cpp)
   set(HFC_FUZZ_EXE ${CMAKE_CURRENT_BINARY_DIR}/fuzz_gain_set_loader)
   add_custom_command(OUTPUT ${HFC_FUZZ_EXE}
     COMMAND ${HFC_FUZZ_CXX} -std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined

@@ -17,7 +17,7 @@ function(hfc_flight_test name label)
   add_executable(${name} ${ARGN})
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
-  target_link_libraries(${name} PRIVATE hfc_flight nlohmann_json::nlohmann_json GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE hfc_flight hfc_sodium nlohmann_json::nlohmann_json GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE HFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}" HFC_TEST_GAINSET_DIR="${HFC_TEST_GAINSET_DIR}"
                                              HFC_FLY_EXE="$<TARGET_FILE:hfc-fly>")
   add_dependencies(${name} hfc-fly)

@@ -23,7 +23,7 @@ foreach(f ${sources})
     elseif(inc MATCHES "^\"common/[a-z0-9_]+\\.hpp\"$")                 # the shared utilities
     elseif(inc MATCHES "^<Eigen/[A-Za-z]+>$")                        # Eigen
     elseif(COMPONENT STREQUAL "flight" AND inc MATCHES "^\"flight/[a-z0-9_]+\\.hpp\"$")  # the onboard runtime itself
-    elseif(COMPONENT STREQUAL "flight" AND inc MATCHES "^\"synthesis/formation/(polar|spherical)_partition\\.hpp\"$")  # the Eigen-only geometry
+    elseif(COMPONENT STREQUAL "flight" AND inc MATCHES "^\"synthesis/formation/((polar|spherical)_partition|cell_controllers|spherical_controllers)\\.hpp\"$")  # the Eigen-only geometry
     elseif(COMPONENT STREQUAL "flight" AND inc STREQUAL "<sodium.h>")  # libsodium: the links' authentication
     else()
       get_filename_component(name "${f}" NAME)

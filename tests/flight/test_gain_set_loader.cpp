@@ -4,6 +4,8 @@
 // until the vehicle is idle.
 #include <gtest/gtest.h>
 
+#include <sodium.h>
+
 #include <functional>
 
 #include "common/packed_array.hpp"
@@ -23,6 +25,9 @@ namespace {
 using testing::edit_and_reseal;
 using testing::edit_only;
 using testing::flight_test_gain_set_text;
+
+// These tests are about content, not provenance: the vehicle takes unsigned sets (development keys).
+const GainSetTrust kDevelopment{std::nullopt, true};
 
 nlohmann::json& subsystem(nlohmann::json& d, int vehicle, int k) { return d["content"]["vehicles"][vehicle]["subsystems"][k]; }
 
@@ -208,6 +213,7 @@ const Airframe& helion() {
 
 TEST(GainSetBinding, TheExportedSetsBindToTheHelionAndItsStackCanFlyIt) {
   EXPECT_EQ(check_airframe_fits_stack(helion()), "");
+  // Every set the design exports binds, its vertex tables judged cell by cell (the 3-D one too).
   for (const char* name : {"single_vehicle", "flight_test_2d", "formation_3d", "simulation_2d"}) {
     const GainSet& g = testing::loaded_gain_set(name);
     EXPECT_EQ(g.schema, kGainSetSchema) << name;
@@ -219,7 +225,7 @@ TEST(GainSetBinding, TheExportedSetsBindToTheHelionAndItsStackCanFlyIt) {
 TEST(GainSetBinding, EveryMismatchWithTheAirframeIsRefusedNamingTheFieldAndNothingIsFlown) {
   const GainSetLoad good = parse_gain_set(flight_test_gain_set_text(), "good.json");
   ASSERT_TRUE(good) << good.error;
-  ActiveGainSet vehicle(helion());
+  ActiveGainSet vehicle(helion(), kDevelopment);
   ASSERT_EQ(vehicle.offer(good, VehicleActivity::ArmedIdle).outcome, ActiveGainSet::Outcome::Applied);
   Scenario line = testing::scenario("section54_line");
   line.duration_s = 1;
@@ -296,6 +302,60 @@ TEST(GainSetBinding, TheModelDigestIgnoresDocumentationButNotNumbersOrRoles) {
   EXPECT_NE(digest_of(edited("\"servo_limit_rad\": 0.5", "\"servo_limit_rad\": 0.4")), helion().model_digest);
 }
 
+// A vehicle that holds its design station's public key takes a set only with a
+// signature that key verifies; whatever it refuses, it keeps flying the set it had.
+TEST(GainSetLoader, AVehicleWithAKeyTakesOnlySetsItsDesignStationSigned) {
+  ASSERT_GE(sodium_init(), 0);
+  auto sign = [](const std::string& text, const unsigned char* sk, const unsigned char* pk) {
+    const GainSetLoad l = parse_gain_set(text, "to_sign.json");
+    EXPECT_TRUE(l) << l.error;
+    unsigned char sig[crypto_sign_BYTES];
+    const std::string& m = l->document_digest;
+    crypto_sign_detached(sig, nullptr, reinterpret_cast<const unsigned char*>(m.data()), m.size(), sk);
+    char hex_pk[2 * crypto_sign_PUBLICKEYBYTES + 1], hex_sig[2 * crypto_sign_BYTES + 1];
+    sodium_bin2hex(hex_pk, sizeof hex_pk, pk, crypto_sign_PUBLICKEYBYTES);
+    sodium_bin2hex(hex_sig, sizeof hex_sig, sig, sizeof sig);
+    nlohmann::json doc = nlohmann::json::parse(text);
+    doc["signature"] = {{"algorithm", "ed25519"}, {"public_key", hex_pk}, {"value", hex_sig}};
+    return doc.dump(1);
+  };
+  unsigned char pk[crypto_sign_PUBLICKEYBYTES], sk[crypto_sign_SECRETKEYBYTES], other_pk[crypto_sign_PUBLICKEYBYTES],
+      other_sk[crypto_sign_SECRETKEYBYTES];
+  crypto_sign_keypair(pk, sk);
+  crypto_sign_keypair(other_pk, other_sk);
+  GainSetTrust trust;
+  trust.public_key.emplace();
+  std::copy(pk, pk + sizeof pk, trust.public_key->begin());
+  ActiveGainSet vehicle(helion(), trust);
+
+  const GainSetLoad unsigned_set = parse_gain_set(flight_test_gain_set_text(), "unsigned.json");
+  ASSERT_TRUE(unsigned_set) << unsigned_set.error;
+  auto offer = vehicle.offer(unsigned_set, VehicleActivity::ArmedIdle);
+  EXPECT_EQ(offer.outcome, ActiveGainSet::Outcome::Refused);
+  EXPECT_NE(offer.message.find("not signed"), std::string::npos) << offer.message;
+  EXPECT_EQ(vehicle.active(), nullptr);
+
+  const GainSetLoad good = parse_gain_set(sign(flight_test_gain_set_text(), sk, pk), "signed.json");
+  ASSERT_TRUE(good) << good.error;
+  EXPECT_EQ(vehicle.offer(good, VehicleActivity::ArmedIdle).outcome, ActiveGainSet::Outcome::Applied);
+
+  const std::string second = edit_and_reseal(flight_test_gain_set_text(), [](nlohmann::json& d) { d["created_utc"] = "2026-12-17T00:00:00Z"; });
+  const GainSetLoad by_other = parse_gain_set(sign(second, other_sk, other_pk), "other.json");
+  ASSERT_TRUE(by_other) << by_other.error;
+  offer = vehicle.offer(by_other, VehicleActivity::ArmedIdle);
+  EXPECT_EQ(offer.outcome, ActiveGainSet::Outcome::Refused);
+  EXPECT_NE(offer.message.find("/signature/public_key"), std::string::npos) << offer.message;
+  // Signed by the trusted key, then changed and resealed: the digests agree, the signature does not.
+  const std::string tampered = edit_and_reseal(sign(flight_test_gain_set_text(), sk, pk), [](nlohmann::json& d) { d["created_utc"] = "2026-12-17T00:00:01Z"; });
+  const GainSetLoad changed = parse_gain_set(tampered, "tampered.json");
+  ASSERT_TRUE(changed) << changed.error;
+  offer = vehicle.offer(changed, VehicleActivity::ArmedIdle);
+  EXPECT_EQ(offer.outcome, ActiveGainSet::Outcome::Refused);
+  EXPECT_NE(offer.message.find("does not verify"), std::string::npos) << offer.message;
+  ASSERT_NE(vehicle.active(), nullptr);
+  EXPECT_EQ(vehicle.active()->digest, good->digest);
+}
+
 TEST(GainSetLoader, AcceptsTheExportedSet) {
   const GainSetLoad good = parse_gain_set(flight_test_gain_set_text(), "good.json");
   ASSERT_TRUE(good) << good.error;
@@ -303,7 +363,7 @@ TEST(GainSetLoader, AcceptsTheExportedSet) {
 }
 
 TEST(GainSetLoader, EveryCorruptionIsRefusedAndThePreviousSetStaysActive) {
-  ActiveGainSet vehicle(helion());
+  ActiveGainSet vehicle(helion(), kDevelopment);
   const GainSetLoad good = parse_gain_set(flight_test_gain_set_text(), "good.json");
   ASSERT_TRUE(good) << good.error;
   const std::string digest = good->digest;
@@ -356,7 +416,7 @@ TEST(GainSetLoader, ASoundSetOfferedMidMissionWaitsUntilTheVehicleIsIdle) {
   ASSERT_TRUE(second) << second.error;
   ASSERT_NE(first->digest, second->digest);
 
-  ActiveGainSet vehicle(helion());
+  ActiveGainSet vehicle(helion(), kDevelopment);
   EXPECT_EQ(vehicle.offer(first, VehicleActivity::Disarmed).outcome, ActiveGainSet::Outcome::Applied);
   const auto offer = vehicle.offer(second, VehicleActivity::FlyingMission);
   EXPECT_EQ(offer.outcome, ActiveGainSet::Outcome::Pending) << offer.message;
@@ -434,6 +494,35 @@ std::vector<Corruption> unsafe_corpus() {
                    f["vertex_table"]["values"]["data"] = pack_float64(x);
                  }),
                  "vertex"});
+  // Within the velocity bound, but not the cell conditions (Corollaries 2-3) the table claims.
+  auto vertex_values = [&](std::function<void(std::vector<double>&)> e) {
+    return formation([=](J& f) {
+      std::vector<double> x = *unpack_float64(f["vertex_table"]["values"]["data"].get<std::string>());
+      e(x);
+      f["vertex_table"]["values"]["data"] = pack_float64(x);
+    });
+  };
+  const std::string cells = af + "vertex_table: cell ";
+  c.push_back({"vertex_values_zeroed", vertex_values([](std::vector<double>& x) { std::fill(x.begin(), x.end(), 0.0); }), cells});
+  c.push_back({"vertex_values_negated", vertex_values([](std::vector<double>& x) { for (double& y : x) y = -y; }), cells});
+  c.push_back({"vertex_values_halved_margin_kept", vertex_values([](std::vector<double>& x) { for (double& y : x) y *= 0.5; }), "states a margin"});
+  c.push_back({"vertex_entries_reversed", vertex_values([](std::vector<double>& x) {
+                 std::vector<double> r(x.size());
+                 const std::size_t block = 4 * 2, n = x.size() / block;
+                 for (std::size_t e = 0; e < n; ++e) std::copy_n(x.begin() + static_cast<long>((n - 1 - e) * block), block, r.begin() + static_cast<long>(e * block));
+                 x = r;
+               }),
+               cells});
+  c.push_back({"vertex_margins_inflated", formation([](J& f) {
+                 std::vector<double> m = *unpack_float64(f["vertex_table"]["margin"]["data"].get<std::string>());
+                 for (double& y : m) y *= 10;
+                 f["vertex_table"]["margin"]["data"] = pack_float64(m);
+               }),
+               "states a margin"});
+  c.push_back({"labels_r_plus_and_minus_swapped", formation([](J& f) {
+                 for (auto& l : f["labels"]) l = l == "Cr+" ? "Cr-" : l == "Cr-" ? "Cr+" : l;
+               }),
+               cells});
   c.push_back({"validation_replaced_by_one_invented_check", [](const std::string& t) {
                  return edit_and_reseal(t, [](J& d) {
                    d["content"]["validation"] = J::array({{{"check", "everything: fine"}, {"figure", "trust me"}, {"passed", true}}});
@@ -449,6 +538,26 @@ std::vector<Corruption> unsafe_corpus() {
                },
                "\"supervisor: nonblocking\" is missing"});
   return c;
+}
+
+// The 3-D table (Theorems 6-7, exact facet margins) is judged the same way.
+TEST(GainSetJudgement, AThreeDimensionalTableIsJudgedCellByCell) {
+  const std::string text = *read_file(testing::exported_gain_set("formation_3d"));
+  for (const double k : {0.0, -1.0}) {
+    const std::string edited = edit_and_reseal(text, [&](nlohmann::json& d) {
+      for (auto& v : d["content"]["vehicles"])
+        if (v["role"] == "follower") {
+          auto& data = v["formation"]["vertex_table"]["values"]["data"];
+          std::vector<double> x = *unpack_float64(data.get<std::string>());
+          for (double& y : x) y *= k;
+          data = pack_float64(x);
+        }
+    });
+    const GainSetLoad load = parse_gain_set(edited, "3d.json");
+    ASSERT_TRUE(load) << load.error;
+    const std::string why = bind_gain_set(*load, helion());
+    EXPECT_NE(why.find("/formation/vertex_table: cell R"), std::string::npos) << k << ": " << why;
+  }
 }
 
 TEST(GainSetJudgement, EveryResealedUnsafeSetIsRefusedAgainstTheVehiclesOwnConfiguration) {
