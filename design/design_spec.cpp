@@ -108,6 +108,17 @@ DesignSpec load_design_spec(const std::string& file) {
     io::only_keys(orr, out, {"reference", "duration_s"});
     p.reference_step = io::vector(io::member(orr, out, "reference"), out / "reference");
     p.outer_duration_s = io::positive_number(io::member(orr, out, "duration_s"), out / "duration_s");
+    // Limits checked before any work (docs/design-spec.md): each response is
+    // simulated step by step, so its length in steps is bounded.
+    for (const auto& [field, duration] : {std::pair{"inner_loop_response/duration_s", p.inner_duration_s},
+                                          std::pair{"outer_loop_response/duration_s", p.outer_duration_s}}) {
+      if (duration > kMaxResponseDuration_s)
+        (at / field).fail(io::json(duration).dump() + " s, more than the " + io::json(kMaxResponseDuration_s).dump() + " s a response may last");
+      if (duration / d.simulation_step_s > kMaxSimulationSteps)
+        (root / "simulation_step_s").fail(io::json(d.simulation_step_s).dump() + " s makes " + at.path + "/" + field + " " +
+                                          io::json(duration / d.simulation_step_s).dump() + " steps, more than " +
+                                          std::to_string(static_cast<long>(kMaxSimulationSteps)));
+    }
     d.subsystems.push_back(std::move(p));
   }
   return d;

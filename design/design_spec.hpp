@@ -45,6 +45,10 @@ struct DesignGates {
   double settled_within_fraction = 0.8;  ///< settling time below this fraction of the simulated time
 };
 
+/// Limits on a design spec, checked when it loads (docs/design-report.md "Spec limits").
+inline constexpr double kMaxResponseDuration_s = 3600;
+inline constexpr double kMaxSimulationSteps = 1e6;  ///< per response: duration / simulation_step_s
+
 struct DesignSpec {
   std::string file, model_file, reference_file;  ///< paths resolved against the spec's folder
   double simulation_step_s = 0;

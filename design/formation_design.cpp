@@ -1,6 +1,7 @@
 #include "design/formation_design.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <map>
 #include <sstream>
 
@@ -18,6 +19,7 @@ std::string cell_name(const CellIndex& c) {
 int integer(const io::json& v, const io::Where& at) {
   const double d = io::number(v, at);
   if (d != std::floor(d)) at.fail("expected an integer, got " + v.dump());
+  if (!(std::abs(d) <= 1e9)) at.fail("expected an integer of at most 1e9 in size, got " + v.dump());
   return static_cast<int>(d);
 }
 }  // namespace
@@ -41,15 +43,26 @@ FormationSpec load_formation_spec(const std::string& file) {
   s.n_r = integer(io::member(p, pw, "n_r"), pw / "n_r");
   s.n_theta = integer(io::member(p, pw, "n_theta"), pw / "n_theta");
   if (s.spherical) s.n_phi = integer(io::member(p, pw, "n_phi"), pw / "n_phi");
+  long rings = 0, sectors = 0, cells = 0;
   try {
     s.convention = parse_count_convention(io::string(io::member(p, pw, "count_convention"), pw / "count_convention"));
-    if (s.spherical)
-      SphericalPartition(s.R_m, s.n_r, s.n_theta, s.n_phi, s.convention);  // validates
-    else
-      PolarPartition(s.R_m, s.n_r, s.n_theta, s.convention);
+    if (s.spherical) {
+      const SphericalPartition q(s.R_m, s.n_r, s.n_theta, s.n_phi, s.convention);  // validates
+      rings = q.rings(), sectors = q.sectors(), cells = q.cell_count();
+    } else {
+      const PolarPartition q(s.R_m, s.n_r, s.n_theta, s.convention);
+      rings = q.rings(), sectors = q.sectors(), cells = q.cell_count();
+    }
   } catch (const std::invalid_argument& e) {
     pw.fail(e.what());
   }
+  // Limits checked before any work (docs/formation.md "Limits"): what the design
+  // can finish in minutes and the DES model can name.
+  if (sectors < 3)
+    (pw / "n_theta").fail("at least 3 sectors: with 2, a cell meets the same neighbour across both of its sector edges, and the "
+                          "DES model's detection events between them would coincide");
+  if (cells > kMaxFormationCells)
+    pw.fail(std::to_string(cells) + " cells, more than the " + std::to_string(kMaxFormationCells) + " a design handles");
   const io::Where bw = root / "velocity_bound";
   const io::json& b = io::member(j, root, "velocity_bound");
   io::only_keys(b, bw, {"kind", "v_max_m_s"});
@@ -85,8 +98,17 @@ FormationSpec load_formation_spec(const std::string& file) {
   const io::json& sim = io::member(j, root, "simulation");
   io::only_keys(sim, sw, {"samples_per_axis", "dt_s"});
   s.simulation.samples_per_axis = integer(io::member(sim, sw, "samples_per_axis"), sw / "samples_per_axis");
-  if (s.simulation.samples_per_axis < 1) (sw / "samples_per_axis").fail("must be at least 1");
+  if (s.simulation.samples_per_axis < 1 || s.simulation.samples_per_axis > kMaxSamplesPerAxis)
+    (sw / "samples_per_axis").fail("must lie in 1.." + std::to_string(kMaxSamplesPerAxis));
+  const double starts = std::pow(static_cast<double>(s.simulation.samples_per_axis), s.spherical ? 3 : 2) * static_cast<double>(cells);
+  if (starts > kMaxSimulationStarts)
+    (sw / "samples_per_axis").fail(io::json(starts).dump() + " simulated starting points (samples_per_axis^dim x cells), more than " +
+                                   std::to_string(static_cast<long>(kMaxSimulationStarts)));
   s.simulation.dt_s = io::positive_number(io::member(sim, sw, "dt_s"), sw / "dt_s");
+  // Each start is followed for 20 cell-crossing times: a step far below the crossing time only burns time.
+  const double crossing_s = (s.R_m / static_cast<double>(rings)) / s.bound.v_max;
+  if (!(s.simulation.dt_s >= 1e-3 * crossing_s) || s.simulation.dt_s > 0.5 * crossing_s)
+    (sw / "dt_s").fail("must lie in [1e-3, 0.5] x the ring-crossing time " + io::json(crossing_s).dump() + " s, got " + io::json(s.simulation.dt_s).dump());
   return s;
 }
 

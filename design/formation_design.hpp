@@ -12,6 +12,12 @@
 
 namespace hfc {
 
+/// Spec limits, checked before work starts (docs/formation.md "Limits"). The
+/// shipped 3-D spec has 3 000 cells and 3^3 x 3 000 = 81 000 starts.
+inline constexpr long kMaxFormationCells = 20000;
+inline constexpr int kMaxSamplesPerAxis = 20;
+inline constexpr double kMaxSimulationStarts = 2e6;
+
 struct FormationSpec {
   std::string file;
   bool spherical = false;  ///< partition.kind "spherical" (3-D) or "polar" (2-D)

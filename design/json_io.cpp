@@ -1,5 +1,6 @@
 #include "design/json_io.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -24,11 +25,43 @@ void Where::fail(const std::string& message) const {
 json read_json_file(const std::string& file) {
   const auto text = common::read_file(file);
   if (!text) throw DesignError(common::cannot_read(file));
+  // nlohmann keeps the last of two equal keys; a spec that says a field twice is
+  // ambiguous, so it is refused (as the flight reader refuses it), naming the key and where.
+  std::vector<std::vector<std::string>> seen;  // per open object, its keys so far
+  std::vector<std::string> path;               // the key each open object is under
+  std::string last_key, duplicate;
+  const json::parser_callback_t check = [&](int, json::parse_event_t event, json& parsed) {
+    switch (event) {
+      case json::parse_event_t::object_start:
+        seen.emplace_back();
+        path.push_back(last_key);
+        break;
+      case json::parse_event_t::object_end:
+        if (!seen.empty()) seen.pop_back(), path.pop_back();
+        break;
+      case json::parse_event_t::key: {
+        last_key = parsed.get<std::string>();
+        auto& keys = seen.back();
+        if (duplicate.empty() && std::find(keys.begin(), keys.end(), last_key) != keys.end()) {
+          for (std::size_t i = 1; i < path.size(); ++i) duplicate += "/" + path[i];
+          duplicate += "/" + last_key;
+        }
+        keys.push_back(last_key);
+        break;
+      }
+      default:
+        break;
+    }
+    return true;
+  };
+  json doc;
   try {
-    return json::parse(*text);
+    doc = json::parse(*text, check);
   } catch (const json::exception& e) {  // syntax errors, and number overflow such as 1e999
     throw DesignError(file + ": not valid JSON: " + e.what());
   }
+  if (!duplicate.empty()) throw DesignError(file + ": " + duplicate + ": the key appears twice in its object (which one is meant?)");
+  return doc;
 }
 
 const json& member(const json& object, const Where& at, const std::string& key) {

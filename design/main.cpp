@@ -36,6 +36,7 @@
 //       summary; what changed between two gain sets.
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <iostream>
 #include <set>
@@ -289,11 +290,26 @@ int supervisors(const std::vector<std::string>& args) {
   return 0;
 }
 
+// An --out-dir is made (with its parents) and proved writable before any work,
+// so a long design never ends in an internal error at its first file.
+std::string usable_out_dir(const std::string& dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec || !std::filesystem::is_directory(dir))
+    throw hfc::DesignError("--out-dir " + dir + ": not a folder that can be made" + (ec ? ": " + ec.message() : std::string()));
+  const std::string probe = dir + "/.hfc-write-probe";
+  std::FILE* f = std::fopen(probe.c_str(), "wb");
+  if (!f) throw hfc::DesignError("--out-dir " + dir + ": cannot write there: " + std::strerror(errno));
+  std::fclose(f);
+  std::filesystem::remove(probe, ec);
+  return dir;
+}
+
 int figures(const std::vector<std::string>& args) {
   const auto w = parse_one_file(args, "helion/design_spec.json", {"--out-dir"});
   if (!w) return usage();
   const std::string& spec_file = w->positional[0];
-  const std::string dir = w->value("--out-dir", ".");
+  const std::string dir = usable_out_dir(w->value("--out-dir", "."));
   const hfc::DesignSpec spec = hfc::load_design_spec(spec_file);
   const hfc::PlantModel model = hfc::load_plant_model(spec.model_file);
   for (const auto& f : hfc::design_figure_files(hfc::run_design(spec, model), model, dir)) std::cout << "wrote " << f << "\n";
@@ -304,7 +320,7 @@ int report(const std::vector<std::string>& args) {
   const auto w = parse_one_file(args, "gainsets/flight_test_2d.json", {"--out-dir"});
   if (!w) return usage();
   const std::string& file = w->positional[0];
-  const std::string dir = w->value("--out-dir", ".");
+  const std::string dir = usable_out_dir(w->value("--out-dir", "."));
   const hfc::io::json j = hfc::io::read_json_file(file);
   const std::string schema = j.value("schema", std::string());
   hfc::GainSetSpec spec;
@@ -349,7 +365,7 @@ int plot(const std::vector<std::string>& args) {
   const auto w = parse_words(args, {"--gains", "--out-dir"}, {"--video"});
   if (!w || w->positional.empty()) return usage();
   const std::vector<std::string>& files = w->positional;
-  const std::string gains = w->value("--gains", ""), dir = w->value("--out-dir", ".");
+  const std::string gains = w->value("--gains", ""), dir = usable_out_dir(w->value("--out-dir", "."));
   const bool video = w->switches.count("--video") > 0;
   hfc::plots::PartitionOverlay part;
   if (!gains.empty()) {

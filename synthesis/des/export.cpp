@@ -1,5 +1,6 @@
 #include "synthesis/des/export.hpp"
 
+#include <cstdint>
 #include <sstream>
 #include <stdexcept>
 
@@ -58,7 +59,12 @@ Automaton automaton_from_json(const nlohmann::json& j) {
   for (const auto& s : need("states")) {
     if (!s.is_object() || !s.contains("name") || !s["name"].is_string())
       throw std::invalid_argument("automaton: a state needs a string \"name\": " + s.dump());
-    const bool init = s.value("initial", false), mark = s.value("marked", false);
+    auto flag = [&](const char* key) {
+      if (!s.contains(key)) return false;
+      if (!s[key].is_boolean()) throw std::invalid_argument(std::string("automaton: a state's \"") + key + "\" must be true or false: " + s.dump());
+      return s[key].get<bool>();
+    };
+    const bool init = flag("initial"), mark = flag("marked");
     any_initial = any_initial || init;
     g.add_state(s["name"].get<std::string>(), init, mark);
   }
@@ -67,10 +73,16 @@ Automaton automaton_from_json(const nlohmann::json& j) {
     if (!t.is_array() || t.size() != 3 || !t[0].is_number_integer() || !t[1].is_number_integer() ||
         !t[2].is_number_integer())
       throw std::invalid_argument("automaton: a transition is [from, event, to] (integers): " + t.dump());
-    const int from = t[0], e = t[1], to = t[2];
-    if (from < 0 || from >= g.states() || to < 0 || to >= g.states())
-      throw std::invalid_argument("automaton: transition " + t.dump() + " names an unknown state");
-    if (e < 0 || e >= g.events()) throw std::invalid_argument("automaton: transition " + t.dump() + " names an unknown event");
+    // Read at full width and range-checked before narrowing: 4294967296 is an unknown state, not state 0.
+    auto index = [&](std::size_t k, int count) {
+      const nlohmann::json& v = t[k];
+      if (v.is_number_unsigned()) return v.get<std::uint64_t>() < static_cast<std::uint64_t>(count) ? static_cast<int>(v.get<std::uint64_t>()) : -1;
+      const std::int64_t x = v.get<std::int64_t>();
+      return x >= 0 && x < count ? static_cast<int>(x) : -1;
+    };
+    const int from = index(0, g.states()), e = index(1, g.events()), to = index(2, g.states());
+    if (from < 0 || to < 0) throw std::invalid_argument("automaton: transition " + t.dump() + " names an unknown state");
+    if (e < 0) throw std::invalid_argument("automaton: transition " + t.dump() + " names an unknown event");
     g.add_transition(from, e, to);
   }
   return g;

@@ -15,8 +15,12 @@
 #include <sstream>
 
 #include "common/sha256.hpp"
+#include "common/read_file.hpp"
 #include "design/gain_set_export.hpp"
+#include "design/gain_set_signing.hpp"
+#include "flight/airframe.hpp"
 #include "flight/gain_set.hpp"
+#include "flight/gain_set_signature.hpp"
 
 namespace {
 std::atomic<long long> g_live{0}, g_peak{0};
@@ -78,6 +82,36 @@ void BM_LoadAndVerify(benchmark::State& st, const std::string& spec) {
   st.counters["file_MB"] = static_cast<double>(text.size()) / 1e6;
 }
 BENCHMARK_CAPTURE(BM_LoadAndVerify, formation_3d, std::string("formation_3d.json"))->Unit(benchmark::kMillisecond);
+
+// What a vehicle does before it flies a set (issue 14's budget: < 100 ms for
+// the 3-D set): load and verify, check the Ed25519 signature, bind to the
+// onboard airframe and judge the set against it (A + BF, G, the outer loop,
+// every vertex value against its cell conditions).
+void BM_LoadSignatureBindAndJudge(benchmark::State& st, const std::string& spec) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / "hfc_bench_gain_set";
+  fs::remove_all(dir);  // the key pair is never overwritten in place
+  fs::create_directories(dir);
+  {
+    std::ofstream(dir / "set.json") << gain_set_text(spec);
+  }
+  write_signing_key_pair((dir / "key").string());
+  sign_gain_set((dir / "set.json").string(), (dir / "key.secret.json").string(), (dir / "signed.json").string());
+  const std::string text = *common::read_file((dir / "signed.json").string());
+  flight::GainSetTrust trust;
+  trust.public_key = *flight::load_signing_public_key((dir / "key.public.json").string());
+  const flight::AirframeLoad airframe = flight::load_airframe(std::string(HFC_SOURCE_DIR) + "/data/helion/model.json");
+  if (!airframe) return st.SkipWithError(airframe.error.c_str());
+  with_peak_heap(st, [&] {
+    const auto load = flight::parse_gain_set(text, spec);
+    if (!load) return st.SkipWithError(load.error.c_str());
+    if (const std::string e = flight::check_gain_set_signature(*load, trust); !e.empty()) return st.SkipWithError(e.c_str());
+    if (const std::string e = flight::bind_gain_set(*load, *airframe); !e.empty()) return st.SkipWithError(e.c_str());
+    benchmark::DoNotOptimize(load->digest.data());
+  });
+  fs::remove_all(dir);
+}
+BENCHMARK_CAPTURE(BM_LoadSignatureBindAndJudge, formation_3d, std::string("formation_3d.json"))->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_LoadAndVerify, flight_test_2d, std::string("flight_test_2d.json"))->Unit(benchmark::kMillisecond);
 
 void BM_NlohmannParseOnly(benchmark::State& st, const std::string& spec) {

@@ -204,6 +204,56 @@ TEST(DesignCommand, NonFiniteNumbersAreRejected) {
   }
 }
 
+std::string edited_formation_spec(const std::string& name, const std::function<void(io::json&)>& edit);
+
+// Found by a red-team pass: each of these ended in "internal error" (exit 3)
+// or ran until killed. Each is now refused before work starts, exit 1, naming the field.
+TEST(DesignCommand, BoundedInputsAreRefusedBeforeWorkStarts) {
+  struct Case {
+    std::string name, args, expected;
+  };
+  const fs::path dir = scratch("bounded");
+  const std::string spec = edited_spec("bounded_ok", [](io::json&) {});
+  const std::string tiny = edited_spec("bounded_tiny", [](io::json& j) { j["simulation_step_s"] = 1e-9; });
+  const std::string longer = edited_spec("bounded_long", [](io::json& j) {
+    j["subsystems"].begin().value()["outer_loop_response"]["duration_s"] = 1e7;
+  });
+  auto formation = [&](const std::string& name, const std::function<void(io::json&)>& e) { return edited_formation_spec(name, e); };
+  const std::string million = formation("million", [](io::json& j) { j["partition"]["n_r"] = 1000, j["partition"]["n_theta"] = 1000; });
+  const std::string huge_int = formation("huge_int", [](io::json& j) { j["partition"]["n_r"] = 1e15; });
+  const std::string samples = formation("samples", [](io::json& j) { j["simulation"]["samples_per_axis"] = 1000000; });
+  const std::string step = formation("step", [](io::json& j) { j["simulation"]["dt_s"] = 1e-9; });
+  // A duplicate key: nlohmann would keep the last silently.
+  const fs::path dup = dir / "duplicate.json";
+  {
+    std::string text = io::read_json_file(spec).dump(1);
+    text.insert(text.find('{') + 1, "\"settling_band\": 0.5,");
+    std::ofstream(dup) << text;
+  }
+  const fs::path file_as_dir = dir / "a_file";
+  std::ofstream(file_as_dir) << "x";
+  const std::vector<Case> cases = {
+      {"tiny simulation step", tiny + " --quiet --out " + (dir / "r.json").string(), "/simulation_step_s: 1e-09 s makes"},
+      {"response of 1e7 s", longer + " --quiet --out " + (dir / "r.json").string(), "/duration_s: 10000000.0 s, more than the 3600.0 s"},
+      {"duplicate key", dup.string() + " --quiet --out " + (dir / "r.json").string(), "/settling_band: the key appears twice"},
+      {"10^6 cells", "formation " + million + " --out " + (dir / "t.json").string(), "1000000 cells, more than the 20000"},
+      {"n_r = 1e15", "formation " + huge_int + " --out " + (dir / "t.json").string(), "/partition/n_r: expected an integer of at most 1e9"},
+      {"10^6 samples per axis", "formation " + samples + " --out " + (dir / "t.json").string(), "/simulation/samples_per_axis: must lie in 1..20"},
+      {"tiny formation step", "formation " + step + " --out " + (dir / "t.json").string(), "/simulation/dt_s: must lie in [1e-3, 0.5]"},
+      {"--out-dir is a file", "figures " + spec + " --out-dir " + file_as_dir.string(), "--out-dir " + file_as_dir.string() + ": not a folder"},
+      {"--out-dir unwritable", "figures " + spec + " --out-dir /proc/hfc", "--out-dir /proc/hfc: "},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    const CommandResult r = run_command(c.args);
+    EXPECT_EQ(r.exit_code, 1) << r.output;
+    EXPECT_NE(r.output.find(c.expected), std::string::npos) << r.output;
+    EXPECT_EQ(r.output.find("internal error"), std::string::npos) << r.output;
+  }
+  EXPECT_FALSE(fs::exists(dir / "r.json"));
+  EXPECT_FALSE(fs::exists(dir / "t.json"));
+}
+
 TEST(DesignCommand, MalformedJsonNamesTheFile) {
   const fs::path f = scratch("malformed") / "spec.json";
   std::ofstream(f) << "{ \"schema\": \"hfc.design_spec/1\", ";
@@ -287,7 +337,14 @@ TEST(AutomatonCommand, BadFilesAreRejectedNamingTheItem) {
       {R"({"events":[{"name":"a","controllable":true}],"states":[{"name":"x","initial":true}],"transitions":[[0,1,0]]})",
        "unknown event"},
       {R"({"events":[{"name":"a","controllable":true}],"states":[{"name":"x","initial":true},{"name":"y"}],"transitions":[[0,0,0],[0,0,1]]})",
-       "nondeterminism"}};
+       "nondeterminism"},
+      // A state index past 2^32 is unknown, not state 0 after wrapping; a string is not a boolean.
+      {R"({"events":[{"name":"a","controllable":true}],"states":[{"name":"x","initial":true}],"transitions":[[4294967296,0,0]]})",
+       "names an unknown state"},
+      {R"({"events":[{"name":"a","controllable":true}],"states":[{"name":"x","initial":"yes"}],"transitions":[]})",
+       "\"initial\" must be true or false"},
+      {R"({"events":[{"name":"a","controllable":true}],"states":[{"name":"x","initial":true},{"name":"y","marked":1}],"transitions":[]})",
+       "\"marked\" must be true or false"}};
   for (std::size_t k = 0; k < cases.size(); ++k) {
     const fs::path f = dir / ("bad" + std::to_string(k) + ".json");
     std::ofstream(f) << cases[k].first;
@@ -365,8 +422,9 @@ INSTANTIATE_TEST_SUITE_P(
         BadFormation{"label", [](io::json& s) { s["required_labels"][0]["label"] = "Cz+"; }, "unknown label \"Cz+\""},
         BadFormation{"forbidden", [](io::json& s) { s["required_labels"].push_back({{"label", "Cr-"}, {"rings", {1}}}); },
                      "required label Cr- in R_{1,1}: not allowed by the plant"},
-        BadFormation{"infeasible", [](io::json& s) { s["partition"]["n_theta"] = 2; },
-                     "required label infeasible: the sector is 3.141593 rad wide"}),
+        // Two sectors made the required labels infeasible (the sector is pi wide) and the DES model's detection
+        // events coincide; the spec is refused at load now.
+        BadFormation{"two_sectors", [](io::json& s) { s["partition"]["n_theta"] = 2; }, "/partition/n_theta: at least 3 sectors"}),
     [](const ::testing::TestParamInfo<BadFormation>& i) { return std::string(i.param.name); });
 
 }  // namespace
