@@ -8,7 +8,6 @@
 #include <cstdint>
 #include <fstream>
 #include <optional>
-#include <sstream>
 #include <string>
 
 namespace hfc::common {
@@ -24,10 +23,13 @@ inline std::optional<std::string> read_file(const std::string& path) {
   if (::stat(path.c_str(), &st) != 0 || !S_ISREG(st.st_mode) || static_cast<std::uint64_t>(st.st_size) > kMaxInputFileBytes) return std::nullopt;
   std::ifstream in(path, std::ios::binary);
   if (!in) return std::nullopt;
-  std::ostringstream s;
-  s << in.rdbuf();
-  if (in.bad() || s.str().size() > kMaxInputFileBytes) return std::nullopt;  // grew while read
-  return std::move(s).str();
+  // Sized once from stat and read in one call: a stream copy grew the string
+  // by doubling and copied it again (a 64 MB log spent most of its read there).
+  std::string bytes(static_cast<std::size_t>(st.st_size), '\0');
+  in.read(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  if (static_cast<std::size_t>(in.gcount()) != bytes.size()) return std::nullopt;  // shrank while read
+  if (in.peek() != std::ifstream::traits_type::eof()) return std::nullopt;          // grew while read
+  return bytes;
 }
 
 /// Why read_file(path) gave nothing, naming the file: "PATH: cannot open the

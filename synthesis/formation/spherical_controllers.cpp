@@ -88,10 +88,9 @@ bool label_allowed(const SphericalPartition& p, const SphericalCellIndex& c, Lab
 
 double facet_max(const FacetCondition& f, const Eigen::Vector3d& u) {
   const double s = sign_of(f);
-  const double uh = std::hypot(u.x(), u.y()), psi = std::atan2(u.y(), u.x());
+  if (f.facet == Facet::ThetaPlus || f.facet == Facet::ThetaMinus) return s * e_theta(f.th_a).dot(u);
+  const double uh = std::sqrt(u.x() * u.x() + u.y() * u.y()), psi = std::atan2(u.y(), u.x());
   switch (f.facet) {
-    case Facet::ThetaPlus:
-    case Facet::ThetaMinus: return s * e_theta(f.th_a).dot(u);
     case Facet::PhiPlus:
     case Facet::PhiMinus: {
       // s e_phi(th, ph)'u = s cos(ph) |u_h| cos(th - psi) + s sin(ph) u_z
@@ -106,7 +105,7 @@ double facet_max(const FacetCondition& f, const Eigen::Vector3d& u) {
       double best = std::max(P * std::sin(f.ph_a) + Q * std::cos(f.ph_a), P * std::sin(f.ph_b) + Q * std::cos(f.ph_b));
       const double star = std::atan2(P, Q);  // P sin + Q cos = rho cos(ph - star)
       if ((star >= f.ph_a && star <= f.ph_b) || (star + 2 * kPi >= f.ph_a && star + 2 * kPi <= f.ph_b))
-        best = std::hypot(P, Q);
+        best = std::sqrt(P * P + Q * Q);
       return best;
     }
   }
@@ -164,9 +163,11 @@ std::vector<std::vector<int>> coincident_vertices(const SphericalPartition& p, c
     while (root[m] != m) m = root[m];
     return m;
   };
+  std::array<Eigen::Vector3d, 8> v;  // each vertex once: vertex() is trigonometry, and the onboard judge calls this per entry
+  for (int m = 0; m < 8; ++m) v[static_cast<std::size_t>(m)] = p.vertex(c, m);
   for (int a = 0; a < 8; ++a)
     for (int b = a + 1; b < 8; ++b)
-      if ((p.vertex(c, a) - p.vertex(c, b)).norm() <= 1e-9 * p.horizon_radius()) root[find(b)] = find(a);
+      if ((v[static_cast<std::size_t>(a)] - v[static_cast<std::size_t>(b)]).norm() <= 1e-9 * p.horizon_radius()) root[find(b)] = find(a);
   std::vector<std::vector<int>> groups;
   for (int m = 0; m < 8; ++m) {
     if (find(m) != m) continue;

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
+#include <fstream>
 
 #include "allocation_counter.hpp"
 #include "design/gain_set_export.hpp"
@@ -206,6 +207,50 @@ void BM_StackTickOnly(benchmark::State& st) {
   }
 }
 BENCHMARK(BM_StackTickOnly);
+
+// Reading a telemetry log (issue 14: the red team's 15.9 MB damaged log took 21 s,
+// the search for the next sync marker repeated for every damaged record). Logs of
+// 60 fields (one follower's), intact or with every other record's payload damaged
+// and no sync markers to jump to, at two sizes: linear reading takes twice the time
+// for twice the bytes. Arg: records, in thousands.
+void BM_ReadTelemetryLog(benchmark::State& st, bool damaged) {
+  namespace fs = std::filesystem;
+  const std::size_t records = static_cast<std::size_t>(st.range(0)) * 1000, fields = 60;
+  const std::string path = (fs::temp_directory_path() / ("hfc_bench_log_" + std::to_string(records) + (damaged ? "_d" : "_i"))).string();
+  std::vector<TelemetryField> f;
+  for (std::size_t i = 0; i < fields; ++i) f.emplace_back("f" + std::to_string(i), "1");
+  TelemetryOptions o;
+  o.sync_every = damaged ? (1 << 30) : 50;
+  {
+    std::string error;
+    auto w = TelemetryWriter::open(path, f, o, error);
+    if (!w) return st.SkipWithError(error.c_str());
+    std::vector<double> row(fields);
+    for (std::size_t k = 0; k < records; ++k) {
+      row[0] = static_cast<double>(k);
+      w->record(row);
+      if (k % 100 == 99) w->flush(0);
+    }
+  }
+  if (damaged) {
+    std::fstream io(path, std::ios::in | std::ios::out | std::ios::binary);
+    const std::size_t record = 12 + fields * 8 + 4, size = fs::file_size(path), first = size - records * record;
+    for (std::size_t k = 0; k < records; k += 2) {
+      io.seekp(static_cast<std::streamoff>(first + k * record + 20));
+      io.put('\x5a');
+    }
+  }
+  std::size_t read = 0;
+  for (auto _ : st) {
+    const TelemetryRead r = read_telemetry(path);
+    read = r.samples.size();
+  }
+  st.counters["MB"] = static_cast<double>(fs::file_size(path)) / 1e6;
+  st.counters["records_read"] = static_cast<double>(read);
+  fs::remove(path);
+}
+BENCHMARK_CAPTURE(BM_ReadTelemetryLog, intact, false)->Arg(32)->Arg(128)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_ReadTelemetryLog, every_other_record_damaged_no_markers, true)->Arg(32)->Arg(128)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace hfc::flight

@@ -112,6 +112,18 @@ void BM_LoadSignatureBindAndJudge(benchmark::State& st, const std::string& spec)
   fs::remove_all(dir);
 }
 BENCHMARK_CAPTURE(BM_LoadSignatureBindAndJudge, formation_3d, std::string("formation_3d.json"))->Unit(benchmark::kMillisecond);
+
+// The binding and judgement alone, on a set loaded once: what the onboard re-checks add to the load.
+void BM_BindAndJudgeOnly(benchmark::State& st, const std::string& spec) {
+  const auto load = flight::parse_gain_set(gain_set_text(spec), spec);
+  const flight::AirframeLoad airframe = flight::load_airframe(std::string(HFC_SOURCE_DIR) + "/data/helion/model.json");
+  if (!load || !airframe) return st.SkipWithError("the set or the airframe does not load");
+  for (auto _ : st) {
+    const std::string e = flight::bind_gain_set(*load, *airframe);
+    if (!e.empty()) return st.SkipWithError(e.c_str());
+  }
+}
+BENCHMARK_CAPTURE(BM_BindAndJudgeOnly, formation_3d, std::string("formation_3d.json"))->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_LoadAndVerify, flight_test_2d, std::string("flight_test_2d.json"))->Unit(benchmark::kMillisecond);
 
 void BM_NlohmannParseOnly(benchmark::State& st, const std::string& spec) {
