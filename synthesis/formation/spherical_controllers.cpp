@@ -86,26 +86,58 @@ bool label_allowed(const SphericalPartition& p, const SphericalCellIndex& c, Lab
   return true;
 }
 
+FacetCondition::Trig facet_trig(const FacetCondition& f) {
+  return {std::cos(f.th_a), std::sin(f.th_a), std::cos(f.th_b), std::sin(f.th_b),
+          std::cos(f.ph_a), std::sin(f.ph_a), std::cos(f.ph_b), std::sin(f.ph_b)};
+}
+
+namespace {
+// Is the direction (x, y) within the arc from angle a to angle b (counter-clockwise,
+// width at most pi), given as unit vectors (ca, sa), (cb, sb)? Boundaries included.
+bool direction_in_arc(double x, double y, double ca, double sa, double cb, double sb) {
+  return ca * y - sa * x >= 0 && x * sb - y * cb >= 0;
+}
+// max / min over theta in [a, b] of cos(theta - psi), with (ux, uy) = (cos psi, sin psi) |u_h|:
+// 1 (or -1) where psi (or psi + pi) lies in the arc, else the better end.
+double max_cos_arc(double ux, double uy, double uh, const FacetCondition::Trig& t) {
+  if (direction_in_arc(ux, uy, t.c_th_a, t.s_th_a, t.c_th_b, t.s_th_b)) return 1.0;
+  return std::max(t.c_th_a * ux + t.s_th_a * uy, t.c_th_b * ux + t.s_th_b * uy) / uh;
+}
+double min_cos_arc(double ux, double uy, double uh, const FacetCondition::Trig& t) {
+  if (direction_in_arc(-ux, -uy, t.c_th_a, t.s_th_a, t.c_th_b, t.s_th_b)) return -1.0;
+  return std::min(t.c_th_a * ux + t.s_th_a * uy, t.c_th_b * ux + t.s_th_b * uy) / uh;
+}
+}  // namespace
+
 double facet_max(const FacetCondition& f, const Eigen::Vector3d& u) {
   const double s = sign_of(f);
-  if (f.facet == Facet::ThetaPlus || f.facet == Facet::ThetaMinus) return s * e_theta(f.th_a).dot(u);
-  const double uh = std::sqrt(u.x() * u.x() + u.y() * u.y()), psi = std::atan2(u.y(), u.x());
+  const FacetCondition::Trig t = f.has_trig ? f.trig : facet_trig(f);
+  // e_theta(th_a)'u
+  if (f.facet == Facet::ThetaPlus || f.facet == Facet::ThetaMinus) return s * (-t.s_th_a * u.x() + t.c_th_a * u.y());
+  // The arc tests below need a theta range of width <= pi: every partition of
+  // at least 2 sectors. A wider one goes through the angle form.
+  const bool narrow = f.th_b - f.th_a <= kPi;
+  const double uh = std::sqrt(u.x() * u.x() + u.y() * u.y());
+  auto extreme_cos = [&](bool want_max) {
+    if (uh == 0) return 1.0;  // multiplied by |u_h| = 0
+    if (narrow) return want_max ? max_cos_arc(u.x(), u.y(), uh, t) : min_cos_arc(u.x(), u.y(), uh, t);
+    const double psi = std::atan2(u.y(), u.x());
+    return want_max ? max_cos(psi, f.th_a, f.th_b) : min_cos(psi, f.th_a, f.th_b);
+  };
   switch (f.facet) {
     case Facet::PhiPlus:
     case Facet::PhiMinus: {
       // s e_phi(th, ph)'u = s cos(ph) |u_h| cos(th - psi) + s sin(ph) u_z
-      const double alpha = s * std::cos(f.ph_a) * uh;
-      const double c = alpha >= 0 ? max_cos(psi, f.th_a, f.th_b) : min_cos(psi, f.th_a, f.th_b);
-      return alpha * c + s * std::sin(f.ph_a) * u.z();
+      const double alpha = s * t.c_ph_a * uh;
+      return alpha * extreme_cos(alpha >= 0) + s * t.s_ph_a * u.z();
     }
     default: {
       // s e_r'u = s sin(ph) |u_h| cos(th - psi) - s cos(ph) u_z; sin(ph) >= 0.
-      const double c = s >= 0 ? max_cos(psi, f.th_a, f.th_b) : min_cos(psi, f.th_a, f.th_b);
-      const double P = s * uh * c, Q = -s * u.z();  // maximise P sin(ph) + Q cos(ph) over [ph_a, ph_b]
-      double best = std::max(P * std::sin(f.ph_a) + Q * std::cos(f.ph_a), P * std::sin(f.ph_b) + Q * std::cos(f.ph_b));
-      const double star = std::atan2(P, Q);  // P sin + Q cos = rho cos(ph - star)
-      if ((star >= f.ph_a && star <= f.ph_b) || (star + 2 * kPi >= f.ph_a && star + 2 * kPi <= f.ph_b))
-        best = std::sqrt(P * P + Q * Q);
+      const double P = s * uh * extreme_cos(s >= 0), Q = -s * u.z();  // maximise P sin(ph) + Q cos(ph) over [ph_a, ph_b]
+      double best = std::max(P * t.s_ph_a + Q * t.c_ph_a, P * t.s_ph_b + Q * t.c_ph_b);
+      // P sin + Q cos = rho cos(ph - star), (cos star, sin star) = (Q, P) / rho: the peak
+      // is inside when that direction lies in the phi arc (width <= pi / 2: at least 2 cones).
+      if (direction_in_arc(Q, P, t.c_ph_a, t.s_ph_a, t.c_ph_b, t.s_ph_b)) best = std::sqrt(P * P + Q * Q);
       return best;
     }
   }
@@ -133,6 +165,8 @@ CellConstraints3 cell_constraints(const SphericalPartition& p, const SphericalCe
   CellConstraints3 out{c, l, {}};
   const double ta = p.theta(c.sector), tb = p.theta(c.sector + 1), pa = p.phi(c.cone), pb = p.phi(c.cone + 1);
   const std::optional<Facet> exit = exit_facet(l);
+  const FacetCondition::Trig cell_trig = facet_trig({Facet::RPlus, false, ta, tb, pa, pb});  // once per cell, shared by its facets
+  for (auto& v : out.at) v.reserve(6);  // at most one condition per facet: one allocation per vertex
   for (Facet f : {Facet::RPlus, Facet::RMinus, Facet::ThetaPlus, Facet::ThetaMinus, Facet::PhiPlus, Facet::PhiMinus}) {
     if (f == Facet::RMinus && p.r(c.ring) == 0.0) continue;
     if (f == Facet::PhiMinus && pa == 0.0) continue;
@@ -140,6 +174,10 @@ CellConstraints3 cell_constraints(const SphericalPartition& p, const SphericalCe
     FacetCondition fc{f, exit && *exit == f, ta, tb, pa, pb};
     if (f == Facet::ThetaPlus) fc.th_a = tb;
     if (f == Facet::PhiPlus) fc.ph_a = pb;
+    fc.trig = cell_trig;
+    if (f == Facet::ThetaPlus) fc.trig.c_th_a = cell_trig.c_th_b, fc.trig.s_th_a = cell_trig.s_th_b;
+    if (f == Facet::PhiPlus) fc.trig.c_ph_a = cell_trig.c_ph_b, fc.trig.s_ph_a = cell_trig.s_ph_b;
+    fc.has_trig = true;
     if (fc.exit_condition) {
       for (int m = 0; m < 8; ++m) out.at[m].push_back(fc);
     } else {

@@ -46,7 +46,16 @@ struct FacetCondition {
   bool exit_condition;
   double th_a, th_b;  ///< the facet's theta range (or its constant theta in th_a)
   double ph_a, ph_b;  ///< its phi range (or its constant phi in ph_a)
+  /// cos and sin of th_a, th_b, ph_a, ph_b, filled by cell_constraints (has_trig):
+  /// facet_max is then free of trigonometry, which the onboard judgement of a
+  /// 20 000-entry table needs (docs/benchmarks.md). Without them facet_max computes them.
+  struct Trig {
+    double c_th_a, s_th_a, c_th_b, s_th_b, c_ph_a, s_ph_a, c_ph_b, s_ph_b;
+  } trig{};
+  bool has_trig = false;
 };
+/// The Trig of f's angles.
+FacetCondition::Trig facet_trig(const FacetCondition& f);
 
 /// max over y on the facet of s n(y)'u, in closed form.
 double facet_max(const FacetCondition& f, const Eigen::Vector3d& u);

@@ -15,24 +15,38 @@ TEST(FacetMax, ClosedFormMatchesDenseSamplingOnEveryFacetKind) {
   const SphericalPartition p(50, 15, 20, 10, CountConvention::Cells);
   std::mt19937 rng(11);
   std::normal_distribution<double> nd(0, 1);
+  // Three hand-picked cells with C0 and Cr-, and five random cells with C0 and a random exit label
+  // (ring 1, the axis cones and every label are reached by chance; the dense sampling is the cost).
+  std::vector<std::pair<SphericalCellIndex, Label3>> cases;
   for (const SphericalCellIndex c : {SphericalCellIndex{3, 4, 1}, SphericalCellIndex{3, 17, 5}, SphericalCellIndex{7, 9, 10}})
-    for (Label3 l : {Label3::C0, Label3::CrMinus}) {
-      const CellConstraints3 cc = cell_constraints(p, c, l);
-      for (int m = 0; m < 8; ++m)
-        for (const FacetCondition& f : cc.at[m]) {
-          const std::vector<Eigen::Vector3d> normals = facet_samples(f, 201);
-          for (int k = 0; k < 20; ++k) {
-            const Eigen::Vector3d u(nd(rng), nd(rng), nd(rng));
-            double sampled = -1e300;
-            for (const auto& n : normals) sampled = std::max(sampled, n.dot(u));
-            const double exact = facet_max(f, u);
-            // Sampling can only find less; with 201 points per axis the gap is
-            // below |u| (1 - cos(half a step)) ~ 3e-7 |u|.
-            EXPECT_GE(exact, sampled - 1e-12) << to_string(f.facet);
-            EXPECT_LE(exact - sampled, 1e-6 * u.norm()) << to_string(f.facet);
-          }
+    for (Label3 l : {Label3::C0, Label3::CrMinus}) cases.emplace_back(c, l);
+  std::uniform_int_distribution<int> ring(1, 15), sector(1, 20), cone(1, 10), exit(1, 6);
+  for (int k = 0; k < 5; ++k) {
+    const SphericalCellIndex c{ring(rng), sector(rng), cone(rng)};
+    cases.emplace_back(c, Label3::C0);
+    if (const Label3 l = kAllLabels3[static_cast<std::size_t>(exit(rng))]; label_allowed(p, c, l)) cases.emplace_back(c, l);
+  }
+  for (const auto& [c, l] : cases) {
+    const CellConstraints3 cc = cell_constraints(p, c, l);
+    for (int m = 0; m < 8; ++m)
+      for (const FacetCondition& f : cc.at[m]) {
+        const std::vector<Eigen::Vector3d> normals = facet_samples(f, 201);
+        for (int k = 0; k < 10; ++k) {
+          const Eigen::Vector3d u(nd(rng), nd(rng), nd(rng));
+          double sampled = -1e300;
+          for (const auto& n : normals) sampled = std::max(sampled, n.dot(u));
+          const double exact = facet_max(f, u);
+          // The trigonometry cell_constraints precomputes gives what facet_max computes itself.
+          FacetCondition bare = f;
+          bare.has_trig = false;
+          EXPECT_NEAR(facet_max(bare, u), exact, 1e-12 * u.norm());
+          // Sampling can only find less; with 201 points per axis the gap is
+          // below |u| (1 - cos(half a step)) ~ 3e-7 |u|.
+          EXPECT_GE(exact, sampled - 1e-12) << to_string(f.facet);
+          EXPECT_LE(exact - sampled, 1e-6 * u.norm()) << to_string(f.facet);
         }
-    }
+      }
+  }
 }
 
 TEST(SphericalControllers, PlantRestrictions) {
