@@ -375,8 +375,8 @@ std::string gain_set_document(const GainSetSpec& spec, const GainSetCandidate& c
     subsystems.push_back({{"key", g.key}, {"states", signals(g.states)}, {"inputs", signals(g.inputs)}, {"outputs", signals(g.outputs)},
                           {"A", qm(g.A, "1/s (state units per state unit)")}, {"B", qm(g.B, "state unit/s per rad")},
                           {"C", qm(g.C, "output unit per state unit")}, {"F", qm(g.F, "rad per state unit")},
-                          {"G", qm(g.G, "rad per output unit")}, {"K_p", qv(g.K_p, "1/s (output unit per position unit)")},
-                          {"gamma", q(g.gamma, "1")}, {"gamma_star", q(g.gamma_star, "1")}, {"kp_override", !inside}});
+                          {"G", qm(g.G, "rad per output unit")}, {"K_p", qv(g.K_p, flight::kKpUnit)},
+                          {"k_p_nominal", q(c.k_p_nominal[k], flight::kKpUnit)}, {"gamma", q(g.gamma, "1")}, {"gamma_star", q(g.gamma_star, "1")}, {"kp_override", !inside}});
   }
   // The flat objects through the schema's tables (flight/gain_set_schema.hpp), as the loader reads them.
   json coordination = json::object(), envelope = json::object();

@@ -81,7 +81,8 @@ std::string bind_gain_set(const GainSet& g, const Airframe& a);
 /// A + B F Hurwitz (eigenvalues) and G = -(C (A + B F)^-1 B)^-1 (relative 1e-6);
 /// K_p positive and at most outer_loop_gain_max_1_s, the outer loop
 /// [A + B F, -B G K_p; C, 0] Hurwitz with its slowest pole faster than
-/// -1 / outer_loop_time_constant_max_s; coordination speeds within
+/// -1 / outer_loop_time_constant_max_s, and (unless kp_override) K_p inside the
+/// ||G22|| box around k_p_nominal (small_gain_box.hpp); coordination speeds within
 /// the envelope's velocity; for followers the formation's velocity bound within
 /// the envelope, every vertex value within that bound and inside the
 /// admissible set of its cell and label (Corollaries 2-3, Theorems 6-7,

@@ -120,6 +120,8 @@ SubsystemGains read_subsystem(const Value& o, const At& at, bool v2) {
   s.F = matrix(member(o, at, "F"), at / "F", m, n);
   s.G = matrix(member(o, at, "G"), at / "G", m, p);
   s.K_p = vector(member(o, at, "K_p"), at / "K_p", p);
+  if (v2) s.k_p_nominal = positive_quantity(member(o, at, "k_p_nominal"), at / "k_p_nominal", kKpUnit);
+  else if (o.find("k_p_nominal")) (at / "k_p_nominal").fail("not part of hfc.gain_set/1");
   s.gamma = positive_quantity(member(o, at, "gamma"), at / "gamma", "1");
   s.gamma_star = positive_quantity(member(o, at, "gamma_star"), at / "gamma_star", "1");
   if (s.gamma < s.gamma_star) (at / "gamma").fail("gamma " + figure(s.gamma) + " is below gamma_star " + figure(s.gamma_star));

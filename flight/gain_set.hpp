@@ -21,6 +21,8 @@ namespace hfc::flight {
 /// binding: such a set verifies but is not flown, airframe.hpp).
 inline constexpr const char* kGainSetSchema = "hfc.gain_set/2";
 inline constexpr const char* kGainSetSchemaV1 = "hfc.gain_set/1";
+/// The unit of K_p and of its box centre k_p_nominal in a gain-set file.
+inline constexpr const char* kKpUnit = "1/s (output unit per position unit)";
 
 struct NamedUnit {
   std::string name, unit;
@@ -35,6 +37,7 @@ struct SubsystemGains {
   Eigen::MatrixXd F;        ///< u = F x_in (+ ...), rad per state unit
   Eigen::MatrixXd G;        ///< feedforward, rad per output unit
   Eigen::VectorXd K_p;      ///< outer-loop P gains, (output unit/s) per m
+  double k_p_nominal = 0;   ///< centre k_c of the ||G22|| box (eq. 2.23), the design spec's k_p; 0 in /1 sets
   double gamma = 0, gamma_star = 0;
   bool kp_override = false; ///< K_p outside the ||G22|| box, accepted on eigenvalues by an explicit override
 };

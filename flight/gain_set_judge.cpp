@@ -7,6 +7,7 @@
 #include <string>
 
 #include "flight/airframe.hpp"
+#include "flight/small_gain_box.hpp"
 #include "synthesis/formation/cell_controllers.hpp"
 #include "synthesis/formation/spherical_controllers.hpp"
 
@@ -146,6 +147,18 @@ std::string judge_vehicle(const VehicleGains& v, const Airframe& a, const std::s
     if (outer > -1 / a.limits.outer_loop_time_constant_max_s)
       return sk + "/K_p: the outer loop's slowest pole (" + num(outer) + " 1/s) is slower than this vehicle allows (time constant at most " +
              num(a.limits.outer_loop_time_constant_max_s) + " s)";
+    // The small-gain box (2.23) around the set's k_c, recomputed on this vehicle's model: K_p must lie
+    // inside it unless the set was exported with the explicit override (then the eigenvalues above decide).
+    if (!s.kp_override) {
+      if (!(s.k_p_nominal > 0)) return sk + "/k_p_nominal: a set without the override must state the centre of its ||G22|| box";
+      const SmallGainBox box = small_gain_box(Acl, f->B, f->C, s.G, s.k_p_nominal);
+      if (!box.nominal_stable)
+        return sk + "/k_p_nominal: the loop closed with " + num(s.k_p_nominal) + " I is not stable on this vehicle's model, so the ||G22|| box does not apply";
+      const double deviation = (s.K_p.array() - s.k_p_nominal).abs().maxCoeff();
+      if (!(deviation < box.radius))
+        return sk + "/K_p: ||K_p - " + num(s.k_p_nominal) + " I|| = " + num(deviation) + ", outside the ||G22|| box 1/||G22|| = " + num(box.radius) +
+               " on this vehicle's model (eq. 2.23; only a set exported with --override-kp-box may fly outside it)";
+    }
   }
 
   const CoordinationParameters& c = v.coordination;

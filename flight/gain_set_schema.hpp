@@ -24,7 +24,7 @@ inline constexpr std::array<Keys, 3> kContent = {"provenance", "vehicles", "vali
 inline constexpr std::array<Keys, 8> kVehicle = {"id", "role", "airframe", "servo_limit", "flight_envelope", "coordination", "subsystems", "formation"};
 inline constexpr std::array<Keys, 7> kVehicleV1 = {"id", "role", "servo_limit", "flight_envelope", "coordination", "subsystems", "formation"};
 inline constexpr std::array<Keys, 2> kAirframe = {"name", "model_digest"};
-inline constexpr std::array<Keys, 13> kSubsystem = {"key", "states", "inputs", "outputs", "A", "B", "C", "F", "G", "K_p", "gamma", "gamma_star", "kp_override"};
+inline constexpr std::array<Keys, 14> kSubsystem = {"key", "states", "inputs", "outputs", "A", "B", "C", "F", "G", "K_p", "k_p_nominal", "gamma", "gamma_star", "kp_override"};
 /// "role": where the stack needs one. Schema /1 had no roles (kSignalV1).
 inline constexpr std::array<Keys, 3> kSignal = {"name", "unit", "role"};
 inline constexpr std::array<Keys, 2> kSignalV1 = {"name", "unit"};

@@ -43,6 +43,7 @@ hfc_test(test_analysis LABELS fast
   analysis/test_gain_certificate.cpp
   analysis/test_stability_margins.cpp
   analysis/test_tuning_margin.cpp
+  analysis/test_small_gain_box.cpp
   analysis/test_time_response.cpp)
 hfc_test(test_design LABELS slow FIXTURE gainsets design/test_design_command.cpp design/test_gain_set_export.cpp design/test_gain_set_signing.cpp)
 hfc_test(test_html_report LABELS browser FIXTURE gainsets design/test_html_report.cpp)
@@ -109,7 +110,7 @@ if(HFC_FUZZ_CXX)
   set(HFC_FUZZ_SOURCES
     ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_gain_set_loader.cpp
     ${PROJECT_SOURCE_DIR}/common/json.cpp ${PROJECT_SOURCE_DIR}/common/sha256.cpp
-    ${PROJECT_SOURCE_DIR}/common/packed_array.cpp ${PROJECT_SOURCE_DIR}/flight/gain_set.cpp ${PROJECT_SOURCE_DIR}/flight/airframe.cpp ${PROJECT_SOURCE_DIR}/flight/gain_set_judge.cpp
+    ${PROJECT_SOURCE_DIR}/common/packed_array.cpp ${PROJECT_SOURCE_DIR}/flight/gain_set.cpp ${PROJECT_SOURCE_DIR}/flight/airframe.cpp ${PROJECT_SOURCE_DIR}/flight/gain_set_judge.cpp ${PROJECT_SOURCE_DIR}/flight/small_gain_box.cpp
     ${PROJECT_SOURCE_DIR}/flight/signal_map.cpp
     ${PROJECT_SOURCE_DIR}/synthesis/formation/polar_partition.cpp
     ${PROJECT_SOURCE_DIR}/synthesis/formation/spherical_partition.cpp

@@ -192,9 +192,11 @@ std::vector<Corruption> binding_corpus() {
            d["schema"] = "hfc.gain_set/1";
            for (auto& v : d["content"]["vehicles"]) {
              v.erase("airframe");
-             for (auto& s : v["subsystems"])
+             for (auto& s : v["subsystems"]) {
+               s.erase("k_p_nominal");
                for (const char* f : {"states", "inputs", "outputs"})
                  for (auto& x : s[f]) x.erase("role");
+             }
            }
          });
        },
@@ -460,6 +462,8 @@ std::vector<Corruption> unsafe_corpus() {
       c.push_back({tag + "G_zero", edit([&](J& s) { scale_matrix(s["G"]["value"], 0); }), at + "G"});
       for (const double kp : {20.0, 1e6, 1e-9, -0.3, 0.0})
         c.push_back({tag + "K_p_" + std::to_string(kp), edit([=](J& s) { for (auto& x : s["K_p"]["value"]) x = kp; }), "K_p"});
+      // Stable by eigenvalues, within the gain limit, but far outside the small-gain box of its stated centre.
+      c.push_back({tag + "box_centre_0.01", edit([](J& s) { s["k_p_nominal"]["value"] = 0.01; }), at + "K_p: ||K_p - 0.01 I||"});
     }
   for (int v = 0; v < 2; ++v) {
     const std::string at = "/content/vehicles/" + std::to_string(v) + "/";
