@@ -8,10 +8,12 @@
 #include <sys/wait.h>
 
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 
 #include "common/read_file.hpp"
 #include "flight/link_keys.hpp"
+#include "flight/telemetry_log.hpp"
 #include "flight_fixture.hpp"
 
 namespace hfc::flight {
@@ -71,6 +73,25 @@ TEST(BoundedInputs, AnUnusableOutputFolderIsRefusedNotAborted) {
     EXPECT_EQ(r.status, 1) << out << ": " << r.out;
     EXPECT_NE(r.out.find("--out " + out + ": cannot use it as the output folder"), std::string::npos) << r.out;
   }
+}
+
+// `csv --out` onto a folder: refused (the rename cannot replace a folder) and no temporary file left behind.
+TEST(BoundedInputs, CsvOntoAFolderIsRefusedAndLeavesNoTemporaryFile) {
+  namespace fs = std::filesystem;
+  const std::string dir = testing::run_dir("bounded_csv");
+  std::string error;
+  {
+    auto w = TelemetryWriter::open(dir + "/v.log", {{"t", "s"}}, {}, error);
+    ASSERT_TRUE(w) << error;
+    const double row[1] = {0};
+    w->record(row);
+  }
+  fs::create_directories(dir + "/target");
+  const FlyResult r = fly("csv " + dir + "/v.log --out " + dir + "/target");
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find(dir + "/target: "), std::string::npos) << r.out;
+  for (const auto& e : fs::directory_iterator(dir)) EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
+  EXPECT_TRUE(fs::is_empty(dir + "/target"));
 }
 
 TEST(BoundedInputs, ScenarioNumbersBeyondTheirLimitsAreRefusedBeforeAnyWork) {
