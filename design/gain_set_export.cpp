@@ -17,6 +17,7 @@
 #include "common/sha256.hpp"
 #include "design/json_io.hpp"
 #include "flight/gain_set_schema.hpp"
+#include "flight/sil_scenario.hpp"
 #include "synthesis/des/decision_table.hpp"
 
 namespace hfc {
@@ -153,6 +154,8 @@ GainSetSpec load_gain_set_spec(const std::string& file) {
   const Where vw = root / "vehicles";
   const json& vs = io::member(j, root, "vehicles");
   if (!vs.is_array() || vs.empty()) vw.fail("expected a non-empty array of {id, role}");
+  if (vs.size() > flight::kMaxScenarioVehicles)  // what a scenario may fly (flight/sil_scenario.hpp)
+    vw.fail(std::to_string(vs.size()) + " vehicles, more than the " + std::to_string(flight::kMaxScenarioVehicles) + " a set may carry");
   bool follower = false;
   for (std::size_t k = 0; k < vs.size(); ++k) {
     io::only_keys(vs[k], vw / k, {"id", "role"});

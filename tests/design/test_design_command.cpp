@@ -230,6 +230,16 @@ TEST(DesignCommand, BoundedInputsAreRefusedBeforeWorkStarts) {
     text.insert(text.find('{') + 1, "\"settling_band\": 0.5,");
     std::ofstream(dup) << text;
   }
+  // A gain-set spec with more vehicles than a scenario may fly.
+  const fs::path many = dir / "many_vehicles.json";
+  {
+    io::json g = io::read_json_file(testing::data_path("gainsets/flight_test_2d.json"));
+    g["design"] = testing::data_path("helion/design_spec.json");
+    g["formation"] = testing::data_path("formation/flight_test_2d.json");
+    g["vehicles"] = io::json::array();
+    for (int k = 0; k < 17; ++k) g["vehicles"].push_back({{"id", "v" + std::to_string(k)}, {"role", k ? "follower" : "leader"}});
+    std::ofstream(many) << g.dump(1);
+  }
   const fs::path file_as_dir = dir / "a_file";
   std::ofstream(file_as_dir) << "x";
   const std::vector<Case> cases = {
@@ -240,6 +250,7 @@ TEST(DesignCommand, BoundedInputsAreRefusedBeforeWorkStarts) {
       {"n_r = 1e15", "formation " + huge_int + " --out " + (dir / "t.json").string(), "/partition/n_r: expected an integer of at most 1e9"},
       {"10^6 samples per axis", "formation " + samples + " --out " + (dir / "t.json").string(), "/simulation/samples_per_axis: must lie in 1..20"},
       {"tiny formation step", "formation " + step + " --out " + (dir / "t.json").string(), "/simulation/dt_s: must lie in [1e-3, 0.5]"},
+      {"17 vehicles", "gains export " + many.string() + " --out " + (dir / "g.json").string(), "/vehicles: 17 vehicles, more than the 16"},
       {"--out-dir is a file", "figures " + spec + " --out-dir " + file_as_dir.string(), "--out-dir " + file_as_dir.string() + ": not a folder"},
       {"--out-dir unwritable", "figures " + spec + " --out-dir /proc/hfc", "--out-dir /proc/hfc: "},
   };
@@ -252,6 +263,7 @@ TEST(DesignCommand, BoundedInputsAreRefusedBeforeWorkStarts) {
   }
   EXPECT_FALSE(fs::exists(dir / "r.json"));
   EXPECT_FALSE(fs::exists(dir / "t.json"));
+  EXPECT_FALSE(fs::exists(dir / "g.json"));
 }
 
 TEST(DesignCommand, MalformedJsonNamesTheFile) {
