@@ -42,6 +42,9 @@ if(NOT HFC_FLIGHT_ONLY)
   find_package(nlohmann_json 3 REQUIRED)
   find_package(LAPACK REQUIRED)
   find_package(NLopt REQUIRED)
+  find_package(Threads REQUIRED)
+  # Optional: hfc-campaign spreads samples over MPI ranks where OpenMPI is installed.
+  find_package(MPI COMPONENTS C)
 endif()
 
 execute_process(COMMAND git rev-parse --short=12 HEAD

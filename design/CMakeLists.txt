@@ -1,8 +1,9 @@
 # design: the workflow and the command line (reads specs and models, runs
 # synthesis and analysis, writes reports).
 add_library(hfc_design_core json_io.cpp plant_model.cpp design_spec.cpp margin_report.cpp formation_design.cpp
-  gain_set_export.cpp gain_set_tools.cpp gain_set_signing.cpp html_report.cpp)
-target_link_libraries(hfc_design_core PUBLIC hfc_analysis hfc_formation hfc_des hfc_flight hfc_plots nlohmann_json::nlohmann_json PRIVATE hfc_sodium)
+  gain_set_export.cpp gain_set_tools.cpp gain_set_signing.cpp html_report.cpp campaign_spec.cpp campaign.cpp)
+target_link_libraries(hfc_design_core PUBLIC hfc_analysis hfc_formation hfc_des hfc_flight hfc_plots nlohmann_json::nlohmann_json Threads::Threads
+  PRIVATE hfc_sodium NLopt::nlopt)
 target_compile_definitions(hfc_design_core PRIVATE HFC_GIT_COMMIT="${HFC_GIT_COMMIT}")
 
 add_executable(hfc-design main.cpp)
@@ -11,3 +12,16 @@ target_link_libraries(hfc-design PRIVATE hfc_design_core hfc_des hfc_plots)
 # (main.cpp: data_dir), never from the source tree the binary was built in.
 include(GNUInstallDirs)
 target_compile_definitions(hfc-design PRIVATE HFC_INSTALLED_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/hfc")
+
+# hfc-campaign: robustness campaigns (docs/campaign.md). Built with MPI where
+# Debian's OpenMPI is installed (scripts/install-deps.sh installs it), so the
+# same binary runs alone or under mpirun.
+# MPI comes first on the link line: Ipopt's sequential MUMPS (libdmumps_seq)
+# defines stub MPI_Init/MPI_Comm_size symbols, and whichever library the
+# dynamic linker meets first wins (found with gdb: MPI_Init resolved to the stub).
+add_executable(hfc-campaign campaign_main.cpp)
+if(MPI_C_FOUND)
+  target_link_libraries(hfc-campaign PRIVATE MPI::MPI_C)
+  target_compile_definitions(hfc-campaign PRIVATE HFC_WITH_MPI)
+endif()
+target_link_libraries(hfc-campaign PRIVATE hfc_design_core)

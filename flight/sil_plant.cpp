@@ -146,7 +146,40 @@ void SilPlant::sample() noexcept {
   excursions_.thrust_limited_samples += thrust_limited();
 }
 
-std::unique_ptr<SilPlant> make_sil_plant(PlantKind kind, const SilModel& m, const RigidBody* body, const SilOptions& o) {
+const char* to_string(ModelPerturbation::Kind k) noexcept {
+  return k == ModelPerturbation::Kind::Multiplicative ? "multiplicative" : k == ModelPerturbation::Kind::Additive ? "additive" : "none";
+}
+
+SilModel perturbed_model(const SilModel& m, const ModelPerturbation& p) {
+  if (p.kind == ModelPerturbation::Kind::None) return m;
+  if (!(p.bound >= 0) || p.bound > 1) throw std::invalid_argument("model_perturbation/bound: expected 0 to 1");
+  SilModel out = m;
+  std::mt19937_64 rng(p.seed);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  const int iu = m.map.state(Role::u), iv = m.map.state(Role::v), iphi = m.map.state(Role::phi), itheta = m.map.state(Role::theta);
+  for (int k = 0; k < m.map.subsystems; ++k) {
+    const int off = m.map.subsystem[static_cast<std::size_t>(k)].state_offset;
+    SilModel::Subsystem& q = out.subsystems[static_cast<std::size_t>(k)];
+    for (Eigen::MatrixXd* M : {&q.A, &q.B})
+      for (Eigen::Index i = 0; i < M->rows(); ++i) {
+        const int gi = off + static_cast<int>(i);
+        if (gi == iphi || gi == itheta) continue;
+        const double row = M->row(i).cwiseAbs().maxCoeff();
+        for (Eigen::Index j = 0; j < M->cols(); ++j) {
+          const double d = unit(rng);  // drawn for every entry, so the pattern does not depend on which are skipped
+          const int gj = off + static_cast<int>(j);
+          if (M == &q.A && ((gi == iu && gj == itheta) || (gi == iv && gj == iphi))) continue;
+          double& a = (*M)(i, j);
+          if (p.kind == ModelPerturbation::Kind::Multiplicative) a *= 1 + d * p.bound;
+          else a += d * p.bound * row;
+        }
+      }
+  }
+  return out;
+}
+
+std::unique_ptr<SilPlant> make_sil_plant(PlantKind kind, const SilModel& model, const RigidBody* body, const SilOptions& o) {
+  const SilModel m = perturbed_model(model, o.model_perturbation);
   if (kind == PlantKind::Linear) return std::make_unique<LinearHelicopter>(m, o);
   if (!body) throw std::invalid_argument("the nonlinear plant needs the airframe's rigid body (rigid_body.json)");
   return std::make_unique<RigidBodyHelicopter>(m, *body, o);

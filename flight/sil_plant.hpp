@@ -46,6 +46,21 @@ struct WindStep {
   Eigen::Vector3d wind_m_s = Eigen::Vector3d::Zero();  ///< ground frame (north, east, up), from this time on
 };
 
+/// A declared uncertainty on the model's derivatives (campaigns; docs/flight.md
+/// "Model perturbation"), drawn once from its own seed:
+///  - Multiplicative: every nonzero A and B entry a becomes a (1 + d), d ~ U(-bound, bound);
+///  - Additive: every A and B entry gets d * bound * max_k |row entry k of that matrix|.
+/// Never on the phi/theta kinematic rows (they are not derivatives: phi' = p,
+/// theta' = q) nor on the gravity entries u'-theta, v'-phi, which the rigid
+/// body supplies itself.
+struct ModelPerturbation {
+  enum class Kind : std::uint8_t { None, Multiplicative, Additive };
+  Kind kind = Kind::None;
+  double bound = 0;  ///< [0, 1]
+  unsigned seed = 1;
+};
+const char* to_string(ModelPerturbation::Kind k) noexcept;
+
 /// The longest transport delay a scenario may set (commands or sensors), s.
 inline constexpr double kMaxTransportDelay_s = 1.0;
 
@@ -70,6 +85,7 @@ struct SilOptions {
   /// gets Delta_ij ~ U(-1, 1) * bound * max_k |A_ik|, drawn from its own seed.
   double cross_coupling_bound = 0;
   unsigned cross_coupling_seed = 1;
+  ModelPerturbation model_perturbation;  ///< both plants
   unsigned seed = 1;
 };
 
@@ -156,7 +172,11 @@ class SilPlant {
 /// The plant a scenario flies: linear (the design model) or nonlinear (needs
 /// the airframe's rigid body). Throws std::invalid_argument naming what the
 /// nonlinear plant cannot use in the model (a missing role, a kinematic row
-/// that is not phi' = p, theta' = q).
+/// that is not phi' = p, theta' = q). Applies o.model_perturbation.
+/// `m` with the perturbation applied (`m` itself for Kind::None). Throws
+/// std::invalid_argument for a bound outside [0, 1].
+SilModel perturbed_model(const SilModel& m, const ModelPerturbation& p);
+
 std::unique_ptr<SilPlant> make_sil_plant(PlantKind kind, const SilModel& m, const RigidBody* body, const SilOptions& o);
 
 }  // namespace hfc::flight

@@ -85,16 +85,20 @@ const Eigen::Vector3d& CommonGpsError::step() noexcept {
 }
 
 ScenarioLoad load_scenario(const std::string& path) {
-  Reader rd{path, ""};
   const auto bytes = read_file(path);
   if (!bytes) return {{}, common::cannot_read(path)};
-  const json::ParseResult p = json::parse(*bytes);
+  return parse_scenario(*bytes, path);
+}
+
+ScenarioLoad parse_scenario(std::string_view text, const std::string& path) {
+  Reader rd{path, ""};
+  const json::ParseResult p = json::parse(text);
   if (!p.value) return {{}, path + ": not valid JSON: " + p.error};
   const json::Value& d = *p.value;
   Scenario s;
   s.file = path;
   if (!rd.keys(d, "", {"schema", "name", "description", "model", "duration_s", "control_rate_hz", "integration_step_s", "seed",
-                       "gps", "wind", "vehicles", "events", "thesis", "layer_rates", "plant"}))
+                       "gps", "wind", "vehicles", "events", "thesis", "layer_rates", "plant", "link"}))
     return {{}, rd.error};
   const json::Value* schema = d.find("schema");
   if (!schema || !schema->is_string() || schema->as_string() != "hfc.scenario/1") return {{}, path + ": /schema: expected \"hfc.scenario/1\""};
@@ -118,7 +122,30 @@ ScenarioLoad load_scenario(const std::string& path) {
   s.sil.sensor_period_s = 1 / s.control_rate_hz;
   std::string rigid_body_file = dir_of(s.model_file) + "/rigid_body.json";
   if (const json::Value* pl = d.find("plant")) {
-    if (!rd.keys(*pl, "/plant", {"kind", "rigid_body", "command_delay_s", "sensor_delay_s", "cross_coupling"})) return {{}, rd.error};
+    if (!rd.keys(*pl, "/plant", {"kind", "rigid_body", "command_delay_s", "sensor_delay_s", "cross_coupling", "model_perturbation", "airframe_scale"}))
+      return {{}, rd.error};
+    if (const json::Value* mp = pl->find("model_perturbation")) {
+      double seed_mp = 1;
+      ModelPerturbation& m = s.sil.model_perturbation;
+      const json::Value* kind = mp->find("kind");
+      if (!rd.keys(*mp, "/plant/model_perturbation", {"kind", "bound", "seed"}) ||
+          !rd.number(*mp, "bound", "/plant/model_perturbation", m.bound) || !rd.number(*mp, "seed", "/plant/model_perturbation", seed_mp, false))
+        return {{}, rd.error};
+      if (!kind || !kind->is_string() || (kind->as_string() != "multiplicative" && kind->as_string() != "additive"))
+        return {{}, path + ": /plant/model_perturbation/kind: expected \"multiplicative\" or \"additive\""};
+      m.kind = kind->as_string() == "additive" ? ModelPerturbation::Kind::Additive : ModelPerturbation::Kind::Multiplicative;
+      if (!(m.bound >= 0) || m.bound > 1) return {{}, path + ": /plant/model_perturbation/bound: expected 0 to 1 (a relative size)"};
+      if (seed_mp < 0 || seed_mp != std::floor(seed_mp) || seed_mp > 4294967295.0)
+        return {{}, path + ": /plant/model_perturbation/seed: expected a whole number from 0 to 4294967295"};
+      m.seed = static_cast<unsigned>(seed_mp);
+    }
+    if (const json::Value* as = pl->find("airframe_scale")) {
+      if (!rd.keys(*as, "/plant/airframe_scale", {"mass", "inertia"}) || !rd.number(*as, "mass", "/plant/airframe_scale", s.airframe_scale.mass, false) ||
+          !rd.number(*as, "inertia", "/plant/airframe_scale", s.airframe_scale.inertia, false))
+        return {{}, rd.error};
+      for (const auto& [key, x] : {std::pair{"mass", s.airframe_scale.mass}, std::pair{"inertia", s.airframe_scale.inertia}})
+        if (!(x >= 0.5) || x > 2) return {{}, path + ": /plant/airframe_scale/" + key + ": expected a factor from 0.5 to 2"};
+    }
     if (const json::Value* cc = pl->find("cross_coupling")) {
       double seed_cc = 1;
       if (!rd.keys(*cc, "/plant/cross_coupling", {"bound", "seed"}) || !rd.number(*cc, "bound", "/plant/cross_coupling", s.sil.cross_coupling_bound) ||
@@ -148,8 +175,24 @@ ScenarioLoad load_scenario(const std::string& path) {
     }
   }
   // The rigid body is loaded whatever the plant, so that a scenario can be flown on either.
-  if (RigidBodyLoad rb = load_rigid_body(rigid_body_file); rb) s.rigid_body = std::move(*rb);
-  else if (s.plant == PlantKind::Nonlinear) return {{}, path + ": /plant: the nonlinear plant needs the airframe's rigid body: " + rb.error};
+  if (RigidBodyLoad rb = load_rigid_body(rigid_body_file); rb) {
+    s.rigid_body = std::move(*rb);
+    s.rigid_body->mass_kg *= s.airframe_scale.mass;
+    s.rigid_body->inertia_kg_m2 *= s.airframe_scale.inertia;
+    if (const std::string e = check_rigid_body(*s.rigid_body); !e.empty())
+      return {{}, path + ": /plant/airframe_scale: the scaled airframe is not possible: " + e};
+  } else if (s.plant == PlantKind::Nonlinear) {
+    return {{}, path + ": /plant: the nonlinear plant needs the airframe's rigid body: " + rb.error};
+  }
+  if (const json::Value* l = d.find("link")) {
+    if (!rd.keys(*l, "/link", {"loss_probability", "latency_s"}) || !rd.number(*l, "loss_probability", "/link", s.link.loss_probability, false) ||
+        !rd.number(*l, "latency_s", "/link", s.link.latency_s, false))
+      return {{}, rd.error};
+    if (!(s.link.loss_probability >= 0) || s.link.loss_probability >= 1) return {{}, path + ": /link/loss_probability: expected 0 to less than 1"};
+    const double ticks = s.link.latency_s * s.control_rate_hz;
+    if (!(s.link.latency_s >= 0) || s.link.latency_s > kMaxTransportDelay_s || std::abs(ticks - std::round(ticks)) > 1e-6)
+      return {{}, path + ": /link/latency_s: expected whole control ticks from 0 to " + std::to_string(kMaxTransportDelay_s) + " s"};
+  }
   if (const json::Value* g = d.find("gps")) {
     if (!rd.keys(*g, "/gps", {"own_sigma_m", "common_sigma_m", "correlation_s"}) || !rd.number(*g, "own_sigma_m", "/gps", s.sil.gps_sigma_m) ||
         !rd.number(*g, "common_sigma_m", "/gps", s.gps_common_sigma_m) || !rd.number(*g, "correlation_s", "/gps", s.sil.gps_correlation_s))
@@ -252,6 +295,43 @@ struct Vehicle {
   long after_ticks = 0, in_ring1_ticks = 0;
 };
 
+// The leader's broadcast through LinkOptions: a message sent at tick k arrives
+// at tick k + latency unless lost; the followers hold the newest arrival.
+class LeaderChannel {
+ public:
+  explicit LeaderChannel(const Scenario& s)
+      : latency_(static_cast<std::size_t>(std::lround(s.link.latency_s * s.control_rate_hz))),
+        loss_(s.link.loss_probability),
+        rng_(static_cast<std::uint64_t>(s.sil.seed) ^ 0xA0761D6478BD642Full),
+        slots_(latency_ + 1) {}
+  /// The message a follower holds at tick k; `sent` is what the leader sends at k (the first call at each tick takes it).
+  const LeaderLink& at(long k, const LeaderLink& sent) {
+    if (k != tick_) {
+      tick_ = k;
+      const std::size_t n = slots_.size();
+      slots_[static_cast<std::size_t>(k) % n] = {sent, unit_(rng_) < loss_};
+      if (static_cast<std::size_t>(k) >= latency_) {
+        const Slot& out = slots_[(static_cast<std::size_t>(k) - latency_) % n];
+        if (!out.lost) held_ = out.message;
+      }
+    }
+    return held_;
+  }
+
+ private:
+  struct Slot {
+    LeaderLink message;
+    bool lost = true;
+  };
+  std::size_t latency_;
+  double loss_;
+  std::mt19937_64 rng_;
+  std::uniform_real_distribution<double> unit_{0.0, 1.0};
+  std::vector<Slot> slots_;
+  LeaderLink held_;
+  long tick_ = -1;
+};
+
 double percentile(std::vector<double> v, double q) {
   if (v.empty()) return 0;
   std::sort(v.begin(), v.end());
@@ -261,13 +341,13 @@ double percentile(std::vector<double> v, double q) {
 }  // namespace
 
 RunSummary run_scenario(const Scenario& s, const GainSet& g, const std::string& out_dir,
-                        const std::function<void(const std::string&)>& progress) {
+                        const std::function<void(const std::string&)>& progress, const RunOptions& options) {
   const auto wall0 = std::chrono::steady_clock::now();
   const SilModelLoad model = load_sil_model(s.model_file);
   if (!model.error.empty()) throw std::invalid_argument(model.error);
   if (const std::string e = check_flight_binding(g, s.model_file); !e.empty()) throw std::invalid_argument(e);
   std::error_code ec;
-  std::filesystem::create_directories(out_dir, ec);
+  if (options.write_logs) std::filesystem::create_directories(out_dir, ec);
   RunSummary out;
   out.scenario = s.name;
   out.plant = s.plant;
@@ -294,18 +374,21 @@ RunSummary run_scenario(const Scenario& s, const GainSet& g, const std::string& 
       if (vg.formation) v.offset = vg.formation->desired_offset_m, v.spherical = vg.formation->spherical;
       for (const MissionTask& task : v.spec->mission.tasks)
         if (task.has_offset) v.offset = task.offset_m;
-      v.sum.log_file = out_dir + "/" + v.spec->id + ".log";
-      std::string error;
-      const auto fields = telemetry_fields(vg);
-      v.row.resize(fields.size());
-      auto log = TelemetryWriter::open(v.sum.log_file, fields, {}, error);
-      if (!log) throw std::invalid_argument(error);
-      v.log.emplace(std::move(*log));
+      if (options.write_logs) {
+        v.sum.log_file = out_dir + "/" + v.spec->id + ".log";
+        std::string error;
+        const auto fields = telemetry_fields(vg);
+        v.row.resize(fields.size());
+        auto log = TelemetryWriter::open(v.sum.log_file, fields, {}, error);
+        if (!log) throw std::invalid_argument(error);
+        v.log.emplace(std::move(*log));
+      }
       v.tick_us.reserve(static_cast<std::size_t>(s.duration_s * s.control_rate_hz) + 2);
     }
     if (!leader && (v.spec->virtual_fixed || g.vehicle(v.spec->id)->role == "leader")) leader = &v;
   }
   CommonGpsError gps(s);
+  LeaderChannel channel(s);
 
   const long ticks = static_cast<long>(std::floor(s.duration_s * s.control_rate_hz + 1e-9));
   int next_progress = 1;
@@ -329,7 +412,7 @@ RunSummary run_scenario(const Scenario& s, const GainSet& g, const std::string& 
       in.last_ground_message_s = t;
       for (const ScenarioEvent& e : s.events)
         if (e.kind == ScenarioEvent::Kind::Fault && e.vehicle == v.spec->id && std::abs(t - e.time_s) < 0.5 * dt) in.fault = true;
-      if (leader && leader != &v) in.leader = leader->last_sent;
+      if (leader && leader != &v) in.leader = s.link.active() ? channel.at(k, leader->last_sent) : leader->last_sent;
       const auto c0 = std::chrono::steady_clock::now();
       const TickOutput o = v.stack->tick(in);
       const auto c1 = std::chrono::steady_clock::now();
@@ -357,6 +440,11 @@ RunSummary run_scenario(const Scenario& s, const GainSet& g, const std::string& 
         else it->second = std::max(it->second, e);
       }
       double true_distance = -1;
+      if (leader && leader != &v) {
+        const Eigen::Vector3d leader_true = leader->heli ? leader->heli->truth().position : leader->spec->initial_position;
+        const double sep = (tr.position - leader_true).norm();
+        v.sum.min_true_separation_m = v.sum.min_true_separation_m < 0 ? sep : std::min(v.sum.min_true_separation_m, sep);
+      }
       if (o.formation_active && leader) {
         const LeaderLink& l = leader->last_sent;
         const Eigen::Vector3d leader_true = leader->heli ? leader->heli->truth().position : l.position;
@@ -392,9 +480,11 @@ RunSummary run_scenario(const Scenario& s, const GainSet& g, const std::string& 
         v.sum.final_true_distance_m = true_distance;
       }
       const Eigen::Vector3d lp = leader && leader != &v ? leader->last_sent.position : Eigen::Vector3d::Zero();
-      telemetry_row(in, o, tr, true_distance, lp, v.stack->signals(), v.row);
-      v.log->record(v.row);
-      if (k % 25 == 0) v.log->flush(t);
+      if (v.log) {
+        telemetry_row(in, o, tr, true_distance, lp, v.stack->signals(), v.row);
+        v.log->record(v.row);
+        if (k % 25 == 0) v.log->flush(t);
+      }
       v.sum.final_phase = o.phase;
     }
     if (progress && k * 10 >= next_progress * ticks) {
@@ -404,10 +494,10 @@ RunSummary run_scenario(const Scenario& s, const GainSet& g, const std::string& 
   }
   for (auto& v : vs) {
     if (!v.heli) continue;
-    v.log->flush(1e300);
+    if (v.log) v.log->flush(1e300);
     if (v.after_ticks > 0) v.sum.ring1_time_fraction = static_cast<double>(v.in_ring1_ticks) / static_cast<double>(v.after_ticks);
     v.sum.ticks = static_cast<long>(v.tick_us.size());
-    {  // per-tick compute time beside the log (wall clock: not in the log, which stays bit-identical)
+    if (v.log) {  // per-tick compute time beside the log (wall clock: not in the log, which stays bit-identical)
       std::ofstream ticks(v.sum.log_file + ".ticks");
       for (double us : v.tick_us) ticks << us << "\n";
     }
@@ -450,6 +540,7 @@ std::string RunSummary::json() const {
          ",\n      \"emergency_t_s\": " + (v.emergency_time_s < 0 ? std::string("null") : num(v.emergency_time_s)) +
          ",\n      \"peak_servo_rad\": " + num(v.peak_servo_rad) + ",\n      \"saturated_ticks\": " + std::to_string(v.saturated_ticks) +
          ",\n      \"invariant_violation_ticks\": " + std::to_string(v.invariant_violation_ticks) +
+         ",\n      \"min_true_separation_m\": " + (v.min_true_separation_m < 0 ? std::string("null") : num(v.min_true_separation_m)) +
          ",\n      \"worst_tracking_error_m\": {";
     for (std::size_t k = 0; k < v.worst_tracking_error_m.size(); ++k)
       o += std::string(k ? ", " : "") + str(v.worst_tracking_error_m[k].first) + ": " + num(v.worst_tracking_error_m[k].second);

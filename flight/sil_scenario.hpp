@@ -39,10 +39,26 @@ struct ScenarioEvent {
   std::string vehicle;  ///< Fault: who receives it; KillLink: whose transmissions stop
 };
 
+/// The leader-to-follower link of an in-process run: each message the leader
+/// sends is lost with `loss_probability` (one draw per message, from the
+/// scenario's seed) and reaches the followers `latency_s` later (whole control
+/// ticks); the followers hold the newest message that arrived.
+struct LinkOptions {
+  double loss_probability = 0, latency_s = 0;
+  bool active() const noexcept { return loss_probability > 0 || latency_s > 0; }
+};
+
+/// Factors on the rigid body's mass and inertia (the nonlinear plant; 0.5 to 2).
+struct AirframeScale {
+  double mass = 1, inertia = 1;
+};
+
 struct Scenario {
   std::string file, name, description, model_file;
   PlantKind plant = PlantKind::Nonlinear;  ///< what the vehicles fly against
-  std::optional<RigidBody> rigid_body;     ///< the nonlinear plant's airframe data (loaded with the scenario)
+  std::optional<RigidBody> rigid_body;     ///< the nonlinear plant's airframe data (loaded with the scenario, scaled)
+  AirframeScale airframe_scale;
+  LinkOptions link;
   double duration_s = 0, control_rate_hz = 50;
   SilOptions sil;                      ///< gps_sigma_m is each receiver's own error here
   double gps_common_sigma_m = 0;       ///< the error shared by receivers close together
@@ -73,6 +89,8 @@ class CommonGpsError {
 
 using ScenarioLoad = common::LoadResult<Scenario>;
 ScenarioLoad load_scenario(const std::string& path);
+/// The scenario in `text`, as if read from `path` (relative file names resolve against its folder).
+ScenarioLoad parse_scenario(std::string_view text, const std::string& path);
 
 struct VehicleRunSummary {
   std::string id, log_file;
@@ -87,6 +105,7 @@ struct VehicleRunSummary {
   // followers
   double time_to_ring1_s = -1, final_distance_m = -1, final_true_distance_m = -1;
   double worst_distance_after_ring1_m = -1, worst_true_distance_after_ring1_m = -1;
+  double min_true_separation_m = -1;     ///< the closest the true follower came to the true leader (3-D); -1: no leader
   bool left_ring1_after_reaching = false;
   int max_ring_after_ring1 = 0;          ///< the outermost ring the estimate reached after first reaching ring 1
   double ring1_time_fraction = -1;       ///< of the time after first reaching ring 1
@@ -108,8 +127,14 @@ struct RunSummary {
   std::string json() const;  ///< documented in docs/flight.md
 };
 
+struct RunOptions {
+  /// Telemetry logs (out_dir/<vehicle>.log) and per-tick timings (.ticks) beside them;
+  /// without them nothing is written (campaigns fly thousands of samples).
+  bool write_logs = true;
+};
+
 /// Flies the scenario; logs go to out_dir/<vehicle>.log. `progress` gets a line per 10 % of the run.
 RunSummary run_scenario(const Scenario& s, const GainSet& g, const std::string& out_dir,
-                        const std::function<void(const std::string&)>& progress = {});
+                        const std::function<void(const std::string&)>& progress = {}, const RunOptions& options = {});
 
 }  // namespace hfc::flight

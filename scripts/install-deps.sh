@@ -19,6 +19,7 @@ packages=(
   chromium                 # headless browser test of the HTML stability-margin report
   graphviz                 # automata figures in the report (dot)
   octave octave-control    # independent oracle in tests: the control package's margin()
+  libopenmpi-dev openmpi-bin  # hfc-campaign across ranks (mpirun); tested with -np 2
 )
 
 missing=()

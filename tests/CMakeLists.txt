@@ -47,6 +47,10 @@ hfc_test(test_analysis LABELS fast
   analysis/test_time_response.cpp)
 hfc_test(test_design LABELS slow FIXTURE gainsets design/test_design_command.cpp design/test_gain_set_export.cpp design/test_gain_set_signing.cpp)
 hfc_test(test_html_report LABELS browser FIXTURE gainsets design/test_html_report.cpp)
+hfc_test(test_campaign LABELS slow FIXTURE gainsets design/test_campaign.cpp)
+target_compile_definitions(test_campaign PRIVATE HFC_CAMPAIGN_EXE="$<TARGET_FILE:hfc-campaign>" HFC_FLY_EXE="$<TARGET_FILE:hfc-fly>"
+  HFC_TEST_GAINSET_DIR="${HFC_TEST_GAINSET_DIR}" HFC_MPIEXEC="$<$<BOOL:${MPI_C_FOUND}>:${MPIEXEC_EXECUTABLE}>")
+add_dependencies(test_campaign hfc-campaign hfc-fly)
 foreach(t test_design test_html_report)
   target_compile_definitions(${t} PRIVATE HFC_DESIGN_EXE="$<TARGET_FILE:hfc-design>" HFC_FLY_EXE="$<TARGET_FILE:hfc-fly>" HFC_TEST_GAINSET_DIR="${HFC_TEST_GAINSET_DIR}")
   add_dependencies(${t} hfc-design)

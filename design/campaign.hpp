@@ -1,0 +1,145 @@
+#pragma once
+// Robustness campaigns (docs/campaign.md): Monte-Carlo samples of a campaign
+// spec flown on the SIL plants, on every core, journaled so an interrupted
+// campaign resumes where it stopped; aggregates with confidence intervals;
+// and an optimisation-based worst-case search over the same uncertainty box
+// (NLopt: a global method, then a local refinement), after Varga, Hansson and
+// Puyou, "Optimization Based Clearance of Flight Control Laws" (2012).
+//
+// Reproducibility: sample i's box point and seeds depend only on the
+// campaign's seed and i, and a sample's figures only on its scenario, so the
+// aggregate is the same whatever the number of threads or the order in which
+// samples finish (they are aggregated in index order).
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "design/campaign_spec.hpp"
+#include "flight/gain_set.hpp"
+
+namespace hfc::campaign {
+
+/// One point of the box to fly: a Monte-Carlo sample or a search evaluation.
+struct Point {
+  long index = 0;          ///< sample index; search evaluations are numbered -1, -2, ...
+  std::size_t scenario = 0;
+  std::uint64_t seed = 0;  ///< the sample's own seed (noise seed = its low 32 bits, pattern seed = its high 32 bits)
+  std::vector<double> u;   ///< in [0, 1]^d, box_coordinates order
+  std::uint32_t noise_seed() const { return static_cast<std::uint32_t>(seed); }
+  std::uint32_t pattern_seed() const { return static_cast<std::uint32_t>(seed >> 32); }
+};
+
+/// Monte-Carlo sample `index` (0 .. scenarios * samples - 1): scenario index / samples, u and seed from the campaign seed.
+Point monte_carlo_point(const CampaignSpec& c, long index);
+
+/// What one flight showed, judged over the scenario's followers (the worst of them).
+struct SampleResult {
+  Point point;
+  std::vector<std::pair<std::string, double>> parameters;  ///< sample_parameters at the point
+  bool reached = false;  ///< every follower reached ring 1
+  bool kept = false;     ///< and none went beyond the kept ring afterwards
+  std::string fault = "none";  ///< the first fault cause raised on any vehicle
+  bool success = false;        ///< reached, kept, and no fault
+  double time_to_ring1_s = -1;            ///< the slowest follower; -1 if one never reached it
+  double min_true_separation_m = -1;      ///< -1: no follower
+  double keeping_error_m = -1;            ///< worst true distance to the desired position after ring 1; -1 if not reached
+  double saturation_share = 0;            ///< the largest share of ticks with a saturated servo, over vehicles
+  long invariant_violation_ticks = 0;     ///< over vehicles
+  double duration_s = 0;
+
+  /// The criterion as a number to minimise (docs/campaign.md): separation as
+  /// it is, time and keeping error negated, an unreached formation at its penalty.
+  double objective(Criterion c) const;
+  /// What the worst samples are ranked by and the search minimises: the
+  /// objective, less kFailurePenalty for a failed sample, so that every failure
+  /// ranks below every success (failures first, then the worst criterion).
+  double rank(Criterion c) const { return objective(c) - (success ? 0.0 : kFailurePenalty); }
+  static constexpr double kFailurePenalty = 1e6;
+  nlohmann::json to_json() const;
+  static SampleResult from_json(const nlohmann::json& j);  ///< throws DesignError on a malformed row
+};
+
+/// The scenario flown at `p` (file names absolute), labelled for its name.
+nlohmann::json point_scenario(const CampaignSpec& c, const flight::GainSet& g, const Point& p);
+
+/// Flies the point on its scenario's plant (no telemetry files unless log_dir is set).
+SampleResult fly_point(const CampaignSpec& c, const flight::GainSet& g, const Point& p, const std::string& log_dir = "");
+
+/// A binomial proportion's two-sided Clopper-Pearson interval (exact, never
+/// narrower than the confidence asks): why this and not Wilson's, a certified
+/// success rate must not be overstated.
+struct Proportion {
+  long successes = 0, trials = 0;
+  double rate = 0, lo = 0, hi = 1;
+};
+Proportion clopper_pearson(long successes, long trials, double confidence);
+
+struct Aggregate {
+  long samples = 0, reached = 0, faults = 0;
+  Proportion success;
+  double time_to_ring1_p50_s = -1, time_to_ring1_p90_s = -1, time_to_ring1_max_s = -1;  ///< over samples that reached ring 1
+  double worst_separation_m = -1;
+  long worst_separation_index = -1;
+  double saturation_share_mean = 0, saturation_share_max = 0;
+  std::map<std::string, long> faults_by_cause;
+  std::vector<long> worst;  ///< indices, worst first: failures, then by the ranking criterion
+};
+/// Rows in index order (as run_campaign returns them).
+Aggregate aggregate(const CampaignSpec& c, const std::vector<SampleResult>& rows);
+
+struct SearchResult {
+  std::string global_method;
+  int evaluations = 0;
+  SampleResult worst;  ///< the worst point found (global, then local)
+  double monte_carlo_worst = 0;  ///< the worst rank over the first `evaluations` Monte-Carlo samples of each scenario (the same budget)
+  long monte_carlo_worst_index = -1;
+};
+
+struct CampaignOptions {
+  int threads = 0;         ///< 0: every core
+  std::string out_dir;     ///< journal and results
+  long max_new_samples = -1;  ///< stop after flying this many (as an interruption would); -1: all
+  std::function<void(const std::string&)> progress;  ///< progress lines (rate and ETA)
+  /// MPI: this process is rank `rank` of `ranks` and flies the samples i with i % ranks == rank.
+  int rank = 0, ranks = 1;
+};
+
+struct CampaignResult {
+  std::vector<SampleResult> rows;  ///< index order; all of them unless interrupted (or another rank's)
+  bool complete = false;
+  long resumed = 0, flown = 0;     ///< rows taken from the journal, rows flown now
+  std::string digest;              ///< SHA-256 of the spec digest and the rows (hex)
+  std::string spec_digest;         ///< what the journal is bound to
+};
+
+/// The digest a journal is bound to: the spec, every file its scenarios read, the gain set's digest.
+std::string campaign_spec_digest(const CampaignSpec& c, const flight::GainSet& g);
+
+/// Runs (or resumes) the Monte-Carlo part: every journal in out_dir
+/// (samples.jsonl, samples.rank<R>.jsonl) is read first, then this rank flies
+/// what none of them holds, appending each row to its own journal as it
+/// finishes. Returns every row known to this process, sealed. Throws
+/// DesignError for a journal of another campaign or a sample that cannot fly.
+CampaignResult run_campaign(const CampaignSpec& c, const flight::GainSet& g, const CampaignOptions& o);
+
+/// Sorts the rows by index (dropping repeats), sets `complete` and the digest (after merging ranks' rows).
+void seal(const CampaignSpec& c, CampaignResult& r);
+
+/// The worst-case search (sequential: NLopt's global methods ask one point at a time).
+SearchResult worst_case_search(const CampaignSpec& c, const flight::GainSet& g, const std::vector<SampleResult>& monte_carlo,
+                               const std::function<void(const std::string&)>& progress = {});
+
+/// Writes samples.csv, samples.json, campaign.json (documented in docs/campaign.md) and the
+/// replay scenarios worst/*.json into out_dir, each atomically.
+void write_results(const CampaignSpec& c, const flight::GainSet& g, const CampaignResult& r, const Aggregate& a,
+                   const std::optional<SearchResult>& search, const std::string& out_dir);
+
+/// The campaign's verdict against its criteria ("" if it meets them, or states none; else why not).
+std::string criteria_verdict(const CampaignSpec& c, const Aggregate& a);
+
+}  // namespace hfc::campaign

@@ -1,0 +1,214 @@
+// hfc-campaign: robustness campaigns and worst-case search (docs/campaign.md).
+//
+//   hfc-campaign SPEC --gains GAINSET --out DIR [--threads N] [--no-search] [--quiet]
+//       flies the campaign's Monte-Carlo samples (all cores by default; resumes
+//       from DIR's journal), then its worst-case search; writes DIR/samples.csv,
+//       samples.json, campaign.json and worst/*.json (scenarios hfc-fly replays).
+//       Exit 0 when the campaign meets its criteria (or states none), 1 when not.
+//       Under mpirun (built with MPI) the samples are spread over the ranks and
+//       rank 0 merges them.
+//   hfc-campaign scenario SPEC --gains GAINSET --sample N --out FILE
+//       the scenario of sample N, to replay it: hfc-fly run FILE --gains GAINSET ...
+//
+// The gain set is loaded with the flight loader (digest and consistency
+// checked); a campaign judges a design, so a signature is not asked for.
+#include <charconv>
+#include <cstdio>
+#include <iostream>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "design/campaign.hpp"
+#include "design/json_io.hpp"
+#include "synthesis/state_space.hpp"
+
+#ifdef HFC_WITH_MPI
+#define OMPI_SKIP_MPICXX 1  // the C API only (OpenMPI's deprecated C++ bindings need their own library)
+#define MPICH_SKIP_MPICXX 1
+#include <mpi.h>
+#endif
+
+namespace {
+
+using namespace hfc::campaign;
+
+int usage(std::ostream& out = std::cerr) {
+  out << "usage: hfc-campaign SPEC --gains GAINSET --out DIR [--threads N] [--no-search] [--quiet]\n"
+               "       hfc-campaign scenario SPEC --gains GAINSET --sample N --out FILE\n"
+               "(docs/campaign.md)\n";
+  return 2;
+}
+
+long whole(const std::string& flag, const std::string& s) {
+  long x = 0;
+  const auto r = std::from_chars(s.data(), s.data() + s.size(), x);
+  if (r.ec != std::errc() || r.ptr != s.data() + s.size() || x < 0) throw hfc::DesignError(flag + ": expected a whole number, got \"" + s + "\"");
+  return x;
+}
+
+hfc::flight::GainSet gain_set(const std::string& path) {
+  hfc::flight::GainSetLoad g = hfc::flight::load_gain_set(path);
+  if (!g) throw hfc::DesignError("the gain set is refused: " + g.error);
+  return std::move(*g);
+}
+
+struct Args {
+  std::string spec, gains, out;
+  int threads = 0;
+  long sample = -1, max_new = -1;
+  bool search = true, quiet = false;
+};
+
+std::optional<Args> parse(const std::vector<std::string>& a, bool scenario_command) {
+  Args r;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    auto value = [&](const char* flag) -> std::string {
+      if (i + 1 >= a.size()) throw hfc::DesignError(std::string(flag) + ": needs a value");
+      return a[++i];
+    };
+    if (a[i] == "--gains") r.gains = value("--gains");
+    else if (a[i] == "--out") r.out = value("--out");
+    else if (a[i] == "--threads") r.threads = static_cast<int>(whole("--threads", value("--threads")));
+    else if (a[i] == "--sample" && scenario_command) r.sample = whole("--sample", value("--sample"));
+    else if (a[i] == "--max-new-samples" && !scenario_command) r.max_new = whole("--max-new-samples", value("--max-new-samples"));
+    else if (a[i] == "--no-search" && !scenario_command) r.search = false;
+    else if (a[i] == "--quiet" && !scenario_command) r.quiet = true;
+    else if (!a[i].empty() && a[i][0] != '-' && r.spec.empty()) r.spec = a[i];
+    else return std::cerr << "hfc-campaign: unknown argument \"" << a[i] << "\"\n", std::nullopt;
+  }
+  if (r.spec.empty() || r.gains.empty() || r.out.empty() || (scenario_command && r.sample < 0)) return std::nullopt;
+  return r;
+}
+
+int scenario(const Args& a) {
+  const CampaignSpec c = load_campaign_spec(a.spec);
+  const hfc::flight::GainSet g = gain_set(a.gains);
+  const long total = c.samples_per_scenario * static_cast<long>(c.scenarios.size());
+  if (a.sample >= total) throw hfc::DesignError("--sample " + std::to_string(a.sample) + ": the campaign has samples 0 to " + std::to_string(total - 1));
+  hfc::io::write_file_atomically(a.out, point_scenario(c, g, monte_carlo_point(c, a.sample)).dump(1) + "\n");
+  std::cout << "wrote " << a.out << " (sample " << a.sample << "); replay: hfc-fly run " << a.out << " --gains " << a.gains
+            << " --development-keys --out DIR\n";
+  return 0;
+}
+
+#ifdef HFC_WITH_MPI
+// Rank 0 receives every other rank's newly flown rows (one JSON line each).
+void merge_ranks(const CampaignSpec& c, CampaignResult& r, int rank, int ranks) {
+  std::string mine;
+  if (rank != 0)
+    for (const SampleResult& s : r.rows) mine += s.to_json().dump() + "\n";
+  int size = static_cast<int>(mine.size());
+  std::vector<int> sizes(static_cast<std::size_t>(ranks)), offsets(static_cast<std::size_t>(ranks));
+  MPI_Gather(&size, 1, MPI_INT, sizes.data(), 1, MPI_INT, 0, MPI_COMM_WORLD);
+  std::string all;
+  if (rank == 0) {
+    int total = 0;
+    for (int i = 0; i < ranks; ++i) offsets[static_cast<std::size_t>(i)] = total, total += sizes[static_cast<std::size_t>(i)];
+    all.resize(static_cast<std::size_t>(total));
+  }
+  MPI_Gatherv(mine.data(), size, MPI_CHAR, all.data(), sizes.data(), offsets.data(), MPI_CHAR, 0, MPI_COMM_WORLD);
+  if (rank != 0) return;
+  std::size_t start = 0;
+  while (start < all.size()) {
+    const std::size_t end = all.find('\n', start);
+    r.rows.push_back(SampleResult::from_json(hfc::io::json::parse(all.substr(start, end - start))));
+    start = end + 1;
+  }
+  seal(c, r);
+}
+#endif
+
+int campaign(const Args& a, int rank, int ranks) {
+  const CampaignSpec c = load_campaign_spec(a.spec);
+  const hfc::flight::GainSet g = gain_set(a.gains);
+  CampaignOptions o;
+  o.threads = a.threads;
+  o.out_dir = a.out;
+  o.max_new_samples = a.max_new;
+  o.rank = rank, o.ranks = ranks;
+  if (!a.quiet) o.progress = [rank, ranks](const std::string& line) {
+    std::cerr << (ranks > 1 ? "[rank " + std::to_string(rank) + "] " : std::string()) << line << "\n";
+  };
+  CampaignResult r = run_campaign(c, g, o);
+#ifdef HFC_WITH_MPI
+  if (ranks > 1) merge_ranks(c, r, rank, ranks);
+#endif
+  if (rank != 0) return 0;
+  if (!r.complete) {
+    std::cerr << "hfc-campaign: stopped with " << r.rows.size() << " of " << c.samples_per_scenario * static_cast<long>(c.scenarios.size())
+              << " samples flown; run the same command again to fly the rest (the journal in " << a.out << " keeps them)\n";
+    return 1;
+  }
+  const Aggregate agg = aggregate(c, r.rows);
+  std::optional<SearchResult> search;
+  if (a.search && c.search.enabled) search = worst_case_search(c, g, r.rows, o.progress);
+  write_results(c, g, r, agg, search, a.out);
+  const auto pct = [](double x) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.1f", 100 * x);
+    return std::string(b);
+  };
+  std::cout << c.name << ": " << agg.samples << " samples (" << r.resumed << " from the journal, " << r.flown << " flown now)\n"
+            << "  success (reached ring 1, kept within ring " << c.kept_ring << ", no fault): " << agg.success.successes << " of "
+            << agg.samples << " = " << pct(agg.success.rate) << " %, " << pct(c.confidence) << " % interval [" << pct(agg.success.lo) << ", "
+            << pct(agg.success.hi) << "] %\n";
+  if (agg.reached > 0)
+    std::cout << "  time to ring 1: median " << agg.time_to_ring1_p50_s << " s, 90 % " << agg.time_to_ring1_p90_s << " s, max "
+              << agg.time_to_ring1_max_s << " s\n";
+  if (agg.worst_separation_m >= 0)
+    std::cout << "  worst true separation: " << agg.worst_separation_m << " m (sample " << agg.worst_separation_index << ")\n";
+  std::cout << "  faults: " << agg.faults;
+  for (const auto& [cause, n] : agg.faults_by_cause) std::cout << (cause == agg.faults_by_cause.begin()->first ? " (" : ", ") << cause << " " << n;
+  std::cout << (agg.faults_by_cause.empty() ? "" : ")") << "\n";
+  if (search)
+    std::cout << "  worst-case search (" << search->global_method << " + sbplx, " << search->evaluations << " evaluations): "
+              << to_string(c.search.criterion) << " objective " << search->worst.objective(c.search.criterion)
+              << (search->worst.success ? "" : " (a failure)") << "; Monte-Carlo's worst rank on the same budget: " << search->monte_carlo_worst
+              << " (sample " << search->monte_carlo_worst_index << "; rank = objective, less 1e6 for a failure)\n";
+  std::cout << "  wrote " << a.out << "/campaign.json, samples.csv, samples.json, worst/\n";
+  if (const std::string why = criteria_verdict(c, agg); !why.empty()) {
+    std::cout << "  NOT CLEARED: " << why << "\n";
+    return 1;
+  }
+  if (c.min_success_rate || c.min_separation_m) std::cout << "  criteria met\n";
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int rank = 0, ranks = 1;
+#ifdef HFC_WITH_MPI
+  MPI_Init(&argc, &argv);
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  MPI_Comm_size(MPI_COMM_WORLD, &ranks);
+#endif
+  int rc = 0;
+  bool threw = false;
+  try {
+    std::vector<std::string> args(argv + 1, argv + argc);
+    if (!args.empty() && (args[0] == "--help" || args[0] == "-h")) {
+      usage(std::cout);
+      rc = 0;
+    } else if (!args.empty() && args[0] == "scenario") {
+      const auto a = parse({args.begin() + 1, args.end()}, true);
+      rc = a ? scenario(*a) : usage();
+    } else {
+      const auto a = parse(args, false);
+      rc = a ? campaign(*a, rank, ranks) : usage();
+    }
+  } catch (const hfc::DesignError& e) {
+    std::cerr << "hfc-campaign: error: " << e.what() << "\n";
+    rc = 1, threw = true;
+  } catch (const std::exception& e) {
+    std::cerr << "hfc-campaign: internal error: " << e.what() << "\n";
+    rc = 3, threw = true;
+  }
+#ifdef HFC_WITH_MPI
+  // A rank that failed must not leave the others waiting in the merge.
+  if (threw && ranks > 1) MPI_Abort(MPI_COMM_WORLD, rc);
+  MPI_Finalize();
+#endif
+  return rc;
+}

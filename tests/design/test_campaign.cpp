@@ -1,0 +1,309 @@
+// Robustness campaigns (design/campaign.hpp, docs/campaign.md): the spec's
+// refusals, reproducibility (replay, threads, ranks, resume), a fragile design
+// found failing by sampling and by the worst-case search, and the success
+// rate's confidence interval against independent computations.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <random>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "common/read_file.hpp"
+#include "data_path.hpp"
+#include "design/campaign.hpp"
+#include "design/json_io.hpp"
+#include "flight/sil_scenario.hpp"
+#include "synthesis/state_space.hpp"
+
+namespace hfc::campaign {
+namespace {
+
+using testing::data_path;
+
+std::filesystem::path scratch(const std::string& prefix, const std::string& name) {
+  const auto d = std::filesystem::temp_directory_path() / (prefix + "_" + std::to_string(::getpid())) / name;
+  std::filesystem::create_directories(d);
+  return d;
+}
+
+std::string gain_set_file() { return std::string(HFC_TEST_GAINSET_DIR) + "/flight_test_2d.json"; }
+const flight::GainSet& gains() {
+  static const flight::GainSet g = flight::load_gain_set(gain_set_file()).get();
+  return g;
+}
+
+// A campaign spec in a scratch folder: the line test shortened to 40 s (ring 1 comes at about 24 s).
+std::string spec_file(const std::string& name, const std::string& body) {
+  const auto dir = scratch("campaign", "specs");
+  const std::string f = (dir / (name + ".json")).string();
+  std::ofstream(f) << "{\"schema\": \"hfc.campaign/1\", \"name\": \"" << name << "\", \"scenarios\": [\"" << data_path("scenarios/section54_line.json")
+                   << "\"], \"duration_s\": 40, " << body << "}";
+  return f;
+}
+
+const char* kUncertain =
+    "\"uncertainties\": {\"model_perturbation\": {\"kind\": \"multiplicative\", \"bound\": 0.1}, \"mass_pct\": 10, \"wind\": {\"speed_m_s\": [0, 3]},"
+    " \"gps_sigma_scale\": [0.5, 1.5], \"initial_offset_m\": 5, \"command_delay_s\": [0, 0.02], \"link\": {\"loss_probability\": [0, 0.2], "
+    "\"latency_s\": [0, 0.06]}}";
+
+std::string read(const std::string& f) { return common::read_file(f).value_or("(missing " + f + ")"); }
+
+TEST(CampaignSpec, RefusesWhatItCannotFlyNamingTheField) {
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"\"samples\": 0", "/samples: expected a whole number from 1"},
+      {"\"samples\": 2, \"bogus\": 1", "/bogus"},
+      {"\"samples\": 2, \"uncertainties\": {\"wind\": {\"speed_m_s\": [3, 1]}}", "/uncertainties/wind/speed_m_s: expected low <= high"},
+      {"\"samples\": 2, \"uncertainties\": {\"model_perturbation\": {\"kind\": \"sideways\", \"bound\": 0.1}}", "/model_perturbation/kind"},
+      {"\"samples\": 2, \"uncertainties\": {\"model_perturbation\": {\"kind\": \"additive\", \"bound\": 2}}", "/model_perturbation/bound"},
+      {"\"samples\": 2, \"uncertainties\": {\"link\": {\"loss_probability\": [0, 1]}}", "/link/loss_probability"},
+      {"\"samples\": 2, \"criteria\": {\"confidence\": 1}", "/criteria/confidence"},
+      {"\"samples\": 2, \"worst_case_search\": {}", "declares no uncertainty to search over"},
+      // 50 % heavier than the HeLion's file: its rotor (1.6 x weight) still lifts it; the box corner is checked at load
+      // all the same, and a thrust limit below hover is refused there (the mass factor 1.5 at u = 1 loads).
+      {"\"samples\": 2, \"uncertainties\": {\"mass_pct\": 60}", "/uncertainties/mass_pct: expected more than 0 and at most 50"},
+  };
+  for (const auto& [body, expected] : cases) {
+    try {
+      load_campaign_spec(spec_file("refused", body));
+      ADD_FAILURE() << "accepted: " << body;
+    } catch (const DesignError& e) {
+      EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << body << "\n -> " << e.what();
+    }
+  }
+}
+
+TEST(CampaignSpec, BoxCoordinatesMapToTheDeclaredRanges) {
+  const CampaignSpec c = load_campaign_spec(spec_file("box", std::string("\"samples\": 4, ") + kUncertain));
+  EXPECT_EQ(box_coordinates(c.uncertainties),
+            (std::vector<std::string>{"model_perturbation", "mass", "wind_speed", "wind_direction", "gps_sigma", "offset_radius", "offset_angle",
+                                      "command_delay", "link_loss", "link_latency"}));
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> unit(0, 1);
+  for (int k = 0; k < 200; ++k) {
+    std::vector<double> u(10);
+    for (double& x : u) x = unit(rng);
+    for (const auto& [name, v] : sample_parameters(c, u, c.scenarios[0])) {
+      if (name == "model_perturbation_bound") EXPECT_TRUE(v >= 0 && v <= 0.1) << v;
+      if (name == "mass_scale") EXPECT_TRUE(v >= 0.9 && v <= 1.1) << v;
+      if (name == "wind_speed_m_s") EXPECT_TRUE(v >= 0 && v <= 3) << v;
+      if (name == "command_delay_s") EXPECT_NEAR(std::remainder(v, 0.005), 0, 1e-12) << "whole integration steps: " << v;
+      if (name == "link_latency_s") EXPECT_NEAR(std::remainder(v, 0.02), 0, 1e-12) << "whole control ticks: " << v;
+      if (name == "link_loss_probability") EXPECT_TRUE(v >= 0 && v <= 0.2) << v;
+    }
+    // Every sampled scenario loads.
+    const flight::ScenarioLoad l = flight::parse_scenario(sample_scenario(c, 0, u, 7, 9, {"follower"}, "t").dump(), c.scenario_files[0]);
+    ASSERT_TRUE(l) << l.error;
+    EXPECT_LE(std::hypot(l->vehicles[1].initial_position.x() + 22.8, l->vehicles[1].initial_position.y() + 3.6), 5 + 1e-9);
+  }
+}
+
+TEST(Campaign, SamplePointsDependOnlyOnTheSeedAndIndex) {
+  const CampaignSpec c = load_campaign_spec(spec_file("points", std::string("\"samples\": 50, ") + kUncertain));
+  for (long i = 0; i < 50; ++i) {
+    const Point a = monte_carlo_point(c, i), b = monte_carlo_point(c, i);
+    EXPECT_EQ(a.seed, b.seed);
+    EXPECT_EQ(a.u, b.u);
+    for (double x : a.u) EXPECT_TRUE(x >= 0 && x < 1);
+    if (i > 0) EXPECT_NE(a.seed, monte_carlo_point(c, i - 1).seed);
+  }
+}
+
+// The replay: the scenario written for a sample, loaded from its file and flown as hfc-fly would, gives the row's figures exactly.
+TEST(Campaign, ASampleReplaysBitForBitFromItsScenarioFile) {
+  const CampaignSpec c = load_campaign_spec(spec_file("replay", std::string("\"samples\": 8, ") + kUncertain));
+  const auto dir = scratch("campaign", "replay");
+  for (long i : {0L, 5L}) {
+    const Point p = monte_carlo_point(c, i);
+    const SampleResult row = fly_point(c, gains(), p);
+    const std::string f = (dir / ("sample_" + std::to_string(i) + ".json")).string();
+    std::ofstream(f) << point_scenario(c, gains(), p).dump(1);
+    const flight::Scenario s = flight::load_scenario(f).get();
+    const flight::RunSummary run = flight::run_scenario(s, gains(), (dir / "logs").string());
+    const flight::VehicleRunSummary& fol = run.vehicles.at(1);
+    EXPECT_EQ(fol.min_true_separation_m, row.min_true_separation_m);
+    EXPECT_EQ(row.reached ? fol.time_to_ring1_s : -1.0, row.time_to_ring1_s);
+    EXPECT_EQ(row.reached ? fol.worst_true_distance_after_ring1_m : -1.0, row.keeping_error_m);
+    EXPECT_EQ(row.fault == "none", fol.fault == flight::FaultCause::None && run.vehicles[0].fault == flight::FaultCause::None);
+  }
+}
+
+TEST(Campaign, TheAggregateIsTheSameOnOneOrTwoThreadsAndAfterAnInterruption) {
+  const std::string spec = spec_file("threads", std::string("\"samples\": 10, ") + kUncertain);
+  const CampaignSpec c = load_campaign_spec(spec);
+  auto run = [&](const std::string& name, int threads, long max_new = -1) {
+    CampaignOptions o;
+    o.threads = threads;
+    o.out_dir = scratch("campaign", name).string();
+    o.max_new_samples = max_new;
+    return run_campaign(c, gains(), o);
+  };
+  const CampaignResult one = run("one_thread", 1), two = run("two_threads", 2);
+  ASSERT_TRUE(one.complete);
+  ASSERT_TRUE(two.complete);
+  EXPECT_EQ(one.digest, two.digest);
+  ASSERT_EQ(one.rows.size(), 10u);
+  for (std::size_t i = 0; i < one.rows.size(); ++i) EXPECT_EQ(one.rows[i].to_json().dump(), two.rows[i].to_json().dump()) << i;
+
+  // Interrupted after 4 samples, then resumed: the same rows and digest, the 4 not flown again.
+  const CampaignResult part = run("resumed", 2, 4);
+  EXPECT_FALSE(part.complete);
+  EXPECT_EQ(part.rows.size(), 4u);
+  const CampaignResult rest = run("resumed", 2);
+  EXPECT_TRUE(rest.complete);
+  EXPECT_EQ(rest.resumed, 4);
+  EXPECT_EQ(rest.flown, 6);
+  EXPECT_EQ(rest.digest, one.digest);
+
+  // Killed while writing a row: the torn line is cut off and that sample flown again.
+  const std::string journal = scratch("campaign", "resumed").string() + "/samples.jsonl";
+  std::string bytes = read(journal);
+  bytes.resize(bytes.size() - 40);
+  std::ofstream(journal, std::ios::binary | std::ios::trunc) << bytes;
+  const CampaignResult torn = run("resumed", 1);
+  EXPECT_EQ(torn.resumed, 9);
+  EXPECT_EQ(torn.flown, 1);
+  EXPECT_EQ(torn.digest, one.digest);
+
+  // The aggregate's files are equal too.
+  for (const auto* r : {&one, &torn}) {
+    const auto d = scratch("campaign", r == &one ? "out_one" : "out_torn").string();
+    write_results(c, gains(), *r, aggregate(c, r->rows), std::nullopt, d);
+  }
+  EXPECT_EQ(read(scratch("campaign", "out_one").string() + "/campaign.json"), read(scratch("campaign", "out_torn").string() + "/campaign.json"));
+  EXPECT_EQ(read(scratch("campaign", "out_one").string() + "/samples.csv"), read(scratch("campaign", "out_torn").string() + "/samples.csv"));
+}
+
+TEST(Campaign, AJournalOfAnotherCampaignIsRefused) {
+  const CampaignSpec a = load_campaign_spec(spec_file("journal_a", "\"samples\": 2, \"seed\": 1"));
+  const CampaignSpec b = load_campaign_spec(spec_file("journal_b", "\"samples\": 2, \"seed\": 2"));
+  CampaignOptions o;
+  o.out_dir = scratch("campaign", "journal").string();
+  o.max_new_samples = 1;
+  run_campaign(a, gains(), o);
+  try {
+    run_campaign(b, gains(), o);
+    ADD_FAILURE() << "resumed another campaign's journal";
+  } catch (const DesignError& e) {
+    EXPECT_NE(std::string(e.what()).find("another campaign"), std::string::npos) << e.what();
+  }
+}
+
+// A deliberately fragile case: additive model perturbations up to half of each
+// row's largest derivative (the design's margins were never meant to cover that).
+// Both sampling and the search must find it failing; the control case, 2 %
+// multiplicative, must not fail in sampling on the same seeds.
+TEST(Campaign, AFragileDesignIsFoundFailingBySamplingAndBySearch) {
+  const std::string search = ", \"worst_case_search\": {\"criterion\": \"min_separation_m\", \"global_evaluations\": 10, \"local_evaluations\": 4}";
+  const CampaignSpec fragile = load_campaign_spec(
+      spec_file("fragile", "\"samples\": 10, \"seed\": 3, \"uncertainties\": {\"model_perturbation\": {\"kind\": \"additive\", \"bound\": 0.5}}" + search));
+  const CampaignSpec sound = load_campaign_spec(
+      spec_file("sound", "\"samples\": 10, \"seed\": 3, \"uncertainties\": {\"model_perturbation\": {\"kind\": \"multiplicative\", \"bound\": 0.02}}" + search));
+  CampaignOptions o;
+  o.out_dir = scratch("campaign", "fragile").string();
+  const CampaignResult f = run_campaign(fragile, gains(), o);
+  const Aggregate fa = aggregate(fragile, f.rows);
+  EXPECT_GT(fa.samples - fa.success.successes, 0) << "sampling found no failure";
+  const SearchResult fs = worst_case_search(fragile, gains(), f.rows);
+  EXPECT_FALSE(fs.worst.success) << "the search found no failure in " << fs.evaluations << " evaluations";
+  EXPECT_EQ(fs.evaluations, 14) << "the budget: 10 global + 4 local";
+
+  o.out_dir = scratch("campaign", "sound").string();
+  const CampaignResult s = run_campaign(sound, gains(), o);
+  const Aggregate sa = aggregate(sound, s.rows);
+  EXPECT_EQ(sa.success.successes, sa.samples) << "the control case failed: the test would not tell fragile from sound";
+}
+
+// Clopper-Pearson against closed forms (k = 0 and k = n), against its definition
+// evaluated by direct binomial sums (an independent computation), and its
+// coverage on Bernoulli trials of known probability.
+double binomial_tail_at_least(long k, long n, double p) {
+  double s = 0;
+  for (long i = k; i <= n; ++i) s += std::exp(std::lgamma(n + 1.0) - std::lgamma(i + 1.0) - std::lgamma(n - i + 1.0) + i * std::log(p) + (n - i) * std::log1p(-p));
+  return s;
+}
+
+TEST(ClopperPearson, MatchesClosedFormsAndItsDefinition) {
+  for (long n : {1L, 5L, 20L, 100L, 1000L}) {
+    const Proportion none = clopper_pearson(0, n, 0.95), all = clopper_pearson(n, n, 0.95);
+    EXPECT_NEAR(none.hi, 1 - std::pow(0.025, 1.0 / n), 1e-12) << n;
+    EXPECT_EQ(none.lo, 0);
+    EXPECT_NEAR(all.lo, std::pow(0.025, 1.0 / n), 1e-12) << n;
+    EXPECT_EQ(all.hi, 1);
+  }
+  // P(X >= k | lo) = alpha/2 and P(X <= k | hi) = alpha/2, summed directly (1e-9: the sums' rounding, far below any use).
+  for (long n : {10L, 37L, 60L})
+    for (long k = 1; k < n; k += 3)
+      for (double conf : {0.9, 0.95, 0.99}) {
+        const Proportion p = clopper_pearson(k, n, conf);
+        EXPECT_NEAR(binomial_tail_at_least(k, n, p.lo), (1 - conf) / 2, 1e-9) << k << "/" << n;
+        EXPECT_NEAR(1 - binomial_tail_at_least(k + 1, n, p.hi), (1 - conf) / 2, 1e-9) << k << "/" << n;
+        EXPECT_LT(p.lo, p.rate);
+        EXPECT_GT(p.hi, p.rate);
+      }
+}
+
+TEST(ClopperPearson, CoversAKnownProbabilityAtLeastAsOftenAsItsConfidence) {
+  std::mt19937_64 rng(11);
+  for (double truth : {0.5, 0.8, 0.97}) {
+    std::bernoulli_distribution trial(truth);
+    int covered = 0;
+    const int reps = 4000;
+    for (int r = 0; r < reps; ++r) {
+      long k = 0;
+      for (int i = 0; i < 40; ++i) k += trial(rng);
+      const Proportion p = clopper_pearson(k, 40, 0.95);
+      covered += p.lo <= truth && truth <= p.hi;
+    }
+    // The exact interval covers at least 95 % for every p; 4000 repetitions estimate that to +-0.34 % (1 sigma), so 94 % is 3 sigma below.
+    EXPECT_GE(covered, 0.94 * reps) << "p = " << truth;
+  }
+}
+
+// As users run it: hfc-campaign, its exit status on criteria not met, the
+// scenario command and hfc-fly's replay, and the same aggregate under mpirun -np 2.
+std::string shell(const std::string& cmd, int& rc) {
+  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
+  std::string out;
+  char buf[4096];
+  while (std::size_t n = std::fread(buf, 1, sizeof buf, p)) out.append(buf, n);
+  rc = WEXITSTATUS(pclose(p));
+  return out;
+}
+
+TEST(CampaignCommand, ClearanceVerdictReplayAndMpiRanks) {
+  const std::string spec = spec_file("command", std::string("\"samples\": 6, ") + kUncertain +
+                                                    ", \"criteria\": {\"min_success_rate\": 0.99}, \"worst\": {\"keep\": 2}");
+  const std::string one = scratch("campaign", "cmd_one").string(), ranks = scratch("campaign", "cmd_ranks").string();
+  int rc = 0;
+  const std::string out = shell(std::string(HFC_CAMPAIGN_EXE) + " " + spec + " --gains " + gain_set_file() + " --out " + one + " --threads 1", rc);
+  // 6 samples cannot show a 99 % rate at 95 % confidence (the bound is at most 0.61 with 6 of 6): not cleared, exit 1.
+  EXPECT_EQ(rc, 1) << out;
+  EXPECT_NE(out.find("NOT CLEARED"), std::string::npos) << out;
+  for (const char* f : {"campaign.json", "samples.csv", "samples.json", "samples.jsonl"}) EXPECT_TRUE(std::filesystem::exists(one + "/" + f)) << f;
+
+  // Replay sample 3 with hfc-fly from the scenario the campaign writes for it.
+  const std::string sc = one + "/sample_3.json";
+  shell(std::string(HFC_CAMPAIGN_EXE) + " scenario " + spec + " --gains " + gain_set_file() + " --sample 3 --out " + sc, rc);
+  ASSERT_EQ(rc, 0);
+  shell(std::string(HFC_FLY_EXE) + " run " + sc + " --gains " + gain_set_file() + " --development-keys --out " + one + "/replay", rc);
+  ASSERT_EQ(rc, 0);
+  const auto summary = io::read_json_file(one + "/replay/summary.json");
+  const auto rows = io::read_json_file(one + "/samples.json")["rows"];
+  EXPECT_EQ(summary["vehicles"][1]["min_true_separation_m"].get<double>(), rows[3]["min_true_separation_m"].get<double>());
+
+  if (std::string(HFC_MPIEXEC).empty()) GTEST_SKIP() << "built without MPI (scripts/install-deps.sh installs OpenMPI)";
+  const std::string mpi = shell(std::string(HFC_MPIEXEC) + " --allow-run-as-root --oversubscribe -np 2 " + HFC_CAMPAIGN_EXE + " " + spec + " --gains " +
+                                    gain_set_file() + " --out " + ranks + " --threads 1",
+                                rc);
+  EXPECT_EQ(rc, 1) << mpi;
+  EXPECT_TRUE(std::filesystem::exists(ranks + "/samples.rank0.jsonl")) << mpi;
+  EXPECT_TRUE(std::filesystem::exists(ranks + "/samples.rank1.jsonl")) << mpi;
+  EXPECT_EQ(read(one + "/campaign.json"), read(ranks + "/campaign.json")) << mpi;
+  EXPECT_EQ(read(one + "/samples.csv"), read(ranks + "/samples.csv"));
+}
+
+}  // namespace
+}  // namespace hfc::campaign
