@@ -479,7 +479,7 @@ RunSummary run_scenario(const Scenario& s, const GainSet& g, const std::string& 
         v.sum.final_distance_m = f.distance;
         v.sum.final_true_distance_m = true_distance;
       }
-      const Eigen::Vector3d lp = leader && leader != &v ? leader->last_sent.position : Eigen::Vector3d::Zero();
+      const Eigen::Vector3d lp = leader && leader != &v ? in.leader.position : Eigen::Vector3d::Zero();  // as this vehicle received it
       if (v.log) {
         telemetry_row(in, o, tr, true_distance, lp, v.stack->signals(), v.row);
         v.log->record(v.row);

@@ -10,6 +10,7 @@
 #include "common/json.hpp"
 #include "common/read_file.hpp"
 #include "flight/plant_comparison.hpp"
+#include "flight/telemetry_log.hpp"
 #include "flight_fixture.hpp"
 
 namespace hfc::flight {
@@ -17,13 +18,14 @@ namespace {
 
 // The shipped section54_line scenario with `plant` (a JSON object's text, or
 // "" for none) inserted, written to a temporary file with absolute paths.
-std::string scenario_with(const std::string& plant, const std::string& name) {
+std::string scenario_with(const std::string& plant, const std::string& name, const std::string& top = "") {
   std::string t = *common::read_file(testing::data_path("scenarios/section54_line.json"));
   auto replace_all = [&](const std::string& from, const std::string& to) {
     for (auto at = t.find(from); at != std::string::npos; at = t.find(from, at + to.size())) t.replace(at, from.size(), to);
   };
   replace_all("\"../", "\"" + testing::data_path(""));
   if (!plant.empty()) replace_all("\"schema\": \"hfc.scenario/1\",", "\"schema\": \"hfc.scenario/1\", \"plant\": " + plant + ",");
+  if (!top.empty()) replace_all("\"schema\": \"hfc.scenario/1\",", "\"schema\": \"hfc.scenario/1\", " + top + ",");
   const std::string f = testing::run_dir("plant_choice") + "/" + name + ".json";
   std::ofstream(f) << t;
   return f;
@@ -62,6 +64,112 @@ TEST(PlantChoice, RefusesAPlantItCannotBuildNamingTheField) {
   }
   // The linear plant does not need the rigid body.
   EXPECT_TRUE(load_scenario(scenario_with(R"({"kind": "linear", "rigid_body": "no_such_file.json"})", "linear_no_body")));
+}
+
+// The uncertainties a campaign varies (docs/campaign.md), as scenario fields.
+TEST(PlantChoice, RefusesCampaignUncertaintiesOutsideTheirRangeNamingTheField) {
+  const std::pair<std::string, std::string> cases[] = {
+      {R"({"model_perturbation": {"kind": "sideways", "bound": 0.1}})", "/plant/model_perturbation/kind"},
+      {R"({"model_perturbation": {"kind": "additive", "bound": 1.5}})", "/plant/model_perturbation/bound"},
+      {R"({"model_perturbation": {"kind": "additive"}})", "/plant/model_perturbation/bound: missing"},
+      {R"({"airframe_scale": {"mass": 3}})", "/plant/airframe_scale/mass"},
+      {R"({"airframe_scale": {"inertia": 0.1}})", "/plant/airframe_scale/inertia"},
+      // The HeLion's rotor lifts 1.6 times its weight: 1.7 times the mass cannot hover.
+      {R"({"airframe_scale": {"mass": 1.7}})", "/plant/airframe_scale: the scaled airframe is not possible"},
+  };
+  int i = 0;
+  for (const auto& [plant, field] : cases) {
+    const ScenarioLoad l = load_scenario(scenario_with(plant, "uncertain" + std::to_string(i++)));
+    EXPECT_FALSE(l) << plant;
+    EXPECT_NE(l.error.find(field), std::string::npos) << l.error;
+  }
+  for (const auto& [link, field] : {std::pair{R"("link": {"loss_probability": 1})", "/link/loss_probability"},
+                                    std::pair{R"("link": {"latency_s": 0.03})", "/link/latency_s: expected whole control ticks"},
+                                    std::pair{R"("link": {"jitter_s": 0.02})", "/link/jitter_s: unknown field"}}) {
+    const ScenarioLoad l = load_scenario(scenario_with("", "link" + std::to_string(i++), link));
+    EXPECT_FALSE(l) << link;
+    EXPECT_NE(l.error.find(field), std::string::npos) << l.error;
+  }
+  const Scenario s = load_scenario(scenario_with(R"({"airframe_scale": {"mass": 1.2, "inertia": 0.8}})", "scaled")).get();
+  const RigidBody b = load_rigid_body(testing::data_path("helion/rigid_body.json")).get();
+  EXPECT_DOUBLE_EQ(s.rigid_body->mass_kg, 1.2 * b.mass_kg);
+  EXPECT_TRUE(s.rigid_body->inertia_kg_m2.isApprox(0.8 * b.inertia_kg_m2, 1e-15));
+}
+
+// perturbed_model: within the bound, the same for the same seed, never on the
+// kinematic rows or the gravity entries the rigid body supplies itself.
+TEST(PlantChoice, AModelPerturbationStaysInItsBoundAndOffTheKinematics) {
+  const SilModel m = load_sil_model(testing::data_path("helion/model.json")).get();
+  const int iphi = m.map.state(Role::phi), itheta = m.map.state(Role::theta), iu = m.map.state(Role::u), iv = m.map.state(Role::v);
+  for (auto kind : {ModelPerturbation::Kind::Multiplicative, ModelPerturbation::Kind::Additive})
+    for (unsigned seed : {1u, 2u, 77u}) {
+      const ModelPerturbation p{kind, 0.2, seed};
+      const SilModel a = perturbed_model(m, p), b = perturbed_model(m, p);
+      double largest = 0;
+      for (int k = 0; k < m.map.subsystems; ++k) {
+        const int off = m.map.subsystem[static_cast<std::size_t>(k)].state_offset;
+        const auto& q0 = m.subsystems[static_cast<std::size_t>(k)];
+        const auto& q1 = a.subsystems[static_cast<std::size_t>(k)];
+        EXPECT_EQ(q1.A, b.subsystems[static_cast<std::size_t>(k)].A) << "the same seed, the same perturbation";
+        for (int i = 0; i < q0.A.rows(); ++i)
+          for (int j = 0; j < q0.A.cols(); ++j) {
+            const double d = q1.A(i, j) - q0.A(i, j), row = q0.A.row(i).cwiseAbs().maxCoeff();
+            const int gi = off + i, gj = off + j;
+            if (gi == iphi || gi == itheta || (gi == iu && gj == itheta) || (gi == iv && gj == iphi)) EXPECT_EQ(d, 0) << gi << "," << gj;
+            else if (kind == ModelPerturbation::Kind::Multiplicative) EXPECT_LE(std::abs(d), 0.2 * std::abs(q0.A(i, j)) + 1e-15);
+            else EXPECT_LE(std::abs(d), 0.2 * row + 1e-15);
+            largest = std::max(largest, std::abs(d));
+          }
+        EXPECT_EQ(q1.E, q0.E) << "disturbance inputs are not derivatives of the airframe";
+      }
+      EXPECT_GT(largest, 0) << "nothing was perturbed";
+      EXPECT_NE(perturbed_model(m, {kind, 0.2, seed + 1000}).subsystems[0].A, a.subsystems[0].A);
+    }
+}
+
+// The link: a latency of L ticks shows the follower the leader's message of L
+// ticks before; with a loss probability the follower holds older messages.
+TEST(PlantChoice, TheLinkDelaysAndLosesLeaderMessages) {
+  const GainSet& g = testing::loaded_gain_set("flight_test_2d");
+  auto follower_sees = [&](const std::string& link, const std::string& name) {
+    Scenario s = load_scenario(scenario_with("", name, link)).get();
+    s.duration_s = 6;
+    run_scenario(s, g, testing::run_dir(name));
+    const TelemetryRead lr = read_telemetry(testing::run_dir(name) + "/leader.log"), fr = read_telemetry(testing::run_dir(name) + "/follower.log");
+    EXPECT_TRUE(lr.error.empty() && fr.error.empty());
+    return std::pair{lr, fr};
+  };
+  const auto [l0, f0] = follower_sees(R"("link": {"latency_s": 0})", "link_none");
+  const auto [l3, f3] = follower_sees(R"("link": {"latency_s": 0.1})", "link_latency");
+  auto column = [](const TelemetryRead& r, const std::string& n) {
+    for (std::size_t i = 0; i < r.fields.size(); ++i)
+      if (r.fields[i].name == n) return static_cast<int>(i);
+    return -1;
+  };
+  const int lx = column(f0, "leader_x"), ex = column(l0, "est_x");
+  ASSERT_GE(lx, 0);
+  ASSERT_GE(ex, 0);
+  // Without latency the follower sees the leader's estimate of the same tick; with 0.1 s (5 ticks), the one 5 ticks before.
+  for (std::size_t k = 10; k < 250; k += 17) {
+    EXPECT_EQ(f0.samples[k][static_cast<std::size_t>(lx)], l0.samples[k][static_cast<std::size_t>(ex)]) << k;
+    EXPECT_EQ(f3.samples[k][static_cast<std::size_t>(lx)], l3.samples[k - 5][static_cast<std::size_t>(ex)]) << k;
+  }
+  const auto [ll, fl] = follower_sees(R"("link": {"loss_probability": 0.5})", "link_loss");
+  int held = 0;
+  for (std::size_t k = 10; k < 250; ++k) held += fl.samples[k][static_cast<std::size_t>(lx)] != ll.samples[k][static_cast<std::size_t>(ex)];
+  EXPECT_GT(held, 60) << "about half the messages should be lost";
+  EXPECT_LT(held, 180);
+}
+
+TEST(PlantChoice, ARunWithoutLogsWritesNothing) {
+  const Scenario s = testing::scenario("section54_line");
+  const std::string dir = testing::run_dir("no_logs") + "/inner";
+  RunOptions o;
+  o.write_logs = false;
+  const RunSummary r = run_scenario(s, testing::loaded_gain_set("flight_test_2d"), dir, {}, o);
+  EXPECT_FALSE(std::filesystem::exists(dir));
+  EXPECT_GT(r.vehicles.at(1).min_true_separation_m, 0);
+  EXPECT_TRUE(r.vehicles.at(1).log_file.empty());
 }
 
 TEST(PlantComparison, ReportsEachFigureOnBothPlantsAndWhatFailsOnOneOnly) {
