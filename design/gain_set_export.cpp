@@ -15,6 +15,7 @@
 #include "common/packed_array.hpp"
 #include "common/read_file.hpp"
 #include "common/sha256.hpp"
+#include "design/campaign.hpp"
 #include "design/json_io.hpp"
 #include "flight/gain_set_schema.hpp"
 #include "flight/sil_scenario.hpp"
@@ -144,7 +145,7 @@ flight::FormationGains formation_gains(const GainSetCandidate& c) {
 GainSetSpec load_gain_set_spec(const std::string& file) {
   const json j = io::read_json_file(file);
   const Where root{file, ""};
-  io::only_keys(j, root, {"schema", "description", "design", "formation", "vehicles", "coordination", "interface"});
+  io::only_keys(j, root, {"schema", "description", "design", "formation", "vehicles", "coordination", "interface", "campaign"});
   if (io::string(io::member(j, root, "schema"), root / "schema") != "hfc.gain_set_spec/1")
     (root / "schema").fail("expected \"hfc.gain_set_spec/1\"");
   GainSetSpec s;
@@ -188,6 +189,21 @@ GainSetSpec load_gain_set_spec(const std::string& file) {
   s.tau_d_s = io::positive_number(io::member(i, iw, "tau_d_s"), iw / "tau_d_s");
   s.smoothing_s = io::positive_number(io::member(i, iw, "smoothing_time_s"), iw / "smoothing_time_s");
   s.desired_offset_m = io::vector(io::member(i, iw, "desired_offset_m"), iw / "desired_offset_m", 3);
+  if (j.contains("campaign")) {
+    const Where gw = root / "campaign";
+    const json& g = j["campaign"];
+    io::only_keys(g, gw, {"spec", "min_success_rate", "min_separation_m"});
+    GainSetSpec::CampaignGate gate;
+    gate.spec_file = io::resolve_path(file, io::string(io::member(g, gw, "spec"), gw / "spec"));
+    if (g.contains("min_success_rate")) {
+      gate.min_success_rate = io::number(g["min_success_rate"], gw / "min_success_rate");
+      if (!(*gate.min_success_rate >= 0) || *gate.min_success_rate > 1) (gw / "min_success_rate").fail("expected 0 to 1");
+    }
+    if (g.contains("min_separation_m")) gate.min_separation_m = io::positive_number(g["min_separation_m"], gw / "min_separation_m");
+    if (!gate.min_success_rate && !gate.min_separation_m) gw.fail("a gate requires min_success_rate, min_separation_m or both");
+    campaign::load_campaign_spec(gate.spec_file);  // refused now, not after the design ran
+    s.campaign = gate;
+  }
   return s;
 }
 
@@ -468,10 +484,66 @@ ExportResult export_gain_set(const GainSetSpec& spec, const GainSetCandidate& c,
   }
   if (const std::string e = flight::bind_gain_set(*back, *c.airframe); !e.empty())
     throw DesignError("internal: the exported gain set does not bind to its own model: " + e);
-  io::write_file_atomically(out, text);
+  if (!spec.campaign) {
+    io::write_file_atomically(out, text);
+    r.written = true;
+    r.digest = back->digest;
+    return r;
+  }
+  // The gate: the campaign flies the set as it stands (what a vehicle would load); its checks then join the validation.
+  const std::size_t before = r.checks.size();
+  for (flight::ValidationItem& ch : campaign_gate_checks(spec, *back, o.campaign_dir.empty() ? out + ".campaign" : o.campaign_dir, o.progress))
+    r.checks.push_back(std::move(ch));
+  if (!std::all_of(r.checks.begin() + static_cast<std::ptrdiff_t>(before), r.checks.end(), [](const auto& ch) { return ch.passed; })) return r;
+  const std::string gated = gain_set_document(spec, c, r.checks, o);
+  const flight::GainSetLoad gated_back = flight::parse_gain_set(gated, out);
+  if (!gated_back) throw DesignError("internal: the gated gain set does not load: " + gated_back.error);
+  if (const std::string e = flight::judge_gain_set(*gated_back, *c.airframe); !e.empty())
+    throw DesignError("internal: the gated gain set is refused onboard: " + e);
+  io::write_file_atomically(out, gated);
   r.written = true;
-  r.digest = back->digest;
+  r.digest = gated_back->digest;
   return r;
+}
+
+std::vector<flight::ValidationItem> campaign_gate_checks(const GainSetSpec& spec, const flight::GainSet& g, const std::string& dir,
+                                                         const std::function<void(const std::string&)>& progress) {
+  const GainSetSpec::CampaignGate& gate = *spec.campaign;
+  campaign::CampaignSpec c = campaign::load_campaign_spec(gate.spec_file);
+  c.min_success_rate = gate.min_success_rate;  // the gate's requirements, not the campaign file's own
+  c.min_separation_m = gate.min_separation_m;
+  campaign::CampaignOptions o;
+  o.out_dir = dir;
+  o.progress = progress;
+  const campaign::CampaignResult r = campaign::run_campaign(c, g, o);
+  if (!r.complete) throw DesignError("the gate's campaign did not finish (" + dir + " keeps what was flown)");
+  const campaign::Aggregate a = campaign::aggregate(c, r.rows);
+  campaign::write_results(c, g, r, a, std::nullopt, dir);
+  const std::string what = "campaign " + c.name + " (" + std::to_string(a.samples) + " samples, digest " + r.digest + ", flown on the set without this check, digest " +
+                           g.digest + ")";
+  std::vector<flight::ValidationItem> checks;
+  auto pct = [](double x) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.2f", 100 * x);
+    return std::string(b);
+  };
+  if (gate.min_success_rate) {
+    char conf[16];
+    std::snprintf(conf, sizeof conf, "%g", 100 * c.confidence);
+    checks.push_back({"campaign: success rate, lower " + std::string(conf) + " % Clopper-Pearson bound >= " + pct(*gate.min_success_rate) + " %",
+                      std::to_string(a.success.successes) + " of " + std::to_string(a.samples) + " succeeded, interval [" + pct(a.success.lo) + ", " +
+                          pct(a.success.hi) + "] %; " + what,
+                      a.success.lo >= *gate.min_success_rate});
+  }
+  if (gate.min_separation_m) {
+    char need[32], got[32];
+    std::snprintf(need, sizeof need, "%g", *gate.min_separation_m);
+    std::snprintf(got, sizeof got, "%.3f", a.worst_separation_m);
+    checks.push_back({std::string("campaign: worst true separation >= ") + need + " m",
+                      std::string(got) + " m (sample " + std::to_string(a.worst_separation_index) + "); " + what,
+                      a.worst_separation_m >= *gate.min_separation_m});
+  }
+  return checks;
 }
 
 }  // namespace hfc

@@ -29,6 +29,13 @@ struct GainSetSpec {
   flight::CoordinationParameters coordination;
   double tau_d_s = 0, smoothing_s = 0;
   Eigen::Vector3d desired_offset_m = Eigen::Vector3d::Zero();
+  /// The export gate (docs/campaign.md "Export gate"): a campaign the set must
+  /// clear before it is written; its figures and digest go into the validation.
+  struct CampaignGate {
+    std::string spec_file;
+    std::optional<double> min_success_rate, min_separation_m;  ///< at least one
+  };
+  std::optional<CampaignGate> campaign;
 };
 
 /// Throws DesignError naming the file and field.
@@ -69,6 +76,9 @@ struct ExportOptions {
   /// eigenvalues; recorded in the file (kp_override) and the validation summary.
   bool kp_override = false;
   std::string created_utc;  ///< empty: now
+  /// The gate's campaign: its journal and results go here (empty: beside `out`, as OUT.campaign/).
+  std::string campaign_dir;
+  std::function<void(const std::string&)> progress;  ///< the campaign's progress lines
 };
 
 /// The export checks of docs/gain-set.md, each with its figure and verdict.
@@ -84,8 +94,16 @@ struct ExportResult {
   std::string digest;
 };
 
-/// Checks, and only if every check passes writes `out` atomically.
+/// Checks, and only if every check passes writes `out` atomically. With a
+/// campaign gate, the set is first built and loaded without the gate's checks,
+/// the campaign flies that set, and its checks (figures, the campaign's digest
+/// and the digest of the set it flew) join the validation of the file written.
 ExportResult export_gain_set(const GainSetSpec& spec, const GainSetCandidate& c, const std::string& out,
                              const ExportOptions& o);
+
+/// The gate's campaign flown on `g` (journal and results in `dir`, resumable):
+/// one check per requirement, with the figure, the campaign's digest and g's.
+std::vector<flight::ValidationItem> campaign_gate_checks(const GainSetSpec& spec, const flight::GainSet& g, const std::string& dir,
+                                                         const std::function<void(const std::string&)>& progress = {});
 
 }  // namespace hfc

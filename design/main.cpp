@@ -410,6 +410,7 @@ int gains(const std::vector<std::string>& args) {
     const std::string out = w->value("--out", "");
     hfc::ExportOptions options;
     options.kp_override = w->switches.count("--override-kp-box") > 0;
+    options.progress = [](const std::string& m) { std::cerr << "[campaign] " << m << "\n"; };
     const hfc::GainSetSpec spec = hfc::load_gain_set_spec(spec_file);
     const hfc::GainSetCandidate c = hfc::build_gain_set_candidate(spec, [](const std::string& m) { std::cerr << "[gains] " << m << "\n"; });
     const hfc::ExportResult r = hfc::export_gain_set(spec, c, out, options);

@@ -16,6 +16,7 @@
 #include "design/campaign.hpp"
 #include "design/json_io.hpp"
 #include "flight/sil_scenario.hpp"
+#include "gain_set_fixture.hpp"
 #include "synthesis/state_space.hpp"
 
 namespace hfc::campaign {
@@ -259,6 +260,70 @@ TEST(ClopperPearson, CoversAKnownProbabilityAtLeastAsOftenAsItsConfidence) {
     }
     // The exact interval covers at least 95 % for every p; 4000 repetitions estimate that to +-0.34 % (1 sigma), so 94 % is 3 sigma below.
     EXPECT_GE(covered, 0.94 * reps) << "p = " << truth;
+  }
+}
+
+// The export gate: the set is written only if the campaign clears it, and the
+// written set carries the campaign's figures, its digest and the digest of the
+// set the campaign flew (the same set without the gate's checks).
+TEST(CampaignGate, TheExportWritesOnlyWhatTheCampaignClearsAndRecordsIt) {
+  const std::string campaign_spec = spec_file("gate", std::string("\"samples\": 4, ") + kUncertain);
+  GainSetSpec spec = testing::flight_test_gain_set_spec();
+  const GainSetCandidate& c = testing::flight_test_candidate();
+  const auto dir = scratch("campaign", "gate");
+  const ExportResult plain = export_gain_set(spec, c, (dir / "plain.json").string(), testing::fixed_time());
+  ASSERT_TRUE(plain.written);
+
+  spec.campaign = GainSetSpec::CampaignGate{campaign_spec, 0.0, 1.0};
+  ExportOptions o = testing::fixed_time();
+  o.campaign_dir = (dir / "cleared.campaign").string();
+  const ExportResult cleared = export_gain_set(spec, c, (dir / "cleared.json").string(), o);
+  ASSERT_TRUE(cleared.written);
+  const flight::GainSet g = flight::load_gain_set((dir / "cleared.json").string()).get();
+  int gate_checks = 0;
+  for (const flight::ValidationItem& v : g.validation)
+    if (v.check.rfind("campaign: ", 0) == 0) {
+      ++gate_checks;
+      EXPECT_TRUE(v.passed) << v.check;
+      EXPECT_NE(v.figure.find("flown on the set without this check, digest " + plain.digest), std::string::npos) << v.figure;
+      EXPECT_NE(v.figure.find(io::read_json_file(o.campaign_dir + "/campaign.json")["digest"].get<std::string>()), std::string::npos) << v.figure;
+    }
+  EXPECT_EQ(gate_checks, 2);
+  EXPECT_NE(g.digest, plain.digest) << "the gate's checks are part of the content";
+  EXPECT_EQ(flight::judge_gain_set(g, *c.airframe), "");
+
+  // Four samples cannot show 99 % at 95 % confidence: refused, nothing written, the failed check named.
+  spec.campaign = GainSetSpec::CampaignGate{campaign_spec, 0.99, std::nullopt};
+  o.campaign_dir = (dir / "refused.campaign").string();
+  const ExportResult refused = export_gain_set(spec, c, (dir / "refused.json").string(), o);
+  EXPECT_FALSE(refused.written);
+  EXPECT_FALSE(std::filesystem::exists(dir / "refused.json"));
+  ASSERT_FALSE(refused.checks.empty());
+  EXPECT_FALSE(refused.checks.back().passed);
+  EXPECT_NE(refused.checks.back().check.find("campaign: success rate"), std::string::npos) << refused.checks.back().check;
+}
+
+TEST(CampaignGate, AGainSetSpecGateIsCheckedAtLoad) {
+  const std::string base = *common::read_file(data_path("gainsets/flight_test_2d.json"));
+  const auto dir = scratch("campaign", "gate_specs");
+  auto with = [&](const std::string& gate) {
+    std::string t = base;
+    t.replace(t.find("\"schema\""), 0, "\"campaign\": " + gate + ", ");
+    // the spec's relative paths, made absolute
+    for (auto at = t.find("\"../"); at != std::string::npos; at = t.find("\"../", at + 1)) t.replace(at, 4, "\"" + data_path(""));
+    const std::string f = (dir / "spec.json").string();
+    std::ofstream(f) << t;
+    return f;
+  };
+  for (const auto& [gate, expected] : {std::pair{std::string("{\"spec\": \"") + spec_file("g", "\"samples\": 2") + "\"}", "requires min_success_rate"},
+                                       std::pair{std::string("{\"spec\": \"/no/such.json\", \"min_separation_m\": 2}"), "/no/such.json"},
+                                       std::pair{std::string("{\"spec\": \"x\", \"min_success_rate\": 2}"), "/campaign/min_success_rate"}}) {
+    try {
+      load_gain_set_spec(with(gate));
+      ADD_FAILURE() << gate;
+    } catch (const DesignError& e) {
+      EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what();
+    }
   }
 }
 
