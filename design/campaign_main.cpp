@@ -3,7 +3,7 @@
 //   hfc-campaign SPEC --gains GAINSET --out DIR [--threads N] [--no-search] [--quiet]
 //       flies the campaign's Monte-Carlo samples (all cores by default; resumes
 //       from DIR's journal), then its worst-case search; writes DIR/samples.csv,
-//       samples.json, campaign.json and worst/*.json (scenarios hfc-fly replays).
+//       samples.json, campaign.json, report.html and worst/*.json (scenarios hfc-fly replays).
 //       Exit 0 when the campaign meets its criteria (or states none), 1 when not.
 //       Under mpirun (built with MPI) the samples are spread over the ranks and
 //       rank 0 merges them.
@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "design/campaign.hpp"
+#include "design/campaign_report.hpp"
 #include "design/json_io.hpp"
 #include "synthesis/state_space.hpp"
 
@@ -144,6 +145,7 @@ int campaign(const Args& a, int rank, int ranks) {
   std::optional<SearchResult> search;
   if (a.search && c.search.enabled) search = worst_case_search(c, g, r.rows, o.progress);
   write_results(c, g, r, agg, search, a.out);
+  write_campaign_report(c, g, r, agg, search, a.out);
   const auto pct = [](double x) {
     char b[32];
     std::snprintf(b, sizeof b, "%.1f", 100 * x);
@@ -166,7 +168,7 @@ int campaign(const Args& a, int rank, int ranks) {
               << to_string(c.search.criterion) << " objective " << search->worst.objective(c.search.criterion)
               << (search->worst.success ? "" : " (a failure)") << "; Monte-Carlo's worst rank on the same budget: " << search->monte_carlo_worst
               << " (sample " << search->monte_carlo_worst_index << "; rank = objective, less 1e6 for a failure)\n";
-  std::cout << "  wrote " << a.out << "/campaign.json, samples.csv, samples.json, worst/\n";
+  std::cout << "  wrote " << a.out << "/campaign.json, samples.csv, samples.json, report.html, worst/\n";
   if (const std::string why = criteria_verdict(c, agg); !why.empty()) {
     std::cout << "  NOT CLEARED: " << why << "\n";
     return 1;

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <opencv2/imgcodecs.hpp>
 #include <random>
 
 #include <sys/wait.h>
@@ -347,7 +348,25 @@ TEST(CampaignCommand, ClearanceVerdictReplayAndMpiRanks) {
   // 6 samples cannot show a 99 % rate at 95 % confidence (the bound is at most 0.61 with 6 of 6): not cleared, exit 1.
   EXPECT_EQ(rc, 1) << out;
   EXPECT_NE(out.find("NOT CLEARED"), std::string::npos) << out;
-  for (const char* f : {"campaign.json", "samples.csv", "samples.json", "samples.jsonl"}) EXPECT_TRUE(std::filesystem::exists(one + "/" + f)) << f;
+  for (const char* f : {"campaign.json", "samples.csv", "samples.json", "samples.jsonl", "report.html"}) EXPECT_TRUE(std::filesystem::exists(one + "/" + f)) << f;
+  // The report: every figure embedded, the start map's markers where the samples started.
+  const std::string page = read(one + "/report.html");
+  std::size_t images = 0;
+  for (auto at = page.find("data:image/png;base64,"); at != std::string::npos; at = page.find("data:image/png;base64,", at + 1)) ++images;
+  EXPECT_EQ(images, 4u) << "histogram, separation CDF, start map, worst tracks";
+  EXPECT_NE(page.find("NOT MET"), std::string::npos);
+  const cv::Mat map = cv::imread(one + "/figures/start_map.png");
+  ASSERT_FALSE(map.empty());
+  int marked = 0;  // pixels in the success green or the failure red of the markers
+  for (int y = 0; y < map.rows; ++y)
+    for (int x = 0; x < map.cols; ++x) {
+      const cv::Vec3b p = map.at<cv::Vec3b>(y, x);
+      const bool green = std::abs(p[0] - 60) < 30 && std::abs(p[1] - 150) < 30 && std::abs(p[2] - 40) < 30;
+      const bool red = std::abs(p[0] - 40) < 30 && std::abs(p[1] - 40) < 30 && std::abs(p[2] - 200) < 30;
+      marked += green || red;
+    }
+  EXPECT_GT(marked, 6 * 10) << "six samples' markers";
+  EXPECT_TRUE(std::filesystem::exists(one + "/worst/logs_" + std::to_string(io::read_json_file(one + "/campaign.json")["worst"][0]["index"].get<long>()) + "/follower.log"));
 
   // Replay sample 3 with hfc-fly from the scenario the campaign writes for it.
   const std::string sc = one + "/sample_3.json";

@@ -1,0 +1,19 @@
+#pragma once
+// The campaign's page for people (docs/campaign.md "Report"): DIR/report.html
+// with its figures embedded (DIR/figures/*.png): the summary and verdict, a
+// histogram of the time to ring 1, the CDF of the worst true separation, the
+// followers' start map coloured by outcome (when the start is uncertain) and
+// the worst samples' tracks relative to the leader, flown again with telemetry
+// (DIR/worst/logs_<index>/).
+#include <optional>
+#include <string>
+
+#include "design/campaign.hpp"
+#include "design/html_report.hpp"
+
+namespace hfc::campaign {
+
+ReportFiles write_campaign_report(const CampaignSpec& c, const flight::GainSet& g, const CampaignResult& r, const Aggregate& a,
+                                  const std::optional<SearchResult>& search, const std::string& dir);
+
+}  // namespace hfc::campaign
