@@ -86,7 +86,7 @@ CampaignSpec load_campaign_spec(const std::string& file) {
     const json& u = d["uncertainties"];
     const Where at = root / "uncertainties";
     io::only_keys(u, at, {"model_perturbation", "mass_pct", "inertia_pct", "wind", "turbulence_sigma_m_s", "gps_sigma_scale",
-                          "initial_offset_m", "command_delay_s", "link"});
+                          "ins_noise_scale", "initial_offset_m", "command_delay_s", "link"});
     Uncertainties& x = c.uncertainties;
     if (u.contains("model_perturbation")) {
       const json& m = u["model_perturbation"];
@@ -111,6 +111,7 @@ CampaignSpec load_campaign_spec(const std::string& file) {
     }
     if (u.contains("turbulence_sigma_m_s")) x.turbulence_sigma_m_s = interval(u["turbulence_sigma_m_s"], at / "turbulence_sigma_m_s", 0, 20);
     if (u.contains("gps_sigma_scale")) x.gps_sigma_scale = interval(u["gps_sigma_scale"], at / "gps_sigma_scale", 0, 10);
+    if (u.contains("ins_noise_scale")) x.ins_noise_scale = interval(u["ins_noise_scale"], at / "ins_noise_scale", 0, 10);
     if (u.contains("initial_offset_m")) {
       x.initial_offset_m = io::number(u["initial_offset_m"], at / "initial_offset_m");
       if (!(x.initial_offset_m > 0) || x.initial_offset_m > 1000) (at / "initial_offset_m").fail("expected more than 0 and at most 1000 m");
@@ -184,6 +185,7 @@ std::vector<std::string> box_coordinates(const Uncertainties& u) {
   if (u.wind_time_s.declared) n.push_back("wind_time");
   if (u.turbulence_sigma_m_s.declared) n.push_back("turbulence");
   if (u.gps_sigma_scale.declared) n.push_back("gps_sigma");
+  if (u.ins_noise_scale.declared) n.push_back("ins_noise");
   if (u.initial_offset_m > 0) n.insert(n.end(), {"offset_radius", "offset_angle"});
   if (u.command_delay_s.declared) n.push_back("command_delay");
   if (u.link_loss_probability.declared) n.push_back("link_loss");
@@ -220,6 +222,7 @@ std::vector<std::pair<std::string, double>> sample_parameters(const CampaignSpec
   if (x.wind_time_s.declared) p.emplace_back("wind_time_s", x.wind_time_s.at(w.take()));
   if (x.turbulence_sigma_m_s.declared) p.emplace_back("turbulence_sigma_m_s", x.turbulence_sigma_m_s.at(w.take()));
   if (x.gps_sigma_scale.declared) p.emplace_back("gps_sigma_scale", x.gps_sigma_scale.at(w.take()));
+  if (x.ins_noise_scale.declared) p.emplace_back("ins_noise_scale", x.ins_noise_scale.at(w.take()));
   if (x.initial_offset_m > 0) {
     const double r = x.initial_offset_m * std::sqrt(w.take()), a = 2 * kPi * w.take();  // uniform over the disc
     p.emplace_back("initial_offset_north_m", r * std::cos(a));
@@ -255,6 +258,11 @@ json sample_scenario(const CampaignSpec& c, std::size_t index, const std::vector
       if (!g.contains("correlation_s")) g["correlation_s"] = 60.0;
       g["own_sigma_m"] = g["own_sigma_m"].get<double>() * v;
       g["common_sigma_m"] = g["common_sigma_m"].get<double>() * v;
+    } else if (name == "ins_noise_scale") {
+      // The SIL's defaults where the scenario states none (sil_plant.hpp: 0.05 m/s, 0.005 rad/s, 0.002 rad).
+      json& n = s["ins"];
+      for (const auto& [key, fallback] : {std::pair{"velocity_noise_m_s", 0.05}, std::pair{"rate_noise_rad_s", 0.005}, std::pair{"angle_noise_rad", 0.002}})
+        n[key] = (n.contains(key) ? n[key].get<double>() : fallback) * v;
     } else if (name == "initial_offset_north_m") offset_north = v;
     else if (name == "initial_offset_east_m") offset_east = v;
     else if (name == "command_delay_s") s["plant"]["command_delay_s"] = v;

@@ -39,6 +39,7 @@ struct Uncertainties {
   Interval wind_time_s;                  ///< when the step comes (default: at 0)
   Interval turbulence_sigma_m_s;
   Interval gps_sigma_scale;              ///< factor on the scenario's own and common GPS sigma
+  Interval ins_noise_scale;              ///< factor on the INS's velocity, rate and angle noise
   double initial_offset_m = 0;           ///< followers start uniformly in a disc of this radius around the scenario's start
   Interval command_delay_s;              ///< rounded to whole integration steps
   Interval link_loss_probability;

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <map>
 #include <sstream>
+#include <tuple>
 
 #include "common/json.hpp"
 #include "common/read_file.hpp"
@@ -98,7 +99,7 @@ ScenarioLoad parse_scenario(std::string_view text, const std::string& path) {
   Scenario s;
   s.file = path;
   if (!rd.keys(d, "", {"schema", "name", "description", "model", "duration_s", "control_rate_hz", "integration_step_s", "seed",
-                       "gps", "wind", "vehicles", "events", "thesis", "layer_rates", "plant", "link"}))
+                       "gps", "ins", "wind", "vehicles", "events", "thesis", "layer_rates", "plant", "link"}))
     return {{}, rd.error};
   const json::Value* schema = d.find("schema");
   if (!schema || !schema->is_string() || schema->as_string() != "hfc.scenario/1") return {{}, path + ": /schema: expected \"hfc.scenario/1\""};
@@ -197,6 +198,16 @@ ScenarioLoad parse_scenario(std::string_view text, const std::string& path) {
     if (!rd.keys(*g, "/gps", {"own_sigma_m", "common_sigma_m", "correlation_s"}) || !rd.number(*g, "own_sigma_m", "/gps", s.sil.gps_sigma_m) ||
         !rd.number(*g, "common_sigma_m", "/gps", s.gps_common_sigma_m) || !rd.number(*g, "correlation_s", "/gps", s.sil.gps_correlation_s))
       return {{}, rd.error};
+  }
+  if (const json::Value* n = d.find("ins")) {
+    // White noise of the INS per measured quantity (1 sigma); the limits keep a typo from flying a blind vehicle.
+    for (const auto& [key, out, max] : {std::tuple{"velocity_noise_m_s", &s.sil.velocity_noise_m_s, 5.0},
+                                        std::tuple{"rate_noise_rad_s", &s.sil.rate_noise_rad_s, 1.0},
+                                        std::tuple{"angle_noise_rad", &s.sil.angle_noise_rad, 0.5}}) {
+      if (!rd.keys(*n, "/ins", {"velocity_noise_m_s", "rate_noise_rad_s", "angle_noise_rad"}) || !rd.number(*n, key, "/ins", *out, false))
+        return {{}, rd.error};
+      if (!(*out >= 0) || *out > max) return {{}, path + ": /ins/" + key + ": expected 0 to " + common::json::canonical(common::json::Value(max))};
+    }
   }
   if (const json::Value* w = d.find("wind")) {
     if (!rd.keys(*w, "/wind", {"steps", "turbulence_sigma_m_s", "turbulence_time_constant_s"}) ||

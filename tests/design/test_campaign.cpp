@@ -48,7 +48,7 @@ std::string spec_file(const std::string& name, const std::string& body) {
 
 const char* kUncertain =
     "\"uncertainties\": {\"model_perturbation\": {\"kind\": \"multiplicative\", \"bound\": 0.1}, \"mass_pct\": 10, \"wind\": {\"speed_m_s\": [0, 3]},"
-    " \"gps_sigma_scale\": [0.5, 1.5], \"initial_offset_m\": 5, \"command_delay_s\": [0, 0.02], \"link\": {\"loss_probability\": [0, 0.2], "
+    " \"gps_sigma_scale\": [0.5, 1.5], \"ins_noise_scale\": [0.5, 2], \"initial_offset_m\": 5, \"command_delay_s\": [0, 0.02], \"link\": {\"loss_probability\": [0, 0.2], "
     "\"latency_s\": [0, 0.06]}}";
 
 std::string read(const std::string& f) { return common::read_file(f).value_or("(missing " + f + ")"); }
@@ -80,12 +80,12 @@ TEST(CampaignSpec, RefusesWhatItCannotFlyNamingTheField) {
 TEST(CampaignSpec, BoxCoordinatesMapToTheDeclaredRanges) {
   const CampaignSpec c = load_campaign_spec(spec_file("box", std::string("\"samples\": 4, ") + kUncertain));
   EXPECT_EQ(box_coordinates(c.uncertainties),
-            (std::vector<std::string>{"model_perturbation", "mass", "wind_speed", "wind_direction", "gps_sigma", "offset_radius", "offset_angle",
-                                      "command_delay", "link_loss", "link_latency"}));
+            (std::vector<std::string>{"model_perturbation", "mass", "wind_speed", "wind_direction", "gps_sigma", "ins_noise", "offset_radius",
+                                      "offset_angle", "command_delay", "link_loss", "link_latency"}));
   std::mt19937_64 rng(5);
   std::uniform_real_distribution<double> unit(0, 1);
   for (int k = 0; k < 200; ++k) {
-    std::vector<double> u(10);
+    std::vector<double> u(11);
     for (double& x : u) x = unit(rng);
     for (const auto& [name, v] : sample_parameters(c, u, c.scenarios[0])) {
       if (name == "model_perturbation_bound") EXPECT_TRUE(v >= 0 && v <= 0.1) << v;
@@ -98,6 +98,12 @@ TEST(CampaignSpec, BoxCoordinatesMapToTheDeclaredRanges) {
     // Every sampled scenario loads.
     const flight::ScenarioLoad l = flight::parse_scenario(sample_scenario(c, 0, u, 7, 9, {"follower"}, "t").dump(), c.scenario_files[0]);
     ASSERT_TRUE(l) << l.error;
+    double ins = -1;
+    for (const auto& [name, v] : sample_parameters(c, u, c.scenarios[0]))
+      if (name == "ins_noise_scale") ins = v;
+    EXPECT_TRUE(ins >= 0.5 && ins <= 2) << ins;
+    EXPECT_DOUBLE_EQ(l->sil.velocity_noise_m_s, 0.05 * ins);
+    EXPECT_DOUBLE_EQ(l->sil.angle_noise_rad, 0.002 * ins);
     EXPECT_LE(std::hypot(l->vehicles[1].initial_position.x() + 22.8, l->vehicles[1].initial_position.y() + 3.6), 5 + 1e-9);
   }
 }

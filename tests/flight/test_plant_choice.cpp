@@ -85,7 +85,9 @@ TEST(PlantChoice, RefusesCampaignUncertaintiesOutsideTheirRangeNamingTheField) {
   }
   for (const auto& [link, field] : {std::pair{R"("link": {"loss_probability": 1})", "/link/loss_probability"},
                                     std::pair{R"("link": {"latency_s": 0.03})", "/link/latency_s: expected whole control ticks"},
-                                    std::pair{R"("link": {"jitter_s": 0.02})", "/link/jitter_s: unknown field"}}) {
+                                    std::pair{R"("link": {"jitter_s": 0.02})", "/link/jitter_s: unknown field"},
+                                    std::pair{R"("ins": {"rate_noise_rad_s": 3})", "/ins/rate_noise_rad_s: expected 0 to 1"},
+                                    std::pair{R"("ins": {"velocity_noise_m_s": -1})", "/ins/velocity_noise_m_s"}}) {
     const ScenarioLoad l = load_scenario(scenario_with("", "link" + std::to_string(i++), link));
     EXPECT_FALSE(l) << link;
     EXPECT_NE(l.error.find(field), std::string::npos) << l.error;
