@@ -79,6 +79,39 @@ bool relative_track(const std::string& dir, plots::Series& s) {
   return !s.x.empty();
 }
 
+// The summary and verdict from campaign.json (so the campaign page and the gain-set report say the same).
+std::string summary_table(const io::json& d) {
+  std::string h = "<table>";
+  auto row = [&](const std::string& k, const std::string& v) { h += "<tr><th>" + escape(k) + "</th><td>" + escape(v) + "</td></tr>\n"; };
+  auto num = [](const io::json& v, const char* f = "%.3g") { return v.is_number() ? fmt(v.get<double>(), f) : std::string("-"); };
+  const io::json& s = d.at("success");
+  row("samples", std::to_string(d.at("samples").get<long>()) + (d.value("complete", false) ? "" : " (incomplete)"));
+  row("success (reached ring 1, kept within ring " + std::to_string(d.at("criteria").value("kept_ring", 2)) + ", no fault)",
+      std::to_string(s.at("successes").get<long>()) + " = " + fmt(100 * s.at("rate").get<double>(), "%.1f") + " %, " +
+          fmt(100 * s.at("confidence").get<double>(), "%g") + " % Clopper-Pearson interval [" + fmt(100 * s.at("lo").get<double>(), "%.1f") + ", " +
+          fmt(100 * s.at("hi").get<double>(), "%.1f") + "] %");
+  const io::json& t = d.at("time_to_ring1_s");
+  if (t.at("p50").is_number()) row("time to ring 1", "median " + num(t["p50"]) + " s, 90 % " + num(t["p90"]) + " s, max " + num(t["max"]) + " s");
+  if (d.at("worst_separation").at("m").is_number())
+    row("worst true separation", num(d["worst_separation"]["m"]) + " m (sample " + std::to_string(d["worst_separation"]["index"].get<long>()) + ")");
+  row("saturation share", "mean " + num(d.at("saturation_share").at("mean")) + ", max " + num(d.at("saturation_share").at("max")));
+  std::string faults = std::to_string(d.at("faults").get<long>());
+  for (const auto& [cause, k] : d.at("faults_by_cause").items()) faults += "; " + cause + ": " + std::to_string(k.get<long>());
+  row("faults", faults);
+  if (const io::json& w = d.at("worst_case_search"); w.is_object())
+    row("worst-case search", w.at("global").get<std::string>() + " + " + w.at("local").get<std::string>() + ", " + std::to_string(w.at("evaluations").get<int>()) +
+                                 " evaluations: " + w.at("criterion").get<std::string>() + " " + num(w.at("worst").at("objective")) +
+                                 (w.at("worst").at("success").get<bool>() ? "" : " (a failure)"));
+  const io::json& k = d.at("criteria");
+  const bool stated = k.contains("min_success_rate") || k.contains("min_separation_m");
+  h += "</table>\n<p>Criteria: " +
+       std::string(!stated                    ? "none stated."
+                   : k.at("met").get<bool>() ? "<span class=\"pass\">met</span>."
+                                             : "<span class=\"fail\">NOT MET</span>: " + escape(k.at("why_not").get<std::string>())) +
+       "</p>\n";
+  return h;
+}
+
 }  // namespace
 
 ReportFiles write_campaign_report(const CampaignSpec& c, const flight::GainSet& g, const CampaignResult& r, const Aggregate& a,
@@ -182,31 +215,32 @@ ReportFiles write_campaign_report(const CampaignSpec& c, const flight::GainSet& 
 
   std::string h = html::page_begin("hfc campaign " + c.name);
   h += "<h1>Campaign " + escape(c.name) + "</h1>\n<p>Spec " + escape(c.file) + "; gain set " + escape(g.digest) + "; campaign digest " +
-       escape(r.digest) + " (docs/campaign.md).</p>\n<table>";
-  auto row = [&](const std::string& k, const std::string& v) { h += "<tr><th>" + escape(k) + "</th><td>" + escape(v) + "</td></tr>\n"; };
-  row("samples", std::to_string(a.samples));
-  row("success (reached ring 1, kept within ring " + std::to_string(c.kept_ring) + ", no fault)",
-      std::to_string(a.success.successes) + " = " + fmt(100 * a.success.rate, "%.1f") + " %, " + fmt(100 * c.confidence, "%g") +
-          " % Clopper-Pearson interval [" + fmt(100 * a.success.lo, "%.1f") + ", " + fmt(100 * a.success.hi, "%.1f") + "] %");
-  if (a.reached > 0)
-    row("time to ring 1", "median " + fmt(a.time_to_ring1_p50_s) + " s, 90 % " + fmt(a.time_to_ring1_p90_s) + " s, max " + fmt(a.time_to_ring1_max_s) + " s");
-  if (a.worst_separation_m >= 0) row("worst true separation", fmt(a.worst_separation_m) + " m (sample " + std::to_string(a.worst_separation_index) + ")");
-  row("saturation share", "mean " + fmt(a.saturation_share_mean) + ", max " + fmt(a.saturation_share_max));
-  std::string faults = std::to_string(a.faults);
-  for (const auto& [cause, k] : a.faults_by_cause) faults += "; " + cause + ": " + std::to_string(k);
-  row("faults", faults);
-  if (search)
-    row("worst-case search", search->global_method + " + sbplx, " + std::to_string(search->evaluations) + " evaluations: " + to_string(c.search.criterion) +
-                                 " " + fmt(search->worst.objective(c.search.criterion)) + (search->worst.success ? "" : " (a failure)"));
-  const std::string why = criteria_verdict(c, a);
-  h += "</table>\n<p>Criteria: " +
-       std::string(!c.min_success_rate && !c.min_separation_m ? "none stated."
-                   : why.empty()                                ? "<span class=\"pass\">met</span>."
-                                                                : "<span class=\"fail\">NOT MET</span>: " + escape(why)) +
-       "</p>\n<h2>Figures</h2>\n" + figs + html::page_end();
+       escape(r.digest) + " (docs/campaign.md).</p>\n" + summary_table(io::read_json_file(dir + "/campaign.json")) + "<h2>Figures</h2>\n" + figs +
+       html::page_end();
   out.html = dir + "/report.html";
   io::write_file_atomically(out.html, h);
   return out;
+}
+
+std::string campaign_section_html(const std::string& campaign_dir, const flight::GainSet& set) {
+  const io::json d = io::read_json_file(campaign_dir + "/campaign.json");
+  if (d.value("schema", "") != "hfc.campaign_result/1") throw DesignError(campaign_dir + "/campaign.json: /schema: expected \"hfc.campaign_result/1\"");
+  const std::string flown = d.value("gain_set_digest", ""), digest = d.value("digest", "");
+  bool bound = flown == set.digest;
+  for (const flight::ValidationItem& v : set.validation)  // a gated set cites the campaign that cleared it and the set it flew
+    bound = bound || (v.check.rfind("campaign: ", 0) == 0 && v.figure.find(digest) != std::string::npos &&
+                      v.figure.find("digest " + flown + ")") != std::string::npos);
+  if (!bound)
+    throw DesignError(campaign_dir + ": the campaign flew the gain set " + flown + ", not this one (" + set.digest +
+                      "), and the set's validation does not cite it");
+  std::string h = "<h2>Campaign " + escape(d.value("campaign", "")) + "</h2>\n<p>From <code>" + escape(campaign_dir) + "</code>: campaign digest <code>" +
+                  escape(digest) + "</code>, flown on the set <code>" + escape(flown) + "</code>" + (flown == set.digest ? "" : " (this set without its gate's checks)") +
+                  ".</p>\n" + summary_table(d);
+  for (const char* f : {"time_to_ring1_histogram", "separation_cdf", "start_map", "worst_trajectories"}) {
+    const std::string png = campaign_dir + "/figures/" + f + ".png";
+    if (std::filesystem::exists(png)) h += html::figure(png, std::string("campaign: ") + f);
+  }
+  return h;
 }
 
 }  // namespace hfc::campaign

@@ -13,6 +13,12 @@
 
 namespace hfc::campaign {
 
+/// The campaign section of the gain-set file report (`hfc-design report GAINSET
+/// --campaign DIR`), from a finished campaign's folder: its summary and figures.
+/// Throws DesignError unless DIR's campaign flew `set`: the same digest, or the
+/// set's own gate check citing that campaign's digest and the flown set's.
+std::string campaign_section_html(const std::string& campaign_dir, const flight::GainSet& set);
+
 ReportFiles write_campaign_report(const CampaignSpec& c, const flight::GainSet& g, const CampaignResult& r, const Aggregate& a,
                                   const std::optional<SearchResult>& search, const std::string& dir);
 

@@ -16,6 +16,7 @@
 #include "common/read_file.hpp"
 #include "common/sha256.hpp"
 #include "design/campaign.hpp"
+#include "design/campaign_report.hpp"
 #include "design/json_io.hpp"
 #include "flight/gain_set_schema.hpp"
 #include "flight/sil_scenario.hpp"
@@ -519,6 +520,7 @@ std::vector<flight::ValidationItem> campaign_gate_checks(const GainSetSpec& spec
   if (!r.complete) throw DesignError("the gate's campaign did not finish (" + dir + " keeps what was flown)");
   const campaign::Aggregate a = campaign::aggregate(c, r.rows);
   campaign::write_results(c, g, r, a, std::nullopt, dir);
+  campaign::write_campaign_report(c, g, r, a, std::nullopt, dir);  // for the reviewer; hfc-design report --campaign embeds it
   const std::string what = "campaign " + c.name + " (" + std::to_string(a.samples) + " samples, digest " + r.digest + ", flown on the set without this check, digest " +
                            g.digest + ")";
   std::vector<flight::ValidationItem> checks;

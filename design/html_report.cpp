@@ -10,6 +10,7 @@
 #include "analysis/loops.hpp"
 #include "analysis/time_response.hpp"
 #include "analysis/tuning_margin.hpp"
+#include "design/campaign_report.hpp"
 #include "design/html_page.hpp"
 #include "design/json_io.hpp"
 #include "plots/automaton_figures.hpp"
@@ -392,10 +393,11 @@ std::string file_subsystem_section(const flight::SubsystemGains& g, double servo
 
 }  // namespace
 
-ReportFiles write_gain_set_file_report(const std::string& gain_set_file, const std::string& dir) {
+ReportFiles write_gain_set_file_report(const std::string& gain_set_file, const std::string& dir, const std::string& campaign_dir) {
   const flight::GainSetLoad load = flight::load_gain_set(gain_set_file);
   if (!load) throw DesignError(load.error + " (the report describes only gain sets the flight loader accepts)");
   const flight::GainSet& set = *load;
+  const std::string campaign = campaign_dir.empty() ? std::string() : campaign::campaign_section_html(campaign_dir, set);  // refused before anything is written
   std::filesystem::create_directories(dir);
   ReportFiles out;
   std::string h = page_begin("hfc gain-set report");
@@ -442,7 +444,7 @@ ReportFiles write_gain_set_file_report(const std::string& gain_set_file, const s
     h += automata_section({{"closed_loop", &closed}}, f, dir + "/" + v.id, out.figures);
   }
   out.html = dir + "/report.html";
-  io::write_file_atomically(out.html, h + page_end());
+  io::write_file_atomically(out.html, h + campaign + page_end());
   return out;
 }
 

@@ -35,6 +35,8 @@ ReportFiles write_html_report(const GainSetSpec& spec, const GainSetCandidate& c
 /// figures; the embedded export checks; each follower's partition, fields and
 /// supervisor. The file holds no disturbance matrix or gust spec, so the
 /// Section 2.4 gust responses are only in the design report.
-ReportFiles write_gain_set_file_report(const std::string& gain_set_file, const std::string& dir);
+/// With `campaign_dir`, a finished campaign's section follows (campaign_report.hpp;
+/// refused unless that campaign flew this set).
+ReportFiles write_gain_set_file_report(const std::string& gain_set_file, const std::string& dir, const std::string& campaign_dir = "");
 
 }  // namespace hfc

@@ -22,9 +22,10 @@
 //   hfc-design gains export [GAINSET_SPEC] --out FILE [--override-kp-box]
 //       builds a gain set (docs/gain-set.md) and writes it only if every export
 //       check passes; otherwise lists the failed checks and writes nothing (exit 1).
-//   hfc-design report [SPEC | GAINSET_SPEC | GAINSET] [--out-dir DIR]
+//   hfc-design report [SPEC | GAINSET_SPEC | GAINSET] [--out-dir DIR] [--campaign CAMPAIGN_DIR]
 //       the stability-margin report: DIR/report.html (figures embedded) and its
-//       PNGs; for a gain-set file, the report on what it would fly (verified first).
+//       PNGs; for a gain-set file, the report on what it would fly (verified first),
+//       with a finished hfc-campaign's section when --campaign names its folder.
 //   hfc-design plot LOG... [--gains GAINSET] [--out-dir DIR] [--video]
 //       the flight-test figure set from telemetry logs or CSV files (several
 //       overlay), the partition drawn from GAINSET's follower; --video also
@@ -91,7 +92,7 @@ int usage() {
                "       hfc-design gains verify FILE [--airframe MODEL] | gains show FILE | gains diff A B\n"
                "       hfc-design gains keygen --out PREFIX | gains sign FILE --key SECRET --out SIGNED\n"
                "       hfc-design plot LOG... [--gains GAINSET] [--out-dir DIR] [--video]\n"
-               "       hfc-design report [SPEC | GAINSET_SPEC | GAINSET] [--out-dir DIR]\n";
+               "       hfc-design report [SPEC | GAINSET_SPEC | GAINSET] [--out-dir DIR] [--campaign CAMPAIGN_DIR]\n";
   return 2;
 }
 
@@ -317,15 +318,18 @@ int figures(const std::vector<std::string>& args) {
 }
 
 int report(const std::vector<std::string>& args) {
-  const auto w = parse_one_file(args, "gainsets/flight_test_2d.json", {"--out-dir"});
+  const auto w = parse_one_file(args, "gainsets/flight_test_2d.json", {"--out-dir", "--campaign"});
   if (!w) return usage();
   const std::string& file = w->positional[0];
   const std::string dir = usable_out_dir(w->value("--out-dir", "."));
   const hfc::io::json j = hfc::io::read_json_file(file);
   const std::string schema = j.value("schema", std::string());
   hfc::GainSetSpec spec;
+  const std::string campaign = w->value("--campaign", "");
+  if (!campaign.empty() && schema != hfc::flight::kGainSetSchema)
+    throw hfc::DesignError("--campaign: a campaign flies an exported gain set; report that file (hfc.gain_set/1), not " + file);
   if (schema == hfc::flight::kGainSetSchema) {  // a file as it would fly
-    const hfc::ReportFiles r = hfc::write_gain_set_file_report(file, dir);
+    const hfc::ReportFiles r = hfc::write_gain_set_file_report(file, dir, campaign);
     for (const auto& f : r.figures) std::cout << "wrote " << f << "\n";
     std::cout << "wrote " << r.html << "\n";
     return 0;

@@ -15,6 +15,7 @@
 #include "common/read_file.hpp"
 #include "data_path.hpp"
 #include "design/campaign.hpp"
+#include "design/html_report.hpp"
 #include "design/json_io.hpp"
 #include "flight/sil_scenario.hpp"
 #include "gain_set_fixture.hpp"
@@ -298,6 +299,17 @@ TEST(CampaignGate, TheExportWritesOnlyWhatTheCampaignClearsAndRecordsIt) {
   EXPECT_EQ(gate_checks, 2);
   EXPECT_NE(g.digest, plain.digest) << "the gate's checks are part of the content";
   EXPECT_EQ(flight::judge_gain_set(g, *c.airframe), "");
+
+  // The gain-set report takes the campaign that cleared the set (it cites it), and that campaign for the
+  // set it flew; not for another set.
+  const ReportFiles rep = write_gain_set_file_report((dir / "cleared.json").string(), (dir / "report").string(), o.campaign_dir);
+  const std::string page = read(rep.html);
+  EXPECT_NE(page.find("<h2>Campaign gate</h2>"), std::string::npos);
+  EXPECT_NE(page.find("this set without its gate's checks"), std::string::npos);
+  EXPECT_NE(page.find("campaign: separation_cdf"), std::string::npos);
+  EXPECT_NO_THROW(write_gain_set_file_report((dir / "plain.json").string(), (dir / "report_plain").string(), o.campaign_dir));
+  EXPECT_THROW(write_gain_set_file_report(std::string(HFC_TEST_GAINSET_DIR) + "/simulation_2d.json", (dir / "report_other").string(), o.campaign_dir), DesignError);
+  EXPECT_FALSE(std::filesystem::exists(dir / "report_other" / "report.html"));
 
   // Four samples cannot show 99 % at 95 % confidence: refused, nothing written, the failed check named.
   spec.campaign = GainSetSpec::CampaignGate{campaign_spec, 0.99, std::nullopt};
