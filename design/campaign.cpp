@@ -79,6 +79,7 @@ double SampleResult::objective(Criterion c) const {
     case Criterion::MinSeparation: return min_true_separation_m < 0 ? 1e9 : min_true_separation_m;
     case Criterion::TimeToRing1: return reached ? -time_to_ring1_s : -2 * duration_s;
     case Criterion::KeepingError: return reached ? -keeping_error_m : -1e3;
+    case Criterion::VelocityMargin: return std::isnan(velocity_margin_m_s) ? 0.0 : velocity_margin_m_s;
   }
   return 0;
 }
@@ -89,6 +90,7 @@ json SampleResult::to_json() const {
   return {{"index", point.index}, {"scenario", point.scenario}, {"seed", point.seed}, {"u", point.u}, {"parameters", params},
           {"reached", reached}, {"kept", kept}, {"fault", fault}, {"success", success}, {"time_to_ring1_s", maybe(time_to_ring1_s)},
           {"min_true_separation_m", maybe(min_true_separation_m)}, {"keeping_error_m", maybe(keeping_error_m)},
+          {"velocity_margin_m_s", std::isnan(velocity_margin_m_s) ? json(nullptr) : json(velocity_margin_m_s)},
           {"saturation_share", saturation_share}, {"invariant_violation_ticks", invariant_violation_ticks}, {"duration_s", duration_s}};
 }
 
@@ -107,6 +109,7 @@ SampleResult SampleResult::from_json(const json& j) {
     r.time_to_ring1_s = or_minus_one(j, "time_to_ring1_s");
     r.min_true_separation_m = or_minus_one(j, "min_true_separation_m");
     r.keeping_error_m = or_minus_one(j, "keeping_error_m");
+    r.velocity_margin_m_s = j.at("velocity_margin_m_s").is_null() ? std::numeric_limits<double>::quiet_NaN() : j["velocity_margin_m_s"].get<double>();
     r.saturation_share = j.at("saturation_share").get<double>();
     r.invariant_violation_ticks = j.at("invariant_violation_ticks").get<long>();
     r.duration_s = j.at("duration_s").get<double>();
@@ -151,6 +154,8 @@ SampleResult fly_point(const CampaignSpec& c, const flight::GainSet& g, const Po
       r.min_true_separation_m = r.min_true_separation_m < 0 ? v.min_true_separation_m : std::min(r.min_true_separation_m, v.min_true_separation_m);
     r.keeping_error_m = std::max(r.keeping_error_m, v.worst_true_distance_after_ring1_m);
     if (v.max_ring_after_ring1 > c.kept_ring) r.kept = false;
+    if (!std::isnan(v.velocity_bound_margin_m_s) && !(v.velocity_bound_margin_m_s >= r.velocity_margin_m_s))
+      r.velocity_margin_m_s = v.velocity_bound_margin_m_s;  // a NaN held so far (none yet) is replaced
   }
   if (!r.reached) r.time_to_ring1_s = -1, r.keeping_error_m = -1, r.kept = false;
   r.success = r.reached && r.kept && r.fault == "none";
@@ -243,6 +248,8 @@ Aggregate aggregate(const CampaignSpec& c, const std::vector<SampleResult>& rows
     if (r.fault != "none") ++a.faults, ++a.faults_by_cause[r.fault];
     if (r.min_true_separation_m >= 0 && (a.worst_separation_m < 0 || r.min_true_separation_m < a.worst_separation_m))
       a.worst_separation_m = r.min_true_separation_m, a.worst_separation_index = r.point.index;
+    if (!std::isnan(r.velocity_margin_m_s) && !(r.velocity_margin_m_s >= a.worst_velocity_margin_m_s))
+      a.worst_velocity_margin_m_s = r.velocity_margin_m_s, a.worst_velocity_margin_index = r.point.index;
     a.saturation_share_mean += r.saturation_share / static_cast<double>(rows.size());
     a.saturation_share_max = std::max(a.saturation_share_max, r.saturation_share);
   }
@@ -525,13 +532,13 @@ std::string csv(const std::vector<SampleResult>& rows) {
   const std::vector<std::pair<std::string, double>> names =
       rows.empty() ? std::vector<std::pair<std::string, double>>{} : rows.front().parameters;
   for (const auto& [n, v] : names) o += "," + n;
-  o += ",success,reached,kept,fault,time_to_ring1_s,min_true_separation_m,keeping_error_m,saturation_share,invariant_violation_ticks\n";
+  o += ",success,reached,kept,fault,time_to_ring1_s,min_true_separation_m,keeping_error_m,velocity_margin_m_s,saturation_share,invariant_violation_ticks\n";
   for (const SampleResult& r : rows) {
     o += std::to_string(r.point.index) + "," + std::to_string(r.point.scenario) + "," + std::to_string(r.point.seed);
     for (const auto& [n, v] : r.parameters) o += "," + num(v);
     o += std::string(",") + (r.success ? "1" : "0") + "," + (r.reached ? "1" : "0") + "," + (r.kept ? "1" : "0") + "," + r.fault + "," +
          (r.time_to_ring1_s < 0 ? "" : num(r.time_to_ring1_s)) + "," + (r.min_true_separation_m < 0 ? "" : num(r.min_true_separation_m)) + "," +
-         (r.keeping_error_m < 0 ? "" : num(r.keeping_error_m)) + "," + num(r.saturation_share) + "," + std::to_string(r.invariant_violation_ticks) + "\n";
+         (r.keeping_error_m < 0 ? "" : num(r.keeping_error_m)) + "," + num(r.velocity_margin_m_s) + "," + num(r.saturation_share) + "," + std::to_string(r.invariant_violation_ticks) + "\n";
   }
   return o;
 }
@@ -573,6 +580,8 @@ void write_results(const CampaignSpec& c, const flight::GainSet& g, const Campai
               {"reached", a.reached},
               {"time_to_ring1_s", {{"p50", maybe(a.time_to_ring1_p50_s)}, {"p90", maybe(a.time_to_ring1_p90_s)}, {"max", maybe(a.time_to_ring1_max_s)}}},
               {"worst_separation", {{"m", maybe(a.worst_separation_m)}, {"index", a.worst_separation_index}}},
+              {"worst_velocity_margin", {{"m_s", std::isnan(a.worst_velocity_margin_m_s) ? json(nullptr) : json(a.worst_velocity_margin_m_s)},
+                                         {"index", a.worst_velocity_margin_index}}},
               {"saturation_share", {{"mean", a.saturation_share_mean}, {"max", a.saturation_share_max}}},
               {"faults", a.faults},
               {"faults_by_cause", a.faults_by_cause},

@@ -12,6 +12,7 @@
 // samples finish (they are aggregated in index order).
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <map>
 #include <optional>
 #include <string>
@@ -48,6 +49,7 @@ struct SampleResult {
   double time_to_ring1_s = -1;            ///< the slowest follower; -1 if one never reached it
   double min_true_separation_m = -1;      ///< -1: no follower
   double keeping_error_m = -1;            ///< worst true distance to the desired position after ring 1; -1 if not reached
+  double velocity_margin_m_s = std::numeric_limits<double>::quiet_NaN();  ///< the least v_max - |u| over followers; NaN: none in formation
   double saturation_share = 0;            ///< the largest share of ticks with a saturated servo, over vehicles
   long invariant_violation_ticks = 0;     ///< over vehicles
   double duration_s = 0;
@@ -85,6 +87,8 @@ struct Aggregate {
   double time_to_ring1_p50_s = -1, time_to_ring1_p90_s = -1, time_to_ring1_max_s = -1;  ///< over samples that reached ring 1
   double worst_separation_m = -1;
   long worst_separation_index = -1;
+  double worst_velocity_margin_m_s = std::numeric_limits<double>::quiet_NaN();  ///< NaN: no sample flew in formation
+  long worst_velocity_margin_index = -1;
   double saturation_share_mean = 0, saturation_share_max = 0;
   std::map<std::string, long> faults_by_cause;
   std::vector<long> worst;  ///< indices, worst first: failures, then by the ranking criterion

@@ -13,6 +13,7 @@
 // The gain set is loaded with the flight loader (digest and consistency
 // checked); a campaign judges a design, so a signature is not asked for.
 #include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <optional>
@@ -160,6 +161,8 @@ int campaign(const Args& a, int rank, int ranks) {
               << agg.time_to_ring1_max_s << " s\n";
   if (agg.worst_separation_m >= 0)
     std::cout << "  worst true separation: " << agg.worst_separation_m << " m (sample " << agg.worst_separation_index << ")\n";
+  if (!std::isnan(agg.worst_velocity_margin_m_s))
+    std::cout << "  least margin to the velocity bound: " << agg.worst_velocity_margin_m_s << " m/s (sample " << agg.worst_velocity_margin_index << ")\n";
   std::cout << "  faults: " << agg.faults;
   for (const auto& [cause, n] : agg.faults_by_cause) std::cout << (cause == agg.faults_by_cause.begin()->first ? " (" : ", ") << cause << " " << n;
   std::cout << (agg.faults_by_cause.empty() ? "" : ")") << "\n";

@@ -94,6 +94,9 @@ std::string summary_table(const io::json& d) {
   if (t.at("p50").is_number()) row("time to ring 1", "median " + num(t["p50"]) + " s, 90 % " + num(t["p90"]) + " s, max " + num(t["max"]) + " s");
   if (d.at("worst_separation").at("m").is_number())
     row("worst true separation", num(d["worst_separation"]["m"]) + " m (sample " + std::to_string(d["worst_separation"]["index"].get<long>()) + ")");
+  if (d.contains("worst_velocity_margin") && d["worst_velocity_margin"]["m_s"].is_number())
+    row("least margin to the velocity bound", num(d["worst_velocity_margin"]["m_s"]) + " m/s (sample " +
+                                                  std::to_string(d["worst_velocity_margin"]["index"].get<long>()) + ")");
   row("saturation share", "mean " + num(d.at("saturation_share").at("mean")) + ", max " + num(d.at("saturation_share").at("max")));
   std::string faults = std::to_string(d.at("faults").get<long>());
   for (const auto& [cause, k] : d.at("faults_by_cause").items()) faults += "; " + cause + ": " + std::to_string(k.get<long>());

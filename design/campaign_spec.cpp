@@ -13,7 +13,13 @@ using io::json;
 using io::Where;
 
 const char* to_string(Criterion c) noexcept {
-  return c == Criterion::MinSeparation ? "min_separation_m" : c == Criterion::TimeToRing1 ? "time_to_ring1_s" : "keeping_error_m";
+  switch (c) {
+    case Criterion::MinSeparation: return "min_separation_m";
+    case Criterion::TimeToRing1: return "time_to_ring1_s";
+    case Criterion::KeepingError: return "keeping_error_m";
+    case Criterion::VelocityMargin: return "velocity_margin_m_s";
+  }
+  return "?";
 }
 
 namespace {
@@ -22,9 +28,9 @@ constexpr double kPi = 3.14159265358979323846;
 
 Criterion criterion(const json& v, const Where& at) {
   const std::string s = io::string(v, at);
-  for (Criterion c : {Criterion::MinSeparation, Criterion::TimeToRing1, Criterion::KeepingError})
+  for (Criterion c : {Criterion::MinSeparation, Criterion::TimeToRing1, Criterion::KeepingError, Criterion::VelocityMargin})
     if (s == to_string(c)) return c;
-  at.fail("expected \"min_separation_m\", \"time_to_ring1_s\" or \"keeping_error_m\"");
+  at.fail("expected \"min_separation_m\", \"time_to_ring1_s\", \"keeping_error_m\" or \"velocity_margin_m_s\"");
 }
 
 // [lo, hi] with lo <= hi, both within [min, max].

@@ -456,6 +456,14 @@ RunSummary run_scenario(const Scenario& s, const GainSet& g, const std::string& 
         const double sep = (tr.position - leader_true).norm();
         v.sum.min_true_separation_m = v.sum.min_true_separation_m < 0 ? sep : std::min(v.sum.min_true_separation_m, sep);
       }
+      if (o.formation_active && v.stack->gains().formation) {
+        const FormationGains& fg = *v.stack->gains().formation;
+        const Eigen::Vector3d u = o.formation.velocity - in.leader.velocity;
+        const double size = fg.bound_kind == "box" ? (fg.spherical ? u.cwiseAbs().maxCoeff() : u.head<2>().cwiseAbs().maxCoeff())
+                                                   : (fg.spherical ? u.norm() : u.head<2>().norm());
+        const double margin = fg.v_max_m_s - size;
+        if (!(margin >= v.sum.velocity_bound_margin_m_s)) v.sum.velocity_bound_margin_m_s = margin;  // NaN (none yet) is replaced
+      }
       if (o.formation_active && leader) {
         const LeaderLink& l = leader->last_sent;
         const Eigen::Vector3d leader_true = leader->heli ? leader->heli->truth().position : l.position;
@@ -552,6 +560,7 @@ std::string RunSummary::json() const {
          ",\n      \"peak_servo_rad\": " + num(v.peak_servo_rad) + ",\n      \"saturated_ticks\": " + std::to_string(v.saturated_ticks) +
          ",\n      \"invariant_violation_ticks\": " + std::to_string(v.invariant_violation_ticks) +
          ",\n      \"min_true_separation_m\": " + (v.min_true_separation_m < 0 ? std::string("null") : num(v.min_true_separation_m)) +
+         ",\n      \"velocity_bound_margin_m_s\": " + num(v.velocity_bound_margin_m_s) +
          ",\n      \"worst_tracking_error_m\": {";
     for (std::size_t k = 0; k < v.worst_tracking_error_m.size(); ++k)
       o += std::string(k ? ", " : "") + str(v.worst_tracking_error_m[k].first) + ": " + num(v.worst_tracking_error_m[k].second);

@@ -7,6 +7,7 @@
 // docs/flight.md (hfc.scenario/1). Each run writes one telemetry log per
 // vehicle and a summary JSON.
 #include <functional>
+#include <limits>
 #include <map>
 #include <optional>
 #include <string>
@@ -106,6 +107,10 @@ struct VehicleRunSummary {
   double time_to_ring1_s = -1, final_distance_m = -1, final_true_distance_m = -1;
   double worst_distance_after_ring1_m = -1, worst_true_distance_after_ring1_m = -1;
   double min_true_separation_m = -1;     ///< the closest the true follower came to the true leader (3-D); -1: no leader
+  /// The least v_max - |u| over the ticks in formation, u the commanded field (the command less the
+  /// leader's velocity as received), in the bound's norm (ball: Euclidean, box: largest component);
+  /// NaN: never in formation.
+  double velocity_bound_margin_m_s = std::numeric_limits<double>::quiet_NaN();
   bool left_ring1_after_reaching = false;
   int max_ring_after_ring1 = 0;          ///< the outermost ring the estimate reached after first reaching ring 1
   double ring1_time_fraction = -1;       ///< of the time after first reaching ring 1

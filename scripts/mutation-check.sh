@@ -30,6 +30,7 @@ mutations=(
   "cell_conditions|flight/gain_set_judge.cpp|if (std::string r = judged(slot, name, m, \"\"); !r.empty()) return r;|(void)m;|test_flight|GainSetJudgement.*"
   "small_gain_box|flight/gain_set_judge.cpp|if (!(deviation < box.radius))|if (false)|test_flight|GainSetJudgement.*"
   "rigid_body_gravity|flight/rigid_body_helicopter.cpp|L_(iu_, itheta_) += g;|L_(iu_, itheta_) += 0;|test_plant|RigidBodyPlant.*"
+  "field_clamp|flight/formation_interface.cpp|x.head<2>()).cwiseMax(0.0).cwiseMin(1.0);|x.head<2>());|test_flight|FlightTests/Section54.*"
   "clopper_pearson_lower|design/campaign.cpp|p.lo = k == 0 ? 0.0 : beta_quantile(alpha / 2, kd, nd - kd + 1);|p.lo = p.rate;|test_campaign|ClopperPearson.*"
 )
 

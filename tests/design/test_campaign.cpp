@@ -155,6 +155,14 @@ TEST(Campaign, TheAggregateIsTheSameOnOneOrTwoThreadsAndAfterAnInterruption) {
   EXPECT_EQ(one.digest, two.digest);
   ASSERT_EQ(one.rows.size(), 10u);
   for (std::size_t i = 0; i < one.rows.size(); ++i) EXPECT_EQ(one.rows[i].to_json().dump(), two.rows[i].to_json().dump()) << i;
+  // What the design certified holds in flight, whatever the sample: the commanded field within the vertex table's
+  // velocity bound (1e-9 m/s: the interpolation's rounding).
+  const double v_max = gains().vehicle("follower")->formation->v_max_m_s;
+  for (const SampleResult& r : one.rows) {
+    ASSERT_FALSE(std::isnan(r.velocity_margin_m_s)) << r.point.index;
+    EXPECT_GE(r.velocity_margin_m_s, -1e-9) << "sample " << r.point.index << " commanded beyond v_max";
+    EXPECT_LE(r.velocity_margin_m_s, v_max);
+  }
 
   // Interrupted after 4 samples, then resumed: the same rows and digest, the 4 not flown again.
   const CampaignResult part = run("resumed", 2, 4);

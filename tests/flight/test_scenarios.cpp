@@ -262,6 +262,10 @@ TEST_P(Section54, TheFollowerReachesRingOneAndKeepsTheFormation) {
   // Section 5.3.1: commands no earlier than tau_d after the crossing; no Zeno behaviour.
   EXPECT_GE(f.min_command_delay_after_crossing_s, fg.tau_d_s - 1e-9);
   EXPECT_GE(f.min_detection_spacing_s, fg.tau_d_s - 1e-9);
+  // The commanded field within the table's velocity bound at every tick, also between a crossing and its
+  // detection (the field's cell clamped; 1e-9 m/s: rounding). Unclamped, the line test commanded 0.09 m/s over.
+  EXPECT_GE(f.velocity_bound_margin_m_s, -1e-9);
+  EXPECT_LE(f.velocity_bound_margin_m_s, fg.v_max_m_s);
   for (const auto& v : r.vehicles) EXPECT_EQ(v.invariant_violation_ticks, 0) << v.id;
 }
 
