@@ -104,7 +104,7 @@ void SilPlant::sample() noexcept {
   observe(truth_);
   truth_.time_s = t_;
   const double a = std::exp(-o_.sensor_period_s / o_.gps_correlation_s), b = o_.gps_sigma_m * std::sqrt(1 - a * a);
-  if (next_sample_ == 0) gps_error_ = o_.gps_sigma_m * Eigen::Vector3d(normal_(rng_), normal_(rng_), normal_(rng_));
+  if (next_sample_ == 0) gps_error_ = o_.gps_sigma_m * normal_vector(normal_, rng_);
   else for (int i = 0; i < 3; ++i) gps_error_(i) = a * gps_error_(i) + b * normal_(rng_);
   measured_ = truth_;
   measured_.position += gps_error_;

@@ -61,6 +61,16 @@ struct ModelPerturbation {
 };
 const char* to_string(ModelPerturbation::Kind k) noexcept;
 
+/// Three standard normal draws as (x, y, z), drawn z first, then y, then x.
+/// Sequenced on purpose: written as Vector3d(d(), d(), d()) the order is the
+/// compiler's (GCC evaluates arguments right to left on x86-64 and left to
+/// right on aarch64, so the two gave different flights for one seed); this
+/// order is the one x86-64 builds always flew, so their logs are unchanged.
+inline Eigen::Vector3d normal_vector(std::normal_distribution<double>& d, std::mt19937_64& rng) {
+  const double z = d(rng), y = d(rng), x = d(rng);
+  return {x, y, z};
+}
+
 /// The longest transport delay a scenario may set (commands or sensors), s.
 inline constexpr double kMaxTransportDelay_s = 1.0;
 

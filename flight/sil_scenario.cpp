@@ -75,7 +75,7 @@ SilOptions vehicle_sil_options(const Scenario& s, int index) {
 }
 
 CommonGpsError::CommonGpsError(const Scenario& s) : rng_(s.sil.seed ^ 0x9E3779B97F4A7C15ull) {
-  e_ = s.gps_common_sigma_m * Eigen::Vector3d(normal_(rng_), normal_(rng_), normal_(rng_));
+  e_ = s.gps_common_sigma_m * normal_vector(normal_, rng_);
   a_ = std::exp(-(1 / s.control_rate_hz) / s.sil.gps_correlation_s);
   b_ = s.gps_common_sigma_m * std::sqrt(1 - a_ * a_);
 }

@@ -13,13 +13,21 @@ if(HFC_FLIGHT_ONLY)
   endif()
 endif()
 
+# hfc-fly as a shell command: under the cross-compiling emulator when the
+# flight side is built for another machine (cmake/aarch64-linux-gnu.cmake).
+set(HFC_FLY_COMMAND "$<TARGET_FILE:hfc-fly>")
+if(CMAKE_CROSSCOMPILING_EMULATOR)
+  list(JOIN CMAKE_CROSSCOMPILING_EMULATOR " " emulator)
+  set(HFC_FLY_COMMAND "${emulator} $<TARGET_FILE:hfc-fly>")
+endif()
+
 function(hfc_flight_test name label)
   add_executable(${name} ${ARGN})
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   target_link_libraries(${name} PRIVATE hfc_flight hfc_sodium nlohmann_json::nlohmann_json GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE HFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}" HFC_TEST_GAINSET_DIR="${HFC_TEST_GAINSET_DIR}"
-                                             HFC_FLY_EXE="$<TARGET_FILE:hfc-fly>")
+                                             HFC_FLY_EXE="$<TARGET_FILE:hfc-fly>" HFC_FLY_COMMAND="${HFC_FLY_COMMAND}")
   add_dependencies(${name} hfc-fly)
   set(props LABELS ${label})
   if(NOT HFC_FLIGHT_ONLY)
@@ -52,3 +60,8 @@ target_include_directories(test_plant PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_link_libraries(test_plant PRIVATE hfc_flight GTest::gtest_main)
 target_compile_definitions(test_plant PRIVATE HFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(test_plant DISCOVERY_TIMEOUT 60 PROPERTIES LABELS fast)
+
+# Compares two telemetry logs as one flight (scripts/aarch64-check.sh): a tool, not a test.
+add_executable(log_compare log_compare.cpp)
+set_target_properties(log_compare PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+target_link_libraries(log_compare PRIVATE hfc_flight)

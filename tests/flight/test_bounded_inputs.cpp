@@ -27,7 +27,7 @@ struct FlyResult {
 // hfc-fly with `args`, killed after 20 s (a hang is a failure, not a stuck test).
 FlyResult fly(const std::string& args) {
   FlyResult r;
-  const std::string cmd = "timeout 20 " + std::string(HFC_FLY_EXE) + " " + args + " 2>&1";
+  const std::string cmd = "timeout 20 " + std::string(HFC_FLY_COMMAND) + " " + args + " 2>&1";
   FILE* p = ::popen(cmd.c_str(), "r");
   char buf[512];
   while (std::fgets(buf, sizeof buf, p)) r.out += buf;

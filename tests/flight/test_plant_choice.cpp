@@ -209,7 +209,7 @@ TEST(PlantComparison, ReportsEachFigureOnBothPlantsAndWhatFailsOnOneOnly) {
 }
 
 int fly(const std::string& args, std::string& out) {
-  const std::string cmd = std::string(HFC_FLY_EXE) + " run " + args + " --development-keys 2>&1";
+  const std::string cmd = std::string(HFC_FLY_COMMAND) + " run " + args + " --development-keys 2>&1";
   FILE* p = ::popen(cmd.c_str(), "r");
   char buf[512];
   while (std::fgets(buf, sizeof buf, p)) out += buf;

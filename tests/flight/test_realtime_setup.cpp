@@ -62,7 +62,7 @@ TEST(RealtimeSetup, TheVehicleProcessRefusesToFlyWhenARequiredStepFails) {
   const std::string dir = testing::run_dir("realtime_refusal");
   std::string error;
   ASSERT_TRUE(write_link_keys(dir + "/keys.json", generate_link_keys({0, 1, 2}), error)) << error;
-  const std::string cmd = std::string(HFC_FLY_EXE) + " vehicle " + testing::data_path("scenarios/section54_line.json") + " --id leader --gains " +
+  const std::string cmd = std::string(HFC_FLY_COMMAND) + " vehicle " + testing::data_path("scenarios/section54_line.json") + " --id leader --gains " +
                           testing::exported_gain_set("flight_test_2d") + " --development-keys --keys " + dir + "/keys.json --out " + dir +
                           " --port-base 64100 --rt-cpu 1048576 --rt-required 2>&1";
   FILE* p = ::popen(cmd.c_str(), "r");
