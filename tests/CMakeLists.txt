@@ -30,6 +30,11 @@ for g in single_vehicle flight_test_2d formation_3d simulation_2d synthetic_coup
 '$<TARGET_FILE:hfc-design>' gains export '${PROJECT_SOURCE_DIR}/data/gainsets/'$g.json --out '${HFC_TEST_GAINSET_DIR}/'$g.json > /dev/null || exit 1; done")
 set_tests_properties(gainsets.export PROPERTIES FIXTURES_SETUP gainsets LABELS slow)
 
+# The Debian packages (cmake/packaging.cmake) made, hfc-flight unpacked and flying from its installed files.
+add_test(NAME package.flight COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/package_test.sh ${CMAKE_BINARY_DIR} ${CMAKE_INSTALL_PREFIX}
+  ${HFC_TEST_GAINSET_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(package.flight PROPERTIES FIXTURES_REQUIRED gainsets LABELS slow RUN_SERIAL TRUE)
+
 hfc_test(test_synthesis LABELS fast
   synthesis/test_riccati.cpp
   synthesis/test_hamiltonian_eigenvalues.cpp
