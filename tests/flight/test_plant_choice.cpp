@@ -31,6 +31,13 @@ std::string scenario_with(const std::string& plant, const std::string& name, con
   return f;
 }
 
+// The scenario with `plant` (and a top-level field `top`) must be refused, naming `field`.
+void expect_refused(const std::string& plant, const std::string& top, const std::string& name, const std::string& field) {
+  const ScenarioLoad l = load_scenario(scenario_with(plant, name, top));
+  EXPECT_FALSE(l) << plant << top;
+  EXPECT_NE(l.error.find(field), std::string::npos) << l.error;
+}
+
 TEST(PlantChoice, TheScenarioSaysWhichPlantAndTheDefaultIsTheNonlinearOne) {
   EXPECT_EQ(load_scenario(scenario_with("", "default")).get().plant, PlantKind::Nonlinear);
   const Scenario lin = load_scenario(scenario_with(R"({"kind": "linear"})", "linear")).get();
@@ -57,11 +64,7 @@ TEST(PlantChoice, RefusesAPlantItCannotBuildNamingTheField) {
       {R"({"cross_coupling": {"seed": 3}})", "/plant/cross_coupling/bound: missing"},
   };
   int i = 0;
-  for (const auto& [plant, field] : cases) {
-    const ScenarioLoad l = load_scenario(scenario_with(plant, "refused" + std::to_string(i++)));
-    EXPECT_FALSE(l) << plant;
-    EXPECT_NE(l.error.find(field), std::string::npos) << l.error;
-  }
+  for (const auto& [plant, field] : cases) expect_refused(plant, "", "refused" + std::to_string(i++), field);
   // The linear plant does not need the rigid body.
   EXPECT_TRUE(load_scenario(scenario_with(R"({"kind": "linear", "rigid_body": "no_such_file.json"})", "linear_no_body")));
 }
@@ -78,20 +81,13 @@ TEST(PlantChoice, RefusesCampaignUncertaintiesOutsideTheirRangeNamingTheField) {
       {R"({"airframe_scale": {"mass": 1.7}})", "/plant/airframe_scale: the scaled airframe is not possible"},
   };
   int i = 0;
-  for (const auto& [plant, field] : cases) {
-    const ScenarioLoad l = load_scenario(scenario_with(plant, "uncertain" + std::to_string(i++)));
-    EXPECT_FALSE(l) << plant;
-    EXPECT_NE(l.error.find(field), std::string::npos) << l.error;
-  }
+  for (const auto& [plant, field] : cases) expect_refused(plant, "", "uncertain" + std::to_string(i++), field);
   for (const auto& [link, field] : {std::pair{R"("link": {"loss_probability": 1})", "/link/loss_probability"},
                                     std::pair{R"("link": {"latency_s": 0.03})", "/link/latency_s: expected whole control ticks"},
                                     std::pair{R"("link": {"jitter_s": 0.02})", "/link/jitter_s: unknown field"},
                                     std::pair{R"("ins": {"rate_noise_rad_s": 3})", "/ins/rate_noise_rad_s: expected 0 to 1"},
-                                    std::pair{R"("ins": {"velocity_noise_m_s": -1})", "/ins/velocity_noise_m_s"}}) {
-    const ScenarioLoad l = load_scenario(scenario_with("", "link" + std::to_string(i++), link));
-    EXPECT_FALSE(l) << link;
-    EXPECT_NE(l.error.find(field), std::string::npos) << l.error;
-  }
+                                    std::pair{R"("ins": {"velocity_noise_m_s": -1})", "/ins/velocity_noise_m_s"}})
+    expect_refused("", link, "link" + std::to_string(i++), field);
   const Scenario s = load_scenario(scenario_with(R"({"airframe_scale": {"mass": 1.2, "inertia": 0.8}})", "scaled")).get();
   const RigidBody b = load_rigid_body(testing::data_path("helion/rigid_body.json")).get();
   EXPECT_DOUBLE_EQ(s.rigid_body->mass_kg, 1.2 * b.mass_kg);
