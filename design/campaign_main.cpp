@@ -146,7 +146,7 @@ int campaign(const Args& a, int rank, int ranks) {
   std::optional<SearchResult> search;
   if (a.search && c.search.enabled) search = worst_case_search(c, g, r.rows, o.progress);
   write_results(c, g, r, agg, search, a.out);
-  write_campaign_report(c, g, r, agg, search, a.out);
+  write_campaign_report(c, g, r, agg, a.out);
   const auto pct = [](double x) {
     char b[32];
     std::snprintf(b, sizeof b, "%.1f", 100 * x);

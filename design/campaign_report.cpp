@@ -118,7 +118,7 @@ std::string summary_table(const io::json& d) {
 }  // namespace
 
 ReportFiles write_campaign_report(const CampaignSpec& c, const flight::GainSet& g, const CampaignResult& r, const Aggregate& a,
-                                  const std::optional<SearchResult>& search, const std::string& dir) {
+                                  const std::string& dir) {
   ReportFiles out;
   const std::string fig_dir = dir + "/figures";
   std::error_code ec;

@@ -19,7 +19,9 @@ namespace hfc::campaign {
 /// set's own gate check citing that campaign's digest and the flown set's.
 std::string campaign_section_html(const std::string& campaign_dir, const flight::GainSet& set);
 
+/// DIR/report.html and its figures; the worst-case search section comes from
+/// DIR/campaign.json (write_results), so the report shows what was recorded.
 ReportFiles write_campaign_report(const CampaignSpec& c, const flight::GainSet& g, const CampaignResult& r, const Aggregate& a,
-                                  const std::optional<SearchResult>& search, const std::string& dir);
+                                  const std::string& dir);
 
 }  // namespace hfc::campaign

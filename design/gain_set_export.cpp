@@ -520,7 +520,7 @@ std::vector<flight::ValidationItem> campaign_gate_checks(const GainSetSpec& spec
   if (!r.complete) throw DesignError("the gate's campaign did not finish (" + dir + " keeps what was flown)");
   const campaign::Aggregate a = campaign::aggregate(c, r.rows);
   campaign::write_results(c, g, r, a, std::nullopt, dir);
-  campaign::write_campaign_report(c, g, r, a, std::nullopt, dir);  // for the reviewer; hfc-design report --campaign embeds it
+  campaign::write_campaign_report(c, g, r, a, dir);  // for the reviewer; hfc-design report --campaign embeds it
   const std::string what = "campaign " + c.name + " (" + std::to_string(a.samples) + " samples, digest " + r.digest + ", flown on the set without this check, digest " +
                            g.digest + ")";
   std::vector<flight::ValidationItem> checks;

@@ -13,6 +13,7 @@
 #include "common/json.hpp"
 #include "common/read_file.hpp"
 #include "flight/airframe.hpp"
+#include "flight/sil_hardware.hpp"
 #include "flight/telemetry_log.hpp"
 #include "flight/vehicle_telemetry.hpp"
 
@@ -290,7 +291,7 @@ namespace {
 
 struct Vehicle {
   const ScenarioVehicle* spec;
-  std::unique_ptr<SilPlant> heli;
+  std::unique_ptr<SilHardware> heli;
   std::optional<VehicleStack> stack;
   std::optional<TelemetryWriter> log;
   std::vector<double> row;  // one telemetry record, sized for this vehicle's signals
@@ -375,11 +376,7 @@ RunSummary run_scenario(const Scenario& s, const GainSet& g, const std::string& 
     if (v.spec->virtual_fixed) {
       v.last_sent = {true, 0, v.spec->initial_position, Eigen::Vector3d::Zero()};
     } else {
-      try {
-        v.heli = make_sil_plant(s.plant, *model, s.rigid_body ? &*s.rigid_body : nullptr, vehicle_sil_options(s, static_cast<int>(i)));
-      } catch (const std::invalid_argument& e) {
-        throw std::invalid_argument(s.model_file + ": " + e.what());
-      }
+      v.heli = std::make_unique<SilHardware>(s, static_cast<int>(i), *model);
       v.stack.emplace(g, v.spec->id, v.spec->mission, s.stack);
       const VehicleGains& vg = v.stack->gains();
       if (vg.formation) v.offset = vg.formation->desired_offset_m, v.spherical = vg.formation->spherical;
@@ -398,14 +395,12 @@ RunSummary run_scenario(const Scenario& s, const GainSet& g, const std::string& 
     }
     if (!leader && (v.spec->virtual_fixed || g.vehicle(v.spec->id)->role == "leader")) leader = &v;
   }
-  CommonGpsError gps(s);
   LeaderChannel channel(s);
 
   const long ticks = static_cast<long>(std::floor(s.duration_s * s.control_rate_hz + 1e-9));
   int next_progress = 1;
   for (long k = 0; k <= ticks; ++k) {
     const double t = static_cast<double>(k) * dt;
-    const Eigen::Vector3d& common = gps.step();
     for (const ScenarioEvent& e : s.events)
       if (e.kind == ScenarioEvent::Kind::KillLink && t >= e.time_s)
         for (auto& v : vs)
@@ -413,9 +408,8 @@ RunSummary run_scenario(const Scenario& s, const GainSet& g, const std::string& 
     for (auto& v : vs) {
       if (v.spec->virtual_fixed && v.transmitting) v.last_sent.time_s = t;  // a virtual leader always answers
       if (!v.heli) continue;
-      v.heli->advance_to(t);
-      StateEstimate est = v.heli->measurement();
-      est.position += common;
+      v.heli->sample(t);
+      const StateEstimate& est = v.heli->estimate();
       TickInput in;
       in.t = t;
       in.estimate = est;
@@ -433,7 +427,7 @@ RunSummary run_scenario(const Scenario& s, const GainSet& g, const std::string& 
       if (us > dt * 1e6) ++v.sum.overruns;
       if (v.transmitting) v.last_sent = {true, est.time_s, est.position, ground_velocity(est, v.stack->signals())};
       // Judge the run (outside the tick).
-      const StateEstimate& tr = v.heli->truth();
+      const StateEstimate& tr = v.heli->plant().truth();
       const FlightEnvelope& env = v.stack->gains().envelope;
       const bool violated = envelope_violation(tr, env, v.stack->signals()) != FaultCause::None;
       v.sum.invariant_violation_ticks += violated;
@@ -452,7 +446,7 @@ RunSummary run_scenario(const Scenario& s, const GainSet& g, const std::string& 
       }
       double true_distance = -1;
       if (leader && leader != &v) {
-        const Eigen::Vector3d leader_true = leader->heli ? leader->heli->truth().position : leader->spec->initial_position;
+        const Eigen::Vector3d leader_true = leader->heli ? leader->heli->plant().truth().position : leader->spec->initial_position;
         const double sep = (tr.position - leader_true).norm();
         v.sum.min_true_separation_m = v.sum.min_true_separation_m < 0 ? sep : std::min(v.sum.min_true_separation_m, sep);
       }
@@ -466,7 +460,7 @@ RunSummary run_scenario(const Scenario& s, const GainSet& g, const std::string& 
       }
       if (o.formation_active && leader) {
         const LeaderLink& l = leader->last_sent;
-        const Eigen::Vector3d leader_true = leader->heli ? leader->heli->truth().position : l.position;
+        const Eigen::Vector3d leader_true = leader->heli ? leader->heli->plant().truth().position : l.position;
         Eigen::Vector3d rel = tr.position - (leader_true + v.offset);
         if (!v.spherical) rel.z() = 0;
         true_distance = rel.norm();
@@ -523,7 +517,7 @@ RunSummary run_scenario(const Scenario& s, const GainSet& g, const std::string& 
     v.sum.tick_p50_us = percentile(v.tick_us, 0.5);
     v.sum.tick_p99_us = percentile(v.tick_us, 0.99);
     v.sum.tick_max_us = v.tick_us.empty() ? 0 : *std::max_element(v.tick_us.begin(), v.tick_us.end());
-    v.sum.excursions = v.heli->excursions();
+    v.sum.excursions = v.heli->plant().excursions();
     out.vehicles.push_back(v.sum);
   }
   out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "common/atomic_write.hpp"
@@ -56,13 +57,11 @@ int index_of(const Scenario& s, const std::string& id) {
 
 }  // namespace
 
-int run_vehicle_process(const Scenario& s, const GainSet& g, const ProcessOptions& o, std::string& error) {
+int run_vehicle_process(const Scenario& s, const GainSet& g, VehicleHardware& hw, const ProcessOptions& o, std::string& error) {
   const int me = index_of(s, o.vehicle_id);
   if (me < 0) return error = s.file + ": no vehicle \"" + o.vehicle_id + "\" in the scenario", 1;
   const ScenarioVehicle& sv = s.vehicles[static_cast<std::size_t>(me)];
   if (sv.virtual_fixed) return error = "vehicle \"" + sv.id + "\" is virtual: it has no process", 1;
-  const SilModelLoad model = load_sil_model(s.model_file);
-  if (!model.error.empty()) return error = model.error, 1;
   if (std::string e = check_flight_binding(g, s.model_file); !e.empty()) return error = std::move(e), 1;
   const VehicleGains* vg = g.vehicle(sv.id);
   if (!vg) return error = "the gain set has no vehicle \"" + sv.id + "\"", 1;
@@ -72,6 +71,15 @@ int run_vehicle_process(const Scenario& s, const GainSet& g, const ProcessOption
   } catch (const std::invalid_argument& e) {
     return error = e.what(), 1;
   }
+  // The hardware must deliver and take what the gain set was designed on.
+  const HardwareShape shape = hw.shape();
+  const SignalMap& signals = stack->signals();
+  if (shape.states != signals.states || shape.inputs != signals.inputs)
+    return error = std::string("hardware \"") + hw.name() + "\" delivers " + std::to_string(shape.states) + " states and takes " +
+                   std::to_string(shape.inputs) + " inputs; vehicle \"" + sv.id + "\" of the gain set has " +
+                   std::to_string(signals.states) + " states and " + std::to_string(signals.inputs) + " inputs (model " +
+                   s.model_file + "): not flying",
+           1;
   // The stack is built: now the real-time set-up, reported step by step (the
   // link, the log and the buffers that follow are locked too under
   // MCL_FUTURE); a required one that fails refuses before anything is written.
@@ -80,13 +88,11 @@ int run_vehicle_process(const Scenario& s, const GainSet& g, const ProcessOption
   if (rt.refused()) return error = "the required real-time set-up failed; not flying:\n" + rt.text(), 1;
   long rt_failed = 0;
   for (const RealtimeStep& st : rt.steps) rt_failed += !st.ok;
-  std::unique_ptr<SilPlant> plant;
-  try {
-    plant = make_sil_plant(s.plant, *model, s.rigid_body ? &*s.rigid_body : nullptr, vehicle_sil_options(s, me));
-  } catch (const std::invalid_argument& e) {
-    return error = s.model_file + ": " + e.what(), 1;
-  }
-  SilPlant& heli = *plant;
+  // Without a known truth (a real vehicle) the log's true_* columns are NaN.
+  StateEstimate unknown_truth;
+  unknown_truth.x = StateVector::Constant(signals.states, std::numeric_limits<double>::quiet_NaN());
+  unknown_truth.position.setConstant(std::numeric_limits<double>::quiet_NaN());
+  unknown_truth.psi = unknown_truth.time_s = std::numeric_limits<double>::quiet_NaN();
   auto link = open_link(o, o.port_base + 1 + me, static_cast<std::uint32_t>(me + 1), error);
   if (!link) return 1;
   const std::string log_path = o.out_dir + "/" + sv.id + ".log";
@@ -99,7 +105,6 @@ int run_vehicle_process(const Scenario& s, const GainSet& g, const ProcessOption
         g.vehicle(s.vehicles[i].id)->role == "follower" && vg->role == "leader")
       followers.push_back(o.port_base + 1 + static_cast<int>(i));
   const double dt = 1 / s.control_rate_hz;
-  CommonGpsError gps(s);  // the same draws as the in-process run
 
   const long ticks = static_cast<long>(std::floor(s.duration_s * s.control_rate_hz + 1e-9));
   std::vector<double> row(fields.size()), tick_us;
@@ -120,12 +125,10 @@ int run_vehicle_process(const Scenario& s, const GainSet& g, const ProcessOption
     sleep_until(deadline);
     const auto c0 = std::chrono::steady_clock::now();
     const double t = static_cast<double>(k) * dt;
-    const Eigen::Vector3d& common = gps.step();
-    heli.advance_to(t);
+    hw.sample(t);
     TickInput in;
     in.t = t;
-    in.estimate = heli.measurement();
-    in.estimate.position += common;
+    in.estimate = hw.estimate();
     while (const auto m = link->receive(t)) {  // bounded by the socket buffer, non-blocking
       if (m->kind == LinkMessage::Kind::LeaderState) {
         const Eigen::Vector3d p(m->position[0], m->position[1], m->position[2]), v(m->velocity[0], m->velocity[1], m->velocity[2]);
@@ -140,7 +143,7 @@ int run_vehicle_process(const Scenario& s, const GainSet& g, const ProcessOption
     in.last_ground_message_s = last_ground;
     in.leader = leader;
     const TickOutput out = stack->tick(in);
-    heli.command(out.servo);
+    hw.command(out.servo);
     LinkMessage state;
     state.kind = LinkMessage::Kind::LeaderState;
     state.sender = static_cast<std::uint32_t>(me + 1);
@@ -162,7 +165,7 @@ int run_vehicle_process(const Scenario& s, const GainSet& g, const ProcessOption
     const double us = std::chrono::duration<double, std::micro>(c1 - c0).count();
     tick_us.push_back(us);
     if (us * 1e3 > period_ns) ++overruns;
-    telemetry_row(in, out, heli.truth(), -1, leader.position, stack->signals(), row);
+    telemetry_row(in, out, hw.truth() ? *hw.truth() : unknown_truth, -1, leader.position, stack->signals(), row);
     log->record(row);
     if (k % 25 == 0) log->flush(t);  // outside the measured tick: write(2) and, once a second, fdatasync
     o_last = out;
@@ -187,8 +190,9 @@ int run_vehicle_process(const Scenario& s, const GainSet& g, const ProcessOption
       << ", \"final_mode\": \"" << to_string(o_last.coordination) << "\", \"fault\": \"" << to_string(o_last.fault)
       << "\", \"link_rejected\": " << link->rejected() << ", \"link_rejections\": " << link->rejections_json() << ", \"leader_dropped\": " << leader_dropped
       << ", \"leader_drops\": " << drops << ", \"realtime_steps\": " << rt.steps.size()
-      << ", \"realtime_failed\": " << rt_failed << ", \"plant\": \"" << to_string(heli.kind()) << "\", \"max_tilt_rad\": " << heli.excursions().max_tilt_rad
-      << ", \"max_linearisation_error\": " << heli.excursions().max_linearisation_error << "}\n";
+      << ", \"realtime_failed\": " << rt_failed << ", \"hardware\": \"" << hw.name() << "\"";
+  if (const std::string extra = hw.summary_members(); !extra.empty()) sum << ", " << extra;
+  sum << "}\n";
   if (!common::write_file_atomically(o.out_dir + "/" + sv.id + ".summary.json", sum.str(), error)) return 1;
   return 0;
 }

@@ -2,9 +2,11 @@
 // The onboard executive as separate processes, one per vehicle plus a ground
 // station, talking UDP on 127.0.0.1 (as on the testbed, one process per
 // vehicle): a fixed-rate loop paced by absolute deadlines (clock_nanosleep),
-// each tick measured and overruns counted. The vehicle process flies its SIL
-// helicopter in-process; the links carry the leader's state and the ground
-// station's StartMission / Fault / heartbeat, and telemetry back.
+// each tick measured and overruns counted. The vehicle process flies whatever
+// VehicleHardware it is given (vehicle_hardware.hpp): its SIL helicopter
+// (hfc-fly vehicle), or a real vehicle's sensor and servo board; the links
+// carry the leader's state and the ground station's StartMission / Fault /
+// heartbeat, and telemetry back.
 //
 // Ports: the ground station listens on port_base, vehicle i of the scenario on
 // port_base + 1 + i. Links are authenticated (link_auth.hpp): the ground
@@ -18,6 +20,7 @@
 #include "flight/link_auth.hpp"
 #include "flight/realtime_setup.hpp"
 #include "flight/sil_scenario.hpp"
+#include "flight/vehicle_hardware.hpp"
 
 namespace hfc::flight {
 
@@ -33,9 +36,13 @@ struct ProcessOptions {
   LinkPolicy link_policy;           ///< what the link accepts (link_auth.hpp)
 };
 
-/// Flies one vehicle of the scenario; writes out_dir/<id>.log and out_dir/<id>.summary.json.
-/// Returns 0, or 1 with `error` set.
-int run_vehicle_process(const Scenario& s, const GainSet& g, const ProcessOptions& o, std::string& error);
+/// Flies vehicle o.vehicle_id of the scenario on `hw`; writes out_dir/<id>.log
+/// and out_dir/<id>.summary.json. Returns 0, or 1 with `error` set; refuses
+/// before the first tick (nothing written) a gain set bound to another model,
+/// hardware whose shape differs from the gain set's model, a required
+/// real-time set-up that fails. The hardware's truth, where it has one, fills
+/// the log's true_* columns (NaN otherwise).
+int run_vehicle_process(const Scenario& s, const GainSet& g, VehicleHardware& hw, const ProcessOptions& o, std::string& error);
 
 /// Sends StartMission to every vehicle at its start_mission_s, the scenario's
 /// Fault events, and heartbeats; logs the telemetry it receives to

@@ -38,7 +38,7 @@ function(hfc_flight_test name label)
 endfunction()
 
 hfc_flight_test(test_flight slow ../allocation_counter.cpp test_gain_set_loader.cpp test_link_inputs.cpp test_realtime_setup.cpp
-  test_telemetry_log.cpp test_vehicle_stack.cpp test_scenarios.cpp test_plant_choice.cpp test_bounded_inputs.cpp)
+  test_telemetry_log.cpp test_vehicle_stack.cpp test_scenarios.cpp test_plant_choice.cpp test_bounded_inputs.cpp test_vehicle_hardware.cpp)
 hfc_flight_test(test_processes process test_processes.cpp)
 
 # flight/ includes nothing outside its allow-list; the check itself refuses a
@@ -65,3 +65,15 @@ gtest_discover_tests(test_plant DISCOVERY_TIMEOUT 60 PROPERTIES LABELS fast)
 add_executable(log_compare log_compare.cpp)
 set_target_properties(log_compare PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 target_link_libraries(log_compare PRIVATE hfc_flight)
+
+# The team's recipe (flight/README.md "Flying your airframe") flies: flight/examples/bench_board.cpp.
+set(HFC_BOARD_COMMAND "$<TARGET_FILE:hfc-fly-bench-board>")
+if(CMAKE_CROSSCOMPILING_EMULATOR)
+  set(HFC_BOARD_COMMAND "${emulator} $<TARGET_FILE:hfc-fly-bench-board>")
+endif()
+add_test(NAME flight.bench_board COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/bench_board_test.sh "${HFC_BOARD_COMMAND}" "${HFC_FLY_COMMAND}"
+  ${PROJECT_SOURCE_DIR}/data/scenarios/section54_line.json ${HFC_TEST_GAINSET_DIR}/flight_test_2d.json)
+set_tests_properties(flight.bench_board PROPERTIES LABELS slow PASS_REGULAR_EXPRESSION "records equal to hfc-fly's")
+if(NOT HFC_FLIGHT_ONLY)
+  set_tests_properties(flight.bench_board PROPERTIES FIXTURES_REQUIRED gainsets)
+endif()
