@@ -104,7 +104,9 @@ std::optional<TelemetryWriter> TelemetryWriter::open(const std::string& path, co
 
 TelemetryWriter::TelemetryWriter(int fd, std::size_t fields, const TelemetryOptions& o, std::vector<unsigned char> header)
     : fd_(fd), fields_(fields), o_(o), ring_(o.ring_samples * fields), header_(std::move(header)) {
-  out_.reserve((kRecordHead + fields * 8 + kRecordTail) * 64 + kRecordHead + header_.size() + kRecordTail);
+  // Written once (resize) and emptied: its pages are mapped before the first flush.
+  out_.resize((kRecordHead + fields * 8 + kRecordTail) * 64 + kRecordHead + header_.size() + kRecordTail);
+  out_.clear();
 }
 
 void TelemetryWriter::append_header_copy() {

@@ -1,6 +1,7 @@
 #include "flight/airframe.hpp"
 #include "flight/vehicle_process.hpp"
 
+#include <sys/resource.h>
 #include <time.h>
 
 #include <algorithm>
@@ -47,6 +48,14 @@ std::optional<UdpLink> open_link(const ProcessOptions& o, int port, std::uint32_
   } catch (const std::invalid_argument& e) {
     return error = o.keys_file + ": " + e.what(), std::nullopt;
   }
+}
+
+// The process's minor page faults so far (pages mapped on first touch): the
+// loop's count says whether its memory was pre-faulted.
+long minor_page_faults() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_minflt;
 }
 
 int index_of(const Scenario& s, const std::string& id) {
@@ -107,8 +116,10 @@ int run_vehicle_process(const Scenario& s, const GainSet& g, VehicleHardware& hw
   const double dt = 1 / s.control_rate_hz;
 
   const long ticks = static_cast<long>(std::floor(s.duration_s * s.control_rate_hz + 1e-9));
-  std::vector<double> row(fields.size()), tick_us;
-  tick_us.reserve(static_cast<std::size_t>(ticks) + 1);
+  // Sized and written once here (value-initialised), so that the loop's
+  // buffers are pre-faulted whether or not memory is locked: no page fault
+  // on their first touch inside a tick.
+  std::vector<double> row(fields.size()), tick_us(static_cast<std::size_t>(ticks) + 1, 0.0);
   LeaderLink leader;
   std::array<long, kLeaderDropCount> leader_drops{};  // by LeaderDrop (index 0, None, unused)
   // The leader flies within the envelope: per axis |V_b| < velocity_max, so its
@@ -120,6 +131,7 @@ int run_vehicle_process(const Scenario& s, const GainSet& g, VehicleHardware& hw
   TickOutput o_last;
   const std::int64_t start = o.start_at_ns > 0 ? o.start_at_ns : now_ns();
   const double period_ns = dt * 1e9 / o.time_scale;
+  const long faults_before = minor_page_faults();
   for (long k = 0; k <= ticks; ++k) {
     const std::int64_t deadline = start + static_cast<std::int64_t>(std::llround(static_cast<double>(k) * period_ns));
     sleep_until(deadline);
@@ -163,13 +175,14 @@ int run_vehicle_process(const Scenario& s, const GainSet& g, VehicleHardware& hw
     }
     const auto c1 = std::chrono::steady_clock::now();
     const double us = std::chrono::duration<double, std::micro>(c1 - c0).count();
-    tick_us.push_back(us);
+    tick_us[static_cast<std::size_t>(k)] = us;
     if (us * 1e3 > period_ns) ++overruns;
     telemetry_row(in, out, hw.truth() ? *hw.truth() : unknown_truth, -1, leader.position, stack->signals(), row);
     log->record(row);
     if (k % 25 == 0) log->flush(t);  // outside the measured tick: write(2) and, once a second, fdatasync
     o_last = out;
   }
+  const long loop_faults = minor_page_faults() - faults_before;
   log->flush(1e300);
   {
     std::ofstream ticks(log_path + ".ticks");
@@ -190,7 +203,7 @@ int run_vehicle_process(const Scenario& s, const GainSet& g, VehicleHardware& hw
       << ", \"final_mode\": \"" << to_string(o_last.coordination) << "\", \"fault\": \"" << to_string(o_last.fault)
       << "\", \"link_rejected\": " << link->rejected() << ", \"link_rejections\": " << link->rejections_json() << ", \"leader_dropped\": " << leader_dropped
       << ", \"leader_drops\": " << drops << ", \"realtime_steps\": " << rt.steps.size()
-      << ", \"realtime_failed\": " << rt_failed << ", \"hardware\": \"" << hw.name() << "\"";
+      << ", \"realtime_failed\": " << rt_failed << ", \"loop_page_faults\": " << loop_faults << ", \"hardware\": \"" << hw.name() << "\"";
   if (const std::string extra = hw.summary_members(); !extra.empty()) sum << ", " << extra;
   sum << "}\n";
   if (!common::write_file_atomically(o.out_dir + "/" + sv.id + ".summary.json", sum.str(), error)) return 1;

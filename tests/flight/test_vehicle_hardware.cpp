@@ -6,15 +6,17 @@
 // hardware of another shape than the gain set's model is refused before
 // anything is written.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <thread>
 
 #include "flight/link_keys.hpp"
 #include "flight/sil_hardware.hpp"
@@ -88,7 +90,7 @@ class RecordingBoard final : public VehicleHardware {
 };
 
 TEST(VehicleHardware, SilThroughTheBoundaryFliesAsTheInProcessExecutive) {
-  // The leader's mission, started by a ground station (a thread here) over the
+  // The leader's mission, started by a ground station (a child process) over the
   // authenticated link: the tick at which StartMission arrives depends on the
   // machine, so the in-process run is then started at that same tick.
   ShortLeaderFlight in_process("in_process"), process("process");
@@ -100,15 +102,28 @@ TEST(VehicleHardware, SilThroughTheBoundaryFliesAsTheInProcessExecutive) {
                               .count();
   ProcessOptions ground = process.o;
   ground.vehicle_id.clear();
-  std::string ground_error;
-  int ground_rc = -1;
-  std::thread station([&] { ground_rc = run_ground_station(process.s, ground, ground_error); });
+#ifdef HFC_EMULATED
+  // Seen under qemu-user 7.2 (the aarch64 check): a forked child, or a new
+  // thread, spins before its first system call, so the ground station never
+  // runs. The boundary is the same code on both machines; the other tests here
+  // and flight.bench_board run under the emulator.
+  GTEST_SKIP() << "needs a second process or thread, which hangs under qemu-user";
+#endif
+  const pid_t station = ::fork();
+  if (station == 0) {
+    std::string ground_error;
+    const int ground_rc = run_ground_station(process.s, ground, ground_error);
+    if (ground_rc != 0) std::fprintf(stderr, "ground station: %s\n", ground_error.c_str());
+    std::_Exit(ground_rc);
+  }
+  ASSERT_GT(station, 0);
   SilHardware heli(process.s, 0, process.model);
   std::string error;
   const int rc = run_vehicle_process(process.s, process.g, heli, process.o, error);
-  station.join();
+  int status = 0;
+  ASSERT_EQ(::waitpid(station, &status, 0), station);
   ASSERT_EQ(rc, 0) << error;
-  ASSERT_EQ(ground_rc, 0) << ground_error;
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "the ground station failed (its message is above)";
 
   const TelemetryRead b = read_telemetry(process.o.out_dir + "/leader.log");
   ASSERT_TRUE(b.error.empty()) << b.error;
@@ -173,6 +188,15 @@ TEST(VehicleHardware, ABoardWithoutTruthIsSampledThenCommandedOncePerTickAndItsT
   EXPECT_EQ(sum["hardware"], "bench");
   EXPECT_FALSE(sum.contains("plant"));
   EXPECT_FALSE(sum.contains("max_tilt_rad"));
+#if !defined(__SANITIZE_ADDRESS__) && !defined(HFC_EMULATED)
+  // Page faults inside the loop (docs/flight.md "Real-time set-up"): measured
+  // 0 to 2 without memory locking (first execution of code pages), 0 with. A
+  // bound on new memory mapped while flying, not a proof that every buffer is
+  // pre-faulted: a 48 kB buffer first touched in the loop made no measurable
+  // difference here (the allocator's pages were already mapped).
+  // Sanitizer shadow memory and an emulator's translation cache fault on their own.
+  EXPECT_LE(sum["loop_page_faults"].get<long>(), 4);
+#endif
 }
 
 TEST(VehicleHardware, HardwareOfAnotherShapeThanTheGainSetsModelIsRefusedBeforeAnythingIsWritten) {
