@@ -6,8 +6,10 @@
 //       scenario's (nonlinear by default) unless --plant names one; --compare
 //       flies both, into DIR/linear and DIR/nonlinear, and writes
 //       DIR/comparison.json with the key figures side by side.
-//   hfc-fly csv LOG [--out FILE.csv]
-//       every complete record of a telemetry log as CSV (stdout by default).
+//   hfc-fly csv LOG... [--out FILE.csv]
+//       every complete record of a telemetry log as CSV (stdout by default);
+//       several logs of one layout merged, a first column `vehicle`; with
+//       --out also FILE.csv.json, the legend (units, enumeration codes).
 //   hfc-fly keys SCENARIO --out FILE
 //       provisions fresh link keys for the scenario's ground station and vehicles
 //       (mode 0600; docs/flight.md "Link authentication").
@@ -24,6 +26,7 @@
 #include <fstream>
 #include <iostream>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -38,6 +41,7 @@
 #include "flight/telemetry_log.hpp"
 #include "flight/plant_comparison.hpp"
 #include "flight/vehicle_process.hpp"
+#include "flight/vehicle_telemetry.hpp"
 
 namespace {
 
@@ -80,7 +84,7 @@ std::optional<hfc::flight::GainSet> trusted_gain_set(const std::string& path, co
 
 int usage() {
   std::cerr << "usage: hfc-fly run SCENARIO --gains GAINSET (--gain-set-key PUB | --development-keys) --out DIR [--plant linear|nonlinear] [--compare]\n"
-               "       hfc-fly csv LOG [--out FILE.csv]\n"
+               "       hfc-fly csv LOG... [--out FILE.csv]\n"
                "       hfc-fly keys SCENARIO --out FILE\n"
                "       hfc-fly vehicle SCENARIO --id ID --gains GAINSET (--gain-set-key PUB | --development-keys) --keys FILE --out DIR\n"
                "               [--port-base P] [--time-scale K] [--start-at NS]\n"
@@ -183,19 +187,51 @@ int run(const std::vector<std::string>& a) {
   return 0;
 }
 
+// One log, or several merged (a first column `vehicle`); with --out, the legend FILE.json beside it.
 int csv(const std::vector<std::string>& a) {
-  if (a.empty()) return usage();
+  std::vector<std::string> logs;
   std::string out;
-  if (a.size() == 3 && a[1] == "--out") out = a[2];
-  else if (a.size() != 1) return usage();
-  const hfc::flight::TelemetryRead r = hfc::flight::read_telemetry(a[0]);
-  if (!r.error.empty()) return std::cerr << "hfc-fly: error: " << r.error << "\n", 1;
-  const std::string text = hfc::flight::telemetry_csv(r);
-  if (out.empty()) std::cout << text;
-  else if (std::string error; !hfc::common::write_file_atomically(out, text, error)) return std::cerr << "hfc-fly: error: " << error << "\n", 1;
-  std::cerr << a[0] << ": " << r.samples.size() << " records, " << r.dropped_samples << " dropped by the writer, "
-            << r.skipped_bytes << " bytes skipped" << (r.header_from_copy ? "; the primary header was damaged, the layout came from its copy" : "")
-            << "\n";
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (a[i] == "--out" && i + 1 < a.size()) out = a[++i];
+    else if (!a[i].empty() && a[i][0] != '-') logs.push_back(a[i]);
+    else return usage();
+  }
+  if (logs.empty()) return usage();
+  std::vector<hfc::flight::TelemetryRead> reads;
+  std::vector<std::string> vehicles;
+  for (const std::string& log : logs) {
+    reads.push_back(hfc::flight::read_telemetry(log));
+    const hfc::flight::TelemetryRead& r = reads.back();
+    if (!r.error.empty()) return std::cerr << "hfc-fly: error: " << r.error << "\n", 1;
+    std::cerr << log << ": " << r.samples.size() << " records, " << r.dropped_samples << " dropped by the writer, "
+              << r.skipped_bytes << " bytes skipped" << (r.header_from_copy ? "; the primary header was damaged, the layout came from its copy" : "")
+              << "\n";
+    vehicles.push_back(std::filesystem::path(log).stem().string());
+  }
+  // A vehicle is named by its log's file name; by the path as given where two logs share one.
+  if (std::set<std::string>(vehicles.begin(), vehicles.end()).size() < vehicles.size()) vehicles = logs;
+  std::string text;
+  if (reads.size() == 1) {
+    text = hfc::flight::telemetry_csv(reads[0]);
+    vehicles.clear();
+  } else {
+    std::vector<const hfc::flight::TelemetryRead*> all;
+    for (const auto& r : reads) all.push_back(&r);
+    try {
+      text = hfc::flight::telemetry_csv(all);
+    } catch (const std::invalid_argument& e) {
+      return std::cerr << "hfc-fly: error: " << e.what() << " (" << logs[0] << " and the log named)\n", 1;
+    }
+  }
+  if (out.empty()) {
+    std::cout << text;
+    return 0;
+  }
+  std::string error;
+  if (!hfc::common::write_file_atomically(out + ".json", hfc::flight::telemetry_legend_json(reads[0].fields, vehicles), error) ||
+      !hfc::common::write_file_atomically(out, text, error))
+    return std::cerr << "hfc-fly: error: " << error << "\n", 1;
+  std::cerr << "wrote " << out << " and its legend " << out << ".json (units, enumeration codes)\n";
   return 0;
 }
 

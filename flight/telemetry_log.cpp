@@ -5,6 +5,7 @@
 
 #include <array>
 #include <charconv>
+#include <stdexcept>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -293,12 +294,17 @@ std::string csv_cell(const std::string& s) {
 }
 }  // namespace
 
-std::string telemetry_csv(const TelemetryRead& r) {
-  std::string out;
-  for (std::size_t i = 0; i < r.fields.size(); ++i) out += (i ? "," : "") + csv_cell(r.fields[i].name + " [" + r.fields[i].unit + "]");
+namespace {
+void csv_header(const std::vector<TelemetryField>& fields, bool vehicle_column, std::string& out) {
+  if (vehicle_column) out += "vehicle [enum]";
+  for (std::size_t i = 0; i < fields.size(); ++i) out += (i || vehicle_column ? "," : "") + csv_cell(fields[i].name + " [" + fields[i].unit + "]");
   out += "\n";
+}
+
+void csv_rows(const TelemetryRead& r, int vehicle, std::string& out) {
   char buf[32];
   for (const auto& row : r.samples) {
+    if (vehicle >= 0) out += std::to_string(vehicle) + (row.empty() ? "" : ",");
     for (std::size_t i = 0; i < row.size(); ++i) {
       if (i) out += ',';
       const auto res = std::to_chars(buf, buf + sizeof buf, row[i]);
@@ -306,6 +312,27 @@ std::string telemetry_csv(const TelemetryRead& r) {
     }
     out += "\n";
   }
+}
+}  // namespace
+
+std::string telemetry_csv(const TelemetryRead& r) {
+  std::string out;
+  csv_header(r.fields, false, out);
+  csv_rows(r, -1, out);
+  return out;
+}
+
+std::string telemetry_csv(const std::vector<const TelemetryRead*>& logs) {
+  if (logs.empty()) throw std::invalid_argument("no logs to merge");
+  for (std::size_t k = 1; k < logs.size(); ++k) {
+    bool same = logs[k]->fields.size() == logs[0]->fields.size();
+    for (std::size_t i = 0; same && i < logs[k]->fields.size(); ++i)
+      same = logs[k]->fields[i].name == logs[0]->fields[i].name && logs[k]->fields[i].unit == logs[0]->fields[i].unit;
+    if (!same) throw std::invalid_argument("log " + std::to_string(k + 1) + " has other columns than log 1 (another airframe model?): they cannot share one table");
+  }
+  std::string out;
+  csv_header(logs[0]->fields, true, out);
+  for (std::size_t k = 0; k < logs.size(); ++k) csv_rows(*logs[k], static_cast<int>(k), out);
   return out;
 }
 

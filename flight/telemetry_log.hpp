@@ -88,6 +88,10 @@ struct TelemetryRead {
 TelemetryRead read_telemetry(const std::string& path);
 /// CSV: a header row "name [unit]", one row per sample, shortest round-trip numbers.
 std::string telemetry_csv(const TelemetryRead& r);
+/// Several logs of one layout in one table, a first column `vehicle` = the
+/// log's index (0-based), the logs one after the other. Throws
+/// std::invalid_argument naming the first log whose columns differ from the first's.
+std::string telemetry_csv(const std::vector<const TelemetryRead*>& logs);
 
 std::uint32_t crc32(const void* data, std::size_t bytes, std::uint32_t crc = 0) noexcept;
 

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "common/json.hpp"
+
 namespace hfc::flight {
 
 std::vector<TelemetryField> telemetry_fields(const VehicleGains& v) {
@@ -51,6 +53,74 @@ void telemetry_row(const TickInput& in, const TickOutput& o, const StateEstimate
   for (int i = 0; i < 3; ++i) put(f.velocity(i));
   put(f.detection), put(f.alarm), put(static_cast<double>(f.link));
   for (int i = 0; i < 3; ++i) put(leader_position(i));
+}
+
+namespace {
+
+// Every enumerator's name, by code, through `name` (the type's own to_string where it has one).
+template <class E, class F>
+std::vector<std::string> names(E last, F name) {
+  std::vector<std::string> v;
+  for (int i = 0; i <= static_cast<int>(last); ++i) v.emplace_back(name(static_cast<E>(i)));
+  return v;
+}
+
+const char* regulation_mode_name(RegulationMode m) {
+  switch (m) {
+    case RegulationMode::Start: return "start";
+    case RegulationMode::VelocityControl: return "velocity control";
+    case RegulationMode::PositionControl: return "position control";
+  }
+  return "?";
+}
+
+const char* link_state_name(LinkState l) {
+  switch (l) {
+    case LinkState::Fresh: return "fresh";
+    case LinkState::Holding: return "holding";
+    case LinkState::Lost: return "lost";
+    case LinkState::NeverHeard: return "never heard";
+  }
+  return "?";
+}
+
+}  // namespace
+
+std::vector<std::string> telemetry_codes(const std::string& column) {
+  if (column == "phase") return names(SupervisionLayer::Phase::Emergency, [](auto p) { return SupervisionLayer::to_string(p); });
+  if (column == "coordination_mode") return names(CoordinationMode::FormationVel, [](auto m) { return to_string(m); });
+  if (column == "regulation_mode") return names(RegulationMode::PositionControl, regulation_mode_name);
+  if (column == "fault") return names(FaultCause::SensorLayout, [](auto c) { return to_string(c); });
+  if (column == "link") return names(LinkState::NeverHeard, link_state_name);
+  return {};
+}
+
+std::string telemetry_legend_json(const std::vector<TelemetryField>& fields, const std::vector<std::string>& vehicles) {
+  using common::json::Value;
+  auto strings = [](const std::vector<std::string>& v) {
+    Value::Array a;
+    for (const std::string& x : v) a.emplace_back(x);
+    return Value(std::move(a));
+  };
+  // ref_i's unit by regulation mode: vc [v_x, v_y, v_z, omega_z], pc [x, y, z, psi] (vehicle_types.hpp).
+  static const char* const kVelocity[4] = {"m/s", "m/s", "m/s", "rad/s"};
+  static const char* const kPosition[4] = {"m", "m", "m", "rad"};
+  Value::Array columns;
+  auto column = [&](const std::string& name, const std::string& unit, const std::string& label) {
+    Value::Object c{{"name", Value(name)}, {"unit", Value(unit)}, {"label", Value(label)}};
+    if (const auto codes = telemetry_codes(name); !codes.empty()) c.push_back({"codes", strings(codes)});
+    if (name.size() == 5 && name.compare(0, 4, "ref_") == 0 && name[4] >= '0' && name[4] <= '3') {
+      const int i = name[4] - '0';
+      c.push_back({"unit_by_regulation_mode", strings({"", kVelocity[i], kPosition[i]})});
+    }
+    columns.emplace_back(std::move(c));
+  };
+  if (!vehicles.empty()) {
+    columns.emplace_back(Value::Object{{"name", Value(std::string("vehicle"))}, {"unit", Value(std::string("enum"))},
+                                       {"label", Value(std::string("vehicle (the log it came from)"))}, {"codes", strings(vehicles)}});
+  }
+  for (const TelemetryField& f : fields) column(f.name, f.unit, f.label.empty() ? f.name : f.label);
+  return common::json::canonical(Value(Value::Object{{"schema", Value(std::string("hfc.telemetry_csv/1"))}, {"columns", Value(std::move(columns))}})) + "\n";
 }
 
 }  // namespace hfc::flight

@@ -37,4 +37,11 @@ rest "$work/board/leader.csv" > "$work/board.rest"
 rest "$work/fly/leader.csv" > "$work/fly.rest"
 [ "$(wc -l < "$work/board.rest")" -gt 1000 ] || { echo "FAIL: the board's log is short"; exit 1; }
 cmp "$work/board.rest" "$work/fly.rest" || { echo "FAIL: the board flew otherwise than hfc-fly on the SIL"; exit 1; }
+# Both logs in one table (hfc-fly csv LOG... --out): a vehicle column, and the legend beside it.
+$fly csv "$work/board/leader.log" "$work/fly/leader.log" --out "$work/both.csv" 2> /dev/null
+[ "$(head -1 "$work/both.csv" | cut -d, -f1-2)" = "vehicle [enum],t [s]" ] || { echo "FAIL: the merged CSV has no vehicle column"; exit 1; }
+[ "$(wc -l < "$work/both.csv")" -eq $((2 * $(wc -l < "$work/board.rest") - 1)) ] || { echo "FAIL: the merged CSV lost records"; exit 1; }
+[ "$(cut -d, -f1 "$work/both.csv" | sort | uniq -c | awk '{ print $2 }' | tr '\n' ' ')" = "0 1 vehicle " ] || { echo "FAIL: vehicle codes"; exit 1; }
+grep -q '"codes":\["'"$work"'/board/leader.log","'"$work"'/fly/leader.log"\]' "$work/both.csv.json" ||
+  { echo "FAIL: the legend does not name the two logs"; cat "$work/both.csv.json"; exit 1; }
 echo "bench board: $(($(wc -l < "$work/board.rest") - 1)) records equal to hfc-fly's but the truth, which it logs as unknown"

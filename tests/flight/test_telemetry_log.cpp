@@ -7,7 +7,10 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <random>
+#include <set>
+#include <sstream>
 
 #include "flight/signal_map.hpp"
 #include "flight/telemetry_log.hpp"
@@ -262,6 +265,95 @@ TEST(TelemetryLog, ExportsCsvWithNamedColumnsAndUnits) {
   const std::string csv = telemetry_csv(r);
   EXPECT_EQ(csv.substr(0, csv.find('\n')), "t [s],x [m],mode [enum]");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 4);
+}
+
+TEST(TelemetryLog, MergesLogsOfOneLayoutWithAVehicleColumnAndRefusesAnotherLayout) {
+  const TelemetryRead a = read_telemetry(write_log("merge_a.log", 3)), b = read_telemetry(write_log("merge_b.log", 5));
+  const std::string csv = telemetry_csv(std::vector<const TelemetryRead*>{&a, &b});
+  std::istringstream in(csv);
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, "vehicle [enum],t [s],x [m],mode [enum]");
+  std::vector<std::string> rows;
+  while (std::getline(in, line)) rows.push_back(line);
+  ASSERT_EQ(rows.size(), 8u);
+  EXPECT_EQ(rows[0].substr(0, 4), "0,0,");
+  EXPECT_EQ(rows[2].substr(0, 2), "0,");
+  EXPECT_EQ(rows[3].substr(0, 4), "1,0,");  // the second log from its first record
+  EXPECT_EQ(rows[7].substr(0, 2), "1,");
+  // The rest of each row is the single-log CSV's row.
+  const std::string single = telemetry_csv(b);
+  EXPECT_NE(single.find(rows[7].substr(2) + "\n"), std::string::npos);
+
+  const std::string other = testing::run_dir("telemetry") + "/merge_other.log";
+  std::string error;
+  auto w = TelemetryWriter::open(other, {{"t", "s"}, {"x", "ft"}, {"mode", "enum"}}, {}, error);
+  ASSERT_TRUE(w) << error;
+  const double row[3] = {0, 1, 2};
+  w->record(row);
+  w->flush(0);
+  const TelemetryRead c = read_telemetry(other);
+  try {
+    telemetry_csv(std::vector<const TelemetryRead*>{&a, &b, &c});
+    ADD_FAILURE() << "a log with another unit in a column was merged";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("log 3 has other columns than log 1"), std::string::npos) << e.what();
+  }
+}
+
+TEST(TelemetryLegend, NamesEveryCodeOfEveryEnumeratedColumnAsTheFlightTypesDo) {
+  const std::vector<std::string> phase = telemetry_codes("phase"), coordination = telemetry_codes("coordination_mode"),
+                                 regulation = telemetry_codes("regulation_mode"), fault = telemetry_codes("fault"), link = telemetry_codes("link");
+  ASSERT_EQ(phase.size(), 4u);
+  for (std::size_t i = 0; i < phase.size(); ++i) EXPECT_EQ(phase[i], SupervisionLayer::to_string(static_cast<SupervisionLayer::Phase>(i)));
+  for (std::size_t i = 0; i < coordination.size(); ++i) EXPECT_EQ(coordination[i], to_string(static_cast<CoordinationMode>(i)));
+  for (std::size_t i = 0; i < fault.size(); ++i) EXPECT_EQ(fault[i], to_string(static_cast<FaultCause>(i)));
+  // No enumerator past the legend's last: the types' names stop there (a new
+  // enumerator with a name fails here until the legend names it).
+  EXPECT_STREQ(SupervisionLayer::to_string(static_cast<SupervisionLayer::Phase>(phase.size())), "?");
+  EXPECT_STREQ(to_string(static_cast<CoordinationMode>(coordination.size())), "?");
+  EXPECT_STREQ(to_string(static_cast<FaultCause>(fault.size())), "?");
+  EXPECT_EQ(regulation, (std::vector<std::string>{"start", "velocity control", "position control"}));
+  EXPECT_EQ(link, (std::vector<std::string>{"fresh", "holding", "lost", "never heard"}));
+  for (const auto* codes : {&phase, &coordination, &regulation, &fault, &link}) {
+    for (const std::string& n : *codes) EXPECT_TRUE(!n.empty() && n != "?");
+    EXPECT_EQ(std::set<std::string>(codes->begin(), codes->end()).size(), codes->size()) << "two codes share a name";
+  }
+  EXPECT_TRUE(telemetry_codes("est_x").empty());
+}
+
+TEST(TelemetryLegend, DescribesEveryColumnOfAFlownLogAndEveryCodeItHolds) {
+  Scenario s = testing::scenario("section54_line");
+  s.duration_s = 30;
+  const std::string dir = testing::run_dir("legend");
+  run_scenario(s, testing::loaded_gain_set("flight_test_2d"), dir);
+  const TelemetryRead r = read_telemetry(dir + "/follower.log");
+  ASSERT_TRUE(r.error.empty()) << r.error;
+  const nlohmann::json legend = nlohmann::json::parse(telemetry_legend_json(r.fields, {"follower"}));
+  EXPECT_EQ(legend["schema"], "hfc.telemetry_csv/1");
+  const auto& cols = legend["columns"];
+  ASSERT_EQ(cols.size(), r.fields.size() + 1);
+  EXPECT_EQ(cols[0]["name"], "vehicle");
+  EXPECT_EQ(cols[0]["codes"], nlohmann::json::array({"follower"}));
+  std::set<std::string> enumerated;
+  for (std::size_t i = 0; i < r.fields.size(); ++i) {
+    const auto& c = cols[i + 1];
+    EXPECT_EQ(c["name"], r.fields[i].name);
+    EXPECT_EQ(c["unit"], r.fields[i].unit);
+    if (r.fields[i].unit == "enum") {
+      ASSERT_TRUE(c.contains("codes")) << r.fields[i].name << " is enumerated but has no codes";
+      enumerated.insert(r.fields[i].name);
+      for (const auto& row : r.samples) {
+        const double v = row[i];
+        ASSERT_TRUE(v >= 0 && v < static_cast<double>(c["codes"].size()) && v == std::floor(v)) << r.fields[i].name << " = " << v;
+      }
+    }
+  }
+  EXPECT_EQ(enumerated, (std::set<std::string>{"phase", "coordination_mode", "regulation_mode", "fault", "link"}));
+  // ref_i's unit follows regulation_mode: velocity control m/s (rad/s for the yaw rate), position control m (rad for psi).
+  for (const auto& c : cols)
+    if (c["name"] == "ref_1") EXPECT_EQ(c["unit_by_regulation_mode"], nlohmann::json::array({"", "m/s", "m"}));
+    else if (c["name"] == "ref_3") EXPECT_EQ(c["unit_by_regulation_mode"], nlohmann::json::array({"", "rad/s", "rad"}));
 }
 
 TEST(TelemetryLog, RefusesWhatIsNotALog) {
