@@ -6,8 +6,14 @@ target_link_libraries(hfc_design_core PUBLIC hfc_analysis hfc_formation hfc_des 
   PRIVATE hfc_sodium NLopt::nlopt)
 target_compile_definitions(hfc_design_core PRIVATE HFC_GIT_COMMIT="${HFC_GIT_COMMIT}")
 
+# MAT-files for MATLAB/Octave through libmatio (Debian libmatio-dev).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
+add_library(hfc_mat_export mat_export.cpp)
+target_link_libraries(hfc_mat_export PUBLIC hfc_design_core PRIVATE PkgConfig::MATIO)
+
 add_executable(hfc-design main.cpp)
-target_link_libraries(hfc-design PRIVATE hfc_design_core hfc_des hfc_plots)
+target_link_libraries(hfc-design PRIVATE hfc_design_core hfc_mat_export hfc_des hfc_plots)
 # Default specs come from $HFC_DATA_DIR, ./data, or the installed data folder
 # (main.cpp: data_dir), never from the source tree the binary was built in.
 include(GNUInstallDirs)

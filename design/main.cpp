@@ -30,6 +30,9 @@
 //       the flight-test figure set from telemetry logs or CSV files (several
 //       overlay), the partition drawn from GAINSET's follower; --video also
 //       writes formation.avi from the first follower log.
+//   hfc-design mat FILE... --out FILE.mat
+//       telemetry logs, gain sets and JSON documents (the margin report) as one
+//       MATLAB/Octave MAT-file (design/mat_export.hpp).
 //   hfc-design gains verify FILE [--airframe MODEL] | show FILE | diff A B
 //   hfc-design gains keygen --out PREFIX       (PREFIX.secret.json, PREFIX.public.json)
 //   hfc-design gains sign FILE --key PREFIX.secret.json --out SIGNED
@@ -56,6 +59,7 @@
 #include "design/html_report.hpp"
 #include "design/json_io.hpp"
 #include "design/margin_report.hpp"
+#include "design/mat_export.hpp"
 #include "flight/airframe.hpp"
 #include "plots/flight_figures.hpp"
 #include "synthesis/des/decision_table.hpp"
@@ -92,7 +96,8 @@ int usage() {
                "       hfc-design gains verify FILE [--airframe MODEL] | gains show FILE | gains diff A B\n"
                "       hfc-design gains keygen --out PREFIX | gains sign FILE --key SECRET --out SIGNED\n"
                "       hfc-design plot LOG... [--gains GAINSET] [--out-dir DIR] [--video]\n"
-               "       hfc-design report [SPEC | GAINSET_SPEC | GAINSET] [--out-dir DIR] [--campaign CAMPAIGN_DIR]\n";
+               "       hfc-design report [SPEC | GAINSET_SPEC | GAINSET] [--out-dir DIR] [--campaign CAMPAIGN_DIR]\n"
+               "       hfc-design mat FILE... --out FILE.mat   (logs, gain sets, JSON reports for MATLAB/Octave)\n";
   return 2;
 }
 
@@ -480,6 +485,15 @@ int gains(const std::vector<std::string>& args) {
 
 }  // namespace
 
+// Logs, gain sets and JSON documents as one MAT-file (mat_export.hpp).
+int mat(const std::vector<std::string>& args) {
+  const auto w = parse_words(args, {"--out"});
+  if (!w || w->positional.empty() || !w->values.count("--out")) return usage();
+  for (const std::string& line : hfc::mat::write_mat(w->positional, w->value("--out", ""))) std::cout << line << "\n";
+  std::cout << "wrote " << w->value("--out", "") << "\n";
+  return 0;
+}
+
 int main(int argc, char** argv) {
   std::vector<std::string> args(argv + 1, argv + argc);
   try {
@@ -492,6 +506,7 @@ int main(int argc, char** argv) {
     if (!args.empty() && args[0] == "gains") return gains({args.begin() + 1, args.end()});
     if (!args.empty() && args[0] == "plot") return plot({args.begin() + 1, args.end()});
     if (!args.empty() && args[0] == "report") return report({args.begin() + 1, args.end()});
+    if (!args.empty() && args[0] == "mat") return mat({args.begin() + 1, args.end()});
     return run(args);
   } catch (const hfc::DesignError& e) {
     std::cerr << "hfc-design: error: " << e.what() << "\nnothing was written.\n";

@@ -20,6 +20,7 @@ packages=(
   graphviz                 # automata figures in the report (dot)
   octave octave-control    # independent oracle in tests: the control package's margin()
   libopenmpi-dev openmpi-bin  # hfc-campaign across ranks (mpirun); tested with -np 2
+  libmatio-dev             # hfc-design mat: MAT-files for MATLAB/Octave (read back by octave-cli in tests)
 )
 
 missing=()

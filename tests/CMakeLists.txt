@@ -50,7 +50,9 @@ hfc_test(test_analysis LABELS fast
   analysis/test_tuning_margin.cpp
   analysis/test_small_gain_box.cpp
   analysis/test_time_response.cpp)
-hfc_test(test_design LABELS slow FIXTURE gainsets design/test_design_command.cpp design/test_gain_set_export.cpp design/test_gain_set_signing.cpp)
+hfc_test(test_design LABELS slow FIXTURE gainsets design/test_design_command.cpp design/test_gain_set_export.cpp design/test_gain_set_signing.cpp
+  design/test_mat_export.cpp)
+target_link_libraries(test_design PRIVATE hfc_mat_export)
 hfc_test(test_html_report LABELS browser FIXTURE gainsets design/test_html_report.cpp)
 hfc_test(test_campaign LABELS slow FIXTURE gainsets design/test_campaign.cpp)
 target_compile_definitions(test_campaign PRIVATE HFC_CAMPAIGN_EXE="$<TARGET_FILE:hfc-campaign>" HFC_FLY_EXE="$<TARGET_FILE:hfc-fly>"
