@@ -20,7 +20,6 @@
 //       --time-scale), starting at the CLOCK_REALTIME instant NS (ns since the epoch).
 //
 // Exit status: 0 success, 1 bad input (named), 2 usage, 3 internal error (with its message).
-#include <charconv>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -32,9 +31,12 @@
 
 #include "flight/fly_command.hpp"
 
+#include <CLI/CLI.hpp>
+
 #include "common/atomic_write.hpp"
 #include "flight/airframe.hpp"
 #include "flight/gain_set.hpp"
+#include "flight/gain_set_schema.hpp"
 #include "flight/gain_set_signature.hpp"
 #include "flight/link_keys.hpp"
 #include "flight/sil_scenario.hpp"
@@ -44,15 +46,6 @@
 #include "flight/vehicle_telemetry.hpp"
 
 namespace {
-
-// A whole-string number (std::stoi reads "47a00" as 47): throws std::invalid_argument otherwise.
-template <class T>
-T whole(const std::string& s) {
-  T x{};
-  const auto r = std::from_chars(s.data(), s.data() + s.size(), x);
-  if (r.ec != std::errc() || r.ptr != s.data() + s.size()) throw std::invalid_argument(s);
-  return x;
-}
 
 // Which gain sets this vehicle flies (docs/gain-set.md "Signatures"): one of
 // --gain-set-key FILE (signed by the design station) or --development-keys
@@ -80,18 +73,6 @@ std::optional<hfc::flight::GainSet> trusted_gain_set(const std::string& path, co
     return std::cerr << "hfc-fly: refused the gain set: " << path << ": " << e << "\n", std::nullopt;
   if (g->signature.empty()) std::cerr << "hfc-fly: warning: " << path << " is not signed (accepted: development keys)\n";
   return std::move(*g);
-}
-
-int usage() {
-  std::cerr << "usage: hfc-fly run SCENARIO --gains GAINSET (--gain-set-key PUB | --development-keys) --out DIR [--plant linear|nonlinear] [--compare]\n"
-               "       hfc-fly csv LOG... [--out FILE.csv]\n"
-               "       hfc-fly keys SCENARIO --out FILE\n"
-               "       hfc-fly vehicle SCENARIO --id ID --gains GAINSET (--gain-set-key PUB | --development-keys) --keys FILE --out DIR\n"
-               "               [--port-base P] [--time-scale K] [--start-at NS]\n"
-               "               [--rt-policy fifo|rr|other] [--rt-priority 1..99] [--rt-cpu N] [--rt-lock-memory]\n"
-               "               [--rt-prefault-stack BYTES] [--rt-required]   (docs/flight.md, Real-time set-up)\n"
-               "       hfc-fly ground SCENARIO --keys FILE --out DIR [--port-base P] [--time-scale K] [--start-at NS]\n";
-  return 2;
 }
 
 void print(const hfc::flight::RunSummary& sum) {
@@ -143,22 +124,14 @@ int fly(const hfc::flight::Scenario& s, const hfc::flight::GainSet& g, const std
   return 0;
 }
 
-int run(const std::vector<std::string>& a) {
+struct RunArgs {
   std::string scenario, gains, out, plant, gain_set_key;
   bool compare = false, development = false;
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    if (a[i] == "--gains" && i + 1 < a.size()) gains = a[++i];
-    else if (a[i] == "--gain-set-key" && i + 1 < a.size()) gain_set_key = a[++i];
-    else if (a[i] == "--development-keys") development = true;
-    else if (a[i] == "--out" && i + 1 < a.size()) out = a[++i];
-    else if (a[i] == "--plant" && i + 1 < a.size()) plant = a[++i];
-    else if (a[i] == "--compare") compare = true;
-    else if (scenario.empty() && !a[i].empty() && a[i][0] != '-') scenario = a[i];
-    else return usage();
-  }
-  if (scenario.empty() || gains.empty() || out.empty() || (!plant.empty() && plant != "linear" && plant != "nonlinear") ||
-      (compare && !plant.empty()))
-    return usage();
+};
+
+int run(const RunArgs& r) {
+  const std::string &scenario = r.scenario, &gains = r.gains, &out = r.out, &plant = r.plant, &gain_set_key = r.gain_set_key;
+  const bool compare = r.compare, development = r.development;
   hfc::flight::GainSetTrust trust;
   if (!trust_of(gain_set_key, development, trust)) return 2;
   hfc::flight::ScenarioLoad s = hfc::flight::load_scenario(scenario);
@@ -188,15 +161,7 @@ int run(const std::vector<std::string>& a) {
 }
 
 // One log, or several merged (a first column `vehicle`); with --out, the legend FILE.json beside it.
-int csv(const std::vector<std::string>& a) {
-  std::vector<std::string> logs;
-  std::string out;
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    if (a[i] == "--out" && i + 1 < a.size()) out = a[++i];
-    else if (!a[i].empty() && a[i][0] != '-') logs.push_back(a[i]);
-    else return usage();
-  }
-  if (logs.empty()) return usage();
+int csv(const std::vector<std::string>& logs, const std::string& out) {
   std::vector<hfc::flight::TelemetryRead> reads;
   std::vector<std::string> vehicles;
   for (const std::string& log : logs) {
@@ -235,40 +200,19 @@ int csv(const std::vector<std::string>& a) {
   return 0;
 }
 
-int process(const std::vector<std::string>& a, bool ground, const hfc::flight::HardwareFactory& make_hardware) {
-  std::string scenario, gains, gain_set_key;
+struct ProcessArgs {
+  std::string scenario, gains, gain_set_key, rt_policy = "other";
   bool development = false;
   hfc::flight::ProcessOptions o;
-  try {
-    for (std::size_t i = 0; i < a.size(); ++i) {
-      const bool more = i + 1 < a.size();
-      if (a[i] == "--id" && more) o.vehicle_id = a[++i];
-      else if (a[i] == "--gains" && more) gains = a[++i];
-      else if (a[i] == "--out" && more) o.out_dir = a[++i];
-      else if (a[i] == "--keys" && more) o.keys_file = a[++i];
-      else if (a[i] == "--gain-set-key" && more) gain_set_key = a[++i];
-      else if (a[i] == "--development-keys") development = true;
-      else if (a[i] == "--port-base" && more) o.port_base = whole<int>(a[++i]);
-      else if (a[i] == "--time-scale" && more) o.time_scale = whole<double>(a[++i]);
-      else if (a[i] == "--start-at" && more) o.start_at_ns = whole<std::int64_t>(a[++i]);
-      else if (a[i] == "--rt-policy" && more) {
-        const auto p = hfc::flight::policy_of(a[++i]);
-        if (!p) return usage();
-        o.realtime.policy = *p;
-      } else if (a[i] == "--rt-priority" && more) o.realtime.priority = whole<int>(a[++i]);
-      else if (a[i] == "--rt-cpu" && more) o.realtime.cpu = whole<int>(a[++i]);
-      else if (a[i] == "--rt-prefault-stack" && more) o.realtime.prefault_stack_bytes = whole<std::size_t>(a[++i]);
-      else if (a[i] == "--rt-lock-memory") o.realtime.lock_memory = true;
-      else if (a[i] == "--rt-required") o.realtime.required = true;
-      else if (scenario.empty() && !a[i].empty() && a[i][0] != '-') scenario = a[i];
-      else return usage();
-    }
-  } catch (const std::exception&) {
-    return usage();
-  }
-  if (scenario.empty() || o.keys_file.empty() || (!ground && (o.vehicle_id.empty() || gains.empty())) || !(o.time_scale > 0) ||
-      o.time_scale > 1000)
-    return usage();
+};
+
+int process(ProcessArgs& p, bool ground, const hfc::flight::HardwareFactory& make_hardware) {
+  const std::string &scenario = p.scenario, &gains = p.gains, &gain_set_key = p.gain_set_key;
+  const bool development = p.development;
+  hfc::flight::ProcessOptions& o = p.o;
+  o.realtime.policy = *hfc::flight::policy_of(p.rt_policy);  // one of policy_of's names (the parser checked)
+  if (!(o.time_scale > 0) || o.time_scale > 1000)
+    return std::cerr << "hfc-fly: --time-scale " << o.time_scale << ": must lie in (0, 1000]\n", 2;
   const hfc::flight::ScenarioLoad s = hfc::flight::load_scenario(scenario);
   if (!s.error.empty()) return std::cerr << "hfc-fly: error: " << s.error << "\n", 1;
   if (!output_folder(o.out_dir)) return 1;
@@ -304,35 +248,93 @@ int process(const std::vector<std::string>& a, bool ground, const hfc::flight::H
 }
 
 // Fresh keys for the ground station (sender 0) and each vehicle with a process (i + 1).
-int keys(const std::vector<std::string>& a) {
-  if (a.size() != 3 || a[1] != "--out") return usage();
-  const hfc::flight::ScenarioLoad s = hfc::flight::load_scenario(a[0]);
+int keys(const std::string& scenario, const std::string& out) {
+  const hfc::flight::ScenarioLoad s = hfc::flight::load_scenario(scenario);
   if (!s) return std::cerr << "hfc-fly: error: " << s.error << "\n", 1;
   std::vector<std::uint32_t> senders{0};
   for (std::size_t i = 0; i < s->vehicles.size(); ++i)
     if (!s->vehicles[i].virtual_fixed) senders.push_back(static_cast<std::uint32_t>(i + 1));
   std::string error;
-  if (!hfc::flight::write_link_keys(a[2], hfc::flight::generate_link_keys(senders), error)) return std::cerr << "hfc-fly: error: " << error << "\n", 1;
-  std::cout << "wrote " << a[2] << " (mode 0600): keys for the ground station and " << senders.size() - 1
+  if (!hfc::flight::write_link_keys(out, hfc::flight::generate_link_keys(senders), error)) return std::cerr << "hfc-fly: error: " << error << "\n", 1;
+  std::cout << "wrote " << out << " (mode 0600): keys for the ground station and " << senders.size() - 1
             << " vehicle(s); copy it to each of them over a trusted channel, never into the repository\n";
   return 0;
 }
 
 }  // namespace
 
+// The command line (CLI11): every subcommand with its own --help on stdout
+// (exit 0), --version, --opt=value; a malformed line is a usage error (exit 2).
 int hfc::flight::fly_main(int argc, char** argv, const HardwareFactory& make_hardware) {
   // No exception leaves main: anything unexpected is exit 3 with its message (not abort's 134).
   try {
-    std::vector<std::string> a(argv + 1, argv + argc);
-    if (a.empty()) return usage();
-    const std::string cmd = a[0];
-    a.erase(a.begin());
-    if (cmd == "run") return run(a);
-    if (cmd == "csv") return csv(a);
-    if (cmd == "keys") return keys(a);
-    if (cmd == "vehicle") return process(a, false, make_hardware);
-    if (cmd == "ground") return process(a, true, make_hardware);
-    return usage();
+    CLI::App app{"hfc-fly: the onboard stack against SIL helicopters, and the onboard program (docs/flight.md)", "hfc-fly"};
+    app.require_subcommand(1, 1);
+    app.set_version_flag("--version", std::string("hfc-fly ") + HFC_GIT_COMMIT + "; gain sets " + kGainSetSchema +
+                                          " (reads /1), telemetry hfc.telemetry/2, link keys hfc.link_keys/1, process summary hfc.process_summary/1");
+    app.footer("Exit status: 0 success, 1 bad input (named), 2 usage, 3 internal error.");
+
+    RunArgs r;
+    CLI::App* run_cmd = app.add_subcommand("run", "fly a scenario in one process (every vehicle, simulated time)");
+    run_cmd->add_option("scenario", r.scenario, "the scenario file (docs/flight.md)")->required();
+    run_cmd->add_option("--gains", r.gains, "the gain set (verified by the loader)")->required();
+    run_cmd->add_option("--out", r.out, "the output folder: logs and summary.json")->required();
+    run_cmd->add_option("--gain-set-key", r.gain_set_key, "fly only sets signed by this station key (public key file)");
+    run_cmd->add_flag("--development-keys", r.development, "accept unsigned gain sets");
+    CLI::Option* plant = run_cmd->add_option("--plant", r.plant, "the plant flown instead of the scenario's")->check(CLI::IsMember({"linear", "nonlinear"}));
+    run_cmd->add_flag("--compare", r.compare, "fly both plants into OUT/linear and OUT/nonlinear, compare")->excludes(plant);
+
+    std::vector<std::string> logs;
+    std::string csv_out;
+    CLI::App* csv_cmd = app.add_subcommand("csv", "telemetry logs as CSV (several of one layout merged, a vehicle column)");
+    csv_cmd->add_option("logs", logs, "telemetry logs")->required();
+    csv_cmd->add_option("--out", csv_out, "write FILE.csv and its legend FILE.csv.json (default: the CSV on stdout)");
+
+    std::string keys_scenario, keys_out;
+    CLI::App* keys_cmd = app.add_subcommand("keys", "fresh link keys for the scenario's ground station and vehicles (mode 0600)");
+    keys_cmd->add_option("scenario", keys_scenario, "the scenario file")->required();
+    keys_cmd->add_option("--out", keys_out, "the key file")->required();
+
+    ProcessArgs vehicle, ground;
+    auto process_options = [](CLI::App* c, ProcessArgs& p) {
+      c->add_option("scenario", p.scenario, "the scenario file")->required();
+      c->add_option("--keys", p.o.keys_file, "the link keys (hfc-fly keys)")->required();
+      c->add_option("--out", p.o.out_dir, "the output folder")->required();
+      c->add_option("--port-base", p.o.port_base, "the ground station's UDP port; vehicle i listens on P + 1 + i")->capture_default_str();
+      c->add_option("--time-scale", p.o.time_scale, "K times faster than real time, (0, 1000]")->capture_default_str();
+      c->add_option("--start-at", p.o.start_at_ns, "the common start instant, CLOCK_REALTIME ns (0: now)");
+    };
+    CLI::App* vehicle_cmd = app.add_subcommand("vehicle", "one vehicle as its own process (its hardware: the SIL in hfc-fly)");
+    process_options(vehicle_cmd, vehicle);
+    vehicle_cmd->add_option("--id", vehicle.o.vehicle_id, "the vehicle's id in the scenario")->required();
+    vehicle_cmd->add_option("--gains", vehicle.gains, "the gain set")->required();
+    vehicle_cmd->add_option("--gain-set-key", vehicle.gain_set_key, "fly only sets signed by this station key (public key file)");
+    vehicle_cmd->add_flag("--development-keys", vehicle.development, "accept unsigned gain sets");
+    auto& rt = vehicle.o.realtime;
+    vehicle_cmd->add_option("--rt-policy", vehicle.rt_policy, "scheduling policy (docs/flight.md, Real-time set-up)")
+        ->check(CLI::IsMember({"fifo", "rr", "other"}));
+    vehicle_cmd->add_option("--rt-priority", rt.priority, "SCHED_FIFO / SCHED_RR priority, 1..99");
+    vehicle_cmd->add_option("--rt-cpu", rt.cpu, "pin the process to this CPU");
+    vehicle_cmd->add_flag("--rt-lock-memory", rt.lock_memory, "mlockall(MCL_CURRENT | MCL_FUTURE)");
+    vehicle_cmd->add_option("--rt-prefault-stack", rt.prefault_stack_bytes, "touch this much stack once");
+    vehicle_cmd->add_flag("--rt-required", rt.required, "a failed real-time step refuses to fly");
+    CLI::App* ground_cmd = app.add_subcommand("ground", "the ground station as its own process");
+    process_options(ground_cmd, ground);
+
+    if (argc > 1 && argv[1][0] != '-' && !std::set<std::string>{"run", "csv", "keys", "vehicle", "ground"}.count(argv[1]))
+      return std::cerr << "hfc-fly: \"" << argv[1] << "\" is not a subcommand (run, csv, keys, vehicle, ground); see hfc-fly --help\n", 2;
+    try {
+      app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+      if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version: on stdout
+      std::cerr << "hfc-fly: " << e.what() << "\nusage: hfc-fly SUBCOMMAND ...; see hfc-fly --help and hfc-fly SUBCOMMAND --help\n";
+      return 2;
+    }
+    if (run_cmd->parsed()) return run(r);
+    if (csv_cmd->parsed()) return csv(logs, csv_out);
+    if (keys_cmd->parsed()) return keys(keys_scenario, keys_out);
+    if (vehicle_cmd->parsed()) return process(vehicle, false, make_hardware);
+    return process(ground, true, make_hardware);
   } catch (const std::bad_alloc&) {
     std::cerr << "hfc-fly: internal error: out of memory\n";
   } catch (const std::exception& e) {

@@ -12,6 +12,7 @@ packages=(
   libnlopt-cxx-dev         # weight calibration, vertex optimisation
   libopencv-dev            # plots/
   nlohmann-json3-dev       # JSON specs, reports, gain sets
+  libcli11-dev             # hfc-fly's command line (header-only; the flight-only and aarch64 builds use it too)
   libgtest-dev libgmock-dev googletest
   libbenchmark-dev         # benchmarks (Google Benchmark)
   libslicot-dev            # independent oracle in tests and benchmarks (SB02MD, AB13DD)

@@ -2,7 +2,8 @@
 # allow-list. COMPONENT=flight (default): the C++ standard library, POSIX and
 # compiler intrinsics, Eigen, flight/ itself, the shared common/ and the
 # Eigen-only formation geometry; the onboard runtime must never reach the
-# design tools' libraries (Ipopt, NLopt, OpenCV, nlohmann, SLICOT).
+# design tools' libraries (Ipopt, NLopt, OpenCV, nlohmann, SLICOT). CLI11
+# (header-only) only in fly_command.cpp, the command line.
 # COMPONENT=common: the standard library, POSIX, intrinsics, Eigen and common/
 # itself (both the design tools and flight/ link it, so it depends on neither).
 # Usage: cmake -DCHECK_DIR=<source>/flight [-DCOMPONENT=flight|common] [-DMIN_FILES=10] -P check_includes.cmake
@@ -12,6 +13,7 @@ endif()
 file(GLOB sources "${CHECK_DIR}/*.hpp" "${CHECK_DIR}/*.cpp")
 set(bad "")
 foreach(f ${sources})
+  get_filename_component(name "${f}" NAME)
   file(STRINGS "${f}" lines REGEX "^[ \t]*#[ \t]*include")
   foreach(line ${lines})
     string(REGEX REPLACE "^[ \t]*#[ \t]*include[ \t]*" "" inc "${line}")
@@ -25,8 +27,8 @@ foreach(f ${sources})
     elseif(COMPONENT STREQUAL "flight" AND inc MATCHES "^\"flight/[a-z0-9_]+\\.hpp\"$")  # the onboard runtime itself
     elseif(COMPONENT STREQUAL "flight" AND inc MATCHES "^\"synthesis/formation/((polar|spherical)_partition|cell_controllers|spherical_controllers)\\.hpp\"$")  # the Eigen-only geometry
     elseif(COMPONENT STREQUAL "flight" AND inc STREQUAL "<sodium.h>")  # libsodium: the links' authentication
+    elseif(COMPONENT STREQUAL "flight" AND inc STREQUAL "<CLI/CLI.hpp>" AND name STREQUAL "fly_command.cpp")  # CLI11, the command line only
     else()
-      get_filename_component(name "${f}" NAME)
       list(APPEND bad "${COMPONENT}/${name}: #include ${inc}")
     endif()
   endforeach()
