@@ -35,6 +35,8 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 # builds included. Found without pkg-config (the bare flight-only build has none).
 find_path(SODIUM_INCLUDE_DIR sodium.h REQUIRED)
 find_library(SODIUM_LIBRARY sodium REQUIRED)
+# CLI11 (Debian libcli11-dev, header-only): the command lines of hfc-fly and hfc-design.
+find_package(CLI11 CONFIG REQUIRED)
 add_library(hfc_sodium INTERFACE)
 target_include_directories(hfc_sodium INTERFACE ${SODIUM_INCLUDE_DIR})
 target_link_libraries(hfc_sodium INTERFACE ${SODIUM_LIBRARY})

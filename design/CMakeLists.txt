@@ -13,7 +13,8 @@ add_library(hfc_mat_export mat_export.cpp)
 target_link_libraries(hfc_mat_export PUBLIC hfc_design_core PRIVATE PkgConfig::MATIO)
 
 add_executable(hfc-design main.cpp)
-target_link_libraries(hfc-design PRIVATE hfc_design_core hfc_mat_export hfc_des hfc_plots)
+target_link_libraries(hfc-design PRIVATE hfc_design_core hfc_mat_export hfc_des hfc_plots CLI11::CLI11)
+target_compile_definitions(hfc-design PRIVATE HFC_GIT_COMMIT="${HFC_GIT_COMMIT}")
 # Default specs come from $HFC_DATA_DIR, ./data, or the installed data folder
 # (main.cpp: data_dir), never from the source tree the binary was built in.
 include(GNUInstallDirs)

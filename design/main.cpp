@@ -49,6 +49,8 @@
 #include <string>
 #include <vector>
 
+#include <CLI/CLI.hpp>
+
 #include "analysis/des_verification.hpp"
 #include "common/json.hpp"
 #include "common/read_file.hpp"
@@ -61,6 +63,7 @@
 #include "design/margin_report.hpp"
 #include "design/mat_export.hpp"
 #include "flight/airframe.hpp"
+#include "flight/gain_set.hpp"
 #include "plots/flight_figures.hpp"
 #include "synthesis/des/decision_table.hpp"
 #include "synthesis/des/export.hpp"
@@ -85,71 +88,20 @@ std::string data_dir() {
                                      "or install hfc (") + HFC_INSTALLED_DATA_DIR + ")");
 }
 
-int usage() {
-  std::cerr << "usage: hfc-design [SPEC] [--out REPORT.json] [--quiet]\n"
-               "       hfc-design calibrate SUBSYSTEM [SPEC] [--free-E ROW,COL]... [--out FILE.json]\n"
-               "       hfc-design formation [SPEC] [--out TABLE.json] [--solver ipopt|nlopt]\n"
-               "       hfc-design supervisors [SPEC] [--out PREFIX]\n"
-               "       hfc-design figures [SPEC] [--out-dir DIR]\n"
-               "       hfc-design automaton FILE\n"
-               "       hfc-design gains export [GAINSET_SPEC] --out FILE [--override-kp-box]\n"
-               "       hfc-design gains verify FILE [--airframe MODEL] | gains show FILE | gains diff A B\n"
-               "       hfc-design gains keygen --out PREFIX | gains sign FILE --key SECRET --out SIGNED\n"
-               "       hfc-design plot LOG... [--gains GAINSET] [--out-dir DIR] [--video]\n"
-               "       hfc-design report [SPEC | GAINSET_SPEC | GAINSET] [--out-dir DIR] [--campaign CAMPAIGN_DIR]\n"
-               "       hfc-design mat FILE... --out FILE.mat   (logs, gain sets, JSON reports for MATLAB/Octave)\n";
+// A usage error: what is wrong, and where the help is (exit 2).
+int usage_error(const std::string& what, const std::string& command = "") {
+  std::cerr << "hfc-design: " << what << "\nusage: hfc-design " << (command.empty() ? "" : command + " ") << "...; see hfc-design "
+            << (command.empty() ? "" : command + " ") << "--help\n";
   return 2;
 }
 
-// A command's words: options that take a value (--out FILE, repeatable),
-// switches (--quiet), and the positional words, in order.
-struct Words {
-  std::vector<std::string> positional;
-  std::map<std::string, std::vector<std::string>> values;
-  std::set<std::string> switches;
-  std::string value(const std::string& option, const std::string& fallback) const {
-    const auto it = values.find(option);
-    return it == values.end() ? fallback : it->second.back();
-  }
-};
-
-/// std::nullopt on an unknown option or an option missing its value.
-std::optional<Words> parse_words(const std::vector<std::string>& args, const std::set<std::string>& valued,
-                                 const std::set<std::string>& switches = {}) {
-  Words w;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    if (valued.count(a)) {
-      if (i + 1 == args.size()) return std::nullopt;
-      w.values[a].push_back(args[++i]);
-    } else if (switches.count(a)) {
-      w.switches.insert(a);
-    } else if (!a.empty() && a[0] == '-') {
-      return std::nullopt;
-    } else {
-      w.positional.push_back(a);
-    }
-  }
-  return w;
+// The file given, or `default_spec` under the data folder (data_dir) when none is.
+std::string or_default(const std::string& file, const std::string& default_spec) {
+  return file.empty() ? data_dir() + "/" + default_spec : file;
 }
 
-/// The usual shape: options and at most one file, `default_file` when none is
-/// given (then positional = {file}).
-// `default_spec`: under the data folder (data_dir), used when no file is given.
-std::optional<Words> parse_one_file(const std::vector<std::string>& args, const std::string& default_spec,
-                                    const std::set<std::string>& valued, const std::set<std::string>& switches = {}) {
-  auto w = parse_words(args, valued, switches);
-  if (!w || w->positional.size() > 1) return std::nullopt;
-  if (w->positional.empty()) w->positional.push_back(data_dir() + "/" + default_spec);
-  return w;
-}
-
-int run(const std::vector<std::string>& args) {
-  const auto w = parse_one_file(args, "helion/design_spec.json", {"--out"}, {"--quiet"});
-  if (!w) return usage();
-  const std::string& spec_file = w->positional[0];
-  const std::string out = w->value("--out", "margin_report.json");
-  const bool quiet = w->switches.count("--quiet") > 0;
+int run(const std::string& spec_arg, const std::string& out, bool quiet) {
+  const std::string spec_file = or_default(spec_arg, "helion/design_spec.json");
   const hfc::DesignSpec spec = hfc::load_design_spec(spec_file);
   const hfc::PlantModel model = hfc::load_plant_model(spec.model_file);
   // Before hours of design: the onboard stack must be able to fly this model
@@ -167,20 +119,15 @@ int run(const std::vector<std::string>& args) {
   return 0;
 }
 
-int calibrate(const std::vector<std::string>& args) {
-  if (args.empty()) return usage();
-  const std::string key = args[0];
-  const auto w = parse_one_file({args.begin() + 1, args.end()}, "helion/design_spec.json", {"--out", "--free-E"});
-  if (!w) return usage();
-  const std::string& spec_file = w->positional[0];
-  const std::string out = w->value("--out", "");
+int calibrate(const std::string& key, const std::string& spec_arg, const std::vector<std::string>& free_e_args, const std::string& out) {
+  const std::string spec_file = or_default(spec_arg, "helion/design_spec.json");
   std::vector<std::pair<int, int>> free_e;
-  if (const auto it = w->values.find("--free-E"); it != w->values.end())
-    for (const std::string& rc : it->second) {
-      int r = 0, c = 0;
-      if (std::sscanf(rc.c_str(), "%d,%d", &r, &c) != 2) return usage();
-      free_e.emplace_back(r, c);
-    }
+  for (const std::string& rc : free_e_args) {
+    int r = 0, c = 0;
+    char end = 0;
+    if (std::sscanf(rc.c_str(), "%d,%d%c", &r, &c, &end) != 2) return usage_error("--free-E takes ROW,COL, got \"" + rc + "\"", "calibrate");
+    free_e.emplace_back(r, c);
+  }
   const hfc::DesignSpec spec = hfc::load_design_spec(spec_file);
   const hfc::PlantModel model = hfc::load_plant_model(spec.model_file);
   hfc::check_against_model(spec, model);
@@ -242,11 +189,8 @@ int calibrate(const std::vector<std::string>& args) {
   return 0;
 }
 
-int formation(const std::vector<std::string>& args) {
-  const auto w = parse_one_file(args, "formation/flight_test_2d.json", {"--out", "--solver"});
-  if (!w) return usage();
-  const std::string& spec_file = w->positional[0];
-  const std::string out = w->value("--out", "vertex_table.json"), solver = w->value("--solver", "");
+int formation(const std::string& spec_arg, const std::string& out, const std::string& solver) {
+  const std::string spec_file = or_default(spec_arg, "formation/flight_test_2d.json");
   hfc::FormationSpec spec = hfc::load_formation_spec(spec_file);
   if (solver == "ipopt") spec.options.solver = hfc::formation::Solver::Ipopt;
   else if (solver == "nlopt") spec.options.solver = hfc::formation::Solver::NLopt;
@@ -258,11 +202,8 @@ int formation(const std::vector<std::string>& args) {
   return 0;
 }
 
-int supervisors(const std::vector<std::string>& args) {
-  const auto w = parse_one_file(args, "formation/flight_test_2d.json", {"--out"});
-  if (!w) return usage();
-  const std::string& spec_file = w->positional[0];
-  const std::string prefix = w->value("--out", "supervisor");
+int supervisors(const std::string& spec_arg, const std::string& prefix) {
+  const std::string spec_file = or_default(spec_arg, "formation/flight_test_2d.json");
   const hfc::FormationSpec spec = hfc::load_formation_spec(spec_file);
   const hfc::des::CellGraph cg =
       spec.spherical ? hfc::des::cell_graph(hfc::formation::SphericalPartition(spec.R_m, spec.n_r, spec.n_theta, spec.n_phi, spec.convention))
@@ -311,26 +252,21 @@ std::string usable_out_dir(const std::string& dir) {
   return dir;
 }
 
-int figures(const std::vector<std::string>& args) {
-  const auto w = parse_one_file(args, "helion/design_spec.json", {"--out-dir"});
-  if (!w) return usage();
-  const std::string& spec_file = w->positional[0];
-  const std::string dir = usable_out_dir(w->value("--out-dir", "."));
+int figures(const std::string& spec_arg, const std::string& out_dir) {
+  const std::string spec_file = or_default(spec_arg, "helion/design_spec.json");
+  const std::string dir = usable_out_dir(out_dir);
   const hfc::DesignSpec spec = hfc::load_design_spec(spec_file);
   const hfc::PlantModel model = hfc::load_plant_model(spec.model_file);
   for (const auto& f : hfc::design_figure_files(hfc::run_design(spec, model), model, dir)) std::cout << "wrote " << f << "\n";
   return 0;
 }
 
-int report(const std::vector<std::string>& args) {
-  const auto w = parse_one_file(args, "gainsets/flight_test_2d.json", {"--out-dir", "--campaign"});
-  if (!w) return usage();
-  const std::string& file = w->positional[0];
-  const std::string dir = usable_out_dir(w->value("--out-dir", "."));
+int report(const std::string& file_arg, const std::string& out_dir, const std::string& campaign) {
+  const std::string file = or_default(file_arg, "gainsets/flight_test_2d.json");
+  const std::string dir = usable_out_dir(out_dir);
   const hfc::io::json j = hfc::io::read_json_file(file);
   const std::string schema = j.value("schema", std::string());
   hfc::GainSetSpec spec;
-  const std::string campaign = w->value("--campaign", "");
   if (!campaign.empty() && schema != hfc::flight::kGainSetSchema)
     throw hfc::DesignError("--campaign: a campaign flies an exported gain set; report that file (hfc.gain_set/1), not " + file);
   if (schema == hfc::flight::kGainSetSchema) {  // a file as it would fly
@@ -356,26 +292,21 @@ int report(const std::vector<std::string>& args) {
   return 0;
 }
 
-int automaton(const std::vector<std::string>& args) {
-  if (args.size() != 1) return usage();
-  const hfc::io::json j = hfc::io::read_json_file(args[0]);
+int automaton(const std::string& file) {
+  const hfc::io::json j = hfc::io::read_json_file(file);
   hfc::des::Automaton g;
   try {
     g = hfc::des::automaton_from_json(j);
   } catch (const std::invalid_argument& e) {
-    throw hfc::DesignError(args[0] + ": " + e.what());
+    throw hfc::DesignError(file + ": " + e.what());
   }
-  std::cout << args[0] << ": " << g.states() << " states, " << g.events() << " events, " << g.transitions()
+  std::cout << file << ": " << g.states() << " states, " << g.events() << " events, " << g.transitions()
             << " transitions, nonblocking: " << (hfc::des::is_nonblocking(g) ? "yes" : "no") << "\n";
   return 0;
 }
 
-int plot(const std::vector<std::string>& args) {
-  const auto w = parse_words(args, {"--gains", "--out-dir"}, {"--video"});
-  if (!w || w->positional.empty()) return usage();
-  const std::vector<std::string>& files = w->positional;
-  const std::string gains = w->value("--gains", ""), dir = usable_out_dir(w->value("--out-dir", "."));
-  const bool video = w->switches.count("--video") > 0;
+int plot(const std::vector<std::string>& files, const std::string& gains, const std::string& out_dir, bool video) {
+  const std::string dir = usable_out_dir(out_dir);
   hfc::plots::PartitionOverlay part;
   if (!gains.empty()) {
     const hfc::flight::GainSetLoad g = hfc::flight::load_gain_set(gains);
@@ -409,105 +340,203 @@ int plot(const std::vector<std::string>& args) {
   return 0;
 }
 
-int gains(const std::vector<std::string>& args) {
-  if (args.empty()) return usage();
-  const std::string& what = args[0];
-  if (what == "export") {
-    const auto w = parse_one_file({args.begin() + 1, args.end()}, "gainsets/flight_test_2d.json", {"--out"}, {"--override-kp-box"});
-    if (!w || !w->values.count("--out")) return usage();
-    const std::string& spec_file = w->positional[0];
-    const std::string out = w->value("--out", "");
-    hfc::ExportOptions options;
-    options.kp_override = w->switches.count("--override-kp-box") > 0;
-    options.progress = [](const std::string& m) { std::cerr << "[campaign] " << m << "\n"; };
-    const hfc::GainSetSpec spec = hfc::load_gain_set_spec(spec_file);
-    const hfc::GainSetCandidate c = hfc::build_gain_set_candidate(spec, [](const std::string& m) { std::cerr << "[gains] " << m << "\n"; });
-    const hfc::ExportResult r = hfc::export_gain_set(spec, c, out, options);
-    for (const auto& ch : r.checks) std::cout << "[" << (ch.passed ? "pass" : "FAIL") << "] " << ch.check << ": " << ch.figure << "\n";
-    if (!r.written) {
-      std::cerr << "hfc-design: refused: the checks marked FAIL did not pass; nothing was written.\n";
+int gains_export(const std::string& spec_arg, const std::string& out, bool override_kp_box) {
+  const std::string spec_file = or_default(spec_arg, "gainsets/flight_test_2d.json");
+  hfc::ExportOptions options;
+  options.kp_override = override_kp_box;
+  options.progress = [](const std::string& m) { std::cerr << "[campaign] " << m << "\n"; };
+  const hfc::GainSetSpec spec = hfc::load_gain_set_spec(spec_file);
+  const hfc::GainSetCandidate c = hfc::build_gain_set_candidate(spec, [](const std::string& m) { std::cerr << "[gains] " << m << "\n"; });
+  const hfc::ExportResult r = hfc::export_gain_set(spec, c, out, options);
+  for (const auto& ch : r.checks) std::cout << "[" << (ch.passed ? "pass" : "FAIL") << "] " << ch.check << ": " << ch.figure << "\n";
+  if (!r.written) {
+    std::cerr << "hfc-design: refused: the checks marked FAIL did not pass; nothing was written.\n";
+    return 1;
+  }
+  std::cout << "wrote " << out << " (sha256 " << r.digest << ")\n";
+  return 0;
+}
+
+// As the flight loader judges `file`; with an airframe, as a vehicle flying that model would (loaded, then bound).
+int gains_verify(const std::string& file, const std::string& airframe) {
+  const hfc::flight::GainSetLoad load = hfc::flight::load_gain_set(file);
+  std::cout << hfc::gain_set_verify_text(file, load);
+  if (!load) return 1;
+  if (airframe.empty()) return 0;
+  if (const std::string e = hfc::flight::check_flight_binding(*load, airframe); !e.empty()) {
+    std::cout << "REFUSED for this airframe: " << e << "\n";
+    return 1;
+  }
+  std::cout << "BOUND to airframe " << airframe << ": model digest, subsystems, dimensions, names, units and roles match\n";
+  return 0;
+}
+
+int gains_show(const std::string& file) {
+  const hfc::flight::GainSetLoad load = hfc::flight::load_gain_set(file);
+  if (!load) {
+    std::cout << hfc::gain_set_verify_text(file, load);
+    return 1;
+  }
+  std::cout << hfc::gain_set_show_text(*load);
+  return 0;
+}
+
+int gains_keygen(const std::string& prefix) {
+  hfc::write_signing_key_pair(prefix);
+  std::cout << "wrote " << prefix << ".secret.json (mode 0600: keep it on the design station) and " << prefix
+            << ".public.json (provision it to every vehicle)\n";
+  return 0;
+}
+
+int gains_sign(const std::string& file, const std::string& key, const std::string& out) {
+  hfc::sign_gain_set(file, key, out);
+  std::cout << "signed " << file << " -> " << out << "\n";
+  return 0;
+}
+
+int gains_diff(const std::string& file_a, const std::string& file_b) {
+  const hfc::flight::GainSetLoad a = hfc::flight::load_gain_set(file_a), b = hfc::flight::load_gain_set(file_b);
+  for (const auto* l : {&a, &b})
+    if (!*l) {
+      std::cout << hfc::gain_set_verify_text("", *l);
       return 1;
     }
-    std::cout << "wrote " << out << " (sha256 " << r.digest << ")\n";
-    return 0;
-  }
-  if (what == "verify" && args.size() == 4 && args[2] == "--airframe") {
-    // As a vehicle flying args[3] would judge it: loaded, then bound to the airframe.
-    const hfc::flight::GainSetLoad load = hfc::flight::load_gain_set(args[1]);
-    std::cout << hfc::gain_set_verify_text(args[1], load);
-    if (!load) return 1;
-    if (const std::string e = hfc::flight::check_flight_binding(*load, args[3]); !e.empty()) {
-      std::cout << "REFUSED for this airframe: " << e << "\n";
-      return 1;
-    }
-    std::cout << "BOUND to airframe " << args[3] << ": model digest, subsystems, dimensions, names, units and roles match\n";
-    return 0;
-  }
-  if ((what == "verify" || what == "show") && args.size() == 2) {
-    const hfc::flight::GainSetLoad load = hfc::flight::load_gain_set(args[1]);
-    if (what == "verify" || !load) {
-      std::cout << hfc::gain_set_verify_text(args[1], load);
-      return load ? 0 : 1;
-    }
-    std::cout << hfc::gain_set_show_text(*load);
-    return 0;
-  }
-  if (what == "keygen" && args.size() == 3 && args[1] == "--out") {
-    hfc::write_signing_key_pair(args[2]);
-    std::cout << "wrote " << args[2] << ".secret.json (mode 0600: keep it on the design station) and " << args[2]
-              << ".public.json (provision it to every vehicle)\n";
-    return 0;
-  }
-  if (what == "sign" && args.size() == 6 && args[2] == "--key" && args[4] == "--out") {
-    hfc::sign_gain_set(args[1], args[3], args[5]);
-    std::cout << "signed " << args[1] << " -> " << args[5] << "\n";
-    return 0;
-  }
-  if (what == "diff" && args.size() == 3) {
-    const hfc::flight::GainSetLoad a = hfc::flight::load_gain_set(args[1]), b = hfc::flight::load_gain_set(args[2]);
-    for (const auto* l : {&a, &b})
-      if (!*l) {
-        std::cout << hfc::gain_set_verify_text("", *l);
-        return 1;
-      }
-    // Both files loaded, so both parse: the diff walks their content trees.
-    auto content = [](const std::string& path) {
-      const auto bytes = hfc::common::read_file(path);
-      hfc::common::json::ParseResult p = hfc::common::json::parse(bytes ? *bytes : std::string());
-      if (!p.value || !p.value->find("content")) throw hfc::DesignError(path + ": changed while being read");
-      return *p.value->find("content");
-    };
-    std::cout << hfc::gain_set_diff_text(*a, *b, content(args[1]), content(args[2]));
-    return 0;
-  }
-  return usage();
+  // Both files loaded, so both parse: the diff walks their content trees.
+  auto content = [](const std::string& path) {
+    const auto bytes = hfc::common::read_file(path);
+    hfc::common::json::ParseResult p = hfc::common::json::parse(bytes ? *bytes : std::string());
+    if (!p.value || !p.value->find("content")) throw hfc::DesignError(path + ": changed while being read");
+    return *p.value->find("content");
+  };
+  std::cout << hfc::gain_set_diff_text(*a, *b, content(file_a), content(file_b));
+  return 0;
+}
+
+// Logs, gain sets and JSON documents as one MAT-file (mat_export.hpp).
+int mat(const std::vector<std::string>& files, const std::string& out) {
+  for (const std::string& line : hfc::mat::write_mat(files, out)) std::cout << line << "\n";
+  std::cout << "wrote " << out << "\n";
+  return 0;
 }
 
 }  // namespace
 
-// Logs, gain sets and JSON documents as one MAT-file (mat_export.hpp).
-int mat(const std::vector<std::string>& args) {
-  const auto w = parse_words(args, {"--out"});
-  if (!w || w->positional.empty() || !w->values.count("--out")) return usage();
-  for (const std::string& line : hfc::mat::write_mat(w->positional, w->value("--out", ""))) std::cout << line << "\n";
-  std::cout << "wrote " << w->value("--out", "") << "\n";
-  return 0;
-}
-
+// The command line (CLI11): help on stdout with exit 0 for the program and
+// every subcommand, --version, --opt=value; a malformed line is a usage error
+// (exit 2) naming what is wrong; no exception leaves main (exit 1 for bad
+// input, named; 3 for an internal error).
 int main(int argc, char** argv) {
-  std::vector<std::string> args(argv + 1, argv + argc);
   try {
-    if (!args.empty() && (args[0] == "--help" || args[0] == "-h")) return usage(), 0;
-    if (!args.empty() && args[0] == "calibrate") return calibrate({args.begin() + 1, args.end()});
-    if (!args.empty() && args[0] == "formation") return formation({args.begin() + 1, args.end()});
-    if (!args.empty() && args[0] == "supervisors") return supervisors({args.begin() + 1, args.end()});
-    if (!args.empty() && args[0] == "automaton") return automaton({args.begin() + 1, args.end()});
-    if (!args.empty() && args[0] == "figures") return figures({args.begin() + 1, args.end()});
-    if (!args.empty() && args[0] == "gains") return gains({args.begin() + 1, args.end()});
-    if (!args.empty() && args[0] == "plot") return plot({args.begin() + 1, args.end()});
-    if (!args.empty() && args[0] == "report") return report({args.begin() + 1, args.end()});
-    if (!args.empty() && args[0] == "mat") return mat({args.begin() + 1, args.end()});
-    return run(args);
+    CLI::App app{"hfc-design: the Chapter 2 design workflow, the formation abstraction, gain sets, reports and figures (README.md)", "hfc-design"};
+    app.require_subcommand(0, 1);
+    app.set_version_flag("--version", std::string("hfc-design ") + HFC_GIT_COMMIT + "; design specs hfc.design_spec/1, gain-set specs hfc.gain_set_spec/1, gain sets " +
+                                          hfc::flight::kGainSetSchema + ", margin reports hfc.margin_report/1");
+    app.footer("Without a subcommand: the design in SPEC (default: the thesis's HeLion design in the data folder), its margin report printed and\n"
+               "written as JSON. A SPEC not given is read from $HFC_DATA_DIR, ./data, or the installed data folder.\n"
+               "Exit status: 0 success, 1 bad input (named; nothing written), 2 usage, 3 internal error.");
+    std::string spec, out = "margin_report.json";
+    bool quiet = false;
+    app.add_option("spec", spec, "the design spec (docs/model-format.md)");
+    app.add_option("--out", out, "the margin report (JSON)")->capture_default_str();
+    app.add_flag("--quiet", quiet, "no progress, no printed report");
+
+    std::string cal_key, cal_spec, cal_out;
+    std::vector<std::string> cal_free_e;
+    CLI::App* cal = app.add_subcommand("calibrate", "weight calibration of one subsystem against the spec's reference F and gamma_star");
+    cal->add_option("subsystem", cal_key, "the subsystem's key")->required();
+    cal->add_option("spec", cal_spec, "the design spec");
+    cal->add_option("--free-E", cal_free_e, "also fit E(ROW,COL) (repeatable)");
+    cal->add_option("--out", cal_out, "the calibration result (JSON)");
+
+    std::string form_spec, form_out = "vertex_table.json", form_solver;
+    CLI::App* form = app.add_subcommand("formation", "the formation abstraction: optimised vertex table, validation, simulation check");
+    form->add_option("spec", form_spec, "the formation spec (docs/formation.md)");
+    form->add_option("--out", form_out, "the vertex table")->capture_default_str();
+    form->add_option("--solver", form_solver, "the vertex optimiser (default: the spec's)")->check(CLI::IsMember({"ipopt", "nlopt"}));
+
+    std::string sup_spec, sup_out = "supervisor";
+    CLI::App* sup = app.add_subcommand("supervisors", "the DES plant and supervisors for the spec's partition, verified and exported");
+    sup->add_option("spec", sup_spec, "the formation spec");
+    sup->add_option("--out", sup_out, "prefix of PREFIX.closed_loop.json, PREFIX.decision_table.json (and PREFIX.dot)")->capture_default_str();
+
+    std::string fig_spec, fig_dir = ".";
+    CLI::App* fig = app.add_subcommand("figures", "the Chapter 2 design figures as PNG");
+    fig->add_option("spec", fig_spec, "the design spec");
+    fig->add_option("--out-dir", fig_dir, "the output folder")->capture_default_str();
+
+    std::string aut_file;
+    CLI::App* aut = app.add_subcommand("automaton", "an automaton file's size and whether it is nonblocking (docs/des.md)");
+    aut->add_option("file", aut_file, "the automaton (JSON)")->required();
+
+    std::vector<std::string> plot_files;
+    std::string plot_gains, plot_dir = ".";
+    bool plot_video = false;
+    CLI::App* plt = app.add_subcommand("plot", "the flight-test figures from telemetry logs or CSV files (docs/plots.md)");
+    plt->add_option("logs", plot_files, "telemetry logs or CSV files (several overlay)")->required();
+    plt->add_option("--gains", plot_gains, "the gain set whose follower's partition is drawn");
+    plt->add_option("--out-dir", plot_dir, "the output folder")->capture_default_str();
+    plt->add_flag("--video", plot_video, "also formation.avi from the first follower log");
+
+    std::string rep_file, rep_dir = ".", rep_campaign;
+    CLI::App* rep = app.add_subcommand("report", "the stability-margin report (HTML) of a design spec, a gain-set spec or a gain set");
+    rep->add_option("file", rep_file, "SPEC, GAINSET_SPEC or GAINSET (default: the thesis's flight-test gain-set spec)");
+    rep->add_option("--out-dir", rep_dir, "the output folder")->capture_default_str();
+    rep->add_option("--campaign", rep_campaign, "a finished hfc-campaign's folder, embedded (gain sets only)");
+
+    std::vector<std::string> mat_files;
+    std::string mat_out;
+    CLI::App* mt = app.add_subcommand("mat", "telemetry logs, gain sets and JSON documents as one MAT-file (docs/plots.md)");
+    mt->add_option("files", mat_files, "logs, gain sets, JSON documents")->required();
+    mt->add_option("--out", mat_out, "the MAT-file")->required();
+
+    CLI::App* gains = app.add_subcommand("gains", "the design-to-flight gain set: export, verify, show, diff, keygen, sign (docs/gain-set.md)");
+    gains->require_subcommand(1, 1);
+    std::string ex_spec, ex_out, ver_file, ver_airframe, show_file, diff_a, diff_b, key_out, sign_file, sign_key, sign_out;
+    bool ex_override = false;
+    CLI::App* ex = gains->add_subcommand("export", "build a gain set; written only if every export check passes");
+    ex->add_option("spec", ex_spec, "the gain-set spec (default: the thesis's flight-test set)");
+    ex->add_option("--out", ex_out, "the gain set")->required();
+    ex->add_flag("--override-kp-box", ex_override, "export a K_p outside the ||G22|| box (marked in the file)");
+    CLI::App* ver = gains->add_subcommand("verify", "the flight loader's verdict, with the validation summary");
+    ver->add_option("file", ver_file, "the gain set")->required();
+    ver->add_option("--airframe", ver_airframe, "also bind it to this airframe model, as that vehicle would");
+    CLI::App* show = gains->add_subcommand("show", "a readable summary");
+    show->add_option("file", show_file, "the gain set")->required();
+    CLI::App* dif = gains->add_subcommand("diff", "what changed between two gain sets");
+    dif->add_option("a", diff_a, "the first gain set")->required();
+    dif->add_option("b", diff_b, "the second gain set")->required();
+    CLI::App* kg = gains->add_subcommand("keygen", "the design station's signing key pair: PREFIX.secret.json, PREFIX.public.json");
+    kg->add_option("--out", key_out, "the prefix")->required();
+    CLI::App* sg = gains->add_subcommand("sign", "sign a gain set with the station's secret key");
+    sg->add_option("file", sign_file, "the gain set")->required();
+    sg->add_option("--key", sign_key, "PREFIX.secret.json")->required();
+    sg->add_option("--out", sign_out, "the signed gain set")->required();
+
+    try {
+      app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+      if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version: on stdout
+      return usage_error(e.what());
+    }
+    // A bare word that is neither a subcommand nor a file: a mistyped subcommand, not a spec to open.
+    if (app.get_subcommands().empty() && !spec.empty() && !std::filesystem::exists(spec) && spec.find('/') == std::string::npos &&
+        spec.find('.') == std::string::npos)
+      return usage_error("\"" + spec + "\" is not a subcommand (calibrate, formation, supervisors, figures, automaton, plot, report, mat, gains) nor a spec file");
+    if (cal->parsed()) return calibrate(cal_key, cal_spec, cal_free_e, cal_out);
+    if (form->parsed()) return formation(form_spec, form_out, form_solver);
+    if (sup->parsed()) return supervisors(sup_spec, sup_out);
+    if (fig->parsed()) return figures(fig_spec, fig_dir);
+    if (aut->parsed()) return automaton(aut_file);
+    if (plt->parsed()) return plot(plot_files, plot_gains, plot_dir, plot_video);
+    if (rep->parsed()) return report(rep_file, rep_dir, rep_campaign);
+    if (mt->parsed()) return mat(mat_files, mat_out);
+    if (ex->parsed()) return gains_export(ex_spec, ex_out, ex_override);
+    if (ver->parsed()) return gains_verify(ver_file, ver_airframe);
+    if (show->parsed()) return gains_show(show_file);
+    if (dif->parsed()) return gains_diff(diff_a, diff_b);
+    if (kg->parsed()) return gains_keygen(key_out);
+    if (sg->parsed()) return gains_sign(sign_file, sign_key, sign_out);
+    return run(spec, out, quiet);
   } catch (const hfc::DesignError& e) {
     std::cerr << "hfc-design: error: " << e.what() << "\nnothing was written.\n";
     return 1;

@@ -8,8 +8,7 @@ target_include_directories(hfc_flight PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(hfc_flight PUBLIC Eigen3::Eigen hfc_common hfc_formation_geometry PRIVATE hfc_sodium)
 
 # hfc-fly's command line as a library: a team's onboard program links it with its own VehicleHardware.
-# Its parser is CLI11 (Debian libcli11-dev, header-only); --version names the commit.
-find_package(CLI11 CONFIG REQUIRED)
+# Its parser is CLI11 (found at the top level); --version names the commit.
 add_library(hfc_fly_command fly_command.cpp)
 target_link_libraries(hfc_fly_command PUBLIC hfc_flight PRIVATE CLI11::CLI11)
 target_compile_definitions(hfc_fly_command PRIVATE HFC_GIT_COMMIT="${HFC_GIT_COMMIT}")

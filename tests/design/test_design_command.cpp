@@ -88,6 +88,31 @@ TEST(DesignCommand, MalformedCommandLinesAreUsageErrors) {
   }
 }
 
+TEST(DesignCommand, EverySubcommandHasItsHelpOnStdoutAndAMistypedOneIsAUsageError) {
+  for (const std::string sub : {"", "calibrate", "formation", "supervisors", "figures", "automaton", "plot", "report", "mat", "gains",
+                                "gains export", "gains verify", "gains show", "gains diff", "gains keygen", "gains sign"}) {
+    // stdout alone (stderr dropped; the '#' comments out run_command's own 2>&1).
+    const CommandResult r = run_command(sub + " --help 2>/dev/null #");
+    EXPECT_EQ(r.exit_code, 0) << sub << ": " << r.output;
+    EXPECT_NE(r.output.find("Usage: hfc-design" + (sub.empty() ? std::string() : " " + sub)), std::string::npos) << sub << ": " << r.output;
+  }
+  const CommandResult v = run_command("--version");
+  EXPECT_EQ(v.exit_code, 0);
+  EXPECT_EQ(v.output.rfind("hfc-design ", 0), 0u) << v.output;
+  EXPECT_NE(v.output.find("hfc.gain_set/2"), std::string::npos) << v.output;
+  // `hfc-design bogus` once tried to open a spec called "bogus" (exit 1).
+  const CommandResult b = run_command("bogus");
+  EXPECT_EQ(b.exit_code, 2) << b.output;
+  EXPECT_NE(b.output.find("\"bogus\" is not a subcommand"), std::string::npos) << b.output;
+  const CommandResult s = run_command("gains bogus");
+  EXPECT_EQ(s.exit_code, 2) << s.output;
+  // --opt=value
+  const fs::path out = scratch("equals") / "keys";
+  const CommandResult k = run_command("gains keygen --out=" + out.string());
+  EXPECT_EQ(k.exit_code, 0) << k.output;
+  EXPECT_TRUE(fs::exists(out.string() + ".public.json"));
+}
+
 TEST(DesignCommand, ReportIsDeterministic) {
   const fs::path a = scratch("det") / "a.json", b = scratch("det") / "b.json";
   ASSERT_EQ(run_command("--quiet --out " + a.string()).exit_code, 0);
