@@ -12,13 +12,15 @@
 //
 // The gain set is loaded with the flight loader (digest and consistency
 // checked); a campaign judges a design, so a signature is not asked for.
-#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
+
+#include <CLI/CLI.hpp>
 
 #include "design/campaign.hpp"
 #include "design/campaign_report.hpp"
@@ -35,20 +37,6 @@ namespace {
 
 using namespace hfc::campaign;
 
-int usage(std::ostream& out = std::cerr) {
-  out << "usage: hfc-campaign SPEC --gains GAINSET --out DIR [--threads N] [--no-search] [--quiet]\n"
-               "       hfc-campaign scenario SPEC --gains GAINSET --sample N --out FILE\n"
-               "(docs/campaign.md)\n";
-  return 2;
-}
-
-long whole(const std::string& flag, const std::string& s) {
-  long x = 0;
-  const auto r = std::from_chars(s.data(), s.data() + s.size(), x);
-  if (r.ec != std::errc() || r.ptr != s.data() + s.size() || x < 0) throw hfc::DesignError(flag + ": expected a whole number, got \"" + s + "\"");
-  return x;
-}
-
 hfc::flight::GainSet gain_set(const std::string& path) {
   hfc::flight::GainSetLoad g = hfc::flight::load_gain_set(path);
   if (!g) throw hfc::DesignError("the gain set is refused: " + g.error);
@@ -61,27 +49,6 @@ struct Args {
   long sample = -1, max_new = -1;
   bool search = true, quiet = false;
 };
-
-std::optional<Args> parse(const std::vector<std::string>& a, bool scenario_command) {
-  Args r;
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    auto value = [&](const char* flag) -> std::string {
-      if (i + 1 >= a.size()) throw hfc::DesignError(std::string(flag) + ": needs a value");
-      return a[++i];
-    };
-    if (a[i] == "--gains") r.gains = value("--gains");
-    else if (a[i] == "--out") r.out = value("--out");
-    else if (a[i] == "--threads") r.threads = static_cast<int>(whole("--threads", value("--threads")));
-    else if (a[i] == "--sample" && scenario_command) r.sample = whole("--sample", value("--sample"));
-    else if (a[i] == "--max-new-samples" && !scenario_command) r.max_new = whole("--max-new-samples", value("--max-new-samples"));
-    else if (a[i] == "--no-search" && !scenario_command) r.search = false;
-    else if (a[i] == "--quiet" && !scenario_command) r.quiet = true;
-    else if (!a[i].empty() && a[i][0] != '-' && r.spec.empty()) r.spec = a[i];
-    else return std::cerr << "hfc-campaign: unknown argument \"" << a[i] << "\"\n", std::nullopt;
-  }
-  if (r.spec.empty() || r.gains.empty() || r.out.empty() || (scenario_command && r.sample < 0)) return std::nullopt;
-  return r;
-}
 
 int scenario(const Args& a) {
   const CampaignSpec c = load_campaign_spec(a.spec);
@@ -192,17 +159,39 @@ int main(int argc, char** argv) {
   int rc = 0;
   bool threw = false;
   try {
-    std::vector<std::string> args(argv + 1, argv + argc);
-    if (!args.empty() && (args[0] == "--help" || args[0] == "-h")) {
-      usage(std::cout);
-      rc = 0;
-    } else if (!args.empty() && args[0] == "scenario") {
-      const auto a = parse({args.begin() + 1, args.end()}, true);
-      rc = a ? scenario(*a) : usage();
-    } else {
-      const auto a = parse(args, false);
-      rc = a ? campaign(*a, rank, ranks) : usage();
+    // The command line (CLI11): --help on stdout with exit 0, --version, --opt=value; a malformed line exits 2.
+    CLI::App app{"hfc-campaign: robustness campaigns and worst-case search over a gain set (docs/campaign.md)", "hfc-campaign"};
+    app.require_subcommand(0, 1);
+    app.set_version_flag("--version", std::string("hfc-campaign ") + HFC_GIT_COMMIT + "; campaign specs hfc.campaign/1, results hfc.campaign_result/1");
+    app.footer("Exit status: 0 the campaign meets its criteria (or states none), 1 it does not or bad input (named), 2 usage, 3 internal error.\n"
+               "Under mpirun (built with MPI) the samples are spread over the ranks and rank 0 merges them.");
+    Args run, one;
+    bool no_search = false;
+    app.add_option("spec", run.spec, "the campaign spec");
+    app.add_option("--gains", run.gains, "the gain set (the flight loader checks it)");
+    app.add_option("--out", run.out, "the campaign folder (its journal resumes a stopped campaign)");
+    app.add_option("--threads", run.threads, "worker threads (0: all cores)")->check(CLI::Range(0, 4096));
+    app.add_option("--max-new-samples", run.max_new, "stop after flying this many new samples (the journal keeps them)")->check(CLI::Range(0L, std::numeric_limits<long>::max()));
+    app.add_flag("--no-search", no_search, "skip the worst-case search");
+    app.add_flag("--quiet", run.quiet, "no progress lines");
+    CLI::App* sc = app.add_subcommand("scenario", "the scenario of one sample, to replay it with hfc-fly run");
+    sc->add_option("spec", one.spec, "the campaign spec")->required();
+    sc->add_option("--gains", one.gains, "the gain set")->required();
+    sc->add_option("--sample", one.sample, "the sample's index")->required()->check(CLI::Range(0L, std::numeric_limits<long>::max()));
+    sc->add_option("--out", one.out, "the scenario file")->required();
+    const char* usage = "usage: hfc-campaign SPEC --gains GAINSET --out DIR [...] | hfc-campaign scenario ...; see hfc-campaign --help\n";
+    bool parsed = false;
+    try {
+      app.parse(argc, argv);
+      parsed = true;
+    } catch (const CLI::ParseError& e) {
+      if (e.get_exit_code() == 0) rc = app.exit(e);  // --help, --version: on stdout
+      else std::cerr << "hfc-campaign: " << e.what() << "\n" << usage, rc = 2;
     }
+    if (parsed && !sc->parsed() && (run.spec.empty() || run.gains.empty() || run.out.empty()))
+      std::cerr << "hfc-campaign: a campaign needs SPEC, --gains and --out\n" << usage, rc = 2, parsed = false;
+    run.search = !no_search;
+    if (parsed) rc = sc->parsed() ? scenario(one) : campaign(run, rank, ranks);
   } catch (const hfc::DesignError& e) {
     std::cerr << "hfc-campaign: error: " << e.what() << "\n";
     rc = 1, threw = true;

@@ -365,6 +365,23 @@ std::string shell(const std::string& cmd, int& rc) {
   return out;
 }
 
+TEST(CampaignCommand, HelpVersionAndMalformedLines) {
+  int rc = -1;
+  for (const std::string sub : {"", "scenario "}) {
+    const std::string help = shell(std::string(HFC_CAMPAIGN_EXE) + " " + sub + "--help 2>/dev/null #", rc);  // stdout alone
+    EXPECT_EQ(rc, 0) << help;
+    EXPECT_NE(help.find("Usage: hfc-campaign"), std::string::npos) << help;
+  }
+  EXPECT_NE(shell(std::string(HFC_CAMPAIGN_EXE) + " --version", rc).find("hfc.campaign/1"), std::string::npos);
+  EXPECT_EQ(rc, 0);
+  for (const std::string bad : {"", "spec.json --gains g", "spec.json --gains g --out o --threads -1", "spec.json --gains g --out o --bogus",
+                                "scenario spec.json --gains g --out o", "scenario spec.json --gains g --out o --sample x"}) {
+    const std::string out = shell(std::string(HFC_CAMPAIGN_EXE) + " " + bad, rc);
+    EXPECT_EQ(rc, 2) << bad << ": " << out;
+    EXPECT_NE(out.find("usage: hfc-campaign"), std::string::npos) << bad << ": " << out;
+  }
+}
+
 TEST(CampaignCommand, ClearanceVerdictReplayAndMpiRanks) {
   const std::string spec = spec_file("command", std::string("\"samples\": 6, ") + kUncertain +
                                                     ", \"criteria\": {\"min_success_rate\": 0.99}, \"worst\": {\"keep\": 2}");
