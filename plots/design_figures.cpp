@@ -13,6 +13,9 @@ const cv::Scalar kColours[] = {cv::Scalar(200, 60, 0), cv::Scalar(0, 0, 200), cv
 }
 
 Panel loci_panel(const CharacteristicLoci& loci, double k, double view, const std::string& title) {
+  // The critical point the loci are judged against is always in the window
+  // (Subsystem 2's -1/k = -3.33 once fell outside a 2-wide view while its legend showed it).
+  if (std::isfinite(k) && k != 0) view = std::max(view, 1.25 / std::abs(k));
   Panel p;
   p.title = title;
   p.x.label = "Re";

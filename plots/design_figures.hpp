@@ -14,7 +14,8 @@
 namespace hfc::plots {
 
 /// Loci clipped to a view of half-width `view` around the origin (NaN breaks
-/// where they leave it: they run to infinity on the indentation), and -1/k.
+/// where they leave it: they run to infinity on the indentation), and -1/k;
+/// the view is widened to 1.25 / |k| where -1/k would fall outside it.
 Panel loci_panel(const CharacteristicLoci& loci, double k, double view, const std::string& title);
 /// The generalised-Nyquist contour near the origin, with its indentation around
 /// the open-loop poles on the imaginary axis (first panel), and the loci's

@@ -1,6 +1,7 @@
 #include "plots/flight_figures.hpp"
 
 #include <algorithm>
+#include <limits>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -104,6 +105,25 @@ Series formation_series(const FlightLog& log, const std::string& xs, const std::
 }
 
 }  // namespace
+
+Histogram log_histogram(const std::vector<double>& values, int bins) {
+  Histogram h;
+  double lo = std::numeric_limits<double>::infinity(), hi = 0;
+  for (double x : values)
+    if (x > 0 && std::isfinite(x)) lo = std::min(lo, x), hi = std::max(hi, x);
+  if (!(hi > 0) || bins < 1) return h;
+  if (hi <= lo) hi = lo * 1.01;  // one distinct value: a narrow range around it
+  const double l0 = std::log(lo), step = (std::log(hi) - l0) / bins;
+  for (int b = 0; b <= bins; ++b) h.edges.push_back(std::exp(l0 + step * b));
+  h.edges.front() = lo, h.edges.back() = hi;
+  h.counts.assign(static_cast<std::size_t>(bins), 0.0);
+  for (double x : values) {
+    if (!(x > 0) || !std::isfinite(x)) continue;
+    const auto at = std::upper_bound(h.edges.begin(), h.edges.end(), x) - h.edges.begin() - 1;  // edges[at] <= x < edges[at + 1]
+    h.counts[static_cast<std::size_t>(std::clamp<std::ptrdiff_t>(at, 0, bins - 1))] += 1;
+  }
+  return h;
+}
 
 cv::Scalar log_colour(std::size_t i) {
   static const cv::Scalar c[] = {{180, 60, 20}, {30, 30, 200}, {40, 150, 40}, {0, 140, 230}, {150, 40, 150}, {120, 120, 0}};
@@ -380,21 +400,18 @@ std::vector<FlightFigure> flight_figure_set(const std::vector<FlightLog>& logs, 
   {
     Panel h;
     h.title = "control tick compute time";
-    h.x.label = "tick time (us)";
+    h.x.label = "tick time (us, log bins)";
     h.y.label = "ticks";
+    h.x.log = true;
     for (std::size_t k = 0; k < logs.size(); ++k) {
-      const auto& v = logs[k].tick_us;
-      if (v.empty()) continue;
-      const double hi = *std::max_element(v.begin(), v.end());
-      const int bins = 40;
-      std::vector<double> count(bins, 0);
-      for (double x : v) count[std::min(bins - 1, static_cast<int>(x / hi * bins))] += 1;
+      const Histogram hist = log_histogram(logs[k].tick_us, 40);
+      if (hist.counts.empty()) continue;
       Series s;
       s.label = logs[k].label;
       s.colour = log_colour(k);
-      for (int b = 0; b < bins; ++b) {  // steps
-        s.x.insert(s.x.end(), {hi * b / bins, hi * (b + 1) / bins});
-        s.y.insert(s.y.end(), {count[b], count[b]});
+      for (std::size_t b = 0; b < hist.counts.size(); ++b) {  // steps
+        s.x.insert(s.x.end(), {hist.edges[b], hist.edges[b + 1]});
+        s.y.insert(s.y.end(), {hist.counts[b], hist.counts[b]});
       }
       h.series.push_back(std::move(s));
     }

@@ -83,4 +83,14 @@ void formation_video(const FlightLog& log, const PartitionOverlay& partition, co
 /// Colours (BGR) given to overlaid logs in order.
 cv::Scalar log_colour(std::size_t index);
 
+/// A histogram over logarithmically spaced bins from the smallest positive
+/// value to the largest (tick times: a few slow ticks must not squeeze the
+/// thousands of ordinary ones into one bar). edges has bins + 1 entries; value
+/// x counts in bin b when edges[b] <= x < edges[b + 1] (the largest in the
+/// last bin); values <= 0 or not finite are not counted. Empty for no such value.
+struct Histogram {
+  std::vector<double> edges, counts;
+};
+Histogram log_histogram(const std::vector<double>& values, int bins);
+
 }  // namespace hfc::plots

@@ -134,6 +134,20 @@ TEST(DesignFigures, TheContourIndentsAroundTheIntegratorAndItsImageIsTheArcAtInf
   EXPECT_TRUE(colour_near(img, data_to_pixel(panels, 1, 2, 1200, 600, 1, 0.7071 / e, -0.7071 / e), panels[1].series[0].colour));
 }
 
+TEST(DesignFigures, TheLociWindowAlwaysHoldsTheCriticalPoint) {
+  StateSpace g{Eigen::MatrixXd::Constant(1, 1, -1), Eigen::MatrixXd::Ones(1, 1), Eigen::MatrixXd::Ones(1, 1), Eigen::MatrixXd::Zero(1, 1)};
+  const CharacteristicLoci loci = characteristic_loci(g, ContourOptions{});
+  for (const double k : {0.3, 0.5, 2.0, 10.0}) {
+    const Panel p = loci_panel(loci, k, 2.0, "1/(s+1)");
+    EXPECT_LT(p.x.min, -1 / k) << k;  // strictly inside, not on the frame
+    EXPECT_GT(p.x.max, 1 / k) << k;
+    EXPECT_LE(p.x.min, -2.0) << "never narrower than the view asked for";
+    // And drawn there: the marker's colour at -1/k.
+    const cv::Mat img = render({p}, 1, 1, 700, 700);
+    EXPECT_TRUE(colour_near(img, data_to_pixel({p}, 1, 1, 700, 700, 0, -1 / k, 0.0), p.series.back().colour)) << k;
+  }
+}
+
 TEST(DesignFigures, LoopBodeMarksThePhaseAndGainMarginsWhereTheyAre) {
   // l = 1 / (s (s+1) (s+2)): GM 20 log10 6 at sqrt 2, PM ~53.4 deg at ~0.446 rad/s.
   StateSpace l{Eigen::MatrixXd::Zero(3, 3), Eigen::MatrixXd::Zero(3, 1), Eigen::MatrixXd::Zero(1, 3), Eigen::MatrixXd::Zero(1, 1)};

@@ -158,5 +158,36 @@ TEST(FlightLogs, TheSameVehicleOnBothPlantsOverlaysLabelledByPlant) {
   EXPECT_EQ(d.panels[0].series[2].label, "nonlinear/follower: estimated");
 }
 
+TEST(FlightFigures, TickTimesFallInLogBinsSoOneSlowTickCannotHideTheRest) {
+  // 6000 ordinary ticks near 1 us and one of 1000 us: in 40 linear bins every
+  // ordinary tick shares the first bar (the figure once showed one bar).
+  std::vector<double> t;
+  for (int i = 0; i < 6000; ++i) t.push_back(0.8 + 0.4 * (i % 100) / 100.0);
+  t.push_back(1000);
+  t.push_back(0);                                         // not counted
+  t.push_back(std::numeric_limits<double>::quiet_NaN());  // not counted
+  const Histogram h = log_histogram(t, 40);
+  ASSERT_EQ(h.edges.size(), 41u);
+  ASSERT_EQ(h.counts.size(), 40u);
+  EXPECT_EQ(h.edges.front(), 0.8);
+  EXPECT_EQ(h.edges.back(), 1000.0);
+  for (std::size_t b = 1; b + 1 < h.edges.size(); ++b)  // geometric: equal ratios
+    EXPECT_NEAR(h.edges[b + 1] / h.edges[b], h.edges[1] / h.edges[0], 1e-9);
+  double total = 0, fullest = 0;
+  int occupied = 0;
+  for (double c : h.counts) total += c, fullest = std::max(fullest, c), occupied += c > 0;
+  EXPECT_EQ(total, 6001.0);
+  EXPECT_LT(fullest, 6000.0) << "the ordinary ticks spread over more than one bin";
+  EXPECT_GE(occupied, 3);
+  EXPECT_EQ(h.counts.back(), 1.0);  // the slow tick, alone in the last bin
+  // Each value in the bin whose edges hold it.
+  double in_first = 0;
+  for (double x : t)
+    if (x >= h.edges[0] && x < h.edges[1]) in_first += 1;
+  EXPECT_EQ(h.counts[0], in_first);
+  EXPECT_TRUE(log_histogram({}, 40).counts.empty());
+  EXPECT_EQ(log_histogram({5, 5, 5}, 10).counts[0], 3.0);
+}
+
 }  // namespace
 }  // namespace hfc::plots
