@@ -69,14 +69,15 @@ std::string matrix_table(const Eigen::MatrixXd& m) {
 // One subsystem's loops as the figures need them, from a design or a gain-set file.
 struct SubsystemLoops {
   std::string key;
-  std::vector<std::string> input_names, output_names;
+  std::vector<std::string> input_names, output_names;  ///< inputs with units, "delta_col (rad)"
   StateSpace velocity;  ///< closed inner loop, reference to velocity
   double k_p = 0;       ///< the nominal k of K = k I
   HinfNorm g22;
   struct Response {
     const Trajectory* trace;
     std::string what, file_suffix;
-    std::vector<std::string> output_names;
+    std::vector<std::string> output_names;  ///< with units: "V_zb (m/s)"
+    std::string y_label;                    ///< the quantity and its units: "output (m/s, rad/s)"
   };
   std::vector<Response> responses;
 };
@@ -111,7 +112,7 @@ std::vector<FigureRef> subsystem_figures(const SubsystemLoops& s, double servo_l
     plots::Panel y, u;
     y.title = r.what + ": outputs";
     y.x.label = u.x.label = "time (s)";
-    y.y.label = "output";
+    y.y.label = r.y_label;
     u.title = r.what + ": servo commands";
     u.y.label = "u (rad)";
     u.hlines = {-servo_limit, servo_limit};
@@ -138,6 +139,8 @@ std::vector<std::string> names_of(const std::vector<Signal>& s) {
   return o;
 }
 
+
+
 // Bode magnitude and phase of every loop-at-a-time loop at one break point,
 // margins marked; the loops are rebuilt as loop_margins built them.
 FigureRef margin_bode_figure(const StateSpace& L, const BreakPointMargins& b, const std::string& file, const std::string& key) {
@@ -151,12 +154,11 @@ FigureRef margin_bode_figure(const StateSpace& L, const BreakPointMargins& b, co
 
 std::vector<FigureRef> design_subsystem_figures(const SubsystemReport& r, const PlantModel& model, const std::string& dir) {
   const PlantSubsystem& p = model.subsystem(r.key);
-  SubsystemLoops s{r.key, names_of(p.inputs), names_of(p.outputs), closed_inner_loop(p.A, p.B, p.C, r.hinf.F, r.G), r.margin.k_p, r.margin.g22, {}};
-  std::vector<std::string> positions;
-  for (const Signal& o : p.outputs) positions.push_back("integral of " + o.name);
+  SubsystemLoops s{r.key, plots::signal_labels(p.inputs, false).series, names_of(p.outputs), closed_inner_loop(p.A, p.B, p.C, r.hinf.F, r.G), r.margin.k_p, r.margin.g22, {}};
+  const plots::SignalLabels outputs = plots::signal_labels(p.outputs, false), positions = plots::signal_labels(p.outputs, true);
   // Section 2.4's time responses (Figs. 2.5, 2.11, 2.12, 2.16).
-  s.responses = {{&r.inner.trace, "inner loop, initial deviation and gust", "inner_response", names_of(p.outputs)},
-                 {&r.outer.trace, "outer loop, reference step", "outer_response", positions}};
+  s.responses = {{&r.inner.trace, "inner loop, initial deviation and gust", "inner_response", outputs.series, outputs.axis},
+                 {&r.outer.trace, "outer loop, reference step", "outer_response", positions.series, positions.axis}};
   std::vector<FigureRef> out = subsystem_figures(s, model.servo_limit_rad, dir);
   const Eigen::VectorXd K_p = r.proposed.diagonal;
   const StateSpace g_in = append_integrator(s.velocity);
@@ -384,10 +386,9 @@ std::string file_subsystem_section(const flight::SubsystemGains& g, double servo
   const double peak = step.y.bottomRows(g.B.cols()).cwiseAbs().maxCoeff();
   h += "<p>Outer loop, unit reference step in every channel: peak servo " + num(peak, 4) + " rad per unit (so steps up to " +
        num(servo_limit / peak, 4) + " units stay within the " + num(servo_limit) + " rad limit).</p>\n";
-  std::vector<std::string> positions;
-  for (const auto& o : g.outputs) positions.push_back("integral of " + o.name);
-  SubsystemLoops s{id + "_" + g.key, names_of(g.inputs), names_of(g.outputs), velocity, k_c, tm.g22,
-                   {{&step, "outer loop, unit reference step", "outer_response", positions}}};
+  const plots::SignalLabels positions = plots::signal_labels(g.outputs, true);
+  SubsystemLoops s{id + "_" + g.key, plots::signal_labels(g.inputs, false).series, names_of(g.outputs), velocity, k_c, tm.g22,
+                   {{&step, "outer loop, unit reference step", "outer_response", positions.series, positions.axis}}};
   return h + figures_html(subsystem_figures(s, servo_limit, dir), files);
 }
 

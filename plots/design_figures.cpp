@@ -12,6 +12,22 @@ namespace {
 const cv::Scalar kColours[] = {cv::Scalar(200, 60, 0), cv::Scalar(0, 0, 200), cv::Scalar(0, 140, 0), cv::Scalar(150, 0, 150)};
 }
 
+SignalLabels signal_labels(const std::vector<flight::NamedUnit>& signals, bool integral) {
+  SignalLabels out;
+  std::vector<std::string> units;
+  for (const flight::NamedUnit& x : signals) {
+    std::string unit = x.unit;
+    if (integral && !unit.empty())
+      unit = unit.size() > 2 && unit.compare(unit.size() - 2, 2, "/s") == 0 ? unit.substr(0, unit.size() - 2) : unit + " s";
+    const std::string name = integral ? "integral of " + x.name : x.name;
+    out.series.push_back(unit.empty() ? name : name + " (" + unit + ")");
+    if (!unit.empty() && std::find(units.begin(), units.end(), unit) == units.end()) units.push_back(unit);
+  }
+  out.axis = integral ? "position" : "output";
+  for (std::size_t i = 0; i < units.size(); ++i) out.axis += (i ? ", " : " (") + units[i] + (i + 1 == units.size() ? ")" : "");
+  return out;
+}
+
 Panel loci_panel(const CharacteristicLoci& loci, double k, double view, const std::string& title) {
   // The critical point the loci are judged against is always in the window
   // (Subsystem 2's -1/k = -3.33 once fell outside a 2-wide view while its legend showed it).

@@ -9,9 +9,20 @@
 #include "analysis/characteristic_loci.hpp"
 #include "analysis/hinf_norm.hpp"
 #include "analysis/stability_margins.hpp"
+#include "flight/gain_set.hpp"
 #include "plots/figure.hpp"
 
 namespace hfc::plots {
+
+/// Signals as figures name them, "V_zb (m/s)", and the axis over them: the
+/// quantity with every distinct unit, "output (m/s, rad/s)". `integral`: the
+/// positions a velocity loop integrates them to, "integral of V_zb (m)" on a
+/// "position (m, rad)" axis (a unit "X/s" integrates to "X", any other to "X s").
+struct SignalLabels {
+  std::vector<std::string> series;
+  std::string axis;
+};
+SignalLabels signal_labels(const std::vector<flight::NamedUnit>& signals, bool integral);
 
 /// Loci clipped to a view of half-width `view` around the origin (NaN breaks
 /// where they leave it: they run to infinity on the indentation), and -1/k;

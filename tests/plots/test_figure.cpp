@@ -134,6 +134,18 @@ TEST(DesignFigures, TheContourIndentsAroundTheIntegratorAndItsImageIsTheArcAtInf
   EXPECT_TRUE(colour_near(img, data_to_pixel(panels, 1, 2, 1200, 600, 1, 0.7071 / e, -0.7071 / e), panels[1].series[0].colour));
 }
 
+TEST(DesignFigures, SignalsAreNamedWithTheirUnitsAndAxesWithTheQuantityAndEveryUnit) {
+  const std::vector<flight::NamedUnit> out{{"V_zb", "m/s", ""}, {"omega_zb", "rad/s", ""}, {"V_xb", "m/s", ""}, {"n", "", ""}};
+  const SignalLabels v = signal_labels(out, false);
+  EXPECT_EQ(v.series, (std::vector<std::string>{"V_zb (m/s)", "omega_zb (rad/s)", "V_xb (m/s)", "n"}));
+  EXPECT_EQ(v.axis, "output (m/s, rad/s)");
+  const SignalLabels p = signal_labels(out, true);
+  EXPECT_EQ(p.series, (std::vector<std::string>{"integral of V_zb (m)", "integral of omega_zb (rad)", "integral of V_xb (m)", "integral of n"}));
+  EXPECT_EQ(p.axis, "position (m, rad)");
+  EXPECT_EQ(signal_labels({{"x", "m", ""}}, true).series[0], "integral of x (m s)");
+  EXPECT_EQ(signal_labels({}, false).axis, "output");
+}
+
 TEST(DesignFigures, TheLociWindowAlwaysHoldsTheCriticalPoint) {
   StateSpace g{Eigen::MatrixXd::Constant(1, 1, -1), Eigen::MatrixXd::Ones(1, 1), Eigen::MatrixXd::Ones(1, 1), Eigen::MatrixXd::Zero(1, 1)};
   const CharacteristicLoci loci = characteristic_loci(g, ContourOptions{});
