@@ -169,6 +169,19 @@ std::vector<Series> partition_lines(const PartitionOverlay& o, bool with_rays) {
   return out;
 }
 
+std::vector<Note> ring_labels(const PartitionOverlay& o) {
+  std::vector<Note> out;
+  if (!o.present) return out;
+  const double a = o.sectors > 0 ? kPi / o.sectors : kPi / 4;
+  for (int i = 1; i <= o.rings; ++i) {
+    const double r = o.R_m * i / o.rings;
+    char t[32];
+    std::snprintf(t, sizeof t, "%g m", r);
+    out.push_back({r * std::sin(a), r * std::cos(a), t, 0.35});
+  }
+  return out;
+}
+
 const std::vector<double>* FlightLog::column(const std::string& name) const {
   for (std::size_t i = 0; i < names.size(); ++i)
     if (names[i] == name) return &columns[i];
@@ -320,6 +333,7 @@ std::vector<FlightFigure> flight_figure_set(const std::vector<FlightLog>& logs, 
       rel.y.label = "north (m)";
       rel.equal_aspect = true;
       rel.series = partition_lines(part, true);
+      rel.notes = ring_labels(part);
       Series s = formation_series(logs[k], "rel_y", "rel_x", 1, 1);
       s.label = logs[k].label;
       s.colour = log_colour(k);
@@ -450,6 +464,7 @@ void formation_video(const FlightLog& log, const PartitionOverlay& part, const s
     p.x.max = p.y.max = R;
     p.equal_aspect = true;
     p.series = partition_lines(part, true);
+    p.notes = ring_labels(part);
     Series trail, now;
     for (std::size_t k = 0; k <= i; ++k)
       if ((*a)[k] != 0) trail.x.push_back((*ry)[k]), trail.y.push_back((*rx)[k]);

@@ -55,6 +55,9 @@ PartitionOverlay partition_overlay(const flight::FormationGains& f);
 /// plot convention of every x-y figure here: east to the right, north up, so a
 /// ray at theta (from north towards east) runs to (R sin theta, R cos theta).
 std::vector<Series> partition_lines(const PartitionOverlay& o, bool with_rays);
+/// Each ring's radius written on it ("4 m"), half a sector clockwise of north
+/// so that no ray runs through the text.
+std::vector<Note> ring_labels(const PartitionOverlay& o);
 
 struct FigureFile {
   std::string path, what;

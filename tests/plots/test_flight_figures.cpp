@@ -158,6 +158,30 @@ TEST(FlightLogs, TheSameVehicleOnBothPlantsOverlaysLabelledByPlant) {
   EXPECT_EQ(d.panels[0].series[2].label, "nonlinear/follower: estimated");
 }
 
+TEST(FlightFigures, EveryRingOfThePartitionIsLabelledWithItsRadiusOnIt) {
+  PartitionOverlay o;
+  o.present = true, o.R_m = 12, o.rings = 3, o.sectors = 8;
+  const std::vector<Note> n = ring_labels(o);
+  ASSERT_EQ(n.size(), 3u);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(n[static_cast<std::size_t>(i)].text, std::to_string(4 * (i + 1)) + " m");
+    EXPECT_NEAR(std::hypot(n[static_cast<std::size_t>(i)].x, n[static_cast<std::size_t>(i)].y), 4.0 * (i + 1), 1e-12);  // on its ring
+    EXPECT_NEAR(std::atan2(n[static_cast<std::size_t>(i)].x, n[static_cast<std::size_t>(i)].y), 3.14159265358979 / 8, 1e-12);  // between rays
+  }
+  EXPECT_TRUE(ring_labels(PartitionOverlay{}).empty());
+  // In the figure set: the relative-trajectory panel carries them.
+  const std::string dir = testing::run_dir("ring_labels");
+  flight::Scenario sc = testing::scenario("section54_line");
+  sc.duration_s = 20;
+  flight::run_scenario(sc, testing::loaded_gain_set("flight_test_2d"), dir);
+  const PartitionOverlay part = partition_overlay(*testing::loaded_gain_set("flight_test_2d").vehicle("follower")->formation);
+  bool found = false;
+  for (const FlightFigure& f : flight_figure_set({read_flight_log(dir + "/follower.log")}, part))
+    for (const Panel& p : f.panels)
+      if (p.title.find("over the partition") != std::string::npos) found = p.notes.size() == static_cast<std::size_t>(part.rings);
+  EXPECT_TRUE(found) << "no relative-trajectory panel with one label per ring";
+}
+
 TEST(FlightFigures, TickTimesFallInLogBinsSoOneSlowTickCannotHideTheRest) {
   // 6000 ordinary ticks near 1 us and one of 1000 us: in 40 linear bins every
   // ordinary tick shares the first bar (the figure once showed one bar).
