@@ -130,8 +130,11 @@ cv::Mat render(const std::vector<Panel>& panels, int rows, int cols, int width, 
       const double a = std::clamp(f.map(b.x0, f.y.lo).x, double(f.area.x), double(f.area.x + f.area.width));
       const double z = std::clamp(f.map(b.x1, f.y.lo).x, double(f.area.x), double(f.area.x + f.area.width));
       if (z - a < 1) continue;
-      cv::rectangle(img, cv::Rect(int(std::lround(a)), f.area.y, int(std::lround(z - a)), f.area.height), b.colour, cv::FILLED);
-      if (z - a > 8 * static_cast<double>(b.label.size()) * 0.8) text(img, b.label, {int(std::lround((a + z) / 2)), f.area.y + 12}, 0.35, 1);
+      const int y0 = f.area.y + int(std::lround(std::clamp(b.top, 0.0, 1.0) * f.area.height)),
+                y1 = f.area.y + int(std::lround(std::clamp(b.bottom, 0.0, 1.0) * f.area.height));
+      if (y1 - y0 < 1) continue;
+      cv::rectangle(img, cv::Rect(int(std::lround(a)), y0, int(std::lround(z - a)), y1 - y0), b.colour, cv::FILLED);
+      if (z - a > 8 * static_cast<double>(b.label.size()) * 0.8) text(img, b.label, {int(std::lround((a + z) / 2)), y0 + 12}, 0.35, 1);
     }
     for (double t : ticks(f.x.lo, f.x.hi, f.logx)) {
       const double px = f.map(t, f.logy ? f.y.lo : f.y.lo).x;

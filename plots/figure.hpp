@@ -24,6 +24,9 @@ struct Band {
   double x0 = 0, x1 = 0;
   std::string label;
   cv::Scalar colour{235, 235, 235};
+  /// The strip of the plot's height it shades, as fractions from the top
+  /// (0, 1: all of it; one strip per vehicle where several logs overlay).
+  double top = 0, bottom = 1;
 };
 
 /// A text annotation centred on a data point (e.g. a cell label), drawn above the series.

@@ -50,7 +50,14 @@ Panel time_panel(const std::vector<FlightLog>& logs, const std::vector<std::stri
   p.x.label = "time (s)";
   p.y.label = y_label;
   p.hlines = hlines;
-  if (!logs.empty()) p.bands = mode_bands(logs[0]);
+  // Every vehicle's flight modes: one horizontal strip per log, labelled with the log where several overlay.
+  for (std::size_t k = 0; k < logs.size(); ++k)
+    for (Band b : mode_bands(logs[k])) {
+      b.top = static_cast<double>(k) / static_cast<double>(logs.size());
+      b.bottom = static_cast<double>(k + 1) / static_cast<double>(logs.size());
+      if (logs.size() > 1) b.label = logs[k].label + ": " + b.label;
+      p.bands.push_back(std::move(b));
+    }
   for (std::size_t k = 0; k < logs.size(); ++k)
     for (std::size_t n = 0; n < names.size(); ++n) {
       const auto* t = logs[k].column("t");

@@ -182,6 +182,41 @@ TEST(FlightFigures, EveryRingOfThePartitionIsLabelledWithItsRadiusOnIt) {
   EXPECT_TRUE(found) << "no relative-trajectory panel with one label per ring";
 }
 
+TEST(FlightFigures, EveryVehiclesFlightModesShadeItsOwnStrip) {
+  // Two vehicles, one hovering (mode 4) and one in velocity control (mode 5), overlaid.
+  const std::string dir = testing::run_dir("mode_strips");
+  for (const auto& [name, mode] : {std::pair<std::string, int>{"hovering", 4}, {"moving", 5}}) {
+    std::ofstream f(dir + "/" + name + ".csv");
+    f << "t [s],coordination_mode [enum],est_x [m],est_y [m],est_z [m]\n";
+    for (int i = 0; i <= 100; ++i) f << 0.1 * i << "," << mode << "," << 0.01 * i << ",0,10\n";
+  }
+  const std::vector<FlightLog> logs{read_flight_log(dir + "/hovering.csv"), read_flight_log(dir + "/moving.csv")};
+  const Panel* p = nullptr;
+  const auto set = flight_figure_set(logs, {});
+  for (const FlightFigure& f : set)
+    for (const Panel& q : f.panels)
+      if (!q.bands.empty() && !p) p = &q;
+  ASSERT_NE(p, nullptr) << "no panel with mode bands";
+  ASSERT_EQ(p->bands.size(), 2u);
+  EXPECT_EQ(p->bands[0].top, 0.0);
+  EXPECT_EQ(p->bands[0].bottom, 0.5);
+  EXPECT_EQ(p->bands[1].top, 0.5);
+  EXPECT_EQ(p->bands[1].bottom, 1.0);
+  EXPECT_NE(p->bands[0].label.find("hovering"), std::string::npos) << p->bands[0].label;
+  EXPECT_NE(p->bands[1].label.find("moving"), std::string::npos) << p->bands[1].label;
+  EXPECT_NE(p->bands[0].colour, p->bands[1].colour);
+  // Drawn so: the upper half in the first vehicle's shade, the lower in the second's.
+  Panel bare = *p;
+  bare.series.clear();
+  bare.hlines.clear();
+  for (Band& b : bare.bands) b.label.clear();
+  bare.x.min = 0, bare.x.max = 10;  // the flight's 10 s (no series left to set the range)
+  bare.y.min = 0, bare.y.max = 1;   // so that data y 0.75 is a quarter of the height from the top
+  const cv::Mat img = render({bare}, 1, 1, 800, 600);
+  EXPECT_TRUE(colour_near(img, data_to_pixel({bare}, 1, 1, 800, 600, 0, 3.3, 0.75), p->bands[0].colour, 1, 3));
+  EXPECT_TRUE(colour_near(img, data_to_pixel({bare}, 1, 1, 800, 600, 0, 3.3, 0.25), p->bands[1].colour, 1, 3));
+}
+
 TEST(FlightFigures, TickTimesFallInLogBinsSoOneSlowTickCannotHideTheRest) {
   // 6000 ordinary ticks near 1 us and one of 1000 us: in 40 linear bins every
   // ordinary tick shares the first bar (the figure once showed one bar).
