@@ -1,8 +1,11 @@
 #pragma once
-// A small plotting component over OpenCV: panels with linear or log axes,
-// well-chosen ticks and tick labels, titles, axis labels, legends, line and
-// scatter series, equal-aspect views, anti-aliased PNG output. Deterministic:
-// the same data give the same pixels.
+// A small plotting component: panels with linear or log axes, well-chosen
+// ticks and tick labels, titles, axis labels, legends, line and scatter
+// series, equal-aspect views. One figure description, drawn by cairo with the
+// DejaVu Sans TrueType font on three surfaces: a raster (PNG through OpenCV,
+// and video frames), SVG and PDF. Deterministic: the same data give the same
+// pixels and files (but for the SVG's surface id, a process-wide count in
+// cairo, and the PDF's creation date).
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
@@ -33,7 +36,7 @@ struct Band {
 struct Note {
   double x = 0, y = 0;
   std::string text;
-  double scale = 0.35;  ///< Hershey font scale
+  double scale = 0.35;  ///< text size: 1 is an em of 30 px (the figures' tick labels are 0.4)
 };
 
 struct Axis {
@@ -64,6 +67,26 @@ std::string tick_label(double v);
 cv::Mat render(const std::vector<Panel>& panels, int rows, int cols, int width, int height);
 /// render() then an atomic PNG write; throws std::runtime_error naming the file.
 void save_png(const std::string& file, const std::vector<Panel>& panels, int rows, int cols, int width, int height);
+/// The same figure as SVG (width x height px; text as the font's glyph outlines,
+/// so it needs no font where it is viewed), written atomically.
+void save_svg(const std::string& file, const std::vector<Panel>& panels, int rows, int cols, int width, int height);
+/// The same figure as a one-page PDF at 96 px per inch (the font embedded, its
+/// text extractable), written atomically.
+void save_pdf(const std::string& file, const std::vector<Panel>& panels, int rows, int cols, int width, int height);
+
+/// Which files a figure is written as.
+struct FigureFormats {
+  bool png = true, svg = true, pdf = true;
+};
+/// Parses a comma-separated list of "png", "svg", "pdf" (as `--formats` takes it);
+/// anything else is refused with the name.
+FigureFormats parse_formats(const std::string& list);
+/// Writes stem + ".png" / ".svg" / ".pdf" per `formats`; returns the files written.
+std::vector<std::string> save_figure(const std::string& stem, const std::vector<Panel>& panels, int rows, int cols, int width,
+                                     int height, const FigureFormats& formats = {});
+
+/// The TrueType font every figure is drawn with (Debian fonts-dejavu-core).
+extern const char* const kFontFile;
 
 /// Where a data point lands in the rendered image of panel `index` (for tests).
 cv::Point2d data_to_pixel(const std::vector<Panel>& panels, int rows, int cols, int width, int height, int index,

@@ -10,7 +10,9 @@ packages=(
   liblapack-dev libblas-dev gfortran  # ordered real Schur (dgees) for the Riccati solvers
   coinor-libipopt-dev      # vertex optimisation (formation abstraction)
   libnlopt-cxx-dev         # weight calibration, vertex optimisation
-  libopencv-dev            # plots/
+  libopencv-dev            # plots/: PNG and video encoding
+  libcairo2-dev fonts-dejavu-core  # plots/: every figure drawn by cairo (raster, SVG, PDF) in DejaVu Sans
+  poppler-utils libxml2-utils  # tests: pdfinfo/pdftotext/pdftoppm read the PDFs, xmllint the SVGs
   nlohmann-json3-dev       # JSON specs, reports, gain sets
   libcli11-dev             # hfc-fly's command line (header-only; the flight-only and aarch64 builds use it too)
   libgtest-dev libgmock-dev googletest

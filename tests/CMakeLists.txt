@@ -104,7 +104,7 @@ if(HFC_BUILD_BENCHMARKS)
   target_compile_definitions(bench_gain_set PRIVATE HFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
 
-hfc_test(test_plots LABELS slow FIXTURE gainsets plots/test_figure.cpp plots/test_flight_figures.cpp plots/test_formation_figures.cpp)
+hfc_test(test_plots LABELS slow FIXTURE gainsets plots/test_figure.cpp plots/test_flight_figures.cpp plots/test_formation_figures.cpp plots/test_vector_figures.cpp)
 target_link_libraries(test_plots PRIVATE hfc_plots)
 target_compile_definitions(test_plots PRIVATE HFC_TEST_GAINSET_DIR="${HFC_TEST_GAINSET_DIR}")
 if(HFC_BUILD_BENCHMARKS)

@@ -54,8 +54,8 @@ TEST_P(FlightFigures, EveryFigureIsDrawnWithItsDataWhereItBelongs) {
     cv::Mat grey;
     cv::cvtColor(img, grey, cv::COLOR_BGR2GRAY);
     EXPECT_GT(cv::countNonZero(grey < 250), 20000) << f.path << " looks blank";
-    // Tick labels: dark pixels in the left margin of the first panel.
-    EXPECT_GT(cv::countNonZero(grey(cv::Rect(5, 40, 55, 300)) < 100), 30) << f.path;
+    // Tick labels: dark pixels in the left margin of the first panel (x 5 to 65; its frame is at 70).
+    EXPECT_GT(cv::countNonZero(grey(cv::Rect(5, 40, 60, 300)) < 100), 30) << f.path;
   }
   // The estimated distance series (colour 0) passes through its data points.
   const std::vector<FlightFigure> set = flight_figure_set(logs, part);
