@@ -125,10 +125,9 @@ ReportFiles write_campaign_report(const CampaignSpec& c, const flight::GainSet& 
   std::filesystem::create_directories(fig_dir, ec);
   std::string figs;
   auto save = [&](const std::string& name, const plots::Panel& p, const std::string& caption) {
-    const std::string f = fig_dir + "/" + name + ".png";
-    plots::save_png(f, {p}, 1, 1, 720, 480);
-    out.figures.push_back(f);
-    figs += html::figure(f, caption);
+    // PNG for other documents, SVG embedded in the page.
+    for (const std::string& f : plots::save_figure(fig_dir + "/" + name, {p}, 1, 1, 720, 480, {true, true, false})) out.figures.push_back(f);
+    figs += html::figure(fig_dir + "/" + name + ".png", caption);
   };
 
   std::vector<double> times, separations;

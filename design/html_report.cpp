@@ -83,12 +83,23 @@ struct SubsystemLoops {
 };
 
 struct FigureRef {
-  std::string file, caption;
+  std::string file, caption;       ///< file: the PNG's name (the report embeds its SVG sibling where written)
+  std::vector<std::string> written;  ///< every format written
 };
+
+// The report's own figures: PNG (for other documents) and SVG (embedded, sharp at any zoom).
+const plots::FigureFormats kReportFormats{true, true, false};
+
+// Writes the figure meant for `png_file` in `formats`; returns the files written.
+std::vector<std::string> save(const plots::FigureFormats& formats, const std::string& png_file, const std::vector<plots::Panel>& panels,
+                              int rows, int cols, int width, int height) {
+  return plots::save_figure(plots::figure_stem(png_file), panels, rows, cols, width, height, formats);
+}
 
 // The Chapter 2 figures of one subsystem (loci with -1/k, sigma(G22), Bode,
 // the Nyquist contour's indentation, the time responses with the servo limit).
-std::vector<FigureRef> subsystem_figures(const SubsystemLoops& s, double servo_limit, const std::string& dir) {
+std::vector<FigureRef> subsystem_figures(const SubsystemLoops& s, double servo_limit, const std::string& dir,
+                                         const plots::FigureFormats& formats) {
   std::filesystem::create_directories(dir);
   const StateSpace g_in = append_integrator(s.velocity);
   const auto loci = characteristic_loci(g_in);
@@ -96,18 +107,20 @@ std::vector<FigureRef> subsystem_figures(const SubsystemLoops& s, double servo_l
   const StateSpace g22 = deviation_loop_g22(g_in, s.k_p * Eigen::MatrixXd::Identity(n, n));
   const std::string base = dir + "/" + s.key;
   std::vector<FigureRef> out;
-  plots::save_png(base + "_loci.png", {plots::loci_panel(loci, s.k_p, 2.0, "Characteristic loci of G_in (" + s.key + ")")}, 1, 1, 800, 700);
-  out.push_back({base + "_loci.png", "characteristic loci of G_in (" + s.key + ") with the critical point -1/k, k = " + num(s.k_p)});
-  plots::save_png(base + "_g22_sigma.png", {plots::singular_value_panel(g22, s.g22, 1e-3, 1e3, "sigma(G22(jw)), ||G22|| dashed")}, 1, 1, 800, 500);
-  out.push_back({base + "_g22_sigma.png", "singular values of G22 (" + s.key + "), ||G22|| dashed"});
+  out.push_back({base + "_loci.png", "characteristic loci of G_in (" + s.key + ") with the critical point -1/k, k = " + num(s.k_p),
+                 save(formats, base + "_loci.png", {plots::loci_panel(loci, s.k_p, 2.0, "Characteristic loci of G_in (" + s.key + ")")}, 1, 1,
+                      800, 700)});
+  out.push_back({base + "_g22_sigma.png", "singular values of G22 (" + s.key + "), ||G22|| dashed",
+                 save(formats, base + "_g22_sigma.png", {plots::singular_value_panel(g22, s.g22, 1e-3, 1e3, "sigma(G22(jw)), ||G22|| dashed")},
+                      1, 1, 800, 500)});
   // One panel per G_in entry: outputs x inputs, whatever the subsystem's size.
   const int bode_rows = static_cast<int>(s.velocity.outputs()), bode_cols = static_cast<int>(s.velocity.inputs());
-  plots::save_png(base + "_bode.png", plots::bode_panels(s.velocity, 1e-2, 1e3, "G_in"), bode_rows, bode_cols, 500 * bode_cols,
-                  350 * bode_rows);
-  out.push_back({base + "_bode.png", "Bode magnitude of every entry of G_in (" + s.key + ")"});
-  plots::save_png(base + "_nyquist_contour.png", plots::contour_panels(loci, "G_in (" + s.key + ")"), 1, 2, 1200, 600);
+  out.push_back({base + "_bode.png", "Bode magnitude of every entry of G_in (" + s.key + ")",
+                 save(formats, base + "_bode.png", plots::bode_panels(s.velocity, 1e-2, 1e3, "G_in"), bode_rows, bode_cols,
+                      500 * bode_cols, 350 * bode_rows)});
   out.push_back({base + "_nyquist_contour.png",
-                 "the generalised-Nyquist contour's indentation around the integrators, and the loci along it (" + s.key + ")"});
+                 "the generalised-Nyquist contour's indentation around the integrators, and the loci along it (" + s.key + ")",
+                 save(formats, base + "_nyquist_contour.png", plots::contour_panels(loci, "G_in (" + s.key + ")"), 1, 2, 1200, 600)});
   for (const SubsystemLoops::Response& r : s.responses) {
     plots::Panel y, u;
     y.title = r.what + ": outputs";
@@ -127,8 +140,7 @@ std::vector<FigureRef> subsystem_figures(const SubsystemLoops& s, double servo_l
       (i < ny ? y : u).series.push_back(std::move(line));
     }
     const std::string file = base + "_" + r.file_suffix + ".png";
-    plots::save_png(file, {y, u}, 2, 1, 900, 700);
-    out.push_back({file, r.what + " (" + s.key + "), servo limit dashed"});
+    out.push_back({file, r.what + " (" + s.key + "), servo limit dashed", save(formats, file, {y, u}, 2, 1, 900, 700)});
   }
   return out;
 }
@@ -143,37 +155,41 @@ std::vector<std::string> names_of(const std::vector<Signal>& s) {
 
 // Bode magnitude and phase of every loop-at-a-time loop at one break point,
 // margins marked; the loops are rebuilt as loop_margins built them.
-FigureRef margin_bode_figure(const StateSpace& L, const BreakPointMargins& b, const std::string& file, const std::string& key) {
+FigureRef margin_bode_figure(const StateSpace& L, const BreakPointMargins& b, const std::string& file, const std::string& key,
+                             const plots::FigureFormats& formats) {
   std::vector<plots::Panel> panels;
   for (std::size_t i = 0; i < b.loops.size(); ++i)
     for (plots::Panel& p : plots::loop_bode_panels(loop_at_a_time(L, static_cast<Eigen::Index>(i)), b.loops[i], 1e-3, 1e3, b.loops[i].channel))
       panels.push_back(std::move(p));
-  plots::save_png(file, panels, static_cast<int>(b.loops.size()), 2, 1200, 380 * static_cast<int>(b.loops.size()));
-  return {file, "Bode magnitude and phase, one channel broken at the " + b.where + " with the others closed, margins marked (" + key + ")"};
+  return {file, "Bode magnitude and phase, one channel broken at the " + b.where + " with the others closed, margins marked (" + key + ")",
+          save(formats, file, panels, static_cast<int>(b.loops.size()), 2, 1200, 380 * static_cast<int>(b.loops.size()))};
 }
 
-std::vector<FigureRef> design_subsystem_figures(const SubsystemReport& r, const PlantModel& model, const std::string& dir) {
+std::vector<FigureRef> design_subsystem_figures(const SubsystemReport& r, const PlantModel& model, const std::string& dir,
+                                                const plots::FigureFormats& formats) {
   const PlantSubsystem& p = model.subsystem(r.key);
   SubsystemLoops s{r.key, plots::signal_labels(p.inputs, false).series, names_of(p.outputs), closed_inner_loop(p.A, p.B, p.C, r.hinf.F, r.G), r.margin.k_p, r.margin.g22, {}};
   const plots::SignalLabels outputs = plots::signal_labels(p.outputs, false), positions = plots::signal_labels(p.outputs, true);
   // Section 2.4's time responses (Figs. 2.5, 2.11, 2.12, 2.16).
   s.responses = {{&r.inner.trace, "inner loop, initial deviation and gust", "inner_response", outputs.series, outputs.axis},
                  {&r.outer.trace, "outer loop, reference step", "outer_response", positions.series, positions.axis}};
-  std::vector<FigureRef> out = subsystem_figures(s, model.servo_limit_rad, dir);
+  std::vector<FigureRef> out = subsystem_figures(s, model.servo_limit_rad, dir, formats);
   const Eigen::VectorXd K_p = r.proposed.diagonal;
   const StateSpace g_in = append_integrator(s.velocity);
   out.push_back(margin_bode_figure(plant_input_loop(p.A, p.B, p.C, r.hinf.F, r.G, K_p), r.margins_input,
-                                   dir + "/" + r.key + "_bode_margins_input.png", r.key));
-  out.push_back(margin_bode_figure(outer_output_loop(g_in, K_p), r.margins_output, dir + "/" + r.key + "_bode_margins_output.png", r.key));
+                                   dir + "/" + r.key + "_bode_margins_input.png", r.key, formats));
+  out.push_back(margin_bode_figure(outer_output_loop(g_in, K_p), r.margins_output, dir + "/" + r.key + "_bode_margins_output.png", r.key, formats));
   return out;
 }
 
 }  // namespace
 
-std::vector<std::string> design_figure_files(const MarginReport& rep, const PlantModel& model, const std::string& dir) {
+std::vector<std::string> design_figure_files(const MarginReport& rep, const PlantModel& model, const std::string& dir,
+                                             const plots::FigureFormats& formats) {
   std::vector<std::string> files;
   for (const SubsystemReport& r : rep.subsystems)
-    for (const FigureRef& f : design_subsystem_figures(r, model, dir)) files.push_back(f.file);
+    for (const FigureRef& f : design_subsystem_figures(r, model, dir, formats))
+      for (const std::string& file : f.written) files.push_back(file);
   return files;
 }
 
@@ -205,7 +221,7 @@ std::string figures_html(const std::vector<FigureRef>& figs, std::vector<std::st
   std::string h;
   for (const FigureRef& f : figs) {
     h += figure(f.file, f.caption);
-    files.push_back(f.file);
+    files.insert(files.end(), f.written.begin(), f.written.end());
   }
   return h;
 }
@@ -252,9 +268,10 @@ std::string automata_section(const std::vector<std::pair<std::string, const des:
       h += "<p>" + escape(caption) + ": <code>" + escape(stem) + ".dot</code></p>\n";
       continue;
     }
-    if (const std::string why = plots::render_dot_png(des::to_dot(part, name), stem + ".png"); !why.empty())
-      throw DesignError(stem + ".png: Graphviz failed: " + why);
-    h += figures_html({{stem + ".png", caption}}, files);
+    for (const char* format : {".png", ".svg"})
+      if (const std::string why = plots::render_dot(des::to_dot(part, name), stem + format); !why.empty())
+        throw DesignError(stem + format + ": Graphviz failed: " + why);
+    h += figures_html({{stem + ".png", caption, {stem + ".png", stem + ".svg"}}}, files);
   }
   return h;
 }
@@ -275,7 +292,8 @@ std::string formation_section(const flight::FormationGains& f, const std::string
   }
   h += "</table>\n";
   std::vector<FigureRef> figs;
-  for (const plots::FigureFile& ff : plots::formation_figures(f, dir)) figs.push_back({ff.path, ff.what});
+  for (const plots::FigureFile& ff : plots::formation_figures(f, dir, kReportFormats))
+    if (std::filesystem::path(ff.path).extension() == ".png") figs.push_back({ff.path, ff.what, {ff.path, plots::figure_stem(ff.path) + ".svg"}});
   return h + figures_html(figs, files);
 }
 
@@ -314,7 +332,7 @@ ReportFiles write_html_report(const GainSetSpec& spec, const GainSetCandidate& c
          "</td><td class=\"" + (r.inner.within_servo_limit ? "pass\">yes" : "fail\">NO") + "</td></tr>";
     h += "<tr><td>outer loop, reference step</td><td>" + num(r.outer.settling_time_s, 4) + "</td><td>" + num(r.outer.peak_servo_rad, 4) +
          "</td><td class=\"" + (r.outer.within_servo_limit ? "pass\">yes" : "fail\">NO") + "</td></tr></table>\n";
-    h += figures_html(design_subsystem_figures(r, c.model, dir), out.figures);
+    h += figures_html(design_subsystem_figures(r, c.model, dir, kReportFormats), out.figures);
   }
   if (c.formation_spec) {
     h += "<h2>Formation and supervisor</h2>\n<p>tau_d = " + num(spec.tau_d_s) + " s, Delta t = " + num(spec.smoothing_s) + " s.</p>\n";
@@ -389,7 +407,7 @@ std::string file_subsystem_section(const flight::SubsystemGains& g, double servo
   const plots::SignalLabels positions = plots::signal_labels(g.outputs, true);
   SubsystemLoops s{id + "_" + g.key, plots::signal_labels(g.inputs, false).series, names_of(g.outputs), velocity, k_c, tm.g22,
                    {{&step, "outer loop, unit reference step", "outer_response", positions.series, positions.axis}}};
-  return h + figures_html(subsystem_figures(s, servo_limit, dir), files);
+  return h + figures_html(subsystem_figures(s, servo_limit, dir, kReportFormats), files);
 }
 
 }  // namespace

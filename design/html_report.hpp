@@ -1,6 +1,6 @@
 #pragma once
 // The stability-margin report as one self-contained HTML page (figures
-// embedded as data URIs), beside its PNG files: summary verdicts first (the
+// embedded as SVG data URIs), beside its PNG and SVG files: summary verdicts first (the
 // export checks), then each subsystem's gains, closed-loop poles, characteristic
 // loci, norms, margins and servo checks, then the formation (partition, fields)
 // and supervisor (automata via Graphviz) checks.
@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "design/gain_set_export.hpp"
+#include "plots/figure.hpp"
 
 namespace hfc {
 
@@ -18,8 +19,10 @@ struct ReportFiles {
 
 /// The Chapter 2 design figures of every subsystem (loci with -1/k, sigma(G22)
 /// with ||G22|| marked, Bode magnitude of G_in's entries, and the Section 2.4
-/// inner- and outer-loop time responses with the servo limit) as PNGs in `dir`.
-std::vector<std::string> design_figure_files(const MarginReport& r, const PlantModel& model, const std::string& dir);
+/// inner- and outer-loop time responses with the servo limit) in `dir`, in
+/// `formats`. Returns every file written.
+std::vector<std::string> design_figure_files(const MarginReport& r, const PlantModel& model, const std::string& dir,
+                                             const plots::FigureFormats& formats = {});
 
 /// Writes dir/report.html and its figures for a built candidate and its checks.
 ReportFiles write_html_report(const GainSetSpec& spec, const GainSetCandidate& c, const std::vector<flight::ValidationItem>& checks,

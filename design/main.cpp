@@ -13,20 +13,21 @@
 //   hfc-design supervisors [SPEC] [--out PREFIX]
 //       the DES plant and supervisors for SPEC's partition: verification verdicts,
 //       PREFIX.closed_loop.json, PREFIX.decision_table.json (and PREFIX.dot when small).
-//   hfc-design figures [SPEC] [--out-dir DIR]
+//   hfc-design figures [SPEC] [--out-dir DIR] [--formats png,svg,pdf]
 //       the Chapter 2 design figures (characteristic loci, sigma(G22) with
-//       ||G22|| marked, Bode magnitude of G_in entries) as PNG files.
+//       ||G22|| marked, Bode magnitude of G_in entries) as PNG, SVG and PDF files.
 //   hfc-design automaton FILE
 //       reads an automaton file (docs/des.md) and reports its size and whether
 //       it is nonblocking; a malformed file is an error naming the item.
 //   hfc-design gains export [GAINSET_SPEC] --out FILE [--override-kp-box]
 //       builds a gain set (docs/gain-set.md) and writes it only if every export
 //       check passes; otherwise lists the failed checks and writes nothing (exit 1).
-//   hfc-design report [SPEC | GAINSET_SPEC | GAINSET] [--out-dir DIR] [--campaign CAMPAIGN_DIR]
-//       the stability-margin report: DIR/report.html (figures embedded) and its
-//       PNGs; for a gain-set file, the report on what it would fly (verified first),
-//       with a finished hfc-campaign's section when --campaign names its folder.
-//   hfc-design plot LOG... [--gains GAINSET] [--out-dir DIR] [--video]
+//   hfc-design report [SPEC | GAINSET_SPEC | GAINSET] [--out-dir DIR] [--campaign CAMPAIGN_DIR] [--pdf]
+//       the stability-margin report: DIR/report.html (figures embedded as SVG) and
+//       its PNGs and SVGs; for a gain-set file, the report on what it would fly
+//       (verified first), with a finished hfc-campaign's section when --campaign
+//       names its folder; --pdf also DIR/report.pdf, printed by headless Chromium.
+//   hfc-design plot LOG... [--gains GAINSET] [--out-dir DIR] [--formats png,svg,pdf] [--video]
 //       the flight-test figure set from telemetry logs or CSV files (several
 //       overlay), the partition drawn from GAINSET's follower; --video also
 //       writes formation.avi from the first follower log.
@@ -58,6 +59,7 @@
 #include "design/gain_set_export.hpp"
 #include "design/gain_set_signing.hpp"
 #include "design/gain_set_tools.hpp"
+#include "design/html_page.hpp"
 #include "design/html_report.hpp"
 #include "design/json_io.hpp"
 #include "design/margin_report.hpp"
@@ -252,16 +254,29 @@ std::string usable_out_dir(const std::string& dir) {
   return dir;
 }
 
-int figures(const std::string& spec_arg, const std::string& out_dir) {
+int figures(const std::string& spec_arg, const std::string& out_dir, const hfc::plots::FigureFormats& formats) {
   const std::string spec_file = or_default(spec_arg, "helion/design_spec.json");
   const std::string dir = usable_out_dir(out_dir);
   const hfc::DesignSpec spec = hfc::load_design_spec(spec_file);
   const hfc::PlantModel model = hfc::load_plant_model(spec.model_file);
-  for (const auto& f : hfc::design_figure_files(hfc::run_design(spec, model), model, dir)) std::cout << "wrote " << f << "\n";
+  for (const auto& f : hfc::design_figure_files(hfc::run_design(spec, model), model, dir, formats)) std::cout << "wrote " << f << "\n";
   return 0;
 }
 
-int report(const std::string& file_arg, const std::string& out_dir, const std::string& campaign) {
+// The report's files as written, then report.pdf where asked.
+int report_written(const hfc::ReportFiles& r, bool pdf) {
+  for (const auto& f : r.figures) std::cout << "wrote " << f << "\n";
+  std::cout << "wrote " << r.html << "\n";
+  if (pdf) {
+    const std::string file = (std::filesystem::path(r.html).parent_path() / "report.pdf").string();
+    std::cerr << "[report] printing " << file << " with headless Chromium\n";
+    hfc::html::print_to_pdf(r.html, file);
+    std::cout << "wrote " << file << "\n";
+  }
+  return 0;
+}
+
+int report(const std::string& file_arg, const std::string& out_dir, const std::string& campaign, bool pdf) {
   const std::string file = or_default(file_arg, "gainsets/flight_test_2d.json");
   const std::string dir = usable_out_dir(out_dir);
   const hfc::io::json j = hfc::io::read_json_file(file);
@@ -270,10 +285,7 @@ int report(const std::string& file_arg, const std::string& out_dir, const std::s
   if (!campaign.empty() && schema != hfc::flight::kGainSetSchema)
     throw hfc::DesignError("--campaign: a campaign flies an exported gain set; report that file (hfc.gain_set/1), not " + file);
   if (schema == hfc::flight::kGainSetSchema) {  // a file as it would fly
-    const hfc::ReportFiles r = hfc::write_gain_set_file_report(file, dir, campaign);
-    for (const auto& f : r.figures) std::cout << "wrote " << f << "\n";
-    std::cout << "wrote " << r.html << "\n";
-    return 0;
+    return report_written(hfc::write_gain_set_file_report(file, dir, campaign), pdf);
   }
   if (schema == "hfc.gain_set_spec/1") {
     spec = hfc::load_gain_set_spec(file);
@@ -286,10 +298,7 @@ int report(const std::string& file_arg, const std::string& out_dir, const std::s
   }
   const hfc::GainSetCandidate c = hfc::build_gain_set_candidate(spec, [](const std::string& m) { std::cerr << "[report] " << m << "\n"; });
   const auto checks = hfc::check_gain_set_candidate(c, {});
-  const hfc::ReportFiles r = hfc::write_html_report(spec, c, checks, dir);
-  for (const auto& f : r.figures) std::cout << "wrote " << f << "\n";
-  std::cout << "wrote " << r.html << "\n";
-  return 0;
+  return report_written(hfc::write_html_report(spec, c, checks, dir), pdf);
 }
 
 int automaton(const std::string& file) {
@@ -305,7 +314,8 @@ int automaton(const std::string& file) {
   return 0;
 }
 
-int plot(const std::vector<std::string>& files, const std::string& gains, const std::string& out_dir, bool video) {
+int plot(const std::vector<std::string>& files, const std::string& gains, const std::string& out_dir, const hfc::plots::FigureFormats& formats,
+         bool video) {
   const std::string dir = usable_out_dir(out_dir);
   hfc::plots::PartitionOverlay part;
   if (!gains.empty()) {
@@ -325,7 +335,7 @@ int plot(const std::vector<std::string>& files, const std::string& gains, const 
   }
   hfc::plots::label_logs_apart(logs);  // e.g. linear/follower and nonlinear/follower from `hfc-fly run --compare`
   std::cerr << "[plot] " << logs.size() << " log(s), " << logs[0].rows() << " records in the first\n";
-  for (const auto& f : hfc::plots::flight_figures(logs, part, dir)) std::cout << "wrote " << f.path << " (" << f.what << ")\n";
+  for (const auto& f : hfc::plots::flight_figures(logs, part, dir, 1200, 800, formats)) std::cout << "wrote " << f.path << " (" << f.what << ")\n";
   if (video) {
     for (const auto& l : logs)
       if (l.column("formation_active")) {
@@ -459,29 +469,44 @@ int main(int argc, char** argv) {
     sup->add_option("spec", sup_spec, "the formation spec");
     sup->add_option("--out", sup_out, "prefix of PREFIX.closed_loop.json, PREFIX.decision_table.json (and PREFIX.dot)")->capture_default_str();
 
-    std::string fig_spec, fig_dir = ".";
-    CLI::App* fig = app.add_subcommand("figures", "the Chapter 2 design figures as PNG");
+    // --formats: a comma-separated list, checked as it is parsed (a bad one is a usage error naming it).
+    const CLI::Validator figure_formats(
+        [](std::string& v) {
+          try {
+            hfc::plots::parse_formats(v);
+            return std::string();
+          } catch (const std::invalid_argument& e) {
+            return std::string(e.what());
+          }
+        },
+        "png,svg,pdf");
+    std::string fig_spec, fig_dir = ".", fig_formats = "png,svg,pdf";
+    CLI::App* fig = app.add_subcommand("figures", "the Chapter 2 design figures as PNG, SVG and PDF");
     fig->add_option("spec", fig_spec, "the design spec");
     fig->add_option("--out-dir", fig_dir, "the output folder")->capture_default_str();
+    fig->add_option("--formats", fig_formats, "the figure formats, comma-separated")->capture_default_str()->check(figure_formats);
 
     std::string aut_file;
     CLI::App* aut = app.add_subcommand("automaton", "an automaton file's size and whether it is nonblocking (docs/des.md)");
     aut->add_option("file", aut_file, "the automaton (JSON)")->required();
 
     std::vector<std::string> plot_files;
-    std::string plot_gains, plot_dir = ".";
+    std::string plot_gains, plot_dir = ".", plot_formats = "png,svg,pdf";
     bool plot_video = false;
     CLI::App* plt = app.add_subcommand("plot", "the flight-test figures from telemetry logs or CSV files (docs/plots.md)");
     plt->add_option("logs", plot_files, "telemetry logs or CSV files (several overlay)")->required();
     plt->add_option("--gains", plot_gains, "the gain set whose follower's partition is drawn");
     plt->add_option("--out-dir", plot_dir, "the output folder")->capture_default_str();
+    plt->add_option("--formats", plot_formats, "the figure formats, comma-separated")->capture_default_str()->check(figure_formats);
     plt->add_flag("--video", plot_video, "also formation.avi from the first follower log");
 
     std::string rep_file, rep_dir = ".", rep_campaign;
+    bool rep_pdf = false;
     CLI::App* rep = app.add_subcommand("report", "the stability-margin report (HTML) of a design spec, a gain-set spec or a gain set");
     rep->add_option("file", rep_file, "SPEC, GAINSET_SPEC or GAINSET (default: the thesis's flight-test gain-set spec)");
     rep->add_option("--out-dir", rep_dir, "the output folder")->capture_default_str();
     rep->add_option("--campaign", rep_campaign, "a finished hfc-campaign's folder, embedded (gain sets only)");
+    rep->add_flag("--pdf", rep_pdf, "also report.pdf: the whole page printed by headless Chromium");
 
     std::vector<std::string> mat_files;
     std::string mat_out;
@@ -525,10 +550,10 @@ int main(int argc, char** argv) {
     if (cal->parsed()) return calibrate(cal_key, cal_spec, cal_free_e, cal_out);
     if (form->parsed()) return formation(form_spec, form_out, form_solver);
     if (sup->parsed()) return supervisors(sup_spec, sup_out);
-    if (fig->parsed()) return figures(fig_spec, fig_dir);
+    if (fig->parsed()) return figures(fig_spec, fig_dir, hfc::plots::parse_formats(fig_formats));
     if (aut->parsed()) return automaton(aut_file);
-    if (plt->parsed()) return plot(plot_files, plot_gains, plot_dir, plot_video);
-    if (rep->parsed()) return report(rep_file, rep_dir, rep_campaign);
+    if (plt->parsed()) return plot(plot_files, plot_gains, plot_dir, hfc::plots::parse_formats(plot_formats), plot_video);
+    if (rep->parsed()) return report(rep_file, rep_dir, rep_campaign, rep_pdf);
     if (mt->parsed()) return mat(mat_files, mat_out);
     if (ex->parsed()) return gains_export(ex_spec, ex_out, ex_override);
     if (ver->parsed()) return gains_verify(ver_file, ver_airframe);

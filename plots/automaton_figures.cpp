@@ -1,8 +1,5 @@
 #include "plots/automaton_figures.hpp"
 
-#include <spawn.h>
-#include <fcntl.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -13,30 +10,10 @@
 #include <vector>
 
 #include "common/read_file.hpp"
-
-extern char** environ;
+#include "common/run_program.hpp"
 
 namespace hfc::plots {
 namespace {
-
-// Runs argv (searched on PATH) with stderr to `err_file`; returns the exit status, -1 if it could not start.
-int run(const std::vector<std::string>& argv, const std::string& err_file) {
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, STDERR_FILENO, err_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
-  std::vector<char*> args;
-  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-  args.push_back(nullptr);
-  pid_t pid = 0;
-  const int rc = posix_spawnp(&pid, args[0], &fa, nullptr, args.data(), environ);
-  posix_spawn_file_actions_destroy(&fa);
-  if (rc != 0) return -1;
-  int status = 0;
-  if (waitpid(pid, &status, 0) < 0) return -1;
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
-}
-
 
 // The cells a state name refers to: the text inside each R(...), and a and b of each d(a>b).
 std::vector<std::string> regions_in(const std::string& name) {
@@ -66,18 +43,20 @@ bool graphviz_available() {
   return false;
 }
 
-std::string render_dot_png(const std::string& dot_text, const std::string& png) {
+std::string render_dot(const std::string& dot_text, const std::string& png) {
+  const std::string format = std::filesystem::path(png).extension().string();
+  if (format != ".png" && format != ".svg" && format != ".pdf") return png + ": not a figure format Graphviz writes here (.png, .svg, .pdf)";
   if (!graphviz_available()) return "Graphviz is not installed (no `dot` on PATH; Debian package graphviz)";
-  const std::string dot_file = png + ".tmp.dot", tmp = png + ".tmp.png", err = png + ".tmp.err";
+  const std::string dot_file = png + ".tmp.dot", tmp = png + ".tmp" + format, err = png + ".tmp.err";
   {
     std::ofstream out(dot_file);
     out << dot_text;
     if (!out) return dot_file + ": cannot write the DOT text";
   }
-  const int rc = run({"dot", "-Tpng", dot_file, "-o", tmp}, err);
+  const int rc = common::run_program({"dot", "-T" + format.substr(1), dot_file, "-o", tmp}, err);
   std::string why;
   if (rc != 0) why = "dot exited with status " + std::to_string(rc) + ": " + common::read_file(err).value_or("");
-  else if (std::rename(tmp.c_str(), png.c_str()) != 0) why = png + ": cannot move the PNG into place";
+  else if (std::rename(tmp.c_str(), png.c_str()) != 0) why = png + ": cannot move the figure into place";
   std::remove(dot_file.c_str());
   std::remove(err.c_str());
   std::remove(tmp.c_str());

@@ -14,10 +14,11 @@ namespace hfc::plots {
 /// Whether Graphviz's `dot` can be run (found on PATH).
 bool graphviz_available();
 
-/// Lays out `dot_text` with `dot -Tpng` into `png` (written atomically).
-/// Returns an empty string on success, else why not (Graphviz missing, its
-/// error output); nothing is left at `png` on failure.
-std::string render_dot_png(const std::string& dot_text, const std::string& png);
+/// Lays out `dot_text` with `dot` into `file` (written atomically), in the
+/// format its extension names: .png, .svg or .pdf. Returns an empty string on
+/// success, else why not (another extension, Graphviz missing, its error
+/// output); nothing is left at `file` on failure.
+std::string render_dot(const std::string& dot_text, const std::string& file);
 
 /// The sub-automaton on the states all of whose regions lie in `cells`: a
 /// state's regions are every R(...) in its name and both ends of every

@@ -349,7 +349,8 @@ void draw(cairo_t* cr, const std::vector<Panel>& panels, int rows, int cols, int
     const double lx = box.x + 4;
     double ly = box.y + 12;
     for (const auto& [s, label] : entries) {
-      g.polyline({{lx, ly - 4}, {lx + 24, ly - 4}}, s->colour, 2);
+      if (s->line) g.polyline({{lx, ly - 4}, {lx + 24, ly - 4}}, s->colour, 2);
+      else g.disc({lx + 12, ly - 4}, s->thickness + 1, s->colour);  // a marker series: its marker
       g.text(label, {lx + 30, ly}, kLegendScale);
       ly += 16;
     }
@@ -473,6 +474,11 @@ std::vector<std::string> save_figure(const std::string& stem, const std::vector<
   if (formats.svg) save_svg(stem + ".svg", panels, rows, cols, width, height), written.push_back(stem + ".svg");
   if (formats.pdf) save_pdf(stem + ".pdf", panels, rows, cols, width, height), written.push_back(stem + ".pdf");
   return written;
+}
+
+std::string figure_stem(const std::string& file) {
+  const std::filesystem::path p(file);
+  return (p.parent_path() / p.stem()).string();
 }
 
 FigureFormats parse_formats(const std::string& list) {

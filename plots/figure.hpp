@@ -81,6 +81,8 @@ struct FigureFormats {
 /// Parses a comma-separated list of "png", "svg", "pdf" (as `--formats` takes it);
 /// anything else is refused with the name.
 FigureFormats parse_formats(const std::string& list);
+/// A file name without its extension ("states.png" -> "states").
+std::string figure_stem(const std::string& file);
 /// Writes stem + ".png" / ".svg" / ".pdf" per `formats`; returns the files written.
 std::vector<std::string> save_figure(const std::string& stem, const std::vector<Panel>& panels, int rows, int cols, int width,
                                      int height, const FigureFormats& formats = {});

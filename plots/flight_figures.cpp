@@ -442,13 +442,12 @@ std::vector<FlightFigure> flight_figure_set(const std::vector<FlightLog>& logs, 
 }
 
 std::vector<FigureFile> flight_figures(const std::vector<FlightLog>& logs, const PartitionOverlay& part, const std::string& dir,
-                                       int width, int height) {
+                                       int width, int height, const FigureFormats& formats) {
   std::filesystem::create_directories(dir);
   std::vector<FigureFile> out;
-  for (const FlightFigure& f : flight_figure_set(logs, part)) {
-    save_png(dir + "/" + f.file, f.panels, f.rows, f.cols, width, height);
-    out.push_back({dir + "/" + f.file, f.what});
-  }
+  for (const FlightFigure& f : flight_figure_set(logs, part))
+    for (const std::string& file : save_figure(dir + "/" + figure_stem(f.file), f.panels, f.rows, f.cols, width, height, formats))
+      out.push_back({file, f.what});
   return out;
 }
 

@@ -59,6 +59,7 @@ std::vector<Series> partition_lines(const PartitionOverlay& o, bool with_rays);
 /// so that no ray runs through the text.
 std::vector<Note> ring_labels(const PartitionOverlay& o);
 
+/// One file written: a figure in one format.
 struct FigureFile {
   std::string path, what;
 };
@@ -72,9 +73,10 @@ struct FlightFigure {
 /// The figure set for `logs` (overlaid); a figure whose columns no log has is left out.
 std::vector<FlightFigure> flight_figure_set(const std::vector<FlightLog>& logs, const PartitionOverlay& partition);
 
-/// flight_figure_set rendered to PNG files in `dir`. Returns what was written.
+/// flight_figure_set written to `dir` in `formats` (FlightFigure::file's stem
+/// with .png, .svg, .pdf). Returns every file written, in order.
 std::vector<FigureFile> flight_figures(const std::vector<FlightLog>& logs, const PartitionOverlay& partition,
-                                       const std::string& dir, int width = 1200, int height = 800);
+                                       const std::string& dir, int width = 1200, int height = 800, const FigureFormats& formats = {});
 
 /// A video of the formation from a follower's log: the relative position over
 /// the partition with its trail, `fps` frames per second of video at `speedup`

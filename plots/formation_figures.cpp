@@ -325,14 +325,13 @@ std::vector<FlightFigure> formation_figure_set(const flight::FormationGains& f) 
   return out;
 }
 
-std::vector<FigureFile> formation_figures(const flight::FormationGains& f, const std::string& dir) {
+std::vector<FigureFile> formation_figures(const flight::FormationGains& f, const std::string& dir, const FigureFormats& formats) {
   std::filesystem::create_directories(dir);
   std::vector<FigureFile> written;
   for (const FlightFigure& fig : formation_figure_set(f)) {
-    const std::string path = dir + "/" + fig.file;
     const cv::Size size = figure_size(fig.rows, fig.cols);
-    save_png(path, fig.panels, fig.rows, fig.cols, size.width, size.height);
-    written.push_back({path, fig.what});
+    for (const std::string& file : save_figure(dir + "/" + figure_stem(fig.file), fig.panels, fig.rows, fig.cols, size.width, size.height, formats))
+      written.push_back({file, fig.what});
   }
   return written;
 }

@@ -25,9 +25,9 @@ namespace hfc::plots {
 /// Throws std::invalid_argument if the partition in `f` is not valid.
 std::vector<FlightFigure> formation_figure_set(const flight::FormationGains& f);
 
-/// formation_figure_set rendered to PNG files in `dir` (1000 x 1000 for one
-/// panel, 1500 x 750 for a pair, 1500 x 500 per row of three).
-std::vector<FigureFile> formation_figures(const flight::FormationGains& f, const std::string& dir);
+/// formation_figure_set written to `dir` in `formats` (1000 x 1000 px for one
+/// panel, 1500 x 750 for a pair, 1500 x 500 per row of three). Returns every file written.
+std::vector<FigureFile> formation_figures(const flight::FormationGains& f, const std::string& dir, const FigureFormats& formats = {});
 
 /// Arrow colours: vertex values u(v_m) and the interpolated field u(x) (BGR).
 inline const cv::Scalar kVertexArrowColour(30, 30, 200), kFieldArrowColour(180, 60, 20);

@@ -54,6 +54,7 @@ hfc_test(test_design LABELS slow FIXTURE gainsets design/test_design_command.cpp
   design/test_mat_export.cpp)
 target_link_libraries(test_design PRIVATE hfc_mat_export)
 hfc_test(test_html_report LABELS browser FIXTURE gainsets design/test_html_report.cpp)
+target_link_libraries(test_html_report PRIVATE hfc_plots)  # OpenCV reads the PDF's page and the screenshot
 hfc_test(test_campaign LABELS slow FIXTURE gainsets design/test_campaign.cpp)
 target_compile_definitions(test_campaign PRIVATE HFC_CAMPAIGN_EXE="$<TARGET_FILE:hfc-campaign>" HFC_FLY_EXE="$<TARGET_FILE:hfc-fly>"
   HFC_TEST_GAINSET_DIR="${HFC_TEST_GAINSET_DIR}" HFC_MPIEXEC="$<$<BOOL:${MPI_C_FOUND}>:${MPIEXEC_EXECUTABLE}>")

@@ -1,6 +1,6 @@
 // Google Benchmark (plots issue): the margin report end to end (goal < 5 s), and the full flight-test figure set from 300 s
 // logs at 50 Hz (the Section 5.4 circle scenario, leader and follower overlaid,
-// 15 001 records each), rendered and written as PNG; goal under 2 s. Peer in
+// 15 001 records each), rendered and written as PNG (goal under 2 s), and as SVG and PDF. Peer in
 // the same run: encoding the same number of blank PNGs of that size (the
 // share of the time that is zlib, not drawing).
 #include <benchmark/benchmark.h>
@@ -43,15 +43,17 @@ const Logs& logs_300s() {
   return l;
 }
 
+// Arg: 0 the PNGs alone (the raster back end), 1 the SVGs and PDFs alone (the vector back end).
 void BM_FlightFigureSet300s(benchmark::State& st) {
   const Logs& l = logs_300s();
   const std::string dir = (std::filesystem::temp_directory_path() / "bench_plots" / "fig").string();
+  const FigureFormats formats = st.range(0) == 0 ? FigureFormats{true, false, false} : FigureFormats{false, true, true};
   std::size_t n = 0;
-  for (auto _ : st) n = flight_figures(l.logs, l.part, dir).size();
-  st.counters["figures"] = static_cast<double>(n);
+  for (auto _ : st) n = flight_figures(l.logs, l.part, dir, 1200, 800, formats).size();
+  st.counters["files"] = static_cast<double>(n);
   st.counters["records_per_log"] = static_cast<double>(l.logs[0].rows());
 }
-BENCHMARK(BM_FlightFigureSet300s)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_FlightFigureSet300s)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
 void BM_BlankPngPeer(benchmark::State& st) {
   const std::size_t n = flight_figure_set(logs_300s().logs, logs_300s().part).size();

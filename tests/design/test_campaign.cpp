@@ -392,10 +392,10 @@ TEST(CampaignCommand, ClearanceVerdictReplayAndMpiRanks) {
   EXPECT_EQ(rc, 1) << out;
   EXPECT_NE(out.find("NOT CLEARED"), std::string::npos) << out;
   for (const char* f : {"campaign.json", "samples.csv", "samples.json", "samples.jsonl", "report.html"}) EXPECT_TRUE(std::filesystem::exists(one + "/" + f)) << f;
-  // The report: every figure embedded, the start map's markers where the samples started.
+  // The report: every figure embedded (as SVG), the start map's markers where the samples started.
   const std::string page = read(one + "/report.html");
   std::size_t images = 0;
-  for (auto at = page.find("data:image/png;base64,"); at != std::string::npos; at = page.find("data:image/png;base64,", at + 1)) ++images;
+  for (auto at = page.find("data:image/svg+xml;base64,"); at != std::string::npos; at = page.find("data:image/svg+xml;base64,", at + 1)) ++images;
   EXPECT_EQ(images, 4u) << "histogram, separation CDF, start map, worst tracks";
   EXPECT_NE(page.find("NOT MET"), std::string::npos);
   const cv::Mat map = cv::imread(one + "/figures/start_map.png");

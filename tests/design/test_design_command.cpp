@@ -429,7 +429,24 @@ TEST(FiguresCommand, WritesEveryDesignFigure) {
       // Size and content are checked by decoding in tests/plots; here the PNG header's.
       EXPECT_EQ(png_size(f), (std::pair{w, h})) << f;
       EXPECT_GT(fs::file_size(f), 5000u) << f;  // anti-aliased curves, ticks and labels, not a blank page
+      // The vector formats beside it by default (their content: tests/plots/test_vector_figures.cpp).
+      for (const char* ext : {".svg", ".pdf"}) EXPECT_TRUE(fs::exists(fs::path(f).replace_extension(ext))) << f << ext;
     }
+}
+
+TEST(FiguresCommand, FormatsChoosesTheFilesAndABadFormatIsAUsageError) {
+  const fs::path dir = scratch("figures_formats");
+  const CommandResult r = run_command("figures --formats=svg --out-dir " + dir.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::size_t svgs = 0, others = 0;
+  for (const auto& e : fs::directory_iterator(dir)) (e.path().extension() == ".svg" ? svgs : others) += 1;
+  EXPECT_GE(svgs, 6u);
+  EXPECT_EQ(others, 0u);
+  const fs::path bad = scratch("figures_bad_format");
+  const CommandResult b = run_command("figures --formats png,jpeg --out-dir " + bad.string());
+  EXPECT_EQ(b.exit_code, 2) << b.output;
+  EXPECT_NE(b.output.find("\"jpeg\" is not a figure format"), std::string::npos) << b.output;
+  EXPECT_TRUE(fs::is_empty(bad));
 }
 
 struct BadFormation {

@@ -1,10 +1,15 @@
 // The HTML stability-margin report: written by `hfc-design report`, every
 // section and check present, and opened in headless Chromium: it renders with
-// every figure decoded and no script errors.
+// every figure decoded and no script errors; `--pdf` prints it, read back by poppler.
 #include <gtest/gtest.h>
 
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <vector>
 
 #include "command_runner.hpp"
 
@@ -38,15 +43,72 @@ void expect_renders_in_chromium(const std::filesystem::path& dir) {
   EXPECT_NE(rendered.find("data-errors=\"0\""), std::string::npos);
 }
 
+// The value of "Name:   value" in a poppler tool's report.
+std::string poppler_field(const std::string& report, const std::string& name) {
+  const std::size_t at = report.find(name + ":");
+  if (at == std::string::npos) return "";
+  const std::size_t begin = report.find_first_not_of(' ', at + name.size() + 1), end = report.find('\n', at);
+  return report.substr(begin, end - begin);
+}
+
+std::string output_of(const std::string& cmd) {
+  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
+  std::string out;
+  char buf[4096];
+  while (std::size_t n = std::fread(buf, 1, sizeof buf, p)) out.append(buf, n);
+  pclose(p);
+  return out;
+}
+
+// report.pdf, as poppler reads it: A4 pages, each section's heading and each
+// figure's caption in its text, the first page rendered not blank; and the page
+// in a Chromium screenshot shows the loci figure's own colours (the embedded SVG drew).
+void expect_pdf_and_screenshot(const std::filesystem::path& dir) {
+  const std::string pdf = (dir / "report.pdf").string();
+  ASSERT_TRUE(std::filesystem::exists(pdf));
+  EXPECT_FALSE(std::filesystem::exists(pdf + ".tmp.pdf"));
+  const std::string info = output_of("pdfinfo '" + pdf + "'");
+  const int pages = std::atoi(poppler_field(info, "Pages").c_str());
+  EXPECT_GE(pages, 5) << info;  // 20 figures at the page's width do not fit on fewer
+  EXPECT_NE(poppler_field(info, "Page size").find("(A4)"), std::string::npos) << info;
+  const std::string text = output_of("pdftotext -layout '" + pdf + "' -");
+  for (const std::string s : {"Summary", "Subsystem 1", "Subsystem 2", "Closed-loop poles of A + B F", "Automata",
+                              "characteristic loci of G_in (subsystem_1)"})
+    EXPECT_NE(text.find(s), std::string::npos) << s;
+  const auto pages_dir = testing::scratch("hfc_test_report", "pdf_pages");
+  output_of("pdftoppm -r 50 -png -f 1 -l 1 '" + pdf + "' '" + (pages_dir / "page").string() + "'");
+  std::vector<std::filesystem::path> rendered;
+  for (const auto& e : std::filesystem::directory_iterator(pages_dir))
+    if (e.path().extension() == ".png") rendered.push_back(e.path());
+  ASSERT_EQ(rendered.size(), 1u);
+  cv::Mat page = cv::imread(rendered[0].string(), cv::IMREAD_GRAYSCALE);
+  ASSERT_FALSE(page.empty());
+  EXPECT_GT(cv::countNonZero(page < 200), page.total() / 200) << "page 1 of report.pdf is blank";
+
+  // The page as a reader's browser shows it, 1200 px wide: the summary and the
+  // first subsystem's figures, the loci among them drawn in their own colours.
+  const std::string shot = (pages_dir / "screenshot.png").string();
+  output_of("chromium --headless --no-sandbox --disable-gpu --hide-scrollbars --force-device-scale-factor=1 --user-data-dir='" +
+            (pages_dir / "profile").string() + "' --window-size=1200,6000 --screenshot='" + shot + "' 'file://" +
+            (dir / "report.html").string() + "'");
+  const cv::Mat screen = cv::imread(shot);
+  ASSERT_FALSE(screen.empty()) << "no screenshot from chromium";
+  for (const cv::Scalar& locus : {cv::Scalar(200, 60, 0), cv::Scalar(0, 0, 200)}) {  // design_figures.cpp: loci 1 and 2
+    cv::Mat near;
+    cv::inRange(screen, locus - cv::Scalar::all(30), locus + cv::Scalar::all(30), near);
+    EXPECT_GT(cv::countNonZero(near), 200) << "the loci figure's colour " << locus << " is not on the screenshot";
+  }
+}
+
 TEST(HtmlReport, WritesEverySectionAndRendersInHeadlessChromium) {
   const auto dir = testing::scratch("hfc_test_report", "default");
-  const testing::CommandResult r = testing::run_command("report --out-dir " + dir.string());
+  const testing::CommandResult r = testing::run_command("report --pdf --out-dir " + dir.string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("wrote " + (dir / "report.html").string()), std::string::npos);
   const std::string html = read(dir / "report.html");
   for (const std::string s : {"<h2>Summary: <span class=\"pass\">every check passes</span>", "Subsystem 1", "Subsystem 2",
                               "Closed-loop poles of A + B F", "||G22||&infin; = ", "peak servo", "Formation and supervisor",
-                              "supervisor: controllable with respect to the plant", "data:image/png;base64,", "<h3>Automata</h3>",
+                              "supervisor: controllable with respect to the plant", "data:image/svg+xml;base64,", "<h3>Automata</h3>",
                               "<h3>Margins at the plant input (servo commands)</h3>",
                               "<h3>Margins at the outer-loop output (position / heading)</h3>",
                               "Gain margins certified by the phase crossovers and by the closed-loop eigenvalues: <span class=\"pass\">yes",
@@ -62,7 +124,10 @@ TEST(HtmlReport, WritesEverySectionAndRendersInHeadlessChromium) {
                               "automaton_S_C.png", "automaton_closed_loop.png", "automaton_closed_loop.dot",
                               "subsystem_1_bode_margins_input.png", "subsystem_2_bode_margins_output.png"})
     EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;
+  // Every figure embedded as SVG (sharp at any zoom), none as PNG.
+  EXPECT_EQ(html.find("data:image/png"), std::string::npos);
   expect_renders_in_chromium(dir);
+  expect_pdf_and_screenshot(dir);
 }
 
 // The report on a gain-set file: what would fly, recomputed from the file.

@@ -20,7 +20,7 @@ foreach(f ${sources})
     string(REGEX REPLACE "[ \t]*//.*$" "" inc "${inc}")
     string(STRIP "${inc}" inc)
     if(inc MATCHES "^<[a-z0-9_]+>$")                                    # the C++ standard library
-    elseif(inc MATCHES "^<(unistd|fcntl|time|signal|errno|sched|cpuid|immintrin)\\.h>$")  # POSIX, intrinsics
+    elseif(inc MATCHES "^<(unistd|fcntl|time|signal|errno|sched|spawn|cpuid|immintrin)\\.h>$")  # POSIX, intrinsics
     elseif(inc MATCHES "^<(sys|netinet|arpa)/[a-z0-9_]+\\.h>$")         # POSIX
     elseif(inc MATCHES "^\"common/[a-z0-9_]+\\.hpp\"$")                 # the shared utilities
     elseif(inc MATCHES "^<Eigen/[A-Za-z]+>$")                        # Eigen

@@ -40,13 +40,20 @@ TEST_P(FlightFigures, EveryFigureIsDrawnWithItsDataWhereItBelongs) {
   if (std::filesystem::exists(dir + "/leader.log")) logs.push_back(read_flight_log(dir + "/leader.log"));  // not for a virtual leader
   const PartitionOverlay part = overlay(g);
   const std::vector<FigureFile> files = flight_figures(logs, part, dir + "/fig", 1200, 800);
+  // Every figure in the three formats, PNG first.
   std::vector<std::string> names;
-  for (const auto& f : files) names.push_back(std::filesystem::path(f.path).filename().string());
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    const std::filesystem::path p(files[i].path);
+    EXPECT_EQ(p.extension(), i % 3 == 0 ? ".png" : i % 3 == 1 ? ".svg" : ".pdf") << p;
+    EXPECT_TRUE(std::filesystem::exists(p)) << p;
+    if (i % 3 == 0) names.push_back(p.filename().string());
+  }
   std::vector<std::string> expected = {"states.png", "controls.png", "trajectory_xy.png", "distance.png"};
   if (part.spherical) expected.push_back("trajectory_3d.png");
   expected.push_back("tick_histogram.png");
   EXPECT_EQ(names, expected);
   for (const auto& f : files) {
+    if (std::filesystem::path(f.path).extension() != ".png") continue;
     const cv::Mat img = cv::imread(f.path);
     ASSERT_FALSE(img.empty()) << f.path;
     EXPECT_EQ(img.cols, 1200);

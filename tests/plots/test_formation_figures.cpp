@@ -10,6 +10,8 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -179,29 +181,41 @@ TEST(AutomatonFigures, TheNeighbourhoodKeepsExactlyTheStatesOfTheChosenCells) {
   EXPECT_GT(between, 0u);
 }
 
-TEST(AutomatonFigures, GraphvizRendersAPngOrSaysWhyNotLeavingNoFile) {
+TEST(AutomatonFigures, GraphvizRendersAPngOrAnSvgOrSaysWhyNotLeavingNoFile) {
   ASSERT_TRUE(graphviz_available()) << "Graphviz is not installed (scripts/install-deps.sh installs graphviz)";
   const auto dir = std::filesystem::temp_directory_path() / "hfc_test_automaton_figures";
   std::filesystem::create_directories(dir);
   const des::Automaton g = des::formation_plant(formation::PolarPartition(20, 2, 3, formation::CountConvention::Cells));
   const std::string png = (dir / "plant.png").string();
   std::filesystem::remove(png);
-  EXPECT_EQ(render_dot_png(des::to_dot(g, "G"), png), "");
+  EXPECT_EQ(render_dot(des::to_dot(g, "G"), png), "");
   const cv::Mat img = cv::imread(png);
   ASSERT_FALSE(img.empty());
   EXPECT_GT(img.cols, 100);
   cv::Mat grey;
   cv::cvtColor(img, grey, cv::COLOR_BGR2GRAY);
   EXPECT_GT(cv::countNonZero(grey < 128), 500) << "the drawing is blank";
+  // The same as SVG (what the report embeds): well-formed, one node per state (to_dot names them s0, s1, ...;
+  // the initial-state arrows start at point nodes i0, i1, ...).
+  const std::string svg = (dir / "plant.svg").string();
+  EXPECT_EQ(render_dot(des::to_dot(g, "G"), svg), "");
+  ASSERT_EQ(std::system(("xmllint --noout '" + svg + "'").c_str()), 0) << svg << " is not well-formed XML";
+  std::ifstream in(svg);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::size_t nodes = 0;
+  const std::string state_node = "class=\"node\">\n<title>s";
+  for (std::size_t at = text.find(state_node); at != std::string::npos; at = text.find(state_node, at + 1)) ++nodes;
+  EXPECT_EQ(nodes, static_cast<std::size_t>(g.states()));
+  EXPECT_NE(render_dot("digraph { a }", (dir / "plant.jpeg").string()).find("not a figure format"), std::string::npos);
 
   const std::string bad = (dir / "bad.png").string();
-  const std::string why = render_dot_png("digraph { a -> ", bad);
+  const std::string why = render_dot("digraph { a -> ", bad);
   EXPECT_NE(why.find("dot exited with status"), std::string::npos) << why;
   EXPECT_FALSE(std::filesystem::exists(bad));
 
   const std::string path = std::getenv("PATH");
   setenv("PATH", "/nonexistent", 1);
-  const std::string missing = render_dot_png("digraph { a }", bad);
+  const std::string missing = render_dot("digraph { a }", bad);
   setenv("PATH", path.c_str(), 1);
   EXPECT_NE(missing.find("Graphviz is not installed"), std::string::npos) << missing;
   EXPECT_FALSE(std::filesystem::exists(bad));
