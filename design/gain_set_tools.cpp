@@ -158,6 +158,31 @@ std::string gain_set_verify_text(const std::string& path, const flight::GainSetL
   return o.str();
 }
 
+nlohmann::json gain_set_verify_json(const std::string& path, const flight::GainSetLoad& load, const std::string& airframe,
+                                    const std::string& binding_error) {
+  nlohmann::json j = {{"schema", "hfc.gain_set_verdict/1"}, {"file", path}, {"verdict", load ? "accepted" : "refused"}};
+  if (!load) {
+    j["reason"] = load.error;
+    return j;
+  }
+  const flight::GainSet& g = *load;
+  j["digest"] = g.digest;
+  j["gain_set_schema"] = g.schema;
+  j["created_utc"] = g.created_utc;
+  j["workbench_commit"] = g.workbench_commit;
+  j["signed"] = !g.signature.empty();
+  j["vehicles"] = nlohmann::json::array();
+  for (const auto& v : g.vehicles)
+    j["vehicles"].push_back({{"id", v.id}, {"role", v.role}, {"airframe", v.airframe}, {"model_digest", v.model_digest}});
+  j["validation"] = nlohmann::json::array();
+  for (const auto& c : g.validation) j["validation"].push_back({{"check", c.check}, {"figure", c.figure}, {"passed", c.passed}});
+  if (!airframe.empty()) {
+    j["binding"] = {{"airframe", airframe}, {"bound", binding_error.empty()}};
+    if (!binding_error.empty()) j["binding"]["reason"] = binding_error;
+  }
+  return j;
+}
+
 std::string gain_set_show_text(const flight::GainSet& g) {
   std::ostringstream o;
   o << "gain set " << g.digest.substr(0, 16) << "... created " << g.created_utc << "\n";

@@ -2,6 +2,8 @@
 // Readable views of gain sets for the engineer (hfc-design gains verify | show | diff).
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 #include "common/json.hpp"
 #include "flight/gain_set.hpp"
 
@@ -9,6 +11,12 @@ namespace hfc {
 
 /// The loader's verdict and, for a sound file, its embedded validation summary.
 std::string gain_set_verify_text(const std::string& path, const flight::GainSetLoad& load);
+/// The same verdict for programs (`gains verify --json`; fields in
+/// docs/gain-set.md, schema "hfc.gain_set_verdict/1"). `airframe`: the model
+/// file a binding was judged against ("" for none) and `binding_error` its
+/// refusal ("" when bound).
+nlohmann::json gain_set_verify_json(const std::string& path, const flight::GainSetLoad& load, const std::string& airframe = "",
+                                    const std::string& binding_error = "");
 /// Per vehicle: per subsystem gains, gamma, K_p; formation partition and per label entry counts and margins; supervisor size.
 std::string gain_set_show_text(const flight::GainSet& g);
 /// What changed from a to b: every field of the vehicles' content tree (a

@@ -16,7 +16,7 @@
 //   hfc-design figures [SPEC] [--out-dir DIR] [--formats png,svg,pdf]
 //       the Chapter 2 design figures (characteristic loci, sigma(G22) with
 //       ||G22|| marked, Bode magnitude of G_in entries) as PNG, SVG and PDF files.
-//   hfc-design automaton FILE
+//   hfc-design automaton FILE [--json]
 //       reads an automaton file (docs/des.md) and reports its size and whether
 //       it is nonblocking; a malformed file is an error naming the item.
 //   hfc-design gains export [GAINSET_SPEC] --out FILE [--override-kp-box]
@@ -27,14 +27,14 @@
 //       its PNGs and SVGs; for a gain-set file, the report on what it would fly
 //       (verified first), with a finished hfc-campaign's section when --campaign
 //       names its folder; --pdf also DIR/report.pdf, printed by headless Chromium.
-//   hfc-design plot LOG... [--gains GAINSET] [--out-dir DIR] [--formats png,svg,pdf] [--video]
+//   hfc-design plot LOG... [--gains GAINSET] [--out-dir DIR] [--formats png,svg,pdf] [--degrees] [--video]
 //       the flight-test figure set from telemetry logs or CSV files (several
 //       overlay), the partition drawn from GAINSET's follower; --video also
 //       writes formation.avi from the first follower log.
 //   hfc-design mat FILE... --out FILE.mat
 //       telemetry logs, gain sets and JSON documents (the margin report) as one
 //       MATLAB/Octave MAT-file (design/mat_export.hpp).
-//   hfc-design gains verify FILE [--airframe MODEL] | show FILE | diff A B
+//   hfc-design gains verify FILE [--airframe MODEL] [--json] | show FILE | diff A B
 //   hfc-design gains keygen --out PREFIX       (PREFIX.secret.json, PREFIX.public.json)
 //   hfc-design gains sign FILE --key PREFIX.secret.json --out SIGNED
 //       the flight loader's verdict with the validation summary; a readable
@@ -301,7 +301,7 @@ int report(const std::string& file_arg, const std::string& out_dir, const std::s
   return report_written(hfc::write_html_report(spec, c, checks, dir), pdf);
 }
 
-int automaton(const std::string& file) {
+int automaton(const std::string& file, bool json) {
   const hfc::io::json j = hfc::io::read_json_file(file);
   hfc::des::Automaton g;
   try {
@@ -309,13 +309,21 @@ int automaton(const std::string& file) {
   } catch (const std::invalid_argument& e) {
     throw hfc::DesignError(file + ": " + e.what());
   }
+  if (json) {
+    std::cout << hfc::io::json{{"schema", "hfc.automaton_summary/1"}, {"file", file},          {"states", g.states()},
+                               {"events", g.events()},               {"transitions", g.transitions()},
+                               {"nonblocking", hfc::des::is_nonblocking(g)}}
+                     .dump(2)
+              << "\n";
+    return 0;
+  }
   std::cout << file << ": " << g.states() << " states, " << g.events() << " events, " << g.transitions()
             << " transitions, nonblocking: " << (hfc::des::is_nonblocking(g) ? "yes" : "no") << "\n";
   return 0;
 }
 
 int plot(const std::vector<std::string>& files, const std::string& gains, const std::string& out_dir, const hfc::plots::FigureFormats& formats,
-         bool video) {
+         const hfc::plots::FlightFigureOptions& options, bool video) {
   const std::string dir = usable_out_dir(out_dir);
   hfc::plots::PartitionOverlay part;
   if (!gains.empty()) {
@@ -335,7 +343,7 @@ int plot(const std::vector<std::string>& files, const std::string& gains, const 
   }
   hfc::plots::label_logs_apart(logs);  // e.g. linear/follower and nonlinear/follower from `hfc-fly run --compare`
   std::cerr << "[plot] " << logs.size() << " log(s), " << logs[0].rows() << " records in the first\n";
-  for (const auto& f : hfc::plots::flight_figures(logs, part, dir, 1200, 800, formats)) std::cout << "wrote " << f.path << " (" << f.what << ")\n";
+  for (const auto& f : hfc::plots::flight_figures(logs, part, dir, 1200, 800, formats, options)) std::cout << "wrote " << f.path << " (" << f.what << ")\n";
   if (video) {
     for (const auto& l : logs)
       if (l.column("formation_active")) {
@@ -368,8 +376,13 @@ int gains_export(const std::string& spec_arg, const std::string& out, bool overr
 }
 
 // As the flight loader judges `file`; with an airframe, as a vehicle flying that model would (loaded, then bound).
-int gains_verify(const std::string& file, const std::string& airframe) {
+int gains_verify(const std::string& file, const std::string& airframe, bool json) {
   const hfc::flight::GainSetLoad load = hfc::flight::load_gain_set(file);
+  if (json) {
+    const std::string e = load && !airframe.empty() ? hfc::flight::check_flight_binding(*load, airframe) : "";
+    std::cout << hfc::gain_set_verify_json(file, load, load ? airframe : "", e).dump(2) << "\n";
+    return load && e.empty() ? 0 : 1;
+  }
   std::cout << hfc::gain_set_verify_text(file, load);
   if (!load) return 1;
   if (airframe.empty()) return 0;
@@ -487,17 +500,20 @@ int main(int argc, char** argv) {
     fig->add_option("--formats", fig_formats, "the figure formats, comma-separated")->capture_default_str()->check(figure_formats);
 
     std::string aut_file;
+    bool aut_json = false, ver_json = false;
     CLI::App* aut = app.add_subcommand("automaton", "an automaton file's size and whether it is nonblocking (docs/des.md)");
     aut->add_option("file", aut_file, "the automaton (JSON)")->required();
+    aut->add_flag("--json", aut_json, "the summary as JSON (hfc.automaton_summary/1, docs/des.md)");
 
     std::vector<std::string> plot_files;
     std::string plot_gains, plot_dir = ".", plot_formats = "png,svg,pdf";
-    bool plot_video = false;
+    bool plot_video = false, plot_degrees = false;
     CLI::App* plt = app.add_subcommand("plot", "the flight-test figures from telemetry logs or CSV files (docs/plots.md)");
     plt->add_option("logs", plot_files, "telemetry logs or CSV files (several overlay)")->required();
     plt->add_option("--gains", plot_gains, "the gain set whose follower's partition is drawn");
     plt->add_option("--out-dir", plot_dir, "the output folder")->capture_default_str();
     plt->add_option("--formats", plot_formats, "the figure formats, comma-separated")->capture_default_str()->check(figure_formats);
+    plt->add_flag("--degrees", plot_degrees, "angles and rates in deg and deg/s (the logs keep rad)");
     plt->add_flag("--video", plot_video, "also formation.avi from the first follower log");
 
     std::string rep_file, rep_dir = ".", rep_campaign;
@@ -525,6 +541,7 @@ int main(int argc, char** argv) {
     CLI::App* ver = gains->add_subcommand("verify", "the flight loader's verdict, with the validation summary");
     ver->add_option("file", ver_file, "the gain set")->required();
     ver->add_option("--airframe", ver_airframe, "also bind it to this airframe model, as that vehicle would");
+    ver->add_flag("--json", ver_json, "the verdict as JSON (hfc.gain_set_verdict/1, docs/gain-set.md)");
     CLI::App* show = gains->add_subcommand("show", "a readable summary");
     show->add_option("file", show_file, "the gain set")->required();
     CLI::App* dif = gains->add_subcommand("diff", "what changed between two gain sets");
@@ -551,12 +568,12 @@ int main(int argc, char** argv) {
     if (form->parsed()) return formation(form_spec, form_out, form_solver);
     if (sup->parsed()) return supervisors(sup_spec, sup_out);
     if (fig->parsed()) return figures(fig_spec, fig_dir, hfc::plots::parse_formats(fig_formats));
-    if (aut->parsed()) return automaton(aut_file);
-    if (plt->parsed()) return plot(plot_files, plot_gains, plot_dir, hfc::plots::parse_formats(plot_formats), plot_video);
+    if (aut->parsed()) return automaton(aut_file, aut_json);
+    if (plt->parsed()) return plot(plot_files, plot_gains, plot_dir, hfc::plots::parse_formats(plot_formats), {plot_degrees}, plot_video);
     if (rep->parsed()) return report(rep_file, rep_dir, rep_campaign, rep_pdf);
     if (mt->parsed()) return mat(mat_files, mat_out);
     if (ex->parsed()) return gains_export(ex_spec, ex_out, ex_override);
-    if (ver->parsed()) return gains_verify(ver_file, ver_airframe);
+    if (ver->parsed()) return gains_verify(ver_file, ver_airframe, ver_json);
     if (show->parsed()) return gains_show(show_file);
     if (dif->parsed()) return gains_diff(diff_a, diff_b);
     if (kg->parsed()) return gains_keygen(key_out);

@@ -42,14 +42,36 @@ std::vector<Band> mode_bands(const FlightLog& log) {
   return bands;
 }
 
+// The telemetry's own columns (not the model's), named for people.
+std::string fixed_column_label(const std::string& name) {
+  static const std::pair<const char*, const char*> labels[] = {
+      {"est_x", "north x, estimated"}, {"true_x", "north x, true"},   {"est_y", "east y, estimated"},
+      {"true_y", "east y, true"},      {"est_z", "down z, estimated"}, {"true_z", "down z, true"},
+      {"est_psi", "heading psi, estimated"}, {"true_psi", "heading psi, true"}};
+  for (const auto& [n, l] : labels)
+    if (name == n) return l;
+  return "";
+}
+
+std::string unit_of(const FlightLog& log, const std::string& name) {
+  for (std::size_t i = 0; i < log.names.size() && i < log.units.size(); ++i)
+    if (log.names[i] == name) return log.units[i];
+  return "";
+}
+
+constexpr double kDegPerRad = 180.0 / kPi;
+
 // One panel of columns against time, for every log; `names` in the order of the colours within a log.
+// With `degrees`, columns in rad (and the reference lines, which are then in rad) are drawn in degrees.
 Panel time_panel(const std::vector<FlightLog>& logs, const std::vector<std::string>& names, const std::string& title,
-                 const std::string& y_label, const std::vector<double>& hlines = {}) {
+                 const std::string& y_label, const std::vector<double>& hlines = {}, bool degrees = false) {
   Panel p;
   p.title = title;
   p.x.label = "time (s)";
   p.y.label = y_label;
   p.hlines = hlines;
+  if (degrees)
+    for (double& h : p.hlines) h *= kDegPerRad;
   // Every vehicle's flight modes: one horizontal strip per log, labelled with the log where several overlay.
   for (std::size_t k = 0; k < logs.size(); ++k)
     for (Band b : mode_bands(logs[k])) {
@@ -64,9 +86,15 @@ Panel time_panel(const std::vector<FlightLog>& logs, const std::vector<std::stri
       const auto* y = logs[k].column(names[n]);
       if (!t || !y) continue;
       Series s;
-      s.label = (logs.size() > 1 ? logs[k].label + ": " : std::string()) + logs[k].label_of(names[n]);
+      const std::string fixed = fixed_column_label(names[n]), stored = unit_of(logs[k], names[n]);
+      const bool to_degrees = degrees && (stored == "rad" || stored == "rad/s");
+      const std::string unit = to_degrees ? (stored == "rad" ? "deg" : "deg/s") : stored;
+      s.label = (logs.size() > 1 ? logs[k].label + ": " : std::string()) + (fixed.empty() ? logs[k].label_of(names[n]) : fixed) +
+                (unit.empty() ? std::string() : " (" + unit + ")");
       s.x = *t;
       s.y = *y;
+      if (to_degrees)
+        for (double& v : s.y) v *= kDegPerRad;
       const cv::Scalar c = log_colour(k * names.size() + n);
       s.colour = c;
       s.thickness = 1;
@@ -295,22 +323,46 @@ void label_logs_apart(std::vector<FlightLog>& logs) {
     }
 }
 
-std::vector<FlightFigure> flight_figure_set(const std::vector<FlightLog>& logs, const PartitionOverlay& part) {
+std::vector<FlightFigure> flight_figure_set(const std::vector<FlightLog>& logs, const PartitionOverlay& part,
+                                           const FlightFigureOptions& options) {
   std::vector<FlightFigure> out;
   const ModelColumns model = logs.empty() ? ModelColumns{} : model_columns(logs[0]);
   auto save = [&](const std::string& name, const std::string& what, const std::vector<Panel>& panels, int rows, int cols) {
     if (any_series(panels)) out.push_back({name, what, panels, rows, cols});
   };
-  save("states.png", "states against time, flight modes shaded",
-       {time_panel(logs, {"est_x", "true_x"}, "north position", "x (m)"), time_panel(logs, {"est_y", "true_y"}, "east position", "y (m)"),
-        time_panel(logs, {"est_z", "true_z"}, "altitude", "z (m)"), time_panel(logs, {"est_psi"}, "heading", "psi (rad)"),
-        time_panel(logs, of_unit(model.states, "m/s"), "body velocities", "velocity (m/s)"),
-        time_panel(logs, of_unit(model.states, "rad"), "attitude and rotor angles", "angle (rad)")},
-       3, 2);
+  const bool deg = options.degrees;
+  const std::string angle = deg ? "deg" : "rad";
+  {
+    std::vector<Panel> states = {time_panel(logs, {"est_x", "true_x"}, "north position", "x (m)"),
+                                 time_panel(logs, {"est_y", "true_y"}, "east position", "y (m)"),
+                                 time_panel(logs, {"est_z", "true_z"}, "altitude", "z (m)"),
+                                 time_panel(logs, {"est_psi"}, "heading", "psi (" + angle + ")", {}, deg)};
+    // The model's states by unit, a few lines to a panel: at most kSeriesPerPanel
+    // series (fewer columns where several logs overlay, one at the least).
+    const std::size_t per = std::max<std::size_t>(1, kSeriesPerPanel / std::max<std::size_t>(1, logs.size()));
+    const struct {
+      const char *unit, *title, *axis;
+    } groups[] = {{"m/s", "body velocities", "velocity (m/s)"},
+                  {"rad/s", "angular rates", deg ? "rate (deg/s)" : "rate (rad/s)"},
+                  {"rad", "attitude and rotor angles", deg ? "angle (deg)" : "angle (rad)"}};
+    for (const auto& g : groups) {
+      const std::vector<std::string> names = of_unit(model.states, g.unit);
+      const std::size_t panels = (names.size() + per - 1) / per;
+      for (std::size_t i = 0; i < names.size(); i += per)
+        states.push_back(time_panel(logs, std::vector<std::string>(names.begin() + static_cast<std::ptrdiff_t>(i),
+                                                                   names.begin() + static_cast<std::ptrdiff_t>(std::min(i + per, names.size()))),
+                                    panels > 1 ? std::string(g.title) + " (" + std::to_string(i / per + 1) + " of " + std::to_string(panels) + ")"
+                                               : std::string(g.title),
+                                    g.axis, {}, deg));
+    }
+    save("states.png", "states against time, flight modes shaded", states, static_cast<int>((states.size() + 1) / 2), 2);
+  }
   {  // one panel per servo of the model, named as the model names it
     std::vector<Panel> servos;
-    for (const auto& [name, unit] : model.inputs)
-      servos.push_back(time_panel(logs, {name}, logs[0].label_of(name), name + " (" + (unit.empty() ? "rad" : unit) + ")", {-0.5, 0.5}));
+    for (const auto& [name, unit] : model.inputs) {
+      const std::string u = unit.empty() ? "rad" : unit;
+      servos.push_back(time_panel(logs, {name}, logs[0].label_of(name), name + " (" + (deg && u == "rad" ? "deg" : u) + ")", {-0.5, 0.5}, deg));
+    }
     const int n = static_cast<int>(servos.size()), cols = n > 1 ? 2 : 1;
     if (n > 0) save("controls.png", "servo commands against time with the 0.5 rad limit", servos, (n + cols - 1) / cols, cols);
   }
@@ -442,12 +494,14 @@ std::vector<FlightFigure> flight_figure_set(const std::vector<FlightLog>& logs, 
 }
 
 std::vector<FigureFile> flight_figures(const std::vector<FlightLog>& logs, const PartitionOverlay& part, const std::string& dir,
-                                       int width, int height, const FigureFormats& formats) {
+                                       int width, int height, const FigureFormats& formats, const FlightFigureOptions& options) {
   std::filesystem::create_directories(dir);
   std::vector<FigureFile> out;
-  for (const FlightFigure& f : flight_figure_set(logs, part))
-    for (const std::string& file : save_figure(dir + "/" + figure_stem(f.file), f.panels, f.rows, f.cols, width, height, formats))
+  for (const FlightFigure& f : flight_figure_set(logs, part, options)) {
+    const int h = height * std::max(3, f.rows) / 3;  // beyond three rows of panels, taller rather than squeezed
+    for (const std::string& file : save_figure(dir + "/" + figure_stem(f.file), f.panels, f.rows, f.cols, width, h, formats))
       out.push_back({file, f.what});
+  }
   return out;
 }
 

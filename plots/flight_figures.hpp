@@ -70,13 +70,27 @@ struct FlightFigure {
   std::vector<Panel> panels;
   int rows = 1, cols = 1;
 };
-/// The figure set for `logs` (overlaid); a figure whose columns no log has is left out.
-std::vector<FlightFigure> flight_figure_set(const std::vector<FlightLog>& logs, const PartitionOverlay& partition);
+/// How the flight figures are drawn.
+struct FlightFigureOptions {
+  bool degrees = false;  ///< angles (rad) and rates (rad/s), servo limits included, in deg and deg/s
+};
+/// At most this many series in a time panel (a panel of the model's states
+/// holds kSeriesPerPanel / logs columns, at least one; more make more panels).
+inline constexpr std::size_t kSeriesPerPanel = 4;
+
+/// The figure set for `logs` (overlaid); a figure whose columns no log has is
+/// left out. Series are named for people with their unit ("north x,
+/// estimated (m)", "lateral body velocity V_yb (m/s)"), prefixed with the log
+/// where several overlay.
+std::vector<FlightFigure> flight_figure_set(const std::vector<FlightLog>& logs, const PartitionOverlay& partition,
+                                           const FlightFigureOptions& options = {});
 
 /// flight_figure_set written to `dir` in `formats` (FlightFigure::file's stem
-/// with .png, .svg, .pdf). Returns every file written, in order.
+/// with .png, .svg, .pdf), width x height px (taller by rows / 3 beyond three
+/// rows of panels). Returns every file written, in order.
 std::vector<FigureFile> flight_figures(const std::vector<FlightLog>& logs, const PartitionOverlay& partition,
-                                       const std::string& dir, int width = 1200, int height = 800, const FigureFormats& formats = {});
+                                       const std::string& dir, int width = 1200, int height = 800, const FigureFormats& formats = {},
+                                       const FlightFigureOptions& options = {});
 
 /// A video of the formation from a follower's log: the relative position over
 /// the partition with its trail, `fps` frames per second of video at `speedup`

@@ -10,7 +10,8 @@ packages=(
   liblapack-dev libblas-dev gfortran  # ordered real Schur (dgees) for the Riccati solvers
   coinor-libipopt-dev      # vertex optimisation (formation abstraction)
   libnlopt-cxx-dev         # weight calibration, vertex optimisation
-  libopencv-dev            # plots/: PNG and video encoding
+  # plots/: PNG and video encoding; the four modules used, not libopencv-dev (which pulls every module and VTK)
+  libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev libopencv-videoio-dev
   libcairo2-dev fonts-dejavu-core  # plots/: every figure drawn by cairo (raster, SVG, PDF) in DejaVu Sans
   poppler-utils libxml2-utils  # tests: pdfinfo/pdftotext/pdftoppm read the PDFs, xmllint the SVGs
   nlohmann-json3-dev       # JSON specs, reports, gain sets

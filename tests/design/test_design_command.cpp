@@ -363,6 +363,14 @@ TEST(SupervisorsCommand, VerifiesAndExports) {
   EXPECT_EQ(t["edge_event"].size(), t["offset"].back().get<std::size_t>());
   EXPECT_EQ(t["edge_next"].size(), t["edge_event"].size());
   EXPECT_TRUE(fs::exists(dir / "sup.dot"));
+  // The exported closed loop read back by `automaton`, as a program reads it.
+  const CommandResult a = run_command("automaton --json " + (dir / "sup.closed_loop.json").string());
+  ASSERT_EQ(a.exit_code, 0) << a.output;
+  const io::json s = io::json::parse(a.output);
+  EXPECT_EQ(s["schema"], "hfc.automaton_summary/1");
+  EXPECT_EQ(s["states"], 221);
+  EXPECT_EQ(s["nonblocking"], true);
+  EXPECT_GT(s["transitions"].get<int>(), 221);
 }
 
 TEST(AutomatonCommand, BadFilesAreRejectedNamingTheItem) {

@@ -314,10 +314,34 @@ TEST(GainsCommand, ExportVerifyShowDiff) {
             std::string::npos)
       << unbound.output;
 
+  // For programs, the same verdicts as JSON (hfc.gain_set_verdict/1), the same exit codes.
+  const auto bound_json = testing::run_command("gains verify --json " + a + " --airframe " + model);
+  EXPECT_EQ(bound_json.exit_code, 0) << bound_json.output;
+  const nlohmann::json bj = nlohmann::json::parse(bound_json.output);
+  EXPECT_EQ(bj["schema"], "hfc.gain_set_verdict/1");
+  EXPECT_EQ(bj["verdict"], "accepted");
+  EXPECT_EQ(bj["binding"]["bound"], true);
+  EXPECT_EQ(bj["vehicles"].size(), 2u);
+  EXPECT_EQ(bj["vehicles"][0]["model_digest"].get<std::string>().size(), 64u);
+  EXPECT_GT(bj["validation"].size(), 10u);
+  for (const auto& c : bj["validation"]) EXPECT_TRUE(c["passed"].get<bool>()) << c;
+  const auto unbound_json = testing::run_command("gains verify --json " + b + " --airframe " + model);
+  EXPECT_EQ(unbound_json.exit_code, 1);
+  const nlohmann::json uj = nlohmann::json::parse(unbound_json.output);
+  EXPECT_EQ(uj["verdict"], "accepted");
+  EXPECT_EQ(uj["binding"]["bound"], false);
+  EXPECT_NE(uj["binding"]["reason"].get<std::string>().find("b_lateral"), std::string::npos) << uj;
+
   io::write_file_atomically(b, text.substr(0, text.size() / 2));
   const auto refused = testing::run_command("gains verify " + b);
   EXPECT_EQ(refused.exit_code, 1);
   EXPECT_NE(refused.output.find("REFUSED"), std::string::npos) << refused.output;
+  const auto refused_json = testing::run_command("gains verify --json " + b);
+  EXPECT_EQ(refused_json.exit_code, 1);
+  const nlohmann::json rj = nlohmann::json::parse(refused_json.output);
+  EXPECT_EQ(rj["verdict"], "refused");
+  EXPECT_FALSE(rj["reason"].get<std::string>().empty());
+  EXPECT_FALSE(rj.contains("digest"));
 }
 
 }  // namespace

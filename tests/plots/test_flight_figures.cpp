@@ -7,7 +7,9 @@
 
 #include "image_checks.hpp"
 
+#include <algorithm>
 #include <filesystem>
+#include <stdexcept>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -52,20 +54,29 @@ TEST_P(FlightFigures, EveryFigureIsDrawnWithItsDataWhereItBelongs) {
   if (part.spherical) expected.push_back("trajectory_3d.png");
   expected.push_back("tick_histogram.png");
   EXPECT_EQ(names, expected);
+  const std::vector<FlightFigure> set = flight_figure_set(logs, part);
   for (const auto& f : files) {
     if (std::filesystem::path(f.path).extension() != ".png") continue;
     const cv::Mat img = cv::imread(f.path);
     ASSERT_FALSE(img.empty()) << f.path;
+    const std::string name = std::filesystem::path(f.path).filename().string();
+    const auto figure = std::find_if(set.begin(), set.end(), [&](const FlightFigure& x) { return x.file == name; });
+    ASSERT_NE(figure, set.end()) << name;
     EXPECT_EQ(img.cols, 1200);
-    EXPECT_EQ(img.rows, 800);
+    EXPECT_EQ(img.rows, 800 * std::max(3, figure->rows) / 3) << name << ": 800 px, taller beyond three rows of panels";
     cv::Mat grey;
     cv::cvtColor(img, grey, cv::COLOR_BGR2GRAY);
-    EXPECT_GT(cv::countNonZero(grey < 250), 20000) << f.path << " looks blank";
+    // Not blank: its data add ink to the same figure drawn with every series in white (the same axes, bands and labels).
+    std::vector<Panel> frames = figure->panels;
+    for (Panel& p : frames)
+      for (Series& x : p.series) x.colour = cv::Scalar(255, 255, 255);
+    cv::Mat empty;
+    cv::cvtColor(render(frames, figure->rows, figure->cols, img.cols, img.rows), empty, cv::COLOR_BGR2GRAY);
+    EXPECT_GT(cv::countNonZero(grey < 250) - cv::countNonZero(empty < 250), 2000) << f.path << " looks blank";
     // Tick labels: dark pixels in the left margin of the first panel (x 5 to 65; its frame is at 70).
     EXPECT_GT(cv::countNonZero(grey(cv::Rect(5, 40, 60, 300)) < 100), 30) << f.path;
   }
   // The estimated distance series (colour 0) passes through its data points.
-  const std::vector<FlightFigure> set = flight_figure_set(logs, part);
   const FlightFigure& d = *std::find_if(set.begin(), set.end(), [](const FlightFigure& f) { return f.file == "distance.png"; });
   const cv::Mat img = cv::imread(dir + "/fig/distance.png");
   const auto* t = follower.column("t");
@@ -187,6 +198,76 @@ TEST(FlightFigures, EveryRingOfThePartitionIsLabelledWithItsRadiusOnIt) {
     for (const Panel& p : f.panels)
       if (p.title.find("over the partition") != std::string::npos) found = p.notes.size() == static_cast<std::size_t>(part.rings);
   EXPECT_TRUE(found) << "no relative-trajectory panel with one label per ring";
+}
+
+// The line scenario's follower, 20 s, flown once for the naming tests.
+const FlightLog& short_follower_log() {
+  static const FlightLog log = [] {
+    const std::string dir = testing::run_dir("series_names");
+    flight::Scenario sc = testing::scenario("section54_line");
+    sc.duration_s = 20;
+    flight::run_scenario(sc, testing::loaded_gain_set("flight_test_2d"), dir);
+    return read_flight_log(dir + "/follower.log");
+  }();
+  return log;
+}
+
+const FlightFigure& named(const std::vector<FlightFigure>& set, const std::string& file) {
+  const auto at = std::find_if(set.begin(), set.end(), [&](const FlightFigure& f) { return f.file == file; });
+  if (at == set.end()) throw std::runtime_error("no " + file);
+  return *at;
+}
+
+TEST(FlightFigures, SeriesAreNamedForPeopleWithTheirUnitsAndAPanelHoldsAFew) {
+  const FlightLog& log = short_follower_log();
+  for (const std::size_t overlaid : {1, 2}) {
+    const std::vector<FlightLog> logs(overlaid, log);
+    const auto set = flight_figure_set(logs, {});
+    const FlightFigure& states = named(set, "states.png");
+    std::size_t series = 0;
+    for (const Panel& p : states.panels) {
+      EXPECT_LE(p.series.size(), kSeriesPerPanel) << p.title << " with " << logs.size() << " log(s)";
+      for (const Series& s : p.series) {
+        ++series;
+        EXPECT_EQ(s.label.find("est_"), std::string::npos) << s.label;
+        EXPECT_EQ(s.label.find("true_"), std::string::npos) << s.label;
+        EXPECT_TRUE(!s.label.empty() && s.label.back() == ')') << s.label << ": no unit";
+      }
+    }
+    // Every state of the model is drawn (3 positions x estimated and true, the heading, 11 model states), once per log.
+    EXPECT_EQ(series, (3 * 2 + 1 + 11) * logs.size());
+    EXPECT_EQ(states.rows, static_cast<int>((states.panels.size() + 1) / 2));
+  }
+  const auto single = flight_figure_set({log}, {});
+  const FlightFigure& one = named(single, "states.png");
+  std::vector<std::string> labels;
+  for (const Panel& p : one.panels)
+    for (const Series& s : p.series) labels.push_back(s.label);
+  for (const std::string expected : {"north x, estimated (m)", "north x, true (m)", "heading psi, estimated (rad)",
+                                     "lateral body velocity V_yb (m/s)"})
+    EXPECT_NE(std::find(labels.begin(), labels.end(), expected), labels.end()) << expected;
+  EXPECT_TRUE(std::any_of(one.panels.begin(), one.panels.end(), [](const Panel& p) { return p.title == "angular rates"; }));
+}
+
+TEST(FlightFigures, DegreesDrawAnglesRatesAndServoLimitsInDegrees) {
+  const FlightLog& log = short_follower_log();
+  const auto rad = flight_figure_set({log}, {}), deg = flight_figure_set({log}, {}, FlightFigureOptions{true});
+  const double k = 180 / 3.14159265358979323846;
+  const FlightFigure &sr = named(rad, "states.png"), &sd = named(deg, "states.png");
+  ASSERT_EQ(sr.panels.size(), sd.panels.size());
+  for (std::size_t i = 0; i < sr.panels.size(); ++i) {
+    const Panel &a = sr.panels[i], &b = sd.panels[i];
+    const bool angular = a.y.label.find("rad") != std::string::npos;
+    EXPECT_EQ(b.y.label.find("rad"), std::string::npos) << b.y.label;
+    ASSERT_EQ(a.series.size(), b.series.size());
+    for (std::size_t j = 0; j < a.series.size(); ++j)
+      for (std::size_t n = 0; n < a.series[j].y.size(); n += 97)
+        EXPECT_DOUBLE_EQ(b.series[j].y[n], (angular ? k : 1.0) * a.series[j].y[n]) << a.series[j].label;
+  }
+  const FlightFigure& servos = named(deg, "controls.png");
+  ASSERT_FALSE(servos.panels.empty());
+  EXPECT_NEAR(servos.panels[0].hlines.at(1), 0.5 * k, 1e-12);
+  EXPECT_NE(servos.panels[0].y.label.find("(deg)"), std::string::npos) << servos.panels[0].y.label;
 }
 
 TEST(FlightFigures, EveryVehiclesFlightModesShadeItsOwnStrip) {
