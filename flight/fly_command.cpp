@@ -6,10 +6,11 @@
 //       scenario's (nonlinear by default) unless --plant names one; --compare
 //       flies both, into DIR/linear and DIR/nonlinear, and writes
 //       DIR/comparison.json with the key figures side by side.
-//   hfc-fly csv LOG... [--out FILE.csv]
+//   hfc-fly csv LOG... [--out FILE.csv] [--header units|names]
 //       every complete record of a telemetry log as CSV (stdout by default);
 //       several logs of one layout merged, a first column `vehicle`; with
-//       --out also FILE.csv.json, the legend (units, enumeration codes).
+//       --out also FILE.csv.json, the legend (units, enumeration codes);
+//       --header names: identifiers alone in the header (the units in the legend).
 //   hfc-fly keys SCENARIO --out FILE
 //       provisions fresh link keys for the scenario's ground station and vehicles
 //       (mode 0600; docs/flight.md "Link authentication").
@@ -161,7 +162,7 @@ int run(const RunArgs& r) {
 }
 
 // One log, or several merged (a first column `vehicle`); with --out, the legend FILE.json beside it.
-int csv(const std::vector<std::string>& logs, const std::string& out) {
+int csv(const std::vector<std::string>& logs, const std::string& out, bool with_units) {
   std::vector<hfc::flight::TelemetryRead> reads;
   std::vector<std::string> vehicles;
   for (const std::string& log : logs) {
@@ -177,13 +178,13 @@ int csv(const std::vector<std::string>& logs, const std::string& out) {
   if (std::set<std::string>(vehicles.begin(), vehicles.end()).size() < vehicles.size()) vehicles = logs;
   std::string text;
   if (reads.size() == 1) {
-    text = hfc::flight::telemetry_csv(reads[0]);
+    text = hfc::flight::telemetry_csv(reads[0], with_units);
     vehicles.clear();
   } else {
     std::vector<const hfc::flight::TelemetryRead*> all;
     for (const auto& r : reads) all.push_back(&r);
     try {
-      text = hfc::flight::telemetry_csv(all);
+      text = hfc::flight::telemetry_csv(all, with_units);
     } catch (const std::invalid_argument& e) {
       return std::cerr << "hfc-fly: error: " << e.what() << " (" << logs[0] << " and the log named)\n", 1;
     }
@@ -285,10 +286,13 @@ int hfc::flight::fly_main(int argc, char** argv, const HardwareFactory& make_har
     run_cmd->add_flag("--compare", r.compare, "fly both plants into OUT/linear and OUT/nonlinear, compare")->excludes(plant);
 
     std::vector<std::string> logs;
-    std::string csv_out;
+    std::string csv_out, csv_header = "units";
     CLI::App* csv_cmd = app.add_subcommand("csv", "telemetry logs as CSV (several of one layout merged, a vehicle column)");
     csv_cmd->add_option("logs", logs, "telemetry logs")->required();
     csv_cmd->add_option("--out", csv_out, "write FILE.csv and its legend FILE.csv.json (default: the CSV on stdout)");
+    csv_cmd->add_option("--header", csv_header, "units: 'name [unit]'; names: identifiers alone (the units in the legend)")
+        ->capture_default_str()
+        ->check(CLI::IsMember({"units", "names"}));
 
     std::string keys_scenario, keys_out;
     CLI::App* keys_cmd = app.add_subcommand("keys", "fresh link keys for the scenario's ground station and vehicles (mode 0600)");
@@ -331,7 +335,7 @@ int hfc::flight::fly_main(int argc, char** argv, const HardwareFactory& make_har
       return 2;
     }
     if (run_cmd->parsed()) return run(r);
-    if (csv_cmd->parsed()) return csv(logs, csv_out);
+    if (csv_cmd->parsed()) return csv(logs, csv_out, csv_header == "units");
     if (keys_cmd->parsed()) return keys(keys_scenario, keys_out);
     if (vehicle_cmd->parsed()) return process(vehicle, false, make_hardware);
     return process(ground, true, make_hardware);

@@ -295,9 +295,10 @@ std::string csv_cell(const std::string& s) {
 }  // namespace
 
 namespace {
-void csv_header(const std::vector<TelemetryField>& fields, bool vehicle_column, std::string& out) {
-  if (vehicle_column) out += "vehicle [enum]";
-  for (std::size_t i = 0; i < fields.size(); ++i) out += (i || vehicle_column ? "," : "") + csv_cell(fields[i].name + " [" + fields[i].unit + "]");
+void csv_header(const std::vector<TelemetryField>& fields, bool vehicle_column, bool with_units, std::string& out) {
+  if (vehicle_column) out += with_units ? "vehicle [enum]" : "vehicle";
+  for (std::size_t i = 0; i < fields.size(); ++i)
+    out += (i || vehicle_column ? "," : "") + csv_cell(with_units ? fields[i].name + " [" + fields[i].unit + "]" : fields[i].name);
   out += "\n";
 }
 
@@ -315,14 +316,14 @@ void csv_rows(const TelemetryRead& r, int vehicle, std::string& out) {
 }
 }  // namespace
 
-std::string telemetry_csv(const TelemetryRead& r) {
+std::string telemetry_csv(const TelemetryRead& r, bool with_units) {
   std::string out;
-  csv_header(r.fields, false, out);
+  csv_header(r.fields, false, with_units, out);
   csv_rows(r, -1, out);
   return out;
 }
 
-std::string telemetry_csv(const std::vector<const TelemetryRead*>& logs) {
+std::string telemetry_csv(const std::vector<const TelemetryRead*>& logs, bool with_units) {
   if (logs.empty()) throw std::invalid_argument("no logs to merge");
   for (std::size_t k = 1; k < logs.size(); ++k) {
     bool same = logs[k]->fields.size() == logs[0]->fields.size();
@@ -331,7 +332,7 @@ std::string telemetry_csv(const std::vector<const TelemetryRead*>& logs) {
     if (!same) throw std::invalid_argument("log " + std::to_string(k + 1) + " has other columns than log 1 (another airframe model?): they cannot share one table");
   }
   std::string out;
-  csv_header(logs[0]->fields, true, out);
+  csv_header(logs[0]->fields, true, with_units, out);
   for (std::size_t k = 0; k < logs.size(); ++k) csv_rows(*logs[k], static_cast<int>(k), out);
   return out;
 }

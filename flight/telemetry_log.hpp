@@ -86,12 +86,14 @@ struct TelemetryRead {
 };
 
 TelemetryRead read_telemetry(const std::string& path);
-/// CSV: a header row "name [unit]", one row per sample, shortest round-trip numbers.
-std::string telemetry_csv(const TelemetryRead& r);
+/// CSV: a header row "name [unit]" (with_units false: "name" alone, an
+/// identifier for other tools; the units are then in the legend,
+/// telemetry_legend_json), one row per sample, shortest round-trip numbers.
+std::string telemetry_csv(const TelemetryRead& r, bool with_units = true);
 /// Several logs of one layout in one table, a first column `vehicle` = the
 /// log's index (0-based), the logs one after the other. Throws
 /// std::invalid_argument naming the first log whose columns differ from the first's.
-std::string telemetry_csv(const std::vector<const TelemetryRead*>& logs);
+std::string telemetry_csv(const std::vector<const TelemetryRead*>& logs, bool with_units = true);
 
 std::uint32_t crc32(const void* data, std::size_t bytes, std::uint32_t crc = 0) noexcept;
 

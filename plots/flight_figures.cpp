@@ -13,6 +13,8 @@
 #include "synthesis/formation/polar_partition.hpp"
 #include "synthesis/formation/spherical_partition.hpp"
 
+#include "common/json.hpp"
+#include "common/read_file.hpp"
 #include "flight/telemetry_log.hpp"
 
 namespace hfc::plots {
@@ -26,6 +28,36 @@ const cv::Scalar kModeShade[] = {{245, 245, 245}, {230, 245, 230}, {245, 235, 22
                                  {225, 235, 245}, {240, 230, 245}, {210, 210, 250}, {235, 250, 250}};
 
 std::string stem(const std::string& path) { return std::filesystem::path(path).stem().string(); }
+
+// The legend `hfc-fly csv --out F.csv` writes beside a CSV (F.csv.json,
+// hfc.telemetry_csv/1): where present, each column's unit (for a header of
+// bare names) and label for people come from it. A legend that does not parse,
+// has another schema or names other columns than the header is refused.
+void apply_csv_legend(const std::string& csv, FlightLog& log) {
+  const std::string file = csv + ".json";
+  const auto text = common::read_file(file);
+  if (!text) return;
+  const common::json::ParseResult r = common::json::parse(std::string_view(text->data(), text->size()));
+  if (!r.value) throw std::invalid_argument(file + ": the CSV's legend does not parse: " + r.error);
+  const common::json::Value* schema = r.value->find("schema");
+  const common::json::Value* columns = r.value->find("columns");
+  if (!schema || !schema->is_string() || schema->as_string() != "hfc.telemetry_csv/1" || !columns || !columns->is_array())
+    throw std::invalid_argument(file + ": not an hfc.telemetry_csv/1 legend (schema, columns)");
+  if (columns->as_array().size() != log.names.size())
+    throw std::invalid_argument(file + ": the legend has " + std::to_string(columns->as_array().size()) + " columns, " + csv + " " +
+                                std::to_string(log.names.size()));
+  for (std::size_t i = 0; i < log.names.size(); ++i) {
+    const common::json::Value& c = columns->as_array()[i];
+    const common::json::Value *name = c.find("name"), *unit = c.find("unit"), *label = c.find("label");
+    if (!name || !name->is_string() || name->as_string() != log.names[i] || !unit || !unit->is_string())
+      throw std::invalid_argument(file + ": /columns/" + std::to_string(i) + ": not the CSV's column \"" + log.names[i] + "\" with a unit");
+    if (!log.units[i].empty() && log.units[i] != unit->as_string())
+      throw std::invalid_argument(file + ": /columns/" + std::to_string(i) + "/unit: \"" + unit->as_string() + "\", the CSV's header says \"" +
+                                  log.units[i] + "\"");
+    log.units[i] = unit->as_string();
+    if (label && label->is_string() && !label->as_string().empty()) log.labels[i] = label->as_string();
+  }
+}
 
 std::vector<Band> mode_bands(const FlightLog& log) {
   std::vector<Band> bands;
@@ -258,6 +290,7 @@ FlightLog read_flight_log(const std::string& path) {
       const auto e = cell.rfind(']');
       log.units.push_back(b == std::string::npos || e == std::string::npos || e < b + 2 ? "" : cell.substr(b + 2, e - b - 2));
     }
+    apply_csv_legend(path, log);
     log.columns.assign(log.names.size(), {});
     for (std::size_t row = 2; std::getline(in, line); ++row) {
       if (line.empty()) continue;

@@ -265,6 +265,11 @@ TEST(TelemetryLog, ExportsCsvWithNamedColumnsAndUnits) {
   const std::string csv = telemetry_csv(r);
   EXPECT_EQ(csv.substr(0, csv.find('\n')), "t [s],x [m],mode [enum]");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 4);
+  // Identifiers alone (the units go to the legend); the same rows.
+  const std::string names = telemetry_csv(r, false);
+  EXPECT_EQ(names.substr(0, names.find('\n')), "t,x,mode");
+  EXPECT_EQ(names.substr(names.find('\n')), csv.substr(csv.find('\n')));
+  EXPECT_EQ(telemetry_csv(std::vector<const TelemetryRead*>{&r, &r}, false).substr(0, 16), "vehicle,t,x,mode");
 }
 
 TEST(TelemetryLog, MergesLogsOfOneLayoutWithAVehicleColumnAndRefusesAnotherLayout) {

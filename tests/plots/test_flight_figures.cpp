@@ -16,6 +16,7 @@
 #include <opencv2/videoio.hpp>
 
 #include "flight/telemetry_log.hpp"
+#include "flight/vehicle_telemetry.hpp"
 #include "flight_fixture.hpp"
 #include "plots/flight_figures.hpp"
 
@@ -114,6 +115,30 @@ TEST(FlightLogs, CsvIsAcceptedAndBadColumnsAreNamed) {
   EXPECT_EQ(a.label_of("est_" + v.name), "lateral body velocity " + v.name);
   EXPECT_EQ(b.label_of("est_" + v.name), "est_" + v.name);
   EXPECT_EQ(a.label_of("distance"), "distance");
+  // A header of identifiers with the legend beside it (`hfc-fly csv --header names --out`): the units and labels come from the legend.
+  const flight::TelemetryRead bin = flight::read_telemetry(dir + "/follower.log");
+  const std::string bare = dir + "/bare.csv";
+  std::ofstream(bare) << flight::telemetry_csv(bin, false);
+  const FlightLog no_units = read_flight_log(bare);
+  EXPECT_EQ(no_units.units, std::vector<std::string>(a.names.size(), ""));
+  std::ofstream(bare + ".json") << flight::telemetry_legend_json(bin.fields, {});
+  const FlightLog c = read_flight_log(bare);
+  EXPECT_EQ(c.names, a.names);
+  EXPECT_EQ(c.units, a.units);
+  EXPECT_EQ(c.label_of("est_" + v.name), "lateral body velocity " + v.name);
+  EXPECT_EQ(*c.column("distance"), *a.column("distance"));
+  // A legend that disagrees with its CSV is refused, naming the field.
+  std::string legend = flight::telemetry_legend_json(bin.fields, {});
+  legend.replace(legend.find("\"unit\":\"s\""), 10, "\"unit\":\"h\"");
+  std::ofstream(csv + ".json") << legend;  // beside the CSV whose header says t [s]
+  try {
+    read_flight_log(csv);
+    ADD_FAILURE() << "a legend giving t in h beside a header giving s was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("/columns/0/unit: \"h\", the CSV's header says \"s\""), std::string::npos) << e.what();
+  }
+  std::ofstream(bare + ".json") << flight::telemetry_legend_json({{"t", "s"}}, {});
+  EXPECT_THROW(read_flight_log(bare), std::invalid_argument);
   std::ofstream(dir + "/no_t.csv") << "time [s],x [m]\n0,1\n";
   std::ofstream(dir + "/bad.csv") << "t [s],x [m]\n0,1\n0.02,abc\n";
   std::ofstream(dir + "/short.csv") << "t [s],x [m]\n0,1\n0.02\n";
