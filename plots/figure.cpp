@@ -304,7 +304,7 @@ void draw(cairo_t* cr, const std::vector<Panel>& panels, int rows, int cols, int
       // A non-finite point (or one a log axis cannot show) breaks the line.
       std::vector<cv::Point2d> pts;
       auto flush = [&] {
-        if (s.line) g.polyline(pts, s.colour, s.thickness);
+        if (s.line) g.polyline(s.reduce ? pixel_column_reduce(pts) : pts, s.colour, s.thickness);
         else
           for (const auto& q : pts) g.disc(q, s.thickness + 1, s.colour);
         pts.clear();
@@ -474,6 +474,27 @@ std::vector<std::string> save_figure(const std::string& stem, const std::vector<
   if (formats.svg) save_svg(stem + ".svg", panels, rows, cols, width, height), written.push_back(stem + ".svg");
   if (formats.pdf) save_pdf(stem + ".pdf", panels, rows, cols, width, height), written.push_back(stem + ".pdf");
   return written;
+}
+
+std::vector<cv::Point2d> pixel_column_reduce(const std::vector<cv::Point2d>& points) {
+  std::vector<cv::Point2d> out;
+  out.reserve(std::min<std::size_t>(points.size(), 4096));
+  for (std::size_t i = 0; i < points.size();) {
+    const double column = std::floor(points[i].x);
+    std::size_t last = i, lowest = i, highest = i;
+    while (last + 1 < points.size() && std::floor(points[last + 1].x) == column) {
+      ++last;
+      if (points[last].y < points[lowest].y) lowest = last;
+      if (points[last].y > points[highest].y) highest = last;
+    }
+    out.push_back(points[i]);
+    const std::size_t a = std::min(lowest, highest), b = std::max(lowest, highest);
+    if (a != i && a != last) out.push_back(points[a]);
+    if (b != i && b != last && b != a) out.push_back(points[b]);
+    if (last != i) out.push_back(points[last]);
+    i = last + 1;
+  }
+  return out;
 }
 
 std::string figure_stem(const std::string& file) {

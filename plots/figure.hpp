@@ -20,7 +20,18 @@ struct Series {
   bool line = true;             ///< line through the points, else markers only
   /// Quiver: when non-empty (one per point), an arrow from (x, y) to (x + u, y + v), data units.
   std::vector<double> u, v;
+  /// A line through many points is drawn through those that make the same
+  /// pixels (pixel_column_reduce); false draws through every point.
+  bool reduce = true;
 };
+
+/// Of consecutive points (pixels) that fall in one pixel column, the first,
+/// the lowest, the highest and the last, in their order (M4: Jugel et al.,
+/// VLDB 2014): the line through them covers the same pixels as the line through
+/// all, up to anti-aliasing. A 300 s log at 50 Hz has 15 001 points for ~1 000
+/// columns; stroking them all made the flight figures 25 times slower
+/// (docs/benchmarks.md).
+std::vector<cv::Point2d> pixel_column_reduce(const std::vector<cv::Point2d>& points);
 
 /// A shaded span of x (e.g. a flight mode), labelled at its top.
 struct Band {

@@ -15,6 +15,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <iterator>
+#include <random>
 #include <regex>
 #include <string>
 
@@ -200,6 +201,36 @@ TEST(VectorFigures, PdfIsOnePageWithTheTextExtractableAndRendersLikeTheRaster) {
   std::printf("raster vs pdftoppm: mean %.3f, %d solid\n", seen.mean, seen.solid);
   EXPECT_LT(seen.mean, 1.5);
   EXPECT_LT(seen.solid, 10);
+}
+
+// Lines through thousands of points are drawn through a few per pixel column:
+// over random walks (time series and x-y tracks, thin and thick), the raster
+// equals the one drawn through every point up to anti-aliasing.
+TEST(VectorFigures, ReducedLinesDrawTheSamePixelsAsEveryPoint) {
+  std::mt19937 rng(20261217);
+  std::normal_distribution<double> step(0, 1);
+  for (int trial = 0; trial < 6; ++trial) {
+    Panel p;
+    Series s{"walk", {}, {}, cv::Scalar(200, 30, 30), trial % 2 ? 2 : 1, true};
+    double x = 0, y = 0;
+    for (int i = 0; i < 15001; ++i) {
+      x = trial < 3 ? 0.02 * i : x + step(rng);  // a time series, then an x-y track
+      y += step(rng);
+      s.x.push_back(x), s.y.push_back(y);
+    }
+    p.series.push_back(s);
+    Panel every = p;
+    every.series[0].reduce = false;
+    const cv::Mat reduced = render({p}, 1, 1, kW, kH), full = render({every}, 1, 1, kW, kH);
+    const Difference d = difference(reduced, full);
+    EXPECT_LT(d.mean, 0.5) << "trial " << trial;
+    EXPECT_EQ(d.solid, 0) << "trial " << trial;
+  }
+  // The reduction itself: per column the first, lowest, highest and last, in order.
+  const std::vector<cv::Point2d> column = {{3.1, 5}, {3.2, 9}, {3.5, 1}, {3.9, 4}, {4.2, 4}};
+  const std::vector<cv::Point2d> kept = pixel_column_reduce(column);
+  ASSERT_EQ(kept.size(), 5u);  // 3.1 first, 3.2 highest, 3.5 lowest, 3.9 last; then column 4
+  EXPECT_EQ(pixel_column_reduce({{3.1, 5}, {3.2, 6}, {3.3, 7}, {3.4, 8}, {3.5, 9}, {3.6, 10}}).size(), 2u);  // first and last
 }
 
 TEST(VectorFigures, SaveFigureWritesTheFormatsAskedAndParseFormatsNamesABadOne) {
