@@ -93,12 +93,12 @@ struct Frame {  // pixel rectangle of a panel's plotting area and its data range
   }
 };
 
-Frame frame_of(const Panel& p, int index, int rows, int cols, int width, int height) {
-  (void)rows;
+// `reserve_right`: pixels kept free right of the plot (for a legend placed outside it).
+Frame frame_of(const Panel& p, int index, int rows, int cols, int width, int height, int reserve_right = 0) {
   const int pw = width / cols, ph = height / rows;
   const int r = index / cols, c = index % cols;
   Frame f;
-  f.area = cv::Rect(c * pw + kLeft, r * ph + kTop, pw - kLeft - kRight, ph - kTop - kBottom);
+  f.area = cv::Rect(c * pw + kLeft, r * ph + kTop, pw - kLeft - kRight - reserve_right, ph - kTop - kBottom);
   f.x = data_range(p, true);
   f.y = data_range(p, false);
   f.logx = p.x.log;
@@ -121,7 +121,7 @@ Frame frame_of(const Panel& p, int index, int rows, int cols, int width, int hei
 // edges, the first whose box covers no data; where every one covers some, the
 // one covering least. Data are the series' lines sampled every 4 px (not only
 // their points: a ray drawn from two points crosses a corner between them).
-cv::Rect legend_box(const Panel& p, const Frame& f, int w, int h) {
+std::pair<cv::Rect, long> legend_box(const Panel& p, const Frame& f, int w, int h) {
   const int l = f.area.x + 4, r = f.area.x + f.area.width - w - 4, t = f.area.y + 4, b = f.area.y + f.area.height - h - 4;
   const int cx = f.area.x + (f.area.width - w) / 2, cy = f.area.y + (f.area.height - h) / 2;
   const std::array<cv::Rect, 8> candidates = {cv::Rect(r, t, w, h),  cv::Rect(r, b, w, h),  cv::Rect(l, t, w, h),
@@ -149,7 +149,8 @@ cv::Rect legend_box(const Panel& p, const Frame& f, int w, int h) {
       have_previous = true;
     }
   }
-  return candidates[static_cast<std::size_t>(std::min_element(covered.begin(), covered.end()) - covered.begin())];
+  const auto best = static_cast<std::size_t>(std::min_element(covered.begin(), covered.end()) - covered.begin());
+  return {candidates[best], covered[best]};
 }
 // The drawing primitives the layout needs, over one cairo context.
 class Painter {
@@ -255,22 +256,61 @@ class Painter {
 
 // A text measurer that needs no figure (for layouts decided before drawing).
 cv::Size2d measure(const std::string& s, double scale) {
-  cairo_surface_t* surface = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, 1, 1);
-  cairo_t* cr = cairo_create(surface);
-  const cv::Size2d size = Painter(cr).text_size(s, scale);
-  cairo_destroy(cr);
-  cairo_surface_destroy(surface);
-  return size;
+  struct Scratch {  // one per thread, for the program's life
+    cairo_surface_t* surface = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, 1, 1);
+    cairo_t* cr = cairo_create(surface);
+    ~Scratch() {
+      cairo_destroy(cr);
+      cairo_surface_destroy(surface);
+    }
+  };
+  thread_local Scratch scratch;
+  return Painter(scratch.cr).text_size(s, scale);
 }
 
 constexpr double kLegendScale = 0.4;
+
+// A panel laid out: its plotting area and ranges, and its legend's entries and
+// box. Drawing and data_to_pixel share it, so a test's pixel is the drawn one.
+struct Layout {
+  Frame frame;
+  std::vector<std::pair<const Series*, std::string>> entries;  ///< series and their (shortened) labels
+  cv::Rect legend;
+};
+
+// The legend sits inside the plot on an opaque box as wide as its widest entry
+// (at most 60 % of the plot; longer labels are shortened with "..." rather than
+// run past the frame), where legend_box finds it covers no data; where every
+// place inside covers some, the plot narrows and the legend stands right of it.
+Layout layout_of(const Panel& p, int index, int rows, int cols, int width, int height) {
+  Layout l;
+  l.frame = frame_of(p, index, rows, cols, width, height);
+  const double max_text = l.frame.area.width * 0.6 - 36;
+  double widest = 0;
+  for (const Series& s : p.series) {
+    if (s.label.empty()) continue;
+    std::string label = s.label;
+    while (label.size() > 4 && measure(label, kLegendScale).width > max_text) label = label.substr(0, label.size() - 4) + "...";
+    widest = std::max(widest, measure(label, kLegendScale).width);
+    l.entries.emplace_back(&s, std::move(label));
+  }
+  if (l.entries.empty()) return l;
+  const int w = static_cast<int>(std::ceil(widest)) + 40, h = static_cast<int>(l.entries.size()) * 16 + 6;
+  const auto [inside, covered] = legend_box(p, l.frame, w, h);
+  l.legend = inside;
+  if (covered == 0 || w + 8 > l.frame.area.width / 2) return l;  // outside only where the plot keeps half its width
+  l.frame = frame_of(p, index, rows, cols, width, height, w + 8);
+  l.legend = cv::Rect(l.frame.area.x + l.frame.area.width + 8, l.frame.area.y, w, h);
+  return l;
+}
 
 void draw(cairo_t* cr, const std::vector<Panel>& panels, int rows, int cols, int width, int height) {
   Painter g(cr);
   g.fill_rect(0, 0, width, height, kWhite);
   for (std::size_t k = 0; k < panels.size(); ++k) {
     const Panel& p = panels[k];
-    const Frame f = frame_of(p, static_cast<int>(k), rows, cols, width, height);
+    const Layout layout = layout_of(p, static_cast<int>(k), rows, cols, width, height);
+    const Frame& f = layout.frame;
     const double left = f.area.x, right = f.area.x + f.area.width, top = f.area.y, bottom = f.area.y + f.area.height;
     for (const Band& b : p.bands) {
       const double a = std::clamp(f.map(b.x0, f.y.lo).x, left, right), z = std::clamp(f.map(b.x1, f.y.lo).x, left, right);
@@ -328,27 +368,13 @@ void draw(cairo_t* cr, const std::vector<Panel>& panels, int rows, int cols, int
       g.text(n.text, {q.x - sz.width / 2, q.y + sz.height / 2}, n.scale);
     }
     g.unclip();
-    // The legend: inside the plot on an opaque box as wide as its widest entry
-    // (at most 60 % of the plot; longer labels are shortened with "..." rather
-    // than run past the frame).
-    std::vector<std::pair<const Series*, std::string>> entries;
-    const double max_text = f.area.width * 0.6 - 36;
-    double widest = 0;
-    for (const Series& s : p.series) {
-      if (s.label.empty()) continue;
-      std::string label = s.label;
-      while (label.size() > 4 && g.text_size(label, kLegendScale).width > max_text) label = label.substr(0, label.size() - 4) + "...";
-      widest = std::max(widest, g.text_size(label, kLegendScale).width);
-      entries.emplace_back(&s, std::move(label));
-    }
-    if (entries.empty()) continue;
-    const int w = static_cast<int>(std::ceil(widest)) + 40, h = static_cast<int>(entries.size()) * 16 + 6;
-    const cv::Rect box = legend_box(p, f, w, h);
+    if (layout.entries.empty()) continue;
+    const cv::Rect& box = layout.legend;
     g.fill_rect(box.x, box.y, box.width, box.height, kWhite);
     g.frame_rect(box, kGrid);
     const double lx = box.x + 4;
     double ly = box.y + 12;
-    for (const auto& [s, label] : entries) {
+    for (const auto& [s, label] : layout.entries) {
       if (s->line) g.polyline({{lx, ly - 4}, {lx + 24, ly - 4}}, s->colour, 2);
       else g.disc({lx + 12, ly - 4}, s->thickness + 1, s->colour);  // a marker series: its marker
       g.text(label, {lx + 30, ly}, kLegendScale);
@@ -524,7 +550,7 @@ cv::Size note_size(const Note& n) {
 
 cv::Point2d data_to_pixel(const std::vector<Panel>& panels, int rows, int cols, int width, int height, int index,
                           double x, double y) {
-  return frame_of(panels.at(index), index, rows, cols, width, height).map(x, y);
+  return layout_of(panels.at(index), index, rows, cols, width, height).frame.map(x, y);
 }
 
 }  // namespace hfc::plots

@@ -233,6 +233,35 @@ TEST(VectorFigures, ReducedLinesDrawTheSamePixelsAsEveryPoint) {
   EXPECT_EQ(pixel_column_reduce({{3.1, 5}, {3.2, 6}, {3.3, 7}, {3.4, 8}, {3.5, 9}, {3.6, 10}}).size(), 2u);  // first and last
 }
 
+// Data everywhere in the plot: no place inside covers none, so the plot
+// narrows and the legend stands right of it; every data point stays visible.
+TEST(VectorFigures, ALegendThatWouldCoverDataAnywhereStandsBesideThePlot) {
+  Panel p;
+  Series grid{"a grid of markers over the whole plot", {}, {}, cv::Scalar(30, 140, 30), 2, false};
+  for (int i = 0; i <= 40; ++i)
+    for (int j = 0; j <= 20; ++j) grid.x.push_back(i), grid.y.push_back(j);
+  p.series.push_back(grid);
+  const cv::Mat img = render({p}, 1, 1, kW, kH);
+  for (double x : {0.0, 20.0, 40.0})
+    for (double y : {0.0, 10.0, 20.0}) EXPECT_TRUE(colour_near(img, data_to_pixel({p}, 1, 1, kW, kH, 0, x, y), grid.colour)) << x << ", " << y;
+  // The legend's marker right of the rightmost data, inside the figure.
+  const double right = data_to_pixel({p}, 1, 1, kW, kH, 0, 40, 20).x;
+  EXPECT_LT(right, kW - 200);
+  cv::Mat beside;
+  cv::inRange(img(cv::Rect(int(right) + 12, 0, kW - int(right) - 12, kH)), grid.colour - cv::Scalar::all(30), grid.colour + cv::Scalar::all(30), beside);
+  EXPECT_GT(cv::countNonZero(beside), 10) << "no legend marker beside the plot";
+  // With room inside (data in one corner only) the legend stays inside and the plot keeps its width.
+  Panel sparse;
+  sparse.series.push_back({"one corner", {0, 1}, {0, 1}, cv::Scalar(30, 140, 30), 2, true});
+  sparse.series[0].x.push_back(10), sparse.series[0].y.push_back(0.5);
+  Panel unlabelled = sparse;
+  unlabelled.series[0].label.clear();  // no legend at all
+  EXPECT_EQ(data_to_pixel({sparse}, 1, 1, kW, kH, 0, 10, 0.5), data_to_pixel({unlabelled}, 1, 1, kW, kH, 0, 10, 0.5));
+  Panel grid_unlabelled = p;
+  grid_unlabelled.series[0].label.clear();  // the dense grid without a legend: the full width
+  EXPECT_LT(right, data_to_pixel({grid_unlabelled}, 1, 1, kW, kH, 0, 40, 20).x - 100) << "the plot did not make room for the legend";
+}
+
 TEST(VectorFigures, SaveFigureWritesTheFormatsAskedAndParseFormatsNamesABadOne) {
   const auto panels = sample_figure();
   const std::string stem = (scratch() / "three").string();
