@@ -6,11 +6,13 @@
 //       scenario's (nonlinear by default) unless --plant names one; --compare
 //       flies both, into DIR/linear and DIR/nonlinear, and writes
 //       DIR/comparison.json with the key figures side by side.
-//   hfc-fly csv LOG... [--out FILE.csv] [--header units|names]
+//   hfc-fly csv LOG... [--out FILE.csv] [--header units|names] [--references split|as-logged]
 //       every complete record of a telemetry log as CSV (stdout by default);
 //       several logs of one layout merged, a first column `vehicle`; with
 //       --out also FILE.csv.json, the legend (units, enumeration codes);
-//       --header names: identifiers alone in the header (the units in the legend).
+//       --header names: identifiers alone in the header (the units in the legend);
+//       ref_i split into ref_i_velocity and ref_i_position (one unit each) unless
+//       --references as-logged.
 //   hfc-fly keys SCENARIO --out FILE
 //       provisions fresh link keys for the scenario's ground station and vehicles
 //       (mode 0600; docs/flight.md "Link authentication").
@@ -162,7 +164,7 @@ int run(const RunArgs& r) {
 }
 
 // One log, or several merged (a first column `vehicle`); with --out, the legend FILE.json beside it.
-int csv(const std::vector<std::string>& logs, const std::string& out, bool with_units) {
+int csv(const std::vector<std::string>& logs, const std::string& out, bool with_units, bool split_references) {
   std::vector<hfc::flight::TelemetryRead> reads;
   std::vector<std::string> vehicles;
   for (const std::string& log : logs) {
@@ -173,6 +175,7 @@ int csv(const std::vector<std::string>& logs, const std::string& out, bool with_
               << r.skipped_bytes << " bytes skipped" << (r.header_from_copy ? "; the primary header was damaged, the layout came from its copy" : "")
               << "\n";
     vehicles.push_back(std::filesystem::path(log).stem().string());
+    if (split_references) reads.back() = hfc::flight::split_reference_columns(reads.back());
   }
   // A vehicle is named by its log's file name; by the path as given where two logs share one.
   if (std::set<std::string>(vehicles.begin(), vehicles.end()).size() < vehicles.size()) vehicles = logs;
@@ -286,13 +289,17 @@ int hfc::flight::fly_main(int argc, char** argv, const HardwareFactory& make_har
     run_cmd->add_flag("--compare", r.compare, "fly both plants into OUT/linear and OUT/nonlinear, compare")->excludes(plant);
 
     std::vector<std::string> logs;
-    std::string csv_out, csv_header = "units";
+    std::string csv_out, csv_header = "units", csv_references = "split";
     CLI::App* csv_cmd = app.add_subcommand("csv", "telemetry logs as CSV (several of one layout merged, a vehicle column)");
     csv_cmd->add_option("logs", logs, "telemetry logs")->required();
     csv_cmd->add_option("--out", csv_out, "write FILE.csv and its legend FILE.csv.json (default: the CSV on stdout)");
     csv_cmd->add_option("--header", csv_header, "units: 'name [unit]'; names: identifiers alone (the units in the legend)")
         ->capture_default_str()
         ->check(CLI::IsMember({"units", "names"}));
+    csv_cmd->add_option("--references", csv_references,
+                        "split: ref_i as ref_i_velocity and ref_i_position, one unit each; as-logged: one column whose unit follows regulation_mode")
+        ->capture_default_str()
+        ->check(CLI::IsMember({"split", "as-logged"}));
 
     std::string keys_scenario, keys_out;
     CLI::App* keys_cmd = app.add_subcommand("keys", "fresh link keys for the scenario's ground station and vehicles (mode 0600)");
@@ -335,7 +342,7 @@ int hfc::flight::fly_main(int argc, char** argv, const HardwareFactory& make_har
       return 2;
     }
     if (run_cmd->parsed()) return run(r);
-    if (csv_cmd->parsed()) return csv(logs, csv_out, csv_header == "units");
+    if (csv_cmd->parsed()) return csv(logs, csv_out, csv_header == "units", csv_references == "split");
     if (keys_cmd->parsed()) return keys(keys_scenario, keys_out);
     if (vehicle_cmd->parsed()) return process(vehicle, false, make_hardware);
     return process(ground, true, make_hardware);

@@ -1,6 +1,7 @@
 #include "flight/vehicle_telemetry.hpp"
 
 #include <cmath>
+#include <limits>
 
 #include "common/json.hpp"
 
@@ -95,6 +96,55 @@ std::vector<std::string> telemetry_codes(const std::string& column) {
   return {};
 }
 
+namespace {
+// ref_i's unit by regulation mode: vc [v_x, v_y, v_z, omega_z], pc [x, y, z, psi] (vehicle_types.hpp).
+const char* const kVelocityUnit[4] = {"m/s", "m/s", "m/s", "rad/s"};
+const char* const kPositionUnit[4] = {"m", "m", "m", "rad"};
+
+// i for a column "ref_i", i in 0..3; -1 otherwise.
+int reference_index(const std::string& name) {
+  return name.size() == 5 && name.compare(0, 4, "ref_") == 0 && name[4] >= '0' && name[4] <= '3' ? name[4] - '0' : -1;
+}
+}  // namespace
+
+TelemetryRead split_reference_columns(const TelemetryRead& log) {
+  std::ptrdiff_t mode = -1;
+  for (std::size_t i = 0; i < log.fields.size(); ++i)
+    if (log.fields[i].name == "regulation_mode") mode = static_cast<std::ptrdiff_t>(i);
+  TelemetryRead out = log;
+  if (mode < 0) return out;
+  out.fields.clear();
+  std::vector<int> ref(log.fields.size(), -1);
+  for (std::size_t i = 0; i < log.fields.size(); ++i) {
+    const TelemetryField& f = log.fields[i];
+    ref[i] = reference_index(f.name);
+    if (ref[i] < 0) {
+      out.fields.push_back(f);
+      continue;
+    }
+    out.fields.push_back({f.name + "_velocity", kVelocityUnit[ref[i]], f.name + " under velocity control"});
+    out.fields.push_back({f.name + "_position", kPositionUnit[ref[i]], f.name + " under position control"});
+  }
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const auto velocity = static_cast<double>(RegulationMode::VelocityControl),
+             position = static_cast<double>(RegulationMode::PositionControl);
+  for (std::size_t k = 0; k < log.samples.size(); ++k) {
+    const std::vector<double>& row = log.samples[k];
+    std::vector<double>& split = out.samples[k];
+    split.clear();
+    const double m = static_cast<std::size_t>(mode) < row.size() ? row[static_cast<std::size_t>(mode)] : nan;
+    for (std::size_t i = 0; i < row.size(); ++i) {
+      if (i >= ref.size() || ref[i] < 0) {
+        split.push_back(row[i]);
+        continue;
+      }
+      split.push_back(m == velocity ? row[i] : nan);
+      split.push_back(m == position ? row[i] : nan);
+    }
+  }
+  return out;
+}
+
 std::string telemetry_legend_json(const std::vector<TelemetryField>& fields, const std::vector<std::string>& vehicles) {
   using common::json::Value;
   auto strings = [](const std::vector<std::string>& v) {
@@ -102,17 +152,11 @@ std::string telemetry_legend_json(const std::vector<TelemetryField>& fields, con
     for (const std::string& x : v) a.emplace_back(x);
     return Value(std::move(a));
   };
-  // ref_i's unit by regulation mode: vc [v_x, v_y, v_z, omega_z], pc [x, y, z, psi] (vehicle_types.hpp).
-  static const char* const kVelocity[4] = {"m/s", "m/s", "m/s", "rad/s"};
-  static const char* const kPosition[4] = {"m", "m", "m", "rad"};
   Value::Array columns;
   auto column = [&](const std::string& name, const std::string& unit, const std::string& label) {
     Value::Object c{{"name", Value(name)}, {"unit", Value(unit)}, {"label", Value(label)}};
     if (const auto codes = telemetry_codes(name); !codes.empty()) c.push_back({"codes", strings(codes)});
-    if (name.size() == 5 && name.compare(0, 4, "ref_") == 0 && name[4] >= '0' && name[4] <= '3') {
-      const int i = name[4] - '0';
-      c.push_back({"unit_by_regulation_mode", strings({"", kVelocity[i], kPosition[i]})});
-    }
+    if (const int i = reference_index(name); i >= 0) c.push_back({"unit_by_regulation_mode", strings({"", kVelocityUnit[i], kPositionUnit[i]})});
     columns.emplace_back(std::move(c));
   };
   if (!vehicles.empty()) {

@@ -41,4 +41,12 @@ std::vector<std::string> telemetry_codes(const std::string& column);
 /// non-empty: the CSV's first column is `vehicle`, the index into that list.
 std::string telemetry_legend_json(const std::vector<TelemetryField>& fields, const std::vector<std::string>& vehicles);
 
+/// The log with each reference column ref_i (whose unit follows the row's
+/// regulation_mode) split in two of one unit each: ref_i_velocity (velocity
+/// control: m/s, the last rad/s) and ref_i_position (position control: m, the
+/// last rad), the row's value in the one its mode names and NaN in the other
+/// (both NaN at start). For CSV files other tools read: no column of mixed
+/// units. A log without regulation_mode or ref columns comes back unchanged.
+TelemetryRead split_reference_columns(const TelemetryRead& log);
+
 }  // namespace hfc::flight

@@ -327,14 +327,18 @@ std::vector<std::string> of_unit(const std::vector<std::pair<std::string, std::s
 
 // The model's own columns of a telemetry log (flight/vehicle_telemetry.hpp):
 // its states (est_<name>) between est_psi and ref_0, its inputs between ref_3
-// and saturated; with the units, so any airframe's log is drawn from its names.
+// and saturated (ref_0_velocity and ref_3_position in a CSV whose references
+// were split, `hfc-fly csv`); with the units, so any airframe's log is drawn
+// from its names.
 struct ModelColumns {
   std::vector<std::pair<std::string, std::string>> states, inputs;  // (column, unit)
 };
 ModelColumns model_columns(const FlightLog& log) {
   ModelColumns m;
   auto at = [&](const char* n) { return std::find(log.names.begin(), log.names.end(), n) - log.names.begin(); };
-  const auto psi = at("est_psi"), r0 = at("ref_0"), r3 = at("ref_3"), sat = at("saturated");
+  const auto n = static_cast<std::ptrdiff_t>(log.names.size());
+  const auto psi = at("est_psi"), r0 = at("ref_0") < n ? at("ref_0") : at("ref_0_velocity"),
+             r3 = at("ref_3") < n ? at("ref_3") : at("ref_3_position"), sat = at("saturated");
   const auto unit = [&](std::ptrdiff_t i) { return i < static_cast<std::ptrdiff_t>(log.units.size()) ? log.units[static_cast<std::size_t>(i)] : ""; };
   for (auto i = psi + 1; i < r0 && r0 < static_cast<std::ptrdiff_t>(log.names.size()); ++i) m.states.emplace_back(log.names[static_cast<std::size_t>(i)], unit(i));
   for (auto i = r3 + 1; i < sat && sat < static_cast<std::ptrdiff_t>(log.names.size()); ++i) m.inputs.emplace_back(log.names[static_cast<std::size_t>(i)], unit(i));

@@ -359,6 +359,50 @@ TEST(TelemetryLegend, DescribesEveryColumnOfAFlownLogAndEveryCodeItHolds) {
   for (const auto& c : cols)
     if (c["name"] == "ref_1") EXPECT_EQ(c["unit_by_regulation_mode"], nlohmann::json::array({"", "m/s", "m"}));
     else if (c["name"] == "ref_3") EXPECT_EQ(c["unit_by_regulation_mode"], nlohmann::json::array({"", "rad/s", "rad"}));
+
+}
+
+
+// For other tools, each ref_i split into two columns of one unit each, its value
+// where its mode says: on the Chapter 3 mission's first 100 s (position control
+// from 2 s, velocity control from 93 s).
+TEST(TelemetryLegend, SplitsEachReferenceColumnIntoOneUnitEach) {
+  Scenario s = testing::scenario("chapter3_mission");
+  s.duration_s = 100;
+  const std::string dir = testing::run_dir("split_references");
+  run_scenario(s, testing::loaded_gain_set("single_vehicle"), dir);
+  const TelemetryRead r = read_telemetry(dir + "/" + s.vehicles.at(0).id + ".log");
+  ASSERT_TRUE(r.error.empty()) << r.error;
+  const TelemetryRead split = split_reference_columns(r);
+  ASSERT_EQ(split.fields.size(), r.fields.size() + 4);
+  ASSERT_EQ(split.samples.size(), r.samples.size());
+  auto index = [](const TelemetryRead& t, const std::string& name) {
+    for (std::size_t i = 0; i < t.fields.size(); ++i)
+      if (t.fields[i].name == name) return static_cast<std::ptrdiff_t>(i);
+    return std::ptrdiff_t{-1};
+  };
+  for (const TelemetryField& f : split.fields) EXPECT_EQ(f.unit.find('|'), std::string::npos) << f.name << " [" << f.unit << "]";
+  const std::ptrdiff_t mode = index(r, "regulation_mode");
+  std::set<double> modes_seen;
+  for (int i = 0; i < 4; ++i) {
+    const std::string ref = "ref_" + std::to_string(i);
+    const std::ptrdiff_t at = index(r, ref), v = index(split, ref + "_velocity"), p = index(split, ref + "_position");
+    ASSERT_TRUE(at >= 0 && v >= 0 && p >= 0 && index(split, ref) < 0) << ref;
+    EXPECT_EQ(split.fields[static_cast<std::size_t>(v)].unit, i == 3 ? "rad/s" : "m/s");
+    EXPECT_EQ(split.fields[static_cast<std::size_t>(p)].unit, i == 3 ? "rad" : "m");
+    for (std::size_t k = 0; k < r.samples.size(); ++k) {
+      const double m = r.samples[k][static_cast<std::size_t>(mode)], x = r.samples[k][static_cast<std::size_t>(at)];
+      const double sv = split.samples[k][static_cast<std::size_t>(v)], sp = split.samples[k][static_cast<std::size_t>(p)];
+      modes_seen.insert(m);
+      if (m == 1) EXPECT_TRUE(sv == x && std::isnan(sp)) << ref << " row " << k;
+      else if (m == 2) EXPECT_TRUE(std::isnan(sv) && sp == x) << ref << " row " << k;
+      else EXPECT_TRUE(std::isnan(sv) && std::isnan(sp)) << ref << " row " << k;
+    }
+  }
+  EXPECT_EQ(modes_seen, (std::set<double>{0, 1, 2}));
+  // Every other column as it was.
+  for (const char* name : {"t", "regulation_mode", "est_x"})
+    EXPECT_EQ(split.samples.back()[static_cast<std::size_t>(index(split, name))], r.samples.back()[static_cast<std::size_t>(index(r, name))]);
 }
 
 TEST(TelemetryLog, RefusesWhatIsNotALog) {

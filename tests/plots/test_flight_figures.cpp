@@ -115,8 +115,21 @@ TEST(FlightLogs, CsvIsAcceptedAndBadColumnsAreNamed) {
   EXPECT_EQ(a.label_of("est_" + v.name), "lateral body velocity " + v.name);
   EXPECT_EQ(b.label_of("est_" + v.name), "est_" + v.name);
   EXPECT_EQ(a.label_of("distance"), "distance");
-  // A header of identifiers with the legend beside it (`hfc-fly csv --header names --out`): the units and labels come from the legend.
   const flight::TelemetryRead bin = flight::read_telemetry(dir + "/follower.log");
+  // References split into one unit per column (`hfc-fly csv`'s default): the same figures, the same series.
+  const std::string split_csv = dir + "/split.csv";
+  std::ofstream(split_csv) << flight::telemetry_csv(flight::split_reference_columns(bin));
+  FlightLog split_log = read_flight_log(split_csv);
+  split_log.tick_us = a.tick_us;  // the tick times come from the log's .ticks file, not its columns
+  const auto from_log = flight_figure_set({a}, {}), from_split = flight_figure_set({split_log}, {});
+  ASSERT_EQ(from_split.size(), from_log.size());
+  for (std::size_t k = 0; k < from_log.size(); ++k) {
+    EXPECT_EQ(from_split[k].file, from_log[k].file);
+    ASSERT_EQ(from_split[k].panels.size(), from_log[k].panels.size()) << from_log[k].file;
+    for (std::size_t i = 0; i < from_log[k].panels.size(); ++i)
+      EXPECT_EQ(from_split[k].panels[i].series.size(), from_log[k].panels[i].series.size()) << from_log[k].file << " panel " << i;
+  }
+  // A header of identifiers with the legend beside it (`hfc-fly csv --header names --out`): the units and labels come from the legend.
   const std::string bare = dir + "/bare.csv";
   std::ofstream(bare) << flight::telemetry_csv(bin, false);
   const FlightLog no_units = read_flight_log(bare);
