@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "command_runner.hpp"
+#include "tool_output.hpp"
 
 namespace hfc {
 namespace {
@@ -43,22 +44,9 @@ void expect_renders_in_chromium(const std::filesystem::path& dir) {
   EXPECT_NE(rendered.find("data-errors=\"0\""), std::string::npos);
 }
 
-// The value of "Name:   value" in a poppler tool's report.
-std::string poppler_field(const std::string& report, const std::string& name) {
-  const std::size_t at = report.find(name + ":");
-  if (at == std::string::npos) return "";
-  const std::size_t begin = report.find_first_not_of(' ', at + name.size() + 1), end = report.find('\n', at);
-  return report.substr(begin, end - begin);
-}
+using testing::poppler_field;
 
-std::string output_of(const std::string& cmd) {
-  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
-  std::string out;
-  char buf[4096];
-  while (std::size_t n = std::fread(buf, 1, sizeof buf, p)) out.append(buf, n);
-  pclose(p);
-  return out;
-}
+using testing::shell_output;
 
 // report.pdf, as poppler reads it: A4 pages, each section's heading and each
 // figure's caption in its text, the first page rendered not blank; and the page
@@ -67,16 +55,16 @@ void expect_pdf_and_screenshot(const std::filesystem::path& dir) {
   const std::string pdf = (dir / "report.pdf").string();
   ASSERT_TRUE(std::filesystem::exists(pdf));
   EXPECT_FALSE(std::filesystem::exists(pdf + ".tmp.pdf"));
-  const std::string info = output_of("pdfinfo '" + pdf + "'");
+  const std::string info = shell_output("pdfinfo '" + pdf + "'");
   const int pages = std::atoi(poppler_field(info, "Pages").c_str());
   EXPECT_GE(pages, 5) << info;  // 20 figures at the page's width do not fit on fewer
   EXPECT_NE(poppler_field(info, "Page size").find("(A4)"), std::string::npos) << info;
-  const std::string text = output_of("pdftotext -layout '" + pdf + "' -");
+  const std::string text = shell_output("pdftotext -layout '" + pdf + "' -");
   for (const std::string s : {"Summary", "Subsystem 1", "Subsystem 2", "Closed-loop poles of A + B F", "Automata",
                               "characteristic loci of G_in (subsystem_1)"})
     EXPECT_NE(text.find(s), std::string::npos) << s;
   const auto pages_dir = testing::scratch("hfc_test_report", "pdf_pages");
-  output_of("pdftoppm -r 50 -png -f 1 -l 1 '" + pdf + "' '" + (pages_dir / "page").string() + "'");
+  shell_output("pdftoppm -r 50 -png -f 1 -l 1 '" + pdf + "' '" + (pages_dir / "page").string() + "'");
   std::vector<std::filesystem::path> rendered;
   for (const auto& e : std::filesystem::directory_iterator(pages_dir))
     if (e.path().extension() == ".png") rendered.push_back(e.path());
@@ -88,7 +76,7 @@ void expect_pdf_and_screenshot(const std::filesystem::path& dir) {
   // The page as a reader's browser shows it, 1200 px wide: the summary and the
   // first subsystem's figures, the loci among them drawn in their own colours.
   const std::string shot = (pages_dir / "screenshot.png").string();
-  output_of("chromium --headless --no-sandbox --disable-gpu --hide-scrollbars --force-device-scale-factor=1 --user-data-dir='" +
+  shell_output("chromium --headless --no-sandbox --disable-gpu --hide-scrollbars --force-device-scale-factor=1 --user-data-dir='" +
             (pages_dir / "profile").string() + "' --window-size=1200,6000 --screenshot='" + shot + "' 'file://" +
             (dir / "report.html").string() + "'");
   const cv::Mat screen = cv::imread(shot);

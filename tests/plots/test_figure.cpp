@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include "image_checks.hpp"
+#include "sample_panels.hpp"
 
 #include <filesystem>
 #include <limits>
@@ -25,14 +26,8 @@ TEST(Ticks, NiceLinearAndDecadeSteps) {
 using testing::colour_near;
 
 TEST(Figure, SeriesLandWhereTheDataSayAndTicksAreDrawn) {
-  Panel a;
-  a.title = "ramp";
-  a.x.label = "time (s)";
-  a.y.label = "value (m)";
-  Series red{"y = x", {}, {}, cv::Scalar(0, 0, 220), 2, true};
-  for (int i = 0; i <= 100; ++i) red.x.push_back(0.1 * i), red.y.push_back(0.1 * i);
-  a.series.push_back(red);
-  a.hlines.push_back(8.0);
+  const Panel a = testing::ramp_panel("ramp");
+  const Series& red = a.series[0];
   Panel b;
   b.title = "log";
   b.x.log = b.y.log = true;

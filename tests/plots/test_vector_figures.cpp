@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include "image_checks.hpp"
+#include "sample_panels.hpp"
+#include "tool_output.hpp"
 
 #include <algorithm>
 #include <cstdio>
@@ -27,22 +29,8 @@ namespace {
 namespace fs = std::filesystem;
 using testing::colour_near;
 
-std::string shell(const std::string& cmd) {
-  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
-  std::string out;
-  char buf[4096];
-  while (std::size_t n = std::fread(buf, 1, sizeof buf, p)) out.append(buf, n);
-  pclose(p);
-  return out;
-}
-
-// The value of "Name:   value" in a poppler tool's report.
-std::string field(const std::string& report, const std::string& name) {
-  const std::size_t at = report.find(name + ":");
-  if (at == std::string::npos) return "";
-  const std::size_t begin = report.find_first_not_of(' ', at + name.size() + 1), end = report.find('\n', at);
-  return report.substr(begin, end - begin);
-}
+using testing::poppler_field;
+using testing::shell_output;
 
 std::string without_spaces(std::string s) {
   s.erase(std::remove_if(s.begin(), s.end(), [](char c) { return c == ' ' || c == '\n'; }), s.end());
@@ -58,14 +46,7 @@ fs::path scratch() {
 // A figure with every kind of mark: two panels, a log axis, a band, a dashed
 // line, markers, arrows, a note and a legend.
 std::vector<Panel> sample_figure() {
-  Panel a;
-  a.title = "ramp and band";
-  a.x.label = "time (s)";
-  a.y.label = "value (m)";
-  Series red{"y = x", {}, {}, cv::Scalar(0, 0, 220), 2, true};
-  for (int i = 0; i <= 100; ++i) red.x.push_back(0.1 * i), red.y.push_back(0.1 * i);
-  a.series.push_back(red);
-  a.hlines.push_back(8.0);
+  Panel a = testing::ramp_panel("ramp and band");
   a.bands.push_back({2, 4, "hover", cv::Scalar(200, 235, 200)});
   a.notes.push_back({7, 2, "note", 0.4});
   Panel b;
@@ -108,8 +89,8 @@ TEST(VectorFigures, SvgIsAWellFormedDocumentWithTheSeriesColoursAndTheTextAsGlyp
   const std::string f = (scratch() / "sample.svg").string();
   save_svg(f, panels, 1, 2, kW, kH);
   EXPECT_FALSE(fs::exists(f + ".tmp"));
-  EXPECT_EQ(shell("xmllint --noout '" + f + "' && echo well-formed"), "well-formed\n");
-  auto xpath = [&](const std::string& q) { return shell("xmllint --xpath '" + q + "' '" + f + "'"); };
+  EXPECT_EQ(shell_output("xmllint --noout '" + f + "' && echo well-formed"), "well-formed\n");
+  auto xpath = [&](const std::string& q) { return shell_output("xmllint --xpath '" + q + "' '" + f + "'"); };
   EXPECT_EQ(xpath("string(/*[local-name()=\"svg\"]/@width)"), std::to_string(kW) + "px\n");
   EXPECT_EQ(xpath("string(/*[local-name()=\"svg\"]/@height)"), std::to_string(kH) + "px\n");
   // The red series is a stroked path in its own colour (cairo writes percentages of 255).
@@ -144,7 +125,7 @@ TEST(VectorFigures, SvgRasterisedByChromiumLooksLikeTheRaster) {
   // The SVG as the only content of a page of its size.
   const std::string page = (dir / "look.html").string();
   std::ofstream(page) << "<!DOCTYPE html><html><body style=\"margin:0\"><img src=\"look.svg\" style=\"display:block\"></body></html>";
-  shell("chromium --headless --no-sandbox --disable-gpu --hide-scrollbars --force-device-scale-factor=1 --window-size=" +
+  shell_output("chromium --headless --no-sandbox --disable-gpu --hide-scrollbars --force-device-scale-factor=1 --window-size=" +
         std::to_string(kW) + "," + std::to_string(kH) + " --screenshot='" + shot + "' 'file://" + page + "'");
   const cv::Mat chromium = cv::imread(shot);
   ASSERT_FALSE(chromium.empty()) << "no screenshot from chromium";
@@ -183,16 +164,16 @@ TEST(VectorFigures, PdfIsOnePageWithTheTextExtractableAndRendersLikeTheRaster) {
   const std::string pdf = (dir / "sample.pdf").string();
   save_pdf(pdf, panels, 1, 2, kW, kH);
   EXPECT_FALSE(fs::exists(pdf + ".tmp"));
-  const std::string info = shell("pdfinfo '" + pdf + "'");
-  EXPECT_EQ(field(info, "Pages"), "1") << info;
-  EXPECT_EQ(field(info, "Page size"), "750 x 300 pts") << info;  // 96 px per inch
-  const std::string fonts = shell("pdffonts '" + pdf + "'");
+  const std::string info = shell_output("pdfinfo '" + pdf + "'");
+  EXPECT_EQ(poppler_field(info, "Pages"), "1") << info;
+  EXPECT_EQ(poppler_field(info, "Page size"), "750 x 300 pts") << info;  // 96 px per inch
+  const std::string fonts = shell_output("pdffonts '" + pdf + "'");
   EXPECT_NE(fonts.find("DejaVuSans"), std::string::npos) << fonts;
   // pdftotext's word spacing is a guess from glyph gaps ("y = x" comes back as "y=x"): compare without spaces.
-  const std::string text = without_spaces(shell("pdftotext '" + pdf + "' -"));
+  const std::string text = without_spaces(shell_output("pdftotext '" + pdf + "' -"));
   for (const char* s : {"ramp and band", "time (s)", "value (m)", "y = x", "markers", "hover", "note"})
     EXPECT_NE(text.find(without_spaces(s)), std::string::npos) << s << " not in:\n" << text;
-  shell("pdftoppm -r 96 -png -singlefile '" + pdf + "' '" + (dir / "sample_page").string() + "'");
+  shell_output("pdftoppm -r 96 -png -singlefile '" + pdf + "' '" + (dir / "sample_page").string() + "'");
   const cv::Mat page = cv::imread((dir / "sample_page.png").string());
   ASSERT_FALSE(page.empty()) << "pdftoppm rendered nothing";
   ASSERT_EQ(page.cols, kW);
