@@ -410,8 +410,7 @@ std::string gain_set_document(const GainSetSpec& spec, const GainSetCandidate& c
     const des::DecisionTable t = des::decision_table(c.closed_loop);
     const std::map<std::string, int> index = cell_index_of(c.cells);
     std::map<std::string, std::pair<int, int>> detection;
-    for (std::size_t a = 0; a < c.cells.names.size(); ++a)
-      for (const auto& mv : c.cells.moves[a]) detection[des::detection_name(c.cells.names[a], c.cells.names[mv.to])] = {static_cast<int>(a), mv.to};
+    for (const des::DetectionEvent& d : des::detection_events(c.cells)) detection[d.name] = {d.from, d.to};
     json events = json::array();
     for (int e = 0; e < t.events; ++e) {
       const std::string& name = t.event_names[e];

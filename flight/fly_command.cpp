@@ -84,6 +84,9 @@ void print(const hfc::flight::RunSummary& sum) {
     std::cout << v.id << ": " << SupervisionLayer::to_string(v.final_phase) << ", peak servo " << v.peak_servo_rad << " rad, invariant violations "
               << v.invariant_violation_ticks << " ticks, tick p99 " << v.tick_p99_us << " us";
     if (v.time_to_ring1_s >= 0) std::cout << ", ring 1 after " << v.time_to_ring1_s << " s, final distance " << v.final_distance_m << " m";
+    if (v.detections > 0)
+      std::cout << ", " << v.detections << " detections (" << v.resynchronisations << " off the supervisor's model, "
+                << 100.0 * v.off_model_detection_share() << " %)";
     if (v.fault_time_s >= 0) std::cout << ", fault at " << v.fault_time_s << " s: " << to_string(v.fault);
     std::cout << "\n  modes:";
     for (const auto& [t, m] : v.mode_timeline) std::cout << " " << t << " s " << to_string(m) << ";";

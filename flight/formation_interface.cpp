@@ -20,8 +20,11 @@ FormationInterface::FormationInterface(const FormationGains& g, const FormationO
   // Per cell, its outgoing detection events, for a lookup that allocates nothing in the tick.
   const SupervisorTable& s = g.supervisor;
   std::vector<std::vector<std::pair<int, int>>> by_cell(static_cast<std::size_t>(g.cells));
+  keep_entry_event_.assign(static_cast<std::size_t>(g.cells), -1);
   for (int e = 0; e < s.events(); ++e) {
-    if (s.event_kind[e] == SupervisorTable::EventKind::Detection)
+    if (s.event_kind[e] == SupervisorTable::EventKind::Detection && s.detection_from[e] < 0)
+      keep_entry_event_[static_cast<std::size_t>(s.detection_to[e])] = e;
+    else if (s.event_kind[e] == SupervisorTable::EventKind::Detection)
       by_cell[static_cast<std::size_t>(s.detection_from[e])].emplace_back(s.detection_to[e], e);
     if (s.event_kind[e] == SupervisorTable::EventKind::Alarm) alarm_event_ = e;
   }
@@ -193,8 +196,9 @@ FormationInterface::Output FormationInterface::step(double t, const StateEstimat
   } else if (cell != confirmed_) {
     if (cell != candidate_) candidate_ = cell, candidate_since_ = t;
     if (t - candidate_since_ >= g_.tau_d_s - 1e-9) {  // the new region held for tau_d: detection d(confirmed > cell)
-      const int e = detection_event(confirmed_, cell);
-      if (e < 0 || stepper_.step(e) != StepResult::Ok) {
+      // d(confirmed>cell) if the supervisor expects it, else d(*>cell) if it is keeping the formation in ring 1.
+      const int e = detection_event(confirmed_, cell), keep = keep_entry_event_[static_cast<std::size_t>(cell)];
+      if ((e < 0 || stepper_.step(e) != StepResult::Ok) && (keep < 0 || stepper_.step(keep) != StepResult::Ok)) {
         stepper_.reset(g_.supervisor.initial_by_cell[cell]);  // not what the supervisor expected: restart it in this cell
         ++resyncs_;
       }

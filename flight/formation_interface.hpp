@@ -98,6 +98,7 @@ class FormationInterface {
   std::optional<formation::SphericalPartition> sphere_;
   SupervisorStepper stepper_;
   std::vector<int> detection_offset_, detection_to_, detection_event_;  // per cell, its outgoing detections
+  std::vector<int> keep_entry_event_;  // per cell: d(*>cell), the crossing into it while keeping (-1: none)
   int alarm_event_ = -1;
   bool started_ = false, alarm_active_ = false;
   int confirmed_ = -1, candidate_ = -1, label_ = -1, field_cell_ = -1, resyncs_ = 0;

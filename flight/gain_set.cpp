@@ -161,8 +161,11 @@ SupervisorTable read_supervisor(const Value& o, const At& at, const FormationGai
       t.event_kind.push_back(SupervisorTable::EventKind::Alarm);
     } else if (kind == "detection") {
       only_keys(ev, ae, schema::kDetectionEvent);
-      from = integer(member(ev, ae, "from"), ae / "from", 0, f.cells - 1);
+      // from = -1: from any other cell of ring 1, while keeping the formation (d(*>1,j), docs/des.md).
+      from = integer(member(ev, ae, "from"), ae / "from", -1, f.cells - 1);
       to = integer(member(ev, ae, "to"), ae / "to", 0, f.cells - 1);
+      const int rings = f.convention == "cells" ? f.n_r : f.n_r - 1;  // flat cell indices run ring by ring
+      if (from < 0 && to >= f.cells / rings) (ae / "to").fail("a crossing from any cell (from = -1) must enter a cell of ring 1");
       t.event_kind.push_back(SupervisorTable::EventKind::Detection);
     } else {
       (ae / "kind").fail("expected \"command\", \"alarm\" or \"detection\", found \"" + kind + "\"");

@@ -65,7 +65,8 @@ struct SupervisorTable {
   std::vector<std::string> state_names, event_names;
   std::vector<EventKind> event_kind;
   std::vector<int> event_label;           ///< Command: index into FormationGains::labels, else -1
-  std::vector<int> detection_from, detection_to;  ///< Detection: cell indices, else -1
+  /// Detection: cell indices (from = -1: d(*>to), into `to` from any other ring-1 cell while keeping), else -1
+  std::vector<int> detection_from, detection_to;
   std::vector<int> offset, edge_event, edge_next;
   std::vector<int> command;               ///< per state: the enabled command event, -1 if none
   std::vector<int> region;                ///< per state: the cell of its plant region, -1 on a detection element

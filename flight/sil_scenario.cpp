@@ -569,6 +569,7 @@ std::string RunSummary::json() const {
            ", \"thesis_time_to_ring1_s\": " + (thesis_time_to_ring1_s < 0 ? std::string("null") : num(thesis_time_to_ring1_s)) +
            ", \"resynchronisations\": " + std::to_string(v.resynchronisations) +
            ", \"detections\": " + std::to_string(v.detections) + ", \"alarms\": " + std::to_string(v.alarms) +
+           ", \"off_model_detection_share\": " + (v.detections > 0 ? num(v.off_model_detection_share()) : std::string("null")) +
            ", \"min_command_delay_after_crossing_s\": " + num(v.min_command_delay_after_crossing_s) +
            ", \"min_detection_spacing_s\": " + num(v.min_detection_spacing_s) + "}";
     }

@@ -1,6 +1,7 @@
 #include "synthesis/des/formation_supervisors.hpp"
 
 #include <functional>
+#include <set>
 
 namespace hfc::des {
 
@@ -57,13 +58,28 @@ CellGraph cell_graph(const SphericalPartition& p) {
   return g;
 }
 
+std::vector<DetectionEvent> detection_events(const CellGraph& g) {
+  std::vector<DetectionEvent> v;
+  std::set<std::pair<int, int>> seen;
+  auto add = [&](int from, int to) {
+    if (seen.emplace(from, to).second) v.push_back({detection_name(g.names[from], g.names[to]), from, to});
+  };
+  for (std::size_t c = 0; c < g.names.size(); ++c)
+    for (const auto& m : g.moves[c]) add(static_cast<int>(c), m.to);
+  // The keep elements' crossings (add_keep): into each ring-1 cell from any other.
+  for (std::size_t d = 0; d < g.names.size(); ++d)
+    if (g.ring[d] == 1) v.push_back({keep_entry_name(g.names[d]), -1, static_cast<int>(d)});
+  return v;
+}
+
+std::string keep_entry_name(const std::string& region) { return "d(*>" + region.substr(2); }
+
 namespace {
 
 void add_events(Automaton& a, const CellGraph& g) {
   for (const auto& l : g.labels) a.add_event(l, true);
   a.add_event("C", false);
-  for (std::size_t c = 0; c < g.names.size(); ++c)
-    for (const auto& m : g.moves[c]) a.add_event(detection_name(g.names[c], g.names[m.to]), false);
+  for (const DetectionEvent& d : detection_events(g)) a.add_event(d.name, false);
 }
 
 // For every move `allowed` admits from region c: "<prefix>R" --label--> "<prefix>d(..)" --d(..)--> "<prefix_to>R'".
@@ -76,7 +92,30 @@ void add_move(Automaton& a, const CellGraph& g, std::size_t c, const CellGraph::
   a.add_transition(*ds, *a.event(d), *a.state(region_prefix + g.names[m.to]));
 }
 
+// Keeping the formation under estimation error: the follower flies C0 on its
+// estimate, which drifts with the GPS error however the true position is held,
+// and every cell of ring 1 has the centre as a vertex, where C0's value is zero
+// and so is its margin against that drift. After C0 in a ring-1 region the plant
+// therefore sits in its keep element, marked (the formation is kept), from
+// which the estimate may be confirmed in any other cell of ring 1 (the
+// uncontrollable d(*>1,j'), one event per cell it enters, so that ring 1's
+// S cells cost S events, not S(S-1)): every one shares the centre vertex with it, and an
+// estimate near the centre passes through several cells within one detection
+// delay. Leaving ring 1 stays outside the model. This over-approximates the
+// noise-free model (where C0 makes each cell invariant, Corollary 2), so every
+// supervisor verified on it holds for both.
+std::string keep_name(const std::string& region) { return "keep" + region.substr(1); }
+
+void add_keep(Automaton& a, const CellGraph& g, std::size_t c, int from, const std::string& prefix) {
+  const int k = a.add_state(prefix + keep_name(g.names[c]), false, true);
+  a.add_transition(from, *a.event("C0"), k);
+  for (std::size_t d = 0; d < g.names.size(); ++d)
+    if (d != c && g.ring[d] == 1) a.add_transition(k, *a.event(keep_entry_name(g.names[d])), *a.state(prefix + g.names[d]));
+}
+
 }  // namespace
+
+std::string keep_element_name(const std::string& region) { return keep_name(region); }
 
 Automaton formation_plant(const CellGraph& g) {
   Automaton a;
@@ -84,11 +123,15 @@ Automaton formation_plant(const CellGraph& g) {
   for (std::size_t c = 0; c < g.names.size(); ++c) a.add_state(g.names[c], true, g.ring[c] == 1);
   for (std::size_t c = 0; c < g.names.size(); ++c) {
     const int x = static_cast<int>(c);
-    a.add_transition(x, *a.event("C0"), x);
-    if (g.ring[c] != 1) a.add_transition(x, *a.event("C"), x);  // no collision alarm in the target ring
+    if (g.ring[c] != 1) {
+      a.add_transition(x, *a.event("C0"), x);
+      a.add_transition(x, *a.event("C"), x);  // no collision alarm in the target ring
+    }
     for (const auto& m : g.moves[c]) add_move(a, g, c, m, x, "", "");
   }
   for (int x = static_cast<int>(g.names.size()); x < a.states(); ++x) a.set_marked(x, false);  // detection states
+  for (std::size_t c = 0; c < g.names.size(); ++c)
+    if (g.ring[c] == 1) add_keep(a, g, c, static_cast<int>(c), "");
   return a;
 }
 
@@ -100,7 +143,7 @@ Automaton reach_keep_supervisor(const CellGraph& g) {
   for (std::size_t c = 0; c < g.names.size(); ++c) {
     const int x = *s.state(pre + g.names[c]);
     if (g.ring[c] == 1) {
-      s.add_transition(x, *s.event("C0"), x);  // keep the formation
+      add_keep(s, g, c, x, pre);  // keep the formation
       continue;
     }
     s.add_transition(x, *s.event("C"), x);  // the alarm is S_C's business
@@ -120,8 +163,11 @@ Automaton collision_supervisor(const CellGraph& g) {
   }
   for (std::size_t c = 0; c < g.names.size(); ++c) {
     const int n = *s.state(normal + g.names[c]), al = *s.state(alarmed + g.names[c]);
+    if (g.ring[c] == 1) {
+      add_keep(s, g, c, n, normal);
+      continue;
+    }
     s.add_transition(n, *s.event("C0"), n);
-    if (g.ring[c] == 1) continue;
     s.add_transition(n, *s.event("C"), al);
     s.add_transition(al, *s.event("C"), al);  // a repeated alarm changes nothing
     // Normal: any command but the turn; alarmed: only the turn, then back to normal.

@@ -37,8 +37,26 @@ std::string region_name(const formation::SphericalCellIndex& c);
 std::string detection_name(const std::string& from_region, const std::string& to_region);
 std::string detection_name(const formation::CellIndex& from, const formation::CellIndex& to);
 
-/// G = (X, Sigma, alpha, X0, Xm): X0 = every region, Xm = ring 1.
+/// Every detection event of the model with its cells' indices: d(from>to)
+/// for the crossings of the plant's moves, then d(*>1,j) (from = -1) for the
+/// keep elements' crossings into R(1,j) from any other ring-1 cell.
+struct DetectionEvent {
+  std::string name;
+  int from, to;
+};
+std::vector<DetectionEvent> detection_events(const CellGraph& g);
+/// "d(*>1,j)" for "R(1,j)".
+std::string keep_entry_name(const std::string& region);
+
+/// G = (X, Sigma, alpha, X0, Xm): X0 = every region, Xm = ring 1 and its keep
+/// elements. In ring 1, C0 leads to the region's keep element "keep(1,j)",
+/// from which the estimate may be confirmed in any other ring-1 cell
+/// (d(*>1,j')): C0 holds the estimate, not the truth, and the centre vertex,
+/// shared by every ring-1 cell, gives C0 no margin against the estimate's
+/// drift (docs/des.md, "Keeping the formation under estimation error").
 Automaton formation_plant(const CellGraph& g);
+/// "keep(1,j)" for "R(1,j)".
+std::string keep_element_name(const std::string& region);
 /// S_F and S_C, every state marked; their region states are named
 /// "S_F:R(..)" / "S_C:R(..)" for the coupling relation Upsilon.
 Automaton reach_keep_supervisor(const CellGraph& g);

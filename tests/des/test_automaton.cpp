@@ -10,6 +10,7 @@
 namespace hfc::des {
 namespace {
 
+using formation::CellIndex;
 using formation::CountConvention;
 using formation::PolarPartition;
 
@@ -104,8 +105,24 @@ TEST_P(FormationSupervisors, AreControllableNonblockingAndAnswerTheAlarm) {
   const PolarPartition p(R, nr, nt, CountConvention::Cells);
   const Automaton g = formation_plant(p), sf = reach_keep_supervisor(p), sc = collision_supervisor(p);
   // Regions, plus one detection state per command with a neighbour: C_theta^+-
-  // everywhere, C_r^+ outside the outer ring, C_r^- outside ring 1.
-  EXPECT_EQ(g.states(), p.cell_count() + 2 * p.cell_count() + 2 * (p.cell_count() - p.sectors()));
+  // everywhere, C_r^+ outside the outer ring, C_r^- outside ring 1; and one
+  // keep element per ring-1 region.
+  EXPECT_EQ(g.states(), p.cell_count() + 2 * p.cell_count() + 2 * (p.cell_count() - p.sectors()) + p.sectors());
+  // Keeping the formation: C0 in R(1,j) leads to keep(1,j), marked, from which
+  // the estimate may be confirmed in any other ring-1 cell and nowhere else.
+  for (int j = 1; j <= p.sectors(); ++j) {
+    const std::string r = region_name(CellIndex{1, j});
+    const int k = *g.state(keep_element_name(r));
+    EXPECT_EQ(g.next(*g.state(r), *g.event("C0")), k);
+    EXPECT_TRUE(g.marked(k));
+    ASSERT_EQ(g.out(k).size(), static_cast<std::size_t>(p.sectors() - 1)) << r;
+    for (const auto& [e, y] : g.out(k)) {
+      EXPECT_FALSE(g.event_info(e).controllable);
+      EXPECT_EQ(g.event_info(e).name, keep_entry_name(g.state_name(y)));
+      EXPECT_EQ(g.state_name(y).rfind("R(1,", 0), 0u) << g.event_info(e).name;
+      EXPECT_NE(y, *g.state(r));
+    }
+  }
   const ControllabilityVerdict vf = check_controllability(g, sf, region_coupling(g, sf, "S_F:"));
   const ControllabilityVerdict vc = check_controllability(g, sc, region_coupling(g, sc, "S_C:"));
   EXPECT_TRUE(vf.controllable) << (vf.violations.empty() ? "" : vf.violations[0]);
@@ -199,7 +216,8 @@ TEST(FormationSupervisors, ASpecificationThatIgnoresTheAlarmIsRejectedAndRepaire
     if (s.initial(y)) coupling.emplace_back(*g.state(s.state_name(y).substr(0, s.state_name(y).find('|'))), y);
   EXPECT_EQ(coupling.size(), static_cast<std::size_t>(p.sectors()));
   EXPECT_TRUE(check_controllability(g, s, coupling).controllable);
-  for (int x = 0; x < s.states(); ++x) EXPECT_EQ(s.state_name(x).rfind("R(1,", 0), 0u) << s.state_name(x);
+  for (int x = 0; x < s.states(); ++x)
+    EXPECT_TRUE(s.state_name(x).rfind("R(1,", 0) == 0 || s.state_name(x).rfind("keep(1,", 0) == 0) << s.state_name(x);
 }
 
 }  // namespace

@@ -356,9 +356,10 @@ TEST(SupervisorsCommand, VerifiesAndExports) {
   const CommandResult r =
       run_command("supervisors " + testing::data_path("formation/simulation_2d.json") + " --out " + (dir / "sup").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_NE(r.output.find("closed loop: 221 states, nonblocking: yes"), std::string::npos) << r.output;
+  // The thesis model's 221 states and the 13 keep elements of ring 1 (docs/des.md).
+  EXPECT_NE(r.output.find("closed loop: 234 states, nonblocking: yes"), std::string::npos) << r.output;
   const io::json t = io::read_json_file((dir / "sup.decision_table.json").string());
-  EXPECT_EQ(t["states"].size(), 221u);
+  EXPECT_EQ(t["states"].size(), 234u);
   ASSERT_EQ(t["offset"].size(), t["states"].size() + 1);
   EXPECT_EQ(t["edge_event"].size(), t["offset"].back().get<std::size_t>());
   EXPECT_EQ(t["edge_next"].size(), t["edge_event"].size());
@@ -368,7 +369,7 @@ TEST(SupervisorsCommand, VerifiesAndExports) {
   ASSERT_EQ(a.exit_code, 0) << a.output;
   const io::json s = io::json::parse(a.output);
   EXPECT_EQ(s["schema"], "hfc.automaton_summary/1");
-  EXPECT_EQ(s["states"], 221);
+  EXPECT_EQ(s["states"], 234);
   EXPECT_EQ(s["nonblocking"], true);
   EXPECT_GT(s["transitions"].get<int>(), 221);
 }

@@ -262,7 +262,7 @@ TEST(GainsCommand, ExportVerifyShowDiff) {
   EXPECT_EQ(shown.exit_code, 0);
   EXPECT_NE(shown.output.find("subsystem_2: gamma"), std::string::npos) << shown.output;
   EXPECT_NE(shown.output.find("Ctheta+"), std::string::npos);
-  EXPECT_NE(shown.output.find("supervisor: 740 states"), std::string::npos);
+  EXPECT_NE(shown.output.find("supervisor: 760 states"), std::string::npos);  // 740 and 20 keep elements
 
   std::ifstream in(a);
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());

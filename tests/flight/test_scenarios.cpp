@@ -267,6 +267,11 @@ TEST_P(Section54, TheFollowerReachesRingOneAndKeepsTheFormation) {
   EXPECT_GE(f.velocity_bound_margin_m_s, -1e-9);
   EXPECT_LE(f.velocity_bound_margin_m_s, fg.v_max_m_s);
   for (const auto& v : r.vehicles) EXPECT_EQ(v.invariant_violation_ticks, 0) << v.id;
+  // The supervisor's model describes what flies (issue 18's goal: at most 10 % of
+  // the detections off the model). Before the keep elements (docs/des.md) every
+  // ring-1 crossing was off it: 37/44, 10/14, 29/35, 31/40 on the nonlinear plant.
+  EXPECT_GE(f.detections, 4);
+  EXPECT_LE(f.off_model_detection_share(), 0.10) << f.resynchronisations << " of " << f.detections;
 }
 
 INSTANTIATE_TEST_SUITE_P(FlightTests, Section54,
