@@ -186,8 +186,19 @@ GainSetSpec load_gain_set_spec(const std::string& file) {
   k.position_capture_m = io::positive_number(io::member(c, cw, "position_capture_m"), cw / "position_capture_m");
   const Where iw = root / "interface";
   const json& i = io::member(j, root, "interface");
-  io::only_keys(i, iw, {"provenance", "tau_d_s", "smoothing_time_s", "desired_offset_m"});
+  io::only_keys(i, iw, {"provenance", "tau_d_s", "smoothing_time_s", "desired_offset_m", "detection_band"});
   s.tau_d_s = io::positive_number(io::member(i, iw, "tau_d_s"), iw / "tau_d_s");
+  if (i.contains("detection_band")) {
+    const Where bw = iw / "detection_band";
+    const json& b = i["detection_band"];
+    io::only_keys(b, bw, {"provenance", "relative_error_sigma_m", "correlation_s", "sigmas"});
+    GainSetSpec::DetectionBand d;
+    d.relative_error_sigma_m = io::positive_number(io::member(b, bw, "relative_error_sigma_m"), bw / "relative_error_sigma_m");
+    d.correlation_s = io::positive_number(io::member(b, bw, "correlation_s"), bw / "correlation_s");
+    d.sigmas = io::positive_number(io::member(b, bw, "sigmas"), bw / "sigmas");
+    s.detection_band = d;
+    s.detection_band_m = detection_band_width(d, s.tau_d_s);
+  }
   s.smoothing_s = io::positive_number(io::member(i, iw, "smoothing_time_s"), iw / "smoothing_time_s");
   s.desired_offset_m = io::vector(io::member(i, iw, "desired_offset_m"), iw / "desired_offset_m", 3);
   if (j.contains("campaign")) {
@@ -208,8 +219,13 @@ GainSetSpec load_gain_set_spec(const std::string& file) {
   return s;
 }
 
+double detection_band_width(const GainSetSpec::DetectionBand& b, double tau_d_s) {
+  return b.sigmas * b.relative_error_sigma_m * std::sqrt(2 * (1 - std::exp(-tau_d_s / b.correlation_s)));
+}
+
 GainSetCandidate build_gain_set_candidate(const GainSetSpec& spec, const std::function<void(const std::string&)>& progress) {
   GainSetCandidate c;
+  c.detection_band_m = spec.detection_band_m;
   c.design_spec = load_design_spec(spec.design_spec_file);
   c.model = load_plant_model(c.design_spec.model_file);
   c.airframe = flight::load_airframe(c.design_spec.model_file);
@@ -339,6 +355,15 @@ std::vector<flight::ValidationItem> check_gain_set_candidate(const GainSetCandid
   } catch (const std::invalid_argument& e) {
     add("supervisor: one command per state", e.what(), false);
   }
+  {
+    // The band delays each confirmation until the estimate is b past the crossed edge; beyond half a ring the
+    // confirmation would come nearer the next edge than this one.
+    const FormationSpec& f = *c.formation_spec;
+    const int rings = f.convention == formation::CountConvention::Cells ? f.n_r : f.n_r - 1;
+    const double half_ring = 0.5 * f.R_m / std::max(rings, 1);
+    add("formation: detection band within half a ring",
+        figure(c.detection_band_m) + " m against " + figure(half_ring) + " m", c.detection_band_m >= 0 && c.detection_band_m < half_ring);
+  }
   if (!c.formation || !table) return checks;
   // Every cell/label the supervisor can command: validated with a positive margin and simulated.
   const std::map<std::string, int> index = cell_index_of(c.cells);
@@ -433,6 +458,7 @@ std::string gain_set_document(const GainSetSpec& spec, const GainSetCandidate& c
         {"partition", partition},
         {"velocity_bound", {{"kind", f.bound.kind == formation::VelocityBound::Kind::Ball ? "ball" : "box"}, {"v_max", q(f.bound.v_max, "m/s")}}},
         {"tau_d", q(spec.tau_d_s, "s")},
+        {"detection_band", q(spec.detection_band_m, "m")},
         {"smoothing_time", q(spec.smoothing_s, "s")},
         {"desired_offset", qv(spec.desired_offset_m, "m")},
         {"labels", rows.labels},

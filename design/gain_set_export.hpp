@@ -29,6 +29,15 @@ struct GainSetSpec {
   flight::CoordinationParameters coordination;
   double tau_d_s = 0, smoothing_s = 0;
   Eigen::Vector3d desired_offset_m = Eigen::Vector3d::Zero();
+  /// The detector's hysteresis, sized from the relative-position estimate's
+  /// error statistics (docs/gain-set.md "interface"): absent, 0 (the thesis's detector).
+  struct DetectionBand {
+    double relative_error_sigma_m = 0;  ///< per axis, of the follower's estimate relative to the leader's
+    double correlation_s = 0;           ///< of that error (first-order Gauss-Markov)
+    double sigmas = 0;                  ///< how many standard deviations the band covers
+  };
+  std::optional<DetectionBand> detection_band;
+  double detection_band_m = 0;  ///< detection_band_width(*detection_band, tau_d_s), or 0
   /// The export gate (docs/campaign.md "Export gate"): a campaign the set must
   /// clear before it is written; its figures and digest go into the validation.
   struct CampaignGate {
@@ -40,6 +49,12 @@ struct GainSetSpec {
 
 /// Throws DesignError naming the file and field.
 GainSetSpec load_gain_set_spec(const std::string& file);
+
+/// The band b = k sigma sqrt(2 (1 - exp(-tau_d / T))): k standard deviations
+/// of the change of a Gauss-Markov error (sigma, correlation T) over the
+/// detection delay tau_d, i.e. how far the error alone moves the estimate
+/// while a new cell is held (docs/flight.md "Detector").
+double detection_band_width(const GainSetSpec::DetectionBand& b, double tau_d_s);
 
 /// Everything the checks judge and the file carries. Tests may alter a
 /// candidate (an unstable F, an uncontrollable supervisor) to see it refused.
@@ -56,6 +71,7 @@ struct GainSetCandidate {
   std::string formation_error;               ///< why it failed
   des::CellGraph cells;
   des::Automaton plant, closed_loop;
+  double detection_band_m = 0;               ///< the spec's, for the checks
   std::string supervisor_error;              ///< why the DES model could not be built, if so
 };
 

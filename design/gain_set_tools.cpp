@@ -205,7 +205,7 @@ std::string gain_set_show_text(const flight::GainSet& g) {
       << ", n_theta = " << f.n_theta;
     if (f.spherical) o << ", n_phi = " << f.n_phi;
     o << " (" << f.convention << "), " << f.cells << " cells; |u| <= " << num(f.v_max_m_s) << " m/s (" << f.bound_kind
-      << "); tau_d " << num(f.tau_d_s) << " s, smoothing " << num(f.smoothing_s) << " s\n";
+      << "); tau_d " << num(f.tau_d_s) << " s, detection band " << num(f.detection_band_m) << " m, smoothing " << num(f.smoothing_s) << " s\n";
     for (std::size_t l = 0; l < f.labels.size(); ++l) {
       int n = 0;
       double lo = INFINITY;

@@ -282,9 +282,10 @@ int report(const std::string& file_arg, const std::string& out_dir, const std::s
   const hfc::io::json j = hfc::io::read_json_file(file);
   const std::string schema = j.value("schema", std::string());
   hfc::GainSetSpec spec;
-  if (!campaign.empty() && schema != hfc::flight::kGainSetSchema)
-    throw hfc::DesignError("--campaign: a campaign flies an exported gain set; report that file (hfc.gain_set/1), not " + file);
-  if (schema == hfc::flight::kGainSetSchema) {  // a file as it would fly
+  const bool gain_set_file = schema.rfind("hfc.gain_set/", 0) == 0;  // the loader says which versions it reads
+  if (!campaign.empty() && !gain_set_file)
+    throw hfc::DesignError("--campaign: a campaign flies an exported gain set; report that file (" + std::string(hfc::flight::kGainSetSchema) + "), not " + file);
+  if (gain_set_file) {  // a file as it would fly
     return report_written(hfc::write_gain_set_file_report(file, dir, campaign), pdf);
   }
   if (schema == "hfc.gain_set_spec/1") {
@@ -293,7 +294,7 @@ int report(const std::string& file_arg, const std::string& out_dir, const std::s
     spec.file = spec.design_spec_file = file;
     spec.vehicles = {{"vehicle", "leader"}};
   } else {
-    throw hfc::DesignError(file + ": /schema: report takes a design spec (hfc.design_spec/1) a gain-set spec (hfc.gain_set_spec/1) or a gain set (hfc.gain_set/1), found \"" +
+    throw hfc::DesignError(file + ": /schema: report takes a design spec (hfc.design_spec/1) a gain-set spec (hfc.gain_set_spec/1) or a gain set (" + std::string(hfc::flight::kGainSetSchema) + "), found \"" +
                            schema + "\"");
   }
   const hfc::GainSetCandidate c = hfc::build_gain_set_candidate(spec, [](const std::string& m) { std::cerr << "[report] " << m << "\n"; });

@@ -57,6 +57,15 @@ int FormationInterface::locate(const Eigen::Vector3d& x, bool& outside, int& rin
   return ((c.ring - 1) * sphere_->sectors() + (c.sector - 1)) * sphere_->cones() + (c.cone - 1);
 }
 
+double FormationInterface::distance_to_cell(const Eigen::Vector3d& x, int cell) const noexcept {
+  if (polar_) {
+    const int S = polar_->sectors();
+    return polar_->distance_to_cell({cell / S + 1, cell % S + 1}, x.head<2>());
+  }
+  const int S = sphere_->sectors(), K = sphere_->cones();
+  return sphere_->distance_to_cell({cell / (S * K) + 1, (cell / K) % S + 1, cell % K + 1}, x);
+}
+
 FormationInterface::Vertex FormationInterface::vertex_position(int cell, int m) const noexcept {
   if (polar_) {
     const int S = polar_->sectors();
@@ -195,7 +204,9 @@ FormationInterface::Output FormationInterface::step(double t, const StateEstimat
     last_command_ = t;
   } else if (cell != confirmed_) {
     if (cell != candidate_) candidate_ = cell, candidate_since_ = t;
-    if (t - candidate_since_ >= g_.tau_d_s - 1e-9) {  // the new region held for tau_d: detection d(confirmed > cell)
+    // Confirmed once the new region has held for tau_d and the estimate is the detection band past the cell it
+    // left: GPS error alone, moving the estimate to and fro across an edge, confirms nothing (hysteresis).
+    if (t - candidate_since_ >= g_.tau_d_s - 1e-9 && distance_to_cell(rel, confirmed_) >= g_.detection_band_m) {
       // d(confirmed>cell) if the supervisor expects it, else d(*>cell) if it is keeping the formation in ring 1.
       const int e = detection_event(confirmed_, cell), keep = keep_entry_event_[static_cast<std::size_t>(cell)];
       if ((e < 0 || stepper_.step(e) != StepResult::Ok) && (keep < 0 || stepper_.step(keep) != StepResult::Ok)) {

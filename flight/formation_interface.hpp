@@ -3,7 +3,8 @@
 // turns the position relative to the desired one into region-crossing events
 // d(from>to), confirmed once the new region has held for tau_d (Section
 // 5.3.1: a new actuation command no earlier than tau_d after the crossing,
-// which also rules out Zeno behaviour), and raises the collision alarm C when
+// which also rules out Zeno behaviour) and the estimate lies the gain set's
+// detection band beyond the cell it left (hysteresis against GPS error), and raises the collision alarm C when
 // the leader lies on the follower's way in (same sector, an inner ring); the
 // supervisor stepper issues the next label; the actuator turns (cell, label)
 // into the multi-affine relative velocity of the gain set's vertex table,
@@ -87,6 +88,8 @@ class FormationInterface {
   /// The flat cell index of x (partition frame), with its ring, sector and cone (2-D: cone 1).
   int locate(const Eigen::Vector3d& x, bool& outside, int& ring, int& sector, int& cone) const noexcept;
   int detection_event(int from, int to) const noexcept;
+  /// How far x (partition frame) lies from a cell (0 inside; the partitions' distance_to_cell).
+  double distance_to_cell(const Eigen::Vector3d& x, int cell) const noexcept;
   void set_field(double t, int cell, int label) noexcept;
   Eigen::Vector3d field(double t, const Eigen::Vector3d& x) const noexcept;
   Vertex vertex_position(int cell, int m) const noexcept;

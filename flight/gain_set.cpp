@@ -232,8 +232,9 @@ SupervisorTable read_supervisor(const Value& o, const At& at, const FormationGai
   return t;
 }
 
-FormationGains read_formation(const Value& o, const At& at) {
-  only_keys(o, at, schema::kFormation);
+FormationGains read_formation(const Value& o, const At& at, bool v3) {
+  if (v3) only_keys(o, at, schema::kFormation);
+  else only_keys(o, at, schema::kFormationV2);
   FormationGains f;
   const At ap = at / "partition";
   const Value& p = member(o, at, "partition");
@@ -255,6 +256,13 @@ FormationGains read_formation(const Value& o, const At& at) {
   if (f.bound_kind != "ball" && f.bound_kind != "box") (ab / "kind").fail("expected \"ball\" or \"box\"");
   f.v_max_m_s = positive_quantity(member(b, ab, "v_max"), ab / "v_max", "m/s");
   f.tau_d_s = positive_quantity(member(o, at, "tau_d"), at / "tau_d", "s");
+  if (v3) {
+    f.detection_band_m = quantity(member(o, at, "detection_band"), at / "detection_band", "m");
+    // A band as wide as a ring would let the estimate cross the next ring's edge before the first crossing is confirmed.
+    const int rings = f.convention == "cells" ? f.n_r : f.n_r - 1;
+    if (!(f.detection_band_m >= 0) || !(f.detection_band_m < f.R_m / std::max(rings, 1)))
+      (at / "detection_band" / "value").fail("must be at least 0 and less than the ring width " + figure(f.R_m / std::max(rings, 1)) + " m");
+  }
   f.smoothing_s = positive_quantity(member(o, at, "smoothing_time"), at / "smoothing_time", "s");
   f.dim = f.spherical ? 3 : 2;
   const Eigen::VectorXd off = vector(member(o, at, "desired_offset"), at / "desired_offset", 3);
@@ -304,7 +312,7 @@ FormationGains read_formation(const Value& o, const At& at) {
   return f;
 }
 
-VehicleGains read_vehicle(const Value& o, const At& at, bool v2) {
+VehicleGains read_vehicle(const Value& o, const At& at, bool v2, bool v3) {
   if (v2) only_keys(o, at, schema::kVehicle);
   else only_keys(o, at, schema::kVehicleV1);
   VehicleGains v;
@@ -339,12 +347,12 @@ VehicleGains read_vehicle(const Value& o, const At& at, bool v2) {
     for (std::size_t k = 0; k < i; ++k)
       if (v.subsystems[k].key == v.subsystems[i].key) (at / "subsystems" / i / "key").fail("\"" + v.subsystems[i].key + "\" appears twice");
   }
-  if (v.role == "follower") v.formation = read_formation(member(o, at, "formation"), at / "formation");
+  if (v.role == "follower") v.formation = read_formation(member(o, at, "formation"), at / "formation", v3);
   else if (o.find("formation")) (at / "formation").fail("only a follower carries a formation");
   return v;
 }
 
-GainSet read_content(const Value& content, const At& at, bool v2) {
+GainSet read_content(const Value& content, const At& at, bool v2, bool v3) {
   only_keys(content, at, schema::kContent);
   GainSet g;
   const Value& prov = member(content, at, "provenance");
@@ -354,7 +362,7 @@ GainSet read_content(const Value& content, const At& at, bool v2) {
   const Value::Array& vs = array(member(content, at, "vehicles"), at / "vehicles");
   if (vs.empty()) (at / "vehicles").fail("no vehicles");
   for (std::size_t i = 0; i < vs.size(); ++i) {
-    g.vehicles.push_back(read_vehicle(vs[i], at / "vehicles" / i, v2));
+    g.vehicles.push_back(read_vehicle(vs[i], at / "vehicles" / i, v2, v3));
     for (std::size_t k = 0; k < i; ++k)
       if (g.vehicles[k].id == g.vehicles[i].id) (at / "vehicles" / i / "id").fail("duplicate vehicle id \"" + g.vehicles[i].id + "\"");
   }
@@ -429,8 +437,9 @@ GainSetLoad parse_gain_set(std::string_view bytes, const std::string& source) {
     const At root;
     only_keys(doc, root, schema::kDocument, schema::kDocumentOptional);
     const std::string schema = string(member(doc, root, "schema"), root / "schema");
-    if (schema != kGainSetSchema && schema != kGainSetSchemaV1)
-      (root / "schema").fail("unsupported schema \"" + schema + "\" (this loader reads " + kGainSetSchema + " and " + kGainSetSchemaV1 + ")");
+    if (schema != kGainSetSchema && schema != kGainSetSchemaV2 && schema != kGainSetSchemaV1)
+      (root / "schema").fail("unsupported schema \"" + schema + "\" (this loader reads " + kGainSetSchema + ", " + kGainSetSchemaV2 + " and " +
+                             kGainSetSchemaV1 + ")");
     const Value& d = member(doc, root, "digest");
     only_keys(d, root / "digest", schema::kDigest);
     if (string(member(d, root / "digest", "algorithm"), root / "digest" / "algorithm") != "sha256")
@@ -443,7 +452,7 @@ GainSetLoad parse_gain_set(std::string_view bytes, const std::string& source) {
     const std::string stated_doc = string(member(d, root / "digest", "document"), root / "digest" / "document");
     if (stated_doc != actual_doc)
       (root / "digest" / "document").fail("digest mismatch: the file states " + stated_doc + ", the document hashes to " + actual_doc);
-    GainSet g = read_content(content, root / "content", schema == kGainSetSchema);
+    GainSet g = read_content(content, root / "content", schema != kGainSetSchemaV1, schema == kGainSetSchema);
     g.schema = schema;
     g.digest = actual;
     g.document_digest = actual_doc;

@@ -19,7 +19,9 @@ namespace hfc::flight {
 
 /// The schema this workbench writes; the loader also reads /1 (no airframe
 /// binding: such a set verifies but is not flown, airframe.hpp).
-inline constexpr const char* kGainSetSchema = "hfc.gain_set/2";
+inline constexpr const char* kGainSetSchema = "hfc.gain_set/3";
+/// Still read: /2 sets (no detection band: the thesis's detector, band 0) and /1 sets (parsed, never bound to an airframe).
+inline constexpr const char* kGainSetSchemaV2 = "hfc.gain_set/2";
 inline constexpr const char* kGainSetSchemaV1 = "hfc.gain_set/1";
 /// The unit of K_p and of its box centre k_p_nominal in a gain-set file.
 inline constexpr const char* kKpUnit = "1/s (output unit per position unit)";
@@ -85,6 +87,9 @@ struct FormationGains {
   std::string bound_kind;            ///< "ball" or "box"
   double v_max_m_s = 0;
   double tau_d_s = 0;                ///< detection delay of Section 5.3.1
+  /// Hysteresis of the detector: a crossing is confirmed only once the estimate
+  /// is this far from the cell it left (schema /3; 0 in a /2 set), m.
+  double detection_band_m = 0;
   double smoothing_s = 0;            ///< Delta t of Theorem 9
   Eigen::Vector3d desired_offset_m = Eigen::Vector3d::Zero();  ///< desired position relative to the leader (north, east, up)
   std::vector<std::string> labels;   ///< "C0", "Cr+", ...
@@ -113,7 +118,7 @@ struct ValidationItem {
 };
 
 struct GainSet {
-  std::string schema;  ///< kGainSetSchema or kGainSetSchemaV1
+  std::string schema;  ///< kGainSetSchema, kGainSetSchemaV2 or kGainSetSchemaV1
   std::string digest;  ///< hex SHA-256 of the canonical serialisation
   std::string document_digest;  ///< hex SHA-256 of content, created_utc and schema: what a signature signs
   std::string signature_public_key, signature;  ///< hex; empty when unsigned (gain_set_signature.hpp)

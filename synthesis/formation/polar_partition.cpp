@@ -1,5 +1,6 @@
 #include "synthesis/formation/polar_partition.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -94,6 +95,16 @@ Eigen::Vector2d PolarPartition::local_coordinates(const CellIndex& c, const Eige
   while (th - mid > kTwoPi / 2) th -= kTwoPi;
   while (th - mid < -kTwoPi / 2) th += kTwoPi;
   return {(rr - r(c.ring)) / ring_width(), (th - theta(c.sector)) / sector_width()};
+}
+
+double wedge_distance(double radius, double excess) {  // from a point `excess` rad outside a convex wedge, at `radius` from its apex
+  return excess <= 0 ? 0 : excess >= M_PI / 2 ? radius : radius * std::sin(excess);
+}
+
+double PolarPartition::distance_to_cell(const CellIndex& c, const Eigen::Vector2d& x) const {
+  const double rho = x.norm(), lo = theta(c.sector), hi = theta(c.sector + 1);
+  const double excess = std::abs(std::remainder(std::atan2(x.y(), x.x()) - 0.5 * (lo + hi), 2 * M_PI)) - 0.5 * (hi - lo);
+  return std::max({r(c.ring) - rho, rho - r(c.ring + 1), wedge_distance(rho, excess)});
 }
 
 CellIndex PolarPartition::across(const CellIndex& c, int dr, int dtheta) const {

@@ -65,6 +65,11 @@ class PolarPartition {
   /// unwrapped into the cell's sector, so the values may leave [0, 1] outside c.
   Eigen::Vector2d local_coordinates(const CellIndex& c, const Eigen::Vector2d& x) const;
 
+  /// A lower bound of the distance from x to cell c (0 inside): the larger
+  /// of the exact distances to the cell's ring and to its sector's wedge, two
+  /// sets that contain the cell. Exact for a radial excess alone; otherwise
+  /// at least about 1/sqrt(2) of the distance (tested against dense sampling).
+  double distance_to_cell(const CellIndex& c, const Eigen::Vector2d& x) const;
   /// The neighbour across an edge, with theta wrapping; ring 0 or beyond the
   /// horizon returns ring = 0.
   CellIndex across(const CellIndex& c, int dr, int dtheta) const;
@@ -73,6 +78,10 @@ class PolarPartition {
   double R_m_;
   int rings_, sectors_;
 };
+
+/// The distance from a point `excess` rad outside a convex wedge (an angle of
+/// at most pi) and `radius` from its apex; 0 for excess <= 0.
+double wedge_distance(double radius, double excess);
 
 /// lambda_m of eq. (4.5) for m = 0..3.
 std::array<double, 4> multi_affine_weights(double lambda_r, double lambda_theta);

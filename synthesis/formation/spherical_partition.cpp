@@ -51,6 +51,15 @@ Eigen::Vector3d SphericalPartition::vertex(const SphericalCellIndex& c, int m) c
   return cartesian(r(c.ring + (m & 1)), theta(c.sector + ((m >> 1) & 1)), phi(c.cone + ((m >> 2) & 1)));
 }
 
+double SphericalPartition::distance_to_cell(const SphericalCellIndex& c, const Eigen::Vector3d& x) const {
+  const Eigen::Vector3d s = spherical(x);
+  const double lo = theta(c.sector), hi = theta(c.sector + 1);
+  const double theta_excess = std::abs(std::remainder(s(1) - 0.5 * (lo + hi), 2 * M_PI)) - 0.5 * (hi - lo);
+  // Between two cones about the vertical: the distance in the point's meridian half-plane, to the nearer cone.
+  const double phi_excess = std::max(phi(c.cone) - s(2), s(2) - phi(c.cone + 1));
+  return std::max({r(c.ring) - s(0), s(0) - r(c.ring + 1), wedge_distance(s(0) * std::sin(s(2)), theta_excess), wedge_distance(s(0), phi_excess)});
+}
+
 Eigen::Vector3d SphericalPartition::local_coordinates(const SphericalCellIndex& c, const Eigen::Vector3d& x) const {
   const Eigen::Vector3d s = spherical(x);
   double th = s[1];

@@ -42,6 +42,11 @@ class SphericalPartition {
   SphericalCellIndex cell_of(const Eigen::Vector3d& x) const;
   /// Vertex v_m, m = (m_phi m_theta m_r)_2.
   Eigen::Vector3d vertex(const SphericalCellIndex& c, int m) const;
+  /// A lower bound of the distance from x to cell c (0 inside): the largest of
+  /// the exact distances to the cell's shell, its sector's wedge and its
+  /// cones' band, three sets that contain the cell (as
+  /// PolarPartition::distance_to_cell; at a corner at least 1/sqrt(3) of it).
+  double distance_to_cell(const SphericalCellIndex& c, const Eigen::Vector3d& x) const;
   /// (lambda_r, lambda_theta, lambda_phi) of x relative to cell c.
   Eigen::Vector3d local_coordinates(const SphericalCellIndex& c, const Eigen::Vector3d& x) const;
 

@@ -40,7 +40,7 @@ function(hfc_flight_test name label)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${props})
 endfunction()
 
-hfc_flight_test(test_flight slow ../allocation_counter.cpp test_gain_set_loader.cpp test_link_inputs.cpp test_realtime_setup.cpp
+hfc_flight_test(test_flight slow ../allocation_counter.cpp test_gain_set_loader.cpp test_link_inputs.cpp test_formation_interface.cpp test_realtime_setup.cpp
   test_telemetry_log.cpp test_vehicle_stack.cpp test_scenarios.cpp test_plant_choice.cpp test_bounded_inputs.cpp test_vehicle_hardware.cpp test_fly_command_line.cpp)
 hfc_flight_test(test_processes process test_processes.cpp)
 

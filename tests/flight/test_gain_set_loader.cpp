@@ -53,8 +53,26 @@ std::vector<Corruption> corpus() {
       {"truncated_last_byte", [](const std::string& t) { return t.substr(0, t.size() - 2); }, "not valid JSON"},
       {"empty", [](const std::string&) { return std::string(); }, "not valid JSON"},
       {"wrong_schema_version",
-       [](const std::string& t) { return edit_and_reseal(t, [](nlohmann::json& d) { d["schema"] = "hfc.gain_set/3"; }); },
-       "unsupported schema \"hfc.gain_set/3\""},
+       [](const std::string& t) { return edit_and_reseal(t, [](nlohmann::json& d) { d["schema"] = "hfc.gain_set/4"; }); },
+       "unsupported schema \"hfc.gain_set/4\""},
+      {"detection_band_missing",
+       [](const std::string& t) { return edit_and_reseal(t, [](nlohmann::json& d) { d["content"]["vehicles"][1]["formation"].erase("detection_band"); }); },
+       "/content/vehicles/1/formation: missing field \"detection_band\""},
+      {"detection_band_negative",
+       [](const std::string& t) {
+         return edit_and_reseal(t, [](nlohmann::json& d) { d["content"]["vehicles"][1]["formation"]["detection_band"]["value"] = -0.1; });
+       },
+       "detection_band/value: must be at least 0 and less than the ring width 5 m"},
+      {"detection_band_a_ring_wide",
+       [](const std::string& t) {
+         return edit_and_reseal(t, [](nlohmann::json& d) { d["content"]["vehicles"][1]["formation"]["detection_band"]["value"] = 5.0; });
+       },
+       "detection_band/value: must be at least 0 and less than the ring width"},
+      {"detection_band_in_feet",
+       [](const std::string& t) {
+         return edit_and_reseal(t, [](nlohmann::json& d) { d["content"]["vehicles"][1]["formation"]["detection_band"]["unit"] = "ft"; });
+       },
+       "detection_band/unit: expected unit \"m\""},
       {"nan_literal", [](const std::string& t) { return replace_first(t, "\"gamma\": {\n", "\"gamma\": {\"value\": NaN, \"x\":\n"); },
        "not valid JSON"},
       {"inf_literal", [](const std::string& t) { return replace_first(t, "\"gamma\": {\n", "\"gamma\": {\"value\": 1e999, \"x\":\n"); },
@@ -145,6 +163,17 @@ std::vector<Corruption> corpus() {
          return edit_and_reseal(t, [](nlohmann::json& d) { d["content"]["vehicles"][1]["formation"]["supervisor"]["edge_next"][5] = 99999; });
        },
        "edge_next/5: integer 99999 outside"},
+      {"keep_crossing_outside_ring_1",
+       [](const std::string& t) {
+         return edit_and_reseal(t, [](nlohmann::json& d) {
+           for (auto& e : d["content"]["vehicles"][1]["formation"]["supervisor"]["events"])
+             if (e["kind"] == "detection" && e["from"] == -1) {
+               e["to"] = 25;  // ring 2 of the 10 x 20 partition
+               break;
+             }
+         });
+       },
+       "must enter a cell of ring 1"},
   };
 }
 
@@ -192,6 +221,7 @@ std::vector<Corruption> binding_corpus() {
            d["schema"] = "hfc.gain_set/1";
            for (auto& v : d["content"]["vehicles"]) {
              v.erase("airframe");
+             if (v.contains("formation")) v["formation"].erase("detection_band");
              for (auto& s : v["subsystems"]) {
                s.erase("k_p_nominal");
                for (const char* f : {"states", "inputs", "outputs"})
@@ -362,6 +392,24 @@ TEST(GainSetLoader, AcceptsTheExportedSet) {
   const GainSetLoad good = parse_gain_set(flight_test_gain_set_text(), "good.json");
   ASSERT_TRUE(good) << good.error;
   EXPECT_EQ(good->vehicles.size(), 2u);
+  EXPECT_EQ(good->schema, kGainSetSchema);
+  EXPECT_GT(good->vehicle("follower")->formation->detection_band_m, 0);
+}
+
+TEST(GainSetLoader, ASchemaTwoSetLoadsWithTheThesissDetector) {
+  // What the previous workbench wrote: no detection band. It is read with band 0; a /3 set must carry one.
+  const std::string v2 = edit_and_reseal(flight_test_gain_set_text(), [](nlohmann::json& d) {
+    d["schema"] = kGainSetSchemaV2;
+    d["content"]["vehicles"][1]["formation"].erase("detection_band");
+  });
+  const GainSetLoad old = parse_gain_set(v2, "v2.json");
+  ASSERT_TRUE(old) << old.error;
+  EXPECT_EQ(old->schema, kGainSetSchemaV2);
+  EXPECT_EQ(old->vehicle("follower")->formation->detection_band_m, 0);
+  const std::string v2_with_band = edit_and_reseal(flight_test_gain_set_text(), [](nlohmann::json& d) { d["schema"] = kGainSetSchemaV2; });
+  const GainSetLoad refused = parse_gain_set(v2_with_band, "v2_band.json");
+  ASSERT_FALSE(refused);
+  EXPECT_NE(refused.error.find("detection_band"), std::string::npos) << refused.error;
 }
 
 TEST(GainSetLoader, EveryCorruptionIsRefusedAndThePreviousSetStaysActive) {

@@ -270,7 +270,7 @@ TEST_P(Section54, TheFollowerReachesRingOneAndKeepsTheFormation) {
   // The supervisor's model describes what flies (issue 18's goal: at most 10 % of
   // the detections off the model). Before the keep elements (docs/des.md) every
   // ring-1 crossing was off it: 37/44, 10/14, 29/35, 31/40 on the nonlinear plant.
-  EXPECT_GE(f.detections, 4);
+  EXPECT_GE(f.detections, 3);  // at least the approach, ring by ring
   EXPECT_LE(f.off_model_detection_share(), 0.10) << f.resynchronisations << " of " << f.detections;
 }
 

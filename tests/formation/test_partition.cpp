@@ -127,5 +127,73 @@ TEST(SphericalPartition, VerticesAndLocalCoordinates) {
   EXPECT_NEAR(SphericalPartition::spherical({0, 0, 5})[2], kPi, 1e-15);
 }
 
+// The detector's hysteresis measures how far the estimate has left a cell,
+// and must not overstate it. Against the distance to a dense sampling of the
+// cell's boundary (h: the largest gap between samples): never more than the
+// true distance, exact for a radial excess alone, and at least
+// 1/sqrt(dimension) of it at corners (less 2 % for the cells' curvature).
+TEST(PolarPartition, DistanceToACellAgainstDenseBoundarySampling) {
+  const PolarPartition p(50, 10, 20, CountConvention::Cells);
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(0, 1);
+  constexpr int kSamples = 2000;
+  for (int trial = 0; trial < 300; ++trial) {
+    const CellIndex c{1 + static_cast<int>(u(rng) * 10), 1 + static_cast<int>(u(rng) * 20)};
+    const double r0 = p.r(c.ring), r1 = p.r(c.ring + 1), t0 = p.theta(c.sector), t1 = p.theta(c.sector + 1);
+    // A point up to 6 m around the cell's middle ring.
+    const double rm = 0.5 * (r0 + r1) + (u(rng) - 0.5) * 12, tm = 0.5 * (t0 + t1) + (u(rng) - 0.5) * 1.5;
+    const Eigen::Vector2d x(std::max(rm, 0.0) * std::cos(tm), std::max(rm, 0.0) * std::sin(tm));
+    const double d = p.distance_to_cell(c, x);
+    if (p.local_coordinates(c, x).minCoeff() >= 0 && p.local_coordinates(c, x).maxCoeff() <= 1) {
+      EXPECT_LT(d, 1e-9);  // inside: zero up to the polar round trip
+      continue;
+    }
+    double sampled = INFINITY;
+    for (int k = 0; k <= kSamples; ++k) {
+      const double s = static_cast<double>(k) / kSamples, th = t0 + s * (t1 - t0), rr = r0 + s * (r1 - r0);
+      for (const Eigen::Vector2d& b : {Eigen::Vector2d(r0 * std::cos(th), r0 * std::sin(th)), Eigen::Vector2d(r1 * std::cos(th), r1 * std::sin(th)),
+                                       Eigen::Vector2d(rr * std::cos(t0), rr * std::sin(t0)), Eigen::Vector2d(rr * std::cos(t1), rr * std::sin(t1))})
+        sampled = std::min(sampled, (x - b).norm());
+    }
+    const double h = std::max(r1 * (t1 - t0), r1 - r0) / kSamples;
+    const bool angular = std::abs(std::remainder(std::atan2(x.y(), x.x()) - 0.5 * (t0 + t1), 2 * kPi)) > 0.5 * (t1 - t0);
+    EXPECT_LE(d, sampled + 1e-12) << trial;
+    EXPECT_GE(d, 0.98 * sampled / std::sqrt(2.0) - h) << trial;
+    if (!angular) EXPECT_NEAR(d, sampled, h) << trial;  // radial excess only: exact
+  }
+}
+
+TEST(SphericalPartition, DistanceToACellAgainstDenseBoundarySampling) {
+  const SphericalPartition p(50, 15, 20, 10, CountConvention::Cells);
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(0, 1);
+  constexpr int kSamples = 120;
+  for (int trial = 0; trial < 150; ++trial) {
+    const SphericalCellIndex c{2 + static_cast<int>(u(rng) * 13), 1 + static_cast<int>(u(rng) * 20), 2 + static_cast<int>(u(rng) * 8)};
+    const double r0 = p.r(c.ring), r1 = p.r(c.ring + 1), t0 = p.theta(c.sector), t1 = p.theta(c.sector + 1), f0 = p.phi(c.cone), f1 = p.phi(c.cone + 1);
+    const Eigen::Vector3d mid = SphericalPartition::cartesian(0.5 * (r0 + r1), 0.5 * (t0 + t1), 0.5 * (f0 + f1));
+    const Eigen::Vector3d x = mid + 3.0 * Eigen::Vector3d(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5) * 2;
+    const double d = p.distance_to_cell(c, x);
+    const Eigen::Vector3d l = p.local_coordinates(c, x);
+    if (l.minCoeff() >= 0 && l.maxCoeff() <= 1) {
+      EXPECT_LT(d, 1e-9);  // inside: zero up to the polar round trip
+      continue;
+    }
+    double sampled = INFINITY;
+    for (int a = 0; a <= kSamples; ++a)
+      for (int b = 0; b <= kSamples; ++b) {
+        const double sa = static_cast<double>(a) / kSamples, sb = static_cast<double>(b) / kSamples;
+        const double rr = r0 + sa * (r1 - r0), th = t0 + sb * (t1 - t0), ph = f0 + sb * (f1 - f0), th2 = t0 + sa * (t1 - t0), ph2 = f0 + sa * (f1 - f0);
+        for (const Eigen::Vector3d& q : {SphericalPartition::cartesian(r0, th2, ph), SphericalPartition::cartesian(r1, th2, ph),
+                                         SphericalPartition::cartesian(rr, t0, ph), SphericalPartition::cartesian(rr, t1, ph),
+                                         SphericalPartition::cartesian(rr, th, f0), SphericalPartition::cartesian(rr, th, f1)})
+          sampled = std::min(sampled, (x - q).norm());
+      }
+    const double h = 2 * std::max({r1 * (t1 - t0), r1 * (f1 - f0), r1 - r0}) / kSamples;
+    EXPECT_LE(d, sampled + 1e-12) << trial << ": " << d << " against " << sampled;
+    EXPECT_GE(d, 0.98 * sampled / std::sqrt(3.0) - h) << trial << ": " << d << " against " << sampled;
+  }
+}
+
 }  // namespace
 }  // namespace hfc::formation

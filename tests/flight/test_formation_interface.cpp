@@ -1,0 +1,57 @@
+// The formation interface layer's detector (flight/formation_interface.hpp):
+// its hysteresis against GPS error, on the Section 5.4 gain set (10 rings of
+// 5 m, 20 sectors, tau_d = 0.5 s, detection band 1.16 m).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "flight/formation_interface.hpp"
+#include "flight_fixture.hpp"
+
+namespace hfc::flight {
+namespace {
+
+// Flies the interface at 50 Hz with the leader fixed and the estimate at
+// radius r(t) from the desired position, in the middle of sector 1 (where
+// r = 10 m is the edge between rings 3 and 2); returns the detections' times.
+template <class Radius>
+std::vector<double> detection_times(const FormationGains& f, double duration_s, Radius r) {
+  FormationInterface fi(f, FormationOptions{});
+  LeaderLink leader;
+  leader.received = true;
+  leader.position << 0, 0, 10;
+  const double mid = 0.5 * 2 * M_PI / 20;
+  std::vector<double> out;
+  for (int k = 0; k * 0.02 <= duration_s + 1e-9; ++k) {
+    const double t = k * 0.02;
+    leader.time_s = t;
+    StateEstimate own;
+    own.position = leader.position + f.desired_offset_m + r(t) * Eigen::Vector3d(std::cos(mid), std::sin(mid), 0);
+    if (fi.step(t, own, leader).detection) out.push_back(t);
+  }
+  return out;
+}
+
+TEST(FormationInterface, GpsErrorAcrossAnEdgeConfirmsNothingInsideTheDetectionBand) {
+  FormationGains f = *testing::loaded_gain_set("flight_test_2d").vehicle("follower")->formation;
+  ASSERT_NEAR(f.detection_band_m, 1.16, 0.005);  // the spec's 3 sigma of the error's change over tau_d
+  // To and fro across the edge, 1 s on each side (longer than tau_d), 0.8 m deep: inside the band.
+  auto wander = [](double t) { return std::fmod(t, 2.0) < 1.0 ? 10.3 : 9.2; };
+  EXPECT_TRUE(detection_times(f, 10, wander).empty());
+  // The thesis's detector (no band) confirms every visit and every return.
+  FormationGains thesis = f;
+  thesis.detection_band_m = 0;
+  EXPECT_EQ(detection_times(thesis, 10, wander).size(), 9u);  // 5 visits and 4 returns, each tau_d after its crossing
+  // A real crossing: 0.8 m in for 2 s (nothing), then 1.3 m in: confirmed at once, tau_d having passed.
+  const std::vector<double> t = detection_times(f, 6, [](double t) { return t < 1 ? 10.3 : t < 3 ? 9.2 : 8.7; });
+  ASSERT_EQ(t.size(), 1u);
+  EXPECT_NEAR(t[0], 3.0, 1e-9);
+  // And tau_d still holds: a jump straight past the band is confirmed tau_d after the crossing, not before.
+  const std::vector<double> jump = detection_times(f, 3, [](double t) { return t < 1 ? 10.3 : 8.0; });
+  ASSERT_EQ(jump.size(), 1u);
+  EXPECT_NEAR(jump[0], 1.0 + f.tau_d_s, 1e-9);
+}
+
+}  // namespace
+}  // namespace hfc::flight
