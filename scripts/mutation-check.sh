@@ -2,7 +2,8 @@
 # Mutation check of the suite's central checks: each mutation below breaks one
 # check the product relies on (the Hurwitz test, the k-set verdict, the vertex
 # bound, the supervisor's controllability, the digest comparison, the model
-# digest binding, the servo clip) in a copy of the tree, rebuilds only the test that should notice, and
+# digest binding, the servo clip, the keep elements, the detection band and its
+# distance bound) in a copy of the tree, rebuilds only the test that should notice, and
 # requires that test to FAIL. A mutation that survives means the suite cannot
 # see that check break: the script then exits 1.
 #
@@ -32,6 +33,9 @@ mutations=(
   "rigid_body_gravity|flight/rigid_body_helicopter.cpp|L_(iu_, itheta_) += g;|L_(iu_, itheta_) += 0;|test_plant|RigidBodyPlant.*"
   "field_clamp|flight/formation_interface.cpp|x.head<2>()).cwiseMax(0.0).cwiseMin(1.0);|x.head<2>());|test_flight|FlightTests/Section54.*"
   "clopper_pearson_lower|design/campaign.cpp|p.lo = k == 0 ? 0.0 : beta_quantile(alpha / 2, kd, nd - kd + 1);|p.lo = p.rate;|test_campaign|ClopperPearson.*"
+  "keep_elements|synthesis/des/formation_supervisors.cpp|if (d != c && g.ring[d] == 1) a.add_transition(k,|if (false) a.add_transition(k,|test_des|*FormationSupervisors*"
+  "detection_band|flight/formation_interface.cpp|&& distance_to_cell(rel, confirmed_) >= g_.detection_band_m|&& true|test_flight|FormationInterface.*"
+  "distance_lower_bound|synthesis/formation/polar_partition.cpp|excess >= M_PI / 2 ? radius : radius * std::sin(excess);|excess >= M_PI / 2 ? radius : radius * excess;|test_formation|*DistanceToACell*"
 )
 
 # Baseline: every test run below must pass on the unmutated tree, or a
@@ -68,7 +72,7 @@ for m in "${mutations[@]}"; do
   touch "$f"  # newer than the mutant's objects, so the next build recompiles it
 done
 # The unmutated tree must build again (the last mutant's objects replaced).
-cmake --build "$work/build" -j2 --target test_analysis test_flight test_des > /dev/null
+cmake --build "$work/build" -j2 --target test_analysis test_flight test_des test_formation > /dev/null
 if [ "$survived" -ne 0 ]; then
   echo "mutation-check: $survived of ${#mutations[@]} mutations survived" >&2
   exit 1
