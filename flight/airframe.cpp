@@ -70,7 +70,7 @@ Airframe read_airframe(const Value& doc, const std::string& source) {
     const At al = root / "onboard_limits";
     const Value& l = member(doc, root, "onboard_limits");
     only_keys(l, al, {"source", "outer_loop_time_constant_max_s", "outer_loop_gain_max_1_s", "formation_offset_min_m", "formation_offset_max_m", "detection_delay_min_s",
-                      "detection_delay_max_s", "smoothing_min_s", "smoothing_max_s"});
+                      "detection_delay_max_s", "detection_band_max_m", "smoothing_min_s", "smoothing_max_s"});
     string(member(l, al, "source"), al / "source");
     OnboardLimits& o = a.limits;
     auto positive = [&](const char* k) {
@@ -82,6 +82,7 @@ Airframe read_airframe(const Value& doc, const std::string& source) {
     o.outer_loop_gain_max_1_s = positive("outer_loop_gain_max_1_s");
     o.formation_offset_min_m = positive("formation_offset_min_m"), o.formation_offset_max_m = positive("formation_offset_max_m");
     o.detection_delay_min_s = positive("detection_delay_min_s"), o.detection_delay_max_s = positive("detection_delay_max_s");
+    o.detection_band_max_m = positive("detection_band_max_m");
     o.smoothing_min_s = positive("smoothing_min_s"), o.smoothing_max_s = positive("smoothing_max_s");
     if (o.formation_offset_min_m > o.formation_offset_max_m || o.detection_delay_min_s > o.detection_delay_max_s || o.smoothing_min_s > o.smoothing_max_s)
       al.fail("each minimum must be at most its maximum");

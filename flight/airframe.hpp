@@ -42,6 +42,7 @@ struct OnboardLimits {
   double outer_loop_gain_max_1_s = 0;         ///< every K_p entry at most this
   double formation_offset_min_m = 0, formation_offset_max_m = 0;  ///< |desired offset from the leader|
   double detection_delay_min_s = 0, detection_delay_max_s = 0;    ///< tau_d of Section 5.3.1
+  double detection_band_max_m = 0;                                ///< the detector's hysteresis (docs/flight.md "Detector")
   double smoothing_min_s = 0, smoothing_max_s = 0;                ///< Delta t of Theorem 9
 };
 

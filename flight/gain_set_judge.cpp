@@ -193,6 +193,8 @@ std::string judge_vehicle(const VehicleGains& v, const Airframe& a, const std::s
              num(l.formation_offset_max_m) + " m";
     if (!(f.tau_d_s >= l.detection_delay_min_s) || f.tau_d_s > l.detection_delay_max_s)
       return af + "tau_d: " + num(f.tau_d_s) + " s, this vehicle allows " + num(l.detection_delay_min_s) + " to " + num(l.detection_delay_max_s) + " s";
+    if (!(f.detection_band_m <= l.detection_band_max_m))
+      return af + "detection_band: " + num(f.detection_band_m) + " m, this vehicle allows at most " + num(l.detection_band_max_m) + " m";
     if (!(f.smoothing_s >= l.smoothing_min_s) || f.smoothing_s > l.smoothing_max_s)
       return af + "smoothing_time: " + num(f.smoothing_s) + " s, this vehicle allows " + num(l.smoothing_min_s) + " to " + num(l.smoothing_max_s) + " s";
   }

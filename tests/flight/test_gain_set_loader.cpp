@@ -537,6 +537,7 @@ std::vector<Corruption> unsafe_corpus() {
   c.push_back({"offset_1e6", formation([](J& f) { f["desired_offset"]["value"] = {1e6, 0.0, 0.0}; }), af + "desired_offset"});
   c.push_back({"tau_d_1e-12", formation([](J& f) { f["tau_d"]["value"] = 1e-12; }), af + "tau_d"});
   c.push_back({"tau_d_100", formation([](J& f) { f["tau_d"]["value"] = 100.0; }), af + "tau_d"});
+  c.push_back({"detection_band_4m", formation([](J& f) { f["detection_band"]["value"] = 4.0; }), af + "detection_band"});  // under a ring, over the limit
   c.push_back({"smoothing_1e-12", formation([](J& f) { f["smoothing_time"]["value"] = 1e-12; }), af + "smoothing_time"});
   c.push_back({"velocity_bound_300", formation([](J& f) { f["velocity_bound"]["v_max"]["value"] = 300.0; }), af + "velocity_bound"});
   for (const double k : {10.0, 1e6})
