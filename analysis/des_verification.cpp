@@ -446,4 +446,61 @@ StrategyReplay replay_priority_strategy(const LocalModularSupervisors& s, int wa
   return r;
 }
 
+OwnSeparationVerdict own_supervisors_separate(const MultiFollowerProblem& p, const LocalModularSupervisors& s,
+                                              const std::vector<formation::CellIndex>& starts, SeparationMethod method) {
+  if (starts.size() != s.follower.size())
+    throw std::invalid_argument("starts: " + std::to_string(starts.size()) + " regions for " + std::to_string(s.follower.size()) + " followers");
+  OwnSeparationVerdict v;
+  std::vector<Automaton> started;
+  std::vector<std::vector<std::vector<int>>> occupancy;
+  for (std::size_t k = 0; k < s.follower.size(); ++k) {
+    const int id = static_cast<int>(k) + 1;
+    started.push_back(started_in(s.follower[k], id, starts[k]));
+    // Taken from its start region: the start state has a successor.
+    if (started.back().states() < 2) v.refused_starts.push_back(id);
+    occupancy.push_back(follower_occupancy(p, started.back(), id));
+  }
+  if (!v.refused_starts.empty()) return v.separated = false, v;
+  const formation::PolarPartition& part = p.partition;
+  auto cell_name = [&](int c) { return region_name(formation::CellIndex{c / part.sectors() + 1, c % part.sectors() + 1}); };
+  const std::size_t n = static_cast<std::size_t>(part.cell_count());
+  for (const PairSupervisor& ps : s.pairs) {
+    const std::size_t a = static_cast<std::size_t>(ps.k - 1), b = static_cast<std::size_t>(ps.l - 1);
+    const std::vector<char> unsafe = unsafe_cell_pairs(p, ps.k, ps.l);
+    OwnSeparationVerdict::Pair r{ps.k, ps.l, 0, true, ""};
+    auto judge = [&](const std::vector<int>& ci, const std::vector<int>& cj) {
+      for (int i : ci)
+        for (int j : cj)
+          if (r.separated && unsafe[static_cast<std::size_t>(i) * n + static_cast<std::size_t>(j)]) {
+            r.separated = false;
+            r.witness = cell_name(i) + " of follower " + std::to_string(ps.k) + " and " + cell_name(j) + " of follower " + std::to_string(ps.l);
+          }
+    };
+    if (method == SeparationMethod::Product) {
+      const Product prod = synchronous_product(started[a], started[b]);
+      r.states = static_cast<std::size_t>(prod.g.states());
+      for (const auto& [x, y] : prod.pair_of) judge(occupancy[a][static_cast<std::size_t>(x)], occupancy[b][static_cast<std::size_t>(y)]);
+    } else {
+      for (int e = 0; e < started[a].events(); ++e)
+        if (started[b].event(started[a].event_info(e).name))
+          throw std::logic_error("own_supervisors_separate: followers " + std::to_string(ps.k) + " and " + std::to_string(ps.l) +
+                                 " share the event " + started[a].event_info(e).name);
+      auto cells = [&](std::size_t f) {
+        std::vector<char> seen(n, 0);
+        for (const auto& occ : occupancy[f])
+          for (int c : occ) seen[static_cast<std::size_t>(c)] = 1;
+        std::vector<int> out;
+        for (std::size_t c = 0; c < n; ++c)
+          if (seen[c]) out.push_back(static_cast<int>(c));
+        return out;
+      };
+      r.states = static_cast<std::size_t>(started[a].states()) * static_cast<std::size_t>(started[b].states());
+      judge(cells(a), cells(b));
+    }
+    v.separated = v.separated && r.separated;
+    v.pairs.push_back(std::move(r));
+  }
+  return v;
+}
+
 }  // namespace hfc::des

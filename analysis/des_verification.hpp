@@ -97,4 +97,32 @@ struct StrategyReplay {
 };
 StrategyReplay replay_priority_strategy(const LocalModularSupervisors& s, int walks, int max_steps, unsigned seed);
 
+/// Whether the followers' own supervisors S_k alone (no pair supervisor onboard,
+/// no follower-to-follower link) keep every interacting pair of `s` out of
+/// Safe_kl's unsafe cells when follower k starts in region starts[k - 1]: no
+/// state of S_k || S_l reachable from those starts has the two in a cell pair
+/// closer than the separation plus both uncertainties. Two computations:
+///  - Product: the reachable synchronous product of the two started supervisors,
+///    each of its states judged;
+///  - Independent: each follower's reachable states alone, the union of their
+///    cells, every cell pair judged. Exact because two followers share no event
+///    (checked: std::logic_error otherwise), so the reachable product is the
+///    Cartesian product of the two reachable sets.
+enum class SeparationMethod { Product, Independent };
+struct OwnSeparationVerdict {
+  bool separated = true;
+  struct Pair {
+    int k = 0, l = 0;
+    std::size_t states = 0;  ///< product states (Product) or the two sets' sizes multiplied (Independent)
+    bool separated = true;
+    std::string witness;     ///< the first unsafe cell pair found ("R(2,3) of follower 1 and R(2,9) of follower 3")
+  };
+  std::vector<Pair> pairs;  ///< every interacting pair of s, in its order
+  /// Followers whose own supervisor does not take them from their start region (then nothing is separated).
+  std::vector<int> refused_starts;
+};
+/// std::invalid_argument when `starts` has not one region per follower.
+OwnSeparationVerdict own_supervisors_separate(const MultiFollowerProblem& p, const LocalModularSupervisors& s,
+                                              const std::vector<formation::CellIndex>& starts, SeparationMethod method);
+
 }  // namespace hfc::des

@@ -24,6 +24,28 @@ int integer(const io::json& v, const io::Where& at) {
 }
 }  // namespace
 
+formation::FormationShape read_formation_shape(const io::json& sh, const io::Where& sw, int followers) {
+  io::only_keys(sh, sw, {"kind", "followers", "spacing_m", "heading_rad"});
+  formation::FormationShape shape;
+  try {
+    shape.kind = formation::parse_shape_kind(io::string(io::member(sh, sw, "kind"), sw / "kind"));
+  } catch (const std::invalid_argument& e) {
+    (sw / "kind").fail(e.what());
+  }
+  if (followers < 1 || sh.contains("followers")) {
+    const double n = io::number(io::member(sh, sw, "followers"), sw / "followers");
+    if (n != std::floor(n) || n < 1 || n > 64) (sw / "followers").fail("an integer in 1..64");
+    if (followers >= 1 && n != followers)
+      (sw / "followers").fail(std::to_string(static_cast<int>(n)) + " followers, but " + std::to_string(followers) + " are declared");
+    shape.followers = static_cast<int>(n);
+  } else {
+    shape.followers = followers;
+  }
+  shape.spacing_m = io::positive_number(io::member(sh, sw, "spacing_m"), sw / "spacing_m");
+  if (sh.contains("heading_rad")) shape.heading_rad = io::number(sh["heading_rad"], sw / "heading_rad");
+  return shape;
+}
+
 PartitionCounts read_partition(const io::json& p, const io::Where& pw, FormationSpec& s) {
   io::only_keys(p, pw, {"kind", "R_m_m", "n_r", "n_theta", "n_phi", "count_convention"});
   const std::string pkind = io::string(io::member(p, pw, "kind"), pw / "kind");

@@ -9,6 +9,7 @@
 
 #include "analysis/formation_validator.hpp"
 #include "design/json_io.hpp"
+#include "synthesis/formation/formation_shape.hpp"
 #include "synthesis/formation/vertex_optimiser.hpp"
 
 namespace hfc {
@@ -44,6 +45,11 @@ struct PartitionCounts {
   long rings = 0, sectors = 0, cells = 0;
 };
 PartitionCounts read_partition(const nlohmann::json& p, const io::Where& at, FormationSpec& s);
+/// A "shape" object {kind, followers, spacing_m, heading_rad?} (the
+/// multi-follower spec's, the gain-set spec's interface.shape). `followers`
+/// may be left out where the caller knows the count (`followers` >= 1 here:
+/// the member, if present, must equal it). Throws DesignError naming the field.
+formation::FormationShape read_formation_shape(const nlohmann::json& shape, const io::Where& at, int followers = 0);
 
 struct FormationReport {
   FormationSpec spec;

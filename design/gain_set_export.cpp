@@ -186,7 +186,7 @@ GainSetSpec load_gain_set_spec(const std::string& file) {
   k.position_capture_m = io::positive_number(io::member(c, cw, "position_capture_m"), cw / "position_capture_m");
   const Where iw = root / "interface";
   const json& i = io::member(j, root, "interface");
-  io::only_keys(i, iw, {"provenance", "tau_d_s", "smoothing_time_s", "desired_offset_m", "detection_band"});
+  io::only_keys(i, iw, {"provenance", "tau_d_s", "smoothing_time_s", "desired_offset_m", "shape", "detection_band"});
   s.tau_d_s = io::positive_number(io::member(i, iw, "tau_d_s"), iw / "tau_d_s");
   if (i.contains("detection_band")) {
     const Where bw = iw / "detection_band";
@@ -200,7 +200,20 @@ GainSetSpec load_gain_set_spec(const std::string& file) {
     s.detection_band_m = detection_band_width(d, s.tau_d_s);
   }
   s.smoothing_s = io::positive_number(io::member(i, iw, "smoothing_time_s"), iw / "smoothing_time_s");
-  s.desired_offset_m = io::vector(io::member(i, iw, "desired_offset_m"), iw / "desired_offset_m", 3);
+  // Where the followers fly: one offset for every follower, or a shape's slots in the order the followers are listed.
+  if (i.contains("desired_offset_m") == i.contains("shape")) iw.fail("needs exactly one of desired_offset_m and shape");
+  const int followers = static_cast<int>(std::count_if(s.vehicles.begin(), s.vehicles.end(), [](const auto& v) { return v.role == "follower"; }));
+  std::vector<Eigen::Vector3d> offsets;
+  if (i.contains("shape")) {
+    if (followers == 0) (iw / "shape").fail("a shape needs followers");
+    s.shape = read_formation_shape(i["shape"], iw / "shape", followers);
+    for (const Eigen::Vector2d& o : formation::follower_offsets(*s.shape)) offsets.emplace_back(o.x(), o.y(), 0.0);
+  } else {
+    offsets.assign(static_cast<std::size_t>(followers), io::vector(i["desired_offset_m"], iw / "desired_offset_m", 3));
+  }
+  std::size_t next_slot = 0;
+  for (auto& v : s.vehicles)
+    if (v.role == "follower") v.desired_offset_m = offsets[next_slot++];
   if (j.contains("campaign")) {
     const Where gw = root / "campaign";
     const json& g = j["campaign"];
@@ -460,7 +473,6 @@ std::string gain_set_document(const GainSetSpec& spec, const GainSetCandidate& c
         {"tau_d", q(spec.tau_d_s, "s")},
         {"detection_band", q(spec.detection_band_m, "m")},
         {"smoothing_time", q(spec.smoothing_s, "s")},
-        {"desired_offset", qv(spec.desired_offset_m, "m")},
         {"labels", rows.labels},
         {"vertex_table",
          {{"cells", rows.cells}, {"vertices", rows.vertices}, {"entry_of", rows.entry_of},
@@ -476,7 +488,10 @@ std::string gain_set_document(const GainSetSpec& spec, const GainSetCandidate& c
               {"airframe", {{"name", c.airframe->name}, {"model_digest", c.airframe->model_digest}}},
               {"servo_limit", q(m.servo_limit_rad, "rad")}, {"flight_envelope", envelope},
               {"coordination", coordination}, {"subsystems", subsystems}};
-    if (v.role == "follower") j["formation"] = formation_part;
+    if (v.role == "follower") {
+      j["formation"] = formation_part;
+      j["formation"]["desired_offset"] = qv(v.desired_offset_m, "m");
+    }
     vehicles.push_back(std::move(j));
   }
   json validation = json::array();

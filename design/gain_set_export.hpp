@@ -24,11 +24,16 @@ struct GainSetSpec {
   std::string file, design_spec_file, formation_spec_file;  ///< formation: empty = no follower formation
   struct Vehicle {
     std::string id, role;
+    /// A follower's desired position relative to the leader (north, east, up;
+    /// m): interface.desired_offset_m, or its slot of interface.shape.
+    Eigen::Vector3d desired_offset_m = Eigen::Vector3d::Zero();
   };
   std::vector<Vehicle> vehicles;
   flight::CoordinationParameters coordination;
   double tau_d_s = 0, smoothing_s = 0;
-  Eigen::Vector3d desired_offset_m = Eigen::Vector3d::Zero();
+  /// interface.shape: the followers, in the order listed, take its slots
+  /// (synthesis/formation/formation_shape.hpp); absent: one desired_offset_m for all.
+  std::optional<formation::FormationShape> shape;
   /// The detector's hysteresis, sized from the relative-position estimate's
   /// error statistics (docs/gain-set.md "interface"): absent, 0 (the thesis's detector).
   struct DetectionBand {

@@ -328,7 +328,8 @@ int followers(const std::string& spec_arg, bool json) {
   const hfc::MultiFollowerReport r = hfc::run_multi_follower_design(spec);
   if (json) std::cout << hfc::to_json(r).dump(2) << "\n";
   else std::cout << hfc::to_text(r);
-  return 0;
+  // A flown formation whose own supervisors do not keep every pair apart is a verdict, and a failing one.
+  return r.own_separation && !r.own_separation->separated ? 1 : 0;
 }
 
 int automaton(const std::string& file, bool json) {

@@ -5,6 +5,8 @@
 #include <sstream>
 
 #include "design/formation_design.hpp"
+#include "design/gain_set_export.hpp"
+#include "flight/sil_scenario.hpp"
 #include "design/json_io.hpp"
 #include "synthesis/state_space.hpp"
 
@@ -12,43 +14,96 @@ namespace hfc {
 
 using des::MultiFollowerProblem;
 
+namespace {
+
+// The "flight" form: everything the problem needs, from the gain-set spec the
+// followers fly and the scenario they fly (docs/des.md "Many followers").
+void read_flight_binding(const io::json& f, const io::Where& fw, MultiFollowerSpec& s) {
+  io::only_keys(f, fw, {"gain_set_spec", "scenario", "sigmas"});
+  FlightBinding b;
+  b.gain_set_spec = io::resolve_path(fw.file, io::string(io::member(f, fw, "gain_set_spec"), fw / "gain_set_spec"));
+  b.scenario = io::resolve_path(fw.file, io::string(io::member(f, fw, "scenario"), fw / "scenario"));
+  if (f.contains("sigmas")) b.sigmas = io::positive_number(f["sigmas"], fw / "sigmas");
+  const GainSetSpec g = load_gain_set_spec(b.gain_set_spec);
+  if (g.formation_spec_file.empty()) (fw / "gain_set_spec").fail(b.gain_set_spec + " has no followers");
+  if (!g.shape) (fw / "gain_set_spec").fail(b.gain_set_spec + ": interface.shape is missing (one desired offset for every follower is no formation of several)");
+  const FormationSpec fs = load_formation_spec(g.formation_spec_file);
+  if (fs.spherical) (fw / "gain_set_spec").fail(g.formation_spec_file + ": multi-follower supervisors need a polar (2-D) partition");
+  s.problem.partition = formation::PolarPartition(fs.R_m, fs.n_r, fs.n_theta, fs.convention);
+  s.shape = *g.shape;
+  s.problem.offsets = formation::follower_offsets(s.shape);
+  b.detection_band_m = g.detection_band_m;
+  b.v_max_m_s = fs.bound.v_max;
+  b.tau_d_s = g.tau_d_s;
+
+  const flight::ScenarioLoad sc = flight::load_scenario(b.scenario);
+  if (!sc) (fw / "scenario").fail(sc.error);
+  if (!(sc->separation_m > 0)) (fw / "scenario").fail(b.scenario + ": /separation_m: the scenario declares no separation to keep");
+  s.problem.separation_m = sc->separation_m;
+  b.gps_own_sigma_m = sc->sil.gps_sigma_m;
+  b.sensor_delay_s = sc->sil.sensor_delay_s;
+  auto vehicle = [&](const std::string& id) -> const flight::ScenarioVehicle& {
+    for (const auto& v : sc->vehicles)
+      if (v.id == id && !v.virtual_fixed) return v;
+    (fw / "scenario").fail(b.scenario + ": no flying vehicle \"" + id + "\" (the gain-set spec's)");
+  };
+  const GainSetSpec::Vehicle* leader = nullptr;
+  for (const auto& v : g.vehicles)
+    if (v.role == "leader" && !leader) leader = &v;
+  if (!leader) (fw / "gain_set_spec").fail(b.gain_set_spec + ": no leader");
+  const Eigen::Vector2d leader_start = vehicle(leader->id).initial_position.head<2>();
+  std::size_t slot = 0;
+  for (const auto& v : g.vehicles) {
+    if (v.role != "follower") continue;
+    const Eigen::Vector2d rel = vehicle(v.id).initial_position.head<2>() - leader_start - s.problem.offsets[slot++];
+    if (!(rel.norm() < s.problem.partition.horizon_radius()))
+      (fw / "scenario").fail(b.scenario + ": follower \"" + v.id + "\" starts " + std::to_string(rel.norm()) +
+                             " m from its slot, outside its partition's horizon (" + std::to_string(s.problem.partition.horizon_radius()) +
+                             " m): the abstraction does not cover it");
+    b.ids.push_back(v.id);
+    b.start_from_slot.push_back(rel);
+    b.starts.push_back(s.problem.partition.cell_of(rel));
+  }
+  // Each follower's own GPS error (the error common to receivers close together
+  // cancels between two followers, as the leader's error does: both read their
+  // cells against the same broadcast leader state), the detector's band, and the
+  // relative distance flown while a crossing is confirmed and while the
+  // estimate lags (the leader's share of that lag is common to both, too).
+  s.problem.position_uncertainty_m = b.sigmas * std::sqrt(2.0) * b.gps_own_sigma_m + b.detection_band_m + b.v_max_m_s * (b.tau_d_s + b.sensor_delay_s);
+  s.flight = std::move(b);
+}
+
+}  // namespace
+
 MultiFollowerSpec load_multi_follower_spec(const std::string& file) {
   const io::json j = io::read_json_file(file);
   const io::Where root{file, ""};
   io::only_keys(j, root, {"schema", "description", "partition", "shape", "separation_m", "position_uncertainty_m",
-                          "resolution_m", "alarm_memory", "policy", "state_budget", "replay_walks"});
+                          "flight", "resolution_m", "alarm_memory", "policy", "state_budget", "replay_walks"});
   if (io::string(io::member(j, root, "schema"), root / "schema") != "hfc.multi_follower_spec/1")
     (root / "schema").fail("unsupported schema (this build reads hfc.multi_follower_spec/1)");
   MultiFollowerSpec s;
   s.file = file;
-  FormationSpec partition;
-  read_partition(io::member(j, root, "partition"), root / "partition", partition);
-  if (partition.spherical) (root / "partition" / "kind").fail("multi-follower supervisors need a polar (2-D) partition");
-  s.problem.partition = formation::PolarPartition(partition.R_m, partition.n_r, partition.n_theta, partition.convention);
-
-  const io::Where sw = root / "shape";
-  const io::json& sh = io::member(j, root, "shape");
-  io::only_keys(sh, sw, {"kind", "followers", "spacing_m", "heading_rad"});
-  try {
-    s.shape.kind = formation::parse_shape_kind(io::string(io::member(sh, sw, "kind"), sw / "kind"));
-  } catch (const std::invalid_argument& e) {
-    (sw / "kind").fail(e.what());
+  if (j.contains("flight")) {
+    for (const char* k : {"partition", "shape", "separation_m", "position_uncertainty_m"})
+      if (j.contains(k)) (root / k).fail("derived from \"flight\" (the gain-set spec and the scenario): leave it out");
+    read_flight_binding(j["flight"], root / "flight", s);
+  } else {
+    FormationSpec partition;
+    read_partition(io::member(j, root, "partition"), root / "partition", partition);
+    if (partition.spherical) (root / "partition" / "kind").fail("multi-follower supervisors need a polar (2-D) partition");
+    s.problem.partition = formation::PolarPartition(partition.R_m, partition.n_r, partition.n_theta, partition.convention);
+    s.shape = read_formation_shape(io::member(j, root, "shape"), root / "shape");
+    s.problem.offsets = formation::follower_offsets(s.shape);
+    s.problem.separation_m = io::positive_number(io::member(j, root, "separation_m"), root / "separation_m");
+    // The uncertainty carries where it comes from: a number alone is not accepted.
+    const io::Where uw = root / "position_uncertainty_m";
+    const io::json& u = io::member(j, root, "position_uncertainty_m");
+    io::only_keys(u, uw, {"value", "provenance"});
+    s.problem.position_uncertainty_m = io::number(io::member(u, uw, "value"), uw / "value");
+    if (s.problem.position_uncertainty_m < 0) (uw / "value").fail("must be >= 0 (m)");
+    if (io::string(io::member(u, uw, "provenance"), uw / "provenance").empty()) (uw / "provenance").fail("must say where the value comes from");
   }
-  const double n = io::number(io::member(sh, sw, "followers"), sw / "followers");
-  if (n != std::floor(n) || n < 1 || n > 64) (sw / "followers").fail("an integer in 1..64");
-  s.shape.followers = static_cast<int>(n);
-  s.shape.spacing_m = io::positive_number(io::member(sh, sw, "spacing_m"), sw / "spacing_m");
-  if (sh.contains("heading_rad")) s.shape.heading_rad = io::number(sh["heading_rad"], sw / "heading_rad");
-  s.problem.offsets = formation::follower_offsets(s.shape);
-
-  s.problem.separation_m = io::positive_number(io::member(j, root, "separation_m"), root / "separation_m");
-  // The uncertainty carries where it comes from: a number alone is not accepted.
-  const io::Where uw = root / "position_uncertainty_m";
-  const io::json& u = io::member(j, root, "position_uncertainty_m");
-  io::only_keys(u, uw, {"value", "provenance"});
-  s.problem.position_uncertainty_m = io::number(io::member(u, uw, "value"), uw / "value");
-  if (s.problem.position_uncertainty_m < 0) (uw / "value").fail("must be >= 0 (m)");
-  if (io::string(io::member(u, uw, "provenance"), uw / "provenance").empty()) (uw / "provenance").fail("must say where the value comes from");
   if (j.contains("resolution_m")) s.problem.resolution_m = io::positive_number(j["resolution_m"], root / "resolution_m");
   if (j.contains("alarm_memory")) {
     if (!j["alarm_memory"].is_boolean()) (root / "alarm_memory").fail("must be true or false");
@@ -109,6 +164,15 @@ MultiFollowerReport run_multi_follower_design(const MultiFollowerSpec& spec) {
     if (r.verdict.nonconflicting != other.nonconflicting) throw DesignError("the two composition orders disagree");
     if (!r.verdict.nonconflicting) throw DesignError("the supervisors conflict: " + r.verdict.reason);
   }
+  if (spec.flight) {
+    std::cerr << "[followers] do the own supervisors keep the pairs apart from the scenario's starts?\n";
+    const auto product = des::own_supervisors_separate(spec.problem, r.supervisors, spec.flight->starts, des::SeparationMethod::Product);
+    const auto independent = des::own_supervisors_separate(spec.problem, r.supervisors, spec.flight->starts, des::SeparationMethod::Independent);
+    bool agree = product.separated == independent.separated && product.pairs.size() == independent.pairs.size();
+    for (std::size_t i = 0; agree && i < product.pairs.size(); ++i) agree = product.pairs[i].separated == independent.pairs[i].separated;
+    if (!agree) throw DesignError("the two computations of the own supervisors' separation disagree (reachable product against independent reachability)");
+    r.own_separation = product;
+  }
   return r;
 }
 
@@ -124,6 +188,25 @@ nlohmann::json to_json(const MultiFollowerReport& r) {
                      {"unsafe_cell_pairs", p.unsafe_cell_pairs},
                      {"start_pairs", des::accepted_start_pairs(p)}});
   for (const auto& [k, l] : r.supervisors.apart) apart.push_back({k, l});
+  nlohmann::json flight = nullptr;
+  if (r.spec.flight && r.own_separation) {
+    const FlightBinding& b = *r.spec.flight;
+    nlohmann::json starts = nlohmann::json::array(), sep = nlohmann::json::array();
+    for (std::size_t k = 0; k < b.ids.size(); ++k)
+      starts.push_back({{"follower", k + 1}, {"id", b.ids[k]}, {"from_slot_m", {b.start_from_slot[k].x(), b.start_from_slot[k].y()}},
+                        {"region", des::region_name(b.starts[k])}});
+    for (const auto& p : r.own_separation->pairs)
+      sep.push_back({{"followers", {p.k, p.l}}, {"separated", p.separated}, {"product_states", p.states},
+                     {"witness", p.witness.empty() ? nlohmann::json(nullptr) : nlohmann::json(p.witness)}});
+    flight = {{"gain_set_spec", b.gain_set_spec},
+              {"scenario", b.scenario},
+              {"uncertainty", {{"sigmas", b.sigmas}, {"gps_own_sigma_m", b.gps_own_sigma_m}, {"detection_band_m", b.detection_band_m},
+                               {"v_max_m_s", b.v_max_m_s}, {"tau_d_s", b.tau_d_s}, {"sensor_delay_s", b.sensor_delay_s}}},
+              {"starts", starts},
+              {"refused_starts", r.own_separation->refused_starts},
+              {"own_supervisors_separate", r.own_separation->separated},
+              {"pairs", sep}};
+  }
   return {{"schema", "hfc.multi_follower_verdict/1"},
           {"spec", r.spec.file},
           {"shape", formation::to_string(r.spec.shape.kind)},
@@ -137,7 +220,8 @@ nlohmann::json to_json(const MultiFollowerReport& r) {
           {"method", r.verdict.reason},
           {"largest_states", r.verdict.largest_states},
           {"second_method", r.second_method},
-          {"second_result", r.second_result}};
+          {"second_result", r.second_result},
+          {"flight", flight}};
 }
 
 std::string to_text(const MultiFollowerReport& r) {
@@ -156,6 +240,23 @@ std::string to_text(const MultiFollowerReport& r) {
   o << "  " << r.supervisors.apart.size() << " pairs whose horizons cannot meet (no supervisor needed)\n";
   o << "nonconflicting: yes (" << r.verdict.reason << "; largest automaton " << r.verdict.largest_states << " states)\n";
   o << "confirmed by " << r.second_method << ": " << r.second_result << "\n";
+  if (r.spec.flight && r.own_separation) {
+    const FlightBinding& b = *r.spec.flight;
+    o << "flown: " << b.scenario << " with " << b.gain_set_spec << "\n  uncertainty " << r.spec.problem.position_uncertainty_m << " m = "
+      << b.sigmas << " x sqrt(2) x " << b.gps_own_sigma_m << " m (own GPS) + " << b.detection_band_m << " m (detection band) + "
+      << b.v_max_m_s << " m/s x (" << b.tau_d_s << " + " << b.sensor_delay_s << ") s (detection delay, sensor delay)\n";
+    for (std::size_t k = 0; k < b.ids.size(); ++k)
+      o << "  " << b.ids[k] << " (follower " << k + 1 << ") starts in " << des::region_name(b.starts[k]) << ", (" << b.start_from_slot[k].x()
+        << ", " << b.start_from_slot[k].y() << ") m from its slot\n";
+    for (int f : r.own_separation->refused_starts) o << "  follower " << f << ": its own supervisor does not take it from its start region\n";
+    for (const auto& p : r.own_separation->pairs)
+      o << "  pair " << p.k << "-" << p.l << ": " << (p.separated ? "kept apart by the own supervisors (" + std::to_string(p.states) + " product states)"
+                                                         : "NOT kept apart: " + p.witness + " are reachable together") << "\n";
+    o << "own supervisors keep every pair separated from these starts: "
+      << (r.own_separation->separated ? "yes (reachable product, confirmed by independent reachability)"
+                                      : "NO: the followers need the pair supervisors, which hfc does not fly yet")
+      << "\n";
+  }
   return o.str();
 }
 

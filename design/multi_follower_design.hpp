@@ -4,7 +4,9 @@
 // hfc.multi_follower_spec/1, with their nonconflict decided by two
 // computations that must agree.
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "analysis/des_verification.hpp"
 #include "synthesis/des/multi_follower.hpp"
@@ -12,10 +14,22 @@
 
 namespace hfc {
 
+/// A spec's "flight" form: the problem derived from the gain-set spec a
+/// formation flies and the scenario it flies (docs/des.md "Many followers").
+struct FlightBinding {
+  std::string gain_set_spec, scenario;
+  std::vector<std::string> ids;                 ///< the followers in slot order (the gain-set spec's)
+  std::vector<Eigen::Vector2d> start_from_slot;  ///< each follower's start relative to its slot (m)
+  std::vector<formation::CellIndex> starts;     ///< ... and its region
+  // The position uncertainty u = sigmas sqrt(2) gps_own_sigma + detection band + v_max (tau_d + sensor delay), m:
+  double sigmas = 3, gps_own_sigma_m = 0, detection_band_m = 0, v_max_m_s = 0, tau_d_s = 0, sensor_delay_s = 0;
+};
+
 struct MultiFollowerSpec {
   std::string file;
   formation::FormationShape shape;
   des::MultiFollowerProblem problem;
+  std::optional<FlightBinding> flight;
   std::size_t state_budget = 1'000'000;
   int replay_walks = 20;  ///< random walks of the priority strategy's replay
 };
@@ -28,10 +42,15 @@ struct MultiFollowerReport {
   des::NonconflictVerdict verdict;  ///< the first computation
   std::string second_method;        ///< what confirmed it
   std::string second_result;
+  /// With a flight binding: do the followers' own supervisors keep every pair
+  /// separated from the scenario's starts? (Product, then Independent: equal or refused.)
+  std::optional<des::OwnSeparationVerdict> own_separation;
 };
-/// Synthesises and decides nonconflict. Throws DesignError when the
-/// supervisors are not proved nonconflicting or the two computations disagree
-/// (nothing is then printed as a verdict).
+/// Synthesises and decides nonconflict; with a flight binding, whether the own
+/// supervisors alone separate the scenario's starts. Throws DesignError when the
+/// supervisors are not proved nonconflicting or two computations disagree
+/// (nothing is then printed as a verdict). Own supervisors that do not separate
+/// the starts are a verdict (own_separation->separated false), not an error.
 MultiFollowerReport run_multi_follower_design(const MultiFollowerSpec& spec);
 
 nlohmann::json to_json(const MultiFollowerReport& r);  ///< hfc.multi_follower_verdict/1 (docs/des.md)

@@ -23,6 +23,7 @@
 //       --time-scale), starting at the CLOCK_REALTIME instant NS (ns since the epoch).
 //
 // Exit status: 0 success, 1 bad input (named), 2 usage, 3 internal error (with its message).
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -100,6 +101,16 @@ void print(const hfc::flight::RunSummary& sum) {
       if (x.thrust_limited_samples > 0) std::cout << "; rotor thrust at its limit in " << x.thrust_limited_samples << " samples";
     }
     std::cout << "\n  log: " << v.log_file << "\n";
+  }
+  if (sum.pairs.size() > 1) {  // one pair is the leader and its follower, said above
+    const auto closest = std::min_element(sum.pairs.begin(), sum.pairs.end(),
+                                          [](const auto& a, const auto& b) { return a.min_true_separation_m < b.min_true_separation_m; });
+    std::cout << sum.pairs.size() << " vehicle pairs: closest " << closest->a << " and " << closest->b << ", " << closest->min_true_separation_m
+              << " m at " << closest->t_s << " s";
+    if (sum.separation_m > 0)
+      std::cout << "; " << sum.separation_violations() << " of them closer than the scenario's " << sum.separation_m << " m"
+                << (sum.separation_violations() ? " (SEPARATION LOST)" : "");
+    std::cout << "\n";
   }
   std::cout << "simulated " << sum.duration_s << " s in " << sum.wall_s << " s wall\n";
 }

@@ -100,7 +100,7 @@ ScenarioLoad parse_scenario(std::string_view text, const std::string& path) {
   Scenario s;
   s.file = path;
   if (!rd.keys(d, "", {"schema", "name", "description", "model", "duration_s", "control_rate_hz", "integration_step_s", "seed",
-                       "gps", "ins", "wind", "vehicles", "events", "thesis", "layer_rates", "plant", "link"}))
+                       "gps", "ins", "wind", "vehicles", "events", "thesis", "layer_rates", "plant", "link", "separation_m"}))
     return {{}, rd.error};
   const json::Value* schema = d.find("schema");
   if (!schema || !schema->is_string() || schema->as_string() != "hfc.scenario/1") return {{}, path + ": /schema: expected \"hfc.scenario/1\""};
@@ -280,6 +280,10 @@ ScenarioLoad parse_scenario(std::string_view text, const std::string& path) {
     s.stack.supervision_every = static_cast<int>(sup);
     s.stack.coordination_every = static_cast<int>(coord);
   }
+  if (d.find("separation_m")) {
+    if (!rd.number(d, "separation_m", "", s.separation_m)) return {{}, rd.error};
+    if (!(s.separation_m > 0) || s.separation_m > 1000) return {{}, path + ": /separation_m: expected more than 0 and at most 1000 m"};
+  }
   if (const json::Value* t = d.find("thesis")) {
     if (!rd.keys(*t, "/thesis", {"time_to_ring1_s", "source"}) || !rd.number(*t, "time_to_ring1_s", "/thesis", s.thesis_time_to_ring1_s, false))
       return {{}, rd.error};
@@ -366,6 +370,7 @@ RunSummary run_scenario(const Scenario& s, const GainSet& g, const std::string& 
   out.gain_set_digest = g.digest;
   out.duration_s = s.duration_s;
   out.thesis_time_to_ring1_s = s.thesis_time_to_ring1_s;
+  out.separation_m = s.separation_m;
   const double dt = 1 / s.control_rate_hz;
   std::vector<Vehicle> vs(s.vehicles.size());
   const Vehicle* leader = nullptr;
@@ -396,6 +401,13 @@ RunSummary run_scenario(const Scenario& s, const GainSet& g, const std::string& 
     if (!leader && (v.spec->virtual_fixed || g.vehicle(v.spec->id)->role == "leader")) leader = &v;
   }
   LeaderChannel channel(s);
+  std::vector<std::pair<const Vehicle*, const Vehicle*>> pair_of;  // out.pairs[i] is pair_of[i]
+  for (std::size_t i = 0; i < vs.size(); ++i)
+    for (std::size_t j = i + 1; j < vs.size(); ++j)
+      if (vs[i].heli && vs[j].heli) {
+        out.pairs.push_back({vs[i].spec->id, vs[j].spec->id});
+        pair_of.emplace_back(&vs[i], &vs[j]);
+      }
 
   const long ticks = static_cast<long>(std::floor(s.duration_s * s.control_rate_hz + 1e-9));
   int next_progress = 1;
@@ -500,6 +512,10 @@ RunSummary run_scenario(const Scenario& s, const GainSet& g, const std::string& 
       }
       v.sum.final_phase = o.phase;
     }
+    for (std::size_t i = 0; i < out.pairs.size(); ++i) {  // after every vehicle's tick: all truths at t
+      const double d = (pair_of[i].first->heli->plant().truth().position - pair_of[i].second->heli->plant().truth().position).norm();
+      if (d < out.pairs[i].min_true_separation_m) out.pairs[i].min_true_separation_m = d, out.pairs[i].t_s = t;
+    }
     if (progress && k * 10 >= next_progress * ticks) {
       progress(s.name + ": " + std::to_string(next_progress * 10) + " % (" + std::to_string(static_cast<int>(t)) + " s simulated)");
       ++next_progress;
@@ -538,6 +554,11 @@ std::string str(const std::string& s) {
 }
 
 }  // namespace
+
+int RunSummary::separation_violations() const {
+  if (separation_m <= 0) return 0;
+  return static_cast<int>(std::count_if(pairs.begin(), pairs.end(), [&](const PairSeparation& p) { return p.min_true_separation_m < separation_m; }));
+}
 
 std::string RunSummary::json() const {
   std::string o = "{\n  \"schema\": \"hfc.run_summary/1\",\n  \"scenario\": " + str(scenario) + ",\n  \"plant\": " + str(to_string(plant)) +
@@ -583,7 +604,12 @@ std::string RunSummary::json() const {
          ", \"time_linearisation_error_above_10pct_s\": " + num(x.time_linearisation_error_above_10pct_s) +
          ", \"thrust_limited_samples\": " + std::to_string(x.thrust_limited_samples) + "}\n    }";
   }
-  return o + "\n  ]\n}\n";
+  o += "\n  ],\n  \"separation\": {\"limit_m\": " + (separation_m > 0 ? num(separation_m) : std::string("null")) +
+       ", \"violations\": " + std::to_string(separation_violations()) + ", \"pairs\": [";
+  for (std::size_t i = 0; i < pairs.size(); ++i)
+    o += std::string(i ? "," : "") + "\n    {\"a\": " + str(pairs[i].a) + ", \"b\": " + str(pairs[i].b) +
+         ", \"min_true_separation_m\": " + num(pairs[i].min_true_separation_m) + ", \"t_s\": " + num(pairs[i].t_s) + "}";
+  return o + (pairs.empty() ? "]" : "\n  ]") + "}\n}\n";
 }
 
 }  // namespace hfc::flight

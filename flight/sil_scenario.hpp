@@ -66,6 +66,9 @@ struct Scenario {
   std::vector<ScenarioVehicle> vehicles;
   std::vector<ScenarioEvent> events;
   double thesis_time_to_ring1_s = -1;  ///< for the summary's comparison, where the thesis states it
+  /// The least distance two vehicles' true positions may come to (m; 0: none
+  /// declared): the summary judges every pair against it.
+  double separation_m = 0;
   StackOptions stack;                  ///< layer rates (supervision_every, coordination_every ticks)
 };
 
@@ -125,8 +128,19 @@ struct VehicleRunSummary {
   PlantExcursions excursions;  ///< of the true state, and where the linear model stops describing the plant
 };
 
+/// Two flying vehicles' closest approach (true positions, every control tick).
+struct PairSeparation {
+  std::string a, b;  ///< vehicle ids, in scenario order
+  double min_true_separation_m = std::numeric_limits<double>::infinity();
+  double t_s = -1;   ///< when
+};
+
 struct RunSummary {
   std::string scenario, gain_set_digest;
+  double separation_m = 0;            ///< the scenario's limit (0: none declared)
+  std::vector<PairSeparation> pairs;  ///< every pair of flying vehicles
+  /// The pairs that came closer than separation_m (none without a limit).
+  int separation_violations() const;
   PlantKind plant = PlantKind::Nonlinear;
   double duration_s = 0, wall_s = 0;
   double thesis_time_to_ring1_s = -1;  ///< the scenario's thesis figure, if it states one

@@ -25,20 +25,22 @@ int Automaton::add_event(const std::string& name, bool controllable) {
 void Automaton::add_transition(int from, int e, int to) {
   if (from < 0 || from >= states() || to < 0 || to >= states()) throw std::invalid_argument("transition: unknown state");
   if (e < 0 || e >= events()) throw std::invalid_argument("transition: unknown event");
-  const auto [it, fresh] = delta_.emplace(key(from, e), to);
-  if (!fresh) {
-    if (it->second != to)
-      throw std::invalid_argument("nondeterminism: \"" + state_names_[from] + "\" --" + events_[e].name + "--> both \"" +
-                                  state_names_[it->second] + "\" and \"" + state_names_[to] + "\"");
-    return;
-  }
+  for (const auto& [f, y] : out_[from])
+    if (f == e) {
+      if (y != to)
+        throw std::invalid_argument("nondeterminism: \"" + state_names_[from] + "\" --" + events_[e].name + "--> both \"" +
+                                    state_names_[y] + "\" and \"" + state_names_[to] + "\"");
+      return;
+    }
   out_[from].emplace_back(e, to);
+  ++transitions_;
 }
 
 std::optional<int> Automaton::next(int x, int e) const {
-  const auto it = delta_.find(key(x, e));
-  if (it == delta_.end()) return std::nullopt;
-  return it->second;
+  if (x < 0 || x >= states()) return std::nullopt;
+  for (const auto& [f, y] : out_[x])
+    if (f == e) return y;
+  return std::nullopt;
 }
 std::optional<int> Automaton::state(const std::string& n) const {
   const auto it = state_index_.find(n);
@@ -174,35 +176,58 @@ Automaton parallel(const Automaton& a, const Automaton& b, const std::vector<std
   return synchronous_product(a, b, coupling).g;
 }
 
+// The greatest fixpoint of "remove the states where an uncontrollable plant
+// event leaves the kept product, then the states that cannot reach a marked
+// kept state" (Wonham's SupCon), computed with a worklist over reverse edges:
+// each removal is propagated once, instead of one sweep and one copy of the
+// product per removal wave (the copies were most of the four-follower wedge's
+// synthesis time: docs/benchmarks.md "Many followers"). The textbook iteration
+// is kept in tests/des/test_automaton.cpp as the reference it must equal.
 Automaton supcon(const Automaton& plant, const Automaton& spec, const std::vector<std::pair<int, int>>& coupling) {
   const Product p = synchronous_product(plant, spec, coupling);
-  std::vector<bool> keep(p.g.states(), true);
-  for (bool changed = true; changed;) {
-    changed = false;
-    // Bad states: an uncontrollable plant event leads outside the kept product.
-    for (int s = 0; s < p.g.states(); ++s) {
-      if (!keep[s]) continue;
-      const int x = p.pair_of[s].first;
-      for (const auto& [e, to] : plant.out(x)) {
-        if (plant.event_info(e).controllable) continue;
-        const auto n = p.g.next(s, p.from_a[e]);
-        if (!n || !keep[*n]) {
-          keep[s] = false;
-          changed = true;
-          break;
-        }
+  const int n = p.g.states();
+  // Which product events are the plant's uncontrollable ones.
+  std::vector<char> uncontrollable(static_cast<std::size_t>(p.g.events()), 0);
+  for (int e = 0; e < plant.events(); ++e)
+    if (!plant.event_info(e).controllable && p.from_a[e] >= 0) uncontrollable[static_cast<std::size_t>(p.from_a[e])] = 1;
+  std::vector<std::vector<std::pair<int, int>>> into(static_cast<std::size_t>(n));  // t -> (s, event) for s -event-> t
+  for (int x = 0; x < n; ++x)
+    for (const auto& [e, y] : p.g.out(x)) into[static_cast<std::size_t>(y)].emplace_back(x, e);
+  std::vector<char> keep(static_cast<std::size_t>(n), 1);
+  std::vector<int> removed;
+  auto remove = [&](int x) {
+    if (keep[static_cast<std::size_t>(x)]) keep[static_cast<std::size_t>(x)] = 0, removed.push_back(x);
+  };
+  // Bad from the start: the plant allows an uncontrollable event the specification does not follow.
+  for (int x = 0; x < n; ++x)
+    for (const auto& [e, to] : plant.out(p.pair_of[static_cast<std::size_t>(x)].first))
+      if (!plant.event_info(e).controllable && !p.g.next(x, p.from_a[e])) {
+        remove(x);
+        break;
       }
+  std::vector<char> co(static_cast<std::size_t>(n));
+  std::vector<int> stack;
+  for (;;) {
+    while (!removed.empty()) {  // an uncontrollable step into a removed state makes its source bad
+      const int t = removed.back();
+      removed.pop_back();
+      for (const auto& [x, e] : into[static_cast<std::size_t>(t)])
+        if (uncontrollable[static_cast<std::size_t>(e)]) remove(x);
     }
-    // Blocking states.
-    const Automaton kept = restrict_to(p.g, keep);
-    const auto co = coaccessible_states(kept);
-    for (int s = 0, k = 0; s < p.g.states(); ++s) {
-      if (!keep[s]) continue;
-      if (!co[k]) keep[s] = false, changed = true;
-      ++k;
+    std::fill(co.begin(), co.end(), 0);
+    for (int x = 0; x < n; ++x)
+      if (keep[static_cast<std::size_t>(x)] && p.g.marked(x)) co[static_cast<std::size_t>(x)] = 1, stack.push_back(x);
+    while (!stack.empty()) {
+      const int t = stack.back();
+      stack.pop_back();
+      for (const auto& [x, e] : into[static_cast<std::size_t>(t)])
+        if (keep[static_cast<std::size_t>(x)] && !co[static_cast<std::size_t>(x)]) co[static_cast<std::size_t>(x)] = 1, stack.push_back(x);
     }
+    for (int x = 0; x < n; ++x)
+      if (keep[static_cast<std::size_t>(x)] && !co[static_cast<std::size_t>(x)]) remove(x);
+    if (removed.empty()) break;
   }
-  return trim(restrict_to(p.g, keep));
+  return trim(restrict_to(p.g, std::vector<bool>(keep.begin(), keep.end())));
 }
 
 Automaton with_prefix(const Automaton& g, const std::string& prefix) {

@@ -35,7 +35,7 @@ class Automaton {
 
   int states() const { return static_cast<int>(state_names_.size()); }
   int events() const { return static_cast<int>(events_.size()); }
-  std::size_t transitions() const { return delta_.size(); }
+  std::size_t transitions() const { return transitions_; }
   const std::string& state_name(int x) const { return state_names_[x]; }
   const EventInfo& event_info(int e) const { return events_[e]; }
   bool initial(int x) const { return initial_[x]; }
@@ -45,13 +45,16 @@ class Automaton {
   const std::vector<std::pair<int, int>>& out(int x) const { return out_[x]; }
 
  private:
-  static std::uint64_t key(int x, int e) { return (static_cast<std::uint64_t>(x) << 32) | static_cast<std::uint32_t>(e); }
   std::vector<std::string> state_names_;
   std::vector<bool> initial_, marked_;
   std::vector<EventInfo> events_;
   std::unordered_map<std::string, int> state_index_, event_index_;
-  std::unordered_map<std::uint64_t, int> delta_;
+  // alpha as each state's (event, next) list, searched linearly: a state has
+  // few events (tens), and a hash map of every transition was, after the
+  // copies in supcon, the largest cost of building the four-follower wedge's
+  // pair supervisors (docs/benchmarks.md "Many followers").
   std::vector<std::vector<std::pair<int, int>>> out_;
+  std::size_t transitions_ = 0;
 };
 
 /// States reachable from an initial state / from which a marked state is reachable. O(|X| + |delta|).

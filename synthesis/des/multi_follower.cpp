@@ -1,5 +1,6 @@
 #include "synthesis/des/multi_follower.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <stdexcept>
@@ -92,6 +93,17 @@ Automaton relabelled(const Automaton& g, F controllable) {
   return r;
 }
 
+std::vector<char> unsafe_cells(const MultiFollowerProblem& p, const Eigen::Vector2d& shift) {
+  const int n = p.partition.cell_count();
+  const double need = p.separation_m + 2 * p.position_uncertainty_m;
+  std::vector<char> unsafe(static_cast<std::size_t>(n) * n);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      unsafe[static_cast<std::size_t>(i) * n + j] = formation::cell_separation_lower_bound(
+          p.partition, cell_of_index(p.partition, i), shift, cell_of_index(p.partition, j), p.resolution_m) < need;
+  return unsafe;
+}
+
 struct Follower {
   Automaton plant, spec;
   std::vector<std::vector<int>> occ;
@@ -112,16 +124,8 @@ std::vector<Follower> followers(const MultiFollowerProblem& p, const CellGraph& 
 std::pair<Automaton, int> pair_safety(const MultiFollowerProblem& p, const CellGraph& g, const Follower& a,
                                       const Follower& b, const Eigen::Vector2d& shift) {
   const int n = static_cast<int>(g.names.size());
-  const double need = p.separation_m + 2 * p.position_uncertainty_m;
-  std::vector<char> unsafe(static_cast<std::size_t>(n) * n);
-  int count = 0;
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j) {
-      const bool u = formation::cell_separation_lower_bound(p.partition, cell_of_index(p.partition, i), shift,
-                                                            cell_of_index(p.partition, j), p.resolution_m) < need;
-      unsafe[static_cast<std::size_t>(i) * n + j] = u;
-      count += u;
-    }
+  const std::vector<char> unsafe = unsafe_cells(p, shift);
+  const int count = static_cast<int>(std::count(unsafe.begin(), unsafe.end(), 1));
   const Product prod = synchronous_product(a.plant, b.plant);
   std::vector<bool> keep(prod.g.states(), true);
   for (int s = 0; s < prod.g.states(); ++s) {
@@ -211,6 +215,31 @@ LocalModularSupervisors local_modular_supervisors(const MultiFollowerProblem& p)
       out.pairs.push_back({k + 1, l + 1, std::move(s), unsafe});
     }
   return out;
+}
+
+std::vector<std::vector<int>> follower_occupancy(const MultiFollowerProblem& p, const Automaton& s_k, int k) {
+  return occupancy_of_supervisor(cell_graph(p.partition), s_k, follower_prefix(k));
+}
+
+std::vector<char> unsafe_cell_pairs(const MultiFollowerProblem& p, int k, int l) {
+  validate(p);
+  const int n = static_cast<int>(p.offsets.size());
+  if (k < 1 || l < 1 || k > n || l > n || k == l) throw std::invalid_argument("unsafe_cell_pairs: followers " + std::to_string(k) + " and " + std::to_string(l) + " of " + std::to_string(n));
+  return unsafe_cells(p, p.offsets[static_cast<std::size_t>(k - 1)] - p.offsets[static_cast<std::size_t>(l - 1)]);
+}
+
+Automaton started_in(const Automaton& s_k, int k, const formation::CellIndex& start) {
+  const std::string keep = follower_prefix(k) + "start>" + region_name(start);
+  Automaton r;
+  for (int e = 0; e < s_k.events(); ++e) r.add_event(s_k.event_info(e).name, s_k.event_info(e).controllable);
+  for (int x = 0; x < s_k.states(); ++x) r.add_state(s_k.state_name(x), s_k.initial(x), s_k.marked(x));
+  for (int x = 0; x < s_k.states(); ++x)
+    for (const auto& [e, y] : s_k.out(x)) {
+      const std::string& name = s_k.event_info(e).name;
+      if (s_k.initial(x) && name.find(":start>") != std::string::npos && name != keep) continue;
+      r.add_transition(x, e, y);
+    }
+  return restrict_to(r, accessible_states(r));
 }
 
 Automaton monolithic_supervisor(const MultiFollowerProblem& p) {

@@ -84,6 +84,19 @@ struct LocalModularSupervisors {
 /// is empty (its desired slots too close for the separation, say).
 LocalModularSupervisors local_modular_supervisors(const MultiFollowerProblem& p);
 
+/// The cells (indices of cell_graph(p.partition)) follower k (1-based) may
+/// occupy in each state of its own supervisor S_k (none in its start state).
+std::vector<std::vector<int>> follower_occupancy(const MultiFollowerProblem& p, const Automaton& s_k, int k);
+/// Safe_kl's complement on cells: unsafe[i * n + j] = 1 where cell i around
+/// follower k's slot and cell j around follower l's are closer than the
+/// separation plus both uncertainties (cell_separation.hpp's certified bound);
+/// n = the partition's cell count, k and l 1-based.
+std::vector<char> unsafe_cell_pairs(const MultiFollowerProblem& p, int k, int l);
+/// S_k started in `start` alone: its other start events removed, trimmed to
+/// the states then reachable. No states if S_k does not take the follower
+/// from that region.
+Automaton started_in(const Automaton& s_k, int k, const formation::CellIndex& start);
+
 /// SupCon(G_1 || ... || G_N, K_1 || ... || K_N || every Safe_kl): the
 /// monolithic supervisor, exponential in N, for comparison on small cases.
 Automaton monolithic_supervisor(const MultiFollowerProblem& p);

@@ -3,6 +3,8 @@
 // is always answered by the turn C_theta^+.
 #include <gtest/gtest.h>
 
+#include <random>
+
 #include "analysis/des_verification.hpp"
 #include "synthesis/des/automaton.hpp"
 #include "synthesis/des/formation_supervisors.hpp"
@@ -76,6 +78,74 @@ TEST(Automaton, ControllabilityAndSupCon) {
   // The plant itself is a controllable, nonblocking specification of itself.
   EXPECT_TRUE(check_controllability(plant, plant).controllable);
   EXPECT_TRUE(language_equal(supcon(plant, plant), plant, true));
+}
+
+// SupCon by the textbook iteration (Wonham): sweep for bad states, copy the
+// kept product, remove what cannot reach a marked state, until nothing
+// changes. The library's worklist version must give the same automaton.
+Automaton textbook_supcon(const Automaton& plant, const Automaton& spec) {
+  const Product p = synchronous_product(plant, spec);
+  std::vector<bool> keep(p.g.states(), true);
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (int s = 0; s < p.g.states(); ++s) {
+      if (!keep[s]) continue;
+      for (const auto& [e, to] : plant.out(p.pair_of[s].first)) {
+        if (plant.event_info(e).controllable) continue;
+        const auto n = p.g.next(s, p.from_a[e]);
+        if (!n || !keep[*n]) {
+          keep[s] = false, changed = true;
+          break;
+        }
+      }
+    }
+    const auto co = coaccessible_states(restrict_to(p.g, keep));
+    for (int s = 0, k = 0; s < p.g.states(); ++s) {
+      if (!keep[s]) continue;
+      if (!co[k++]) keep[s] = false, changed = true;
+    }
+  }
+  return trim(restrict_to(p.g, keep));
+}
+
+// A random deterministic automaton over `events` (names starting with 'u' uncontrollable).
+Automaton random_automaton(std::mt19937& rng, const std::vector<std::string>& events, int max_states) {
+  std::uniform_int_distribution<int> n_states(1, max_states), coin(0, 99);
+  Automaton g;
+  for (const auto& e : events) g.add_event(e, e[0] != 'u');
+  const int n = n_states(rng);
+  for (int x = 0; x < n; ++x) g.add_state(std::to_string(x), x == 0, coin(rng) < 30);
+  std::uniform_int_distribution<int> pick(0, n - 1);
+  for (int x = 0; x < n; ++x)
+    for (int e = 0; e < g.events(); ++e)
+      if (coin(rng) < 50) g.add_transition(x, e, pick(rng));
+  return g;
+}
+
+TEST(Automaton, SupConEqualsTheTextbookIterationOnRandomPlantsAndSpecifications) {
+  std::mt19937 rng(7);
+  int nonempty = 0, restricted = 0;
+  for (int trial = 0; trial < 2000; ++trial) {
+    const Automaton plant = random_automaton(rng, {"a", "b", "u", "v"}, 8);
+    const Automaton spec = random_automaton(rng, {"a", "b", "u", "v"}, 6);
+    const Automaton fast = supcon(plant, spec), slow = textbook_supcon(plant, spec);
+    ASSERT_EQ(fast.states(), slow.states()) << trial;
+    ASSERT_EQ(fast.transitions(), slow.transitions()) << trial;
+    for (int x = 0; x < fast.states(); ++x) {
+      ASSERT_EQ(fast.state_name(x), slow.state_name(x)) << trial;
+      ASSERT_EQ(fast.marked(x), slow.marked(x)) << trial;
+    }
+    if (fast.states() > 0) {
+      ++nonempty;
+      EXPECT_TRUE(language_equal(fast, slow, true)) << trial;
+      EXPECT_TRUE(check_controllability(plant, fast).controllable) << trial;
+      EXPECT_TRUE(is_nonblocking(fast)) << trial;
+      restricted += fast.states() < synchronous_product(plant, spec).g.states();
+    }
+  }
+  // The cases are not all trivial: some supervisors exist, and some of those cut the product.
+  EXPECT_GT(nonempty, 100);
+  EXPECT_GT(restricted, 50);
 }
 
 TEST(Automaton, ParallelCompositionSynchronisesSharedEventsOnly) {

@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <map>
+#include <random>
 #include <regex>
 #include <set>
 
@@ -248,6 +249,64 @@ TEST(LocalModular, TheSafetySpecificationRemovesWhatTheSeparationForbids) {
   const Automaton own = parallel(near.follower[0], near.follower[1]);
   EXPECT_TRUE(language_included(near.pairs[0].supervisor, own));
   EXPECT_FALSE(language_included(own, near.pairs[0].supervisor));
+}
+
+// Whether the followers' own supervisors keep each pair apart from given
+// starts (analysis/des_verification.hpp, own_supervisors_separate), over random
+// shapes, spacings and starts: the two computations agree pair by pair; a pair
+// called separated is safe in every reachable state of its two started
+// supervisors by dense sampling (the names' cells, not the library's
+// occupancy); a pair called not separated has its witness cells reachable.
+TEST(OwnSupervisors, SeparationFromStartsAgreesTwiceAndWithSampling) {
+  std::mt19937 rng(11);
+  std::uniform_int_distribution<int> kind(0, 4), count(2, 3), ring(1, 2), sector(1, 4);
+  std::uniform_real_distribution<double> spacing(12, 32);
+  int separated = 0, not_separated = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    MultiFollowerProblem p = problem(static_cast<ShapeKind>(kind(rng)), count(rng), spacing(rng), trial % 2 == 0);
+    p.policy = MultiFollowerProblem::Policy::Priority;
+    LocalModularSupervisors s;
+    try {
+      s = local_modular_supervisors(p);
+    } catch (const std::invalid_argument&) {
+      continue;  // slots too close for any supervisor: nothing to judge
+    }
+    std::vector<CellIndex> starts;
+    for (std::size_t k = 0; k < p.offsets.size(); ++k) starts.push_back({ring(rng), sector(rng)});
+    const OwnSeparationVerdict a = own_supervisors_separate(p, s, starts, SeparationMethod::Product);
+    const OwnSeparationVerdict b = own_supervisors_separate(p, s, starts, SeparationMethod::Independent);
+    ASSERT_EQ(a.separated, b.separated) << trial;
+    ASSERT_TRUE(a.refused_starts.empty()) << trial;  // every region reaches ring 1 under its own supervisor
+    ASSERT_EQ(a.pairs.size(), s.pairs.size());
+    for (std::size_t i = 0; i < a.pairs.size(); ++i) {
+      const auto& pa = a.pairs[i];
+      ASSERT_EQ(pa.separated, b.pairs[i].separated) << trial;
+      const Automaton sk = started_in(s.follower[pa.k - 1], pa.k, starts[pa.k - 1]);
+      const Automaton sl = started_in(s.follower[pa.l - 1], pa.l, starts[pa.l - 1]);
+      if (pa.separated) {
+        ++separated;
+        EXPECT_GT(expect_safe(synchronous_product(sk, sl).g, p), 0) << trial;
+      } else {
+        ++not_separated;
+        // "R(i,j) of follower k and R(m,n) of follower l": both cells occur in reachable states.
+        std::smatch m;
+        ASSERT_TRUE(std::regex_match(pa.witness, m, std::regex(R"(R\((\d+),(\d+)\) of follower \d+ and R\((\d+),(\d+)\) of follower \d+)"))) << pa.witness;
+        auto reached = [&](const Automaton& g, int f, int r, int j) {
+          const auto reach = accessible_states(g);
+          for (int x = 0; x < g.states(); ++x)
+            if (reach[x] && occupied(g.state_name(x), p.partition)[f].count({r, j})) return true;
+          return false;
+        };
+        EXPECT_TRUE(reached(sk, pa.k, std::stoi(m[1]), std::stoi(m[2]))) << pa.witness;
+        EXPECT_TRUE(reached(sl, pa.l, std::stoi(m[3]), std::stoi(m[4]))) << pa.witness;
+      }
+    }
+  }
+  EXPECT_GT(separated, 5);
+  EXPECT_GT(not_separated, 5);
+  // Sizes checked.
+  const MultiFollowerProblem p = problem(ShapeKind::Column, 2, 30, true);
+  EXPECT_THROW(own_supervisors_separate(p, local_modular_supervisors(p), {{1, 1}}, SeparationMethod::Product), std::invalid_argument);
 }
 
 TEST(LocalModular, BadProblemsAreRefusedWithTheFieldNamed) {

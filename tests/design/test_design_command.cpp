@@ -2,10 +2,12 @@
 // input (clear error naming the field or assumption, non-zero exit, no file).
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <tuple>
 
 #include "design/margin_report.hpp"
 #include "command_runner.hpp"
@@ -168,6 +170,75 @@ TEST(DesignCommand, FollowersRefusesWhatItCannotDecideAndBadSpecs) {
     const CommandResult r = run_command("followers " + edited_followers_spec("bad" + std::to_string(i), bad[i].first));
     EXPECT_EQ(r.exit_code, 1) << i << ": " << r.output;
     EXPECT_NE(r.output.find(bad[i].second), std::string::npos) << i << ": " << r.output;
+  }
+}
+
+// The flight form (data/formation/wedge_4_flight.json): the problem derived
+// from the gain-set spec and the scenario four followers fly (tests/flight:
+// MultiFollower), and whether their own supervisors keep every pair apart.
+// `edit_scenario` changes a copy of the scenario the spec then names.
+std::string flight_followers_spec(const std::string& name, const std::function<void(io::json&)>& edit_spec,
+                                  const std::function<void(io::json&)>& edit_scenario = {}) {
+  io::json spec = io::read_json_file(testing::data_path("formation/wedge_4_flight.json"));
+  io::json scenario = io::read_json_file(testing::data_path("scenarios/wedge_4_line.json"));
+  if (edit_scenario) edit_scenario(scenario);
+  const fs::path dir = scratch(name);
+  scenario["model"] = testing::data_path("helion/model.json");
+  for (auto& v : scenario["vehicles"]) v["mission"] = testing::data_path("missions/" + fs::path(v["mission"].get<std::string>()).filename().string());
+  std::ofstream(dir / "scenario.json") << scenario.dump(1);
+  spec["flight"]["gain_set_spec"] = testing::data_path("gainsets/wedge_4.json");
+  spec["flight"]["scenario"] = (dir / "scenario.json").string();
+  edit_spec(spec);
+  std::ofstream(dir / "followers.json") << spec.dump(1);
+  return (dir / "followers.json").string();
+}
+
+TEST(DesignCommand, FollowersOfAFlownFormationAreProvedApartFromTheScenariosStarts) {
+  const CommandResult r = run_command("followers " + testing::data_path("formation/wedge_4_flight.json") + " --json 2>/dev/null #");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const io::json v = io::json::parse(r.output);
+  const io::json& f = v["flight"];
+  ASSERT_TRUE(f.is_object()) << r.output;
+  EXPECT_TRUE(f["own_supervisors_separate"].get<bool>());
+  EXPECT_TRUE(f["refused_starts"].empty());
+  // 3 sigma of each receiver's own 1 m GPS error in the plane, the gain set's band, v_max tau_d.
+  const double band = f["uncertainty"]["detection_band_m"].get<double>();
+  EXPECT_NEAR(band, 3 * 1.41 * std::sqrt(2 * (1 - std::exp(-0.5 / 60))), 1e-12);
+  EXPECT_NEAR(v["position_uncertainty_m"].get<double>(), 3 * std::sqrt(2.0) * 1.0 + band + 1.0 * 0.5, 1e-12);
+  EXPECT_EQ(v["separation_m"], 3);  // the scenario's
+  ASSERT_EQ(f["starts"].size(), 4u);
+  for (const auto& st : f["starts"]) EXPECT_EQ(st["region"].get<std::string>().substr(0, 4), "R(2,") << st;
+  ASSERT_EQ(f["pairs"].size(), 3u);  // the wedge's neighbours 1-2, 1-3, 2-4; the rest are apart
+  for (const auto& p : f["pairs"]) {
+    EXPECT_TRUE(p["separated"].get<bool>()) << p;
+    EXPECT_GT(p["product_states"].get<int>(), 1);
+  }
+
+  // f1 starting 14 m out towards f3 (ring 4): the two may meet, the command says so and fails.
+  const CommandResult near = run_command("followers " + flight_followers_spec("near", [](io::json&) {}, [](io::json& s) {
+    for (auto& veh : s["vehicles"])
+      if (veh["id"] == "f1") veh["initial_position_m"] = {-21.2132 - 9.9, 21.2132 + 9.9, 10};
+  }));
+  EXPECT_EQ(near.exit_code, 1) << near.output;
+  EXPECT_NE(near.output.find("f1 (follower 1) starts in R(4,"), std::string::npos) << near.output;
+  EXPECT_NE(near.output.find("pair 1-3: NOT kept apart: R(4,"), std::string::npos) << near.output;
+  EXPECT_NE(near.output.find("own supervisors keep every pair separated from these starts: NO"), std::string::npos) << near.output;
+}
+
+TEST(DesignCommand, FollowersFlightFormRefusesWhatItCannotDerive) {
+  const std::vector<std::tuple<std::function<void(io::json&)>, std::function<void(io::json&)>, std::string>> bad = {
+      {[](io::json& j) { j["separation_m"] = 3; }, {}, "/separation_m: derived from \"flight\""},
+      {[](io::json& j) { j["flight"]["sigmas"] = -1; }, {}, "/flight/sigmas"},
+      {[](io::json& j) { j["flight"]["gain_set_spec"] = testing::data_path("gainsets/flight_test_2d.json"); }, {}, "interface.shape is missing"},
+      {[](io::json&) {}, [](io::json& s) { s.erase("separation_m"); }, "declares no separation"},
+      {[](io::json&) {}, [](io::json& s) { s["vehicles"][2]["initial_position_m"] = {-60, -60, 10}; }, "follower \"f2\" starts"},
+      {[](io::json&) {}, [](io::json& s) { s["vehicles"][4]["id"] = "f9"; }, "no flying vehicle \"f4\""},
+  };
+  for (std::size_t i = 0; i < bad.size(); ++i) {
+    const auto& [spec, scenario, expected] = bad[i];
+    const CommandResult r = run_command("followers " + flight_followers_spec("flightbad" + std::to_string(i), spec, scenario));
+    EXPECT_EQ(r.exit_code, 1) << i << ": " << r.output;
+    EXPECT_NE(r.output.find(expected), std::string::npos) << i << ": " << r.output;
   }
 }
 

@@ -210,7 +210,7 @@ TEST(GainSetRefusal, TheExportRefusesWhatTheVehicleWouldNamingTheField) {
   const GainSetCandidate c = flight_test_candidate();
   const std::pair<std::function<void(GainSetSpec&)>, std::string> cases[] = {
       {[](GainSetSpec& s) { s.coordination.circle_speed_m_s = 300; }, "/coordination/circle_speed: 300 m/s, beyond the envelope's 3.5 m/s"},
-      {[](GainSetSpec& s) { s.desired_offset_m.setZero(); }, "/formation/desired_offset: 0 m from the leader, this vehicle allows 2 to 100 m"},
+      {[](GainSetSpec& s) { s.vehicles.at(1).desired_offset_m.setZero(); }, "/formation/desired_offset: 0 m from the leader, this vehicle allows 2 to 100 m"},
       {[](GainSetSpec& s) { s.tau_d_s = 1e-12; }, "/formation/tau_d"},
   };
   int i = 0;
@@ -225,6 +225,50 @@ TEST(GainSetRefusal, TheExportRefusesWhatTheVehicleWouldNamingTheField) {
     EXPECT_EQ(r.checks.back().check, "onboard: the vehicle's own configuration accepts the set");
     EXPECT_FALSE(r.checks.back().passed);
     EXPECT_NE(r.checks.back().figure.find(expected), std::string::npos) << r.checks.back().figure;
+  }
+}
+
+// interface.shape (issue 18): the followers, in the order listed, take the
+// shape's slots; exactly one of shape and desired_offset_m.
+TEST(GainSetSpec, AShapeGivesEveryFollowerItsOwnSlot) {
+  const GainSetSpec w = load_gain_set_spec(testing::data_path("gainsets/wedge_4.json"));
+  ASSERT_TRUE(w.shape);
+  const auto slots = formation::follower_offsets(*w.shape);
+  ASSERT_EQ(slots.size(), 4u);
+  std::size_t k = 0;
+  for (const auto& v : w.vehicles) {
+    if (v.role != "follower") continue;
+    EXPECT_EQ(v.desired_offset_m.head<2>(), slots[k]) << v.id;
+    EXPECT_EQ(v.desired_offset_m.z(), 0) << v.id;
+    ++k;
+  }
+  EXPECT_EQ(k, 4u);
+  const GainSetSpec one = load_gain_set_spec(testing::data_path("gainsets/flight_test_2d.json"));
+  EXPECT_FALSE(one.shape);
+  EXPECT_EQ(one.vehicles.at(1).desired_offset_m, Eigen::Vector3d(-5, -15, 0));
+
+  const io::json base = io::read_json_file(testing::data_path("gainsets/wedge_4.json"));
+  const std::pair<std::function<void(io::json&)>, std::string> bad[] = {
+      {[](io::json& j) { j["interface"]["desired_offset_m"] = {-5, -15, 0}; }, "/interface: needs exactly one of desired_offset_m and shape"},
+      {[](io::json& j) { j["interface"].erase("shape"); }, "/interface: needs exactly one of desired_offset_m and shape"},
+      {[](io::json& j) { j["interface"]["shape"]["followers"] = 3; }, "/interface/shape/followers: 3 followers, but 4 are declared"},
+      {[](io::json& j) { j["interface"]["shape"]["kind"] = "diamond"; }, "/interface/shape/kind"},
+      {[](io::json& j) { j["interface"]["shape"]["spacing_m"] = -30; }, "/interface/shape/spacing_m"},
+  };
+  int i = 0;
+  for (const auto& [edit, expected] : bad) {
+    io::json j = base;
+    edit(j);
+    j["design"] = testing::data_path("helion/design_spec.json");
+    j["formation"] = testing::data_path("formation/simulation_2d.json");
+    const fs::path f = scratch("shape") / ("bad_" + std::to_string(i++) + ".json");
+    std::ofstream(f) << j.dump(1);
+    try {
+      load_gain_set_spec(f.string());
+      ADD_FAILURE() << "accepted: " << expected;
+    } catch (const DesignError& e) {
+      EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what();
+    }
   }
 }
 

@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -166,6 +167,74 @@ TEST(Processes, LeaderFollowerAndGroundStationOverUdpThenLinkLossThenKill9) {
   EXPECT_EQ(csv.find(",9999,"), std::string::npos);
   const nlohmann::json gs = nlohmann::json::parse(std::ifstream(dir + "/ground.summary.json"));
   EXPECT_EQ(gs["link_rejections"]["bad authentication tag"].get<int>(), 100) << gs.dump();
+}
+
+// Issue 18 over UDP: the leader, four followers and the ground station as six
+// processes fly the wedge scenario; every follower takes its slot and every
+// pair of vehicles stays above the scenario's separation, judged from the
+// processes' own logs (true positions, tick by tick).
+TEST(Processes, FourFollowersInAWedgeOverUdpKeepEveryPairApart) {
+  const std::string dir = testing::run_dir("processes_wedge");
+  nlohmann::json sc = nlohmann::json::parse(std::ifstream(testing::data_path("scenarios/wedge_4_line.json")));
+  sc["duration_s"] = 60;
+  const std::filesystem::path from = std::filesystem::path(testing::data_path("scenarios/wedge_4_line.json")).parent_path();
+  auto absolute = [&](const nlohmann::json& relative) { return (from / relative.get<std::string>()).lexically_normal().string(); };
+  sc["model"] = absolute(sc["model"]);
+  for (auto& v : sc["vehicles"]) v["mission"] = absolute(v["mission"]);
+  const std::string scenario = dir + "/wedge.json", keys = dir + "/keys.json";
+  std::ofstream(scenario) << sc.dump(1);
+  const std::string gains = testing::exported_gain_set("wedge_4");
+  {
+    int st = 0;
+    const pid_t k = spawn({"hfc-fly", "keys", scenario, "--out", keys});
+    waitpid(k, &st, 0);
+    ASSERT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 0);
+  }
+  const int port = 20000 + static_cast<int>((getpid() + 5000) % 20000) * 2;
+  const auto start = std::chrono::system_clock::now() + std::chrono::milliseconds(700);
+  const std::string at = std::to_string(std::chrono::duration_cast<std::chrono::nanoseconds>(start.time_since_epoch()).count());
+  auto common = [&](std::vector<std::string> a) {
+    for (const std::string& x : std::vector<std::string>{"--out", dir, "--keys", keys, "--port-base", std::to_string(port), "--time-scale", "5", "--start-at", at})
+      a.push_back(x);
+    return a;
+  };
+  const std::vector<std::string> ids = {"leader", "f1", "f2", "f3", "f4"};
+  std::vector<pid_t> pids = {spawn(common({"hfc-fly", "ground", scenario}))};
+  for (const auto& id : ids) pids.push_back(spawn(common({"hfc-fly", "vehicle", scenario, "--id", id, "--gains", gains, "--development-keys"})));
+  for (const pid_t p : pids) {
+    int status = 0;
+    ASSERT_GT(p, 0);
+    waitpid(p, &status, 0);
+    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  }
+  std::vector<TelemetryRead> logs;
+  for (const auto& id : ids) {
+    logs.push_back(read_telemetry(dir + "/" + id + ".log"));
+    ASSERT_TRUE(logs.back().error.empty()) << id << ": " << logs.back().error;
+    ASSERT_EQ(logs.back().samples.size(), logs[0].samples.size()) << id;
+    const nlohmann::json sum = nlohmann::json::parse(std::ifstream(dir + "/" + id + ".summary.json"));
+    EXPECT_EQ(sum["fault"], "none") << id << ": " << sum.dump();
+  }
+  // Every follower reaches ring 1 (its cell's ring, from the log) and ends there.
+  for (std::size_t v = 1; v < ids.size(); ++v) {
+    const std::size_t ring = column(logs[v], "ring");
+    bool reached = false;
+    for (const auto& row : logs[v].samples) reached = reached || row[ring] == 1;
+    EXPECT_TRUE(reached) << ids[v];
+    EXPECT_EQ(logs[v].samples.back()[ring], 1) << ids[v];
+  }
+  // Every pair apart at every tick (the processes tick in lockstep with the scenario's clock: row k is t = k dt in each).
+  const double limit = sc["separation_m"].get<double>();
+  double least = 1e300;
+  for (std::size_t a = 0; a < ids.size(); ++a)
+    for (std::size_t b = a + 1; b < ids.size(); ++b)
+      for (std::size_t k = 0; k < logs[a].samples.size(); ++k) {
+        double d2 = 0;
+        for (const char* n : {"true_x", "true_y", "true_z"}) d2 += std::pow(logs[a].samples[k][column(logs[a], n)] - logs[b].samples[k][column(logs[b], n)], 2);
+        least = std::min(least, std::sqrt(d2));
+        ASSERT_GE(std::sqrt(d2), limit) << ids[a] << "-" << ids[b] << " at row " << k;
+      }
+  EXPECT_LT(least, 1e300);
 }
 
 }  // namespace

@@ -6,7 +6,12 @@
 // shows what the linear one hides, the test measures it and says why).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "common/read_file.hpp"
 
 #include "flight/linear_helicopter.hpp"
 #include "flight/telemetry_log.hpp"
@@ -284,6 +289,81 @@ INSTANTIATE_TEST_SUITE_P(FlightTests, Section54,
                                            FlightTest{"section54_circle", "flight_test_2d", PlantKind::Nonlinear},
                                            FlightTest{"section54_3d", "formation_3d", PlantKind::Nonlinear}),
                          [](const auto& info) { return info.param.scenario + "_" + to_string(info.param.plant); });
+
+// Issue 18: four followers take their wedge slots; every pair of the five
+// vehicles keeps the scenario's separation (true positions, every tick), which
+// data/formation/wedge_4_flight.json proves the followers' own supervisors keep
+// from these starts with 5.3 m of position uncertainty each (tests/design).
+TEST(MultiFollower, FourFollowersTakeTheirWedgeSlotsAndEveryPairKeepsItsSeparation) {
+  const GainSet& g = testing::loaded_gain_set("wedge_4");
+  for (const PlantKind plant : kPlants) {
+    SCOPED_TRACE(to_string(plant));
+    const Scenario s = on(testing::scenario("wedge_4_line"), plant);
+    ASSERT_EQ(s.separation_m, 3);
+    const RunSummary r = run_scenario(s, g, dir("wedge_4", plant));
+    ASSERT_EQ(r.pairs.size(), 10u);  // 5 choose 2
+    EXPECT_EQ(r.separation_violations(), 0);
+    for (const PairSeparation& p : r.pairs) {
+      EXPECT_GE(p.min_true_separation_m, s.separation_m) << p.a << "-" << p.b << " at " << p.t_s << " s";
+      EXPECT_GE(p.t_s, 0);
+    }
+    // The judge itself: the least separation recomputed from two followers' logs (true_x, true_y, true_z).
+    const TelemetryRead a = read_telemetry(r.vehicles[1].log_file), b = read_telemetry(r.vehicles[3].log_file);
+    auto col = [](const TelemetryRead& t, const std::string& n) {
+      for (std::size_t i = 0; i < t.fields.size(); ++i)
+        if (t.fields[i].name == n) return i;
+      throw std::out_of_range(n);
+    };
+    ASSERT_EQ(a.samples.size(), b.samples.size());
+    double least = 1e300;
+    for (std::size_t k = 0; k < a.samples.size(); ++k) {
+      double d2 = 0;
+      for (const char* n : {"true_x", "true_y", "true_z"}) d2 += std::pow(a.samples[k][col(a, n)] - b.samples[k][col(b, n)], 2);
+      least = std::min(least, std::sqrt(d2));
+    }
+    const auto pair13 = std::find_if(r.pairs.begin(), r.pairs.end(), [](const PairSeparation& p) { return p.a == "f1" && p.b == "f3"; });
+    ASSERT_NE(pair13, r.pairs.end());
+    EXPECT_NEAR(pair13->min_true_separation_m, least, 1e-9);
+    for (const char* id : {"f1", "f2", "f3", "f4"}) {
+      SCOPED_TRACE(id);
+      const VehicleRunSummary& f = vehicle(r, id);
+      const FormationGains& fg = *g.vehicle(id)->formation;
+      ASSERT_GE(f.time_to_ring1_s, 0) << "never reached ring 1";
+      EXPECT_EQ(f.fault, FaultCause::None) << to_string(f.fault);
+      EXPECT_EQ(f.invariant_violation_ticks, 0);
+      EXPECT_LE(f.max_ring_after_ring1, 2);
+      EXPECT_LT(f.final_distance_m, fg.R_m / fg.n_r);
+      EXPECT_LE(f.off_model_detection_share(), 0.10) << f.resynchronisations << " of " << f.detections;
+    }
+    // Every follower flies to its own slot: the gain set carries one per follower, 30 m apart.
+    EXPECT_NEAR((g.vehicle("f1")->formation->desired_offset_m - g.vehicle("f3")->formation->desired_offset_m).norm(), 30, 1e-9);
+    EXPECT_NEAR((g.vehicle("f1")->formation->desired_offset_m - g.vehicle("f2")->formation->desired_offset_m).norm(), 60 / std::sqrt(2.0), 1e-9);
+  }
+}
+
+TEST(MultiFollower, TheSummaryNamesEveryPairAndAScenarioSeparationIsChecked) {
+  const RunSummary r = run_scenario(on(testing::scenario("wedge_4_line"), PlantKind::Linear), testing::loaded_gain_set("wedge_4"),
+                                    dir("wedge_4_summary", PlantKind::Linear), {}, RunOptions{false});
+  const auto j = nlohmann::json::parse(r.json());
+  EXPECT_EQ(j["separation"]["limit_m"], 3);
+  EXPECT_EQ(j["separation"]["violations"], 0);
+  ASSERT_EQ(j["separation"]["pairs"].size(), 10u);
+  EXPECT_EQ(j["separation"]["pairs"][0]["a"], "leader");
+  EXPECT_EQ(j["separation"]["pairs"][9]["b"], "f4");
+  // A limit above what flew is reported as violations, not hidden.
+  RunSummary tighter = r;
+  tighter.separation_m = 25;
+  EXPECT_GT(tighter.separation_violations(), 0);
+  for (const char* bad : {"0", "-3", "1e4", "\"3\""}) {
+    std::string text = *common::read_file(testing::data_path("scenarios/wedge_4_line.json"));
+    const std::string from = "\"separation_m\": 3";
+    ASSERT_NE(text.find(from), std::string::npos);
+    text.replace(text.find(from), from.size(), std::string("\"separation_m\": ") + bad);
+    const ScenarioLoad l = parse_scenario(text, testing::data_path("scenarios/wedge_4_line.json"));
+    EXPECT_FALSE(l) << bad;
+    EXPECT_NE(l.error.find("/separation_m"), std::string::npos) << l.error;
+  }
+}
 
 // The follower's confirmed cells from its log, in order, with whether an alarm was raised there.
 std::vector<std::pair<int, bool>> cells_flown(const std::string& log) {
