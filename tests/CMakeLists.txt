@@ -89,6 +89,7 @@ hfc_test(test_des LABELS fast des/test_automaton.cpp des/test_scenario.cpp des/t
 target_link_libraries(test_des PRIVATE hfc_des hfc_formation)
 if(HFC_BUILD_BENCHMARKS)
   add_executable(bench_des bench/bench_des.cpp)
+  target_include_directories(bench_des PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(bench_des PRIVATE hfc_analysis benchmark::benchmark)
 endif()
 

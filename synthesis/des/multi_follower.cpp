@@ -137,6 +137,11 @@ std::pair<Automaton, int> pair_safety(const MultiFollowerProblem& p, const CellG
   return {std::move(safe), count};
 }
 
+void check_pair(int n, int k, int l, const char* what) {
+  if (k < 1 || l < 1 || k > n || l > n || k == l)
+    throw std::invalid_argument(std::string(what) + ": followers " + std::to_string(k) + " and " + std::to_string(l) + " of " + std::to_string(n));
+}
+
 bool horizons_apart(const MultiFollowerProblem& p, const Eigen::Vector2d& shift) {
   return shift.norm() - 2 * p.partition.horizon_radius() >= p.separation_m + 2 * p.position_uncertainty_m;
 }
@@ -224,8 +229,18 @@ std::vector<std::vector<int>> follower_occupancy(const MultiFollowerProblem& p, 
 std::vector<char> unsafe_cell_pairs(const MultiFollowerProblem& p, int k, int l) {
   validate(p);
   const int n = static_cast<int>(p.offsets.size());
-  if (k < 1 || l < 1 || k > n || l > n || k == l) throw std::invalid_argument("unsafe_cell_pairs: followers " + std::to_string(k) + " and " + std::to_string(l) + " of " + std::to_string(n));
+  check_pair(n, k, l, "unsafe_cell_pairs");
   return unsafe_cells(p, p.offsets[static_cast<std::size_t>(k - 1)] - p.offsets[static_cast<std::size_t>(l - 1)]);
+}
+
+Automaton pair_safety_specification(const MultiFollowerProblem& p, int k, int l) {
+  validate(p);
+  const int n = static_cast<int>(p.offsets.size());
+  check_pair(n, k, l, "pair_safety_specification");
+  const CellGraph g = cell_graph(p.partition);
+  const std::vector<Follower> f = followers(p, g);
+  return pair_safety(p, g, f[static_cast<std::size_t>(k - 1)], f[static_cast<std::size_t>(l - 1)],
+                     p.offsets[static_cast<std::size_t>(k - 1)] - p.offsets[static_cast<std::size_t>(l - 1)]).first;
 }
 
 Automaton started_in(const Automaton& s_k, int k, const formation::CellIndex& start) {

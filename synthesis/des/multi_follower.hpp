@@ -92,6 +92,9 @@ std::vector<std::vector<int>> follower_occupancy(const MultiFollowerProblem& p, 
 /// separation plus both uncertainties (cell_separation.hpp's certified bound);
 /// n = the partition's cell count, k and l 1-based.
 std::vector<char> unsafe_cell_pairs(const MultiFollowerProblem& p, int k, int l);
+/// Safe_kl as a sub-automaton of G_k || G_l (the symmetric policy's
+/// specification; k, l 1-based, k != l).
+Automaton pair_safety_specification(const MultiFollowerProblem& p, int k, int l);
 /// S_k started in `start` alone: its other start events removed, trimmed to
 /// the states then reachable. No states if S_k does not take the follower
 /// from that region.

@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "analysis/des_verification.hpp"
+#include "des/textbook_supcon.hpp"
 #include "synthesis/des/formation_supervisors.hpp"
 #include "synthesis/des/multi_follower.hpp"
 #include "synthesis/formation/formation_shape.hpp"
@@ -36,6 +37,33 @@ void BM_Supervisors3D(benchmark::State& st) {
       benchmark::Counter(static_cast<double>(transitions), benchmark::Counter::kIsIterationInvariantRate);
 }
 BENCHMARK(BM_Supervisors3D)->Arg(15)->Arg(60)->Arg(240)->Unit(benchmark::kMillisecond);
+
+// The symmetric pair supervisor of the four-follower wedge's followers 1 and 3
+// (the Section 4.5 partition, 20 m, 5 x 13, slots 30 m apart, 3 m separation,
+// 5.29 m uncertainty: data/formation/wedge_4_flight.json), SupCon(G_1 || G_3,
+// K_1 || K_3 || Safe_13), by the library's worklist (arg 0) and by the textbook
+// iteration it replaced (arg 1), on the same automata.
+void BM_SupConWedgePair(benchmark::State& st) {
+  MultiFollowerProblem p;
+  p.partition = formation::PolarPartition(20, 5, 13, formation::CountConvention::Cells);
+  p.offsets = formation::follower_offsets(formation::FormationShape{formation::ShapeKind::Wedge, 4, 30, 0});
+  p.separation_m = 3;
+  p.position_uncertainty_m = 5.29;
+  const CellGraph g = cell_graph(p.partition);
+  const Automaton plant = parallel(follower_plant(g, "f1:"), follower_plant(g, "f3:"));
+  const Automaton spec = parallel(pair_safety_specification(p, 1, 3),
+                                  parallel(follower_specification(g, "f1:", true), follower_specification(g, "f3:", true)));
+  std::size_t states = 0;
+  for (auto _ : st) {
+    const Automaton s = st.range(0) == 0 ? supcon(plant, spec) : testing::textbook_supcon(plant, spec);
+    states = static_cast<std::size_t>(s.states());
+    benchmark::DoNotOptimize(states);
+  }
+  st.counters["plant_states"] = plant.states();
+  st.counters["spec_states"] = spec.states();
+  st.counters["supervisor_states"] = static_cast<double>(states);
+}
+BENCHMARK(BM_SupConWedgePair)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(1);
 
 // Issue 18: N followers in a column (a chain of interacting pairs) on a
 // 12 m, 3 x 8 partition, 14 m apart, 3 m separation, 0.5 m uncertainty.

@@ -6,6 +6,7 @@
 #include <random>
 
 #include "analysis/des_verification.hpp"
+#include "des/textbook_supcon.hpp"
 #include "synthesis/des/automaton.hpp"
 #include "synthesis/des/formation_supervisors.hpp"
 
@@ -80,34 +81,6 @@ TEST(Automaton, ControllabilityAndSupCon) {
   EXPECT_TRUE(language_equal(supcon(plant, plant), plant, true));
 }
 
-// SupCon by the textbook iteration (Wonham): sweep for bad states, copy the
-// kept product, remove what cannot reach a marked state, until nothing
-// changes. The library's worklist version must give the same automaton.
-Automaton textbook_supcon(const Automaton& plant, const Automaton& spec) {
-  const Product p = synchronous_product(plant, spec);
-  std::vector<bool> keep(p.g.states(), true);
-  for (bool changed = true; changed;) {
-    changed = false;
-    for (int s = 0; s < p.g.states(); ++s) {
-      if (!keep[s]) continue;
-      for (const auto& [e, to] : plant.out(p.pair_of[s].first)) {
-        if (plant.event_info(e).controllable) continue;
-        const auto n = p.g.next(s, p.from_a[e]);
-        if (!n || !keep[*n]) {
-          keep[s] = false, changed = true;
-          break;
-        }
-      }
-    }
-    const auto co = coaccessible_states(restrict_to(p.g, keep));
-    for (int s = 0, k = 0; s < p.g.states(); ++s) {
-      if (!keep[s]) continue;
-      if (!co[k++]) keep[s] = false, changed = true;
-    }
-  }
-  return trim(restrict_to(p.g, keep));
-}
-
 // A random deterministic automaton over `events` (names starting with 'u' uncontrollable).
 Automaton random_automaton(std::mt19937& rng, const std::vector<std::string>& events, int max_states) {
   std::uniform_int_distribution<int> n_states(1, max_states), coin(0, 99);
@@ -128,7 +101,7 @@ TEST(Automaton, SupConEqualsTheTextbookIterationOnRandomPlantsAndSpecifications)
   for (int trial = 0; trial < 2000; ++trial) {
     const Automaton plant = random_automaton(rng, {"a", "b", "u", "v"}, 8);
     const Automaton spec = random_automaton(rng, {"a", "b", "u", "v"}, 6);
-    const Automaton fast = supcon(plant, spec), slow = textbook_supcon(plant, spec);
+    const Automaton fast = supcon(plant, spec), slow = testing::textbook_supcon(plant, spec);
     ASSERT_EQ(fast.states(), slow.states()) << trial;
     ASSERT_EQ(fast.transitions(), slow.transitions()) << trial;
     for (int x = 0; x < fast.states(); ++x) {
