@@ -30,7 +30,7 @@
 //       its PNGs and SVGs; for a gain-set file, the report on what it would fly
 //       (verified first), with a finished hfc-campaign's section when --campaign
 //       names its folder; --pdf also DIR/report.pdf, printed by headless Chromium.
-//   hfc-design plot LOG... [--gains GAINSET] [--out-dir DIR] [--formats png,svg,pdf] [--degrees] [--video]
+//   hfc-design plot LOG... [--gains GAINSET] [--out-dir DIR] [--formats png,svg,pdf] [--degrees] [--separation M] [--video]
 //       the flight-test figure set from telemetry logs or CSV files (several
 //       overlay), the partition drawn from GAINSET's follower; --video also
 //       writes formation.avi from the first follower log.
@@ -547,6 +547,7 @@ int main(int argc, char** argv) {
     std::vector<std::string> plot_files;
     std::string plot_gains, plot_dir = ".", plot_formats = "png,svg,pdf";
     bool plot_video = false, plot_degrees = false;
+    double plot_separation = 0;
     CLI::App* plt = app.add_subcommand("plot", "the flight-test figures from telemetry logs or CSV files (docs/plots.md)");
     plt->add_option("logs", plot_files, "telemetry logs or CSV files (several overlay)")->required();
     plt->add_option("--gains", plot_gains, "the gain set whose follower's partition is drawn");
@@ -554,6 +555,8 @@ int main(int argc, char** argv) {
     plt->add_option("--formats", plot_formats, "the figure formats, comma-separated")->capture_default_str()->check(figure_formats);
     plt->add_flag("--degrees", plot_degrees, "angles and rates in deg and deg/s (the logs keep rad)");
     plt->add_flag("--video", plot_video, "also formation.avi from the first follower log");
+    plt->add_option("--separation", plot_separation, "the least distance two vehicles may come to (m), drawn on the separation figure")
+        ->check(CLI::PositiveNumber);
 
     std::string rep_file, rep_dir = ".", rep_campaign;
     bool rep_pdf = false;
@@ -612,7 +615,7 @@ int main(int argc, char** argv) {
     if (fig->parsed()) return figures(fig_spec, fig_dir, hfc::plots::parse_formats(fig_formats));
     if (fol->parsed()) return followers(fol_spec, fol_json);
     if (aut->parsed()) return automaton(aut_file, aut_json);
-    if (plt->parsed()) return plot(plot_files, plot_gains, plot_dir, hfc::plots::parse_formats(plot_formats), {plot_degrees}, plot_video);
+    if (plt->parsed()) return plot(plot_files, plot_gains, plot_dir, hfc::plots::parse_formats(plot_formats), {plot_degrees, plot_separation}, plot_video);
     if (rep->parsed()) return report(rep_file, rep_dir, rep_campaign, rep_pdf);
     if (mt->parsed()) return mat(mat_files, mat_out);
     if (ex->parsed()) return gains_export(ex_spec, ex_out, ex_override);

@@ -173,6 +173,43 @@ Series formation_series(const FlightLog& log, const std::string& xs, const std::
 
 }  // namespace
 
+std::vector<PairSeparationSeries> pair_separations(const std::vector<FlightLog>& logs) {
+  std::vector<const FlightLog*> with_truth;
+  for (const FlightLog& l : logs)
+    if (l.column("t") && l.column("true_x") && l.column("true_y") && l.column("true_z")) with_truth.push_back(&l);
+  // One run: the first such log's folder (both executives write a run's logs
+  // into one) and its clock; other logs join only from that folder with the
+  // same t in every row (hfc-fly run --compare's linear/ and nonlinear/ are two runs).
+  std::vector<const FlightLog*> run;
+  auto folder = [](const FlightLog* l) { return std::filesystem::path(l->source).parent_path().lexically_normal(); };
+  for (const FlightLog* l : with_truth) {
+    const auto &t = *l->column("t");
+    if (!run.empty()) {
+      if (folder(l) != folder(run[0])) continue;
+      const auto& t0 = *run[0]->column("t");
+      if (t.size() != t0.size()) continue;
+      bool same = true;
+      for (std::size_t k = 0; same && k < t.size(); ++k) same = std::abs(t[k] - t0[k]) < 1e-9;
+      if (!same) continue;
+    }
+    run.push_back(l);
+  }
+  std::vector<PairSeparationSeries> out;
+  for (std::size_t i = 0; i < run.size(); ++i)
+    for (std::size_t j = i + 1; j < run.size(); ++j) {
+      PairSeparationSeries p{run[i]->label, run[j]->label, *run[i]->column("t"), {}, std::numeric_limits<double>::infinity(), 0};
+      const auto &xa = *run[i]->column("true_x"), &ya = *run[i]->column("true_y"), &za = *run[i]->column("true_z");
+      const auto &xb = *run[j]->column("true_x"), &yb = *run[j]->column("true_y"), &zb = *run[j]->column("true_z");
+      for (std::size_t k = 0; k < p.t.size(); ++k) {
+        const double d = std::sqrt((xa[k] - xb[k]) * (xa[k] - xb[k]) + (ya[k] - yb[k]) * (ya[k] - yb[k]) + (za[k] - zb[k]) * (za[k] - zb[k]));
+        p.d.push_back(d);
+        if (d < p.min_m) p.min_m = d, p.t_min_s = p.t[k];
+      }
+      out.push_back(std::move(p));
+    }
+  return out;
+}
+
 Histogram log_histogram(const std::vector<double>& values, int bins) {
   Histogram h;
   double lo = std::numeric_limits<double>::infinity(), hi = 0;
@@ -455,6 +492,67 @@ std::vector<FlightFigure> flight_figure_set(const std::vector<FlightLog>& logs, 
     }
     for (int i = 1; part.present && i <= std::min(part.rings, 4); ++i) d.hlines.push_back(part.R_m * i / part.rings);
     save("distance.png", "distance to the desired position with ring radii", {d}, 1, 1);
+  }
+  // Several vehicles of one run: the formation from above and every pair's separation.
+  if (const std::vector<PairSeparationSeries> pairs = pair_separations(logs);
+      pairs.size() >= 3 || (!pairs.empty() && options.separation_limit_m > 0)) {
+    Panel top;
+    top.title = "the formation from above: tracks, final positions, slots at the end";
+    top.x.label = "east (m)";
+    top.y.label = "north (m)";
+    top.equal_aspect = true;
+    Series ends, slots;
+    ends.label = "final position", slots.label = "follower slot at the end";
+    ends.line = slots.line = false;
+    ends.thickness = 5, slots.thickness = 3;
+    ends.colour = {20, 20, 20}, slots.colour = {0, 140, 230};
+    for (std::size_t k = 0; k < logs.size(); ++k) {
+      const auto *x = logs[k].column("true_x"), *y = logs[k].column("true_y");
+      if (!x || !y || x->empty()) continue;
+      top.series.push_back(track(logs[k], "true_x", "true_y", logs[k].label, log_colour(k)));
+      ends.x.push_back(y->back()), ends.y.push_back(x->back());
+      // The slot: the estimate less the position relative to the desired one (both ground frame).
+      const auto *ex = logs[k].column("est_x"), *ey = logs[k].column("est_y"), *rx = logs[k].column("rel_x"), *ry = logs[k].column("rel_y"),
+                 *a = logs[k].column("formation_active");
+      if (ex && ey && rx && ry && a && a->back() != 0) slots.x.push_back(ey->back() - ry->back()), slots.y.push_back(ex->back() - rx->back());
+    }
+    top.series.push_back(std::move(ends));
+    if (!slots.x.empty()) top.series.push_back(std::move(slots));
+    save("formation_top.png", "the formation from above: every vehicle's track, final position and slot", {top}, 1, 1);
+
+    Panel least = time_panel({}, {}, "least separation over all " + std::to_string(pairs.size()) + " pairs (true positions)", "separation (m)");
+    Series m;
+    m.label = "least over pairs";
+    m.colour = log_colour(0);
+    for (std::size_t k = 0; k < pairs[0].t.size(); ++k) {
+      double d = std::numeric_limits<double>::infinity();
+      for (const auto& p : pairs) d = std::min(d, p.d[k]);
+      m.x.push_back(pairs[0].t[k]), m.y.push_back(d);
+    }
+    least.series.push_back(std::move(m));
+    if (options.separation_limit_m > 0) {
+      least.hlines.push_back(options.separation_limit_m);
+      least.notes.push_back({pairs[0].t.front(), options.separation_limit_m, "limit " + tick_label(options.separation_limit_m) + " m"});
+    }
+    std::vector<std::size_t> order(pairs.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::sort(order.begin(), order.end(), [&](std::size_t i, std::size_t j) { return pairs[i].min_m < pairs[j].min_m; });
+    const std::size_t shown = std::min(kSeriesPerPanel, pairs.size());
+    Panel closest = time_panel({}, {}, "the " + std::to_string(shown) + " closest pairs" +
+                                           (pairs.size() > shown ? "; every other pair at least " + tick_label(pairs[order[shown]].min_m) + " m apart" : ""),
+                               "separation (m)");
+    for (std::size_t i = 0; i < shown; ++i) {
+      const PairSeparationSeries& p = pairs[order[i]];
+      Series s;
+      s.label = p.a + " - " + p.b + " (least " + tick_label(p.min_m) + " m)";
+      s.x = p.t, s.y = p.d;
+      s.colour = log_colour(i + 1);
+      s.thickness = 1;
+      closest.series.push_back(std::move(s));
+    }
+    closest.hlines = least.hlines;
+    closest.notes = least.notes;
+    save("separation.png", "separation of every pair of vehicles against time, with the limit", {least, closest}, 2, 1);
   }
   // 3-D: projections of the relative trajectory and an oblique view (NED partition frame shown with up positive).
   {

@@ -73,13 +73,32 @@ struct FlightFigure {
 /// How the flight figures are drawn.
 struct FlightFigureOptions {
   bool degrees = false;  ///< angles (rad) and rates (rad/s), servo limits included, in deg and deg/s
+  /// The least distance two vehicles may come to (m; 0: none), drawn on the separation figure.
+  double separation_limit_m = 0;
 };
+
+/// Two vehicles' true separation over time, from two logs of one run.
+struct PairSeparationSeries {
+  std::string a, b;  ///< the logs' labels
+  std::vector<double> t, d;
+  double min_m = 0, t_min_s = 0;
+};
+/// For every pair of logs of one run with true_x, true_y, true_z: |true
+/// position a - true position b| at every row, in log order. One run: the
+/// first such log's folder and clock (the same t in every row), as both
+/// executives write a run; logs of another run overlaid (another folder or
+/// clock) are left out of every pair.
+std::vector<PairSeparationSeries> pair_separations(const std::vector<FlightLog>& logs);
 /// At most this many series in a time panel (a panel of the model's states
 /// holds kSeriesPerPanel / logs columns, at least one; more make more panels).
 inline constexpr std::size_t kSeriesPerPanel = 4;
 
 /// The figure set for `logs` (overlaid); a figure whose columns no log has is
-/// left out. Series are named for people with their unit ("north x,
+/// left out. With three or more vehicles of one run (or two and a separation
+/// limit): formation_top (every vehicle's true track, its final position and
+/// each follower's slot at the end: its estimate less its relative position)
+/// and separation (the least separation over all pairs against time with the
+/// limit, then the four closest pairs). Series are named for people with their unit ("north x,
 /// estimated (m)", "lateral body velocity V_yb (m/s)"), prefixed with the log
 /// where several overlay.
 std::vector<FlightFigure> flight_figure_set(const std::vector<FlightLog>& logs, const PartitionOverlay& partition,

@@ -214,6 +214,60 @@ TEST(FlightLogs, TheSameVehicleOnBothPlantsOverlaysLabelledByPlant) {
   EXPECT_EQ(d.panels[0].series[2].label, "nonlinear/follower: estimated");
 }
 
+// Issue 18: N vehicles of one run. The formation seen from above and every
+// pair's separation, recomputed from the logs, equal to what the run summary
+// judged; the limit drawn where one is given; logs of another run never paired.
+TEST(FlightFigures, SeveralVehiclesGetTheFormationFromAboveAndEveryPairsSeparation) {
+  const std::string dir = testing::run_dir("figures_wedge");
+  const flight::RunSummary r = flight::run_scenario(testing::scenario("wedge_4_line"), testing::loaded_gain_set("wedge_4"), dir);
+  std::vector<FlightLog> logs;
+  for (const char* id : {"leader", "f1", "f2", "f3", "f4"}) logs.push_back(read_flight_log(dir + "/" + id + ".log"));
+  const std::vector<PairSeparationSeries> pairs = pair_separations(logs);
+  ASSERT_EQ(pairs.size(), r.pairs.size());
+  for (std::size_t i = 0; i < pairs.size(); ++i) {
+    EXPECT_EQ(pairs[i].a, r.pairs[i].a);
+    EXPECT_EQ(pairs[i].b, r.pairs[i].b);
+    EXPECT_NEAR(pairs[i].min_m, r.pairs[i].min_true_separation_m, 1e-9) << pairs[i].a << "-" << pairs[i].b;
+    EXPECT_NEAR(pairs[i].t_min_s, r.pairs[i].t_s, 1e-9);
+  }
+  FlightFigureOptions o;
+  o.separation_limit_m = 3;
+  const auto set = flight_figure_set(logs, {}, o);
+  auto figure = [&](const std::string& file) -> const FlightFigure* {
+    const auto it = std::find_if(set.begin(), set.end(), [&](const FlightFigure& f) { return f.file == file; });
+    return it == set.end() ? nullptr : &*it;
+  };
+  const FlightFigure* sep = figure("separation.png");
+  ASSERT_NE(sep, nullptr);
+  ASSERT_EQ(sep->panels.size(), 2u);
+  const Series& least = sep->panels[0].series.at(0);
+  const double least_min = *std::min_element(least.y.begin(), least.y.end());
+  double summary_min = 1e300;
+  for (const auto& p : r.pairs) summary_min = std::min(summary_min, p.min_true_separation_m);
+  EXPECT_NEAR(least_min, summary_min, 1e-9);
+  EXPECT_EQ(sep->panels[0].hlines, std::vector<double>{3});
+  EXPECT_EQ(sep->panels[1].series.size(), kSeriesPerPanel);  // the four closest of ten
+  EXPECT_NE(sep->panels[1].title.find("every other pair at least"), std::string::npos);
+  const FlightFigure* top = figure("formation_top.png");
+  ASSERT_NE(top, nullptr);
+  // Five tracks, the final positions, and four slots: each follower's estimate less its relative position.
+  ASSERT_EQ(top->panels[0].series.size(), 7u);
+  EXPECT_EQ(top->panels[0].series[5].x.size(), 5u);
+  ASSERT_EQ(top->panels[0].series[6].x.size(), 4u);
+  const flight::GainSet& g = testing::loaded_gain_set("wedge_4");
+  const FlightLog& f1 = logs[1];  // its view of the leader: the slot is the leader as received plus f1's offset
+  const Eigen::Vector3d slot_offset = g.vehicle("f1")->formation->desired_offset_m;
+  EXPECT_NEAR(top->panels[0].series[6].y[0] - f1.column("leader_x")->back(), slot_offset.x(), 1e-6);
+  EXPECT_NEAR(top->panels[0].series[6].x[0] - f1.column("leader_y")->back(), slot_offset.y(), 1e-6);
+  // A two-vehicle run without a limit: neither figure. Another run's log is never paired.
+  const auto two = flight_figure_set({logs[0], logs[1]}, {});
+  EXPECT_TRUE(std::none_of(two.begin(), two.end(), [](const FlightFigure& f) { return f.file == "separation.png"; }));
+  const std::string other = testing::run_dir("figures_wedge_other");
+  flight::run_scenario(testing::scenario("wedge_4_line"), testing::loaded_gain_set("wedge_4"), other);
+  std::vector<FlightLog> mixed = {logs[0], logs[1], read_flight_log(other + "/f2.log")};
+  EXPECT_EQ(pair_separations(mixed).size(), 1u);
+}
+
 TEST(FlightFigures, EveryRingOfThePartitionIsLabelledWithItsRadiusOnIt) {
   PartitionOverlay o;
   o.present = true, o.R_m = 12, o.rings = 3, o.sectors = 8;
