@@ -290,7 +290,14 @@ NonconflictVerdict priority_nonconflict(const LocalModularSupervisors& s, std::s
   for (const PairSupervisor& pr : s.pairs) {  // (b)
     if (pr.k >= pr.l || pr.k < 1 || pr.l > n) throw std::invalid_argument("priority_nonconflict: a pair is not (k < l) within 1..N");
     const Automaton& sk = s.follower[pr.k - 1];
-    const Product p = synchronous_product(sk, pr.supervisor, {}, budget);
+    Product p;
+    try {
+      p = synchronous_product(sk, pr.supervisor, {}, budget);
+    } catch (const std::length_error&) {  // unproved, as in (c): the budget bounds every product built
+      v.reason = "(b) followers " + std::to_string(pr.k) + " and " + std::to_string(pr.l) + ": the product exceeds the budget of " +
+                 std::to_string(budget);
+      return v;
+    }
     v.largest_states = std::max<std::size_t>(v.largest_states, p.g.states());
     for (int t = 0; t < p.g.states(); ++t)
       for (const auto& [e, y] : sk.out(p.pair_of[t].first))

@@ -126,20 +126,17 @@ MultiFollowerSpec load_multi_follower_spec(const std::string& file) {
   return s;
 }
 
-MultiFollowerReport run_multi_follower_design(const MultiFollowerSpec& spec) {
-  MultiFollowerReport r;
-  r.spec = spec;
-  std::cerr << "[followers] synthesising the supervisors of " << spec.shape.followers << " followers and their pairs\n";
-  try {
-    r.supervisors = des::local_modular_supervisors(spec.problem);
-  } catch (const std::invalid_argument& e) {
-    throw DesignError(spec.file + ": " + e.what());
-  }
+namespace {
+
+// Nonconflict of the local modular supervisors, decided twice. "" when proved;
+// otherwise why not (unproved, undecided or conflicting). Two computations
+// that disagree throw: that is a fault of the tool, never a verdict.
+std::string decide_nonconflict(const MultiFollowerSpec& spec, MultiFollowerReport& r) {
   const auto comps = r.supervisors.components();
   std::cerr << "[followers] deciding nonconflict (" << comps.size() << " supervisors)\n";
   if (spec.problem.policy == MultiFollowerProblem::Policy::Priority) {
     r.verdict = des::priority_nonconflict(r.supervisors, spec.state_budget);
-    if (!r.verdict.proved) throw DesignError("the priority certificate does not hold: " + r.verdict.reason);
+    if (!r.verdict.proved) return "the priority certificate does not hold: " + r.verdict.reason;
     // The second computation: exact where the product is small, else the strategy on the whole product.
     const des::NonconflictVerdict exact = spec.shape.followers <= 3 ? des::verify_nonconflict(comps, spec.state_budget)
                                                                      : des::NonconflictVerdict{};
@@ -159,10 +156,30 @@ MultiFollowerReport run_multi_follower_design(const MultiFollowerSpec& spec) {
     r.second_method = "exact compositional verification, the other composition order";
     r.second_result = other.reason;
     if (!r.verdict.proved || !other.proved)
-      throw DesignError("nonconflict not decided within the state budget of " + std::to_string(spec.state_budget) +
-                        " (the symmetric supervisors' exact check is exponential in the chain; try \"policy\": \"priority\")");
+      return "nonconflict not decided within the state budget of " + std::to_string(spec.state_budget) +
+             " (the symmetric supervisors' exact check is exponential in the chain; try \"policy\": \"priority\")";
     if (r.verdict.nonconflicting != other.nonconflicting) throw DesignError("the two composition orders disagree");
-    if (!r.verdict.nonconflicting) throw DesignError("the supervisors conflict: " + r.verdict.reason);
+    if (!r.verdict.nonconflicting) return "the supervisors conflict: " + r.verdict.reason;
+  }
+  return "";
+}
+
+}  // namespace
+
+MultiFollowerReport run_multi_follower_design(const MultiFollowerSpec& spec) {
+  MultiFollowerReport r;
+  r.spec = spec;
+  std::cerr << "[followers] synthesising the supervisors of " << spec.shape.followers << " followers and their pairs\n";
+  try {
+    r.supervisors = des::local_modular_supervisors(spec.problem);
+  } catch (const std::invalid_argument& e) {
+    throw DesignError(spec.file + ": " + e.what());
+  }
+  if (const std::string why = decide_nonconflict(spec, r); !why.empty()) {
+    // What a flown formation relies on is its own supervisors (below); its pair
+    // supervisors are not flown, so their nonconflict is reported, not required.
+    if (!spec.flight) throw DesignError(why);
+    r.pair_supervisors_undecided = why;
   }
   if (spec.flight) {
     std::cerr << "[followers] do the own supervisors keep the pairs apart from the scenario's starts?\n";
@@ -216,7 +233,8 @@ nlohmann::json to_json(const MultiFollowerReport& r) {
           {"followers", followers},
           {"pairs", pairs},
           {"apart", apart},
-          {"nonconflicting", r.verdict.nonconflicting},
+          {"nonconflicting", r.pair_supervisors_undecided.empty() ? nlohmann::json(r.verdict.nonconflicting) : nlohmann::json(nullptr)},
+          {"nonconflict_not_proved", r.pair_supervisors_undecided.empty() ? nlohmann::json(nullptr) : nlohmann::json(r.pair_supervisors_undecided)},
           {"method", r.verdict.reason},
           {"largest_states", r.verdict.largest_states},
           {"second_method", r.second_method},
@@ -238,8 +256,12 @@ std::string to_text(const MultiFollowerReport& r) {
       << " cell pairs too close, takes the two from " << des::accepted_start_pairs(p) << " of "
       << r.spec.problem.partition.cell_count() * r.spec.problem.partition.cell_count() << " pairs of initial regions\n";
   o << "  " << r.supervisors.apart.size() << " pairs whose horizons cannot meet (no supervisor needed)\n";
-  o << "nonconflicting: yes (" << r.verdict.reason << "; largest automaton " << r.verdict.largest_states << " states)\n";
-  o << "confirmed by " << r.second_method << ": " << r.second_result << "\n";
+  if (r.pair_supervisors_undecided.empty()) {
+    o << "nonconflicting: yes (" << r.verdict.reason << "; largest automaton " << r.verdict.largest_states << " states)\n";
+    o << "confirmed by " << r.second_method << ": " << r.second_result << "\n";
+  } else {
+    o << "pair supervisors' nonconflict: not proved (" << r.pair_supervisors_undecided << "); they are not flown\n";
+  }
   if (r.spec.flight && r.own_separation) {
     const FlightBinding& b = *r.spec.flight;
     o << "flown: " << b.scenario << " with " << b.gain_set_spec << "\n  uncertainty " << r.spec.problem.position_uncertainty_m << " m = "

@@ -45,11 +45,16 @@ struct MultiFollowerReport {
   /// With a flight binding: do the followers' own supervisors keep every pair
   /// separated from the scenario's starts? (Product, then Independent: equal or refused.)
   std::optional<des::OwnSeparationVerdict> own_separation;
+  /// With a flight binding only: why the pair supervisors' nonconflict was not
+  /// proved ("" when it was). They are not flown, so this is reported, not an
+  /// error; without a flight binding it is the command's error.
+  std::string pair_supervisors_undecided;
 };
 /// Synthesises and decides nonconflict; with a flight binding, whether the own
-/// supervisors alone separate the scenario's starts. Throws DesignError when the
-/// supervisors are not proved nonconflicting or two computations disagree
-/// (nothing is then printed as a verdict). Own supervisors that do not separate
+/// supervisors alone separate the scenario's starts. Throws DesignError when
+/// two computations disagree, and, without a flight binding, when the
+/// supervisors are not proved nonconflicting (nothing is then printed as a
+/// verdict). Own supervisors that do not separate
 /// the starts are a verdict (own_separation->separated false), not an error.
 MultiFollowerReport run_multi_follower_design(const MultiFollowerSpec& spec);
 

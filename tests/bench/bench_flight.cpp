@@ -7,6 +7,8 @@
 
 #include <algorithm>
 #include <chrono>
+#include <deque>
+#include <memory>
 #include <filesystem>
 #include <fstream>
 
@@ -111,6 +113,62 @@ BENCHMARK(BM_FollowerTick2D)->Iterations(3)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FollowerTick3D)->Iterations(3)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_LeaderTick)->Iterations(3)->Unit(benchmark::kMillisecond);
 // The second shipped airframe (one coupled subsystem, 8 states, 4 inputs) flying the leader's line.
+// Issue 18: a follower's tick in an eight-follower formation (ring_8_line: the
+// leader and eight followers, nine stacks ticking in turn against their linear
+// plants, the leader's state passed on each tick as the in-process executive
+// does); every follower tick timed, allocations counted.
+void BM_FollowerTickAmongEight(benchmark::State& st) {
+  const Scenario s = load_scenario(data("scenarios/ring_8_line.json")).get();
+  const GainSet& g = gain_set("ring_8");
+  const SilModelLoad model = load_sil_model(s.model_file);
+  std::vector<double> times;
+  long allocations = 0, ticks = 0;
+  for (auto _ : st) {
+    st.PauseTiming();
+    std::vector<std::unique_ptr<LinearHelicopter>> helis;
+    std::deque<VehicleStack> stacks;
+    for (std::size_t i = 0; i < s.vehicles.size(); ++i) {
+      helis.push_back(std::make_unique<LinearHelicopter>(*model, vehicle_sil_options(s, static_cast<int>(i))));
+      stacks.emplace_back(g, s.vehicles[i].id, s.vehicles[i].mission, StackOptions{});
+    }
+    LeaderLink leader;
+    st.ResumeTiming();
+    for (int k = 0; k < 3000; ++k) {  // 60 s of flight per iteration
+      const double t = 0.02 * k;
+      for (std::size_t i = 0; i < stacks.size(); ++i) {
+        st.PauseTiming();
+        helis[i]->advance_to(t);
+        TickInput in;
+        in.t = in.last_ground_message_s = t;
+        in.estimate = helis[i]->measurement();
+        in.start_mission = k == 50;
+        if (i > 0) in.leader = leader;
+        st.ResumeTiming();
+        const long a0 = hfc::testing::allocations();
+        const auto c0 = std::chrono::steady_clock::now();
+        const TickOutput out = stacks[i].tick(in);
+        const auto c1 = std::chrono::steady_clock::now();
+        st.PauseTiming();
+        if (i > 0) {
+          allocations += hfc::testing::allocations() - a0;
+          ++ticks;
+          times.push_back(std::chrono::duration<double, std::micro>(c1 - c0).count());
+        } else {
+          leader = {true, in.estimate.time_s, in.estimate.position, ground_velocity(in.estimate, stacks[0].signals())};
+        }
+        helis[i]->command(out.servo);
+        st.ResumeTiming();
+      }
+    }
+  }
+  std::sort(times.begin(), times.end());
+  st.counters["follower_p50_us"] = times[times.size() / 2];
+  st.counters["follower_p99_us"] = times[static_cast<std::size_t>(0.99 * (times.size() - 1))];
+  st.counters["follower_max_us"] = times.back();
+  st.counters["allocs_per_tick"] = static_cast<double>(allocations) / static_cast<double>(ticks);
+}
+BENCHMARK(BM_FollowerTickAmongEight)->Iterations(3)->Unit(benchmark::kMillisecond);
+
 void BM_SyntheticAirframeTick(benchmark::State& st) { tick_benchmark(st, "synthetic_line", "synthetic_coupled", "synthetic"); }
 BENCHMARK(BM_SyntheticAirframeTick)->Iterations(3)->Unit(benchmark::kMillisecond);
 

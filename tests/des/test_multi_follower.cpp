@@ -309,6 +309,19 @@ TEST(OwnSupervisors, SeparationFromStartsAgreesTwiceAndWithSampling) {
   EXPECT_THROW(own_supervisors_separate(p, local_modular_supervisors(p), {{1, 1}}, SeparationMethod::Product), std::invalid_argument);
 }
 
+// A budget too small for check (b)'s product leaves the verdict unproved with
+// the check named; it once escaped as std::length_error (exit 3 from the command).
+TEST(LocalModular, TheCertificateWithinATinyBudgetIsUnprovedNotAnError) {
+  MultiFollowerProblem p = problem(ShapeKind::Column, 3, 14, true);
+  p.policy = MultiFollowerProblem::Policy::Priority;
+  const LocalModularSupervisors s = local_modular_supervisors(p);
+  NonconflictVerdict v;
+  ASSERT_NO_THROW(v = priority_nonconflict(s, 10));
+  EXPECT_FALSE(v.proved);
+  EXPECT_NE(v.reason.find("(b) followers 1 and 2: the product exceeds the budget of 10"), std::string::npos) << v.reason;
+  EXPECT_TRUE(priority_nonconflict(s, 1'000'000).proved);
+}
+
 TEST(LocalModular, BadProblemsAreRefusedWithTheFieldNamed) {
   auto message = [](const MultiFollowerProblem& p) {
     return testing::invalid_argument_message([&] { local_modular_supervisors(p); });

@@ -225,6 +225,29 @@ TEST(DesignCommand, FollowersOfAFlownFormationAreProvedApartFromTheScenariosStar
   EXPECT_NE(near.output.find("own supervisors keep every pair separated from these starts: NO"), std::string::npos) << near.output;
 }
 
+// Eight followers on a ring: each follower 8 has two neighbours with way
+// (1 and 7), the priority certificate's local product outgrows its budget, so
+// the pair supervisors' nonconflict is not proved; they are not flown, and the
+// own supervisors' verdict, which is what flies, still stands.
+TEST(DesignCommand, EightFollowersOnARingAreProvedApartWhileThePairSupervisorsAreNotProved) {
+  const CommandResult r = run_command("followers " + testing::data_path("formation/ring_8_flight.json") + " --json 2>/dev/null #");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const io::json v = io::json::parse(r.output);
+  EXPECT_TRUE(v["nonconflicting"].is_null());
+  EXPECT_NE(v["nonconflict_not_proved"].get<std::string>().find("(c) follower 8"), std::string::npos) << v["nonconflict_not_proved"];
+  EXPECT_TRUE(v["flight"]["own_supervisors_separate"].get<bool>());
+  EXPECT_EQ(v["flight"]["pairs"].size(), 8u);  // the ring's neighbours
+  EXPECT_EQ(v["apart"].size(), 20u);
+  // Without a flight binding the same unproved nonconflict is the command's error.
+  const CommandResult plain = run_command("followers " + edited_followers_spec("ring8", [](io::json& j) {
+    j["shape"] = {{"kind", "ring"}, {"followers", 8}, {"spacing_m", 14}};
+    j["partition"] = {{"kind", "polar"}, {"R_m_m", 12}, {"n_r", 3}, {"n_theta", 8}, {"count_convention", "cells"}};
+    j["state_budget"] = 2000;
+  }));
+  EXPECT_EQ(plain.exit_code, 1) << plain.output;
+  EXPECT_NE(plain.output.find("the priority certificate does not hold"), std::string::npos) << plain.output;
+}
+
 TEST(DesignCommand, FollowersFlightFormRefusesWhatItCannotDerive) {
   const std::vector<std::tuple<std::function<void(io::json&)>, std::function<void(io::json&)>, std::string>> bad = {
       {[](io::json& j) { j["separation_m"] = 3; }, {}, "/separation_m: derived from \"flight\""},

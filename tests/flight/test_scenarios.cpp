@@ -341,6 +341,36 @@ TEST(MultiFollower, FourFollowersTakeTheirWedgeSlotsAndEveryPairKeepsItsSeparati
   }
 }
 
+// Eight followers on a ring (data/formation/ring_8_flight.json: their own
+// supervisors keep the eight neighbouring pairs apart from these starts).
+TEST(MultiFollower, EightFollowersTakeTheirRingSlotsAndEveryPairKeepsItsSeparation) {
+  const GainSet& g = testing::loaded_gain_set("ring_8");
+  for (const PlantKind plant : kPlants) {
+    SCOPED_TRACE(to_string(plant));
+    const Scenario s = on(testing::scenario("ring_8_line"), plant);
+    const RunSummary r = run_scenario(s, g, dir("ring_8", plant), {}, RunOptions{false});
+    ASSERT_EQ(r.pairs.size(), 36u);  // 9 choose 2
+    EXPECT_EQ(r.separation_violations(), 0);
+    for (const PairSeparation& p : r.pairs) EXPECT_GE(p.min_true_separation_m, s.separation_m) << p.a << "-" << p.b;
+    int detections = 0, off_model = 0;
+    for (int k = 1; k <= 8; ++k) {
+      const std::string id = "f" + std::to_string(k);
+      SCOPED_TRACE(id);
+      const VehicleRunSummary& f = vehicle(r, id);
+      const FormationGains& fg = *g.vehicle(id)->formation;
+      EXPECT_NEAR(fg.desired_offset_m.norm(), 30 / (2 * std::sin(M_PI / 8)), 1e-9);  // on the ring
+      ASSERT_GE(f.time_to_ring1_s, 0) << "never reached ring 1";
+      EXPECT_EQ(f.fault, FaultCause::None) << to_string(f.fault);
+      EXPECT_EQ(f.invariant_violation_ticks, 0);
+      EXPECT_LE(f.max_ring_after_ring1, 2);
+      EXPECT_LT(f.final_distance_m, fg.R_m / fg.n_r);
+      detections += f.detections, off_model += f.resynchronisations;
+    }
+    std::cout << "ring_8_line on the " << to_string(plant) << " plant: " << off_model << " of " << detections
+              << " detections off the supervisor's model\n";
+  }
+}
+
 TEST(MultiFollower, TheSummaryNamesEveryPairAndAScenarioSeparationIsChecked) {
   const RunSummary r = run_scenario(on(testing::scenario("wedge_4_line"), PlantKind::Linear), testing::loaded_gain_set("wedge_4"),
                                     dir("wedge_4_summary", PlantKind::Linear), {}, RunOptions{false});

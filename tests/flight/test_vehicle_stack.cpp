@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <deque>
+#include <memory>
 #include <limits>
 #include <random>
 
@@ -256,6 +258,50 @@ TEST(VehicleStack, NoAllocationInTheTickForAnotherAirframe) {
   }
   EXPECT_EQ(allocations, 0);
   EXPECT_GT(moving, 5000);  // it flew its mission, not a hover at the start
+}
+
+// Issue 18: in an eight-follower formation (data/scenarios/ring_8_line.json,
+// nine stacks ticking in turn as the in-process executive does), no vehicle's
+// tick allocates, over the whole scenario, and every follower flies the
+// formation.
+TEST(VehicleStack, NoAllocationInAnyTickOfAnEightFollowerFormation) {
+  const Scenario sc = testing::scenario("ring_8_line");
+  const GainSet& g = testing::loaded_gain_set("ring_8");
+  const SilModelLoad model = load_sil_model(sc.model_file);
+  ASSERT_TRUE(model.error.empty()) << model.error;
+  std::vector<std::unique_ptr<LinearHelicopter>> helis;
+  std::deque<VehicleStack> stacks;  // built in place, never moved
+  for (std::size_t i = 0; i < sc.vehicles.size(); ++i) {
+    helis.push_back(std::make_unique<LinearHelicopter>(*model, vehicle_sil_options(sc, static_cast<int>(i))));
+    stacks.emplace_back(g, sc.vehicles[i].id, sc.vehicles[i].mission, StackOptions{});
+  }
+  ASSERT_EQ(stacks.size(), 9u);
+  const double dt = 1 / sc.control_rate_hz;
+  long allocations = 0, ticks = 0;
+  std::vector<long> in_ring1(stacks.size(), 0);
+  LeaderLink leader;
+  for (int k = 0; k <= static_cast<int>(sc.duration_s / dt); ++k) {
+    const double t = dt * k;
+    for (std::size_t i = 0; i < stacks.size(); ++i) {
+      helis[i]->advance_to(t);
+      TickInput in;
+      in.t = in.last_ground_message_s = t;
+      in.estimate = helis[i]->measurement();
+      in.start_mission = k == static_cast<int>(std::lround(sc.vehicles[i].start_mission_s / dt));
+      if (i > 0) in.leader = leader;
+      const long before = testing::allocations();
+      const TickOutput o = stacks[i].tick(in);
+      allocations += testing::allocations() - before;
+      ++ticks;
+      helis[i]->command(o.servo);
+      if (i == 0) leader = {true, in.estimate.time_s, in.estimate.position, ground_velocity(in.estimate, stacks[0].signals())};
+      in_ring1[i] += o.formation_active && o.formation.ring == 1;
+      ASSERT_NE(o.coordination, CoordinationMode::Emergency) << sc.vehicles[i].id << " at " << t << " s: " << to_string(o.fault);
+    }
+  }
+  EXPECT_EQ(ticks, 9 * (std::lround(sc.duration_s / dt) + 1));
+  EXPECT_EQ(allocations, 0);
+  for (std::size_t i = 1; i < stacks.size(); ++i) EXPECT_GT(in_ring1[i], 2500) << sc.vehicles[i].id;  // of 4 500 ticks: in formation most of the flight
 }
 
 TEST(VehicleStack, FaultAtAnyMomentReachesEmergencyWithinOneTick) {
