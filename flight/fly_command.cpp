@@ -157,6 +157,8 @@ int run(const RunArgs& r) {
   if (!g) return 1;
   if (const std::string e = hfc::flight::check_flight_binding(*g, s->model_file); !e.empty())
     return std::cerr << "hfc-fly: refused the gain set: " << e << "\n", 1;
+  if (const std::string e = hfc::flight::check_mission_offsets(*s); !e.empty())
+    return std::cerr << "hfc-fly: refused the scenario: " << e << "\n", 1;
   using hfc::flight::PlantKind;
   if (!plant.empty()) s->plant = plant == "linear" ? PlantKind::Linear : PlantKind::Nonlinear;
   if ((compare || s->plant == PlantKind::Nonlinear) && !s->rigid_body)

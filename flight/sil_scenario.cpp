@@ -1,6 +1,7 @@
 #include "flight/sil_scenario.hpp"
 
 #include <algorithm>
+#include <cstdio>
 #include <charconv>
 #include <chrono>
 #include <filesystem>
@@ -84,6 +85,25 @@ CommonGpsError::CommonGpsError(const Scenario& s) : rng_(s.sil.seed ^ 0x9E3779B9
 const Eigen::Vector3d& CommonGpsError::step() noexcept {
   for (int i = 0; i < 3; ++i) e_(i) = a_ * e_(i) + b_ * normal_(rng_);
   return e_;
+}
+
+std::string check_mission_offsets(const Scenario& s) {
+  const AirframeLoad a = load_airframe(s.model_file);
+  if (!a) return a.error;
+  const OnboardLimits& l = a->limits;
+  for (const ScenarioVehicle& v : s.vehicles)
+    for (std::size_t i = 0; i < v.mission.tasks.size(); ++i) {
+      const MissionTask& t = v.mission.tasks[i];
+      if (!t.has_offset) continue;
+      const double d = t.offset_m.norm();
+      if (!(d >= l.formation_offset_min_m) || d > l.formation_offset_max_m) {
+        char buf[160];
+        std::snprintf(buf, sizeof buf, "%g m from the leader, this vehicle allows %g to %g m", d, l.formation_offset_min_m, l.formation_offset_max_m);
+        return "vehicle \"" + v.id + "\": " + v.mission_file + ": /tasks/" + std::to_string(i) + "/offset_m: " + buf +
+               " (" + a->model_file + ", onboard_limits)";
+      }
+    }
+  return "";
 }
 
 ScenarioLoad load_scenario(const std::string& path) {
@@ -362,6 +382,7 @@ RunSummary run_scenario(const Scenario& s, const GainSet& g, const std::string& 
   const SilModelLoad model = load_sil_model(s.model_file);
   if (!model.error.empty()) throw std::invalid_argument(model.error);
   if (const std::string e = check_flight_binding(g, s.model_file); !e.empty()) throw std::invalid_argument(e);
+  if (const std::string e = check_mission_offsets(s); !e.empty()) throw std::invalid_argument(e);
   std::error_code ec;
   if (options.write_logs) std::filesystem::create_directories(out_dir, ec);
   RunSummary out;

@@ -91,6 +91,13 @@ class CommonGpsError {
   double a_, b_;
 };
 
+/// Every mission's own Formation offsets (`offset_m`: the missions of the
+/// collision scenarios) judged as a gain set's are: |offset| within the
+/// airframe's formation_offset_min_m .. max_m (the model file's onboard
+/// limits; flight/airframe.hpp). "" or the refusal naming the vehicle, mission
+/// file and task. Every executive calls it before flying.
+std::string check_mission_offsets(const Scenario& s);
+
 using ScenarioLoad = common::LoadResult<Scenario>;
 ScenarioLoad load_scenario(const std::string& path);
 /// The scenario in `text`, as if read from `path` (relative file names resolve against its folder).

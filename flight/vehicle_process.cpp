@@ -72,6 +72,7 @@ int run_vehicle_process(const Scenario& s, const GainSet& g, VehicleHardware& hw
   const ScenarioVehicle& sv = s.vehicles[static_cast<std::size_t>(me)];
   if (sv.virtual_fixed) return error = "vehicle \"" + sv.id + "\" is virtual: it has no process", 1;
   if (std::string e = check_flight_binding(g, s.model_file); !e.empty()) return error = std::move(e), 1;
+  if (std::string e = check_mission_offsets(s); !e.empty()) return error = "refused the scenario: " + std::move(e), 1;
   const VehicleGains* vg = g.vehicle(sv.id);
   if (!vg) return error = "the gain set has no vehicle \"" + sv.id + "\"", 1;
   std::optional<VehicleStack> stack;

@@ -395,6 +395,34 @@ TEST(MultiFollower, TheSummaryNamesEveryPairAndAScenarioSeparationIsChecked) {
   }
 }
 
+// A mission's own Formation offset is judged as a gain set's is (the airframe
+// allows 2 to 100 m from the leader): a mission file could otherwise send a
+// follower 1 000 km away past every check of the set.
+TEST(MissionOffsets, AreJudgedAgainstTheAirframesFormationGeometry) {
+  const std::string dir = testing::run_dir("mission_offsets");
+  std::string text = *common::read_file(testing::data_path("scenarios/section45_collision.json"));
+  auto replace = [&](const std::string& from, const std::string& to) {
+    ASSERT_NE(text.find(from), std::string::npos) << from;
+    text.replace(text.find(from), from.size(), to);
+  };
+  replace("\"../helion/model.json\"", "\"" + testing::data_path("helion/model.json") + "\"");
+  replace("\"../missions/hover.json\"", "\"" + testing::data_path("missions/hover.json") + "\"");
+  replace("\"../missions/follower_collision_2d.json\"", "\"" + dir + "/far.json\"");
+  for (const auto& [offset, refused] : {std::pair{"[1e6, 0, 0]", true}, std::pair{"[1, 0, 0]", true}, std::pair{"[-9.7, -2.4, 0]", false}}) {
+    std::ofstream(dir + "/far.json") << "{\"schema\": \"hfc.mission/1\", \"name\": \"far\", \"tasks\": [{\"mode\": \"Formation\", \"offset_m\": "
+                                     << offset << "}]}";
+    const Scenario sc = parse_scenario(text, dir + "/scenario.json").get();
+    const std::string e = check_mission_offsets(sc);
+    if (refused) {
+      EXPECT_NE(e.find("vehicle \"follower\": " + dir + "/far.json: /tasks/0/offset_m:"), std::string::npos) << e;
+      EXPECT_NE(e.find("this vehicle allows 2 to 100 m"), std::string::npos) << e;
+      EXPECT_THROW(run_scenario(sc, testing::loaded_gain_set("simulation_2d"), dir + "/run", {}, RunOptions{false}), std::invalid_argument);
+    } else {
+      EXPECT_EQ(e, "") << offset;
+    }
+  }
+}
+
 // The follower's confirmed cells from its log, in order, with whether an alarm was raised there.
 std::vector<std::pair<int, bool>> cells_flown(const std::string& log) {
   const TelemetryRead r = read_telemetry(log);
