@@ -4,7 +4,8 @@
 # bound, the supervisor's controllability, the digest comparison, the model
 # digest binding, the servo clip, the keep elements, the detection band and its
 # distance bound, the observer test of compositional nonconflict, the priority
-# certificate's check (b), the pair safety specification) in a copy of the tree, rebuilds only the test that should notice, and
+# certificate's check (b), the pair safety specification, the own supervisors'
+# separation from the starts, the run summary's pair separation) in a copy of the tree, rebuilds only the test that should notice, and
 # requires that test to FAIL. A mutation that survives means the suite cannot
 # see that check break: the script then exits 1.
 #
@@ -39,7 +40,9 @@ mutations=(
   "distance_lower_bound|synthesis/formation/polar_partition.cpp|excess >= M_PI / 2 ? radius : radius * std::sin(excess);|excess >= M_PI / 2 ? radius : radius * excess;|test_formation|*DistanceToACell*"
   "observer_test|analysis/des_verification.cpp|        observer = erases && is_observer(c, kept, 20 * budget);|        observer = erases;|test_des|Nonconflict.*"
   "priority_check_b|analysis/des_verification.cpp|        if (!p.g.next(t, p.from_a[e])) {|        if (false) {|test_des|*LocalModular*"
-  "pair_safety|synthesis/des/multi_follower.cpp|      unsafe[static_cast<std::size_t>(i) * n + j] = u;|      unsafe[static_cast<std::size_t>(i) * n + j] = false;|test_des|*LocalModular*"
+  "pair_safety|synthesis/des/multi_follower.cpp|      unsafe[static_cast<std::size_t>(i) * n + j] = formation::cell_separation_lower_bound(|      unsafe[static_cast<std::size_t>(i) * n + j] = need < 0 && formation::cell_separation_lower_bound(|test_des|*LocalModular*"
+  "own_separation|analysis/des_verification.cpp|          if (r.separated && unsafe[static_cast<std::size_t>(i) * n + static_cast<std::size_t>(j)]) {|          if (false && unsafe[static_cast<std::size_t>(i) * n + static_cast<std::size_t>(j)]) {|test_des|OwnSupervisors.*"
+  "pair_separation_judge|flight/sil_scenario.cpp|      if (d < out.pairs[i].min_true_separation_m) out.pairs[i].min_true_separation_m = d, out.pairs[i].t_s = t;|      if (d > out.pairs[i].min_true_separation_m) out.pairs[i].min_true_separation_m = d, out.pairs[i].t_s = t;|test_flight|MultiFollower.*"
 )
 
 # Baseline: every test run below must pass on the unmutated tree, or a
