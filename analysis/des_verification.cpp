@@ -454,17 +454,22 @@ StrategyReplay replay_priority_strategy(const LocalModularSupervisors& s, int wa
 }
 
 OwnSeparationVerdict own_supervisors_separate(const MultiFollowerProblem& p, const LocalModularSupervisors& s,
-                                              const std::vector<formation::CellIndex>& starts, SeparationMethod method) {
+                                              const std::vector<std::vector<formation::CellIndex>>& starts, SeparationMethod method) {
   if (starts.size() != s.follower.size())
-    throw std::invalid_argument("starts: " + std::to_string(starts.size()) + " regions for " + std::to_string(s.follower.size()) + " followers");
+    throw std::invalid_argument("starts: " + std::to_string(starts.size()) + " start sets for " + std::to_string(s.follower.size()) + " followers");
   OwnSeparationVerdict v;
   std::vector<Automaton> started;
   std::vector<std::vector<std::vector<int>>> occupancy;
   for (std::size_t k = 0; k < s.follower.size(); ++k) {
     const int id = static_cast<int>(k) + 1;
+    if (starts[k].empty()) throw std::invalid_argument("starts[" + std::to_string(k) + "]: no region");
     started.push_back(started_in(s.follower[k], id, starts[k]));
-    // Taken from its start region: the start state has a successor.
-    if (started.back().states() < 2) v.refused_starts.push_back(id);
+    // Taken from every region of its start set: one start event kept per region.
+    const Automaton& a = started.back();
+    std::size_t taken = 0;
+    for (int x = 0; x < a.states(); ++x)
+      if (a.initial(x)) taken += a.out(x).size();
+    if (taken != starts[k].size()) v.refused_starts.push_back(id);
     occupancy.push_back(follower_occupancy(p, started.back(), id));
   }
   if (!v.refused_starts.empty()) return v.separated = false, v;

@@ -99,9 +99,10 @@ StrategyReplay replay_priority_strategy(const LocalModularSupervisors& s, int wa
 
 /// Whether the followers' own supervisors S_k alone (no pair supervisor onboard,
 /// no follower-to-follower link) keep every interacting pair of `s` out of
-/// Safe_kl's unsafe cells when follower k starts in region starts[k - 1]: no
-/// state of S_k || S_l reachable from those starts has the two in a cell pair
-/// closer than the separation plus both uncertainties. Two computations:
+/// Safe_kl's unsafe cells when follower k starts in any region of
+/// starts[k - 1] (a set: where the follower's estimate may place it): no state
+/// of S_k || S_l reachable from those starts has the two in a cell pair closer
+/// than the separation plus both uncertainties. Two computations:
 ///  - Product: the reachable synchronous product of the two started supervisors,
 ///    each of its states judged;
 ///  - Independent: each follower's reachable states alone, the union of their
@@ -118,11 +119,12 @@ struct OwnSeparationVerdict {
     std::string witness;     ///< the first unsafe cell pair found ("R(2,3) of follower 1 and R(2,9) of follower 3")
   };
   std::vector<Pair> pairs;  ///< every interacting pair of s, in its order
-  /// Followers whose own supervisor does not take them from their start region (then nothing is separated).
+  /// Followers whose own supervisor does not take them from some region of
+  /// their start set (then nothing is separated).
   std::vector<int> refused_starts;
 };
-/// std::invalid_argument when `starts` has not one region per follower.
+/// std::invalid_argument when `starts` has not one non-empty set per follower.
 OwnSeparationVerdict own_supervisors_separate(const MultiFollowerProblem& p, const LocalModularSupervisors& s,
-                                              const std::vector<formation::CellIndex>& starts, SeparationMethod method);
+                                              const std::vector<std::vector<formation::CellIndex>>& starts, SeparationMethod method);
 
 }  // namespace hfc::des

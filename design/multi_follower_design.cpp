@@ -52,17 +52,28 @@ void read_flight_binding(const io::json& f, const io::Where& fw, MultiFollowerSp
     if (v.role == "leader" && !leader) leader = &v;
   if (!leader) (fw / "gain_set_spec").fail(b.gain_set_spec + ": no leader");
   const Eigen::Vector2d leader_start = vehicle(leader->id).initial_position.head<2>();
+  // Where the follower's estimate, against the leader's, may place it at the
+  // start: each receiver's own error, sigmas deviations per axis, for two
+  // receivers (sqrt 2) in the plane (sqrt 2).
+  b.start_error_m = 2 * b.sigmas * b.gps_own_sigma_m;
+  const formation::PolarPartition& part = s.problem.partition;
   std::size_t slot = 0;
   for (const auto& v : g.vehicles) {
     if (v.role != "follower") continue;
     const Eigen::Vector2d rel = vehicle(v.id).initial_position.head<2>() - leader_start - s.problem.offsets[slot++];
-    if (!(rel.norm() < s.problem.partition.horizon_radius()))
-      (fw / "scenario").fail(b.scenario + ": follower \"" + v.id + "\" starts " + std::to_string(rel.norm()) +
-                             " m from its slot, outside its partition's horizon (" + std::to_string(s.problem.partition.horizon_radius()) +
-                             " m): the abstraction does not cover it");
+    if (!(rel.norm() + b.start_error_m < part.horizon_radius()))
+      (fw / "scenario").fail(b.scenario + ": follower \"" + v.id + "\" starts " + std::to_string(rel.norm()) + " m from its slot, and its estimate up to " +
+                             std::to_string(b.start_error_m) + " m further: outside its partition's horizon (" +
+                             std::to_string(part.horizon_radius()) + " m), which the abstraction does not cover");
     b.ids.push_back(v.id);
     b.start_from_slot.push_back(rel);
-    b.starts.push_back(s.problem.partition.cell_of(rel));
+    std::vector<formation::CellIndex> regions;
+    for (int c = 0; c < part.cell_count(); ++c) {
+      const formation::CellIndex cell{c / part.sectors() + 1, c % part.sectors() + 1};
+      // distance_to_cell is a lower bound: every cell truly that close is kept (and perhaps a few more).
+      if (part.distance_to_cell(cell, rel) <= b.start_error_m) regions.push_back(cell);
+    }
+    b.starts.push_back(std::move(regions));
   }
   // Each follower's own GPS error (the error common to receivers close together
   // cancels between two followers, as the leader's error does: both read their
@@ -210,15 +221,19 @@ nlohmann::json to_json(const MultiFollowerReport& r) {
     const FlightBinding& b = *r.spec.flight;
     nlohmann::json starts = nlohmann::json::array(), sep = nlohmann::json::array();
     for (std::size_t k = 0; k < b.ids.size(); ++k)
+    {
+      nlohmann::json regions = nlohmann::json::array();
+      for (const auto& c : b.starts[k]) regions.push_back(des::region_name(c));
       starts.push_back({{"follower", k + 1}, {"id", b.ids[k]}, {"from_slot_m", {b.start_from_slot[k].x(), b.start_from_slot[k].y()}},
-                        {"region", des::region_name(b.starts[k])}});
+                        {"region", des::region_name(r.spec.problem.partition.cell_of(b.start_from_slot[k]))}, {"regions", regions}});
+    }
     for (const auto& p : r.own_separation->pairs)
       sep.push_back({{"followers", {p.k, p.l}}, {"separated", p.separated}, {"product_states", p.states},
                      {"witness", p.witness.empty() ? nlohmann::json(nullptr) : nlohmann::json(p.witness)}});
     flight = {{"gain_set_spec", b.gain_set_spec},
               {"scenario", b.scenario},
               {"uncertainty", {{"sigmas", b.sigmas}, {"gps_own_sigma_m", b.gps_own_sigma_m}, {"detection_band_m", b.detection_band_m},
-                               {"v_max_m_s", b.v_max_m_s}, {"tau_d_s", b.tau_d_s}, {"sensor_delay_s", b.sensor_delay_s}}},
+                               {"v_max_m_s", b.v_max_m_s}, {"tau_d_s", b.tau_d_s}, {"sensor_delay_s", b.sensor_delay_s}, {"start_error_m", b.start_error_m}}},
               {"starts", starts},
               {"refused_starts", r.own_separation->refused_starts},
               {"own_supervisors_separate", r.own_separation->separated},
@@ -268,9 +283,10 @@ std::string to_text(const MultiFollowerReport& r) {
       << b.sigmas << " x sqrt(2) x " << b.gps_own_sigma_m << " m (own GPS) + " << b.detection_band_m << " m (detection band) + "
       << b.v_max_m_s << " m/s x (" << b.tau_d_s << " + " << b.sensor_delay_s << ") s (detection delay, sensor delay)\n";
     for (std::size_t k = 0; k < b.ids.size(); ++k)
-      o << "  " << b.ids[k] << " (follower " << k + 1 << ") starts in " << des::region_name(b.starts[k]) << ", (" << b.start_from_slot[k].x()
-        << ", " << b.start_from_slot[k].y() << ") m from its slot\n";
-    for (int f : r.own_separation->refused_starts) o << "  follower " << f << ": its own supervisor does not take it from its start region\n";
+      o << "  " << b.ids[k] << " (follower " << k + 1 << ") starts in " << des::region_name(r.spec.problem.partition.cell_of(b.start_from_slot[k]))
+        << ", (" << b.start_from_slot[k].x() << ", " << b.start_from_slot[k].y() << ") m from its slot; its estimate within "
+        << b.start_error_m << " m: " << b.starts[k].size() << " start regions\n";
+    for (int f : r.own_separation->refused_starts) o << "  follower " << f << ": its own supervisor does not take it from every region of its start set\n";
     for (const auto& p : r.own_separation->pairs)
       o << "  pair " << p.k << "-" << p.l << ": " << (p.separated ? "kept apart by the own supervisors (" + std::to_string(p.states) + " product states)"
                                                          : "NOT kept apart: " + p.witness + " are reachable together") << "\n";

@@ -19,8 +19,12 @@ namespace hfc {
 struct FlightBinding {
   std::string gain_set_spec, scenario;
   std::vector<std::string> ids;                 ///< the followers in slot order (the gain-set spec's)
-  std::vector<Eigen::Vector2d> start_from_slot;  ///< each follower's start relative to its slot (m)
-  std::vector<formation::CellIndex> starts;     ///< ... and its region
+  std::vector<Eigen::Vector2d> start_from_slot;  ///< each follower's true start relative to its slot (m)
+  /// Every region the follower's estimate may place it in at the start: the
+  /// cells within start_error_m of its true start (its own and the leader's
+  /// GPS errors, `sigmas` deviations; the common error cancels).
+  std::vector<std::vector<formation::CellIndex>> starts;
+  double start_error_m = 0;  ///< 2 sigmas gps_own_sigma: sqrt(2) per axis for two receivers, sqrt(2) for the plane
   // The position uncertainty u = sigmas sqrt(2) gps_own_sigma + detection band + v_max (tau_d + sensor delay), m:
   double sigmas = 3, gps_own_sigma_m = 0, detection_band_m = 0, v_max_m_s = 0, tau_d_s = 0, sensor_delay_s = 0;
 };

@@ -243,15 +243,16 @@ Automaton pair_safety_specification(const MultiFollowerProblem& p, int k, int l)
                      p.offsets[static_cast<std::size_t>(k - 1)] - p.offsets[static_cast<std::size_t>(l - 1)]).first;
 }
 
-Automaton started_in(const Automaton& s_k, int k, const formation::CellIndex& start) {
-  const std::string keep = follower_prefix(k) + "start>" + region_name(start);
+Automaton started_in(const Automaton& s_k, int k, const std::vector<formation::CellIndex>& starts) {
+  std::vector<std::string> keep;
+  for (const auto& c : starts) keep.push_back(follower_prefix(k) + "start>" + region_name(c));
   Automaton r;
   for (int e = 0; e < s_k.events(); ++e) r.add_event(s_k.event_info(e).name, s_k.event_info(e).controllable);
   for (int x = 0; x < s_k.states(); ++x) r.add_state(s_k.state_name(x), s_k.initial(x), s_k.marked(x));
   for (int x = 0; x < s_k.states(); ++x)
     for (const auto& [e, y] : s_k.out(x)) {
       const std::string& name = s_k.event_info(e).name;
-      if (s_k.initial(x) && name.find(":start>") != std::string::npos && name != keep) continue;
+      if (s_k.initial(x) && name.find(":start>") != std::string::npos && std::find(keep.begin(), keep.end(), name) == keep.end()) continue;
       r.add_transition(x, e, y);
     }
   return restrict_to(r, accessible_states(r));

@@ -95,10 +95,10 @@ std::vector<char> unsafe_cell_pairs(const MultiFollowerProblem& p, int k, int l)
 /// Safe_kl as a sub-automaton of G_k || G_l (the symmetric policy's
 /// specification; k, l 1-based, k != l).
 Automaton pair_safety_specification(const MultiFollowerProblem& p, int k, int l);
-/// S_k started in `start` alone: its other start events removed, trimmed to
-/// the states then reachable. No states if S_k does not take the follower
-/// from that region.
-Automaton started_in(const Automaton& s_k, int k, const formation::CellIndex& start);
+/// S_k started in any of `starts` only: its other start events removed,
+/// trimmed to the states then reachable (the start state alone if S_k takes
+/// the follower from none of them).
+Automaton started_in(const Automaton& s_k, int k, const std::vector<formation::CellIndex>& starts);
 
 /// SupCon(G_1 || ... || G_N, K_1 || ... || K_N || every Safe_kl): the
 /// monolithic supervisor, exponential in N, for comparison on small cases.

@@ -39,14 +39,14 @@ void BM_Supervisors3D(benchmark::State& st) {
 BENCHMARK(BM_Supervisors3D)->Arg(15)->Arg(60)->Arg(240)->Unit(benchmark::kMillisecond);
 
 // The symmetric pair supervisor of the four-follower wedge's followers 1 and 3
-// (the Section 4.5 partition, 20 m, 5 x 13, slots 30 m apart, 3 m separation,
+// (the Section 4.5 partition, 20 m, 5 x 13, slots 40 m apart, 3 m separation,
 // 5.29 m uncertainty: data/formation/wedge_4_flight.json), SupCon(G_1 || G_3,
 // K_1 || K_3 || Safe_13), by the library's worklist (arg 0) and by the textbook
 // iteration it replaced (arg 1), on the same automata.
 void BM_SupConWedgePair(benchmark::State& st) {
   MultiFollowerProblem p;
   p.partition = formation::PolarPartition(20, 5, 13, formation::CountConvention::Cells);
-  p.offsets = formation::follower_offsets(formation::FormationShape{formation::ShapeKind::Wedge, 4, 30, 0});
+  p.offsets = formation::follower_offsets(formation::FormationShape{formation::ShapeKind::Wedge, 4, 40, 0});
   p.separation_m = 3;
   p.position_uncertainty_m = 5.29;
   const CellGraph g = cell_graph(p.partition);

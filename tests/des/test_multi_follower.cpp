@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <algorithm>
 #include <map>
 #include <random>
 #include <regex>
@@ -271,8 +272,13 @@ TEST(OwnSupervisors, SeparationFromStartsAgreesTwiceAndWithSampling) {
     } catch (const std::invalid_argument&) {
       continue;  // slots too close for any supervisor: nothing to judge
     }
-    std::vector<CellIndex> starts;
-    for (std::size_t k = 0; k < p.offsets.size(); ++k) starts.push_back({ring(rng), sector(rng)});
+    // Each follower's start set: one to three regions (where its estimate may place it).
+    std::vector<std::vector<CellIndex>> starts(p.offsets.size());
+    for (auto& set : starts)
+      for (int n = 1 + trial % 3; n > 0; --n) {
+        const CellIndex c{ring(rng), sector(rng)};
+        if (std::find(set.begin(), set.end(), c) == set.end()) set.push_back(c);
+      }
     const OwnSeparationVerdict a = own_supervisors_separate(p, s, starts, SeparationMethod::Product);
     const OwnSeparationVerdict b = own_supervisors_separate(p, s, starts, SeparationMethod::Independent);
     ASSERT_EQ(a.separated, b.separated) << trial;
@@ -306,7 +312,17 @@ TEST(OwnSupervisors, SeparationFromStartsAgreesTwiceAndWithSampling) {
   EXPECT_GT(not_separated, 5);
   // Sizes checked.
   const MultiFollowerProblem p = problem(ShapeKind::Column, 2, 30, true);
-  EXPECT_THROW(own_supervisors_separate(p, local_modular_supervisors(p), {{1, 1}}, SeparationMethod::Product), std::invalid_argument);
+  const LocalModularSupervisors two = local_modular_supervisors(p);
+  EXPECT_THROW(own_supervisors_separate(p, two, {{CellIndex{1, 1}}}, SeparationMethod::Product), std::invalid_argument);
+  EXPECT_THROW(own_supervisors_separate(p, two, {{CellIndex{1, 1}}, {}}, SeparationMethod::Product), std::invalid_argument);
+  // A larger start set reaches at least what a smaller one does: separated from {R(1,1), R(2,1)} implies from {R(1,1)}.
+  const MultiFollowerProblem q = problem(ShapeKind::Column, 2, 16, true);
+  const LocalModularSupervisors sq = local_modular_supervisors(q);
+  const auto wide = own_supervisors_separate(q, sq, {{CellIndex{1, 1}, CellIndex{2, 1}}, {CellIndex{1, 1}}}, SeparationMethod::Product);
+  const auto narrow = own_supervisors_separate(q, sq, {{CellIndex{1, 1}}, {CellIndex{1, 1}}}, SeparationMethod::Product);
+  EXPECT_TRUE(!wide.separated || narrow.separated);
+  ASSERT_FALSE(wide.pairs.empty());
+  EXPECT_GE(wide.pairs[0].states, narrow.pairs[0].states);
 }
 
 // A budget too small for check (b)'s product leaves the verdict unproved with

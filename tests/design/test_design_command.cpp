@@ -207,21 +207,27 @@ TEST(DesignCommand, FollowersOfAFlownFormationAreProvedApartFromTheScenariosStar
   EXPECT_NEAR(v["position_uncertainty_m"].get<double>(), 3 * std::sqrt(2.0) * 1.0 + band + 1.0 * 0.5, 1e-12);
   EXPECT_EQ(v["separation_m"], 3);  // the scenario's
   ASSERT_EQ(f["starts"].size(), 4u);
-  for (const auto& st : f["starts"]) EXPECT_EQ(st["region"].get<std::string>().substr(0, 4), "R(2,") << st;
-  ASSERT_EQ(f["pairs"].size(), 3u);  // the wedge's neighbours 1-2, 1-3, 2-4; the rest are apart
+  EXPECT_EQ(f["uncertainty"]["start_error_m"], 6);  // 2 x 3 sigma of the own 1 m errors of follower and leader
+  for (const auto& st : f["starts"]) {
+    EXPECT_EQ(st["region"].get<std::string>().substr(0, 4), "R(2,") << st;
+    EXPECT_GT(st["regions"].size(), 1u) << st;  // the estimate may start it in any of these
+    EXPECT_NE(std::find(st["regions"].begin(), st["regions"].end(), st["region"]), st["regions"].end()) << st;
+  }
+  ASSERT_EQ(f["pairs"].size(), 2u);  // the wedge's neighbours 1-3, 2-4; the rest (1-2, 56.6 m) are apart
+  EXPECT_EQ(v["apart"].size(), 4u);
   for (const auto& p : f["pairs"]) {
     EXPECT_TRUE(p["separated"].get<bool>()) << p;
     EXPECT_GT(p["product_states"].get<int>(), 1);
   }
 
-  // f1 starting 14 m out towards f3 (ring 4): the two may meet, the command says so and fails.
+  // f1 starting 9 m out towards f3 (ring 3): the two may meet, the command says so and fails.
   const CommandResult near = run_command("followers " + flight_followers_spec("near", [](io::json&) {}, [](io::json& s) {
     for (auto& veh : s["vehicles"])
-      if (veh["id"] == "f1") veh["initial_position_m"] = {-21.2132 - 9.9, 21.2132 + 9.9, 10};
+      if (veh["id"] == "f1") veh["initial_position_m"] = {-28.2843 - 6.364, 28.2843 + 6.364, 10};
   }));
   EXPECT_EQ(near.exit_code, 1) << near.output;
-  EXPECT_NE(near.output.find("f1 (follower 1) starts in R(4,"), std::string::npos) << near.output;
-  EXPECT_NE(near.output.find("pair 1-3: NOT kept apart: R(4,"), std::string::npos) << near.output;
+  EXPECT_NE(near.output.find("f1 (follower 1) starts in R(3,"), std::string::npos) << near.output;
+  EXPECT_NE(near.output.find("pair 1-3: NOT kept apart: R("), std::string::npos) << near.output;
   EXPECT_NE(near.output.find("own supervisors keep every pair separated from these starts: NO"), std::string::npos) << near.output;
 }
 
@@ -254,7 +260,7 @@ TEST(DesignCommand, FollowersFlightFormRefusesWhatItCannotDerive) {
       {[](io::json& j) { j["flight"]["sigmas"] = -1; }, {}, "/flight/sigmas"},
       {[](io::json& j) { j["flight"]["gain_set_spec"] = testing::data_path("gainsets/flight_test_2d.json"); }, {}, "interface.shape is missing"},
       {[](io::json&) {}, [](io::json& s) { s.erase("separation_m"); }, "declares no separation"},
-      {[](io::json&) {}, [](io::json& s) { s["vehicles"][2]["initial_position_m"] = {-60, -60, 10}; }, "follower \"f2\" starts"},
+      {[](io::json&) {}, [](io::json& s) { s["vehicles"][2]["initial_position_m"] = {-28.3, -28.3 - 15, 10}; }, "follower \"f2\" starts 15"},
       {[](io::json&) {}, [](io::json& s) { s["vehicles"][4]["id"] = "f9"; }, "no flying vehicle \"f4\""},
   };
   for (std::size_t i = 0; i < bad.size(); ++i) {

@@ -293,7 +293,8 @@ INSTANTIATE_TEST_SUITE_P(FlightTests, Section54,
 // Issue 18: four followers take their wedge slots; every pair of the five
 // vehicles keeps the scenario's separation (true positions, every tick), which
 // data/formation/wedge_4_flight.json proves the followers' own supervisors keep
-// from these starts with 5.3 m of position uncertainty each (tests/design).
+// from these starts (and 6 m around them, where the estimates may place the
+// followers) with 5.3 m of position uncertainty each (tests/design).
 TEST(MultiFollower, FourFollowersTakeTheirWedgeSlotsAndEveryPairKeepsItsSeparation) {
   const GainSet& g = testing::loaded_gain_set("wedge_4");
   for (const PlantKind plant : kPlants) {
@@ -335,9 +336,9 @@ TEST(MultiFollower, FourFollowersTakeTheirWedgeSlotsAndEveryPairKeepsItsSeparati
       EXPECT_LT(f.final_distance_m, fg.R_m / fg.n_r);
       EXPECT_LE(f.off_model_detection_share(), 0.10) << f.resynchronisations << " of " << f.detections;
     }
-    // Every follower flies to its own slot: the gain set carries one per follower, 30 m apart.
-    EXPECT_NEAR((g.vehicle("f1")->formation->desired_offset_m - g.vehicle("f3")->formation->desired_offset_m).norm(), 30, 1e-9);
-    EXPECT_NEAR((g.vehicle("f1")->formation->desired_offset_m - g.vehicle("f2")->formation->desired_offset_m).norm(), 60 / std::sqrt(2.0), 1e-9);
+    // Every follower flies to its own slot: the gain set carries one per follower, 40 m apart.
+    EXPECT_NEAR((g.vehicle("f1")->formation->desired_offset_m - g.vehicle("f3")->formation->desired_offset_m).norm(), 40, 1e-9);
+    EXPECT_NEAR((g.vehicle("f1")->formation->desired_offset_m - g.vehicle("f2")->formation->desired_offset_m).norm(), 80 / std::sqrt(2.0), 1e-9);
   }
 }
 
@@ -358,7 +359,7 @@ TEST(MultiFollower, EightFollowersTakeTheirRingSlotsAndEveryPairKeepsItsSeparati
       SCOPED_TRACE(id);
       const VehicleRunSummary& f = vehicle(r, id);
       const FormationGains& fg = *g.vehicle(id)->formation;
-      EXPECT_NEAR(fg.desired_offset_m.norm(), 30 / (2 * std::sin(M_PI / 8)), 1e-9);  // on the ring
+      EXPECT_NEAR(fg.desired_offset_m.norm(), 40 / (2 * std::sin(M_PI / 8)), 1e-9);  // on the ring
       ASSERT_GE(f.time_to_ring1_s, 0) << "never reached ring 1";
       EXPECT_EQ(f.fault, FaultCause::None) << to_string(f.fault);
       EXPECT_EQ(f.invariant_violation_ticks, 0);
@@ -382,7 +383,7 @@ TEST(MultiFollower, TheSummaryNamesEveryPairAndAScenarioSeparationIsChecked) {
   EXPECT_EQ(j["separation"]["pairs"][9]["b"], "f4");
   // A limit above what flew is reported as violations, not hidden.
   RunSummary tighter = r;
-  tighter.separation_m = 25;
+  tighter.separation_m = 40;  // the closest pair flew 35 m apart
   EXPECT_GT(tighter.separation_violations(), 0);
   for (const char* bad : {"0", "-3", "1e4", "\"3\""}) {
     std::string text = *common::read_file(testing::data_path("scenarios/wedge_4_line.json"));
