@@ -41,6 +41,14 @@ const GainSet& gain_set(const std::string& spec) {
   return it->second;
 }
 
+// p50, p99 and max of the timed ticks as counters named prefix + "p50_us", ...
+void tick_time_counters(benchmark::State& st, std::vector<double>& times, const std::string& prefix) {
+  std::sort(times.begin(), times.end());
+  st.counters[prefix + "p50_us"] = times[times.size() / 2];
+  st.counters[prefix + "p99_us"] = times[static_cast<std::size_t>(0.99 * (times.size() - 1))];
+  st.counters[prefix + "max_us"] = times.back();
+}
+
 // Replays a scenario's follower (or leader) tick by tick through the SIL so that the
 // timed ticks see realistic inputs, timing each tick with its telemetry record.
 void tick_benchmark(benchmark::State& st, const std::string& scenario, const std::string& gains, const std::string& id) {
@@ -97,10 +105,7 @@ void tick_benchmark(benchmark::State& st, const std::string& scenario, const std
       st.ResumeTiming();
     }
   }
-  std::sort(times.begin(), times.end());
-  st.counters["p50_us"] = times[times.size() / 2];
-  st.counters["p99_us"] = times[static_cast<std::size_t>(0.99 * (times.size() - 1))];
-  st.counters["max_us"] = times.back();
+  tick_time_counters(st, times, "");
   st.counters["allocs_per_tick"] = static_cast<double>(allocations) / static_cast<double>(ticks);
   st.counters["formation_share"] = static_cast<double>(formation_ticks) / static_cast<double>(ticks);
   st.counters["emergency_share"] = static_cast<double>(emergency_ticks) / static_cast<double>(ticks);
@@ -161,10 +166,7 @@ void BM_FollowerTickAmongEight(benchmark::State& st) {
       }
     }
   }
-  std::sort(times.begin(), times.end());
-  st.counters["follower_p50_us"] = times[times.size() / 2];
-  st.counters["follower_p99_us"] = times[static_cast<std::size_t>(0.99 * (times.size() - 1))];
-  st.counters["follower_max_us"] = times.back();
+  tick_time_counters(st, times, "follower_");
   st.counters["allocs_per_tick"] = static_cast<double>(allocations) / static_cast<double>(ticks);
 }
 BENCHMARK(BM_FollowerTickAmongEight)->Iterations(3)->Unit(benchmark::kMillisecond);

@@ -42,26 +42,32 @@ std::size_t column(const TelemetryRead& r, const std::string& name) {
   return 0;
 }
 
-TEST(Processes, LeaderFollowerAndGroundStationOverUdpThenLinkLossThenKill9) {
-  const std::string dir = testing::run_dir("processes");
-  // The line scenario, 80 s long, with absolute paths (it is rewritten into the scratch folder).
-  nlohmann::json sc = nlohmann::json::parse(std::ifstream(testing::data_path("scenarios/section54_line.json")));
-  sc["duration_s"] = 80;
-  const std::filesystem::path from = std::filesystem::path(testing::data_path("scenarios/section54_line.json")).parent_path();
+// The shipped scenario `name` cut to `duration_s`, with absolute paths,
+// written into `dir` as `file`, and link keys provisioned for it (never in the
+// repository, mode 0600) as dir/keys.json. Returns the scenario's path.
+std::string scenario_with_keys(const std::string& name, double duration_s, const std::string& dir, const std::string& file) {
+  const std::string shipped = testing::data_path("scenarios/" + name + ".json");
+  nlohmann::json sc = nlohmann::json::parse(std::ifstream(shipped));
+  sc["duration_s"] = duration_s;
+  const std::filesystem::path from = std::filesystem::path(shipped).parent_path();
   auto absolute = [&](const nlohmann::json& relative) { return (from / relative.get<std::string>()).lexically_normal().string(); };
   sc["model"] = absolute(sc["model"]);
   for (auto& v : sc["vehicles"]) v["mission"] = absolute(v["mission"]);
-  const std::string scenario = dir + "/line.json";
+  const std::string scenario = dir + "/" + file;
   std::ofstream(scenario) << sc.dump(1);
+  int st = 0;
+  const pid_t k = spawn({"hfc-fly", "keys", scenario, "--out", dir + "/keys.json"});
+  waitpid(k, &st, 0);
+  EXPECT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 0) << "hfc-fly keys " << scenario;
+  return scenario;
+}
+
+TEST(Processes, LeaderFollowerAndGroundStationOverUdpThenLinkLossThenKill9) {
+  const std::string dir = testing::run_dir("processes");
+  // The line scenario, 80 s long.
+  const std::string scenario = scenario_with_keys("section54_line", 80, dir, "line.json"), keys = dir + "/keys.json";
+  if (::testing::Test::HasFailure()) return;
   const std::string gains = testing::exported_gain_set("flight_test_2d");
-  // Link keys provisioned for this run (never in the repository), mode 0600.
-  const std::string keys = dir + "/keys.json";
-  {
-    int st = 0;
-    const pid_t k = spawn({"hfc-fly", "keys", scenario, "--out", keys});
-    waitpid(k, &st, 0);
-    ASSERT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 0);
-  }
 
   const double scale = 10;  // 10 x real time: 80 s of flight in 8 s
   const int port = 20000 + static_cast<int>(getpid() % 20000) * 2;
@@ -175,21 +181,9 @@ TEST(Processes, LeaderFollowerAndGroundStationOverUdpThenLinkLossThenKill9) {
 // processes' own logs (true positions, tick by tick).
 TEST(Processes, FourFollowersInAWedgeOverUdpKeepEveryPairApart) {
   const std::string dir = testing::run_dir("processes_wedge");
-  nlohmann::json sc = nlohmann::json::parse(std::ifstream(testing::data_path("scenarios/wedge_4_line.json")));
-  sc["duration_s"] = 60;
-  const std::filesystem::path from = std::filesystem::path(testing::data_path("scenarios/wedge_4_line.json")).parent_path();
-  auto absolute = [&](const nlohmann::json& relative) { return (from / relative.get<std::string>()).lexically_normal().string(); };
-  sc["model"] = absolute(sc["model"]);
-  for (auto& v : sc["vehicles"]) v["mission"] = absolute(v["mission"]);
-  const std::string scenario = dir + "/wedge.json", keys = dir + "/keys.json";
-  std::ofstream(scenario) << sc.dump(1);
+  const std::string scenario = scenario_with_keys("wedge_4_line", 60, dir, "wedge.json"), keys = dir + "/keys.json";
+  if (::testing::Test::HasFailure()) return;
   const std::string gains = testing::exported_gain_set("wedge_4");
-  {
-    int st = 0;
-    const pid_t k = spawn({"hfc-fly", "keys", scenario, "--out", keys});
-    waitpid(k, &st, 0);
-    ASSERT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 0);
-  }
   const int port = 20000 + static_cast<int>((getpid() + 5000) % 20000) * 2;
   const auto start = std::chrono::system_clock::now() + std::chrono::milliseconds(700);
   const std::string at = std::to_string(std::chrono::duration_cast<std::chrono::nanoseconds>(start.time_since_epoch()).count());
@@ -224,7 +218,7 @@ TEST(Processes, FourFollowersInAWedgeOverUdpKeepEveryPairApart) {
     EXPECT_EQ(logs[v].samples.back()[ring], 1) << ids[v];
   }
   // Every pair apart at every tick (the processes tick in lockstep with the scenario's clock: row k is t = k dt in each).
-  const double limit = sc["separation_m"].get<double>();
+  const double limit = nlohmann::json::parse(std::ifstream(scenario))["separation_m"].get<double>();
   double least = 1e300;
   for (std::size_t a = 0; a < ids.size(); ++a)
     for (std::size_t b = a + 1; b < ids.size(); ++b)
