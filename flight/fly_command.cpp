@@ -103,10 +103,12 @@ void print(const hfc::flight::RunSummary& sum) {
     std::cout << "\n  log: " << v.log_file << "\n";
   }
   if (sum.pairs.size() > 1) {  // one pair is the leader and its follower, said above
-    const auto closest = std::min_element(sum.pairs.begin(), sum.pairs.end(),
-                                          [](const auto& a, const auto& b) { return a.min_true_separation_m < b.min_true_separation_m; });
-    std::cout << sum.pairs.size() << " vehicle pairs: closest " << closest->a << " and " << closest->b << ", " << closest->min_true_separation_m
-              << " m at " << closest->t_s << " s";
+    // A lost (NaN) distance is the worst a pair can do.
+    const auto key = [](const PairSeparation& p) { return p.lost() ? -INFINITY : p.min_true_separation_m; };
+    const auto closest = std::min_element(sum.pairs.begin(), sum.pairs.end(), [&](const auto& a, const auto& b) { return key(a) < key(b); });
+    std::cout << sum.pairs.size() << " vehicle pairs: closest " << closest->a << " and " << closest->b << ", ";
+    if (closest->lost()) std::cout << "distance LOST (not a number) from " << closest->t_s << " s";
+    else std::cout << closest->min_true_separation_m << " m at " << closest->t_s << " s";
     if (sum.separation_m > 0)
       std::cout << "; " << sum.separation_violations() << " of them closer than the scenario's " << sum.separation_m << " m"
                 << (sum.separation_violations() ? " (SEPARATION LOST)" : "");

@@ -481,7 +481,9 @@ RunSummary run_scenario(const Scenario& s, const GainSet& g, const std::string& 
       if (leader && leader != &v) {
         const Eigen::Vector3d leader_true = leader->heli ? leader->heli->plant().truth().position : leader->spec->initial_position;
         const double sep = (tr.position - leader_true).norm();
-        v.sum.min_true_separation_m = v.sum.min_true_separation_m < 0 ? sep : std::min(v.sum.min_true_separation_m, sep);
+        // NaN is sticky here too (std::min would keep the last finite value).
+        if (!std::isnan(v.sum.min_true_separation_m) && (v.sum.min_true_separation_m < 0 || !(sep >= v.sum.min_true_separation_m)))
+          v.sum.min_true_separation_m = sep;
       }
       if (o.formation_active && v.stack->gains().formation) {
         const FormationGains& fg = *v.stack->gains().formation;
@@ -534,8 +536,7 @@ RunSummary run_scenario(const Scenario& s, const GainSet& g, const std::string& 
       v.sum.final_phase = o.phase;
     }
     for (std::size_t i = 0; i < out.pairs.size(); ++i) {  // after every vehicle's tick: all truths at t
-      const double d = (pair_of[i].first->heli->plant().truth().position - pair_of[i].second->heli->plant().truth().position).norm();
-      if (d < out.pairs[i].min_true_separation_m) out.pairs[i].min_true_separation_m = d, out.pairs[i].t_s = t;
+      out.pairs[i].record((pair_of[i].first->heli->plant().truth().position - pair_of[i].second->heli->plant().truth().position).norm(), t);
     }
     if (progress && k * 10 >= next_progress * ticks) {
       progress(s.name + ": " + std::to_string(next_progress * 10) + " % (" + std::to_string(static_cast<int>(t)) + " s simulated)");
@@ -576,9 +577,15 @@ std::string str(const std::string& s) {
 
 }  // namespace
 
+void PairSeparation::record(double d, double t) {
+  if (lost()) return;  // sticky: a finite distance after a NaN says nothing about the ticks between
+  if (std::isnan(d) || d < min_true_separation_m) min_true_separation_m = d, t_s = t;
+}
+
 int RunSummary::separation_violations() const {
   if (separation_m <= 0) return 0;
-  return static_cast<int>(std::count_if(pairs.begin(), pairs.end(), [&](const PairSeparation& p) { return p.min_true_separation_m < separation_m; }));
+  // Written as "not at least the limit" so that a lost (NaN) distance counts.
+  return static_cast<int>(std::count_if(pairs.begin(), pairs.end(), [&](const PairSeparation& p) { return !(p.min_true_separation_m >= separation_m); }));
 }
 
 std::string RunSummary::json() const {

@@ -6,6 +6,7 @@
 // reaches the follower as a link message each tick. Scenario file format:
 // docs/flight.md (hfc.scenario/1). Each run writes one telemetry log per
 // vehicle and a summary JSON.
+#include <cmath>
 #include <functional>
 #include <limits>
 #include <map>
@@ -138,15 +139,19 @@ struct VehicleRunSummary {
 /// Two flying vehicles' closest approach (true positions, every control tick).
 struct PairSeparation {
   std::string a, b;  ///< vehicle ids, in scenario order
+  /// NaN once a distance was not a number (a true state gone non-finite): sticky, and a violation of any limit.
   double min_true_separation_m = std::numeric_limits<double>::infinity();
-  double t_s = -1;   ///< when
+  double t_s = -1;   ///< when (for NaN: the first tick it was)
+  /// One tick's distance d at time t: a smaller d, or the first NaN, is kept.
+  void record(double d, double t);
+  bool lost() const { return std::isnan(min_true_separation_m); }
 };
 
 struct RunSummary {
   std::string scenario, gain_set_digest;
   double separation_m = 0;            ///< the scenario's limit (0: none declared)
   std::vector<PairSeparation> pairs;  ///< every pair of flying vehicles
-  /// The pairs that came closer than separation_m (none without a limit).
+  /// The pairs that came closer than separation_m, or whose distance was lost (NaN); none without a limit.
   int separation_violations() const;
   PlantKind plant = PlantKind::Nonlinear;
   double duration_s = 0, wall_s = 0;

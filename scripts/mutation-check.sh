@@ -42,7 +42,7 @@ mutations=(
   "priority_check_b|analysis/des_verification.cpp|        if (!p.g.next(t, p.from_a[e])) {|        if (false) {|test_des|*LocalModular*"
   "pair_safety|synthesis/des/multi_follower.cpp|      unsafe[static_cast<std::size_t>(i) * n + j] = formation::cell_separation_lower_bound(|      unsafe[static_cast<std::size_t>(i) * n + j] = need < 0 && formation::cell_separation_lower_bound(|test_des|*LocalModular*"
   "own_separation|analysis/des_verification.cpp|          if (r.separated && unsafe[static_cast<std::size_t>(i) * n + static_cast<std::size_t>(j)]) {|          if (false && unsafe[static_cast<std::size_t>(i) * n + static_cast<std::size_t>(j)]) {|test_des|OwnSupervisors.*"
-  "pair_separation_judge|flight/sil_scenario.cpp|      if (d < out.pairs[i].min_true_separation_m) out.pairs[i].min_true_separation_m = d, out.pairs[i].t_s = t;|      if (d > out.pairs[i].min_true_separation_m) out.pairs[i].min_true_separation_m = d, out.pairs[i].t_s = t;|test_flight|MultiFollower.*"
+  "pair_separation_judge|flight/sil_scenario.cpp|  if (std::isnan(d) || d < min_true_separation_m) min_true_separation_m = d, t_s = t;|  if (std::isnan(d) || d > min_true_separation_m) min_true_separation_m = d, t_s = t;|test_flight|MultiFollower.*"
 )
 
 # Baseline: every test run below must pass on the unmutated tree, or a

@@ -396,6 +396,29 @@ TEST(MultiFollower, TheSummaryNamesEveryPairAndAScenarioSeparationIsChecked) {
   }
 }
 
+// A true state gone non-finite must not let the pair judge keep the last
+// finite minimum (a NaN compares false with everything): the loss is sticky,
+// reported as null, and a violation of any limit.
+TEST(MultiFollower, PairSeparationIsStickyNaNAndCountsAsAViolation) {
+  PairSeparation p{"f1", "f2"};
+  p.record(12, 0.1);
+  p.record(8, 0.2);
+  p.record(9, 0.3);
+  EXPECT_EQ(p.min_true_separation_m, 8);
+  EXPECT_EQ(p.t_s, 0.2);
+  p.record(std::numeric_limits<double>::quiet_NaN(), 0.4);
+  p.record(1, 0.5);  // finite again: the ticks in between are unknown
+  EXPECT_TRUE(p.lost());
+  EXPECT_EQ(p.t_s, 0.4);
+  RunSummary r;
+  r.separation_m = 3;
+  r.pairs = {PairSeparation{"a", "b", 50, 1}, p};
+  EXPECT_EQ(r.separation_violations(), 1);
+  const auto j = nlohmann::json::parse(r.json());
+  EXPECT_TRUE(j["separation"]["pairs"][1]["min_true_separation_m"].is_null());
+  EXPECT_EQ(j["separation"]["violations"], 1);
+}
+
 // A mission's own Formation offset is judged as a gain set's is (the airframe
 // allows 2 to 100 m from the leader): a mission file could otherwise send a
 // follower 1 000 km away past every check of the set.
