@@ -1,5 +1,8 @@
 #include "analysis/formation_validator.hpp"
 
+#include "synthesis/formation/acceleration_bound.hpp"
+
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -142,10 +145,57 @@ LabelVerdict validate_entry(const PolarPartition& p, const VelocityBound& U, con
   return v;
 }
 
+double sampled_acceleration(const PolarPartition& p, const CellIndex& c, const std::array<Eigen::Vector2d, 4>& u,
+                            int samples_per_axis) {
+  const int N = std::max(samples_per_axis, 1);
+  // A step far below the cell's size: the field is a polynomial of low degree
+  // in (r, theta), so the difference's error is far below the tolerance it is judged with.
+  const double h = 1e-5 * std::min(p.ring_width(), p.r(c.ring + 1) * p.sector_width());
+  double worst = 0;
+  for (int a = 0; a < N; ++a)
+    for (int b = 0; b < N; ++b) {
+      const double rr = p.r(c.ring) + (a + 0.5) / N * p.ring_width(), th = p.theta(c.sector) + (b + 0.5) / N * p.sector_width();
+      const Eigen::Vector2d x(rr * std::cos(th), rr * std::sin(th));
+      const Eigen::Vector2d v = interpolate(p, c, u, x);
+      const double speed = v.norm();
+      if (speed == 0) continue;
+      const Eigen::Vector2d d = v / speed;
+      const Eigen::Vector2d rate = (interpolate(p, c, u, x + h * d) - interpolate(p, c, u, x - h * d)) / (2 * h) * speed;
+      worst = std::max(worst, rate.norm());
+    }
+  return worst;
+}
+
 std::vector<LabelVerdict> validate_vertex_table(const VertexTable& t) {
   std::vector<LabelVerdict> out;
   out.reserve(t.entries.size());
-  for (const auto& e : t.entries) out.push_back(validate_entry(t.partition, t.bound, e));
+  const double a_max = t.acceleration_max_m_s2;
+  for (const auto& e : t.entries) {
+    LabelVerdict v = validate_entry(t.partition, t.bound, e);
+    if (v.holds) {
+      v.acceleration_bound_m_s2 = acceleration_bound(t.partition, e.cell, e.u);
+      // The sampled check certifies the bound where a verdict rests on it; unbounded, it would
+      // add 13 ms to the Section 5.4 table's 2 ms (bench_formation) for a figure nothing judges.
+      if (a_max > 0) v.sampled_acceleration_m_s2 = sampled_acceleration(t.partition, e.cell, e.u);
+      std::ostringstream o;
+      o << cell_name(e.cell) << " " << to_string(e.label) << ": ";
+      // Rounding in the central differences: about eps |u|^2 / h, h = 1e-5 of the cell's shorter side;
+      // 1e-9 |u|^2 / side covers it 50-fold (a constant field's bound is 0, its samples ~1e-11).
+      double speed = 0;
+      for (const auto& u : e.u) speed = std::max(speed, u.norm());
+      const double side = std::min(t.partition.ring_width(), t.partition.r(e.cell.ring + 1) * t.partition.sector_width());
+      if (v.sampled_acceleration_m_s2 > v.acceleration_bound_m_s2 * (1 + 1e-6) + 1e-9 * speed * speed / side) {
+        o << "a sampled command rate of " << v.sampled_acceleration_m_s2 << " m/s^2 exceeds the bound " << v.acceleration_bound_m_s2
+          << " m/s^2 computed for it (the bound is wrong)";
+        v.holds = false;
+      } else if (a_max > 0 && !(v.acceleration_bound_m_s2 <= a_max * (1 + 1e-9))) {
+        o << "the command's rate of change may reach " << v.acceleration_bound_m_s2 << " m/s^2, over the acceleration bound " << a_max << " m/s^2";
+        v.holds = false;
+      }
+      if (!v.holds) v.reason = o.str();
+    }
+    out.push_back(std::move(v));
+  }
   return out;
 }
 

@@ -21,10 +21,24 @@ struct LabelVerdict {
   double margin = 0;     ///< min over vertices of vertex_margin
   std::array<double, 4> vertex_margin{};
   std::string reason;    ///< the first violated condition, naming vertex and edge
+  /// The in-cell rate of change of the command along the motion (m/s^2):
+  /// acceleration_bound() of the entry (an upper bound) and, independently, the
+  /// largest |J_u u| sampled by central differences of the interpolated field
+  /// (sampled_acceleration), computed where the table has a bound to judge. A
+  /// sample above the bound refuses the entry: the bound would be wrong.
+  double acceleration_bound_m_s2 = 0, sampled_acceleration_m_s2 = 0;
 };
 
 LabelVerdict validate_entry(const PolarPartition& p, const VelocityBound& U, const CellLabelEntry& e);
+/// Every entry; with the table's acceleration_max_m_s2 > 0 an entry also
+/// holds only if its acceleration bound is within it.
 std::vector<LabelVerdict> validate_vertex_table(const VertexTable& t);
+
+/// The largest |J_u(x) u(x)| (m/s^2) over samples_per_axis^2 interior points
+/// of cell c, by central differences of interpolate() along u(x): a lower
+/// estimate of the supremum that acceleration_bound() bounds from above.
+double sampled_acceleration(const PolarPartition& p, const CellIndex& c, const std::array<Eigen::Vector2d, 4>& u,
+                            int samples_per_axis = 8);
 
 struct SimulationOptions {
   int samples_per_axis = 6;   ///< samples_per_axis^2 interior starting points per cell

@@ -81,7 +81,7 @@ PartitionCounts read_partition(const io::json& p, const io::Where& pw, Formation
 FormationSpec load_formation_spec(const std::string& file) {
   const io::json j = io::read_json_file(file);
   const io::Where root{file, ""};
-  io::only_keys(j, root, {"schema", "description", "partition", "velocity_bound", "solver", "secondary_slack",
+  io::only_keys(j, root, {"schema", "description", "partition", "velocity_bound", "acceleration_bound", "solver", "secondary_slack",
                           "required_labels", "simulation"});
   if (io::string(io::member(j, root, "schema"), root / "schema") != "hfc.formation_spec/1")
     (root / "schema").fail("unsupported schema (this build reads hfc.formation_spec/1)");
@@ -95,6 +95,15 @@ FormationSpec load_formation_spec(const std::string& file) {
   if (kind != "ball" && kind != "box") (bw / "kind").fail("must be \"ball\" or \"box\"");
   s.bound.kind = kind == "ball" ? VelocityBound::Kind::Ball : VelocityBound::Kind::Box;
   s.bound.v_max = io::positive_number(io::member(b, bw, "v_max_m_s"), bw / "v_max_m_s");
+  if (j.contains("acceleration_bound")) {
+    const io::Where aw = root / "acceleration_bound";
+    const io::json& a = j["acceleration_bound"];
+    io::only_keys(a, aw, {"a_max_m_s2"});
+    if (s.spherical) aw.fail("an acceleration bound is designed for polar (2-D) partitions only");
+    s.options.acceleration_max_m_s2 = io::positive_number(io::member(a, aw, "a_max_m_s2"), aw / "a_max_m_s2");
+    if (s.options.acceleration_max_m_s2 > kMaxAccelerationBound)
+      (aw / "a_max_m_s2").fail("at most " + std::to_string(static_cast<int>(kMaxAccelerationBound)) + " m/s^2 (a helicopter's command, not a unit slip)");
+  }
   const std::string solver = io::string(io::member(j, root, "solver"), root / "solver");
   if (solver != "ipopt" && solver != "nlopt") (root / "solver").fail("must be \"ipopt\" or \"nlopt\"");
   s.options.solver = solver == "ipopt" ? Solver::Ipopt : Solver::NLopt;
@@ -192,6 +201,8 @@ FormationReport run_formation_design(const FormationSpec& spec) {
         }
         const CellLabelEntry& e = r.table->at(c, *label);
         if (!e.feasible) throw DesignError(spec.file + ": required label infeasible: " + e.reason);
+        const LabelVerdict& v = r.verdicts[static_cast<std::size_t>(&e - r.table->entries.data())];
+        if (!v.holds) throw DesignError(spec.file + ": required label fails validation: " + v.reason);
         const auto it = std::find_if(r.simulations.begin(), r.simulations.end(),
                                      [&](const SimulationCheck& s) { return s.cell == c && s.label == *label; });
         if (it == r.simulations.end() || !it->ok())
@@ -247,6 +258,24 @@ io::json entry_json(const Entry& e, io::json row) {
   return row;
 }
 
+// The largest in-cell command rate over the validated entries, bound and sampled.
+struct WorstAcceleration {
+  double bound = 0, sampled = 0;
+};
+WorstAcceleration worst_acceleration(const FormationReport& r) {
+  WorstAcceleration w;
+  for (const LabelVerdict& v : r.verdicts)
+    if (v.holds) w.bound = std::max(w.bound, v.acceleration_bound_m_s2), w.sampled = std::max(w.sampled, v.sampled_acceleration_m_s2);
+  return w;
+}
+
+io::json acceleration_json(const FormationReport& r) {
+  const WorstAcceleration w = worst_acceleration(r);
+  const double a_max = r.spec.options.acceleration_max_m_s2;
+  return {{"a_max_m_s2", a_max > 0 ? io::json(a_max) : io::json(nullptr)}, {"worst_bound_m_s2", w.bound},
+          {"worst_sampled_m_s2", a_max > 0 ? io::json(w.sampled) : io::json(nullptr)}};
+}
+
 io::json to_json_3d(const FormationReport& r) {
   io::json j;
   j["schema"] = "hfc.vertex_table/1";
@@ -291,9 +320,15 @@ nlohmann::json to_json(const FormationReport& r) {
   io::json entries = io::json::array();
   for (std::size_t k = 0; k < r.table->entries.size(); ++k) {
     const CellLabelEntry& e = r.table->entries[k];
-    entries.push_back(entry_json(e, {{"ring", e.cell.ring}, {"sector", e.cell.sector}, {"holds", r.verdicts[k].holds}}));
+    io::json row = entry_json(e, {{"ring", e.cell.ring}, {"sector", e.cell.sector}, {"holds", r.verdicts[k].holds}});
+    if (r.verdicts[k].holds) {
+      row["acceleration_m_s2"] = {{"bound", r.verdicts[k].acceleration_bound_m_s2}};
+      if (r.spec.options.acceleration_max_m_s2 > 0) row["acceleration_m_s2"]["sampled"] = r.verdicts[k].sampled_acceleration_m_s2;
+    }
+    entries.push_back(std::move(row));
   }
   j["entries"] = entries;
+  j["acceleration_bound"] = acceleration_json(r);
   j["simulation_check"] = simulation_summary(r.simulations);
   if (r.continuity) {
     io::json bad = io::json::array();
@@ -367,6 +402,11 @@ std::string to_text(const FormationReport& r) {
     if (exit_edge(l) && sims) o << ", worst exit time " << worst_exit << " s";
     o << "\n";
   }
+  const WorstAcceleration w = worst_acceleration(r);
+  o << "  in-cell command rate along the motion: at most " << w.bound << " m/s^2";
+  if (r.spec.options.acceleration_max_m_s2 > 0)
+    o << " (largest sampled " << w.sampled << " m/s^2), designed to at most " << r.spec.options.acceleration_max_m_s2 << " m/s^2";
+  o << "\n";
   if (r.continuity) continuity_line(o, r.continuity->vertices.size(), r.continuity->infeasible);
   return o.str();
 }

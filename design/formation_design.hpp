@@ -19,6 +19,7 @@ namespace hfc {
 inline constexpr long kMaxFormationCells = 20000;
 inline constexpr int kMaxSamplesPerAxis = 20;
 inline constexpr double kMaxSimulationStarts = 2e6;
+inline constexpr double kMaxAccelerationBound = 50;  ///< m/s^2, the largest acceleration_bound.a_max_m_s2 accepted
 
 struct FormationSpec {
   std::string file;

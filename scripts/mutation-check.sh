@@ -5,7 +5,8 @@
 # digest binding, the servo clip, the keep elements, the detection band and its
 # distance bound, the observer test of compositional nonconflict, the priority
 # certificate's check (b), the pair safety specification, the own supervisors'
-# separation from the starts, the run summary's pair separation) in a copy of the tree, rebuilds only the test that should notice, and
+# separation from the starts, the run summary's pair separation, the in-cell
+# acceleration bound) in a copy of the tree, rebuilds only the test that should notice, and
 # requires that test to FAIL. A mutation that survives means the suite cannot
 # see that check break: the script then exits 1.
 #
@@ -42,6 +43,7 @@ mutations=(
   "priority_check_b|analysis/des_verification.cpp|        if (!p.g.next(t, p.from_a[e])) {|        if (false) {|test_des|*LocalModular*"
   "pair_safety|synthesis/des/multi_follower.cpp|      unsafe[static_cast<std::size_t>(i) * n + j] = formation::cell_separation_lower_bound(|      unsafe[static_cast<std::size_t>(i) * n + j] = need < 0 && formation::cell_separation_lower_bound(|test_des|*LocalModular*"
   "own_separation|analysis/des_verification.cpp|          if (r.separated && unsafe[static_cast<std::size_t>(i) * n + static_cast<std::size_t>(j)]) {|          if (false && unsafe[static_cast<std::size_t>(i) * n + static_cast<std::size_t>(j)]) {|test_des|OwnSupervisors.*"
+  "acceleration_inner_arc|synthesis/formation/acceleration_bound.cpp|  if (r_in > 0) out.push_back({0, 2, false, r_in * dth});|  if (r_in > 0) out.push_back({0, 2, false, r_out * dth});|test_formation|AccelerationBound.*"
   "pair_separation_judge|flight/sil_scenario.cpp|  if (std::isnan(d) || d < min_true_separation_m) min_true_separation_m = d, t_s = t;|  if (std::isnan(d) || d > min_true_separation_m) min_true_separation_m = d, t_s = t;|test_flight|MultiFollower.*"
 )
 

@@ -82,12 +82,14 @@ struct CellLabelEntry {
   double margin = 0;      ///< min over the vertices
   bool feasible = false;
   std::string reason;     ///< why not, naming the cell, label and vertex
+  double acceleration_bound_m_s2 = 0;  ///< acceleration_bound() of u (feasible entries of an optimised table)
 };
 
 struct VertexTable {
   PolarPartition partition;
   VelocityBound bound;
   std::vector<CellLabelEntry> entries;
+  double acceleration_max_m_s2 = 0;  ///< the bound the table was designed to (0: none)
   /// Throws std::out_of_range naming the cell and label if absent.
   const CellLabelEntry& at(const CellIndex& c, ControlLabel l) const;
 };

@@ -1,5 +1,8 @@
 #include "synthesis/formation/vertex_optimiser.hpp"
 
+#include "synthesis/formation/acceleration_bound.hpp"
+
+
 #include <IpIpoptApplication.hpp>
 #include <IpTNLP.hpp>
 #include <algorithm>
@@ -8,6 +11,7 @@
 #include <map>
 #include <nlopt.hpp>
 #include <stdexcept>
+#include <tuple>
 
 namespace hfc::formation {
 namespace {
@@ -119,6 +123,11 @@ Eigen::VectorXd run_nlopt(const SmoothProblem& P, nlopt::algorithm algorithm, st
   try {
     opt.optimize(z, f);
   } catch (const nlopt::roundoff_limited&) {
+    stalled = true;
+  } catch (const std::runtime_error&) {
+    // NLopt's generic failure (SLSQP's "more than iter SQP iterations" on badly
+    // scaled problems, e.g. an acceleration bound of 1e-14): the caller's
+    // checks judge whatever point it reached, as for a stall.
     stalled = true;
   }
   return Eigen::Map<Eigen::VectorXd>(z.data(), P.n);
@@ -474,6 +483,274 @@ std::vector<VertexSolution> solve_tasks(const std::vector<VertexTask>& tasks, co
 
 }  // namespace
 
+namespace {
+
+// One entry's four vertices as one problem (the acceleration bound couples
+// them), in the two stages of solve_stacked: max t subject to c'u_m + t v <= 0
+// at every vertex and u_m in U; then the secondary objective keeping
+// (1 - slack) t. The bound sqrt(A^2 + B^2) max|u_m| <= a_max (acceleration_bound.hpp)
+// is not convex; for a chosen speed cap s it is: |u_m| <= s (for a box bound
+// each component within s / sqrt(2)), and two more variables A, B: each edge's
+// |u_a - u_b| <= A (or B) x its length, as the 16 half-planes
+// n_k'(u_a - u_b) <= cos(pi/16) A length (a polygon inside the disc), and
+// A^2 + B^2 <= (a_max / s)^2 (a ball; for a box bound A, B <= a_max / (sqrt(2) s)).
+// The variables are scaled (u = sigma w, A = scale z) so that every cap's
+// problem has the same bound U on w and z: problems for different cells and
+// caps then stack into one (block-separable), as the per-vertex ones do.
+// Ring 1's centre vertices (v0 = v2) are one variable block.
+class CoupledCell {
+ public:
+  CoupledCell(const PolarPartition& p, const CellIndex& c, ControlLabel l, const VelocityBound& U, const VertexOptions& o)
+      : p_(p), cc_(cell_constraints(p, c, l)), U_(U), o_(o), progress_(progress_direction(p, c, l)), least_speed_(l == ControlLabel::C0) {
+    for (const auto& group : coincident_vertices(p, c))
+      for (int m : group) first_of_[m] = group[0];
+    for (int m = 0; m < 4; ++m) block_[m] = first_of_[m] == m ? 2 * blocks_++ : -1;
+    for (int m = 0; m < 4; ++m) block_[m] = block_[first_of_[m]];
+  }
+  double largest_cap() const { return ball() ? U_.v_max : std::sqrt(2.0) * U_.v_max; }
+
+  /// Stage 1 for a cap: variables (w blocks, z = (A, B) scaled, t).
+  SmoothProblem stage1(double cap) const {
+    SmoothProblem P = build(cap, true);
+    const int t = ab() + 2;
+    P.w[t] = -1;
+    P.lo[t] = -2;
+    P.hi[t] = 2;
+    P.start[t] = -1;  // w = 0, z = 0, t = -1 is feasible
+    vertex_rows_into(P, cap, 0.0, t, U_.v_max);
+    return P;
+  }
+  /// Stage 2 from stage 1's solution z1 at the same cap, keeping (1 - slack) of its margin.
+  SmoothProblem stage2(double cap, const Eigen::VectorXd& z1, double stage1_margin) const {
+    SmoothProblem Q = build(cap, false);
+    Q.start.head(ab() + 2) = z1.head(ab() + 2);
+    for (int m = 0; m < 4; ++m)
+      if (first_of_[m] == m) Q.start.segment<2>(block_[m]) *= 1 - 0.5 * o_.secondary_slack;  // inside: margins, differences scale
+    Q.start.segment<2>(ab()) = Q.start.segment<2>(ab()).cwiseMax(0.0);
+    vertex_rows_into(Q, cap, (1 - o_.secondary_slack) * stage1_margin * U_.v_max, -1, 0);
+    return Q;
+  }
+  /// The vertex values of a solution at a cap.
+  std::array<Eigen::Vector2d, 4> values(double cap, const Eigen::VectorXd& z) const {
+    std::array<Eigen::Vector2d, 4> u;
+    for (int m = 0; m < 4; ++m) u[m] = project_into(U_, Eigen::Vector2d(sigma(cap) * z.segment<2>(block_[m])));
+    return u;
+  }
+  /// The margin of vertex values, or -infinity if they exceed the acceleration bound.
+  double margin(const std::array<Eigen::Vector2d, 4>& u) const {
+    if (acceleration_bound(p_, cc_.cell, u) > o_.acceleration_max_m_s2) return -std::numeric_limits<double>::infinity();
+    double t = std::numeric_limits<double>::infinity();
+    for (int m = 0; m < 4; ++m) t = std::min(t, vertex_margin(cc_.at[m], u[m], U_));
+    return t;
+  }
+
+ private:
+  bool ball() const { return U_.kind == VelocityBound::Kind::Ball; }
+  int ab() const { return 2 * blocks_; }
+  // u = sigma w with w in U: |u| <= cap (ball), |u_i| <= cap / sqrt(2) (box).
+  double sigma(double cap) const { return ball() ? cap / U_.v_max : cap / (std::sqrt(2.0) * U_.v_max); }
+
+  SmoothProblem build(double cap, bool stage1) const {
+    const double v = U_.v_max, sg = sigma(cap);
+    // z in U too: |z| <= v (ball) gives A^2 + B^2 <= (a / cap)^2; z_i <= v (box) gives A, B <= a / (sqrt(2) cap).
+    const double scale = o_.acceleration_max_m_s2 / (cap * v) / (ball() ? 1.0 : std::sqrt(2.0));
+    SmoothProblem P = box_bounded_problem(ab() + 2 + (stage1 ? 1 : 0), 2, v, ball());
+    for (int m = 0; m < 4; ++m) {
+      if (first_of_[m] != m) continue;
+      P.blocks.push_back(block_[m]);
+      P.q.push_back(!stage1 && least_speed_ ? 1.0 : 0.0);
+      if (!stage1 && !least_speed_) P.w.segment<2>(block_[m]) -= progress_;
+    }
+    P.blocks.push_back(ab());
+    P.q.push_back(0.0);
+    P.lo.segment<2>(ab()).setZero();
+    constexpr int kSides = 16;
+    for (const CellEdge& e : cell_edges(p_, cc_.cell)) {
+      if (block_[e.a] == block_[e.b]) continue;
+      const int factor = e.radial ? ab() : ab() + 1;
+      for (int k = 0; k < kSides; ++k) {
+        const double cx = sg * std::cos(2 * M_PI * k / kSides), cy = sg * std::sin(2 * M_PI * k / kSides);
+        P.linear.push_back(Linear{{{block_[e.a], cx}, {block_[e.a] + 1, cy}, {block_[e.b], -cx}, {block_[e.b] + 1, -cy},
+                                   {factor, -std::cos(M_PI / kSides) * e.length_m * scale}}, 0.0});
+      }
+    }
+    return P;
+  }
+  void vertex_rows_into(SmoothProblem& P, double cap, double b, int t_index, double v_coef) const {
+    for (int m = 0; m < 4; ++m)
+      if (first_of_[m] == m)  // a tied vertex already carries its partner's conditions (cell_constraints)
+        for (const auto& k : cc_.at[m])
+          P.linear.push_back(velocity_row(Eigen::VectorXd(sigma(cap) * k.c), block_[m], b, t_index, v_coef));
+  }
+
+  const PolarPartition& p_;
+  CellConstraints cc_;
+  const VelocityBound& U_;
+  const VertexOptions& o_;
+  Eigen::Vector2d progress_;
+  bool least_speed_;
+  std::array<int, 4> first_of_ = {0, 1, 2, 3};  // the vertex whose block a vertex uses
+  std::array<int, 4> block_{};
+  int blocks_ = 0;
+};
+
+// Independent problems of one velocity dimension and bound, solved together:
+// Ipopt takes them stacked (its fixed cost per call is most of a small solve's
+// time), in chunks of 48 as solve_stacked does; NLopt one by one (SLSQP's dense
+// steps grow with the cube of the size).
+std::vector<Eigen::VectorXd> solve_independent(const std::vector<SmoothProblem>& ps, Solver solver) {
+  std::vector<Eigen::VectorXd> out;
+  if (solver == Solver::NLopt) {
+    for (const SmoothProblem& P : ps) out.push_back(solve(P, solver));
+    return out;
+  }
+  constexpr std::size_t kChunk = 48;
+  for (std::size_t a = 0; a < ps.size(); a += kChunk) {
+    const std::size_t e = std::min(ps.size(), a + kChunk);
+    int n = 0;
+    for (std::size_t k = a; k < e; ++k) n += ps[k].n;
+    SmoothProblem S = box_bounded_problem(n, ps[a].dim, ps[a].v, ps[a].ball);
+    int offset = 0;
+    for (std::size_t k = a; k < e; ++k) {
+      const SmoothProblem& P = ps[k];
+      S.w.segment(offset, P.n) = P.w;
+      S.lo.segment(offset, P.n) = P.lo;
+      S.hi.segment(offset, P.n) = P.hi;
+      S.start.segment(offset, P.n) = P.start;
+      for (std::size_t b = 0; b < P.blocks.size(); ++b) S.blocks.push_back(offset + P.blocks[b]), S.q.push_back(P.q[b]);
+      for (Linear l : P.linear) {
+        for (Term& t : l.terms) t.index += offset;
+        S.linear.push_back(std::move(l));
+      }
+      offset += P.n;
+    }
+    const Eigen::VectorXd z = solve(S, solver);
+    offset = 0;
+    for (std::size_t k = a; k < e; ++k) out.push_back(z.segment(offset, ps[k].n)), offset += ps[k].n;
+  }
+  return out;
+}
+
+// Entries over the acceleration bound, optimised again with their vertices
+// coupled: the speed cap by golden-section search on (0, largest cap] for the
+// best stage-1 margin (10 solves, the cap to 2 % of v_max; the margin need not
+// be unimodal in the cap, so this is a search, not a proof of optimality), run
+// in lockstep over the cells so each round is one stacked solve; then stage 2
+// at the best cap. The result is compared with the per-vertex values scaled
+// down to meet the bound (bound(alpha u) = alpha^2 bound(u)), the better kept.
+// With a ball bound each ring and label is solved on sector 1 and rotated, as
+// the per-vertex table is.
+void bound_accelerations(const PolarPartition& p, const VelocityBound& U, const VertexOptions& o, VertexTable& t) {
+  const double a_max = o.acceleration_max_m_s2;
+  const bool symmetric = U.kind == VelocityBound::Kind::Ball;
+  auto solved_as = [&](const CellLabelEntry& e) { return symmetric ? CellIndex{e.cell.ring, 1} : e.cell; };
+  auto turn = [&](const CellIndex& to, const CellIndex& from) { return rotation(p.theta(to.sector) - p.theta(from.sector)); };
+  using Key = std::tuple<int, int, ControlLabel>;
+  struct Search {
+    CoupledCell cell;
+    std::array<Eigen::Vector2d, 4> scaled;  // the per-vertex values scaled down to the bound
+    double scaled_margin = 0;
+    double lo = 0, hi = 0, x[2] = {0, 0}, f[2] = {0, 0};
+    Eigen::VectorXd z[2];
+  };
+  std::map<Key, std::size_t> index;
+  std::vector<Search> searches;
+  for (const CellLabelEntry& e : t.entries) {
+    if (!e.feasible || acceleration_bound(p, e.cell, e.u) <= a_max) continue;
+    const CellIndex as = solved_as(e);
+    const Key key{as.ring, as.sector, e.label};
+    if (index.count(key)) continue;
+    index[key] = searches.size();
+    Search s{CoupledCell(p, as, e.label, U, o), {}, 0, 0, 0, {0, 0}, {0, 0}, {}};
+    const Eigen::Matrix2d R = turn(e.cell, as);
+    for (int m = 0; m < 4; ++m) s.scaled[m] = R.transpose() * e.u[m];
+    const double alpha = std::sqrt(a_max / acceleration_bound(p, as, s.scaled)) * (1 - 1e-9);
+    for (auto& u : s.scaled) u *= alpha;
+    s.scaled_margin = s.cell.margin(s.scaled);
+    s.hi = s.cell.largest_cap();
+    s.lo = 1e-3 * s.hi;
+    searches.push_back(std::move(s));
+  }
+  // Evaluate stage 1 at the listed (search, slot) points, all in one solve.
+  auto evaluate = [&](const std::vector<std::pair<std::size_t, int>>& points) {
+    std::vector<SmoothProblem> ps;
+    for (const auto& [k, slot] : points) ps.push_back(searches[k].cell.stage1(searches[k].x[slot]));
+    const std::vector<Eigen::VectorXd> z = solve_independent(ps, o.solver);
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      Search& s = searches[points[i].first];
+      const int slot = points[i].second;
+      s.z[slot] = z[i];
+      s.f[slot] = s.cell.margin(s.cell.values(s.x[slot], z[i]));
+    }
+  };
+  const double g = (std::sqrt(5.0) - 1) / 2;
+  std::vector<std::pair<std::size_t, int>> points;
+  for (std::size_t k = 0; k < searches.size(); ++k) {
+    Search& s = searches[k];
+    s.x[0] = s.hi - g * (s.hi - s.lo), s.x[1] = s.lo + g * (s.hi - s.lo);
+    points.emplace_back(k, 0), points.emplace_back(k, 1);
+  }
+  evaluate(points);
+  for (int round = 0; round < 8; ++round) {
+    points.clear();
+    for (std::size_t k = 0; k < searches.size(); ++k) {
+      Search& s = searches[k];
+      if (s.f[0] >= s.f[1]) {  // the best lies in [lo, x1]: x1 becomes the new x2
+        s.hi = s.x[1], s.x[1] = s.x[0], s.f[1] = s.f[0], s.z[1] = s.z[0];
+        s.x[0] = s.hi - g * (s.hi - s.lo);
+        points.emplace_back(k, 0);
+      } else {
+        s.lo = s.x[0], s.x[0] = s.x[1], s.f[0] = s.f[1], s.z[0] = s.z[1];
+        s.x[1] = s.lo + g * (s.hi - s.lo);
+        points.emplace_back(k, 1);
+      }
+    }
+    evaluate(points);
+  }
+  std::vector<SmoothProblem> second;
+  std::vector<std::size_t> with_second;
+  for (std::size_t k = 0; k < searches.size(); ++k) {
+    const Search& s = searches[k];
+    const int best = s.f[0] >= s.f[1] ? 0 : 1;
+    if (s.f[best] > o.min_margin) second.push_back(s.cell.stage2(s.x[best], s.z[best], s.f[best])), with_second.push_back(k);
+  }
+  const std::vector<Eigen::VectorXd> z2 = solve_independent(second, o.solver);
+  std::vector<std::array<Eigen::Vector2d, 4>> chosen(searches.size());
+  for (std::size_t k = 0; k < searches.size(); ++k) {
+    const Search& s = searches[k];
+    const int best = s.f[0] >= s.f[1] ? 0 : 1;
+    std::array<Eigen::Vector2d, 4> u = s.cell.values(s.x[best], s.z[best]);
+    const auto it = std::find(with_second.begin(), with_second.end(), k);
+    if (it != with_second.end()) {
+      const std::array<Eigen::Vector2d, 4> u2 = s.cell.values(s.x[best], z2[static_cast<std::size_t>(it - with_second.begin())]);
+      if (s.cell.margin(u2) >= (1 - o.secondary_slack) * s.f[best] * (1 - 1e-6)) u = u2;
+    }
+    chosen[k] = s.f[best] >= s.scaled_margin ? u : s.scaled;
+  }
+  for (CellLabelEntry& e : t.entries) {
+    if (!e.feasible || acceleration_bound(p, e.cell, e.u) <= a_max) continue;
+    const CellIndex as = solved_as(e);
+    const Eigen::Matrix2d R = turn(e.cell, as);
+    const CellConstraints cc = cell_constraints(p, e.cell, e.label);
+    const std::string name = "R_{" + std::to_string(e.cell.ring) + "," + std::to_string(e.cell.sector) + "} " + to_string(e.label);
+    const auto& u = chosen[index.at(Key{as.ring, as.sector, e.label})];
+    e.margin = std::numeric_limits<double>::infinity();
+    for (int m = 0; m < 4; ++m) {
+      e.u[m] = project_into(U, R * u[m]);
+      e.vertex_margin[m] = vertex_margin(cc.at[m], e.u[m], U);
+      e.margin = std::min(e.margin, e.vertex_margin[m]);
+    }
+    if (!(e.margin > o.min_margin))
+      e.reason = name + ": no vertex values keep a positive margin within the acceleration bound " +
+                 std::to_string(a_max) + " m/s^2 (margin " + std::to_string(e.margin) + ")";
+    else if (acceleration_bound(p, e.cell, e.u) > a_max * (1 + 1e-9))
+      e.reason = name + ": rotated values exceed the acceleration bound";
+    e.feasible = e.reason.empty();
+  }
+}
+
+}  // namespace
+
 VertexSolution optimise_vertex(const std::vector<VertexConstraint>& cs, const VelocityBound& U,
                                const Eigen::Vector2d& progress, bool least_speed, const VertexOptions& o) {
   return solve_tasks({{&cs, progress, least_speed}}, U, o).front();
@@ -481,6 +758,8 @@ VertexSolution optimise_vertex(const std::vector<VertexConstraint>& cs, const Ve
 
 VertexTable optimise_vertex_table(const PolarPartition& p, const VelocityBound& U, const VertexOptions& o) {
   if (!(U.v_max > 0) || !std::isfinite(U.v_max)) throw std::invalid_argument("v_max must be a positive finite speed");
+  if (!(o.acceleration_max_m_s2 >= 0) || !std::isfinite(o.acceleration_max_m_s2))
+    throw std::invalid_argument("acceleration_max_m_s2 must be 0 (none) or a positive finite acceleration");
   // A ball bound is rotation invariant, and the cells of a ring are rotated
   // copies of its first sector (the constraints do not depend on the ring
   // either, except ring 1 whose inner arc is a point): solve sector 1 of ring 1
@@ -535,6 +814,10 @@ VertexTable optimise_vertex_table(const PolarPartition& p, const VelocityBound& 
     e.feasible = e.reason.empty();
     t.entries.push_back(std::move(e));
   }
+  t.acceleration_max_m_s2 = o.acceleration_max_m_s2;
+  if (o.acceleration_max_m_s2 > 0) bound_accelerations(p, U, o, t);
+  for (CellLabelEntry& e : t.entries)
+    if (e.feasible) e.acceleration_bound_m_s2 = acceleration_bound(p, e.cell, e.u);
   return t;
 }
 

@@ -24,6 +24,11 @@ struct VertexOptions {
   Solver solver = Solver::Ipopt;
   double secondary_slack = 0.1;  ///< fraction of the best margin the secondary objective may spend
   double min_margin = 1e-6;      ///< a best margin below this counts as infeasible
+  /// 2-D only: the largest in-cell rate of change of the command along the
+  /// motion (acceleration_bound.hpp), m/s^2; 0 = none (the thesis's design).
+  /// Entries whose per-vertex optimum exceeds it are optimised again with
+  /// their four vertices coupled (see optimise_vertex_table).
+  double acceleration_max_m_s2 = 0;
 };
 
 struct VertexSolution {
@@ -57,7 +62,13 @@ std::vector<LinearVertexResult> solve_linear_vertex_tasks(const std::vector<Line
                                                           VelocityBound::Kind kind, double v_max, int dim,
                                                           const VertexOptions& o);
 
-/// Every cell and every label the plant allows there.
+/// Every cell and every label the plant allows there. With an acceleration
+/// bound, an entry whose per-vertex values exceed it is solved again as one
+/// problem over its four vertices: the same two stages, plus linear edge
+/// constraints (a 16-gon inside each edge allowance's disc, so the bound holds
+/// with a 2 % reserve); where that problem's margin is below the per-vertex
+/// values scaled down to meet the bound (bound(alpha u) = alpha^2 bound(u)), the
+/// scaled values are kept. Every entry then carries its acceleration bound.
 VertexTable optimise_vertex_table(const PolarPartition& p, const VelocityBound& U, const VertexOptions& o);
 
 /// The 3-D table: every cell of the spherical partition and every label the plant

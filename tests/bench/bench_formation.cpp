@@ -1,5 +1,5 @@
 // Google Benchmark: the full vertex-control table plus its validation, Ipopt and
-// NLopt side by side (issue 3). Results: docs/benchmarks.md.
+// NLopt side by side (issue 3), also under an acceleration bound (issue 18). Results: docs/benchmarks.md.
 #include <benchmark/benchmark.h>
 
 #include "analysis/formation_validator.hpp"
@@ -7,11 +7,13 @@
 
 namespace hfc::formation {
 
-void BM_Table2D(benchmark::State& st, double R_m, int n_r, int n_theta, Solver solver) {
+// a_max_m_s2 > 0: the table designed to that in-cell command rate (the coupled cell problems).
+void BM_Table2D(benchmark::State& st, double R_m, int n_r, int n_theta, Solver solver, double a_max_m_s2 = 0) {
   const PolarPartition p(R_m, n_r, n_theta, CountConvention::Cells);
   const VelocityBound U{VelocityBound::Kind::Ball, 1.0};
   VertexOptions o;
   o.solver = solver;
+  o.acceleration_max_m_s2 = a_max_m_s2;
   double worst = 0;
   for (auto _ : st) {
     const VertexTable t = optimise_vertex_table(p, U, o);
@@ -51,6 +53,10 @@ int main(int argc, char** argv) {
       benchmark::RegisterBenchmark(name.c_str(), [=](benchmark::State& st) { BM_Table2D(st, R, nr, nt, s); })
           ->Unit(benchmark::kMillisecond);
     }
+  for (Solver s : {Solver::Ipopt, Solver::NLopt})
+    benchmark::RegisterBenchmark(("Table2D/R50_10x20/a_max_0.2/" + to_string(s)).c_str(),
+                                 [=](benchmark::State& st) { BM_Table2D(st, 50, 10, 20, s, 0.2); })
+        ->Unit(benchmark::kMillisecond);
   for (Solver s : {Solver::Ipopt, Solver::NLopt})
     benchmark::RegisterBenchmark(("Table3D/R50_15x20x10/" + to_string(s)).c_str(),
                                  [=](benchmark::State& st) { BM_Table3D(st, s); })

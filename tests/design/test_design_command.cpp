@@ -483,6 +483,30 @@ TEST(FormationCommand, ThesisSimulationPartitionIsFeasibleEverywhere) {
   EXPECT_EQ(j["simulation_check"]["Cr-"]["samples"], j["simulation_check"]["Cr-"]["passed"]);
 }
 
+// Issue 18, item 4: the Section 4.5 partition designed to an in-cell command
+// rate of 0.2 m/s^2 (unbounded it commands up to about 0.8): every entry holds,
+// the report states the bound, the largest bound found and, independently,
+// the largest sampled rate below it.
+TEST(FormationCommand, AnAccelerationBoundIsMetAndReported) {
+  const std::string spec = edited_formation_spec("acceleration", [](io::json& s) {
+    s["acceleration_bound"] = {{"a_max_m_s2", 0.2}};
+    s["solver"] = "nlopt";
+  });
+  const fs::path out = fs::path(spec).parent_path() / "table.json";
+  const CommandResult r = run_command("formation " + spec + " --out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("designed to at most 0.2 m/s^2"), std::string::npos) << r.output;
+  const io::json j = io::read_json_file(out.string());
+  EXPECT_EQ(j["acceleration_bound"]["a_max_m_s2"], 0.2);
+  EXPECT_LE(j["acceleration_bound"]["worst_bound_m_s2"].get<double>(), 0.2);
+  EXPECT_GT(j["acceleration_bound"]["worst_sampled_m_s2"].get<double>(), 0.0);
+  EXPECT_LE(j["acceleration_bound"]["worst_sampled_m_s2"].get<double>(), j["acceleration_bound"]["worst_bound_m_s2"].get<double>());
+  for (const auto& e : j["entries"]) {
+    ASSERT_TRUE(e["holds"].get<bool>()) << e.dump();
+    EXPECT_LE(e["acceleration_m_s2"]["bound"].get<double>(), 0.2);
+  }
+}
+
 TEST(FormationCommand, ThesisSphericalPartitionIsFeasibleEverywhere) {
   const fs::path out = scratch("formation_3d") / "table.json";
   const CommandResult r = run_command("formation " + testing::data_path("formation/simulation_3d.json") + " --out " + out.string());
@@ -655,7 +679,19 @@ INSTANTIATE_TEST_SUITE_P(
                      "required label Cr- in R_{1,1}: not allowed by the plant"},
         // Two sectors made the required labels infeasible (the sector is pi wide) and the DES model's detection
         // events coincide; the spec is refused at load now.
-        BadFormation{"two_sectors", [](io::json& s) { s["partition"]["n_theta"] = 2; }, "/partition/n_theta: at least 3 sectors"}),
+        BadFormation{"two_sectors", [](io::json& s) { s["partition"]["n_theta"] = 2; }, "/partition/n_theta: at least 3 sectors"},
+        BadFormation{"acceleration_zero", [](io::json& s) { s["acceleration_bound"] = {{"a_max_m_s2", 0}}; },
+                     "/acceleration_bound/a_max_m_s2: must be > 0"},
+        BadFormation{"acceleration_huge", [](io::json& s) { s["acceleration_bound"] = {{"a_max_m_s2", 1e3}}; },
+                     "/acceleration_bound/a_max_m_s2: at most 50 m/s^2"},
+        BadFormation{"acceleration_key", [](io::json& s) { s["acceleration_bound"] = {{"a_max", 0.2}}; }, "/acceleration_bound"},
+        BadFormation{"acceleration_3d",
+                     [](io::json& s) {
+                       s["partition"]["kind"] = "spherical";
+                       s["partition"]["n_phi"] = 6;
+                       s["acceleration_bound"] = {{"a_max_m_s2", 0.2}};
+                     },
+                     "/acceleration_bound: an acceleration bound is designed for polar (2-D) partitions only"}),
     [](const ::testing::TestParamInfo<BadFormation>& i) { return std::string(i.param.name); });
 
 }  // namespace

@@ -290,6 +290,64 @@ INSTANTIATE_TEST_SUITE_P(FlightTests, Section54,
                                            FlightTest{"section54_3d", "formation_3d", PlantKind::Nonlinear}),
                          [](const auto& info) { return info.param.scenario + "_" + to_string(info.param.plant); });
 
+// The follower's true horizontal acceleration in formation, median over the
+// ticks (second differences of the true position over 0.2 s, which the rigid
+// body's 5 ms integration ripple does not reach).
+double median_true_acceleration(const std::string& log) {
+  const TelemetryRead t = read_telemetry(log);
+  auto col = [&](const std::string& n) {
+    for (std::size_t i = 0; i < t.fields.size(); ++i)
+      if (t.fields[i].name == n) return i;
+    throw std::out_of_range(n);
+  };
+  const std::size_t x = col("true_x"), y = col("true_y"), ts = col("t"), active = col("formation_active");
+  constexpr std::size_t k = 10;
+  std::vector<double> a;
+  for (std::size_t i = k; i + k < t.samples.size(); ++i) {
+    if (t.samples[i][active] == 0) continue;
+    const double dt = t.samples[i][ts] - t.samples[i - k][ts];
+    const auto second = [&](std::size_t c) { return (t.samples[i + k][c] - 2 * t.samples[i][c] + t.samples[i - k][c]) / (dt * dt); };
+    a.push_back(std::hypot(second(x), second(y)));
+  }
+  if (a.empty()) throw std::runtime_error(log + ": never in formation");
+  std::nth_element(a.begin(), a.begin() + static_cast<std::ptrdiff_t>(a.size() / 2), a.end());
+  return a[a.size() / 2];
+}
+
+// Issue 18, item 4: the Section 5.4 set with its vertex table designed to an
+// in-cell command rate of 0.2 m/s^2 (data/formation/flight_test_2d_accel.json;
+// the thesis's design commands up to 0.83 m/s^2 there) flies the line and the
+// circle on the nonlinear plant: it reaches ring 1 and keeps the formation,
+// later (it moves more slowly: 35.3 s against 24.9 s on the line, 49.6 against
+// 42.3 on the circle), and the follower accelerates less: measured,
+// the median true acceleration fell from 0.13 to 0.04 m/s^2 (line) and from
+// 0.24 to 0.18 (circle). The peaks do not fall as much: they come at cell
+// switches, where the command may jump (acceleration_bound.hpp).
+TEST(AccelerationBound, TheBoundedDesignFliesSection54WithLessAccelerationAndReachesRingOneLater) {
+  const GainSet& free = testing::loaded_gain_set("flight_test_2d");
+  const GainSet& bounded = testing::loaded_gain_set("flight_test_2d_accel");
+  for (const char* name : {"section54_line", "section54_circle"}) {
+    SCOPED_TRACE(name);
+    const Scenario s = on(testing::scenario(name), PlantKind::Nonlinear);
+    const RunSummary a = run_scenario(s, free, dir(std::string(name) + "_free", PlantKind::Nonlinear));
+    const RunSummary b = run_scenario(s, bounded, dir(std::string(name) + "_accel", PlantKind::Nonlinear));
+    const VehicleRunSummary &fa = vehicle(a, "follower"), &fb = vehicle(b, "follower");
+    const FormationGains& fg = *bounded.vehicle("follower")->formation;
+    ASSERT_GE(fb.time_to_ring1_s, 0) << "never reached ring 1";
+    EXPECT_EQ(fb.fault, FaultCause::None) << to_string(fb.fault);
+    EXPECT_EQ(fb.invariant_violation_ticks, 0);
+    EXPECT_LE(fb.max_ring_after_ring1, 2);
+    // Kept less tightly than the thesis's design (1.0 of the time in ring 1 on both): measured 0.98 (line) and
+    // 0.83 (circle): the weaker C0 field gives the GPS drift more of ring 2. The bound's cost, stated in docs/formation.md.
+    EXPECT_GE(fb.ring1_time_fraction, 0.8);
+    EXPECT_LT(fb.final_distance_m, fg.R_m / fg.n_r);
+    EXPECT_GE(fb.velocity_bound_margin_m_s, -1e-9);
+    EXPECT_GT(fb.time_to_ring1_s, fa.time_to_ring1_s);
+    const double acc_free = median_true_acceleration(fa.log_file), acc_bounded = median_true_acceleration(fb.log_file);
+    EXPECT_LT(acc_bounded, 0.8 * acc_free) << acc_bounded << " against " << acc_free << " m/s^2";
+  }
+}
+
 // Issue 18: four followers take their wedge slots; every pair of the five
 // vehicles keeps the scenario's separation (true positions, every tick), which
 // data/formation/wedge_4_flight.json proves the followers' own supervisors keep

@@ -1,0 +1,43 @@
+#pragma once
+// How fast a cell controller's command changes (issue 18, item 4; the thesis's
+// third future direction, constraints beyond velocity bounds, Chapter 6).
+//
+// Along the relative motion x' = u(x) of Section 4.3 the command changes at
+// du/dt = J_u(x) u(x): with the leader at constant velocity this is the
+// follower's commanded acceleration (the leader's own acceleration adds to it).
+// For the multi-affine field of eq. (4.4) in (lambda_r, lambda_theta),
+//   du/dt = (du/dlambda_r) u_r / dr + (du/dlambda_theta) u_theta / (r dtheta),
+// so |du/dt| <= sqrt(A^2 + B^2) |u| by Cauchy-Schwarz, where A bounds the first
+// factor over the cell (the larger radial edge difference over dr) and B the
+// second (the inner or outer arc's difference over its length: the ratio is
+// linear-fractional in lambda_r, so its largest value is at an arc), and |u| is
+// largest at a vertex (a norm of a convex combination). In ring 1 the inner
+// arc is the centre: B is finite only if the centre's two vertex values agree.
+//
+// The bound holds inside the cell; where the supervisor switches cells or
+// labels the command may jump (the velocity loop then sets the acceleration),
+// which this bound does not cover.
+#include <Eigen/Dense>
+#include <array>
+#include <vector>
+
+#include "synthesis/formation/polar_partition.hpp"
+
+namespace hfc::formation {
+
+/// An upper bound (m/s^2) of |J_u(x) u(x)| over cell c for vertex values u (m/s);
+/// +infinity in ring 1 if the centre's two vertex values differ by more than 1e-9 of the largest
+/// vertex speed (the tolerance of the validator's one-point-one-value check).
+double acceleration_bound(const PolarPartition& p, const CellIndex& c, const std::array<Eigen::Vector2d, 4>& u);
+
+/// One edge of a cell: its vertices (eq. 4.3 numbering), whether it is radial
+/// (its difference enters A) or an arc (B), and its length (m). Ring 1's centre
+/// "edge" (v0, v2) is left out: its two values must be one.
+struct CellEdge {
+  int a = 0, b = 0;
+  bool radial = false;
+  double length_m = 0;
+};
+std::vector<CellEdge> cell_edges(const PolarPartition& p, const CellIndex& c);
+
+}  // namespace hfc::formation

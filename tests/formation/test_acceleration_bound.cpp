@@ -1,0 +1,146 @@
+// The in-cell command rate (synthesis/formation/acceleration_bound.hpp) and
+// the vertex optimisation under an acceleration bound: the analytic bound is
+// never below the rate sampled from the interpolated field on random fields,
+// scales as the square of the field, and an optimised table meets its bound
+// at a margin cost no worse than scaling the unbounded design down; Ipopt and
+// NLopt agree.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "analysis/formation_validator.hpp"
+#include "synthesis/formation/acceleration_bound.hpp"
+#include "synthesis/formation/vertex_optimiser.hpp"
+
+namespace hfc::formation {
+namespace {
+
+std::array<Eigen::Vector2d, 4> random_values(std::mt19937& rng, const PolarPartition& p, const CellIndex& c) {
+  std::uniform_real_distribution<double> d(-2, 2);
+  std::array<Eigen::Vector2d, 4> u;
+  for (auto& v : u) v = Eigen::Vector2d(d(rng), d(rng));
+  if (p.r(c.ring) == 0) u[2] = u[0];  // ring 1: the centre is one point
+  return u;
+}
+
+// The property the optimiser relies on: over 400 random partitions, cells and
+// vertex values, no sampled rate (a 30 x 30 grid, central differences of the
+// interpolated field: nothing of the bound's formula) exceeds the bound. The
+// tolerance is the differences' error, far below 1e-6 relative for a step of
+// 1e-5 of the cell.
+TEST(AccelerationBound, IsNeverBelowTheRateSampledFromTheFieldOnRandomCells) {
+  std::mt19937 rng(18);
+  std::uniform_int_distribution<int> rings(1, 8), sectors(3, 24);
+  double tightest = 0;
+  for (int k = 0; k < 400; ++k) {
+    const PolarPartition p(std::uniform_real_distribution<double>(5, 80)(rng), rings(rng), sectors(rng), CountConvention::Cells);
+    const CellIndex c{std::uniform_int_distribution<int>(1, p.rings())(rng), std::uniform_int_distribution<int>(1, p.sectors())(rng)};
+    const auto u = random_values(rng, p, c);
+    const double bound = acceleration_bound(p, c, u), sampled = sampled_acceleration(p, c, u, 30);
+    ASSERT_TRUE(std::isfinite(bound));
+    EXPECT_LE(sampled, bound * (1 + 1e-6)) << "case " << k << " R_{" << c.ring << "," << c.sector << "}";
+    tightest = std::max(tightest, sampled / bound);
+    // Quadratic in the field: the scaling the optimiser's fallback uses.
+    std::array<Eigen::Vector2d, 4> half = u;
+    for (auto& v : half) v *= 0.5;
+    EXPECT_NEAR(acceleration_bound(p, c, half), 0.25 * bound, 1e-12 * bound);
+  }
+  // Not vacuous: on some cells the bound is within a factor 2 of what is sampled.
+  EXPECT_GT(tightest, 0.5);
+}
+
+TEST(AccelerationBound, ATwoValuedCentreHasNoBound) {
+  const PolarPartition p(20, 5, 13, CountConvention::Cells);
+  std::array<Eigen::Vector2d, 4> u = {Eigen::Vector2d(0.1, 0), Eigen::Vector2d(0.5, 0), Eigen::Vector2d(0.1, 0), Eigen::Vector2d(0.4, 0.1)};
+  EXPECT_TRUE(std::isfinite(acceleration_bound(p, {1, 3}, u)));
+  u[2].y() = 1e-3;
+  EXPECT_TRUE(std::isinf(acceleration_bound(p, {1, 3}, u)));
+  EXPECT_TRUE(std::isfinite(acceleration_bound(p, {2, 3}, u)));  // not the centre there
+}
+
+VertexTable design(const PolarPartition& p, Solver s, double a_max) {
+  VertexOptions o;
+  o.solver = s;
+  o.acceleration_max_m_s2 = a_max;
+  return optimise_vertex_table(p, VelocityBound{VelocityBound::Kind::Ball, 1.0}, o);
+}
+
+// The Section 5.4 partition (50 m, 10 x 20 cells, |u| <= 1 m/s), whose
+// unbounded design commands up to 0.83 m/s^2 inside a cell, designed to 0.2.
+TEST(AccelerationBound, AnOptimisedTableMeetsItAtNoMoreCostThanScalingTheUnboundedDesign) {
+  const PolarPartition p(50, 10, 20, CountConvention::Cells);
+  const double a_max = 0.2, slack = VertexOptions{}.secondary_slack;
+  const VertexTable free = design(p, Solver::NLopt, 0), bounded = design(p, Solver::NLopt, a_max);
+  ASSERT_EQ(free.entries.size(), bounded.entries.size());
+  double worst_free = 0;
+  int changed = 0;
+  const std::vector<LabelVerdict> verdicts = validate_vertex_table(bounded);
+  for (std::size_t k = 0; k < free.entries.size(); ++k) {
+    const CellLabelEntry &f = free.entries[k], &b = bounded.entries[k];
+    ASSERT_TRUE(f.feasible) << f.reason;
+    ASSERT_TRUE(b.feasible) << b.reason;
+    EXPECT_TRUE(verdicts[k].holds) << verdicts[k].reason;
+    EXPECT_LE(b.acceleration_bound_m_s2, a_max) << k;
+    worst_free = std::max(worst_free, f.acceleration_bound_m_s2);
+    if (f.acceleration_bound_m_s2 <= a_max) {
+      for (int m = 0; m < 4; ++m) EXPECT_EQ(b.u[m], f.u[m]) << "an entry within the bound keeps its values";
+      continue;
+    }
+    ++changed;
+    // A restriction of the unbounded problem: no better than its stage-1 optimum (its final margin / (1 - slack)).
+    EXPECT_LE(b.margin, f.margin / (1 - slack) + 1e-6) << k;
+    // ... and no worse than its values scaled down to the bound (bound(alpha u) = alpha^2 bound(u)).
+    const double scaled_margin = std::sqrt(a_max / f.acceleration_bound_m_s2) * f.margin;
+    EXPECT_GE(b.margin, (1 - slack) * scaled_margin - 1e-9) << k;
+  }
+  EXPECT_GT(worst_free, 0.8);  // the bound binds
+  EXPECT_GT(changed, 100);
+}
+
+// The two solvers on the coupled problem, on a smaller partition. The cap
+// search compares stage-1 margins, so solver round-off (1e-10) could move a
+// golden-section step; a margin within 1e-4 says they found the same design.
+TEST(AccelerationBound, IpoptAndNloptAgree) {
+  const PolarPartition p(20, 4, 8, CountConvention::Cells);
+  const VertexTable a = design(p, Solver::Ipopt, 0.1), b = design(p, Solver::NLopt, 0.1);
+  ASSERT_EQ(a.entries.size(), b.entries.size());
+  for (std::size_t k = 0; k < a.entries.size(); ++k) {
+    ASSERT_TRUE(a.entries[k].feasible && b.entries[k].feasible) << a.entries[k].reason << b.entries[k].reason;
+    EXPECT_NEAR(a.entries[k].margin, b.entries[k].margin, 1e-4) << k;
+    EXPECT_LE(a.entries[k].acceleration_bound_m_s2, 0.1);
+  }
+}
+
+TEST(AccelerationBound, AnUnreachableBoundIsNamedAndBadOptionsAreRefused) {
+  const PolarPartition p(20, 4, 8, CountConvention::Cells);
+  const VertexTable t = design(p, Solver::NLopt, 1e-14);
+  int refused = 0;
+  for (const auto& e : t.entries)
+    if (!e.feasible) {
+      ++refused;
+      EXPECT_NE(e.reason.find("acceleration bound"), std::string::npos) << e.reason;
+    }
+  EXPECT_GT(refused, 0);
+  for (double bad : {-1.0, std::nan(""), double(INFINITY)}) EXPECT_THROW(design(p, Solver::NLopt, bad), std::invalid_argument) << bad;
+}
+
+// The validator judges a table against the bound it was designed to, not
+// against the optimiser's word: an entry over it fails, naming it.
+TEST(AccelerationBound, TheValidatorRefusesAnEntryOverTheTablesBound) {
+  const PolarPartition p(20, 4, 8, CountConvention::Cells);
+  VertexTable t = design(p, Solver::NLopt, 0);
+  t.acceleration_max_m_s2 = 0.05;
+  const std::vector<LabelVerdict> v = validate_vertex_table(t);
+  int over = 0;
+  for (std::size_t k = 0; k < v.size(); ++k)
+    if (t.entries[k].acceleration_bound_m_s2 > 0.05) {
+      ++over;
+      EXPECT_FALSE(v[k].holds);
+      EXPECT_NE(v[k].reason.find("over the acceleration bound 0.05"), std::string::npos) << v[k].reason;
+    }
+  EXPECT_GT(over, 0);
+}
+
+}  // namespace
+}  // namespace hfc::formation
