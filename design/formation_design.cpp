@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "design/json_io.hpp"
+#include "synthesis/formation/acceleration_bound.hpp"
 #include "synthesis/state_space.hpp"
 
 namespace hfc {
@@ -81,8 +82,8 @@ PartitionCounts read_partition(const io::json& p, const io::Where& pw, Formation
 FormationSpec load_formation_spec(const std::string& file) {
   const io::json j = io::read_json_file(file);
   const io::Where root{file, ""};
-  io::only_keys(j, root, {"schema", "description", "partition", "velocity_bound", "acceleration_bound", "solver", "secondary_slack",
-                          "required_labels", "simulation"});
+  io::only_keys(j, root, {"schema", "description", "partition", "velocity_bound", "acceleration_bound", "turn_rate_bound", "solver",
+                          "secondary_slack", "required_labels", "simulation"});
   if (io::string(io::member(j, root, "schema"), root / "schema") != "hfc.formation_spec/1")
     (root / "schema").fail("unsupported schema (this build reads hfc.formation_spec/1)");
   FormationSpec s;
@@ -100,9 +101,27 @@ FormationSpec load_formation_spec(const std::string& file) {
     const io::json& a = j["acceleration_bound"];
     io::only_keys(a, aw, {"a_max_m_s2"});
     if (s.spherical) aw.fail("an acceleration bound is designed for polar (2-D) partitions only");
-    s.options.acceleration_max_m_s2 = io::positive_number(io::member(a, aw, "a_max_m_s2"), aw / "a_max_m_s2");
-    if (s.options.acceleration_max_m_s2 > kMaxAccelerationBound)
+    s.acceleration_bound_m_s2 = io::positive_number(io::member(a, aw, "a_max_m_s2"), aw / "a_max_m_s2");
+    if (s.acceleration_bound_m_s2 > kMaxAccelerationBound)
       (aw / "a_max_m_s2").fail("at most " + std::to_string(static_cast<int>(kMaxAccelerationBound)) + " m/s^2 (a helicopter's command, not a unit slip)");
+    s.options.acceleration_max_m_s2 = s.acceleration_bound_m_s2;
+  }
+  if (j.contains("turn_rate_bound")) {
+    const io::Where tw = root / "turn_rate_bound";
+    const io::json& tr = j["turn_rate_bound"];
+    io::only_keys(tr, tw, {"omega_max_rad_s", "leader_speed_min_m_s"});
+    if (s.spherical) tw.fail("a turn-rate bound is designed for polar (2-D) partitions only");
+    s.turn_rate_max_rad_s = io::positive_number(io::member(tr, tw, "omega_max_rad_s"), tw / "omega_max_rad_s");
+    if (s.turn_rate_max_rad_s > kMaxTurnRateBound)
+      (tw / "omega_max_rad_s").fail("at most " + std::to_string(static_cast<int>(kMaxTurnRateBound)) + " rad/s");
+    s.leader_speed_min_m_s = io::positive_number(io::member(tr, tw, "leader_speed_min_m_s"), tw / "leader_speed_min_m_s");
+    const double largest = s.bound.kind == VelocityBound::Kind::Ball ? s.bound.v_max : std::sqrt(2.0) * s.bound.v_max;
+    if (!(s.leader_speed_min_m_s > largest))
+      (tw / "leader_speed_min_m_s").fail("must exceed the largest relative speed " + io::json(largest).dump() +
+                                         " m/s the velocity bound allows: slower, the follower's ground speed can vanish and its turn rate has no bound");
+    s.turn_rate_acceleration_m_s2 = acceleration_for_turn_rate(s.turn_rate_max_rad_s, s.leader_speed_min_m_s, largest);
+    s.options.acceleration_max_m_s2 =
+        s.options.acceleration_max_m_s2 > 0 ? std::min(s.options.acceleration_max_m_s2, s.turn_rate_acceleration_m_s2) : s.turn_rate_acceleration_m_s2;
   }
   const std::string solver = io::string(io::member(j, root, "solver"), root / "solver");
   if (solver != "ipopt" && solver != "nlopt") (root / "solver").fail("must be \"ipopt\" or \"nlopt\"");
@@ -271,9 +290,19 @@ WorstAcceleration worst_acceleration(const FormationReport& r) {
 
 io::json acceleration_json(const FormationReport& r) {
   const WorstAcceleration w = worst_acceleration(r);
-  const double a_max = r.spec.options.acceleration_max_m_s2;
-  return {{"a_max_m_s2", a_max > 0 ? io::json(a_max) : io::json(nullptr)}, {"worst_bound_m_s2", w.bound},
-          {"worst_sampled_m_s2", a_max > 0 ? io::json(w.sampled) : io::json(nullptr)}};
+  const FormationSpec& s = r.spec;
+  const double a_max = s.options.acceleration_max_m_s2;
+  io::json j = {{"a_max_m_s2", a_max > 0 ? io::json(a_max) : io::json(nullptr)},
+                {"spec_a_max_m_s2", s.acceleration_bound_m_s2 > 0 ? io::json(s.acceleration_bound_m_s2) : io::json(nullptr)},
+                {"worst_bound_m_s2", w.bound},
+                {"worst_sampled_m_s2", a_max > 0 ? io::json(w.sampled) : io::json(nullptr)},
+                {"turn_rate", nullptr}};
+  if (s.turn_rate_max_rad_s > 0)
+    j["turn_rate"] = {{"omega_max_rad_s", s.turn_rate_max_rad_s},
+                      {"leader_speed_min_m_s", s.leader_speed_min_m_s},
+                      {"implied_a_max_m_s2", s.turn_rate_acceleration_m_s2},
+                      {"worst_turn_rate_rad_s", w.bound * s.turn_rate_max_rad_s / s.turn_rate_acceleration_m_s2}};
+  return j;
 }
 
 io::json to_json_3d(const FormationReport& r) {
@@ -406,6 +435,9 @@ std::string to_text(const FormationReport& r) {
   o << "  in-cell command rate along the motion: at most " << w.bound << " m/s^2";
   if (r.spec.options.acceleration_max_m_s2 > 0)
     o << " (largest sampled " << w.sampled << " m/s^2), designed to at most " << r.spec.options.acceleration_max_m_s2 << " m/s^2";
+  if (r.spec.turn_rate_max_rad_s > 0)
+    o << "; turn rate at most " << w.bound * r.spec.turn_rate_max_rad_s / r.spec.turn_rate_acceleration_m_s2 << " rad/s (bound "
+      << r.spec.turn_rate_max_rad_s << " rad/s) with the leader at " << r.spec.leader_speed_min_m_s << " m/s or faster";
   o << "\n";
   if (r.continuity) continuity_line(o, r.continuity->vertices.size(), r.continuity->infeasible);
   return o.str();

@@ -20,6 +20,7 @@ inline constexpr long kMaxFormationCells = 20000;
 inline constexpr int kMaxSamplesPerAxis = 20;
 inline constexpr double kMaxSimulationStarts = 2e6;
 inline constexpr double kMaxAccelerationBound = 50;  ///< m/s^2, the largest acceleration_bound.a_max_m_s2 accepted
+inline constexpr double kMaxTurnRateBound = 10;      ///< rad/s, the largest turn_rate_bound.omega_max_rad_s accepted
 
 struct FormationSpec {
   std::string file;
@@ -28,7 +29,11 @@ struct FormationSpec {
   int n_r = 0, n_theta = 0, n_phi = 0;
   formation::CountConvention convention = formation::CountConvention::Cells;
   formation::VelocityBound bound;
-  formation::VertexOptions options;
+  formation::VertexOptions options;  ///< options.acceleration_max_m_s2: the tighter of the two bounds below (0: none)
+  double acceleration_bound_m_s2 = 0;  ///< acceleration_bound.a_max_m_s2 as written (0: none)
+  /// turn_rate_bound {omega_max_rad_s, leader_speed_min_m_s} as written (0: none), and the
+  /// command rate it implies (acceleration_for_turn_rate, with |u| <= the bound's largest speed).
+  double turn_rate_max_rad_s = 0, leader_speed_min_m_s = 0, turn_rate_acceleration_m_s2 = 0;
   /// Labels the supervisor will command (by name: C0, Cr+, ..., Cphi-), with
   /// the rings they are needed in (empty = every ring where the plant allows
   /// them). Each must be feasible.

@@ -410,13 +410,14 @@ std::vector<flight::ValidationItem> check_gain_set_candidate(const GainSetCandid
       std::to_string(ok) + " of " + std::to_string(n) + " passed" + (ok == n ? ", smallest margin " + figure(worst) : "; first failure: " + first_failure),
       n > 0 && ok == n);
   if (const double a_max = c.formation_spec->options.acceleration_max_m_s2; a_max > 0) {
-    // Every validated entry was judged against the bound (formation_validator); the figure says by how much.
+    // Every validated entry was judged against the bound, and its samples against its own bound
+    // (formation_validator); the figure says by how much.
     double bound = 0, sampled = 0;
     for (const formation::LabelVerdict& v : c.formation->verdicts)
       if (v.holds) bound = std::max(bound, v.acceleration_bound_m_s2), sampled = std::max(sampled, v.sampled_acceleration_m_s2);
     add("formation: in-cell command rate within the acceleration bound",
         "at most " + figure(bound) + " m/s^2 (largest sampled " + figure(sampled) + ") against " + figure(a_max) + " m/s^2",
-        bound <= a_max && sampled <= bound);
+        bound <= a_max);
   }
   return checks;
 }

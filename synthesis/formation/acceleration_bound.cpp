@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 namespace hfc::formation {
 
@@ -23,6 +24,14 @@ double acceleration_bound(const PolarPartition& p, const CellIndex& c, const std
     factor = std::max(factor, (u[e.b] - u[e.a]).norm() / e.length_m);
   }
   return std::hypot(A, B) * speed;
+}
+
+double acceleration_for_turn_rate(double omega_max, double leader_speed_min, double max_relative_speed) {
+  for (double x : {omega_max, leader_speed_min, max_relative_speed})
+    if (!(x > 0) || !std::isfinite(x)) throw std::invalid_argument("acceleration_for_turn_rate: arguments must be positive and finite");
+  if (!(leader_speed_min > max_relative_speed))
+    throw std::invalid_argument("acceleration_for_turn_rate: the leader's least speed must exceed the largest relative speed");
+  return omega_max * (leader_speed_min - max_relative_speed);
 }
 
 }  // namespace hfc::formation

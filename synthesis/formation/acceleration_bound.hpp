@@ -30,6 +30,16 @@ namespace hfc::formation {
 /// vertex speed (the tolerance of the validator's one-point-one-value check).
 double acceleration_bound(const PolarPartition& p, const CellIndex& c, const std::array<Eigen::Vector2d, 4>& u);
 
+/// Turn-rate bounds through the acceleration bound. The follower's ground
+/// velocity is V = v_L + u(x); with the leader at constant velocity its heading
+/// turns at |V x dV/dt| / |V|^2 <= |du/dt| / (|v_L| - |u|). So a command rate of
+/// at most omega_max (leader_speed_min - max_relative_speed) keeps the turn rate
+/// within omega_max (rad/s) whenever the leader flies at leader_speed_min (m/s)
+/// or faster and |u| <= max_relative_speed. Preconditions
+/// (std::invalid_argument): all finite and positive, leader_speed_min >
+/// max_relative_speed (below it the ground speed can vanish: no turn-rate bound).
+double acceleration_for_turn_rate(double omega_max_rad_s, double leader_speed_min_m_s, double max_relative_speed_m_s);
+
 /// One edge of a cell: its vertices (eq. 4.3 numbering), whether it is radial
 /// (its difference enters A) or an arc (B), and its length (m). Ring 1's centre
 /// "edge" (v0, v2) is left out: its two values must be one.

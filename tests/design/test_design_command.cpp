@@ -507,6 +507,30 @@ TEST(FormationCommand, AnAccelerationBoundIsMetAndReported) {
   }
 }
 
+// A turn-rate bound of 0.3 rad/s for a leader at 2 m/s or faster becomes a
+// command-rate bound of 0.3 x (2 - 1) = 0.3 m/s^2 (|u| <= 1 m/s); with an
+// acceleration bound beside it the tighter one is designed to.
+TEST(FormationCommand, ATurnRateBoundIsDesignedToThroughTheAccelerationItImplies) {
+  for (const double a_max : {0.0, 0.2, 0.5}) {
+    SCOPED_TRACE(a_max);
+    const std::string spec = edited_formation_spec("turn_rate_" + std::to_string(a_max), [&](io::json& s) {
+      s["turn_rate_bound"] = {{"omega_max_rad_s", 0.3}, {"leader_speed_min_m_s", 2.0}};
+      if (a_max > 0) s["acceleration_bound"] = {{"a_max_m_s2", a_max}};
+      s["solver"] = "nlopt";
+    });
+    const fs::path out = fs::path(spec).parent_path() / "table.json";
+    const CommandResult r = run_command("formation " + spec + " --out " + out.string());
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    const io::json j = io::read_json_file(out.string())["acceleration_bound"];
+    const double designed = a_max > 0 ? std::min(a_max, 0.3) : 0.3;
+    EXPECT_NEAR(j["a_max_m_s2"].get<double>(), designed, 1e-12);
+    EXPECT_NEAR(j["turn_rate"]["implied_a_max_m_s2"].get<double>(), 0.3, 1e-12);
+    EXPECT_LE(j["worst_bound_m_s2"].get<double>(), designed);
+    EXPECT_LE(j["turn_rate"]["worst_turn_rate_rad_s"].get<double>(), 0.3 * designed / 0.3 + 1e-12);
+    EXPECT_NE(r.output.find("turn rate at most"), std::string::npos) << r.output;
+  }
+}
+
 TEST(FormationCommand, ThesisSphericalPartitionIsFeasibleEverywhere) {
   const fs::path out = scratch("formation_3d") / "table.json";
   const CommandResult r = run_command("formation " + testing::data_path("formation/simulation_3d.json") + " --out " + out.string());
@@ -685,6 +709,12 @@ INSTANTIATE_TEST_SUITE_P(
         BadFormation{"acceleration_huge", [](io::json& s) { s["acceleration_bound"] = {{"a_max_m_s2", 1e3}}; },
                      "/acceleration_bound/a_max_m_s2: at most 50 m/s^2"},
         BadFormation{"acceleration_key", [](io::json& s) { s["acceleration_bound"] = {{"a_max", 0.2}}; }, "/acceleration_bound"},
+        BadFormation{"turn_rate_slow_leader", [](io::json& s) { s["turn_rate_bound"] = {{"omega_max_rad_s", 0.3}, {"leader_speed_min_m_s", 1.0}}; },
+                     "/turn_rate_bound/leader_speed_min_m_s: must exceed the largest relative speed 1.0 m/s"},
+        BadFormation{"turn_rate_huge", [](io::json& s) { s["turn_rate_bound"] = {{"omega_max_rad_s", 100}, {"leader_speed_min_m_s", 3.0}}; },
+                     "/turn_rate_bound/omega_max_rad_s: at most 10 rad/s"},
+        BadFormation{"turn_rate_missing", [](io::json& s) { s["turn_rate_bound"] = {{"omega_max_rad_s", 0.3}}; },
+                     "/turn_rate_bound"},
         BadFormation{"acceleration_3d",
                      [](io::json& s) {
                        s["partition"]["kind"] = "spherical";

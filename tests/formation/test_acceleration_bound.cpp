@@ -59,6 +59,34 @@ TEST(AccelerationBound, ATwoValuedCentreHasNoBound) {
   EXPECT_TRUE(std::isfinite(acceleration_bound(p, {2, 3}, u)));  // not the centre there
 }
 
+// The turn-rate translation: over random leader velocities at least the
+// least speed, relative velocities within the bound and command rates within
+// the implied acceleration, the ground velocity's heading never turns faster
+// than the bound (the rate computed as |V x dV/dt| / |V|^2, not from the bound's formula).
+TEST(AccelerationBound, TheTurnRateTranslationHoldsOnRandomMotions) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> unit(0, 1), angle(0, 2 * M_PI);
+  double tightest = 0;  // sampled turn rate / bound: random motions come within a factor 2
+  for (int k = 0; k < 20000; ++k) {
+    const double omega = 0.05 + unit(rng), v = 0.5 + 2 * unit(rng), V = v * (1.01 + 2 * unit(rng));
+    const double a = acceleration_for_turn_rate(omega, V, v);
+    const auto polar = [&](double r) { const double t = angle(rng); return Eigen::Vector2d(r * std::cos(t), r * std::sin(t)); };
+    const Eigen::Vector2d leader = polar(V * (1 + unit(rng))), u = polar(v * unit(rng)), du = polar(a * unit(rng));
+    const Eigen::Vector2d ground = leader + u;
+    const double turn = std::abs(ground.x() * du.y() - ground.y() * du.x()) / ground.squaredNorm();
+    EXPECT_LE(turn, omega * (1 + 1e-12)) << k;
+    tightest = std::max(tightest, turn / omega);
+  }
+  EXPECT_GT(tightest, 0.5);
+  // Tight: the leader at its least speed, u against it at full speed, the command turning at full rate.
+  const double a = acceleration_for_turn_rate(0.3, 2.0, 1.0);
+  const Eigen::Vector2d ground = Eigen::Vector2d(2.0, 0) + Eigen::Vector2d(-1.0, 0), du(0, a);
+  EXPECT_NEAR(std::abs(ground.x() * du.y() - ground.y() * du.x()) / ground.squaredNorm(), 0.3, 1e-15);
+  EXPECT_THROW(acceleration_for_turn_rate(0.5, 1.0, 1.0), std::invalid_argument);  // the ground speed could vanish
+  EXPECT_THROW(acceleration_for_turn_rate(0.0, 2.0, 1.0), std::invalid_argument);
+  EXPECT_THROW(acceleration_for_turn_rate(0.5, std::nan(""), 1.0), std::invalid_argument);
+}
+
 VertexTable design(const PolarPartition& p, Solver s, double a_max) {
   VertexOptions o;
   o.solver = s;
