@@ -98,6 +98,14 @@ Eigen::Vector3d rotate(const Eigen::Vector3d& a, const Eigen::Vector3d& b, doubl
 
 }  // namespace
 
+void FormationInterface::set_offset(const Eigen::Vector3d& offset) noexcept {
+  if (started_ && offset != offset_) {
+    started_ = alarm_active_ = false;
+    field_cell_ = label_ = -1;
+  }
+  offset_ = offset;
+}
+
 void FormationInterface::set_field(double t, int cell, int label) noexcept {
   if (cell == field_cell_ && label == label_) return;
   const int entry = label < 0 ? -1 : g_.entry_of[static_cast<std::size_t>(cell) * g_.labels.size() + static_cast<std::size_t>(label)];

@@ -79,7 +79,10 @@ class FormationInterface {
 
   Output step(double t, const StateEstimate& own, const LeaderLink& leader) noexcept;
   /// The desired position relative to the leader (ground frame, z up); the gain set's by default.
-  void set_offset(const Eigen::Vector3d& offset) noexcept { offset_ = offset; }
+  /// A different offset once running (a mission's reconfiguration) is a new partition frame: the
+  /// supervisor restarts at the next step in the cell the estimate is in there, as at the first step,
+  /// and the field starts afresh (its vertices belong to the old frame); not a resynchronisation.
+  void set_offset(const Eigen::Vector3d& offset) noexcept;
 
  private:
   static constexpr int kMaxVertices = 8;

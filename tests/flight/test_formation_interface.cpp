@@ -53,5 +53,41 @@ TEST(FormationInterface, GpsErrorAcrossAnEdgeConfirmsNothingInsideTheDetectionBa
   EXPECT_NEAR(jump[0], 1.0 + f.tau_d_s, 1e-9);
 }
 
+// A mission's new offset (a reconfiguration) restarts the supervisor in the
+// estimate's cell of the new frame at once: no detection delay, no
+// resynchronisation counted, the new cell's own command. Before, the new
+// offset waited tau_d, was then confirmed as a crossing the supervisor did not
+// expect, and counted as an off-model detection.
+TEST(FormationInterface, ANewOffsetRestartsTheSupervisorInTheNewFrame) {
+  const FormationGains& f = *testing::loaded_gain_set("flight_test_2d").vehicle("follower")->formation;
+  FormationInterface fi(f, FormationOptions{});
+  LeaderLink leader;
+  leader.received = true;
+  leader.position << 0, 0, 10;
+  StateEstimate own;
+  own.position = leader.position + f.desired_offset_m + Eigen::Vector3d(1, 0.5, 0);  // ring 1 of the gain set's slot
+  FormationInterface::Output o;
+  for (int k = 0; k < 100; ++k) leader.time_s = k * 0.02, o = fi.step(k * 0.02, own, leader);
+  ASSERT_EQ(o.ring, 1);
+  // The same offset again changes nothing.
+  fi.set_offset(f.desired_offset_m);
+  leader.time_s = 2.0;
+  const FormationInterface::Output same = fi.step(2.0, own, leader);
+  EXPECT_EQ(same.supervisor_state, o.supervisor_state);
+  // 22 m north: the estimate is now 21 m south of the new slot, in ring 5.
+  fi.set_offset(f.desired_offset_m + Eigen::Vector3d(22, 0, 0));
+  leader.time_s = 2.02;
+  const FormationInterface::Output moved = fi.step(2.02, own, leader);
+  EXPECT_EQ(moved.ring, 5);
+  EXPECT_EQ(moved.cell / 20 + 1, 5);
+  EXPECT_FALSE(moved.detection);
+  EXPECT_EQ(moved.resynchronisations, 0);
+  const int start = f.supervisor.initial_by_cell[static_cast<std::size_t>(moved.cell)];
+  ASSERT_GE(f.supervisor.command[static_cast<std::size_t>(start)], 0);
+  EXPECT_EQ(moved.label, f.supervisor.event_label[static_cast<std::size_t>(f.supervisor.command[static_cast<std::size_t>(start)])]);
+  // Its command points north, towards the new slot: the Cr- field there.
+  EXPECT_GT((moved.velocity - leader.velocity).x(), 0.1);
+}
+
 }  // namespace
 }  // namespace hfc::flight

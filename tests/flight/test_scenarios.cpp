@@ -348,6 +348,53 @@ TEST(AccelerationBound, TheBoundedDesignFliesSection54WithLessAccelerationAndRea
   }
 }
 
+// Issue 18, reconfiguration of one follower: 60 s into its mission the
+// follower's slot moves 10 m further behind the leader
+// (data/missions/follower_reconfigure.json). Its supervisor restarts in the
+// cell its estimate is in relative to the new slot (ring 2), with no detection
+// and no resynchronisation; it reaches ring 1 of the new slot (measured: 5.0 s
+// after the switch on both plants) and keeps it. Before the restart the switch
+// was confirmed tau_d later as a crossing the supervisor did not expect (1 of
+// 6 detections off the model) and the peak servo rose from 0.12 to 0.21 rad.
+TEST(Reconfiguration, TheFollowerTakesItsNewSlotWithTheSupervisorRestartedThere) {
+  const GainSet& g = testing::loaded_gain_set("flight_test_2d");
+  const FormationGains& fg = *g.vehicle("follower")->formation;
+  for (const PlantKind plant : kPlants) {
+    SCOPED_TRACE(to_string(plant));
+    const Scenario s = on(testing::scenario("section54_line_reconfigure"), plant);
+    const RunSummary r = run_scenario(s, g, dir("reconfigure", plant));
+    const VehicleRunSummary& f = vehicle(r, "follower");
+    EXPECT_EQ(f.fault, FaultCause::None) << to_string(f.fault);
+    EXPECT_EQ(f.invariant_violation_ticks, 0);
+    EXPECT_EQ(f.resynchronisations, 0);
+    EXPECT_LT(f.final_true_distance_m, fg.R_m / fg.n_r);  // to the new slot
+    const TelemetryRead t = read_telemetry(f.log_file);
+    auto col = [&](const std::string& n) {
+      for (std::size_t i = 0; i < t.fields.size(); ++i)
+        if (t.fields[i].name == n) return i;
+      throw std::out_of_range(n);
+    };
+    const std::size_t ts = col("t"), ring = col("ring"), detection = col("detection");
+    const double switch_s = 61;  // start_mission_s + the first task's 60 s
+    std::size_t k = 0;
+    while (k < t.samples.size() && t.samples[k][ts] < switch_s + 0.01) ++k;
+    ASSERT_LT(k + 1, t.samples.size());
+    const double switched = t.samples[k][ts];
+    EXPECT_GE(t.samples[k][ring], 2) << "the new slot is 10 m away: the estimate starts outside its ring 1";
+    EXPECT_EQ(t.samples[k][detection], 0);
+    std::size_t back = k;
+    while (back < t.samples.size() && t.samples[back][ring] != 1) ++back;
+    ASSERT_LT(back, t.samples.size()) << "never back in ring 1";
+    EXPECT_LT(t.samples[back][ts] - switched, 15);
+    int in_ring1 = 0, after = 0;
+    for (std::size_t i = back; i < t.samples.size(); ++i, ++after) {
+      in_ring1 += t.samples[i][ring] == 1;
+      EXPECT_LE(t.samples[i][ring], 2) << "at " << t.samples[i][ts] << " s";
+    }
+    EXPECT_GE(in_ring1, 0.9 * after);
+  }
+}
+
 // Issue 18: four followers take their wedge slots; every pair of the five
 // vehicles keeps the scenario's separation (true positions, every tick), which
 // data/formation/wedge_4_flight.json proves the followers' own supervisors keep
