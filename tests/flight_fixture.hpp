@@ -12,6 +12,7 @@
 
 #include "data_path.hpp"
 #include "flight/sil_scenario.hpp"
+#include "flight/telemetry_log.hpp"
 
 namespace hfc::testing {
 
@@ -43,6 +44,14 @@ inline std::string run_dir(const std::string& name) {
   const auto d = std::filesystem::temp_directory_path() / ("hfc_test_flight_" + std::to_string(::getpid())) / name;
   std::filesystem::create_directories(d);
   return d.string();
+}
+
+/// The index of a telemetry log's column; a missing one fails the test (and gives 0).
+inline std::size_t column(const flight::TelemetryRead& r, const std::string& name) {
+  for (std::size_t i = 0; i < r.fields.size(); ++i)
+    if (r.fields[i].name == name) return i;
+  ADD_FAILURE() << "no column " << name;
+  return 0;
 }
 
 }  // namespace hfc::testing

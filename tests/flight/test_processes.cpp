@@ -35,12 +35,7 @@ pid_t spawn(const std::vector<std::string>& args) {
   return pid;
 }
 
-std::size_t column(const TelemetryRead& r, const std::string& name) {
-  for (std::size_t i = 0; i < r.fields.size(); ++i)
-    if (r.fields[i].name == name) return i;
-  ADD_FAILURE() << "no column " << name;
-  return 0;
-}
+using testing::column;
 
 // The shipped scenario `name` cut to `duration_s`, with absolute paths,
 // written into `dir` as `file`, and link keys provisioned for it (never in the

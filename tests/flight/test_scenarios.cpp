@@ -295,12 +295,8 @@ INSTANTIATE_TEST_SUITE_P(FlightTests, Section54,
 // body's 5 ms integration ripple does not reach).
 double median_true_acceleration(const std::string& log) {
   const TelemetryRead t = read_telemetry(log);
-  auto col = [&](const std::string& n) {
-    for (std::size_t i = 0; i < t.fields.size(); ++i)
-      if (t.fields[i].name == n) return i;
-    throw std::out_of_range(n);
-  };
-  const std::size_t x = col("true_x"), y = col("true_y"), ts = col("t"), active = col("formation_active");
+  const std::size_t x = testing::column(t, "true_x"), y = testing::column(t, "true_y"), ts = testing::column(t, "t"),
+                    active = testing::column(t, "formation_active");
   constexpr std::size_t k = 10;
   std::vector<double> a;
   for (std::size_t i = k; i + k < t.samples.size(); ++i) {
@@ -369,12 +365,7 @@ TEST(Reconfiguration, TheFollowerTakesItsNewSlotWithTheSupervisorRestartedThere)
     EXPECT_EQ(f.resynchronisations, 0);
     EXPECT_LT(f.final_true_distance_m, fg.R_m / fg.n_r);  // to the new slot
     const TelemetryRead t = read_telemetry(f.log_file);
-    auto col = [&](const std::string& n) {
-      for (std::size_t i = 0; i < t.fields.size(); ++i)
-        if (t.fields[i].name == n) return i;
-      throw std::out_of_range(n);
-    };
-    const std::size_t ts = col("t"), ring = col("ring"), detection = col("detection");
+    const std::size_t ts = testing::column(t, "t"), ring = testing::column(t, "ring"), detection = testing::column(t, "detection");
     const double switch_s = 61;  // start_mission_s + the first task's 60 s
     std::size_t k = 0;
     while (k < t.samples.size() && t.samples[k][ts] < switch_s + 0.01) ++k;
@@ -415,11 +406,7 @@ TEST(MultiFollower, FourFollowersTakeTheirWedgeSlotsAndEveryPairKeepsItsSeparati
     }
     // The judge itself: the least separation recomputed from two followers' logs (true_x, true_y, true_z).
     const TelemetryRead a = read_telemetry(r.vehicles[1].log_file), b = read_telemetry(r.vehicles[3].log_file);
-    auto col = [](const TelemetryRead& t, const std::string& n) {
-      for (std::size_t i = 0; i < t.fields.size(); ++i)
-        if (t.fields[i].name == n) return i;
-      throw std::out_of_range(n);
-    };
+    const auto col = [](const TelemetryRead& t, const std::string& n) { return testing::column(t, n); };
     ASSERT_EQ(a.samples.size(), b.samples.size());
     double least = 1e300;
     for (std::size_t k = 0; k < a.samples.size(); ++k) {

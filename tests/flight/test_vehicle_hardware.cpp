@@ -51,12 +51,7 @@ struct ShortLeaderFlight {
   }
 };
 
-std::size_t column(const TelemetryRead& r, const std::string& name) {
-  for (std::size_t i = 0; i < r.fields.size(); ++i)
-    if (r.fields[i].name == name) return i;
-  ADD_FAILURE() << "no column " << name;
-  return 0;
-}
+using testing::column;
 
 nlohmann::json summary(const std::string& path) { return nlohmann::json::parse(std::ifstream(path)); }
 
