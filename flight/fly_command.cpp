@@ -85,6 +85,11 @@ void print(const hfc::flight::RunSummary& sum) {
     std::cout << v.id << ": " << SupervisionLayer::to_string(v.final_phase) << ", peak servo " << v.peak_servo_rad << " rad, invariant violations "
               << v.invariant_violation_ticks << " ticks, tick p99 " << v.tick_p99_us << " us";
     if (v.time_to_ring1_s >= 0) std::cout << ", ring 1 after " << v.time_to_ring1_s << " s, final distance " << v.final_distance_m << " m";
+    for (const auto& c : v.reconfigurations) {
+      std::cout << "; slot moved to (" << c.offset_m.x() << ", " << c.offset_m.y() << ", " << c.offset_m.z() << ") m at " << c.t_s << " s, ";
+      if (c.time_to_ring1_s >= 0) std::cout << "its ring 1 after " << c.time_to_ring1_s << " s";
+      else std::cout << "its ring 1 NOT REACHED";
+    }
     if (v.detections > 0)
       std::cout << ", " << v.detections << " detections (" << v.resynchronisations << " off the supervisor's model, "
                 << 100.0 * v.off_model_detection_share() << " %)";

@@ -326,7 +326,9 @@ struct Vehicle {
   CoordinationMode last_mode = CoordinationMode::Start;
   bool reached = false;
   double last_detection = -1;
-  Eigen::Vector3d offset = Eigen::Vector3d::Zero();
+  Eigen::Vector3d offset = Eigen::Vector3d::Zero(), default_offset = Eigen::Vector3d::Zero();  // the running task's, the gain set's
+  int last_task = -1;
+  bool in_formation_task = false;  // a Formation task has run: a later one with another offset reconfigures
   bool spherical = false;
   long after_ticks = 0, in_ring1_ticks = 0;
 };
@@ -405,9 +407,7 @@ RunSummary run_scenario(const Scenario& s, const GainSet& g, const std::string& 
       v.heli = std::make_unique<SilHardware>(s, static_cast<int>(i), *model);
       v.stack.emplace(g, v.spec->id, v.spec->mission, s.stack);
       const VehicleGains& vg = v.stack->gains();
-      if (vg.formation) v.offset = vg.formation->desired_offset_m, v.spherical = vg.formation->spherical;
-      for (const MissionTask& task : v.spec->mission.tasks)
-        if (task.has_offset) v.offset = task.offset_m;
+      if (vg.formation) v.offset = v.default_offset = vg.formation->desired_offset_m, v.spherical = vg.formation->spherical;
       if (options.write_logs) {
         v.sum.log_file = out_dir + "/" + v.spec->id + ".log";
         std::string error;
@@ -467,6 +467,17 @@ RunSummary run_scenario(const Scenario& s, const GainSet& g, const std::string& 
       v.sum.peak_servo_rad = std::max(v.sum.peak_servo_rad, o.servo.peak());
       v.sum.saturated_ticks += o.servo.saturated;
       if (k == 0 || o.coordination != v.last_mode) v.sum.mode_timeline.emplace_back(t, o.coordination), v.last_mode = o.coordination;
+      if (o.task != v.last_task && o.task >= 0 && static_cast<std::size_t>(o.task) < v.spec->mission.tasks.size()) {
+        // The truth is judged against the slot of the running task (the stack's set_offset).
+        const MissionTask& task = v.spec->mission.tasks[static_cast<std::size_t>(o.task)];
+        if (task.mode == CoordinationMode::FormationVel) {
+          const Eigen::Vector3d next = task.has_offset ? task.offset_m : v.default_offset;
+          if (v.in_formation_task && next != v.offset) v.sum.reconfigurations.push_back({t, next, -1}), v.reached = false;
+          v.offset = next;
+          v.in_formation_task = true;
+        }
+      }
+      v.last_task = o.task;
       if (o.fault != FaultCause::None && v.sum.fault_time_s < 0) v.sum.fault_time_s = t, v.sum.fault = o.fault;
       if (o.coordination == CoordinationMode::Emergency && v.sum.emergency_time_s < 0) v.sum.emergency_time_s = t;
       if (o.regulation.mode == RegulationMode::PositionControl && !v.sum.mode_timeline.empty() && t - v.sum.mode_timeline.back().first >= 5)
@@ -515,7 +526,12 @@ RunSummary run_scenario(const Scenario& s, const GainSet& g, const std::string& 
         }
         v.sum.alarms += f.alarm;
         v.sum.resynchronisations = f.resynchronisations;
-        if (f.ring == 1 && f.cell >= 0 && !v.reached) v.reached = true, v.sum.time_to_ring1_s = t - v.sum.mode_timeline.back().first;
+        // (At a reconfiguration's own tick the interface still flew the old slot: its ring says nothing of the new one.)
+        if (f.ring == 1 && f.cell >= 0 && !v.reached && (v.sum.reconfigurations.empty() || t > v.sum.reconfigurations.back().t_s)) {
+          v.reached = true;
+          if (v.sum.reconfigurations.empty()) v.sum.time_to_ring1_s = t - v.sum.mode_timeline.back().first;
+          else v.sum.reconfigurations.back().time_to_ring1_s = t - v.sum.reconfigurations.back().t_s;
+        }
         if (v.reached) {
           v.sum.worst_distance_after_ring1_m = std::max(v.sum.worst_distance_after_ring1_m, f.distance);
           v.sum.worst_true_distance_after_ring1_m = std::max(v.sum.worst_true_distance_after_ring1_m, true_distance);
@@ -575,6 +591,16 @@ std::string str(const std::string& s) {
   return json::canonical(v);
 }
 
+std::string reconfigurations_json(const VehicleRunSummary& v) {
+  std::string o = "[";
+  for (std::size_t i = 0; i < v.reconfigurations.size(); ++i) {
+    const auto& r = v.reconfigurations[i];
+    o += std::string(i ? ", " : "") + "{\"t_s\": " + num(r.t_s) + ", \"offset_m\": [" + num(r.offset_m.x()) + ", " + num(r.offset_m.y()) + ", " +
+         num(r.offset_m.z()) + "], \"time_to_ring1_s\": " + (r.time_to_ring1_s < 0 ? std::string("null") : num(r.time_to_ring1_s)) + "}";
+  }
+  return o + "]";
+}
+
 }  // namespace
 
 void PairSeparation::record(double d, double t) {
@@ -616,7 +642,7 @@ std::string RunSummary::json() const {
            ", \"left_ring1_after_reaching\": " + (v.left_ring1_after_reaching ? "true" : "false") +
            ", \"max_ring_after_ring1\": " + std::to_string(v.max_ring_after_ring1) + ", \"ring1_time_fraction\": " + num(v.ring1_time_fraction) +
            ", \"thesis_time_to_ring1_s\": " + (thesis_time_to_ring1_s < 0 ? std::string("null") : num(thesis_time_to_ring1_s)) +
-           ", \"resynchronisations\": " + std::to_string(v.resynchronisations) +
+           ", \"reconfigurations\": " + reconfigurations_json(v) + ", \"resynchronisations\": " + std::to_string(v.resynchronisations) +
            ", \"detections\": " + std::to_string(v.detections) + ", \"alarms\": " + std::to_string(v.alarms) +
            ", \"off_model_detection_share\": " + (v.detections > 0 ? num(v.off_model_detection_share()) : std::string("null")) +
            ", \"min_command_delay_after_crossing_s\": " + num(v.min_command_delay_after_crossing_s) +

@@ -115,6 +115,14 @@ struct VehicleRunSummary {
   /// Per pc mode, from 5 s after each entry: the largest horizontal |reference - estimate|, m.
   std::vector<std::pair<std::string, double>> worst_tracking_error_m;
   // followers
+  /// A Formation task that moved the slot (a reconfiguration): when, the new offset, and how long until
+  /// ring 1 of the new slot (-1: never). The "after ring 1" figures below pause from each one until then.
+  struct Reconfiguration {
+    double t_s = 0;
+    Eigen::Vector3d offset_m = Eigen::Vector3d::Zero();
+    double time_to_ring1_s = -1;
+  };
+  std::vector<Reconfiguration> reconfigurations;
   double time_to_ring1_s = -1, final_distance_m = -1, final_true_distance_m = -1;
   double worst_distance_after_ring1_m = -1, worst_true_distance_after_ring1_m = -1;
   double min_true_separation_m = -1;     ///< the closest the true follower came to the true leader (3-D); -1: no leader

@@ -348,8 +348,9 @@ TEST(AccelerationBound, TheBoundedDesignFliesSection54WithLessAccelerationAndRea
 // follower's slot moves 10 m further behind the leader
 // (data/missions/follower_reconfigure.json). Its supervisor restarts in the
 // cell its estimate is in relative to the new slot (ring 2), with no detection
-// and no resynchronisation; it reaches ring 1 of the new slot (measured: 5.0 s
-// after the switch on both plants) and keeps it. Before the restart the switch
+// and no resynchronisation; it reaches ring 1 of the new slot (measured: 3.3 s
+// after the switch on both plants, from 7.7 m) and keeps it; the run summary
+// records the reconfiguration and its time to ring 1. Before the restart the switch
 // was confirmed tau_d later as a crossing the supervisor did not expect (1 of
 // 6 detections off the model) and the peak servo rose from 0.12 to 0.21 rad.
 TEST(Reconfiguration, TheFollowerTakesItsNewSlotWithTheSupervisorRestartedThere) {
@@ -366,17 +367,26 @@ TEST(Reconfiguration, TheFollowerTakesItsNewSlotWithTheSupervisorRestartedThere)
     EXPECT_LT(f.final_true_distance_m, fg.R_m / fg.n_r);  // to the new slot
     const TelemetryRead t = read_telemetry(f.log_file);
     const std::size_t ts = testing::column(t, "t"), ring = testing::column(t, "ring"), detection = testing::column(t, "detection");
-    const double switch_s = 61;  // start_mission_s + the first task's 60 s
+    // The summary records the switch at start_mission_s + the first task's 60 s; the interface flies the new slot from the next tick.
+    ASSERT_EQ(f.reconfigurations.size(), 1u);
+    const double switched = f.reconfigurations[0].t_s;
+    EXPECT_NEAR(switched, 61, 1e-9);
     std::size_t k = 0;
-    while (k < t.samples.size() && t.samples[k][ts] < switch_s + 0.01) ++k;
+    while (k < t.samples.size() && t.samples[k][ts] <= switched + 1e-9) ++k;
     ASSERT_LT(k + 1, t.samples.size());
-    const double switched = t.samples[k][ts];
     EXPECT_GE(t.samples[k][ring], 2) << "the new slot is 10 m away: the estimate starts outside its ring 1";
     EXPECT_EQ(t.samples[k][detection], 0);
     std::size_t back = k;
     while (back < t.samples.size() && t.samples[back][ring] != 1) ++back;
     ASSERT_LT(back, t.samples.size()) << "never back in ring 1";
     EXPECT_LT(t.samples[back][ts] - switched, 15);
+    // The summary says the same: where to, and the time to the new ring 1.
+    EXPECT_NEAR((f.reconfigurations[0].offset_m - Eigen::Vector3d(-15, -15, 0)).norm(), 0, 1e-12);
+    EXPECT_NEAR(f.reconfigurations[0].time_to_ring1_s, t.samples[back][ts] - switched, 1e-9);
+    EXPECT_LT(f.time_to_ring1_s, 40);  // the first slot's, from the Formation entry
+    // The keeping figures cover the time in ring 1 of the slot being flown to, not the commanded move.
+    EXPECT_LE(f.max_ring_after_ring1, 2);
+    EXPECT_LT(f.worst_true_distance_after_ring1_m, fg.R_m / fg.n_r + 2);
     int in_ring1 = 0, after = 0;
     for (std::size_t i = back; i < t.samples.size(); ++i, ++after) {
       in_ring1 += t.samples[i][ring] == 1;
