@@ -1,8 +1,5 @@
 #include "synthesis/formation/vertex_optimiser.hpp"
 
-#include "synthesis/formation/acceleration_bound.hpp"
-
-
 #include <IpIpoptApplication.hpp>
 #include <IpTNLP.hpp>
 #include <algorithm>
@@ -12,6 +9,8 @@
 #include <nlopt.hpp>
 #include <stdexcept>
 #include <tuple>
+
+#include "synthesis/formation/acceleration_bound.hpp"
 
 namespace hfc::formation {
 namespace {
