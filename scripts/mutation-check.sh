@@ -44,8 +44,15 @@ mutations=(
   "pair_safety|synthesis/des/multi_follower.cpp|      unsafe[static_cast<std::size_t>(i) * n + j] = formation::cell_separation_lower_bound(|      unsafe[static_cast<std::size_t>(i) * n + j] = need < 0 && formation::cell_separation_lower_bound(|test_des|*LocalModular*"
   "own_separation|analysis/des_verification.cpp|          if (r.separated && unsafe[static_cast<std::size_t>(i) * n + static_cast<std::size_t>(j)]) {|          if (false && unsafe[static_cast<std::size_t>(i) * n + static_cast<std::size_t>(j)]) {|test_des|OwnSupervisors.*"
   "acceleration_inner_arc|synthesis/formation/acceleration_bound.cpp|  if (r_in > 0) out.push_back({0, 2, false, r_in * dth});|  if (r_in > 0) out.push_back({0, 2, false, r_out * dth});|test_formation|AccelerationBound.*"
-  "pair_separation_judge|flight/sil_scenario.cpp|  if (std::isnan(d) || d < min_true_separation_m) min_true_separation_m = d, t_s = t;|  if (std::isnan(d) || d > min_true_separation_m) min_true_separation_m = d, t_s = t;|test_flight|MultiFollower.*"
+  "pair_separation_judge|flight/sil_scenario.cpp|d < min_true_separation_m) min_true_separation_m = d, t_s = t;|d > min_true_separation_m) min_true_separation_m = d, t_s = t;|test_flight|MultiFollower.*"
 )
+
+# Six fields each: a "|" inside a text would shift the others (and once made
+# a word of the text a build target, "No rule to make target 'd'").
+for m in "${mutations[@]}"; do
+  fields=$(awk -F'|' '{print NF}' <<< "$m")
+  [ "$fields" -eq 6 ] || { echo "mutation-check: ${m%%|*}: $fields fields, not 6 (a \"|\" inside a text?)" >&2; exit 2; }
+done
 
 # Baseline: every test run below must pass on the unmutated tree, or a
 # "killed" mutant would mean nothing.
