@@ -119,6 +119,15 @@ void print(const hfc::flight::RunSummary& sum) {
                 << (sum.separation_violations() ? " (SEPARATION LOST)" : "");
     std::cout << "\n";
   }
+  if (!sum.clearances.empty()) {
+    const auto key = [](const ObstacleClearance& c) { return c.lost() ? -INFINITY : c.min_clearance_m; };
+    const auto least = std::min_element(sum.clearances.begin(), sum.clearances.end(), [&](const auto& a, const auto& b) { return key(a) < key(b); });
+    std::cout << "obstacles: least clearance " << least->vehicle << " to " << least->obstacle << ", ";
+    if (least->lost()) std::cout << "LOST (not a number) from " << least->t_s << " s";
+    else std::cout << least->min_clearance_m << " m at " << least->t_s << " s";
+    std::cout << "; " << sum.obstacle_violations() << " of " << sum.clearances.size() << " below " << sum.separation_m << " m"
+              << (sum.obstacle_violations() ? " (OBSTACLE CLEARANCE LOST)" : "") << "\n";
+  }
   std::cout << "simulated " << sum.duration_s << " s in " << sum.wall_s << " s wall\n";
 }
 

@@ -120,7 +120,7 @@ ScenarioLoad parse_scenario(std::string_view text, const std::string& path) {
   Scenario s;
   s.file = path;
   if (!rd.keys(d, "", {"schema", "name", "description", "model", "duration_s", "control_rate_hz", "integration_step_s", "seed",
-                       "gps", "ins", "wind", "vehicles", "events", "thesis", "layer_rates", "plant", "link", "separation_m"}))
+                       "gps", "ins", "wind", "vehicles", "events", "thesis", "layer_rates", "plant", "link", "separation_m", "obstacles"}))
     return {{}, rd.error};
   const json::Value* schema = d.find("schema");
   if (!schema || !schema->is_string() || schema->as_string() != "hfc.scenario/1") return {{}, path + ": /schema: expected \"hfc.scenario/1\""};
@@ -304,6 +304,34 @@ ScenarioLoad parse_scenario(std::string_view text, const std::string& path) {
     if (!rd.number(d, "separation_m", "", s.separation_m)) return {{}, rd.error};
     if (!(s.separation_m > 0) || s.separation_m > 1000) return {{}, path + ": /separation_m: expected more than 0 and at most 1000 m"};
   }
+  if (const json::Value* os = d.find("obstacles")) {
+    if (!os->is_array()) return {{}, path + ": /obstacles: expected an array"};
+    if (os->as_array().size() > kMaxScenarioObstacles)
+      return {{}, path + ": /obstacles: more than " + std::to_string(kMaxScenarioObstacles) + " obstacles"};
+    for (std::size_t i = 0; i < os->as_array().size(); ++i) {
+      const json::Value& o = os->as_array()[i];
+      const std::string at = "/obstacles/" + std::to_string(i);
+      Obstacle ob;
+      if (!rd.keys(o, at, {"id", "center_m", "radius_m"}) || !rd.number(o, "radius_m", at, ob.radius_m)) return {{}, rd.error};
+      const json::Value* id = o.find("id");
+      if (!id || !id->is_string() || id->as_string().empty()) return {{}, path + ": " + at + "/id: expected a name"};
+      ob.id = id->as_string();
+      for (const Obstacle& other : s.obstacles)
+        if (other.id == ob.id) return {{}, path + ": " + at + "/id: \"" + ob.id + "\" names another obstacle too"};
+      const json::Value* c = o.find("center_m");
+      if (!c || !c->is_array() || c->as_array().size() != 2 || !c->as_array()[0].is_number() || !c->as_array()[1].is_number())
+        return {{}, path + ": " + at + "/center_m: expected [north, east] in m"};
+      ob.center_m = {c->as_array()[0].as_double(), c->as_array()[1].as_double()};
+      if (!ob.center_m.allFinite() || ob.center_m.cwiseAbs().maxCoeff() > 1e6)
+        return {{}, path + ": " + at + "/center_m: expected finite coordinates within 1e6 m"};
+      if (!(ob.radius_m > 0) || ob.radius_m > 1000) return {{}, path + ": " + at + "/radius_m: expected more than 0 and at most 1000 m"};
+      for (const ScenarioVehicle& v : s.vehicles)
+        if ((v.initial_position.head<2>() - ob.center_m).norm() <= ob.radius_m + s.separation_m)
+          return {{}, path + ": " + at + ": vehicle \"" + v.id + "\" starts within the obstacle" +
+                          (s.separation_m > 0 ? " or nearer than the separation" : std::string())};
+      s.obstacles.push_back(std::move(ob));
+    }
+  }
   if (const json::Value* t = d.find("thesis")) {
     if (!rd.keys(*t, "/thesis", {"time_to_ring1_s", "source"}) || !rd.number(*t, "time_to_ring1_s", "/thesis", s.thesis_time_to_ring1_s, false))
       return {{}, rd.error};
@@ -430,6 +458,13 @@ RunSummary run_scenario(const Scenario& s, const GainSet& g, const std::string& 
         pair_of.emplace_back(&vs[i], &vs[j]);
       }
 
+  std::vector<std::pair<const Vehicle*, const Obstacle*>> clearance_of;  // out.clearances[i] is clearance_of[i]
+  for (const Vehicle& v : vs)
+    if (v.heli)
+      for (const Obstacle& ob : s.obstacles) {
+        out.clearances.push_back({v.spec->id, ob.id});
+        clearance_of.emplace_back(&v, &ob);
+      }
   const long ticks = static_cast<long>(std::floor(s.duration_s * s.control_rate_hz + 1e-9));
   int next_progress = 1;
   for (long k = 0; k <= ticks; ++k) {
@@ -554,6 +589,10 @@ RunSummary run_scenario(const Scenario& s, const GainSet& g, const std::string& 
     for (std::size_t i = 0; i < out.pairs.size(); ++i) {  // after every vehicle's tick: all truths at t
       out.pairs[i].record((pair_of[i].first->heli->plant().truth().position - pair_of[i].second->heli->plant().truth().position).norm(), t);
     }
+    for (std::size_t i = 0; i < out.clearances.size(); ++i) {
+      const Obstacle& ob = *clearance_of[i].second;
+      out.clearances[i].record((clearance_of[i].first->heli->plant().truth().position.head<2>() - ob.center_m).norm() - ob.radius_m, t);
+    }
     if (progress && k * 10 >= next_progress * ticks) {
       progress(s.name + ": " + std::to_string(next_progress * 10) + " % (" + std::to_string(static_cast<int>(t)) + " s simulated)");
       ++next_progress;
@@ -603,9 +642,21 @@ std::string reconfigurations_json(const VehicleRunSummary& v) {
 
 }  // namespace
 
-void PairSeparation::record(double d, double t) {
-  if (lost()) return;  // sticky: a finite distance after a NaN says nothing about the ticks between
-  if (std::isnan(d) || d < min_true_separation_m) min_true_separation_m = d, t_s = t;
+namespace {
+// The least of a series of distances, NaN sticky: a finite distance after a NaN
+// says nothing about the ticks between.
+void keep_least(double& least, double& at, double d, double t) {
+  if (std::isnan(least)) return;
+  if (std::isnan(d) || d < least) least = d, at = t;
+}
+}  // namespace
+
+void PairSeparation::record(double d, double t) { keep_least(min_true_separation_m, t_s, d, t); }
+void ObstacleClearance::record(double d, double t) { keep_least(min_clearance_m, t_s, d, t); }
+
+int RunSummary::obstacle_violations() const {
+  // "not at least the limit": a lost (NaN) clearance counts.
+  return static_cast<int>(std::count_if(clearances.begin(), clearances.end(), [&](const ObstacleClearance& c) { return !(c.min_clearance_m >= separation_m); }));
 }
 
 int RunSummary::separation_violations() const {
@@ -663,7 +714,12 @@ std::string RunSummary::json() const {
   for (std::size_t i = 0; i < pairs.size(); ++i)
     o += std::string(i ? "," : "") + "\n    {\"a\": " + str(pairs[i].a) + ", \"b\": " + str(pairs[i].b) +
          ", \"min_true_separation_m\": " + num(pairs[i].min_true_separation_m) + ", \"t_s\": " + num(pairs[i].t_s) + "}";
-  return o + (pairs.empty() ? "]" : "\n  ]") + "}\n}\n";
+  o += std::string(pairs.empty() ? "]" : "\n  ]") + "},\n  \"obstacles\": {\"limit_m\": " + num(separation_m) +
+       ", \"violations\": " + std::to_string(obstacle_violations()) + ", \"clearances\": [";
+  for (std::size_t i = 0; i < clearances.size(); ++i)
+    o += std::string(i ? "," : "") + "\n    {\"vehicle\": " + str(clearances[i].vehicle) + ", \"obstacle\": " + str(clearances[i].obstacle) +
+         ", \"min_clearance_m\": " + num(clearances[i].min_clearance_m) + ", \"t_s\": " + num(clearances[i].t_s) + "}";
+  return o + (clearances.empty() ? "]" : "\n  ]") + "}\n}\n";
 }
 
 }  // namespace hfc::flight

@@ -35,6 +35,15 @@ struct ScenarioVehicle {
   double start_mission_s = 0;  ///< when the ground station sends StartMission
 };
 
+/// A declared obstacle: a vertical cylinder (of unbounded height) that no
+/// vehicle may come nearer than the scenario's separation (docs/flight.md).
+struct Obstacle {
+  std::string id;
+  Eigen::Vector2d center_m = Eigen::Vector2d::Zero();  ///< north, east
+  double radius_m = 0;
+};
+inline constexpr std::size_t kMaxScenarioObstacles = 64;
+
 struct ScenarioEvent {
   enum class Kind { Fault, KillLink } kind = Kind::Fault;
   double time_s = 0;
@@ -70,6 +79,7 @@ struct Scenario {
   /// The least distance two vehicles' true positions may come to (m; 0: none
   /// declared): the summary judges every pair against it.
   double separation_m = 0;
+  std::vector<Obstacle> obstacles;     ///< judged against separation_m (0: against contact)
   StackOptions stack;                  ///< layer rates (supervision_every, coordination_every ticks)
 };
 
@@ -155,12 +165,26 @@ struct PairSeparation {
   bool lost() const { return std::isnan(min_true_separation_m); }
 };
 
+/// A flying vehicle's closest approach to an obstacle: the horizontal distance
+/// of its true position to the cylinder's surface (negative inside), every tick.
+struct ObstacleClearance {
+  std::string vehicle, obstacle;
+  /// NaN once a distance was not a number: sticky, and a violation.
+  double min_clearance_m = std::numeric_limits<double>::infinity();
+  double t_s = -1;
+  void record(double d, double t);
+  bool lost() const { return std::isnan(min_clearance_m); }
+};
+
 struct RunSummary {
   std::string scenario, gain_set_digest;
   double separation_m = 0;            ///< the scenario's limit (0: none declared)
   std::vector<PairSeparation> pairs;  ///< every pair of flying vehicles
   /// The pairs that came closer than separation_m, or whose distance was lost (NaN); none without a limit.
   int separation_violations() const;
+  std::vector<ObstacleClearance> clearances;  ///< every flying vehicle and obstacle
+  /// The clearances below separation_m (0 without a limit: inside the obstacle), or lost.
+  int obstacle_violations() const;
   PlantKind plant = PlantKind::Nonlinear;
   double duration_s = 0, wall_s = 0;
   double thesis_time_to_ring1_s = -1;  ///< the scenario's thesis figure, if it states one

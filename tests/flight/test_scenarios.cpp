@@ -521,6 +521,79 @@ TEST(MultiFollower, PairSeparationIsStickyNaNAndCountsAsAViolation) {
   EXPECT_EQ(j["separation"]["violations"], 1);
 }
 
+// Issue 18: break around a declared obstacle and re-form. The gain set's slot
+// runs through the mast; flown with it (the plain line mission), the follower
+// hits it, which the summary says. The shipped mission takes the slot behind the
+// leader past the mast and re-forms after: every vehicle stays 3 m clear of it
+// and of each other, and each new slot's ring 1 is reached.
+TEST(Obstacle, TheFollowerBreaksFormationAroundTheMastAndReforms) {
+  const GainSet& g = testing::loaded_gain_set("flight_test_2d");
+  const Scenario shipped = testing::scenario("section54_line_obstacle");
+  ASSERT_EQ(shipped.obstacles.size(), 1u);
+  for (const PlantKind plant : kPlants) {
+    SCOPED_TRACE(to_string(plant));
+    const RunSummary r = run_scenario(on(shipped, plant), g, dir("obstacle", plant));
+    const VehicleRunSummary& f = vehicle(r, "follower");
+    EXPECT_EQ(f.fault, FaultCause::None) << to_string(f.fault);
+    EXPECT_EQ(vehicle(r, "leader").fault, FaultCause::None);
+    EXPECT_EQ(f.invariant_violation_ticks, 0);
+    ASSERT_EQ(r.clearances.size(), 2u);  // leader and follower against the mast
+    EXPECT_EQ(r.obstacle_violations(), 0);
+    for (const ObstacleClearance& c : r.clearances) EXPECT_GE(c.min_clearance_m, 3) << c.vehicle << " at " << c.t_s << " s";
+    EXPECT_EQ(r.separation_violations(), 0);
+    ASSERT_EQ(f.reconfigurations.size(), 2u);
+    EXPECT_NEAR(f.reconfigurations[0].t_s, 31, 1e-9);
+    EXPECT_NEAR(f.reconfigurations[1].t_s, 91, 1e-9);
+    for (const auto& rc : f.reconfigurations) {
+      EXPECT_GE(rc.time_to_ring1_s, 0) << "ring 1 of the slot taken at " << rc.t_s << " s never reached";
+      EXPECT_LT(rc.time_to_ring1_s, 40) << rc.t_s;
+    }
+    // The summary's clearance against one recomputed from the follower's log (its truth columns, north and east).
+    const TelemetryRead t = read_telemetry(f.log_file);
+    const std::size_t tn = testing::column(t, "true_x"), te = testing::column(t, "true_y");
+    double least = std::numeric_limits<double>::infinity();
+    for (const auto& row : t.samples) least = std::min(least, std::hypot(row[tn] - 55.0, row[te] + 15.0) - 3.0);
+    const ObstacleClearance& fc = r.clearances[1];
+    ASSERT_EQ(fc.vehicle, "follower");
+    EXPECT_NEAR(fc.min_clearance_m, least, 1e-9);
+
+    // The same flight without the break: the slot runs through the mast, and so does the follower.
+    Scenario plain = on(shipped, plant);
+    plain.vehicles[1].mission = testing::scenario("section54_line").vehicles[1].mission;
+    const RunSummary hit = run_scenario(plain, g, dir("obstacle_plain", plant), {}, RunOptions{false});
+    EXPECT_GT(hit.obstacle_violations(), 0);
+    EXPECT_LT(hit.clearances[1].min_clearance_m, 0) << "the follower flies through the mast's 3 m radius";
+  }
+}
+
+TEST(Obstacle, BadObstaclesAreRefusedNamingTheField) {
+  const std::string file = testing::data_path("scenarios/section54_line_obstacle.json");
+  const std::string text = *common::read_file(file);
+  const std::string from = "\"radius_m\": 3.0";
+  ASSERT_NE(text.find(from), std::string::npos);
+  auto with = [&](const std::string& replacement) {
+    std::string t = text;
+    t.replace(t.find(from), from.size(), replacement);
+    return parse_scenario(t, file);
+  };
+  ASSERT_TRUE(with(from));
+  for (const char* bad : {"\"radius_m\": 0", "\"radius_m\": -1", "\"radius_m\": 1e4", "\"radius_m\": \"3\""}) {
+    const ScenarioLoad l = with(bad);
+    EXPECT_FALSE(l) << bad;
+    EXPECT_NE(l.error.find("/obstacles/0/radius_m"), std::string::npos) << l.error;
+  }
+  const ScenarioLoad extra = with(from + ", \"height_m\": 10");
+  EXPECT_NE(extra.error.find("/obstacles/0/height_m: unknown field"), std::string::npos) << extra.error;
+  // A mast on the leader's start (0, 0, 10) is refused: a vehicle cannot start inside one.
+  std::string on_leader = text;
+  const std::size_t at = on_leader.find("\"center_m\"");
+  ASSERT_NE(at, std::string::npos);
+  const std::size_t open = on_leader.find('[', at), close = on_leader.find(']', at);
+  on_leader.replace(open, close - open + 1, "[1.0, 0.0]");
+  const ScenarioLoad inside = parse_scenario(on_leader, file);
+  EXPECT_NE(inside.error.find("\"leader\" starts within the obstacle"), std::string::npos) << inside.error;
+}
+
 // A mission's own Formation offset is judged as a gain set's is (the airframe
 // allows 2 to 100 m from the leader): a mission file could otherwise send a
 // follower 1 000 km away past every check of the set.
