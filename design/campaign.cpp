@@ -76,7 +76,7 @@ Point monte_carlo_point(const CampaignSpec& c, long index) {
 
 double SampleResult::objective(Criterion c) const {
   switch (c) {
-    case Criterion::MinSeparation: return min_true_separation_m < 0 ? 1e9 : min_true_separation_m;
+    case Criterion::MinSeparation: return separation_lost ? -kLostSeparationObjective : min_true_separation_m < 0 ? 1e9 : min_true_separation_m;
     case Criterion::TimeToRing1: return reached ? -time_to_ring1_s : -2 * duration_s;
     case Criterion::KeepingError: return reached ? -keeping_error_m : -1e3;
     case Criterion::VelocityMargin: return std::isnan(velocity_margin_m_s) ? 0.0 : velocity_margin_m_s;
@@ -89,7 +89,7 @@ json SampleResult::to_json() const {
   for (const auto& [n, v] : parameters) params.push_back({n, v});
   return {{"index", point.index}, {"scenario", point.scenario}, {"seed", point.seed}, {"u", point.u}, {"parameters", params},
           {"reached", reached}, {"kept", kept}, {"fault", fault}, {"success", success}, {"time_to_ring1_s", maybe(time_to_ring1_s)},
-          {"min_true_separation_m", maybe(min_true_separation_m)}, {"keeping_error_m", maybe(keeping_error_m)},
+          {"min_true_separation_m", maybe(min_true_separation_m)}, {"separation_lost", separation_lost}, {"obstacle_violations", obstacle_violations}, {"keeping_error_m", maybe(keeping_error_m)},
           {"velocity_margin_m_s", std::isnan(velocity_margin_m_s) ? json(nullptr) : json(velocity_margin_m_s)},
           {"saturation_share", saturation_share}, {"invariant_violation_ticks", invariant_violation_ticks}, {"duration_s", duration_s}};
 }
@@ -108,6 +108,8 @@ SampleResult SampleResult::from_json(const json& j) {
     r.success = j.at("success").get<bool>();
     r.time_to_ring1_s = or_minus_one(j, "time_to_ring1_s");
     r.min_true_separation_m = or_minus_one(j, "min_true_separation_m");
+    r.separation_lost = j.at("separation_lost").get<bool>();
+    r.obstacle_violations = j.at("obstacle_violations").get<int>();
     r.keeping_error_m = or_minus_one(j, "keeping_error_m");
     r.velocity_margin_m_s = j.at("velocity_margin_m_s").is_null() ? std::numeric_limits<double>::quiet_NaN() : j["velocity_margin_m_s"].get<double>();
     r.saturation_share = j.at("saturation_share").get<double>();
@@ -143,6 +145,13 @@ SampleResult fly_point(const CampaignSpec& c, const flight::GainSet& g, const Po
   r.reached = r.kept = true;  // over the followers below (vacuous where there is none)
   double first_fault = std::numeric_limits<double>::infinity();
   const std::vector<std::string> fs = followers(g, c.scenarios.at(p.scenario));
+  // A NaN distance is kept as "lost", never skipped: skipping it let a diverged
+  // sample's separation vanish from the aggregate and the export gate.
+  auto take_separation = [&r](double d) {
+    if (std::isnan(d)) r.separation_lost = true;
+    else if (d >= 0 && std::isfinite(d)) r.min_true_separation_m = r.min_true_separation_m < 0 ? d : std::min(r.min_true_separation_m, d);
+  };
+  for (const flight::PairSeparation& ps : run.pairs) take_separation(ps.min_true_separation_m);
   for (const flight::VehicleRunSummary& v : run.vehicles) {
     if (v.fault != flight::FaultCause::None && v.fault_time_s < first_fault) first_fault = v.fault_time_s, r.fault = flight::to_string(v.fault);
     if (v.ticks > 0) r.saturation_share = std::max(r.saturation_share, static_cast<double>(v.saturated_ticks) / static_cast<double>(v.ticks));
@@ -150,15 +159,15 @@ SampleResult fly_point(const CampaignSpec& c, const flight::GainSet& g, const Po
     if (std::find(fs.begin(), fs.end(), v.id) == fs.end()) continue;
     if (v.time_to_ring1_s < 0) r.reached = false;
     else r.time_to_ring1_s = std::max(r.time_to_ring1_s, v.time_to_ring1_s);
-    if (v.min_true_separation_m >= 0)
-      r.min_true_separation_m = r.min_true_separation_m < 0 ? v.min_true_separation_m : std::min(r.min_true_separation_m, v.min_true_separation_m);
+    take_separation(v.min_true_separation_m);
     r.keeping_error_m = std::max(r.keeping_error_m, v.worst_true_distance_after_ring1_m);
     if (v.max_ring_after_ring1 > c.kept_ring) r.kept = false;
     if (!std::isnan(v.velocity_bound_margin_m_s) && !(v.velocity_bound_margin_m_s >= r.velocity_margin_m_s))
       r.velocity_margin_m_s = v.velocity_bound_margin_m_s;  // a NaN held so far (none yet) is replaced
   }
   if (!r.reached) r.time_to_ring1_s = -1, r.keeping_error_m = -1, r.kept = false;
-  r.success = r.reached && r.kept && r.fault == "none";
+  r.obstacle_violations = run.obstacle_violations();
+  r.success = r.reached && r.kept && r.fault == "none" && !r.separation_lost && r.obstacle_violations == 0;
   return r;
 }
 
@@ -246,8 +255,13 @@ Aggregate aggregate(const CampaignSpec& c, const std::vector<SampleResult>& rows
     successes += r.success;
     if (r.reached) ++a.reached, times.push_back(r.time_to_ring1_s);
     if (r.fault != "none") ++a.faults, ++a.faults_by_cause[r.fault];
-    if (r.min_true_separation_m >= 0 && (a.worst_separation_m < 0 || r.min_true_separation_m < a.worst_separation_m))
+    if (std::isnan(a.worst_separation_m)) {
+      // a lost separation is the worst; the first (in index order) stays
+    } else if (r.separation_lost) {
+      a.worst_separation_m = std::numeric_limits<double>::quiet_NaN(), a.worst_separation_index = r.point.index;
+    } else if (r.min_true_separation_m >= 0 && (a.worst_separation_m < 0 || r.min_true_separation_m < a.worst_separation_m)) {
       a.worst_separation_m = r.min_true_separation_m, a.worst_separation_index = r.point.index;
+    }
     if (!std::isnan(r.velocity_margin_m_s) && !(r.velocity_margin_m_s >= a.worst_velocity_margin_m_s))
       a.worst_velocity_margin_m_s = r.velocity_margin_m_s, a.worst_velocity_margin_index = r.point.index;
     a.saturation_share_mean += r.saturation_share / static_cast<double>(rows.size());
@@ -270,9 +284,13 @@ std::string criteria_verdict(const CampaignSpec& c, const Aggregate& a) {
   if (c.min_success_rate && a.success.lo < *c.min_success_rate)
     why += "the success rate's lower " + num(100 * c.confidence) + " % confidence bound " + num(a.success.lo) + " is below the required " +
            num(*c.min_success_rate) + " (" + std::to_string(a.success.successes) + " of " + std::to_string(a.success.trials) + " samples succeeded)";
-  if (c.min_separation_m && (a.worst_separation_m < 0 || a.worst_separation_m < *c.min_separation_m))
-    why += std::string(why.empty() ? "" : "; ") + "the worst true separation " + num(a.worst_separation_m) + " m (sample " +
-           std::to_string(a.worst_separation_index) + ") is below the required " + num(*c.min_separation_m) + " m";
+  // Written as "not at least": a NaN (a lost separation) must not pass.
+  if (c.min_separation_m && !(a.worst_separation_m >= *c.min_separation_m))
+    why += std::string(why.empty() ? "" : "; ") +
+           (std::isnan(a.worst_separation_m) ? "the true separation was lost (not a number) in sample " + std::to_string(a.worst_separation_index)
+            : a.worst_separation_m < 0      ? std::string("no sample had two vehicles whose separation could be judged")
+                                            : "the worst true separation " + num(a.worst_separation_m) + " m (sample " +
+                                                  std::to_string(a.worst_separation_index) + ") is below the required " + num(*c.min_separation_m) + " m");
   return why;
 }
 
@@ -304,7 +322,9 @@ std::string campaign_spec_digest(const CampaignSpec& c, const flight::GainSet& g
 
 namespace {
 
-constexpr const char* kJournalSchema = "hfc.campaign_journal/1";
+// /2: rows carry separation_lost, and min_true_separation_m covers every pair of
+// vehicles (in /1 a follower and its leader only), so /1 rows are not resumed.
+constexpr const char* kJournalSchema = "hfc.campaign_journal/2";
 
 // Reads the journal: its rows, keyed by index. A torn last line (the process
 // killed while writing it) is cut off; a bad line elsewhere is refused.
@@ -332,7 +352,11 @@ void read_journal(const std::string& path, const std::string& spec_digest, long 
       throw DesignError(path + ": line " + std::to_string(number) + ": not a journal row (the journal is damaged; move it away to start again)");
     }
     if (number == 1) {
-      if (!j.is_object() || j.value("schema", "") != kJournalSchema) throw DesignError(path + ": line 1: not a campaign journal");
+      if (!j.is_object() || !j.contains("schema") || !j["schema"].is_string() || j["schema"].get<std::string>().rfind("hfc.campaign_journal/", 0) != 0)
+        throw DesignError(path + ": line 1: not a campaign journal");
+      if (j["schema"] != kJournalSchema)
+        throw DesignError(path + ": line 1: a journal of schema " + j["schema"].get<std::string>() + ", this build writes " + kJournalSchema +
+                          " (its rows judge separation differently); use another --out, or remove it to start again");
       if (j.value("spec_digest", "") != spec_digest)
         throw DesignError(path + ": the journal is of another campaign (its spec, scenario files or gain set changed); "
                           "use another --out, or remove it to start again");
@@ -532,12 +556,12 @@ std::string csv(const std::vector<SampleResult>& rows) {
   const std::vector<std::pair<std::string, double>> names =
       rows.empty() ? std::vector<std::pair<std::string, double>>{} : rows.front().parameters;
   for (const auto& [n, v] : names) o += "," + n;
-  o += ",success,reached,kept,fault,time_to_ring1_s,min_true_separation_m,keeping_error_m,velocity_margin_m_s,saturation_share,invariant_violation_ticks\n";
+  o += ",success,reached,kept,fault,time_to_ring1_s,min_true_separation_m,separation_lost,obstacle_violations,keeping_error_m,velocity_margin_m_s,saturation_share,invariant_violation_ticks\n";
   for (const SampleResult& r : rows) {
     o += std::to_string(r.point.index) + "," + std::to_string(r.point.scenario) + "," + std::to_string(r.point.seed);
     for (const auto& [n, v] : r.parameters) o += "," + num(v);
     o += std::string(",") + (r.success ? "1" : "0") + "," + (r.reached ? "1" : "0") + "," + (r.kept ? "1" : "0") + "," + r.fault + "," +
-         (r.time_to_ring1_s < 0 ? "" : num(r.time_to_ring1_s)) + "," + (r.min_true_separation_m < 0 ? "" : num(r.min_true_separation_m)) + "," +
+         (r.time_to_ring1_s < 0 ? "" : num(r.time_to_ring1_s)) + "," + (r.min_true_separation_m < 0 ? "" : num(r.min_true_separation_m)) + "," + (r.separation_lost ? "1" : "0") + "," + std::to_string(r.obstacle_violations) + "," +
          (r.keeping_error_m < 0 ? "" : num(r.keeping_error_m)) + "," + num(r.velocity_margin_m_s) + "," + num(r.saturation_share) + "," + std::to_string(r.invariant_violation_ticks) + "\n";
   }
   return o;
@@ -579,7 +603,8 @@ void write_results(const CampaignSpec& c, const flight::GainSet& g, const Campai
                            {"confidence", c.confidence}, {"interval", "Clopper-Pearson"}}},
               {"reached", a.reached},
               {"time_to_ring1_s", {{"p50", maybe(a.time_to_ring1_p50_s)}, {"p90", maybe(a.time_to_ring1_p90_s)}, {"max", maybe(a.time_to_ring1_max_s)}}},
-              {"worst_separation", {{"m", maybe(a.worst_separation_m)}, {"index", a.worst_separation_index}}},
+              {"worst_separation", {{"m", std::isnan(a.worst_separation_m) ? json(nullptr) : maybe(a.worst_separation_m)},
+                                    {"index", a.worst_separation_index}, {"lost", std::isnan(a.worst_separation_m)}}},
               {"worst_velocity_margin", {{"m_s", std::isnan(a.worst_velocity_margin_m_s) ? json(nullptr) : json(a.worst_velocity_margin_m_s)},
                                          {"index", a.worst_velocity_margin_index}}},
               {"saturation_share", {{"mean", a.saturation_share_mean}, {"max", a.saturation_share_max}}},

@@ -45,9 +45,16 @@ struct SampleResult {
   bool reached = false;  ///< every follower reached ring 1
   bool kept = false;     ///< and none went beyond the kept ring afterwards
   std::string fault = "none";  ///< the first fault cause raised on any vehicle
-  bool success = false;        ///< reached, kept, and no fault
+  bool success = false;        ///< reached, kept, no fault, no separation lost, no obstacle violated
   double time_to_ring1_s = -1;            ///< the slowest follower; -1 if one never reached it
-  double min_true_separation_m = -1;      ///< -1: no follower
+  /// The closest true approach (3-D) of any two vehicles: each follower to its leader (a fixed
+  /// virtual one too) and every pair of flying vehicles (followers among themselves); -1: none.
+  double min_true_separation_m = -1;
+  /// A distance was not a number (a true state gone non-finite): the separation is not known,
+  /// which is worse than any number (the sample fails; the aggregate's worst is "lost").
+  bool separation_lost = false;
+  /// (vehicle, obstacle) clearances below the scenario's separation, or lost (flight::RunSummary::obstacle_violations).
+  int obstacle_violations = 0;
   double keeping_error_m = -1;            ///< worst true distance to the desired position after ring 1; -1 if not reached
   double velocity_margin_m_s = std::numeric_limits<double>::quiet_NaN();  ///< the least v_max - |u| over followers; NaN: none in formation
   double saturation_share = 0;            ///< the largest share of ticks with a saturated servo, over vehicles
@@ -62,6 +69,7 @@ struct SampleResult {
   /// ranks below every success (failures first, then the worst criterion).
   double rank(Criterion c) const { return objective(c) - (success ? 0.0 : kFailurePenalty); }
   static constexpr double kFailurePenalty = 1e6;
+  static constexpr double kLostSeparationObjective = 1e3;  ///< a lost separation's objective is its negative: below any distance
   nlohmann::json to_json() const;
   static SampleResult from_json(const nlohmann::json& j);  ///< throws DesignError on a malformed row
 };
@@ -85,7 +93,7 @@ struct Aggregate {
   long samples = 0, reached = 0, faults = 0;
   Proportion success;
   double time_to_ring1_p50_s = -1, time_to_ring1_p90_s = -1, time_to_ring1_max_s = -1;  ///< over samples that reached ring 1
-  double worst_separation_m = -1;
+  double worst_separation_m = -1;  ///< -1: no sample had two vehicles; NaN: a sample lost it (the first such in index order)
   long worst_separation_index = -1;
   double worst_velocity_margin_m_s = std::numeric_limits<double>::quiet_NaN();  ///< NaN: no sample flew in formation
   long worst_velocity_margin_index = -1;

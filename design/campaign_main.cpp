@@ -126,7 +126,9 @@ int campaign(const Args& a, int rank, int ranks) {
   if (agg.reached > 0)
     std::cout << "  time to ring 1: median " << agg.time_to_ring1_p50_s << " s, 90 % " << agg.time_to_ring1_p90_s << " s, max "
               << agg.time_to_ring1_max_s << " s\n";
-  if (agg.worst_separation_m >= 0)
+  if (std::isnan(agg.worst_separation_m))
+    std::cout << "  worst true separation: LOST (not a number: a true state went non-finite) in sample " << agg.worst_separation_index << "\n";
+  else if (agg.worst_separation_m >= 0)
     std::cout << "  worst true separation: " << agg.worst_separation_m << " m (sample " << agg.worst_separation_index << ")\n";
   if (!std::isnan(agg.worst_velocity_margin_m_s))
     std::cout << "  least margin to the velocity bound: " << agg.worst_velocity_margin_m_s << " m/s (sample " << agg.worst_velocity_margin_index << ")\n";

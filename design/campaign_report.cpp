@@ -92,7 +92,9 @@ std::string summary_table(const io::json& d) {
           fmt(100 * s.at("hi").get<double>(), "%.1f") + "] %");
   const io::json& t = d.at("time_to_ring1_s");
   if (t.at("p50").is_number()) row("time to ring 1", "median " + num(t["p50"]) + " s, 90 % " + num(t["p90"]) + " s, max " + num(t["max"]) + " s");
-  if (d.at("worst_separation").at("m").is_number())
+  if (d.at("worst_separation").value("lost", false))
+    row("worst true separation", "LOST (not a number) in sample " + std::to_string(d["worst_separation"]["index"].get<long>()));
+  else if (d.at("worst_separation").at("m").is_number())
     row("worst true separation", num(d["worst_separation"]["m"]) + " m (sample " + std::to_string(d["worst_separation"]["index"].get<long>()) + ")");
   if (d.contains("worst_velocity_margin") && d["worst_velocity_margin"]["m_s"].is_number())
     row("least margin to the velocity bound", num(d["worst_velocity_margin"]["m_s"]) + " m/s (sample " +
@@ -131,9 +133,11 @@ ReportFiles write_campaign_report(const CampaignSpec& c, const flight::GainSet& 
   };
 
   std::vector<double> times, separations;
+  long lost = 0;
   for (const SampleResult& s : r.rows) {
     if (s.reached) times.push_back(s.time_to_ring1_s);
-    if (s.min_true_separation_m >= 0) separations.push_back(s.min_true_separation_m);
+    if (s.separation_lost) ++lost;
+    else if (s.min_true_separation_m >= 0) separations.push_back(s.min_true_separation_m);
   }
   if (!times.empty()) {
     plots::Panel p;
@@ -145,7 +149,7 @@ ReportFiles write_campaign_report(const CampaignSpec& c, const flight::GainSet& 
   }
   if (!separations.empty()) {
     plots::Panel p;
-    p.title = "closest true approach of a follower to the leader";
+    p.title = "closest true approach of any two vehicles" + (lost ? " (" + std::to_string(lost) + " samples lost it: not shown)" : std::string());
     p.x.label = "worst true separation (m)";
     p.y.label = "share of samples";
     p.series.push_back(cdf(separations, "empirical CDF"));

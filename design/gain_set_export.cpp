@@ -590,7 +590,8 @@ std::vector<flight::ValidationItem> campaign_gate_checks(const GainSetSpec& spec
   if (gate.min_separation_m) {
     char need[32], got[32];
     std::snprintf(need, sizeof need, "%g", *gate.min_separation_m);
-    std::snprintf(got, sizeof got, "%.3f", a.worst_separation_m);
+    if (std::isnan(a.worst_separation_m)) std::snprintf(got, sizeof got, "lost (not a number)");
+    else std::snprintf(got, sizeof got, "%.3f", a.worst_separation_m);
     checks.push_back({std::string("campaign: worst true separation >= ") + need + " m",
                       std::string(got) + " m (sample " + std::to_string(a.worst_separation_index) + "); " + what,
                       a.worst_separation_m >= *gate.min_separation_m});

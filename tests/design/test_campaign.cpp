@@ -132,7 +132,10 @@ TEST(Campaign, ASampleReplaysBitForBitFromItsScenarioFile) {
     const flight::Scenario s = flight::load_scenario(f).get();
     const flight::RunSummary run = flight::run_scenario(s, gains(), (dir / "logs").string());
     const flight::VehicleRunSummary& fol = run.vehicles.at(1);
-    EXPECT_EQ(fol.min_true_separation_m, row.min_true_separation_m);
+    double least = fol.min_true_separation_m;
+    for (const flight::PairSeparation& ps : run.pairs) least = std::min(least, ps.min_true_separation_m);
+    EXPECT_EQ(least, row.min_true_separation_m);
+    EXPECT_FALSE(row.separation_lost);
     EXPECT_EQ(row.reached ? fol.time_to_ring1_s : -1.0, row.time_to_ring1_s);
     EXPECT_EQ(row.reached ? fol.worst_true_distance_after_ring1_m : -1.0, row.keeping_error_m);
     EXPECT_EQ(row.fault == "none", fol.fault == flight::FaultCause::None && run.vehicles[0].fault == flight::FaultCause::None);
@@ -193,6 +196,59 @@ TEST(Campaign, TheAggregateIsTheSameOnOneOrTwoThreadsAndAfterAnInterruption) {
   EXPECT_EQ(read(scratch("campaign", "out_one").string() + "/samples.csv"), read(scratch("campaign", "out_torn").string() + "/samples.csv"));
 }
 
+// Followers among themselves count: on the ring of eight two neighbours (40 m
+// apart) are closer than any follower to the leader (52.3 m), so the row's
+// separation is a follower pair's, not the leader-follower minimum it once was.
+TEST(Campaign, TheSeparationCoversFollowerPairs) {
+  const flight::GainSet ring = flight::load_gain_set(std::string(HFC_TEST_GAINSET_DIR) + "/ring_8.json").get();
+  const auto dir = scratch("campaign", "ring");
+  const std::string f = (dir / "ring.json").string();
+  std::ofstream(f) << "{\"schema\": \"hfc.campaign/1\", \"name\": \"ring\", \"scenarios\": [\"" << data_path("scenarios/ring_8_line.json")
+                   << "\"], \"duration_s\": 8, \"samples\": 1}";
+  const CampaignSpec c = load_campaign_spec(f);
+  const SampleResult row = fly_point(c, ring, monte_carlo_point(c, 0));
+  ASSERT_FALSE(row.separation_lost);
+  const std::string sample = (dir / "sample.json").string();
+  std::ofstream(sample) << point_scenario(c, ring, monte_carlo_point(c, 0)).dump(1);
+  const flight::Scenario s = flight::load_scenario(sample).get();
+  const flight::RunSummary run = flight::run_scenario(s, ring, (dir / "logs").string());
+  double least_pair = std::numeric_limits<double>::infinity(), least_leader = std::numeric_limits<double>::infinity();
+  for (const flight::PairSeparation& ps : run.pairs)
+    if (ps.a != "leader" && ps.b != "leader") least_pair = std::min(least_pair, ps.min_true_separation_m);
+  for (const flight::VehicleRunSummary& v : run.vehicles)
+    if (v.min_true_separation_m >= 0) least_leader = std::min(least_leader, v.min_true_separation_m);
+  ASSERT_LT(least_pair, least_leader) << "the case does not tell a follower pair from the leader";
+  EXPECT_EQ(row.min_true_separation_m, least_pair);
+}
+
+// A sample whose separation was lost (NaN) is the worst there is: it fails, it
+// is the aggregate's worst whatever the other samples' distances, and a stated
+// minimum separation is not met. (Skipping it, as the aggregate once did, reported
+// the others' 5 m and cleared the campaign.)
+TEST(Campaign, ALostSeparationIsTheWorstAndIsNotCleared) {
+  CampaignSpec c = load_campaign_spec(spec_file("lost", "\"samples\": 3"));
+  c.min_separation_m = 3.0;
+  std::vector<SampleResult> rows(3);
+  for (long i = 0; i < 3; ++i) {
+    rows[i].point.index = i;
+    rows[i].reached = rows[i].kept = rows[i].success = true;
+    rows[i].min_true_separation_m = 5 + i;
+  }
+  EXPECT_TRUE(criteria_verdict(c, aggregate(c, rows)).empty());
+  rows[1].separation_lost = true;
+  rows[1].success = false;
+  const Aggregate a = aggregate(c, rows);
+  EXPECT_TRUE(std::isnan(a.worst_separation_m));
+  EXPECT_EQ(a.worst_separation_index, 1);
+  const std::string why = criteria_verdict(c, a);
+  EXPECT_NE(why.find("lost"), std::string::npos) << why;
+  EXPECT_LT(rows[1].objective(Criterion::MinSeparation), rows[0].objective(Criterion::MinSeparation));
+  EXPECT_EQ(a.worst.front(), 1);
+  // Through a row's JSON (the journal) and back.
+  EXPECT_TRUE(SampleResult::from_json(rows[1].to_json()).separation_lost);
+  EXPECT_FALSE(SampleResult::from_json(rows[0].to_json()).separation_lost);
+}
+
 TEST(Campaign, AJournalOfAnotherCampaignIsRefused) {
   const CampaignSpec a = load_campaign_spec(spec_file("journal_a", "\"samples\": 2, \"seed\": 1"));
   const CampaignSpec b = load_campaign_spec(spec_file("journal_b", "\"samples\": 2, \"seed\": 2"));
@@ -205,6 +261,15 @@ TEST(Campaign, AJournalOfAnotherCampaignIsRefused) {
     ADD_FAILURE() << "resumed another campaign's journal";
   } catch (const DesignError& e) {
     EXPECT_NE(std::string(e.what()).find("another campaign"), std::string::npos) << e.what();
+  }  // A journal of the earlier row schema (separation judged against the leader only) is not resumed.
+  CampaignOptions old;
+  old.out_dir = scratch("campaign", "journal_v1").string();
+  std::ofstream(old.out_dir + "/samples.jsonl") << "{\"schema\": \"hfc.campaign_journal/1\", \"spec_digest\": \"x\"}\n";
+  try {
+    run_campaign(a, gains(), old);
+    ADD_FAILURE() << "resumed a /1 journal";
+  } catch (const DesignError& e) {
+    EXPECT_NE(std::string(e.what()).find("a journal of schema hfc.campaign_journal/1"), std::string::npos) << e.what();
   }
 }
 
