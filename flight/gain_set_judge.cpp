@@ -75,6 +75,10 @@ std::string judge_cell_conditions(const FormationGains& f, const std::string& af
   }
   const SphericalPartition p(f.R_m, f.n_r, f.n_theta, f.n_phi, conv);
   const int S = p.sectors(), K = p.cones();
+  // Slots run cell by cell: the cell's facets once for all its labels (measured: building the
+  // condition lists per cell and label was most of the judgement, docs/benchmarks.md).
+  int facets_of = -1;
+  CellFacets3 facets;
   for (std::size_t slot = 0; slot < f.entry_of.size(); ++slot) {
     const int e = f.entry_of[slot];
     if (e < 0) continue;
@@ -84,11 +88,11 @@ std::string judge_cell_conditions(const FormationGains& f, const std::string& af
     const auto l = std::find_if(kAllLabels3.begin(), kAllLabels3.end(), [&](Label3 x) { return to_string(x) == f.labels[slot % L]; });
     if (l == kAllLabels3.end()) return judged(slot, name, 0, "unknown label");
     if (!label_allowed(p, c, *l)) return judged(slot, name, 0, "a label the plant does not allow in this cell (alpha)");
-    const CellConstraints3 cs = cell_constraints(p, c, *l);
+    if (facets_of != cell) facets = cell_facets(p, c), facets_of = cell;
     double m = std::numeric_limits<double>::infinity();
     for (int v = 0; v < 8; ++v) {
       const double* u = &f.values[(static_cast<std::size_t>(e) * 8 + static_cast<std::size_t>(v)) * 3];
-      m = std::min(m, vertex_margin(cs.at[static_cast<std::size_t>(v)], Eigen::Vector3d(u[0], u[1], u[2]), kind, f.v_max_m_s));
+      m = std::min(m, vertex_margin(facets, *l, v, Eigen::Vector3d(u[0], u[1], u[2]), kind, f.v_max_m_s));
     }
     if (std::string r = judged(slot, name, m, ""); !r.empty()) return r;
   }

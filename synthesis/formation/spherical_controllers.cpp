@@ -194,6 +194,38 @@ CellConstraints3 cell_constraints(const SphericalPartition& p, const SphericalCe
   return out;
 }
 
+CellFacets3 cell_facets(const SphericalPartition& p, const SphericalCellIndex& c) {
+  // The facets and their trigonometry as cell_constraints makes them, with no exit facet.
+  const CellConstraints3 plain = cell_constraints(p, c, Label3::C0);
+  CellFacets3 out;
+  for (int m = 0; m < 8; ++m)
+    for (const FacetCondition& f : plain.at[static_cast<std::size_t>(m)]) {
+      int k = 0;
+      while (k < out.count && out.facet[static_cast<std::size_t>(k)].facet != f.facet) ++k;
+      if (k == out.count) out.facet[static_cast<std::size_t>(out.count++)] = f;
+      out.vertices[static_cast<std::size_t>(k)] |= 1u << m;
+    }
+  return out;
+}
+
+double vertex_margin(const CellFacets3& cf, Label3 l, int m, const Eigen::Vector3d& u, VelocityBound::Kind kind, double v_max) {
+  const bool inside = kind == VelocityBound::Kind::Ball ? u.norm() <= v_max * (1 + 1e-9) : u.cwiseAbs().maxCoeff() <= v_max * (1 + 1e-9);
+  if (!inside) return -std::numeric_limits<double>::infinity();
+  const std::optional<Facet> exit = exit_facet(l);
+  double margin = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < cf.count; ++k) {
+    const FacetCondition& f = cf.facet[static_cast<std::size_t>(k)];
+    if (exit && *exit == f.facet) {
+      FacetCondition e = f;
+      e.exit_condition = true;
+      margin = std::min(margin, -facet_max(e, u) / v_max);
+    } else if (cf.vertices[static_cast<std::size_t>(k)] >> m & 1u) {
+      margin = std::min(margin, -facet_max(f, u) / v_max);
+    }
+  }
+  return margin;
+}
+
 std::vector<std::vector<int>> coincident_vertices(const SphericalPartition& p, const SphericalCellIndex& c) {
   // Union-find over the 8 vertices: m ~ m' when they are the same point.
   std::array<int, 8> root{0, 1, 2, 3, 4, 5, 6, 7};

@@ -77,6 +77,21 @@ CellConstraints3 cell_constraints(const SphericalPartition& p, const SphericalCe
 double vertex_margin(const std::vector<FacetCondition>& cs, const Eigen::Vector3d& u, VelocityBound::Kind kind,
                      double v_max);
 
+/// The label-independent part of cell_constraints, once per cell: the cell's
+/// facets (trigonometry filled, as non-exit conditions) and, per facet, the
+/// vertices its condition applies at, coincident vertices merged. The onboard
+/// judge of a 20 000-entry table needs it: building the condition lists per
+/// cell and label was most of its time (docs/benchmarks.md, measured).
+struct CellFacets3 {
+  int count = 0;
+  std::array<FacetCondition, 6> facet{};
+  std::array<unsigned, 6> vertices{};  ///< bit m: applies at v_m (an exit condition applies at all eight)
+};
+CellFacets3 cell_facets(const SphericalPartition& p, const SphericalCellIndex& c);
+/// vertex_margin(cell_constraints(p, c, l).at[m], u, kind, v_max), equal to it
+/// (tested on every cell and label), without building the lists; no allocation.
+double vertex_margin(const CellFacets3& cf, Label3 l, int m, const Eigen::Vector3d& u, VelocityBound::Kind kind, double v_max);
+
 /// The exit facet's normal at its centre (exit labels), zero for C0.
 Eigen::Vector3d progress_direction(const SphericalPartition& p, const SphericalCellIndex& c, Label3 l);
 

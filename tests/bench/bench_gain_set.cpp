@@ -21,6 +21,7 @@
 #include "flight/airframe.hpp"
 #include "flight/gain_set.hpp"
 #include "flight/gain_set_signature.hpp"
+#include "synthesis/formation/spherical_controllers.hpp"
 
 namespace {
 std::atomic<long long> g_live{0}, g_peak{0};
@@ -125,6 +126,49 @@ void BM_BindAndJudgeOnly(benchmark::State& st, const std::string& spec) {
 }
 BENCHMARK_CAPTURE(BM_BindAndJudgeOnly, formation_3d, std::string("formation_3d.json"))->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_LoadAndVerify, flight_test_2d, std::string("flight_test_2d.json"))->Unit(benchmark::kMillisecond);
+
+// The judgement's kernel, every vertex value of the 3-D table against its cell
+// conditions, two ways side by side: range 0 builds the condition lists per cell
+// and label (cell_constraints, as the judge did), range 1 takes the cell's
+// facets once for all its labels (cell_facets, what the judge does now).
+void BM_VertexTableMargins3D(benchmark::State& st) {
+  using namespace formation;
+  const auto load = flight::parse_gain_set(gain_set_text("formation_3d.json"), "formation_3d.json");
+  if (!load) return st.SkipWithError(load.error.c_str());
+  const flight::FormationGains* f = nullptr;
+  for (const auto& v : load->vehicles)
+    if (v.formation && v.formation->spherical) f = &*v.formation;
+  if (!f) return st.SkipWithError("no 3-D follower");
+  const SphericalPartition p(f->R_m, f->n_r, f->n_theta, f->n_phi, parse_count_convention(f->convention));
+  const std::size_t L = f->labels.size();
+  const int S = p.sectors(), K = p.cones();
+  const bool per_cell = st.range(0) == 1;
+  const VelocityBound::Kind kind = f->bound_kind == "box" ? VelocityBound::Kind::Box : VelocityBound::Kind::Ball;
+  for (auto _ : st) {
+    double least = std::numeric_limits<double>::infinity();
+    int facets_of = -1;
+    CellFacets3 facets;
+    for (std::size_t slot = 0; slot < f->entry_of.size(); ++slot) {
+      const int e = f->entry_of[slot];
+      if (e < 0) continue;
+      const int cell = static_cast<int>(slot / L);
+      const SphericalCellIndex c{cell / (S * K) + 1, (cell / K) % S + 1, cell % K + 1};
+      const auto l = *std::find_if(kAllLabels3.begin(), kAllLabels3.end(), [&](Label3 x) { return to_string(x) == f->labels[slot % L]; });
+      std::optional<CellConstraints3> cs;
+      if (per_cell && facets_of != cell) facets = cell_facets(p, c), facets_of = cell;
+      if (!per_cell) cs = cell_constraints(p, c, l);
+      for (int m = 0; m < 8; ++m) {
+        const double* u = &f->values[(static_cast<std::size_t>(e) * 8 + static_cast<std::size_t>(m)) * 3];
+        const Eigen::Vector3d v(u[0], u[1], u[2]);
+        least = std::min(least, per_cell ? vertex_margin(facets, l, m, v, kind, f->v_max_m_s)
+                                         : vertex_margin(cs->at[static_cast<std::size_t>(m)], v, kind, f->v_max_m_s));
+      }
+    }
+    benchmark::DoNotOptimize(least);
+  }
+  st.SetLabel(per_cell ? "cell_facets once per cell" : "cell_constraints per cell and label");
+}
+BENCHMARK(BM_VertexTableMargins3D)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 void BM_NlohmannParseOnly(benchmark::State& st, const std::string& spec) {
   const std::string& text = gain_set_text(spec);

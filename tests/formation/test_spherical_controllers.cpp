@@ -60,6 +60,37 @@ TEST(SphericalControllers, PlantRestrictions) {
     for (const auto& f : v) EXPECT_NE(f.facet, Facet::PhiMinus);
 }
 
+// The onboard judge's per-cell form (cell_facets + vertex_margin without the
+// lists) against cell_constraints' lists: equal, bit for bit, at every vertex of
+// every cell and allowed label of the thesis's partition and of one with the
+// other count convention, for random values inside and beyond the bound (both norms).
+TEST(SphericalControllers, TheCellFacetsFormGivesTheListsMarginsExactly) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> x(-1.3, 1.3);
+  long compared = 0;
+  for (const SphericalPartition& p : {SphericalPartition(50, 15, 20, 10, CountConvention::Cells), SphericalPartition(30, 4, 6, 5, CountConvention::Curves)}) {
+    for (int r = 1; r <= p.rings(); ++r)
+      for (int t = 1; t <= p.sectors(); ++t)
+        for (int k = 1; k <= p.cones(); ++k) {
+          const SphericalCellIndex c{r, t, k};
+          const CellFacets3 cf = cell_facets(p, c);
+          for (Label3 l : kAllLabels3) {
+            if (!label_allowed(p, c, l)) continue;
+            const CellConstraints3 cs = cell_constraints(p, c, l);
+            for (int m = 0; m < 8; ++m)
+              for (VelocityBound::Kind kind : {VelocityBound::Kind::Ball, VelocityBound::Kind::Box}) {
+                const Eigen::Vector3d u(x(rng), x(rng), x(rng));
+                const double lists = vertex_margin(cs.at[static_cast<std::size_t>(m)], u, kind, 1.0);
+                const double facets = vertex_margin(cf, l, m, u, kind, 1.0);
+                ASSERT_EQ(lists, facets) << "cell " << r << "," << t << "," << k << " label " << to_string(l) << " vertex " << m;
+                ++compared;
+              }
+          }
+        }
+  }
+  EXPECT_GT(compared, 300000);
+}
+
 TEST(SphericalControllers, ThesisConfigurationIsFeasibleWithExactMargins) {
   const SphericalPartition p(50, 15, 20, 10, CountConvention::Cells);
   const VelocityBound U{VelocityBound::Kind::Ball, 1.0};
