@@ -647,7 +647,7 @@ namespace {
 // says nothing about the ticks between.
 void keep_least(double& least, double& at, double d, double t) {
   if (std::isnan(least)) return;
-  if (std::isnan(d) || d < least) least = d, at = t;
+  if (!(d >= least)) least = d, at = t;  // "not at least": a NaN d is taken too
 }
 }  // namespace
 

@@ -44,7 +44,9 @@ mutations=(
   "pair_safety|synthesis/des/multi_follower.cpp|      unsafe[static_cast<std::size_t>(i) * n + j] = formation::cell_separation_lower_bound(|      unsafe[static_cast<std::size_t>(i) * n + j] = need < 0 && formation::cell_separation_lower_bound(|test_des|*LocalModular*"
   "own_separation|analysis/des_verification.cpp|          if (r.separated && unsafe[static_cast<std::size_t>(i) * n + static_cast<std::size_t>(j)]) {|          if (false && unsafe[static_cast<std::size_t>(i) * n + static_cast<std::size_t>(j)]) {|test_des|OwnSupervisors.*"
   "acceleration_inner_arc|synthesis/formation/acceleration_bound.cpp|  if (r_in > 0) out.push_back({0, 2, false, r_in * dth});|  if (r_in > 0) out.push_back({0, 2, false, r_out * dth});|test_formation|AccelerationBound.*"
-  "pair_separation_judge|flight/sil_scenario.cpp|d < min_true_separation_m) min_true_separation_m = d, t_s = t;|d > min_true_separation_m) min_true_separation_m = d, t_s = t;|test_flight|MultiFollower.*"
+  "pair_separation_judge|flight/sil_scenario.cpp|  if (!(d >= least)) least = d, at = t;|  if (!(d <= least)) least = d, at = t;|test_flight|MultiFollower.*:Obstacle.*"
+  "cell_facets_vertices|synthesis/formation/spherical_controllers.cpp|    } else if (cf.vertices[static_cast<std::size_t>(k)] >> m & 1u) {|    } else if (true) {|test_formation_3d|*CellFacets*"
+  "campaign_lost_separation|design/campaign.cpp|    } else if (r.separation_lost) {|    } else if (false) {|test_campaign|Campaign.ALost*"
 )
 
 # Six fields each: a "|" inside a text would shift the others (and once made
