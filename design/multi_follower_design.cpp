@@ -84,6 +84,17 @@ void read_flight_binding(const io::json& f, const io::Where& fw, MultiFollowerSp
   s.flight = std::move(b);
 }
 
+// What the flight form's verdict takes as given: printed with it and in its
+// JSON, so that it is never read as covering more (docs/des.md).
+std::vector<std::string> flight_assumptions(const FlightBinding& b) {
+  std::ostringstream gps;
+  gps << "each receiver's own GPS error within " << b.sigmas << " standard deviations per axis (" << b.gps_own_sigma_m << " m each)";
+  return {gps.str(),
+          "every follower flies against the same leader state (the in-process executive's broadcast); over UDP each follower holds "
+          "its own newest leader message, and the leader's motion between two followers' messages is not in the uncertainty",
+          "the followers start where the scenario starts them"};
+}
+
 }  // namespace
 
 MultiFollowerSpec load_multi_follower_spec(const std::string& file) {
@@ -236,6 +247,7 @@ nlohmann::json to_json(const MultiFollowerReport& r) {
                                {"v_max_m_s", b.v_max_m_s}, {"tau_d_s", b.tau_d_s}, {"sensor_delay_s", b.sensor_delay_s}, {"start_error_m", b.start_error_m}}},
               {"starts", starts},
               {"refused_starts", r.own_separation->refused_starts},
+              {"assumptions", flight_assumptions(b)},
               {"own_supervisors_separate", r.own_separation->separated},
               {"pairs", sep}};
   }
@@ -286,6 +298,7 @@ std::string to_text(const MultiFollowerReport& r) {
       o << "  " << b.ids[k] << " (follower " << k + 1 << ") starts in " << des::region_name(r.spec.problem.partition.cell_of(b.start_from_slot[k]))
         << ", (" << b.start_from_slot[k].x() << ", " << b.start_from_slot[k].y() << ") m from its slot; its estimate within "
         << b.start_error_m << " m: " << b.starts[k].size() << " start regions\n";
+    for (const std::string& a : flight_assumptions(b)) o << "  assumes " << a << "\n";
     for (int f : r.own_separation->refused_starts) o << "  follower " << f << ": its own supervisor does not take it from every region of its start set\n";
     for (const auto& p : r.own_separation->pairs)
       o << "  pair " << p.k << "-" << p.l << ": " << (p.separated ? "kept apart by the own supervisors (" + std::to_string(p.states) + " product states)"
