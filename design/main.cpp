@@ -30,7 +30,7 @@
 //       its PNGs and SVGs; for a gain-set file, the report on what it would fly
 //       (verified first), with a finished hfc-campaign's section when --campaign
 //       names its folder; --pdf also DIR/report.pdf, printed by headless Chromium.
-//   hfc-design plot LOG... [--gains GAINSET] [--out-dir DIR] [--formats png,svg,pdf] [--degrees] [--separation M] [--video]
+//   hfc-design plot LOG... [--gains GAINSET] [--out-dir DIR] [--formats png,svg,pdf] [--degrees] [--separation M] [--obstacle ID:N,E,R]... [--video]
 //       the flight-test figure set from telemetry logs or CSV files (several
 //       overlay), the partition drawn from GAINSET's follower; --video also
 //       writes formation.avi from the first follower log.
@@ -42,6 +42,7 @@
 //   hfc-design gains sign FILE --key PREFIX.secret.json --out SIGNED
 //       the flight loader's verdict with the validation summary; a readable
 //       summary; what changed between two gain sets.
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -548,6 +549,7 @@ int main(int argc, char** argv) {
     std::string plot_gains, plot_dir = ".", plot_formats = "png,svg,pdf";
     bool plot_video = false, plot_degrees = false;
     double plot_separation = 0;
+    std::vector<std::string> plot_obstacles;
     CLI::App* plt = app.add_subcommand("plot", "the flight-test figures from telemetry logs or CSV files (docs/plots.md)");
     plt->add_option("logs", plot_files, "telemetry logs or CSV files (several overlay)")->required();
     plt->add_option("--gains", plot_gains, "the gain set whose follower's partition is drawn");
@@ -557,6 +559,7 @@ int main(int argc, char** argv) {
     plt->add_flag("--video", plot_video, "also formation.avi from the first follower log");
     plt->add_option("--separation", plot_separation, "the least distance two vehicles may come to (m), drawn on the separation figure")
         ->check(CLI::PositiveNumber);
+    plt->add_option("--obstacle", plot_obstacles, "a declared obstacle, ID:NORTH,EAST,RADIUS in m (as the scenario's obstacles), drawn on the formation seen from above; repeatable");
 
     std::string rep_file, rep_dir = ".", rep_campaign;
     bool rep_pdf = false;
@@ -615,7 +618,23 @@ int main(int argc, char** argv) {
     if (fig->parsed()) return figures(fig_spec, fig_dir, hfc::plots::parse_formats(fig_formats));
     if (fol->parsed()) return followers(fol_spec, fol_json);
     if (aut->parsed()) return automaton(aut_file, aut_json);
-    if (plt->parsed()) return plot(plot_files, plot_gains, plot_dir, hfc::plots::parse_formats(plot_formats), {plot_degrees, plot_separation}, plot_video);
+    if (plt->parsed()) {
+      hfc::plots::FlightFigureOptions fo{plot_degrees, plot_separation, {}};
+      for (const std::string& text : plot_obstacles) {
+        hfc::plots::FlightFigureOptions::Obstacle ob;
+        const std::size_t colon = text.find(':');
+        char tail = 0;
+        if (colon == 0 || colon == std::string::npos ||
+            std::sscanf(text.c_str() + colon + 1, "%lf,%lf,%lf%c", &ob.north_m, &ob.east_m, &ob.radius_m, &tail) != 3 ||
+            !std::isfinite(ob.north_m) || !std::isfinite(ob.east_m) || !(ob.radius_m > 0) || ob.radius_m > 1000) {
+          std::cerr << "hfc-design plot: --obstacle " << text << ": expected ID:NORTH,EAST,RADIUS (m; 0 < RADIUS <= 1000)\n";
+          return 2;
+        }
+        ob.id = text.substr(0, colon);
+        fo.obstacles.push_back(ob);
+      }
+      return plot(plot_files, plot_gains, plot_dir, hfc::plots::parse_formats(plot_formats), fo, plot_video);
+    }
     if (rep->parsed()) return report(rep_file, rep_dir, rep_campaign, rep_pdf);
     if (mt->parsed()) return mat(mat_files, mat_out);
     if (ex->parsed()) return gains_export(ex_spec, ex_out, ex_override);

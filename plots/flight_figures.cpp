@@ -495,7 +495,7 @@ std::vector<FlightFigure> flight_figure_set(const std::vector<FlightLog>& logs, 
   }
   // Several vehicles of one run: the formation from above and every pair's separation.
   if (const std::vector<PairSeparationSeries> pairs = pair_separations(logs);
-      pairs.size() >= 3 || (!pairs.empty() && options.separation_limit_m > 0)) {
+      pairs.size() >= 3 || (!pairs.empty() && (options.separation_limit_m > 0 || !options.obstacles.empty()))) {
     Panel top;
     top.title = "the formation from above: tracks, final positions, slots at the end";
     top.x.label = "east (m)";
@@ -518,6 +518,17 @@ std::vector<FlightFigure> flight_figure_set(const std::vector<FlightLog>& logs, 
     }
     top.series.push_back(std::move(ends));
     if (!slots.x.empty()) top.series.push_back(std::move(slots));
+    for (const FlightFigureOptions::Obstacle& ob : options.obstacles) {
+      Series c;
+      c.label = "obstacle " + ob.id + " (radius " + tick_label(ob.radius_m) + " m)";
+      c.colour = {150, 30, 120};  // purple (BGR), apart from the tracks' colours
+      c.thickness = 2;
+      for (int i = 0; i <= 72; ++i) {  // its outline, 5 degrees per segment
+        const double a = 2 * kPi * i / 72;
+        c.x.push_back(ob.east_m + ob.radius_m * std::sin(a)), c.y.push_back(ob.north_m + ob.radius_m * std::cos(a));
+      }
+      top.series.push_back(std::move(c));
+    }
     save("formation_top.png", "the formation from above: every vehicle's track, final position and slot", {top}, 1, 1);
 
     Panel least = time_panel({}, {}, "least separation over all " + std::to_string(pairs.size()) + " pairs (true positions)", "separation (m)");

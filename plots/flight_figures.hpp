@@ -75,6 +75,12 @@ struct FlightFigureOptions {
   bool degrees = false;  ///< angles (rad) and rates (rad/s), servo limits included, in deg and deg/s
   /// The least distance two vehicles may come to (m; 0: none), drawn on the separation figure.
   double separation_limit_m = 0;
+  /// Declared obstacles (a scenario's `obstacles`: vertical cylinders), drawn on the formation seen from above.
+  struct Obstacle {
+    std::string id;
+    double north_m = 0, east_m = 0, radius_m = 0;
+  };
+  std::vector<Obstacle> obstacles;
 };
 
 /// Two vehicles' true separation over time, from two logs of one run.

@@ -90,6 +90,14 @@ TEST(DesignCommand, MalformedCommandLinesAreUsageErrors) {
   }
 }
 
+TEST(DesignCommand, APlotObstacleIsReadWhole) {
+  for (const std::string bad : {"mast:55,-15", ":55,-15,3", "mast:55,-15,0", "mast:55,-15,3x", "mast:nan,0,3", "mast55,-15,3"}) {
+    const CommandResult r = run_command("plot no_such.log --obstacle " + bad);
+    EXPECT_EQ(r.exit_code, 2) << bad << "\n" << r.output;
+    EXPECT_NE(r.output.find("--obstacle " + bad + ": expected ID:NORTH,EAST,RADIUS"), std::string::npos) << r.output;
+  }
+}
+
 TEST(DesignCommand, EverySubcommandHasItsHelpOnStdoutAndAMistypedOneIsAUsageError) {
   for (const std::string sub : {"", "calibrate", "formation", "supervisors", "followers", "figures", "automaton", "plot", "report", "mat", "gains",
                                 "gains export", "gains verify", "gains show", "gains diff", "gains keygen", "gains sign"}) {

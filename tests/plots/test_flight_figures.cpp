@@ -262,6 +262,16 @@ TEST(FlightFigures, SeveralVehiclesGetTheFormationFromAboveAndEveryPairsSeparati
   // A two-vehicle run without a limit: neither figure. Another run's log is never paired.
   const auto two = flight_figure_set({logs[0], logs[1]}, {});
   EXPECT_TRUE(std::none_of(two.begin(), two.end(), [](const FlightFigure& f) { return f.file == "separation.png"; }));
+  // With a declared obstacle the two get the view from above, the obstacle's outline on its radius.
+  FlightFigureOptions with_obstacle;
+  with_obstacle.obstacles.push_back({"mast", 55, -15, 3});
+  const auto two_obstacle = flight_figure_set({logs[0], logs[1]}, {}, with_obstacle);
+  const auto top2 = std::find_if(two_obstacle.begin(), two_obstacle.end(), [](const FlightFigure& f) { return f.file == "formation_top.png"; });
+  ASSERT_NE(top2, two_obstacle.end());
+  const Series& outline = top2->panels[0].series.back();
+  EXPECT_NE(outline.label.find("obstacle mast"), std::string::npos) << outline.label;
+  ASSERT_GT(outline.x.size(), 8u);
+  for (std::size_t i = 0; i < outline.x.size(); ++i) EXPECT_NEAR(std::hypot(outline.y[i] - 55, outline.x[i] + 15), 3, 1e-12) << i;
   const std::string other = testing::run_dir("figures_wedge_other");
   flight::run_scenario(testing::scenario("wedge_4_line"), testing::loaded_gain_set("wedge_4"), other);
   std::vector<FlightLog> mixed = {logs[0], logs[1], read_flight_log(other + "/f2.log")};
