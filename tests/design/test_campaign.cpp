@@ -221,6 +221,27 @@ TEST(Campaign, TheSeparationCoversFollowerPairs) {
   EXPECT_EQ(row.min_true_separation_m, least_pair);
 }
 
+// A sample that flies into a declared obstacle fails, whatever else it did:
+// the Section 5.4 line with the mast on the follower's slot path and the plain
+// formation mission (the follower goes 2.5 m into it; tests/flight, Obstacle).
+TEST(Campaign, ASampleThatViolatesAnObstacleFails) {
+  const auto dir = scratch("campaign", "obstacle");
+  io::json sc = io::read_json_file(data_path("scenarios/section54_line_obstacle.json"));
+  sc["model"] = data_path("helion/model.json");
+  sc["vehicles"][0]["mission"] = data_path("missions/leader_line.json");
+  sc["vehicles"][1]["mission"] = data_path("missions/follower_formation.json");
+  const std::string scenario = (dir / "plain.json").string();
+  std::ofstream(scenario) << sc.dump(1);
+  const std::string f = (dir / "spec.json").string();
+  std::ofstream(f) << "{\"schema\": \"hfc.campaign/1\", \"name\": \"obstacle\", \"scenarios\": [\"" << scenario << "\"], \"duration_s\": 80, \"samples\": 1}";
+  const CampaignSpec c = load_campaign_spec(f);
+  const SampleResult row = fly_point(c, gains(), monte_carlo_point(c, 0));
+  EXPECT_TRUE(row.reached && row.kept && row.fault == "none") << "the formation itself is flown as usual";
+  EXPECT_GT(row.obstacle_violations, 0);
+  EXPECT_FALSE(row.success);
+  EXPECT_EQ(SampleResult::from_json(row.to_json()).obstacle_violations, row.obstacle_violations);
+}
+
 // A sample whose separation was lost (NaN) is the worst there is: it fails, it
 // is the aggregate's worst whatever the other samples' distances, and a stated
 // minimum separation is not met. (Skipping it, as the aggregate once did, reported
