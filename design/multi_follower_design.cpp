@@ -90,8 +90,9 @@ std::vector<std::string> flight_assumptions(const FlightBinding& b) {
   std::ostringstream gps;
   gps << "each receiver's own GPS error within " << b.sigmas << " standard deviations per axis (" << b.gps_own_sigma_m << " m each)";
   return {gps.str(),
-          "every follower flies against the same leader state (the in-process executive's broadcast); over UDP each follower holds "
-          "its own newest leader message, and the leader's motion between two followers' messages is not in the uncertainty",
+          "every follower flies against the same leader state: the in-process executive's broadcast, or over UDP (hfc-fly vehicle) the "
+          "newest state stamped a playout delay (sensor delay + 2.5 periods) before the tick; a tick at which a follower lacks that "
+          "state (lost, or more than two periods late) is counted late in its summary (leader_frame.late_ticks) and not covered",
           "the followers start where the scenario starts them"};
 }
 

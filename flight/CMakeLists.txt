@@ -2,7 +2,7 @@
 # uses Eigen, the Eigen-only formation geometry and the standard library.
 add_library(hfc_flight gain_set.cpp airframe.cpp signal_map.cpp active_gain_set.cpp
   regulation_layer.cpp coordination_layer.cpp mission.cpp envelope_monitor.cpp hybrid_automaton.cpp
-  formation_interface.cpp vehicle_stack.cpp sil_plant.cpp sil_hardware.cpp linear_helicopter.cpp rigid_body.cpp rigid_body_helicopter.cpp telemetry_log.cpp vehicle_telemetry.cpp sil_scenario.cpp plant_comparison.cpp
+  formation_interface.cpp leader_playout.cpp vehicle_stack.cpp sil_plant.cpp sil_hardware.cpp linear_helicopter.cpp rigid_body.cpp rigid_body_helicopter.cpp telemetry_log.cpp vehicle_telemetry.cpp sil_scenario.cpp plant_comparison.cpp
   udp_link.cpp link_keys.cpp link_auth.cpp vehicle_process.cpp realtime_setup.cpp gain_set_judge.cpp gain_set_signature.cpp small_gain_box.cpp)
 target_include_directories(hfc_flight PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(hfc_flight PUBLIC Eigen3::Eigen hfc_common hfc_formation_geometry PRIVATE hfc_sodium)

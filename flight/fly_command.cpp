@@ -125,8 +125,11 @@ void print(const hfc::flight::RunSummary& sum) {
     std::cout << "obstacles: least clearance " << least->vehicle << " to " << least->obstacle << ", ";
     if (least->lost()) std::cout << "LOST (not a number) from " << least->t_s << " s";
     else std::cout << least->min_clearance_m << " m at " << least->t_s << " s";
-    std::cout << "; " << sum.obstacle_violations() << " of " << sum.clearances.size() << " below " << sum.separation_m << " m"
-              << (sum.obstacle_violations() ? " (OBSTACLE CLEARANCE LOST)" : "") << "\n";
+    std::cout << "; " << sum.obstacle_violations() << " of " << sum.clearances.size();
+    // Without a separation the limit is contact: a clearance below 0 m is inside the obstacle.
+    if (sum.separation_m > 0) std::cout << " below " << sum.separation_m << " m";
+    else std::cout << " inside an obstacle (the scenario declares no separation)";
+    std::cout << (sum.obstacle_violations() ? " (OBSTACLE CLEARANCE LOST)" : "") << "\n";
   }
   std::cout << "simulated " << sum.duration_s << " s in " << sum.wall_s << " s wall\n";
 }

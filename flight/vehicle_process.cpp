@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "common/atomic_write.hpp"
+#include "flight/leader_playout.hpp"
 #include "flight/link_keys.hpp"
 #include "flight/telemetry_log.hpp"
 #include "flight/udp_link.hpp"
@@ -121,7 +122,15 @@ int run_vehicle_process(const Scenario& s, const GainSet& g, VehicleHardware& hw
   // buffers are pre-faulted whether or not memory is locked: no page fault
   // on their first touch inside a tick.
   std::vector<double> row(fields.size()), tick_us(static_cast<std::size_t>(ticks) + 1, 0.0);
-  LeaderLink leader;
+  LeaderLink leader;  // the newest state taken (what take_leader_state judges the next against)
+  // What the follower flies: the leader state stamped a playout delay back, the same for every follower (leader_playout.hpp).
+  std::optional<LeaderPlayout> made;
+  try {
+    made.emplace(s.sil.sensor_delay_s, s.sil.sensor_period_s);
+  } catch (const std::invalid_argument& e) {
+    return error = s.file + ": " + e.what(), 1;
+  }
+  LeaderPlayout& playout = *made;
   std::array<long, kLeaderDropCount> leader_drops{};  // by LeaderDrop (index 0, None, unused)
   // The leader flies within the envelope: per axis |V_b| < velocity_max, so its
   // ground speed is below sqrt(3) velocity_max; 2 m covers the two estimates' errors between states.
@@ -145,8 +154,9 @@ int run_vehicle_process(const Scenario& s, const GainSet& g, VehicleHardware& hw
     while (const auto m = link->receive(t)) {  // bounded by the socket buffer, non-blocking
       if (m->kind == LinkMessage::Kind::LeaderState) {
         const Eigen::Vector3d p(m->position[0], m->position[1], m->position[2]), v(m->velocity[0], m->velocity[1], m->velocity[2]);
-        ++leader_drops[static_cast<std::size_t>(
-            take_leader_state(leader, m->time_s, p, v, t, s.stack.formation.link_hold_s, leader_speed_max, jump_allowance_m))];
+        const LeaderDrop d = take_leader_state(leader, m->time_s, p, v, t, s.stack.formation.link_hold_s, leader_speed_max, jump_allowance_m);
+        ++leader_drops[static_cast<std::size_t>(d)];
+        if (d == LeaderDrop::None) playout.push(leader);
       } else if (m->kind == LinkMessage::Kind::GroundCommand) {
         last_ground = t;
         in.start_mission = in.start_mission || m->command == LinkMessage::Command::StartMission;
@@ -154,7 +164,7 @@ int run_vehicle_process(const Scenario& s, const GainSet& g, VehicleHardware& hw
       }
     }
     in.last_ground_message_s = last_ground;
-    in.leader = leader;
+    in.leader = playout.at(t);
     const TickOutput out = stack->tick(in);
     hw.command(out.servo);
     LinkMessage state;
@@ -178,7 +188,7 @@ int run_vehicle_process(const Scenario& s, const GainSet& g, VehicleHardware& hw
     const double us = std::chrono::duration<double, std::micro>(c1 - c0).count();
     tick_us[static_cast<std::size_t>(k)] = us;
     if (us * 1e3 > period_ns) ++overruns;
-    telemetry_row(in, out, hw.truth() ? *hw.truth() : unknown_truth, -1, leader.position, stack->signals(), row);
+    telemetry_row(in, out, hw.truth() ? *hw.truth() : unknown_truth, -1, in.leader.position, stack->signals(), row);
     log->record(row);
     if (k % 25 == 0) log->flush(t);  // outside the measured tick: write(2) and, once a second, fdatasync
     o_last = out;
@@ -203,7 +213,11 @@ int run_vehicle_process(const Scenario& s, const GainSet& g, VehicleHardware& hw
       << ", \"overruns\": " << overruns << ", \"tick_p50_us\": " << pct(0.5) << ", \"tick_p99_us\": " << pct(0.99)
       << ", \"final_mode\": \"" << to_string(o_last.coordination) << "\", \"fault\": \"" << to_string(o_last.fault)
       << "\", \"link_rejected\": " << link->rejected() << ", \"link_rejections\": " << link->rejections_json() << ", \"leader_dropped\": " << leader_dropped
-      << ", \"leader_drops\": " << drops << ", \"realtime_steps\": " << rt.steps.size()
+      << ", \"leader_drops\": " << drops;
+  if (vg->role == "follower")
+    sum << ", \"leader_frame\": {\"playout_s\": " << playout.playout_s() << ", \"late_ticks\": " << playout.late_ticks()
+        << ", \"first_late_s\": " << (playout.late_ticks() > 0 ? std::to_string(playout.first_late_s()) : std::string("null")) << "}";
+  sum << ", \"realtime_steps\": " << rt.steps.size()
       << ", \"realtime_failed\": " << rt_failed << ", \"loop_page_faults\": " << loop_faults << ", \"hardware\": \"" << hw.name() << "\"";
   if (const std::string extra = hw.summary_members(); !extra.empty()) sum << ", " << extra;
   sum << "}\n";

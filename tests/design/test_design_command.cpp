@@ -209,9 +209,10 @@ TEST(DesignCommand, FollowersOfAFlownFormationAreProvedApartFromTheScenariosStar
   ASSERT_TRUE(f.is_object()) << r.output;
   EXPECT_TRUE(f["own_supervisors_separate"].get<bool>());
   EXPECT_TRUE(f["refused_starts"].empty());
-  // The verdict says what it takes as given, the single broadcast leader state among it (not true over UDP).
+  // The verdict says what it takes as given, the single leader state among it (over UDP, the playout's; late ticks not covered).
   ASSERT_EQ(f["assumptions"].size(), 3u);
   EXPECT_NE(f["assumptions"][1].get<std::string>().find("same leader state"), std::string::npos);
+  EXPECT_NE(f["assumptions"][1].get<std::string>().find("leader_frame.late_ticks"), std::string::npos);
   // 3 sigma of each receiver's own 1 m GPS error in the plane, the gain set's band, v_max tau_d.
   const double band = f["uncertainty"]["detection_band_m"].get<double>();
   EXPECT_NEAR(band, 3 * 1.41 * std::sqrt(2 * (1 - std::exp(-0.5 / 60))), 1e-12);

@@ -4,7 +4,8 @@
 // key file is refused when exposed or malformed; a leader state
 // that is non-finite or stamped in the future counts as a lost link in the
 // formation interface, whatever path it arrived by; the process takes only
-// newer states into its link.
+// newer states into its link, and flies the one its playout gives every
+// follower alike.
 #include <gtest/gtest.h>
 
 #include <arpa/inet.h>
@@ -15,8 +16,11 @@
 
 #include <cmath>
 #include <limits>
+#include <random>
 
+#include "allocation_counter.hpp"
 #include "flight/formation_interface.hpp"
+#include "flight/leader_playout.hpp"
 #include "flight/link_keys.hpp"
 #include "flight/udp_link.hpp"
 #include "flight_fixture.hpp"
@@ -308,6 +312,116 @@ TEST(LeaderLink, OnlyANewerFiniteStateIsTaken) {
   EXPECT_EQ(take_leader_state(l, 6.0, at + Eigen::Vector3d(0, 30, 0), v, 6.0, 1.0, 3.5, 2.0), LeaderDrop::Implausible);
   EXPECT_EQ(l.position, at);
   EXPECT_EQ(take_leader_state(l, 6.0, at + Eigen::Vector3d(0, 2.3, 0), v, 6.0, 1.0, 3.5, 2.0), LeaderDrop::None);  // 2.3 < 0.35 + 2
+}
+
+// The leader's state sampled at k dt, delivered to its own tick d later (the stamp is the sample's time).
+LeaderLink leader_sample(long k, double dt) {
+  const double t = static_cast<double>(k) * dt;
+  return {true, t, Eigen::Vector3d(t, 2 * t, 10), Eigen::Vector3d(1, 2, 0)};
+}
+
+// Over UDP each follower hears the leader's states at its own times. Property,
+// 200 random streams: two followers whose datagrams arrive up to two periods
+// late (the playout's allowance), in any interleaving with their ticks, fly the
+// same state at every tick, never late, and it is the newest stamped at or
+// before the cut; flying the newest arrival instead, they differ (the defect
+// the playout removes), so the property is not vacuous.
+TEST(LeaderPlayout, FollowersWhoseMessagesComeWithinTheAllowanceFlyOneState) {
+  const double dt = 0.02, delay = 0.04;
+  std::mt19937_64 rng(18);
+  long newest_differ = 0, ticks = 0;
+  for (int stream = 0; stream < 200; ++stream) {
+    std::uniform_real_distribution<double> lateness(0.0, 2 * dt * (1 - 1e-6));
+    LeaderPlayout a(delay, dt), b(delay, dt);
+    EXPECT_DOUBLE_EQ(a.playout_s(), delay + 2.5 * dt);
+    // Arrival time of sample k at each follower: sent at the leader's tick (k dt + delay), then late by up to 2 dt.
+    std::vector<double> arrive_a(400), arrive_b(400);
+    for (std::size_t k = 0; k < arrive_a.size(); ++k) {
+      const double sent = static_cast<double>(k) * dt + delay;
+      arrive_a[k] = sent + lateness(rng), arrive_b[k] = sent + lateness(rng);
+    }
+    std::size_t next_a = 0, next_b = 0;
+    LeaderLink newest_a, newest_b;
+    for (long tick = 0; tick < 380; ++tick) {
+      const double t = static_cast<double>(tick) * dt;
+      // Arrivals in order of sending (UDP on one host keeps one sender's order; take_leader_state refuses older ones).
+      while (next_a < arrive_a.size() && arrive_a[next_a] <= t) a.push(newest_a = leader_sample(static_cast<long>(next_a++), dt));
+      while (next_b < arrive_b.size() && arrive_b[next_b] <= t) b.push(newest_b = leader_sample(static_cast<long>(next_b++), dt));
+      const LeaderLink &fa = a.at(t), &fb = b.at(t);
+      ASSERT_EQ(fa.received, fb.received) << "stream " << stream << " tick " << tick;
+      if (!fa.received) continue;
+      ASSERT_EQ(fa.time_s, fb.time_s) << "stream " << stream << " tick " << tick;
+      ASSERT_EQ(fa.position, fb.position);
+      // The newest sample stamped at or before t - playout: sample floor((t - playout) / dt).
+      const long wanted = static_cast<long>(std::floor((t - a.playout_s()) / dt + 1e-9));
+      ASSERT_EQ(fa.time_s, static_cast<double>(wanted) * dt) << "tick " << tick;
+      newest_differ += newest_a.time_s != newest_b.time_s;
+      ++ticks;
+    }
+    ASSERT_EQ(a.late_ticks(), 0);
+    ASSERT_EQ(b.late_ticks(), 0);
+    ASSERT_EQ(a.first_late_s(), -1);
+  }
+  EXPECT_GT(ticks, 200 * 300);
+  EXPECT_GT(newest_differ, ticks / 10);  // the newest arrivals differ in a good share of ticks
+}
+
+// A state that is lost (or later than the allowance) leaves the follower on an
+// older one: those ticks are counted late, from the first, and the follower
+// flies on with the state it has (never an empty link once one flew).
+TEST(LeaderPlayout, AMissingStateIsCountedLateAndTheOlderOneFlies) {
+  const double dt = 0.02;
+  LeaderPlayout p(0.0, dt);
+  for (long k = 0; k <= 10; ++k)
+    if (k != 5) p.push(leader_sample(k, dt));  // sample 5 lost
+  // Cut t - 0.05: sample 5 (0.10) is wanted from t = 0.15 until sample 6 is (t = 0.17).
+  for (long tick = 0; tick < 10; ++tick) {
+    const double t = static_cast<double>(tick) * dt;
+    const LeaderLink& f = p.at(t);
+    if (tick < 3) EXPECT_FALSE(f.received) << tick;  // nothing stamped before the cut yet
+    else EXPECT_TRUE(f.received) << tick;
+    if (tick == 8) EXPECT_EQ(f.time_s, 4 * dt);  // t = 0.16: sample 4 flies in sample 5's place
+  }
+  EXPECT_EQ(p.late_ticks(), 1);
+  EXPECT_NEAR(p.first_late_s(), 8 * dt, 1e-12);
+  // The leader falls silent: the last state keeps flying (the link then ages to Holding, then Lost), each tick late.
+  for (long tick = 10; tick < 20; ++tick) {
+    const double t = static_cast<double>(tick) * dt;
+    EXPECT_EQ(p.at(t).time_s, std::min<long>(tick - 3, 10) * dt) << tick;  // sample 10 from t = 0.26 (cut 0.21) on
+  }
+  EXPECT_EQ(p.late_ticks(), 1 + 6);  // from t = 0.28 (cut 0.23) on, sample 10 is more than a period before the cut
+}
+
+// A flood of states newer than the cut cannot grow the playout or lose the
+// state flying: the oldest unflown are dropped, and nothing allocates.
+TEST(LeaderPlayout, AFloodIsBoundedAndAllocatesNothing) {
+  const double dt = 0.02;
+  LeaderPlayout p(0.0, dt);
+  p.push(leader_sample(0, dt));
+  ASSERT_EQ(p.at(1.0).time_s, 0.0);
+  const long before = testing::allocations();
+  for (long k = 1; k <= 1000; ++k) p.push({true, 1.0 + 1e-4 * static_cast<double>(k), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()});
+  EXPECT_EQ(p.at(1.0).time_s, 0.0);  // all newer than the cut 0.95: the flying state stays
+  const LeaderLink& f = p.at(2.0);   // all before the cut now: the newest held flies
+  EXPECT_EQ(testing::allocations(), before);
+  EXPECT_DOUBLE_EQ(f.time_s, 1.1);
+}
+
+TEST(LeaderPlayout, ImpossibleTimingIsRefusedNamingTheValue) {
+  auto refused = [](double delay, double period, const char* field) {
+    try {
+      LeaderPlayout p(delay, period);
+      ADD_FAILURE() << "accepted " << delay << ", " << period;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+    }
+  };
+  refused(-0.01, 0.02, "sensor_delay_s");
+  refused(std::nan(""), 0.02, "sensor_delay_s");
+  refused(0.0, 0.0, "sample_period_s");
+  refused(0.0, std::numeric_limits<double>::infinity(), "sample_period_s");
+  refused(1.2, 0.02, "sampling periods");  // 60 periods of delay: more than 64 states
+  EXPECT_NO_THROW(LeaderPlayout(1.18, 0.02));
 }
 
 }  // namespace

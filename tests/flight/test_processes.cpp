@@ -9,7 +9,9 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <thread>
@@ -37,10 +39,10 @@ pid_t spawn(const std::vector<std::string>& args) {
 
 using testing::column;
 
-// The shipped scenario `name` cut to `duration_s`, with absolute paths,
-// written into `dir` as `file`, and link keys provisioned for it (never in the
-// repository, mode 0600) as dir/keys.json. Returns the scenario's path.
-std::string scenario_with_keys(const std::string& name, double duration_s, const std::string& dir, const std::string& file) {
+// The shipped scenario `name` cut to `duration_s`, with absolute paths and
+// `edit` applied, written into `dir` as `file`. Returns the scenario's path.
+std::string scenario_copy(const std::string& name, double duration_s, const std::string& dir, const std::string& file,
+                          const std::function<void(nlohmann::json&)>& edit = {}) {
   const std::string shipped = testing::data_path("scenarios/" + name + ".json");
   nlohmann::json sc = nlohmann::json::parse(std::ifstream(shipped));
   sc["duration_s"] = duration_s;
@@ -48,8 +50,16 @@ std::string scenario_with_keys(const std::string& name, double duration_s, const
   auto absolute = [&](const nlohmann::json& relative) { return (from / relative.get<std::string>()).lexically_normal().string(); };
   sc["model"] = absolute(sc["model"]);
   for (auto& v : sc["vehicles"]) v["mission"] = absolute(v["mission"]);
+  if (edit) edit(sc);
   const std::string scenario = dir + "/" + file;
   std::ofstream(scenario) << sc.dump(1);
+  return scenario;
+}
+
+// scenario_copy with link keys provisioned for it (never in the repository,
+// mode 0600) as dir/keys.json.
+std::string scenario_with_keys(const std::string& name, double duration_s, const std::string& dir, const std::string& file) {
+  const std::string scenario = scenario_copy(name, duration_s, dir, file);
   int st = 0;
   const pid_t k = spawn({"hfc-fly", "keys", scenario, "--out", dir + "/keys.json"});
   waitpid(k, &st, 0);
@@ -147,7 +157,7 @@ TEST(Processes, LeaderFollowerAndGroundStationOverUdpThenLinkLossThenKill9) {
   EXPECT_GT(fresh, 0.9 * 50 * (leader_died - 6));
   EXPECT_GT(holding, 0.9 * 50 * 3);
   EXPECT_GE(emergency, leader_died + policy.link_lost_s - 0.1);
-  EXPECT_LE(emergency, leader_died + policy.link_lost_s + 0.6);  // + the leader log's flush interval (0.5 s)
+  EXPECT_LE(emergency, leader_died + policy.link_lost_s + 0.6);  // + the leader log's flush interval (0.5 s) and the playout (0.05 s)
 
   // The ground station heard both vehicles.
   std::ifstream g(dir + "/ground.csv");
@@ -224,6 +234,50 @@ TEST(Processes, FourFollowersInAWedgeOverUdpKeepEveryPairApart) {
         ASSERT_GE(std::sqrt(d2), limit) << ids[a] << "-" << ids[b] << " at row " << k;
       }
   EXPECT_LT(least, 1e300);
+  // One leader frame for every follower (flight/leader_playout.hpp): two followers fly different leader states
+  // only at a tick one of them counts late. Measured before the playout, each flying its newest message: 18 % of
+  // the follower pairs' rows differed; with it, none in five runs here (no late ticks).
+  const double rate = nlohmann::json::parse(std::ifstream(scenario))["control_rate_hz"].get<double>();
+  std::vector<long> late(ids.size(), 0);
+  for (std::size_t v = 1; v < ids.size(); ++v) {
+    const nlohmann::json sum = nlohmann::json::parse(std::ifstream(dir + "/" + ids[v] + ".summary.json"));
+    ASSERT_TRUE(sum.contains("leader_frame")) << ids[v];
+    EXPECT_NEAR(sum["leader_frame"]["playout_s"].get<double>(), 2.5 / rate, 1e-9) << "no sensor delay in the scenario";
+    late[v] = sum["leader_frame"]["late_ticks"].get<long>();
+  }
+  for (std::size_t a = 1; a < ids.size(); ++a)
+    for (std::size_t b = a + 1; b < ids.size(); ++b) {
+      long differing = 0;
+      for (std::size_t k = 0; k < logs[a].samples.size(); ++k)
+        for (const char* n : {"leader_x", "leader_y", "leader_z"})
+          if (logs[a].samples[k][column(logs[a], n)] != logs[b].samples[k][column(logs[b], n)]) {
+            ++differing;
+            break;
+          }
+      EXPECT_LE(differing, late[a] + late[b]) << ids[a] << "-" << ids[b];
+    }
+}
+
+// `hfc-fly run` prints the least obstacle clearance against the limit the
+// summary judges it by: the scenario's separation, or contact without one.
+TEST(HfcFlyRun, PrintsTheLeastObstacleClearanceAgainstItsLimit) {
+  const std::string dir = testing::run_dir("fly_run_obstacle"), gains = testing::exported_gain_set("flight_test_2d");
+  auto run = [&](const std::string& scenario) {
+    std::string out;
+    FILE* p = ::popen((std::string(HFC_FLY_EXE) + " run " + scenario + " --gains " + gains + " --development-keys --out " + dir + " 2>&1").c_str(), "r");
+    if (!p) return out;
+    char buf[4096];
+    while (const std::size_t n = std::fread(buf, 1, sizeof buf, p)) out.append(buf, n);
+    const int st = ::pclose(p);
+    EXPECT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 0) << out;
+    return out;
+  };
+  const std::string with = run(scenario_copy("section54_line_obstacle", 40, dir, "with.json"));
+  EXPECT_NE(with.find("obstacles: least clearance"), std::string::npos) << with;
+  EXPECT_NE(with.find("0 of 2 below 3 m"), std::string::npos) << with;
+  const std::string without = run(scenario_copy("section54_line_obstacle", 40, dir, "without.json", [](nlohmann::json& s) { s.erase("separation_m"); }));
+  EXPECT_NE(without.find("0 of 2 inside an obstacle (the scenario declares no separation)"), std::string::npos) << without;
+  EXPECT_EQ(without.find("below 0 m"), std::string::npos) << without;
 }
 
 }  // namespace
