@@ -47,6 +47,7 @@ mutations=(
   "pair_separation_judge|flight/sil_scenario.cpp|  if (!(d >= least)) least = d, at = t;|  if (!(d <= least)) least = d, at = t;|test_flight|MultiFollower.*:Obstacle.*"
   "cell_facets_vertices|synthesis/formation/spherical_controllers.cpp|    } else if (cf.vertices[static_cast<std::size_t>(k)] >> m & 1u) {|    } else if (true) {|test_formation_3d|*CellFacets*"
   "campaign_lost_separation|design/campaign.cpp|    } else if (r.separation_lost) {|    } else if (false) {|test_campaign|Campaign.ALost*"
+  "leader_playout_cut|flight/leader_playout.cpp|  playout_s_ = sensor_delay_s + 2.5 * sample_period_s;|  playout_s_ = sensor_delay_s + 0.5 * sample_period_s;|test_flight|LeaderPlayout.*"
 )
 
 # Six fields each: a "|" inside a text would shift the others (and once made
