@@ -19,6 +19,10 @@
 //   hfc-design followers [SPEC] [--json]
 //       the supervisors of N followers (shape, separation, policy from SPEC,
 //       hfc.multi_follower_spec/1) and their nonconflict, decided twice (docs/des.md)
+//   hfc-design reconfigure SPEC [--out DIR] [--json]
+//       a shape switch for a flown formation (hfc.reconfiguration_spec/1): the
+//       slot assignment whose paths keep the clearance, the steps, and with
+//       --out one mission per follower (DIR/ID.json); docs/des.md
 //   hfc-design automaton FILE [--json]
 //       reads an automaton file (docs/des.md) and reports its size and whether
 //       it is nonblocking; a malformed file is an error naming the item.
@@ -74,6 +78,7 @@
 #include "synthesis/des/decision_table.hpp"
 #include "synthesis/des/export.hpp"
 #include "design/multi_follower_design.hpp"
+#include "design/reconfiguration_design.hpp"
 #include "synthesis/des/formation_supervisors.hpp"
 #include "synthesis/weight_calibration.hpp"
 
@@ -333,6 +338,21 @@ int followers(const std::string& spec_arg, bool json) {
   return r.own_separation && !r.own_separation->separated ? 1 : 0;
 }
 
+int reconfigure(const std::string& spec_file, const std::string& out_dir, bool json) {
+  const hfc::ReconfigurationReport r = hfc::run_reconfiguration_design(hfc::load_reconfiguration_spec(spec_file));
+  std::vector<std::string> written;
+  if (!out_dir.empty()) written = hfc::write_reconfiguration_missions(r, usable_out_dir(out_dir));
+  if (json) {
+    hfc::io::json j = hfc::to_json(r);
+    j["missions"] = written;
+    std::cout << j.dump(2) << "\n";
+  } else {
+    std::cout << hfc::to_text(r);
+    for (const std::string& w : written) std::cout << "wrote " << w << "\n";
+  }
+  return 0;
+}
+
 int automaton(const std::string& file, bool json) {
   const hfc::io::json j = hfc::io::read_json_file(file);
   hfc::des::Automaton g;
@@ -541,6 +561,12 @@ int main(int argc, char** argv) {
     CLI::App* fol = app.add_subcommand("followers", "the supervisors of N followers and their nonconflict, decided twice (docs/des.md)");
     fol->add_option("spec", fol_spec, "the multi-follower spec (hfc.multi_follower_spec/1)");
     fol->add_flag("--json", fol_json, "the verdict as JSON (hfc.multi_follower_verdict/1, docs/des.md)");
+    std::string rec_spec, rec_out;
+    bool rec_json = false;
+    CLI::App* rec = app.add_subcommand("reconfigure", "a shape switch for a flown formation: slot assignment, steps, one mission per follower (docs/des.md)");
+    rec->add_option("spec", rec_spec, "the reconfiguration spec (hfc.reconfiguration_spec/1)")->required();
+    rec->add_option("--out", rec_out, "the folder the followers' missions (ID.json) are written to");
+    rec->add_flag("--json", rec_json, "the plan as JSON (hfc.reconfiguration_plan/1, docs/des.md)");
     CLI::App* aut = app.add_subcommand("automaton", "an automaton file's size and whether it is nonblocking (docs/des.md)");
     aut->add_option("file", aut_file, "the automaton (JSON)")->required();
     aut->add_flag("--json", aut_json, "the summary as JSON (hfc.automaton_summary/1, docs/des.md)");
@@ -611,13 +637,14 @@ int main(int argc, char** argv) {
     // A bare word that is neither a subcommand nor a file: a mistyped subcommand, not a spec to open.
     if (app.get_subcommands().empty() && !spec.empty() && !std::filesystem::exists(spec) && spec.find('/') == std::string::npos &&
         spec.find('.') == std::string::npos)
-      return usage_error("\"" + spec + "\" is not a subcommand (calibrate, formation, supervisors, followers, figures, automaton, plot, report, mat, gains) nor a spec file");
+      return usage_error("\"" + spec + "\" is not a subcommand (calibrate, formation, supervisors, followers, reconfigure, figures, automaton, plot, report, mat, gains) nor a spec file");
     if (cal->parsed()) return calibrate(cal_key, cal_spec, cal_free_e, cal_out);
     if (form->parsed()) return formation(form_spec, form_out, form_solver);
     if (sup->parsed()) return supervisors(sup_spec, sup_out, sup_json);
     if (fig->parsed()) return figures(fig_spec, fig_dir, hfc::plots::parse_formats(fig_formats));
     if (fol->parsed()) return followers(fol_spec, fol_json);
     if (aut->parsed()) return automaton(aut_file, aut_json);
+    if (rec->parsed()) return reconfigure(rec_spec, rec_out, rec_json);
     if (plt->parsed()) {
       hfc::plots::FlightFigureOptions fo{plot_degrees, plot_separation, {}};
       for (const std::string& text : plot_obstacles) {

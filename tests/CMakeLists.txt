@@ -51,7 +51,7 @@ hfc_test(test_analysis LABELS fast
   analysis/test_small_gain_box.cpp
   analysis/test_time_response.cpp)
 hfc_test(test_design LABELS slow FIXTURE gainsets design/test_design_command.cpp design/test_gain_set_export.cpp design/test_gain_set_signing.cpp
-  design/test_mat_export.cpp)
+  design/test_mat_export.cpp design/test_reconfiguration_design.cpp)
 target_link_libraries(test_design PRIVATE hfc_mat_export)
 hfc_test(test_html_report LABELS browser FIXTURE gainsets design/test_html_report.cpp)
 target_link_libraries(test_html_report PRIVATE hfc_plots)  # OpenCV reads the PDF's page and the screenshot
@@ -73,7 +73,7 @@ if(HFC_BUILD_BENCHMARKS)
 endif()
 
 hfc_test(test_formation LABELS fast formation/test_partition.cpp formation/test_cell_controllers.cpp formation/test_acceleration_bound.cpp
-  formation/test_formation_shape.cpp)
+  formation/test_formation_shape.cpp formation/test_reconfiguration.cpp)
 hfc_test(test_formation_3d LABELS slow formation/test_spherical_controllers.cpp)
 target_link_libraries(test_formation PRIVATE hfc_formation)
 target_link_libraries(test_formation_3d PRIVATE hfc_formation)

@@ -1,7 +1,7 @@
 # Formation geometry (Eigen only: the flight module links this part) and the
 # design-time cell controllers and vertex optimisation (Ipopt, NLopt).
 add_library(hfc_formation_geometry polar_partition.cpp spherical_partition.cpp cell_controllers.cpp
-  formation_shape.cpp cell_separation.cpp acceleration_bound.cpp
+  formation_shape.cpp cell_separation.cpp acceleration_bound.cpp reconfiguration.cpp
   spherical_controllers.cpp)
 target_include_directories(hfc_formation_geometry PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(hfc_formation_geometry PUBLIC Eigen3::Eigen)

@@ -2,6 +2,7 @@
 // ground / vehicle) fly the Section 5.4 line-tracking scenario. Killing the
 // leader process triggers the link-loss policy in the follower; then the
 // follower is killed with SIGKILL, and its log keeps every complete record.
+// Also `hfc-fly run` as a program: its printed obstacle verdict.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>

@@ -1,0 +1,192 @@
+#include "design/reconfiguration_design.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include "design/formation_design.hpp"
+#include "design/json_io.hpp"
+#include "synthesis/state_space.hpp"
+
+namespace hfc {
+
+namespace {
+
+// The second computation of a path distance: both segments sampled at m + 1
+// points. An upper bound on the closed form, above it by at most one step.
+double sampled_distance(const Eigen::Vector2d& a0, const Eigen::Vector2d& a1, const Eigen::Vector2d& b0, const Eigen::Vector2d& b1, int m) {
+  double d = INFINITY;
+  for (int i = 0; i <= m; ++i) {
+    const Eigen::Vector2d a = a0 + (a1 - a0) * (static_cast<double>(i) / m);
+    for (int j = 0; j <= m; ++j) d = std::min(d, (a - (b0 + (b1 - b0) * (static_cast<double>(j) / m))).norm());
+  }
+  return d;
+}
+
+constexpr int kSamples = 400;
+
+}  // namespace
+
+ReconfigurationSpec load_reconfiguration_spec(const std::string& file) {
+  const io::json j = io::read_json_file(file);
+  const io::Where root{file, ""};
+  io::only_keys(j, root, {"schema", "description", "followers", "to", "at_s", "step_max_m", "step_s"});
+  if (io::string(io::member(j, root, "schema"), root / "schema") != "hfc.reconfiguration_spec/1")
+    (root / "schema").fail("unsupported schema (this build reads hfc.reconfiguration_spec/1)");
+  ReconfigurationSpec s;
+  s.file = file;
+  const std::string followers = io::resolve_path(file, io::string(io::member(j, root, "followers"), root / "followers"));
+  s.followers = load_multi_follower_spec(followers);
+  if (!s.followers.flight)
+    (root / "followers").fail(followers + " has no \"flight\" binding: a reconfiguration is planned for a formation that flies");
+  s.to = read_formation_shape(io::member(j, root, "to"), root / "to", s.followers.shape.followers);
+  s.at_s = io::positive_number(io::member(j, root, "at_s"), root / "at_s");
+  s.step_max_m = io::positive_number(io::member(j, root, "step_max_m"), root / "step_max_m");
+  s.step_s = io::positive_number(io::member(j, root, "step_s"), root / "step_s");
+  return s;
+}
+
+ReconfigurationReport run_reconfiguration_design(const ReconfigurationSpec& spec) {
+  ReconfigurationReport r;
+  r.spec = spec;
+  const des::MultiFollowerProblem& p = spec.followers.problem;
+  const FlightBinding& b = *spec.followers.flight;
+  r.from = p.offsets;
+  r.to = formation::follower_offsets(spec.to);
+  if (r.from.size() > 8) throw DesignError(spec.file + ": " + std::to_string(r.from.size()) + " followers: the assignment is exhaustive, at most 8");
+  // Between steps a follower is anywhere in ring 1 of a slot on its path (radius r_2), its true position within u
+  // of where its supervisor places it: two paths must be the separation + 2 (r_2 + u) apart, a path and the leader as much.
+  r.clearance_m = p.separation_m + 2 * (p.partition.r(2) + p.position_uncertainty_m);
+  try {
+    r.plan = formation::plan_reconfiguration(r.from, r.to, spec.step_max_m, r.clearance_m);
+  } catch (const std::invalid_argument& e) {
+    throw DesignError(spec.file + ": /to: " + e.what());
+  }
+  // The second computation: every pair's and every path's distance to the leader, sampled.
+  r.sampled_least_pair_m = r.sampled_least_leader_m = INFINITY;
+  const std::size_t n = r.from.size();
+  auto end = [&](std::size_t k) { return r.to[static_cast<std::size_t>(r.plan.slot_of[k])]; };
+  double resolution = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    resolution = std::max(resolution, (end(k) - r.from[k]).norm() / kSamples);
+    r.sampled_least_leader_m = std::min(r.sampled_least_leader_m, sampled_distance(Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(), r.from[k], end(k), kSamples));
+    for (std::size_t l = k + 1; l < n; ++l)
+      r.sampled_least_pair_m = std::min(r.sampled_least_pair_m, sampled_distance(r.from[k], end(k), r.from[l], end(l), kSamples));
+  }
+  auto agree = [&](double closed, double sampled) { return sampled >= closed - 1e-9 && sampled <= closed + resolution + 1e-9; };
+  if ((n > 1 && !agree(r.plan.least_pair_distance_m, r.sampled_least_pair_m)) || !agree(r.plan.least_leader_distance_m, r.sampled_least_leader_m))
+    throw DesignError("internal: the path distances disagree (closed form " + std::to_string(r.plan.least_pair_distance_m) + " / " +
+                      std::to_string(r.plan.least_leader_distance_m) + " m, sampled " + std::to_string(r.sampled_least_pair_m) + " / " +
+                      std::to_string(r.sampled_least_leader_m) + " m): no plan printed");
+  // Each step starts a follower anywhere in ring 1 of its last slot, its estimate up to the start error further:
+  // all of it inside the new slot's horizon, or the abstraction does not cover the step.
+  for (std::size_t k = 0; k < n; ++k) {
+    Eigen::Vector2d at = r.from[k];
+    for (const auto& step : r.plan.offsets) r.largest_step_m = std::max(r.largest_step_m, (step[k] - at).norm()), at = step[k];
+  }
+  r.horizon_need_m = r.largest_step_m + p.partition.r(2) + b.start_error_m;
+  if (!(r.horizon_need_m < p.partition.horizon_radius()))
+    throw DesignError(spec.file + ": /step_max_m: a step of " + std::to_string(r.largest_step_m) + " m from anywhere in ring 1 (" +
+                      std::to_string(p.partition.r(2)) + " m) with the estimate's start error (" + std::to_string(b.start_error_m) +
+                      " m) may leave a follower outside its new partition's horizon (" + std::to_string(p.partition.horizon_radius()) + " m)");
+  // One mission per follower: the gain set's slot until at_s, then a step every step_s, the last held.
+  for (std::size_t k = 0; k < n; ++k) {
+    io::json tasks = io::json::array();
+    tasks.push_back({{"mode", "Formation"}, {"duration_s", spec.at_s}});
+    for (std::size_t s = 0; s < r.plan.offsets.size(); ++s) {
+      io::json t = {{"mode", "Formation"}, {"offset_m", {r.plan.offsets[s][k].x(), r.plan.offsets[s][k].y(), 0.0}}};
+      if (s + 1 < r.plan.offsets.size()) t["duration_s"] = spec.step_s;
+      tasks.push_back(t);
+    }
+    std::ostringstream d;
+    d << "Generated by hfc-design reconfigure " << spec.file << ": follower " << b.ids[k] << " keeps its slot of the gain set for "
+      << spec.at_s << " s, then moves to slot " << r.plan.slot_of[k] + 1 << " of the " << formation::to_string(spec.to.kind) << " in "
+      << r.plan.steps << " steps of " << spec.step_s << " s (docs/des.md, Reconfiguration).";
+    r.missions.push_back({{"schema", "hfc.mission/1"}, {"name", "reconfigure_" + b.ids[k]}, {"description", d.str()}, {"tasks", tasks}});
+  }
+  return r;
+}
+
+io::json to_json(const ReconfigurationReport& r) {
+  const FlightBinding& b = *r.spec.followers.flight;
+  io::json followers = io::json::array();
+  for (std::size_t k = 0; k < r.from.size(); ++k) {
+    const Eigen::Vector2d& to = r.to[static_cast<std::size_t>(r.plan.slot_of[k])];
+    followers.push_back({{"id", b.ids[k]}, {"from_m", {r.from[k].x(), r.from[k].y()}}, {"slot", r.plan.slot_of[k] + 1},
+                         {"to_m", {to.x(), to.y()}}, {"path_m", (to - r.from[k]).norm()}});
+  }
+  auto who = [&](int k) { return k < 0 ? std::string("leader") : b.ids[static_cast<std::size_t>(k)]; };
+  return {{"schema", "hfc.reconfiguration_plan/1"},
+          {"spec", r.spec.file},
+          {"from", formation::to_string(r.spec.followers.shape.kind)},
+          {"to", formation::to_string(r.spec.to.kind)},
+          {"clearance_m", r.clearance_m},
+          {"separation_m", r.spec.followers.problem.separation_m},
+          {"position_uncertainty_m", r.spec.followers.problem.position_uncertainty_m},
+          {"ring1_radius_m", r.spec.followers.problem.partition.r(2)},
+          {"followers", followers},
+          {"longest_path_m", r.plan.longest_path_m},
+          {"total_path_m", r.plan.total_path_m},
+          {"least_pair_distance_m", r.plan.least_pair_distance_m},
+          {"least_leader_distance_m", r.plan.least_leader_distance_m},
+          {"closest", {who(r.plan.closest_k), who(r.plan.closest_l)}},
+          {"sampled", {{"least_pair_distance_m", r.sampled_least_pair_m}, {"least_leader_distance_m", r.sampled_least_leader_m}, {"samples", kSamples}}},
+          {"steps", r.plan.steps},
+          {"step_s", r.spec.step_s},
+          {"at_s", r.spec.at_s},
+          {"largest_step_m", r.largest_step_m},
+          {"horizon_need_m", r.horizon_need_m},
+          {"horizon_m", r.spec.followers.problem.partition.horizon_radius()},
+          {"certified", false},
+          {"not_certified_because",
+           "the paths are kept apart as sets; that the followers stay within the position uncertainty of their straight paths is "
+           "measured in flight, not proved (the pair supervisors, which would prove it, are not flown)"}};
+}
+
+std::string to_text(const ReconfigurationReport& r) {
+  const FlightBinding& b = *r.spec.followers.flight;
+  std::ostringstream o;
+  char buf[256];
+  std::snprintf(buf, sizeof buf,
+                "reconfiguration: %s -> %s, %zu followers; clearance %.2f m = separation %.2f m + 2 x (ring 1 %.2f m + uncertainty %.2f m)\n",
+                formation::to_string(r.spec.followers.shape.kind).c_str(), formation::to_string(r.spec.to.kind).c_str(), r.from.size(),
+                r.clearance_m, r.spec.followers.problem.separation_m, r.spec.followers.problem.partition.r(2),
+                r.spec.followers.problem.position_uncertainty_m);
+  o << buf;
+  for (std::size_t k = 0; k < r.from.size(); ++k) {
+    const Eigen::Vector2d& to = r.to[static_cast<std::size_t>(r.plan.slot_of[k])];
+    std::snprintf(buf, sizeof buf, "  %s: (%.2f, %.2f) -> slot %d (%.2f, %.2f), path %.2f m\n", b.ids[k].c_str(), r.from[k].x(), r.from[k].y(),
+                  r.plan.slot_of[k] + 1, to.x(), to.y(), (to - r.from[k]).norm());
+    o << buf;
+  }
+  std::snprintf(buf, sizeof buf, "paths: two at least %.2f m apart (sampled %.2f m), at least %.2f m from the leader (sampled %.2f m): clear of %.2f m\n",
+                r.plan.least_pair_distance_m, r.sampled_least_pair_m, r.plan.least_leader_distance_m, r.sampled_least_leader_m, r.clearance_m);
+  o << buf;
+  std::snprintf(buf, sizeof buf,
+                "steps: %d every %g s from %g s, each at most %.2f m (+ ring 1 %.2f m + start error %.2f m = %.2f m, inside the %.2f m horizon)\n",
+                r.plan.steps, r.spec.step_s, r.spec.at_s, r.largest_step_m, r.spec.followers.problem.partition.r(2),
+                r.spec.followers.flight->start_error_m, r.horizon_need_m, r.spec.followers.problem.partition.horizon_radius());
+  o << buf;
+  o << "not certified: the paths are apart as sets; that each follower stays near its straight path is measured in flight, not proved "
+       "(the pair supervisors are not flown)\n";
+  return o.str();
+}
+
+std::vector<std::string> write_reconfiguration_missions(const ReconfigurationReport& r, const std::string& dir) {
+  std::vector<std::string> written;
+  const FlightBinding& b = *r.spec.followers.flight;
+  for (std::size_t k = 0; k < r.missions.size(); ++k) {
+    const std::string path = (std::filesystem::path(dir) / (b.ids[k] + ".json")).string();
+    try {
+      io::write_file_atomically(path, r.missions[k].dump(1) + "\n");
+    } catch (const std::exception&) {
+      for (const std::string& w : written) std::filesystem::remove(w);
+      throw;
+    }
+    written.push_back(path);
+  }
+  return written;
+}
+
+}  // namespace hfc

@@ -1,0 +1,49 @@
+#pragma once
+// `hfc-design reconfigure SPEC [--out DIR] [--json]`: a shape switch for the
+// followers of a flown formation (docs/des.md "Reconfiguration"), from a spec
+// of schema hfc.reconfiguration_spec/1: the slot assignment and the steps
+// (synthesis/formation/reconfiguration.hpp), their clearance decided twice
+// (closed form and sampling, which must agree), and one mission per follower
+// (hfc.mission/1) that flies them.
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "design/multi_follower_design.hpp"
+#include "synthesis/formation/reconfiguration.hpp"
+
+namespace hfc {
+
+struct ReconfigurationSpec {
+  std::string file;
+  MultiFollowerSpec followers;  ///< its flight form: the gain set's shape, partition, separation, uncertainty, ids
+  formation::FormationShape to;
+  double at_s = 0;          ///< mission time of the first step
+  double step_max_m = 0;    ///< the longest step a follower's slot may take
+  double step_s = 0;        ///< time between steps
+};
+/// Throws DesignError naming the file and field.
+ReconfigurationSpec load_reconfiguration_spec(const std::string& file);
+
+struct ReconfigurationReport {
+  ReconfigurationSpec spec;
+  std::vector<Eigen::Vector2d> from, to;  ///< the old slots (gain-set order), the new shape's slots
+  double clearance_m = 0;                 ///< separation + 2 (ring 1's radius + position uncertainty)
+  formation::ReconfigurationPlan plan;
+  double sampled_least_pair_m = 0, sampled_least_leader_m = 0;  ///< the second computation
+  double largest_step_m = 0;                                    ///< of any follower, any step
+  double horizon_need_m = 0;  ///< largest step + ring 1's radius + the start error: must stay inside the horizon
+  std::vector<nlohmann::json> missions;  ///< one hfc.mission/1 per follower, slot order
+};
+/// Plans and checks. Throws DesignError when no assignment keeps the
+/// clearance, when a step would leave a follower outside its new partition's
+/// horizon, or when the two distance computations disagree.
+ReconfigurationReport run_reconfiguration_design(const ReconfigurationSpec& spec);
+
+nlohmann::json to_json(const ReconfigurationReport& r);  ///< hfc.reconfiguration_plan/1 (docs/des.md)
+std::string to_text(const ReconfigurationReport& r);
+/// Writes DIR/<id>.json for every follower, or nothing: the first file that
+/// cannot be written removes those written before it. Returns the paths.
+std::vector<std::string> write_reconfiguration_missions(const ReconfigurationReport& r, const std::string& dir);
+
+}  // namespace hfc

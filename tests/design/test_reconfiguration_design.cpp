@@ -1,0 +1,130 @@
+// `hfc-design reconfigure` (design/reconfiguration_design.hpp, docs/des.md
+// "Reconfiguration"): the shipped wedge -> line abreast plan, its missions as
+// shipped, flown on both plants against what the plan assumed, and the
+// refusals (a column whose paths cannot keep the clearance, a step that leaves
+// the horizon, a formation without a flight binding).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "command_runner.hpp"
+#include "design/json_io.hpp"
+#include "design/reconfiguration_design.hpp"
+#include "flight/telemetry_log.hpp"
+#include "flight_fixture.hpp"
+
+namespace hfc {
+namespace {
+
+using testing::CommandResult;
+using testing::run_command;
+
+const std::string kSpec = "reconfiguration/wedge_4_line_abreast.json";
+
+TEST(ReconfigureCommand, TheShippedMissionsAreThePlansAndItsPathsKeepTheClearance) {
+  const ReconfigurationReport r = run_reconfiguration_design(load_reconfiguration_spec(testing::data_path(kSpec)));
+  // 3 m separation + 2 (ring 1, 4 m, + the wedge's u, 5.29 m): docs/des.md.
+  EXPECT_NEAR(r.clearance_m, 3 + 2 * (4 + r.spec.followers.problem.position_uncertainty_m), 1e-12);
+  EXPECT_GE(r.plan.least_pair_distance_m, r.clearance_m);
+  EXPECT_GE(r.plan.least_leader_distance_m, r.clearance_m);
+  EXPECT_LT(r.horizon_need_m, 20);
+  ASSERT_EQ(r.missions.size(), 4u);
+  // Provenance: the shipped files are what the command writes, field for field.
+  for (std::size_t k = 0; k < 4; ++k) {
+    const std::string id = r.spec.followers.flight->ids[k];
+    const io::json shipped = io::read_json_file(testing::data_path("missions/wedge_4_line_abreast/" + id + ".json"));
+    io::json planned = r.missions[k];
+    planned["description"] = shipped["description"];  // names the spec by the path it was run with
+    EXPECT_EQ(shipped, planned) << id << ": regenerate with hfc-design reconfigure " << kSpec << " --out data/missions/wedge_4_line_abreast";
+  }
+  const CommandResult j = run_command("reconfigure " + testing::data_path(kSpec) + " --json");
+  ASSERT_EQ(j.exit_code, 0) << j.output;
+  const io::json v = io::json::parse(j.output);
+  EXPECT_EQ(v["schema"], "hfc.reconfiguration_plan/1");
+  EXPECT_EQ(v["certified"], false);
+  EXPECT_EQ(v["steps"], r.plan.steps);
+  EXPECT_NEAR(v["sampled"]["least_pair_distance_m"].get<double>(), r.plan.least_pair_distance_m, 0.2);
+}
+
+// Flown on both plants: every vehicle pair above the scenario's 3 m, each step's
+// ring 1 reached before the next step, no fault, and each follower within what
+// the plan assumed of it (ring 1's radius + u of its straight path, in the
+// leader's frame, true positions from the logs).
+TEST(ReconfigureCommand, TheWedgeReformsAsALineAbreastWithinThePlansAssumptions) {
+  const ReconfigurationReport plan = run_reconfiguration_design(load_reconfiguration_spec(testing::data_path(kSpec)));
+  const double allowed = plan.spec.followers.problem.partition.r(2) + plan.spec.followers.problem.position_uncertainty_m;
+  const flight::GainSet& g = testing::loaded_gain_set("wedge_4");
+  for (const flight::PlantKind plant : {flight::PlantKind::Linear, flight::PlantKind::Nonlinear}) {
+    SCOPED_TRACE(flight::to_string(plant));
+    flight::Scenario s = testing::scenario("wedge_4_line_abreast");
+    s.plant = plant;
+    const flight::RunSummary r = flight::run_scenario(s, g, testing::run_dir(std::string("reconfigure_") + flight::to_string(plant)));
+    ASSERT_EQ(r.pairs.size(), 10u);
+    EXPECT_EQ(r.separation_violations(), 0);
+    for (const auto& p : r.pairs) EXPECT_GE(p.min_true_separation_m, s.separation_m) << p.a << "-" << p.b;
+    const flight::TelemetryRead leader = flight::read_telemetry(r.vehicles[0].log_file);
+    ASSERT_TRUE(leader.error.empty()) << leader.error;
+    for (std::size_t k = 0; k < 4; ++k) {
+      const flight::VehicleRunSummary& f = r.vehicles[k + 1];
+      SCOPED_TRACE(f.id);
+      EXPECT_EQ(f.fault, flight::FaultCause::None) << flight::to_string(f.fault);
+      EXPECT_EQ(f.invariant_violation_ticks, 0);
+      ASSERT_EQ(f.reconfigurations.size(), static_cast<std::size_t>(plan.plan.steps));
+      for (const auto& c : f.reconfigurations) {
+        EXPECT_GE(c.time_to_ring1_s, 0) << "the step at " << c.t_s << " s never reached ring 1";
+        EXPECT_LT(c.time_to_ring1_s, plan.spec.step_s) << "the step at " << c.t_s << " s reached ring 1 after the next began";
+      }
+      const Eigen::Vector2d to = plan.to[static_cast<std::size_t>(plan.plan.slot_of[k])];
+      EXPECT_NEAR((f.reconfigurations.back().offset_m.head<2>() - to).norm(), 0, 1e-12);
+      const flight::TelemetryRead log = flight::read_telemetry(f.log_file);
+      ASSERT_EQ(log.samples.size(), leader.samples.size());
+      const std::size_t t = testing::column(log, "t"), x = testing::column(log, "true_x"), y = testing::column(log, "true_y");
+      double worst = 0;
+      for (std::size_t i = 0; i < log.samples.size(); ++i) {
+        if (log.samples[i][t] < f.reconfigurations.front().t_s) continue;
+        const Eigen::Vector2d rel(log.samples[i][x] - leader.samples[i][x], log.samples[i][y] - leader.samples[i][y]);
+        worst = std::max(worst, formation::point_segment_distance(rel, plan.from[k], to));
+      }
+      EXPECT_LT(worst, allowed);
+      std::printf("%s on the %s plant: %.2f m at most from its path (the plan allows %.2f m)\n", f.id.c_str(), flight::to_string(plant), worst, allowed);
+    }
+  }
+}
+
+TEST(ReconfigureCommand, PlansThatCannotKeepTheirAssumptionsAreRefusedNamingTheField) {
+  const std::filesystem::path dir = testing::scratch("reconfigure", "refusals");
+  io::json spec = io::read_json_file(testing::data_path(kSpec));
+  spec["followers"] = testing::data_path("formation/wedge_4_flight.json");
+  auto refused = [&](const io::json& s, const std::string& expect) {
+    const std::string file = (dir / "spec.json").string();
+    std::ofstream(file) << s.dump();
+    const CommandResult r = run_command("reconfigure " + file + " --out " + (dir / "missions").string());
+    EXPECT_NE(r.exit_code, 0) << r.output;
+    EXPECT_NE(r.output.find(expect), std::string::npos) << r.output;
+    EXPECT_FALSE(std::filesystem::exists(dir / "missions" / "f1.json")) << "a refused plan wrote a mission";
+  };
+  io::json column = spec;
+  column["to"] = {{"kind", "column"}, {"spacing_m", 20}};
+  refused(column, "/to: reconfiguration: no assignment keeps the paths 21.575");
+  io::json long_steps = spec;
+  long_steps["step_max_m"] = 12;
+  refused(long_steps, "/step_max_m: a step of");
+  io::json unbound = spec;
+  unbound["followers"] = testing::data_path("formation/column_8.json");
+  refused(unbound, "/followers: ");
+  io::json typo = spec;
+  typo["step_secs"] = 3;
+  refused(typo, "step_secs");
+  // A mission that cannot be written (f3.json is a folder there): none is left behind.
+  const std::filesystem::path blocked = dir / "blocked";
+  std::filesystem::create_directories(blocked / "f3.json");
+  const CommandResult r = run_command("reconfigure " + testing::data_path(kSpec) + " --out " + blocked.string());
+  EXPECT_NE(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("f3.json"), std::string::npos) << r.output;
+  for (const char* id : {"f1", "f2", "f4"}) EXPECT_FALSE(std::filesystem::exists(blocked / (std::string(id) + ".json"))) << id;
+}
+
+}  // namespace
+}  // namespace hfc
