@@ -505,7 +505,7 @@ std::vector<FlightFigure> flight_figure_set(const std::vector<FlightLog>& logs, 
     ends.label = "final position", slots.label = "follower slot at the end";
     ends.line = slots.line = false;
     ends.thickness = 5, slots.thickness = 3;
-    ends.colour = {20, 20, 20}, slots.colour = {0, 140, 230};
+    ends.colour = {20, 20, 20}, slots.colour = {220, 200, 0};  // cyan (BGR): apart from the tracks' palette
     for (std::size_t k = 0; k < logs.size(); ++k) {
       const auto *x = logs[k].column("true_x"), *y = logs[k].column("true_y");
       if (!x || !y || x->empty()) continue;
@@ -530,6 +530,43 @@ std::vector<FlightFigure> flight_figure_set(const std::vector<FlightLog>& logs, 
       top.series.push_back(std::move(c));
     }
     save("formation_top.png", "the formation from above: every vehicle's track, final position and slot", {top}, 1, 1);
+
+    // The leader's frame: where each follower was against the leader state it flew by, and the slots it was
+    // given, once a second (a reconfiguration moves them; docs/des.md "Reconfiguration").
+    Panel frame;
+    frame.title = "relative to the leader (as each follower heard it): tracks and slots";
+    frame.x.label = "east of the leader (m)";
+    frame.y.label = "north of the leader (m)";
+    frame.equal_aspect = true;
+    Series given, leader_mark;
+    given.label = "slot given (once a second)", leader_mark.label = "leader";
+    given.line = leader_mark.line = false;
+    given.thickness = 2, leader_mark.thickness = 5;
+    given.colour = {220, 200, 0}, leader_mark.colour = {20, 20, 20};  // cyan slots, as above
+    leader_mark.x = {0.0}, leader_mark.y = {0.0};
+    for (std::size_t k = 0; k < logs.size(); ++k) {
+      const auto *t = logs[k].column("t"), *a = logs[k].column("formation_active"), *ex = logs[k].column("est_x"), *ey = logs[k].column("est_y"),
+                 *lx = logs[k].column("leader_x"), *ly = logs[k].column("leader_y"), *rx = logs[k].column("rel_x"), *ry = logs[k].column("rel_y");
+      if (!formation(logs[k]) || !t || !ex || !ey || !lx || !ly || !rx || !ry) continue;
+      Series s;
+      s.label = logs[k].label;
+      s.colour = log_colour(k);
+      double next_slot_s = -INFINITY;
+      for (std::size_t i = 0; i < a->size(); ++i) {
+        const bool on = (*a)[i] != 0;
+        s.x.push_back(on ? (*ey)[i] - (*ly)[i] : NAN), s.y.push_back(on ? (*ex)[i] - (*lx)[i] : NAN);
+        if (on && (*t)[i] >= next_slot_s) {
+          given.x.push_back((*ey)[i] - (*ry)[i] - (*ly)[i]), given.y.push_back((*ex)[i] - (*rx)[i] - (*lx)[i]);
+          next_slot_s = (*t)[i] + 1;
+        }
+      }
+      frame.series.push_back(std::move(s));
+    }
+    if (!frame.series.empty()) {
+      frame.series.push_back(std::move(given));
+      frame.series.push_back(std::move(leader_mark));
+      save("formation_relative.png", "the formation relative to the leader: every follower's track and the slots it was given", {frame}, 1, 1);
+    }
 
     Panel least = time_panel({}, {}, "least separation over all " + std::to_string(pairs.size()) + " pairs (true positions)", "separation (m)");
     Series m;

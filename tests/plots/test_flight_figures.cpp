@@ -278,6 +278,47 @@ TEST(FlightFigures, SeveralVehiclesGetTheFormationFromAboveAndEveryPairsSeparati
   EXPECT_EQ(pair_separations(mixed).size(), 1u);
 }
 
+// A reconfiguration seen in the leader's frame: every follower's track, and the
+// slots it was given once a second, from the gain set's to the mission's last
+// (data/scenarios/wedge_4_line_abreast.json: the wedge into a line abreast).
+TEST(FlightFigures, TheLeadersFrameShowsTheSlotsAReconfigurationGave) {
+  const std::string dir = testing::run_dir("figures_reconfigure");
+  const flight::Scenario s = testing::scenario("wedge_4_line_abreast");
+  const flight::GainSet& g = testing::loaded_gain_set("wedge_4");
+  const flight::RunSummary r = flight::run_scenario(s, g, dir);
+  std::vector<FlightLog> logs;
+  for (const char* id : {"leader", "f1", "f2", "f3", "f4"}) logs.push_back(read_flight_log(dir + "/" + id + ".log"));
+  const auto set = flight_figure_set(logs, {});
+  const auto it = std::find_if(set.begin(), set.end(), [](const FlightFigure& f) { return f.file == "formation_relative.png"; });
+  ASSERT_NE(it, set.end());
+  const std::vector<Series>& series = it->panels.at(0).series;
+  ASSERT_EQ(series.size(), 6u);  // four tracks, the slots given, the leader
+  const Series& given = series[4];
+  EXPECT_EQ(series[5].label, "leader");
+  // Every follower's first slot is its gain-set offset, its last the mission's final one (in-process, the
+  // leader state flown is the one logged: exact to rounding).
+  auto has = [&](const Eigen::Vector2d& p) {
+    for (std::size_t i = 0; i < given.x.size(); ++i)
+      if (std::hypot(given.y[i] - p.x(), given.x[i] - p.y()) < 1e-6) return true;
+    return false;
+  };
+  for (const char* id : {"f1", "f2", "f3", "f4"}) {
+    SCOPED_TRACE(id);
+    EXPECT_TRUE(has(g.vehicle(id)->formation->desired_offset_m.head<2>()));
+    const auto v = std::find_if(r.vehicles.begin(), r.vehicles.end(), [&](const auto& x) { return x.id == id; });
+    ASSERT_NE(v, r.vehicles.end());
+    ASSERT_FALSE(v->reconfigurations.empty());
+    EXPECT_TRUE(has(v->reconfigurations.back().offset_m.head<2>()));
+  }
+  // Once a second while in formation: about 169 s for each of four followers.
+  EXPECT_NEAR(static_cast<double>(given.x.size()), 4 * 169.0, 8);
+  // The tracks are the followers' estimates less the leader as received.
+  const Series& f1 = series[0];
+  const auto& ex = *logs[1].column("est_x");
+  const auto& lx = *logs[1].column("leader_x");
+  EXPECT_NEAR(f1.y.back(), ex.back() - lx.back(), 1e-12);
+}
+
 TEST(FlightFigures, EveryRingOfThePartitionIsLabelledWithItsRadiusOnIt) {
   PartitionOverlay o;
   o.present = true, o.R_m = 12, o.rings = 3, o.sectors = 8;
