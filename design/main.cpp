@@ -21,8 +21,10 @@
 //       hfc.multi_follower_spec/1) and their nonconflict, decided twice (docs/des.md)
 //   hfc-design reconfigure SPEC [--out DIR] [--json]
 //       a shape switch for a flown formation (hfc.reconfiguration_spec/1): the
-//       slot assignment whose paths keep the clearance, the steps, and with
-//       --out one mission per follower (DIR/ID.json); docs/des.md
+//       slot assignment whose paths keep the clearance, the steps, each step
+//       certified by the followers' own supervisors, and with --out one
+//       mission per follower (DIR/ID.json; none, and exit 1, when a step is
+//       not certified); docs/des.md
 //   hfc-design automaton FILE [--json]
 //       reads an automaton file (docs/des.md) and reports its size and whether
 //       it is nonblocking; a malformed file is an error naming the item.
@@ -341,7 +343,8 @@ int followers(const std::string& spec_arg, bool json) {
 int reconfigure(const std::string& spec_file, const std::string& out_dir, bool json) {
   const hfc::ReconfigurationReport r = hfc::run_reconfiguration_design(hfc::load_reconfiguration_spec(spec_file));
   std::vector<std::string> written;
-  if (!out_dir.empty()) written = hfc::write_reconfiguration_missions(r, usable_out_dir(out_dir));
+  // Nothing uncertified reaches a vehicle: the verdict is printed, no mission written, exit 1.
+  if (!out_dir.empty() && r.certified) written = hfc::write_reconfiguration_missions(r, usable_out_dir(out_dir));
   if (json) {
     hfc::io::json j = hfc::to_json(r);
     j["missions"] = written;
@@ -349,8 +352,9 @@ int reconfigure(const std::string& spec_file, const std::string& out_dir, bool j
   } else {
     std::cout << hfc::to_text(r);
     for (const std::string& w : written) std::cout << "wrote " << w << "\n";
+    if (!r.certified && !out_dir.empty()) std::cout << "no mission written: the plan is not certified\n";
   }
-  return 0;
+  return r.certified ? 0 : 1;
 }
 
 int automaton(const std::string& file, bool json) {

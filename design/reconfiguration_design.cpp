@@ -3,10 +3,13 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <iostream>
 #include <sstream>
 
 #include "design/formation_design.hpp"
+#include "analysis/des_verification.hpp"
 #include "design/json_io.hpp"
+#include "synthesis/des/multi_follower.hpp"
 #include "synthesis/state_space.hpp"
 
 namespace hfc {
@@ -90,6 +93,48 @@ ReconfigurationReport run_reconfiguration_design(const ReconfigurationSpec& spec
     throw DesignError(spec.file + ": /step_max_m: a step of " + std::to_string(r.largest_step_m) + " m from anywhere in ring 1 (" +
                       std::to_string(p.partition.r(2)) + " m) with the estimate's start error (" + std::to_string(b.start_error_m) +
                       " m) may leave a follower outside its new partition's horizon (" + std::to_string(p.partition.horizon_radius()) + " m)");
+  // Each step as the own supervisors fly it (docs/des.md "Reconfiguration"). A step starts a follower whose
+  // supervisor keeps ring 1 of its previous slot: its estimate (the frame the cells are read in; u then covers the
+  // truth) in ring 1, or up to the detection band and v_max tau_d beyond it before a crossing is confirmed.
+  const double start_radius = p.partition.r(2) + b.detection_band_m + b.v_max_m_s * b.tau_d_s;
+  r.certified = true;
+  for (int s = 1; s <= r.plan.steps; ++s) {
+    std::cerr << "[reconfigure] step " << s << " of " << r.plan.steps << ": do the own supervisors keep the pairs apart?\n";
+    des::MultiFollowerProblem ps = p;
+    ps.offsets = r.plan.offsets[static_cast<std::size_t>(s - 1)];
+    const std::vector<Eigen::Vector2d>& prev = s == 1 ? r.from : r.plan.offsets[static_cast<std::size_t>(s - 2)];
+    std::vector<std::vector<formation::CellIndex>> starts(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      const Eigen::Vector2d at = prev[k] - ps.offsets[k];
+      for (int c = 0; c < ps.partition.cell_count(); ++c) {
+        const formation::CellIndex cell{c / ps.partition.sectors() + 1, c % ps.partition.sectors() + 1};
+        if (ps.partition.distance_to_cell(cell, at) <= start_radius) starts[k].push_back(cell);  // a lower bound: every cell that near
+      }
+    }
+    des::LocalModularSupervisors own;
+    try {
+      own = des::own_supervisors(ps);
+    } catch (const std::invalid_argument& e) {
+      throw DesignError(spec.file + ": step " + std::to_string(s) + ": " + e.what());
+    }
+    const auto product = des::own_supervisors_separate(ps, own, starts, des::SeparationMethod::Product);
+    const auto independent = des::own_supervisors_separate(ps, own, starts, des::SeparationMethod::Independent);
+    bool agree = product.separated == independent.separated && product.pairs.size() == independent.pairs.size();
+    for (std::size_t i = 0; agree && i < product.pairs.size(); ++i) agree = product.pairs[i].separated == independent.pairs[i].separated;
+    if (!agree) throw DesignError("internal: step " + std::to_string(s) + ": the two computations of the own supervisors' separation disagree");
+    ReconfigurationReport::Step v;
+    v.step = s;
+    v.separated = product.separated;
+    v.pairs = static_cast<int>(product.pairs.size());
+    v.apart = static_cast<int>(own.apart.size());
+    for (const auto& pr : product.pairs) {
+      v.product_states += pr.states;
+      if (!pr.separated && v.witness.empty()) v.witness = pr.witness;
+    }
+    if (!product.refused_starts.empty()) v.witness = "follower " + std::to_string(product.refused_starts.front()) + "'s supervisor refuses a start region";
+    r.certified = r.certified && v.separated;
+    r.step_verdicts.push_back(std::move(v));
+  }
   // One mission per follower: the gain set's slot until at_s, then a step every step_s, the last held.
   for (std::size_t k = 0; k < n; ++k) {
     io::json tasks = io::json::array();
@@ -117,6 +162,10 @@ io::json to_json(const ReconfigurationReport& r) {
                          {"to_m", {to.x(), to.y()}}, {"path_m", (to - r.from[k]).norm()}});
   }
   auto who = [&](int k) { return k < 0 ? std::string("leader") : b.ids[static_cast<std::size_t>(k)]; };
+  io::json steps = io::json::array();
+  for (const auto& v : r.step_verdicts)
+    steps.push_back({{"step", v.step}, {"separated", v.separated}, {"pairs", v.pairs}, {"apart", v.apart}, {"product_states", v.product_states},
+                     {"witness", v.witness.empty() ? io::json(nullptr) : io::json(v.witness)}});
   return {{"schema", "hfc.reconfiguration_plan/1"},
           {"spec", r.spec.file},
           {"from", formation::to_string(r.spec.followers.shape.kind)},
@@ -138,10 +187,10 @@ io::json to_json(const ReconfigurationReport& r) {
           {"largest_step_m", r.largest_step_m},
           {"horizon_need_m", r.horizon_need_m},
           {"horizon_m", r.spec.followers.problem.partition.horizon_radius()},
-          {"certified", false},
-          {"not_certified_because",
-           "the paths are kept apart as sets; that the followers stay within the position uncertainty of their straight paths is "
-           "measured in flight, not proved (the pair supervisors, which would prove it, are not flown)"}};
+          {"step_verdicts", steps},
+          {"certified", r.certified},
+          {"assumes", "each step begins with every follower's supervisor keeping ring 1 of its previous slot (its estimate within ring 1's "
+                      "radius + u of it): the mission steps on time, not on that condition, so the flight measures it"}};
 }
 
 std::string to_text(const ReconfigurationReport& r) {
@@ -168,8 +217,13 @@ std::string to_text(const ReconfigurationReport& r) {
                 r.plan.steps, r.spec.step_s, r.spec.at_s, r.largest_step_m, r.spec.followers.problem.partition.r(2),
                 r.spec.followers.flight->start_error_m, r.horizon_need_m, r.spec.followers.problem.partition.horizon_radius());
   o << buf;
-  o << "not certified: the paths are apart as sets; that each follower stays near its straight path is measured in flight, not proved "
-       "(the pair supervisors are not flown)\n";
+  for (const auto& v : r.step_verdicts) {
+    o << "  step " << v.step << ": " << v.pairs << " interacting pairs (" << v.apart << " apart), " << v.product_states << " product states: "
+      << (v.separated ? "kept apart by the own supervisors" : "NOT kept apart: " + v.witness) << "\n";
+  }
+  o << (r.certified ? "certified: the own supervisors keep every pair apart in every step (reachable product, confirmed by independent reachability)"
+                    : "NOT CERTIFIED: a step's own supervisors may bring two followers closer than the separation")
+    << "; assumes each step begins with every follower keeping ring 1 of its previous slot (the mission steps on time: measured in flight)\n";
   return o.str();
 }
 

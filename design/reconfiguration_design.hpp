@@ -34,10 +34,25 @@ struct ReconfigurationReport {
   double largest_step_m = 0;                                    ///< of any follower, any step
   double horizon_need_m = 0;  ///< largest step + ring 1's radius + the start error: must stay inside the horizon
   std::vector<nlohmann::json> missions;  ///< one hfc.mission/1 per follower, slot order
+  /// Each step judged as the followers' own supervisors fly it: every follower
+  /// started anywhere within ring 1's radius + u of its previous slot, relative
+  /// to its new one; do the own supervisors keep every interacting pair apart
+  /// (des::own_supervisors_separate, Product and Independent, which must agree)?
+  struct Step {
+    int step = 0;  ///< 1-based
+    bool separated = true;
+    int pairs = 0, apart = 0;          ///< interacting pairs judged; pairs whose horizons are apart
+    std::size_t product_states = 0;    ///< summed over the pairs (Product)
+    std::string witness;               ///< the first unsafe cell pair ("" when separated)
+  };
+  std::vector<Step> step_verdicts;
+  bool certified = false;  ///< every step separated
 };
 /// Plans and checks. Throws DesignError when no assignment keeps the
 /// clearance, when a step would leave a follower outside its new partition's
-/// horizon, or when the two distance computations disagree.
+/// horizon, or when two computations disagree (the distances; a step's
+/// separation). Steps the own supervisors do not keep apart are a verdict
+/// (certified false), not an error.
 ReconfigurationReport run_reconfiguration_design(const ReconfigurationSpec& spec);
 
 nlohmann::json to_json(const ReconfigurationReport& r);  ///< hfc.reconfiguration_plan/1 (docs/des.md)

@@ -176,7 +176,10 @@ std::vector<Automaton> LocalModularSupervisors::components() const {
   return c;
 }
 
-LocalModularSupervisors local_modular_supervisors(const MultiFollowerProblem& p) {
+namespace {
+
+// Every S_k, and every pair either apart or, when `synthesise` is false, named with no supervisor.
+LocalModularSupervisors supervisors(const MultiFollowerProblem& p, bool synthesise) {
   validate(p);
   const CellGraph g = cell_graph(p.partition);
   const std::vector<Follower> f = followers(p, g);
@@ -192,6 +195,10 @@ LocalModularSupervisors local_modular_supervisors(const MultiFollowerProblem& p)
       const Eigen::Vector2d shift = p.offsets[k] - p.offsets[l];
       if (horizons_apart(p, shift)) {
         out.apart.emplace_back(k + 1, l + 1);
+        continue;
+      }
+      if (!synthesise) {
+        out.pairs.push_back({k + 1, l + 1, {}, 0});
         continue;
       }
       Automaton s;
@@ -221,6 +228,12 @@ LocalModularSupervisors local_modular_supervisors(const MultiFollowerProblem& p)
     }
   return out;
 }
+
+}  // namespace
+
+LocalModularSupervisors local_modular_supervisors(const MultiFollowerProblem& p) { return supervisors(p, true); }
+
+LocalModularSupervisors own_supervisors(const MultiFollowerProblem& p) { return supervisors(p, false); }
 
 std::vector<std::vector<int>> follower_occupancy(const MultiFollowerProblem& p, const Automaton& s_k, int k) {
   return occupancy_of_supervisor(cell_graph(p.partition), s_k, follower_prefix(k));

@@ -83,6 +83,11 @@ struct LocalModularSupervisors {
 /// Throws std::invalid_argument naming the follower or pair whose supervisor
 /// is empty (its desired slots too close for the separation, say).
 LocalModularSupervisors local_modular_supervisors(const MultiFollowerProblem& p);
+/// Every S_k, the interacting pairs named with no pair supervisor synthesised
+/// (empty automata), and the pairs apart: what a formation flying its own
+/// supervisors alone is judged with (analysis/des_verification.hpp,
+/// own_supervisors_separate). Throws as local_modular_supervisors for S_k.
+LocalModularSupervisors own_supervisors(const MultiFollowerProblem& p);
 
 /// The cells (indices of cell_graph(p.partition)) follower k (1-based) may
 /// occupy in each state of its own supervisor S_k (none in its start state).

@@ -23,13 +23,27 @@ using testing::run_command;
 
 const std::string kSpec = "reconfiguration/wedge_4_line_abreast.json";
 
+// The shipped plan, planned and certified once for the tests here (4 s).
+const ReconfigurationReport& shipped_plan() {
+  static const ReconfigurationReport r = run_reconfiguration_design(load_reconfiguration_spec(testing::data_path(kSpec)));
+  return r;
+}
+
 TEST(ReconfigureCommand, TheShippedMissionsAreThePlansAndItsPathsKeepTheClearance) {
-  const ReconfigurationReport r = run_reconfiguration_design(load_reconfiguration_spec(testing::data_path(kSpec)));
+  const ReconfigurationReport& r = shipped_plan();
   // 3 m separation + 2 (ring 1, 4 m, + the wedge's u, 5.29 m): docs/des.md.
   EXPECT_NEAR(r.clearance_m, 3 + 2 * (4 + r.spec.followers.problem.position_uncertainty_m), 1e-12);
   EXPECT_GE(r.plan.least_pair_distance_m, r.clearance_m);
   EXPECT_GE(r.plan.least_leader_distance_m, r.clearance_m);
   EXPECT_LT(r.horizon_need_m, 20);
+  // Every step certified: the own supervisors, started within ring 1 + band + v_max tau_d of the previous slots.
+  EXPECT_TRUE(r.certified);
+  ASSERT_EQ(r.step_verdicts.size(), static_cast<std::size_t>(r.plan.steps));
+  for (const auto& v : r.step_verdicts) {
+    EXPECT_TRUE(v.separated) << "step " << v.step << ": " << v.witness;
+    EXPECT_GT(v.pairs, 0) << "step " << v.step << ": no interacting pair judged";
+    EXPECT_GT(v.product_states, 0u);
+  }
   ASSERT_EQ(r.missions.size(), 4u);
   // Provenance: the shipped files are what the command writes, field for field.
   for (std::size_t k = 0; k < 4; ++k) {
@@ -39,21 +53,23 @@ TEST(ReconfigureCommand, TheShippedMissionsAreThePlansAndItsPathsKeepTheClearanc
     planned["description"] = shipped["description"];  // names the spec by the path it was run with
     EXPECT_EQ(shipped, planned) << id << ": regenerate with hfc-design reconfigure " << kSpec << " --out data/missions/wedge_4_line_abreast";
   }
-  const CommandResult j = run_command("reconfigure " + testing::data_path(kSpec) + " --json");
+  const CommandResult j = run_command("reconfigure " + testing::data_path(kSpec) + " --json 2>/dev/null #");  // progress on stderr
   ASSERT_EQ(j.exit_code, 0) << j.output;
   const io::json v = io::json::parse(j.output);
   EXPECT_EQ(v["schema"], "hfc.reconfiguration_plan/1");
-  EXPECT_EQ(v["certified"], false);
+  EXPECT_EQ(v["certified"], true);
+  ASSERT_EQ(v["step_verdicts"].size(), r.step_verdicts.size());
   EXPECT_EQ(v["steps"], r.plan.steps);
   EXPECT_NEAR(v["sampled"]["least_pair_distance_m"].get<double>(), r.plan.least_pair_distance_m, 0.2);
 }
 
-// Flown on both plants: every vehicle pair above the scenario's 3 m, each step's
-// ring 1 reached before the next step, no fault, and each follower within what
-// the plan assumed of it (ring 1's radius + u of its straight path, in the
-// leader's frame, true positions from the logs).
+// Flown on both plants: every vehicle pair above the scenario's 3 m, no fault,
+// and what the plan assumed of the flight holds: each step begins with the
+// follower's estimate within ring 1 + band + v_max tau_d of its previous slot
+// (the certificate's starts), and each follower stays within ring 1's radius +
+// u of its straight path (the paths' clearance; leader's frame, true positions).
 TEST(ReconfigureCommand, TheWedgeReformsAsALineAbreastWithinThePlansAssumptions) {
-  const ReconfigurationReport plan = run_reconfiguration_design(load_reconfiguration_spec(testing::data_path(kSpec)));
+  const ReconfigurationReport& plan = shipped_plan();
   const double allowed = plan.spec.followers.problem.partition.r(2) + plan.spec.followers.problem.position_uncertainty_m;
   const flight::GainSet& g = testing::loaded_gain_set("wedge_4");
   for (const flight::PlantKind plant : {flight::PlantKind::Linear, flight::PlantKind::Nonlinear}) {
@@ -81,6 +97,15 @@ TEST(ReconfigureCommand, TheWedgeReformsAsALineAbreastWithinThePlansAssumptions)
       const flight::TelemetryRead log = flight::read_telemetry(f.log_file);
       ASSERT_EQ(log.samples.size(), leader.samples.size());
       const std::size_t t = testing::column(log, "t"), x = testing::column(log, "true_x"), y = testing::column(log, "true_y");
+      // The certificate's starts: the estimate's distance to the slot it leaves, at the tick before each step.
+      const std::size_t distance = testing::column(log, "distance");
+      const FlightBinding& fb = *plan.spec.followers.flight;
+      const double start_radius = plan.spec.followers.problem.partition.r(2) + fb.detection_band_m + fb.v_max_m_s * fb.tau_d_s;
+      for (const auto& c : f.reconfigurations) {
+        const std::size_t before = static_cast<std::size_t>(std::llround(c.t_s * s.control_rate_hz)) - 1;
+        ASSERT_LT(before, log.samples.size());
+        EXPECT_LE(log.samples[before][distance], start_radius) << "the step at " << c.t_s << " s began outside the certificate's starts";
+      }
       double worst = 0;
       for (std::size_t i = 0; i < log.samples.size(); ++i) {
         if (log.samples[i][t] < f.reconfigurations.front().t_s) continue;
@@ -114,6 +139,12 @@ TEST(ReconfigureCommand, PlansThatCannotKeepTheirAssumptionsAreRefusedNamingTheF
   io::json unbound = spec;
   unbound["followers"] = testing::data_path("formation/column_8.json");
   refused(unbound, "/followers: ");
+  // Not certified: 25 m apart in 8 m steps, a step's own supervisors may bring followers 1 and 3 too close; the
+  // verdict names the cells, exit 1, and no mission is written.
+  io::json close = spec;
+  close["to"]["spacing_m"] = 25;
+  close["step_max_m"] = 8;
+  refused(close, "NOT kept apart: R(");
   io::json typo = spec;
   typo["step_secs"] = 3;
   refused(typo, "step_secs");

@@ -310,8 +310,8 @@ TEST(FlightFigures, TheLeadersFrameShowsTheSlotsAReconfigurationGave) {
     ASSERT_FALSE(v->reconfigurations.empty());
     EXPECT_TRUE(has(v->reconfigurations.back().offset_m.head<2>()));
   }
-  // Once a second while in formation: about 169 s for each of four followers.
-  EXPECT_NEAR(static_cast<double>(given.x.size()), 4 * 169.0, 8);
+  // Once a second while in formation (from the mission's start at 1 s) for each of four followers.
+  EXPECT_NEAR(static_cast<double>(given.x.size()), 4 * (s.duration_s - 1), 8);
   // The tracks are the followers' estimates less the leader as received.
   const Series& f1 = series[0];
   const auto& ex = *logs[1].column("est_x");
