@@ -159,6 +159,10 @@ SampleResult fly_point(const CampaignSpec& c, const flight::GainSet& g, const Po
     if (std::find(fs.begin(), fs.end(), v.id) == fs.end()) continue;
     if (v.time_to_ring1_s < 0) r.reached = false;
     else r.time_to_ring1_s = std::max(r.time_to_ring1_s, v.time_to_ring1_s);
+    // Every slot a reconfiguration moved the follower to must be reached too: "kept" counts only once ring 1 is
+    // reached, so a follower that never reached its new slot (flown away in a wind, say) had looked kept.
+    for (const auto& moved : v.reconfigurations)
+      if (moved.time_to_ring1_s < 0) r.reached = false;
     take_separation(v.min_true_separation_m);
     r.keeping_error_m = std::max(r.keeping_error_m, v.worst_true_distance_after_ring1_m);
     if (v.max_ring_after_ring1 > c.kept_ring) r.kept = false;

@@ -190,7 +190,9 @@ io::json to_json(const ReconfigurationReport& r) {
           {"step_verdicts", steps},
           {"certified", r.certified},
           {"assumes", "each step begins with every follower's supervisor keeping ring 1 of its previous slot (its estimate within ring 1's "
-                      "radius + u of it): the mission steps on time, not on that condition, so the flight measures it"}};
+                      "radius + the detection band + v_max tau_d of it): the mission steps on time, not on that condition, so the flight "
+                      "measures it; and every follower steps at once (one mission clock: exact in process, over UDP within the spread of "
+                      "StartMission's arrival)"}};
 }
 
 std::string to_text(const ReconfigurationReport& r) {
@@ -223,7 +225,8 @@ std::string to_text(const ReconfigurationReport& r) {
   }
   o << (r.certified ? "certified: the own supervisors keep every pair apart in every step (reachable product, confirmed by independent reachability)"
                     : "NOT CERTIFIED: a step's own supervisors may bring two followers closer than the separation")
-    << "; assumes each step begins with every follower keeping ring 1 of its previous slot (the mission steps on time: measured in flight)\n";
+    << "; assumes each step begins with every follower keeping ring 1 of its previous slot (the mission steps on time: measured in flight) "
+       "and every follower steps at once (one mission clock)\n";
   return o.str();
 }
 

@@ -242,6 +242,60 @@ TEST(Campaign, ASampleThatViolatesAnObstacleFails) {
   EXPECT_EQ(SampleResult::from_json(row.to_json()).obstacle_violations, row.obstacle_violations);
 }
 
+// A follower moved to a new slot it has not reached is not "reached", whatever
+// it did before: "kept" is counted only once ring 1 is reached, so a sample
+// whose follower flew away from its new slot (seen: a 5 m/s wind in the wedge's
+// reconfiguration, 57 m from the slot at the end) had passed as a success.
+// Here the run ends 1.5 s after the slot moves 10 m.
+TEST(Campaign, AFollowerThatHasNotReachedItsNewSlotIsNotReached) {
+  const auto dir = scratch("campaign", "reconfigure");
+  io::json sc = io::read_json_file(data_path("scenarios/section54_line_reconfigure.json"));
+  sc["model"] = data_path("helion/model.json");
+  sc["vehicles"][0]["mission"] = data_path("missions/leader_line.json");
+  sc["vehicles"][1]["mission"] = data_path("missions/follower_reconfigure.json");
+  const std::string scenario = (dir / "reconfigure.json").string();
+  std::ofstream(scenario) << sc.dump(1);
+  auto flown = [&](double duration) {
+    const std::string f = (dir / "spec.json").string();
+    std::ofstream(f) << "{\"schema\": \"hfc.campaign/1\", \"name\": \"reconfigure\", \"scenarios\": [\"" << scenario
+                     << "\"], \"duration_s\": " << duration << ", \"samples\": 1}";
+    const CampaignSpec c = load_campaign_spec(f);
+    return fly_point(c, gains(), monte_carlo_point(c, 0));
+  };
+  const SampleResult before = flown(59);  // the slot moves at 61 s (60 s into the mission)
+  EXPECT_TRUE(before.reached && before.kept && before.success);
+  const SampleResult moved = flown(62.5);
+  EXPECT_FALSE(moved.reached);
+  EXPECT_FALSE(moved.success);
+  EXPECT_EQ(moved.fault, "none");
+}
+
+// The certified reconfiguration (data/campaigns/wedge_4_line_abreast.json) under
+// every uncertainty of its campaign but the wind: every sample reaches every
+// step's ring 1 before the next, keeps it, and no two of the five vehicles come
+// within the 3 m separation. (With the wind, which the velocity modes do not
+// hold against, it is not cleared: docs/campaign.md.)
+TEST(Campaign, TheCertifiedReconfigurationHoldsUnderEveryUncertaintyButTheWind) {
+  const auto dir = scratch("campaign", "reconfiguration");
+  io::json spec = io::read_json_file(data_path("campaigns/wedge_4_line_abreast.json"));
+  spec["scenarios"] = {data_path("scenarios/wedge_4_line_abreast.json")};
+  spec["uncertainties"].erase("wind");
+  spec["samples"] = 12;
+  const std::string f = (dir / "no_wind.json").string();
+  std::ofstream(f) << spec.dump(1);
+  const CampaignSpec c = load_campaign_spec(f);
+  static const flight::GainSet wedge = flight::load_gain_set(std::string(HFC_TEST_GAINSET_DIR) + "/wedge_4.json").get();
+  CampaignOptions o;
+  o.out_dir = (dir / "out").string();
+  const CampaignResult r = run_campaign(c, wedge, o);
+  ASSERT_TRUE(r.complete);
+  ASSERT_EQ(r.rows.size(), 12u);
+  for (const SampleResult& row : r.rows) {
+    EXPECT_TRUE(row.success) << "sample " << row.point.index << ": reached " << row.reached << ", kept " << row.kept << ", fault " << row.fault;
+    EXPECT_GE(row.min_true_separation_m, 3) << "sample " << row.point.index;
+  }
+}
+
 // A sample whose separation was lost (NaN) is the worst there is: it fails, it
 // is the aggregate's worst whatever the other samples' distances, and a stated
 // minimum separation is not met. (Skipping it, as the aggregate once did, reported
