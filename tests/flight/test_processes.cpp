@@ -8,6 +8,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -215,6 +216,22 @@ TEST(Processes, FourFollowersInAWedgeOverUdpKeepEveryPairApart) {
     const nlohmann::json sum = nlohmann::json::parse(std::ifstream(dir + "/" + id + ".summary.json"));
     EXPECT_EQ(sum["fault"], "none") << id << ": " << sum.dump();
   }
+  // One mission clock: a reconfiguration's steps are certified for followers that step at once (docs/des.md
+  // "Reconfiguration"), and over UDP each starts its mission when StartMission arrives. Measured here: the same
+  // tick for all four; asserted within 5 ticks (a loaded machine may delay a datagram past a tick).
+  std::vector<double> started;
+  for (std::size_t v = 1; v < ids.size(); ++v) {
+    const std::size_t phase = column(logs[v], "phase"), t = column(logs[v], "t");
+    for (const auto& row : logs[v].samples)
+      if (row[phase] != logs[v].samples.front()[phase]) {
+        started.push_back(row[t]);
+        break;
+      }
+  }
+  ASSERT_EQ(started.size(), 4u);
+  const auto [first, last] = std::minmax_element(started.begin(), started.end());
+  EXPECT_LE(*last - *first, 5 * 0.02 + 1e-9) << "the followers' missions started " << *last - *first << " s apart";
+  std::printf("followers' mission starts spread over %.2f s\n", *last - *first);
   // Every follower reaches ring 1 (its cell's ring, from the log) and ends there.
   for (std::size_t v = 1; v < ids.size(); ++v) {
     const std::size_t ring = column(logs[v], "ring");
