@@ -161,6 +161,26 @@ bool formation(const FlightLog& log) {
 }
 
 // Only the samples where the formation layer ran.
+// A panel seen from above (east right, north up, equal aspect), and a series of unjoined markers.
+Panel view_from_above(const std::string& title, const std::string& east_label, const std::string& north_label) {
+  Panel p;
+  p.title = title;
+  p.x.label = east_label;
+  p.y.label = north_label;
+  p.equal_aspect = true;
+  return p;
+}
+Series markers(const std::string& label, int thickness, const cv::Scalar& colour) {
+  Series s;
+  s.label = label;
+  s.line = false;
+  s.thickness = thickness;
+  s.colour = colour;
+  return s;
+}
+const cv::Scalar kSlotColour{220, 200, 0};  // cyan (BGR): apart from the tracks' palette (orange is a track's)
+const cv::Scalar kMarkColour{20, 20, 20};
+
 Series formation_series(const FlightLog& log, const std::string& xs, const std::string& ys, double sx, double sy) {
   Series s;
   const auto *a = log.column("formation_active"), *x = log.column(xs), *y = log.column(ys);
@@ -496,16 +516,8 @@ std::vector<FlightFigure> flight_figure_set(const std::vector<FlightLog>& logs, 
   // Several vehicles of one run: the formation from above and every pair's separation.
   if (const std::vector<PairSeparationSeries> pairs = pair_separations(logs);
       pairs.size() >= 3 || (!pairs.empty() && (options.separation_limit_m > 0 || !options.obstacles.empty()))) {
-    Panel top;
-    top.title = "the formation from above: tracks, final positions, slots at the end";
-    top.x.label = "east (m)";
-    top.y.label = "north (m)";
-    top.equal_aspect = true;
-    Series ends, slots;
-    ends.label = "final position", slots.label = "follower slot at the end";
-    ends.line = slots.line = false;
-    ends.thickness = 5, slots.thickness = 3;
-    ends.colour = {20, 20, 20}, slots.colour = {220, 200, 0};  // cyan (BGR): apart from the tracks' palette
+    Panel top = view_from_above("the formation from above: tracks, final positions, slots at the end", "east (m)", "north (m)");
+    Series ends = markers("final position", 5, kMarkColour), slots = markers("follower slot at the end", 3, kSlotColour);
     for (std::size_t k = 0; k < logs.size(); ++k) {
       const auto *x = logs[k].column("true_x"), *y = logs[k].column("true_y");
       if (!x || !y || x->empty()) continue;
@@ -533,16 +545,9 @@ std::vector<FlightFigure> flight_figure_set(const std::vector<FlightLog>& logs, 
 
     // The leader's frame: where each follower was against the leader state it flew by, and the slots it was
     // given, once a second (a reconfiguration moves them; docs/des.md "Reconfiguration").
-    Panel frame;
-    frame.title = "relative to the leader (as each follower heard it): tracks and slots";
-    frame.x.label = "east of the leader (m)";
-    frame.y.label = "north of the leader (m)";
-    frame.equal_aspect = true;
-    Series given, leader_mark;
-    given.label = "slot given (once a second)", leader_mark.label = "leader";
-    given.line = leader_mark.line = false;
-    given.thickness = 2, leader_mark.thickness = 5;
-    given.colour = {220, 200, 0}, leader_mark.colour = {20, 20, 20};  // cyan slots, as above
+    Panel frame = view_from_above("relative to the leader (as each follower heard it): tracks and slots", "east of the leader (m)",
+                                  "north of the leader (m)");
+    Series given = markers("slot given (once a second)", 2, kSlotColour), leader_mark = markers("leader", 5, kMarkColour);
     leader_mark.x = {0.0}, leader_mark.y = {0.0};
     for (std::size_t k = 0; k < logs.size(); ++k) {
       const auto *t = logs[k].column("t"), *a = logs[k].column("formation_active"), *ex = logs[k].column("est_x"), *ey = logs[k].column("est_y"),

@@ -221,17 +221,24 @@ TEST(Campaign, TheSeparationCoversFollowerPairs) {
   EXPECT_EQ(row.min_true_separation_m, least_pair);
 }
 
+// A shipped leader-follower scenario written into `dir` as `file` with absolute
+// paths, the follower flying `follower_mission` (a shipped mission's name).
+std::string scenario_copy(const std::filesystem::path& dir, const std::string& name, const std::string& follower_mission, const std::string& file) {
+  io::json sc = io::read_json_file(data_path("scenarios/" + name + ".json"));
+  sc["model"] = data_path("helion/model.json");
+  sc["vehicles"][0]["mission"] = data_path("missions/leader_line.json");
+  sc["vehicles"][1]["mission"] = data_path("missions/" + follower_mission + ".json");
+  const std::string scenario = (dir / file).string();
+  std::ofstream(scenario) << sc.dump(1);
+  return scenario;
+}
+
 // A sample that flies into a declared obstacle fails, whatever else it did:
 // the Section 5.4 line with the mast on the follower's slot path and the plain
 // formation mission (the follower goes 2.5 m into it; tests/flight, Obstacle).
 TEST(Campaign, ASampleThatViolatesAnObstacleFails) {
   const auto dir = scratch("campaign", "obstacle");
-  io::json sc = io::read_json_file(data_path("scenarios/section54_line_obstacle.json"));
-  sc["model"] = data_path("helion/model.json");
-  sc["vehicles"][0]["mission"] = data_path("missions/leader_line.json");
-  sc["vehicles"][1]["mission"] = data_path("missions/follower_formation.json");
-  const std::string scenario = (dir / "plain.json").string();
-  std::ofstream(scenario) << sc.dump(1);
+  const std::string scenario = scenario_copy(dir, "section54_line_obstacle", "follower_formation", "plain.json");
   const std::string f = (dir / "spec.json").string();
   std::ofstream(f) << "{\"schema\": \"hfc.campaign/1\", \"name\": \"obstacle\", \"scenarios\": [\"" << scenario << "\"], \"duration_s\": 80, \"samples\": 1}";
   const CampaignSpec c = load_campaign_spec(f);
@@ -249,12 +256,7 @@ TEST(Campaign, ASampleThatViolatesAnObstacleFails) {
 // Here the run ends 1.5 s after the slot moves 10 m.
 TEST(Campaign, AFollowerThatHasNotReachedItsNewSlotIsNotReached) {
   const auto dir = scratch("campaign", "reconfigure");
-  io::json sc = io::read_json_file(data_path("scenarios/section54_line_reconfigure.json"));
-  sc["model"] = data_path("helion/model.json");
-  sc["vehicles"][0]["mission"] = data_path("missions/leader_line.json");
-  sc["vehicles"][1]["mission"] = data_path("missions/follower_reconfigure.json");
-  const std::string scenario = (dir / "reconfigure.json").string();
-  std::ofstream(scenario) << sc.dump(1);
+  const std::string scenario = scenario_copy(dir, "section54_line_reconfigure", "follower_reconfigure", "reconfigure.json");
   auto flown = [&](double duration) {
     const std::string f = (dir / "spec.json").string();
     std::ofstream(f) << "{\"schema\": \"hfc.campaign/1\", \"name\": \"reconfigure\", \"scenarios\": [\"" << scenario
