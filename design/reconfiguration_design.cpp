@@ -97,14 +97,17 @@ ReconfigurationReport run_reconfiguration_design(const ReconfigurationSpec& spec
   // supervisor keeps ring 1 of its previous slot: its estimate (the frame the cells are read in; u then covers the
   // truth) in ring 1, or up to the detection band and v_max tau_d beyond it before a crossing is confirmed.
   const double start_radius = p.partition.r(2) + b.detection_band_m + b.v_max_m_s * b.tau_d_s;
+  // Step 0 is the formation before the first move: the gain set's slots from the scenario's starts (the start
+  // sets of the flight binding, as `hfc-design followers` judges them).
   r.certified = true;
-  for (int s = 1; s <= r.plan.steps; ++s) {
+  for (int s = 0; s <= r.plan.steps; ++s) {
     std::cerr << "[reconfigure] step " << s << " of " << r.plan.steps << ": do the own supervisors keep the pairs apart?\n";
     des::MultiFollowerProblem ps = p;
-    ps.offsets = r.plan.offsets[static_cast<std::size_t>(s - 1)];
-    const std::vector<Eigen::Vector2d>& prev = s == 1 ? r.from : r.plan.offsets[static_cast<std::size_t>(s - 2)];
+    if (s > 0) ps.offsets = r.plan.offsets[static_cast<std::size_t>(s - 1)];
+    const std::vector<Eigen::Vector2d>& prev = s <= 1 ? r.from : r.plan.offsets[static_cast<std::size_t>(s - 2)];
     std::vector<std::vector<formation::CellIndex>> starts(n);
-    for (std::size_t k = 0; k < n; ++k) {
+    if (s == 0) starts = b.starts;
+    for (std::size_t k = 0; s > 0 && k < n; ++k) {
       const Eigen::Vector2d at = prev[k] - ps.offsets[k];
       for (int c = 0; c < ps.partition.cell_count(); ++c) {
         const formation::CellIndex cell{c / ps.partition.sectors() + 1, c % ps.partition.sectors() + 1};

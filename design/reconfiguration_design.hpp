@@ -39,7 +39,7 @@ struct ReconfigurationReport {
   /// to its new one; do the own supervisors keep every interacting pair apart
   /// (des::own_supervisors_separate, Product and Independent, which must agree)?
   struct Step {
-    int step = 0;  ///< 1-based
+    int step = 0;  ///< 1-based; 0: the formation before the first move, from the scenario's starts
     bool separated = true;
     int pairs = 0, apart = 0;          ///< interacting pairs judged; pairs whose horizons are apart
     std::size_t product_states = 0;    ///< summed over the pairs (Product)

@@ -38,7 +38,8 @@ TEST(ReconfigureCommand, TheShippedMissionsAreThePlansAndItsPathsKeepTheClearanc
   EXPECT_LT(r.horizon_need_m, 20);
   // Every step certified: the own supervisors, started within ring 1 + band + v_max tau_d of the previous slots.
   EXPECT_TRUE(r.certified);
-  ASSERT_EQ(r.step_verdicts.size(), static_cast<std::size_t>(r.plan.steps));
+  ASSERT_EQ(r.step_verdicts.size(), static_cast<std::size_t>(r.plan.steps) + 1);  // step 0: the formation before the first move
+  EXPECT_EQ(r.step_verdicts.front().step, 0);
   for (const auto& v : r.step_verdicts) {
     EXPECT_TRUE(v.separated) << "step " << v.step << ": " << v.witness;
     EXPECT_GT(v.pairs, 0) << "step " << v.step << ": no interacting pair judged";
