@@ -19,6 +19,7 @@
 #include "design/campaign_report.hpp"
 #include "design/json_io.hpp"
 #include "flight/gain_set_schema.hpp"
+#include "flight/position_hold.hpp"
 #include "flight/sil_scenario.hpp"
 #include "synthesis/des/decision_table.hpp"
 
@@ -173,7 +174,7 @@ GainSetSpec load_gain_set_spec(const std::string& file) {
   const Where cw = root / "coordination";
   const json& c = io::member(j, root, "coordination");
   io::only_keys(c, cw, {"provenance", "ascend_rate_m_s", "descend_rate_m_s", "zigzag_speed_m_s", "zigzag_leg_m", "zigzag_width_m",
-                        "circle_radius_m", "circle_speed_m_s", "velocity_command_m_s", "position_capture_m"});
+                        "circle_radius_m", "circle_speed_m_s", "velocity_command_m_s", "position_capture_m", "position_hold"});
   auto& k = s.coordination;
   k.ascend_rate_m_s = io::positive_number(io::member(c, cw, "ascend_rate_m_s"), cw / "ascend_rate_m_s");
   k.descend_rate_m_s = io::positive_number(io::member(c, cw, "descend_rate_m_s"), cw / "descend_rate_m_s");
@@ -184,6 +185,15 @@ GainSetSpec load_gain_set_spec(const std::string& file) {
   k.circle_speed_m_s = io::positive_number(io::member(c, cw, "circle_speed_m_s"), cw / "circle_speed_m_s");
   k.velocity_command_m_s = io::vector(io::member(c, cw, "velocity_command_m_s"), cw / "velocity_command_m_s", 3);
   k.position_capture_m = io::positive_number(io::member(c, cw, "position_capture_m"), cw / "position_capture_m");
+  if (c.contains("position_hold")) {
+    const Where hw = cw / "position_hold";
+    const json& h = c["position_hold"];
+    io::only_keys(h, hw, {"provenance", "axes", "band_m"});
+    const std::string axes = io::string(io::member(h, hw, "axes"), hw / "axes");
+    k.hold_axes = flight::parse_hold_axes(axes);
+    if (!k.hold_axes) (hw / "axes").fail("\"" + axes + "\": expected the held axes in order, e.g. \"z\", \"xy\" or \"xyz\"");
+    k.hold_band_m = io::positive_number(io::member(h, hw, "band_m"), hw / "band_m");
+  }
   const Where iw = root / "interface";
   const json& i = io::member(j, root, "interface");
   io::only_keys(i, iw, {"provenance", "tau_d_s", "smoothing_time_s", "desired_offset_m", "shape", "detection_band"});
@@ -239,6 +249,7 @@ double detection_band_width(const GainSetSpec::DetectionBand& b, double tau_d_s)
 GainSetCandidate build_gain_set_candidate(const GainSetSpec& spec, const std::function<void(const std::string&)>& progress) {
   GainSetCandidate c;
   c.detection_band_m = spec.detection_band_m;
+  c.coordination = spec.coordination;
   c.design_spec = load_design_spec(spec.design_spec_file);
   c.model = load_plant_model(c.design_spec.model_file);
   c.airframe = flight::load_airframe(c.design_spec.model_file);
@@ -285,6 +296,70 @@ void attach_formation(GainSetCandidate& c, const FormationSpec& spec, const std:
   }
 }
 
+namespace {
+// The position-hold loops (flight/position_hold.hpp) judged twice per
+// subsystem: the loop's matrix by eigenvalues and Lyapunov (certify_hurwitz),
+// and the gains k K_E along the ray through the flown ones by the loop's
+// pencils (eigenvalue_gain_certificate of G_in,E K_E, k in (0, 10]), which
+// must contain k = 1 exactly when the first says stable.
+std::string position_hold_figure(const GainSetCandidate& c, bool& passed) {
+  const flight::CoordinationParameters& p = c.coordination;
+  const double v_max = c.model.envelope.velocity_max_m_s;
+  std::string fig = "axes " + flight::hold_axes_text(p.hold_axes) + ", band " + figure(p.hold_band_m) + " m";
+  std::uint8_t covered = 0;
+  bool all = true;
+  for (const flight::SubsystemGains& g : c.subsystems) {
+    const std::vector<Eigen::Index> held = flight::held_outputs(g, p.hold_axes);
+    if (held.empty()) continue;
+    Eigen::MatrixXd E = Eigen::MatrixXd::Zero(g.C.rows(), static_cast<Eigen::Index>(held.size()));
+    std::string names;
+    for (std::size_t j = 0; j < held.size(); ++j) {
+      const Eigen::Index l = held[j];
+      const std::string& role = g.outputs[static_cast<std::size_t>(l)].role;
+      covered = static_cast<std::uint8_t>(covered | (role == "u" ? flight::kHoldX : role == "v" ? flight::kHoldY : flight::kHoldZ));
+      E(l, static_cast<Eigen::Index>(j)) = g.K_p(l);
+      names += (j ? ", " : "") + g.outputs[static_cast<std::size_t>(l)].name;
+    }
+    try {
+      const HurwitzCertificate h = certify_hurwitz(flight::position_hold_loop(g.A + g.B * g.F, g.B, g.G, g.C, g.K_p, held));
+      const StateSpace inner = closed_inner_loop(g.A, g.B, g.C, g.F, g.G);  // the held demands to their outputs, the others zero
+      const StateSpace loop = append_integrator({inner.A, inner.B * E, E.cwiseSign().transpose() * inner.C,
+                                                 Eigen::MatrixXd::Zero(E.cols(), E.cols())});
+      const GainCertificate ray = eigenvalue_gain_certificate(loop, 10);
+      fig += "; " + g.key + " (" + names + "): " + h.text() + "; stable for k K_p with k in " + ray.stabilising_set();
+      if (!h.agree() || !ray.valid || ray.stable_at(1) != h.hurwitz()) {
+        fig += " (the computations disagree: not certified)";
+        all = false;
+      }
+      all = all && h.hurwitz();
+    } catch (const DesignError& e) {
+      fig += "; " + g.key + ": " + e.what();
+      all = false;
+    }
+  }
+  // The demand hold adds to the largest commanded speed must stay inside the envelope.
+  double formation_speed = 0;  // a set with a formation: its followers command the most
+  if (c.formation_spec) {
+    const formation::VelocityBound& u = c.formation_spec->bound;
+    formation_speed = flight::formation_bound_speed(u.v_max, u.kind == formation::VelocityBound::Kind::Box, c.formation_spec->spherical ? 3 : 2);
+  }
+  const double speed = flight::velocity_mode_speed(p, formation_speed);
+  const flight::HoldDemand d = flight::position_hold_demand(c.subsystems, p.hold_axes, p.hold_band_m, speed);
+  fig += "; demand up to " + figure(std::max(d.horizontal_m_s, d.vertical_m_s)) + " m/s on a body axis (" + figure(speed) + " m/s commanded)";
+  if (!(d.horizontal_m_s < v_max) || !(d.vertical_m_s < v_max)) {
+    fig += ", not below the envelope's velocity_max " + figure(v_max) + " m/s";
+    all = false;
+  }
+  if (covered != p.hold_axes) {
+    fig += "; no output with role " + std::string((p.hold_axes & ~covered & flight::kHoldX) ? "u" : (p.hold_axes & ~covered & flight::kHoldY) ? "v" : "w") +
+           " for a held axis";
+    all = false;
+  }
+  passed = all;
+  return fig;
+}
+}  // namespace
+
 std::vector<flight::ValidationItem> check_gain_set_candidate(const GainSetCandidate& c, const ExportOptions& o) {
   std::vector<flight::ValidationItem> checks;
   auto add = [&](std::string name, std::string fig, bool ok) { checks.push_back({std::move(name), std::move(fig), ok}); };
@@ -322,6 +397,11 @@ std::vector<flight::ValidationItem> check_gain_set_candidate(const GainSetCandid
     } catch (const DesignError& e) {
       add(g.key + ": outer-loop K_p", e.what(), false);
     }
+  }
+  if (c.coordination.hold_axes) {
+    bool passed = false;
+    std::string fig = position_hold_figure(c, passed);  // before add(): its arguments' order is unspecified
+    add(flight::kPositionHoldCheck, std::move(fig), passed);
   }
   for (const SubsystemReport& r : c.design.subsystems) {
     add(r.key + ": peak servo, initial deviation and gust", figure(r.inner.peak_servo_rad) + " rad against " + figure(limit) + " rad",
@@ -450,6 +530,10 @@ std::string gain_set_document(const GainSetSpec& spec, const GainSetCandidate& c
   json coordination = json::object(), envelope = json::object();
   for (const auto& x : flight::schema::kCoordination) coordination[x.key] = q(spec.coordination.*x.field, x.unit);
   coordination[flight::schema::kVelocityCommand] = qv(spec.coordination.velocity_command_m_s, flight::schema::kVelocityCommandUnit);
+  if (spec.coordination.hold_axes) {
+    coordination[flight::schema::kHoldBand.key] = q(spec.coordination.hold_band_m, flight::schema::kHoldBand.unit);
+    coordination[flight::schema::kHoldAxes] = flight::hold_axes_text(spec.coordination.hold_axes);
+  }
   for (const auto& x : flight::schema::kFlightEnvelope) envelope[x.key] = q(m.envelope.*x.field, x.unit);
   json formation_part;
   if (c.formation) {

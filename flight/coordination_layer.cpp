@@ -27,6 +27,8 @@ void CoordinationLayer::enter(CoordinationMode mode, const StateEstimate& x, dou
   entry_t_ = x.time_s;
   height_ = height_m;
   radius_ = radius_m > 0 ? radius_m : p_.circle_radius_m;
+  hold_reference_ = x.position;
+  hold_t_ = x.time_s;
   entered_ = true;
   done_ = false;
 }
@@ -38,6 +40,19 @@ RegulationCommand CoordinationLayer::step(const StateEstimate& x, double t, cons
   auto position = [&](const Eigen::Vector3d& p) {
     c.mode = RegulationMode::PositionControl;
     c.reference << p, entry_psi_;
+  };
+  auto velocity = [&](const Eigen::Vector3d& v) {
+    c.mode = RegulationMode::VelocityControl;
+    c.reference << v, 0;
+    if (p_.hold_axes) {
+      hold_reference_ += v * std::max(0.0, t - hold_t_);
+      hold_t_ = t;
+      const double band = p_.hold_band_m;
+      for (int a = 0; a < 3; ++a)  // anti-windup; a NaN position passes through (the monitor faults on it)
+        hold_reference_(a) = std::clamp(hold_reference_(a), x.position(a) - band, x.position(a) + band);
+      c.hold_axes = p_.hold_axes;
+      c.hold_reference = hold_reference_;
+    }
   };
   switch (mode_) {
     case CoordinationMode::Start:
@@ -72,16 +87,14 @@ RegulationCommand CoordinationLayer::step(const StateEstimate& x, double t, cons
       break;
     }
     case CoordinationMode::Vel:
-      c.mode = RegulationMode::VelocityControl;
-      c.reference << p_.velocity_command_m_s, 0;
+      velocity(p_.velocity_command_m_s);
       break;
     case CoordinationMode::Emergency:
       c.mode = RegulationMode::VelocityControl;  // stop where it is: zero velocity, zero yaw rate
       c.reference.setZero();
       break;
     case CoordinationMode::FormationVel:
-      c.mode = RegulationMode::VelocityControl;
-      c.reference << formation_velocity.x(), formation_velocity.y(), formation_velocity.z(), 0;
+      velocity(formation_velocity);
       break;
   }
   last_ = c;

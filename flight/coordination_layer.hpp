@@ -22,7 +22,10 @@ class CoordinationLayer {
   /// `radius_m` for PathC (0: the gain set's circle_radius).
   void enter(CoordinationMode mode, const StateEstimate& x, double height_m = 0, double radius_m = 0) noexcept;
   /// The regulation command for time `t`. FormationVel passes `formation_velocity`
-  /// (ground frame, m/s) through in vc mode with zero yaw rate.
+  /// (ground frame, m/s) through in vc mode with zero yaw rate. With position
+  /// hold (hold_axes), Vel and FormationVel also give a position reference on
+  /// the held axes: the entry position plus the integral of the commanded
+  /// velocity, kept within hold_band of the vehicle's position.
   RegulationCommand step(const StateEstimate& x, double t, const Eigen::Vector3d& formation_velocity = Eigen::Vector3d::Zero()) noexcept;
 
   CoordinationMode mode() const noexcept { return mode_; }
@@ -36,6 +39,8 @@ class CoordinationLayer {
   CoordinationMode mode_ = CoordinationMode::Start;
   Eigen::Vector3d entry_ = Eigen::Vector3d::Zero();
   double entry_psi_ = 0, entry_t_ = 0, height_ = 0, radius_ = 0;
+  Eigen::Vector3d hold_reference_ = Eigen::Vector3d::Zero();  ///< position hold: the integral of the commanded velocity
+  double hold_t_ = 0;                                          ///< when it was last integrated
   bool entered_ = false, done_ = false;
   RegulationCommand last_;
 };

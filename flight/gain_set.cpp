@@ -17,6 +17,27 @@
 
 namespace hfc::flight {
 
+std::uint8_t parse_hold_axes(std::string_view text) noexcept {
+  static constexpr char kAxes[] = "xyz";
+  std::uint8_t mask = 0;
+  int next = 0;  // the axes must come in order, each once
+  for (const char ch : text) {
+    int a = next;
+    while (a < 3 && kAxes[a] != ch) ++a;
+    if (a == 3) return 0;
+    mask = static_cast<std::uint8_t>(mask | (1u << a));
+    next = a + 1;
+  }
+  return mask;
+}
+
+std::string hold_axes_text(std::uint8_t axes) {
+  std::string s;
+  for (int a = 0; a < 3; ++a)
+    if (axes & (1u << a)) s += "xyz"[a];
+  return s;
+}
+
 namespace json = common::json;
 using common::read_file;
 using common::Sha256;
@@ -334,10 +355,19 @@ VehicleGains read_vehicle(const Value& o, const At& at, bool v2, bool v3) {
   read_quantities(e, ae, schema::kFlightEnvelope, v.envelope);
   const At ac = at / "coordination";
   const Value& c = member(o, at, "coordination");
-  static constexpr std::array<const char*, 1> velocity_command = {schema::kVelocityCommand};
-  read_quantities(c, ac, schema::kCoordination, v.coordination, velocity_command);
+  static constexpr std::array<const char*, 3> coordination_more = {schema::kVelocityCommand, schema::kHoldBand.key, schema::kHoldAxes};
+  read_quantities(c, ac, schema::kCoordination, v.coordination, std::span<const char* const>(coordination_more.data(), v3 ? 3 : 1));
   v.coordination.velocity_command_m_s =
       vector(member(c, ac, schema::kVelocityCommand), ac / schema::kVelocityCommand, 3, schema::kVelocityCommandUnit);
+  const Value* band = c.find(schema::kHoldBand.key);
+  const Value* axes = c.find(schema::kHoldAxes);
+  if (!band != !axes) (ac / (band ? schema::kHoldAxes : schema::kHoldBand.key)).fail("position hold needs both hold_band and hold_axes");
+  if (band) {
+    v.coordination.hold_band_m = positive_quantity(*band, ac / schema::kHoldBand.key, schema::kHoldBand.unit);
+    const std::string text = string(*axes, ac / schema::kHoldAxes);
+    v.coordination.hold_axes = parse_hold_axes(text);
+    if (!v.coordination.hold_axes) (ac / schema::kHoldAxes).fail("\"" + text + "\": expected held axes in order, e.g. \"z\", \"xy\" or \"xyz\"");
+  }
   // Any number of subsystems of any size: whether this vehicle can fly them is
   // bind_gain_set's and check_airframe_fits_stack's question (airframe.hpp).
   const Value::Array& subs = array(member(o, at, "subsystems"), at / "subsystems");

@@ -6,6 +6,7 @@
 // velocity bound, the supervisor table well formed and nonblocking, every
 // embedded validation check passed). Loading happens outside the control tick:
 // it allocates and may take milliseconds; what the tick reads is plain data.
+#include <cstdint>
 #include <Eigen/Dense>
 #include <optional>
 #include <string>
@@ -58,7 +59,21 @@ struct CoordinationParameters {
   double circle_radius_m = 0, circle_speed_m_s = 0;
   Eigen::Vector3d velocity_command_m_s = Eigen::Vector3d::Zero();  ///< Vel mode, NED
   double position_capture_m = 0;  ///< distance at which Ascend/Descend count as done
+  /// Position hold in the velocity modes (Vel, Formation): hold_axes 0 is off
+  /// (the thesis's vc mode: velocity demands alone). Otherwise each held axis
+  /// (kHoldX | kHoldY | kHoldZ, ground frame) also closes pc mode's position
+  /// loop, with the gain of its output role (x: u, y: v, z: w), around the
+  /// integral of the commanded velocity, so a P velocity loop's steady error
+  /// (a wind, a trim the model lacks) does not accumulate as drift. The
+  /// reference is kept within hold_band_m (m) of the vehicle (anti-windup).
+  std::uint8_t hold_axes = 0;
+  double hold_band_m = 0;
 };
+inline constexpr std::uint8_t kHoldX = 1, kHoldY = 2, kHoldZ = 4;
+/// "z", "xy", "xyz", ...: the held axes in order, each once; 0 for anything else.
+std::uint8_t parse_hold_axes(std::string_view text) noexcept;
+/// The inverse: "xyz" for kHoldX | kHoldY | kHoldZ, "" for 0.
+std::string hold_axes_text(std::uint8_t axes);
 
 /// The discrete supervisor G||S_F||S_C in compressed-row form: state x's
 /// transitions are edge_event/edge_next[offset[x] .. offset[x+1]), sorted by event.

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "flight/airframe.hpp"
+#include "flight/position_hold.hpp"
 #include "flight/small_gain_box.hpp"
 #include "synthesis/formation/cell_controllers.hpp"
 #include "synthesis/formation/spherical_controllers.hpp"
@@ -103,6 +104,7 @@ std::string judge_cell_conditions(const FormationGains& f, const std::string& af
 std::vector<std::string> required_checks(const VehicleGains& v) {
   std::vector<std::string> r{"airframe: the onboard stack can fly this model (sizes and roles)"};
   for (const SubsystemGains& s : v.subsystems) r.push_back(s.key + ": inner loop A + B F Hurwitz (eigenvalues and Lyapunov agree)");
+  if (v.coordination.hold_axes) r.push_back(kPositionHoldCheck);
   if (v.formation) {
     r.push_back("formation: vertex table");
     r.push_back("supervisor: controllable with respect to the plant");
@@ -175,6 +177,27 @@ std::string judge_vehicle(const VehicleGains& v, const Airframe& a, const std::s
     if (!(x >= 0) || x > vmax) return ac + name + ": " + num(x) + " m/s, beyond the envelope's " + num(vmax) + " m/s";
   if (!(c.circle_radius_m > 0) || !(c.position_capture_m > 0) || !(c.zigzag_leg_m > 0) || !(c.zigzag_width_m >= 0))
     return ac + "circle_radius, position_capture, zigzag_leg: must be positive";
+  if (c.hold_axes) {
+    // The held axes' loops closed alone (position_hold.hpp), on this vehicle's model.
+    if (!(c.hold_band_m > 0)) return ac + "hold_band: must be positive";
+    for (std::size_t k = 0; k < v.subsystems.size(); ++k) {
+      const SubsystemGains& s = v.subsystems[k];
+      const std::vector<Eigen::Index> held = held_outputs(s, c.hold_axes);
+      if (held.empty()) continue;
+      const AirframeSubsystem* f = a.subsystem(s.key);  // present: checked above
+      const Eigen::MatrixXd M = position_hold_loop(f->A + f->B * s.F, f->B, s.G, f->C, s.K_p, held);
+      const double hold = M.size() ? max_real_eigenvalue(M) : std::numeric_limits<double>::quiet_NaN();
+      if (!(hold < 0))
+        return ac + "hold_axes: the position-hold loop of " + s.key + " is not stable on this vehicle's model (largest real part " + num(hold) + ")";
+    }
+    const FormationGains* f = v.formation ? &*v.formation : nullptr;
+    const double speed = velocity_mode_speed(c, f ? formation_bound_speed(f->v_max_m_s, f->bound_kind == "box", f->dim) : 0);
+    const HoldDemand d = position_hold_demand(v.subsystems, c.hold_axes, c.hold_band_m, speed);
+    const bool demand_within = d.horizontal_m_s < vmax && d.vertical_m_s < vmax;
+    if (!demand_within)
+      return ac + "hold_band: " + num(c.hold_band_m) + " m of hold on " + num(speed) + " m/s of command demands up to " +
+             num(std::max(d.horizontal_m_s, d.vertical_m_s)) + " m/s on a body axis, not below the envelope's " + num(vmax) + " m/s";
+  }
 
   if (v.formation) {
     const FormationGains& f = *v.formation;

@@ -77,6 +77,12 @@ inline constexpr std::array<Quantity<CoordinationParameters>, 8> kCoordination =
 }};
 inline constexpr const char* kVelocityCommand = "velocity_command";
 inline constexpr const char* kVelocityCommandUnit = "m/s";
+/// Optional coordination members (schema /3; both or neither, written only
+/// when on, so a set without position hold keeps its document and digest):
+/// CoordinationParameters::hold_band_m and hold_axes, the latter as a string
+/// of the held axes in order ("z", "xy", "xyz").
+inline constexpr Quantity<CoordinationParameters> kHoldBand = {"hold_band", "m", &CoordinationParameters::hold_band_m, true};
+inline constexpr const char* kHoldAxes = "hold_axes";
 
 /// The keys of a flat quantity table.
 template <class T, std::size_t N>

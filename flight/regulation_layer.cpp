@@ -106,6 +106,11 @@ void RegulationLayer::step(const StateEstimate& x, const RegulationCommand& c, S
   Eigen::Vector4d v;  // ground-frame velocity and yaw-rate demand
   if (c.mode == RegulationMode::VelocityControl) {
     v = c.reference;
+    if (c.hold_axes) {  // pc's position loop on the held axes, around the integrated command
+      static constexpr Role kAxisRole[3] = {Role::u, Role::v, Role::w};
+      for (int a = 0; a < 3; ++a)
+        if (c.hold_axes & (1u << a)) v(a) += k_p_[static_cast<std::size_t>(kAxisRole[a])] * (c.hold_reference(a) - x.position(a));
+    }
   } else {
     const Eigen::Vector3d e = c.reference.head<3>() - x.position;
     auto k = [&](Role r) { return k_p_[static_cast<std::size_t>(r)]; };

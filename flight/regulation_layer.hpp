@@ -2,6 +2,8 @@
 // The regulation layer H_R (Section 3.2): modes start, vc, pc.
 //   vc: u = F x_in + G Omega(Theta) r          (r: ground-frame velocity and yaw rate)
 //   pc: u = F x_in + G Omega(Theta) K_p (r - x_out)
+//   vc with position hold: as vc, with pc's K_p (r_hold - x_out) added on the
+//   held axes (pc's loops on those outputs alone: a validation check, height_hold.hpp)
 // with F, G, K_p per subsystem from the gain set, Omega(Theta) =
 // diag(R(psi), 1, 1) of eq. (2.8)-(2.9) applied to the demand, which each
 // subsystem's outputs take by role (u, v, w, r: signal_map.hpp), and every

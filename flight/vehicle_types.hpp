@@ -51,6 +51,11 @@ struct RegulationCommand {
   RegulationMode mode = RegulationMode::Start;
   /// vc: [v_x, v_y (ground frame), v_z, omega_z]; pc: [x, y, z, psi] (m, rad).
   Eigen::Vector4d reference = Eigen::Vector4d::Zero();
+  /// vc with position hold (CoordinationParameters::hold_axes): for each held
+  /// axis the regulation layer adds pc's K_p (hold_reference - position) to
+  /// the velocity demand (kHoldX | kHoldY | kHoldZ; ground frame, m).
+  std::uint8_t hold_axes = 0;
+  Eigen::Vector3d hold_reference = Eigen::Vector3d::Zero();
 };
 
 inline double wrap_angle(double a) {

@@ -298,6 +298,39 @@ TEST(Campaign, TheCertifiedReconfigurationHoldsUnderEveryUncertaintyButTheWind) 
   }
 }
 
+// Position hold (data/gainsets/wedge_4_hold.json) against the velocity modes'
+// drift: on the first 20 samples of the reconfiguration's campaign, wind
+// included, the same gains without hold succeed in 8 and fault on altitude
+// in 6; with it 16 succeed and 1 faults on altitude (measured; docs/campaign.md
+// "Position hold"). Asserted with room for the platform's last bits: at least
+// five more successes and fewer altitude faults.
+TEST(Campaign, PositionHoldKeepsMoreOfTheReconfigurationInTheWind) {
+  const auto dir = scratch("campaign", "hold");
+  io::json spec = io::read_json_file(data_path("campaigns/wedge_4_line_abreast.json"));
+  spec["scenarios"] = {data_path("scenarios/wedge_4_line_abreast.json")};
+  spec["samples"] = 20;
+  const std::string f = (dir / "spec.json").string();
+  std::ofstream(f) << spec.dump(1);
+  const CampaignSpec c = load_campaign_spec(f);
+  auto flown = [&](const char* set) {
+    const flight::GainSet g = flight::load_gain_set(std::string(HFC_TEST_GAINSET_DIR) + "/" + set + ".json").get();
+    CampaignOptions o;
+    o.out_dir = (dir / set).string();
+    const CampaignResult r = run_campaign(c, g, o);
+    EXPECT_TRUE(r.complete);
+    int successes = 0, altitude = 0;
+    for (const SampleResult& row : r.rows) {
+      successes += row.success;
+      altitude += row.fault.rfind("altitude", 0) == 0;
+    }
+    return std::pair{successes, altitude};
+  };
+  const auto [plain, plain_altitude] = flown("wedge_4");
+  const auto [held, held_altitude] = flown("wedge_4_hold");
+  EXPECT_GE(held, plain + 5) << "without hold " << plain << " of 20, with it " << held;
+  EXPECT_LT(held_altitude, plain_altitude);
+}
+
 // A sample whose separation was lost (NaN) is the worst there is: it fails, it
 // is the aggregate's worst whatever the other samples' distances, and a stated
 // minimum separation is not met. (Skipping it, as the aggregate once did, reported

@@ -13,6 +13,7 @@
 #include "command_runner.hpp"
 #include "design/json_io.hpp"
 #include "flight/gain_set_schema.hpp"
+#include "flight/position_hold.hpp"
 #include "flight_fixture.hpp"
 #include "gain_set_fixture.hpp"
 #include "synthesis/des/decision_table.hpp"
@@ -225,6 +226,65 @@ TEST(GainSetRefusal, TheExportRefusesWhatTheVehicleWouldNamingTheField) {
     EXPECT_EQ(r.checks.back().check, "onboard: the vehicle's own configuration accepts the set");
     EXPECT_FALSE(r.checks.back().passed);
     EXPECT_NE(r.checks.back().figure.find(expected), std::string::npos) << r.checks.back().figure;
+  }
+}
+
+// Position hold (docs/gain-set.md "coordination"): the export certifies the
+// held loops twice (eigenvalues with Lyapunov, and the gain ray's pencils),
+// writes the two members, and refuses a band whose correction leaves the
+// envelope; a hold the candidate was not checked for is refused onboard.
+TEST(PositionHold, TheExportCertifiesTheHeldLoopsAndRefusesWhatLeavesTheEnvelope) {
+  auto with_hold = [](std::uint8_t axes, double band, GainSetCandidate& c) {
+    GainSetSpec spec = flight_test_gain_set_spec();
+    spec.coordination.hold_axes = axes;
+    spec.coordination.hold_band_m = band;
+    c.coordination = spec.coordination;
+    return spec;
+  };
+  GainSetCandidate c = flight_test_candidate();
+  const fs::path out = scratch("hold") / "xyz.json";
+  const ExportResult r = export_gain_set(with_hold(flight::kHoldX | flight::kHoldY | flight::kHoldZ, 1, c), c, out.string(), fixed_time());
+  ASSERT_TRUE(r.written);
+  const auto check = std::find_if(r.checks.begin(), r.checks.end(), [](const auto& x) { return x.check == flight::kPositionHoldCheck; });
+  ASSERT_NE(check, r.checks.end());
+  EXPECT_TRUE(check->passed);
+  // Both subsystems hold: subsystem_1 its V_zb, subsystem_2 its V_xb and V_yb, each certified by both computations.
+  for (const char* part : {"subsystem_1 (V_zb): max Re eig = ", "subsystem_2 (V_xb, V_yb): max Re eig = ", "Lyapunov X > 0", "with k in (0, "})
+    EXPECT_NE(check->figure.find(part), std::string::npos) << part << " in " << check->figure;
+  const flight::GainSet g = flight::load_gain_set(out.string()).get();
+  for (const auto& v : g.vehicles) {
+    EXPECT_EQ(v.coordination.hold_axes, flight::kHoldX | flight::kHoldY | flight::kHoldZ) << v.id;
+    EXPECT_EQ(v.coordination.hold_band_m, 1) << v.id;
+  }
+  // K_p = 0.5 1/s: a 10 m band asks for 5 m/s, beyond the envelope's 3.5 m/s.
+  const ExportResult wide = export_gain_set(with_hold(flight::kHoldZ, 10, c), c, (scratch("hold") / "wide.json").string(), fixed_time());
+  EXPECT_FALSE(wide.written);
+  const auto refused = std::find_if(wide.checks.begin(), wide.checks.end(), [](const auto& x) { return x.check == flight::kPositionHoldCheck; });
+  ASSERT_NE(refused, wide.checks.end());
+  EXPECT_FALSE(refused->passed);
+  EXPECT_NE(refused->figure.find("not below the envelope's velocity_max 3.5 m/s"), std::string::npos) << refused->figure;
+  // The spec asks for hold, the candidate was checked without it: the vehicle refuses the set.
+  GainSetCandidate unchecked = flight_test_candidate();
+  GainSetSpec spec = flight_test_gain_set_spec();
+  spec.coordination.hold_axes = flight::kHoldZ;
+  spec.coordination.hold_band_m = 1;
+  const ExportResult onboard = export_gain_set(spec, unchecked, (scratch("hold") / "unchecked.json").string(), fixed_time());
+  EXPECT_FALSE(onboard.written);
+  ASSERT_FALSE(onboard.checks.empty());
+  EXPECT_NE(onboard.checks.back().figure.find("position-hold loops Hurwitz (eigenvalues and Lyapunov agree)\" is missing"), std::string::npos)
+      << onboard.checks.back().figure;
+  // The spec's member, refused by name.
+  io::json j = io::read_json_file(testing::data_path("gainsets/wedge_4_hold.json"));
+  j["design"] = testing::data_path("helion/design_spec.json");
+  j["formation"] = testing::data_path("formation/simulation_2d.json");
+  j["coordination"]["position_hold"]["axes"] = "zy";
+  const fs::path f = scratch("hold") / "bad_axes.json";
+  std::ofstream(f) << j.dump(1);
+  try {
+    load_gain_set_spec(f.string());
+    ADD_FAILURE() << "accepted axes zy";
+  } catch (const DesignError& e) {
+    EXPECT_NE(std::string(e.what()).find("/coordination/position_hold/axes"), std::string::npos) << e.what();
   }
 }
 
@@ -461,7 +521,8 @@ class SchemaWalk {
 TEST(GainSetSchema, ExportedDocumentsCarryExactlyTheSchemasKeys) {
   namespace s = flight::schema;
   int followers = 0, spherical = 0;
-  for (const std::string name : {"flight_test_2d", "formation_3d", "synthetic_coupled", "single_vehicle"}) {
+  int held = 0;
+  for (const std::string name : {"flight_test_2d", "formation_3d", "synthetic_coupled", "single_vehicle", "wedge_4_hold"}) {
     const io::json d = io::read_json_file(testing::exported_gain_set(name));
     SchemaWalk w;
     w.object(d, name, s::kDocument);
@@ -481,12 +542,17 @@ TEST(GainSetSchema, ExportedDocumentsCarryExactlyTheSchemasKeys) {
       w.object(v["flight_envelope"], at + "/flight_envelope", s::keys_of(s::kFlightEnvelope));
       w.quantities(v["flight_envelope"], at + "/flight_envelope", s::kFlightEnvelope);
       static constexpr auto coordination_keys = [] {
-        std::array<const char*, s::kCoordination.size() + 1> k{};
+        std::array<const char*, s::kCoordination.size() + 3> k{};
         for (std::size_t j = 0; j < s::kCoordination.size(); ++j) k[j] = s::kCoordination[j].key;
-        k.back() = s::kVelocityCommand;
+        k[s::kCoordination.size()] = s::kVelocityCommand;
+        k[s::kCoordination.size() + 1] = s::kHoldBand.key;
+        k.back() = s::kHoldAxes;
         return k;
       }();
-      w.object(v["coordination"], at + "/coordination", coordination_keys);
+      // Position hold's two members: written only when on, and then both.
+      w.object(v["coordination"], at + "/coordination", coordination_keys, {s::kHoldBand.key, s::kHoldAxes});
+      EXPECT_EQ(v["coordination"].contains(s::kHoldBand.key), v["coordination"].contains(s::kHoldAxes)) << at;
+      held += v["coordination"].contains(s::kHoldAxes);
       w.quantities(v["coordination"], at + "/coordination", s::kCoordination);
       for (std::size_t k = 0; k < v["subsystems"].size(); ++k) {
         const io::json& sub = v["subsystems"][k];
@@ -524,6 +590,7 @@ TEST(GainSetSchema, ExportedDocumentsCarryExactlyTheSchemasKeys) {
   }
   EXPECT_GE(followers, 2);
   EXPECT_EQ(spherical, 1);
+  EXPECT_EQ(held, 5);  // wedge_4_hold: its five vehicles
 }
 
 }  // namespace

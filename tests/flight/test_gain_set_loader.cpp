@@ -46,8 +46,32 @@ std::string replace_first(std::string s, const std::string& from, const std::str
 // Any value of the follower's vertex table (row-major, 2 per vertex): the 9th vertex's second component.
 constexpr std::size_t kCorruptedVertexValue = 17;
 
+// The flight test set with position hold on `axes` in every vehicle (band in m), as the export writes it.
+void hold(nlohmann::json& d, const char* axes, double band) {
+  for (auto& v : d["content"]["vehicles"]) {
+    v["coordination"]["hold_band"] = {{"value", band}, {"unit", "m"}};
+    v["coordination"]["hold_axes"] = axes;
+  }
+}
+
 std::vector<Corruption> corpus() {
   return {
+      {"hold_band_without_hold_axes",
+       [](const std::string& t) {
+         return edit_and_reseal(t, [](nlohmann::json& d) { d["content"]["vehicles"][0]["coordination"]["hold_band"] = {{"value", 1.0}, {"unit", "m"}}; });
+       },
+       "/content/vehicles/0/coordination/hold_axes: position hold needs both hold_band and hold_axes"},
+      {"hold_axes_out_of_order",
+       [](const std::string& t) { return edit_and_reseal(t, [](nlohmann::json& d) { hold(d, "zx", 1.0); }); },
+       "/content/vehicles/0/coordination/hold_axes: \"zx\": expected held axes in order"},
+      {"hold_band_in_feet",
+       [](const std::string& t) {
+         return edit_and_reseal(t, [](nlohmann::json& d) {
+           hold(d, "z", 1.0);
+           d["content"]["vehicles"][0]["coordination"]["hold_band"]["unit"] = "ft";
+         });
+       },
+       "/content/vehicles/0/coordination/hold_band"},
       {"truncated_half", [](const std::string& t) { return t.substr(0, t.size() / 2); }, "not valid JSON"},
       {"truncated_to_10_bytes", [](const std::string& t) { return t.substr(0, 10); }, "not valid JSON"},
       {"truncated_last_byte", [](const std::string& t) { return t.substr(0, t.size() - 2); }, "not valid JSON"},
@@ -182,6 +206,19 @@ std::vector<Corruption> corpus() {
 // field. The first is the issue-13 defect: it was accepted and flown.
 std::vector<Corruption> binding_corpus() {
   return {
+      // Position hold added to a set exported without it: its loops were never certified.
+      {"position_hold_without_its_check",
+       [](const std::string& t) { return edit_and_reseal(t, [](nlohmann::json& d) { hold(d, "xyz", 1.0); }); },
+       "/content/validation: the check \"coordination: position-hold loops Hurwitz (eigenvalues and Lyapunov agree)\" is missing"},
+      {"position_hold_band_beyond_the_envelope",
+       [](const std::string& t) {
+         return edit_and_reseal(t, [](nlohmann::json& d) {
+           hold(d, "z", 100.0);
+           d["content"]["validation"].push_back({{"check", "coordination: position-hold loops Hurwitz (eigenvalues and Lyapunov agree)"},
+                                                 {"figure", "claimed"}, {"passed", true}});
+         });
+       },
+       "/content/vehicles/0/coordination/hold_band: 100 m of hold on "},
       {"another_airframe_with_two_heave_yaw_states",
        [](const std::string& t) {
          return edit_and_reseal(t, [](nlohmann::json& d) {

@@ -11,6 +11,7 @@
 #include <random>
 
 #include "allocation_counter.hpp"
+#include "flight/coordination_layer.hpp"
 #include "flight/regulation_layer.hpp"
 #include "flight/linear_helicopter.hpp"
 #include "flight/rigid_body_helicopter.hpp"
@@ -64,6 +65,68 @@ TEST(RegulationLayer, ClipsEveryServoToTheLimitAndFlagsIt) {
     trimmed += u == 0;
   }
   EXPECT_GE(trimmed, 1);
+}
+
+// Position hold (CoordinationParameters::hold_axes): on a held axis the
+// regulation layer adds pc's K_p (reference - position) to the velocity
+// demand, on any other axis the reference is ignored. Exact: the same sums.
+TEST(PositionHold, TheRegulationLayerClosesPcsLoopOnTheHeldAxesOnly) {
+  const VehicleGains& g = *testing::loaded_gain_set("wedge_4_hold").vehicle("f1");
+  ASSERT_EQ(g.coordination.hold_axes, kHoldX | kHoldY | kHoldZ);
+  ASSERT_EQ(g.coordination.hold_band_m, 1.9);
+  RegulationLayer reg(g);
+  StateEstimate x;
+  x.x.setZero(reg.signals().states);
+  x.x(reg.signals().state(Role::u)) = 0.3;
+  x.position << 4, -2, 10;
+  x.psi = 0.7;
+  RegulationCommand vc;
+  vc.mode = RegulationMode::VelocityControl;
+  vc.reference << 0.2, -0.1, 0.05, 0;
+  RegulationCommand held = vc;
+  held.hold_axes = kHoldZ;
+  held.hold_reference = x.position + Eigen::Vector3d(3, -5, 1.5);  // x and y not held: ignored
+  RegulationCommand expected = vc;
+  const double k_w = g.subsystems[0].K_p(0);  // subsystem_1's outputs: V_zb (w), omega_zb (r)
+  ASSERT_EQ(g.subsystems[0].outputs[0].role, "w");
+  expected.reference(2) += k_w * 1.5;
+  EXPECT_EQ(reg.step(x, held).u, reg.step(x, expected).u);
+  EXPECT_NE(reg.step(x, held).u, reg.step(x, vc).u);
+  held.hold_axes = kHoldX | kHoldY | kHoldZ;
+  expected.reference(0) += g.subsystems[1].K_p(0) * 3;
+  expected.reference(1) += g.subsystems[1].K_p(1) * -5;
+  ASSERT_EQ(g.subsystems[1].outputs[0].role, "u");
+  EXPECT_EQ(reg.step(x, held).u, reg.step(x, expected).u);
+}
+
+// The coordination layer's hold reference: the entry position plus the
+// integral of the commanded velocity, never more than the band from the
+// vehicle; without hold no reference is given.
+TEST(PositionHold, TheReferenceIntegratesTheCommandWithinTheBand) {
+  CoordinationParameters p = testing::loaded_gain_set("wedge_4_hold").vehicle("f1")->coordination;
+  p.hold_band_m = 2;
+  p.hold_axes = kHoldX | kHoldZ;
+  CoordinationLayer layer(p);
+  StateEstimate x;
+  x.position << 1, 2, 10;
+  x.time_s = 5;
+  layer.enter(CoordinationMode::FormationVel, x);
+  const Eigen::Vector3d v(1, -0.5, 0.25);
+  RegulationCommand c = layer.step(x, 6, v);  // the vehicle stays where it entered
+  EXPECT_EQ(c.mode, RegulationMode::VelocityControl);
+  EXPECT_EQ(c.hold_axes, kHoldX | kHoldZ);
+  EXPECT_EQ(c.reference.head<3>(), v);
+  EXPECT_NEAR((c.hold_reference - (x.position + v)).norm(), 0, 1e-15);
+  for (double t = 6.5; t <= 20; t += 0.5) c = layer.step(x, t, v);
+  EXPECT_NEAR((c.hold_reference - (x.position + Eigen::Vector3d(2, -2, 2))).norm(), 0, 1e-12) << c.hold_reference.transpose();
+  x.position.z() = 13;  // the vehicle moves, still within the band: the reference goes on integrating
+  EXPECT_NEAR(layer.step(x, 20.5, v).hold_reference.z(), 12.125, 1e-12);
+  x.position.z() = 20;  // beyond it: the reference is kept within the band of the vehicle
+  EXPECT_NEAR(layer.step(x, 21, v).hold_reference.z(), 18, 1e-12);
+  p.hold_axes = 0;
+  CoordinationLayer plain(p);
+  plain.enter(CoordinationMode::Vel, x);
+  EXPECT_EQ(plain.step(x, 30).hold_axes, 0);
 }
 
 // Property: for random airframes (1 to 4 subsystems, 1 to 5 servos and 1 to
@@ -189,8 +252,8 @@ double control_period_s() { return 1 / chapter3().control_rate_hz; }
 // Flies the Chapter 3 mission tick by tick against the nonlinear SIL helicopter
 // (the default plant), calling `each` after every tick.
 template <class F>
-void fly_mission(double seconds, F each) {
-  const GainSet& g = testing::loaded_gain_set("single_vehicle");
+void fly_mission(double seconds, F each, const char* set = "single_vehicle", const char* id = "helion") {
+  const GainSet& g = testing::loaded_gain_set(set);
   static const Mission m = load_mission(testing::data_path("missions/chapter3.json")).get();
   const SilModelLoad model = load_sil_model(testing::data_path("helion/model.json"));
   ASSERT_TRUE(model.error.empty()) << model.error;
@@ -199,7 +262,7 @@ void fly_mission(double seconds, F each) {
   SilOptions sil;
   sil.sensor_period_s = dt;
   RigidBodyHelicopter heli(*model, load_rigid_body(testing::data_path("helion/rigid_body.json")).get(), sil);
-  VehicleStack stack(g, "helion", m, StackOptions{});
+  VehicleStack stack(g, id, m, StackOptions{});
   const int start_tick = static_cast<int>(std::lround(sc.vehicles.at(0).start_mission_s / dt));
   for (int k = 0; k <= static_cast<int>(seconds / dt); ++k) {
     const double t = dt * k;
@@ -213,17 +276,26 @@ void fly_mission(double seconds, F each) {
   }
 }
 
+// The Chapter 3 mission (its Vel task too), without and with position hold.
 TEST(VehicleStack, NoAllocationInTheTickOverAWholeMission) {
-  long allocations = 0, ticks = 0;
-  fly_mission(240, [&](VehicleStack& s, TickInput& in, SilPlant& heli, int) {
-    const long before = testing::allocations();
-    const TickOutput o = s.tick(in);
-    allocations += testing::allocations() - before;
-    ++ticks;
-    heli.command(o.servo);
-  });
-  EXPECT_EQ(ticks, std::lround(240 / control_period_s()) + 1);  // ticks 0 .. 240 s inclusive
-  EXPECT_EQ(allocations, 0);
+  for (const auto& [set, id] : {std::pair{"single_vehicle", "helion"}, std::pair{"wedge_4_hold", "leader"}}) {
+    SCOPED_TRACE(set);
+    long allocations = 0, ticks = 0, held = 0;
+    fly_mission(
+        240,
+        [&](VehicleStack& s, TickInput& in, SilPlant& heli, int) {
+          const long before = testing::allocations();
+          const TickOutput o = s.tick(in);
+          allocations += testing::allocations() - before;
+          ++ticks;
+          held += o.regulation.hold_axes != 0;
+          heli.command(o.servo);
+        },
+        set, id);
+    EXPECT_EQ(ticks, std::lround(240 / control_period_s()) + 1);  // ticks 0 .. 240 s inclusive
+    EXPECT_EQ(allocations, 0);
+    EXPECT_EQ(held > 0, std::string(set) == "wedge_4_hold") << held << " ticks held";
+  }
 }
 
 // Every shipped airframe's stack is sized at load: the tick allocates nothing
