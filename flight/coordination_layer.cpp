@@ -33,7 +33,7 @@ void CoordinationLayer::enter(CoordinationMode mode, const StateEstimate& x, dou
   done_ = false;
 }
 
-RegulationCommand CoordinationLayer::step(const StateEstimate& x, double t, const Eigen::Vector3d& formation_velocity) noexcept {
+RegulationCommand CoordinationLayer::step(const StateEstimate& x, double t, const Eigen::Vector3d& formation_velocity, double formation_height) noexcept {
   RegulationCommand c;
   if (!entered_) enter(mode_, x);
   const double tau = std::max(0.0, t - entry_t_);
@@ -41,12 +41,13 @@ RegulationCommand CoordinationLayer::step(const StateEstimate& x, double t, cons
     c.mode = RegulationMode::PositionControl;
     c.reference << p, entry_psi_;
   };
-  auto velocity = [&](const Eigen::Vector3d& v) {
+  auto velocity = [&](const Eigen::Vector3d& v, double height) {
     c.mode = RegulationMode::VelocityControl;
     c.reference << v, 0;
     if (p_.hold_axes) {
       hold_reference_ += v * std::max(0.0, t - hold_t_);
       hold_t_ = t;
+      if (std::isfinite(height)) hold_reference_.z() = height;  // a 2-D follower: its leader's height + the offset
       const double band = p_.hold_band_m;
       for (int a = 0; a < 3; ++a)  // anti-windup; a NaN position passes through (the monitor faults on it)
         hold_reference_(a) = std::clamp(hold_reference_(a), x.position(a) - band, x.position(a) + band);
@@ -87,14 +88,14 @@ RegulationCommand CoordinationLayer::step(const StateEstimate& x, double t, cons
       break;
     }
     case CoordinationMode::Vel:
-      velocity(p_.velocity_command_m_s);
+      velocity(p_.velocity_command_m_s, std::numeric_limits<double>::quiet_NaN());
       break;
     case CoordinationMode::Emergency:
       c.mode = RegulationMode::VelocityControl;  // stop where it is: zero velocity, zero yaw rate
       c.reference.setZero();
       break;
     case CoordinationMode::FormationVel:
-      velocity(formation_velocity);
+      velocity(formation_velocity, formation_height);
       break;
   }
   last_ = c;

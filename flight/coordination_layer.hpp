@@ -5,6 +5,7 @@
 // thesis. The references are generated from the position and heading at the
 // moment the mode was entered. Real-time: noexcept, no allocation.
 #include <cstdint>
+#include <limits>
 
 #include "flight/gain_set.hpp"
 #include "flight/vehicle_types.hpp"
@@ -25,8 +26,11 @@ class CoordinationLayer {
   /// (ground frame, m/s) through in vc mode with zero yaw rate. With position
   /// hold (hold_axes), Vel and FormationVel also give a position reference on
   /// the held axes: the entry position plus the integral of the commanded
-  /// velocity, kept within hold_band of the vehicle's position.
-  RegulationCommand step(const StateEstimate& x, double t, const Eigen::Vector3d& formation_velocity = Eigen::Vector3d::Zero()) noexcept;
+  /// velocity, kept within hold_band of the vehicle's position; in FormationVel
+  /// a finite `formation_height` (a 2-D follower's desired height,
+  /// FormationInterface::Output) replaces the integral on z.
+  RegulationCommand step(const StateEstimate& x, double t, const Eigen::Vector3d& formation_velocity = Eigen::Vector3d::Zero(),
+                         double formation_height = std::numeric_limits<double>::quiet_NaN()) noexcept;
 
   CoordinationMode mode() const noexcept { return mode_; }
   /// Ascend/Descend: the target height is reached (within position_capture).

@@ -254,6 +254,7 @@ FormationInterface::Output FormationInterface::step(double t, const StateEstimat
   Eigen::Vector3d u = field(t, rel);
   if (g_.spherical) u.z() = -u.z();  // NED back to z up
   out.velocity = leader.velocity + u;
+  if (!g_.spherical) out.desired_height = leader_now.z() + offset_.z();
   out.cell = confirmed_;
   out.ring = ring;
   out.label = label_;

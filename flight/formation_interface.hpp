@@ -72,6 +72,11 @@ class FormationInterface {
     LinkState link = LinkState::NeverHeard;
     double last_crossing_s = -1, last_command_s = -1;  ///< for the (5.2) time-sequencing check
     int resynchronisations = 0;  ///< so far: confirmed crossings the supervisor did not expect (it restarts in the new cell)
+    /// 2-D: the desired height (z up), the leader's (extrapolated as the
+    /// velocity is) plus the offset's; the abstraction leaves it open, a
+    /// position hold on z closes it (coordination_layer.hpp). 3-D: NaN (the
+    /// spherical partition controls the height).
+    double desired_height = std::numeric_limits<double>::quiet_NaN();
   };
 
   /// Preconditions: `g` comes from a verified gain set and outlives this object.

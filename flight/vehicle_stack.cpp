@@ -1,5 +1,6 @@
 #include "flight/vehicle_stack.hpp"
 
+#include <limits>
 #include <stdexcept>
 
 namespace hfc::flight {
@@ -53,10 +54,12 @@ TickOutput VehicleStack::tick(const TickInput& in) noexcept {
   FaultCause cause = in.fault ? FaultCause::External : monitor_.check(in.estimate, in.t, in.last_ground_message_s);
   // The formation layer runs while its task does (it needs the leader's state).
   Eigen::Vector3d formation_velocity = Eigen::Vector3d::Zero();
+  double formation_height = std::numeric_limits<double>::quiet_NaN();
   if (formation_ && coordination_.mode() == CoordinationMode::FormationVel) {
     out.formation = formation_->step(in.t, in.estimate, in.leader);
     out.formation_active = true;
     formation_velocity = out.formation.velocity;
+    formation_height = out.formation.desired_height;
     if (cause == FaultCause::None && (out.formation.link == LinkState::Lost || out.formation.link == LinkState::NeverHeard))
       cause = FaultCause::LeaderLinkLost;
   }
@@ -73,7 +76,7 @@ TickOutput VehicleStack::tick(const TickInput& in) noexcept {
   }
   // The formation velocity is the interface layer's output: it passes at the control rate.
   if (entered || tick_ % coordination_every_ == 0 || coordination_.mode() == CoordinationMode::FormationVel)
-    held_ = coordination_.step(in.estimate, in.t, formation_velocity);
+    held_ = coordination_.step(in.estimate, in.t, formation_velocity, formation_height);
   ++tick_;
   out.regulation = held_;
   regulation_.step(in.estimate, out.regulation, out.servo);

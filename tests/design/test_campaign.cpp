@@ -301,7 +301,7 @@ TEST(Campaign, TheCertifiedReconfigurationHoldsUnderEveryUncertaintyButTheWind) 
 // Position hold (data/gainsets/wedge_4_hold.json) against the velocity modes'
 // drift: on the first 20 samples of the reconfiguration's campaign, wind
 // included, the same gains without hold succeed in 8 and fault on altitude
-// in 6; with it 16 succeed and 1 faults on altitude (measured; docs/campaign.md
+// in 6; with it 17 succeed and none faults on altitude (measured; docs/campaign.md
 // "Position hold"). Asserted with room for the platform's last bits: at least
 // five more successes and fewer altitude faults.
 TEST(Campaign, PositionHoldKeepsMoreOfTheReconfigurationInTheWind) {
@@ -329,6 +329,24 @@ TEST(Campaign, PositionHoldKeepsMoreOfTheReconfigurationInTheWind) {
   const auto [held, held_altitude] = flown("wedge_4_hold");
   EXPECT_GE(held, plain + 5) << "without hold " << plain << " of 20, with it " << held;
   EXPECT_LT(held_altitude, plain_altitude);
+}
+
+// The Section 5.4 line campaign (200 samples, every uncertainty) clears its
+// criteria with position hold (data/gainsets/flight_test_2d_hold.json): 196 of
+// 200 measured, lower 95 % bound 0.950 against the required 0.9, worst
+// separation 8.4 m against 3 m. Without the hold the same campaign is 111 of
+// 200, not cleared (docs/campaign.md).
+TEST(Campaign, TheSection54LineCampaignClearsWithPositionHold) {
+  const CampaignSpec c = load_campaign_spec(data_path("campaigns/section54_line.json"));
+  const flight::GainSet g = flight::load_gain_set(std::string(HFC_TEST_GAINSET_DIR) + "/flight_test_2d_hold.json").get();
+  CampaignOptions o;
+  o.out_dir = scratch("campaign", "section54_hold").string();
+  const CampaignResult r = run_campaign(c, g, o);
+  ASSERT_TRUE(r.complete);
+  const Aggregate a = aggregate(c, r.rows);
+  EXPECT_EQ(criteria_verdict(c, a), "");
+  EXPECT_GE(a.success.lo, 0.9) << a.success.rate;
+  EXPECT_GE(a.worst_separation_m, 3);
 }
 
 // A sample whose separation was lost (NaN) is the worst there is: it fails, it

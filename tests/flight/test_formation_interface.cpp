@@ -69,6 +69,8 @@ TEST(FormationInterface, ANewOffsetRestartsTheSupervisorInTheNewFrame) {
   FormationInterface::Output o;
   for (int k = 0; k < 100; ++k) leader.time_s = k * 0.02, o = fi.step(k * 0.02, own, leader);
   ASSERT_EQ(o.ring, 1);
+  // 2-D: the desired height is the leader's plus the offset's (the partition leaves it open).
+  EXPECT_EQ(o.desired_height, 10 + f.desired_offset_m.z());
   // The same offset again changes nothing.
   fi.set_offset(f.desired_offset_m);
   leader.time_s = 2.0;

@@ -123,6 +123,10 @@ TEST(PositionHold, TheReferenceIntegratesTheCommandWithinTheBand) {
   EXPECT_NEAR(layer.step(x, 20.5, v).hold_reference.z(), 12.125, 1e-12);
   x.position.z() = 20;  // beyond it: the reference is kept within the band of the vehicle
   EXPECT_NEAR(layer.step(x, 21, v).hold_reference.z(), 18, 1e-12);
+  // A 2-D follower's desired height (its leader's plus the offset's) replaces the integral on z, within the band.
+  EXPECT_EQ(layer.step(x, 21.5, v, 30.0).hold_reference.z(), 22);
+  EXPECT_EQ(layer.step(x, 22, v, 19.25).hold_reference.z(), 19.25);
+  EXPECT_NEAR(layer.step(x, 22.5, v).hold_reference.z(), 19.375, 1e-12);  // none given (NaN): the integral goes on from there
   p.hold_axes = 0;
   CoordinationLayer plain(p);
   plain.enter(CoordinationMode::Vel, x);
