@@ -453,65 +453,144 @@ StrategyReplay replay_priority_strategy(const LocalModularSupervisors& s, int wa
   return r;
 }
 
+namespace {
+
+// A follower's own supervisor started in its start set, and the cells it may occupy in each state.
+struct StartedFollower {
+  Automaton started;
+  std::vector<std::vector<int>> occupancy;
+  bool refuses = false;  ///< some region of the start set is not taken
+};
+
+StartedFollower start_follower(const MultiFollowerProblem& p, const Automaton& s_k, int id, const std::vector<formation::CellIndex>& starts) {
+  if (starts.empty()) throw std::invalid_argument("starts[" + std::to_string(id - 1) + "]: no region");
+  StartedFollower f;
+  f.started = started_in(s_k, id, starts);
+  // Taken from every region of its start set: one start event kept per region.
+  std::size_t taken = 0;
+  for (int x = 0; x < f.started.states(); ++x)
+    if (f.started.initial(x)) taken += f.started.out(x).size();
+  f.refuses = taken != starts.size();
+  f.occupancy = follower_occupancy(p, f.started, id);
+  return f;
+}
+
+// Whether two started followers (k < l, 1-based) ever occupy a cell pair of `unsafe`: over their reachable
+// product (Product) or over the Cartesian product of what each reaches alone (Independent, exact when they
+// share no event, which is checked). Returns the product's (or the two sets' multiplied) size and the witness.
+struct PairJudgement {
+  std::size_t states = 0;
+  bool separated = true;
+  std::string witness;
+};
+template <class Unsafe>  // bool(int i, int j): cell i around k's slot and cell j around l's too close
+PairJudgement judge_pair(const formation::PolarPartition& part, const StartedFollower& a, int k, const StartedFollower& b, int l,
+                         Unsafe&& unsafe, SeparationMethod method) {
+  PairJudgement r;
+  const std::size_t n = static_cast<std::size_t>(part.cell_count());
+  auto cell_name = [&](int c) { return region_name(formation::CellIndex{c / part.sectors() + 1, c % part.sectors() + 1}); };
+  auto judge = [&](const std::vector<int>& ci, const std::vector<int>& cj) {
+    for (int i : ci)
+      for (int j : cj)
+        if (r.separated && unsafe(i, j)) {
+          r.separated = false;
+          r.witness = cell_name(i) + " of follower " + std::to_string(k) + " and " + cell_name(j) + " of follower " + std::to_string(l);
+        }
+  };
+  if (method == SeparationMethod::Product) {
+    const Product prod = synchronous_product(a.started, b.started);
+    r.states = static_cast<std::size_t>(prod.g.states());
+    for (const auto& [x, y] : prod.pair_of) judge(a.occupancy[static_cast<std::size_t>(x)], b.occupancy[static_cast<std::size_t>(y)]);
+    return r;
+  }
+  for (int e = 0; e < a.started.events(); ++e)
+    if (b.started.event(a.started.event_info(e).name))
+      throw std::logic_error("own_supervisors_separate: followers " + std::to_string(k) + " and " + std::to_string(l) + " share the event " +
+                             a.started.event_info(e).name);
+  auto cells = [&](const StartedFollower& f) {
+    std::vector<char> seen(n, 0);
+    for (const auto& occ : f.occupancy)
+      for (int c : occ) seen[static_cast<std::size_t>(c)] = 1;
+    std::vector<int> out;
+    for (std::size_t c = 0; c < n; ++c)
+      if (seen[c]) out.push_back(static_cast<int>(c));
+    return out;
+  };
+  r.states = static_cast<std::size_t>(a.started.states()) * static_cast<std::size_t>(b.started.states());
+  judge(cells(a), cells(b));
+  return r;
+}
+
+}  // namespace
+
 OwnSeparationVerdict own_supervisors_separate(const MultiFollowerProblem& p, const LocalModularSupervisors& s,
                                               const std::vector<std::vector<formation::CellIndex>>& starts, SeparationMethod method) {
   if (starts.size() != s.follower.size())
     throw std::invalid_argument("starts: " + std::to_string(starts.size()) + " start sets for " + std::to_string(s.follower.size()) + " followers");
   OwnSeparationVerdict v;
-  std::vector<Automaton> started;
-  std::vector<std::vector<std::vector<int>>> occupancy;
+  std::vector<StartedFollower> started;
   for (std::size_t k = 0; k < s.follower.size(); ++k) {
-    const int id = static_cast<int>(k) + 1;
-    if (starts[k].empty()) throw std::invalid_argument("starts[" + std::to_string(k) + "]: no region");
-    started.push_back(started_in(s.follower[k], id, starts[k]));
-    // Taken from every region of its start set: one start event kept per region.
-    const Automaton& a = started.back();
-    std::size_t taken = 0;
-    for (int x = 0; x < a.states(); ++x)
-      if (a.initial(x)) taken += a.out(x).size();
-    if (taken != starts[k].size()) v.refused_starts.push_back(id);
-    occupancy.push_back(follower_occupancy(p, started.back(), id));
+    started.push_back(start_follower(p, s.follower[k], static_cast<int>(k) + 1, starts[k]));
+    if (started.back().refuses) v.refused_starts.push_back(static_cast<int>(k) + 1);
   }
   if (!v.refused_starts.empty()) return v.separated = false, v;
-  const formation::PolarPartition& part = p.partition;
-  auto cell_name = [&](int c) { return region_name(formation::CellIndex{c / part.sectors() + 1, c % part.sectors() + 1}); };
-  const std::size_t n = static_cast<std::size_t>(part.cell_count());
   for (const PairSupervisor& ps : s.pairs) {
-    const std::size_t a = static_cast<std::size_t>(ps.k - 1), b = static_cast<std::size_t>(ps.l - 1);
     const std::vector<char> unsafe = unsafe_cell_pairs(p, ps.k, ps.l);
-    OwnSeparationVerdict::Pair r{ps.k, ps.l, 0, true, ""};
-    auto judge = [&](const std::vector<int>& ci, const std::vector<int>& cj) {
-      for (int i : ci)
-        for (int j : cj)
-          if (r.separated && unsafe[static_cast<std::size_t>(i) * n + static_cast<std::size_t>(j)]) {
-            r.separated = false;
-            r.witness = cell_name(i) + " of follower " + std::to_string(ps.k) + " and " + cell_name(j) + " of follower " + std::to_string(ps.l);
-          }
-    };
-    if (method == SeparationMethod::Product) {
-      const Product prod = synchronous_product(started[a], started[b]);
-      r.states = static_cast<std::size_t>(prod.g.states());
-      for (const auto& [x, y] : prod.pair_of) judge(occupancy[a][static_cast<std::size_t>(x)], occupancy[b][static_cast<std::size_t>(y)]);
-    } else {
-      for (int e = 0; e < started[a].events(); ++e)
-        if (started[b].event(started[a].event_info(e).name))
-          throw std::logic_error("own_supervisors_separate: followers " + std::to_string(ps.k) + " and " + std::to_string(ps.l) +
-                                 " share the event " + started[a].event_info(e).name);
-      auto cells = [&](std::size_t f) {
-        std::vector<char> seen(n, 0);
-        for (const auto& occ : occupancy[f])
-          for (int c : occ) seen[static_cast<std::size_t>(c)] = 1;
-        std::vector<int> out;
-        for (std::size_t c = 0; c < n; ++c)
-          if (seen[c]) out.push_back(static_cast<int>(c));
-        return out;
-      };
-      r.states = static_cast<std::size_t>(started[a].states()) * static_cast<std::size_t>(started[b].states());
-      judge(cells(a), cells(b));
-    }
-    v.separated = v.separated && r.separated;
-    v.pairs.push_back(std::move(r));
+    const std::size_t n = static_cast<std::size_t>(p.partition.cell_count());
+    const PairJudgement j = judge_pair(p.partition, started[static_cast<std::size_t>(ps.k - 1)], ps.k, started[static_cast<std::size_t>(ps.l - 1)],
+                                       ps.l, [&](int a, int b) { return unsafe[static_cast<std::size_t>(a) * n + static_cast<std::size_t>(b)] != 0; },
+                                       method);
+    v.separated = v.separated && j.separated;
+    v.pairs.push_back({ps.k, ps.l, j.states, j.separated, j.witness});
   }
+  return v;
+}
+
+OutOfStepVerdict own_supervisors_separate_out_of_step(const std::vector<MultiFollowerProblem>& stages,
+                                                      const std::vector<LocalModularSupervisors>& own,
+                                                      const std::vector<std::vector<std::vector<formation::CellIndex>>>& starts,
+                                                      SeparationMethod method) {
+  if (stages.empty()) throw std::invalid_argument("stages: none");
+  if (own.size() != stages.size() || starts.size() != stages.size())
+    throw std::invalid_argument("own, starts: " + std::to_string(own.size()) + " and " + std::to_string(starts.size()) + " for " +
+                                std::to_string(stages.size()) + " stages");
+  const MultiFollowerProblem& p0 = stages.front();
+  const std::size_t n = p0.offsets.size();
+  for (std::size_t s = 0; s < stages.size(); ++s) {
+    const MultiFollowerProblem& p = stages[s];
+    const std::string at = "stages[" + std::to_string(s) + "]";
+    if (p.offsets.size() != n || own[s].follower.size() != n || starts[s].size() != n)
+      throw std::invalid_argument(at + ": " + std::to_string(p.offsets.size()) + " offsets, " + std::to_string(own[s].follower.size()) +
+                                  " supervisors, " + std::to_string(starts[s].size()) + " start sets for " + std::to_string(n) + " followers");
+    // One partition, separation and uncertainty: the unsafe cell pairs of two stages are read in either's terms.
+    if (p.partition.cell_count() != p0.partition.cell_count() || p.partition.horizon_radius() != p0.partition.horizon_radius() ||
+        p.separation_m != p0.separation_m || p.position_uncertainty_m != p0.position_uncertainty_m || p.resolution_m != p0.resolution_m)
+      throw std::invalid_argument(at + ": partition, separation_m, position_uncertainty_m or resolution_m differs from stage 0's");
+  }
+  OutOfStepVerdict v;
+  std::vector<std::vector<StartedFollower>> started(stages.size());
+  for (std::size_t s = 0; s < stages.size(); ++s)
+    for (std::size_t k = 0; k < n; ++k) {
+      started[s].push_back(start_follower(stages[s], own[s].follower[k], static_cast<int>(k) + 1, starts[s][k]));
+      if (started[s].back().refuses) v.refused_starts.emplace_back(static_cast<int>(s), static_cast<int>(k) + 1);
+    }
+  if (!v.refused_starts.empty()) return v.separated = false, v;
+  for (std::size_t k = 0; k < n; ++k)
+    for (std::size_t l = k + 1; l < n; ++l)
+      for (std::size_t a = 0; a < stages.size(); ++a)
+        for (std::size_t b = 0; b < stages.size(); ++b) {
+          if (a == b) continue;  // followers in step: own_supervisors_separate
+          const Eigen::Vector2d shift = stages[a].offsets[k] - stages[b].offsets[l];
+          if (horizons_apart_for_shift(p0, shift)) {
+            ++v.apart;
+            continue;
+          }
+          const PairJudgement j = judge_pair(p0.partition, started[a][k], static_cast<int>(k) + 1, started[b][l], static_cast<int>(l) + 1,
+                                             UnsafeCellPairsOnDemand(p0, shift), method);
+          v.separated = v.separated && j.separated;
+          v.pairs.push_back({static_cast<int>(k) + 1, static_cast<int>(l) + 1, static_cast<int>(a), static_cast<int>(b), j.states, j.separated,
+                             j.witness});
+        }
   return v;
 }
 

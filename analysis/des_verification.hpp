@@ -127,4 +127,33 @@ struct OwnSeparationVerdict {
 OwnSeparationVerdict own_supervisors_separate(const MultiFollowerProblem& p, const LocalModularSupervisors& s,
                                               const std::vector<std::vector<formation::CellIndex>>& starts, SeparationMethod method);
 
+/// The same for followers out of step: a reconfiguration flown on ring 1
+/// (docs/des.md "Reconfiguration") lets each follower take its next step once
+/// its own supervisor keeps ring 1, so two followers may fly different stages.
+/// Stage s (0 = the formation before the first move) is `stages[s]` (its
+/// offsets the stage's slots; partition, separation, uncertainty and
+/// resolution those of stage 0, checked), `own[s]` = own_supervisors of it,
+/// `starts[s]` its start sets. Judges every pair of followers k < l with k at
+/// stage a and l at stage b, for every a != b, unless their slots' horizons
+/// are apart, by Product or Independent as above (a == b is
+/// own_supervisors_separate's). std::invalid_argument naming the stage when
+/// the sizes or the problems disagree.
+struct OutOfStepVerdict {
+  bool separated = true;
+  struct Pair {
+    int k = 0, l = 0;              ///< followers, 1-based, k < l
+    int stage_k = 0, stage_l = 0;  ///< the stages they fly, different
+    std::size_t states = 0;
+    bool separated = true;
+    std::string witness;
+  };
+  std::vector<Pair> pairs;  ///< every interacting combination, ordered by (k, l, stage_k, stage_l)
+  int apart = 0;            ///< combinations whose horizons are apart
+  std::vector<std::pair<int, int>> refused_starts;  ///< (stage, follower) whose supervisor refuses a start region
+};
+OutOfStepVerdict own_supervisors_separate_out_of_step(const std::vector<MultiFollowerProblem>& stages,
+                                                      const std::vector<LocalModularSupervisors>& own,
+                                                      const std::vector<std::vector<std::vector<formation::CellIndex>>>& starts,
+                                                      SeparationMethod method);
+
 }  // namespace hfc::des

@@ -29,12 +29,22 @@ double sampled_distance(const Eigen::Vector2d& a0, const Eigen::Vector2d& a1, co
 
 constexpr int kSamples = 400;
 
+// What a certificate takes as given, printed with it.
+constexpr const char* kAssumesOnTime =
+    "each step begins with every follower's supervisor keeping ring 1 of its previous slot (its estimate within ring 1's radius + the "
+    "detection band + v_max tau_d of it): the mission steps on time, not on that condition, so the flight measures it; and every follower "
+    "steps at once (one mission clock: exact in process, over UDP within the spread of StartMission's arrival)";
+constexpr const char* kAssumesOnRing1 =
+    "each follower takes a step only once its estimate is in ring 1 of the slot it leaves (enforced onboard: the mission's tasks end "
+    "\"until\": \"ring_1\"), so within ring 1's radius of it, inside the certificate's starts (ring 1's radius + the detection band + "
+    "v_max tau_d); followers may fly different steps, and every interacting pair at every two steps is judged";
+
 }  // namespace
 
 ReconfigurationSpec load_reconfiguration_spec(const std::string& file) {
   const io::json j = io::read_json_file(file);
   const io::Where root{file, ""};
-  io::only_keys(j, root, {"schema", "description", "followers", "to", "at_s", "step_max_m", "step_s"});
+  io::only_keys(j, root, {"schema", "description", "followers", "to", "at_s", "step_max_m", "step_s", "advance"});
   if (io::string(io::member(j, root, "schema"), root / "schema") != "hfc.reconfiguration_spec/1")
     (root / "schema").fail("unsupported schema (this build reads hfc.reconfiguration_spec/1)");
   ReconfigurationSpec s;
@@ -47,6 +57,11 @@ ReconfigurationSpec load_reconfiguration_spec(const std::string& file) {
   s.at_s = io::positive_number(io::member(j, root, "at_s"), root / "at_s");
   s.step_max_m = io::positive_number(io::member(j, root, "step_max_m"), root / "step_max_m");
   s.step_s = io::positive_number(io::member(j, root, "step_s"), root / "step_s");
+  if (j.contains("advance")) {
+    const std::string a = io::string(j["advance"], root / "advance");
+    if (a == "on_ring_1") s.advance = ReconfigurationSpec::Advance::OnRing1;
+    else if (a != "on_time") (root / "advance").fail("expected \"on_time\" or \"on_ring_1\", got \"" + a + "\"");
+  }
   return s;
 }
 
@@ -95,11 +110,16 @@ ReconfigurationReport run_reconfiguration_design(const ReconfigurationSpec& spec
                       " m) may leave a follower outside its new partition's horizon (" + std::to_string(p.partition.horizon_radius()) + " m)");
   // Each step as the own supervisors fly it (docs/des.md "Reconfiguration"). A step starts a follower whose
   // supervisor keeps ring 1 of its previous slot: its estimate (the frame the cells are read in; u then covers the
-  // truth) in ring 1, or up to the detection band and v_max tau_d beyond it before a crossing is confirmed.
+  // truth) in ring 1, or up to the detection band and v_max tau_d beyond it before a crossing is confirmed. On
+  // ring 1 the step waits for the estimate itself in ring 1, within these starts.
   const double start_radius = p.partition.r(2) + b.detection_band_m + b.v_max_m_s * b.tau_d_s;
   // Step 0 is the formation before the first move: the gain set's slots from the scenario's starts (the start
   // sets of the flight binding, as `hfc-design followers` judges them).
   r.certified = true;
+  const bool on_ring1 = spec.advance == ReconfigurationSpec::Advance::OnRing1;
+  std::vector<des::MultiFollowerProblem> stages;
+  std::vector<des::LocalModularSupervisors> stage_own;
+  std::vector<std::vector<std::vector<formation::CellIndex>>> stage_starts;
   for (int s = 0; s <= r.plan.steps; ++s) {
     std::cerr << "[reconfigure] step " << s << " of " << r.plan.steps << ": do the own supervisors keep the pairs apart?\n";
     des::MultiFollowerProblem ps = p;
@@ -137,20 +157,49 @@ ReconfigurationReport run_reconfiguration_design(const ReconfigurationSpec& spec
     if (!product.refused_starts.empty()) v.witness = "follower " + std::to_string(product.refused_starts.front()) + "'s supervisor refuses a start region";
     r.certified = r.certified && v.separated;
     r.step_verdicts.push_back(std::move(v));
+    if (on_ring1) stages.push_back(std::move(ps)), stage_own.push_back(std::move(own)), stage_starts.push_back(std::move(starts));
+  }
+  if (on_ring1) {
+    std::cerr << "[reconfigure] followers out of step: every pair at every two of the " << stages.size() << " stages\n";
+    const auto product = des::own_supervisors_separate_out_of_step(stages, stage_own, stage_starts, des::SeparationMethod::Product);
+    const auto independent = des::own_supervisors_separate_out_of_step(stages, stage_own, stage_starts, des::SeparationMethod::Independent);
+    bool agree = product.separated == independent.separated && product.pairs.size() == independent.pairs.size() && product.apart == independent.apart;
+    for (std::size_t i = 0; agree && i < product.pairs.size(); ++i) agree = product.pairs[i].separated == independent.pairs[i].separated;
+    if (!agree) throw DesignError("internal: the two computations of the out-of-step separation disagree");
+    auto& o = r.out_of_step;
+    o.judged = true;
+    o.separated = product.separated;
+    o.apart = product.apart;
+    o.combinations = static_cast<int>(product.pairs.size()) + product.apart;
+    for (const auto& pr : product.pairs) {
+      o.product_states += pr.states;
+      if (!pr.separated && o.witness.empty())
+        o.witness = pr.witness + " (follower " + std::to_string(pr.k) + " at step " + std::to_string(pr.stage_k) + ", follower " +
+                    std::to_string(pr.l) + " at step " + std::to_string(pr.stage_l) + ")";
+    }
+    if (!product.refused_starts.empty())
+      o.witness = "follower " + std::to_string(product.refused_starts.front().second) + "'s supervisor refuses a start region at step " +
+                  std::to_string(product.refused_starts.front().first);
+    r.certified = r.certified && o.separated;
   }
   // One mission per follower: the gain set's slot until at_s, then a step every step_s, the last held.
   for (std::size_t k = 0; k < n; ++k) {
     io::json tasks = io::json::array();
     tasks.push_back({{"mode", "Formation"}, {"duration_s", spec.at_s}});
+    if (on_ring1) tasks.back()["until"] = "ring_1";
     for (std::size_t s = 0; s < r.plan.offsets.size(); ++s) {
       io::json t = {{"mode", "Formation"}, {"offset_m", {r.plan.offsets[s][k].x(), r.plan.offsets[s][k].y(), 0.0}}};
-      if (s + 1 < r.plan.offsets.size()) t["duration_s"] = spec.step_s;
+      if (s + 1 < r.plan.offsets.size()) {
+        t["duration_s"] = spec.step_s;
+        if (on_ring1) t["until"] = "ring_1";
+      }
       tasks.push_back(t);
     }
     std::ostringstream d;
     d << "Generated by hfc-design reconfigure " << spec.file << ": follower " << b.ids[k] << " keeps its slot of the gain set for "
       << spec.at_s << " s, then moves to slot " << r.plan.slot_of[k] + 1 << " of the " << formation::to_string(spec.to.kind) << " in "
-      << r.plan.steps << " steps of " << spec.step_s << " s (docs/des.md, Reconfiguration).";
+      << r.plan.steps << " steps of " << spec.step_s << " s"
+      << (on_ring1 ? " or more: each once its estimate is in ring 1 of the slot it leaves" : "") << " (docs/des.md, Reconfiguration).";
     r.missions.push_back({{"schema", "hfc.mission/1"}, {"name", "reconfigure_" + b.ids[k]}, {"description", d.str()}, {"tasks", tasks}});
   }
   return r;
@@ -191,11 +240,15 @@ io::json to_json(const ReconfigurationReport& r) {
           {"horizon_need_m", r.horizon_need_m},
           {"horizon_m", r.spec.followers.problem.partition.horizon_radius()},
           {"step_verdicts", steps},
+          {"advance", r.out_of_step.judged ? "on_ring_1" : "on_time"},
+          {"out_of_step", !r.out_of_step.judged ? io::json(nullptr)
+                                                : io::json{{"separated", r.out_of_step.separated},
+                                                           {"combinations", r.out_of_step.combinations},
+                                                           {"apart", r.out_of_step.apart},
+                                                           {"product_states", r.out_of_step.product_states},
+                                                           {"witness", r.out_of_step.witness.empty() ? io::json(nullptr) : io::json(r.out_of_step.witness)}}},
           {"certified", r.certified},
-          {"assumes", "each step begins with every follower's supervisor keeping ring 1 of its previous slot (its estimate within ring 1's "
-                      "radius + the detection band + v_max tau_d of it): the mission steps on time, not on that condition, so the flight "
-                      "measures it; and every follower steps at once (one mission clock: exact in process, over UDP within the spread of "
-                      "StartMission's arrival)"}};
+          {"assumes", r.out_of_step.judged ? kAssumesOnRing1 : kAssumesOnTime}};
 }
 
 std::string to_text(const ReconfigurationReport& r) {
@@ -226,10 +279,18 @@ std::string to_text(const ReconfigurationReport& r) {
     o << "  step " << v.step << ": " << v.pairs << " interacting pairs (" << v.apart << " apart), " << v.product_states << " product states: "
       << (v.separated ? "kept apart by the own supervisors" : "NOT kept apart: " + v.witness) << "\n";
   }
-  o << (r.certified ? "certified: the own supervisors keep every pair apart in every step (reachable product, confirmed by independent reachability)"
-                    : "NOT CERTIFIED: a step's own supervisors may bring two followers closer than the separation")
-    << "; assumes each step begins with every follower keeping ring 1 of its previous slot (the mission steps on time: measured in flight) "
-       "and every follower steps at once (one mission clock)\n";
+  const auto& x = r.out_of_step;
+  if (x.judged)
+    o << "  out of step (a follower at one step, another at a different one): " << x.combinations - x.apart << " interacting combinations ("
+      << x.apart << " apart), " << x.product_states << " product states: "
+      << (x.separated ? "kept apart by the own supervisors" : "NOT kept apart: " + x.witness) << "\n";
+  o << (r.certified ? std::string("certified: the own supervisors keep every pair apart in every step") +
+                          (x.judged ? " and at every two steps" : "") + " (reachable product, confirmed by independent reachability)"
+                    : std::string("NOT CERTIFIED: a step's own supervisors may bring two followers closer than the separation"))
+    << (x.judged ? "; assumes each follower steps only once its estimate is in ring 1 of the slot it leaves (enforced: the missions' tasks "
+                   "end \"until\": \"ring_1\")\n"
+                 : "; assumes each step begins with every follower keeping ring 1 of its previous slot (the mission steps on time: measured "
+                   "in flight) and every follower steps at once (one mission clock)\n");
   return o.str();
 }
 

@@ -20,7 +20,12 @@ struct ReconfigurationSpec {
   formation::FormationShape to;
   double at_s = 0;          ///< mission time of the first step
   double step_max_m = 0;    ///< the longest step a follower's slot may take
-  double step_s = 0;        ///< time between steps
+  double step_s = 0;        ///< time between steps (on ring 1: the least time between steps)
+  /// When a follower takes its next step: on time (every step_s, all at once),
+  /// or on ring 1 (after step_s *and* once its estimate is in ring 1 of
+  /// the slot it leaves, enforced onboard: the mission's "until": "ring_1";
+  /// followers may then fly different steps, and every two steps are judged).
+  enum class Advance { OnTime, OnRing1 } advance = Advance::OnTime;
 };
 /// Throws DesignError naming the file and field.
 ReconfigurationSpec load_reconfiguration_spec(const std::string& file);
@@ -46,9 +51,19 @@ struct ReconfigurationReport {
     std::string witness;               ///< the first unsafe cell pair ("" when separated)
   };
   std::vector<Step> step_verdicts;
-  bool certified = false;  ///< every step separated
+  /// On ring 1 only: every interacting pair of followers at every two different
+  /// stages (des::own_supervisors_separate_out_of_step, Product and
+  /// Independent, which must agree).
+  struct OutOfStep {
+    bool judged = false;  ///< false on time (followers step at once)
+    bool separated = true;
+    int combinations = 0, apart = 0;  ///< pairs of followers x ordered pairs of different stages; of them apart
+    std::size_t product_states = 0;   ///< summed over the interacting ones
+    std::string witness;              ///< the first unsafe one ("" when separated)
+  } out_of_step;
+  bool certified = false;  ///< every step separated (and, on ring 1, every two steps)
 };
-/// Plans and checks. Throws DesignError when no assignment keeps the
+/// Plans and checks (progress on stderr). Throws DesignError when no assignment keeps the
 /// clearance, when a step would leave a follower outside its new partition's
 /// horizon, or when two computations disagree (the distances; a step's
 /// separation). Steps the own supervisors do not keep apart are a verdict

@@ -47,6 +47,12 @@ MissionLoad parse_mission(std::string_view text, const std::string& source) {
         t.has_offset = true;
         continue;
       }
+      if (f.key == "until") {
+        if (!f.value.is_string() || f.value.as_string() != "ring_1") return fail(at + "/until", "expected \"ring_1\"");
+        if (t.mode != CoordinationMode::FormationVel) return fail(at + "/until", "only for Formation");
+        t.until_ring1 = true;
+        continue;
+      }
       const bool known_field = f.key == "duration_s" || f.key == "height_m" || f.key == "radius_m";
       if (!known_field || !f.value.is_number() || !(f.value.as_double() > 0))
         return fail(at + "/" + f.key, known_field ? "must be a positive number" : "unknown field");
@@ -56,7 +62,8 @@ MissionLoad parse_mission(std::string_view text, const std::string& source) {
     if (vertical != (t.height_m > 0)) return fail(at, vertical ? "Ascend/Descend need height_m" : "height_m only for Ascend/Descend");
     if (t.radius_m > 0 && t.mode != CoordinationMode::PathC) return fail(at + "/radius_m", "only for PathC");
     if (vertical && t.duration_s > 0) return fail(at + "/duration_s", "Ascend/Descend end when the height is reached");
-    if (!vertical && t.duration_s == 0 && i + 1 != a.size()) return fail(at + "/duration_s", "only the last task may run for ever");
+    if (!vertical && !t.until_ring1 && t.duration_s == 0 && i + 1 != a.size())
+      return fail(at + "/duration_s", "only the last task may run for ever");
     mission.tasks.push_back(t);
   }
   return {std::move(mission), ""};
@@ -68,7 +75,7 @@ MissionLoad load_mission(const std::string& path) {
   return parse_mission(*bytes, path);
 }
 
-bool SupervisionLayer::step(double t, bool coordination_done, MissionTask& next) noexcept {
+bool SupervisionLayer::step(double t, bool coordination_done, bool in_ring1, MissionTask& next) noexcept {
   if (fault_ && phase_ != Phase::Emergency) {
     phase_ = Phase::Emergency;
     next = {CoordinationMode::Emergency, 0, 0};
@@ -85,7 +92,8 @@ bool SupervisionLayer::step(double t, bool coordination_done, MissionTask& next)
   if (phase_ != Phase::Flying) return false;
   const MissionTask& cur = m_->tasks[static_cast<std::size_t>(task_)];
   const bool last = static_cast<std::size_t>(task_) + 1 == m_->tasks.size();
-  const bool ended = cur.height_m > 0 ? coordination_done : (cur.duration_s > 0 && t - task_start_ >= cur.duration_s - 1e-9);
+  const bool timed_out = t - task_start_ >= cur.duration_s - 1e-9;
+  const bool ended = cur.height_m > 0 ? coordination_done : cur.until_ring1 ? timed_out && in_ring1 : cur.duration_s > 0 && timed_out;
   if (!ended) return false;
   if (last) {
     phase_ = Phase::Finished;

@@ -3,7 +3,9 @@
 // from a mission file (docs/flight.md), driven by the external events
 // StartMission and Fault. Before StartMission the vehicle is armed-but-idle
 // (Start); then each task runs for its duration, or, for Ascend/Descend, until
-// the coordination layer reports the height reached; the last task has no end.
+// the coordination layer reports the height reached, or, for a Formation task
+// "until ring_1", for its duration and then until the follower is in ring 1;
+// the last task has no end.
 // Fault, at any moment, leads to Emergency, which nothing leaves.
 #include <string>
 #include <vector>
@@ -20,6 +22,12 @@ struct MissionTask {
   double radius_m = 0;    ///< PathC: circle radius (0: the gain set's circle_radius)
   bool has_offset = false;  ///< Formation: fly at offset_m from the leader instead of the gain set's desired_offset
   Eigen::Vector3d offset_m = Eigen::Vector3d::Zero();  ///< ground frame (north, east, up)
+  /// Formation ("until": "ring_1"): the task ends only once its duration has
+  /// passed *and* the follower's estimate is in ring 1 of the task's slot (the
+  /// cell the formation interface locates it in, as the run summary's
+  /// "reached" judges). A reconfiguration certified for followers out of step
+  /// flies its steps this way (docs/des.md "Reconfiguration").
+  bool until_ring1 = false;
 };
 
 struct Mission {
@@ -43,7 +51,8 @@ class SupervisionLayer {
   void fault() noexcept { fault_ = true; }
 
   /// One tick: returns true and sets `next` when the coordination layer must enter a new mode.
-  bool step(double t, bool coordination_done, MissionTask& next) noexcept;
+  /// `in_ring1`: the follower's estimate is in ring 1 of the running task's slot.
+  bool step(double t, bool coordination_done, bool in_ring1, MissionTask& next) noexcept;
 
   Phase phase() const noexcept { return phase_; }
   int task() const noexcept { return task_; }  ///< index of the running task, -1 before the mission

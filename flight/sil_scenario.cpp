@@ -502,14 +502,16 @@ RunSummary run_scenario(const Scenario& s, const GainSet& g, const std::string& 
       v.sum.peak_servo_rad = std::max(v.sum.peak_servo_rad, o.servo.peak());
       v.sum.saturated_ticks += o.servo.saturated;
       if (k == 0 || o.coordination != v.last_mode) v.sum.mode_timeline.emplace_back(t, o.coordination), v.last_mode = o.coordination;
+      // A new Formation task's slot takes effect after this tick: its formation output still flew the old
+      // slot (the stack's set_offset comes after the interface's step), so it is judged against that one;
+      // a task that ends on ring 1 ends in the very tick that keeps it.
+      bool new_slot = false;
+      Eigen::Vector3d next_offset = v.offset;
       if (o.task != v.last_task && o.task >= 0 && static_cast<std::size_t>(o.task) < v.spec->mission.tasks.size()) {
-        // The truth is judged against the slot of the running task (the stack's set_offset).
         const MissionTask& task = v.spec->mission.tasks[static_cast<std::size_t>(o.task)];
         if (task.mode == CoordinationMode::FormationVel) {
-          const Eigen::Vector3d next = task.has_offset ? task.offset_m : v.default_offset;
-          if (v.in_formation_task && next != v.offset) v.sum.reconfigurations.push_back({t, next, -1}), v.reached = false;
-          v.offset = next;
-          v.in_formation_task = true;
+          next_offset = task.has_offset ? task.offset_m : v.default_offset;
+          new_slot = true;
         }
       }
       v.last_task = o.task;
@@ -561,8 +563,7 @@ RunSummary run_scenario(const Scenario& s, const GainSet& g, const std::string& 
         }
         v.sum.alarms += f.alarm;
         v.sum.resynchronisations = f.resynchronisations;
-        // (At a reconfiguration's own tick the interface still flew the old slot: its ring says nothing of the new one.)
-        if (f.ring == 1 && f.cell >= 0 && !v.reached && (v.sum.reconfigurations.empty() || t > v.sum.reconfigurations.back().t_s)) {
+        if (f.ring == 1 && f.cell >= 0 && !v.reached) {
           v.reached = true;
           if (v.sum.reconfigurations.empty()) v.sum.time_to_ring1_s = t - v.sum.mode_timeline.back().first;
           else v.sum.reconfigurations.back().time_to_ring1_s = t - v.sum.reconfigurations.back().t_s;
@@ -577,6 +578,11 @@ RunSummary run_scenario(const Scenario& s, const GainSet& g, const std::string& 
         }
         v.sum.final_distance_m = f.distance;
         v.sum.final_true_distance_m = true_distance;
+      }
+      if (new_slot) {  // the truth is judged against the running task's slot from the next tick on
+        if (v.in_formation_task && next_offset != v.offset) v.sum.reconfigurations.push_back({t, next_offset, -1}), v.reached = false;
+        v.offset = next_offset;
+        v.in_formation_task = true;
       }
       const Eigen::Vector3d lp = leader && leader != &v ? in.leader.position : Eigen::Vector3d::Zero();  // as this vehicle received it
       if (v.log) {

@@ -15,7 +15,7 @@ const VehicleGains& vehicle_of(const GainSet& g, const std::string& id) {
 
 std::vector<HybridSignature> VehicleStack::signatures(bool follower) {
   std::vector<HybridSignature> h = {
-      {"H_S1", {"Idle", "Task_k", "Finished", "Emergency_s"}, {"clock_s"}, {"StartMission", "Fault", "V_P1", "done_P1"}, {"cmd_task"}},
+      {"H_S1", {"Idle", "Task_k", "Finished", "Emergency_s"}, {"clock_s"}, {"StartMission", "Fault", "V_P1", "done_P1", "ring_1"}, {"cmd_task"}},
       {"H_P1",
        {"Start_p", "PathZ_p", "PathC_p", "Ascend_p", "Hover_p", "Vel_p", "Descend_p", "Emergency_p", "Formation_p"},
        {"x_r", "y_r", "z_r", "psi_r"},
@@ -25,9 +25,9 @@ std::vector<HybridSignature> VehicleStack::signatures(bool follower) {
   };
   if (follower)
     h.push_back({"H_F", {"detecting", "confirming"}, {"candidate_clock_s", "smoothing_clock_s"},
-                 {"x_out", "leader_state", "supervisor_table"}, {"V_rel_follower", "d_hat", "C"}});
+                 {"x_out", "leader_state", "supervisor_table"}, {"V_rel_follower", "d_hat", "C", "ring_1"}});
   else
-    h[1].inputs.pop_back();  // a leader has no formation velocity to follow
+    h[0].inputs.pop_back(), h[1].inputs.pop_back();  // a leader has no formation supervisor to keep ring 1, no formation velocity
   return h;
 }
 
@@ -55,11 +55,13 @@ TickOutput VehicleStack::tick(const TickInput& in) noexcept {
   // The formation layer runs while its task does (it needs the leader's state).
   Eigen::Vector3d formation_velocity = Eigen::Vector3d::Zero();
   double formation_height = std::numeric_limits<double>::quiet_NaN();
+  bool in_ring1 = false;  // this tick's estimate, in the running task's frame (set_offset takes effect at the next step)
   if (formation_ && coordination_.mode() == CoordinationMode::FormationVel) {
     out.formation = formation_->step(in.t, in.estimate, in.leader);
     out.formation_active = true;
     formation_velocity = out.formation.velocity;
     formation_height = out.formation.desired_height;
+    in_ring1 = out.formation.ring == 1;
     if (cause == FaultCause::None && (out.formation.link == LinkState::Lost || out.formation.link == LinkState::NeverHeard))
       cause = FaultCause::LeaderLinkLost;
   }
@@ -68,7 +70,7 @@ TickOutput VehicleStack::tick(const TickInput& in) noexcept {
   MissionTask next;
   const bool supervise = tick_ % supervision_every_ == 0 || (fault_ != FaultCause::None && supervision_.phase() != SupervisionLayer::Phase::Emergency);
   bool entered = false;
-  if (supervise && supervision_.step(in.t, coordination_.done(), next)) {
+  if (supervise && supervision_.step(in.t, coordination_.done(), in_ring1, next)) {
     coordination_.enter(next.mode, in.estimate, next.height_m, next.radius_m);
     if (formation_ && next.mode == CoordinationMode::FormationVel)
       formation_->set_offset(next.has_offset ? next.offset_m : v_->formation->desired_offset_m);

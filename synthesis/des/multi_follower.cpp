@@ -93,14 +93,17 @@ Automaton relabelled(const Automaton& g, F controllable) {
   return r;
 }
 
+bool cells_unsafe(const MultiFollowerProblem& p, const Eigen::Vector2d& shift, int i, int j) {
+  const double need = p.separation_m + 2 * p.position_uncertainty_m;
+  return formation::cell_separation_lower_bound(p.partition, cell_of_index(p.partition, i), shift, cell_of_index(p.partition, j), p.resolution_m) <
+         need;
+}
+
 std::vector<char> unsafe_cells(const MultiFollowerProblem& p, const Eigen::Vector2d& shift) {
   const int n = p.partition.cell_count();
-  const double need = p.separation_m + 2 * p.position_uncertainty_m;
   std::vector<char> unsafe(static_cast<std::size_t>(n) * n);
   for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j)
-      unsafe[static_cast<std::size_t>(i) * n + j] = formation::cell_separation_lower_bound(
-          p.partition, cell_of_index(p.partition, i), shift, cell_of_index(p.partition, j), p.resolution_m) < need;
+    for (int j = 0; j < n; ++j) unsafe[static_cast<std::size_t>(i) * n + j] = cells_unsafe(p, shift, i, j);
   return unsafe;
 }
 
@@ -244,6 +247,27 @@ std::vector<char> unsafe_cell_pairs(const MultiFollowerProblem& p, int k, int l)
   const int n = static_cast<int>(p.offsets.size());
   check_pair(n, k, l, "unsafe_cell_pairs");
   return unsafe_cells(p, p.offsets[static_cast<std::size_t>(k - 1)] - p.offsets[static_cast<std::size_t>(l - 1)]);
+}
+
+UnsafeCellPairsOnDemand::UnsafeCellPairsOnDemand(const MultiFollowerProblem& p, const Eigen::Vector2d& shift) : p_(&p), shift_(shift) {
+  validate(p);
+  if (!shift.allFinite()) throw std::invalid_argument("UnsafeCellPairsOnDemand: shift is not finite");
+  const std::size_t n = static_cast<std::size_t>(p.partition.cell_count());
+  known_.assign(n * n, -1);
+}
+
+bool UnsafeCellPairsOnDemand::operator()(int i, int j) {
+  const std::size_t n = static_cast<std::size_t>(p_->partition.cell_count());
+  if (i < 0 || j < 0 || static_cast<std::size_t>(i) >= n || static_cast<std::size_t>(j) >= n)
+    throw std::out_of_range("UnsafeCellPairsOnDemand: cell " + std::to_string(i) + ", " + std::to_string(j) + " of " + std::to_string(n));
+  signed char& k = known_[static_cast<std::size_t>(i) * n + static_cast<std::size_t>(j)];
+  if (k < 0) k = cells_unsafe(*p_, shift_, i, j) ? 1 : 0;
+  return k == 1;
+}
+
+bool horizons_apart_for_shift(const MultiFollowerProblem& p, const Eigen::Vector2d& shift) {
+  validate(p);
+  return horizons_apart(p, shift);
 }
 
 Automaton pair_safety_specification(const MultiFollowerProblem& p, int k, int l) {

@@ -97,6 +97,24 @@ std::vector<std::vector<int>> follower_occupancy(const MultiFollowerProblem& p, 
 /// separation plus both uncertainties (cell_separation.hpp's certified bound);
 /// n = the partition's cell count, k and l 1-based.
 std::vector<char> unsafe_cell_pairs(const MultiFollowerProblem& p, int k, int l);
+/// The same for two followers whose slots are `shift` (= k's offset - l's)
+/// apart, whichever slots they fly (a reconfiguration's followers out of
+/// step), each cell pair decided on first use and remembered: the out-of-step
+/// verdict judges hundreds of shifts, each on the few cells two followers
+/// reach. Not thread-safe.
+class UnsafeCellPairsOnDemand {
+ public:
+  UnsafeCellPairsOnDemand(const MultiFollowerProblem& p, const Eigen::Vector2d& shift);  ///< std::invalid_argument: p invalid or shift not finite
+  bool operator()(int i, int j);  ///< cell indices of cell_graph(p.partition)
+ private:
+  const MultiFollowerProblem* p_;
+  Eigen::Vector2d shift_;
+  std::vector<signed char> known_;  ///< -1 not yet decided, else 0 / 1
+};
+/// Whether two followers whose slots are `shift` apart are too far apart to
+/// interact: their horizons at least separation + 2 uncertainty apart (the
+/// test that puts a pair among LocalModularSupervisors::apart).
+bool horizons_apart_for_shift(const MultiFollowerProblem& p, const Eigen::Vector2d& shift);
 /// Safe_kl as a sub-automaton of G_k || G_l (the symmetric policy's
 /// specification; k, l 1-based, k != l).
 Automaton pair_safety_specification(const MultiFollowerProblem& p, int k, int l);

@@ -325,6 +325,114 @@ TEST(OwnSupervisors, SeparationFromStartsAgreesTwiceAndWithSampling) {
   EXPECT_GE(wide.pairs[0].states, narrow.pairs[0].states);
 }
 
+// The unsafe cell pairs decided on demand (the out-of-step verdict's) equal
+// the table Safe_kl is built from, cell pair by cell pair, for every pair of
+// random shapes' followers.
+TEST(OwnSupervisors, UnsafeCellPairsOnDemandEqualTheTable) {
+  std::mt19937 rng(5);
+  std::uniform_int_distribution<int> kind(0, 4);
+  std::uniform_real_distribution<double> spacing(8, 30);
+  for (int trial = 0; trial < 6; ++trial) {
+    const MultiFollowerProblem p = problem(static_cast<ShapeKind>(kind(rng)), 3, spacing(rng), true);
+    const int n = p.partition.cell_count();
+    for (int k = 1; k <= 3; ++k)
+      for (int l = 1; l <= 3; ++l) {
+        if (k == l) continue;
+        const std::vector<char> table = unsafe_cell_pairs(p, k, l);
+        UnsafeCellPairsOnDemand lazy(p, p.offsets[static_cast<std::size_t>(k - 1)] - p.offsets[static_cast<std::size_t>(l - 1)]);
+        for (int j = n - 1; j >= 0; --j)  // in another order than the table's, twice: what is remembered is what was decided
+          for (int i = 0; i < n; ++i) ASSERT_EQ(lazy(i, j), table[static_cast<std::size_t>(i * n + j)] != 0) << trial << " " << k << l << " " << i << "," << j;
+        for (int i = 0; i < n; ++i) ASSERT_EQ(lazy(i, 0), table[static_cast<std::size_t>(i * n)] != 0);
+      }
+  }
+  const MultiFollowerProblem p = problem(ShapeKind::Column, 2, 20, true);
+  EXPECT_THROW(UnsafeCellPairsOnDemand(p, Eigen::Vector2d(NAN, 0)), std::invalid_argument);
+  UnsafeCellPairsOnDemand lazy(p, Eigen::Vector2d(20, 0));
+  EXPECT_THROW(lazy(p.partition.cell_count(), 0), std::out_of_range);
+  EXPECT_THROW(lazy(0, -1), std::out_of_range);
+}
+
+// Followers out of step (a reconfiguration flown on ring 1): every pair at
+// every two different stages, Product and Independent agreeing combination by
+// combination, and each equal to the in-step verdict of a problem that puts
+// the two followers at those stages' slots (the own supervisors do not depend
+// on the slots, so that problem is the combination, judged by the table-based
+// code). Random shapes, stage shifts and start sets.
+TEST(OwnSupervisors, OutOfStepVerdictsAgreeTwiceAndWithTheMixedProblem) {
+  std::mt19937 rng(23);
+  std::uniform_int_distribution<int> kind(0, 4), ring(1, 2), sector(1, 4);
+  std::uniform_real_distribution<double> spacing(14, 30), shift(-6, 6);
+  int judged = 0, unsafe = 0, apart = 0;
+  for (int trial = 0; trial < 12; ++trial) {
+    const MultiFollowerProblem base = problem(static_cast<ShapeKind>(kind(rng)), 3, spacing(rng), trial % 2 == 0);
+    std::vector<MultiFollowerProblem> stages(3, base);
+    std::vector<LocalModularSupervisors> own;
+    std::vector<std::vector<std::vector<CellIndex>>> starts(3, std::vector<std::vector<CellIndex>>(3));
+    for (std::size_t a = 0; a < 3; ++a) {
+      for (auto& o : stages[a].offsets) o += Eigen::Vector2d(shift(rng), shift(rng)) * static_cast<double>(a);
+      own.push_back(own_supervisors(stages[a]));
+      for (auto& set : starts[a])
+        for (int n = 1 + trial % 2; n > 0; --n) {
+          const CellIndex c{ring(rng), sector(rng)};
+          if (std::find(set.begin(), set.end(), c) == set.end()) set.push_back(c);
+        }
+    }
+    const OutOfStepVerdict x = own_supervisors_separate_out_of_step(stages, own, starts, SeparationMethod::Product);
+    const OutOfStepVerdict y = own_supervisors_separate_out_of_step(stages, own, starts, SeparationMethod::Independent);
+    ASSERT_TRUE(x.refused_starts.empty());
+    ASSERT_EQ(x.pairs.size(), y.pairs.size());
+    ASSERT_EQ(x.apart, y.apart);
+    ASSERT_EQ(x.separated, y.separated);
+    EXPECT_EQ(static_cast<int>(x.pairs.size()) + x.apart, 3 * 3 * 2);  // 3 pairs of followers x 6 ordered pairs of different stages
+    std::size_t next = 0;
+    for (int k = 1; k <= 3; ++k)
+      for (int l = k + 1; l <= 3; ++l)
+        for (int a = 0; a < 3; ++a)
+          for (int b = 0; b < 3; ++b) {
+            if (a == b) continue;
+            MultiFollowerProblem mixed = stages[static_cast<std::size_t>(a)];
+            mixed.offsets[static_cast<std::size_t>(l - 1)] = stages[static_cast<std::size_t>(b)].offsets[static_cast<std::size_t>(l - 1)];
+            std::vector<std::vector<CellIndex>> mixed_starts = starts[static_cast<std::size_t>(a)];
+            mixed_starts[static_cast<std::size_t>(l - 1)] = starts[static_cast<std::size_t>(b)][static_cast<std::size_t>(l - 1)];
+            const LocalModularSupervisors ms = own_supervisors(mixed);
+            const auto in_step = own_supervisors_separate(mixed, ms, mixed_starts, SeparationMethod::Product);
+            const auto it = std::find_if(in_step.pairs.begin(), in_step.pairs.end(), [&](const auto& q) { return q.k == k && q.l == l; });
+            if (it == in_step.pairs.end()) {
+              ++apart;
+              continue;  // apart in the mixed problem: not among the verdict's pairs
+            }
+            ASSERT_LT(next, x.pairs.size());
+            const auto& q = x.pairs[next];
+            EXPECT_EQ(std::tie(q.k, q.l, q.stage_k, q.stage_l), std::tie(k, l, a, b)) << trial;
+            EXPECT_EQ(q.separated, it->separated) << trial << ": " << k << "@" << a << " " << l << "@" << b;
+            EXPECT_EQ(q.states, it->states) << trial;
+            EXPECT_EQ(y.pairs[next].separated, q.separated) << trial;
+            ++judged, unsafe += !q.separated, ++next;
+          }
+    EXPECT_EQ(next, x.pairs.size()) << trial;
+  }
+  EXPECT_GT(judged, 20);
+  EXPECT_GT(unsafe, 2);  // both verdicts occur
+  EXPECT_GT(judged - unsafe, 2);
+  EXPECT_GT(apart, 0);
+  // Sizes and problems checked, the stage named.
+  const MultiFollowerProblem p = problem(ShapeKind::Column, 2, 30, true);
+  const LocalModularSupervisors s = own_supervisors(p);
+  const std::vector<std::vector<CellIndex>> st = {{CellIndex{1, 1}}, {CellIndex{1, 1}}};
+  EXPECT_THROW(own_supervisors_separate_out_of_step({}, {}, {}, SeparationMethod::Product), std::invalid_argument);
+  EXPECT_THROW(own_supervisors_separate_out_of_step({p, p}, {s}, {st, st}, SeparationMethod::Product), std::invalid_argument);
+  MultiFollowerProblem wider = p;
+  wider.separation_m = 5;
+  try {
+    own_supervisors_separate_out_of_step({p, wider}, {s, s}, {st, st}, SeparationMethod::Product);
+    ADD_FAILURE() << "a stage with another separation was judged";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("stages[1]"), std::string::npos) << e.what();
+  }
+  const std::vector<std::vector<CellIndex>> short_starts = {{CellIndex{1, 1}}};
+  EXPECT_THROW(own_supervisors_separate_out_of_step({p, p}, {s, s}, {st, short_starts}, SeparationMethod::Product), std::invalid_argument);
+}
+
 // A budget too small for check (b)'s product leaves the verdict unproved with
 // the check named; it once escaped as std::length_error (exit 3 from the command).
 TEST(LocalModular, TheCertificateWithinATinyBudgetIsUnprovedNotAnError) {

@@ -349,6 +349,45 @@ TEST(Campaign, TheSection54LineCampaignClearsWithPositionHold) {
   EXPECT_GE(a.worst_separation_m, 3);
 }
 
+// The reconfiguration flown on ring 1 (data/campaigns/wedge_4_line_abreast_on_ring1.json,
+// 100 samples, wind up to 5 m/s included) clears its criteria: 97 of 100
+// measured, lower 95 % bound 0.915 against 0.9. The same formed starts with
+// the on-time missions of wedge_4_line_abreast: 85 of 100, not cleared
+// (docs/campaign.md "Stepping on ring 1"); here their first 40 samples: 39 on
+// ring 1 against 34 on time, asserted with room: at least three more.
+TEST(Campaign, TheReconfigurationOnRing1ClearsItsCampaign) {
+  const flight::GainSet g = flight::load_gain_set(std::string(HFC_TEST_GAINSET_DIR) + "/wedge_4_hold.json").get();
+  const CampaignSpec c = load_campaign_spec(data_path("campaigns/wedge_4_line_abreast_on_ring1.json"));
+  CampaignOptions o;
+  o.out_dir = scratch("campaign", "on_ring1").string();
+  const CampaignResult r = run_campaign(c, g, o);
+  ASSERT_TRUE(r.complete);
+  const Aggregate a = aggregate(c, r.rows);
+  EXPECT_EQ(criteria_verdict(c, a), "");
+  EXPECT_GE(a.success.lo, 0.9) << a.success.rate;
+  EXPECT_GE(a.worst_separation_m, 3);
+  // On time from the same starts: the ring-1 scenario with the on-time missions.
+  const auto dir = scratch("campaign", "on_time_formed");
+  io::json sc = io::read_json_file(data_path("scenarios/wedge_4_line_abreast_on_ring1.json"));
+  sc["model"] = data_path("helion/model.json");
+  sc["vehicles"][0]["mission"] = data_path("missions/leader_line.json");
+  for (int k = 1; k <= 4; ++k) sc["vehicles"][k]["mission"] = data_path("missions/wedge_4_line_abreast/f" + std::to_string(k) + ".json");
+  const std::string scenario = (dir / "scenario.json").string();
+  std::ofstream(scenario) << sc.dump(1);
+  io::json spec = io::read_json_file(data_path("campaigns/wedge_4_line_abreast_on_ring1.json"));
+  spec["scenarios"] = {scenario};
+  spec["samples"] = 40;
+  const std::string f = (dir / "spec.json").string();
+  std::ofstream(f) << spec.dump(1);
+  const CampaignSpec on_time = load_campaign_spec(f);
+  o.out_dir = (dir / "out").string();
+  const CampaignResult t = run_campaign(on_time, g, o);
+  ASSERT_TRUE(t.complete);
+  int ring1 = 0, timed = 0;
+  for (long i = 0; i < 40; ++i) ring1 += r.rows[static_cast<std::size_t>(i)].success, timed += t.rows[static_cast<std::size_t>(i)].success;
+  EXPECT_GE(ring1, timed + 3) << "on ring 1 " << ring1 << " of 40, on time " << timed;
+}
+
 // A sample whose separation was lost (NaN) is the worst there is: it fails, it
 // is the aggregate's worst whatever the other samples' distances, and a stated
 // minimum separation is not met. (Skipping it, as the aggregate once did, reported

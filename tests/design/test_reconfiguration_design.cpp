@@ -2,7 +2,8 @@
 // "Reconfiguration"): the shipped wedge -> line abreast plan, its missions as
 // shipped, flown on both plants against what the plan assumed, and the
 // refusals (a column whose paths cannot keep the clearance, a step that leaves
-// the horizon, a formation without a flight binding).
+// the horizon, a formation without a flight binding); and the same switch
+// flown on ring 1, certified for followers out of step.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -22,6 +23,7 @@ using testing::CommandResult;
 using testing::run_command;
 
 const std::string kSpec = "reconfiguration/wedge_4_line_abreast.json";
+const std::string kOnRing1 = "reconfiguration/wedge_4_line_abreast_on_ring1.json";
 
 // The shipped plan, planned and certified once for the tests here (4 s).
 const ReconfigurationReport& shipped_plan() {
@@ -119,6 +121,91 @@ TEST(ReconfigureCommand, TheWedgeReformsAsALineAbreastWithinThePlansAssumptions)
   }
 }
 
+// On ring 1 (17 s: the out-of-step combinations, twice): the formed wedge's
+// plan judges every interacting pair of followers at every two different steps
+// and is certified; its missions, as shipped, end every task but the last
+// "until": "ring_1". From wedge_4_line_abreast.json's starts, 4.5 m towards
+// the leader, the same switch on ring 1 is not certified: a follower still
+// reaching its first slot (step 0) while its neighbour is steps on.
+TEST(ReconfigureCommand, OnRing1TheFormedWedgeIsCertifiedForFollowersOutOfStep) {
+  const ReconfigurationReport r = run_reconfiguration_design(load_reconfiguration_spec(testing::data_path(kOnRing1)));
+  EXPECT_EQ(r.spec.advance, ReconfigurationSpec::Advance::OnRing1);
+  EXPECT_TRUE(r.certified);
+  for (const auto& v : r.step_verdicts) EXPECT_TRUE(v.separated) << "step " << v.step << ": " << v.witness;
+  const auto& x = r.out_of_step;
+  EXPECT_TRUE(x.judged);
+  EXPECT_TRUE(x.separated) << x.witness;
+  const int stages = r.plan.steps + 1;
+  EXPECT_EQ(x.combinations, 6 * stages * (stages - 1));  // 6 pairs of followers, every ordered pair of different stages
+  EXPECT_GT(x.combinations - x.apart, 0);
+  EXPECT_GT(x.product_states, 0u);
+  ASSERT_EQ(r.missions.size(), 4u);
+  for (std::size_t k = 0; k < 4; ++k) {
+    const std::string id = r.spec.followers.flight->ids[k];
+    const io::json shipped = io::read_json_file(testing::data_path("missions/wedge_4_line_abreast_on_ring1/" + id + ".json"));
+    io::json planned = r.missions[k];
+    planned["description"] = shipped["description"];
+    EXPECT_EQ(shipped, planned) << id << ": regenerate with hfc-design reconfigure " << kOnRing1 << " --out data/missions/wedge_4_line_abreast_on_ring1";
+    const auto& tasks = planned["tasks"];
+    ASSERT_EQ(tasks.size(), static_cast<std::size_t>(r.plan.steps) + 1);
+    for (std::size_t i = 0; i + 1 < tasks.size(); ++i) EXPECT_EQ(tasks[i].value("until", ""), "ring_1") << id << " task " << i;
+    EXPECT_FALSE(tasks.back().contains("until"));
+  }
+  const io::json j = to_json(r);
+  EXPECT_EQ(j["advance"], "on_ring_1");
+  EXPECT_EQ(j["out_of_step"]["separated"], true);
+  EXPECT_NE(to_text(r).find("and at every two steps"), std::string::npos);
+  // From the unformed starts: refused with the cells and the steps named, exit 1, nothing written.
+  const std::filesystem::path dir = testing::scratch("reconfigure", "on_ring1_unformed");
+  io::json spec = io::read_json_file(testing::data_path(kOnRing1));
+  spec["followers"] = testing::data_path("formation/wedge_4_flight.json");
+  const std::string file = (dir / "spec.json").string();
+  std::ofstream(file) << spec.dump();
+  const CommandResult c = run_command("reconfigure " + file + " --out " + (dir / "missions").string());
+  EXPECT_EQ(c.exit_code, 1) << c.output;
+  EXPECT_NE(c.output.find("out of step"), std::string::npos) << c.output;
+  EXPECT_NE(c.output.find("at step 0, follower"), std::string::npos) << c.output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "missions" / "f1.json"));
+}
+
+// Flown on both plants with position hold: every vehicle pair above 3 m, no
+// fault, every step reached, and each step taken only in a tick whose
+// estimate is in ring 1 of the slot left (the log's ring), so within the
+// certificate's start radius, and never sooner than step_s after the last.
+TEST(ReconfigureCommand, OnRing1EachFollowerStepsOnlyOnceItIsInRing1) {
+  const ReconfigurationReport& plan = shipped_plan();  // the same steps and bounds as the ring-1 plan's
+  const FlightBinding& fb = *plan.spec.followers.flight;
+  const double start_radius = plan.spec.followers.problem.partition.r(2) + fb.detection_band_m + fb.v_max_m_s * fb.tau_d_s;
+  const flight::GainSet& g = testing::loaded_gain_set("wedge_4_hold");
+  for (const flight::PlantKind plant : {flight::PlantKind::Linear, flight::PlantKind::Nonlinear}) {
+    SCOPED_TRACE(flight::to_string(plant));
+    flight::Scenario s = testing::scenario("wedge_4_line_abreast_on_ring1");
+    s.plant = plant;
+    const flight::RunSummary r = flight::run_scenario(s, g, testing::run_dir(std::string("reconfigure_on_ring1_") + flight::to_string(plant)));
+    EXPECT_EQ(r.separation_violations(), 0);
+    for (const auto& p : r.pairs) EXPECT_GE(p.min_true_separation_m, s.separation_m) << p.a << "-" << p.b;
+    for (std::size_t k = 0; k < 4; ++k) {
+      const flight::VehicleRunSummary& f = r.vehicles[k + 1];
+      SCOPED_TRACE(f.id);
+      EXPECT_EQ(f.fault, flight::FaultCause::None) << flight::to_string(f.fault);
+      ASSERT_EQ(f.reconfigurations.size(), static_cast<std::size_t>(plan.plan.steps));
+      const flight::TelemetryRead log = flight::read_telemetry(f.log_file);
+      ASSERT_TRUE(log.error.empty()) << log.error;
+      const std::size_t ring = testing::column(log, "ring"), distance = testing::column(log, "distance");
+      double previous = s.vehicles[k + 1].start_mission_s + plan.spec.at_s - plan.spec.step_s;
+      for (const auto& c : f.reconfigurations) {
+        EXPECT_GE(c.time_to_ring1_s, 0) << "the step at " << c.t_s << " s never reached ring 1";
+        EXPECT_GE(c.t_s, previous + plan.spec.step_s - 1e-9) << "a step before its least time";
+        previous = c.t_s;
+        const std::size_t tick = static_cast<std::size_t>(std::llround(c.t_s * s.control_rate_hz));
+        ASSERT_LT(tick, log.samples.size());
+        EXPECT_EQ(log.samples[tick][ring], 1) << "the step at " << c.t_s << " s was taken outside ring 1";
+        EXPECT_LE(log.samples[tick][distance], start_radius) << "the step at " << c.t_s << " s";
+      }
+    }
+  }
+}
+
 TEST(ReconfigureCommand, PlansThatCannotKeepTheirAssumptionsAreRefusedNamingTheField) {
   const std::filesystem::path dir = testing::scratch("reconfigure", "refusals");
   io::json spec = io::read_json_file(testing::data_path(kSpec));
@@ -149,6 +236,9 @@ TEST(ReconfigureCommand, PlansThatCannotKeepTheirAssumptionsAreRefusedNamingTheF
   io::json typo = spec;
   typo["step_secs"] = 3;
   refused(typo, "step_secs");
+  io::json advance = spec;
+  advance["advance"] = "on_ring_2";
+  refused(advance, "/advance: expected \"on_time\" or \"on_ring_1\"");
   // A mission that cannot be written (f3.json is a folder there): none is left behind.
   const std::filesystem::path blocked = dir / "blocked";
   std::filesystem::create_directories(blocked / "f3.json");

@@ -238,12 +238,42 @@ TEST(MissionFile, ThesisMissionLoadsAndBadTasksAreNamed) {
       {R"({"schema":"hfc.mission/1","tasks":[{"mode":"Hover","duration_s":-1}]})", "/tasks/0/duration_s: must be a positive number"},
       {R"({"schema":"hfc.mission/2","tasks":[]})", "/schema"},
       {R"({"schema":"hfc.mission/1","tasks":[{"mode":"Hover","offset_m":[1,2,3]}]})", "only for Formation"},
+      {R"({"schema":"hfc.mission/1","tasks":[{"mode":"Vel","duration_s":1,"until":"ring_1"}]})", "/tasks/0/until: only for Formation"},
+      {R"({"schema":"hfc.mission/1","tasks":[{"mode":"Formation","until":"ring_2"}]})", "/tasks/0/until: expected \"ring_1\""},
+      {R"({"schema":"hfc.mission/1","tasks":[{"mode":"Formation","until":true}]})", "/tasks/0/until: expected \"ring_1\""},
   };
   for (const auto& [text, what] : bad) {
     const MissionLoad r = parse_mission(text, "m.json");
     EXPECT_NE(r.error.find(what), std::string::npos) << text << " -> " << r.error;
     EXPECT_EQ(r.error.rfind("m.json: ", 0), 0u);
   }
+}
+
+// A Formation task "until ring_1" ends when both its duration has passed and
+// the supervisor keeps ring 1, whichever comes last; a plain task ignores ring 1.
+TEST(MissionFile, ATaskUntilRing1EndsOnlyWhenItsTimeIsUpAndRing1IsKept) {
+  const MissionLoad m = parse_mission(R"({"schema":"hfc.mission/1","tasks":[
+      {"mode":"Formation","duration_s":5,"until":"ring_1"},{"mode":"Formation","until":"ring_1"},
+      {"mode":"Formation","duration_s":2},{"mode":"Formation"}]})",
+                                      "m.json");
+  ASSERT_TRUE(m) << m.error;
+  EXPECT_TRUE(m->tasks[0].until_ring1);
+  EXPECT_FALSE(m->tasks[2].until_ring1);
+  SupervisionLayer s(*m);
+  MissionTask next;
+  s.start_mission();
+  ASSERT_TRUE(s.step(0, false, false, next));
+  EXPECT_FALSE(s.step(4.9, false, true, next));   // in ring 1, time not up
+  EXPECT_FALSE(s.step(7.0, false, false, next));  // time up, not in ring 1: waits
+  EXPECT_EQ(s.task(), 0);
+  ASSERT_TRUE(s.step(7.1, false, true, next));
+  EXPECT_EQ(s.task(), 1);
+  EXPECT_FALSE(s.step(7.2, false, false, next));  // no duration: ring 1 alone ends it
+  ASSERT_TRUE(s.step(7.3, false, true, next));
+  EXPECT_EQ(s.task(), 2);
+  EXPECT_FALSE(s.step(8.0, false, true, next));  // a plain task: its time alone
+  ASSERT_TRUE(s.step(9.3, false, false, next));
+  EXPECT_EQ(s.task(), 3);
 }
 
 // The Chapter 3 scenario: its control rate and its StartMission time.
@@ -378,6 +408,47 @@ TEST(VehicleStack, NoAllocationInAnyTickOfAnEightFollowerFormation) {
   EXPECT_EQ(ticks, 9 * (std::lround(sc.duration_s / dt) + 1));
   EXPECT_EQ(allocations, 0);
   for (std::size_t i = 1; i < stacks.size(); ++i) EXPECT_GT(in_ring1[i], 2500) << sc.vehicles[i].id;  // of 4 500 ticks: in formation most of the flight
+}
+
+// A reconfiguration step flown on ring 1 (mission "until": "ring_1") waits,
+// past its duration, while the follower's estimate is outside ring 1 of its
+// slot, and ends in the tick it is in ring 1; a step on time does not wait.
+// The estimate is held still so that nothing but its place decides.
+TEST(VehicleStack, AStepOnRing1WaitsUntilTheEstimateIsInRing1) {
+  const GainSet& g = testing::loaded_gain_set("wedge_4_hold");
+  const Eigen::Vector3d leader(0, 0, 20);  // hovering
+  const Eigen::Vector3d slot = leader + g.vehicle("f1")->formation->desired_offset_m;
+  for (const bool on_ring1 : {true, false}) {
+    SCOPED_TRACE(on_ring1 ? "on ring 1" : "on time");
+    const Mission m = parse_mission(std::string(R"({"schema":"hfc.mission/1","tasks":[{"mode":"Formation","duration_s":1)") +
+                                        (on_ring1 ? R"(,"until":"ring_1")" : "") + R"(},{"mode":"Formation","offset_m":[0,40,0]}]})",
+                                    "m.json")
+                          .get();
+    VehicleStack stack(g, "f1", m, StackOptions{});
+    const double dt = 0.02;
+    int task1_tick = -1;
+    for (int k = 0; k <= 500 && task1_tick < 0; ++k) {
+      const double t = dt * k;
+      TickInput in;
+      in.t = in.last_ground_message_s = t;
+      in.estimate.time_s = t;
+      in.estimate.x.setZero(stack.signals().states);
+      // 10 m beside the slot (ring 3) for the first 4 s, then on it.
+      in.estimate.position = slot + (t < 4 ? Eigen::Vector3d(10, 0, 0) : Eigen::Vector3d::Zero());
+      in.start_mission = k == 0;
+      in.leader = {true, t, leader, Eigen::Vector3d::Zero()};
+      const TickOutput o = stack.tick(in);
+      ASSERT_NE(o.coordination, CoordinationMode::Emergency) << t << " s: " << to_string(o.fault);
+      if (o.task == 1) task1_tick = k;
+      if (on_ring1 && o.task == 1) EXPECT_EQ(o.formation.ring, 1);  // the tick that ends the task located it in ring 1
+    }
+    ASSERT_GE(task1_tick, 0);
+    if (on_ring1) {
+      EXPECT_NEAR(task1_tick * dt, 4.0, 1e-9);  // in the first tick in ring 1, not before
+    } else {
+      EXPECT_NEAR(task1_tick * dt, 1.0, 0.05);
+    }
+  }
 }
 
 TEST(VehicleStack, FaultAtAnyMomentReachesEmergencyWithinOneTick) {
