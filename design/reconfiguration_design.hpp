@@ -26,6 +26,10 @@ struct ReconfigurationSpec {
   /// the slot it leaves, enforced onboard: the mission's "until": "ring_1";
   /// followers may then fly different steps, and every two steps are judged).
   enum class Advance { OnTime, OnRing1 } advance = Advance::OnTime;
+  /// > 0: break and re-form (around a declared obstacle, say): hold the new
+  /// shape this long after its last step, then step back along the same paths
+  /// to the gain set's slots. 0: stay in the new shape.
+  double return_after_s = 0;
 };
 /// Throws DesignError naming the file and field.
 ReconfigurationSpec load_reconfiguration_spec(const std::string& file);
@@ -33,6 +37,9 @@ ReconfigurationSpec load_reconfiguration_spec(const std::string& file);
 struct ReconfigurationReport {
   ReconfigurationSpec spec;
   std::vector<Eigen::Vector2d> from, to;  ///< the old slots (gain-set order), the new shape's slots
+  /// Every follower's slots stage by stage: stage 0 `from`, then each step's
+  /// (plan.offsets), then with a return the same back to `from`.
+  std::vector<std::vector<Eigen::Vector2d>> stages;
   double clearance_m = 0;                 ///< separation + 2 (ring 1's radius + position uncertainty)
   formation::ReconfigurationPlan plan;
   double sampled_least_pair_m = 0, sampled_least_leader_m = 0;  ///< the second computation

@@ -43,12 +43,17 @@ BENCHMARK(BM_Supervisors3D)->Arg(15)->Arg(60)->Arg(240)->Unit(benchmark::kMillis
 // 5.29 m uncertainty: data/formation/wedge_4_flight.json), SupCon(G_1 || G_3,
 // K_1 || K_3 || Safe_13), by the library's worklist (arg 0) and by the textbook
 // iteration it replaced (arg 1), on the same automata.
-void BM_SupConWedgePair(benchmark::State& st) {
+MultiFollowerProblem wedge_problem() {
   MultiFollowerProblem p;
   p.partition = formation::PolarPartition(20, 5, 13, formation::CountConvention::Cells);
   p.offsets = formation::follower_offsets(formation::FormationShape{formation::ShapeKind::Wedge, 4, 40, 0});
   p.separation_m = 3;
   p.position_uncertainty_m = 5.29;
+  return p;
+}
+
+void BM_SupConWedgePair(benchmark::State& st) {
+  const MultiFollowerProblem p = wedge_problem();
   const CellGraph g = cell_graph(p.partition);
   const Automaton plant = parallel(follower_plant(g, "f1:"), follower_plant(g, "f3:"));
   const Automaton spec = parallel(pair_safety_specification(p, 1, 3),
@@ -64,6 +69,52 @@ void BM_SupConWedgePair(benchmark::State& st) {
   st.counters["supervisor_states"] = static_cast<double>(states);
 }
 BENCHMARK(BM_SupConWedgePair)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+// The out-of-step verdict's geometry (a reconfiguration flown on ring 1): for
+// one combination of the wedge (followers 1 and 3, 40 m apart, the Section 4.5
+// partition, 5.29 m uncertainty), the unsafe cell pairs as the in-step verdict
+// decides them, the whole 65 x 65 table (arg 0), against on demand for the
+// cells the two started supervisors reach (arg 1), as the out-of-step verdict
+// does for each of its combinations.
+void BM_OutOfStepUnsafeCells(benchmark::State& st) {
+  const MultiFollowerProblem p = wedge_problem();
+  const LocalModularSupervisors own = own_supervisors(p);
+  // Started anywhere within 8 m of the slot (a step's start set), what each of the two may reach.
+  auto reached = [&](int k) {
+    std::vector<formation::CellIndex> starts;
+    for (int c = 0; c < p.partition.cell_count(); ++c) {
+      const formation::CellIndex cell{c / p.partition.sectors() + 1, c % p.partition.sectors() + 1};
+      if (p.partition.distance_to_cell(cell, Eigen::Vector2d::Zero()) <= 8) starts.push_back(cell);
+    }
+    std::vector<char> seen(static_cast<std::size_t>(p.partition.cell_count()), 0);
+    for (const auto& occ : follower_occupancy(p, started_in(own.follower[static_cast<std::size_t>(k - 1)], k, starts), k))
+      for (int c : occ) seen[static_cast<std::size_t>(c)] = 1;
+    std::vector<int> cells;
+    for (int c = 0; c < p.partition.cell_count(); ++c)
+      if (seen[static_cast<std::size_t>(c)]) cells.push_back(c);
+    return cells;
+  };
+  const std::vector<int> a = reached(1), b = reached(3);
+  const Eigen::Vector2d shift = p.offsets[0] - p.offsets[2];
+  long unsafe = 0;
+  for (auto _ : st) {
+    unsafe = 0;
+    if (st.range(0) == 0) {
+      const std::vector<char> table = unsafe_cell_pairs(p, 1, 3);
+      const std::size_t n = static_cast<std::size_t>(p.partition.cell_count());
+      for (int i : a)
+        for (int j : b) unsafe += table[static_cast<std::size_t>(i) * n + static_cast<std::size_t>(j)];
+    } else {
+      UnsafeCellPairsOnDemand on_demand(p, shift);
+      for (int i : a)
+        for (int j : b) unsafe += on_demand(i, j);
+    }
+    benchmark::DoNotOptimize(unsafe);
+  }
+  st.counters["reached_cells"] = static_cast<double>(a.size() + b.size());
+  st.counters["unsafe_reached_pairs"] = static_cast<double>(unsafe);
+}
+BENCHMARK(BM_OutOfStepUnsafeCells)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 // Issue 18: N followers in a column (a chain of interacting pairs) on a
 // 12 m, 3 x 8 partition, 14 m apart, 3 m separation, 0.5 m uncertainty.

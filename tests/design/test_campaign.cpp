@@ -336,17 +336,23 @@ TEST(Campaign, PositionHoldKeepsMoreOfTheReconfigurationInTheWind) {
 // 200 measured, lower 95 % bound 0.950 against the required 0.9, worst
 // separation 8.4 m against 3 m. Without the hold the same campaign is 111 of
 // 200, not cleared (docs/campaign.md).
-TEST(Campaign, TheSection54LineCampaignClearsWithPositionHold) {
-  const CampaignSpec c = load_campaign_spec(data_path("campaigns/section54_line.json"));
-  const flight::GainSet g = flight::load_gain_set(std::string(HFC_TEST_GAINSET_DIR) + "/flight_test_2d_hold.json").get();
+// Flies a shipped campaign (data/campaigns/NAME.json) with a test gain set and
+// expects its criteria met: the lower confidence bound at 0.9, every pair 3 m.
+CampaignResult expect_cleared(const std::string& name, const flight::GainSet& g) {
+  const CampaignSpec c = load_campaign_spec(data_path("campaigns/" + name + ".json"));
   CampaignOptions o;
-  o.out_dir = scratch("campaign", "section54_hold").string();
-  const CampaignResult r = run_campaign(c, g, o);
-  ASSERT_TRUE(r.complete);
+  o.out_dir = scratch("campaign", name).string();
+  CampaignResult r = run_campaign(c, g, o);
+  EXPECT_TRUE(r.complete);
   const Aggregate a = aggregate(c, r.rows);
   EXPECT_EQ(criteria_verdict(c, a), "");
   EXPECT_GE(a.success.lo, 0.9) << a.success.rate;
   EXPECT_GE(a.worst_separation_m, 3);
+  return r;
+}
+
+TEST(Campaign, TheSection54LineCampaignClearsWithPositionHold) {
+  expect_cleared("section54_line", flight::load_gain_set(std::string(HFC_TEST_GAINSET_DIR) + "/flight_test_2d_hold.json").get());
 }
 
 // The reconfiguration flown on ring 1 (data/campaigns/wedge_4_line_abreast_on_ring1.json,
@@ -357,15 +363,8 @@ TEST(Campaign, TheSection54LineCampaignClearsWithPositionHold) {
 // ring 1 against 34 on time, asserted with room: at least three more.
 TEST(Campaign, TheReconfigurationOnRing1ClearsItsCampaign) {
   const flight::GainSet g = flight::load_gain_set(std::string(HFC_TEST_GAINSET_DIR) + "/wedge_4_hold.json").get();
-  const CampaignSpec c = load_campaign_spec(data_path("campaigns/wedge_4_line_abreast_on_ring1.json"));
-  CampaignOptions o;
-  o.out_dir = scratch("campaign", "on_ring1").string();
-  const CampaignResult r = run_campaign(c, g, o);
-  ASSERT_TRUE(r.complete);
-  const Aggregate a = aggregate(c, r.rows);
-  EXPECT_EQ(criteria_verdict(c, a), "");
-  EXPECT_GE(a.success.lo, 0.9) << a.success.rate;
-  EXPECT_GE(a.worst_separation_m, 3);
+  const CampaignResult r = expect_cleared("wedge_4_line_abreast_on_ring1", g);
+  ASSERT_GE(r.rows.size(), 40u);
   // On time from the same starts: the ring-1 scenario with the on-time missions.
   const auto dir = scratch("campaign", "on_time_formed");
   io::json sc = io::read_json_file(data_path("scenarios/wedge_4_line_abreast_on_ring1.json"));
@@ -380,6 +379,7 @@ TEST(Campaign, TheReconfigurationOnRing1ClearsItsCampaign) {
   const std::string f = (dir / "spec.json").string();
   std::ofstream(f) << spec.dump(1);
   const CampaignSpec on_time = load_campaign_spec(f);
+  CampaignOptions o;
   o.out_dir = (dir / "out").string();
   const CampaignResult t = run_campaign(on_time, g, o);
   ASSERT_TRUE(t.complete);

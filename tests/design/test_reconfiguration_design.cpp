@@ -24,6 +24,32 @@ using testing::run_command;
 
 const std::string kSpec = "reconfiguration/wedge_4_line_abreast.json";
 const std::string kOnRing1 = "reconfiguration/wedge_4_line_abreast_on_ring1.json";
+const std::string kObstacle = "reconfiguration/wedge_4_obstacle.json";
+
+// Provenance: the shipped missions data/missions/DIR/ID.json are what the
+// command writes for SPEC, field for field (the description names the spec by
+// the path it was run with).
+void expect_shipped_missions(const ReconfigurationReport& r, const std::string& spec, const std::string& dir) {
+  ASSERT_EQ(r.missions.size(), r.spec.followers.flight->ids.size());
+  for (std::size_t k = 0; k < r.missions.size(); ++k) {
+    const std::string id = r.spec.followers.flight->ids[k];
+    const io::json shipped = io::read_json_file(testing::data_path("missions/" + dir + "/" + id + ".json"));
+    io::json planned = r.missions[k];
+    planned["description"] = shipped["description"];
+    EXPECT_EQ(shipped, planned) << id << ": regenerate with hfc-design reconfigure data/" << spec << " --out data/missions/" << dir;
+  }
+}
+
+// Flies a shipped scenario on one plant and expects every vehicle pair to keep
+// the scenario's separation.
+flight::RunSummary fly_separated(const std::string& scenario, const char* gain_set, flight::PlantKind plant) {
+  flight::Scenario s = testing::scenario(scenario);
+  s.plant = plant;
+  flight::RunSummary r = flight::run_scenario(s, testing::loaded_gain_set(gain_set), testing::run_dir(scenario + "_" + flight::to_string(plant)));
+  EXPECT_EQ(r.separation_violations(), 0);
+  for (const auto& p : r.pairs) EXPECT_GE(p.min_true_separation_m, s.separation_m) << p.a << "-" << p.b;
+  return r;
+}
 
 // The shipped plan, planned and certified once for the tests here (4 s).
 const ReconfigurationReport& shipped_plan() {
@@ -48,14 +74,7 @@ TEST(ReconfigureCommand, TheShippedMissionsAreThePlansAndItsPathsKeepTheClearanc
     EXPECT_GT(v.product_states, 0u);
   }
   ASSERT_EQ(r.missions.size(), 4u);
-  // Provenance: the shipped files are what the command writes, field for field.
-  for (std::size_t k = 0; k < 4; ++k) {
-    const std::string id = r.spec.followers.flight->ids[k];
-    const io::json shipped = io::read_json_file(testing::data_path("missions/wedge_4_line_abreast/" + id + ".json"));
-    io::json planned = r.missions[k];
-    planned["description"] = shipped["description"];  // names the spec by the path it was run with
-    EXPECT_EQ(shipped, planned) << id << ": regenerate with hfc-design reconfigure " << kSpec << " --out data/missions/wedge_4_line_abreast";
-  }
+  expect_shipped_missions(r, kSpec, "wedge_4_line_abreast");
   const CommandResult j = run_command("reconfigure " + testing::data_path(kSpec) + " --json 2>/dev/null #");  // progress on stderr
   ASSERT_EQ(j.exit_code, 0) << j.output;
   const io::json v = io::json::parse(j.output);
@@ -140,13 +159,10 @@ TEST(ReconfigureCommand, OnRing1TheFormedWedgeIsCertifiedForFollowersOutOfStep) 
   EXPECT_GT(x.combinations - x.apart, 0);
   EXPECT_GT(x.product_states, 0u);
   ASSERT_EQ(r.missions.size(), 4u);
+  expect_shipped_missions(r, kOnRing1, "wedge_4_line_abreast_on_ring1");
   for (std::size_t k = 0; k < 4; ++k) {
     const std::string id = r.spec.followers.flight->ids[k];
-    const io::json shipped = io::read_json_file(testing::data_path("missions/wedge_4_line_abreast_on_ring1/" + id + ".json"));
-    io::json planned = r.missions[k];
-    planned["description"] = shipped["description"];
-    EXPECT_EQ(shipped, planned) << id << ": regenerate with hfc-design reconfigure " << kOnRing1 << " --out data/missions/wedge_4_line_abreast_on_ring1";
-    const auto& tasks = planned["tasks"];
+    const auto& tasks = r.missions[k]["tasks"];
     ASSERT_EQ(tasks.size(), static_cast<std::size_t>(r.plan.steps) + 1);
     for (std::size_t i = 0; i + 1 < tasks.size(); ++i) EXPECT_EQ(tasks[i].value("until", ""), "ring_1") << id << " task " << i;
     EXPECT_FALSE(tasks.back().contains("until"));
@@ -176,14 +192,11 @@ TEST(ReconfigureCommand, OnRing1EachFollowerStepsOnlyOnceItIsInRing1) {
   const ReconfigurationReport& plan = shipped_plan();  // the same steps and bounds as the ring-1 plan's
   const FlightBinding& fb = *plan.spec.followers.flight;
   const double start_radius = plan.spec.followers.problem.partition.r(2) + fb.detection_band_m + fb.v_max_m_s * fb.tau_d_s;
-  const flight::GainSet& g = testing::loaded_gain_set("wedge_4_hold");
+  const std::string name = "wedge_4_line_abreast_on_ring1";
+  const flight::Scenario s = testing::scenario(name);
   for (const flight::PlantKind plant : {flight::PlantKind::Linear, flight::PlantKind::Nonlinear}) {
     SCOPED_TRACE(flight::to_string(plant));
-    flight::Scenario s = testing::scenario("wedge_4_line_abreast_on_ring1");
-    s.plant = plant;
-    const flight::RunSummary r = flight::run_scenario(s, g, testing::run_dir(std::string("reconfigure_on_ring1_") + flight::to_string(plant)));
-    EXPECT_EQ(r.separation_violations(), 0);
-    for (const auto& p : r.pairs) EXPECT_GE(p.min_true_separation_m, s.separation_m) << p.a << "-" << p.b;
+    const flight::RunSummary r = fly_separated(name, "wedge_4_hold", plant);
     for (std::size_t k = 0; k < 4; ++k) {
       const flight::VehicleRunSummary& f = r.vehicles[k + 1];
       SCOPED_TRACE(f.id);
@@ -204,6 +217,60 @@ TEST(ReconfigureCommand, OnRing1EachFollowerStepsOnlyOnceItIsInRing1) {
       }
     }
   }
+}
+
+// Breaking formation around a declared obstacle and re-forming
+// (data/reconfiguration/wedge_4_obstacle.json, 43 s: 27 stages, out of step
+// too): the wedge opens into the line abreast on ring 1, holds it 80 s, and
+// steps back along the same paths; certified in and out of step, the shipped
+// missions are the plan's. Flown on both plants: every vehicle 3 m clear of
+// the mast and of every other, every step reached, the wedge re-formed. The
+// plain formation mission runs f3 past the mast within 3 m (0.3 m measured).
+TEST(ReconfigureCommand, TheWedgeBreaksAroundAnObstacleAndReforms) {
+  const ReconfigurationReport r = run_reconfiguration_design(load_reconfiguration_spec(testing::data_path(kObstacle)));
+  EXPECT_GT(r.spec.return_after_s, 0);
+  const int stages = 2 * r.plan.steps + 1;  // there and back
+  ASSERT_EQ(r.stages.size(), static_cast<std::size_t>(stages));
+  ASSERT_EQ(r.step_verdicts.size(), static_cast<std::size_t>(stages));
+  for (std::size_t k = 0; k < 4; ++k) {
+    EXPECT_EQ(r.stages.back()[k], r.from[k]);
+    EXPECT_EQ(r.stages[static_cast<std::size_t>(r.plan.steps)][k], r.to[static_cast<std::size_t>(r.plan.slot_of[k])]);
+    for (int s = 1; s < r.plan.steps; ++s)  // back along the same stages
+      EXPECT_EQ(r.stages[static_cast<std::size_t>(stages - 1 - s)][k], r.stages[static_cast<std::size_t>(s)][k]);
+  }
+  EXPECT_TRUE(r.certified);
+  EXPECT_TRUE(r.out_of_step.judged && r.out_of_step.separated) << r.out_of_step.witness;
+  EXPECT_EQ(r.out_of_step.combinations, 6 * stages * (stages - 1));
+  expect_shipped_missions(r, kObstacle, "wedge_4_obstacle");
+  for (std::size_t k = 0; k < 4; ++k) {
+    const auto& tasks = r.missions[k]["tasks"];
+    ASSERT_EQ(tasks.size(), static_cast<std::size_t>(stages));
+    EXPECT_EQ(tasks[static_cast<std::size_t>(r.plan.steps)]["duration_s"].get<double>(), r.spec.return_after_s);  // the new shape held
+  }
+  const flight::Scenario s = testing::scenario("wedge_4_obstacle");
+  for (const flight::PlantKind plant : {flight::PlantKind::Linear, flight::PlantKind::Nonlinear}) {
+    SCOPED_TRACE(flight::to_string(plant));
+    const flight::RunSummary run = fly_separated("wedge_4_obstacle", "wedge_4_hold", plant);
+    EXPECT_EQ(run.obstacle_violations(), 0);
+    ASSERT_EQ(run.clearances.size(), 5u);
+    for (const auto& c : run.clearances) EXPECT_GE(c.min_clearance_m, s.separation_m) << c.vehicle;
+    for (std::size_t k = 0; k < 4; ++k) {
+      const flight::VehicleRunSummary& f = run.vehicles[k + 1];
+      EXPECT_EQ(f.fault, flight::FaultCause::None) << f.id;
+      ASSERT_EQ(f.reconfigurations.size(), static_cast<std::size_t>(stages - 1)) << f.id;
+      for (const auto& c : f.reconfigurations) EXPECT_GE(c.time_to_ring1_s, 0) << f.id << ": the step at " << c.t_s << " s never reached ring 1";
+      EXPECT_NEAR((f.reconfigurations.back().offset_m.head<2>() - r.from[k]).norm(), 0, 1e-12) << f.id;
+    }
+  }
+  // The control: the same scenario with the plain formation mission.
+  flight::Scenario plain = testing::scenario("wedge_4_obstacle");
+  const flight::MissionLoad formation = flight::load_mission(testing::data_path("missions/follower_formation.json"));
+  ASSERT_TRUE(formation) << formation.error;
+  for (std::size_t k = 1; k < plain.vehicles.size(); ++k) plain.vehicles[k].mission = *formation;
+  const flight::RunSummary run = flight::run_scenario(plain, testing::loaded_gain_set("wedge_4_hold"), testing::run_dir("obstacle_wedge_plain"));
+  EXPECT_GT(run.obstacle_violations(), 0);
+  for (const auto& c : run.clearances)
+    if (c.vehicle == "f3") EXPECT_LT(c.min_clearance_m, plain.separation_m);
 }
 
 TEST(ReconfigureCommand, PlansThatCannotKeepTheirAssumptionsAreRefusedNamingTheField) {
@@ -236,6 +303,9 @@ TEST(ReconfigureCommand, PlansThatCannotKeepTheirAssumptionsAreRefusedNamingTheF
   io::json typo = spec;
   typo["step_secs"] = 3;
   refused(typo, "step_secs");
+  io::json back = spec;
+  back["return_after_s"] = -80;
+  refused(back, "/return_after_s");
   io::json advance = spec;
   advance["advance"] = "on_ring_2";
   refused(advance, "/advance: expected \"on_time\" or \"on_ring_1\"");
