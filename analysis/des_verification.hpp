@@ -129,7 +129,7 @@ OwnSeparationVerdict own_supervisors_separate(const MultiFollowerProblem& p, con
 
 /// The same for followers out of step: a reconfiguration flown on ring 1
 /// (docs/des.md "Reconfiguration") lets each follower take its next step once
-/// its own supervisor keeps ring 1, so two followers may fly different stages.
+/// its estimate is in ring 1, so two followers may fly different stages.
 /// Stage s (0 = the formation before the first move) is `stages[s]` (its
 /// offsets the stage's slots; partition, separation, uncertainty and
 /// resolution those of stage 0, checked), `own[s]` = own_supervisors of it,

@@ -188,7 +188,8 @@ ReconfigurationReport run_reconfiguration_design(const ReconfigurationSpec& spec
                   std::to_string(product.refused_starts.front().first);
     r.certified = r.certified && o.separated;
   }
-  // One mission per follower: the gain set's slot until at_s, then a step every step_s, the last held.
+  // One mission per follower: the gain set's slot until at_s, then a step every step_s (on ring 1: at least), the
+  // last held (with a return: the new shape held return_after_s, then the steps back, the gain set's slot held).
   for (std::size_t k = 0; k < n; ++k) {
     io::json tasks = io::json::array();
     tasks.push_back({{"mode", "Formation"}, {"duration_s", spec.at_s}});

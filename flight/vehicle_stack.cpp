@@ -27,7 +27,7 @@ std::vector<HybridSignature> VehicleStack::signatures(bool follower) {
     h.push_back({"H_F", {"detecting", "confirming"}, {"candidate_clock_s", "smoothing_clock_s"},
                  {"x_out", "leader_state", "supervisor_table"}, {"V_rel_follower", "d_hat", "C", "ring_1"}});
   else
-    h[0].inputs.pop_back(), h[1].inputs.pop_back();  // a leader has no formation supervisor to keep ring 1, no formation velocity
+    h[0].inputs.pop_back(), h[1].inputs.pop_back();  // a leader has no formation interface: no ring 1, no formation velocity
   return h;
 }
 
