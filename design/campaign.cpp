@@ -80,6 +80,8 @@ double SampleResult::objective(Criterion c) const {
     case Criterion::TimeToRing1: return reached ? -time_to_ring1_s : -2 * duration_s;
     case Criterion::KeepingError: return reached ? -keeping_error_m : -1e3;
     case Criterion::VelocityMargin: return std::isnan(velocity_margin_m_s) ? 0.0 : velocity_margin_m_s;
+    case Criterion::MinObstacleClearance:
+      return obstacle_clearance_lost ? -kLostSeparationObjective : std::min(min_obstacle_clearance_m, 1e9);
   }
   return 0;
 }
@@ -89,7 +91,9 @@ json SampleResult::to_json() const {
   for (const auto& [n, v] : parameters) params.push_back({n, v});
   return {{"index", point.index}, {"scenario", point.scenario}, {"seed", point.seed}, {"u", point.u}, {"parameters", params},
           {"reached", reached}, {"kept", kept}, {"fault", fault}, {"success", success}, {"time_to_ring1_s", maybe(time_to_ring1_s)},
-          {"min_true_separation_m", maybe(min_true_separation_m)}, {"separation_lost", separation_lost}, {"obstacle_violations", obstacle_violations}, {"keeping_error_m", maybe(keeping_error_m)},
+          {"min_true_separation_m", maybe(min_true_separation_m)}, {"separation_lost", separation_lost}, {"obstacle_violations", obstacle_violations},
+          {"min_obstacle_clearance_m", std::isfinite(min_obstacle_clearance_m) ? json(min_obstacle_clearance_m) : json(nullptr)},
+          {"obstacle_clearance_lost", obstacle_clearance_lost}, {"keeping_error_m", maybe(keeping_error_m)},
           {"velocity_margin_m_s", std::isnan(velocity_margin_m_s) ? json(nullptr) : json(velocity_margin_m_s)},
           {"saturation_share", saturation_share}, {"invariant_violation_ticks", invariant_violation_ticks}, {"duration_s", duration_s}};
 }
@@ -110,6 +114,8 @@ SampleResult SampleResult::from_json(const json& j) {
     r.min_true_separation_m = or_minus_one(j, "min_true_separation_m");
     r.separation_lost = j.at("separation_lost").get<bool>();
     r.obstacle_violations = j.at("obstacle_violations").get<int>();
+    r.min_obstacle_clearance_m = j.at("min_obstacle_clearance_m").is_null() ? std::numeric_limits<double>::infinity() : j["min_obstacle_clearance_m"].get<double>();
+    r.obstacle_clearance_lost = j.at("obstacle_clearance_lost").get<bool>();
     r.keeping_error_m = or_minus_one(j, "keeping_error_m");
     r.velocity_margin_m_s = j.at("velocity_margin_m_s").is_null() ? std::numeric_limits<double>::quiet_NaN() : j["velocity_margin_m_s"].get<double>();
     r.saturation_share = j.at("saturation_share").get<double>();
@@ -171,6 +177,10 @@ SampleResult fly_point(const CampaignSpec& c, const flight::GainSet& g, const Po
   }
   if (!r.reached) r.time_to_ring1_s = -1, r.keeping_error_m = -1, r.kept = false;
   r.obstacle_violations = run.obstacle_violations();
+  for (const flight::ObstacleClearance& oc : run.clearances) {
+    if (oc.lost()) r.obstacle_clearance_lost = true;
+    else r.min_obstacle_clearance_m = std::min(r.min_obstacle_clearance_m, oc.min_clearance_m);
+  }
   r.success = r.reached && r.kept && r.fault == "none" && !r.separation_lost && r.obstacle_violations == 0;
   return r;
 }
@@ -266,6 +276,13 @@ Aggregate aggregate(const CampaignSpec& c, const std::vector<SampleResult>& rows
     } else if (r.min_true_separation_m >= 0 && (a.worst_separation_m < 0 || r.min_true_separation_m < a.worst_separation_m)) {
       a.worst_separation_m = r.min_true_separation_m, a.worst_separation_index = r.point.index;
     }
+    if (std::isnan(a.worst_obstacle_clearance_m)) {
+      // lost, as the separation's: the first stays
+    } else if (r.obstacle_clearance_lost) {
+      a.worst_obstacle_clearance_m = std::numeric_limits<double>::quiet_NaN(), a.worst_obstacle_clearance_index = r.point.index;
+    } else if (r.min_obstacle_clearance_m < a.worst_obstacle_clearance_m) {
+      a.worst_obstacle_clearance_m = r.min_obstacle_clearance_m, a.worst_obstacle_clearance_index = r.point.index;
+    }
     if (!std::isnan(r.velocity_margin_m_s) && !(r.velocity_margin_m_s >= a.worst_velocity_margin_m_s))
       a.worst_velocity_margin_m_s = r.velocity_margin_m_s, a.worst_velocity_margin_index = r.point.index;
     a.saturation_share_mean += r.saturation_share / static_cast<double>(rows.size());
@@ -328,7 +345,8 @@ namespace {
 
 // /2: rows carry separation_lost, and min_true_separation_m covers every pair of
 // vehicles (in /1 a follower and its leader only), so /1 rows are not resumed.
-constexpr const char* kJournalSchema = "hfc.campaign_journal/2";
+// /3: rows carry the obstacle clearance.
+constexpr const char* kJournalSchema = "hfc.campaign_journal/3";
 
 // Reads the journal: its rows, keyed by index. A torn last line (the process
 // killed while writing it) is cut off; a bad line elsewhere is refused.
@@ -560,13 +578,13 @@ std::string csv(const std::vector<SampleResult>& rows) {
   const std::vector<std::pair<std::string, double>> names =
       rows.empty() ? std::vector<std::pair<std::string, double>>{} : rows.front().parameters;
   for (const auto& [n, v] : names) o += "," + n;
-  o += ",success,reached,kept,fault,time_to_ring1_s,min_true_separation_m,separation_lost,obstacle_violations,keeping_error_m,velocity_margin_m_s,saturation_share,invariant_violation_ticks\n";
+  o += ",success,reached,kept,fault,time_to_ring1_s,min_true_separation_m,separation_lost,obstacle_violations,min_obstacle_clearance_m,obstacle_clearance_lost,keeping_error_m,velocity_margin_m_s,saturation_share,invariant_violation_ticks\n";
   for (const SampleResult& r : rows) {
     o += std::to_string(r.point.index) + "," + std::to_string(r.point.scenario) + "," + std::to_string(r.point.seed);
     for (const auto& [n, v] : r.parameters) o += "," + num(v);
     o += std::string(",") + (r.success ? "1" : "0") + "," + (r.reached ? "1" : "0") + "," + (r.kept ? "1" : "0") + "," + r.fault + "," +
          (r.time_to_ring1_s < 0 ? "" : num(r.time_to_ring1_s)) + "," + (r.min_true_separation_m < 0 ? "" : num(r.min_true_separation_m)) + "," + (r.separation_lost ? "1" : "0") + "," + std::to_string(r.obstacle_violations) + "," +
-         (r.keeping_error_m < 0 ? "" : num(r.keeping_error_m)) + "," + num(r.velocity_margin_m_s) + "," + num(r.saturation_share) + "," + std::to_string(r.invariant_violation_ticks) + "\n";
+         num(r.min_obstacle_clearance_m) + "," + (r.obstacle_clearance_lost ? "1" : "0") + "," + (r.keeping_error_m < 0 ? "" : num(r.keeping_error_m)) + "," + num(r.velocity_margin_m_s) + "," + num(r.saturation_share) + "," + std::to_string(r.invariant_violation_ticks) + "\n";
   }
   return o;
 }
@@ -609,6 +627,8 @@ void write_results(const CampaignSpec& c, const flight::GainSet& g, const Campai
               {"time_to_ring1_s", {{"p50", maybe(a.time_to_ring1_p50_s)}, {"p90", maybe(a.time_to_ring1_p90_s)}, {"max", maybe(a.time_to_ring1_max_s)}}},
               {"worst_separation", {{"m", std::isnan(a.worst_separation_m) ? json(nullptr) : maybe(a.worst_separation_m)},
                                     {"index", a.worst_separation_index}, {"lost", std::isnan(a.worst_separation_m)}}},
+              {"worst_obstacle_clearance", {{"m", std::isfinite(a.worst_obstacle_clearance_m) ? json(a.worst_obstacle_clearance_m) : json(nullptr)},
+                                            {"index", a.worst_obstacle_clearance_index}, {"lost", std::isnan(a.worst_obstacle_clearance_m)}}},
               {"worst_velocity_margin", {{"m_s", std::isnan(a.worst_velocity_margin_m_s) ? json(nullptr) : json(a.worst_velocity_margin_m_s)},
                                          {"index", a.worst_velocity_margin_index}}},
               {"saturation_share", {{"mean", a.saturation_share_mean}, {"max", a.saturation_share_max}}},

@@ -55,6 +55,10 @@ struct SampleResult {
   bool separation_lost = false;
   /// (vehicle, obstacle) clearances below the scenario's separation, or lost (flight::RunSummary::obstacle_violations).
   int obstacle_violations = 0;
+  /// The closest true horizontal approach of any flying vehicle to a declared obstacle's surface (m, negative
+  /// inside); infinite: the scenario declares none. Lost (a distance not a number) is obstacle_clearance_lost.
+  double min_obstacle_clearance_m = std::numeric_limits<double>::infinity();
+  bool obstacle_clearance_lost = false;
   double keeping_error_m = -1;            ///< worst true distance to the desired position after ring 1; -1 if not reached
   double velocity_margin_m_s = std::numeric_limits<double>::quiet_NaN();  ///< the least v_max - |u| over followers; NaN: none in formation
   double saturation_share = 0;            ///< the largest share of ticks with a saturated servo, over vehicles
@@ -95,6 +99,9 @@ struct Aggregate {
   double time_to_ring1_p50_s = -1, time_to_ring1_p90_s = -1, time_to_ring1_max_s = -1;  ///< over samples that reached ring 1
   double worst_separation_m = -1;  ///< -1: no sample had two vehicles; NaN: a sample lost it (the first such in index order)
   long worst_separation_index = -1;
+  /// The least SampleResult::min_obstacle_clearance_m: infinite, no scenario declares an obstacle; NaN, a sample lost it.
+  double worst_obstacle_clearance_m = std::numeric_limits<double>::infinity();
+  long worst_obstacle_clearance_index = -1;
   double worst_velocity_margin_m_s = std::numeric_limits<double>::quiet_NaN();  ///< NaN: no sample flew in formation
   long worst_velocity_margin_index = -1;
   double saturation_share_mean = 0, saturation_share_max = 0;

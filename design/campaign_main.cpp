@@ -130,6 +130,10 @@ int campaign(const Args& a, int rank, int ranks) {
     std::cout << "  worst true separation: LOST (not a number: a true state went non-finite) in sample " << agg.worst_separation_index << "\n";
   else if (agg.worst_separation_m >= 0)
     std::cout << "  worst true separation: " << agg.worst_separation_m << " m (sample " << agg.worst_separation_index << ")\n";
+  if (std::isnan(agg.worst_obstacle_clearance_m))
+    std::cout << "  least obstacle clearance: LOST (not a number) in sample " << agg.worst_obstacle_clearance_index << "\n";
+  else if (std::isfinite(agg.worst_obstacle_clearance_m))
+    std::cout << "  least obstacle clearance: " << agg.worst_obstacle_clearance_m << " m (sample " << agg.worst_obstacle_clearance_index << ")\n";
   if (!std::isnan(agg.worst_velocity_margin_m_s))
     std::cout << "  least margin to the velocity bound: " << agg.worst_velocity_margin_m_s << " m/s (sample " << agg.worst_velocity_margin_index << ")\n";
   std::cout << "  faults: " << agg.faults;

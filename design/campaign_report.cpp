@@ -96,6 +96,11 @@ std::string summary_table(const io::json& d) {
     row("worst true separation", "LOST (not a number) in sample " + std::to_string(d["worst_separation"]["index"].get<long>()));
   else if (d.at("worst_separation").at("m").is_number())
     row("worst true separation", num(d["worst_separation"]["m"]) + " m (sample " + std::to_string(d["worst_separation"]["index"].get<long>()) + ")");
+  if (d.contains("worst_obstacle_clearance") && d["worst_obstacle_clearance"].value("lost", false))
+    row("least obstacle clearance", "LOST (not a number) in sample " + std::to_string(d["worst_obstacle_clearance"]["index"].get<long>()));
+  else if (d.contains("worst_obstacle_clearance") && d["worst_obstacle_clearance"]["m"].is_number())
+    row("least obstacle clearance", num(d["worst_obstacle_clearance"]["m"]) + " m (sample " +
+                                        std::to_string(d["worst_obstacle_clearance"]["index"].get<long>()) + ")");
   if (d.contains("worst_velocity_margin") && d["worst_velocity_margin"]["m_s"].is_number())
     row("least margin to the velocity bound", num(d["worst_velocity_margin"]["m_s"]) + " m/s (sample " +
                                                   std::to_string(d["worst_velocity_margin"]["index"].get<long>()) + ")");

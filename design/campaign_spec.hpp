@@ -52,6 +52,7 @@ enum class Criterion : std::uint8_t {
   TimeToRing1,    ///< time to reach ring 1 (s): longer is worse; never reached counts as twice the duration
   KeepingError,   ///< worst true distance to the desired position after ring 1 (m): larger is worse; never reached counts as 1e3 m
   VelocityMargin, ///< the least v_max - |u| of the commanded field (m/s): smaller is worse; never in formation counts as 0
+  MinObstacleClearance,  ///< the closest true approach to a declared obstacle (m): smaller is worse; none declared counts as 1e9
 };
 const char* to_string(Criterion c) noexcept;
 

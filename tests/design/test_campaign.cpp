@@ -247,6 +247,37 @@ TEST(Campaign, ASampleThatViolatesAnObstacleFails) {
   EXPECT_GT(row.obstacle_violations, 0);
   EXPECT_FALSE(row.success);
   EXPECT_EQ(SampleResult::from_json(row.to_json()).obstacle_violations, row.obstacle_violations);
+  // The row's clearance is the flight's least, negative inside the mast (the follower went 2.5 m into it).
+  EXPECT_LT(row.min_obstacle_clearance_m, 0);
+  EXPECT_FALSE(row.obstacle_clearance_lost);
+  EXPECT_EQ(SampleResult::from_json(row.to_json()).min_obstacle_clearance_m, row.min_obstacle_clearance_m);
+  EXPECT_EQ(row.objective(Criterion::MinObstacleClearance), row.min_obstacle_clearance_m);
+  const Aggregate a = aggregate(c, {row});
+  EXPECT_EQ(a.worst_obstacle_clearance_m, row.min_obstacle_clearance_m);
+  EXPECT_EQ(a.worst_obstacle_clearance_index, 0);
+}
+
+// Without a declared obstacle there is no clearance (null in the row, infinite in
+// the aggregate, never the worst); a lost one is worse than any number.
+TEST(Campaign, AnObstacleClearanceIsAbsentWithoutObstaclesAndLostIsTheWorst) {
+  CampaignSpec c = load_campaign_spec(spec_file("clearances", "\"samples\": 3"));
+  std::vector<SampleResult> rows(3);
+  for (long i = 0; i < 3; ++i) rows[i].point.index = i, rows[i].success = true;
+  EXPECT_TRUE(SampleResult::from_json(rows[0].to_json()).to_json().at("min_obstacle_clearance_m").is_null());
+  EXPECT_TRUE(std::isinf(SampleResult::from_json(rows[0].to_json()).min_obstacle_clearance_m));
+  EXPECT_TRUE(std::isinf(aggregate(c, rows).worst_obstacle_clearance_m));
+  rows[0].min_obstacle_clearance_m = 7.5, rows[2].min_obstacle_clearance_m = -0.5;  // negative: inside the obstacle
+  Aggregate a = aggregate(c, rows);
+  EXPECT_EQ(a.worst_obstacle_clearance_m, -0.5);
+  EXPECT_EQ(a.worst_obstacle_clearance_index, 2);
+  c.rank_by = Criterion::MinObstacleClearance;
+  EXPECT_EQ(aggregate(c, rows).worst, (std::vector<long>{2, 0, 1}));
+  rows[1].obstacle_clearance_lost = true, rows[1].success = false;
+  a = aggregate(c, rows);
+  EXPECT_TRUE(std::isnan(a.worst_obstacle_clearance_m));
+  EXPECT_EQ(a.worst_obstacle_clearance_index, 1);
+  EXPECT_LT(rows[1].objective(Criterion::MinObstacleClearance), rows[2].objective(Criterion::MinObstacleClearance));
+  EXPECT_TRUE(SampleResult::from_json(rows[1].to_json()).obstacle_clearance_lost);
 }
 
 // A follower moved to a new slot it has not reached is not "reached", whatever
