@@ -20,8 +20,26 @@ const char* to_string(CoordinationMode m) noexcept {
   return "?";
 }
 
-void CoordinationLayer::enter(CoordinationMode mode, const StateEstimate& x, double height_m, double radius_m) noexcept {
+bool emergency_holds_position(FaultCause cause) noexcept {
+  switch (cause) {
+    case FaultCause::GroundLinkLost:
+    case FaultCause::LeaderLinkLost:
+    case FaultCause::External: return true;
+    case FaultCause::None:
+    case FaultCause::Altitude:
+    case FaultCause::Velocity:
+    case FaultCause::YawRate:
+    case FaultCause::Angle:
+    case FaultCause::NonFiniteSensor:
+    case FaultCause::StaleSensor:
+    case FaultCause::SensorLayout: return false;
+  }
+  return false;
+}
+
+void CoordinationLayer::enter(CoordinationMode mode, const StateEstimate& x, double height_m, double radius_m, FaultCause cause) noexcept {
   mode_ = mode;
+  emergency_hold_ = mode == CoordinationMode::Emergency && p_.hold_axes && emergency_holds_position(cause);
   entry_ = x.position;
   entry_psi_ = x.psi;
   entry_t_ = x.time_s;
@@ -91,6 +109,10 @@ RegulationCommand CoordinationLayer::step(const StateEstimate& x, double t, cons
       velocity(p_.velocity_command_m_s, std::numeric_limits<double>::quiet_NaN());
       break;
     case CoordinationMode::Emergency:
+      if (emergency_hold_) {
+        velocity(Eigen::Vector3d::Zero(), std::numeric_limits<double>::quiet_NaN());  // held at the entry position
+        break;
+      }
       c.mode = RegulationMode::VelocityControl;  // stop where it is: zero velocity, zero yaw rate
       c.reference.setZero();
       break;

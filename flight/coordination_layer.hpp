@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <limits>
 
+#include "flight/envelope_monitor.hpp"
 #include "flight/gain_set.hpp"
 #include "flight/vehicle_types.hpp"
 
@@ -15,13 +16,24 @@ namespace hfc::flight {
 enum class CoordinationMode : std::uint8_t { Start, PathZ, PathC, Ascend, Hover, Vel, Descend, Emergency, FormationVel };
 const char* to_string(CoordinationMode m) noexcept;
 
+/// Whether Emergency, entered for `cause`, also holds the position where it
+/// began (with a set's position hold; docs/flight.md "Emergency"): only for a
+/// lost link or an external abort, where the vehicle and its estimate are
+/// sound and zero velocity alone drifts with the wind (towards its
+/// neighbours); never for an envelope breach, where an added position demand
+/// could prolong the excursion, nor for a sensor fault, whose estimate the
+/// hold would have to trust.
+bool emergency_holds_position(FaultCause cause) noexcept;
+
 class CoordinationLayer {
  public:
   explicit CoordinationLayer(const CoordinationParameters& p) : p_(p) {}
 
   /// cmd_*: enter `mode` now (from the estimate `x`); `height_m` for Ascend/Descend,
-  /// `radius_m` for PathC (0: the gain set's circle_radius).
-  void enter(CoordinationMode mode, const StateEstimate& x, double height_m = 0, double radius_m = 0) noexcept;
+  /// `radius_m` for PathC (0: the gain set's circle_radius); `cause` for
+  /// Emergency (emergency_holds_position).
+  void enter(CoordinationMode mode, const StateEstimate& x, double height_m = 0, double radius_m = 0,
+             FaultCause cause = FaultCause::None) noexcept;
   /// The regulation command for time `t`. FormationVel passes `formation_velocity`
   /// (ground frame, m/s) through in vc mode with zero yaw rate. With position
   /// hold (hold_axes), Vel and FormationVel also give a position reference on
@@ -46,6 +58,7 @@ class CoordinationLayer {
   Eigen::Vector3d hold_reference_ = Eigen::Vector3d::Zero();  ///< position hold: the integral of the commanded velocity
   double hold_t_ = 0;                                          ///< when it was last integrated
   bool entered_ = false, done_ = false;
+  bool emergency_hold_ = false;  ///< Emergency with the position held (emergency_holds_position)
   RegulationCommand last_;
 };
 

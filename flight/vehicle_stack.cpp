@@ -71,7 +71,7 @@ TickOutput VehicleStack::tick(const TickInput& in) noexcept {
   const bool supervise = tick_ % supervision_every_ == 0 || (fault_ != FaultCause::None && supervision_.phase() != SupervisionLayer::Phase::Emergency);
   bool entered = false;
   if (supervise && supervision_.step(in.t, coordination_.done(), in_ring1, next)) {
-    coordination_.enter(next.mode, in.estimate, next.height_m, next.radius_m);
+    coordination_.enter(next.mode, in.estimate, next.height_m, next.radius_m, fault_);
     if (formation_ && next.mode == CoordinationMode::FormationVel)
       formation_->set_offset(next.has_offset ? next.offset_m : v_->formation->desired_offset_m);
     entered = true;

@@ -707,6 +707,38 @@ TEST(LinkLoss, TheFollowerHoldsRelativeToTheLastLeaderStateThenGoesToEmergency) 
   EXPECT_GT(holding, 150);
 }
 
+// With position hold, the Emergency a lost leader link raises holds the
+// follower where it began (emergency_holds_position): in a 3 m/s cross wind
+// after the fault, zero velocity alone drifts with the wind. The hold's band
+// (1.9 m, sized for the formation's demand) limits what it can oppose, so it
+// does not stop the drift in such a wind; measured 24 m against 57 m without
+// hold over the 80 s (in still air both stay within 5 m: the held one returns
+// to where it began, having stopped from 1 m/s past it).
+TEST(LinkLoss, WithPositionHoldTheFollowerHoldsItsEmergencyPositionInAWind) {
+  auto drift = [](const std::string& gains) {
+    Scenario s = testing::scenario("section54_line");
+    s.duration_s = 150;
+    s.events.push_back({ScenarioEvent::Kind::KillLink, 60.0, "leader"});
+    s.sil.wind_steps = {{70.0, Eigen::Vector3d(0, 3, 0)}};
+    const RunSummary r = run_scenario(s, testing::loaded_gain_set(gains), testing::run_dir("linkloss_wind_" + gains));
+    const VehicleRunSummary& f = vehicle(r, "follower");
+    EXPECT_EQ(f.fault, FaultCause::LeaderLinkLost) << gains;
+    const TelemetryRead log = read_telemetry(f.log_file);
+    const std::size_t t = testing::column(log, "t"), x = testing::column(log, "true_x"), y = testing::column(log, "true_y");
+    Eigen::Vector2d at_fault = Eigen::Vector2d::Constant(std::nan(""));
+    double worst = 0;
+    for (const auto& row : log.samples) {
+      if (row[t] < f.emergency_time_s + 8) continue;  // stopped by then (it flew at 1 m/s; the wind comes at 70 s)
+      if (std::isnan(at_fault.x())) at_fault << row[x], row[y];
+      worst = std::max(worst, (Eigen::Vector2d(row[x], row[y]) - at_fault).norm());
+    }
+    return worst;
+  };
+  const double held = drift("flight_test_2d_hold"), plain = drift("flight_test_2d");
+  std::cout << "true drift after the emergency: " << held << " m held, " << plain << " m without hold\n";
+  EXPECT_LT(held, 0.5 * plain);
+}
+
 std::string bytes_of(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};

@@ -133,6 +133,44 @@ TEST(PositionHold, TheReferenceIntegratesTheCommandWithinTheBand) {
   EXPECT_EQ(plain.step(x, 30).hold_axes, 0);
 }
 
+// Emergency holds the position where it began only for a lost link or an
+// external abort, and only with a set's position hold (emergency_holds_position);
+// otherwise it stops with zero velocity alone, as before.
+TEST(PositionHold, EmergencyHoldsItsEntryPositionOnlyForALostLinkOrAnAbort) {
+  const CoordinationParameters held = testing::loaded_gain_set("wedge_4_hold").vehicle("f1")->coordination;
+  ASSERT_NE(held.hold_axes, 0);
+  StateEstimate x;
+  x.position << 40, -3, 20;
+  x.time_s = 7;
+  int holding = 0;
+  for (int k = 0; k <= static_cast<int>(FaultCause::SensorLayout); ++k) {
+    const auto cause = static_cast<FaultCause>(k);
+    SCOPED_TRACE(to_string(cause));
+    CoordinationLayer layer(held);
+    layer.enter(CoordinationMode::Emergency, x, 0, 0, cause);
+    StateEstimate moved = x;
+    moved.position += Eigen::Vector3d(1, 0.5, -0.25);  // pushed off (a wind), within the band
+    const RegulationCommand c = layer.step(moved, 9);
+    EXPECT_EQ(c.mode, RegulationMode::VelocityControl);
+    EXPECT_TRUE(c.reference.isZero()) << "zero velocity and yaw rate either way";
+    const bool holds = cause == FaultCause::GroundLinkLost || cause == FaultCause::LeaderLinkLost || cause == FaultCause::External;
+    EXPECT_EQ(emergency_holds_position(cause), holds);
+    if (holds) {
+      ++holding;
+      EXPECT_EQ(c.hold_axes, held.hold_axes);
+      EXPECT_EQ(c.hold_reference, x.position) << "held where the emergency began";
+    } else {
+      EXPECT_EQ(c.hold_axes, 0);
+    }
+    CoordinationParameters plain = held;
+    plain.hold_axes = 0;
+    CoordinationLayer without(plain);
+    without.enter(CoordinationMode::Emergency, x, 0, 0, cause);
+    EXPECT_EQ(without.step(moved, 9).hold_axes, 0) << "no hold without the set's position hold";
+  }
+  EXPECT_EQ(holding, 3);
+}
+
 // Property: for random airframes (1 to 4 subsystems, 1 to 5 servos and 1 to
 // 14 states each, so both the kernels compiled for a shape and the runtime
 // loop run; roles scattered over the states), every servo equals
