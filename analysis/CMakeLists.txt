@@ -11,4 +11,4 @@ add_library(hfc_analysis
   time_response.cpp
   formation_validator.cpp
   des_verification.cpp)
-target_link_libraries(hfc_analysis PUBLIC hfc_synthesis hfc_formation_geometry hfc_des)
+target_link_libraries(hfc_analysis PUBLIC hfc_synthesis hfc_formation_geometry hfc_des Threads::Threads)

@@ -1,13 +1,16 @@
 #include "analysis/des_verification.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <deque>
+#include <exception>
 #include <map>
 #include <optional>
 #include <random>
 #include <set>
 #include <stdexcept>
+#include <thread>
 #include <unordered_map>
 #include <unordered_set>
 
@@ -549,8 +552,9 @@ OwnSeparationVerdict own_supervisors_separate(const MultiFollowerProblem& p, con
 OutOfStepVerdict own_supervisors_separate_out_of_step(const std::vector<MultiFollowerProblem>& stages,
                                                       const std::vector<LocalModularSupervisors>& own,
                                                       const std::vector<std::vector<std::vector<formation::CellIndex>>>& starts,
-                                                      SeparationMethod method) {
+                                                      SeparationMethod method, int threads) {
   if (stages.empty()) throw std::invalid_argument("stages: none");
+  if (threads < 0) throw std::invalid_argument("threads: " + std::to_string(threads) + ", expected 0 (every core) or more");
   if (own.size() != stages.size() || starts.size() != stages.size())
     throw std::invalid_argument("own, starts: " + std::to_string(own.size()) + " and " + std::to_string(starts.size()) + " for " +
                                 std::to_string(stages.size()) + " stages");
@@ -580,17 +584,36 @@ OutOfStepVerdict own_supervisors_separate_out_of_step(const std::vector<MultiFol
       for (std::size_t a = 0; a < stages.size(); ++a)
         for (std::size_t b = 0; b < stages.size(); ++b) {
           if (a == b) continue;  // followers in step: own_supervisors_separate
-          const Eigen::Vector2d shift = stages[a].offsets[k] - stages[b].offsets[l];
-          if (horizons_apart_for_shift(p0, shift)) {
-            ++v.apart;
-            continue;
-          }
-          const PairJudgement j = judge_pair(p0.partition, started[a][k], static_cast<int>(k) + 1, started[b][l], static_cast<int>(l) + 1,
-                                             UnsafeCellPairsOnDemand(p0, shift), method);
-          v.separated = v.separated && j.separated;
-          v.pairs.push_back({static_cast<int>(k) + 1, static_cast<int>(l) + 1, static_cast<int>(a), static_cast<int>(b), j.states, j.separated,
-                             j.witness});
+          if (horizons_apart_for_shift(p0, stages[a].offsets[k] - stages[b].offsets[l])) ++v.apart;
+          else v.pairs.push_back({static_cast<int>(k) + 1, static_cast<int>(l) + 1, static_cast<int>(a), static_cast<int>(b), 0, true, ""});
         }
+  // Each combination judged alone into its own place: the verdict does not depend on the threads or their timing.
+  // Why threads here: the Product dominates a plan's time (30 of 43 s for the wedge there and back, measured).
+  std::vector<std::exception_ptr> failed(v.pairs.size());
+  std::atomic<std::size_t> next{0};
+  auto work = [&] {
+    for (std::size_t i = next++; i < v.pairs.size(); i = next++) {
+      OutOfStepVerdict::Pair& q = v.pairs[i];
+      const auto k = static_cast<std::size_t>(q.k - 1), l = static_cast<std::size_t>(q.l - 1);
+      const auto a = static_cast<std::size_t>(q.stage_k), b = static_cast<std::size_t>(q.stage_l);
+      try {
+        const PairJudgement j = judge_pair(p0.partition, started[a][k], q.k, started[b][l], q.l,
+                                           UnsafeCellPairsOnDemand(p0, stages[a].offsets[k] - stages[b].offsets[l]), method);
+        q.states = j.states, q.separated = j.separated, q.witness = j.witness;
+      } catch (...) {
+        failed[i] = std::current_exception();
+      }
+    }
+  };
+  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+  const std::size_t workers = std::min<std::size_t>(threads == 0 ? cores : static_cast<unsigned>(threads), v.pairs.size());
+  std::vector<std::thread> pool;
+  for (std::size_t t = 1; t < workers; ++t) pool.emplace_back(work);
+  work();
+  for (std::thread& t : pool) t.join();
+  for (const std::exception_ptr& e : failed)
+    if (e) std::rethrow_exception(e);  // the first in the combinations' order
+  for (const OutOfStepVerdict::Pair& q : v.pairs) v.separated = v.separated && q.separated;
   return v;
 }
 

@@ -137,7 +137,9 @@ OwnSeparationVerdict own_supervisors_separate(const MultiFollowerProblem& p, con
 /// stage a and l at stage b, for every a != b, unless their slots' horizons
 /// are apart, by Product or Independent as above (a == b is
 /// own_supervisors_separate's). std::invalid_argument naming the stage when
-/// the sizes or the problems disagree.
+/// the sizes or the problems disagree. `threads` (0: the machine's cores)
+/// judge the combinations side by side; the verdict is the same for any
+/// number (each combination is judged alone and kept in its place).
 struct OutOfStepVerdict {
   bool separated = true;
   struct Pair {
@@ -154,6 +156,6 @@ struct OutOfStepVerdict {
 OutOfStepVerdict own_supervisors_separate_out_of_step(const std::vector<MultiFollowerProblem>& stages,
                                                       const std::vector<LocalModularSupervisors>& own,
                                                       const std::vector<std::vector<std::vector<formation::CellIndex>>>& starts,
-                                                      SeparationMethod method);
+                                                      SeparationMethod method, int threads = 0);
 
 }  // namespace hfc::des

@@ -188,11 +188,12 @@ GainSetSpec load_gain_set_spec(const std::string& file) {
   if (c.contains("position_hold")) {
     const Where hw = cw / "position_hold";
     const json& h = c["position_hold"];
-    io::only_keys(h, hw, {"provenance", "axes", "band_m"});
+    io::only_keys(h, hw, {"provenance", "axes", "band_m", "emergency_band_m"});
     const std::string axes = io::string(io::member(h, hw, "axes"), hw / "axes");
     k.hold_axes = flight::parse_hold_axes(axes);
     if (!k.hold_axes) (hw / "axes").fail("\"" + axes + "\": expected the held axes in order, e.g. \"z\", \"xy\" or \"xyz\"");
     k.hold_band_m = io::positive_number(io::member(h, hw, "band_m"), hw / "band_m");
+    if (h.contains("emergency_band_m")) k.emergency_hold_band_m = io::positive_number(h["emergency_band_m"], hw / "emergency_band_m");
   }
   const Where iw = root / "interface";
   const json& i = io::member(j, root, "interface");
@@ -349,6 +350,14 @@ std::string position_hold_figure(const GainSetCandidate& c, bool& passed) {
   if (!(d.horizontal_m_s < v_max) || !(d.vertical_m_s < v_max)) {
     fig += ", not below the envelope's velocity_max " + figure(v_max) + " m/s";
     all = false;
+  }
+  if (p.emergency_hold_band_m > 0) {  // Emergency commands zero velocity: the band's demand alone, as the onboard judge takes it
+    const flight::HoldDemand e = flight::position_hold_demand(c.subsystems, p.hold_axes, p.emergency_hold_band_m, 0);
+    fig += "; emergency band " + figure(p.emergency_hold_band_m) + " m: demand up to " + figure(std::max(e.horizontal_m_s, e.vertical_m_s)) + " m/s";
+    if (!(e.horizontal_m_s < v_max) || !(e.vertical_m_s < v_max)) {
+      fig += ", not below the envelope's velocity_max " + figure(v_max) + " m/s";
+      all = false;
+    }
   }
   if (covered != p.hold_axes) {
     fig += "; no output with role " + std::string((p.hold_axes & ~covered & flight::kHoldX) ? "u" : (p.hold_axes & ~covered & flight::kHoldY) ? "v" : "w") +
@@ -533,6 +542,8 @@ std::string gain_set_document(const GainSetSpec& spec, const GainSetCandidate& c
   if (spec.coordination.hold_axes) {
     coordination[flight::schema::kHoldBand.key] = q(spec.coordination.hold_band_m, flight::schema::kHoldBand.unit);
     coordination[flight::schema::kHoldAxes] = flight::hold_axes_text(spec.coordination.hold_axes);
+    if (spec.coordination.emergency_hold_band_m > 0)
+      coordination[flight::schema::kEmergencyHoldBand.key] = q(spec.coordination.emergency_hold_band_m, flight::schema::kEmergencyHoldBand.unit);
   }
   for (const auto& x : flight::schema::kFlightEnvelope) envelope[x.key] = q(m.envelope.*x.field, x.unit);
   json formation_part;

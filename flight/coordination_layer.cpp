@@ -66,7 +66,7 @@ RegulationCommand CoordinationLayer::step(const StateEstimate& x, double t, cons
       hold_reference_ += v * std::max(0.0, t - hold_t_);
       hold_t_ = t;
       if (std::isfinite(height)) hold_reference_.z() = height;  // a 2-D follower: its leader's height + the offset
-      const double band = p_.hold_band_m;
+      const double band = mode_ == CoordinationMode::Emergency && p_.emergency_hold_band_m > 0 ? p_.emergency_hold_band_m : p_.hold_band_m;
       for (int a = 0; a < 3; ++a)  // anti-windup; a NaN position passes through (the monitor faults on it)
         hold_reference_(a) = std::clamp(hold_reference_(a), x.position(a) - band, x.position(a) + band);
       c.hold_axes = p_.hold_axes;

@@ -355,8 +355,9 @@ VehicleGains read_vehicle(const Value& o, const At& at, bool v2, bool v3) {
   read_quantities(e, ae, schema::kFlightEnvelope, v.envelope);
   const At ac = at / "coordination";
   const Value& c = member(o, at, "coordination");
-  static constexpr std::array<const char*, 3> coordination_more = {schema::kVelocityCommand, schema::kHoldBand.key, schema::kHoldAxes};
-  read_quantities(c, ac, schema::kCoordination, v.coordination, std::span<const char* const>(coordination_more.data(), v3 ? 3 : 1));
+  static constexpr std::array<const char*, 4> coordination_more = {schema::kVelocityCommand, schema::kHoldBand.key, schema::kHoldAxes,
+                                                                  schema::kEmergencyHoldBand.key};
+  read_quantities(c, ac, schema::kCoordination, v.coordination, std::span<const char* const>(coordination_more.data(), v3 ? 4 : 1));
   v.coordination.velocity_command_m_s =
       vector(member(c, ac, schema::kVelocityCommand), ac / schema::kVelocityCommand, 3, schema::kVelocityCommandUnit);
   const Value* band = c.find(schema::kHoldBand.key);
@@ -367,6 +368,10 @@ VehicleGains read_vehicle(const Value& o, const At& at, bool v2, bool v3) {
     const std::string text = string(*axes, ac / schema::kHoldAxes);
     v.coordination.hold_axes = parse_hold_axes(text);
     if (!v.coordination.hold_axes) (ac / schema::kHoldAxes).fail("\"" + text + "\": expected held axes in order, e.g. \"z\", \"xy\" or \"xyz\"");
+  }
+  if (const Value* e = c.find(schema::kEmergencyHoldBand.key)) {
+    if (!band) (ac / schema::kEmergencyHoldBand.key).fail("an emergency hold band needs position hold (hold_band and hold_axes)");
+    v.coordination.emergency_hold_band_m = positive_quantity(*e, ac / schema::kEmergencyHoldBand.key, schema::kEmergencyHoldBand.unit);
   }
   // Any number of subsystems of any size: whether this vehicle can fly them is
   // bind_gain_set's and check_airframe_fits_stack's question (airframe.hpp).

@@ -68,6 +68,10 @@ struct CoordinationParameters {
   /// reference is kept within hold_band_m (m) of the vehicle (anti-windup).
   std::uint8_t hold_axes = 0;
   double hold_band_m = 0;
+  /// The band in an Emergency that holds position (emergency_holds_position,
+  /// coordination_layer.hpp): its command is zero, so the envelope leaves room
+  /// for more hold than the velocity modes' band; 0: hold_band_m.
+  double emergency_hold_band_m = 0;
 };
 inline constexpr std::uint8_t kHoldX = 1, kHoldY = 2, kHoldZ = 4;
 /// "z", "xy", "xyz", ...: the held axes in order, each once; 0 for anything else.

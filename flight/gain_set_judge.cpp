@@ -197,6 +197,12 @@ std::string judge_vehicle(const VehicleGains& v, const Airframe& a, const std::s
     if (!demand_within)
       return ac + "hold_band: " + num(c.hold_band_m) + " m of hold on " + num(speed) + " m/s of command demands up to " +
              num(std::max(d.horizontal_m_s, d.vertical_m_s)) + " m/s on a body axis, not below the envelope's " + num(vmax) + " m/s";
+    if (c.emergency_hold_band_m > 0) {  // Emergency commands zero velocity: the band's demand alone
+      const HoldDemand de = position_hold_demand(v.subsystems, c.hold_axes, c.emergency_hold_band_m, 0);
+      if (!(de.horizontal_m_s < vmax && de.vertical_m_s < vmax))
+        return ac + "emergency_hold_band: " + num(c.emergency_hold_band_m) + " m of hold demands up to " +
+               num(std::max(de.horizontal_m_s, de.vertical_m_s)) + " m/s on a body axis, not below the envelope's " + num(vmax) + " m/s";
+    }
   }
 
   if (v.formation) {

@@ -83,6 +83,9 @@ inline constexpr const char* kVelocityCommandUnit = "m/s";
 /// of the held axes in order ("z", "xy", "xyz").
 inline constexpr Quantity<CoordinationParameters> kHoldBand = {"hold_band", "m", &CoordinationParameters::hold_band_m, true};
 inline constexpr const char* kHoldAxes = "hold_axes";
+/// Optional beside them (schema /3, written only when set):
+/// CoordinationParameters::emergency_hold_band_m.
+inline constexpr Quantity<CoordinationParameters> kEmergencyHoldBand = {"emergency_hold_band", "m", &CoordinationParameters::emergency_hold_band_m, true};
 
 /// The keys of a flat quantity table.
 template <class T, std::size_t N>

@@ -116,6 +116,37 @@ void BM_OutOfStepUnsafeCells(benchmark::State& st) {
 }
 BENCHMARK(BM_OutOfStepUnsafeCells)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
+// The out-of-step verdict by Product on 1 thread (arg 1) against 2 (arg 2),
+// the same run: the wedge opening in 4 stages (f1 and f3 stepping 5 m east per
+// stage, f2 and f4 5 m west; stage 0 the wedge), each follower started within
+// 8 m of its slot. Every pair at every two different stages.
+void BM_OutOfStepVerdictThreads(benchmark::State& st) {
+  std::vector<MultiFollowerProblem> stages(4, wedge_problem());
+  std::vector<LocalModularSupervisors> own;
+  std::vector<formation::CellIndex> near;
+  for (int c = 0; c < stages[0].partition.cell_count(); ++c) {
+    const formation::CellIndex cell{c / stages[0].partition.sectors() + 1, c % stages[0].partition.sectors() + 1};
+    if (stages[0].partition.distance_to_cell(cell, Eigen::Vector2d::Zero()) <= 8) near.push_back(cell);
+  }
+  std::vector<std::vector<std::vector<formation::CellIndex>>> starts(4, std::vector<std::vector<formation::CellIndex>>(4, near));
+  for (std::size_t s = 0; s < stages.size(); ++s) {
+    for (std::size_t k = 0; k < 4; ++k) stages[s].offsets[k].y() += (k % 2 == 0 ? 5.0 : -5.0) * static_cast<double>(s);
+    own.push_back(own_supervisors(stages[s]));
+  }
+  const int threads = static_cast<int>(st.range(0));
+  OutOfStepVerdict v;
+  for (auto _ : st) {
+    v = own_supervisors_separate_out_of_step(stages, own, starts, SeparationMethod::Product, threads);
+    benchmark::DoNotOptimize(v.separated);
+  }
+  std::size_t states = 0;
+  for (const auto& q : v.pairs) states += q.states;
+  st.counters["combinations"] = static_cast<double>(v.pairs.size());
+  st.counters["product_states"] = static_cast<double>(states);
+  st.counters["separated"] = v.separated;
+}
+BENCHMARK(BM_OutOfStepVerdictThreads)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 // Issue 18: N followers in a column (a chain of interacting pairs) on a
 // 12 m, 3 x 8 partition, 14 m apart, 3 m separation, 0.5 m uncertainty.
 // Synthesis: the local modular supervisors (one per follower, one per

@@ -379,6 +379,19 @@ TEST(OwnSupervisors, OutOfStepVerdictsAgreeTwiceAndWithTheMixedProblem) {
     }
     const OutOfStepVerdict x = own_supervisors_separate_out_of_step(stages, own, starts, SeparationMethod::Product);
     const OutOfStepVerdict y = own_supervisors_separate_out_of_step(stages, own, starts, SeparationMethod::Independent);
+    // On one thread and on three: the same verdict, combination by combination (each is judged alone).
+    for (const int threads : {1, 3}) {
+      const OutOfStepVerdict z = own_supervisors_separate_out_of_step(stages, own, starts, SeparationMethod::Product, threads);
+      ASSERT_EQ(z.pairs.size(), x.pairs.size()) << threads;
+      EXPECT_EQ(z.separated, x.separated);
+      EXPECT_EQ(z.apart, x.apart);
+      for (std::size_t i = 0; i < z.pairs.size(); ++i) {
+        const auto &p = z.pairs[i], &q = x.pairs[i];
+        EXPECT_EQ(std::tie(p.k, p.l, p.stage_k, p.stage_l, p.states, p.separated, p.witness),
+                  std::tie(q.k, q.l, q.stage_k, q.stage_l, q.states, q.separated, q.witness))
+            << trial << ", " << threads << " threads, combination " << i;
+      }
+    }
     ASSERT_TRUE(x.refused_starts.empty());
     ASSERT_EQ(x.pairs.size(), y.pairs.size());
     ASSERT_EQ(x.apart, y.apart);

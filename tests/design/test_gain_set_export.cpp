@@ -263,6 +263,23 @@ TEST(PositionHold, TheExportCertifiesTheHeldLoopsAndRefusesWhatLeavesTheEnvelope
   ASSERT_NE(refused, wide.checks.end());
   EXPECT_FALSE(refused->passed);
   EXPECT_NE(refused->figure.find("not below the envelope's velocity_max 3.5 m/s"), std::string::npos) << refused->figure;
+  // An emergency band (Emergency commands zero velocity): 6.9 m asks for 3.45 m/s, within; 7 m for 3.5 m/s, not below.
+  for (const double emergency : {6.9, 7.0}) {
+    SCOPED_TRACE(emergency);
+    GainSetSpec s = with_hold(flight::kHoldX | flight::kHoldY | flight::kHoldZ, 1, c);
+    s.coordination.emergency_hold_band_m = emergency;
+    c.coordination = s.coordination;
+    const fs::path file = scratch("hold") / "emergency.json";
+    const ExportResult e = export_gain_set(s, c, file.string(), fixed_time());
+    EXPECT_EQ(e.written, emergency < 7);
+    const auto fig = std::find_if(e.checks.begin(), e.checks.end(), [](const auto& x) { return x.check == flight::kPositionHoldCheck; });
+    ASSERT_NE(fig, e.checks.end());
+    EXPECT_NE(fig->figure.find("emergency band " + std::string(emergency < 7 ? "6.9" : "7") + " m: demand up to"), std::string::npos) << fig->figure;
+    if (e.written) {
+      for (const auto& v : flight::load_gain_set(file.string()).get().vehicles) EXPECT_EQ(v.coordination.emergency_hold_band_m, 6.9) << v.id;
+    }
+  }
+  c.coordination.emergency_hold_band_m = 0;
   // The spec asks for hold, the candidate was checked without it: the vehicle refuses the set.
   GainSetCandidate unchecked = flight_test_candidate();
   GainSetSpec spec = flight_test_gain_set_spec();
@@ -542,16 +559,20 @@ TEST(GainSetSchema, ExportedDocumentsCarryExactlyTheSchemasKeys) {
       w.object(v["flight_envelope"], at + "/flight_envelope", s::keys_of(s::kFlightEnvelope));
       w.quantities(v["flight_envelope"], at + "/flight_envelope", s::kFlightEnvelope);
       static constexpr auto coordination_keys = [] {
-        std::array<const char*, s::kCoordination.size() + 3> k{};
+        std::array<const char*, s::kCoordination.size() + 4> k{};
         for (std::size_t j = 0; j < s::kCoordination.size(); ++j) k[j] = s::kCoordination[j].key;
         k[s::kCoordination.size()] = s::kVelocityCommand;
         k[s::kCoordination.size() + 1] = s::kHoldBand.key;
-        k.back() = s::kHoldAxes;
+        k[s::kCoordination.size() + 2] = s::kHoldAxes;
+        k.back() = s::kEmergencyHoldBand.key;
         return k;
       }();
-      // Position hold's two members: written only when on, and then both.
-      w.object(v["coordination"], at + "/coordination", coordination_keys, {s::kHoldBand.key, s::kHoldAxes});
+      // Position hold's two members: written only when on, and then both; the emergency band only with them.
+      w.object(v["coordination"], at + "/coordination", coordination_keys, {s::kHoldBand.key, s::kHoldAxes, s::kEmergencyHoldBand.key});
       EXPECT_EQ(v["coordination"].contains(s::kHoldBand.key), v["coordination"].contains(s::kHoldAxes)) << at;
+      if (v["coordination"].contains(s::kEmergencyHoldBand.key)) {
+        EXPECT_TRUE(v["coordination"].contains(s::kHoldAxes)) << at;
+      }
       held += v["coordination"].contains(s::kHoldAxes);
       w.quantities(v["coordination"], at + "/coordination", s::kCoordination);
       for (std::size_t k = 0; k < v["subsystems"].size(); ++k) {

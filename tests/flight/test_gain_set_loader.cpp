@@ -61,6 +61,21 @@ std::vector<Corruption> corpus() {
          return edit_and_reseal(t, [](nlohmann::json& d) { d["content"]["vehicles"][0]["coordination"]["hold_band"] = {{"value", 1.0}, {"unit", "m"}}; });
        },
        "/content/vehicles/0/coordination/hold_axes: position hold needs both hold_band and hold_axes"},
+      {"emergency_hold_band_without_hold",
+       [](const std::string& t) {
+         return edit_and_reseal(t, [](nlohmann::json& d) {
+           d["content"]["vehicles"][0]["coordination"]["emergency_hold_band"] = {{"value", 5.0}, {"unit", "m"}};
+         });
+       },
+       "/content/vehicles/0/coordination/emergency_hold_band: an emergency hold band needs position hold"},
+      {"emergency_hold_band_negative",
+       [](const std::string& t) {
+         return edit_and_reseal(t, [](nlohmann::json& d) {
+           hold(d, "z", 1.0);
+           d["content"]["vehicles"][0]["coordination"]["emergency_hold_band"] = {{"value", -5.0}, {"unit", "m"}};
+         });
+       },
+       "/content/vehicles/0/coordination/emergency_hold_band"},
       {"hold_axes_out_of_order",
        [](const std::string& t) { return edit_and_reseal(t, [](nlohmann::json& d) { hold(d, "zx", 1.0); }); },
        "/content/vehicles/0/coordination/hold_axes: \"zx\": expected held axes in order"},
@@ -219,6 +234,16 @@ std::vector<Corruption> binding_corpus() {
          });
        },
        "/content/vehicles/0/coordination/hold_band: 100 m of hold on "},
+      {"emergency_hold_band_beyond_the_envelope",
+       [](const std::string& t) {
+         return edit_and_reseal(t, [](nlohmann::json& d) {
+           hold(d, "z", 1.0);
+           for (auto& v : d["content"]["vehicles"]) v["coordination"]["emergency_hold_band"] = {{"value", 7.0}, {"unit", "m"}};
+           d["content"]["validation"].push_back({{"check", "coordination: position-hold loops Hurwitz (eigenvalues and Lyapunov agree)"},
+                                                 {"figure", "claimed"}, {"passed", true}});
+         });
+       },
+       "/content/vehicles/0/coordination/emergency_hold_band: 7 m of hold demands up to 3.5 m/s"},
       {"another_airframe_with_two_heave_yaw_states",
        [](const std::string& t) {
          return edit_and_reseal(t, [](nlohmann::json& d) {

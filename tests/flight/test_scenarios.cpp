@@ -709,34 +709,56 @@ TEST(LinkLoss, TheFollowerHoldsRelativeToTheLastLeaderStateThenGoesToEmergency) 
 
 // With position hold, the Emergency a lost leader link raises holds the
 // follower where it began (emergency_holds_position): in a 3 m/s cross wind
-// after the fault, zero velocity alone drifts with the wind. The hold's band
-// (1.9 m, sized for the formation's demand) limits what it can oppose, so it
-// does not stop the drift in such a wind; measured 24 m against 57 m without
-// hold over the 80 s (in still air both stay within 5 m: the held one returns
-// to where it began, having stopped from 1 m/s past it).
+// after the fault, zero velocity alone drifts with the wind. The velocity
+// modes' band (1.9 m, sized for the formation's demand) limits what the hold
+// opposes: it slows the drift but does not stop it; the set's emergency band
+// (6.9 m, judged for Emergency's zero command) holds. Measured: 60 m, 26 m
+// (still drifting at the end) and 8.6 m at worst from where it began.
 TEST(LinkLoss, WithPositionHoldTheFollowerHoldsItsEmergencyPositionInAWind) {
-  auto drift = [](const std::string& gains) {
+  // The true distance from where the emergency began (the worst after it
+  // stopped, 8 s on: it flew at 1 m/s; at 100 s; at the end), and the estimate's
+  // largest per-axis distance from where it began (the hold reference slides
+  // only once the estimate is beyond the band on an axis).
+  struct Drift {
+    double worst = 0, at_100 = 0, last = 0, estimate_axis = 0;
+  };
+  auto drift = [](const GainSet& g, const std::string& name) {
     Scenario s = testing::scenario("section54_line");
     s.duration_s = 150;
     s.events.push_back({ScenarioEvent::Kind::KillLink, 60.0, "leader"});
     s.sil.wind_steps = {{70.0, Eigen::Vector3d(0, 3, 0)}};
-    const RunSummary r = run_scenario(s, testing::loaded_gain_set(gains), testing::run_dir("linkloss_wind_" + gains));
+    const RunSummary r = run_scenario(s, g, testing::run_dir("linkloss_wind_" + name));
     const VehicleRunSummary& f = vehicle(r, "follower");
-    EXPECT_EQ(f.fault, FaultCause::LeaderLinkLost) << gains;
+    EXPECT_EQ(f.fault, FaultCause::LeaderLinkLost) << name;
     const TelemetryRead log = read_telemetry(f.log_file);
-    const std::size_t t = testing::column(log, "t"), x = testing::column(log, "true_x"), y = testing::column(log, "true_y");
-    Eigen::Vector2d at_fault = Eigen::Vector2d::Constant(std::nan(""));
-    double worst = 0;
+    const std::size_t t = testing::column(log, "t"), x = testing::column(log, "true_x"), y = testing::column(log, "true_y"),
+                      ex = testing::column(log, "est_x"), ey = testing::column(log, "est_y");
+    Eigen::Vector2d began = Eigen::Vector2d::Constant(std::nan("")), began_est = began;
+    Drift d;
     for (const auto& row : log.samples) {
-      if (row[t] < f.emergency_time_s + 8) continue;  // stopped by then (it flew at 1 m/s; the wind comes at 70 s)
-      if (std::isnan(at_fault.x())) at_fault << row[x], row[y];
-      worst = std::max(worst, (Eigen::Vector2d(row[x], row[y]) - at_fault).norm());
+      if (row[t] < f.emergency_time_s) continue;
+      if (std::isnan(began.x())) began << row[x], row[y], began_est << row[ex], row[ey];
+      d.last = (Eigen::Vector2d(row[x], row[y]) - began).norm();
+      d.estimate_axis = std::max(d.estimate_axis, (Eigen::Vector2d(row[ex], row[ey]) - began_est).cwiseAbs().maxCoeff());
+      if (row[t] >= f.emergency_time_s + 8) d.worst = std::max(d.worst, d.last);
+      if (row[t] <= 100) d.at_100 = d.last;
     }
-    return worst;
+    std::cout << name << ": " << d.worst << " m at worst, " << d.at_100 << " m at 100 s, " << d.last << " m at the end; estimate "
+              << d.estimate_axis << " m on an axis\n";
+    return d;
   };
-  const double held = drift("flight_test_2d_hold"), plain = drift("flight_test_2d");
-  std::cout << "true drift after the emergency: " << held << " m held, " << plain << " m without hold\n";
-  EXPECT_LT(held, 0.5 * plain);
+  const GainSet& shipped = testing::loaded_gain_set("flight_test_2d_hold");
+  ASSERT_EQ(shipped.vehicle("follower")->coordination.emergency_hold_band_m, 6.9);
+  GainSet band_only = shipped;  // the velocity modes' band in Emergency too
+  for (auto& v : band_only.vehicles) v.coordination.emergency_hold_band_m = 0;
+  const Drift plain = drift(testing::loaded_gain_set("flight_test_2d"), "plain");
+  const Drift held = drift(band_only, "band");
+  const Drift emergency = drift(shipped, "emergency_band");
+  EXPECT_LT(held.worst, 0.5 * plain.worst);
+  EXPECT_GT(held.estimate_axis, 1.9) << "the 1.9 m band slides in this wind";
+  EXPECT_LT(emergency.worst, 0.4 * held.worst);
+  EXPECT_LE(emergency.estimate_axis, 6.9) << "the emergency band holds: its reference never slid";
+  EXPECT_LT(emergency.last - emergency.at_100, 0.3 * (held.last - held.at_100));
 }
 
 std::string bytes_of(const std::string& path) {
