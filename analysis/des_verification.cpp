@@ -579,12 +579,16 @@ OutOfStepVerdict own_supervisors_separate_out_of_step(const std::vector<MultiFol
       if (started[s].back().refuses) v.refused_starts.emplace_back(static_cast<int>(s), static_cast<int>(k) + 1);
     }
   if (!v.refused_starts.empty()) return v.separated = false, v;
+  // Follower k at stage a against follower l at stage b: the shift between their slots.
+  auto shift_of = [&](std::size_t k, std::size_t a, std::size_t l, std::size_t b) -> Eigen::Vector2d {
+    return stages[a].offsets[k] - stages[b].offsets[l];
+  };
   for (std::size_t k = 0; k < n; ++k)
     for (std::size_t l = k + 1; l < n; ++l)
       for (std::size_t a = 0; a < stages.size(); ++a)
         for (std::size_t b = 0; b < stages.size(); ++b) {
           if (a == b) continue;  // followers in step: own_supervisors_separate
-          if (horizons_apart_for_shift(p0, stages[a].offsets[k] - stages[b].offsets[l])) ++v.apart;
+          if (horizons_apart_for_shift(p0, shift_of(k, a, l, b))) ++v.apart;
           else v.pairs.push_back({static_cast<int>(k) + 1, static_cast<int>(l) + 1, static_cast<int>(a), static_cast<int>(b), 0, true, ""});
         }
   // Each combination judged alone into its own place: the verdict does not depend on the threads or their timing.
@@ -598,7 +602,7 @@ OutOfStepVerdict own_supervisors_separate_out_of_step(const std::vector<MultiFol
       const auto a = static_cast<std::size_t>(q.stage_k), b = static_cast<std::size_t>(q.stage_l);
       try {
         const PairJudgement j = judge_pair(p0.partition, started[a][k], q.k, started[b][l], q.l,
-                                           UnsafeCellPairsOnDemand(p0, stages[a].offsets[k] - stages[b].offsets[l]), method);
+                                           UnsafeCellPairsOnDemand(p0, shift_of(k, a, l, b)), method);
         q.states = j.states, q.separated = j.separated, q.witness = j.witness;
       } catch (...) {
         failed[i] = std::current_exception();

@@ -43,7 +43,7 @@ mutations=(
   "priority_check_b|analysis/des_verification.cpp|        if (!p.g.next(t, p.from_a[e])) {|        if (false) {|test_des|*LocalModular*"
   "pair_safety|synthesis/des/multi_follower.cpp|  return formation::cell_separation_lower_bound(p.partition, cell_of_index(p.partition, i), shift,|  return need < 0 && formation::cell_separation_lower_bound(p.partition, cell_of_index(p.partition, i), shift,|test_des|*LocalModular*"
   "own_separation|analysis/des_verification.cpp|        if (r.separated && unsafe(i, j)) {|        if (false && unsafe(i, j)) {|test_des|OwnSupervisors.*"
-  "out_of_step_shift|analysis/des_verification.cpp|const Eigen::Vector2d shift = stages[a].offsets[k] - stages[b].offsets[l];|const Eigen::Vector2d shift = stages[a].offsets[k] - stages[a].offsets[l];|test_des|OwnSupervisors.OutOfStep*"
+  "out_of_step_shift|analysis/des_verification.cpp|    return stages[a].offsets[k] - stages[b].offsets[l];|    return stages[a].offsets[k] - stages[a].offsets[l];|test_des|OwnSupervisors.OutOfStep*"
   "ring1_step_gate|flight/mission.cpp|cur.until_ring1 ? timed_out && in_ring1 :|cur.until_ring1 ? timed_out :|test_flight|VehicleStack.AStepOnRing1*"
   "acceleration_inner_arc|synthesis/formation/acceleration_bound.cpp|  if (r_in > 0) out.push_back({0, 2, false, r_in * dth});|  if (r_in > 0) out.push_back({0, 2, false, r_out * dth});|test_formation|AccelerationBound.*"
   "pair_separation_judge|flight/sil_scenario.cpp|  if (!(d >= least)) least = d, at = t;|  if (!(d <= least)) least = d, at = t;|test_flight|MultiFollower.*:Obstacle.*"
