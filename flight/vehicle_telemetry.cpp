@@ -37,13 +37,24 @@ void telemetry_row(const TickInput& in, const TickOutput& o, const StateEstimate
   if (row.size() < kTelemetryFixedColumns + static_cast<std::size_t>(m.states + m.inputs)) return;
   std::size_t q = 0;
   auto put = [&](double x) { row[q++] = x; };
+  // The model's states and inputs: one size test per block, not per element (that cost
+  // 3 ns of the row's 10, BM_TelemetryRowOnly; std::copy_n over a runtime count was slower
+  // still, a call to memmove); NaN where the vector is short.
+  auto copy_or_nan = [&](const double* v, Eigen::Index have, int want) {
+    if (have >= want) {
+      for (int i = 0; i < want; ++i) row[q + static_cast<std::size_t>(i)] = v[i];
+    } else {
+      for (int i = 0; i < want; ++i) row[q + static_cast<std::size_t>(i)] = i < have ? v[i] : std::numeric_limits<double>::quiet_NaN();
+    }
+    q += static_cast<std::size_t>(want);
+  };
   put(in.t), put(static_cast<double>(o.phase)), put(o.task), put(static_cast<double>(o.coordination)),
       put(static_cast<double>(o.regulation.mode)), put(static_cast<double>(o.fault));
   for (int i = 0; i < 3; ++i) put(in.estimate.position(i));
   put(in.estimate.psi);
-  for (Eigen::Index i = 0; i < m.states; ++i) put(i < in.estimate.x.size() ? in.estimate.x(i) : NAN);
+  copy_or_nan(in.estimate.x.data(), in.estimate.x.size(), m.states);
   for (int i = 0; i < 4; ++i) put(o.regulation.reference(i));
-  for (Eigen::Index i = 0; i < m.inputs; ++i) put(i < o.servo.u.size() ? o.servo.u(i) : NAN);
+  copy_or_nan(o.servo.u.data(), o.servo.u.size(), m.inputs);
   put(o.servo.saturated);
   for (int i = 0; i < 3; ++i) put(tr.position(i));
   put(tr.psi);

@@ -63,7 +63,7 @@ void tick_benchmark(benchmark::State& st, const std::string& scenario, const std
   std::string error;
   const auto fields = telemetry_fields(*g.vehicle(id));
   auto writer = TelemetryWriter::open(log, fields, {}, error);
-  std::vector<double> row(fields.size()), times;
+  std::vector<double> row(fields.size()), times, stack_times, telemetry_times;
   long allocations = 0, ticks = 0, formation_ticks = 0, emergency_ticks = 0;
   for (auto _ : st) {
     st.PauseTiming();
@@ -91,6 +91,7 @@ void tick_benchmark(benchmark::State& st, const std::string& scenario, const std
       const long a0 = hfc::testing::allocations();
       const auto c0 = std::chrono::steady_clock::now();
       const TickOutput out = stack.tick(in);
+      const auto cm = std::chrono::steady_clock::now();
       telemetry_row(in, out, heli.truth(), -1, leader.position, stack.signals(), row);
       writer->record(row);
       const auto c1 = std::chrono::steady_clock::now();
@@ -100,12 +101,16 @@ void tick_benchmark(benchmark::State& st, const std::string& scenario, const std
       formation_ticks += out.formation_active;
       emergency_ticks += out.coordination == CoordinationMode::Emergency;
       times.push_back(std::chrono::duration<double, std::micro>(c1 - c0).count());
+      stack_times.push_back(std::chrono::duration<double, std::micro>(cm - c0).count());
+      telemetry_times.push_back(std::chrono::duration<double, std::micro>(c1 - cm).count());
       heli.command(out.servo);
       if (k % 25 == 0) writer->flush(t);
       st.ResumeTiming();
     }
   }
   tick_time_counters(st, times, "");
+  tick_time_counters(st, stack_times, "stack_");
+  tick_time_counters(st, telemetry_times, "telemetry_");
   st.counters["allocs_per_tick"] = static_cast<double>(allocations) / static_cast<double>(ticks);
   st.counters["formation_share"] = static_cast<double>(formation_ticks) / static_cast<double>(ticks);
   st.counters["emergency_share"] = static_cast<double>(emergency_ticks) / static_cast<double>(ticks);
@@ -190,6 +195,27 @@ void BM_RegulationLayerOnly(benchmark::State& st) {
   }
 }
 BENCHMARK(BM_RegulationLayerOnly);
+
+// The telemetry row alone (issue 13's attribution of the whole tick): the
+// follower's row filled from a state estimate of the model's size.
+void BM_TelemetryRowOnly(benchmark::State& st) {
+  const VehicleGains& v = *gain_set("flight_test_2d").vehicle("follower");
+  const SignalMap m = signal_map(v);
+  const auto fields = telemetry_fields(v);
+  std::vector<double> row(fields.size());
+  TickInput in;
+  in.estimate.x.setConstant(m.states, 0.01);
+  TickOutput out;
+  out.servo.u.setConstant(m.inputs, 0.02);
+  StateEstimate truth = in.estimate;
+  const Eigen::Vector3d leader(1, 2, 3);
+  for (auto _ : st) {
+    telemetry_row(in, out, truth, -1, leader, m, row);
+    benchmark::DoNotOptimize(row.data());
+    benchmark::ClobberMemory();
+  }
+}
+BENCHMARK(BM_TelemetryRowOnly);
 
 // The 300 s Chapter 3 mission with the full stack and telemetry, on each plant
 // (side by side in one run: the linear plant is the peer).
