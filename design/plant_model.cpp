@@ -31,8 +31,9 @@ const PlantSubsystem& PlantModel::subsystem(const std::string& key) const {
 PlantModel load_plant_model(const std::string& file) {
   const io::json j = io::read_json_file(file);
   const io::Where root{file, ""};
-  io::only_keys(j, root, {"schema", "name", "source", "servo_limit_rad", "flight_envelope", "onboard_limits", "subsystems",
-                          "provenance"});
+  // trim_attitude_rad: read and checked where the vehicle reads the model (flight/airframe.hpp), which every export asks.
+  io::only_keys(j, root, {"schema", "name", "source", "servo_limit_rad", "trim_attitude_rad", "flight_envelope", "onboard_limits",
+                          "subsystems", "provenance"});
   const std::string schema = io::string(io::member(j, root, "schema"), root / "schema");
   if (schema != "hfc.plant_model/1")
     (root / "schema").fail("unsupported schema \"" + schema + "\" (this build reads hfc.plant_model/1)");

@@ -1,6 +1,8 @@
 #include "flight/airframe.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
 
 #include "common/read_file.hpp"
 #include "common/sha256.hpp"
@@ -60,6 +62,15 @@ Airframe read_airframe(const Value& doc, const std::string& source) {
   a.name = string(member(doc, root, "name"), root / "name");
   a.servo_limit_rad = number(member(doc, root, "servo_limit_rad"), root / "servo_limit_rad");
   if (!(a.servo_limit_rad > 0)) (root / "servo_limit_rad").fail("must be positive");
+  if (const Value* t = doc.find("trim_attitude_rad")) {  // optional: level by default
+    const At at = root / "trim_attitude_rad";
+    only_keys(*t, at, {"phi", "theta"});
+    a.trim_phi_rad = number(member(*t, at, "phi"), at / "phi");
+    a.trim_theta_rad = number(member(*t, at, "theta"), at / "theta");
+    // 0.5 rad: a hover trim; beyond it the linearisation (and the stack's level heading frame) is not a hover's.
+    if (!(std::abs(a.trim_phi_rad) <= 0.5)) (at / "phi").fail("must lie within 0.5 rad (a hover trim)");
+    if (!(std::abs(a.trim_theta_rad) <= 0.5)) (at / "theta").fail("must lie within 0.5 rad (a hover trim)");
+  }
   const Value& env = member(doc, root, "flight_envelope");
   const At ae = root / "flight_envelope";
   a.envelope.altitude_min_m = number(member(env, ae, "altitude_min_m"), ae / "altitude_min_m");
@@ -110,6 +121,8 @@ Airframe read_airframe(const Value& doc, const std::string& source) {
   Value::Object defining;
   defining.push_back({"servo_limit_rad", *doc.find("servo_limit_rad")});
   defining.push_back({"flight_envelope", subset(env, {"altitude_min_m", "velocity_max_m_s", "yaw_rate_max_rad_s", "angle_max_rad"})});
+  // Only when declared, so the level models' digests (and the gain sets bound to them) stay as they were.
+  if (const Value* t = doc.find("trim_attitude_rad")) defining.push_back({"trim_attitude_rad", *t});
   defining.push_back({"subsystems", Value(std::move(digest_subsystems))});
   a.model_digest = sha256_hex(json::canonical(Value(std::move(defining))));
   return a;
@@ -168,6 +181,67 @@ std::string check_airframe_fits_stack(const Airframe& a) {
   } catch (const std::invalid_argument& e) {
     return e.what();
   }
+  return check_tracked_outputs_at_trim(a);
+}
+
+// Why: the outer loops integrate these outputs into the ground-frame position
+// and turn the velocity demand by psi alone. A trimmed model whose C gave the
+// body velocities would be flown on a climb rate it does not measure (the
+// Lynx's 1 m/s line tracking body w climbed 6.8 m in 2 min: u sin theta0).
+std::string check_tracked_outputs_at_trim(const Airframe& a) {
+  const double sf = std::sin(a.trim_phi_rad), cf = std::cos(a.trim_phi_rad), st = std::sin(a.trim_theta_rad),
+               ct = std::cos(a.trim_theta_rad);
+  // Each tracked role's row over the state roles (model frame: x forward, y right, z up).
+  struct Term {
+    Role state;
+    double coefficient;
+  };
+  auto row_of = [&](Role output) -> std::vector<Term> {
+    switch (output) {
+      case Role::u: return {{Role::u, ct}, {Role::v, st * sf}, {Role::w, -st * cf}};
+      case Role::v: return {{Role::v, cf}, {Role::w, sf}};
+      case Role::w: return {{Role::u, st}, {Role::v, -ct * sf}, {Role::w, ct * cf}};
+      case Role::r: return {{Role::q, sf / ct}, {Role::r, cf / ct}};
+      default: return {};
+    }
+  };
+  auto meaning = [](Role output) {
+    return output == Role::u ? "the forward velocity in the heading frame" : output == Role::v ? "the rightward velocity in the heading frame"
+           : output == Role::w                                           ? "the climb rate"
+                                                                         : "the heading rate psi'";
+  };
+  constexpr double kTolerance = 1e-6;
+  char trim[96];
+  std::snprintf(trim, sizeof trim, "phi0 %.6g rad, theta0 %.6g rad", a.trim_phi_rad, a.trim_theta_rad);
+  for (const AirframeSubsystem& s : a.subsystems)
+    for (std::size_t i = 0; i < s.outputs.size(); ++i) {
+      const auto out = role_of(s.outputs[i].role);
+      if (!out || (*out != Role::u && *out != Role::v && *out != Role::w && *out != Role::r)) continue;
+      const std::vector<Term> want = row_of(*out);
+      const std::string at = a.model_file + ": /subsystems/" + s.key + "/C/" + std::to_string(i);
+      const std::string what = "output " + s.outputs[i].name + " (role " + s.outputs[i].role + ") is read as " + meaning(*out) +
+                               " at the model's trim attitude (" + trim + ", trim_attitude_rad; level if absent)";
+      // Every term the kinematics need must be a state of this subsystem.
+      for (const Term& t : want) {
+        if (std::abs(t.coefficient) <= kTolerance) continue;
+        bool here = false;
+        for (const NamedUnit& x : s.states) here = here || x.role == role_name(t.state);
+        if (!here)
+          return at + ": " + what + ", which needs the state of role " + role_name(t.state) + " (coefficient " +
+                 std::to_string(t.coefficient) + ") in this subsystem";
+      }
+      for (std::size_t j = 0; j < s.states.size(); ++j) {
+        double expected = 0;
+        for (const Term& t : want)
+          if (s.states[j].role == role_name(t.state)) expected = t.coefficient;
+        const double got = s.C(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j));
+        if (!(std::abs(got - expected) <= kTolerance)) {
+          char nums[96];
+          std::snprintf(nums, sizeof nums, "expected %.9g, the model has %.9g", expected, got);
+          return at + "/" + std::to_string(j) + ": " + what + "; on state " + s.states[j].name + " " + nums;
+        }
+      }
+    }
   return "";
 }
 

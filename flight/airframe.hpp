@@ -55,6 +55,12 @@ struct Airframe {
   /// do not orphan the gain sets designed on it).
   std::string model_digest;
   double servo_limit_rad = 0;
+  /// The attitude the model is linearised at (the model file's optional
+  /// "trim_attitude_rad" {phi, theta}, level if absent; in the digest when
+  /// present): its phi and theta states are deviations from it, its tracked
+  /// outputs are read there (check_airframe_fits_stack), and the nonlinear
+  /// plant holds the body there.
+  double trim_phi_rad = 0, trim_theta_rad = 0;
   FlightEnvelope envelope;
   OnboardLimits limits;
   std::vector<AirframeSubsystem> subsystems;  ///< in key order
@@ -66,8 +72,20 @@ AirframeLoad load_airframe(const std::string& model_file);
 AirframeLoad parse_airframe(std::string_view text, const std::string& source);
 
 /// "" if the onboard stack can fly the airframe (the roles and sizes of
-/// signal_map.hpp); otherwise what does not fit, naming the file and signal.
+/// signal_map.hpp, and the tracked outputs what the outer loops read them as:
+/// check_tracked_outputs_at_trim); otherwise what does not fit, naming the
+/// file and signal.
 std::string check_airframe_fits_stack(const Airframe& a);
+/// "" if every output with role u, v or w is the velocity in the heading frame
+/// (the ground frame turned by psi alone, as the stack's Omega(Theta) turns the
+/// demand) and every output with role r the heading rate, each at the model's
+/// trim attitude: the body velocities rotated through (phi0, theta0), and
+/// psi' = (sin phi0 q + cos phi0 r) / cos theta0 (level: the body velocities
+/// and r themselves). Entries within 1e-6 (the rows are dimensionless
+/// kinematics of order 1; 1e-6 admits a published model's 7 significant digits,
+/// while a 3-degree trim mistaken for level is off by sin 3 deg = 0.05).
+/// Otherwise the first entry that differs, named by its C field.
+std::string check_tracked_outputs_at_trim(const Airframe& a);
 
 /// "" if every vehicle of `g` was designed on `a` and matches it signal for
 /// signal; otherwise the first mismatch, naming the gain-set field

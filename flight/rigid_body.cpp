@@ -27,8 +27,6 @@ std::string check_rigid_body(const RigidBody& b) {
   if (!(b.servo_rate_limit_rad_s >= 0) || !std::isfinite(b.servo_rate_limit_rad_s)) return "/servo/rate_limit_rad_s: must be zero or positive";
   if (b.servo_rate_limit_rad_s > 0 && b.servo_time_constant_s == 0)
     return "/servo/rate_limit_rad_s: a rate limit needs a servo lag (time_constant_s > 0)";
-  if (!(std::abs(b.trim_phi_rad) <= 0.5)) return "/trim_attitude_rad/phi: must lie within 0.5 rad (a hover trim)";
-  if (!(std::abs(b.trim_theta_rad) <= 0.5)) return "/trim_attitude_rad/theta: must lie within 0.5 rad (a hover trim)";
   return "";
 }
 
@@ -59,12 +57,9 @@ RigidBodyLoad parse_rigid_body(std::string_view text, const std::string& source)
     only_keys(s, root / "servo", {"time_constant_s", "rate_limit_rad_s"});
     b.servo_time_constant_s = number(member(s, root / "servo", "time_constant_s"), root / "servo" / "time_constant_s");
     b.servo_rate_limit_rad_s = number(member(s, root / "servo", "rate_limit_rad_s"), root / "servo" / "rate_limit_rad_s");
-    if (const Value* t = d.find("trim_attitude_rad")) {  // optional: level by default
-      const At at = root / "trim_attitude_rad";
-      only_keys(*t, at, {"phi", "theta"});
-      b.trim_phi_rad = number(member(*t, at, "phi"), at / "phi");
-      b.trim_theta_rad = number(member(*t, at, "theta"), at / "theta");
-    }
+    // Named, not merely unknown: earlier files carried it here.
+    if (d.find("trim_attitude_rad"))
+      (root / "trim_attitude_rad").fail("the trim attitude is the model's, not the rigid body's: declare it in the model file (trim_attitude_rad, part of the model digest)");
     if (const std::string e = check_rigid_body(b); !e.empty()) return RigidBodyLoad::refused(source + ": " + e);
     return {std::move(b), ""};
   } catch (const Refusal& r) {

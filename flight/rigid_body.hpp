@@ -19,12 +19,6 @@ struct RigidBody {
   double rotor_thrust_max_n = 0;  ///< the main rotor's largest thrust; hover needs mass * g
   double servo_time_constant_s = 0;   ///< first-order servo lag; 0: the servo follows its command at once
   double servo_rate_limit_rad_s = 0;  ///< 0: no rate limit (only with no lag)
-  /// The attitude the model was linearised at (roll, pitch; rad): the model's
-  /// phi and theta are deviations from it, and in hover the rotor's force
-  /// balances gravity through it (rigid_body_helicopter.hpp). Level (0, 0)
-  /// unless the file says otherwise (a published model trimmed at an attitude,
-  /// data/lynx).
-  double trim_phi_rad = 0, trim_theta_rad = 0;
 };
 
 using RigidBodyLoad = common::LoadResult<RigidBody>;
@@ -32,7 +26,7 @@ using RigidBodyLoad = common::LoadResult<RigidBody>;
 /// non-positive mass or gravity, an inertia that is not symmetric positive
 /// definite or whose principal moments break the triangle inequality (no rigid
 /// body has them), a thrust limit below hover, a negative servo lag, a rate
-/// limit without a lag, a trim attitude beyond 0.5 rad (not a hover).
+/// limit without a lag, a trim_attitude_rad (the trim is the model's).
 RigidBodyLoad load_rigid_body(const std::string& path);
 RigidBodyLoad parse_rigid_body(std::string_view text, const std::string& source);
 /// "" if `b` is physically possible (the checks above); else why not.

@@ -32,7 +32,7 @@ double wrap(double a) noexcept { return std::remainder(a, 2 * 3.1415926535897932
 }  // namespace
 
 RigidBodyDynamics::RigidBodyDynamics(const SilModel& m, const RigidBody& b, double cross_coupling_bound, unsigned cross_coupling_seed)
-    : b_(b), J_inv_(b.inertia_kg_m2.inverse()), n_(m.map.states), m_(m.map.inputs), servo_limit_(m.servo_limit_rad) {
+    : b_(b), trim_phi_(m.trim_phi_rad), trim_theta_(m.trim_theta_rad), J_inv_(b.inertia_kg_m2.inverse()), n_(m.map.states), m_(m.map.inputs), servo_limit_(m.servo_limit_rad) {
   if (const std::string e = check_rigid_body(b); !e.empty()) throw std::invalid_argument(b.file + ": " + e);
   auto need = [&](Role r) {
     const int i = m.map.state(r);
@@ -80,8 +80,8 @@ RigidBodyDynamics::RigidBodyDynamics(const SilModel& m, const RigidBody& b, doub
   // down) differentiated there, in the model's rows (w up); level, only
   // -g theta in u' and +g phi in v' remain.
   L_ = A_ + coupling_;
-  const double g = b.gravity_m_s2, sf = std::sin(b.trim_phi_rad), cf = std::cos(b.trim_phi_rad), st = std::sin(b.trim_theta_rad),
-               ct = std::cos(b.trim_theta_rad);
+  const double g = b.gravity_m_s2, sf = std::sin(trim_phi_), cf = std::cos(trim_phi_), st = std::sin(trim_theta_),
+               ct = std::cos(trim_theta_);
   L_(iu_, itheta_) += g * ct;
   L_(iv_, iphi_) -= g * cf * ct;
   L_(iv_, itheta_) += g * sf * st;
@@ -104,14 +104,14 @@ RigidBodyDynamics::RigidBodyDynamics(const SilModel& m, const RigidBody& b, doub
     if (resid > 1e-6 * scale)
       throw std::invalid_argument(std::string("the nonlinear plant integrates the attitude exactly (eq. 2.3): the model's ") + name +
                                   " row must be the hover kinematics " + name + "' = " + (row == iphi_ ? "p" : "q") +
-                                  " at the rigid body's trim attitude (" + b.file + ": trim_attitude_rad, level if absent)" +
+                                  " at the model's trim attitude (its trim_attitude_rad, level if absent)" +
                                   " with no input or wind term (largest other entry " + std::to_string(resid) + ")");
   }
 }
 
 RigidBodyDynamics::Z RigidBodyDynamics::initial(const StateEstimate& s) const noexcept {
   Z z = Z::Zero(size());
-  const double phi = (s.x.size() == n_ ? s.x(iphi_) : 0.0) + b_.trim_phi_rad, theta = (s.x.size() == n_ ? s.x(itheta_) : 0.0) + b_.trim_theta_rad;
+  const double phi = (s.x.size() == n_ ? s.x(iphi_) : 0.0) + trim_phi_, theta = (s.x.size() == n_ ? s.x(itheta_) : 0.0) + trim_theta_;
   if (s.x.size() == n_) z.head(n_) = s.x;
   z.segment<4>(n_) = quaternion(phi, theta, s.psi);
   z.segment<3>(n_ + 4) = Eigen::Vector3d(s.position(0), s.position(1), -s.position(2));
@@ -123,8 +123,8 @@ void RigidBodyDynamics::forces(const Z& z, const Eigen::Matrix3d& Bb, const Eige
   const Eigen::Vector3d w_model(wb(0), wb(1), -wb(2));                                        // the model's roles: w up
   const Eigen::Vector3d e = euler(Bb.transpose());
   StateVector x = z.head(n_);
-  x(iphi_) = e(0) - b_.trim_phi_rad;
-  x(itheta_) = e(1) - b_.trim_theta_rad;
+  x(iphi_) = e(0) - trim_phi_;
+  x(itheta_) = e(1) - trim_theta_;
   f.noalias() = L_ * x;
   if (m_) {
     const auto servo = z.segment(n_ + 7, m_);
@@ -175,8 +175,8 @@ void RigidBodyDynamics::observe(const Z& z, StateEstimate& out) const noexcept {
   const Eigen::Matrix3d R = rotation(z(n_), z(n_ + 1), z(n_ + 2), z(n_ + 3));
   const Eigen::Vector3d e = euler(R);
   out.x = z.head(n_);
-  out.x(iphi_) = e(0) - b_.trim_phi_rad;
-  out.x(itheta_) = e(1) - b_.trim_theta_rad;
+  out.x(iphi_) = e(0) - trim_phi_;
+  out.x(itheta_) = e(1) - trim_theta_;
   const Eigen::Vector3d p = z.segment<3>(n_ + 4);
   out.position = Eigen::Vector3d(p(0), p(1), -p(2));
   out.psi = e(2);
@@ -192,7 +192,7 @@ StateVector RigidBodyDynamics::model_derivative(const StateVector& x, double psi
   Z dz;
   derivative(z, delta, wind_neu, dz);
   StateVector out = dz.head(n_);
-  const double phi = x(iphi_) + b_.trim_phi_rad, theta = x(itheta_) + b_.trim_theta_rad, p = x(ip_), q = x(iq_), r = x(ir_);
+  const double phi = x(iphi_) + trim_phi_, theta = x(itheta_) + trim_theta_, p = x(ip_), q = x(iq_), r = x(ir_);
   out(iphi_) = p + std::tan(theta) * (q * std::sin(phi) + r * std::cos(phi));  // (2.3)
   out(itheta_) = q * std::cos(phi) - r * std::sin(phi);
   return out;

@@ -14,7 +14,7 @@
 //     f = (A - J_rb) x + B delta + E w_b,
 // where J_rb is the Jacobian at the hover trim of what the rigid body
 // contributes itself: gravity through B_b and the kinematics (2.3), both at the
-// trim attitude (phi0, theta0) the model was linearised at (rigid_body.json's
+// trim attitude (phi0, theta0) the model was linearised at (the model file's
 // trim_attitude_rad; level by default, where they are -g theta in u', +g phi
 // in v', phi' = p, theta' = q). The model's phi, theta are deviations from
 // that trim. Then
@@ -52,7 +52,7 @@ class RigidBodyDynamics {
  public:
   /// Throws std::invalid_argument: a role the rigid body needs is missing
   /// (u, v, w, p, q, r, phi, theta), or the model's phi/theta rows are not the
-  /// kinematics at the body's trim attitude (level: phi' = p, theta' = q) to
+  /// kinematics at the model's trim attitude (level: phi' = p, theta' = q) to
   /// 1e-6 of the model's largest entry (the attitude is integrated exactly).
   RigidBodyDynamics(const SilModel& m, const RigidBody& b, double cross_coupling_bound = 0, unsigned cross_coupling_seed = 1);
 
@@ -86,6 +86,7 @@ class RigidBodyDynamics {
   void forces(const Z& z, const Eigen::Matrix3d& Bb, const Eigen::Vector3d& wind_neu, StateVector& f) const noexcept;
 
   RigidBody b_;
+  double trim_phi_, trim_theta_;  // the model's trim attitude (SilModel)
   Eigen::Matrix3d J_inv_;
   int n_, m_;
   int iu_, iv_, iw_, ip_, iq_, ir_, iphi_, itheta_;

@@ -24,6 +24,7 @@ SilModelLoad load_sil_model(const std::string& path) {
     return {{}, e.what()};
   }
   m.servo_limit_rad = a->servo_limit_rad;
+  m.trim_phi_rad = a->trim_phi_rad, m.trim_theta_rad = a->trim_theta_rad;
   return {std::move(m), ""};
 }
 
@@ -156,7 +157,13 @@ SilModel perturbed_model(const SilModel& m, const ModelPerturbation& p) {
   SilModel out = m;
   std::mt19937_64 rng(p.seed);
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
-  const int iu = m.map.state(Role::u), iv = m.map.state(Role::v), iphi = m.map.state(Role::phi), itheta = m.map.state(Role::theta);
+  const int iu = m.map.state(Role::u), iv = m.map.state(Role::v), iw = m.map.state(Role::w), iphi = m.map.state(Role::phi),
+            itheta = m.map.state(Role::theta);
+  const bool trimmed = m.trim_phi_rad != 0 || m.trim_theta_rad != 0;
+  auto gravity_entry = [&](int gi, int gj) {
+    if ((gi == iu && gj == itheta) || (gi == iv && gj == iphi)) return true;
+    return trimmed && ((gi == iv && gj == itheta) || (gi == iw && (gj == iphi || gj == itheta)));
+  };
   for (int k = 0; k < m.map.subsystems; ++k) {
     const int off = m.map.subsystem[static_cast<std::size_t>(k)].state_offset;
     SilModel::Subsystem& q = out.subsystems[static_cast<std::size_t>(k)];
@@ -168,7 +175,7 @@ SilModel perturbed_model(const SilModel& m, const ModelPerturbation& p) {
         for (Eigen::Index j = 0; j < M->cols(); ++j) {
           const double d = unit(rng);  // drawn for every entry, so the pattern does not depend on which are skipped
           const int gj = off + static_cast<int>(j);
-          if (M == &q.A && ((gi == iu && gj == itheta) || (gi == iv && gj == iphi))) continue;
+          if (M == &q.A && gravity_entry(gi, gj)) continue;
           double& a = (*M)(i, j);
           if (p.kind == ModelPerturbation::Kind::Multiplicative) a *= 1 + d * p.bound;
           else a += d * p.bound * row;

@@ -37,6 +37,7 @@ struct SilModel {
   SignalMap map;  ///< with the disturbance roles
   std::vector<Subsystem> subsystems;
   double servo_limit_rad = 0.5;
+  double trim_phi_rad = 0, trim_theta_rad = 0;  ///< the model's trim attitude (airframe.hpp; level by default)
 };
 using SilModelLoad = common::LoadResult<SilModel>;
 /// The model file as a SIL plant; error names the file and what the stack cannot fly.
@@ -52,8 +53,10 @@ struct WindStep {
 ///  - Multiplicative: every nonzero A and B entry a becomes a (1 + d), d ~ U(-bound, bound);
 ///  - Additive: every A and B entry gets d * bound * max_k |row entry k of that matrix|.
 /// Never on the phi/theta kinematic rows (they are not derivatives: phi' = p,
-/// theta' = q) nor on the gravity entries u'-theta, v'-phi, which the rigid
-/// body supplies itself.
+/// theta' = q) nor on the gravity entries, which the rigid body supplies
+/// itself: u'-theta and v'-phi, and at a trim attitude that is not level also
+/// v'-theta, w'-phi and w'-theta (level, gravity has no part in those three,
+/// so a derivative there is aerodynamic and is perturbed).
 struct ModelPerturbation {
   enum class Kind : std::uint8_t { None, Multiplicative, Additive };
   Kind kind = Kind::None;

@@ -35,6 +35,8 @@ mutations=(
   "small_gain_box|flight/gain_set_judge.cpp|if (!(deviation < box.radius))|if (false)|test_flight|GainSetJudgement.*"
   "rigid_body_gravity|flight/rigid_body_helicopter.cpp|L_(iu_, itheta_) += g * ct;|L_(iu_, itheta_) += 0;|test_plant|RigidBodyPlant.*"
   "linear_plant_output_kinematics|flight/linear_helicopter.cpp|          kinematics_.row(k).segment(q.state_offset, q.states) = C.row(i);|          kinematics_(k, m.map.state(roles[k])) = 1;|test_flight|OtherAirframes.*"
+  "tracked_outputs_at_trim|flight/airframe.cpp|  return check_tracked_outputs_at_trim(a);|  return \"\";|test_plant|AirframeTrim.*"
+  "perturbation_trimmed_gravity|flight/sil_plant.cpp|return trimmed && ((gi == iv|return false && ((gi == iv|test_flight|PlantChoice.AModelPerturbation*"
   "rigid_body_trim_force|flight/rigid_body_helicopter.cpp|trim_force_ = Eigen::Vector3d(g * st, -g * sf * ct, g * cf * ct);|trim_force_ = Eigen::Vector3d(0, 0, g);|test_plant|RigidBodyPlant.*"
   "field_clamp|flight/formation_interface.cpp|x.head<2>()).cwiseMax(0.0).cwiseMin(1.0);|x.head<2>());|test_flight|FlightTests/Section54.*"
   "clopper_pearson_lower|design/campaign.cpp|p.lo = k == 0 ? 0.0 : beta_quantile(alpha / 2, kd, nd - kd + 1);|p.lo = p.rate;|test_campaign|ClopperPearson.*"

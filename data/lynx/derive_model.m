@@ -1,7 +1,7 @@
 % Derives data/lynx/model.json's matrices from the Westland Lynx hover model of
 % Skogestad & Postlethwaite (2005), as Octave's control package ships it
 % (WestlandLynx(), octave-control; the book's helicopter case study, Section 13.2).
-% Run: octave-cli --no-gui --norc -q derive_model.m  (prints the A, B, E, C rows)
+% Run: octave-cli --no-gui --norc -q derive_model.m  (prints the trim attitude and the A, B, E, C rows)
 %
 % The transformation (docs/model-reconstruction.md, "Westland Lynx"):
 %   published states  [theta phi p q xi v_x v_y v_z], velocities in ft/s, v_z down
@@ -45,5 +45,6 @@ end
 function s = ifelse_str(c, a, b)
   if c, s = a; else, s = b; end
 end
+printf('"trim_attitude_rad": {"phi": %.17g, "theta": %.17g}\n', ph, th);
 print_matrix('A', Ah); print_matrix('B', Bh); print_matrix('E', Eh); print_matrix('C', Ch);
 printf('open-loop eigenvalues (1/s):\n'); disp(eig(A));

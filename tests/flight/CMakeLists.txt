@@ -56,8 +56,8 @@ set_tests_properties(flight.include_allow_list.refuses_a_design_include PROPERTI
   PASS_REGULAR_EXPRESSION "not_onboard.hpp: #include <nlohmann/json.hpp>.*not_onboard.hpp: #include \"design/plant_model.hpp\"")
 
 # The SIL plants alone (no gain set, no fixture): closed forms, the Jacobian at
-# hover, servo and delay models, the rigid-body data file.
-add_executable(test_plant test_rigid_body.cpp)
+# hover, servo and delay models, the rigid-body data file, the model's trim attitude.
+add_executable(test_plant test_rigid_body.cpp test_airframe_trim.cpp)
 set_target_properties(test_plant PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 target_include_directories(test_plant PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_link_libraries(test_plant PRIVATE hfc_flight GTest::gtest_main)

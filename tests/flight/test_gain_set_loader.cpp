@@ -356,9 +356,20 @@ TEST(GainSetBinding, EachShippedAirframeFliesOnlyItsOwnSets) {
 // into subsystems within its capacity; what it cannot fly is named.
 TEST(GainSetBinding, TheStackFliesAnyLayoutWithItsRolesAndNamesWhatIsMissing) {
   auto fits = [](const Airframe& a) { return check_airframe_fits_stack(a); };
-  Airframe swapped = helion();
-  std::swap(swapped.subsystems[1].states[0], swapped.subsystems[1].states[1]);
+  Airframe swapped = helion();  // V_xb and V_yb in the other order, the matrices permuted with them
+  AirframeSubsystem& s = swapped.subsystems[1];
+  std::swap(s.states[0], s.states[1]);
+  s.A.row(0).swap(s.A.row(1));
+  s.A.col(0).swap(s.A.col(1));
+  s.B.row(0).swap(s.B.row(1));
+  s.E.row(0).swap(s.E.row(1));
+  s.C.col(0).swap(s.C.col(1));
   EXPECT_EQ(fits(swapped), "");
+  // The names alone swapped, the matrices not: the output V_xb would then read V_yb, refused.
+  Airframe relabelled = helion();
+  std::swap(relabelled.subsystems[1].states[0], relabelled.subsystems[1].states[1]);
+  EXPECT_NE(fits(relabelled).find("/C/0/0: output V_xb (role u) is read as the forward velocity in the heading frame"), std::string::npos)
+      << fits(relabelled);
   Airframe heave_yaw_only = helion();
   heave_yaw_only.subsystems.pop_back();
   EXPECT_NE(fits(heave_yaw_only).find("no state has the role \"u\""), std::string::npos) << fits(heave_yaw_only);

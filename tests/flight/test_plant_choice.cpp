@@ -95,34 +95,45 @@ TEST(PlantChoice, RefusesCampaignUncertaintiesOutsideTheirRangeNamingTheField) {
 }
 
 // perturbed_model: within the bound, the same for the same seed, never on the
-// kinematic rows or the gravity entries the rigid body supplies itself.
+// kinematic rows or the gravity entries the rigid body supplies itself (at the
+// Lynx's trim attitude five of them, level two).
 TEST(PlantChoice, AModelPerturbationStaysInItsBoundAndOffTheKinematics) {
-  const SilModel m = load_sil_model(testing::data_path("helion/model.json")).get();
-  const int iphi = m.map.state(Role::phi), itheta = m.map.state(Role::theta), iu = m.map.state(Role::u), iv = m.map.state(Role::v);
-  for (auto kind : {ModelPerturbation::Kind::Multiplicative, ModelPerturbation::Kind::Additive})
-    for (unsigned seed : {1u, 2u, 77u}) {
-      const ModelPerturbation p{kind, 0.2, seed};
-      const SilModel a = perturbed_model(m, p), b = perturbed_model(m, p);
-      double largest = 0;
-      for (int k = 0; k < m.map.subsystems; ++k) {
-        const int off = m.map.subsystem[static_cast<std::size_t>(k)].state_offset;
-        const auto& q0 = m.subsystems[static_cast<std::size_t>(k)];
-        const auto& q1 = a.subsystems[static_cast<std::size_t>(k)];
-        EXPECT_EQ(q1.A, b.subsystems[static_cast<std::size_t>(k)].A) << "the same seed, the same perturbation";
-        for (int i = 0; i < q0.A.rows(); ++i)
-          for (int j = 0; j < q0.A.cols(); ++j) {
-            const double d = q1.A(i, j) - q0.A(i, j), row = q0.A.row(i).cwiseAbs().maxCoeff();
-            const int gi = off + i, gj = off + j;
-            if (gi == iphi || gi == itheta || (gi == iu && gj == itheta) || (gi == iv && gj == iphi)) EXPECT_EQ(d, 0) << gi << "," << gj;
-            else if (kind == ModelPerturbation::Kind::Multiplicative) EXPECT_LE(std::abs(d), 0.2 * std::abs(q0.A(i, j)) + 1e-15);
-            else EXPECT_LE(std::abs(d), 0.2 * row + 1e-15);
-            largest = std::max(largest, std::abs(d));
-          }
-        EXPECT_EQ(q1.E, q0.E) << "disturbance inputs are not derivatives of the airframe";
+  for (const char* airframe : {"helion", "lynx"}) {
+    SCOPED_TRACE(airframe);
+    const SilModel m = load_sil_model(testing::data_path(std::string(airframe) + "/model.json")).get();
+    const int iphi = m.map.state(Role::phi), itheta = m.map.state(Role::theta), iu = m.map.state(Role::u), iv = m.map.state(Role::v),
+              iw = m.map.state(Role::w);
+    const bool trimmed = m.trim_theta_rad != 0;
+    EXPECT_EQ(trimmed, std::string(airframe) == "lynx");
+    auto gravity = [&](int gi, int gj) {
+      return (gi == iu && gj == itheta) || (gi == iv && gj == iphi) ||
+             (trimmed && ((gi == iv && gj == itheta) || (gi == iw && (gj == iphi || gj == itheta))));
+    };
+    for (auto kind : {ModelPerturbation::Kind::Multiplicative, ModelPerturbation::Kind::Additive})
+      for (unsigned seed : {1u, 2u, 77u}) {
+        const ModelPerturbation p{kind, 0.2, seed};
+        const SilModel a = perturbed_model(m, p), b = perturbed_model(m, p);
+        double largest = 0;
+        for (int k = 0; k < m.map.subsystems; ++k) {
+          const int off = m.map.subsystem[static_cast<std::size_t>(k)].state_offset;
+          const auto& q0 = m.subsystems[static_cast<std::size_t>(k)];
+          const auto& q1 = a.subsystems[static_cast<std::size_t>(k)];
+          EXPECT_EQ(q1.A, b.subsystems[static_cast<std::size_t>(k)].A) << "the same seed, the same perturbation";
+          for (int i = 0; i < q0.A.rows(); ++i)
+            for (int j = 0; j < q0.A.cols(); ++j) {
+              const double d = q1.A(i, j) - q0.A(i, j), row = q0.A.row(i).cwiseAbs().maxCoeff();
+              const int gi = off + i, gj = off + j;
+              if (gi == iphi || gi == itheta || gravity(gi, gj)) EXPECT_EQ(d, 0) << gi << "," << gj;
+              else if (kind == ModelPerturbation::Kind::Multiplicative) EXPECT_LE(std::abs(d), 0.2 * std::abs(q0.A(i, j)) + 1e-15);
+              else EXPECT_LE(std::abs(d), 0.2 * row + 1e-15);
+              largest = std::max(largest, std::abs(d));
+            }
+          EXPECT_EQ(q1.E, q0.E) << "disturbance inputs are not derivatives of the airframe";
+        }
+        EXPECT_GT(largest, 0) << "nothing was perturbed";
+        EXPECT_NE(perturbed_model(m, {kind, 0.2, seed + 1000}).subsystems[0].A, a.subsystems[0].A);
       }
-      EXPECT_GT(largest, 0) << "nothing was perturbed";
-      EXPECT_NE(perturbed_model(m, {kind, 0.2, seed + 1000}).subsystems[0].A, a.subsystems[0].A);
-    }
+  }
 }
 
 // The link: a latency of L ticks shows the follower the leader's message of L

@@ -387,14 +387,19 @@ TEST(RigidBodyPlant, RefusesModelsWhoseKinematicsItCannotIntegrate) {
 }
 
 // The published Westland Lynx (data/lynx) is linearised at a trim attitude of 3.4 deg
-// pitch and -3.1 deg roll, so its phi' row carries q and r terms: a rigid body that
-// does not declare that trim (here the synthetic airframe's, level) refuses it, naming the row.
-TEST(RigidBodyPlant, RefusesAModelTrimmedAtAnAttitudeItsBodyDoesNotDeclare) {
+// pitch and -3.1 deg roll, which its model file declares, so its phi' row carries q and
+// r terms. The trim is the model's: any rigid body flies it (here the synthetic
+// airframe's), and the same model read as level is refused, naming the row.
+TEST(RigidBodyPlant, TakesTheTrimFromTheModelAndRefusesKinematicRowsNotAtIt) {
+  EXPECT_NO_THROW(RigidBodyDynamics(model("lynx"), body("synthetic_coupled")));
+  SilModel level = model("lynx");
+  ASSERT_NE(level.trim_theta_rad, 0);
+  level.trim_phi_rad = level.trim_theta_rad = 0;
   try {
-    RigidBodyDynamics d(model("lynx"), body("synthetic_coupled"));
+    RigidBodyDynamics d(level, body("lynx"));
     ADD_FAILURE() << "accepted";
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("phi row must be the hover kinematics phi' = p at the rigid body's trim attitude"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("phi row must be the hover kinematics phi' = p at the model's trim attitude"), std::string::npos)
         << e.what();
   }
 }
@@ -425,9 +430,9 @@ TEST(RigidBodyData, RefusesWhatNoRigidBodyHasNamingTheField) {
       {edit("\"rotor_thrust_max_n\": 172.14", "\"rotor_thrust_max_n\": 100"), "/rotor_thrust_max_n"},
       {edit("\"time_constant_s\": 0.02", "\"time_constant_s\": 0"), "/servo/rate_limit_rad_s"},
       {edit("\"hfc.rigid_body/1\"", "\"hfc.rigid_body/2\""), "/schema"},
-      {edit("\"mass_kg\": 11.0", "\"trim_attitude_rad\": {\"phi\": 0, \"theta\": 0.6}, \"mass_kg\": 11.0"), "/trim_attitude_rad/theta: must lie within 0.5 rad"},
-      {edit("\"mass_kg\": 11.0", "\"trim_attitude_rad\": {\"phi\": 0}, \"mass_kg\": 11.0"), "/trim_attitude_rad: missing field \"theta\""},
-      {edit("\"mass_kg\": 11.0", "\"trim_attitude_rad\": {\"phi\": 0, \"theta\": 0, \"psi\": 0}, \"mass_kg\": 11.0"), "/trim_attitude_rad/psi: unknown field"},
+      // The trim is the model's (its trim_attitude_rad): here it is refused by name, not as an unknown field.
+      {edit("\"mass_kg\": 11.0", "\"trim_attitude_rad\": {\"phi\": 0, \"theta\": 0}, \"mass_kg\": 11.0"),
+       "/trim_attitude_rad: the trim attitude is the model's, not the rigid body's"},
   };
   for (const auto& [text, field] : cases) {
     const RigidBodyLoad r = parse_rigid_body(text, "rb.json");

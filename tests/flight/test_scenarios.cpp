@@ -14,7 +14,7 @@
 #include "common/read_file.hpp"
 
 #include "flight/linear_helicopter.hpp"
-#include "flight/rigid_body.hpp"
+#include "flight/airframe.hpp"
 #include "flight/telemetry_log.hpp"
 #include "flight_fixture.hpp"
 
@@ -238,9 +238,9 @@ void fly_hover_and_line(const std::string& gains, const std::string& id, const s
         for (std::size_t j = 0; j < c.states.size(); ++j)
           if (c.outputs[i].role == "w" && c.states[j].role == "u") c_wu = c.C(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j));
       if (plant == PlantKind::Nonlinear) {
-        const RigidBodyLoad b = load_rigid_body(testing::data_path(std::filesystem::path(model).replace_filename("rigid_body.json").string()));
-        ASSERT_TRUE(b) << b.error;
-        theta0 = b->trim_theta_rad;
+        const AirframeLoad a = load_airframe(testing::data_path(model));
+        ASSERT_TRUE(a) << a.error;
+        theta0 = a->trim_theta_rad;
       }
       for (const auto& row : log.samples) {
         worst_cross = std::max(worst_cross, std::abs(row[ty] - log.samples.front()[ty]));
