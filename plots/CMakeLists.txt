@@ -14,5 +14,7 @@ endforeach()
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo cairo-ft cairo-svg cairo-pdf freetype2)
 add_library(hfc_plots figure.cpp design_figures.cpp flight_figures.cpp formation_figures.cpp automaton_figures.cpp)
-target_include_directories(hfc_plots PUBLIC ${PROJECT_SOURCE_DIR} ${OpenCV_INCLUDE_DIRS})
+target_include_directories(hfc_plots PUBLIC ${PROJECT_SOURCE_DIR})
+# SYSTEM: OpenCV's own headers warn under -Wextra (deprecated enum arithmetic, ~450 lines a build), not our code.
+target_include_directories(hfc_plots SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(hfc_plots PUBLIC ${OpenCV_LIBS} hfc_analysis hfc_flight PRIVATE PkgConfig::CAIRO)
