@@ -188,12 +188,20 @@ GainSetSpec load_gain_set_spec(const std::string& file) {
   if (c.contains("position_hold")) {
     const Where hw = cw / "position_hold";
     const json& h = c["position_hold"];
-    io::only_keys(h, hw, {"provenance", "axes", "band_m", "emergency_band_m"});
+    io::only_keys(h, hw, {"provenance", "axes", "band_m", "emergency_band_m", "heading_band_rad"});
     const std::string axes = io::string(io::member(h, hw, "axes"), hw / "axes");
     k.hold_axes = flight::parse_hold_axes(axes);
-    if (!k.hold_axes) (hw / "axes").fail("\"" + axes + "\": expected the held axes in order, e.g. \"z\", \"xy\" or \"xyz\"");
-    k.hold_band_m = io::positive_number(io::member(h, hw, "band_m"), hw / "band_m");
-    if (h.contains("emergency_band_m")) k.emergency_hold_band_m = io::positive_number(h["emergency_band_m"], hw / "emergency_band_m");
+    if (!k.hold_axes) (hw / "axes").fail("\"" + axes + "\": expected the held axes in order, e.g. \"z\", \"xy\", \"xyz\" or \"xyzh\"");
+    const bool position = k.hold_axes & flight::kHoldPosition, heading = k.hold_axes & flight::kHoldHeading;
+    // Each band with its axes (as the loader reads the set): band_m for x, y, z; heading_band_rad for h.
+    if (position) k.hold_band_m = io::positive_number(io::member(h, hw, "band_m"), hw / "band_m");
+    else if (h.contains("band_m")) (hw / "band_m").fail("a position band without a held position axis");
+    if (heading) k.hold_heading_band_rad = io::positive_number(io::member(h, hw, "heading_band_rad"), hw / "heading_band_rad");
+    else if (h.contains("heading_band_rad")) (hw / "heading_band_rad").fail("a heading band without \"h\" in axes");
+    if (h.contains("emergency_band_m")) {
+      if (!position) (hw / "emergency_band_m").fail("an emergency band needs a held position axis");
+      k.emergency_hold_band_m = io::positive_number(h["emergency_band_m"], hw / "emergency_band_m");
+    }
   }
   const Where iw = root / "interface";
   const json& i = io::member(j, root, "interface");
@@ -317,7 +325,10 @@ std::string position_hold_figure(const GainSetCandidate& c, bool& passed) {
     for (std::size_t j = 0; j < held.size(); ++j) {
       const Eigen::Index l = held[j];
       const std::string& role = g.outputs[static_cast<std::size_t>(l)].role;
-      covered = static_cast<std::uint8_t>(covered | (role == "u" ? flight::kHoldX : role == "v" ? flight::kHoldY : flight::kHoldZ));
+      covered = static_cast<std::uint8_t>(covered | (role == "u"   ? flight::kHoldX
+                                                     : role == "v" ? flight::kHoldY
+                                                     : role == "w" ? flight::kHoldZ
+                                                                   : flight::kHoldHeading));
       E(l, static_cast<Eigen::Index>(j)) = g.K_p(l);
       names += (j ? ", " : "") + g.outputs[static_cast<std::size_t>(l)].name;
     }
@@ -359,9 +370,19 @@ std::string position_hold_figure(const GainSetCandidate& c, bool& passed) {
       all = false;
     }
   }
+  if (p.hold_axes & flight::kHoldHeading) {  // the velocity modes command no yaw rate: the band's correction alone
+    const double yaw = flight::heading_hold_yaw_rate_demand(c.subsystems, p.hold_axes, p.hold_heading_band_rad);
+    const double r_max = c.model.envelope.yaw_rate_max_rad_s;
+    fig += "; heading band " + figure(p.hold_heading_band_rad) + " rad: yaw-rate demand up to " + figure(yaw) + " rad/s";
+    if (!(yaw < r_max)) {
+      fig += ", not below the envelope's yaw_rate_max " + figure(r_max) + " rad/s";
+      all = false;
+    }
+  }
   if (covered != p.hold_axes) {
-    fig += "; no output with role " + std::string((p.hold_axes & ~covered & flight::kHoldX) ? "u" : (p.hold_axes & ~covered & flight::kHoldY) ? "v" : "w") +
-           " for a held axis";
+    const std::uint8_t missing = static_cast<std::uint8_t>(p.hold_axes & ~covered);
+    fig += "; no output with role " +
+           std::string((missing & flight::kHoldX) ? "u" : (missing & flight::kHoldY) ? "v" : (missing & flight::kHoldZ) ? "w" : "r") + " for a held axis";
     all = false;
   }
   passed = all;
@@ -539,7 +560,10 @@ std::string gain_set_document(const GainSetSpec& spec, const GainSetCandidate& c
   for (const auto& x : flight::schema::kCoordination) coordination[x.key] = q(spec.coordination.*x.field, x.unit);
   coordination[flight::schema::kVelocityCommand] = qv(spec.coordination.velocity_command_m_s, flight::schema::kVelocityCommandUnit);
   if (spec.coordination.hold_axes) {
-    coordination[flight::schema::kHoldBand.key] = q(spec.coordination.hold_band_m, flight::schema::kHoldBand.unit);
+    if (spec.coordination.hold_axes & flight::kHoldPosition)
+      coordination[flight::schema::kHoldBand.key] = q(spec.coordination.hold_band_m, flight::schema::kHoldBand.unit);
+    if (spec.coordination.hold_axes & flight::kHoldHeading)
+      coordination[flight::schema::kHoldHeadingBand.key] = q(spec.coordination.hold_heading_band_rad, flight::schema::kHoldHeadingBand.unit);
     coordination[flight::schema::kHoldAxes] = flight::hold_axes_text(spec.coordination.hold_axes);
     if (spec.coordination.emergency_hold_band_m > 0)
       coordination[flight::schema::kEmergencyHoldBand.key] = q(spec.coordination.emergency_hold_band_m, flight::schema::kEmergencyHoldBand.unit);

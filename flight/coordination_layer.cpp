@@ -46,6 +46,7 @@ void CoordinationLayer::enter(CoordinationMode mode, const StateEstimate& x, dou
   height_ = height_m;
   radius_ = radius_m > 0 ? radius_m : p_.circle_radius_m;
   hold_reference_ = x.position;
+  hold_heading_ = x.psi;
   hold_t_ = x.time_s;
   entered_ = true;
   done_ = false;
@@ -63,14 +64,18 @@ RegulationCommand CoordinationLayer::step(const StateEstimate& x, double t, cons
     c.mode = RegulationMode::VelocityControl;
     c.reference << v, 0;
     if (p_.hold_axes) {
-      hold_reference_ += v * std::max(0.0, t - hold_t_);
+      hold_reference_ += v * std::max(0.0, t - hold_t_);  // the yaw rate commanded here is 0: the heading reference stays
       hold_t_ = t;
       if (std::isfinite(height)) hold_reference_.z() = height;  // a 2-D follower: its leader's height + the offset
       const double band = mode_ == CoordinationMode::Emergency && p_.emergency_hold_band_m > 0 ? p_.emergency_hold_band_m : p_.hold_band_m;
       for (int a = 0; a < 3; ++a)  // anti-windup; a NaN position passes through (the monitor faults on it)
         hold_reference_(a) = std::clamp(hold_reference_(a), x.position(a) - band, x.position(a) + band);
+      // Within the band of the heading, the short way round (a NaN heading passes through: the monitor faults on it).
+      if (p_.hold_axes & kHoldHeading)
+        hold_heading_ = x.psi + std::clamp(wrap_angle(hold_heading_ - x.psi), -p_.hold_heading_band_rad, p_.hold_heading_band_rad);
       c.hold_axes = p_.hold_axes;
       c.hold_reference = hold_reference_;
+      c.hold_heading = hold_heading_;
     }
   };
   switch (mode_) {

@@ -57,6 +57,7 @@ class CoordinationLayer {
   double entry_psi_ = 0, entry_t_ = 0, height_ = 0, radius_ = 0;
   Eigen::Vector3d hold_reference_ = Eigen::Vector3d::Zero();  ///< position hold: the integral of the commanded velocity
   double hold_t_ = 0;                                          ///< when it was last integrated
+  double hold_heading_ = 0;  ///< heading hold: the integral of the commanded yaw rate (rad)
   bool entered_ = false, done_ = false;
   bool emergency_hold_ = false;  ///< Emergency with the position held (emergency_holds_position)
   RegulationCommand last_;

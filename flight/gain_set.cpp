@@ -18,13 +18,13 @@
 namespace hfc::flight {
 
 std::uint8_t parse_hold_axes(std::string_view text) noexcept {
-  static constexpr char kAxes[] = "xyz";
+  static constexpr char kAxes[] = "xyzh";
   std::uint8_t mask = 0;
   int next = 0;  // the axes must come in order, each once
   for (const char ch : text) {
     int a = next;
-    while (a < 3 && kAxes[a] != ch) ++a;
-    if (a == 3) return 0;
+    while (a < 4 && kAxes[a] != ch) ++a;
+    if (a == 4) return 0;
     mask = static_cast<std::uint8_t>(mask | (1u << a));
     next = a + 1;
   }
@@ -33,8 +33,8 @@ std::uint8_t parse_hold_axes(std::string_view text) noexcept {
 
 std::string hold_axes_text(std::uint8_t axes) {
   std::string s;
-  for (int a = 0; a < 3; ++a)
-    if (axes & (1u << a)) s += "xyz"[a];
+  for (int a = 0; a < 4; ++a)
+    if (axes & (1u << a)) s += "xyzh"[a];
   return s;
 }
 
@@ -355,20 +355,30 @@ VehicleGains read_vehicle(const Value& o, const At& at, bool v2, bool v3) {
   read_quantities(e, ae, schema::kFlightEnvelope, v.envelope);
   const At ac = at / "coordination";
   const Value& c = member(o, at, "coordination");
-  static constexpr std::array<const char*, 4> coordination_more = {schema::kVelocityCommand, schema::kHoldBand.key, schema::kHoldAxes,
-                                                                  schema::kEmergencyHoldBand.key};
-  read_quantities(c, ac, schema::kCoordination, v.coordination, std::span<const char* const>(coordination_more.data(), v3 ? 4 : 1));
+  static constexpr std::array<const char*, 5> coordination_more = {schema::kVelocityCommand, schema::kHoldBand.key, schema::kHoldAxes,
+                                                                  schema::kEmergencyHoldBand.key, schema::kHoldHeadingBand.key};
+  read_quantities(c, ac, schema::kCoordination, v.coordination, std::span<const char* const>(coordination_more.data(), v3 ? 5 : 1));
   v.coordination.velocity_command_m_s =
       vector(member(c, ac, schema::kVelocityCommand), ac / schema::kVelocityCommand, 3, schema::kVelocityCommandUnit);
   const Value* band = c.find(schema::kHoldBand.key);
+  const Value* heading_band = c.find(schema::kHoldHeadingBand.key);
   const Value* axes = c.find(schema::kHoldAxes);
-  if (!band != !axes) (ac / (band ? schema::kHoldAxes : schema::kHoldBand.key)).fail("position hold needs both hold_band and hold_axes");
-  if (band) {
-    v.coordination.hold_band_m = positive_quantity(*band, ac / schema::kHoldBand.key, schema::kHoldBand.unit);
+  if ((band || heading_band) && !axes) (ac / schema::kHoldAxes).fail("a hold band needs hold_axes");
+  if (axes) {
     const std::string text = string(*axes, ac / schema::kHoldAxes);
     v.coordination.hold_axes = parse_hold_axes(text);
-    if (!v.coordination.hold_axes) (ac / schema::kHoldAxes).fail("\"" + text + "\": expected held axes in order, e.g. \"z\", \"xy\" or \"xyz\"");
+    if (!v.coordination.hold_axes)
+      (ac / schema::kHoldAxes).fail("\"" + text + "\": expected held axes in order, e.g. \"z\", \"xy\", \"xyz\" or \"xyzh\"");
+    // Each band goes with its axes: a position axis needs hold_band, the heading hold_heading_band, and neither comes alone.
+    const bool position = v.coordination.hold_axes & kHoldPosition, heading = v.coordination.hold_axes & kHoldHeading;
+    if (position != (band != nullptr))
+      (ac / schema::kHoldBand.key).fail(position ? "position hold (\"" + text + "\") needs hold_band" : "a hold band without a held position axis");
+    if (heading != (heading_band != nullptr))
+      (ac / schema::kHoldHeadingBand.key).fail(heading ? "heading hold (\"h\") needs hold_heading_band" : "a heading band without \"h\" in hold_axes");
   }
+  if (band) v.coordination.hold_band_m = positive_quantity(*band, ac / schema::kHoldBand.key, schema::kHoldBand.unit);
+  if (heading_band)
+    v.coordination.hold_heading_band_rad = positive_quantity(*heading_band, ac / schema::kHoldHeadingBand.key, schema::kHoldHeadingBand.unit);
   if (const Value* e = c.find(schema::kEmergencyHoldBand.key)) {
     if (!band) (ac / schema::kEmergencyHoldBand.key).fail("an emergency hold band needs position hold (hold_band and hold_axes)");
     v.coordination.emergency_hold_band_m = positive_quantity(*e, ac / schema::kEmergencyHoldBand.key, schema::kEmergencyHoldBand.unit);

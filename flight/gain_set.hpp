@@ -72,11 +72,21 @@ struct CoordinationParameters {
   /// coordination_layer.hpp): its command is zero, so the envelope leaves room
   /// for more hold than the velocity modes' band; 0: hold_band_m.
   double emergency_hold_band_m = 0;
+  /// Heading hold (kHoldHeading, "h" in hold_axes): the yaw-rate demand also
+  /// closes pc mode's heading loop (the gain of the output role r) around the
+  /// integral of the commanded yaw rate, so a steady yaw moment (a crosswind
+  /// on the tail) does not turn the vehicle round and round under the P
+  /// yaw-rate loop. The reference is kept within hold_heading_band_rad of the
+  /// heading (anti-windup; required with "h", in every velocity mode and in a
+  /// holding Emergency alike).
+  double hold_heading_band_rad = 0;
 };
-inline constexpr std::uint8_t kHoldX = 1, kHoldY = 2, kHoldZ = 4;
-/// "z", "xy", "xyz", ...: the held axes in order, each once; 0 for anything else.
+inline constexpr std::uint8_t kHoldX = 1, kHoldY = 2, kHoldZ = 4, kHoldHeading = 8;
+inline constexpr std::uint8_t kHoldPosition = kHoldX | kHoldY | kHoldZ;
+/// "z", "xy", "xyz", "xyzh", "h", ...: the held axes in order (x, y, z, then h
+/// for the heading), each once; 0 for anything else.
 std::uint8_t parse_hold_axes(std::string_view text) noexcept;
-/// The inverse: "xyz" for kHoldX | kHoldY | kHoldZ, "" for 0.
+/// The inverse: "xyzh" for kHoldX | kHoldY | kHoldZ | kHoldHeading, "" for 0.
 std::string hold_axes_text(std::uint8_t axes);
 
 /// The discrete supervisor G||S_F||S_C in compressed-row form: state x's

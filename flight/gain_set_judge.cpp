@@ -179,7 +179,14 @@ std::string judge_vehicle(const VehicleGains& v, const Airframe& a, const std::s
     return ac + "circle_radius, position_capture, zigzag_leg: must be positive";
   if (c.hold_axes) {
     // The held axes' loops closed alone (position_hold.hpp), on this vehicle's model.
-    if (!(c.hold_band_m > 0)) return ac + "hold_band: must be positive";
+    if ((c.hold_axes & kHoldPosition) && !(c.hold_band_m > 0)) return ac + "hold_band: must be positive";
+    if (c.hold_axes & kHoldHeading) {
+      if (!(c.hold_heading_band_rad > 0)) return ac + "hold_heading_band: must be positive";
+      const double yaw = heading_hold_yaw_rate_demand(v.subsystems, c.hold_axes, c.hold_heading_band_rad);
+      if (!(yaw < e.yaw_rate_max_rad_s))
+        return ac + "hold_heading_band: " + num(c.hold_heading_band_rad) + " rad of heading hold demands up to " + num(yaw) +
+               " rad/s of yaw rate, not below the envelope's " + num(e.yaw_rate_max_rad_s) + " rad/s";
+    }
     for (std::size_t k = 0; k < v.subsystems.size(); ++k) {
       const SubsystemGains& s = v.subsystems[k];
       const std::vector<Eigen::Index> held = held_outputs(s, c.hold_axes);
@@ -192,7 +199,7 @@ std::string judge_vehicle(const VehicleGains& v, const Airframe& a, const std::s
     }
     const FormationGains* f = v.formation ? &*v.formation : nullptr;
     const double speed = velocity_mode_speed(c, f ? formation_bound_speed(f->v_max_m_s, f->bound_kind == "box", f->dim) : 0);
-    const HoldDemand d = position_hold_demand(v.subsystems, c.hold_axes, c.hold_band_m, speed);
+    const HoldDemand d = (c.hold_axes & kHoldPosition) ? position_hold_demand(v.subsystems, c.hold_axes, c.hold_band_m, speed) : HoldDemand{};
     const bool demand_within = d.horizontal_m_s < vmax && d.vertical_m_s < vmax;
     if (!demand_within)
       return ac + "hold_band: " + num(c.hold_band_m) + " m of hold on " + num(speed) + " m/s of command demands up to " +

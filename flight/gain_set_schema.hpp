@@ -86,6 +86,9 @@ inline constexpr const char* kHoldAxes = "hold_axes";
 /// Optional beside them (schema /3, written only when set):
 /// CoordinationParameters::emergency_hold_band_m.
 inline constexpr Quantity<CoordinationParameters> kEmergencyHoldBand = {"emergency_hold_band", "m", &CoordinationParameters::emergency_hold_band_m, true};
+/// Optional (schema /3, written only with "h" in hold_axes, which needs it):
+/// CoordinationParameters::hold_heading_band_rad.
+inline constexpr Quantity<CoordinationParameters> kHoldHeadingBand = {"hold_heading_band", "rad", &CoordinationParameters::hold_heading_band_rad, true};
 
 /// The keys of a flat quantity table.
 template <class T, std::size_t N>

@@ -2,7 +2,8 @@
 // The loops that position hold closes (CoordinationParameters::hold_axes): in
 // the velocity modes the held axes close pc mode's position loop while every
 // other output keeps its velocity demand. Per subsystem, with E the columns
-// of its held outputs (x: role u, y: role v, z: role w) and K_E their K_p,
+// of its held outputs (x: role u, y: role v, z: role w; the heading, h: role
+// r, whose integral is the heading as u's is the position) and K_E their K_p,
 // around its inner loop A + B F, feedforward G and output matrix C:
 //   [x; p_E]' = [A + B F, -B G E K_E; E' C, 0] [x; p_E]
 // (the other outputs' demands are inputs, not feedback; the ground-to-body
@@ -27,7 +28,7 @@ inline std::vector<Eigen::Index> held_outputs(const SubsystemGains& s, std::uint
   std::vector<Eigen::Index> held;
   for (std::size_t l = 0; l < s.outputs.size(); ++l) {
     const std::string& r = s.outputs[l].role;
-    if ((r == "u" && (axes & kHoldX)) || (r == "v" && (axes & kHoldY)) || (r == "w" && (axes & kHoldZ)))
+    if ((r == "u" && (axes & kHoldX)) || (r == "v" && (axes & kHoldY)) || (r == "w" && (axes & kHoldZ)) || (r == "r" && (axes & kHoldHeading)))
       held.push_back(static_cast<Eigen::Index>(l));
   }
   return held;
@@ -44,12 +45,24 @@ struct HoldDemand {
 inline HoldDemand position_hold_demand(const std::vector<SubsystemGains>& subsystems, std::uint8_t axes, double band_m, double command_speed_m_s) {
   double horizontal2 = 0, vertical = 0;
   for (const SubsystemGains& s : subsystems)
-    for (const Eigen::Index l : held_outputs(s, axes)) {
+    for (const Eigen::Index l : held_outputs(s, static_cast<std::uint8_t>(axes & kHoldPosition))) {
       const double k = s.K_p(l);
       if (s.outputs[static_cast<std::size_t>(l)].role == "w") vertical = std::max(vertical, k);
       else horizontal2 += k * k;
     }
   return {command_speed_m_s + band_m * std::sqrt(horizontal2), command_speed_m_s + band_m * vertical};
+}
+
+/// The largest yaw-rate demand of heading hold (kHoldHeading): the velocity
+/// modes command no yaw rate, so the band's correction alone, band x K_r (the
+/// K_p of the output with role r); 0 without heading hold. The envelope
+/// monitor faults at |omega_z| >= yaw_rate_max.
+inline double heading_hold_yaw_rate_demand(const std::vector<SubsystemGains>& subsystems, std::uint8_t axes, double heading_band_rad) {
+  if (!(axes & kHoldHeading)) return 0;
+  double k = 0;
+  for (const SubsystemGains& s : subsystems)
+    for (const Eigen::Index l : held_outputs(s, kHoldHeading)) k = std::max(k, s.K_p(l));
+  return heading_band_rad * k;
 }
 
 /// The largest speed a velocity mode commands. A leader: Vel's

@@ -153,6 +153,7 @@ void RegulationLayer::step(const StateEstimate& x, const RegulationCommand& c, S
       static constexpr Role kAxisRole[3] = {Role::u, Role::v, Role::w};
       for (int a = 0; a < 3; ++a)
         if (c.hold_axes & (1u << a)) v(a) += k_p_[static_cast<std::size_t>(kAxisRole[a])] * (c.hold_reference(a) - x.position(a));
+      if (c.hold_axes & kHoldHeading) v(3) += k_p_[static_cast<std::size_t>(Role::r)] * wrap_angle(c.hold_heading - x.psi);
     }
   } else {
     const Eigen::Vector3d e = c.reference.head<3>() - x.position;

@@ -53,9 +53,11 @@ struct RegulationCommand {
   Eigen::Vector4d reference = Eigen::Vector4d::Zero();
   /// vc with position hold (CoordinationParameters::hold_axes): for each held
   /// axis the regulation layer adds pc's K_p (hold_reference - position) to
-  /// the velocity demand (kHoldX | kHoldY | kHoldZ; ground frame, m).
+  /// the velocity demand (kHoldX | kHoldY | kHoldZ; ground frame, m); with
+  /// kHoldHeading, pc's K_r wrap(hold_heading - psi) to the yaw-rate demand (rad).
   std::uint8_t hold_axes = 0;
   Eigen::Vector3d hold_reference = Eigen::Vector3d::Zero();
+  double hold_heading = 0;
 };
 
 inline double wrap_angle(double a) {

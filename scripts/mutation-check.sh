@@ -61,6 +61,7 @@ mutations=(
   "position_hold_loop_gain|flight/position_hold.hpp|    M.block(0, n + j, n, 1) = -K_p(l) * B * G.col(l);|    M.block(0, n + j, n, 1) = -K_p(l) * B * G.col(l) * 0.5;|test_flight|PositionHold.*"
   "position_hold_demand_judge|flight/gain_set_judge.cpp|    if (!demand_within)|    if (false)|test_flight|GainSetBinding.*"
   "emergency_hold_band_judge|flight/gain_set_judge.cpp|    if (c.emergency_hold_band_m > 0) {  // Emergency commands zero velocity: the band's demand alone|    if (false) {|test_flight|GainSet*"
+  "heading_hold_demand|flight/regulation_layer.cpp|if (c.hold_axes & kHoldHeading) v(3) +=|if (false) v(3) +=|test_flight|PositionHold.*:HeadingHold.*"
   "emergency_hold_cause|flight/coordination_layer.cpp|&& p_.hold_axes && emergency_holds_position(cause);|&& p_.hold_axes;|test_flight|PositionHold.*"
 )
 

@@ -281,6 +281,32 @@ TEST(PositionHold, TheExportCertifiesTheHeldLoopsAndRefusesWhatLeavesTheEnvelope
     }
   }
   c.coordination.emergency_hold_band_m = 0;
+  // Heading hold with z: subsystem_1 closes both its outputs (pc's loop); the band's yaw-rate
+  // demand (band x K_r) against the envelope's yaw_rate_max 0.2618 rad/s: 0.3 rad within, 10 rad not.
+  for (const double heading_band : {0.3, 10.0}) {
+    SCOPED_TRACE(heading_band);
+    GainSetSpec s = with_hold(flight::kHoldZ | flight::kHoldHeading, 1, c);
+    s.coordination.hold_heading_band_rad = heading_band;
+    c.coordination = s.coordination;
+    const fs::path file = scratch("hold") / "heading.json";
+    const ExportResult e = export_gain_set(s, c, file.string(), fixed_time());
+    EXPECT_EQ(e.written, heading_band < 1);
+    const auto fig = std::find_if(e.checks.begin(), e.checks.end(), [](const auto& x) { return x.check == flight::kPositionHoldCheck; });
+    ASSERT_NE(fig, e.checks.end());
+    EXPECT_NE(fig->figure.find("subsystem_1 (V_zb, omega_zb): max Re eig = "), std::string::npos) << fig->figure;
+    EXPECT_NE(fig->figure.find("heading band " + std::string(heading_band < 1 ? "0.3" : "10") + " rad: yaw-rate demand up to"), std::string::npos)
+        << fig->figure;
+    if (e.written) {
+      const flight::GainSetLoad loaded = flight::load_gain_set(file.string());
+      for (const auto& v : loaded.get().vehicles) {
+        EXPECT_EQ(v.coordination.hold_axes, flight::kHoldZ | flight::kHoldHeading) << v.id;
+        EXPECT_EQ(v.coordination.hold_heading_band_rad, 0.3) << v.id;
+      }
+    } else {
+      EXPECT_NE(fig->figure.find("not below the envelope's yaw_rate_max 0.2618"), std::string::npos) << fig->figure;
+    }
+  }
+  c.coordination.hold_heading_band_rad = 0;
   // The spec asks for hold, the candidate was checked without it: the vehicle refuses the set.
   GainSetCandidate unchecked = flight_test_candidate();
   GainSetSpec spec = flight_test_gain_set_spec();
@@ -303,6 +329,14 @@ TEST(PositionHold, TheExportCertifiesTheHeldLoopsAndRefusesWhatLeavesTheEnvelope
     ADD_FAILURE() << "accepted axes zy";
   } catch (const DesignError& e) {
     EXPECT_NE(std::string(e.what()).find("/coordination/position_hold/axes"), std::string::npos) << e.what();
+  }
+  j["coordination"]["position_hold"]["axes"] = "xyzh";  // the heading without its band
+  std::ofstream(f) << j.dump(1);
+  try {
+    load_gain_set_spec(f.string());
+    ADD_FAILURE() << "accepted h without heading_band_rad";
+  } catch (const DesignError& e) {
+    EXPECT_NE(std::string(e.what()).find("/coordination/position_hold: missing required field \"heading_band_rad\""), std::string::npos) << e.what();
   }
 }
 

@@ -60,7 +60,34 @@ std::vector<Corruption> corpus() {
        [](const std::string& t) {
          return edit_and_reseal(t, [](nlohmann::json& d) { d["content"]["vehicles"][0]["coordination"]["hold_band"] = {{"value", 1.0}, {"unit", "m"}}; });
        },
-       "/content/vehicles/0/coordination/hold_axes: position hold needs both hold_band and hold_axes"},
+       "/content/vehicles/0/coordination/hold_axes: a hold band needs hold_axes"},
+      {"heading_hold_without_its_band",
+       [](const std::string& t) { return edit_and_reseal(t, [](nlohmann::json& d) { hold(d, "zh", 1.0); }); },
+       "/content/vehicles/0/coordination/hold_heading_band: heading hold (\"h\") needs hold_heading_band"},
+      {"heading_band_without_h",
+       [](const std::string& t) {
+         return edit_and_reseal(t, [](nlohmann::json& d) {
+           hold(d, "z", 1.0);
+           d["content"]["vehicles"][0]["coordination"]["hold_heading_band"] = {{"value", 0.3}, {"unit", "rad"}};
+         });
+       },
+       "/content/vehicles/0/coordination/hold_heading_band: a heading band without \"h\" in hold_axes"},
+      {"position_band_with_heading_hold_only",
+       [](const std::string& t) {
+         return edit_and_reseal(t, [](nlohmann::json& d) {
+           hold(d, "h", 1.0);
+           for (auto& v : d["content"]["vehicles"]) v["coordination"]["hold_heading_band"] = {{"value", 0.3}, {"unit", "rad"}};
+         });
+       },
+       "/content/vehicles/0/coordination/hold_band: a hold band without a held position axis"},
+      {"heading_band_in_degrees",
+       [](const std::string& t) {
+         return edit_and_reseal(t, [](nlohmann::json& d) {
+           hold(d, "zh", 1.0);
+           for (auto& v : d["content"]["vehicles"]) v["coordination"]["hold_heading_band"] = {{"value", 17.0}, {"unit", "deg"}};
+         });
+       },
+       "/content/vehicles/0/coordination/hold_heading_band"},
       {"emergency_hold_band_without_hold",
        [](const std::string& t) {
          return edit_and_reseal(t, [](nlohmann::json& d) {
@@ -244,6 +271,16 @@ std::vector<Corruption> binding_corpus() {
          });
        },
        "/content/vehicles/0/coordination/emergency_hold_band: 7 m of hold demands up to 3.5 m/s"},
+      {"heading_hold_band_beyond_the_yaw_rate_envelope",
+       [](const std::string& t) {
+         return edit_and_reseal(t, [](nlohmann::json& d) {
+           hold(d, "zh", 1.0);
+           for (auto& v : d["content"]["vehicles"]) v["coordination"]["hold_heading_band"] = {{"value", 100.0}, {"unit", "rad"}};
+           d["content"]["validation"].push_back({{"check", "coordination: position-hold loops Hurwitz (eigenvalues and Lyapunov agree)"},
+                                                 {"figure", "claimed"}, {"passed", true}});
+         });
+       },
+       "/content/vehicles/0/coordination/hold_heading_band: 100 rad of heading hold demands up to"},
       {"another_airframe_with_two_heave_yaw_states",
        [](const std::string& t) {
          return edit_and_reseal(t, [](nlohmann::json& d) {

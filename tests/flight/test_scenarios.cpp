@@ -825,6 +825,41 @@ TEST(LinkLoss, WithPositionHoldTheFollowerHoldsItsEmergencyPositionInAWind) {
   EXPECT_LT(emergency.last - emergency.at_100, 0.3 * (held.last - held.at_100));
 }
 
+// Heading hold (docs/gain-set.md): the leader's P yaw-rate loop leaves a steady
+// rate error under a crosswind's yaw moment, so in Vel mode it turns on and on;
+// holding the heading keeps it within the band. The Section 5.4 line on the
+// nonlinear plant with a 3 m/s wind from the west from 20 s, the hold set
+// with and without "h" (0.3 rad band; the vehicle judges the changed set).
+TEST(HeadingHold, TheLeaderKeepsItsHeadingInACrosswind) {
+  auto turned = [](const GainSet& g, const std::string& name) {
+    Scenario s = testing::scenario("section54_line");
+    s.sil.wind_steps = {{20.0, Eigen::Vector3d(0, 3, 0)}};
+    const RunSummary r = run_scenario(s, g, testing::run_dir("heading_hold_" + name));
+    const VehicleRunSummary& l = vehicle(r, "leader");
+    EXPECT_EQ(l.fault, FaultCause::None) << name;
+    const TelemetryRead log = read_telemetry(l.log_file);
+    const std::size_t t = testing::column(log, "t"), psi = testing::column(log, "true_psi"), mode = testing::column(log, "coordination_mode");
+    double at_wind = std::nan(""), worst = 0;
+    for (const auto& row : log.samples) {
+      if (row[t] < 20 || row[mode] != static_cast<double>(CoordinationMode::Vel)) continue;
+      if (std::isnan(at_wind)) at_wind = row[psi];
+      worst = std::max(worst, std::abs(wrap_angle(row[psi] - at_wind)));
+    }
+    std::cout << name << ": the leader's heading turned up to " << worst << " rad in the wind\n";
+    EXPECT_FALSE(std::isnan(at_wind)) << name << ": the leader never flew Vel in the wind";
+    return worst;
+  };
+  const GainSet& shipped = testing::loaded_gain_set("flight_test_2d_hold");
+  GainSet heading = shipped;
+  for (auto& v : heading.vehicles) {
+    v.coordination.hold_axes = static_cast<std::uint8_t>(v.coordination.hold_axes | kHoldHeading);
+    v.coordination.hold_heading_band_rad = 0.3;
+  }
+  const double plain = turned(shipped, "rate_only"), held = turned(heading, "heading_held");
+  EXPECT_GT(plain, 0.5) << "the wind should turn a rate-only yaw loop";
+  EXPECT_LT(held, 0.35);
+}
+
 std::string bytes_of(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};

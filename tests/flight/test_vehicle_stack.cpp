@@ -100,6 +100,54 @@ TEST(PositionHold, TheRegulationLayerClosesPcsLoopOnTheHeldAxesOnly) {
   EXPECT_EQ(reg.step(x, held).u, reg.step(x, expected).u);
 }
 
+// Heading hold (kHoldHeading): the yaw-rate demand gains pc's K_r times the
+// heading error, taken the short way round; the other demands are untouched.
+TEST(PositionHold, HeadingHoldAddsPcsHeadingLoopToTheYawRateDemand) {
+  const VehicleGains& g = *testing::loaded_gain_set("wedge_4_hold").vehicle("f1");
+  RegulationLayer reg(g);
+  StateEstimate x;
+  x.x.setZero(reg.signals().states);
+  x.position << 4, -2, 10;
+  x.psi = 3.0;
+  RegulationCommand vc;
+  vc.mode = RegulationMode::VelocityControl;
+  vc.reference << 0.2, -0.1, 0.05, 0;
+  RegulationCommand held = vc;
+  held.hold_axes = kHoldHeading;
+  held.hold_reference = x.position + Eigen::Vector3d(3, -5, 1.5);  // no position axis held: ignored
+  held.hold_heading = -3.0;  // 2 pi - 6 = 0.283 rad ahead, not 6 rad behind
+  const double k_r = g.subsystems[0].K_p(1);
+  ASSERT_EQ(g.subsystems[0].outputs[1].role, "r");
+  RegulationCommand expected = vc;
+  expected.reference(3) += k_r * (2 * M_PI - 6.0);
+  const ServoCommand a = reg.step(x, held), b = reg.step(x, expected);
+  for (Eigen::Index i = 0; i < a.u.size(); ++i) EXPECT_NEAR(a.u(i), b.u(i), 1e-15) << i;
+  EXPECT_NE(reg.step(x, held).u, reg.step(x, vc).u);
+}
+
+// The heading reference: the heading at entry (the velocity modes command no
+// yaw rate), kept within the band of the heading, across the +-pi seam too.
+TEST(PositionHold, TheHeadingReferenceStaysAtEntryWithinTheBand) {
+  CoordinationParameters p = testing::loaded_gain_set("wedge_4_hold").vehicle("f1")->coordination;
+  p.hold_axes = kHoldZ | kHoldHeading;
+  p.hold_heading_band_rad = 0.3;
+  CoordinationLayer layer(p);
+  StateEstimate x;
+  x.position << 1, 2, 10;
+  x.psi = 3.1;
+  x.time_s = 5;
+  layer.enter(CoordinationMode::Vel, x);
+  EXPECT_EQ(layer.step(x, 6).hold_heading, 3.1);
+  x.psi = -3.1;  // turned 0.083 rad on, across the seam: within the band, the reference stays
+  EXPECT_NEAR(wrap_angle(layer.step(x, 7).hold_heading - 3.1), 0, 1e-12);  // an angle: the same heading mod 2 pi
+  x.psi = -2.5;  // 0.68 rad on: the reference follows to the band's edge behind the heading
+  RegulationCommand c = layer.step(x, 8);
+  EXPECT_NEAR(wrap_angle(c.hold_heading - x.psi), -0.3, 1e-12);
+  EXPECT_EQ(c.hold_axes, kHoldZ | kHoldHeading);
+  x.psi = -2.6;  // back by 0.1: the reference stays where the band left it
+  EXPECT_NEAR(wrap_angle(layer.step(x, 9).hold_heading - (-2.8)), 0, 1e-12);
+}
+
 // The loop the export certifies and the vehicle's judge recomputes
 // (position_hold_loop) is the loop that flies: over 300 random outer-loop
 // gains (each K_p entry scaled by 0.2 to 40, log-uniform) and held axes, its
@@ -113,11 +161,12 @@ TEST(PositionHold, TheCertifiedLoopIsTheLoopTheRegulationLayerFlies) {
   const VehicleGains& base = *testing::loaded_gain_set("wedge_4_hold").vehicle("f1");
   std::mt19937 rng(2026);
   std::uniform_real_distribution<double> log_factor(std::log(0.2), std::log(40.0));
-  const std::uint8_t masks[] = {kHoldX, kHoldY, kHoldZ, kHoldX | kHoldY, kHoldX | kHoldY | kHoldZ};
+  // Heading with the vertical axis only: the horizontal demands turn with psi (the certified loop takes the heading constant).
+  const std::uint8_t masks[] = {kHoldX, kHoldY, kHoldZ, kHoldX | kHoldY, kHoldX | kHoldY | kHoldZ, kHoldHeading, kHoldZ | kHoldHeading};
   int stable = 0, unstable = 0;
   for (int k = 0; k < 300; ++k) {
     VehicleGains g = base;
-    const std::uint8_t axes = masks[k % 5];
+    const std::uint8_t axes = masks[k % 7];
     g.coordination.hold_axes = axes;
     double verdict = -std::numeric_limits<double>::infinity();  // the largest real part over the held loops
     for (SubsystemGains& s : g.subsystems) {
@@ -135,12 +184,14 @@ TEST(PositionHold, TheCertifiedLoopIsTheLoopTheRegulationLayerFlies) {
     const auto derivative = [&](const Eigen::VectorXd& z) {
       StateEstimate e;
       e.x = z.head(map.states);
-      e.position = z.tail<3>();
+      e.position = z.segment<3>(map.states);
+      e.psi = z(map.states + 3);
       RegulationCommand c;
       c.mode = RegulationMode::VelocityControl;
       c.reference.setZero();
       c.hold_axes = axes;
       c.hold_reference.setZero();
+      c.hold_heading = 0;
       const ServoCommand u = reg.step(e, c);
       Eigen::VectorXd dz = Eigen::VectorXd::Zero(z.size());
       for (int b = 0; b < map.subsystems; ++b) {
@@ -151,11 +202,15 @@ TEST(PositionHold, TheCertifiedLoopIsTheLoopTheRegulationLayerFlies) {
       const Role by_axis[3] = {Role::u, Role::v, Role::w};
       for (int a = 0; a < 3; ++a)
         if (axes & (1u << a)) dz(map.states + a) = z(map.state(by_axis[a]));
+      if (axes & kHoldHeading) dz(map.states + 3) = z(map.state(Role::r));  // level: psi' = r
       return dz;
     };
-    Eigen::VectorXd z = Eigen::VectorXd::Zero(map.states + 3);
-    for (int a = 0; a < 3; ++a)
-      if (axes & (1u << a)) z(map.states + a) = 1.0;
+    // With the heading held every offset starts at 0.01 (rad, m): wrap_angle is the identity while
+    // |psi| < pi, and a growing loop passes ten times its start well before that.
+    const double offset = axes & kHoldHeading ? 0.01 : 1.0;
+    Eigen::VectorXd z = Eigen::VectorXd::Zero(map.states + 4);
+    for (int a = 0; a < 4; ++a)
+      if (axes & (1u << a)) z(map.states + a) = offset;
     const double h = 0.005, start = z.norm();
     for (int i = 0; i < 20000 && z.norm() < 1e6; ++i) {
       const Eigen::VectorXd k1 = derivative(z), k2 = derivative(z + 0.5 * h * k1), k3 = derivative(z + 0.5 * h * k2), k4 = derivative(z + h * k3);
