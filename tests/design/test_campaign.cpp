@@ -89,12 +89,12 @@ TEST(CampaignSpec, BoxCoordinatesMapToTheDeclaredRanges) {
     std::vector<double> u(11);
     for (double& x : u) x = unit(rng);
     for (const auto& [name, v] : sample_parameters(c, u, c.scenarios[0])) {
-      if (name == "model_perturbation_bound") EXPECT_TRUE(v >= 0 && v <= 0.1) << v;
-      if (name == "mass_scale") EXPECT_TRUE(v >= 0.9 && v <= 1.1) << v;
-      if (name == "wind_speed_m_s") EXPECT_TRUE(v >= 0 && v <= 3) << v;
-      if (name == "command_delay_s") EXPECT_NEAR(std::remainder(v, 0.005), 0, 1e-12) << "whole integration steps: " << v;
-      if (name == "link_latency_s") EXPECT_NEAR(std::remainder(v, 0.02), 0, 1e-12) << "whole control ticks: " << v;
-      if (name == "link_loss_probability") EXPECT_TRUE(v >= 0 && v <= 0.2) << v;
+      if (name == "model_perturbation_bound") { EXPECT_TRUE(v >= 0 && v <= 0.1) << v; }
+      if (name == "mass_scale") { EXPECT_TRUE(v >= 0.9 && v <= 1.1) << v; }
+      if (name == "wind_speed_m_s") { EXPECT_TRUE(v >= 0 && v <= 3) << v; }
+      if (name == "command_delay_s") { EXPECT_NEAR(std::remainder(v, 0.005), 0, 1e-12) << "whole integration steps: " << v; }
+      if (name == "link_latency_s") { EXPECT_NEAR(std::remainder(v, 0.02), 0, 1e-12) << "whole control ticks: " << v; }
+      if (name == "link_loss_probability") { EXPECT_TRUE(v >= 0 && v <= 0.2) << v; }
     }
     // Every sampled scenario loads.
     const flight::ScenarioLoad l = flight::parse_scenario(sample_scenario(c, 0, u, 7, 9, {"follower"}, "t").dump(), c.scenario_files[0]);
@@ -116,7 +116,7 @@ TEST(Campaign, SamplePointsDependOnlyOnTheSeedAndIndex) {
     EXPECT_EQ(a.seed, b.seed);
     EXPECT_EQ(a.u, b.u);
     for (double x : a.u) EXPECT_TRUE(x >= 0 && x < 1);
-    if (i > 0) EXPECT_NE(a.seed, monte_carlo_point(c, i - 1).seed);
+    if (i > 0) { EXPECT_NE(a.seed, monte_carlo_point(c, i - 1).seed); }
   }
 }
 
@@ -363,10 +363,10 @@ TEST(Campaign, PositionHoldKeepsMoreOfTheReconfigurationInTheWind) {
 }
 
 // The Section 5.4 line campaign (200 samples, every uncertainty) clears its
-// criteria with position hold (data/gainsets/flight_test_2d_hold.json): 196 of
-// 200 measured, lower 95 % bound 0.950 against the required 0.9, worst
-// separation 8.4 m against 3 m. Without the hold the same campaign is 111 of
-// 200, not cleared (docs/campaign.md).
+// criteria with position and heading hold (data/gainsets/flight_test_2d_hold.json):
+// 197 of 200 measured (196 with position hold alone), lower 95 % bound 0.957
+// against the required 0.9, worst separation 8.4 m against 3 m. Without the hold
+// the same campaign is 111 of 200, not cleared (docs/campaign.md).
 // Flies a shipped campaign (data/campaigns/NAME.json) with a test gain set and
 // expects its criteria met: the lower confidence bound at 0.9, every pair 3 m.
 CampaignResult expect_cleared(const std::string& name, const flight::GainSet& g) {

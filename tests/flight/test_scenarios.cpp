@@ -776,8 +776,9 @@ TEST(LinkLoss, TheFollowerHoldsRelativeToTheLastLeaderStateThenGoesToEmergency) 
 // after the fault, zero velocity alone drifts with the wind. The velocity
 // modes' band (1.9 m, sized for the formation's demand) limits what the hold
 // opposes: it slows the drift but does not stop it; the set's emergency band
-// (6.9 m, judged for Emergency's zero command) holds. Measured: 60 m, 26 m
-// (still drifting at the end) and 8.6 m at worst from where it began.
+// (6.9 m, judged for Emergency's zero command) holds. Measured: 60 m, 30 m
+// (still drifting at the end) and 8.9 m at worst from where it began (the
+// shipped set holds the heading too; before it, 26 and 8.6 m).
 TEST(LinkLoss, WithPositionHoldTheFollowerHoldsItsEmergencyPositionInAWind) {
   // The true distance from where the emergency began (the worst after it
   // stopped, 8 s on: it flew at 1 m/s; at 100 s; at the end), and the estimate's
@@ -828,8 +829,8 @@ TEST(LinkLoss, WithPositionHoldTheFollowerHoldsItsEmergencyPositionInAWind) {
 // Heading hold (docs/gain-set.md): the leader's P yaw-rate loop leaves a steady
 // rate error under a crosswind's yaw moment, so in Vel mode it turns on and on;
 // holding the heading keeps it within the band. The Section 5.4 line on the
-// nonlinear plant with a 3 m/s wind from the west from 20 s, the hold set
-// with and without "h" (0.3 rad band; the vehicle judges the changed set).
+// nonlinear plant with a 3 m/s wind from the west from 20 s, the shipped hold
+// set ("xyzh", 0.3 rad band) and the same without "h" (the vehicle judges the changed set).
 TEST(HeadingHold, TheLeaderKeepsItsHeadingInACrosswind) {
   auto turned = [](const GainSet& g, const std::string& name) {
     Scenario s = testing::scenario("section54_line");
@@ -850,12 +851,14 @@ TEST(HeadingHold, TheLeaderKeepsItsHeadingInACrosswind) {
     return worst;
   };
   const GainSet& shipped = testing::loaded_gain_set("flight_test_2d_hold");
-  GainSet heading = shipped;
-  for (auto& v : heading.vehicles) {
-    v.coordination.hold_axes = static_cast<std::uint8_t>(v.coordination.hold_axes | kHoldHeading);
-    v.coordination.hold_heading_band_rad = 0.3;
+  ASSERT_EQ(shipped.vehicle("leader")->coordination.hold_axes, kHoldPosition | kHoldHeading);
+  ASSERT_EQ(shipped.vehicle("leader")->coordination.hold_heading_band_rad, 0.3);
+  GainSet rate_only = shipped;
+  for (auto& v : rate_only.vehicles) {
+    v.coordination.hold_axes = kHoldPosition;
+    v.coordination.hold_heading_band_rad = 0;
   }
-  const double plain = turned(shipped, "rate_only"), held = turned(heading, "heading_held");
+  const double plain = turned(rate_only, "rate_only"), held = turned(shipped, "heading_held");
   EXPECT_GT(plain, 0.5) << "the wind should turn a rate-only yaw loop";
   EXPECT_LT(held, 0.35);
 }
