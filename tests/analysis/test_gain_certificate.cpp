@@ -212,8 +212,9 @@ TEST(GainCertificate, BelowTheContoursResolutionOnlyTheCertificateSpeaksAndSaysS
   EXPECT_EQ(r.below_resolution_set(), "empty");  // unstable below k = 1, so below k_resolution too
   // 1 / (s (s + 1)) is stable for every k > 0, also below any resolution.
   const NyquistGainRange s = stabilising_gain_range(siso({1}, {0, 1, 1}), 1000);
-  if (s.k_resolution > 0)
+  if (s.k_resolution > 0) {
     EXPECT_EQ(s.below_resolution_set(), interval_set_text({{0, s.k_resolution}}, 1000));
+  }
   EXPECT_TRUE(s.certificate.stable_at(1e-6));
 }
 

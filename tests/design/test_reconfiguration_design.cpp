@@ -270,7 +270,7 @@ TEST(ReconfigureCommand, TheWedgeBreaksAroundAnObstacleAndReforms) {
   const flight::RunSummary run = flight::run_scenario(plain, testing::loaded_gain_set("wedge_4_hold"), testing::run_dir("obstacle_wedge_plain"));
   EXPECT_GT(run.obstacle_violations(), 0);
   for (const auto& c : run.clearances)
-    if (c.vehicle == "f3") EXPECT_LT(c.min_clearance_m, plain.separation_m);
+    if (c.vehicle == "f3") { EXPECT_LT(c.min_clearance_m, plain.separation_m); }
 }
 
 TEST(ReconfigureCommand, PlansThatCannotKeepTheirAssumptionsAreRefusedNamingTheField) {

@@ -27,7 +27,7 @@ TEST(FormationShape, EveryShapeSpacesItsSlotsAsStated) {
       auto slots = follower_offsets(s);
       ASSERT_EQ(slots.size(), static_cast<std::size_t>(n));
       if (kind != ShapeKind::Ring) slots.push_back(Eigen::Vector2d::Zero());  // the leader
-      if (slots.size() > 1) EXPECT_NEAR(nearest_pair(slots), 12.0, 1e-9) << to_string(kind) << " n=" << n;
+      if (slots.size() > 1) { EXPECT_NEAR(nearest_pair(slots), 12.0, 1e-9) << to_string(kind) << " n=" << n; }
       EXPECT_EQ(parse_shape_kind(to_string(kind)), kind);
     }
 }

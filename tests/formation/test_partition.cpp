@@ -159,7 +159,9 @@ TEST(PolarPartition, DistanceToACellAgainstDenseBoundarySampling) {
     const bool angular = std::abs(std::remainder(std::atan2(x.y(), x.x()) - 0.5 * (t0 + t1), 2 * kPi)) > 0.5 * (t1 - t0);
     EXPECT_LE(d, sampled + 1e-12) << trial;
     EXPECT_GE(d, 0.98 * sampled / std::sqrt(2.0) - h) << trial;
-    if (!angular) EXPECT_NEAR(d, sampled, h) << trial;  // radial excess only: exact
+    if (!angular) {  // radial excess only: exact
+      EXPECT_NEAR(d, sampled, h) << trial;
+    }
   }
 }
 
@@ -183,7 +185,7 @@ TEST(SphericalPartition, DistanceToACellAgainstDenseBoundarySampling) {
     for (int a = 0; a <= kSamples; ++a)
       for (int b = 0; b <= kSamples; ++b) {
         const double sa = static_cast<double>(a) / kSamples, sb = static_cast<double>(b) / kSamples;
-        const double rr = r0 + sa * (r1 - r0), th = t0 + sb * (t1 - t0), ph = f0 + sb * (f1 - f0), th2 = t0 + sa * (t1 - t0), ph2 = f0 + sa * (f1 - f0);
+        const double rr = r0 + sa * (r1 - r0), th = t0 + sb * (t1 - t0), ph = f0 + sb * (f1 - f0), th2 = t0 + sa * (t1 - t0);
         for (const Eigen::Vector3d& q : {SphericalPartition::cartesian(r0, th2, ph), SphericalPartition::cartesian(r1, th2, ph),
                                          SphericalPartition::cartesian(rr, t0, ph), SphericalPartition::cartesian(rr, t1, ph),
                                          SphericalPartition::cartesian(rr, th, f0), SphericalPartition::cartesian(rr, th, f1)})

@@ -76,7 +76,7 @@ TEST(Reconfiguration, TheWedgeIntoAColumnKeepsEveryPathApart) {
       longest = std::max(longest, (path_end(perm, k) - from[k]).norm());
       for (std::size_t l = k + 1; l < 4; ++l) l2 = std::min(l2, sampled_segment_distance(from[k], path_end(perm, k), from[l], path_end(perm, l), 200));
     }
-    if (l2 >= clearance + 0.5) EXPECT_GE(longest, p.longest_path_m - 1e-9) << perm[0] << perm[1] << perm[2] << perm[3];
+    if (l2 >= clearance + 0.5) { EXPECT_GE(longest, p.longest_path_m - 1e-9) << perm[0] << perm[1] << perm[2] << perm[3]; }
   } while (std::next_permutation(perm.begin(), perm.end()));
   // Steps.
   EXPECT_EQ(p.steps, static_cast<int>(std::ceil(p.longest_path_m / step)));

@@ -149,7 +149,7 @@ TEST(SphericalControllers, MirrorImagesHaveTheirPartnersExactMargins) {
     ASSERT_TRUE(e.feasible) << e.reason;
     const CellLabelEntry3& m = find({e.cell.ring, e.cell.sector, p.cones() + 1 - e.cell.cone}, mirror_phi(e.label));
     EXPECT_NEAR(e.margin, m.margin, 1e-9) << to_string(e.label) << " in R(" << e.cell.ring << "," << e.cell.sector << "," << e.cell.cone << ")";
-    if (e.label == Label3::CthetaMinus) EXPECT_NEAR(e.margin, find(e.cell, Label3::CthetaPlus).margin, 1e-9);
+    if (e.label == Label3::CthetaMinus) { EXPECT_NEAR(e.margin, find(e.cell, Label3::CthetaPlus).margin, 1e-9); }
     const CellLabelEntry3& r = find({e.cell.ring, 1, e.cell.cone}, e.label);
     EXPECT_NEAR(e.margin, r.margin, 1e-9);
     ++pairs;
@@ -238,7 +238,7 @@ TEST(JointOptimisation3D, VerticesAreFoundOnceAndNoneAdmitsOneValueWithOneLabelP
   };
   const JointTable3 t = optimise_jointly_3d(p, U, {}, any);
   for (const SharedVertex3& v : t.vertices)
-    if (v.position.head<2>().norm() > 1e-9) EXPECT_FALSE(v.feasible) << v.position.transpose();
+    if (v.position.head<2>().norm() > 1e-9) { EXPECT_FALSE(v.feasible) << v.position.transpose(); }
 }
 
 }  // namespace

@@ -94,8 +94,8 @@ TEST(FormationFigures, CellLabelsAreWrittenWhereTheyFit) {
     outer = outer || n.text == "3,1";
     // As the flight figures draw the partition: east to the right, north up,
     // theta from north towards east, so sector 2 (90-180 deg) lies south-east.
-    if (n.text == "3,2") EXPECT_TRUE(n.x > 0 && n.y < 0) << n.x << ", " << n.y;
-    if (n.text == "3,4") EXPECT_TRUE(n.x < 0 && n.y > 0) << n.x << ", " << n.y;
+    if (n.text == "3,2") { EXPECT_TRUE(n.x > 0 && n.y < 0) << n.x << ", " << n.y; }
+    if (n.text == "3,4") { EXPECT_TRUE(n.x < 0 && n.y > 0) << n.x << ", " << n.y; }
   }
   EXPECT_TRUE(outer);
   const cv::Mat img = render({part}, 1, 1, 1000, 1000);
