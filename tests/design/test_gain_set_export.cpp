@@ -241,11 +241,15 @@ TEST(PositionHold, TheExportCertifiesTheHeldLoopsAndRefusesWhatLeavesTheEnvelope
     c.coordination = spec.coordination;
     return spec;
   };
+  // The position-hold check of an export's list (end() if it has none).
+  auto hold_check = [](const ExportResult& x) {
+    return std::find_if(x.checks.begin(), x.checks.end(), [](const auto& ch) { return ch.check == flight::kPositionHoldCheck; });
+  };
   GainSetCandidate c = flight_test_candidate();
   const fs::path out = scratch("hold") / "xyz.json";
   const ExportResult r = export_gain_set(with_hold(flight::kHoldX | flight::kHoldY | flight::kHoldZ, 1, c), c, out.string(), fixed_time());
   ASSERT_TRUE(r.written);
-  const auto check = std::find_if(r.checks.begin(), r.checks.end(), [](const auto& x) { return x.check == flight::kPositionHoldCheck; });
+  const auto check = hold_check(r);
   ASSERT_NE(check, r.checks.end());
   EXPECT_TRUE(check->passed);
   // Both subsystems hold: subsystem_1 its V_zb, subsystem_2 its V_xb and V_yb, each certified by both computations.
@@ -259,7 +263,7 @@ TEST(PositionHold, TheExportCertifiesTheHeldLoopsAndRefusesWhatLeavesTheEnvelope
   // K_p = 0.5 1/s: a 10 m band asks for 5 m/s, beyond the envelope's 3.5 m/s.
   const ExportResult wide = export_gain_set(with_hold(flight::kHoldZ, 10, c), c, (scratch("hold") / "wide.json").string(), fixed_time());
   EXPECT_FALSE(wide.written);
-  const auto refused = std::find_if(wide.checks.begin(), wide.checks.end(), [](const auto& x) { return x.check == flight::kPositionHoldCheck; });
+  const auto refused = hold_check(wide);
   ASSERT_NE(refused, wide.checks.end());
   EXPECT_FALSE(refused->passed);
   EXPECT_NE(refused->figure.find("not below the envelope's velocity_max 3.5 m/s"), std::string::npos) << refused->figure;
@@ -272,7 +276,7 @@ TEST(PositionHold, TheExportCertifiesTheHeldLoopsAndRefusesWhatLeavesTheEnvelope
     const fs::path file = scratch("hold") / "emergency.json";
     const ExportResult e = export_gain_set(s, c, file.string(), fixed_time());
     EXPECT_EQ(e.written, emergency < 7);
-    const auto fig = std::find_if(e.checks.begin(), e.checks.end(), [](const auto& x) { return x.check == flight::kPositionHoldCheck; });
+    const auto fig = hold_check(e);
     ASSERT_NE(fig, e.checks.end());
     EXPECT_NE(fig->figure.find("emergency band " + std::string(emergency < 7 ? "6.9" : "7") + " m: demand up to"), std::string::npos) << fig->figure;
     if (e.written) {
@@ -291,7 +295,7 @@ TEST(PositionHold, TheExportCertifiesTheHeldLoopsAndRefusesWhatLeavesTheEnvelope
     const fs::path file = scratch("hold") / "heading.json";
     const ExportResult e = export_gain_set(s, c, file.string(), fixed_time());
     EXPECT_EQ(e.written, heading_band < 1);
-    const auto fig = std::find_if(e.checks.begin(), e.checks.end(), [](const auto& x) { return x.check == flight::kPositionHoldCheck; });
+    const auto fig = hold_check(e);
     ASSERT_NE(fig, e.checks.end());
     EXPECT_NE(fig->figure.find("subsystem_1 (V_zb, omega_zb): max Re eig = "), std::string::npos) << fig->figure;
     EXPECT_NE(fig->figure.find("heading band " + std::string(heading_band < 1 ? "0.3" : "10") + " rad: yaw-rate demand up to"), std::string::npos)

@@ -68,22 +68,31 @@ TEST(RegulationLayer, ClipsEveryServoToTheLimitAndFlagsIt) {
   EXPECT_GE(trimmed, 1);
 }
 
+// The two hold tests' common ground: wedge_4_hold's f1 and its regulation layer, an estimate
+// at a fixed position and heading, and a plain vc command (no hold).
+struct HoldCase {
+  const VehicleGains& g = *testing::loaded_gain_set("wedge_4_hold").vehicle("f1");
+  RegulationLayer reg{g};
+  StateEstimate x;
+  RegulationCommand vc;
+  explicit HoldCase(double psi) {
+    x.x.setZero(reg.signals().states);
+    x.position << 4, -2, 10;
+    x.psi = psi;
+    vc.mode = RegulationMode::VelocityControl;
+    vc.reference << 0.2, -0.1, 0.05, 0;
+  }
+};
+
 // Position hold (CoordinationParameters::hold_axes): on a held axis the
 // regulation layer adds pc's K_p (reference - position) to the velocity
 // demand, on any other axis the reference is ignored. Exact: the same sums.
 TEST(PositionHold, TheRegulationLayerClosesPcsLoopOnTheHeldAxesOnly) {
-  const VehicleGains& g = *testing::loaded_gain_set("wedge_4_hold").vehicle("f1");
+  HoldCase h(0.7);
+  auto& [g, reg, x, vc] = h;
   ASSERT_EQ(g.coordination.hold_axes, kHoldX | kHoldY | kHoldZ);
   ASSERT_EQ(g.coordination.hold_band_m, 1.9);
-  RegulationLayer reg(g);
-  StateEstimate x;
-  x.x.setZero(reg.signals().states);
   x.x(reg.signals().state(Role::u)) = 0.3;
-  x.position << 4, -2, 10;
-  x.psi = 0.7;
-  RegulationCommand vc;
-  vc.mode = RegulationMode::VelocityControl;
-  vc.reference << 0.2, -0.1, 0.05, 0;
   RegulationCommand held = vc;
   held.hold_axes = kHoldZ;
   held.hold_reference = x.position + Eigen::Vector3d(3, -5, 1.5);  // x and y not held: ignored
@@ -103,15 +112,8 @@ TEST(PositionHold, TheRegulationLayerClosesPcsLoopOnTheHeldAxesOnly) {
 // Heading hold (kHoldHeading): the yaw-rate demand gains pc's K_r times the
 // heading error, taken the short way round; the other demands are untouched.
 TEST(PositionHold, HeadingHoldAddsPcsHeadingLoopToTheYawRateDemand) {
-  const VehicleGains& g = *testing::loaded_gain_set("wedge_4_hold").vehicle("f1");
-  RegulationLayer reg(g);
-  StateEstimate x;
-  x.x.setZero(reg.signals().states);
-  x.position << 4, -2, 10;
-  x.psi = 3.0;
-  RegulationCommand vc;
-  vc.mode = RegulationMode::VelocityControl;
-  vc.reference << 0.2, -0.1, 0.05, 0;
+  HoldCase h(3.0);
+  auto& [g, reg, x, vc] = h;
   RegulationCommand held = vc;
   held.hold_axes = kHoldHeading;
   held.hold_reference = x.position + Eigen::Vector3d(3, -5, 1.5);  // no position axis held: ignored
@@ -614,7 +616,9 @@ TEST(VehicleStack, AStepOnRing1WaitsUntilTheEstimateIsInRing1) {
       const TickOutput o = stack.tick(in);
       ASSERT_NE(o.coordination, CoordinationMode::Emergency) << t << " s: " << to_string(o.fault);
       if (o.task == 1) task1_tick = k;
-      if (on_ring1 && o.task == 1) EXPECT_EQ(o.formation.ring, 1);  // the tick that ends the task located it in ring 1
+      if (on_ring1 && o.task == 1) {  // the tick that ends the task located it in ring 1
+        EXPECT_EQ(o.formation.ring, 1);
+      }
     }
     ASSERT_GE(task1_tick, 0);
     if (on_ring1) {
