@@ -10,5 +10,6 @@ add_library(hfc_analysis
   tuning_margin.cpp
   time_response.cpp
   formation_validator.cpp
-  des_verification.cpp)
+  des_verification.cpp
+  switch_blends.cpp)
 target_link_libraries(hfc_analysis PUBLIC hfc_synthesis hfc_formation_geometry hfc_des Threads::Threads)

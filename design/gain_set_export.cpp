@@ -11,6 +11,7 @@
 #include "analysis/des_verification.hpp"
 #include "analysis/gain_certificate.hpp"
 #include "analysis/loops.hpp"
+#include "analysis/switch_blends.hpp"
 #include "analysis/tuning_margin.hpp"
 #include "common/packed_array.hpp"
 #include "common/read_file.hpp"
@@ -258,6 +259,8 @@ double detection_band_width(const GainSetSpec::DetectionBand& b, double tau_d_s)
 GainSetCandidate build_gain_set_candidate(const GainSetSpec& spec, const std::function<void(const std::string&)>& progress) {
   GainSetCandidate c;
   c.detection_band_m = spec.detection_band_m;
+  c.tau_d_s = spec.tau_d_s;
+  c.smoothing_s = spec.smoothing_s;
   c.coordination = spec.coordination;
   c.design_spec = load_design_spec(spec.design_spec_file);
   c.model = load_plant_model(c.design_spec.model_file);
@@ -519,6 +522,22 @@ std::vector<flight::ValidationItem> check_gain_set_candidate(const GainSetCandid
   add("formation: every cell/label the supervisor commands validated and simulated",
       std::to_string(ok) + " of " + std::to_string(n) + " passed" + (ok == n ? ", smallest margin " + figure(worst) : "; first failure: " + first_failure),
       n > 0 && ok == n);
+  {
+    // Theorem 9: every switch's blend keeps the facets the new entry blocks blocked (analysis/switch_blends.hpp).
+    const formation::SwitchBlendCheck b =
+        c.formation->table ? formation::check_switch_blends(*table, c.cells, *c.formation->table, c.tau_d_s, c.smoothing_s)
+                           : formation::check_switch_blends(*table, c.cells, *c.formation->table3, c.tau_d_s, c.smoothing_s);
+    std::string fig = std::to_string(b.switches) + " switches, " + std::to_string(b.shared_starts) + " shared-vertex starts" +
+                      (b.blends_complete ? " (Delta t <= tau_d: each blend ends before the next switch)"
+                                         : " (Delta t > tau_d: every value an interrupted blend can reach)");
+    if (b.missing > 0) fig += "; " + std::to_string(b.missing) + " into a cell/label without an entry, first: " + b.first_missing;
+    else if (b.sampled_violations > 0) fig += "; a sampled blend leaves a blocked facet's condition (not certified): " + b.first_sampled_violation;
+    else if (b.switches > 0)
+      fig += ": " + std::to_string(b.sampled) + " sampled points of the kept blends inside; " +
+             (b.starts_cut == 0 ? "every start blends continuously, smallest slack " + figure(b.smallest_slack)
+                                : std::to_string(b.starts_cut) + " starts take the new value at once (continuity given up there), first: " + b.first_cut);
+    add("formation: switch blends keep the blocked facets (Theorem 9)", fig, b.certified());
+  }
   if (const double a_max = c.formation_spec->options.acceleration_max_m_s2; a_max > 0) {
     // Every validated entry (2-D or 3-D) was judged against the bound, and its samples against its
     // own bound (formation_validator); the figure says by how much, and over how many entries.

@@ -77,6 +77,7 @@ struct GainSetCandidate {
   des::CellGraph cells;
   des::Automaton plant, closed_loop;
   double detection_band_m = 0;               ///< the spec's, for the checks
+  double tau_d_s = 0, smoothing_s = 0;       ///< the spec's, for the switch-blend check
   flight::CoordinationParameters coordination;  ///< the spec's, for the position-hold check
   std::string supervisor_error;              ///< why the DES model could not be built, if so
 };

@@ -33,6 +33,85 @@ FormationInterface::FormationInterface(const FormationGains& g, const FormationO
     for (const auto& [to, e] : v) detection_to_.push_back(to), detection_event_.push_back(e);
     detection_offset_.push_back(static_cast<int>(detection_to_.size()));
   }
+  // The blocked facets' conditions are label-independent (cell_constraints: an exit label only drops its exit side's).
+  blocked_offset_.push_back(0);
+  for (int c = 0; c < g.cells; ++c) {
+    const std::size_t first = blocked_.size();
+    if (polar_) {
+      const int S = polar_->sectors();
+      const CellIndex ci{c / S + 1, c % S + 1};
+      const formation::CellConstraints cc = formation::cell_constraints(*polar_, ci, formation::ControlLabel::C0);
+      for (int m = 0; m < 4; ++m)
+        for (const formation::VertexConstraint& k : cc.at[static_cast<std::size_t>(m)]) {
+          auto it = std::find_if(blocked_.begin() + static_cast<std::ptrdiff_t>(first), blocked_.end(),
+                                 [&](const BlockedFacet& b) { return b.side == static_cast<int>(k.edge) && (b.normal - k.c).norm() < 1e-12; });
+          if (it == blocked_.end()) {
+            BlockedFacet b;
+            b.side = static_cast<int>(k.edge);
+            b.normal = k.c;
+            const int dr = k.edge == formation::Edge::RPlus ? 1 : k.edge == formation::Edge::RMinus ? -1 : 0;
+            const int dt = k.edge == formation::Edge::ThetaPlus ? 1 : k.edge == formation::Edge::ThetaMinus ? -1 : 0;
+            const CellIndex n = polar_->across(ci, dr, dt);
+            b.neighbour = n.ring == 0 ? -1 : (n.ring - 1) * S + (n.sector - 1);
+            blocked_.push_back(b);
+            it = blocked_.end() - 1;
+          }
+          it->vertices |= 1u << m;
+        }
+    } else {
+      const int S = sphere_->sectors(), K = sphere_->cones();
+      const SphericalCellIndex ci{c / (S * K) + 1, (c / K) % S + 1, c % K + 1};
+      const formation::CellFacets3 cf = formation::cell_facets(*sphere_, ci);
+      for (int f = 0; f < cf.count; ++f) {
+        BlockedFacet b;
+        b.facet = cf.facet[static_cast<std::size_t>(f)];
+        b.side = static_cast<int>(b.facet.facet);
+        b.vertices = cf.vertices[static_cast<std::size_t>(f)];
+        SphericalCellIndex n = ci;
+        switch (b.facet.facet) {
+          case formation::Facet::RPlus: ++n.ring; break;
+          case formation::Facet::RMinus: --n.ring; break;
+          case formation::Facet::ThetaPlus: n.sector = n.sector % S + 1; break;
+          case formation::Facet::ThetaMinus: n.sector = (n.sector + S - 2) % S + 1; break;
+          case formation::Facet::PhiPlus: ++n.cone; break;
+          case formation::Facet::PhiMinus: --n.cone; break;
+        }
+        const bool inside = n.ring >= 1 && n.ring <= sphere_->rings() && n.cone >= 1 && n.cone <= K;
+        b.neighbour = inside ? ((n.ring - 1) * S + (n.sector - 1)) * K + (n.cone - 1) : -1;
+        blocked_.push_back(b);
+      }
+    }
+    blocked_offset_.push_back(static_cast<int>(blocked_.size()));
+  }
+  for (const std::string& name : g.labels) {
+    int side = -1;
+    if (polar_) {
+      if (const auto l = formation::parse_label(name))
+        if (const auto e = formation::exit_edge(*l)) side = static_cast<int>(*e);
+    } else {
+      for (formation::Label3 l : formation::kAllLabels3)
+        if (formation::to_string(l) == name)
+          if (const auto f = formation::exit_facet(l)) side = static_cast<int>(*f);
+    }
+    exit_side_.push_back(side);
+  }
+}
+
+bool FormationInterface::keeps_blocked_facets(int cell, int label, int m, const Eigen::Vector3d& u, int after_state) const noexcept {
+  const SupervisorTable& s = g_.supervisor;
+  for (int k = blocked_offset_[static_cast<std::size_t>(cell)]; k < blocked_offset_[static_cast<std::size_t>(cell) + 1]; ++k) {
+    const BlockedFacet& b = blocked_[static_cast<std::size_t>(k)];
+    if (!(b.vertices >> m & 1u) || b.side == exit_side_[static_cast<std::size_t>(label)]) continue;
+    // A crossing the supervisor expects next is in the model (e.g. any ring-1 crossing under C0, the keep elements).
+    bool expected = false;
+    if (b.neighbour >= 0 && after_state >= 0)
+      for (int e = s.offset[static_cast<std::size_t>(after_state)]; e < s.offset[static_cast<std::size_t>(after_state) + 1] && !expected; ++e)
+        expected = s.region[static_cast<std::size_t>(s.edge_next[static_cast<std::size_t>(e)])] == b.neighbour;
+    if (expected) continue;
+    const double v = polar_ ? b.normal.dot(u.head<2>()) : formation::facet_max(b.facet, u);
+    if (!(v < 0)) return false;
+  }
+  return true;
 }
 
 int FormationInterface::detection_event(int from, int to) const noexcept {
@@ -106,7 +185,7 @@ void FormationInterface::set_offset(const Eigen::Vector3d& offset) noexcept {
   offset_ = offset;
 }
 
-void FormationInterface::set_field(double t, int cell, int label) noexcept {
+void FormationInterface::set_field(double t, int cell, int label, int after_state) noexcept {
   if (cell == field_cell_ && label == label_) return;
   const int entry = label < 0 ? -1 : g_.entry_of[static_cast<std::size_t>(cell) * g_.labels.size() + static_cast<std::size_t>(label)];
   std::array<Vertex, kMaxVertices> values;
@@ -123,6 +202,7 @@ void FormationInterface::set_field(double t, int cell, int label) noexcept {
         if (field_cell_ == cell && k != m) continue;  // a new label in the same cell: vertex by vertex
         if ((vertex_position(field_cell_, k) - p).norm() > 1e-9 * g_.R_m) continue;
         shown[m] = rotate(old_[k], new_[k], s);
+        if (entry >= 0 && !keeps_blocked_facets(cell, label, m, shown[m], after_state)) shown[m] = values[m], ++blend_cuts_;
         break;
       }
     }
@@ -244,12 +324,12 @@ FormationInterface::Output FormationInterface::step(double t, const StateEstimat
   if (command >= 0 && s.region[stepper_.state()] >= 0) {
     const int before = label_;
     const int before_cell = field_cell_;
-    set_field(t, confirmed_, label);
+    set_field(t, confirmed_, label, stepper_.next(command));
     if (label_ != before || field_cell_ != before_cell) last_command_ = t;
     // The command moves the supervisor into the detection element it expects next.
     stepper_.step(command);
   } else if (field_cell_ < 0) {
-    set_field(t, confirmed_, label);
+    set_field(t, confirmed_, label, -1);
   }
   Eigen::Vector3d u = field(t, rel);
   if (g_.spherical) u.z() = -u.z();  // NED back to z up
@@ -262,6 +342,7 @@ FormationInterface::Output FormationInterface::step(double t, const StateEstimat
   out.last_crossing_s = last_crossing_;
   out.last_command_s = last_command_;
   out.resynchronisations = resyncs_;
+  out.blend_cuts = blend_cuts_;
   return out;
 }
 

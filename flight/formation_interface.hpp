@@ -11,6 +11,16 @@
 // rotating changed vertex values smoothly over Delta t (Theorem 9). The
 // follower flies V_leader + V_rel.
 //
+// A blend keeps the abstraction only if it starts inside the conditions of the
+// facets the new entry blocks (those the supervisor does not expect a crossing
+// of next): the conditions are open half-spaces through the origin, and the
+// shortest arc between two vectors inside them stays inside. A start outside
+// (an interrupted blend, or the 3-D partition's polar axis, where every
+// sector's facets meet) would let the field cross a blocked facet for part of
+// Delta t, so that vertex takes the new value at once: continuity given up
+// there, the bisimulation of Theorem 4 kept (Output::blend_cuts counts them;
+// the export reports where they can occur, analysis/switch_blends.hpp).
+//
 // Link loss (documented policy, docs/flight.md): leader data older than
 // link_hold_s -> follow the leader extrapolated from its last state (holds
 // the formation relative to it); older than link_lost_s -> LinkLost, which the
@@ -27,6 +37,7 @@
 #include "flight/supervisor_stepper.hpp"
 #include "flight/vehicle_types.hpp"
 #include "synthesis/formation/polar_partition.hpp"
+#include "synthesis/formation/spherical_controllers.hpp"
 #include "synthesis/formation/spherical_partition.hpp"
 
 namespace hfc::flight {
@@ -72,6 +83,7 @@ class FormationInterface {
     LinkState link = LinkState::NeverHeard;
     double last_crossing_s = -1, last_command_s = -1;  ///< for the (5.2) time-sequencing check
     int resynchronisations = 0;  ///< so far: confirmed crossings the supervisor did not expect (it restarts in the new cell)
+    int blend_cuts = 0;          ///< so far: shared vertices that took the new value at a switch (a blend from there would cross a blocked facet)
     /// 2-D: the desired height (z up), the leader's (extrapolated as the
     /// velocity is) plus the offset's; the abstraction leaves it open, a
     /// position hold on z closes it (coordination_layer.hpp). 3-D: NaN (the
@@ -98,7 +110,11 @@ class FormationInterface {
   int detection_event(int from, int to) const noexcept;
   /// How far x (partition frame) lies from a cell (0 inside; the partitions' distance_to_cell).
   double distance_to_cell(const Eigen::Vector3d& x, int cell) const noexcept;
-  void set_field(double t, int cell, int label) noexcept;
+  /// `after_state`: the supervisor state the command leads to (its expected crossings), -1 if none.
+  void set_field(double t, int cell, int label, int after_state) noexcept;
+  /// Whether u, shown at vertex m of `cell` under `label`, meets every blocked facet's condition there
+  /// whose crossing the supervisor does not expect from `after_state`.
+  bool keeps_blocked_facets(int cell, int label, int m, const Eigen::Vector3d& u, int after_state) const noexcept;
   Eigen::Vector3d field(double t, const Eigen::Vector3d& x) const noexcept;
   Vertex vertex_position(int cell, int m) const noexcept;
 
@@ -111,6 +127,19 @@ class FormationInterface {
   std::vector<int> detection_offset_, detection_to_, detection_event_;  // per cell, its outgoing detections
   std::vector<int> keep_entry_event_;  // per cell: d(*>cell), the crossing into it while keeping (-1: none)
   int alarm_event_ = -1;
+  // Per cell (blocked_offset_), the facets its entries block (Corollaries 2-3): the vertices each
+  // condition applies at, the cell across it and the condition (2-D: c'u < 0; 3-D: facet_max < 0).
+  struct BlockedFacet {
+    unsigned vertices = 0;
+    int side = -1;       // formation::Edge (2-D) or formation::Facet (3-D)
+    int neighbour = -1;  // flat cell index, -1 beyond the horizon
+    Eigen::Vector2d normal = Eigen::Vector2d::Zero();
+    formation::FacetCondition facet{};
+  };
+  std::vector<int> blocked_offset_;
+  std::vector<BlockedFacet> blocked_;
+  std::vector<int> exit_side_;  // per label: the side it leaves through, -1 for C0
+  int blend_cuts_ = 0;
   bool started_ = false, alarm_active_ = false;
   int confirmed_ = -1, candidate_ = -1, label_ = -1, field_cell_ = -1, resyncs_ = 0;
   double candidate_since_ = 0, switch_t_ = -1e300, last_crossing_ = -1, last_command_ = -1;

@@ -563,6 +563,7 @@ RunSummary run_scenario(const Scenario& s, const GainSet& g, const std::string& 
         }
         v.sum.alarms += f.alarm;
         v.sum.resynchronisations = f.resynchronisations;
+        v.sum.blend_cuts = f.blend_cuts;
         if (f.ring == 1 && f.cell >= 0 && !v.reached) {
           v.reached = true;
           if (v.sum.reconfigurations.empty()) v.sum.time_to_ring1_s = t - v.sum.mode_timeline.back().first;
@@ -701,6 +702,7 @@ std::string RunSummary::json() const {
            ", \"thesis_time_to_ring1_s\": " + (thesis_time_to_ring1_s < 0 ? std::string("null") : num(thesis_time_to_ring1_s)) +
            ", \"reconfigurations\": " + reconfigurations_json(v) + ", \"resynchronisations\": " + std::to_string(v.resynchronisations) +
            ", \"detections\": " + std::to_string(v.detections) + ", \"alarms\": " + std::to_string(v.alarms) +
+           ", \"blend_cuts\": " + std::to_string(v.blend_cuts) +
            ", \"off_model_detection_share\": " + (v.detections > 0 ? num(v.off_model_detection_share()) : std::string("null")) +
            ", \"min_command_delay_after_crossing_s\": " + num(v.min_command_delay_after_crossing_s) +
            ", \"min_detection_spacing_s\": " + num(v.min_detection_spacing_s) + "}";

@@ -144,6 +144,9 @@ struct VehicleRunSummary {
   int max_ring_after_ring1 = 0;          ///< the outermost ring the estimate reached after first reaching ring 1
   double ring1_time_fraction = -1;       ///< of the time after first reaching ring 1
   int detections = 0, alarms = 0, resynchronisations = 0;
+  /// Shared vertices that took the new value at a switch instead of blending (Theorem 9's continuity
+  /// given up where the blend would have crossed a blocked facet; formation_interface.hpp).
+  int blend_cuts = 0;
   /// Resynchronisations per detection: the crossings the supervisor's model did not predict (0 without detections).
   double off_model_detection_share() const { return detections > 0 ? static_cast<double>(resynchronisations) / detections : 0.0; }
   double min_command_delay_after_crossing_s = -1, min_detection_spacing_s = -1;

@@ -24,12 +24,18 @@ class SupervisorStepper {
 
   StepResult step(int event) noexcept {
     if (event < 0 || event >= events_) return StepResult::BadEvent;
+    const int to = next(event);
+    if (to < 0) return StepResult::UnexpectedEvent;
+    state_ = to;
+    return StepResult::Ok;
+  }
+  /// The state `event` would lead to from the current one, -1 if it is not enabled there (nothing changes).
+  int next(int event) const noexcept {
+    if (event < 0 || event >= events_) return -1;
     const auto first = edge_event_.begin() + offset_[static_cast<std::size_t>(state_)];
     const auto last = edge_event_.begin() + offset_[static_cast<std::size_t>(state_) + 1];
     const auto it = std::lower_bound(first, last, event);
-    if (it == last || *it != event) return StepResult::UnexpectedEvent;
-    state_ = edge_next_[static_cast<std::size_t>(it - edge_event_.begin())];
-    return StepResult::Ok;
+    return it == last || *it != event ? -1 : edge_next_[static_cast<std::size_t>(it - edge_event_.begin())];
   }
   /// The command the supervisor issues in its current state, -1 if none.
   int command() const noexcept { return command_[static_cast<std::size_t>(state_)]; }

@@ -63,6 +63,10 @@ mutations=(
   "emergency_hold_band_judge|flight/gain_set_judge.cpp|    if (c.emergency_hold_band_m > 0) {  // Emergency commands zero velocity: the band's demand alone|    if (false) {|test_flight|GainSet*"
   "heading_hold_demand|flight/regulation_layer.cpp|if (c.hold_axes & kHoldHeading) v(3) +=|if (false) v(3) +=|test_flight|PositionHold.*:HeadingHold.*"
   "emergency_hold_cause|flight/coordination_layer.cpp|&& p_.hold_axes && emergency_holds_position(cause);|&& p_.hold_axes;|test_flight|PositionHold.*"
+  "blend_cut_rule|flight/formation_interface.cpp|if (entry >= 0 && !keeps_blocked_facets(cell, label, m, shown[m], after_state))|if (false)|test_flight|FormationInterface.*"
+  "blend_expected_crossings|flight/formation_interface.cpp|        expected = s.region[static_cast<std::size_t>(s.edge_next[static_cast<std::size_t>(e)])] == b.neighbour;|        expected = false;|test_flight|FlightTests/Section54.*"
+  "switch_blend_expected|analysis/switch_blends.cpp|r >= 0) expected.insert(r);|r >= 0) expected.insert(-2);|test_analysis|SwitchBlends.*"
+  "switch_blend_sampled_cut|analysis/switch_blends.cpp|{ return !(geo.slack(*c, a) > 0); }|{ return false && !(geo.slack(*c, a) > 0); }|test_analysis|SwitchBlends.*"
 )
 
 # Six fields each: a "|" inside a text would shift the others (and once made

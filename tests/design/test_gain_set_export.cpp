@@ -163,6 +163,13 @@ std::vector<BrokenDesign> broken_designs() {
                    std::string::npos)
              << flight::check_airframe_fits_stack(*c.airframe);
        }},
+      // A vertex value outside its own entry's blocked outer arc (R(1,1) C0 at its outer vertex on theta_1,
+      // pointing out of ring 1): the blends into it leave the model, which the switch-blend check samples.
+      {"blend_target_outside", {"formation: switch blends keep the blocked facets"},
+       [](GainSetCandidate& c) {
+         for (formation::CellLabelEntry& e : c.formation->table->entries)
+           if (e.cell == formation::CellIndex{1, 1} && e.label == formation::ControlLabel::C0) e.u[1] = {0.6, 0};
+       }},
       {"uncontrollable_supervisor", {"supervisor: controllable"},
        [](GainSetCandidate& c) {
          // Drop a region the plant reaches by a detection (uncontrollable): the
@@ -203,6 +210,29 @@ TEST(GainSetRefusal, EveryBrokenDesignNamesItsFailedChecksAndWritesNothing) {
         break;
       }
   }
+}
+
+// Theorem 9 against the abstraction (analysis/switch_blends.hpp): with the shipped Delta t = tau_d every
+// 2-D start blends; with Delta t > tau_d the check judges the interrupted blends' closure and counts the
+// starts the vehicle may cut, and still certifies the kept blends.
+TEST(GainSetExport, TheSwitchBlendsAreCertifiedAndTheirCutsCounted) {
+  const GainSetCandidate& c = flight_test_candidate();
+  ASSERT_LE(c.smoothing_s, c.tau_d_s);
+  const std::string name = "formation: switch blends keep the blocked facets (Theorem 9)";
+  const std::vector<flight::ValidationItem> shipped = check_gain_set_candidate(c, fixed_time());
+  const flight::ValidationItem* b = find_check(shipped, name);
+  ASSERT_NE(b, nullptr);
+  EXPECT_TRUE(b->passed) << b->figure;
+  EXPECT_NE(b->figure.find("1080 switches, 2200 shared-vertex starts (Delta t <= tau_d"), std::string::npos) << b->figure;
+  EXPECT_NE(b->figure.find("every start blends continuously"), std::string::npos) << b->figure;
+  GainSetCandidate slow = c;
+  slow.smoothing_s = 2 * c.tau_d_s;
+  const std::vector<flight::ValidationItem> interrupted = check_gain_set_candidate(slow, fixed_time());
+  const flight::ValidationItem* i = find_check(interrupted, name);
+  ASSERT_NE(i, nullptr);
+  EXPECT_TRUE(i->passed) << i->figure;
+  EXPECT_NE(i->figure.find("(Delta t > tau_d: every value an interrupted blend can reach)"), std::string::npos) << i->figure;
+  EXPECT_NE(i->figure.find("starts take the new value at once"), std::string::npos) << i->figure;
 }
 
 // What a vehicle refuses against its own configuration, the export refuses too

@@ -3,6 +3,7 @@
 // 5 m, 20 sectors, tau_d = 0.5 s, detection band 1.16 m).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -89,6 +90,64 @@ TEST(FormationInterface, ANewOffsetRestartsTheSupervisorInTheNewFrame) {
   EXPECT_EQ(moved.label, f.supervisor.event_label[static_cast<std::size_t>(f.supervisor.command[static_cast<std::size_t>(start)])]);
   // Its command points north, towards the new slot: the Cr- field there.
   EXPECT_GT((moved.velocity - leader.velocity).x(), 0.1);
+}
+
+// Theorem 9's blend kept only where it starts inside the new entry's blocked facets: R(3,11) Cr- -> R(2,11) Cr-
+// shares R(3,11)'s inner vertices, where the optimiser gave both cells one value. Planted at R(3,11)'s v0: a
+// value inward and into the sector (inside R(2,11)'s conditions: blended from), or outward (a blend from it
+// would push back across R(2,11)'s outer edge, no going back to ring 3: that vertex takes the new value).
+struct SwitchAtVertex {
+  Eigen::Vector3d shown, old_value, new_value;
+  int cuts = 0;
+};
+SwitchAtVertex switch_into_ring_2(FormationGains f, bool outward) {
+  const formation::PolarPartition p(f.R_m, f.n_r, f.n_theta, formation::parse_count_convention(f.convention));
+  const std::size_t L = f.labels.size();
+  const auto cr_minus = static_cast<std::size_t>(std::find(f.labels.begin(), f.labels.end(), "Cr-") - f.labels.begin());
+  auto value = [&](int ring, int sector, int m) -> double* {
+    const int entry = f.entry_of[static_cast<std::size_t>((ring - 1) * f.n_theta + sector - 1) * L + cr_minus];
+    return &f.values[(static_cast<std::size_t>(entry) * f.vertices + static_cast<std::size_t>(m)) * static_cast<std::size_t>(f.dim)];
+  };
+  const Eigen::Vector2d corner = p.vertex({2, 11}, 1);  // = R(3,11)'s v0
+  const Eigen::Vector2d radial = corner.normalized(), tangential(-radial.y(), radial.x());
+  const Eigen::Vector2d planted = outward ? Eigen::Vector2d(0.5 * radial) : Eigen::Vector2d(-0.5 * radial + 0.1 * tangential);
+  value(3, 11, 0)[0] = planted.x(), value(3, 11, 0)[1] = planted.y();
+  SwitchAtVertex out;
+  out.old_value = {value(3, 11, 0)[0], value(3, 11, 0)[1], 0};
+  out.new_value = {value(2, 11, 1)[0], value(2, 11, 1)[1], 0};
+  FormationInterface fi(f, FormationOptions{});
+  LeaderLink leader;
+  leader.received = true;
+  leader.position << 0, 0, 10;
+  const double mid = p.theta(11) + 0.5 * p.sector_width();
+  auto at = [&](const Eigen::Vector2d& rel) {
+    StateEstimate own;
+    own.position = leader.position + f.desired_offset_m + Eigen::Vector3d(rel.x(), rel.y(), 0);
+    return own;
+  };
+  double t = 0;
+  FormationInterface::Output o = fi.step(t, at(12.5 * Eigen::Vector2d(std::cos(mid), std::sin(mid))), leader);
+  EXPECT_EQ(o.cell, 2 * 20 + 10);
+  while (!o.detection && t < 2) t += 0.02, leader.time_s = t, o = fi.step(t, at(7.5 * Eigen::Vector2d(std::cos(mid), std::sin(mid))), leader);
+  EXPECT_EQ(o.cell, 20 + 10);
+  EXPECT_EQ(f.labels[static_cast<std::size_t>(o.label)], "Cr-");
+  t += 0.02, leader.time_s = t;
+  o = fi.step(t, at(corner), leader);  // the field at the shared vertex, 0.02 s into the blend
+  out.shown = o.velocity;
+  out.cuts = o.blend_cuts;
+  return out;
+}
+
+TEST(FormationInterface, ABlendThatWouldCrossABlockedEdgeStartsAtTheNewValue) {
+  const FormationGains& f = *testing::loaded_gain_set("flight_test_2d").vehicle("follower")->formation;
+  const SwitchAtVertex blended = switch_into_ring_2(f, false);
+  EXPECT_EQ(blended.cuts, 0);
+  // 0.02 s of a 0.5 s blend: still next to the old value.
+  ASSERT_GT((blended.new_value - blended.old_value).norm(), 0.1);
+  EXPECT_LT((blended.shown - blended.old_value).norm(), 0.1 * (blended.new_value - blended.old_value).norm());
+  const SwitchAtVertex cut = switch_into_ring_2(f, true);
+  EXPECT_EQ(cut.cuts, 1);
+  EXPECT_LT((cut.shown - cut.new_value).norm(), 1e-12);
 }
 
 }  // namespace

@@ -311,6 +311,11 @@ TEST_P(Section54, TheFollowerReachesRingOneAndKeepsTheFormation) {
   // ring-1 crossing was off it: 37/44, 10/14, 29/35, 31/40 on the nonlinear plant.
   EXPECT_GE(f.detections, 3);  // at least the approach, ring by ring
   EXPECT_LE(f.off_model_detection_share(), 0.10) << f.resynchronisations << " of " << f.detections;
+  // Theorem 9 against the abstraction (docs/formation.md "Switch blends"): the export found that with
+  // Delta t <= tau_d no 2-D switch of the supervisor's model starts a blend outside a blocked facet, so only
+  // the switch after an off-model detection (from a field the model does not put there) can cut, at most at
+  // its four vertices: the vehicle's own check against the export's, computed apart.
+  if (!fg.spherical && fg.smoothing_s <= fg.tau_d_s) EXPECT_LE(f.blend_cuts, 4 * f.resynchronisations);
 }
 
 INSTANTIATE_TEST_SUITE_P(FlightTests, Section54,
