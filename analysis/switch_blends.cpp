@@ -18,7 +18,11 @@ Eigen::Vector3d slerp_blend(const Eigen::Vector3d& a, const Eigen::Vector3d& b, 
   const double omega = std::atan2(ua.cross(ub).norm(), ua.dot(ub));
   const double r = (1 - s) * ra + s * rb;
   if (omega < 1e-12) return r * ub;
-  return r * (std::sin((1 - s) * omega) * ua + std::sin(s * omega) * ub) / std::sin(omega);
+  // The unit vector in the arc's plane perpendicular to ua, towards ub; opposite directions have no
+  // shortest arc: turn in the plane (a planar value stays planar), else towards x.
+  Eigen::Vector3d p = ub - ua.dot(ub) * ua;
+  if (p.norm() < 1e-9) p = ua.head<2>().norm() > 1e-9 ? Eigen::Vector3d(-ua.y(), ua.x(), 0) : Eigen::Vector3d::UnitX() - ua.x() * ua;
+  return r * (std::cos(s * omega) * ua + std::sin(s * omega) * p.normalized());
 }
 
 namespace {
@@ -287,7 +291,6 @@ SwitchBlendCheck check(const des::DecisionTable& s, const des::CellGraph& g, con
       std::vector<const typename Geometry::Condition*> required;
       for (const auto& c : bit->second[static_cast<std::size_t>(m)])
         if (c.neighbour < 0 || !expected.count(c.neighbour)) required.push_back(&c);
-      if (required.empty()) continue;
       auto describe = [&](const typename Geometry::Condition& c, const Eigen::Vector3d& u, double sl) {
         return geo.name(w.from / L) + " " + geo.label_name(w.from % L) + " -> " + geo.name(w.to / L) + " " + geo.label_name(w.to % L) + ", vertex v" +
                std::to_string(m) + ": " + c.name + " blocked, start value " + vec(u, Geometry::kDim) + " has slack " + std::to_string(sl);
@@ -309,18 +312,28 @@ SwitchBlendCheck check(const des::DecisionTable& s, const des::CellGraph& g, con
           }
         }
       out.starts_cut += cut;
+      // The blend's rate where it is kept and exact (Delta t <= tau_d): |du/ds| = sqrt(dr^2 + r(s)^2 angle^2)
+      // with r linear in s, so at most sqrt(dr^2 + max(r)^2 angle^2), over Delta t.
+      const Eigen::Vector3d start = geo.value(w.from, k), target = geo.value(w.to, m);
+      if (complete && !cut) {
+        const double angle = std::atan2(start.cross(target).norm(), start.dot(target)), dr = target.norm() - start.norm();
+        const double r = std::max(start.norm(), target.norm());
+        out.largest_blend_rate_m_s2 = std::max(out.largest_blend_rate_m_s2, std::sqrt(dr * dr + r * r * angle * angle) / smoothing_s);
+      }
       // B: the blends the flight module keeps (their start inside every required condition), sampled along
       // the arc; the previous blend completed or, with Delta t > tau_d, interrupted at s1 >= tau_d / Delta t.
-      std::vector<Eigen::Vector3d> starts{geo.value(w.from, k)};
+      std::vector<Eigen::Vector3d> starts{start};
       if (const auto p = preceded_by.find(w.from); !complete && p != preceded_by.end())
         for (int before : p->second)
           if (const int i = source(before, w.from, k); i >= 0)
             for (int a = 0; a < samples; ++a) starts.push_back(slerp_blend(geo.value(before, i), geo.value(w.from, k), sigma + (1 - sigma) * double(a) / samples));
-      const Eigen::Vector3d target = geo.value(w.to, m);
       for (const Eigen::Vector3d& a : starts) {
         if (std::any_of(required.begin(), required.end(), [&](const auto* c) { return !(geo.slack(*c, a) > 0); })) continue;  // cut
+        Eigen::Vector3d before = a;
         for (int b = 0; b <= samples; ++b) {
           const Eigen::Vector3d u = slerp_blend(a, target, double(b) / samples);
+          if (b > 0) out.sampled_blend_rate_m_s2 = std::max(out.sampled_blend_rate_m_s2, (u - before).norm() * samples / smoothing_s);
+          before = u;
           for (const auto* c : required) {
             ++out.sampled;
             if (const double sl = geo.slack(*c, u); sl <= 0 && out.sampled_violations++ == 0) out.first_sampled_violation = describe(*c, u, sl);

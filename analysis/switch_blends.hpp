@@ -69,9 +69,14 @@ struct SwitchBlendCheck {
   double smallest_slack = std::numeric_limits<double>::infinity();  ///< min of -c'u / v_max over the values inside
   int sampled = 0, sampled_violations = 0;  ///< B: points on the kept blends, and those outside a required condition
   std::string first_sampled_violation;
+  /// The rate a kept blend changes its vertex value at (m/s^2), the switch's term beside the in-cell
+  /// acceleration: A's bound over every kept start (only with Delta t <= tau_d, where the starts are
+  /// exact; 0 otherwise) and B's largest chord over its samples, which may not exceed it.
+  double largest_blend_rate_m_s2 = 0, sampled_blend_rate_m_s2 = 0;
+  bool rates_agree() const { return !blends_complete || sampled_blend_rate_m_s2 <= largest_blend_rate_m_s2 * (1 + 1e-9) + 1e-12; }
   /// Every kept blend stays inside (A's argument, and B found nothing against it), every switch has an entry,
   /// and there was something to judge.
-  bool certified() const { return switches > 0 && missing == 0 && sampled_violations == 0; }
+  bool certified() const { return switches > 0 && missing == 0 && sampled_violations == 0 && rates_agree(); }
   /// Theorem 9's continuity too: no start is cut.
   bool continuous() const { return certified() && starts_cut == 0; }
 };
@@ -88,8 +93,10 @@ SwitchBlendCheck check_switch_blends(const des::DecisionTable& supervisor, const
 SwitchBlendCheck check_switch_blends(const des::DecisionTable& supervisor, const des::CellGraph& cells, const VertexTable3& table,
                                      double tau_d_s, double smoothing_s, int samples_per_blend = 8);
 
-/// B's arc, independent of the flight module's: the slerp of the directions
-/// (sin-weighted), magnitude linear; linear when either end is 0.
+/// B's arc, independent of the flight module's: the direction turns at a
+/// constant rate in the plane of a and b, the magnitude linearly; linear when
+/// either end is 0; opposite directions turn within the horizontal plane when
+/// a has a horizontal part.
 Eigen::Vector3d slerp_blend(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double s);
 
 }  // namespace hfc::formation

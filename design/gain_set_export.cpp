@@ -532,10 +532,16 @@ std::vector<flight::ValidationItem> check_gain_set_candidate(const GainSetCandid
                                          : " (Delta t > tau_d: every value an interrupted blend can reach)");
     if (b.missing > 0) fig += "; " + std::to_string(b.missing) + " into a cell/label without an entry, first: " + b.first_missing;
     else if (b.sampled_violations > 0) fig += "; a sampled blend leaves a blocked facet's condition (not certified): " + b.first_sampled_violation;
+    else if (!b.rates_agree())
+      fig += "; a sampled blend turns faster (" + figure(b.sampled_blend_rate_m_s2) + " m/s^2) than its bound " + figure(b.largest_blend_rate_m_s2) +
+             " (not certified)";
     else if (b.switches > 0)
       fig += ": " + std::to_string(b.sampled) + " sampled points of the kept blends inside; " +
              (b.starts_cut == 0 ? "every start blends continuously, smallest slack " + figure(b.smallest_slack)
-                                : std::to_string(b.starts_cut) + " starts take the new value at once (continuity given up there), first: " + b.first_cut);
+                                : std::to_string(b.starts_cut) + " starts take the new value at once (continuity given up there), first: " + b.first_cut) +
+             (b.blends_complete ? "; a kept blend turns a vertex value at most " + figure(b.largest_blend_rate_m_s2) + " m/s^2 (sampled " +
+                                      figure(b.sampled_blend_rate_m_s2) + "), beside the in-cell rate"
+                                : "");
     add("formation: switch blends keep the blocked facets (Theorem 9)", fig, b.certified());
   }
   if (const double a_max = c.formation_spec->options.acceleration_max_m_s2; a_max > 0) {

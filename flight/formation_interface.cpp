@@ -159,15 +159,17 @@ namespace {
 
 // Theorem 9's rotation from a to b, s in [0, 1]: the direction turns along the
 // shortest arc, the magnitude moves linearly (both ends lie in the velocity bound, so every step does).
-Eigen::Vector3d rotate(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double s) noexcept {
+// Opposite directions have no shortest arc: a planar (2-D) field turns about the vertical, so it stays
+// in the plane (before, it turned through the vertical and commanded up to v_max of climb in 2-D).
+Eigen::Vector3d rotate(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double s, bool planar) noexcept {
   const double ra = a.norm(), rb = b.norm(), r = (1 - s) * ra + s * rb;
   if (ra < 1e-12 || rb < 1e-12) return (1 - s) * a + s * b;
   const Eigen::Vector3d ua = a / ra, ub = b / rb;
   const double c = std::clamp(ua.dot(ub), -1.0, 1.0), angle = std::acos(c);
   if (angle < 1e-9) return r * ub;
   Eigen::Vector3d axis = ua.cross(ub);
-  if (axis.norm() < 1e-12) {  // opposite: turn about any axis perpendicular to a
-    axis = ua.cross(std::abs(ua.z()) < 0.9 ? Eigen::Vector3d::UnitZ() : Eigen::Vector3d::UnitX());
+  if (axis.norm() < 1e-12) {  // opposite: turn about an axis perpendicular to a (2-D: the vertical)
+    axis = planar ? Eigen::Vector3d::UnitZ() : ua.cross(std::abs(ua.z()) < 0.9 ? Eigen::Vector3d::UnitZ() : Eigen::Vector3d::UnitX());
   }
   axis.normalize();
   const double t = s * angle;
@@ -201,7 +203,7 @@ void FormationInterface::set_field(double t, int cell, int label, int after_stat
       for (int k = 0; k < g_.vertices; ++k) {
         if (field_cell_ == cell && k != m) continue;  // a new label in the same cell: vertex by vertex
         if ((vertex_position(field_cell_, k) - p).norm() > 1e-9 * g_.R_m) continue;
-        shown[m] = rotate(old_[k], new_[k], s);
+        shown[m] = rotate(old_[k], new_[k], s, polar_.has_value());
         if (entry >= 0 && !keeps_blocked_facets(cell, label, m, shown[m], after_state)) shown[m] = values[m], ++blend_cuts_;
         break;
       }
@@ -225,13 +227,13 @@ Eigen::Vector3d FormationInterface::field(double t, const Eigen::Vector3d& x) co
     // cell the field is a convex combination of vertex values, so within the bound the table certifies.
     const Eigen::Vector2d l = polar_->local_coordinates({field_cell_ / S + 1, field_cell_ % S + 1}, x.head<2>()).cwiseMax(0.0).cwiseMin(1.0);
     const auto w = formation::multi_affine_weights(l(0), l(1));
-    for (int m = 0; m < 4; ++m) u += w[m] * rotate(old_[m], new_[m], s);
+    for (int m = 0; m < 4; ++m) u += w[m] * rotate(old_[m], new_[m], s, true);
   } else {
     const int S = sphere_->sectors(), K = sphere_->cones();
     const Eigen::Vector3d l =
         sphere_->local_coordinates({field_cell_ / (S * K) + 1, (field_cell_ / K) % S + 1, field_cell_ % K + 1}, x).cwiseMax(0.0).cwiseMin(1.0);
     const auto w = formation::multi_affine_weights_3d(l(0), l(1), l(2));
-    for (int m = 0; m < 8; ++m) u += w[m] * rotate(old_[m], new_[m], s);
+    for (int m = 0; m < 8; ++m) u += w[m] * rotate(old_[m], new_[m], s, false);
   }
   return u;
 }

@@ -66,6 +66,7 @@ mutations=(
   "blend_cut_rule|flight/formation_interface.cpp|if (entry >= 0 && !keeps_blocked_facets(cell, label, m, shown[m], after_state))|if (false)|test_flight|FormationInterface.*"
   "blend_expected_crossings|flight/formation_interface.cpp|        expected = s.region[static_cast<std::size_t>(s.edge_next[static_cast<std::size_t>(e)])] == b.neighbour;|        expected = false;|test_flight|FlightTests/Section54.*"
   "switch_blend_expected|analysis/switch_blends.cpp|r >= 0) expected.insert(r);|r >= 0) expected.insert(-2);|test_analysis|SwitchBlends.*"
+  "planar_opposite_turn|flight/formation_interface.cpp|axis = planar ? Eigen::Vector3d::UnitZ() : ua.cross|axis = ua.cross|test_flight|FormationInterface.*"
   "switch_blend_sampled_cut|analysis/switch_blends.cpp|{ return !(geo.slack(*c, a) > 0); }|{ return false && !(geo.slack(*c, a) > 0); }|test_analysis|SwitchBlends.*"
 )
 

@@ -179,6 +179,16 @@ TEST(SwitchBlends, SlerpTurnsAtAConstantRateWithLinearMagnitude) {
   }
 }
 
+TEST(SwitchBlends, OppositeDirectionsTurnWithinThePlane) {
+  const Eigen::Vector3d a(0.6, 0.8, 0);
+  for (double s : {0.25, 0.5, 0.75}) {
+    const Eigen::Vector3d u = slerp_blend(a, -0.5 * a, s);
+    EXPECT_EQ(u.z(), 0);
+    EXPECT_NEAR(u.norm(), 1 - 0.5 * s, 1e-12);
+    EXPECT_NEAR(std::acos(a.normalized().dot(u.normalized())), s * M_PI, 1e-9);
+  }
+}
+
 TEST(SwitchBlends, RefusesBadArgumentsByName) {
   const BlendCase& c = small_case();
   auto message = [&](double tau, double dt, int samples) {

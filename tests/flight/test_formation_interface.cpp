@@ -150,5 +150,43 @@ TEST(FormationInterface, ABlendThatWouldCrossABlockedEdgeStartsAtTheNewValue) {
   EXPECT_LT((cut.shown - cut.new_value).norm(), 1e-12);
 }
 
+// A keep crossing through the centre, from R(1,1) to the opposite R(1,11): the centre is a vertex of both,
+// with no condition the supervisor does not expect crossed, so its value blends. Planted exactly opposite,
+// the blend has no shortest arc; the 2-D field turns within the plane (it turned through the vertical and
+// commanded a climb of up to v_max, found by the switch-blend check's sampling).
+TEST(FormationInterface, AnOppositeBlendIn2DStaysInThePlane) {
+  FormationGains f = *testing::loaded_gain_set("flight_test_2d").vehicle("follower")->formation;
+  const formation::PolarPartition p(f.R_m, f.n_r, f.n_theta, formation::parse_count_convention(f.convention));
+  const std::size_t L = f.labels.size();
+  const auto c0 = static_cast<std::size_t>(std::find(f.labels.begin(), f.labels.end(), "C0") - f.labels.begin());
+  auto value = [&](int sector, int m) {
+    const int entry = f.entry_of[static_cast<std::size_t>(sector - 1) * L + c0];
+    return &f.values[(static_cast<std::size_t>(entry) * f.vertices + static_cast<std::size_t>(m)) * static_cast<std::size_t>(f.dim)];
+  };
+  for (int m : {0, 2}) value(1, m)[0] = -value(11, m)[0], value(1, m)[1] = -value(11, m)[1];
+  FormationInterface fi(f, FormationOptions{});
+  LeaderLink leader;
+  leader.received = true;
+  leader.position << 0, 0, 10;
+  auto at = [&](double r, double theta) {
+    StateEstimate own;
+    own.position = leader.position + f.desired_offset_m + r * Eigen::Vector3d(std::cos(theta), std::sin(theta), 0);
+    return own;
+  };
+  double t = 0;
+  FormationInterface::Output o = fi.step(t, at(2.5, 0.5 * p.sector_width()), leader);
+  ASSERT_EQ(o.cell, 0);
+  while (!o.detection && t < 2) t += 0.02, leader.time_s = t, o = fi.step(t, at(2.5, M_PI + 0.5 * p.sector_width()), leader);
+  ASSERT_EQ(o.cell, 10);
+  ASSERT_EQ(f.labels[static_cast<std::size_t>(o.label)], "C0");
+  EXPECT_EQ(o.blend_cuts, 0);
+  for (int k = 1; k <= 10; ++k) {  // at the centre, through the blend (Delta t = 0.5 s)
+    t += 0.02, leader.time_s = t;
+    o = fi.step(t, at(0, 0), leader);
+    EXPECT_EQ(o.velocity.z(), 0) << k;
+    EXPECT_GT(o.velocity.head<2>().norm(), 0) << k;
+  }
+}
+
 }  // namespace
 }  // namespace hfc::flight
