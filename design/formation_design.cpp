@@ -199,7 +199,8 @@ void run_3d(const FormationSpec& spec, FormationReport& r) {
 }  // namespace
 
 FormationReport run_formation_design(const FormationSpec& spec) {
-  FormationReport r{spec, std::nullopt, {}, {}, std::nullopt, std::nullopt, {}};
+  FormationReport r;
+  r.spec = spec;
   if (spec.spherical) {
     run_3d(spec, r);
     return r;

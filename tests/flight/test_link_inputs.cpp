@@ -378,9 +378,14 @@ TEST(LeaderPlayout, AMissingStateIsCountedLateAndTheOlderOneFlies) {
   for (long tick = 0; tick < 10; ++tick) {
     const double t = static_cast<double>(tick) * dt;
     const LeaderLink& f = p.at(t);
-    if (tick < 3) EXPECT_FALSE(f.received) << tick;  // nothing stamped before the cut yet
-    else EXPECT_TRUE(f.received) << tick;
-    if (tick == 8) EXPECT_EQ(f.time_s, 4 * dt);  // t = 0.16: sample 4 flies in sample 5's place
+    if (tick < 3) {
+      EXPECT_FALSE(f.received) << tick;  // nothing stamped before the cut yet
+    } else {
+      EXPECT_TRUE(f.received) << tick;
+    }
+    if (tick == 8) {
+      EXPECT_EQ(f.time_s, 4 * dt);  // t = 0.16: sample 4 flies in sample 5's place
+    }
   }
   EXPECT_EQ(p.late_ticks(), 1);
   EXPECT_NEAR(p.first_late_s(), 8 * dt, 1e-12);

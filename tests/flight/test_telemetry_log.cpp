@@ -356,9 +356,13 @@ TEST(TelemetryLegend, DescribesEveryColumnOfAFlownLogAndEveryCodeItHolds) {
   }
   EXPECT_EQ(enumerated, (std::set<std::string>{"phase", "coordination_mode", "regulation_mode", "fault", "link"}));
   // ref_i's unit follows regulation_mode: velocity control m/s (rad/s for the yaw rate), position control m (rad for psi).
-  for (const auto& c : cols)
-    if (c["name"] == "ref_1") EXPECT_EQ(c["unit_by_regulation_mode"], nlohmann::json::array({"", "m/s", "m"}));
-    else if (c["name"] == "ref_3") EXPECT_EQ(c["unit_by_regulation_mode"], nlohmann::json::array({"", "rad/s", "rad"}));
+  for (const auto& c : cols) {
+    if (c["name"] == "ref_1") {
+      EXPECT_EQ(c["unit_by_regulation_mode"], nlohmann::json::array({"", "m/s", "m"}));
+    } else if (c["name"] == "ref_3") {
+      EXPECT_EQ(c["unit_by_regulation_mode"], nlohmann::json::array({"", "rad/s", "rad"}));
+    }
+  }
 
 }
 
