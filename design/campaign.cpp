@@ -95,7 +95,8 @@ json SampleResult::to_json() const {
           {"min_obstacle_clearance_m", std::isfinite(min_obstacle_clearance_m) ? json(min_obstacle_clearance_m) : json(nullptr)},
           {"obstacle_clearance_lost", obstacle_clearance_lost}, {"keeping_error_m", maybe(keeping_error_m)},
           {"velocity_margin_m_s", std::isnan(velocity_margin_m_s) ? json(nullptr) : json(velocity_margin_m_s)},
-          {"saturation_share", saturation_share}, {"invariant_violation_ticks", invariant_violation_ticks}, {"duration_s", duration_s}};
+          {"saturation_share", saturation_share}, {"invariant_violation_ticks", invariant_violation_ticks}, {"detections", detections},
+          {"off_model_detections", off_model_detections}, {"blend_cuts", blend_cuts}, {"duration_s", duration_s}};
 }
 
 SampleResult SampleResult::from_json(const json& j) {
@@ -120,6 +121,9 @@ SampleResult SampleResult::from_json(const json& j) {
     r.velocity_margin_m_s = j.at("velocity_margin_m_s").is_null() ? std::numeric_limits<double>::quiet_NaN() : j["velocity_margin_m_s"].get<double>();
     r.saturation_share = j.at("saturation_share").get<double>();
     r.invariant_violation_ticks = j.at("invariant_violation_ticks").get<long>();
+    r.detections = j.at("detections").get<long>();
+    r.off_model_detections = j.at("off_model_detections").get<long>();
+    r.blend_cuts = j.at("blend_cuts").get<long>();
     r.duration_s = j.at("duration_s").get<double>();
     return r;
   } catch (const json::exception& e) {
@@ -163,6 +167,7 @@ SampleResult fly_point(const CampaignSpec& c, const flight::GainSet& g, const Po
     if (v.ticks > 0) r.saturation_share = std::max(r.saturation_share, static_cast<double>(v.saturated_ticks) / static_cast<double>(v.ticks));
     r.invariant_violation_ticks += v.invariant_violation_ticks;
     if (std::find(fs.begin(), fs.end(), v.id) == fs.end()) continue;
+    r.detections += v.detections, r.off_model_detections += v.resynchronisations, r.blend_cuts += v.blend_cuts;
     if (v.time_to_ring1_s < 0) r.reached = false;
     else r.time_to_ring1_s = std::max(r.time_to_ring1_s, v.time_to_ring1_s);
     // Every slot a reconfiguration moved the follower to must be reached too: "kept" counts only once ring 1 is
@@ -287,6 +292,8 @@ Aggregate aggregate(const CampaignSpec& c, const std::vector<SampleResult>& rows
       a.worst_velocity_margin_m_s = r.velocity_margin_m_s, a.worst_velocity_margin_index = r.point.index;
     a.saturation_share_mean += r.saturation_share / static_cast<double>(rows.size());
     a.saturation_share_max = std::max(a.saturation_share_max, r.saturation_share);
+    a.detections += r.detections, a.off_model_detections += r.off_model_detections, a.blend_cuts += r.blend_cuts;
+    a.samples_with_blend_cuts += r.blend_cuts > 0;
   }
   a.success = clopper_pearson(successes, a.samples, c.confidence);
   std::sort(times.begin(), times.end());
@@ -578,13 +585,14 @@ std::string csv(const std::vector<SampleResult>& rows) {
   const std::vector<std::pair<std::string, double>> names =
       rows.empty() ? std::vector<std::pair<std::string, double>>{} : rows.front().parameters;
   for (const auto& [n, v] : names) o += "," + n;
-  o += ",success,reached,kept,fault,time_to_ring1_s,min_true_separation_m,separation_lost,obstacle_violations,min_obstacle_clearance_m,obstacle_clearance_lost,keeping_error_m,velocity_margin_m_s,saturation_share,invariant_violation_ticks\n";
+  o += ",success,reached,kept,fault,time_to_ring1_s,min_true_separation_m,separation_lost,obstacle_violations,min_obstacle_clearance_m,obstacle_clearance_lost,keeping_error_m,velocity_margin_m_s,saturation_share,invariant_violation_ticks,detections,off_model_detections,blend_cuts\n";
   for (const SampleResult& r : rows) {
     o += std::to_string(r.point.index) + "," + std::to_string(r.point.scenario) + "," + std::to_string(r.point.seed);
     for (const auto& [n, v] : r.parameters) o += "," + num(v);
     o += std::string(",") + (r.success ? "1" : "0") + "," + (r.reached ? "1" : "0") + "," + (r.kept ? "1" : "0") + "," + r.fault + "," +
          (r.time_to_ring1_s < 0 ? "" : num(r.time_to_ring1_s)) + "," + (r.min_true_separation_m < 0 ? "" : num(r.min_true_separation_m)) + "," + (r.separation_lost ? "1" : "0") + "," + std::to_string(r.obstacle_violations) + "," +
-         num(r.min_obstacle_clearance_m) + "," + (r.obstacle_clearance_lost ? "1" : "0") + "," + (r.keeping_error_m < 0 ? "" : num(r.keeping_error_m)) + "," + num(r.velocity_margin_m_s) + "," + num(r.saturation_share) + "," + std::to_string(r.invariant_violation_ticks) + "\n";
+         num(r.min_obstacle_clearance_m) + "," + (r.obstacle_clearance_lost ? "1" : "0") + "," + (r.keeping_error_m < 0 ? "" : num(r.keeping_error_m)) + "," + num(r.velocity_margin_m_s) + "," + num(r.saturation_share) + "," + std::to_string(r.invariant_violation_ticks) + "," + std::to_string(r.detections) + "," +
+         std::to_string(r.off_model_detections) + "," + std::to_string(r.blend_cuts) + "\n";
   }
   return o;
 }
@@ -632,6 +640,8 @@ void write_results(const CampaignSpec& c, const flight::GainSet& g, const Campai
               {"worst_velocity_margin", {{"m_s", std::isnan(a.worst_velocity_margin_m_s) ? json(nullptr) : json(a.worst_velocity_margin_m_s)},
                                          {"index", a.worst_velocity_margin_index}}},
               {"saturation_share", {{"mean", a.saturation_share_mean}, {"max", a.saturation_share_max}}},
+              {"detections", {{"total", a.detections}, {"off_model", a.off_model_detections}}},
+              {"blend_cuts", {{"total", a.blend_cuts}, {"samples", a.samples_with_blend_cuts}}},
               {"faults", a.faults},
               {"faults_by_cause", a.faults_by_cause},
               {"worst", worst},

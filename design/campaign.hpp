@@ -63,6 +63,9 @@ struct SampleResult {
   double velocity_margin_m_s = std::numeric_limits<double>::quiet_NaN();  ///< the least v_max - |u| over followers; NaN: none in formation
   double saturation_share = 0;            ///< the largest share of ticks with a saturated servo, over vehicles
   long invariant_violation_ticks = 0;     ///< over vehicles
+  /// Over followers: confirmed crossings, those the supervisor did not expect (resynchronisations), and the
+  /// shared vertices whose switch blend the vehicle cut (docs/formation.md "Switch blends").
+  long detections = 0, off_model_detections = 0, blend_cuts = 0;
   double duration_s = 0;
 
   /// The criterion as a number to minimise (docs/campaign.md): separation as
@@ -105,6 +108,8 @@ struct Aggregate {
   double worst_velocity_margin_m_s = std::numeric_limits<double>::quiet_NaN();  ///< NaN: no sample flew in formation
   long worst_velocity_margin_index = -1;
   double saturation_share_mean = 0, saturation_share_max = 0;
+  long detections = 0, off_model_detections = 0, blend_cuts = 0;  ///< summed over samples
+  long samples_with_blend_cuts = 0;
   std::map<std::string, long> faults_by_cause;
   std::vector<long> worst;  ///< indices, worst first: failures, then by the ranking criterion
 };

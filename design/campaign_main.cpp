@@ -136,6 +136,9 @@ int campaign(const Args& a, int rank, int ranks) {
     std::cout << "  least obstacle clearance: " << agg.worst_obstacle_clearance_m << " m (sample " << agg.worst_obstacle_clearance_index << ")\n";
   if (!std::isnan(agg.worst_velocity_margin_m_s))
     std::cout << "  least margin to the velocity bound: " << agg.worst_velocity_margin_m_s << " m/s (sample " << agg.worst_velocity_margin_index << ")\n";
+  if (agg.detections > 0)
+    std::cout << "  detections: " << agg.detections << ", " << agg.off_model_detections << " off the supervisor's model; switch blends cut: "
+              << agg.blend_cuts << " vertices in " << agg.samples_with_blend_cuts << " samples\n";
   std::cout << "  faults: " << agg.faults;
   for (const auto& [cause, n] : agg.faults_by_cause) std::cout << (cause == agg.faults_by_cause.begin()->first ? " (" : ", ") << cause << " " << n;
   std::cout << (agg.faults_by_cause.empty() ? "" : ")") << "\n";

@@ -105,6 +105,10 @@ std::string summary_table(const io::json& d) {
     row("least margin to the velocity bound", num(d["worst_velocity_margin"]["m_s"]) + " m/s (sample " +
                                                   std::to_string(d["worst_velocity_margin"]["index"].get<long>()) + ")");
   row("saturation share", "mean " + num(d.at("saturation_share").at("mean")) + ", max " + num(d.at("saturation_share").at("max")));
+  row("detections", std::to_string(d.at("detections").at("total").get<long>()) + ", of which off the supervisor's model " +
+                        std::to_string(d.at("detections").at("off_model").get<long>()));
+  row("switch blends cut", std::to_string(d.at("blend_cuts").at("total").get<long>()) + " vertices in " +
+                               std::to_string(d.at("blend_cuts").at("samples").get<long>()) + " samples");
   std::string faults = std::to_string(d.at("faults").get<long>());
   for (const auto& [cause, k] : d.at("faults_by_cause").items()) faults += "; " + cause + ": " + std::to_string(k.get<long>());
   row("faults", faults);

@@ -379,6 +379,16 @@ CampaignResult expect_cleared(const std::string& name, const flight::GainSet& g)
   EXPECT_EQ(criteria_verdict(c, a), "");
   EXPECT_GE(a.success.lo, 0.9) << a.success.rate;
   EXPECT_GE(a.worst_separation_m, 3);
+  // The switch-blend certificate under every sample's uncertainty (docs/formation.md "Switch blends"): the
+  // 2-D sets' in-model switches never cut (Delta t = tau_d), so each cut follows an off-model detection,
+  // at most its four vertices; the aggregate adds up the rows.
+  long cuts = 0;
+  for (const SampleResult& row : r.rows) {
+    EXPECT_LE(row.blend_cuts, 4 * row.off_model_detections) << "sample " << row.point.index;
+    cuts += row.blend_cuts;
+  }
+  EXPECT_EQ(a.blend_cuts, cuts);
+  EXPECT_GT(a.detections, 0);
   return r;
 }
 
