@@ -36,6 +36,19 @@ std::string vec(const Eigen::Vector3d& u, int dim) {
   return o.str();
 }
 
+// The feasible entries by graph index (cell * labels + label), null elsewhere.
+template <class Entry, class Label>
+std::vector<const Entry*> feasible_entries(const std::vector<Entry>& entries, const std::vector<Label>& label, const std::map<std::string, int>& index) {
+  std::vector<const Entry*> out(index.size() * label.size(), nullptr);
+  for (const Entry& e : entries) {
+    const auto it = index.find(des::region_name(e.cell));
+    const auto l = std::find(label.begin(), label.end(), e.label);
+    if (e.feasible && it != index.end() && l != label.end())
+      out[static_cast<std::size_t>(it->second) * label.size() + static_cast<std::size_t>(l - label.begin())] = &e;
+  }
+  return out;
+}
+
 // The 2-D table seen through graph indices: cells, entries, vertices, and each
 // blocked-facet condition with the neighbour across its edge.
 struct Polar {
@@ -64,13 +77,7 @@ struct Polar {
       if (!parsed) throw std::invalid_argument("switch blends: the cell graph's label " + l + " is not a 2-D label");
       label.push_back(*parsed);
     }
-    entry.assign(cell.size() * label.size(), nullptr);
-    for (const CellLabelEntry& e : t.entries) {
-      if (!e.feasible) continue;
-      const auto it = index.find(des::region_name(e.cell));
-      const auto l = std::find(label.begin(), label.end(), e.label);
-      if (it != index.end() && l != label.end()) entry[static_cast<std::size_t>(it->second) * label.size() + static_cast<std::size_t>(l - label.begin())] = &e;
-    }
+    entry = feasible_entries(t.entries, label, index);
   }
   int neighbour(int c, Edge e, const std::map<std::string, int>& index) const {
     const CellIndex& x = cell[static_cast<std::size_t>(c)];
@@ -127,13 +134,7 @@ struct Spherical {
       if (it == kAllLabels3.end()) throw std::invalid_argument("switch blends: the cell graph's label " + l + " is not a 3-D label");
       label.push_back(*it);
     }
-    entry.assign(cell.size() * label.size(), nullptr);
-    for (const CellLabelEntry3& e : t.entries) {
-      if (!e.feasible) continue;
-      const auto it = index.find(des::region_name(e.cell));
-      const auto l = std::find(label.begin(), label.end(), e.label);
-      if (it != index.end() && l != label.end()) entry[static_cast<std::size_t>(it->second) * label.size() + static_cast<std::size_t>(l - label.begin())] = &e;
-    }
+    entry = feasible_entries(t.entries, label, index);
   }
   int neighbour(int c, Facet f, const std::map<std::string, int>& index) const {
     const SphericalPartition& p = t.partition;
