@@ -215,24 +215,22 @@ TEST(GainSetRefusal, EveryBrokenDesignNamesItsFailedChecksAndWritesNothing) {
 // Theorem 9 against the abstraction (analysis/switch_blends.hpp): with the shipped Delta t = tau_d every
 // 2-D start blends; with Delta t > tau_d the check judges the interrupted blends' closure and counts the
 // starts the vehicle may cut, and still certifies the kept blends.
+// The candidate's switch-blend check passes and its figure says each phrase.
+void expect_switch_blends_pass_saying(const GainSetCandidate& c, const std::vector<std::string>& phrases) {
+  const std::vector<flight::ValidationItem> checks = check_gain_set_candidate(c, fixed_time());
+  const flight::ValidationItem* b = find_check(checks, "formation: switch blends keep the blocked facets (Theorem 9)");
+  ASSERT_NE(b, nullptr);
+  EXPECT_TRUE(b->passed) << b->figure;
+  for (const std::string& p : phrases) EXPECT_NE(b->figure.find(p), std::string::npos) << p << " in " << b->figure;
+}
+
 TEST(GainSetExport, TheSwitchBlendsAreCertifiedAndTheirCutsCounted) {
   const GainSetCandidate& c = flight_test_candidate();
   ASSERT_LE(c.smoothing_s, c.tau_d_s);
-  const std::string name = "formation: switch blends keep the blocked facets (Theorem 9)";
-  const std::vector<flight::ValidationItem> shipped = check_gain_set_candidate(c, fixed_time());
-  const flight::ValidationItem* b = find_check(shipped, name);
-  ASSERT_NE(b, nullptr);
-  EXPECT_TRUE(b->passed) << b->figure;
-  EXPECT_NE(b->figure.find("1080 switches, 2200 shared-vertex starts (Delta t <= tau_d"), std::string::npos) << b->figure;
-  EXPECT_NE(b->figure.find("every start blends continuously"), std::string::npos) << b->figure;
+  expect_switch_blends_pass_saying(c, {"1080 switches, 2200 shared-vertex starts (Delta t <= tau_d", "every start blends continuously"});
   GainSetCandidate slow = c;
   slow.smoothing_s = 2 * c.tau_d_s;
-  const std::vector<flight::ValidationItem> interrupted = check_gain_set_candidate(slow, fixed_time());
-  const flight::ValidationItem* i = find_check(interrupted, name);
-  ASSERT_NE(i, nullptr);
-  EXPECT_TRUE(i->passed) << i->figure;
-  EXPECT_NE(i->figure.find("(Delta t > tau_d: every value an interrupted blend can reach)"), std::string::npos) << i->figure;
-  EXPECT_NE(i->figure.find("starts take the new value at once"), std::string::npos) << i->figure;
+  expect_switch_blends_pass_saying(slow, {"(Delta t > tau_d: every value an interrupted blend can reach)", "starts take the new value at once"});
 }
 
 // What a vehicle refuses against its own configuration, the export refuses too
