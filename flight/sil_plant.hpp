@@ -32,7 +32,7 @@ namespace hfc::flight {
 struct SilModel {
   struct Subsystem {
     Eigen::MatrixXd A, B, E;
-    Eigen::MatrixXd C;  ///< the tracked outputs (may be empty: the linear plant then reads the states by role)
+    Eigen::MatrixXd C{};  ///< the tracked outputs (may be empty: the linear plant then reads the states by role)
   };
   SignalMap map;  ///< with the disturbance roles
   std::vector<Subsystem> subsystems;

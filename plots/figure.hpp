@@ -19,7 +19,7 @@ struct Series {
   int thickness = 2;
   bool line = true;             ///< line through the points, else markers only
   /// Quiver: when non-empty (one per point), an arrow from (x, y) to (x + u, y + v), data units.
-  std::vector<double> u, v;
+  std::vector<double> u{}, v{};
   /// A line through many points is drawn through those that make the same
   /// pixels (pixel_column_reduce); false draws through every point.
   bool reduce = true;

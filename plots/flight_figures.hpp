@@ -80,7 +80,7 @@ struct FlightFigureOptions {
     std::string id;
     double north_m = 0, east_m = 0, radius_m = 0;
   };
-  std::vector<Obstacle> obstacles;
+  std::vector<Obstacle> obstacles{};
 };
 
 /// Two vehicles' true separation over time, from two logs of one run.

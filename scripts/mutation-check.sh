@@ -31,7 +31,8 @@ mutations=(
   "servo_clip|flight/regulation_layer.cpp|if (u > limit) return u = limit, true;|if (false) return u = limit, true;|test_flight|RegulationLayer.*:Chapter*"
   "link_tag|flight/link_auth.cpp|if (crypto_auth_verify(tag, bytes, n, p->key.data()) != 0) return LinkRejection::BadTag;|if (false) return LinkRejection::BadTag;|test_flight|UdpLink.*:LinkAuthenticator.*"
   "feedforward_judgement|flight/gain_set_judge.cpp|.maxCoeff() > 1e-6 * std::max(1.0, G.cwiseAbs().maxCoeff())|.maxCoeff() > 1e300|test_flight|GainSetJudgement.*"
-  "cell_conditions|flight/gain_set_judge.cpp|if (std::string r = judged(slot, name, m, \"\"); !r.empty()) return r;|(void)m;|test_flight|GainSetJudgement.*"
+  # The 2-D judge's line: the 3-D judge has the same text further down, and perl mutates the first.
+  "cell_conditions_2d|flight/gain_set_judge.cpp|if (std::string r = judged(slot, name, m, \"\"); !r.empty()) return r;|(void)m;|test_flight|GainSetJudgement.*"
   "small_gain_box|flight/gain_set_judge.cpp|if (!(deviation < box.radius))|if (false)|test_flight|GainSetJudgement.*"
   "rigid_body_gravity|flight/rigid_body_helicopter.cpp|L_(iu_, itheta_) += g * ct;|L_(iu_, itheta_) += 0;|test_plant|RigidBodyPlant.*"
   "linear_plant_output_kinematics|flight/linear_helicopter.cpp|          kinematics_.row(k).segment(q.state_offset, q.states) = C.row(i);|          kinematics_(k, m.map.state(roles[k])) = 1;|test_flight|OtherAirframes.*"

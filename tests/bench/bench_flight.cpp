@@ -2,7 +2,8 @@
 // interface + supervision + coordination + regulation + the telemetry record),
 // 2-D (10 x 20) and 3-D (15 x 20 x 10), side by side with a leader's tick
 // (no formation layer) and the regulation layer alone; allocations per tick are
-// counted; and a 300 s SIL mission end to end. Results: docs/benchmarks.md.
+// counted, the switching ticks (the field changes cell or label) timed apart;
+// and a 300 s SIL mission end to end. Results: docs/benchmarks.md.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -63,7 +64,7 @@ void tick_benchmark(benchmark::State& st, const std::string& scenario, const std
   std::string error;
   const auto fields = telemetry_fields(*g.vehicle(id));
   auto writer = TelemetryWriter::open(log, fields, {}, error);
-  std::vector<double> row(fields.size()), times, stack_times, telemetry_times;
+  std::vector<double> row(fields.size()), times, stack_times, telemetry_times, switch_times;
   long allocations = 0, ticks = 0, formation_ticks = 0, emergency_ticks = 0;
   for (auto _ : st) {
     st.PauseTiming();
@@ -74,6 +75,7 @@ void tick_benchmark(benchmark::State& st, const std::string& scenario, const std
     // The scenario's leader, flying north at 1 m/s.
     const Eigen::Vector3d start = s.vehicles[0].initial_position;
     LeaderLink leader{true, 0, start, Eigen::Vector3d(1, 0, 0)};
+    int cell = -1, label = -1;
     st.ResumeTiming();
     for (int k = 0; k < 3000; ++k) {  // 60 s of flight per iteration
       st.PauseTiming();
@@ -102,6 +104,10 @@ void tick_benchmark(benchmark::State& st, const std::string& scenario, const std
       emergency_ticks += out.coordination == CoordinationMode::Emergency;
       times.push_back(std::chrono::duration<double, std::micro>(c1 - c0).count());
       stack_times.push_back(std::chrono::duration<double, std::micro>(cm - c0).count());
+      // A switching tick: the field changes cell or label (the blend rule of Theorem 9 runs there).
+      if (out.formation_active && (out.formation.cell != cell || out.formation.label != label))
+        switch_times.push_back(stack_times.back());
+      cell = out.formation.cell, label = out.formation.label;
       telemetry_times.push_back(std::chrono::duration<double, std::micro>(c1 - cm).count());
       heli.command(out.servo);
       if (k % 25 == 0) writer->flush(t);
@@ -111,6 +117,8 @@ void tick_benchmark(benchmark::State& st, const std::string& scenario, const std
   tick_time_counters(st, times, "");
   tick_time_counters(st, stack_times, "stack_");
   tick_time_counters(st, telemetry_times, "telemetry_");
+  if (!switch_times.empty()) tick_time_counters(st, switch_times, "switch_stack_");
+  st.counters["switch_ticks"] = static_cast<double>(switch_times.size());
   st.counters["allocs_per_tick"] = static_cast<double>(allocations) / static_cast<double>(ticks);
   st.counters["formation_share"] = static_cast<double>(formation_ticks) / static_cast<double>(ticks);
   st.counters["emergency_share"] = static_cast<double>(emergency_ticks) / static_cast<double>(ticks);

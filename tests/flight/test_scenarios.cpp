@@ -315,7 +315,9 @@ TEST_P(Section54, TheFollowerReachesRingOneAndKeepsTheFormation) {
   // Delta t <= tau_d no 2-D switch of the supervisor's model starts a blend outside a blocked facet, so only
   // the switch after an off-model detection (from a field the model does not put there) can cut, at most at
   // its four vertices: the vehicle's own check against the export's, computed apart.
-  if (!fg.spherical && fg.smoothing_s <= fg.tau_d_s) EXPECT_LE(f.blend_cuts, 4 * f.resynchronisations);
+  if (!fg.spherical && fg.smoothing_s <= fg.tau_d_s) {
+    EXPECT_LE(f.blend_cuts, 4 * f.resynchronisations);
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(FlightTests, Section54,
