@@ -11,5 +11,6 @@ add_library(hfc_analysis
   time_response.cpp
   formation_validator.cpp
   des_verification.cpp
-  switch_blends.cpp)
+  switch_blends.cpp
+  reach_time.cpp)
 target_link_libraries(hfc_analysis PUBLIC hfc_synthesis hfc_formation_geometry hfc_des Threads::Threads)

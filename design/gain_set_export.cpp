@@ -12,6 +12,7 @@
 #include "analysis/gain_certificate.hpp"
 #include "analysis/loops.hpp"
 #include "analysis/switch_blends.hpp"
+#include "analysis/reach_time.hpp"
 #include "analysis/tuning_margin.hpp"
 #include "common/packed_array.hpp"
 #include "common/read_file.hpp"
@@ -261,6 +262,8 @@ GainSetCandidate build_gain_set_candidate(const GainSetSpec& spec, const std::fu
   c.detection_band_m = spec.detection_band_m;
   c.tau_d_s = spec.tau_d_s;
   c.smoothing_s = spec.smoothing_s;
+  for (const auto& v : spec.vehicles)
+    if (v.role == "follower") c.follower_offsets_m.push_back(v.desired_offset_m);
   c.coordination = spec.coordination;
   c.design_spec = load_design_spec(spec.design_spec_file);
   c.model = load_plant_model(c.design_spec.model_file);
@@ -543,6 +546,31 @@ std::vector<flight::ValidationItem> check_gain_set_candidate(const GainSetCandid
                                       figure(b.sampled_blend_rate_m_s2) + "), beside the in-cell rate"
                                 : "");
     add("formation: switch blends keep the blocked facets (Theorem 9)", fig, b.certified());
+  }
+  if (c.formation->table) {
+    // Liveness with a time: every run the abstraction describes reaches ring 1 within the bound
+    // (analysis/reach_time.hpp), judged with the leader where each follower's partition has it.
+    std::map<std::string, formation::ReachTimeBound> by_leader_cell;
+    const formation::PolarPartition& p = c.formation->table->partition;
+    for (const Eigen::Vector3d& o : c.follower_offsets_m) {
+      const Eigen::Vector2d leader = -o.head<2>();
+      const std::string key = leader.norm() < p.horizon_radius() * (1 - 1e-9) ? des::region_name(p.cell_of(leader)) : "beyond the horizon";
+      if (!by_leader_cell.count(key))
+        by_leader_cell[key] = formation::reach_time_bound(*table, c.cells, *c.formation->table, c.tau_d_s, c.smoothing_s, c.detection_band_m, leader);
+    }
+    const formation::ReachTimeBound* worst = nullptr;
+    std::string leader_at;
+    for (const auto& [key, r] : by_leader_cell)
+      if (!worst || !r.certified() || (worst->certified() && r.bound_s > worst->bound_s)) worst = &r, leader_at = key;
+    std::string fig;
+    if (!worst) fig = "no follower";
+    else if (!worst->unbounded.empty()) fig = "not bounded (leader " + leader_at + "): " + worst->unbounded;
+    else if (worst->simulated_over > 0) fig = "an integrated start stays longer than its bound (not certified): " + worst->first_over;
+    else
+      fig = "within " + figure(worst->bound_s) + " s from every start (worst from " + worst->worst_start + ": " + worst->worst_path + "; leader " + leader_at +
+            "), for runs in the model (estimate = truth, velocity = command); " + std::to_string(worst->entries) + " commanded entries, each leaves its band-widened cell within " +
+            figure(worst->longest_entry_s) + " s (integrated: at most " + figure(100 * worst->tightest_ratio) + " % of its bound)";
+    add("formation: time to ring 1 bounded (abstraction)", fig, worst && worst->certified());
   }
   if (const double a_max = c.formation_spec->options.acceleration_max_m_s2; a_max > 0) {
     // Every validated entry (2-D or 3-D) was judged against the bound, and its samples against its

@@ -78,6 +78,9 @@ struct GainSetCandidate {
   des::Automaton plant, closed_loop;
   double detection_band_m = 0;               ///< the spec's, for the checks
   double tau_d_s = 0, smoothing_s = 0;       ///< the spec's, for the switch-blend check
+  /// The followers' desired offsets (the spec's): where the leader sits in each one's partition, for the
+  /// reach-time check (the alarm is raised only where the leader is in the way).
+  std::vector<Eigen::Vector3d> follower_offsets_m;
   flight::CoordinationParameters coordination;  ///< the spec's, for the position-hold check
   std::string supervisor_error;              ///< why the DES model could not be built, if so
 };

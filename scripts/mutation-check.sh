@@ -6,7 +6,7 @@
 # distance bound, the observer test of compositional nonconflict, the priority
 # certificate's check (b), the pair safety specification, the own supervisors'
 # separation from the starts, the run summary's pair separation, the in-cell
-# acceleration bound) in a copy of the tree, rebuilds only the test that should notice, and
+# acceleration bound, the switch blends, the time-to-ring-1 bound) in a copy of the tree, rebuilds only the test that should notice, and
 # requires that test to FAIL. A mutation that survives means the suite cannot
 # see that check break: the script then exits 1.
 #
@@ -69,6 +69,11 @@ mutations=(
   "switch_blend_expected|analysis/switch_blends.cpp|r >= 0) expected.insert(r);|r >= 0) expected.insert(-2);|test_analysis|SwitchBlends.*"
   "planar_opposite_turn|flight/formation_interface.cpp|axis = planar ? Eigen::Vector3d::UnitZ() : ua.cross|axis = ua.cross|test_flight|FormationInterface.*"
   "switch_blend_sampled_cut|analysis/switch_blends.cpp|{ return !(geo.slack(*c, a) > 0); }|{ return false && !(geo.slack(*c, a) > 0); }|test_analysis|SwitchBlends.*"
+  "reach_extent_arcs|analysis/reach_time.cpp|if (const double in = a + 2 * M_PI * k; in <= a1) take(rho, in);|if (const double in = a + 2 * M_PI * k; in <= a1 && false) take(rho, in);|test_analysis|ReachTime.*"
+  "reach_band_widening|analysis/reach_time.cpp|case Edge::RMinus: box.r0 = -std::min(b, inner) / w; break;|case Edge::RMinus: box.r0 = 0; break;|test_analysis|ReachTime.*"
+  "reach_crossing_cost|analysis/reach_time.cpp|t += tau_d_s + smoothing_s;|t += 0;|test_analysis|ReachTime.*"
+  "reach_alarm_ignored|analysis/reach_time.cpp|if (event == \"C\" && (y == x |if (event == \"C\" && (true |test_analysis|ReachTime.*"
+  "reach_export_gate|design/gain_set_export.cpp|fig, worst && worst->certified());|fig, true);|test_design|GainSetRefusal.Every*"
 )
 
 # Six fields each: a "|" inside a text would shift the others (and once made

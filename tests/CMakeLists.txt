@@ -50,9 +50,10 @@ hfc_test(test_analysis LABELS fast
   analysis/test_tuning_margin.cpp
   analysis/test_small_gain_box.cpp
   analysis/test_time_response.cpp
-  analysis/test_switch_blends.cpp)
+  analysis/test_switch_blends.cpp
+  analysis/test_reach_time.cpp)
 hfc_test(test_design LABELS slow FIXTURE gainsets design/test_design_command.cpp design/test_gain_set_export.cpp design/test_gain_set_signing.cpp
-  design/test_mat_export.cpp design/test_reconfiguration_design.cpp design/test_other_airframes.cpp)
+  design/test_mat_export.cpp design/test_reconfiguration_design.cpp design/test_other_airframes.cpp design/test_reach_time_flight.cpp)
 target_link_libraries(test_design PRIVATE hfc_mat_export)
 hfc_test(test_html_report LABELS browser FIXTURE gainsets design/test_html_report.cpp)
 target_link_libraries(test_html_report PRIVATE hfc_plots)  # OpenCV reads the PDF's page and the screenshot

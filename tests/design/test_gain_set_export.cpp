@@ -170,6 +170,14 @@ std::vector<BrokenDesign> broken_designs() {
          for (formation::CellLabelEntry& e : c.formation->table->entries)
            if (e.cell == formation::CellIndex{1, 1} && e.label == formation::ControlLabel::C0) e.u[1] = {0.6, 0};
        }},
+      // R(3,1) Cr-'s inner vertex values cut to 5 %: inside the cell every condition still holds (no other
+      // check fails), but the field past the inner edge (what the vehicle flies until its crossing is confirmed
+      // the detection band past it) points back out, so the follower may stand at the edge for ever.
+      {"band_turns_back", {"formation: time to ring 1 bounded"},
+       [](GainSetCandidate& c) {
+         for (formation::CellLabelEntry& e : c.formation->table->entries)
+           if (e.cell == formation::CellIndex{3, 1} && e.label == formation::ControlLabel::CrMinus) e.u[0] *= 0.05, e.u[2] *= 0.05;
+       }},
       {"uncontrollable_supervisor", {"supervisor: controllable"},
        [](GainSetCandidate& c) {
          // Drop a region the plant reaches by a detection (uncontrollable): the
@@ -231,6 +239,18 @@ TEST(GainSetExport, TheSwitchBlendsAreCertifiedAndTheirCutsCounted) {
   GainSetCandidate slow = c;
   slow.smoothing_s = 2 * c.tau_d_s;
   expect_switch_blends_pass_saying(slow, {"(Delta t > tau_d: every value an interrupted blend can reach)", "starts take the new value at once"});
+}
+
+// Liveness with a time (analysis/reach_time.hpp): the Section 5.4 set reaches ring 1 from every start within
+// the bound, whose worst path begins where the leader is in the way (R(4,4) holds (5, 15) m: the alarm).
+TEST(GainSetExport, TheTimeToRingOneIsBoundedAndItsWorstPathNamed) {
+  const std::vector<flight::ValidationItem> checks = check_gain_set_candidate(flight_test_candidate(), fixed_time());
+  const flight::ValidationItem* b = find_check(checks, "formation: time to ring 1 bounded (abstraction)");
+  ASSERT_NE(b, nullptr);
+  EXPECT_TRUE(b->passed) << b->figure;
+  for (const char* p : {"within 109.8 s from every start (worst from R(10,4): R(10,4) C > R(10,4) Ctheta+ > R(10,5) Cr- > R(9,5) Cr-", "leader R(4,4)",
+                        "360 commanded entries"})
+    EXPECT_NE(b->figure.find(p), std::string::npos) << p << " in " << b->figure;
 }
 
 // What a vehicle refuses against its own configuration, the export refuses too

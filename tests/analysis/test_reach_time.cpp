@@ -1,0 +1,199 @@
+// The time-to-ring-1 bound of the 2-D abstraction: exact on hand-made fields,
+// never below the integrated field over random tables, the supervisor's paths
+// summed, loops and dead ends named, and the refusals.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+#include <random>
+
+#include "analysis/reach_time.hpp"
+#include "synthesis/formation/cell_controllers.hpp"
+#include "synthesis/formation/vertex_optimiser.hpp"
+
+namespace hfc::formation {
+namespace {
+
+struct ReachCase {
+  VertexTable table;
+  des::CellGraph graph;
+  des::DecisionTable supervisor;
+};
+
+// A small partition (15 m, 3 rings, 20 sectors of 18 degrees as in Section 5.4) with the optimiser's table
+// and the thesis's supervisor.
+const ReachCase& small_case() {
+  static const ReachCase c = [] {
+    const PolarPartition p(15, 3, 20, CountConvention::Cells);
+    ReachCase r{optimise_vertex_table(p, VelocityBound{VelocityBound::Kind::Ball, 1.0}, VertexOptions{}), des::cell_graph(p), {}};
+    r.supervisor = des::decision_table(des::formation_closed_loop(r.graph));
+    return r;
+  }();
+  return c;
+}
+
+CellLabelEntry constant_entry(const CellIndex& c, ControlLabel l, const Eigen::Vector2d& u) {
+  CellLabelEntry e;
+  e.cell = c, e.label = l, e.feasible = true;
+  e.u.fill(u);
+  return e;
+}
+
+TEST(ReachTime, AConstantInwardFieldLeavesWithinTheCellsRadialExtentOverItsSpeed) {
+  const PolarPartition p(15, 3, 20, CountConvention::Cells);
+  const CellIndex c{3, 2};  // r in [10, 15], theta in [18, 36] deg: mid-angle 27 deg, on the direction grid
+  const double mid = p.theta(2) + 0.5 * p.sector_width(), speed = 0.8;
+  const Eigen::Vector2d inward = -speed * Eigen::Vector2d(std::cos(mid), std::sin(mid));
+  const EntryExitTime t = entry_exit_time(p, constant_entry(c, ControlLabel::CrMinus, inward), 0);
+  // Along the mid-direction the cell spans from r_2 cos(9 deg) to r_3; no direction does better for a field along it.
+  const double expected = (15 - 10 * std::cos(0.5 * p.sector_width())) / speed;
+  EXPECT_NEAR(t.in_cell_s, expected, 1e-9);
+  EXPECT_DOUBLE_EQ(t.confirmed_s, t.in_cell_s);  // no band: the crossing is confirmed at the edge
+  // A band of 1 m past the inner edge: the box reaches r = 9 m.
+  const EntryExitTime b = entry_exit_time(p, constant_entry(c, ControlLabel::CrMinus, inward), 1.0);
+  EXPECT_NEAR(b.confirmed_s, (15 - 9 * std::cos(0.5 * p.sector_width())) / speed, 1e-9);
+  EXPECT_DOUBLE_EQ(b.in_cell_s, t.in_cell_s);
+}
+
+TEST(ReachTime, NoProgressNoBound) {
+  const PolarPartition p(15, 3, 20, CountConvention::Cells);
+  const CellIndex c{3, 2};
+  // Values pointing apart (their convex hull holds 0): some point of the cell may stand still.
+  CellLabelEntry apart = constant_entry(c, ControlLabel::CthetaPlus, Eigen::Vector2d::Zero());
+  apart.u = {Eigen::Vector2d(1, 0), Eigen::Vector2d(-1, 0), Eigen::Vector2d(0, 1), Eigen::Vector2d(0, -1)};
+  EXPECT_FALSE(std::isfinite(entry_exit_time(p, apart, 0).in_cell_s));
+  // C0 exits nowhere.
+  EXPECT_FALSE(std::isfinite(entry_exit_time(p, constant_entry(c, ControlLabel::C0, Eigen::Vector2d(1, 0)), 0).in_cell_s));
+  // A band wider than the inner radius cannot be confirmed past a radial edge.
+  const Eigen::Vector2d along(-std::sin(0.5), std::cos(0.5));
+  const EntryExitTime wide = entry_exit_time(p, constant_entry(c, ControlLabel::CthetaPlus, along), 12.0);
+  EXPECT_TRUE(std::isfinite(wide.in_cell_s));
+  EXPECT_FALSE(std::isfinite(wide.confirmed_s));
+}
+
+double confirmed(const VertexTable& t, const CellIndex& c, ControlLabel l, double band) {
+  for (const CellLabelEntry& e : t.entries)
+    if (e.cell == c && e.label == l) return entry_exit_time(t.partition, e, band).confirmed_s;
+  throw std::out_of_range("no entry");
+}
+
+TEST(ReachTime, TheOptimisedTableIsBoundedAndTheIntegratedFieldNeverExceedsTheBound) {
+  const ReachCase& c = small_case();
+  const ReachTimeBound r = reach_time_bound(c.supervisor, c.graph, c.table, 0.5, 0.5, 0.3, Eigen::Vector2d(-8, 0));
+  EXPECT_TRUE(r.certified()) << r.unbounded << " " << r.first_over;
+  EXPECT_EQ(r.starts, 40);  // rings 2 and 3
+  EXPECT_EQ(static_cast<int>(r.by_start.size()), 40);
+  EXPECT_EQ(r.simulated, 9 * r.entries);
+  EXPECT_GT(r.tightest_ratio, 0.5);  // B comes near A somewhere: the bound is not loose by orders
+  EXPECT_LE(r.tightest_ratio, 1.0);
+  // The worst start is where the leader is in the way (R(2,11) holds (-8, 0)): the alarm turns it first.
+  EXPECT_EQ(r.worst_start, "R(3,11)");
+  EXPECT_EQ(r.worst_path.rfind("R(3,11) C > R(3,11) Ctheta+ > ", 0), 0u) << r.worst_path;
+}
+
+// The paths summed: each commanded field its band-widened time, each detection into a region outside ring 1
+// tau_d + Delta t; where the alarm may come on entry, the longer of the two continuations.
+TEST(ReachTime, TheBoundSumsTheSupervisorsPathEntryByEntry) {
+  const ReachCase& c = small_case();
+  const double tau = 0.5, dt = 0.75, band = 0.3, switch_cost = tau + dt;
+  const ReachTimeBound r = reach_time_bound(c.supervisor, c.graph, c.table, tau, dt, band, Eigen::Vector2d(-8, 0));
+  ASSERT_TRUE(r.certified());
+  using L = ControlLabel;
+  // No alarm in sector 1 (the leader is in sector 11): straight in.
+  EXPECT_NEAR(r.by_start.at("R(3,1)"), confirmed(c.table, {3, 1}, L::CrMinus, band) + switch_cost + confirmed(c.table, {2, 1}, L::CrMinus, band), 1e-9);
+  EXPECT_NEAR(r.by_start.at("R(2,1)"), confirmed(c.table, {2, 1}, L::CrMinus, band), 1e-9);
+  // In sector 11 outside the leader's ring the alarm may come: turn, then in through sector 12.
+  const double straight = confirmed(c.table, {3, 11}, L::CrMinus, band) + switch_cost + r.by_start.at("R(2,11)");
+  const double turned = confirmed(c.table, {3, 11}, L::CthetaPlus, band) + switch_cost + confirmed(c.table, {3, 12}, L::CrMinus, band) + switch_cost +
+                        confirmed(c.table, {2, 12}, L::CrMinus, band);
+  EXPECT_NEAR(r.by_start.at("R(3,11)"), std::max(straight, turned), 1e-9);
+  // The leader beyond the horizon raises no alarm: R(3,11) goes straight in like any other.
+  const ReachTimeBound far = reach_time_bound(c.supervisor, c.graph, c.table, tau, dt, band, Eigen::Vector2d(-40, 0));
+  EXPECT_NEAR(far.by_start.at("R(3,11)"), straight, 1e-9);
+  EXPECT_EQ(far.worst_path.find(" C "), std::string::npos) << far.worst_path;
+}
+
+// A: any direction with progress bounds the exit time; B integrates the partition's own interpolation.
+// Over random tables (every vertex value drawn in the ball among those meeting its entry's conditions,
+// exit conditions included) B never stays longer than A's bound, wherever A has one. Without a band
+// Theorem 3's conditions always left A a direction; with one, the field past the exit edge (the
+// multi-affine extrapolation the flight module flies until it confirms) may turn back, and the bound
+// then names the entry: the vertex conditions do not provide for the band.
+TEST(ReachTime, PropertyTheIntegratedFieldNeverOutlastsTheBoundOverRandomTables) {
+  std::mt19937 rng(20261224);
+  std::uniform_real_distribution<double> angle(-M_PI, M_PI), radius(0.05, 1.0);
+  int bounded_without_band = 0, unbounded_with_band = 0;
+  for (int draw = 0; draw < 12; ++draw) {
+    ReachCase c = small_case();
+    for (CellLabelEntry& e : c.table.entries) {
+      const CellConstraints cc = cell_constraints(c.table.partition, e.cell, e.label);
+      for (int m = 0; m < 4; ++m)
+        for (int tries = 0; tries < 400; ++tries) {
+          const double a = angle(rng), rr = radius(rng);
+          const Eigen::Vector2d u(rr * std::cos(a), rr * std::sin(a));
+          bool inside = true;
+          for (const VertexConstraint& k : cc.at[static_cast<std::size_t>(m)]) inside &= k.c.dot(u) < 0;  // exit conditions too (c = -n there)
+          if (inside) {
+            e.u[static_cast<std::size_t>(m)] = u;
+            break;
+          }
+        }
+    }
+    for (double band : {0.0, 0.5}) {
+      const ReachTimeBound r = reach_time_bound(c.supervisor, c.graph, c.table, 0.5, 0.5, band, Eigen::Vector2d(-8, 0), 360);
+      ASSERT_EQ(r.simulated_over, 0) << "draw " << draw << ", band " << band << ": " << r.first_over;
+      EXPECT_GT(r.simulated, 0);
+      EXPECT_LE(r.tightest_ratio, 1.0);
+      if (band == 0) bounded_without_band += r.certified();
+      else if (!r.unbounded.empty()) {
+        ++unbounded_with_band;
+        EXPECT_NE(r.unbounded.find("commanded without a bounded entry"), std::string::npos) << r.unbounded;
+      }
+    }
+  }
+  EXPECT_EQ(bounded_without_band, 12);
+  EXPECT_GT(unbounded_with_band, 0);
+}
+
+// A loop the supervisor can run round outside ring 1 leaves the bound infinite, named: a hand-made table
+// that turns a follower to and fro between R(2,1) and R(2,2) (nonblocking, say, through a ring-1 exit it
+// never takes, is not enough: every path must end).
+TEST(ReachTime, ALoopOutsideRingOneIsNamedAndLeavesTheBoundInfinite) {
+  const ReachCase& c = small_case();
+  des::DecisionTable t;
+  t.states = 4, t.events = 4;
+  t.state_names = {"R(2,1)|turn", "moving+", "R(2,2)|back", "moving-"};
+  t.event_names = {"Ctheta+", "Ctheta-", "d(R(2,1)>R(2,2))", "d(R(2,2)>R(2,1))"};
+  t.controllable = {true, true, false, false};
+  t.offset = {0, 1, 2, 3, 4};
+  t.edge_event = {0, 2, 1, 3};
+  t.edge_next = {1, 2, 3, 0};
+  t.command = {0, -1, 1, -1};
+  t.initial = {0};
+  const ReachTimeBound r = reach_time_bound(t, c.graph, c.table, 0.5, 0.5, 0.3, Eigen::Vector2d(-40, 0));
+  EXPECT_FALSE(r.certified());
+  EXPECT_FALSE(std::isfinite(r.bound_s));
+  EXPECT_NE(r.unbounded.find("can loop outside ring 1 through R(2,1)|turn"), std::string::npos) << r.unbounded;
+  // The same table cut open after R(2,2)'s command: a dead end outside ring 1, named too.
+  t.offset = {0, 1, 2, 3, 3};
+  t.edge_event = {0, 2, 1};
+  t.edge_next = {1, 2, 3};
+  const ReachTimeBound dead = reach_time_bound(t, c.graph, c.table, 0.5, 0.5, 0.3, Eigen::Vector2d(-40, 0));
+  EXPECT_FALSE(dead.certified());
+  EXPECT_NE(dead.unbounded.find("the state moving- has no move outside ring 1"), std::string::npos) << dead.unbounded;
+}
+
+TEST(ReachTime, RefusesBadArguments) {
+  const ReachCase& c = small_case();
+  const Eigen::Vector2d leader(-40, 0);
+  EXPECT_THROW(reach_time_bound(c.supervisor, c.graph, c.table, -0.1, 0.5, 0.3, leader), std::invalid_argument);
+  EXPECT_THROW(reach_time_bound(c.supervisor, c.graph, c.table, 0.5, NAN, 0.3, leader), std::invalid_argument);
+  EXPECT_THROW(reach_time_bound(c.supervisor, c.graph, c.table, 0.5, 0.5, -1, leader), std::invalid_argument);
+  EXPECT_THROW(reach_time_bound(c.supervisor, c.graph, c.table, 0.5, 0.5, 0.3, Eigen::Vector2d(NAN, 0)), std::invalid_argument);
+  des::CellGraph other = des::cell_graph(PolarPartition(15, 2, 20, CountConvention::Cells));
+  EXPECT_THROW(reach_time_bound(c.supervisor, other, c.table, 0.5, 0.5, 0.3, leader), std::invalid_argument);
+  EXPECT_THROW(entry_exit_time(c.table.partition, c.table.entries.front(), 0.3, 2), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace hfc::formation

@@ -1,0 +1,77 @@
+// The export's time-to-ring-1 bound (analysis/reach_time.hpp) against the flight
+// module itself: the onboard formation interface of the exported Section 5.4
+// set, flown on the abstraction it was designed for (the estimate the truth,
+// the velocity the command, integrated at the 50 Hz tick) from random starts
+// over the whole partition, must reach ring 1 within the bound the analysis
+// gives for its start region: a second computation of the same claim, by the
+// code that flies.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "analysis/reach_time.hpp"
+#include "flight/formation_interface.hpp"
+#include "flight_fixture.hpp"
+#include "gain_set_fixture.hpp"
+#include "synthesis/des/decision_table.hpp"
+
+namespace hfc {
+namespace {
+
+TEST(ReachTimeInFlight, TheFormationInterfaceOnTheAbstractionReachesRingOneWithinTheBoundFromRandomStarts) {
+  const GainSetCandidate& c = testing::flight_test_candidate();
+  const flight::FormationGains& f = *testing::loaded_gain_set("flight_test_2d").vehicle("follower")->formation;
+  ASSERT_TRUE(c.formation && c.formation->table);
+  const des::DecisionTable table = des::decision_table(c.closed_loop);
+  const formation::PolarPartition& p = c.formation->table->partition;
+  const formation::ReachTimeBound r =
+      formation::reach_time_bound(table, c.cells, *c.formation->table, f.tau_d_s, f.smoothing_s, f.detection_band_m, -f.desired_offset_m.head<2>());
+  ASSERT_TRUE(r.certified()) << r.unbounded << r.first_over;
+
+  constexpr double dt = 0.02;  // the control tick
+  std::mt19937 rng(20261224);
+  std::uniform_real_distribution<double> radius(p.ring_width() * 1.02, p.horizon_radius() * 0.999), angle(-M_PI, M_PI);
+  int flown = 0, in_model = 0;
+  double worst_ratio = 0;
+  for (int run = 0; run < 120; ++run) {
+    const double rho = radius(rng), a = angle(rng);
+    const Eigen::Vector2d start(rho * std::cos(a), rho * std::sin(a));
+    const std::string start_region = des::region_name(p.cell_of(start));
+    ASSERT_TRUE(r.by_start.count(start_region)) << start_region;
+    const double bound = r.by_start.at(start_region);
+    flight::FormationInterface fi(f, flight::FormationOptions{});
+    flight::LeaderLink leader{true, 0, Eigen::Vector3d(0, 0, 10), Eigen::Vector3d(1, 0.5, 0)};  // on a line: the field is relative to it
+    flight::StateEstimate own;
+    own.position = leader.position + f.desired_offset_m + Eigen::Vector3d(start.x(), start.y(), 0);
+    double reached = -1;
+    int detections = 0;
+    flight::FormationInterface::Output out;
+    for (int k = 0; k * dt <= 2 * bound + 10; ++k) {
+      const double t = k * dt;
+      leader.time_s = own.time_s = t;
+      leader.position = Eigen::Vector3d(0, 0, 10) + t * leader.velocity;
+      out = fi.step(t, own, leader);
+      detections += out.detection;
+      if (out.ring == 1) {
+        reached = t;
+        break;
+      }
+      own.position += dt * out.velocity;
+    }
+    ++flown;
+    ASSERT_GE(reached, 0) << "run " << run << " from " << start_region << " never reached ring 1";
+    if (out.resynchronisations > 0) continue;  // a crossing outside the model (e.g. through a vertex): not what the bound covers
+    ++in_model;
+    // The flight module decides at ticks: each confirmation may come up to one tick after the continuous time.
+    EXPECT_LE(reached, bound + dt * (detections + 1)) << "run " << run << " from " << start_region;
+    worst_ratio = std::max(worst_ratio, reached / bound);
+  }
+  EXPECT_EQ(flown, 120);
+  EXPECT_GE(in_model, 110);  // the property was exercised on runs the bound covers
+  std::printf("ReachTimeInFlight: %d of %d runs in the model, longest flown time %.0f %% of its start's bound; bound %.1f s from %s\n", in_model,
+              flown, 100 * worst_ratio, r.bound_s, r.worst_start.c_str());
+}
+
+}  // namespace
+}  // namespace hfc
