@@ -6,7 +6,9 @@
 #include <iostream>
 #include <sstream>
 
+#include "analysis/reach_time.hpp"
 #include "design/formation_design.hpp"
+#include "design/gain_set_export.hpp"
 #include "analysis/des_verification.hpp"
 #include "design/json_io.hpp"
 #include "synthesis/des/multi_follower.hpp"
@@ -34,6 +36,40 @@ constexpr const char* kAssumesOnTime =
     "each step begins with every follower's supervisor keeping ring 1 of its previous slot (its estimate within ring 1's radius + the "
     "detection band + v_max tau_d of it): the mission steps on time, not on that condition, so the flight measures it; and every follower "
     "steps at once (one mission clock: exact in process, over UDP within the spread of StartMission's arrival)";
+// The reach barrier (ReconfigurationReport::ReachBarrier): the gain set's formation design, its supervisor's
+// decision table, and the bound from every start region each follower's estimate may begin in.
+ReconfigurationReport::ReachBarrier reach_barrier(const FlightBinding& b, const std::vector<Eigen::Vector2d>& slots, double at_s) {
+  ReconfigurationReport::ReachBarrier out;
+  out.judged = true;
+  const GainSetCandidate c = build_gain_set_candidate(load_gain_set_spec(b.gain_set_spec));
+  if (!c.formation || !c.formation->table) {
+    out.worst = "the gain set's formation design failed: " + c.formation_error;
+    return out;
+  }
+  const des::DecisionTable table = des::decision_table(c.closed_loop);
+  out.bound_s = 0;
+  for (std::size_t k = 0; k < slots.size(); ++k) {
+    const formation::ReachTimeBound r =
+        formation::reach_time_bound(table, c.cells, *c.formation->table, c.tau_d_s, c.smoothing_s, c.detection_band_m, -slots[k]);
+    if (!r.certified()) {
+      out.bound_s = std::numeric_limits<double>::infinity();
+      out.worst = b.ids[k] + ": not bounded: " + (r.unbounded.empty() ? r.first_over : r.unbounded);
+      return out;
+    }
+    for (const formation::CellIndex& cell : b.starts[k]) {
+      const std::string name = des::region_name(cell);
+      const double t = cell.ring == 1 ? 0 : r.by_start.at(name);
+      if (t > out.bound_s || out.worst.empty()) out.bound_s = std::max(out.bound_s, t), out.worst = b.ids[k] + " from " + name;
+    }
+  }
+  out.holds = out.bound_s <= at_s;
+  return out;
+}
+
+constexpr const char* kAssumesBarrier =
+    "; and no follower leaves its first slot before every follower has reached ring 1 of it: at_s is at least the bound on the time to ring "
+    "1 from every start region (reach_barrier: the abstraction's runs, analysis/reach_time.hpp), so out of step a follower at step 0 is "
+    "judged formed and the approach is step 0's own verdict";
 constexpr const char* kAssumesOnRing1 =
     "each follower takes a step only once its estimate is in ring 1 of the slot it leaves (enforced onboard: the mission's tasks end "
     "\"until\": \"ring_1\"), so within ring 1's radius of it, inside the certificate's starts (ring 1's radius + the detection band + "
@@ -122,6 +158,10 @@ ReconfigurationReport run_reconfiguration_design(const ReconfigurationSpec& spec
   // sets of the flight binding, as `hfc-design followers` judges them).
   r.certified = true;
   const bool on_ring1 = spec.advance == ReconfigurationSpec::Advance::OnRing1;
+  if (on_ring1) {
+    std::cerr << "[reconfigure] the time to ring 1 from the starts (the gain set's formation design)\n";
+    r.reach_barrier = reach_barrier(b, r.stages.front(), spec.at_s);
+  }
   std::vector<des::MultiFollowerProblem> stages;
   std::vector<des::LocalModularSupervisors> stage_own;
   std::vector<std::vector<std::vector<formation::CellIndex>>> stage_starts;
@@ -133,6 +173,13 @@ ReconfigurationReport run_reconfiguration_design(const ReconfigurationSpec& spec
     const std::vector<Eigen::Vector2d>& prev = r.stages[static_cast<std::size_t>(std::max(0, s - 1))];
     std::vector<std::vector<formation::CellIndex>> starts(n);
     if (s == 0) starts = b.starts;
+    // With the barrier, out of step a follower at step 0 is one in ring 1 of its slot (it steps on no sooner).
+    std::vector<std::vector<formation::CellIndex>> formed(n);
+    for (std::size_t k = 0; s == 0 && r.reach_barrier.holds && k < n; ++k)
+      for (int c = 0; c < ps.partition.cell_count(); ++c) {
+        const formation::CellIndex cell{c / ps.partition.sectors() + 1, c % ps.partition.sectors() + 1};
+        if (ps.partition.distance_to_cell(cell, Eigen::Vector2d::Zero()) <= start_radius) formed[k].push_back(cell);
+      }
     for (std::size_t k = 0; s > 0 && k < n; ++k) {
       const Eigen::Vector2d at = prev[k] - ps.offsets[k];
       for (int c = 0; c < ps.partition.cell_count(); ++c) {
@@ -163,7 +210,9 @@ ReconfigurationReport run_reconfiguration_design(const ReconfigurationSpec& spec
     if (!product.refused_starts.empty()) v.witness = "follower " + std::to_string(product.refused_starts.front()) + "'s supervisor refuses a start region";
     r.certified = r.certified && v.separated;
     r.step_verdicts.push_back(std::move(v));
-    if (on_ring1) stages.push_back(std::move(ps)), stage_own.push_back(std::move(own)), stage_starts.push_back(std::move(starts));
+    if (on_ring1)
+      stages.push_back(std::move(ps)), stage_own.push_back(std::move(own)),
+          stage_starts.push_back(s == 0 && r.reach_barrier.holds ? std::move(formed) : std::move(starts));
   }
   if (on_ring1) {
     std::cerr << "[reconfigure] followers out of step: every pair at every two of the " << stages.size() << " stages\n";
@@ -258,8 +307,13 @@ io::json to_json(const ReconfigurationReport& r) {
                                                            {"apart", r.out_of_step.apart},
                                                            {"product_states", r.out_of_step.product_states},
                                                            {"witness", r.out_of_step.witness.empty() ? io::json(nullptr) : io::json(r.out_of_step.witness)}}},
+          {"reach_barrier", !r.reach_barrier.judged ? io::json(nullptr)
+                                                     : io::json{{"bound_s", std::isfinite(r.reach_barrier.bound_s) ? io::json(r.reach_barrier.bound_s) : io::json(nullptr)},
+                                                                {"worst", r.reach_barrier.worst},
+                                                                {"holds", r.reach_barrier.holds}}},
           {"certified", r.certified},
-          {"assumes", r.out_of_step.judged ? kAssumesOnRing1 : kAssumesOnTime}};
+          {"assumes", !r.out_of_step.judged ? std::string(kAssumesOnTime)
+                                            : std::string(kAssumesOnRing1) + (r.reach_barrier.holds ? std::string(kAssumesBarrier) : std::string())}};
 }
 
 std::string to_text(const ReconfigurationReport& r) {
@@ -298,11 +352,22 @@ std::string to_text(const ReconfigurationReport& r) {
     o << "  out of step (a follower at one step, another at a different one): " << x.combinations - x.apart << " interacting combinations ("
       << x.apart << " apart), " << x.product_states << " product states: "
       << (x.separated ? "kept apart by the own supervisors" : "NOT kept apart: " + x.witness) << "\n";
+  if (const auto& g = r.reach_barrier; g.judged) {
+    o << "  time to ring 1 from the starts: ";
+    if (std::isfinite(g.bound_s)) {
+      std::snprintf(buf, sizeof buf, "at most %.1f s (%s)", g.bound_s, g.worst.c_str());
+      o << buf << (g.holds ? ", before the first step at " : ", after the first step at ") << r.spec.at_s << " s: step 0 judged "
+        << (g.holds ? "formed out of step\n" : "from the starts out of step\n");
+    } else {
+      o << "not bounded (" << g.worst << "): step 0 judged from the starts out of step\n";
+    }
+  }
   o << (r.certified ? std::string("certified: the own supervisors keep every pair apart in every step") +
                           (x.judged ? " and at every two steps" : "") + " (reachable product, confirmed by independent reachability)"
                     : std::string("NOT CERTIFIED: a step's own supervisors may bring two followers closer than the separation"))
-    << (x.judged ? "; assumes each follower steps only once its estimate is in ring 1 of the slot it leaves (enforced: the missions' tasks "
-                   "end \"until\": \"ring_1\")\n"
+    << (x.judged ? std::string("; assumes each follower steps only once its estimate is in ring 1 of the slot it leaves (enforced: the missions' "
+                               "tasks end \"until\": \"ring_1\")") +
+                       (r.reach_barrier.holds ? ", and, for step 0, that every follower reaches ring 1 within the bound (the abstraction's runs)\n" : "\n")
                  : "; assumes each step begins with every follower keeping ring 1 of its previous slot (the mission steps on time: measured "
                    "in flight) and every follower steps at once (one mission clock)\n");
   return o.str();

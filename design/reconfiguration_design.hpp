@@ -5,6 +5,7 @@
 // (synthesis/formation/reconfiguration.hpp), their clearance decided twice
 // (closed form and sampling, which must agree), and one mission per follower
 // (hfc.mission/1) that flies them.
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -68,6 +69,18 @@ struct ReconfigurationReport {
     std::size_t product_states = 0;   ///< summed over the interacting ones
     std::string witness;              ///< the first unsafe one ("" when separated)
   } out_of_step;
+  /// On ring 1: a bound on the time by which every follower has reached ring 1
+  /// of its first slot from the flight binding's starts (analysis/reach_time.hpp,
+  /// the abstraction's runs, the gain set's vertex table and supervisor). When
+  /// it is at most at_s no follower can leave step 0 before the formation has
+  /// formed, so step 0 enters the out-of-step judgement formed (ring 1 + u of
+  /// its slots, as every later step); the approach itself is step 0's verdict.
+  struct ReachBarrier {
+    bool judged = false;
+    double bound_s = std::numeric_limits<double>::infinity();
+    std::string worst;     ///< the follower and start region the bound comes from, or why there is none
+    bool holds = false;    ///< bound_s <= at_s
+  } reach_barrier;
   bool certified = false;  ///< every step separated (and, on ring 1, every two steps)
 };
 /// Plans and checks (progress on stderr). Throws DesignError when no assignment keeps the

@@ -144,8 +144,10 @@ TEST(ReconfigureCommand, TheWedgeReformsAsALineAbreastWithinThePlansAssumptions)
 // plan judges every interacting pair of followers at every two different steps
 // and is certified; its missions, as shipped, end every task but the last
 // "until": "ring_1". From wedge_4_line_abreast.json's starts, 4.5 m towards
-// the leader, the same switch on ring 1 is not certified: a follower still
-// reaching its first slot (step 0) while its neighbour is steps on.
+// the leader, the same switch on ring 1 is certified only because the first
+// step comes after every follower has reached ring 1 (the reach barrier):
+// stepping sooner, a follower still reaching its first slot (step 0) may meet
+// a neighbour steps on.
 TEST(ReconfigureCommand, OnRing1TheFormedWedgeIsCertifiedForFollowersOutOfStep) {
   const ReconfigurationReport r = run_reconfiguration_design(load_reconfiguration_spec(testing::data_path(kOnRing1)));
   EXPECT_EQ(r.spec.advance, ReconfigurationSpec::Advance::OnRing1);
@@ -171,14 +173,27 @@ TEST(ReconfigureCommand, OnRing1TheFormedWedgeIsCertifiedForFollowersOutOfStep) 
   EXPECT_EQ(j["advance"], "on_ring_1");
   EXPECT_EQ(j["out_of_step"]["separated"], true);
   EXPECT_NE(to_text(r).find("and at every two steps"), std::string::npos);
-  // From the unformed starts: refused with the cells and the steps named, exit 1, nothing written.
+  EXPECT_TRUE(r.reach_barrier.judged);
+  EXPECT_TRUE(r.reach_barrier.holds) << r.reach_barrier.worst;
+  EXPECT_EQ(j["reach_barrier"]["holds"], true);
+  // From the unformed starts (4.5 m towards the leader): certified because no follower steps before the bound
+  // on every follower's time to ring 1 from its starts (analysis/reach_time.hpp); with the first step before
+  // that bound, refused with the cells and the steps named, exit 1, nothing written.
   const std::filesystem::path dir = testing::scratch("reconfigure", "on_ring1_unformed");
   io::json spec = io::read_json_file(testing::data_path(kOnRing1));
   spec["followers"] = testing::data_path("formation/wedge_4_flight.json");
   const std::string file = (dir / "spec.json").string();
   std::ofstream(file) << spec.dump();
+  const ReconfigurationReport unformed = run_reconfiguration_design(load_reconfiguration_spec(file));
+  EXPECT_TRUE(unformed.certified) << unformed.out_of_step.witness;
+  EXPECT_NEAR(unformed.reach_barrier.bound_s, 13.6, 0.05);  // f1 from R(3,11), 6 m of start error around its start
+  EXPECT_LE(unformed.reach_barrier.bound_s, spec["at_s"].get<double>());
+  EXPECT_NE(to_text(unformed).find("before the first step at 20 s: step 0 judged formed out of step"), std::string::npos) << to_text(unformed);
+  spec["at_s"] = 3;
+  std::ofstream(file) << spec.dump();
   const CommandResult c = run_command("reconfigure " + file + " --out " + (dir / "missions").string());
   EXPECT_EQ(c.exit_code, 1) << c.output;
+  EXPECT_NE(c.output.find("after the first step at 3 s: step 0 judged from the starts"), std::string::npos) << c.output;
   EXPECT_NE(c.output.find("out of step"), std::string::npos) << c.output;
   EXPECT_NE(c.output.find("at step 0, follower"), std::string::npos) << c.output;
   EXPECT_FALSE(std::filesystem::exists(dir / "missions" / "f1.json"));
@@ -216,6 +231,41 @@ TEST(ReconfigureCommand, OnRing1EachFollowerStepsOnlyOnceItIsInRing1) {
         EXPECT_LE(log.samples[tick][distance], start_radius) << "the step at " << c.t_s << " s";
       }
     }
+  }
+}
+
+// The reach barrier flown: the shipped on-ring-1 scenario with the wedge's usual starts (4.5 m from each slot
+// towards the leader, data/scenarios/wedge_4_line.json's) on the nonlinear plant: every follower is in ring 1
+// of its first slot within the bound the certificate relies on (13.6 s, the abstraction's), so before the
+// first step; then every step reached, no fault, every pair above 3 m.
+TEST(ReconfigureCommand, OnRing1FromTheUnformedStartsEveryFollowerIsInRingOneBeforeTheFirstStep) {
+  io::json spec = io::read_json_file(testing::data_path(kOnRing1));
+  spec["followers"] = testing::data_path("formation/wedge_4_flight.json");
+  const std::string file = (testing::scratch("reconfigure", "on_ring1_unformed_flown") / "spec.json").string();
+  std::ofstream(file) << spec.dump();
+  const ReconfigurationReport plan = run_reconfiguration_design(load_reconfiguration_spec(file));
+  ASSERT_TRUE(plan.certified && plan.reach_barrier.holds);
+  flight::Scenario s = testing::scenario("wedge_4_line_abreast_on_ring1");
+  const flight::Scenario usual = testing::scenario("wedge_4_line");
+  ASSERT_EQ(s.vehicles.size(), usual.vehicles.size());
+  for (std::size_t k = 0; k < s.vehicles.size(); ++k) {
+    ASSERT_EQ(s.vehicles[k].id, usual.vehicles[k].id);
+    s.vehicles[k].initial_position = usual.vehicles[k].initial_position;
+  }
+  const flight::RunSummary r = flight::run_scenario(s, testing::loaded_gain_set("wedge_4_hold"), testing::run_dir("wedge_4_on_ring1_unformed"));
+  EXPECT_EQ(r.separation_violations(), 0);
+  for (const auto& p : r.pairs) EXPECT_GE(p.min_true_separation_m, s.separation_m) << p.a << "-" << p.b;
+  for (std::size_t k = 1; k < r.vehicles.size(); ++k) {
+    const flight::VehicleRunSummary& f = r.vehicles[k];
+    SCOPED_TRACE(f.id);
+    EXPECT_EQ(f.fault, flight::FaultCause::None) << flight::to_string(f.fault);
+    EXPECT_GE(f.time_to_ring1_s, 0);
+    EXPECT_LE(f.time_to_ring1_s, plan.reach_barrier.bound_s);
+    std::printf("%s: ring 1 after %.2f s (bound %.1f s), first step at %.2f s\n", f.id.c_str(), f.time_to_ring1_s, plan.reach_barrier.bound_s,
+                f.reconfigurations.empty() ? -1.0 : f.reconfigurations.front().t_s);
+    ASSERT_EQ(f.reconfigurations.size(), static_cast<std::size_t>(plan.plan.steps));
+    EXPECT_GE(f.reconfigurations.front().t_s, s.vehicles[k].start_mission_s + plan.spec.at_s - 1e-9);
+    for (const auto& c : f.reconfigurations) EXPECT_GE(c.time_to_ring1_s, 0) << "the step at " << c.t_s << " s never reached ring 1";
   }
 }
 
