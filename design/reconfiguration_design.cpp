@@ -1,9 +1,11 @@
 #include "design/reconfiguration_design.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <map>
 #include <sstream>
 
 #include "analysis/reach_time.hpp"
@@ -36,9 +38,22 @@ constexpr const char* kAssumesOnTime =
     "each step begins with every follower's supervisor keeping ring 1 of its previous slot (its estimate within ring 1's radius + the "
     "detection band + v_max tau_d of it): the mission steps on time, not on that condition, so the flight measures it; and every follower "
     "steps at once (one mission clock: exact in process, over UDP within the spread of StartMission's arrival)";
+// The cells of p within `radius` of `at` (partition frame): where a step may start a follower (a lower bound of
+// the distance, so every cell that near is in).
+std::vector<formation::CellIndex> cells_near(const formation::PolarPartition& p, const Eigen::Vector2d& at, double radius) {
+  std::vector<formation::CellIndex> out;
+  for (int c = 0; c < p.cell_count(); ++c) {
+    const formation::CellIndex cell{c / p.sectors() + 1, c % p.sectors() + 1};
+    if (p.distance_to_cell(cell, at) <= radius) out.push_back(cell);
+  }
+  return out;
+}
+
 // The reach barrier (ReconfigurationReport::ReachBarrier): the gain set's formation design, its supervisor's
-// decision table, and the bound from every start region each follower's estimate may begin in.
-ReconfigurationReport::ReachBarrier reach_barrier(const FlightBinding& b, const std::vector<Eigen::Vector2d>& slots, double at_s) {
+// decision table, and per stage the bound from every region a follower's estimate may begin it in (stage 0: the
+// binding's starts; later: within `start_radius` of the previous slot), against the time its task gives it.
+ReconfigurationReport::ReachBarrier reach_barrier(const ReconfigurationSpec& spec, const ReconfigurationReport& r, double start_radius) {
+  const FlightBinding& b = *spec.followers.flight;
   ReconfigurationReport::ReachBarrier out;
   out.judged = true;
   const GainSetCandidate c = build_gain_set_candidate(load_gain_set_spec(b.gain_set_spec));
@@ -46,26 +61,47 @@ ReconfigurationReport::ReachBarrier reach_barrier(const FlightBinding& b, const 
     out.worst = "the gain set's formation design failed: " + c.formation_error;
     return out;
   }
+  const formation::PolarPartition& p = c.formation->table->partition;
   const des::DecisionTable table = des::decision_table(c.closed_loop);
-  out.bound_s = 0;
-  for (std::size_t k = 0; k < slots.size(); ++k) {
-    const formation::ReachTimeBound r =
-        formation::reach_time_bound(table, c.cells, *c.formation->table, c.tau_d_s, c.smoothing_s, c.detection_band_m, -slots[k]);
-    if (!r.certified()) {
-      out.bound_s = std::numeric_limits<double>::infinity();
-      out.worst = b.ids[k] + ": not bounded: " + (r.unbounded.empty() ? r.first_over : r.unbounded);
-      return out;
+  std::map<std::string, formation::ReachTimeBound> by_leader;  // the bound depends on the slot only through the leader's cell
+  const int steps = r.plan.steps, last = static_cast<int>(r.stages.size()) - 1;
+  for (int s = 0; s <= last; ++s) {
+    double bound = 0;
+    std::string worst;
+    for (std::size_t k = 0; k < r.stages[static_cast<std::size_t>(s)].size(); ++k) {
+      const Eigen::Vector2d slot = r.stages[static_cast<std::size_t>(s)][k];
+      const Eigen::Vector2d leader = -slot;
+      const std::string key = leader.norm() < p.horizon_radius() * (1 - 1e-9) ? des::region_name(p.cell_of(leader)) : "beyond";
+      auto it = by_leader.find(key);
+      if (it == by_leader.end())
+        it = by_leader.emplace(key, formation::reach_time_bound(table, c.cells, *c.formation->table, c.tau_d_s, c.smoothing_s, c.detection_band_m, leader)).first;
+      const formation::ReachTimeBound& rb = it->second;
+      if (!rb.certified()) {
+        out.worst = b.ids[k] + " at step " + std::to_string(s) + ": not bounded: " + (rb.unbounded.empty() ? rb.first_over : rb.unbounded);
+        out.bound_s = std::numeric_limits<double>::infinity();
+        return out;
+      }
+      const std::vector<formation::CellIndex> starts =
+          s == 0 ? b.starts[k] : cells_near(p, r.stages[static_cast<std::size_t>(s - 1)][k] - slot, start_radius);
+      for (const formation::CellIndex& cell : starts) {
+        const double t = cell.ring == 1 ? 0 : rb.by_start.at(des::region_name(cell));
+        if (t > bound || worst.empty()) bound = std::max(bound, t), worst = b.ids[k] + " from " + des::region_name(cell);
+      }
     }
-    for (const formation::CellIndex& cell : b.starts[k]) {
-      const std::string name = des::region_name(cell);
-      const double t = cell.ring == 1 ? 0 : r.by_start.at(name);
-      if (t > out.bound_s || out.worst.empty()) out.bound_s = std::max(out.bound_s, t), out.worst = b.ids[k] + " from " + name;
-    }
+    out.stage_bound_s.push_back(bound);
+    // The time its task gives the stage: at_s, step_s, the return's hold; the last is held to the end.
+    const double given = s == 0 ? spec.at_s : s == last ? std::numeric_limits<double>::infinity() : s == steps && spec.return_after_s > 0 ? spec.return_after_s : spec.step_s;
+    if (s == 0) out.bound_s = bound, out.worst = worst, out.holds = bound <= given;
+    if (!(bound <= given) && out.first_late.empty())
+      out.first_late = "step " + std::to_string(s) + ": " + worst + " may need " + std::to_string(bound) + " s, its task gives " + std::to_string(given) + " s";
   }
-  out.holds = out.bound_s <= at_s;
+  out.every_stage = out.first_late.empty();
   return out;
 }
 
+constexpr const char* kAssumesEveryStage =
+    "; that start is bounded for the abstraction's runs: every follower reaches ring 1 of each step's slot within the time its task gives "
+    "it, from wherever the previous step may leave it (reach_barrier, analysis/reach_time.hpp)";
 constexpr const char* kAssumesBarrier =
     "; and no follower leaves its first slot before every follower has reached ring 1 of it: at_s is at least the bound on the time to ring "
     "1 from every start region (reach_barrier: the abstraction's runs, analysis/reach_time.hpp), so out of step a follower at step 0 is "
@@ -158,10 +194,8 @@ ReconfigurationReport run_reconfiguration_design(const ReconfigurationSpec& spec
   // sets of the flight binding, as `hfc-design followers` judges them).
   r.certified = true;
   const bool on_ring1 = spec.advance == ReconfigurationSpec::Advance::OnRing1;
-  if (on_ring1) {
-    std::cerr << "[reconfigure] the time to ring 1 from the starts (the gain set's formation design)\n";
-    r.reach_barrier = reach_barrier(b, r.stages.front(), spec.at_s);
-  }
+  std::cerr << "[reconfigure] the time to ring 1 of every step's slot (the gain set's formation design)\n";
+  r.reach_barrier = reach_barrier(spec, r, start_radius);
   std::vector<des::MultiFollowerProblem> stages;
   std::vector<des::LocalModularSupervisors> stage_own;
   std::vector<std::vector<std::vector<formation::CellIndex>>> stage_starts;
@@ -173,20 +207,10 @@ ReconfigurationReport run_reconfiguration_design(const ReconfigurationSpec& spec
     const std::vector<Eigen::Vector2d>& prev = r.stages[static_cast<std::size_t>(std::max(0, s - 1))];
     std::vector<std::vector<formation::CellIndex>> starts(n);
     if (s == 0) starts = b.starts;
+    for (std::size_t k = 0; s > 0 && k < n; ++k) starts[k] = cells_near(ps.partition, prev[k] - ps.offsets[k], start_radius);
     // With the barrier, out of step a follower at step 0 is one in ring 1 of its slot (it steps on no sooner).
     std::vector<std::vector<formation::CellIndex>> formed(n);
-    for (std::size_t k = 0; s == 0 && r.reach_barrier.holds && k < n; ++k)
-      for (int c = 0; c < ps.partition.cell_count(); ++c) {
-        const formation::CellIndex cell{c / ps.partition.sectors() + 1, c % ps.partition.sectors() + 1};
-        if (ps.partition.distance_to_cell(cell, Eigen::Vector2d::Zero()) <= start_radius) formed[k].push_back(cell);
-      }
-    for (std::size_t k = 0; s > 0 && k < n; ++k) {
-      const Eigen::Vector2d at = prev[k] - ps.offsets[k];
-      for (int c = 0; c < ps.partition.cell_count(); ++c) {
-        const formation::CellIndex cell{c / ps.partition.sectors() + 1, c % ps.partition.sectors() + 1};
-        if (ps.partition.distance_to_cell(cell, at) <= start_radius) starts[k].push_back(cell);  // a lower bound: every cell that near
-      }
-    }
+    for (std::size_t k = 0; s == 0 && r.reach_barrier.holds && k < n; ++k) formed[k] = cells_near(ps.partition, Eigen::Vector2d::Zero(), start_radius);
     des::LocalModularSupervisors own;
     try {
       own = des::own_supervisors(ps);
@@ -310,10 +334,13 @@ io::json to_json(const ReconfigurationReport& r) {
           {"reach_barrier", !r.reach_barrier.judged ? io::json(nullptr)
                                                      : io::json{{"bound_s", std::isfinite(r.reach_barrier.bound_s) ? io::json(r.reach_barrier.bound_s) : io::json(nullptr)},
                                                                 {"worst", r.reach_barrier.worst},
-                                                                {"holds", r.reach_barrier.holds}}},
+                                                                {"holds", r.reach_barrier.holds},
+                                                                {"stage_bounds_s", r.reach_barrier.stage_bound_s},
+                                                                {"every_stage", r.reach_barrier.every_stage},
+                                                                {"first_late", r.reach_barrier.first_late.empty() ? io::json(nullptr) : io::json(r.reach_barrier.first_late)}}},
           {"certified", r.certified},
-          {"assumes", !r.out_of_step.judged ? std::string(kAssumesOnTime)
-                                            : std::string(kAssumesOnRing1) + (r.reach_barrier.holds ? std::string(kAssumesBarrier) : std::string())}};
+          {"assumes", !r.out_of_step.judged ? std::string(kAssumesOnTime) + (r.reach_barrier.every_stage ? kAssumesEveryStage : "")
+                                            : std::string(kAssumesOnRing1) + (r.reach_barrier.holds ? kAssumesBarrier : "")}};
 }
 
 std::string to_text(const ReconfigurationReport& r) {
@@ -356,10 +383,15 @@ std::string to_text(const ReconfigurationReport& r) {
     o << "  time to ring 1 from the starts: ";
     if (std::isfinite(g.bound_s)) {
       std::snprintf(buf, sizeof buf, "at most %.1f s (%s)", g.bound_s, g.worst.c_str());
-      o << buf << (g.holds ? ", before the first step at " : ", after the first step at ") << r.spec.at_s << " s: step 0 judged "
-        << (g.holds ? "formed out of step\n" : "from the starts out of step\n");
+      o << buf << (g.holds ? ", before the first step at " : ", after the first step at ") << r.spec.at_s << " s"
+        << (!x.judged ? "\n" : g.holds ? ": step 0 judged formed out of step\n" : ": step 0 judged from the starts out of step\n");
     } else {
-      o << "not bounded (" << g.worst << "): step 0 judged from the starts out of step\n";
+      o << "not bounded (" << g.worst << ")" << (x.judged ? ": step 0 judged from the starts out of step" : "") << "\n";
+    }
+    if (g.stage_bound_s.size() > 1) {
+      const double later = *std::max_element(g.stage_bound_s.begin() + 1, g.stage_bound_s.end());
+      std::snprintf(buf, sizeof buf, "  time to ring 1 of each later step's slot: at most %.1f s; ", later);
+      o << buf << (g.every_stage ? "every step within its task (each begins formed, for the abstraction's runs)\n" : "not within its task: " + g.first_late + "\n");
     }
   }
   o << (r.certified ? std::string("certified: the own supervisors keep every pair apart in every step") +
@@ -368,8 +400,9 @@ std::string to_text(const ReconfigurationReport& r) {
     << (x.judged ? std::string("; assumes each follower steps only once its estimate is in ring 1 of the slot it leaves (enforced: the missions' "
                                "tasks end \"until\": \"ring_1\")") +
                        (r.reach_barrier.holds ? ", and, for step 0, that every follower reaches ring 1 within the bound (the abstraction's runs)\n" : "\n")
-                 : "; assumes each step begins with every follower keeping ring 1 of its previous slot (the mission steps on time: measured "
-                   "in flight) and every follower steps at once (one mission clock)\n");
+                 : std::string("; assumes each step begins with every follower keeping ring 1 of its previous slot (the mission steps on time: ") +
+                       (r.reach_barrier.every_stage ? "within the bound for the abstraction's runs, " : "") +
+                       "measured in flight) and every follower steps at once (one mission clock)\n");
   return o.str();
 }
 

@@ -69,17 +69,23 @@ struct ReconfigurationReport {
     std::size_t product_states = 0;   ///< summed over the interacting ones
     std::string witness;              ///< the first unsafe one ("" when separated)
   } out_of_step;
-  /// On ring 1: a bound on the time by which every follower has reached ring 1
-  /// of its first slot from the flight binding's starts (analysis/reach_time.hpp,
-  /// the abstraction's runs, the gain set's vertex table and supervisor). When
-  /// it is at most at_s no follower can leave step 0 before the formation has
-  /// formed, so step 0 enters the out-of-step judgement formed (ring 1 + u of
-  /// its slots, as every later step); the approach itself is step 0's verdict.
+  /// Bounds on the time by which every follower has reached ring 1 of each
+  /// step's slot (analysis/reach_time.hpp: the abstraction's runs, with the
+  /// gain set's vertex table and supervisor): step 0 from the flight binding's
+  /// starts, each later one from within ring 1 + u of the previous slot. On
+  /// ring 1, when step 0's is at most at_s no follower can leave step 0 before
+  /// the formation has formed, so step 0 enters the out-of-step judgement
+  /// formed (as every later step), and the approach is step 0's own verdict. On
+  /// time, when every step's is within its task, the steps' start assumption
+  /// (ring 1 of the previous slot kept) is bounded rather than only measured.
   struct ReachBarrier {
     bool judged = false;
-    double bound_s = std::numeric_limits<double>::infinity();
-    std::string worst;     ///< the follower and start region the bound comes from, or why there is none
+    double bound_s = std::numeric_limits<double>::infinity();  ///< step 0's
+    std::string worst;     ///< the follower and start region step 0's bound comes from, or why there is none
     bool holds = false;    ///< bound_s <= at_s
+    std::vector<double> stage_bound_s;  ///< per step (0 first)
+    bool every_stage = false;           ///< every step's bound within its task (the last is held)
+    std::string first_late;             ///< the first step whose bound exceeds its task, with both times
   } reach_barrier;
   bool certified = false;  ///< every step separated (and, on ring 1, every two steps)
 };

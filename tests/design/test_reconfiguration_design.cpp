@@ -83,6 +83,27 @@ TEST(ReconfigureCommand, TheShippedMissionsAreThePlansAndItsPathsKeepTheClearanc
   ASSERT_EQ(v["step_verdicts"].size(), r.step_verdicts.size());
   EXPECT_EQ(v["steps"], r.plan.steps);
   EXPECT_NEAR(v["sampled"]["least_pair_distance_m"].get<double>(), r.plan.least_pair_distance_m, 0.2);
+  // On time, the steps' start assumption bounded for the abstraction's runs: every follower reaches ring 1 of
+  // each step's slot within its 15 s (13.6 s: f1 from R(3,11) at step 0, and from a 4.71 m step's start set).
+  ASSERT_TRUE(r.reach_barrier.judged);
+  ASSERT_EQ(r.reach_barrier.stage_bound_s.size(), r.stages.size());
+  EXPECT_TRUE(r.reach_barrier.every_stage) << r.reach_barrier.first_late;
+  for (const double b : r.reach_barrier.stage_bound_s) EXPECT_LE(b, r.spec.step_s);
+  EXPECT_EQ(v["reach_barrier"]["every_stage"], true);
+  EXPECT_NE(v["assumes"].get<std::string>().find("within the time its task gives it"), std::string::npos);
+  // Steps 10 s apart leave less than the bound: the first step that may begin unformed is named, and the
+  // assumption is then only measured (the plan's own verdicts do not change).
+  io::json fast = io::read_json_file(testing::data_path(kSpec));
+  fast["step_s"] = 10;
+  fast["followers"] = testing::data_path("formation/wedge_4_flight.json");
+  const std::string file = (testing::scratch("reconfigure", "fast_steps") / "spec.json").string();
+  std::ofstream(file) << fast.dump();
+  const ReconfigurationReport f = run_reconfiguration_design(load_reconfiguration_spec(file));
+  EXPECT_TRUE(f.certified);
+  EXPECT_FALSE(f.reach_barrier.every_stage);
+  EXPECT_EQ(f.reach_barrier.first_late.rfind("step 1: ", 0), 0u) << f.reach_barrier.first_late;
+  EXPECT_NE(to_text(f).find("not within its task: step 1: "), std::string::npos) << to_text(f);
+  EXPECT_EQ(to_json(f)["assumes"].get<std::string>().find("within the time its task gives it"), std::string::npos);
 }
 
 // Flown on both plants: every vehicle pair above the scenario's 3 m, no fault,
