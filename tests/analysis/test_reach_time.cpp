@@ -8,6 +8,7 @@
 #include <random>
 
 #include "analysis/reach_time.hpp"
+#include "analysis/random_vertex_values.hpp"
 #include "synthesis/formation/cell_controllers.hpp"
 #include "synthesis/formation/vertex_optimiser.hpp"
 
@@ -121,24 +122,10 @@ TEST(ReachTime, TheBoundSumsTheSupervisorsPathEntryByEntry) {
 // then names the entry: the vertex conditions do not provide for the band.
 TEST(ReachTime, PropertyTheIntegratedFieldNeverOutlastsTheBoundOverRandomTables) {
   std::mt19937 rng(20261224);
-  std::uniform_real_distribution<double> angle(-M_PI, M_PI), radius(0.05, 1.0);
   int bounded_without_band = 0, unbounded_with_band = 0;
   for (int draw = 0; draw < 12; ++draw) {
     ReachCase c = small_case();
-    for (CellLabelEntry& e : c.table.entries) {
-      const CellConstraints cc = cell_constraints(c.table.partition, e.cell, e.label);
-      for (int m = 0; m < 4; ++m)
-        for (int tries = 0; tries < 400; ++tries) {
-          const double a = angle(rng), rr = radius(rng);
-          const Eigen::Vector2d u(rr * std::cos(a), rr * std::sin(a));
-          bool inside = true;
-          for (const VertexConstraint& k : cc.at[static_cast<std::size_t>(m)]) inside &= k.c.dot(u) < 0;  // exit conditions too (c = -n there)
-          if (inside) {
-            e.u[static_cast<std::size_t>(m)] = u;
-            break;
-          }
-        }
-    }
+    testing::randomise_vertex_values(c.table, rng, true, 400);
     for (double band : {0.0, 0.5}) {
       const ReachTimeBound r = reach_time_bound(c.supervisor, c.graph, c.table, 0.5, 0.5, band, Eigen::Vector2d(-8, 0), 360);
       ASSERT_EQ(r.simulated_over, 0) << "draw " << draw << ", band " << band << ": " << r.first_over;

@@ -8,6 +8,7 @@
 #include <random>
 
 #include "analysis/switch_blends.hpp"
+#include "analysis/random_vertex_values.hpp"
 #include "synthesis/formation/cell_controllers.hpp"
 #include "synthesis/formation/vertex_optimiser.hpp"
 
@@ -132,24 +133,10 @@ TEST(SwitchBlends, CrossingsTheSupervisorExpectsAreNotJudged) {
 // for), so the starts vary far beyond the optimiser's. A sampled violation would refute the argument.
 TEST(SwitchBlends, PropertyKeptBlendsStayInsideOverRandomTables) {
   std::mt19937 rng(20261222);
-  std::uniform_real_distribution<double> angle(-M_PI, M_PI), radius(0.05, 1.0);
   int kept_somewhere = 0, cut_somewhere = 0;
   for (int draw = 0; draw < 25; ++draw) {
     BlendCase c = small_case();
-    for (CellLabelEntry& e : c.table.entries) {
-      const CellConstraints cc = cell_constraints(c.table.partition, e.cell, e.label);
-      for (int m = 0; m < 4; ++m)
-        for (int tries = 0; tries < 200; ++tries) {
-          const double a = angle(rng), r = radius(rng);
-          const Eigen::Vector2d u(r * std::cos(a), r * std::sin(a));
-          bool inside = true;
-          for (const VertexConstraint& k : cc.at[static_cast<std::size_t>(m)]) inside &= k.exit_condition || k.c.dot(u) < 0;
-          if (inside) {
-            e.u[static_cast<std::size_t>(m)] = u;
-            break;
-          }
-        }
-    }
+    testing::randomise_vertex_values(c.table, rng, false, 200);
     for (double smoothing : {0.5, 1.0}) {
       const SwitchBlendCheck b = check_switch_blends(c.supervisor, c.graph, c.table, 0.5, smoothing, 8);
       ASSERT_EQ(b.sampled_violations, 0) << "draw " << draw << ": " << b.first_sampled_violation;
