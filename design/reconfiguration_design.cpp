@@ -62,6 +62,9 @@ ReconfigurationReport::ReachBarrier reach_barrier(const ReconfigurationSpec& spe
     return out;
   }
   const formation::PolarPartition& p = c.formation->table->partition;
+  const formation::PolarPartition& q = spec.followers.problem.partition;
+  if (p.rings() != q.rings() || p.sectors() != q.sectors() || p.horizon_radius() != q.horizon_radius())
+    throw DesignError("internal: " + b.gain_set_spec + "'s formation design and the flight binding's partition differ");
   const des::DecisionTable table = des::decision_table(c.closed_loop);
   std::map<std::string, formation::ReachTimeBound> by_leader;  // the bound depends on the slot only through the leader's cell
   const int steps = r.plan.steps, last = static_cast<int>(r.stages.size()) - 1;
@@ -76,15 +79,18 @@ ReconfigurationReport::ReachBarrier reach_barrier(const ReconfigurationSpec& spe
       if (it == by_leader.end())
         it = by_leader.emplace(key, formation::reach_time_bound(table, c.cells, *c.formation->table, c.tau_d_s, c.smoothing_s, c.detection_band_m, leader)).first;
       const formation::ReachTimeBound& rb = it->second;
-      if (!rb.certified()) {
-        out.worst = b.ids[k] + " at step " + std::to_string(s) + ": not bounded: " + (rb.unbounded.empty() ? rb.first_over : rb.unbounded);
-        out.bound_s = std::numeric_limits<double>::infinity();
+      auto unbounded = [&](const std::string& why) {
+        out.first_late = b.ids[k] + " at step " + std::to_string(s) + ": " + why;
+        if (s == 0) out.worst = out.first_late, out.bound_s = std::numeric_limits<double>::infinity();
         return out;
-      }
+      };
+      if (!rb.certified()) return unbounded("not bounded: " + (rb.unbounded.empty() ? rb.first_over : rb.unbounded));
       const std::vector<formation::CellIndex> starts =
           s == 0 ? b.starts[k] : cells_near(p, r.stages[static_cast<std::size_t>(s - 1)][k] - slot, start_radius);
       for (const formation::CellIndex& cell : starts) {
-        const double t = cell.ring == 1 ? 0 : rb.by_start.at(des::region_name(cell));
+        const auto from = rb.by_start.find(des::region_name(cell));
+        if (cell.ring > 1 && from == rb.by_start.end()) return unbounded("the supervisor has no start in " + des::region_name(cell));
+        const double t = cell.ring == 1 ? 0 : from->second;
         if (t > bound || worst.empty()) bound = std::max(bound, t), worst = b.ids[k] + " from " + des::region_name(cell);
       }
     }
