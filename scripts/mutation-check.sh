@@ -74,7 +74,7 @@ mutations=(
   "reach_crossing_cost|analysis/reach_time.cpp|t += tau_d_s + smoothing_s;|t += 0;|test_analysis|ReachTime.*"
   "reach_alarm_ignored|analysis/reach_time.cpp|if (event == \"C\" && (y == x |if (event == \"C\" && (true |test_analysis|ReachTime.*"
   "reach_export_gate|design/gain_set_export.cpp|fig, worst && worst->certified());|fig, true);|test_design|GainSetRefusal.Every*"
-  "reach_barrier_holds|design/reconfiguration_design.cpp|out.holds = out.bound_s <= at_s;|out.holds = true;|test_design|ReconfigureCommand.OnRing1TheFormed*"
+  "reach_barrier_holds|design/reconfiguration_design.cpp|out.holds = bound <= given;|out.holds = true;|test_design|ReconfigureCommand.OnRing1TheFormed*"
 )
 
 # Six fields each: a "|" inside a text would shift the others (and once made
