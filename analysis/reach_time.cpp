@@ -39,13 +39,6 @@ std::optional<LambdaBox> widened_box(const PolarPartition& p, const CellIndex& c
   return box;
 }
 
-Eigen::Vector2d field_at(const CellLabelEntry& e, double lr, double lt) {
-  const auto w = multi_affine_weights(lr, lt);
-  Eigen::Vector2d u = Eigen::Vector2d::Zero();
-  for (int m = 0; m < 4; ++m) u += w[static_cast<std::size_t>(m)] * e.u[static_cast<std::size_t>(m)];
-  return u;
-}
-
 // The extent along d of the annulus sector a box covers: d'x = rho cos(alpha - delta) is linear in rho and
 // has its extremes in alpha at the ends or at alpha = delta, delta + pi.
 double extent(const PolarPartition& p, const CellIndex& c, const LambdaBox& box, double delta) {
@@ -67,16 +60,16 @@ double extent(const PolarPartition& p, const CellIndex& c, const LambdaBox& box,
   return hi - lo;
 }
 
-// min over d of extent_d(box) / min over the box's corners of d'u: the time to leave the box (A).
+// min over d of extent_d(box) / min_m d'u(v_m): the time to leave the box (A). Over the whole box the flown
+// field is a convex combination of the cell's own vertex values (inside by eq. 4.4; past the cell the flight
+// module evaluates it at the clamped local coordinates, PolarPartition::local_coordinates_clamped).
 double leave_time(const PolarPartition& p, const CellLabelEntry& e, const LambdaBox& box, int directions) {
-  const std::array<Eigen::Vector2d, 4> corner{field_at(e, box.r0, box.t0), field_at(e, box.r1, box.t0), field_at(e, box.r0, box.t1),
-                                              field_at(e, box.r1, box.t1)};
   double best = kInf;
   for (int k = 0; k < directions; ++k) {
     const double delta = 2 * M_PI * k / directions;
     const Eigen::Vector2d d(std::cos(delta), std::sin(delta));
     double m = kInf;
-    for (const Eigen::Vector2d& u : corner) m = std::min(m, d.dot(u));
+    for (const Eigen::Vector2d& u : e.u) m = std::min(m, d.dot(u));
     if (m > 0) best = std::min(best, extent(p, e.cell, box, delta) / m);
   }
   return best;
@@ -84,10 +77,10 @@ double leave_time(const PolarPartition& p, const CellLabelEntry& e, const Lambda
 
 bool inside(const LambdaBox& b, const Eigen::Vector2d& l) { return l.x() >= b.r0 && l.x() <= b.r1 && l.y() >= b.t0 && l.y() <= b.t1; }
 
-// B: the field integrated from a 3 x 3 grid of starts in the cell until it leaves the box; the longest time.
+// B: the flown field integrated from a 3 x 3 grid of starts in the cell until it leaves the box; the longest time.
 double simulated_leave_time(const PolarPartition& p, const CellLabelEntry& e, const LambdaBox& box, double limit_s, double& step_s) {
   const std::array<Eigen::Vector2d, 4>& u = e.u;
-  auto f = [&](const Eigen::Vector2d& x) { return interpolate(p, e.cell, u, x); };
+  auto f = [&](const Eigen::Vector2d& x) { return interpolate_flown(p, e.cell, u, x); };
   step_s = std::min(0.01, limit_s / 200);
   double longest = 0;
   for (double lr : {0.05, 0.5, 0.95})

@@ -10,12 +10,13 @@
 // m = min_m d'u(v_m) > 0, d'x grows at least at m while the follower is in the
 // cell, so it leaves within extent_d(cell) / m. The flight module confirms a
 // crossing only once the estimate is the detection band b past the edge it
-// crossed (formation_interface.cpp), still flying the old field there; the
-// field is multi-affine in lambda beyond the cell too, so over the lambda-box
-// of the cell widened by the band past each exit edge it is a convex
-// combination of its values at that box's corners, and the same argument over
-// the widened box bounds the time to a confirmed crossing. The best of a grid
-// of directions is taken (any one is a valid bound).
+// crossed (formation_interface.cpp), still flying the old cell's field there,
+// evaluated at the clamped local coordinates (PolarPartition::
+// local_coordinates_clamped): a convex combination of the same vertex values.
+// So the same m holds over the cell widened by the band past its exit edge,
+// and extent_d of that widened region over m bounds the time to a confirmed
+// crossing. The best of a grid of directions is taken (any one is a valid
+// bound).
 //
 // Along the supervisor's paths (the decision table, from every initial state
 // outside ring 1 until a ring-1 region): each commanded field costs its
@@ -32,10 +33,10 @@
 //
 // Two computations, as everywhere a verdict is printed:
 //  A the direction argument above;
-//  B each bounded entry's field integrated (RK4, from a grid of starts in the
-//    cell) until it leaves the widened box, with the field evaluated by the
-//    partition's own interpolation, not by A's corner values: a start that
-//    stays longer than A's bound refuses.
+//  B each bounded entry's flown field integrated (RK4, from a grid of starts
+//    in the cell, interpolate_flown: the clamped interpolation the flight
+//    module evaluates, not A's hull) until it leaves the widened box: a start
+//    that stays longer than A's bound refuses.
 #include <cmath>
 #include <limits>
 #include <map>

@@ -207,7 +207,7 @@ GainSetSpec load_gain_set_spec(const std::string& file) {
   }
   const Where iw = root / "interface";
   const json& i = io::member(j, root, "interface");
-  io::only_keys(i, iw, {"provenance", "tau_d_s", "smoothing_time_s", "desired_offset_m", "shape", "detection_band"});
+  io::only_keys(i, iw, {"provenance", "tau_d_s", "smoothing_time_s", "desired_offset_m", "shape", "detection_band", "max_time_to_ring1_s"});
   s.tau_d_s = io::positive_number(io::member(i, iw, "tau_d_s"), iw / "tau_d_s");
   if (i.contains("detection_band")) {
     const Where bw = iw / "detection_band";
@@ -221,6 +221,7 @@ GainSetSpec load_gain_set_spec(const std::string& file) {
     s.detection_band_m = detection_band_width(d, s.tau_d_s);
   }
   s.smoothing_s = io::positive_number(io::member(i, iw, "smoothing_time_s"), iw / "smoothing_time_s");
+  if (i.contains("max_time_to_ring1_s")) s.max_time_to_ring1_s = io::positive_number(i["max_time_to_ring1_s"], iw / "max_time_to_ring1_s");
   // Where the followers fly: one offset for every follower, or a shape's slots in the order the followers are listed.
   if (i.contains("desired_offset_m") == i.contains("shape")) iw.fail("needs exactly one of desired_offset_m and shape");
   const int followers = static_cast<int>(std::count_if(s.vehicles.begin(), s.vehicles.end(), [](const auto& v) { return v.role == "follower"; }));
@@ -262,6 +263,7 @@ GainSetCandidate build_gain_set_candidate(const GainSetSpec& spec, const std::fu
   c.detection_band_m = spec.detection_band_m;
   c.tau_d_s = spec.tau_d_s;
   c.smoothing_s = spec.smoothing_s;
+  c.max_time_to_ring1_s = spec.max_time_to_ring1_s;
   for (const auto& v : spec.vehicles)
     if (v.role == "follower") c.follower_offsets_m.push_back(v.desired_offset_m);
   c.coordination = spec.coordination;
@@ -570,7 +572,11 @@ std::vector<flight::ValidationItem> check_gain_set_candidate(const GainSetCandid
       fig = "within " + figure(worst->bound_s) + " s from every start (worst from " + worst->worst_start + ": " + worst->worst_path + "; leader " + leader_at +
             "), for runs in the model (estimate = truth, velocity = command); " + std::to_string(worst->entries) + " commanded entries, each leaves its band-widened cell within " +
             figure(worst->longest_entry_s) + " s (integrated: at most " + figure(100 * worst->tightest_ratio) + " % of its bound)";
-    add("formation: time to ring 1 bounded (abstraction)", fig, worst && worst->certified());
+    const bool in_time = !c.max_time_to_ring1_s || (worst && worst->bound_s <= *c.max_time_to_ring1_s);
+    if (c.max_time_to_ring1_s) fig += std::string(in_time ? "; within" : "; exceeds") + " the spec's max_time_to_ring1_s " + figure(*c.max_time_to_ring1_s) + " s";
+    add("formation: time to ring 1 bounded (abstraction)", fig, worst && worst->certified() && in_time);
+  } else if (c.max_time_to_ring1_s) {
+    add("formation: time to ring 1 bounded (abstraction)", "the spec asks for max_time_to_ring1_s, but the bound is computed for 2-D sets only", false);
   }
   if (const double a_max = c.formation_spec->options.acceleration_max_m_s2; a_max > 0) {
     // Every validated entry (2-D or 3-D) was judged against the bound, and its samples against its

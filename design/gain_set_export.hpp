@@ -43,6 +43,9 @@ struct GainSetSpec {
   };
   std::optional<DetectionBand> detection_band;
   double detection_band_m = 0;  ///< detection_band_width(*detection_band, tau_d_s), or 0
+  /// interface.max_time_to_ring1_s: the time-to-ring-1 bound (2-D sets) must
+  /// not exceed it (docs/gain-set.md); absent, a finite bound suffices.
+  std::optional<double> max_time_to_ring1_s;
   /// The export gate (docs/campaign.md "Export gate"): a campaign the set must
   /// clear before it is written; its figures and digest go into the validation.
   struct CampaignGate {
@@ -81,6 +84,7 @@ struct GainSetCandidate {
   /// The followers' desired offsets (the spec's): where the leader sits in each one's partition, for the
   /// reach-time check (the alarm is raised only where the leader is in the way).
   std::vector<Eigen::Vector3d> follower_offsets_m;
+  std::optional<double> max_time_to_ring1_s;  ///< the spec's, for the reach-time check
   flight::CoordinationParameters coordination;  ///< the spec's, for the position-hold check
   std::string supervisor_error;              ///< why the DES model could not be built, if so
 };

@@ -225,13 +225,13 @@ Eigen::Vector3d FormationInterface::field(double t, const Eigen::Vector3d& x) co
     // field's cell, where the multi-affine field extrapolates past the vertex values and with them past the
     // velocity bound (found by a campaign: up to 0.5 m/s over v_max = 1 m/s); at the nearest point of the
     // cell the field is a convex combination of vertex values, so within the bound the table certifies.
-    const Eigen::Vector2d l = polar_->local_coordinates({field_cell_ / S + 1, field_cell_ % S + 1}, x.head<2>()).cwiseMax(0.0).cwiseMin(1.0);
+    const Eigen::Vector2d l = polar_->local_coordinates_clamped({field_cell_ / S + 1, field_cell_ % S + 1}, x.head<2>());
     const auto w = formation::multi_affine_weights(l(0), l(1));
     for (int m = 0; m < 4; ++m) u += w[m] * rotate(old_[m], new_[m], s, true);
   } else {
     const int S = sphere_->sectors(), K = sphere_->cones();
     const Eigen::Vector3d l =
-        sphere_->local_coordinates({field_cell_ / (S * K) + 1, (field_cell_ / K) % S + 1, field_cell_ % K + 1}, x).cwiseMax(0.0).cwiseMin(1.0);
+        sphere_->local_coordinates_clamped({field_cell_ / (S * K) + 1, (field_cell_ / K) % S + 1, field_cell_ % K + 1}, x);
     const auto w = formation::multi_affine_weights_3d(l(0), l(1), l(2));
     for (int m = 0; m < 8; ++m) u += w[m] * rotate(old_[m], new_[m], s, false);
   }

@@ -39,7 +39,7 @@ mutations=(
   "tracked_outputs_at_trim|flight/airframe.cpp|  return check_tracked_outputs_at_trim(a);|  return \"\";|test_plant|AirframeTrim.*"
   "perturbation_trimmed_gravity|flight/sil_plant.cpp|return trimmed && ((gi == iv|return false && ((gi == iv|test_flight|PlantChoice.AModelPerturbation*"
   "rigid_body_trim_force|flight/rigid_body_helicopter.cpp|trim_force_ = Eigen::Vector3d(g * st, -g * sf * ct, g * cf * ct);|trim_force_ = Eigen::Vector3d(0, 0, g);|test_plant|RigidBodyPlant.*"
-  "field_clamp|flight/formation_interface.cpp|x.head<2>()).cwiseMax(0.0).cwiseMin(1.0);|x.head<2>());|test_flight|FlightTests/Section54.*"
+  "field_clamp|synthesis/formation/polar_partition.hpp|return local_coordinates(c, x).cwiseMax(0.0).cwiseMin(1.0);|return local_coordinates(c, x);|test_flight|FlightTests/Section54.*"
   "clopper_pearson_lower|design/campaign.cpp|p.lo = k == 0 ? 0.0 : beta_quantile(alpha / 2, kd, nd - kd + 1);|p.lo = p.rate;|test_campaign|ClopperPearson.*"
   "keep_elements|synthesis/des/formation_supervisors.cpp|if (d != c && g.ring[d] == 1) a.add_transition(k,|if (false) a.add_transition(k,|test_des|*FormationSupervisors*"
   "detection_band|flight/formation_interface.cpp|&& distance_to_cell(rel, confirmed_) >= g_.detection_band_m|&& true|test_flight|FormationInterface.*"
@@ -73,7 +73,8 @@ mutations=(
   "reach_band_widening|analysis/reach_time.cpp|case Edge::RMinus: box.r0 = -std::min(b, inner) / w; break;|case Edge::RMinus: box.r0 = 0; break;|test_analysis|ReachTime.*"
   "reach_crossing_cost|analysis/reach_time.cpp|t += tau_d_s + smoothing_s;|t += 0;|test_analysis|ReachTime.*"
   "reach_alarm_ignored|analysis/reach_time.cpp|if (event == \"C\" && (y == x |if (event == \"C\" && (true |test_analysis|ReachTime.*"
-  "reach_export_gate|design/gain_set_export.cpp|fig, worst && worst->certified());|fig, true);|test_design|GainSetRefusal.Every*"
+  "reach_export_gate|design/gain_set_export.cpp|fig, worst && worst->certified() && in_time);|fig, true);|test_design|GainSetRefusal.Every*"
+  "reach_flown_field|analysis/reach_time.cpp|return interpolate_flown(p, e.cell, u, x);|return interpolate(p, e.cell, u, x);|test_analysis|ReachTime.*"
   "reach_barrier_holds|design/reconfiguration_design.cpp|out.holds = bound <= given;|out.holds = true;|test_design|ReconfigureCommand.OnRing1TheFormed*"
 )
 

@@ -125,13 +125,21 @@ std::array<double, 4> multi_affine_weights(double lr, double lt) {
   return w;
 }
 
-Eigen::Vector2d interpolate(const PolarPartition& p, const CellIndex& c,
-                            const std::array<Eigen::Vector2d, 4>& u, const Eigen::Vector2d& x) {
-  const Eigen::Vector2d l = p.local_coordinates(c, x);
+namespace {
+Eigen::Vector2d at_local_coordinates(const Eigen::Vector2d& l, const std::array<Eigen::Vector2d, 4>& u) {
   const auto w = multi_affine_weights(l.x(), l.y());
   Eigen::Vector2d out = Eigen::Vector2d::Zero();
   for (int m = 0; m < 4; ++m) out += w[m] * u[m];
   return out;
+}
+}  // namespace
+
+Eigen::Vector2d interpolate(const PolarPartition& p, const CellIndex& c, const std::array<Eigen::Vector2d, 4>& u, const Eigen::Vector2d& x) {
+  return at_local_coordinates(p.local_coordinates(c, x), u);
+}
+
+Eigen::Vector2d interpolate_flown(const PolarPartition& p, const CellIndex& c, const std::array<Eigen::Vector2d, 4>& u, const Eigen::Vector2d& x) {
+  return at_local_coordinates(p.local_coordinates_clamped(c, x), u);
 }
 
 }  // namespace hfc::formation

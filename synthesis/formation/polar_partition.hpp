@@ -64,6 +64,13 @@ class PolarPartition {
   /// (lambda_r, lambda_theta) of x relative to cell c (Theorem 1); theta is
   /// unwrapped into the cell's sector, so the values may leave [0, 1] outside c.
   Eigen::Vector2d local_coordinates(const CellIndex& c, const Eigen::Vector2d& x) const;
+  /// local_coordinates clamped to [0, 1]: where the flight module evaluates a
+  /// cell's field for an estimate outside the cell (after a crossing, until it
+  /// is confirmed), so the field there is a convex combination of the cell's
+  /// vertex values, as inside (flight/formation_interface.cpp).
+  Eigen::Vector2d local_coordinates_clamped(const CellIndex& c, const Eigen::Vector2d& x) const {
+    return local_coordinates(c, x).cwiseMax(0.0).cwiseMin(1.0);
+  }
 
   /// A lower bound of the distance from x to cell c (0 inside): the larger
   /// of the exact distances to the cell's ring and to its sector's wedge, two
@@ -89,5 +96,9 @@ std::array<double, 4> multi_affine_weights(double lambda_r, double lambda_theta)
 /// u(x) = sum_m lambda_m u(v_m) (eq. 4.4) with the vertex values of cell c.
 Eigen::Vector2d interpolate(const PolarPartition& p, const CellIndex& c,
                             const std::array<Eigen::Vector2d, 4>& vertex_values, const Eigen::Vector2d& x);
+/// The field the flight module flies with cell c's values: interpolate at
+/// local_coordinates_clamped (equal to interpolate inside c).
+Eigen::Vector2d interpolate_flown(const PolarPartition& p, const CellIndex& c,
+                                  const std::array<Eigen::Vector2d, 4>& vertex_values, const Eigen::Vector2d& x);
 
 }  // namespace hfc::formation

@@ -49,6 +49,10 @@ class SphericalPartition {
   double distance_to_cell(const SphericalCellIndex& c, const Eigen::Vector3d& x) const;
   /// (lambda_r, lambda_theta, lambda_phi) of x relative to cell c.
   Eigen::Vector3d local_coordinates(const SphericalCellIndex& c, const Eigen::Vector3d& x) const;
+  /// local_coordinates clamped to [0, 1], as PolarPartition::local_coordinates_clamped.
+  Eigen::Vector3d local_coordinates_clamped(const SphericalCellIndex& c, const Eigen::Vector3d& x) const {
+    return local_coordinates(c, x).cwiseMax(0.0).cwiseMin(1.0);
+  }
 
  private:
   double R_m_;

@@ -114,32 +114,64 @@ TEST(ReachTime, TheBoundSumsTheSupervisorsPathEntryByEntry) {
   EXPECT_EQ(far.worst_path.find(" C "), std::string::npos) << far.worst_path;
 }
 
-// A: any direction with progress bounds the exit time; B integrates the partition's own interpolation.
-// Over random tables (every vertex value drawn in the ball among those meeting its entry's conditions,
-// exit conditions included) B never stays longer than A's bound, wherever A has one. Without a band
-// Theorem 3's conditions always left A a direction; with one, the field past the exit edge (the
-// multi-affine extrapolation the flight module flies until it confirms) may turn back, and the bound
-// then names the entry: the vertex conditions do not provide for the band.
+// A: any direction with progress bounds the exit time; B integrates the flown field (the clamped
+// interpolation). Over random tables (every vertex value drawn in the ball among those meeting its entry's
+// conditions, exit conditions included) B never stays longer than A's bound, and Theorem 3's conditions
+// always leave A a direction. Past the exit edge the flown field keeps the edge's values (a convex
+// combination of the cell's), so the band changes the region, not the field: every table stays bounded
+// with it, and no bound is shorter than without it. (Before the analysis modelled the flight module's
+// clamping it integrated the multi-affine extrapolation, which may turn back past the edge, and refused
+// tables the vehicle flies through.)
 TEST(ReachTime, PropertyTheIntegratedFieldNeverOutlastsTheBoundOverRandomTables) {
   std::mt19937 rng(20261224);
-  int bounded_without_band = 0, unbounded_with_band = 0;
+  int bounded[2] = {0, 0};
   for (int draw = 0; draw < 12; ++draw) {
     ReachCase c = small_case();
     testing::randomise_vertex_values(c.table, rng, true, 400);
-    for (double band : {0.0, 0.5}) {
+    double without_band = 0;
+    for (int k : {0, 1}) {
+      const double band = 0.5 * k;
       const ReachTimeBound r = reach_time_bound(c.supervisor, c.graph, c.table, 0.5, 0.5, band, Eigen::Vector2d(-8, 0), 360);
       ASSERT_EQ(r.simulated_over, 0) << "draw " << draw << ", band " << band << ": " << r.first_over;
       EXPECT_GT(r.simulated, 0);
       EXPECT_LE(r.tightest_ratio, 1.0);
-      if (band == 0) bounded_without_band += r.certified();
-      else if (!r.unbounded.empty()) {
-        ++unbounded_with_band;
-        EXPECT_NE(r.unbounded.find("commanded without a bounded entry"), std::string::npos) << r.unbounded;
-      }
+      bounded[k] += r.certified();
+      if (k == 0) without_band = r.bound_s;
+      else EXPECT_GE(r.bound_s, without_band) << "draw " << draw;
     }
   }
-  EXPECT_EQ(bounded_without_band, 12);
-  EXPECT_GT(unbounded_with_band, 0);
+  EXPECT_EQ(bounded[0], 12);
+  EXPECT_EQ(bounded[1], 12);
+}
+
+// The band's region, flown: R(3,2) Cr- with its inner values cut to 5 % still points inward at the inner
+// edge; the extrapolation past it (lambda_r < 0) points back out, the flown field keeps the edge's inward
+// values, so the crossing is confirmed, within the bound, by integration too.
+TEST(ReachTime, PastTheExitEdgeTheFlownFieldKeepsTheEdgesValues) {
+  const PolarPartition p(15, 3, 20, CountConvention::Cells);
+  const CellIndex c{3, 2};
+  CellLabelEntry e = constant_entry(c, ControlLabel::CrMinus, Eigen::Vector2d::Zero());
+  for (int m = 0; m < 4; ++m) {
+    const Eigen::Vector2d v = p.vertex(c, m), radial = v.normalized(), along(-radial.y(), radial.x());
+    e.u[static_cast<std::size_t>(m)] = (m & 1) ? Eigen::Vector2d(-0.9 * radial + 0.1 * along) : Eigen::Vector2d(-0.05 * radial + 0.01 * along);
+  }
+  const double band = 1.0;
+  const Eigen::Vector2d past = p.vertex(c, 0) * (1 - 0.5 * band / p.r(3));  // half the band past the inner edge
+  EXPECT_GT(interpolate(p, c, e.u, past).dot(past), 0);        // the extrapolation points back out
+  EXPECT_LT(interpolate_flown(p, c, e.u, past).dot(past), 0);  // what flies points in
+  const EntryExitTime t = entry_exit_time(p, e, band);
+  ASSERT_TRUE(std::isfinite(t.confirmed_s));
+  EXPECT_GE(t.confirmed_s, t.in_cell_s);
+  // From the inner edge, the band's 1 m at the edge's inward speed (at most 0.051 m/s) takes longer than 19 s:
+  // a bound below that could not be one.
+  EXPECT_GT(t.confirmed_s, band / 0.051);
+  // Flown from the middle of the cell until the estimate is the band past it (Euler, 10 ms).
+  Eigen::Vector2d x = p.vertex(c, 0) * (p.r(3) + 0.5 * p.ring_width()) / p.r(3);
+  x = Eigen::Rotation2Dd(0.5 * p.sector_width()) * x;
+  double flown = 0;
+  while (p.distance_to_cell(c, x) < band && flown < 2 * t.confirmed_s) x += 0.01 * interpolate_flown(p, c, e.u, x), flown += 0.01;
+  EXPECT_GT(flown, band / 0.051);
+  EXPECT_LE(flown, t.confirmed_s);
 }
 
 // A loop the supervisor can run round outside ring 1 leaves the bound infinite, named: a hand-made table

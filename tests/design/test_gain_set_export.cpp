@@ -170,14 +170,8 @@ std::vector<BrokenDesign> broken_designs() {
          for (formation::CellLabelEntry& e : c.formation->table->entries)
            if (e.cell == formation::CellIndex{1, 1} && e.label == formation::ControlLabel::C0) e.u[1] = {0.6, 0};
        }},
-      // R(3,1) Cr-'s inner vertex values cut to 5 %: inside the cell every condition still holds (no other
-      // check fails), but the field past the inner edge (what the vehicle flies until its crossing is confirmed
-      // the detection band past it) points back out, so the follower may stand at the edge for ever.
-      {"band_turns_back", {"formation: time to ring 1 bounded"},
-       [](GainSetCandidate& c) {
-         for (formation::CellLabelEntry& e : c.formation->table->entries)
-           if (e.cell == formation::CellIndex{3, 1} && e.label == formation::ControlLabel::CrMinus) e.u[0] *= 0.05, e.u[2] *= 0.05;
-       }},
+      // The spec asks for ring 1 within 60 s of every start; the Section 5.4 set's bound is longer (from R(10,4)).
+      {"ring_one_too_late", {"formation: time to ring 1 bounded"}, [](GainSetCandidate& c) { c.max_time_to_ring1_s = 60.0; }},
       {"uncontrollable_supervisor", {"supervisor: controllable"},
        [](GainSetCandidate& c) {
          // Drop a region the plant reaches by a detection (uncontrollable): the
@@ -248,9 +242,17 @@ TEST(GainSetExport, TheTimeToRingOneIsBoundedAndItsWorstPathNamed) {
   const flight::ValidationItem* b = find_check(checks, "formation: time to ring 1 bounded (abstraction)");
   ASSERT_NE(b, nullptr);
   EXPECT_TRUE(b->passed) << b->figure;
-  for (const char* p : {"within 109.8 s from every start (worst from R(10,4): R(10,4) C > R(10,4) Ctheta+ > R(10,5) Cr- > R(9,5) Cr-", "leader R(4,4)",
+  for (const char* p : {"within 109.7 s from every start (worst from R(10,4): R(10,4) C > R(10,4) Ctheta+ > R(10,5) Cr- > R(9,5) Cr-", "leader R(4,4)",
                         "360 commanded entries"})
     EXPECT_NE(b->figure.find(p), std::string::npos) << p << " in " << b->figure;
+  // interface.max_time_to_ring1_s: a limit above the bound passes and is named (below it: the broken design ring_one_too_late).
+  GainSetCandidate limited = flight_test_candidate();
+  limited.max_time_to_ring1_s = 110.0;
+  const std::vector<flight::ValidationItem> limited_checks = check_gain_set_candidate(limited, fixed_time());
+  const flight::ValidationItem* l = find_check(limited_checks, "formation: time to ring 1 bounded (abstraction)");
+  ASSERT_NE(l, nullptr);
+  EXPECT_TRUE(l->passed) << l->figure;
+  EXPECT_NE(l->figure.find("; within the spec's max_time_to_ring1_s 110 s"), std::string::npos) << l->figure;
 }
 
 // What a vehicle refuses against its own configuration, the export refuses too
@@ -410,6 +412,7 @@ TEST(GainSetSpec, AShapeGivesEveryFollowerItsOwnSlot) {
   const GainSetSpec one = load_gain_set_spec(testing::data_path("gainsets/flight_test_2d.json"));
   EXPECT_FALSE(one.shape);
   EXPECT_EQ(one.vehicles.at(1).desired_offset_m, Eigen::Vector3d(-5, -15, 0));
+  EXPECT_FALSE(one.max_time_to_ring1_s);
 
   const io::json base = io::read_json_file(testing::data_path("gainsets/wedge_4.json"));
   const std::pair<std::function<void(io::json&)>, std::string> bad[] = {
@@ -418,6 +421,7 @@ TEST(GainSetSpec, AShapeGivesEveryFollowerItsOwnSlot) {
       {[](io::json& j) { j["interface"]["shape"]["followers"] = 3; }, "/interface/shape/followers: 3 followers, but 4 are declared"},
       {[](io::json& j) { j["interface"]["shape"]["kind"] = "diamond"; }, "/interface/shape/kind"},
       {[](io::json& j) { j["interface"]["shape"]["spacing_m"] = -30; }, "/interface/shape/spacing_m"},
+      {[](io::json& j) { j["interface"]["max_time_to_ring1_s"] = -60; }, "/interface/max_time_to_ring1_s"},
   };
   int i = 0;
   for (const auto& [edit, expected] : bad) {
