@@ -98,6 +98,131 @@ double simulated_leave_time(const PolarPartition& p, const CellLabelEntry& e, co
   return longest;
 }
 
+// 3-D (Theorems 6-7): the box in (lambda_r, lambda_theta, lambda_phi), widened past the exit facet as far as
+// SphericalPartition::distance_to_cell takes to reach b: past a theta facet the wedge distance is
+// r sin(phi) sin(excess) >= r_i min(sin phi_k, sin phi_k+1) sin(excess); past a cone r sin(excess) >= r_i
+// sin(excess). nullopt where the band cannot be reached: a theta facet of a cell touching the polar axis
+// (r sin(phi) vanishes there: the detector cannot tell sectors apart within b of the axis), a band wider than
+// the inner radius, or a cone widened past the axis.
+struct LambdaBox3 {
+  double r0 = 0, r1 = 1, t0 = 0, t1 = 1, p0 = 0, p1 = 1;
+};
+
+std::optional<LambdaBox3> widened_box(const SphericalPartition& p, const SphericalCellIndex& c, Label3 l, double b) {
+  LambdaBox3 box;
+  const std::optional<Facet> exit = exit_facet(l);
+  if (!exit || b == 0) return box;
+  const double w = p.r(2) - p.r(1), inner = p.r(c.ring), sector = p.theta(2) - p.theta(1), cone = p.phi(2) - p.phi(1);
+  switch (*exit) {
+    case Facet::RMinus: box.r0 = -std::min(b, inner) / w; break;
+    case Facet::RPlus: box.r1 = 1 + b / w; break;
+    case Facet::ThetaPlus:
+    case Facet::ThetaMinus: {
+      const double reach = inner * std::min(std::sin(p.phi(c.cone)), std::sin(p.phi(c.cone + 1)));
+      if (!(b < reach)) return std::nullopt;
+      const double t = std::asin(b / reach) / sector;
+      if (*exit == Facet::ThetaPlus) box.t1 = 1 + t;
+      else box.t0 = -t;
+      break;
+    }
+    case Facet::PhiPlus:
+    case Facet::PhiMinus: {
+      if (!(b < inner)) return std::nullopt;
+      const double e = std::asin(b / inner);
+      if (*exit == Facet::PhiPlus) {
+        if (p.phi(c.cone + 1) + e > M_PI) return std::nullopt;
+        box.p1 = 1 + e / cone;
+      } else {
+        if (p.phi(c.cone) - e < 0) return std::nullopt;
+        box.p0 = -e / cone;
+      }
+      break;
+    }
+  }
+  return box;
+}
+
+// The extent along d of the spherical block a box covers. d'x = r g(theta, phi), g = d'n with n the unit
+// vector of (theta, phi) (NED, SphericalPartition::cartesian): linear in r, and g has its extremes over the
+// (theta, phi) rectangle at its corners, on its edges where the derivative along the edge vanishes, or
+// inside where n = +-d.
+double extent(const SphericalPartition& p, const SphericalCellIndex& c, const LambdaBox3& box, const Eigen::Vector3d& d) {
+  const double w = p.r(2) - p.r(1), sector = p.theta(2) - p.theta(1), cone = p.phi(2) - p.phi(1);
+  const double rho0 = std::max(0.0, p.r(c.ring) + box.r0 * w), rho1 = p.r(c.ring) + box.r1 * w;
+  const double a0 = p.theta(c.sector) + box.t0 * sector, a1 = p.theta(c.sector) + box.t1 * sector;
+  const double f0 = std::max(0.0, p.phi(c.cone) + box.p0 * cone), f1 = std::min(M_PI, p.phi(c.cone) + box.p1 * cone);
+  double g_lo = kInf, g_hi = -kInf;
+  auto take = [&](double th, double ph) {
+    const double g = d.dot(SphericalPartition::cartesian(1, th, ph));
+    g_lo = std::min(g_lo, g), g_hi = std::max(g_hi, g);
+  };
+  auto in_theta = [&](double th, auto&& visit) {  // th + 2 pi k, the first at or after a0, if within a1
+    const double k = std::ceil((a0 - th) / (2 * M_PI));
+    if (const double in = th + 2 * M_PI * k; in <= a1) visit(in);
+  };
+  auto in_phi = [&](double ph, auto&& visit) {
+    for (double q : {ph - 2 * M_PI, ph - M_PI, ph, ph + M_PI})
+      if (q >= f0 && q <= f1) visit(q);
+  };
+  const double delta = std::atan2(d.y(), d.x());
+  for (double th : {a0, a1}) {
+    for (double ph : {f0, f1}) take(th, ph);
+    // g = A sin(phi) + B cos(phi) along theta = th: stationary where tan(phi) = A / B.
+    const double A = d.x() * std::cos(th) + d.y() * std::sin(th), B = -d.z();
+    in_phi(std::atan2(A, B), [&](double ph) { take(th, ph); });
+  }
+  for (double ph : {f0, f1})  // g = sin(phi) (dx cos + dy sin)(theta) + const: stationary at delta, delta + pi
+    for (double th : {delta, delta + M_PI}) in_theta(th, [&](double t) { take(t, ph); });
+  // n = d: cos(phi) = -dz, theta = delta; n = -d: the antipode.
+  for (const double sgn : {1.0, -1.0}) {
+    const double ph = std::acos(std::clamp(-sgn * d.z(), -1.0, 1.0));
+    const double th = sgn > 0 ? delta : delta + M_PI;
+    if (ph >= f0 && ph <= f1) in_theta(th, [&](double t) { take(t, ph); });
+  }
+  const double hi = std::max(rho0 * g_hi, rho1 * g_hi), lo = std::min(rho0 * g_lo, rho1 * g_lo);
+  return hi - lo;
+}
+
+// As the 2-D leave_time, over directions spread evenly on the sphere (a Fibonacci lattice).
+double leave_time(const SphericalPartition& p, const CellLabelEntry3& e, const LambdaBox3& box, int directions) {
+  const double golden = M_PI * (3 - std::sqrt(5.0));
+  double best = kInf;
+  for (int k = 0; k < directions; ++k) {
+    const double z = 1 - 2 * (k + 0.5) / directions, r = std::sqrt(1 - z * z);
+    const Eigen::Vector3d d(r * std::cos(golden * k), r * std::sin(golden * k), z);
+    double m = kInf;
+    for (const Eigen::Vector3d& u : e.u) m = std::min(m, d.dot(u));
+    if (m > 0) best = std::min(best, extent(p, e.cell, box, d) / m);
+  }
+  return best;
+}
+
+bool inside(const LambdaBox3& b, const Eigen::Vector3d& l) {
+  return l.x() >= b.r0 && l.x() <= b.r1 && l.y() >= b.t0 && l.y() <= b.t1 && l.z() >= b.p0 && l.z() <= b.p1;
+}
+
+// B in 3-D: the flown field from a 2 x 2 x 2 grid of starts, RK4 of limit / 200 (the 2-D step of 10 ms over
+// a 3-D set's thousands of entries took minutes).
+double simulated_leave_time(const SphericalPartition& p, const CellLabelEntry3& e, const LambdaBox3& box, double limit_s, double& step_s) {
+  auto f = [&](const Eigen::Vector3d& x) { return interpolate_flown(p, e.cell, e.u, x); };
+  step_s = limit_s / 200;
+  const double w = p.r(2) - p.r(1), sector = p.theta(2) - p.theta(1), cone = p.phi(2) - p.phi(1);
+  double longest = 0;
+  for (double lr : {0.1, 0.9})
+    for (double lt : {0.1, 0.9})
+      for (double lp : {0.1, 0.9}) {
+        Eigen::Vector3d x = SphericalPartition::cartesian(p.r(e.cell.ring) + lr * w, p.theta(e.cell.sector) + lt * sector, p.phi(e.cell.cone) + lp * cone);
+        double t = 0;
+        while (inside(box, p.local_coordinates(e.cell, x)) && t <= 2 * limit_s) {
+          const Eigen::Vector3d k1 = f(x), k2 = f(x + 0.5 * step_s * k1), k3 = f(x + 0.5 * step_s * k2), k4 = f(x + step_s * k3);
+          x += step_s / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
+          t += step_s;
+        }
+        longest = std::max(longest, t);
+      }
+  return longest;
+}
+
 void check_band(double band_m) {
   if (!(band_m >= 0) || !std::isfinite(band_m)) throw std::invalid_argument("reach time: band_m must be finite and >= 0, got " + std::to_string(band_m));
 }
@@ -114,56 +239,60 @@ EntryExitTime entry_exit_time(const PolarPartition& p, const CellLabelEntry& e, 
   return out;
 }
 
-ReachTimeBound reach_time_bound(const des::DecisionTable& s, const des::CellGraph& g, const VertexTable& table, double tau_d_s, double smoothing_s,
-                                double band_m, const Eigen::Vector2d& leader_m, int directions) {
+EntryExitTime entry_exit_time(const SphericalPartition& p, const CellLabelEntry3& e, double band_m, int directions) {
+  check_band(band_m);
+  if (directions < 8) throw std::invalid_argument("reach time: directions must be at least 8, got " + std::to_string(directions));
+  EntryExitTime out;
+  if (!e.feasible || !exit_facet(e.label)) return out;
+  out.in_cell_s = leave_time(p, e, LambdaBox3{}, directions);
+  if (const auto box = widened_box(p, e.cell, e.label, band_m)) out.confirmed_s = leave_time(p, e, *box, directions);
+  return out;
+}
+
+namespace {
+
+void check_interface(double tau_d_s, double smoothing_s, double band_m) {
   for (const auto& [name, v] : {std::pair<const char*, double>{"tau_d_s", tau_d_s}, {"smoothing_s (Delta t)", smoothing_s}})
     if (!(v >= 0) || !std::isfinite(v)) throw std::invalid_argument(std::string("reach time: ") + name + " must be finite and >= 0, got " + std::to_string(v));
   check_band(band_m);
-  const PolarPartition& p = table.partition;
-  if (static_cast<int>(g.names.size()) != p.cell_count())
-    throw std::invalid_argument("reach time: the cell graph has " + std::to_string(g.names.size()) + " cells, the vertex table's partition " +
-                                std::to_string(p.cell_count()));
-  std::map<std::string, CellIndex> cell_of;
-  for (int i = 1; i <= p.rings(); ++i)
-    for (int j = 1; j <= p.sectors(); ++j) cell_of[des::region_name(CellIndex{i, j})] = {i, j};
-  for (const std::string& n : g.names)
-    if (!cell_of.count(n)) throw std::invalid_argument("reach time: the cell graph's region " + n + " is not in the partition");
-  std::map<std::pair<int, int>, const CellLabelEntry*> entry;
-  for (const CellLabelEntry& e : table.entries)
-    if (e.feasible) entry[{e.cell.ring * 100000 + e.cell.sector, static_cast<int>(e.label)}] = &e;
+}
 
-  if (!leader_m.allFinite()) throw std::invalid_argument("reach time: the leader's position is not finite");
-  // The leader sits at a fixed point of the partition frame (the frame is centred on the desired position,
-  // which moves with it); the flight module raises the alarm only in its sector, outside its ring, and
-  // never when it is beyond the horizon (its ring is then clamped to the outermost).
-  const bool leader_inside = leader_m.norm() < p.horizon_radius() * (1 - 1e-9);
-  const CellIndex leader = leader_inside ? p.cell_of(leader_m) : CellIndex{p.rings(), 0};
-  auto alarm_possible = [&](const CellIndex& c) { return leader_inside && c.sector == leader.sector && leader.ring < c.ring; };
+// The region names of the partition, each with its index in the cell graph; refuses a graph of another partition.
+template <class Cell>
+std::map<std::string, int> graph_index(const des::CellGraph& g, const std::vector<Cell>& cells) {
+  if (g.names.size() != cells.size())
+    throw std::invalid_argument("reach time: the cell graph has " + std::to_string(g.names.size()) + " cells, the vertex table's partition " +
+                                std::to_string(cells.size()));
+  std::map<std::string, int> index;
+  for (std::size_t k = 0; k < g.names.size(); ++k) index[g.names[k]] = static_cast<int>(k);
+  for (const Cell& c : cells)
+    if (!index.count(des::region_name(c))) throw std::invalid_argument("reach time: the partition's region " + des::region_name(c) + " is not in the cell graph");
+  return index;
+}
+
+// The path search over the supervisor's decision table, for either partition (regions are the cell graph's):
+// entry_time(region, label) is the commanded entry's widened-cell time (infinite without a bounded entry),
+// alarm_possible(region) whether the flight module may raise C on entering it.
+template <class EntryTime, class AlarmPossible>
+ReachTimeBound bound_paths(const des::DecisionTable& s, const des::CellGraph& g, const std::map<std::string, int>& index, double tau_d_s,
+                           double smoothing_s, EntryTime&& entry_time, AlarmPossible&& alarm_possible) {
   ReachTimeBound out;
-  // Per state: its region (-1: a detection element) and, where it commands, the entry's widened-box time.
   const auto n = static_cast<std::size_t>(s.states);
-  std::vector<CellIndex> region(n, CellIndex{0, 0});
+  // Per state: its region (-1: a detection element) and, where it commands, the entry's widened-cell time.
+  std::vector<int> region(n, -1);
   std::vector<double> cost(n, 0);
   std::vector<std::string> label_of(n);
-  std::map<const CellLabelEntry*, double> memo;
+  auto ring = [&](std::size_t x) { return region[x] < 0 ? 0 : g.ring[static_cast<std::size_t>(region[x])]; };
+  auto region_of = [&](std::size_t x) { return g.names[static_cast<std::size_t>(region[x])]; };
   for (std::size_t x = 0; x < n; ++x) {
     const std::string& name = s.state_names[x];
-    const auto it = cell_of.find(name.substr(0, name.find('|')));
-    if (it == cell_of.end()) continue;
+    const auto it = index.find(name.substr(0, name.find('|')));
+    if (it == index.end()) continue;
     region[x] = it->second;
-    if (it->second.ring == 1) continue;
+    if (ring(x) == 1) continue;
     const int cmd = s.command[x];
     if (cmd < 0) continue;
     label_of[x] = s.event_names[static_cast<std::size_t>(cmd)];
-    const auto l = parse_label(label_of[x]);
-    const auto e = l ? entry.find({it->second.ring * 100000 + it->second.sector, static_cast<int>(*l)}) : entry.end();
-    if (e == entry.end()) {
-      cost[x] = kInf;
-      continue;
-    }
-    auto [m, fresh] = memo.try_emplace(e->second, 0.0);
-    if (fresh) m->second = entry_exit_time(p, *e->second, band_m, directions).confirmed_s;
-    cost[x] = m->second;
   }
   auto next_of = [&](std::size_t x, auto&& visit) {
     for (int k = s.offset[x]; k < s.offset[x + 1]; ++k) visit(s.event_names[static_cast<std::size_t>(s.edge_event[static_cast<std::size_t>(k)])],
@@ -175,31 +304,33 @@ ReachTimeBound reach_time_bound(const des::DecisionTable& s, const des::CellGrap
   std::vector<std::size_t> best_next(n, n);
   std::vector<int> best_event(n, -1);
   std::vector<char> on_stack(n, 0);
-  auto name_of = [&](std::size_t x) { return des::region_name(region[x]) + (label_of[x].empty() ? "" : " " + label_of[x]); };
+  auto name_of = [&](std::size_t x) { return region_of(x) + (label_of[x].empty() ? "" : " " + label_of[x]); };
   auto fail = [&](const std::string& why) {
     if (out.unbounded.empty()) out.unbounded = why;
   };
   auto solve = [&](auto&& self, std::size_t x) -> double {
     if (longest[x] >= 0) return longest[x];
-    const bool is_region = region[x].ring > 0;
-    if (is_region && region[x].ring == 1) return longest[x] = 0;
+    const bool is_region = region[x] >= 0;
+    if (is_region && ring(x) == 1) return longest[x] = 0;
     if (on_stack[x]) {
       fail("the supervisor can loop outside ring 1 through " + s.state_names[x]);
       return kInf;
     }
     if (is_region && s.command[x] < 0) {
       bool alarm_only = true;  // a region state whose only move is the alarm (taken on entry) is passed through
-      next_of(x, [&](const std::string& event, int, std::size_t y) { alarm_only &= event == "C" && region[y].ring > 0; });
+      next_of(x, [&](const std::string& event, int, std::size_t y) { alarm_only &= event == "C" && region[y] >= 0; });
       if (!alarm_only || s.offset[x] == s.offset[x + 1]) fail("the region state " + s.state_names[x] + " commands nothing outside ring 1");
     }
+    // Only the entries of states a run can reach are judged (a turn the alarm never asks for may have none).
+    if (!label_of[x].empty()) cost[x] = entry_time(region[x], label_of[x]);
     if (!std::isfinite(cost[x])) fail(s.state_names[x] + ": commanded without a bounded entry (" + name_of(x) + ")");
     on_stack[x] = 1;
     double worst = -1;
     next_of(x, [&](const std::string& event, int e, std::size_t y) {
       if (event == "C" && (y == x || !alarm_possible(region[x]))) return;  // latched; or the leader is not in the way
       double t = self(self, y);
-      if (is_region && e == s.command[x]) t += cost[x];                     // the field flies until its crossing is confirmed
-      else if (!is_region && region[y].ring > 1) t += tau_d_s + smoothing_s;  // confirmation's tau_d, then the blend
+      if (is_region && e == s.command[x]) t += cost[x];                // the field flies until its crossing is confirmed
+      else if (!is_region && ring(y) > 1) t += tau_d_s + smoothing_s;  // confirmation's tau_d, then the blend
       if (t > worst) worst = t, best_next[x] = y, best_event[x] = e;
     });
     on_stack[x] = 0;
@@ -211,37 +342,127 @@ ReachTimeBound reach_time_bound(const des::DecisionTable& s, const des::CellGrap
   };
   for (int x0 : s.initial) {
     const auto x = static_cast<std::size_t>(x0);
-    if (region[x].ring <= 1) continue;
+    if (region[x] < 0 || ring(x) <= 1) continue;
     ++out.starts;
     const double t = solve(solve, x);
-    out.by_start[des::region_name(region[x])] = t;
+    out.by_start[region_of(x)] = t;
     if (out.worst_start.empty() || t > out.bound_s) {
       out.bound_s = t;
-      out.worst_start = des::region_name(region[x]);
+      out.worst_start = region_of(x);
       std::ostringstream path;
-      for (std::size_t y = x, k = 0; y < n && k < 4 * static_cast<std::size_t>(p.rings() + p.sectors()) && region[y].ring != 1; y = best_next[y], ++k)
+      for (std::size_t y = x, k = 0; y < n && k < n && !(region[y] >= 0 && ring(y) == 1); y = best_next[y], ++k)
         if (!label_of[y].empty())  // a region state left by the alarm flies nothing: the turn after it does
-          path << (path.tellp() > 0 ? " > " : "") << (best_event[y] == s.command[y] ? name_of(y) : des::region_name(region[y]) + " C");
+          path << (path.tellp() > 0 ? " > " : "") << (best_event[y] == s.command[y] ? name_of(y) : region_of(y) + " C");
       out.worst_path = path.str();
     }
   }
   if (out.starts == 0) fail("no initial state outside ring 1");
   if (!out.unbounded.empty()) out.bound_s = kInf;
+  return out;
+}
+
+// B's figures for one entry: `b` the longest integrated time, `a` its bound.
+void record_integration(ReachTimeBound& out, const std::string& entry, double a, double b, double step_s, int starts) {
+  out.simulated += starts;
+  out.simulated_longest_s = std::max(out.simulated_longest_s, b);
+  out.tightest_ratio = std::max(out.tightest_ratio, b / a);
+  if (b > a + step_s && out.simulated_over++ == 0)
+    out.first_over = entry + ": a start took " + std::to_string(b) + " s to leave, bound " + std::to_string(a) + " s";
+}
+
+}  // namespace
+
+ReachTimeBound reach_time_bound(const des::DecisionTable& s, const des::CellGraph& g, const VertexTable& table, double tau_d_s, double smoothing_s,
+                                double band_m, const Eigen::Vector2d& leader_m, int directions) {
+  check_interface(tau_d_s, smoothing_s, band_m);
+  const PolarPartition& p = table.partition;
+  std::vector<CellIndex> cells;
+  for (int i = 1; i <= p.rings(); ++i)
+    for (int j = 1; j <= p.sectors(); ++j) cells.push_back({i, j});
+  const std::map<std::string, int> index = graph_index(g, cells);
+  std::vector<CellIndex> cell_at(g.names.size());
+  for (const CellIndex& c : cells) cell_at[static_cast<std::size_t>(index.at(des::region_name(c)))] = c;
+  std::map<std::pair<int, ControlLabel>, const CellLabelEntry*> entry;
+  for (const CellLabelEntry& e : table.entries)
+    if (e.feasible) entry[{index.at(des::region_name(e.cell)), e.label}] = &e;
+
+  if (!leader_m.allFinite()) throw std::invalid_argument("reach time: the leader's position is not finite");
+  // The leader sits at a fixed point of the partition frame (the frame is centred on the desired position,
+  // which moves with it); the flight module raises the alarm only in its sector, outside its ring, and
+  // never when it is beyond the horizon (its ring is then clamped to the outermost).
+  const bool leader_inside = leader_m.norm() < p.horizon_radius() * (1 - 1e-9);
+  const CellIndex leader = leader_inside ? p.cell_of(leader_m) : CellIndex{p.rings(), 0};
+  std::map<const CellLabelEntry*, double> memo;
+  ReachTimeBound out = bound_paths(
+      s, g, index, tau_d_s, smoothing_s,
+      [&](int region, const std::string& label) {
+        const auto l = parse_label(label);
+        const auto e = l ? entry.find({region, *l}) : entry.end();
+        if (e == entry.end()) return kInf;
+        auto [m, fresh] = memo.try_emplace(e->second, 0.0);
+        if (fresh) m->second = entry_exit_time(p, *e->second, band_m, directions).confirmed_s;
+        return m->second;
+      },
+      [&](int region) {
+        const CellIndex& c = cell_at[static_cast<std::size_t>(region)];
+        return leader_inside && c.sector == leader.sector && leader.ring < c.ring;
+      });
 
   // The entries the supervisor commands, and B on each of them.
   for (const auto& [e, a] : memo) {
     ++out.entries;
     if (!std::isfinite(a)) continue;
     out.longest_entry_s = std::max(out.longest_entry_s, a);
-    const auto box = widened_box(p, e->cell, e->label, band_m);
     double step = 0;
-    const double b = simulated_leave_time(p, *e, *box, a, step);
-    out.simulated += 9;
-    out.simulated_longest_s = std::max(out.simulated_longest_s, b);
-    out.tightest_ratio = std::max(out.tightest_ratio, b / a);
-    if (b > a + step && out.simulated_over++ == 0)
-      out.first_over = des::region_name(e->cell) + " " + to_string(e->label) + ": a start took " + std::to_string(b) + " s to leave, bound " +
-                       std::to_string(a) + " s";
+    const double b = simulated_leave_time(p, *e, *widened_box(p, e->cell, e->label, band_m), a, step);
+    record_integration(out, des::region_name(e->cell) + " " + to_string(e->label), a, b, step, 9);
+  }
+  return out;
+}
+
+ReachTimeBound reach_time_bound(const des::DecisionTable& s, const des::CellGraph& g, const VertexTable3& table, double tau_d_s, double smoothing_s,
+                                double band_m, const Eigen::Vector3d& leader_m, int directions) {
+  check_interface(tau_d_s, smoothing_s, band_m);
+  const SphericalPartition& p = table.partition;
+  std::vector<SphericalCellIndex> cells;
+  for (int i = 1; i <= p.rings(); ++i)
+    for (int j = 1; j <= p.sectors(); ++j)
+      for (int k = 1; k <= p.cones(); ++k) cells.push_back({i, j, k});
+  const std::map<std::string, int> index = graph_index(g, cells);
+  std::vector<SphericalCellIndex> cell_at(g.names.size());
+  for (const SphericalCellIndex& c : cells) cell_at[static_cast<std::size_t>(index.at(des::region_name(c)))] = c;
+  std::map<std::string, Label3> label_named;
+  for (Label3 l : kAllLabels3) label_named[to_string(l)] = l;
+  std::map<std::pair<int, Label3>, const CellLabelEntry3*> entry;
+  for (const CellLabelEntry3& e : table.entries)
+    if (e.feasible) entry[{index.at(des::region_name(e.cell)), e.label}] = &e;
+
+  if (!leader_m.allFinite()) throw std::invalid_argument("reach time: the leader's position is not finite");
+  // As in 2-D: the alarm in the leader's sector and cone, outside its ring, never from beyond the horizon.
+  const bool leader_inside = leader_m.norm() < p.horizon_radius() * (1 - 1e-9);
+  const SphericalCellIndex leader = leader_inside ? p.cell_of(leader_m) : SphericalCellIndex{p.rings(), 0, 0};
+  std::map<const CellLabelEntry3*, double> memo;
+  ReachTimeBound out = bound_paths(
+      s, g, index, tau_d_s, smoothing_s,
+      [&](int region, const std::string& label) {
+        const auto l = label_named.find(label);
+        const auto e = l != label_named.end() ? entry.find({region, l->second}) : entry.end();
+        if (e == entry.end()) return kInf;
+        auto [m, fresh] = memo.try_emplace(e->second, 0.0);
+        if (fresh) m->second = entry_exit_time(p, *e->second, band_m, directions).confirmed_s;
+        return m->second;
+      },
+      [&](int region) {
+        const SphericalCellIndex& c = cell_at[static_cast<std::size_t>(region)];
+        return leader_inside && c.sector == leader.sector && c.cone == leader.cone && leader.ring < c.ring;
+      });
+  for (const auto& [e, a] : memo) {
+    ++out.entries;
+    if (!std::isfinite(a)) continue;
+    out.longest_entry_s = std::max(out.longest_entry_s, a);
+    double step = 0;
+    const double b = simulated_leave_time(p, *e, *widened_box(p, e->cell, e->label, band_m), a, step);
+    record_integration(out, des::region_name(e->cell) + " " + to_string(e->label), a, b, step, 8);
   }
   return out;
 }

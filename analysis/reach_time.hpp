@@ -1,8 +1,18 @@
 #pragma once
-// How long the 2-D abstraction may take to bring a follower into ring 1: an
-// upper bound from every start, for the runs the abstraction describes (every
-// crossing one the supervisor expects, the estimate the truth, the velocity
-// the command; relative to the leader, whose velocity the field adds to).
+// How long the abstraction (2-D, and 3-D: Theorems 6-7) may take to bring a
+// follower into ring 1: an upper bound from every start, for the runs the
+// abstraction describes (every crossing one the supervisor expects, the
+// estimate the truth, the velocity the command; relative to the leader, whose
+// velocity the field adds to).
+//
+// 3-D in brief: the same argument over the spherical cell (eq. 4.16: the
+// field a convex combination of its eight vertex values), directions spread
+// on the sphere, the extent of a spherical block exact (corners, the edges'
+// stationary points, n = +-d inside). Near the polar axis the detector's
+// distance to a sector's wedge, r sin(phi) sin(excess), vanishes: a sector
+// crossing of a cell touching the axis is never confirmed, so a path through
+// one leaves the bound infinite, named (the shipped 3-D set needs none: the
+// alarm's turns are far from the axis).
 //
 // Per entry (cell, label) of the vertex table (eq. 4.4: inside the cell the
 // field is a convex combination of the four vertex values, in the polar local
@@ -46,6 +56,7 @@
 #include "synthesis/des/decision_table.hpp"
 #include "synthesis/des/formation_supervisors.hpp"
 #include "synthesis/formation/cell_controllers.hpp"
+#include "synthesis/formation/vertex_optimiser.hpp"
 
 namespace hfc::formation {
 
@@ -57,6 +68,12 @@ struct EntryExitTime {
 /// shows progress (e.g. C0, or values pointing apart). Throws
 /// std::invalid_argument if band_m is negative or not finite, or directions < 4.
 EntryExitTime entry_exit_time(const PolarPartition& p, const CellLabelEntry& e, double band_m, int directions = 720);
+/// 3-D (Theorems 6-7): the same over a spherical cell, directions spread on
+/// the sphere (at least 8). The band cannot be reached past a theta facet of a
+/// cell touching the polar axis (the detector's wedge distance r sin(phi)
+/// sin(excess) vanishes there) nor past a cone within the band of the axis:
+/// confirmed_s is then infinite.
+EntryExitTime entry_exit_time(const SphericalPartition& p, const CellLabelEntry3& e, double band_m, int directions = 2000);
 
 struct ReachTimeBound {
   double bound_s = std::numeric_limits<double>::infinity();  ///< over every start outside ring 1
@@ -65,7 +82,7 @@ struct ReachTimeBound {
   std::string unbounded;     ///< why the bound is infinite ("" when finite)
   std::map<std::string, double> by_start;  ///< the bound from each initial region outside ring 1 ("R(i,j)")
   int starts = 0;            ///< initial states outside ring 1
-  int entries = 0;           ///< commanded entries outside ring 1 (each bounded, or the bound is infinite)
+  int entries = 0;           ///< entries commanded outside ring 1 on the paths judged (each bounded, or the bound is infinite)
   double longest_entry_s = 0;  ///< the largest widened-box time among them
   // B
   int simulated = 0;               ///< integrated starts
@@ -85,5 +102,10 @@ struct ReachTimeBound {
 /// negative, or the graph and the partition disagree.
 ReachTimeBound reach_time_bound(const des::DecisionTable& supervisor, const des::CellGraph& cells, const VertexTable& table, double tau_d_s,
                                 double smoothing_s, double band_m, const Eigen::Vector2d& leader_m, int directions = 720);
+/// 3-D: regions "R(i,j,k)", the leader in the partition's NED frame (the
+/// alarm in its sector and cone, outside its ring); B integrates eight
+/// starts per entry.
+ReachTimeBound reach_time_bound(const des::DecisionTable& supervisor, const des::CellGraph& cells, const VertexTable3& table, double tau_d_s,
+                                double smoothing_s, double band_m, const Eigen::Vector3d& leader_m, int directions = 2000);
 
 }  // namespace hfc::formation

@@ -549,16 +549,26 @@ std::vector<flight::ValidationItem> check_gain_set_candidate(const GainSetCandid
                                 : "");
     add("formation: switch blends keep the blocked facets (Theorem 9)", fig, b.certified());
   }
-  if (c.formation->table) {
+  {
     // Liveness with a time: every run the abstraction describes reaches ring 1 within the bound
-    // (analysis/reach_time.hpp), judged with the leader where each follower's partition has it.
+    // (analysis/reach_time.hpp), judged with the leader where each follower's partition has it
+    // (2-D: minus the offset's north and east; 3-D: in the partition's NED frame).
     std::map<std::string, formation::ReachTimeBound> by_leader_cell;
-    const formation::PolarPartition& p = c.formation->table->partition;
     for (const Eigen::Vector3d& o : c.follower_offsets_m) {
-      const Eigen::Vector2d leader = -o.head<2>();
-      const std::string key = leader.norm() < p.horizon_radius() * (1 - 1e-9) ? des::region_name(p.cell_of(leader)) : "beyond the horizon";
-      if (!by_leader_cell.count(key))
-        by_leader_cell[key] = formation::reach_time_bound(*table, c.cells, *c.formation->table, c.tau_d_s, c.smoothing_s, c.detection_band_m, leader);
+      std::string key;
+      if (c.formation->table) {
+        const formation::PolarPartition& p = c.formation->table->partition;
+        const Eigen::Vector2d leader = -o.head<2>();
+        key = leader.norm() < p.horizon_radius() * (1 - 1e-9) ? des::region_name(p.cell_of(leader)) : "beyond the horizon";
+        if (!by_leader_cell.count(key))
+          by_leader_cell[key] = formation::reach_time_bound(*table, c.cells, *c.formation->table, c.tau_d_s, c.smoothing_s, c.detection_band_m, leader);
+      } else {
+        const formation::SphericalPartition& p = c.formation->table3->partition;
+        const Eigen::Vector3d leader(-o.x(), -o.y(), o.z());
+        key = leader.norm() < p.horizon_radius() * (1 - 1e-9) ? des::region_name(p.cell_of(leader)) : "beyond the horizon";
+        if (!by_leader_cell.count(key))
+          by_leader_cell[key] = formation::reach_time_bound(*table, c.cells, *c.formation->table3, c.tau_d_s, c.smoothing_s, c.detection_band_m, leader);
+      }
     }
     const formation::ReachTimeBound* worst = nullptr;
     std::string leader_at;
@@ -570,13 +580,11 @@ std::vector<flight::ValidationItem> check_gain_set_candidate(const GainSetCandid
     else if (worst->simulated_over > 0) fig = "an integrated start stays longer than its bound (not certified): " + worst->first_over;
     else
       fig = "within " + figure(worst->bound_s) + " s from every start (worst from " + worst->worst_start + ": " + worst->worst_path + "; leader " + leader_at +
-            "), for runs in the model (estimate = truth, velocity = command); " + std::to_string(worst->entries) + " commanded entries, each leaves its band-widened cell within " +
+            "), for runs in the model (estimate = truth, velocity = command); " + std::to_string(worst->entries) + " entries commanded on those paths, each leaves its band-widened cell within " +
             figure(worst->longest_entry_s) + " s (integrated: at most " + figure(100 * worst->tightest_ratio) + " % of its bound)";
     const bool in_time = !c.max_time_to_ring1_s || (worst && worst->bound_s <= *c.max_time_to_ring1_s);
     if (c.max_time_to_ring1_s) fig += std::string(in_time ? "; within" : "; exceeds") + " the spec's max_time_to_ring1_s " + figure(*c.max_time_to_ring1_s) + " s";
     add("formation: time to ring 1 bounded (abstraction)", fig, worst && worst->certified() && in_time);
-  } else if (c.max_time_to_ring1_s) {
-    add("formation: time to ring 1 bounded (abstraction)", "the spec asks for max_time_to_ring1_s, but the bound is computed for 2-D sets only", false);
   }
   if (const double a_max = c.formation_spec->options.acceleration_max_m_s2; a_max > 0) {
     // Every validated entry (2-D or 3-D) was judged against the bound, and its samples against its

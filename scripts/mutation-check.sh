@@ -74,6 +74,9 @@ mutations=(
   "reach_crossing_cost|analysis/reach_time.cpp|t += tau_d_s + smoothing_s;|t += 0;|test_analysis|ReachTime.*"
   "reach_alarm_ignored|analysis/reach_time.cpp|if (event == \"C\" && (y == x |if (event == \"C\" && (true |test_analysis|ReachTime.*"
   "reach_export_gate|design/gain_set_export.cpp|fig, worst && worst->certified() && in_time);|fig, true);|test_design|GainSetRefusal.Every*"
+  "reach3_extent_inside|analysis/reach_time.cpp|if (ph >= f0 && ph <= f1) in_theta(th, [&](double t) { take(t, ph); });|if (false) in_theta(th, [&](double t) { take(t, ph); });|test_analysis|ReachTime3d.*"
+  "reach3_extent_meridian|analysis/reach_time.cpp|in_phi(std::atan2(A, B), [&](double ph) { take(th, ph); });|in_phi(std::atan2(A, B), [&](double ph) { (void)ph; });|test_analysis|ReachTime3d.*"
+  "reach3_axis_band|analysis/reach_time.cpp|inner * std::min(std::sin(p.phi(c.cone)), std::sin(p.phi(c.cone + 1)));|inner * std::max(std::sin(p.phi(c.cone)), std::sin(p.phi(c.cone + 1)));|test_analysis|ReachTime3d.*"
   "reach_flown_field|analysis/reach_time.cpp|return interpolate_flown(p, e.cell, u, x);|return interpolate(p, e.cell, u, x);|test_analysis|ReachTime.*"
   "reach_barrier_holds|design/reconfiguration_design.cpp|out.holds = bound <= given;|out.holds = true;|test_design|ReconfigureCommand.OnRing1TheFormed*"
 )

@@ -77,13 +77,22 @@ std::array<double, 8> multi_affine_weights_3d(double lr, double lt, double lp) {
   return w;
 }
 
-Eigen::Vector3d interpolate(const SphericalPartition& p, const SphericalCellIndex& c,
-                            const std::array<Eigen::Vector3d, 8>& u, const Eigen::Vector3d& x) {
-  const Eigen::Vector3d l = p.local_coordinates(c, x);
+namespace {
+Eigen::Vector3d at_local_coordinates(const Eigen::Vector3d& l, const std::array<Eigen::Vector3d, 8>& u) {
   const auto w = multi_affine_weights_3d(l[0], l[1], l[2]);
   Eigen::Vector3d out = Eigen::Vector3d::Zero();
   for (int m = 0; m < 8; ++m) out += w[m] * u[m];
   return out;
+}
+}  // namespace
+
+Eigen::Vector3d interpolate(const SphericalPartition& p, const SphericalCellIndex& c, const std::array<Eigen::Vector3d, 8>& u, const Eigen::Vector3d& x) {
+  return at_local_coordinates(p.local_coordinates(c, x), u);
+}
+
+Eigen::Vector3d interpolate_flown(const SphericalPartition& p, const SphericalCellIndex& c, const std::array<Eigen::Vector3d, 8>& u,
+                                  const Eigen::Vector3d& x) {
+  return at_local_coordinates(p.local_coordinates_clamped(c, x), u);
 }
 
 }  // namespace hfc::formation

@@ -65,5 +65,9 @@ std::array<double, 8> multi_affine_weights_3d(double lambda_r, double lambda_the
 /// u(x) = sum_m lambda_m u(v_m) (eq. 4.16) with the vertex values of cell c.
 Eigen::Vector3d interpolate(const SphericalPartition& p, const SphericalCellIndex& c,
                             const std::array<Eigen::Vector3d, 8>& vertex_values, const Eigen::Vector3d& x);
+/// The field the flight module flies with cell c's values: interpolate at
+/// local_coordinates_clamped (equal to interpolate inside c).
+Eigen::Vector3d interpolate_flown(const SphericalPartition& p, const SphericalCellIndex& c,
+                                  const std::array<Eigen::Vector3d, 8>& vertex_values, const Eigen::Vector3d& x);
 
 }  // namespace hfc::formation

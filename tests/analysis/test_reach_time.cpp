@@ -1,6 +1,7 @@
-// The time-to-ring-1 bound of the 2-D abstraction: exact on hand-made fields,
+// The time-to-ring-1 bound of the abstraction: exact on hand-made fields,
 // never below the integrated field over random tables, the supervisor's paths
-// summed, loops and dead ends named, and the refusals.
+// summed, loops and dead ends named, and the refusals; in 3-D never below a
+// constant field's flight to confirmation, and the polar axis's limit.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -214,5 +215,124 @@ TEST(ReachTime, RefusesBadArguments) {
   EXPECT_THROW(entry_exit_time(c.table.partition, c.table.entries.front(), 0.3, 2), std::invalid_argument);
 }
 
+
+// 3-D (Theorems 6-7) on a small spherical partition: 15 m, 3 rings, 8 sectors, 4 cones.
+struct ReachCase3 {
+  VertexTable3 table;
+  des::CellGraph graph;
+  des::DecisionTable supervisor;
+};
+
+const ReachCase3& small_case_3d() {
+  static const ReachCase3 c = [] {
+    const SphericalPartition p(15, 3, 8, 4, CountConvention::Cells);
+    ReachCase3 r{optimise_vertex_table_3d(p, VelocityBound{VelocityBound::Kind::Ball, 1.0}, VertexOptions{}), des::cell_graph(p), {}};
+    r.supervisor = des::decision_table(des::formation_closed_loop(r.graph));
+    return r;
+  }();
+  return c;
+}
+
+CellLabelEntry3 constant_entry(const SphericalCellIndex& c, Label3 l, const Eigen::Vector3d& u) {
+  CellLabelEntry3 e;
+  e.cell = c, e.label = l, e.feasible = true;
+  e.u.fill(u);
+  return e;
+}
+
+// A constant field u from a grid of starts: how long until the estimate is confirmed out of the cell (the
+// detector's own distance, SphericalPartition::distance_to_cell, at least b past the exit facet), or it has
+// left through another facet (out of the model: the bound's box ends there too). Marched at 1 ms.
+double longest_flown(const SphericalPartition& p, const SphericalCellIndex& c, Facet exit, const Eigen::Vector3d& u, double b, double limit_s) {
+  const double w = p.r(2) - p.r(1), sector = p.theta(2) - p.theta(1), cone = p.phi(2) - p.phi(1), step = 1e-3;
+  double longest = 0;
+  for (double lr : {0.02, 0.5, 0.98})
+    for (double lt : {0.02, 0.5, 0.98})
+      for (double lp : {0.02, 0.5, 0.98}) {
+        Eigen::Vector3d x = SphericalPartition::cartesian(p.r(c.ring) + lr * w, p.theta(c.sector) + lt * sector, p.phi(c.cone) + lp * cone);
+        double t = 0;
+        for (; t < limit_s; t += step, x += step * u) {
+          const Eigen::Vector3d l = p.local_coordinates(c, x);
+          // Which facets is x past? exit_at: the exit facet's coordinate and side.
+          const int axis = exit == Facet::RPlus || exit == Facet::RMinus ? 0 : exit == Facet::ThetaPlus || exit == Facet::ThetaMinus ? 1 : 2;
+          const bool high = exit == Facet::RPlus || exit == Facet::ThetaPlus || exit == Facet::PhiPlus;
+          bool past_other = false;
+          for (int k = 0; k < 3; ++k)
+            if (l(k) < 0 || l(k) > 1) past_other |= k != axis || (l(k) > 1) != high;
+          if (past_other || p.distance_to_cell(c, x) >= b) break;
+        }
+        longest = std::max(longest, t);
+      }
+  return longest;
+}
+
+// Property: the bound (A) is never shorter than a constant field's flight to confirmation, over random cells
+// (the axis cells among them), directions and exit labels, with and without a band: an extent too small
+// anywhere on the sphere would show here.
+TEST(ReachTime3d, PropertyAConstantFieldIsNeverConfirmedLaterThanTheBound) {
+  const SphericalPartition p(15, 3, 8, 4, CountConvention::Cells);
+  std::mt19937 rng(24);
+  std::uniform_int_distribution<int> ring(2, 3), sector(1, 8), cone(1, 4), label(1, 6);
+  std::normal_distribution<double> n(0, 1);
+  int bounded = 0;
+  for (int draw = 0; draw < 60; ++draw) {
+    const SphericalCellIndex c{ring(rng), sector(rng), cone(rng)};
+    const Label3 l = kAllLabels3[static_cast<std::size_t>(label(rng))];
+    if (!label_allowed(p, c, l)) continue;
+    const Eigen::Vector3d u = 0.8 * Eigen::Vector3d(n(rng), n(rng), n(rng)).normalized();
+    for (double b : {0.0, 0.4}) {
+      const EntryExitTime a = entry_exit_time(p, constant_entry(c, l, u), b, 400);
+      if (!std::isfinite(a.confirmed_s)) continue;
+      ++bounded;
+      EXPECT_GE(a.confirmed_s, a.in_cell_s);
+      EXPECT_LE(longest_flown(p, c, *exit_facet(l), u, b, 2 * a.confirmed_s + 1), a.confirmed_s + 2e-3)
+          << des::region_name(c) << " " << to_string(l) << " band " << b << " u " << u.transpose();
+    }
+  }
+  EXPECT_GT(bounded, 40);  // a constant field has a bound along itself wherever the band can be reached
+}
+
+TEST(ReachTime3d, NearThePolarAxisASectorCrossingCannotBeConfirmed) {
+  const SphericalPartition p(15, 3, 8, 4, CountConvention::Cells);
+  const Eigen::Vector3d along = SphericalPartition::cartesian(1, p.theta(2) + 0.5 * (p.theta(3) - p.theta(2)), 0.5 * p.phi(2)) -
+                                SphericalPartition::cartesian(1, p.theta(1) + 0.5 * (p.theta(2) - p.theta(1)), 0.5 * p.phi(2));
+  // The top cone touches the axis: within the band of it every sector's wedge is, so Ctheta+ has no confirmed time.
+  const EntryExitTime top = entry_exit_time(p, constant_entry({2, 1, 1}, Label3::CthetaPlus, along.normalized()), 0.4);
+  EXPECT_TRUE(std::isfinite(top.in_cell_s));
+  EXPECT_FALSE(std::isfinite(top.confirmed_s));
+  // In the next cone it has (r_2 sin(45 deg) = 3.5 m > 0.4 m); and moving off the axis is confirmed anywhere.
+  EXPECT_TRUE(std::isfinite(entry_exit_time(p, constant_entry({2, 1, 2}, Label3::CthetaPlus, along.normalized()), 0.4).confirmed_s));
+  const Eigen::Vector3d down = SphericalPartition::cartesian(1, p.theta(1) + 0.5 * (p.theta(2) - p.theta(1)), p.phi(2));
+  EXPECT_TRUE(std::isfinite(entry_exit_time(p, constant_entry({2, 1, 1}, Label3::CphiPlus, down), 0.4).confirmed_s));
+}
+
+TEST(ReachTime3d, TheOptimisedTableIsBoundedItsPathsSummedAndTheIntegratedFieldNeverExceedsTheBound) {
+  const ReachCase3& c = small_case_3d();
+  const Eigen::Vector3d leader = SphericalPartition::cartesian(8, 0.3, 1.2);  // in ring 2 of R(2,1,2): the alarm is raised in ring 3 there
+  const ReachTimeBound r = reach_time_bound(c.supervisor, c.graph, c.table, 0.5, 0.5, 0.4, leader, 600);
+  ASSERT_TRUE(r.certified()) << r.unbounded << " " << r.first_over;
+  EXPECT_EQ(r.starts, 64);  // rings 2 and 3
+  EXPECT_EQ(r.simulated, 8 * r.entries);
+  EXPECT_GT(r.tightest_ratio, 0.5);
+  EXPECT_LE(r.tightest_ratio, 1.0);
+  EXPECT_EQ(r.worst_start, "R(3,1,2)");
+  EXPECT_EQ(r.worst_path.rfind("R(3,1,2) C > R(3,1,2) C", 0), 0u) << r.worst_path;
+  // Far away, the leader raises no alarm: the path straight in, shorter.
+  const ReachTimeBound far = reach_time_bound(c.supervisor, c.graph, c.table, 0.5, 0.5, 0.4, Eigen::Vector3d(0, 0, -40), 600);
+  ASSERT_TRUE(far.certified());
+  EXPECT_EQ(far.worst_path.find(" C "), std::string::npos) << far.worst_path;
+  EXPECT_LT(far.by_start.at("R(3,1,2)"), r.by_start.at("R(3,1,2)"));
+  // Straight in: a start's bound is its field's confirmed time, the crossing's tau_d + Delta t, and the next
+  // region's bound (ring 2 into ring 1: no crossing cost).
+  auto confirmed3 = [&](const SphericalCellIndex& cell) {
+    for (const CellLabelEntry3& e : c.table.entries)
+      if (e.cell == cell && e.label == Label3::CrMinus) return entry_exit_time(c.table.partition, e, 0.4, 600).confirmed_s;
+    return -1.0;
+  };
+  EXPECT_NEAR(far.by_start.at("R(2,5,3)"), confirmed3({2, 5, 3}), 1e-9);
+  EXPECT_NEAR(far.by_start.at("R(3,5,3)"), confirmed3({3, 5, 3}) + 1.0 + confirmed3({2, 5, 3}), 1e-9);
+  EXPECT_THROW(reach_time_bound(c.supervisor, c.graph, c.table, 0.5, 0.5, -0.4, leader), std::invalid_argument);
+  EXPECT_THROW(entry_exit_time(c.table.partition, c.table.entries.front(), 0.4, 4), std::invalid_argument);
+}
 }  // namespace
 }  // namespace hfc::formation

@@ -243,7 +243,7 @@ TEST(GainSetExport, TheTimeToRingOneIsBoundedAndItsWorstPathNamed) {
   ASSERT_NE(b, nullptr);
   EXPECT_TRUE(b->passed) << b->figure;
   for (const char* p : {"within 109.7 s from every start (worst from R(10,4): R(10,4) C > R(10,4) Ctheta+ > R(10,5) Cr- > R(9,5) Cr-", "leader R(4,4)",
-                        "360 commanded entries"})
+                        "186 entries commanded on those paths"})
     EXPECT_NE(b->figure.find(p), std::string::npos) << p << " in " << b->figure;
   // interface.max_time_to_ring1_s: a limit above the bound passes and is named (below it: the broken design ring_one_too_late).
   GainSetCandidate limited = flight_test_candidate();

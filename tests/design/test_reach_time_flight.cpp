@@ -4,10 +4,13 @@
 // the velocity the command, integrated at the 50 Hz tick) from random starts
 // over the whole partition, must reach ring 1 within the bound the analysis
 // gives for its start region: a second computation of the same claim, by the
-// code that flies.
+// code that flies. The same for the 3-D formation_3d set, half its starts
+// near the polar axis.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include "analysis/reach_time.hpp"
@@ -71,6 +74,81 @@ TEST(ReachTimeInFlight, TheFormationInterfaceOnTheAbstractionReachesRingOneWithi
   EXPECT_GE(in_model, 110);  // the property was exercised on runs the bound covers
   std::printf("ReachTimeInFlight: %d of %d runs in the model, longest flown time %.0f %% of its start's bound; bound %.1f s from %s\n", in_model,
               flown, 100 * worst_ratio, r.bound_s, r.worst_start.c_str());
+}
+
+}  // namespace
+}  // namespace hfc
+
+namespace hfc {
+namespace {
+
+// The same in 3-D, on the formation_3d set (Section 4.6.4's spherical partition): random starts over the whole
+// sphere, half of them within 17 degrees of the polar axis, where every sector meets and the detector cannot
+// tell sectors apart within the band (the bound leaves out no path through there: it needs none).
+TEST(ReachTimeInFlight, InThreeDimensionsTooFromStartsNearThePolarAxis) {
+  const GainSetCandidate c = build_gain_set_candidate(load_gain_set_spec(testing::data_path("gainsets/formation_3d.json")));
+  const flight::FormationGains& f = *testing::loaded_gain_set("formation_3d").vehicle("follower")->formation;
+  ASSERT_TRUE(c.formation && c.formation->table3);
+  const des::DecisionTable table = des::decision_table(c.closed_loop);
+  const formation::SphericalPartition& p = c.formation->table3->partition;
+  const Eigen::Vector3d leader_ned(-f.desired_offset_m.x(), -f.desired_offset_m.y(), f.desired_offset_m.z());
+  const formation::ReachTimeBound r = formation::reach_time_bound(table, c.cells, *c.formation->table3, f.tau_d_s, f.smoothing_s, f.detection_band_m, leader_ned);
+  ASSERT_TRUE(r.certified()) << r.unbounded << r.first_over;
+  // The exported set carries the same verdict (the export's check, the leader where the set's offset puts it).
+  const flight::GainSet& exported = testing::loaded_gain_set("formation_3d");
+  const auto check = std::find_if(exported.validation.begin(), exported.validation.end(),
+                                  [](const flight::ValidationItem& v) { return v.check == "formation: time to ring 1 bounded (abstraction)"; });
+  ASSERT_NE(check, exported.validation.end());
+  EXPECT_TRUE(check->passed);
+  char within[64];
+  std::snprintf(within, sizeof within, "within %.1f s from every start (worst from %s", r.bound_s, r.worst_start.c_str());
+  EXPECT_NE(check->figure.find(within), std::string::npos) << within << " in " << check->figure;
+  EXPECT_NE(check->figure.find("leader " + des::region_name(p.cell_of(leader_ned))), std::string::npos) << check->figure;
+
+  constexpr double dt = 0.02;
+  std::mt19937 rng(20261224);
+  std::uniform_real_distribution<double> radius(p.r(2) * 1.02, p.horizon_radius() * 0.999), angle(-M_PI, M_PI), near_axis(0, 0.3), polar(0, M_PI);
+  int flown = 0, in_model = 0, near = 0;
+  double worst_ratio = 0;
+  for (int run = 0; run < 80; ++run) {
+    const bool close = run % 2 == 0;
+    const double rho = radius(rng), a = angle(rng), ph = close ? (run % 4 == 0 ? near_axis(rng) : M_PI - near_axis(rng)) : polar(rng);
+    const Eigen::Vector3d start = formation::SphericalPartition::cartesian(rho, a, ph);  // NED, partition frame
+    const std::string start_region = des::region_name(p.cell_of(start));
+    ASSERT_TRUE(r.by_start.count(start_region)) << start_region;
+    const double bound = r.by_start.at(start_region);
+    flight::FormationInterface fi(f, flight::FormationOptions{});
+    flight::LeaderLink leader{true, 0, Eigen::Vector3d(0, 0, 60), Eigen::Vector3d(1, 0.5, 0)};
+    flight::StateEstimate own;
+    own.position = leader.position + f.desired_offset_m + Eigen::Vector3d(start.x(), start.y(), -start.z());
+    double reached = -1;
+    int detections = 0;
+    flight::FormationInterface::Output out;
+    for (int k = 0; k * dt <= 2 * bound + 10; ++k) {
+      const double t = k * dt;
+      leader.time_s = own.time_s = t;
+      leader.position = Eigen::Vector3d(0, 0, 60) + t * leader.velocity;
+      out = fi.step(t, own, leader);
+      detections += out.detection;
+      if (out.ring == 1) {
+        reached = t;
+        break;
+      }
+      own.position += dt * out.velocity;
+    }
+    ++flown;
+    ASSERT_GE(reached, 0) << "run " << run << " from " << start_region << " never reached ring 1";
+    if (out.resynchronisations > 0) continue;
+    ++in_model;
+    near += close;
+    EXPECT_LE(reached, bound + dt * (detections + 1)) << "run " << run << " from " << start_region;
+    worst_ratio = std::max(worst_ratio, reached / bound);
+  }
+  EXPECT_EQ(flown, 80);
+  EXPECT_GE(in_model, 72);
+  EXPECT_GE(near, 36);  // the starts near the axis were flown in the model too
+  std::printf("ReachTimeInFlight 3-D: %d of %d runs in the model (%d near the axis), longest flown time %.0f %% of its start's bound\n", in_model, flown,
+              near, 100 * worst_ratio);
 }
 
 }  // namespace
