@@ -1,7 +1,7 @@
 # design: the workflow and the command line (reads specs and models, runs
 # synthesis and analysis, writes reports).
 add_library(hfc_design_core json_io.cpp plant_model.cpp design_spec.cpp margin_report.cpp formation_design.cpp
-  gain_set_export.cpp gain_set_tools.cpp gain_set_signing.cpp html_report.cpp html_page.cpp campaign_spec.cpp campaign.cpp campaign_report.cpp
+  gain_set_export.cpp gain_set_reach_time.cpp gain_set_tools.cpp gain_set_signing.cpp html_report.cpp html_page.cpp campaign_spec.cpp campaign.cpp campaign_report.cpp
   multi_follower_design.cpp reconfiguration_design.cpp)
 target_link_libraries(hfc_design_core PUBLIC hfc_analysis hfc_formation hfc_des hfc_flight hfc_plots nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE hfc_sodium NLopt::nlopt)

@@ -14,6 +14,7 @@
 #include <random>
 
 #include "analysis/reach_time.hpp"
+#include "design/gain_set_reach_time.hpp"
 #include "flight/formation_interface.hpp"
 #include "flight_fixture.hpp"
 #include "gain_set_fixture.hpp"
@@ -149,6 +150,38 @@ TEST(ReachTimeInFlight, InThreeDimensionsTooFromStartsNearThePolarAxis) {
   EXPECT_GE(near, 36);  // the starts near the axis were flown in the model too
   std::printf("ReachTimeInFlight 3-D: %d of %d runs in the model (%d near the axis), longest flown time %.0f %% of its start's bound\n", in_model, flown,
               near, 100 * worst_ratio);
+}
+
+}  // namespace
+}  // namespace hfc
+
+namespace hfc {
+namespace {
+
+// The bound recomputed from each shipped set as the vehicle loads it (design/gain_set_reach_time.hpp: the
+// loader's supervisor table and vertex values, not the design's objects) is the figure the export sealed.
+TEST(ReachTimeFromTheLoadedSet, EveryShippedFormationSetGivesTheExportsBound) {
+  int judged = 0;
+  for (const char* name : {"flight_test_2d", "flight_test_2d_accel", "simulation_2d", "wedge_4", "ring_8", "formation_3d"}) {
+    SCOPED_TRACE(name);
+    const flight::GainSet& g = testing::loaded_gain_set(name);
+    const auto check = std::find_if(g.validation.begin(), g.validation.end(),
+                                    [](const flight::ValidationItem& v) { return v.check == "formation: time to ring 1 bounded (abstraction)"; });
+    ASSERT_NE(check, g.validation.end());
+    double worst = 0;
+    std::string worst_start;
+    for (const flight::VehicleGains& v : g.vehicles) {
+      if (!v.formation) continue;
+      const formation::ReachTimeBound r = reach_time_bound_of(*v.formation, v.formation->desired_offset_m);
+      ASSERT_TRUE(r.certified()) << v.id << ": " << r.unbounded << r.first_over;
+      if (r.bound_s > worst) worst = r.bound_s, worst_start = r.worst_start;
+      ++judged;
+    }
+    char within[80];
+    std::snprintf(within, sizeof within, "within %.4g s from every start (worst from %s", worst, worst_start.c_str());
+    EXPECT_NE(check->figure.find(within), std::string::npos) << within << " in " << check->figure;
+  }
+  EXPECT_EQ(judged, 16);  // every follower of the six sets (the wedge 4, the ring 8)
 }
 
 }  // namespace
