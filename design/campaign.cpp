@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <memory>
 #include <mutex>
 #include <thread>
 
@@ -16,8 +17,10 @@
 
 #include "common/read_file.hpp"
 #include "common/sha256.hpp"
+#include "design/gain_set_reach_time.hpp"
 #include "design/json_io.hpp"
 #include "flight/sil_scenario.hpp"
+#include "synthesis/des/formation_supervisors.hpp"
 #include "synthesis/state_space.hpp"
 
 namespace hfc::campaign {
@@ -96,7 +99,8 @@ json SampleResult::to_json() const {
           {"obstacle_clearance_lost", obstacle_clearance_lost}, {"keeping_error_m", maybe(keeping_error_m)},
           {"velocity_margin_m_s", std::isnan(velocity_margin_m_s) ? json(nullptr) : json(velocity_margin_m_s)},
           {"saturation_share", saturation_share}, {"invariant_violation_ticks", invariant_violation_ticks}, {"detections", detections},
-          {"off_model_detections", off_model_detections}, {"blend_cuts", blend_cuts}, {"duration_s", duration_s}};
+          {"off_model_detections", off_model_detections}, {"blend_cuts", blend_cuts}, {"reach_bound_ratio", maybe(reach_bound_ratio)},
+          {"reach_bound_s", maybe(reach_bound_s)}, {"duration_s", duration_s}};
 }
 
 SampleResult SampleResult::from_json(const json& j) {
@@ -124,12 +128,45 @@ SampleResult SampleResult::from_json(const json& j) {
     r.detections = j.at("detections").get<long>();
     r.off_model_detections = j.at("off_model_detections").get<long>();
     r.blend_cuts = j.at("blend_cuts").get<long>();
+    r.reach_bound_ratio = or_minus_one(j, "reach_bound_ratio");
+    r.reach_bound_s = or_minus_one(j, "reach_bound_s");
     r.duration_s = j.at("duration_s").get<double>();
     return r;
   } catch (const json::exception& e) {
     throw DesignError(std::string("a sample row: ") + e.what());
   }
 }
+
+namespace {
+
+// The abstraction's time-to-ring-1 bound for where the follower's formation started (0: in ring 1; -1: not
+// known: no formation, no start, or no finite bound). One bound per set, follower and slot, computed once
+// (a 3-D set's takes about a second) and shared by the campaign's threads.
+double start_bound(const flight::GainSet& g, const flight::VehicleRunSummary& v) {
+  const flight::VehicleGains* vg = g.vehicle(v.id);
+  if (!vg || !vg->formation || v.formation_start_cell < 0) return -1;
+  const flight::FormationGains& f = *vg->formation;
+  static std::mutex mutex;
+  static std::map<std::string, std::shared_ptr<const formation::ReachTimeBound>> cache;
+  const Eigen::Vector3d& o = v.formation_start_offset_m;
+  const std::string key = g.digest + "|" + v.id + "|" + num(o.x()) + "," + num(o.y()) + "," + num(o.z());
+  std::shared_ptr<const formation::ReachTimeBound> bound;
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    auto& slot = cache[key];
+    if (!slot) slot = std::make_shared<const formation::ReachTimeBound>(reach_time_bound_of(f, o));
+    bound = slot;
+  }
+  if (!bound->certified()) return -1;
+  const int c = v.formation_start_cell, S = f.n_theta, K = f.spherical ? f.n_phi : 1;
+  if (c / (S * K) == 0) return 0;  // ring 1
+  const std::string region = f.spherical ? des::region_name(formation::SphericalCellIndex{c / (S * K) + 1, (c / K) % S + 1, c % K + 1})
+                                         : des::region_name(formation::CellIndex{c / S + 1, c % S + 1});
+  const auto it = bound->by_start.find(region);
+  return it == bound->by_start.end() ? -1 : it->second;
+}
+
+}  // namespace
 
 json point_scenario(const CampaignSpec& c, const flight::GainSet& g, const Point& p) {
   const std::string label = p.index >= 0 ? "sample " + std::to_string(p.index) : "search evaluation " + std::to_string(-p.index);
@@ -170,6 +207,10 @@ SampleResult fly_point(const CampaignSpec& c, const flight::GainSet& g, const Po
     r.detections += v.detections, r.off_model_detections += v.resynchronisations, r.blend_cuts += v.blend_cuts;
     if (v.time_to_ring1_s < 0) r.reached = false;
     else r.time_to_ring1_s = std::max(r.time_to_ring1_s, v.time_to_ring1_s);
+    // Not reached (yet): judged once the flight has outlasted the bound, the ratio then a lower bound of the true one.
+    const double bound = start_bound(g, v), elapsed = v.time_to_ring1_s >= 0 ? v.time_to_ring1_s : r.duration_s - v.formation_start_s;
+    if (bound > 0 && (v.time_to_ring1_s >= 0 || (v.formation_start_s >= 0 && elapsed > bound)) && elapsed / bound > r.reach_bound_ratio)
+      r.reach_bound_ratio = elapsed / bound, r.reach_bound_s = bound;
     // Every slot a reconfiguration moved the follower to must be reached too: "kept" counts only once ring 1 is
     // reached, so a follower that never reached its new slot (flown away in a wind, say) had looked kept.
     for (const auto& moved : v.reconfigurations)
@@ -294,6 +335,11 @@ Aggregate aggregate(const CampaignSpec& c, const std::vector<SampleResult>& rows
     a.saturation_share_max = std::max(a.saturation_share_max, r.saturation_share);
     a.detections += r.detections, a.off_model_detections += r.off_model_detections, a.blend_cuts += r.blend_cuts;
     a.samples_with_blend_cuts += r.blend_cuts > 0;
+    if (r.reach_bound_ratio >= 0) {
+      ++a.reach_bound_judged;
+      a.reach_bound_over += r.reach_bound_ratio > 1;
+      if (r.reach_bound_ratio > a.worst_reach_bound_ratio) a.worst_reach_bound_ratio = r.reach_bound_ratio, a.worst_reach_bound_index = r.point.index;
+    }
   }
   a.success = clopper_pearson(successes, a.samples, c.confidence);
   std::sort(times.begin(), times.end());
@@ -353,7 +399,7 @@ namespace {
 // /2: rows carry separation_lost, and min_true_separation_m covers every pair of
 // vehicles (in /1 a follower and its leader only), so /1 rows are not resumed.
 // /3: rows carry the obstacle clearance.
-constexpr const char* kJournalSchema = "hfc.campaign_journal/3";
+constexpr const char* kJournalSchema = "hfc.campaign_journal/4";
 
 // Reads the journal: its rows, keyed by index. A torn last line (the process
 // killed while writing it) is cut off; a bad line elsewhere is refused.
@@ -385,7 +431,7 @@ void read_journal(const std::string& path, const std::string& spec_digest, long 
         throw DesignError(path + ": line 1: not a campaign journal");
       if (j["schema"] != kJournalSchema)
         throw DesignError(path + ": line 1: a journal of schema " + j["schema"].get<std::string>() + ", this build writes " + kJournalSchema +
-                          " (its rows judge separation differently); use another --out, or remove it to start again");
+                          " (its rows carry other figures); use another --out, or remove it to start again");
       if (j.value("spec_digest", "") != spec_digest)
         throw DesignError(path + ": the journal is of another campaign (its spec, scenario files or gain set changed); "
                           "use another --out, or remove it to start again");
@@ -585,14 +631,15 @@ std::string csv(const std::vector<SampleResult>& rows) {
   const std::vector<std::pair<std::string, double>> names =
       rows.empty() ? std::vector<std::pair<std::string, double>>{} : rows.front().parameters;
   for (const auto& [n, v] : names) o += "," + n;
-  o += ",success,reached,kept,fault,time_to_ring1_s,min_true_separation_m,separation_lost,obstacle_violations,min_obstacle_clearance_m,obstacle_clearance_lost,keeping_error_m,velocity_margin_m_s,saturation_share,invariant_violation_ticks,detections,off_model_detections,blend_cuts\n";
+  o += ",success,reached,kept,fault,time_to_ring1_s,min_true_separation_m,separation_lost,obstacle_violations,min_obstacle_clearance_m,obstacle_clearance_lost,keeping_error_m,velocity_margin_m_s,saturation_share,invariant_violation_ticks,detections,off_model_detections,blend_cuts,reach_bound_ratio,reach_bound_s\n";
   for (const SampleResult& r : rows) {
     o += std::to_string(r.point.index) + "," + std::to_string(r.point.scenario) + "," + std::to_string(r.point.seed);
     for (const auto& [n, v] : r.parameters) o += "," + num(v);
     o += std::string(",") + (r.success ? "1" : "0") + "," + (r.reached ? "1" : "0") + "," + (r.kept ? "1" : "0") + "," + r.fault + "," +
          (r.time_to_ring1_s < 0 ? "" : num(r.time_to_ring1_s)) + "," + (r.min_true_separation_m < 0 ? "" : num(r.min_true_separation_m)) + "," + (r.separation_lost ? "1" : "0") + "," + std::to_string(r.obstacle_violations) + "," +
          num(r.min_obstacle_clearance_m) + "," + (r.obstacle_clearance_lost ? "1" : "0") + "," + (r.keeping_error_m < 0 ? "" : num(r.keeping_error_m)) + "," + num(r.velocity_margin_m_s) + "," + num(r.saturation_share) + "," + std::to_string(r.invariant_violation_ticks) + "," + std::to_string(r.detections) + "," +
-         std::to_string(r.off_model_detections) + "," + std::to_string(r.blend_cuts) + "\n";
+         std::to_string(r.off_model_detections) + "," + std::to_string(r.blend_cuts) + "," + (r.reach_bound_ratio < 0 ? "" : num(r.reach_bound_ratio)) + "," +
+         (r.reach_bound_s < 0 ? "" : num(r.reach_bound_s)) + "\n";
   }
   return o;
 }
@@ -642,6 +689,8 @@ void write_results(const CampaignSpec& c, const flight::GainSet& g, const Campai
               {"saturation_share", {{"mean", a.saturation_share_mean}, {"max", a.saturation_share_max}}},
               {"detections", {{"total", a.detections}, {"off_model", a.off_model_detections}}},
               {"blend_cuts", {{"total", a.blend_cuts}, {"samples", a.samples_with_blend_cuts}}},
+              {"reach_bound", {{"judged", a.reach_bound_judged}, {"over", a.reach_bound_over}, {"worst_ratio", maybe(a.worst_reach_bound_ratio)},
+                               {"worst_index", a.worst_reach_bound_index}}},
               {"faults", a.faults},
               {"faults_by_cause", a.faults_by_cause},
               {"worst", worst},

@@ -66,6 +66,15 @@ struct SampleResult {
   /// Over followers: confirmed crossings, those the supervisor did not expect (resynchronisations), and the
   /// shared vertices whose switch blend the vehicle cut (docs/formation.md "Switch blends").
   long detections = 0, off_model_detections = 0, blend_cuts = 0;
+  /// The flown time to ring 1 against the abstraction's bound for where it started
+  /// (analysis/reach_time.hpp, recomputed from the gain set: design/gain_set_reach_time.hpp): the
+  /// largest over the followers of time / the bound of their start region (-1: not judged, i.e. no
+  /// follower that reached ring 1 from outside it with a finite bound). A follower that never reached
+  /// it counts once the flight has outlasted its bound (the ratio then the flight's formation time over
+  /// the bound: a lower bound of the true one). Above 1: a follower outlasted what the abstraction
+  /// allows (the plant, the wind or the estimate took it off the model).
+  double reach_bound_ratio = -1;
+  double reach_bound_s = -1;  ///< that follower's bound (s)
   double duration_s = 0;
 
   /// The criterion as a number to minimise (docs/campaign.md): separation as
@@ -110,6 +119,11 @@ struct Aggregate {
   double saturation_share_mean = 0, saturation_share_max = 0;
   long detections = 0, off_model_detections = 0, blend_cuts = 0;  ///< summed over samples
   long samples_with_blend_cuts = 0;
+  /// Samples judged against the abstraction's time-to-ring-1 bound (SampleResult::reach_bound_ratio >= 0),
+  /// those over it, and the largest ratio (-1: none judged) with its sample.
+  long reach_bound_judged = 0, reach_bound_over = 0;
+  double worst_reach_bound_ratio = -1;
+  long worst_reach_bound_index = -1;
   std::map<std::string, long> faults_by_cause;
   std::vector<long> worst;  ///< indices, worst first: failures, then by the ranking criterion
 };

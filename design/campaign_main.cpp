@@ -126,6 +126,9 @@ int campaign(const Args& a, int rank, int ranks) {
   if (agg.reached > 0)
     std::cout << "  time to ring 1: median " << agg.time_to_ring1_p50_s << " s, 90 % " << agg.time_to_ring1_p90_s << " s, max "
               << agg.time_to_ring1_max_s << " s\n";
+  if (agg.reach_bound_judged > 0)
+    std::cout << "  against the abstraction's time-to-ring-1 bound of each start: " << agg.reach_bound_over << " of " << agg.reach_bound_judged
+              << " judged samples over it, the largest at " << pct(agg.worst_reach_bound_ratio) << " % (sample " << agg.worst_reach_bound_index << ")\n";
   if (std::isnan(agg.worst_separation_m))
     std::cout << "  worst true separation: LOST (not a number: a true state went non-finite) in sample " << agg.worst_separation_index << "\n";
   else if (agg.worst_separation_m >= 0)

@@ -92,6 +92,13 @@ std::string summary_table(const io::json& d) {
           fmt(100 * s.at("hi").get<double>(), "%.1f") + "] %");
   const io::json& t = d.at("time_to_ring1_s");
   if (t.at("p50").is_number()) row("time to ring 1", "median " + num(t["p50"]) + " s, 90 % " + num(t["p90"]) + " s, max " + num(t["max"]) + " s");
+  if (d.contains("reach_bound") && d["reach_bound"].at("judged").get<long>() > 0) {
+    const io::json& b = d["reach_bound"];
+    row("time to ring 1 against the abstraction's bound of its start", std::to_string(b.at("over").get<long>()) + " of " +
+                                                                          std::to_string(b.at("judged").get<long>()) + " judged samples over it, the largest at " +
+                                                                          fmt(100 * b.at("worst_ratio").get<double>(), "%.0f") + " % (sample " +
+                                                                          std::to_string(b.at("worst_index").get<long>()) + ")");
+  }
   if (d.at("worst_separation").value("lost", false))
     row("worst true separation", "LOST (not a number) in sample " + std::to_string(d["worst_separation"]["index"].get<long>()));
   else if (d.at("worst_separation").at("m").is_number())

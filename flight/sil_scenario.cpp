@@ -548,6 +548,8 @@ RunSummary run_scenario(const Scenario& s, const GainSet& g, const std::string& 
         if (!v.spherical) rel.z() = 0;
         true_distance = rel.norm();
         const auto& f = o.formation;
+        // Not on a tick that changes the slot: the interface restarts in the new slot's frame at the next step.
+        if (v.sum.formation_start_cell < 0 && f.cell >= 0 && !new_slot) v.sum.formation_start_cell = f.cell, v.sum.formation_start_s = t, v.sum.formation_start_offset_m = v.offset;
         if (f.detection) {
           ++v.sum.detections;
           if (v.last_detection >= 0) {
@@ -694,6 +696,7 @@ std::string RunSummary::json() const {
     o += "}";
     if (v.detections > 0 || v.time_to_ring1_s >= 0 || v.final_distance_m >= 0) {
       o += ",\n      \"formation\": {\"time_to_ring1_s\": " + (v.time_to_ring1_s < 0 ? std::string("null") : num(v.time_to_ring1_s)) +
+           ", \"start_cell\": " + (v.formation_start_cell < 0 ? std::string("null") : std::to_string(v.formation_start_cell)) +
            ", \"final_distance_m\": " + num(v.final_distance_m) + ", \"final_true_distance_m\": " + num(v.final_true_distance_m) +
            ", \"worst_distance_after_ring1_m\": " + num(v.worst_distance_after_ring1_m) +
            ", \"worst_true_distance_after_ring1_m\": " + num(v.worst_true_distance_after_ring1_m) +

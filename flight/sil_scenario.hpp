@@ -134,6 +134,12 @@ struct VehicleRunSummary {
   };
   std::vector<Reconfiguration> reconfigurations;
   double time_to_ring1_s = -1, final_distance_m = -1, final_true_distance_m = -1;
+  /// Where time_to_ring1_s starts from: the cell (flat index, formation_interface.hpp) the estimate was
+  /// confirmed in at the first tick in formation, when, and the slot then judged (-1: never in formation). A
+  /// campaign sets the time against the abstraction's bound for that start (analysis/reach_time.hpp).
+  int formation_start_cell = -1;
+  double formation_start_s = -1;  ///< when (s)
+  Eigen::Vector3d formation_start_offset_m = Eigen::Vector3d::Zero();
   double worst_distance_after_ring1_m = -1, worst_true_distance_after_ring1_m = -1;
   double min_true_separation_m = -1;     ///< the closest the true follower came to the true leader (3-D); -1: no leader
   /// The least v_max - |u| over the ticks in formation, u the commanded field (the command less the

@@ -15,9 +15,11 @@
 #include "common/read_file.hpp"
 #include "data_path.hpp"
 #include "design/campaign.hpp"
+#include "design/gain_set_reach_time.hpp"
 #include "design/html_report.hpp"
 #include "design/json_io.hpp"
 #include "flight/sil_scenario.hpp"
+#include "synthesis/des/formation_supervisors.hpp"
 #include "gain_set_fixture.hpp"
 #include "synthesis/state_space.hpp"
 
@@ -140,6 +142,61 @@ TEST(Campaign, ASampleReplaysBitForBitFromItsScenarioFile) {
     EXPECT_EQ(row.reached ? fol.worst_true_distance_after_ring1_m : -1.0, row.keeping_error_m);
     EXPECT_EQ(row.fault == "none", fol.fault == flight::FaultCause::None && run.vehicles[0].fault == flight::FaultCause::None);
   }
+}
+
+// Each flight's time to ring 1 against the abstraction's bound for where it started (analysis/reach_time.hpp):
+// the row's ratio is the replayed flight's time over the bound of its start region, recomputed here from the
+// replay's start cell; the aggregate counts the rows. Only the start uncertain (nominal wind, sensors and
+// airframe), so every crossing is one the supervisor expects: what is left between flight and bound is the
+// plant (velocity is not the command: the velocity loop lags it, most of all from the hover the formation
+// starts from). Measured (2026-12-24, 40 samples): 1 over, at 108 % of a ring-2 start's 8.2 s.
+TEST(Campaign, EachFlightIsSetAgainstTheAbstractionsBoundForItsStart) {
+  const CampaignSpec c = load_campaign_spec(spec_file("bound", "\"samples\": 12, \"uncertainties\": {\"initial_offset_m\": 20}"));
+  const flight::FormationGains& f = *gains().vehicle("follower")->formation;
+  const auto dir = scratch("campaign", "bound");
+  std::vector<SampleResult> rows;
+  int judged = 0;
+  for (long i = 0; i < 12; ++i) {
+    const Point p = monte_carlo_point(c, i);
+    rows.push_back(fly_point(c, gains(), p));
+    const SampleResult& row = rows.back();
+    const std::string file = (dir / ("sample_" + std::to_string(i) + ".json")).string();
+    std::ofstream(file) << point_scenario(c, gains(), p).dump(1);
+    const flight::RunSummary run = flight::run_scenario(flight::load_scenario(file).get(), gains(), (dir / "logs").string());
+    const flight::VehicleRunSummary& fol = run.vehicles.at(1);
+    ASSERT_GE(fol.formation_start_cell, 0) << "sample " << i;
+    const formation::CellIndex start{fol.formation_start_cell / f.n_theta + 1, fol.formation_start_cell % f.n_theta + 1};
+    if (start.ring == 1) {
+      EXPECT_EQ(row.reach_bound_ratio, -1) << "sample " << i;  // nothing to bound
+      continue;
+    }
+    const formation::ReachTimeBound b = reach_time_bound_of(f, fol.formation_start_offset_m);
+    ASSERT_TRUE(b.certified());
+    const double bound = b.by_start.at(des::region_name(start));
+    // Not reached within the 40 s flown: judged only once the flight outlasted the bound.
+    const double elapsed = fol.time_to_ring1_s >= 0 ? fol.time_to_ring1_s : row.duration_s - fol.formation_start_s;
+    if (fol.time_to_ring1_s < 0 && elapsed <= bound) {
+      EXPECT_EQ(row.reach_bound_ratio, -1) << "sample " << i;
+      continue;
+    }
+    EXPECT_DOUBLE_EQ(row.reach_bound_s, bound) << "sample " << i;
+    EXPECT_DOUBLE_EQ(row.reach_bound_ratio, elapsed / bound) << "sample " << i;
+    ++judged;
+  }
+  EXPECT_GE(judged, 8);
+  const Aggregate a = aggregate(c, rows);
+  EXPECT_EQ(a.reach_bound_judged, judged);
+  long over = 0;
+  for (const SampleResult& r : rows) over += r.reach_bound_ratio > 1;
+  EXPECT_EQ(a.reach_bound_over, over);
+  EXPECT_GE(a.worst_reach_bound_ratio, 0);
+  std::printf("against the bound of each start: %ld of %ld over, largest %.0f %%\n", a.reach_bound_over, a.reach_bound_judged,
+              100 * a.worst_reach_bound_ratio);
+  // The row round-trips through the journal; a row without the figures (a /3 journal's) is refused.
+  EXPECT_EQ(SampleResult::from_json(rows.front().to_json()).reach_bound_ratio, rows.front().reach_bound_ratio);
+  nlohmann::json old = rows.front().to_json();
+  old.erase("reach_bound_ratio");
+  EXPECT_THROW(SampleResult::from_json(old), DesignError);
 }
 
 TEST(Campaign, TheAggregateIsTheSameOnOneOrTwoThreadsAndAfterAnInterruption) {
@@ -469,15 +526,15 @@ TEST(Campaign, AJournalOfAnotherCampaignIsRefused) {
     ADD_FAILURE() << "resumed another campaign's journal";
   } catch (const DesignError& e) {
     EXPECT_NE(std::string(e.what()).find("another campaign"), std::string::npos) << e.what();
-  }  // A journal of the earlier row schema (separation judged against the leader only) is not resumed.
+  }  // A journal of an earlier row schema (/3: without the time-to-ring-1 bound's figures) is not resumed.
   CampaignOptions old;
-  old.out_dir = scratch("campaign", "journal_v1").string();
-  std::ofstream(old.out_dir + "/samples.jsonl") << "{\"schema\": \"hfc.campaign_journal/1\", \"spec_digest\": \"x\"}\n";
+  old.out_dir = scratch("campaign", "journal_v3").string();
+  std::ofstream(old.out_dir + "/samples.jsonl") << "{\"schema\": \"hfc.campaign_journal/3\", \"spec_digest\": \"x\"}\n";
   try {
     run_campaign(a, gains(), old);
-    ADD_FAILURE() << "resumed a /1 journal";
+    ADD_FAILURE() << "resumed a /3 journal";
   } catch (const DesignError& e) {
-    EXPECT_NE(std::string(e.what()).find("a journal of schema hfc.campaign_journal/1"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("a journal of schema hfc.campaign_journal/3"), std::string::npos) << e.what();
   }
 }
 
