@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
@@ -11,6 +12,32 @@ namespace hfc::formation {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// A: over `directions` unit vectors d = direction(k), the least extent(k, d) / min_m d'u_m with progress
+// (min > 0) along d; infinite where no direction shows any.
+template <class Values, class Direction, class Extent>
+double best_direction_time(const Values& u, int directions, Direction&& direction, Extent&& extent) {
+  double best = kInf;
+  for (int k = 0; k < directions; ++k) {
+    const auto d = direction(k);
+    double m = kInf;
+    for (const auto& v : u) m = std::min(m, d.dot(v));
+    if (m > 0) best = std::min(best, extent(k, d) / m);
+  }
+  return best;
+}
+
+// B: the field f integrated (RK4, step_s) from x until `in_box(x)` fails or 2 limit_s pass; the time taken.
+template <class Vec, class Field, class InBox>
+double integrated_leave_time(Vec x, Field&& f, InBox&& in_box, double step_s, double limit_s) {
+  double t = 0;
+  while (in_box(x) && t <= 2 * limit_s) {
+    const Vec k1 = f(x), k2 = f(x + 0.5 * step_s * k1), k3 = f(x + 0.5 * step_s * k2), k4 = f(x + step_s * k3);
+    x += step_s / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
+    t += step_s;
+  }
+  return t;
+}
 
 // A box in the cell's local coordinates (lambda_r, lambda_theta) of Theorem 1.
 struct LambdaBox {
@@ -64,15 +91,10 @@ double extent(const PolarPartition& p, const CellIndex& c, const LambdaBox& box,
 // field is a convex combination of the cell's own vertex values (inside by eq. 4.4; past the cell the flight
 // module evaluates it at the clamped local coordinates, PolarPartition::local_coordinates_clamped).
 double leave_time(const PolarPartition& p, const CellLabelEntry& e, const LambdaBox& box, int directions) {
-  double best = kInf;
-  for (int k = 0; k < directions; ++k) {
-    const double delta = 2 * M_PI * k / directions;
-    const Eigen::Vector2d d(std::cos(delta), std::sin(delta));
-    double m = kInf;
-    for (const Eigen::Vector2d& u : e.u) m = std::min(m, d.dot(u));
-    if (m > 0) best = std::min(best, extent(p, e.cell, box, delta) / m);
-  }
-  return best;
+  auto angle = [&](int k) { return 2 * M_PI * k / directions; };
+  return best_direction_time(
+      e.u, directions, [&](int k) { return Eigen::Vector2d(std::cos(angle(k)), std::sin(angle(k))); },
+      [&](int k, const Eigen::Vector2d&) { return extent(p, e.cell, box, angle(k)); });
 }
 
 bool inside(const LambdaBox& b, const Eigen::Vector2d& l) { return l.x() >= b.r0 && l.x() <= b.r1 && l.y() >= b.t0 && l.y() <= b.t1; }
@@ -86,14 +108,9 @@ double simulated_leave_time(const PolarPartition& p, const CellLabelEntry& e, co
   for (double lr : {0.05, 0.5, 0.95})
     for (double lt : {0.05, 0.5, 0.95}) {
       const double rho = p.r(e.cell.ring) + lr * p.ring_width(), a = p.theta(e.cell.sector) + lt * p.sector_width();
-      Eigen::Vector2d x(rho * std::cos(a), rho * std::sin(a));
-      double t = 0;
-      while (inside(box, p.local_coordinates(e.cell, x)) && t <= 2 * limit_s) {
-        const Eigen::Vector2d k1 = f(x), k2 = f(x + 0.5 * step_s * k1), k3 = f(x + 0.5 * step_s * k2), k4 = f(x + step_s * k3);
-        x += step_s / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
-        t += step_s;
-      }
-      longest = std::max(longest, t);
+      const Eigen::Vector2d x(rho * std::cos(a), rho * std::sin(a));
+      const auto in_box = [&](const Eigen::Vector2d& y) { return inside(box, p.local_coordinates(e.cell, y)); };
+      longest = std::max(longest, integrated_leave_time(x, f, in_box, step_s, limit_s));
     }
   return longest;
 }
@@ -186,15 +203,13 @@ double extent(const SphericalPartition& p, const SphericalCellIndex& c, const La
 // As the 2-D leave_time, over directions spread evenly on the sphere (a Fibonacci lattice).
 double leave_time(const SphericalPartition& p, const CellLabelEntry3& e, const LambdaBox3& box, int directions) {
   const double golden = M_PI * (3 - std::sqrt(5.0));
-  double best = kInf;
-  for (int k = 0; k < directions; ++k) {
-    const double z = 1 - 2 * (k + 0.5) / directions, r = std::sqrt(1 - z * z);
-    const Eigen::Vector3d d(r * std::cos(golden * k), r * std::sin(golden * k), z);
-    double m = kInf;
-    for (const Eigen::Vector3d& u : e.u) m = std::min(m, d.dot(u));
-    if (m > 0) best = std::min(best, extent(p, e.cell, box, d) / m);
-  }
-  return best;
+  return best_direction_time(
+      e.u, directions,
+      [&](int k) {
+        const double z = 1 - 2 * (k + 0.5) / directions, r = std::sqrt(1 - z * z);
+        return Eigen::Vector3d(r * std::cos(golden * k), r * std::sin(golden * k), z);
+      },
+      [&](int, const Eigen::Vector3d& d) { return extent(p, e.cell, box, d); });
 }
 
 bool inside(const LambdaBox3& b, const Eigen::Vector3d& l) {
@@ -211,14 +226,10 @@ double simulated_leave_time(const SphericalPartition& p, const CellLabelEntry3& 
   for (double lr : {0.1, 0.9})
     for (double lt : {0.1, 0.9})
       for (double lp : {0.1, 0.9}) {
-        Eigen::Vector3d x = SphericalPartition::cartesian(p.r(e.cell.ring) + lr * w, p.theta(e.cell.sector) + lt * sector, p.phi(e.cell.cone) + lp * cone);
-        double t = 0;
-        while (inside(box, p.local_coordinates(e.cell, x)) && t <= 2 * limit_s) {
-          const Eigen::Vector3d k1 = f(x), k2 = f(x + 0.5 * step_s * k1), k3 = f(x + 0.5 * step_s * k2), k4 = f(x + step_s * k3);
-          x += step_s / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
-          t += step_s;
-        }
-        longest = std::max(longest, t);
+        const Eigen::Vector3d x =
+            SphericalPartition::cartesian(p.r(e.cell.ring) + lr * w, p.theta(e.cell.sector) + lt * sector, p.phi(e.cell.cone) + lp * cone);
+        const auto in_box = [&](const Eigen::Vector3d& y) { return inside(box, p.local_coordinates(e.cell, y)); };
+        longest = std::max(longest, integrated_leave_time(x, f, in_box, step_s, limit_s));
       }
   return longest;
 }
@@ -372,6 +383,46 @@ void record_integration(ReachTimeBound& out, const std::string& entry, double a,
 
 }  // namespace
 
+namespace {
+
+// Either partition: the entries commanded on the paths bound_paths judges (parse: a command's name to its
+// label, alarm_possible: on entering a cell), then B on each bounded one (`starts` integrated per entry).
+template <class Partition, class Entry, class Cell, class ParseLabel, class AlarmPossible>
+ReachTimeBound judge_paths(const des::DecisionTable& s, const des::CellGraph& g, const Partition& p, const std::vector<Entry>& entries,
+                           const std::vector<Cell>& cells, ParseLabel&& parse, AlarmPossible&& alarm_possible, double tau_d_s, double smoothing_s,
+                           double band_m, int directions, int starts) {
+  const std::map<std::string, int> index = graph_index(g, cells);
+  std::vector<Cell> cell_at(g.names.size());
+  for (const Cell& c : cells) cell_at[static_cast<std::size_t>(index.at(des::region_name(c)))] = c;
+  using Label = decltype(Entry::label);
+  std::map<std::pair<int, Label>, const Entry*> entry;
+  for (const Entry& e : entries)
+    if (e.feasible) entry[{index.at(des::region_name(e.cell)), e.label}] = &e;
+  std::map<const Entry*, double> memo;
+  ReachTimeBound out = bound_paths(
+      s, g, index, tau_d_s, smoothing_s,
+      [&](int region, const std::string& name) {
+        const std::optional<Label> l = parse(name);
+        const auto e = l ? entry.find({region, *l}) : entry.end();
+        if (e == entry.end()) return kInf;
+        auto [m, fresh] = memo.try_emplace(e->second, 0.0);
+        if (fresh) m->second = entry_exit_time(p, *e->second, band_m, directions).confirmed_s;
+        return m->second;
+      },
+      [&](int region) { return alarm_possible(cell_at[static_cast<std::size_t>(region)]); });
+  for (const auto& [e, a] : memo) {
+    ++out.entries;
+    if (!std::isfinite(a)) continue;
+    out.longest_entry_s = std::max(out.longest_entry_s, a);
+    double step = 0;
+    const double b = simulated_leave_time(p, *e, *widened_box(p, e->cell, e->label, band_m), a, step);
+    record_integration(out, des::region_name(e->cell) + " " + to_string(e->label), a, b, step, starts);
+  }
+  return out;
+}
+
+}  // namespace
+
 ReachTimeBound reach_time_bound(const des::DecisionTable& s, const des::CellGraph& g, const VertexTable& table, double tau_d_s, double smoothing_s,
                                 double band_m, const Eigen::Vector2d& leader_m, int directions) {
   check_interface(tau_d_s, smoothing_s, band_m);
@@ -379,45 +430,16 @@ ReachTimeBound reach_time_bound(const des::DecisionTable& s, const des::CellGrap
   std::vector<CellIndex> cells;
   for (int i = 1; i <= p.rings(); ++i)
     for (int j = 1; j <= p.sectors(); ++j) cells.push_back({i, j});
-  const std::map<std::string, int> index = graph_index(g, cells);
-  std::vector<CellIndex> cell_at(g.names.size());
-  for (const CellIndex& c : cells) cell_at[static_cast<std::size_t>(index.at(des::region_name(c)))] = c;
-  std::map<std::pair<int, ControlLabel>, const CellLabelEntry*> entry;
-  for (const CellLabelEntry& e : table.entries)
-    if (e.feasible) entry[{index.at(des::region_name(e.cell)), e.label}] = &e;
-
   if (!leader_m.allFinite()) throw std::invalid_argument("reach time: the leader's position is not finite");
   // The leader sits at a fixed point of the partition frame (the frame is centred on the desired position,
   // which moves with it); the flight module raises the alarm only in its sector, outside its ring, and
   // never when it is beyond the horizon (its ring is then clamped to the outermost).
   const bool leader_inside = leader_m.norm() < p.horizon_radius() * (1 - 1e-9);
   const CellIndex leader = leader_inside ? p.cell_of(leader_m) : CellIndex{p.rings(), 0};
-  std::map<const CellLabelEntry*, double> memo;
-  ReachTimeBound out = bound_paths(
-      s, g, index, tau_d_s, smoothing_s,
-      [&](int region, const std::string& label) {
-        const auto l = parse_label(label);
-        const auto e = l ? entry.find({region, *l}) : entry.end();
-        if (e == entry.end()) return kInf;
-        auto [m, fresh] = memo.try_emplace(e->second, 0.0);
-        if (fresh) m->second = entry_exit_time(p, *e->second, band_m, directions).confirmed_s;
-        return m->second;
-      },
-      [&](int region) {
-        const CellIndex& c = cell_at[static_cast<std::size_t>(region)];
-        return leader_inside && c.sector == leader.sector && leader.ring < c.ring;
-      });
-
-  // The entries the supervisor commands, and B on each of them.
-  for (const auto& [e, a] : memo) {
-    ++out.entries;
-    if (!std::isfinite(a)) continue;
-    out.longest_entry_s = std::max(out.longest_entry_s, a);
-    double step = 0;
-    const double b = simulated_leave_time(p, *e, *widened_box(p, e->cell, e->label, band_m), a, step);
-    record_integration(out, des::region_name(e->cell) + " " + to_string(e->label), a, b, step, 9);
-  }
-  return out;
+  return judge_paths(
+      s, g, p, table.entries, cells, [](const std::string& name) { return parse_label(name); },
+      [&](const CellIndex& c) { return leader_inside && c.sector == leader.sector && leader.ring < c.ring; }, tau_d_s, smoothing_s, band_m,
+      directions, 9);
 }
 
 ReachTimeBound reach_time_bound(const des::DecisionTable& s, const des::CellGraph& g, const VertexTable3& table, double tau_d_s, double smoothing_s,
@@ -428,43 +450,20 @@ ReachTimeBound reach_time_bound(const des::DecisionTable& s, const des::CellGrap
   for (int i = 1; i <= p.rings(); ++i)
     for (int j = 1; j <= p.sectors(); ++j)
       for (int k = 1; k <= p.cones(); ++k) cells.push_back({i, j, k});
-  const std::map<std::string, int> index = graph_index(g, cells);
-  std::vector<SphericalCellIndex> cell_at(g.names.size());
-  for (const SphericalCellIndex& c : cells) cell_at[static_cast<std::size_t>(index.at(des::region_name(c)))] = c;
   std::map<std::string, Label3> label_named;
   for (Label3 l : kAllLabels3) label_named[to_string(l)] = l;
-  std::map<std::pair<int, Label3>, const CellLabelEntry3*> entry;
-  for (const CellLabelEntry3& e : table.entries)
-    if (e.feasible) entry[{index.at(des::region_name(e.cell)), e.label}] = &e;
-
   if (!leader_m.allFinite()) throw std::invalid_argument("reach time: the leader's position is not finite");
   // As in 2-D: the alarm in the leader's sector and cone, outside its ring, never from beyond the horizon.
   const bool leader_inside = leader_m.norm() < p.horizon_radius() * (1 - 1e-9);
   const SphericalCellIndex leader = leader_inside ? p.cell_of(leader_m) : SphericalCellIndex{p.rings(), 0, 0};
-  std::map<const CellLabelEntry3*, double> memo;
-  ReachTimeBound out = bound_paths(
-      s, g, index, tau_d_s, smoothing_s,
-      [&](int region, const std::string& label) {
-        const auto l = label_named.find(label);
-        const auto e = l != label_named.end() ? entry.find({region, l->second}) : entry.end();
-        if (e == entry.end()) return kInf;
-        auto [m, fresh] = memo.try_emplace(e->second, 0.0);
-        if (fresh) m->second = entry_exit_time(p, *e->second, band_m, directions).confirmed_s;
-        return m->second;
+  return judge_paths(
+      s, g, p, table.entries, cells,
+      [&](const std::string& name) {
+        const auto l = label_named.find(name);
+        return l == label_named.end() ? std::optional<Label3>{} : std::optional<Label3>{l->second};
       },
-      [&](int region) {
-        const SphericalCellIndex& c = cell_at[static_cast<std::size_t>(region)];
-        return leader_inside && c.sector == leader.sector && c.cone == leader.cone && leader.ring < c.ring;
-      });
-  for (const auto& [e, a] : memo) {
-    ++out.entries;
-    if (!std::isfinite(a)) continue;
-    out.longest_entry_s = std::max(out.longest_entry_s, a);
-    double step = 0;
-    const double b = simulated_leave_time(p, *e, *widened_box(p, e->cell, e->label, band_m), a, step);
-    record_integration(out, des::region_name(e->cell) + " " + to_string(e->label), a, b, step, 8);
-  }
-  return out;
+      [&](const SphericalCellIndex& c) { return leader_inside && c.sector == leader.sector && c.cone == leader.cone && leader.ring < c.ring; },
+      tau_d_s, smoothing_s, band_m, directions, 8);
 }
 
 }  // namespace hfc::formation

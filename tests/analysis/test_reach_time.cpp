@@ -16,21 +16,19 @@
 namespace hfc::formation {
 namespace {
 
-struct ReachCase {
-  VertexTable table;
+// A partition's optimised table, its cell graph and the thesis's supervisor over it.
+template <class Table>
+struct Case {
+  Table table;
   des::CellGraph graph;
   des::DecisionTable supervisor;
+  explicit Case(Table t) : table(std::move(t)), graph(des::cell_graph(table.partition)), supervisor(des::decision_table(des::formation_closed_loop(graph))) {}
 };
+using ReachCase = Case<VertexTable>;
 
-// A small partition (15 m, 3 rings, 20 sectors of 18 degrees as in Section 5.4) with the optimiser's table
-// and the thesis's supervisor.
+// A small partition (15 m, 3 rings, 20 sectors of 18 degrees as in Section 5.4).
 const ReachCase& small_case() {
-  static const ReachCase c = [] {
-    const PolarPartition p(15, 3, 20, CountConvention::Cells);
-    ReachCase r{optimise_vertex_table(p, VelocityBound{VelocityBound::Kind::Ball, 1.0}, VertexOptions{}), des::cell_graph(p), {}};
-    r.supervisor = des::decision_table(des::formation_closed_loop(r.graph));
-    return r;
-  }();
+  static const ReachCase c(optimise_vertex_table(PolarPartition(15, 3, 20, CountConvention::Cells), VelocityBound{VelocityBound::Kind::Ball, 1.0}, VertexOptions{}));
   return c;
 }
 
@@ -217,19 +215,10 @@ TEST(ReachTime, RefusesBadArguments) {
 
 
 // 3-D (Theorems 6-7) on a small spherical partition: 15 m, 3 rings, 8 sectors, 4 cones.
-struct ReachCase3 {
-  VertexTable3 table;
-  des::CellGraph graph;
-  des::DecisionTable supervisor;
-};
-
+using ReachCase3 = Case<VertexTable3>;
 const ReachCase3& small_case_3d() {
-  static const ReachCase3 c = [] {
-    const SphericalPartition p(15, 3, 8, 4, CountConvention::Cells);
-    ReachCase3 r{optimise_vertex_table_3d(p, VelocityBound{VelocityBound::Kind::Ball, 1.0}, VertexOptions{}), des::cell_graph(p), {}};
-    r.supervisor = des::decision_table(des::formation_closed_loop(r.graph));
-    return r;
-  }();
+  static const ReachCase3 c(
+      optimise_vertex_table_3d(SphericalPartition(15, 3, 8, 4, CountConvention::Cells), VelocityBound{VelocityBound::Kind::Ball, 1.0}, VertexOptions{}));
   return c;
 }
 

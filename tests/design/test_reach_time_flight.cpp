@@ -23,6 +23,38 @@
 namespace hfc {
 namespace {
 
+constexpr double kTick = 0.02;  // the control tick
+
+// One run of the follower's formation interface on the abstraction: the estimate the truth, the velocity the
+// command, integrated at the tick, behind a leader on a line (the field is relative to it), from `start`
+// (relative to the desired position: north, east, up) until ring 1 or limit_s.
+struct AbstractionRun {
+  double reached_s = -1;  ///< -1: not within limit_s
+  int detections = 0, resynchronisations = 0;
+};
+AbstractionRun fly_on_the_abstraction(const flight::FormationGains& f, const Eigen::Vector3d& start, double limit_s) {
+  flight::FormationInterface fi(f, flight::FormationOptions{});
+  const Eigen::Vector3d leader0(0, 0, 60);
+  flight::LeaderLink leader{true, 0, leader0, Eigen::Vector3d(1, 0.5, 0)};
+  flight::StateEstimate own;
+  own.position = leader0 + f.desired_offset_m + start;
+  AbstractionRun run;
+  for (int k = 0; k * kTick <= limit_s; ++k) {
+    const double t = k * kTick;
+    leader.time_s = own.time_s = t;
+    leader.position = leader0 + t * leader.velocity;
+    const flight::FormationInterface::Output out = fi.step(t, own, leader);
+    run.detections += out.detection;
+    run.resynchronisations = out.resynchronisations;
+    if (out.ring == 1) {
+      run.reached_s = t;
+      break;
+    }
+    own.position += kTick * out.velocity;
+  }
+  return run;
+}
+
 TEST(ReachTimeInFlight, TheFormationInterfaceOnTheAbstractionReachesRingOneWithinTheBoundFromRandomStarts) {
   const GainSetCandidate& c = testing::flight_test_candidate();
   const flight::FormationGains& f = *testing::loaded_gain_set("flight_test_2d").vehicle("follower")->formation;
@@ -33,7 +65,6 @@ TEST(ReachTimeInFlight, TheFormationInterfaceOnTheAbstractionReachesRingOneWithi
       formation::reach_time_bound(table, c.cells, *c.formation->table, f.tau_d_s, f.smoothing_s, f.detection_band_m, -f.desired_offset_m.head<2>());
   ASSERT_TRUE(r.certified()) << r.unbounded << r.first_over;
 
-  constexpr double dt = 0.02;  // the control tick
   std::mt19937 rng(20261224);
   std::uniform_real_distribution<double> radius(p.ring_width() * 1.02, p.horizon_radius() * 0.999), angle(-M_PI, M_PI);
   int flown = 0, in_model = 0;
@@ -44,32 +75,14 @@ TEST(ReachTimeInFlight, TheFormationInterfaceOnTheAbstractionReachesRingOneWithi
     const std::string start_region = des::region_name(p.cell_of(start));
     ASSERT_TRUE(r.by_start.count(start_region)) << start_region;
     const double bound = r.by_start.at(start_region);
-    flight::FormationInterface fi(f, flight::FormationOptions{});
-    flight::LeaderLink leader{true, 0, Eigen::Vector3d(0, 0, 10), Eigen::Vector3d(1, 0.5, 0)};  // on a line: the field is relative to it
-    flight::StateEstimate own;
-    own.position = leader.position + f.desired_offset_m + Eigen::Vector3d(start.x(), start.y(), 0);
-    double reached = -1;
-    int detections = 0;
-    flight::FormationInterface::Output out;
-    for (int k = 0; k * dt <= 2 * bound + 10; ++k) {
-      const double t = k * dt;
-      leader.time_s = own.time_s = t;
-      leader.position = Eigen::Vector3d(0, 0, 10) + t * leader.velocity;
-      out = fi.step(t, own, leader);
-      detections += out.detection;
-      if (out.ring == 1) {
-        reached = t;
-        break;
-      }
-      own.position += dt * out.velocity;
-    }
+    const AbstractionRun trip = fly_on_the_abstraction(f, Eigen::Vector3d(start.x(), start.y(), 0), 2 * bound + 10);
     ++flown;
-    ASSERT_GE(reached, 0) << "run " << run << " from " << start_region << " never reached ring 1";
-    if (out.resynchronisations > 0) continue;  // a crossing outside the model (e.g. through a vertex): not what the bound covers
+    ASSERT_GE(trip.reached_s, 0) << "run " << run << " from " << start_region << " never reached ring 1";
+    if (trip.resynchronisations > 0) continue;  // a crossing outside the model (e.g. through a vertex): not what the bound covers
     ++in_model;
     // The flight module decides at ticks: each confirmation may come up to one tick after the continuous time.
-    EXPECT_LE(reached, bound + dt * (detections + 1)) << "run " << run << " from " << start_region;
-    worst_ratio = std::max(worst_ratio, reached / bound);
+    EXPECT_LE(trip.reached_s, bound + kTick * (trip.detections + 1)) << "run " << run << " from " << start_region;
+    worst_ratio = std::max(worst_ratio, trip.reached_s / bound);
   }
   EXPECT_EQ(flown, 120);
   EXPECT_GE(in_model, 110);  // the property was exercised on runs the bound covers
@@ -77,11 +90,6 @@ TEST(ReachTimeInFlight, TheFormationInterfaceOnTheAbstractionReachesRingOneWithi
               flown, 100 * worst_ratio, r.bound_s, r.worst_start.c_str());
 }
 
-}  // namespace
-}  // namespace hfc
-
-namespace hfc {
-namespace {
 
 // The same in 3-D, on the formation_3d set (Section 4.6.4's spherical partition): random starts over the whole
 // sphere, half of them within 17 degrees of the polar axis, where every sector meets and the detector cannot
@@ -106,7 +114,6 @@ TEST(ReachTimeInFlight, InThreeDimensionsTooFromStartsNearThePolarAxis) {
   EXPECT_NE(check->figure.find(within), std::string::npos) << within << " in " << check->figure;
   EXPECT_NE(check->figure.find("leader " + des::region_name(p.cell_of(leader_ned))), std::string::npos) << check->figure;
 
-  constexpr double dt = 0.02;
   std::mt19937 rng(20261224);
   std::uniform_real_distribution<double> radius(p.r(2) * 1.02, p.horizon_radius() * 0.999), angle(-M_PI, M_PI), near_axis(0, 0.3), polar(0, M_PI);
   int flown = 0, in_model = 0, near = 0;
@@ -118,32 +125,14 @@ TEST(ReachTimeInFlight, InThreeDimensionsTooFromStartsNearThePolarAxis) {
     const std::string start_region = des::region_name(p.cell_of(start));
     ASSERT_TRUE(r.by_start.count(start_region)) << start_region;
     const double bound = r.by_start.at(start_region);
-    flight::FormationInterface fi(f, flight::FormationOptions{});
-    flight::LeaderLink leader{true, 0, Eigen::Vector3d(0, 0, 60), Eigen::Vector3d(1, 0.5, 0)};
-    flight::StateEstimate own;
-    own.position = leader.position + f.desired_offset_m + Eigen::Vector3d(start.x(), start.y(), -start.z());
-    double reached = -1;
-    int detections = 0;
-    flight::FormationInterface::Output out;
-    for (int k = 0; k * dt <= 2 * bound + 10; ++k) {
-      const double t = k * dt;
-      leader.time_s = own.time_s = t;
-      leader.position = Eigen::Vector3d(0, 0, 60) + t * leader.velocity;
-      out = fi.step(t, own, leader);
-      detections += out.detection;
-      if (out.ring == 1) {
-        reached = t;
-        break;
-      }
-      own.position += dt * out.velocity;
-    }
+    const AbstractionRun trip = fly_on_the_abstraction(f, Eigen::Vector3d(start.x(), start.y(), -start.z()), 2 * bound + 10);
     ++flown;
-    ASSERT_GE(reached, 0) << "run " << run << " from " << start_region << " never reached ring 1";
-    if (out.resynchronisations > 0) continue;
+    ASSERT_GE(trip.reached_s, 0) << "run " << run << " from " << start_region << " never reached ring 1";
+    if (trip.resynchronisations > 0) continue;
     ++in_model;
     near += close;
-    EXPECT_LE(reached, bound + dt * (detections + 1)) << "run " << run << " from " << start_region;
-    worst_ratio = std::max(worst_ratio, reached / bound);
+    EXPECT_LE(trip.reached_s, bound + kTick * (trip.detections + 1)) << "run " << run << " from " << start_region;
+    worst_ratio = std::max(worst_ratio, trip.reached_s / bound);
   }
   EXPECT_EQ(flown, 80);
   EXPECT_GE(in_model, 72);
@@ -152,11 +141,6 @@ TEST(ReachTimeInFlight, InThreeDimensionsTooFromStartsNearThePolarAxis) {
               near, 100 * worst_ratio);
 }
 
-}  // namespace
-}  // namespace hfc
-
-namespace hfc {
-namespace {
 
 // The bound recomputed from each shipped set as the vehicle loads it (design/gain_set_reach_time.hpp: the
 // loader's supervisor table and vertex values, not the design's objects) is the figure the export sealed.
