@@ -1,5 +1,6 @@
 #include "design/gain_set_reach_time.hpp"
 
+#include <cstdio>
 #include <map>
 
 #include "synthesis/state_space.hpp"
@@ -73,6 +74,33 @@ formation::ReachTimeBound reach_time_bound_of(const flight::FormationGains& f, c
   // The partition frame is NED: the leader at minus the offset, its height flipped.
   return formation::reach_time_bound(table, des::cell_graph(p), vt, f.tau_d_s, f.smoothing_s, f.detection_band_m,
                                      Eigen::Vector3d(-offset_m.x(), -offset_m.y(), offset_m.z()));
+}
+
+ReachTimeRecheck recheck_reach_time(const flight::GainSet& g) {
+  ReachTimeRecheck out;
+  for (const flight::VehicleGains& v : g.vehicles) {
+    if (!v.formation) continue;
+    const formation::ReachTimeBound r = reach_time_bound_of(*v.formation, v.formation->desired_offset_m);
+    if (!r.certified()) {
+      out.why_not = v.id + ": " + (r.unbounded.empty() ? r.first_over : r.unbounded);
+      out.bound_s = std::numeric_limits<double>::infinity();
+      out.judged = true;
+      out.certified = false;
+      break;
+    }
+    if (!out.judged || r.bound_s > out.bound_s) out.bound_s = r.bound_s, out.worst_start = r.worst_start;
+    out.judged = out.certified = true;
+  }
+  for (const flight::ValidationItem& c : g.validation) {
+    if (c.check != "formation: time to ring 1 bounded (abstraction)") continue;
+    out.sealed = true;
+    out.sealed_figure = c.figure;
+    if (!c.passed) break;  // an exported set has none; nothing sealed to agree with
+    char within[96];
+    std::snprintf(within, sizeof within, "within %.4g s from every start (worst from %s", out.bound_s, out.worst_start.c_str());
+    out.agrees = out.certified && c.figure.find(within) != std::string::npos;
+  }
+  return out;
 }
 
 }  // namespace hfc

@@ -5,6 +5,8 @@
 // design's objects: a second computation of the export's figure (tests), and
 // the bound of each start region a campaign sets its flights against.
 #include <Eigen/Dense>
+#include <limits>
+#include <string>
 
 #include "analysis/reach_time.hpp"
 #include "flight/gain_set.hpp"
@@ -16,5 +18,21 @@ namespace hfc {
 /// partition frame. Throws DesignError naming the set's field if the
 /// formation cannot be read back (a label or region the partition lacks).
 formation::ReachTimeBound reach_time_bound_of(const flight::FormationGains& f, const Eigen::Vector3d& offset_m);
+
+/// The export's check "formation: time to ring 1 bounded (abstraction)"
+/// re-derived from the set (every follower at its own offset) and set against
+/// the sealed one (hfc-design gains verify): a sealed pass must be a
+/// certified bound here with the same bound and worst start, to the figure's
+/// four digits.
+struct ReachTimeRecheck {
+  bool judged = false;     ///< the set has a follower formation
+  bool certified = false;  ///< re-derived: finite, and B agrees
+  double bound_s = std::numeric_limits<double>::infinity();
+  std::string worst_start, why_not;  ///< why_not: the re-derivation's unbounded or first_over
+  bool sealed = false;     ///< the set's validation has the check (sets before it do not)
+  bool agrees = true;      ///< false: the sealed check passed and the re-derivation does not give its figure
+  std::string sealed_figure;
+};
+ReachTimeRecheck recheck_reach_time(const flight::GainSet& g);
 
 }  // namespace hfc

@@ -1,5 +1,7 @@
 #include "design/gain_set_tools.hpp"
 
+#include "design/gain_set_reach_time.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
@@ -133,7 +135,7 @@ struct TreeDiff {
 
 }  // namespace
 
-std::string gain_set_verify_text(const std::string& path, const flight::GainSetLoad& load) {
+std::string gain_set_verify_text(const std::string& path, const flight::GainSetLoad& load, const ReachTimeRecheck* rederived) {
   std::ostringstream o;
   if (!load) {
     o << "REFUSED " << load.error << "\n";
@@ -151,11 +153,19 @@ std::string gain_set_verify_text(const std::string& path, const flight::GainSetL
   o << "\n  loader re-checks passed: schema, fields, dimensions, finite values, digest, A+BF Hurwitz, vertex values within the "
        "velocity bound, supervisor table well formed and nonblocking\n  design validation summary:\n";
   for (const auto& c : g.validation) o << "    [" << (c.passed ? "pass" : "FAIL") << "] " << c.check << ": " << c.figure << "\n";
+  if (rederived && rederived->judged) {
+    const ReachTimeRecheck& r = *rederived;
+    o << "  re-derived from this file: time to ring 1 ";
+    if (r.certified) o << "within " << r.bound_s << " s from every start (worst from " << r.worst_start << ")";
+    else o << "not bounded (" << r.why_not << ")";
+    o << (!r.sealed ? "; the set seals no such check (exported before it)" : r.agrees ? "; agrees with the sealed figure" : "; DISAGREES with the sealed figure")
+      << "\n";
+  }
   return o.str();
 }
 
 nlohmann::json gain_set_verify_json(const std::string& path, const flight::GainSetLoad& load, const std::string& airframe,
-                                    const std::string& binding_error) {
+                                    const std::string& binding_error, const ReachTimeRecheck* rederived) {
   nlohmann::json j = {{"schema", "hfc.gain_set_verdict/1"}, {"file", path}, {"verdict", load ? "accepted" : "refused"}};
   if (!load) {
     j["reason"] = load.error;
@@ -172,6 +182,16 @@ nlohmann::json gain_set_verify_json(const std::string& path, const flight::GainS
     j["vehicles"].push_back({{"id", v.id}, {"role", v.role}, {"airframe", v.airframe}, {"model_digest", v.model_digest}});
   j["validation"] = nlohmann::json::array();
   for (const auto& c : g.validation) j["validation"].push_back({{"check", c.check}, {"figure", c.figure}, {"passed", c.passed}});
+  if (rederived && rederived->judged) {
+    const ReachTimeRecheck& r = *rederived;
+    j["rederived"] = {{"check", "formation: time to ring 1 bounded (abstraction)"},
+                      {"certified", r.certified},
+                      {"bound_s", r.certified ? nlohmann::json(r.bound_s) : nlohmann::json(nullptr)},
+                      {"worst_start", r.worst_start},
+                      {"sealed", r.sealed},
+                      {"agrees", r.agrees}};
+    if (!r.agrees) j["verdict"] = "refused", j["reason"] = "the re-derived time-to-ring-1 bound disagrees with the sealed figure";
+  }
   if (!airframe.empty()) {
     j["binding"] = {{"airframe", airframe}, {"bound", binding_error.empty()}};
     if (!binding_error.empty()) j["binding"]["reason"] = binding_error;

@@ -6,18 +6,22 @@
 #include <nlohmann/json.hpp>
 
 #include "common/json.hpp"
+#include "design/gain_set_reach_time.hpp"
 #include "flight/gain_set.hpp"
 
 namespace hfc {
 
-/// The loader's verdict and, for a sound file, its embedded validation summary.
-std::string gain_set_verify_text(const std::string& path, const flight::GainSetLoad& load);
+/// The loader's verdict and, for a sound file, its embedded validation summary;
+/// with `rederived`, the time-to-ring-1 check re-derived from the file and
+/// whether it agrees with the sealed one.
+std::string gain_set_verify_text(const std::string& path, const flight::GainSetLoad& load, const ReachTimeRecheck* rederived = nullptr);
 /// The same verdict for programs (`gains verify --json`; fields in
 /// docs/gain-set.md, schema "hfc.gain_set_verdict/1"). `airframe`: the model
 /// file a binding was judged against ("" for none) and `binding_error` its
-/// refusal ("" when bound).
+/// refusal ("" when bound). With `rederived`: `rederived` {`check`, `certified`,
+/// `bound_s`, `worst_start`, `sealed`, `agrees`}; a disagreement makes the verdict "refused".
 nlohmann::json gain_set_verify_json(const std::string& path, const flight::GainSetLoad& load, const std::string& airframe = "",
-                                    const std::string& binding_error = "");
+                                    const std::string& binding_error = "", const ReachTimeRecheck* rederived = nullptr);
 /// Per vehicle: per subsystem gains, gamma, K_p; formation partition and per label entry counts and margins; supervisor size.
 std::string gain_set_show_text(const flight::GainSet& g);
 /// What changed from a to b: every field of the vehicles' content tree (a

@@ -434,13 +434,20 @@ int gains_export(const std::string& spec_arg, const std::string& out, bool overr
 // As the flight loader judges `file`; with an airframe, as a vehicle flying that model would (loaded, then bound).
 int gains_verify(const std::string& file, const std::string& airframe, bool json) {
   const hfc::flight::GainSetLoad load = hfc::flight::load_gain_set(file);
+  // The export's time-to-ring-1 verdict re-derived from the file: a second computation, refused on disagreement.
+  const std::optional<hfc::ReachTimeRecheck> rederived = load ? std::optional(hfc::recheck_reach_time(*load)) : std::nullopt;
+  const bool agrees = !rederived || rederived->agrees;
   if (json) {
     const std::string e = load && !airframe.empty() ? hfc::flight::check_flight_binding(*load, airframe) : "";
-    std::cout << hfc::gain_set_verify_json(file, load, load ? airframe : "", e).dump(2) << "\n";
-    return load && e.empty() ? 0 : 1;
+    std::cout << hfc::gain_set_verify_json(file, load, load ? airframe : "", e, rederived ? &*rederived : nullptr).dump(2) << "\n";
+    return load && e.empty() && agrees ? 0 : 1;
   }
-  std::cout << hfc::gain_set_verify_text(file, load);
+  std::cout << hfc::gain_set_verify_text(file, load, rederived ? &*rederived : nullptr);
   if (!load) return 1;
+  if (!agrees) {
+    std::cout << "REFUSED: the time-to-ring-1 bound re-derived from this file disagrees with the sealed figure\n";
+    return 1;
+  }
   if (airframe.empty()) return 0;
   if (const std::string e = hfc::flight::check_flight_binding(*load, airframe); !e.empty()) {
     std::cout << "REFUSED for this airframe: " << e << "\n";

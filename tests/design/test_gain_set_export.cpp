@@ -457,6 +457,38 @@ TEST(GainSetExport, KpOverrideAcceptsAStableKpOutsideTheBoxAndRecordsIt) {
   EXPECT_FALSE(load->vehicles[0].subsystems[0].kp_override);
 }
 
+// A sealed figure the file's own formation does not give (a set resealed by hand with a shorter bound) is
+// refused by gains verify, text and JSON: the re-derived bound is a second computation, not a reprint.
+TEST(GainsCommand, VerifyRefusesASealedTimeToRingOneTheFileDoesNotGive) {
+  const fs::path dir = scratch("rederive");
+  const std::string good = std::string(HFC_TEST_GAINSET_DIR) + "/flight_test_2d.json", bad = (dir / "shorter.json").string();
+  std::ifstream in(good);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  io::write_file_atomically(bad, testing::edit_and_reseal(text, [](nlohmann::json& d) {
+    for (auto& c : d["content"]["validation"])
+      if (c["check"] == "formation: time to ring 1 bounded (abstraction)") {
+        std::string f = c["figure"].get<std::string>();
+        f.replace(f.find("within 109.7 s"), 14, "within 59.7 s");
+        c["figure"] = f;
+      }
+  }));
+  const auto text_verdict = testing::run_command("gains verify " + bad);
+  EXPECT_EQ(text_verdict.exit_code, 1) << text_verdict.output;
+  EXPECT_NE(text_verdict.output.find("ACCEPTED"), std::string::npos);  // the loader's checks pass: the digest was resealed
+  EXPECT_NE(text_verdict.output.find("within 109.737 s from every start (worst from R(10,4)); DISAGREES with the sealed figure"), std::string::npos)
+      << text_verdict.output;
+  EXPECT_NE(text_verdict.output.find("REFUSED: the time-to-ring-1 bound re-derived from this file disagrees"), std::string::npos);
+  const auto json_verdict = testing::run_command("gains verify --json " + bad);
+  EXPECT_EQ(json_verdict.exit_code, 1);
+  const nlohmann::json j = nlohmann::json::parse(json_verdict.output);
+  EXPECT_EQ(j["verdict"], "refused");
+  EXPECT_EQ(j["rederived"]["agrees"], false);
+  EXPECT_EQ(j["rederived"]["worst_start"], "R(10,4)");
+  const auto good_json = testing::run_command("gains verify --json " + good);
+  EXPECT_EQ(good_json.exit_code, 0);
+  EXPECT_EQ(nlohmann::json::parse(good_json.output)["rederived"]["agrees"], true);
+}
+
 // The follower's subsystem_1 F rows as the loader reads them.
 std::size_t load_gain_set_rows(const std::string& file) {
   const auto load = flight::load_gain_set(file);
@@ -475,6 +507,11 @@ TEST(GainsCommand, ExportVerifyShowDiff) {
   EXPECT_EQ(verified.exit_code, 0) << verified.output;
   EXPECT_NE(verified.output.find("ACCEPTED"), std::string::npos);
   EXPECT_NE(verified.output.find("[pass] formation: every cell/label the supervisor commands"), std::string::npos);
+
+  // The time-to-ring-1 verdict re-derived from the file itself (design/gain_set_reach_time.hpp) agrees with the sealed one.
+  EXPECT_NE(verified.output.find("re-derived from this file: time to ring 1 within 109.737 s from every start (worst from R(10,4)); agrees with the sealed figure"),
+            std::string::npos)
+      << verified.output;
 
   const auto shown = testing::run_command("gains show " + a);
   EXPECT_EQ(shown.exit_code, 0);
