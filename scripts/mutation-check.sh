@@ -77,6 +77,8 @@ mutations=(
   "reach3_extent_inside|analysis/reach_time.cpp|if (ph >= f0 && ph <= f1) in_theta(th, [&](double t) { take(t, ph); });|if (false) in_theta(th, [&](double t) { take(t, ph); });|test_analysis|ReachTime3d.*"
   "reach3_extent_meridian|analysis/reach_time.cpp|in_phi(std::atan2(A, B), [&](double ph) { take(th, ph); });|in_phi(std::atan2(A, B), [&](double ph) { (void)ph; });|test_analysis|ReachTime3d.*"
   "reach3_axis_band|analysis/reach_time.cpp|inner * std::min(std::sin(p.phi(c.cone)), std::sin(p.phi(c.cone + 1)));|inner * std::max(std::sin(p.phi(c.cone)), std::sin(p.phi(c.cone + 1)));|test_analysis|ReachTime3d.*"
+  "campaign_reach_ratio|design/campaign.cpp|&& elapsed / bound > r.reach_bound_ratio)|&& elapsed / bound > 1e300)|test_campaign|Campaign.EachFlight*"
+  "verify_rederived|design/gain_set_reach_time.cpp|out.agrees = out.certified && c.figure.find(within) != std::string::npos;|out.agrees = true;|test_design|GainsCommand.Verify*"
   "reach_flown_field|analysis/reach_time.cpp|return interpolate_flown(p, e.cell, u, x);|return interpolate(p, e.cell, u, x);|test_analysis|ReachTime.*"
   "reach_barrier_holds|design/reconfiguration_design.cpp|out.holds = bound <= given;|out.holds = true;|test_design|ReconfigureCommand.OnRing1TheFormed*"
 )
