@@ -179,6 +179,25 @@ ReportFiles write_campaign_report(const CampaignSpec& c, const flight::GainSet& 
     }
     save("separation_cdf", p, "Empirical CDF of each sample's worst true separation.");
   }
+  std::vector<double> ratios;
+  for (const SampleResult& s : r.rows)
+    if (s.reach_bound_ratio >= 0) ratios.push_back(s.reach_bound_ratio);
+  if (!ratios.empty()) {
+    plots::Panel p;
+    p.title = "time to ring 1 / its start's bound (" + std::to_string(ratios.size()) + " judged)";
+    p.x.label = "flown time / bound";
+    p.y.label = "share of samples";
+    p.series.push_back(cdf(ratios, "empirical CDF"));
+    plots::Series bound;
+    bound.label = "the bound";
+    bound.colour = kRed;
+    bound.x = {1, 1};
+    bound.y = {0, 1};
+    p.series.push_back(bound);
+    save("reach_bound_cdf", p,
+         "Empirical CDF of each judged sample's time to ring 1 over the abstraction's time-to-ring-1 bound for where it started (right of 1: "
+         "slower than any run of the abstraction; a follower that never reached ring 1 counts once it outlasted its bound).");
+  }
   if (c.uncertainties.initial_offset_m > 0) {
     plots::Panel p;
     p.title = "follower start, relative to the scenario's (coloured by outcome)";

@@ -726,7 +726,8 @@ TEST(CampaignCommand, ClearanceVerdictReplayAndMpiRanks) {
   const std::string page = read(one + "/report.html");
   std::size_t images = 0;
   for (auto at = page.find("data:image/svg+xml;base64,"); at != std::string::npos; at = page.find("data:image/svg+xml;base64,", at + 1)) ++images;
-  EXPECT_EQ(images, 4u) << "histogram, separation CDF, start map, worst tracks";
+  EXPECT_EQ(images, 5u) << "histogram, separation CDF, time over the bound's CDF, start map, worst tracks";
+  EXPECT_TRUE(std::filesystem::exists(one + "/figures/reach_bound_cdf.png"));
   EXPECT_NE(page.find("NOT MET"), std::string::npos);
   const cv::Mat map = cv::imread(one + "/figures/start_map.png");
   ASSERT_FALSE(map.empty());
