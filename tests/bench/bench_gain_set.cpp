@@ -2,7 +2,8 @@
 // formation gain set (n_r = 15, n_theta = 20, n_phi = 10; goal < 100 ms) and
 // the 2-D flight-test set, side by side with a peer: nlohmann's parser on the
 // same bytes (parse only, no verification: what the design side's reader would
-// cost). Peak heap during a load is counted by replacing operator new.
+// cost). Peak heap during a load is counted by replacing operator new. And
+// gains verify's re-derivation of the time-to-ring-1 bound beside the load.
 // Results: docs/benchmarks.md.
 #include <benchmark/benchmark.h>
 
@@ -17,6 +18,7 @@
 #include "common/sha256.hpp"
 #include "common/read_file.hpp"
 #include "design/gain_set_export.hpp"
+#include "design/gain_set_reach_time.hpp"
 #include "design/gain_set_signing.hpp"
 #include "flight/airframe.hpp"
 #include "flight/gain_set.hpp"
@@ -169,6 +171,24 @@ void BM_VertexTableMargins3D(benchmark::State& st) {
   st.SetLabel(per_cell ? "cell_facets once per cell" : "cell_constraints per cell and label");
 }
 BENCHMARK(BM_VertexTableMargins3D)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
+// gains verify's second computation (design/gain_set_reach_time.hpp): the time-to-ring-1 bound re-derived
+// from a loaded set (A over every commanded entry on the judged paths, B's integration), beside the load and
+// verification above on the same file.
+void BM_RederiveTimeToRingOne(benchmark::State& st, const std::string& spec) {
+  const auto load = flight::parse_gain_set(gain_set_text(spec), spec);
+  if (!load) {
+    st.SkipWithError(load.error.c_str());
+    return;
+  }
+  for (auto _ : st) {
+    const ReachTimeRecheck r = recheck_reach_time(*load);
+    if (!r.agrees) st.SkipWithError("the re-derived bound disagrees with the sealed figure");
+    benchmark::DoNotOptimize(r.bound_s);
+  }
+}
+BENCHMARK_CAPTURE(BM_RederiveTimeToRingOne, flight_test_2d, std::string("flight_test_2d.json"))->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_RederiveTimeToRingOne, formation_3d, std::string("formation_3d.json"))->Unit(benchmark::kMillisecond);
 
 void BM_NlohmannParseOnly(benchmark::State& st, const std::string& spec) {
   const std::string& text = gain_set_text(spec);
