@@ -85,6 +85,7 @@ double SampleResult::objective(Criterion c) const {
     case Criterion::VelocityMargin: return std::isnan(velocity_margin_m_s) ? 0.0 : velocity_margin_m_s;
     case Criterion::MinObstacleClearance:
       return obstacle_clearance_lost ? -kLostSeparationObjective : std::min(min_obstacle_clearance_m, 1e9);
+    case Criterion::ReachBoundRatio: return reach_bound_ratio < 0 ? 0.0 : -reach_bound_ratio;
   }
   return 0;
 }

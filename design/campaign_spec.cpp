@@ -19,6 +19,7 @@ const char* to_string(Criterion c) noexcept {
     case Criterion::KeepingError: return "keeping_error_m";
     case Criterion::VelocityMargin: return "velocity_margin_m_s";
     case Criterion::MinObstacleClearance: return "min_obstacle_clearance_m";
+    case Criterion::ReachBoundRatio: return "reach_bound_ratio";
   }
   return "?";
 }
@@ -29,9 +30,10 @@ constexpr double kPi = 3.14159265358979323846;
 
 Criterion criterion(const json& v, const Where& at) {
   const std::string s = io::string(v, at);
-  for (Criterion c : {Criterion::MinSeparation, Criterion::TimeToRing1, Criterion::KeepingError, Criterion::VelocityMargin, Criterion::MinObstacleClearance})
+  for (Criterion c : {Criterion::MinSeparation, Criterion::TimeToRing1, Criterion::KeepingError, Criterion::VelocityMargin, Criterion::MinObstacleClearance,
+                      Criterion::ReachBoundRatio})
     if (s == to_string(c)) return c;
-  at.fail("expected \"min_separation_m\", \"time_to_ring1_s\", \"keeping_error_m\", \"velocity_margin_m_s\" or \"min_obstacle_clearance_m\"");
+  at.fail("expected \"min_separation_m\", \"time_to_ring1_s\", \"keeping_error_m\", \"velocity_margin_m_s\", \"min_obstacle_clearance_m\" or \"reach_bound_ratio\"");
 }
 
 // [lo, hi] with lo <= hi, both within [min, max].

@@ -53,6 +53,7 @@ enum class Criterion : std::uint8_t {
   KeepingError,   ///< worst true distance to the desired position after ring 1 (m): larger is worse; never reached counts as 1e3 m
   VelocityMargin, ///< the least v_max - |u| of the commanded field (m/s): smaller is worse; never in formation counts as 0
   MinObstacleClearance,  ///< the closest true approach to a declared obstacle (m): smaller is worse; none declared counts as 1e9
+  ReachBoundRatio,  ///< time to ring 1 over the abstraction's bound for the start (SampleResult::reach_bound_ratio): larger is worse; not judged counts as 0
 };
 const char* to_string(Criterion c) noexcept;
 

@@ -151,7 +151,9 @@ TEST(Campaign, ASampleReplaysBitForBitFromItsScenarioFile) {
 // plant (velocity is not the command: the velocity loop lags it, most of all from the hover the formation
 // starts from). Measured (2026-12-24, 40 samples): 1 over, at 108 % of a ring-2 start's 8.2 s.
 TEST(Campaign, EachFlightIsSetAgainstTheAbstractionsBoundForItsStart) {
-  const CampaignSpec c = load_campaign_spec(spec_file("bound", "\"samples\": 12, \"uncertainties\": {\"initial_offset_m\": 20}"));
+  const CampaignSpec c = load_campaign_spec(
+      spec_file("bound", "\"samples\": 12, \"uncertainties\": {\"initial_offset_m\": 20}, \"worst\": {\"rank_by\": \"reach_bound_ratio\", \"keep\": 12}"));
+  EXPECT_EQ(c.rank_by, Criterion::ReachBoundRatio);
   const flight::FormationGains& f = *gains().vehicle("follower")->formation;
   const auto dir = scratch("campaign", "bound");
   std::vector<SampleResult> rows;
@@ -190,6 +192,20 @@ TEST(Campaign, EachFlightIsSetAgainstTheAbstractionsBoundForItsStart) {
   for (const SampleResult& r : rows) over += r.reach_bound_ratio > 1;
   EXPECT_EQ(a.reach_bound_over, over);
   EXPECT_GE(a.worst_reach_bound_ratio, 0);
+  // As a criterion (rank_by, the search): the ratio negated, larger worse; not judged counts as 0. Among the
+  // samples that succeeded, the worst ranked is the one with the largest ratio.
+  long worst_success = -1;
+  double largest = -1;
+  for (const SampleResult& r : rows) {
+    EXPECT_EQ(r.objective(Criterion::ReachBoundRatio), r.reach_bound_ratio < 0 ? 0.0 : -r.reach_bound_ratio);
+    if (r.success && r.reach_bound_ratio > largest) largest = r.reach_bound_ratio, worst_success = r.point.index;
+  }
+  ASSERT_GE(worst_success, 0);
+  for (long i : a.worst)
+    if (rows.at(static_cast<std::size_t>(i)).success) {
+      EXPECT_EQ(i, worst_success);
+      break;
+    }
   std::printf("against the bound of each start: %ld of %ld over, largest %.0f %%\n", a.reach_bound_over, a.reach_bound_judged,
               100 * a.worst_reach_bound_ratio);
   // The row round-trips through the journal; a row without the figures (a /3 journal's) is refused.
