@@ -527,6 +527,7 @@ std::vector<flight::ValidationItem> check_gain_set_candidate(const GainSetCandid
   add("formation: every cell/label the supervisor commands validated and simulated",
       std::to_string(ok) + " of " + std::to_string(n) + " passed" + (ok == n ? ", smallest margin " + figure(worst) : "; first failure: " + first_failure),
       n > 0 && ok == n);
+  double blend_rate_m_s2 = -1;  // the kept blends' largest vertex turn rate, when each blend completes (for the acceleration figure)
   {
     // Theorem 9: every switch's blend keeps the facets the new entry blocks blocked (analysis/switch_blends.hpp).
     const formation::SwitchBlendCheck b =
@@ -548,6 +549,7 @@ std::vector<flight::ValidationItem> check_gain_set_candidate(const GainSetCandid
                                       figure(b.sampled_blend_rate_m_s2) + "), beside the in-cell rate"
                                 : "");
     add("formation: switch blends keep the blocked facets (Theorem 9)", fig, b.certified());
+    if (b.certified() && b.blends_complete && b.switches > 0) blend_rate_m_s2 = b.largest_blend_rate_m_s2;
   }
   {
     // Liveness with a time: every run the abstraction describes reaches ring 1 within the bound
@@ -590,9 +592,16 @@ std::vector<flight::ValidationItem> check_gain_set_candidate(const GainSetCandid
     // Every validated entry (2-D or 3-D) was judged against the bound, and its samples against its
     // own bound (formation_validator); the figure says by how much, and over how many entries.
     const WorstAcceleration w = worst_acceleration(*c.formation);
+    // The switches are not in this check: a complete blend turns a vertex value at a rate proportional to
+    // 1 / Delta t (the same arc over Delta t), so the figure says what Delta t that term alone would need.
+    std::string beside;
+    if (blend_rate_m_s2 > a_max)
+      beside = "; not covered: at a switch a blend turns a vertex value at up to " + figure(blend_rate_m_s2) + " m/s^2 over Delta t = " +
+               figure(c.smoothing_s) + " s (the switch-blend check), which Delta t >= " + figure(c.smoothing_s * blend_rate_m_s2 / a_max) +
+               " s would bring within the bound on its own";
     add("formation: in-cell command rate within the acceleration bound",
         "at most " + figure(w.bound) + " m/s^2 (largest sampled " + figure(w.sampled) + ") over " + std::to_string(w.judged) + " entries against " +
-            figure(a_max) + " m/s^2",
+            figure(a_max) + " m/s^2" + beside,
         w.judged > 0 && w.bound <= a_max);
   }
   return checks;

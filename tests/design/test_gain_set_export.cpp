@@ -255,6 +255,34 @@ TEST(GainSetExport, TheTimeToRingOneIsBoundedAndItsWorstPathNamed) {
   EXPECT_NE(l->figure.find("; within the spec's max_time_to_ring1_s 110 s"), std::string::npos) << l->figure;
 }
 
+// The acceleration check covers the in-cell command rate; the switches' blends are not in it, and its figure
+// says what Delta t they would need: a complete blend turns the same arc over Delta t, so its rate scales as
+// 1 / Delta t and the Delta t needed does not depend on the one flown (halved here: the rate doubles).
+TEST(GainSetExport, TheAccelerationCheckSaysWhatDeltaTTheSwitchesWouldNeed) {
+  GainSetCandidate c = build_gain_set_candidate(load_gain_set_spec(testing::data_path("gainsets/flight_test_2d_accel.json")));
+  auto needed = [&](double smoothing_s, double& rate) {
+    c.smoothing_s = smoothing_s;
+    const std::vector<flight::ValidationItem> checks = check_gain_set_candidate(c, fixed_time());
+    const flight::ValidationItem* a = find_check(checks, "formation: in-cell command rate within the acceleration bound");
+    EXPECT_NE(a, nullptr);
+    if (!a) return -1.0;
+    EXPECT_TRUE(a->passed) << a->figure;
+    const std::string rate_is = "; not covered: at a switch a blend turns a vertex value at up to ", needs = "Delta t >= ";
+    const auto at = a->figure.find(rate_is), dt = a->figure.find(needs);
+    EXPECT_NE(at, std::string::npos) << a->figure;
+    EXPECT_NE(dt, std::string::npos) << a->figure;
+    if (at == std::string::npos || dt == std::string::npos) return -1.0;
+    rate = std::stod(a->figure.substr(at + rate_is.size()));
+    return std::stod(a->figure.substr(dt + needs.size()));
+  };
+  double rate_half = 0, rate_quarter = 0;
+  const double at_half = needed(0.5, rate_half), at_quarter = needed(0.25, rate_quarter);
+  EXPECT_GT(rate_half, 0.2);  // above the spec's 0.2 m/s^2: the switches exceed the bound
+  EXPECT_GT(at_half, 0.5);    // so they would need more than the shipped Delta t
+  EXPECT_NEAR(rate_quarter, 2 * rate_half, 2e-3 * rate_half);  // figures to four digits
+  EXPECT_NEAR(at_quarter, at_half, 2e-3 * at_half);
+}
+
 // What a vehicle refuses against its own configuration, the export refuses too
 // (it sealed 300 m/s commands and a zero offset before), naming the field.
 TEST(GainSetRefusal, TheExportRefusesWhatTheVehicleWouldNamingTheField) {
