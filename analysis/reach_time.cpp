@@ -240,24 +240,30 @@ void check_band(double band_m) {
 
 }  // namespace
 
-EntryExitTime entry_exit_time(const PolarPartition& p, const CellLabelEntry& e, double band_m, int directions) {
+namespace {
+
+// Either partition: A in the cell and over the cell widened by the band past its exit (Box: the partition's
+// lambda box); `exits`: the entry's label leaves through a facet.
+template <class Box, class Partition, class Entry>
+EntryExitTime exit_times(const Partition& p, const Entry& e, double band_m, int directions, int least_directions, bool exits) {
   check_band(band_m);
-  if (directions < 4) throw std::invalid_argument("reach time: directions must be at least 4, got " + std::to_string(directions));
+  if (directions < least_directions)
+    throw std::invalid_argument("reach time: directions must be at least " + std::to_string(least_directions) + ", got " + std::to_string(directions));
   EntryExitTime out;
-  if (!e.feasible || !exit_edge(e.label)) return out;
-  out.in_cell_s = leave_time(p, e, LambdaBox{}, directions);
+  if (!e.feasible || !exits) return out;
+  out.in_cell_s = leave_time(p, e, Box{}, directions);
   if (const auto box = widened_box(p, e.cell, e.label, band_m)) out.confirmed_s = leave_time(p, e, *box, directions);
   return out;
 }
 
+}  // namespace
+
+EntryExitTime entry_exit_time(const PolarPartition& p, const CellLabelEntry& e, double band_m, int directions) {
+  return exit_times<LambdaBox>(p, e, band_m, directions, 4, exit_edge(e.label).has_value());
+}
+
 EntryExitTime entry_exit_time(const SphericalPartition& p, const CellLabelEntry3& e, double band_m, int directions) {
-  check_band(band_m);
-  if (directions < 8) throw std::invalid_argument("reach time: directions must be at least 8, got " + std::to_string(directions));
-  EntryExitTime out;
-  if (!e.feasible || !exit_facet(e.label)) return out;
-  out.in_cell_s = leave_time(p, e, LambdaBox3{}, directions);
-  if (const auto box = widened_box(p, e.cell, e.label, band_m)) out.confirmed_s = leave_time(p, e, *box, directions);
-  return out;
+  return exit_times<LambdaBox3>(p, e, band_m, directions, 8, exit_facet(e.label).has_value());
 }
 
 namespace {

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <map>
 #include <random>
+#include <type_traits>
 
 #include "analysis/reach_time.hpp"
 #include "analysis/random_vertex_values.hpp"
@@ -32,8 +33,10 @@ const ReachCase& small_case() {
   return c;
 }
 
-CellLabelEntry constant_entry(const CellIndex& c, ControlLabel l, const Eigen::Vector2d& u) {
-  CellLabelEntry e;
+// A feasible entry whose vertex values are all u (2-D or 3-D, by the cell's index).
+template <class Cell, class Label, class Vector>
+auto constant_entry(const Cell& c, Label l, const Vector& u) {
+  std::conditional_t<std::is_same_v<Cell, CellIndex>, CellLabelEntry, CellLabelEntry3> e;
   e.cell = c, e.label = l, e.feasible = true;
   e.u.fill(u);
   return e;
@@ -222,13 +225,6 @@ const ReachCase3& small_case_3d() {
   return c;
 }
 
-CellLabelEntry3 constant_entry(const SphericalCellIndex& c, Label3 l, const Eigen::Vector3d& u) {
-  CellLabelEntry3 e;
-  e.cell = c, e.label = l, e.feasible = true;
-  e.u.fill(u);
-  return e;
-}
-
 // A constant field u from a grid of starts: how long until the estimate is confirmed out of the cell (the
 // detector's own distance, SphericalPartition::distance_to_cell, at least b past the exit facet), or it has
 // left through another facet (out of the model: the bound's box ends there too). Marched at 1 ms.
@@ -286,13 +282,13 @@ TEST(ReachTime3d, NearThePolarAxisASectorCrossingCannotBeConfirmed) {
   const Eigen::Vector3d along = SphericalPartition::cartesian(1, p.theta(2) + 0.5 * (p.theta(3) - p.theta(2)), 0.5 * p.phi(2)) -
                                 SphericalPartition::cartesian(1, p.theta(1) + 0.5 * (p.theta(2) - p.theta(1)), 0.5 * p.phi(2));
   // The top cone touches the axis: within the band of it every sector's wedge is, so Ctheta+ has no confirmed time.
-  const EntryExitTime top = entry_exit_time(p, constant_entry({2, 1, 1}, Label3::CthetaPlus, along.normalized()), 0.4);
+  const EntryExitTime top = entry_exit_time(p, constant_entry(SphericalCellIndex{2, 1, 1}, Label3::CthetaPlus, along.normalized()), 0.4);
   EXPECT_TRUE(std::isfinite(top.in_cell_s));
   EXPECT_FALSE(std::isfinite(top.confirmed_s));
   // In the next cone it has (r_2 sin(45 deg) = 3.5 m > 0.4 m); and moving off the axis is confirmed anywhere.
-  EXPECT_TRUE(std::isfinite(entry_exit_time(p, constant_entry({2, 1, 2}, Label3::CthetaPlus, along.normalized()), 0.4).confirmed_s));
+  EXPECT_TRUE(std::isfinite(entry_exit_time(p, constant_entry(SphericalCellIndex{2, 1, 2}, Label3::CthetaPlus, along.normalized()), 0.4).confirmed_s));
   const Eigen::Vector3d down = SphericalPartition::cartesian(1, p.theta(1) + 0.5 * (p.theta(2) - p.theta(1)), p.phi(2));
-  EXPECT_TRUE(std::isfinite(entry_exit_time(p, constant_entry({2, 1, 1}, Label3::CphiPlus, down), 0.4).confirmed_s));
+  EXPECT_TRUE(std::isfinite(entry_exit_time(p, constant_entry(SphericalCellIndex{2, 1, 1}, Label3::CphiPlus, down), 0.4).confirmed_s));
 }
 
 TEST(ReachTime3d, TheOptimisedTableIsBoundedItsPathsSummedAndTheIntegratedFieldNeverExceedsTheBound) {
