@@ -8,6 +8,7 @@
 #include "design/gain_set_export.hpp"
 #include "flight/sil_scenario.hpp"
 #include "design/json_io.hpp"
+#include "synthesis/des/forced_pair_supervisor.hpp"
 #include "synthesis/state_space.hpp"
 
 namespace hfc {
@@ -212,6 +213,20 @@ MultiFollowerReport run_multi_follower_design(const MultiFollowerSpec& spec) {
     for (std::size_t i = 0; agree && i < product.pairs.size(); ++i) agree = product.pairs[i].separated == independent.pairs[i].separated;
     if (!agree) throw DesignError("the two computations of the own supervisors' separation disagree (reachable product against independent reachability)");
     r.own_separation = product;
+    std::cerr << "[followers] the flyable pair supervisors (forced commands, given starts)\n";
+    for (const auto& pr : product.pairs) {
+      const auto& sk = r.supervisors.follower[static_cast<std::size_t>(pr.k - 1)];
+      const auto& starts = spec.flight->starts;
+      const auto on_alarm = des::forced_pair_supervisor(spec.problem, sk, pr.k, pr.l, starts[static_cast<std::size_t>(pr.k - 1)],
+                                                        starts[static_cast<std::size_t>(pr.l - 1)], des::TurnRule::OnAlarm);
+      if (on_alarm.certified != pr.separated)
+        throw DesignError("followers " + std::to_string(pr.k) + " and " + std::to_string(pr.l) +
+                          ": the flyable pair supervisor and the own supervisors' separation disagree (" +
+                          (pr.separated ? "separated, but the pair supervisor is not certified: " + on_alarm.witness : "not separated, but certified") + ")");
+      const auto free = des::forced_pair_supervisor(spec.problem, sk, pr.k, pr.l, starts[static_cast<std::size_t>(pr.k - 1)],
+                                                    starts[static_cast<std::size_t>(pr.l - 1)], des::TurnRule::Free);
+      r.flyable_pairs.push_back({pr.k, pr.l, on_alarm.certified, free.certified, free.arena_states, free.choice_states, !free.own_state_policy.empty()});
+    }
   }
   return r;
 }
@@ -239,9 +254,17 @@ nlohmann::json to_json(const MultiFollowerReport& r) {
       starts.push_back({{"follower", k + 1}, {"id", b.ids[k]}, {"from_slot_m", {b.start_from_slot[k].x(), b.start_from_slot[k].y()}},
                         {"region", des::region_name(r.spec.problem.partition.cell_of(b.start_from_slot[k]))}, {"regions", regions}});
     }
-    for (const auto& p : r.own_separation->pairs)
+    for (std::size_t i = 0; i < r.own_separation->pairs.size(); ++i) {
+      const auto& p = r.own_separation->pairs[i];
+      const auto& f = r.flyable_pairs[i];
       sep.push_back({{"followers", {p.k, p.l}}, {"separated", p.separated}, {"product_states", p.states},
-                     {"witness", p.witness.empty() ? nlohmann::json(nullptr) : nlohmann::json(p.witness)}});
+                     {"witness", p.witness.empty() ? nlohmann::json(nullptr) : nlohmann::json(p.witness)},
+                     {"flyable_pair_supervisor", {{"certified", f.certified_on_alarm},
+                                                  {"certified_free_turn", f.certified_free_turn},
+                                                  {"arena_states", f.arena_states},
+                                                  {"choice_states", f.choice_states},
+                                                  {"own_state_policy", f.own_state_policy}}}});
+    }
     flight = {{"gain_set_spec", b.gain_set_spec},
               {"scenario", b.scenario},
               {"uncertainty", {{"sigmas", b.sigmas}, {"gps_own_sigma_m", b.gps_own_sigma_m}, {"detection_band_m", b.detection_band_m},
@@ -301,12 +324,22 @@ std::string to_text(const MultiFollowerReport& r) {
         << b.start_error_m << " m: " << b.starts[k].size() << " start regions\n";
     for (const std::string& a : flight_assumptions(b)) o << "  assumes " << a << "\n";
     for (int f : r.own_separation->refused_starts) o << "  follower " << f << ": its own supervisor does not take it from every region of its start set\n";
-    for (const auto& p : r.own_separation->pairs)
+    bool free_turn_helps = false;
+    for (std::size_t i = 0; i < r.own_separation->pairs.size(); ++i) {
+      const auto& p = r.own_separation->pairs[i];
+      const auto& f = r.flyable_pairs[i];
       o << "  pair " << p.k << "-" << p.l << ": " << (p.separated ? "kept apart by the own supervisors (" + std::to_string(p.states) + " product states)"
                                                          : "NOT kept apart: " + p.witness + " are reachable together") << "\n";
+      o << "    flyable pair supervisor: " << (f.certified_on_alarm ? "certified" : "not certified") << "; with a free turn: "
+        << (f.certified_free_turn ? "certified" : "not certified") << " (" << f.choice_states << " of " << f.arena_states
+        << " states with a choice" << (f.certified_free_turn ? (f.own_state_policy ? ", a policy of its own state suffices" : ", needs follower " + std::to_string(p.k) + "'s events") : "")
+        << ")\n";
+      free_turn_helps = free_turn_helps || (!p.separated && f.certified_free_turn);
+    }
     o << "own supervisors keep every pair separated from these starts: "
-      << (r.own_separation->separated ? "yes (reachable product, confirmed by independent reachability)"
-                                      : "NO: the followers need the pair supervisors, which hfc does not fly yet")
+      << (r.own_separation->separated ? "yes (reachable product, confirmed by independent reachability and by the flyable pair supervisors)"
+          : free_turn_helps ? "NO; a pair supervisor with a free turn would (not flown: it needs a follower-to-follower link)"
+                            : "NO, and no flyable pair supervisor would keep them apart either (nothing a follower may command changes it)")
       << "\n";
   }
   return o.str();

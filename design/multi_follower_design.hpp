@@ -49,6 +49,18 @@ struct MultiFollowerReport {
   /// With a flight binding: do the followers' own supervisors keep every pair
   /// separated from the scenario's starts? (Product, then Independent: equal or refused.)
   std::optional<des::OwnSeparationVerdict> own_separation;
+  /// With a flight binding: per interacting pair (own_separation's order), the
+  /// flyable pair supervisor (synthesis/des/forced_pair_supervisor.hpp) under
+  /// the thesis's turn rule, which must agree with own_separation (a third
+  /// computation), and under the free turn (what a pair supervisor flown with a
+  /// follower-to-follower link could add).
+  struct FlyablePair {
+    int k = 0, l = 0;
+    bool certified_on_alarm = false, certified_free_turn = false;
+    std::size_t arena_states = 0, choice_states = 0;  ///< the free turn's
+    bool own_state_policy = false;  ///< free turn: a policy of l's own state found (no link needed)
+  };
+  std::vector<FlyablePair> flyable_pairs;
   /// With a flight binding only: why the pair supervisors' nonconflict was not
   /// proved ("" when it was). They are not flown, so this is reported, not an
   /// error; without a flight binding it is the command's error.

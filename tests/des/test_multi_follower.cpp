@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <algorithm>
+#include <iostream>
 #include <map>
 #include <random>
 #include <regex>
@@ -15,6 +16,7 @@
 
 #include "analysis/des_verification.hpp"
 #include "error_message.hpp"
+#include "synthesis/des/forced_pair_supervisor.hpp"
 #include "synthesis/des/multi_follower.hpp"
 #include "synthesis/formation/cell_separation.hpp"
 #include "synthesis/formation/formation_shape.hpp"
@@ -477,6 +479,122 @@ TEST(LocalModular, BadProblemsAreRefusedWithTheFieldNamed) {
   EXPECT_NE(message(p).find("position_uncertainty_m"), std::string::npos);
   // Slots 2 m apart cannot keep 3 m: ring 1 of both overlaps, so no state is marked and safe.
   EXPECT_NE(message(problem(ShapeKind::Column, 2, 2, true)).find("followers 1 and 2"), std::string::npos);
+}
+
+// The flyable pair supervisor (forced_pair_supervisor.hpp): follower l must
+// command in every region and the starts are given. With one command per
+// region (the thesis's alarm memory) it can decide nothing, so it is certified
+// exactly when the own supervisors keep the pair apart; a free turn never
+// certifies less; a policy of l's own state, where found, is replayed on the
+// product with S_k and judged by dense sampling. Random shapes, spacings and
+// start sets on two partitions.
+TEST(ForcedPairSupervisor, WithOneCommandPerRegionItIsTheOwnSupervisorsVerdict) {
+  std::mt19937 rng(29);
+  std::uniform_int_distribution<int> kind(0, 4), count(1, 3);
+  std::uniform_real_distribution<double> spacing(14, 44), separation(2, 6);
+  int certified = 0, refused = 0, with_choice = 0, policies = 0;
+  int only_with_free_turn = 0;
+  for (int trial = 0; trial < 160; ++trial) {
+    MultiFollowerProblem p = problem(static_cast<ShapeKind>(kind(rng)), 2, spacing(rng), true);
+    if (trial % 2) p.partition = PolarPartition(12, 3, 8, CountConvention::Cells);
+    p.separation_m = separation(rng);
+    LocalModularSupervisors own;
+    try {
+      own = own_supervisors(p);
+    } catch (const std::invalid_argument&) {
+      continue;
+    }
+    if (own.pairs.empty()) continue;
+    std::uniform_int_distribution<int> ring(1, p.partition.rings()), sector(1, p.partition.sectors());
+    std::vector<std::vector<CellIndex>> starts(2);
+    for (auto& set : starts)
+      for (int n = count(rng); n > 0; --n) {
+        const CellIndex c{ring(rng), sector(rng)};
+        if (std::find(set.begin(), set.end(), c) == set.end()) set.push_back(c);
+      }
+    const bool apart = own_supervisors_separate(p, own, starts, SeparationMethod::Product).separated;
+    const ForcedPairSupervisor on_alarm = forced_pair_supervisor(p, own.follower[0], 1, 2, starts[0], starts[1], TurnRule::OnAlarm);
+    const ForcedPairSupervisor free = forced_pair_supervisor(p, own.follower[0], 1, 2, starts[0], starts[1], TurnRule::Free);
+    ASSERT_EQ(on_alarm.certified, apart) << trial << ": " << on_alarm.witness;
+    EXPECT_EQ(on_alarm.choice_states, 0u) << trial;
+    if (on_alarm.certified) {
+      ++certified;
+      EXPECT_TRUE(free.certified) << trial;
+      EXPECT_FALSE(on_alarm.own_state_policy.empty()) << trial;  // the thesis's own choice is one
+    } else {
+      ++refused;
+      only_with_free_turn += free.certified;
+      EXPECT_TRUE(std::regex_match(on_alarm.witness, std::regex(R"(R\(\d+,\d+\) of follower 1 with R\(\d+,\d+\) of follower 2|no start pair.*)")))
+          << on_alarm.witness;
+    }
+    with_choice += free.choice_states > 0;
+    if (free.own_state_policy.empty()) continue;
+    ++policies;
+    // Replay: l flies only the policy's command in each of its own states, against S_k from its starts.
+    const Automaton& b = free.follower_own;
+    Automaton flown;
+    for (int e = 0; e < b.events(); ++e) flown.add_event(b.event_info(e).name, b.event_info(e).controllable);
+    for (int x = 0; x < b.states(); ++x) flown.add_state(b.state_name(x), b.initial(x), b.marked(x));
+    for (int x = 0; x < b.states(); ++x)
+      for (const auto& [e, y] : b.out(x))
+        if (!b.event_info(e).controllable || free.own_state_policy[static_cast<std::size_t>(x)] == e) flown.add_transition(x, e, y);
+    EXPECT_GT(expect_safe(synchronous_product(started_in(own.follower[0], 1, starts[0]), flown).g, p), 0) << trial;
+  }
+  std::cout << certified << " certified, " << refused << " refused, " << with_choice << " with a choice, " << policies
+            << " own-state policies; certified only with the free turn: " << only_with_free_turn << "\n";
+  EXPECT_GT(certified, 5);
+  EXPECT_GT(refused, 5);
+  EXPECT_GT(with_choice, 5);
+  EXPECT_GE(policies, certified);
+}
+
+// SupCon's priority pair supervisor keeps some start pairs the flyable one
+// cannot: it does so by disabling follower l's command in a region (the
+// "wait" the flight does not have), found here in a reachable state.
+TEST(ForcedPairSupervisor, SupConsPairSupervisorKeepsPairsApartOnlyByWaiting) {
+  MultiFollowerProblem p = problem(ShapeKind::Column, 2, 14, true);
+  p.policy = MultiFollowerProblem::Policy::Priority;
+  const LocalModularSupervisors s = local_modular_supervisors(p);
+  ASSERT_EQ(s.pairs.size(), 1u);
+  const Automaton& s12 = s.pairs[0].supervisor;
+  int supcon_only = 0, waits = 0;
+  for (int i = 1; i <= p.partition.rings(); ++i)
+    for (int j = 1; j <= p.partition.sectors(); ++j)
+      for (int m = 1; m <= p.partition.rings(); ++m)
+        for (int n = 1; n <= p.partition.sectors(); ++n) {
+          const std::vector<CellIndex> sk{{i, j}}, sl{{m, n}};
+          const bool forced = forced_pair_supervisor(p, s.follower[0], 1, 2, sk, sl, TurnRule::OnAlarm).certified;
+          // SupCon's verdict for this start pair: both start events enabled in turn.
+          int x = 0;
+          while (!s12.initial(x)) ++x;
+          const auto a = s12.event("f1:start>" + region_name(CellIndex{i, j}));
+          const auto y = a ? s12.next(x, *a) : std::nullopt;
+          const auto b = s12.event("f2:start>" + region_name(CellIndex{m, n}));
+          const bool supcon = y && b && s12.next(*y, *b);
+          EXPECT_FALSE(forced && !supcon) << region_name(CellIndex{i, j}) << " " << region_name(CellIndex{m, n});
+          supcon_only += supcon && !forced;
+        }
+  EXPECT_GT(supcon_only, 0);
+  const auto reach = accessible_states(s12);
+  for (int x = 0; x < s12.states(); ++x) {
+    const std::string& name = s12.state_name(x);
+    if (!reach[x] || name.find("|f2:R(") == std::string::npos) continue;
+    bool commands = false;
+    for (const auto& [e, y] : s12.out(x)) commands = commands || (s12.event_info(e).controllable && s12.event_info(e).name.rfind("f2:", 0) == 0);
+    waits += !commands;
+  }
+  EXPECT_GT(waits, 0);
+}
+
+TEST(ForcedPairSupervisor, RefusesBadArgumentsNamingThem) {
+  const MultiFollowerProblem p = problem(ShapeKind::Column, 2, 20, true);
+  const LocalModularSupervisors own = own_supervisors(p);
+  const std::vector<CellIndex> one{{1, 1}};
+  EXPECT_NE(testing::invalid_argument_message([&] { forced_pair_supervisor(p, own.follower[0], 2, 1, one, one, TurnRule::OnAlarm); }).find("k < l"), std::string::npos);
+  EXPECT_NE(testing::invalid_argument_message([&] { forced_pair_supervisor(p, own.follower[0], 1, 3, one, one, TurnRule::OnAlarm); }).find("of 2"), std::string::npos);
+  EXPECT_NE(testing::invalid_argument_message([&] { forced_pair_supervisor(p, own.follower[0], 1, 2, {}, one, TurnRule::OnAlarm); }).find("starts of follower 1"), std::string::npos);
+  EXPECT_NE(testing::invalid_argument_message([&] { forced_pair_supervisor(p, own.follower[0], 1, 2, one, {{3, 1}}, TurnRule::OnAlarm); }).find("R(3,1) is outside"), std::string::npos);
+  EXPECT_NE(testing::invalid_argument_message([&] { forced_pair_supervisor(p, own.follower[1], 1, 2, one, one, TurnRule::OnAlarm); }).find("not follower 1's"), std::string::npos);
 }
 
 }  // namespace

@@ -230,6 +230,12 @@ TEST(DesignCommand, FollowersOfAFlownFormationAreProvedApartFromTheScenariosStar
   for (const auto& p : f["pairs"]) {
     EXPECT_TRUE(p["separated"].get<bool>()) << p;
     EXPECT_GT(p["product_states"].get<int>(), 1);
+    // The third computation: the flyable pair supervisor (forced commands, given starts) is certified too.
+    const io::json& fp = p["flyable_pair_supervisor"];
+    EXPECT_TRUE(fp["certified"].get<bool>()) << p;
+    EXPECT_TRUE(fp["certified_free_turn"].get<bool>()) << p;
+    EXPECT_GT(fp["choice_states"].get<int>(), 0) << p;  // the free turn gives follower l choices ...
+    EXPECT_TRUE(fp["own_state_policy"].get<bool>()) << p;  // ... and its own state suffices to choose
   }
 
   // f1 starting 9 m out towards f3 (ring 3): the two may meet, the command says so and fails.
@@ -241,6 +247,10 @@ TEST(DesignCommand, FollowersOfAFlownFormationAreProvedApartFromTheScenariosStar
   EXPECT_NE(near.output.find("f1 (follower 1) starts in R(3,"), std::string::npos) << near.output;
   EXPECT_NE(near.output.find("pair 1-3: NOT kept apart: R("), std::string::npos) << near.output;
   EXPECT_NE(near.output.find("own supervisors keep every pair separated from these starts: NO"), std::string::npos) << near.output;
+  // Nothing flyable would do better: the pair supervisor that must command in every region is not certified, free turn or not.
+  EXPECT_NE(near.output.find("pair 1-3: NOT kept apart: R("), std::string::npos) << near.output;
+  EXPECT_NE(near.output.find("flyable pair supervisor: not certified; with a free turn: not certified"), std::string::npos) << near.output;
+  EXPECT_NE(near.output.find("no flyable pair supervisor would keep them apart either"), std::string::npos) << near.output;
 }
 
 // Eight followers on a ring: each follower 8 has two neighbours with way
