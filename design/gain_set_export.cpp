@@ -207,7 +207,7 @@ GainSetSpec load_gain_set_spec(const std::string& file) {
   }
   const Where iw = root / "interface";
   const json& i = io::member(j, root, "interface");
-  io::only_keys(i, iw, {"provenance", "tau_d_s", "smoothing_time_s", "desired_offset_m", "shape", "detection_band", "max_time_to_ring1_s"});
+  io::only_keys(i, iw, {"provenance", "tau_d_s", "smoothing_time_s", "desired_offset_m", "shape", "references", "detection_band", "max_time_to_ring1_s"});
   s.tau_d_s = io::positive_number(io::member(i, iw, "tau_d_s"), iw / "tau_d_s");
   if (i.contains("detection_band")) {
     const Where bw = iw / "detection_band";
@@ -235,7 +235,23 @@ GainSetSpec load_gain_set_spec(const std::string& file) {
   }
   std::size_t next_slot = 0;
   for (auto& v : s.vehicles)
-    if (v.role == "follower") v.desired_offset_m = offsets[next_slot++];
+    if (v.role == "follower") v.slot_m = v.desired_offset_m = offsets[next_slot++];
+  if (i.contains("references")) {
+    const std::string r = io::string(i["references"], iw / "references");
+    if (r == "chain") {
+      // Each follower after the first flies relative to the one listed before it (issue 18's chain).
+      if (!i.contains("shape")) (iw / "references").fail("a chain needs a shape (one offset for every follower would put them all on one point)");
+      const GainSetSpec::Vehicle* before = nullptr;
+      for (auto& v : s.vehicles) {
+        if (v.role != "follower") continue;
+        if (before) v.reference = before->id, v.desired_offset_m = v.slot_m - before->slot_m;
+        before = &v;
+      }
+      s.chain = true;
+    } else if (r != "leader") {
+      (iw / "references").fail("\"" + r + "\": expected \"leader\" or \"chain\"");
+    }
+  }
   if (j.contains("campaign")) {
     const Where gw = root / "campaign";
     const json& g = j["campaign"];
@@ -266,6 +282,9 @@ GainSetCandidate build_gain_set_candidate(const GainSetSpec& spec, const std::fu
   c.max_time_to_ring1_s = spec.max_time_to_ring1_s;
   for (const auto& v : spec.vehicles)
     if (v.role == "follower") c.follower_offsets_m.push_back(v.desired_offset_m);
+  // With interface.references "chain" the k-th follower listed is k deep.
+  for (const auto& v : spec.vehicles)
+    if (v.role == "follower") c.chain_depth = spec.chain ? c.chain_depth + 1 : 1;
   c.coordination = spec.coordination;
   c.design_spec = load_design_spec(spec.design_spec_file);
   c.model = load_plant_model(c.design_spec.model_file);
@@ -361,7 +380,8 @@ std::string position_hold_figure(const GainSetCandidate& c, bool& passed) {
   double formation_speed = 0;  // a set with a formation: its followers command the most
   if (c.formation_spec) {
     const formation::VelocityBound& u = c.formation_spec->bound;
-    formation_speed = flight::formation_bound_speed(u.v_max, u.kind == formation::VelocityBound::Kind::Box, c.formation_spec->spherical ? 3 : 2);
+    formation_speed = std::max(1, c.chain_depth) *
+                      flight::formation_bound_speed(u.v_max, u.kind == formation::VelocityBound::Kind::Box, c.formation_spec->spherical ? 3 : 2);
   }
   const double speed = flight::velocity_mode_speed(p, formation_speed);
   const flight::HoldDemand d = flight::position_hold_demand(c.subsystems, p.hold_axes, p.hold_band_m, speed);
@@ -494,6 +514,18 @@ std::vector<flight::ValidationItem> check_gain_set_candidate(const GainSetCandid
     const double half_ring = 0.5 * f.R_m / std::max(rings, 1);
     add("formation: detection band within half a ring",
         figure(c.detection_band_m) + " m against " + figure(half_ring) + " m", c.detection_band_m >= 0 && c.detection_band_m < half_ring);
+  }
+  if (c.chain_depth >= 2) {
+    // A follower k deep commands its reference's velocity plus its field: the leader's speed plus k bounds
+    // (the onboard judge refuses the same, flight::chain_depth).
+    const formation::VelocityBound& u = c.formation_spec->bound;
+    const double bound = flight::formation_bound_speed(u.v_max, u.kind == formation::VelocityBound::Kind::Box, c.formation_spec->spherical ? 3 : 2);
+    const double speed = flight::velocity_mode_speed(c.coordination, c.chain_depth * bound);
+    const double v_max = c.model.envelope.velocity_max_m_s;
+    add("formation: a chain's command speed within the envelope",
+        "the deepest follower, " + std::to_string(c.chain_depth) + " deep, commands up to " + figure(speed) + " m/s (the leader's fastest coordination speed plus " +
+            std::to_string(c.chain_depth) + " x " + figure(bound) + " m/s) against velocity_max " + figure(v_max) + " m/s",
+        speed < v_max);
   }
   if (!c.formation || !table) return checks;
   // Every cell/label the supervisor can command: validated with a positive margin and simulated.
@@ -695,6 +727,7 @@ std::string gain_set_document(const GainSetSpec& spec, const GainSetCandidate& c
     if (v.role == "follower") {
       j["formation"] = formation_part;
       j["formation"]["desired_offset"] = qv(v.desired_offset_m, "m");
+      j["formation"]["reference"] = v.reference;
     }
     vehicles.push_back(std::move(j));
   }

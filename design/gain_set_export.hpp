@@ -24,8 +24,14 @@ struct GainSetSpec {
   std::string file, design_spec_file, formation_spec_file;  ///< formation: empty = no follower formation
   struct Vehicle {
     std::string id, role;
-    /// A follower's desired position relative to the leader (north, east, up;
-    /// m): interface.desired_offset_m, or its slot of interface.shape.
+    /// A follower's slot relative to the leader (north, east, up; m):
+    /// interface.desired_offset_m, or its slot of interface.shape.
+    Eigen::Vector3d slot_m = Eigen::Vector3d::Zero();
+    /// Its reference (flight::FormationGains::reference): "leader", or with
+    /// interface.references "chain" the follower listed before it.
+    std::string reference = "leader";
+    /// Its desired position relative to its reference: the slot, or in a
+    /// chain the slot less the reference's slot (what the set carries).
     Eigen::Vector3d desired_offset_m = Eigen::Vector3d::Zero();
   };
   std::vector<Vehicle> vehicles;
@@ -34,6 +40,8 @@ struct GainSetSpec {
   /// interface.shape: the followers, in the order listed, take its slots
   /// (synthesis/formation/formation_shape.hpp); absent: one desired_offset_m for all.
   std::optional<formation::FormationShape> shape;
+  /// interface.references "chain": follower k + 1 (listed order) references follower k.
+  bool chain = false;
   /// The detector's hysteresis, sized from the relative-position estimate's
   /// error statistics (docs/gain-set.md "interface"): absent, 0 (the thesis's detector).
   struct DetectionBand {
@@ -85,6 +93,10 @@ struct GainSetCandidate {
   /// reach-time check (the alarm is raised only where the leader is in the way).
   std::vector<Eigen::Vector3d> follower_offsets_m;
   std::optional<double> max_time_to_ring1_s;  ///< the spec's, for the reach-time check
+  /// The deepest follower's place in its chain of references (1: every
+  /// follower references the leader; 0: no follower): its command is the
+  /// leader's speed plus this many times the bound's (flight::chain_depth).
+  int chain_depth = 0;
   flight::CoordinationParameters coordination;  ///< the spec's, for the position-hold check
   std::string supervisor_error;              ///< why the DES model could not be built, if so
 };

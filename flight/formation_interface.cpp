@@ -245,6 +245,7 @@ const char* to_string(LeaderDrop d) noexcept {
     case LeaderDrop::Future: return "from the future";
     case LeaderDrop::NotNewer: return "not newer";
     case LeaderDrop::Implausible: return "implausible jump";
+    case LeaderDrop::NotReference: return "not the reference";
   }
   return "?";
 }

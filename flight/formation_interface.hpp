@@ -50,8 +50,9 @@ struct LeaderLink {
 };
 
 /// Why a received leader state was not taken (None: it was).
-enum class LeaderDrop : std::uint8_t { None, NonFinite, Future, NotNewer, Implausible };
-inline constexpr int kLeaderDropCount = 5;
+/// NotReference: a state from a vehicle other than the follower's chain reference (over UDP).
+enum class LeaderDrop : std::uint8_t { None, NonFinite, Future, NotNewer, Implausible, NotReference };
+inline constexpr int kLeaderDropCount = 6;
 const char* to_string(LeaderDrop d) noexcept;
 
 /// Takes a received leader state into the link, or says why not: a

@@ -253,8 +253,10 @@ SupervisorTable read_supervisor(const Value& o, const At& at, const FormationGai
   return t;
 }
 
-FormationGains read_formation(const Value& o, const At& at, bool v3) {
-  if (v3) only_keys(o, at, schema::kFormation);
+FormationGains read_formation(const Value& o, const At& at, int version) {
+  const bool v3 = version >= 3;
+  if (version >= 4) only_keys(o, at, schema::kFormation);
+  else if (v3) only_keys(o, at, schema::kFormationV3);
   else only_keys(o, at, schema::kFormationV2);
   FormationGains f;
   const At ap = at / "partition";
@@ -288,6 +290,10 @@ FormationGains read_formation(const Value& o, const At& at, bool v3) {
   f.dim = f.spherical ? 3 : 2;
   const Eigen::VectorXd off = vector(member(o, at, "desired_offset"), at / "desired_offset", 3);
   f.desired_offset_m = off;
+  if (version >= 4) {
+    f.reference = string(member(o, at, "reference"), at / "reference");
+    if (f.reference.empty()) (at / "reference").fail("expected \"leader\" or a follower's id");
+  }
   const Value::Array& labels = array(member(o, at, "labels"), at / "labels", f.spherical ? 7 : 5);
   for (std::size_t i = 0; i < labels.size(); ++i) f.labels.push_back(string(labels[i], at / "labels" / i));
 
@@ -333,7 +339,8 @@ FormationGains read_formation(const Value& o, const At& at, bool v3) {
   return f;
 }
 
-VehicleGains read_vehicle(const Value& o, const At& at, bool v2, bool v3) {
+VehicleGains read_vehicle(const Value& o, const At& at, int version) {
+  const bool v2 = version >= 2, v3 = version >= 3;
   if (v2) only_keys(o, at, schema::kVehicle);
   else only_keys(o, at, schema::kVehicleV1);
   VehicleGains v;
@@ -392,12 +399,38 @@ VehicleGains read_vehicle(const Value& o, const At& at, bool v2, bool v3) {
     for (std::size_t k = 0; k < i; ++k)
       if (v.subsystems[k].key == v.subsystems[i].key) (at / "subsystems" / i / "key").fail("\"" + v.subsystems[i].key + "\" appears twice");
   }
-  if (v.role == "follower") v.formation = read_formation(member(o, at, "formation"), at / "formation", v3);
+  if (v.role == "follower") v.formation = read_formation(member(o, at, "formation"), at / "formation", version);
   else if (o.find("formation")) (at / "formation").fail("only a follower carries a formation");
   return v;
 }
 
-GainSet read_content(const Value& content, const At& at, bool v2, bool v3) {
+// Every follower's reference is the leader or another follower of the set,
+// and following references from any follower reaches the leader: a chain,
+// never a cycle (the follower would fly relative to itself through others).
+void check_references(const GainSet& g, const At& at) {
+  for (std::size_t i = 0; i < g.vehicles.size(); ++i) {
+    const VehicleGains& v = g.vehicles[i];
+    if (!v.formation) continue;
+    const At ar = at / i / "formation" / "reference";
+    const std::string& r = v.formation->reference;
+    if (r == kLeaderReference) continue;
+    if (r == v.id) ar.fail("\"" + r + "\": a follower cannot be its own reference");
+    const VehicleGains* ref = g.vehicle(r);
+    if (!ref) ar.fail("\"" + r + "\": no vehicle of this set (expected \"leader\" or a follower's id)");
+    if (!ref->formation) ar.fail("\"" + r + "\" is a " + ref->role + "; a reference other than \"leader\" must be a follower of the set");
+    std::string path = v.id;
+    const VehicleGains* at_k = &v;
+    for (std::size_t steps = 0; at_k->formation && at_k->formation->reference != kLeaderReference; ++steps) {
+      if (steps > g.vehicles.size()) ar.fail("a reference cycle: " + path + " -> ...");
+      at_k = g.vehicle(at_k->formation->reference);
+      if (!at_k) break;  // named above when it is this vehicle's; another follower's own error is reported at its index
+      path += " -> " + at_k->id;
+      if (at_k == &v) ar.fail("a reference cycle: " + path);
+    }
+  }
+}
+
+GainSet read_content(const Value& content, const At& at, int version) {
   only_keys(content, at, schema::kContent);
   GainSet g;
   const Value& prov = member(content, at, "provenance");
@@ -407,10 +440,11 @@ GainSet read_content(const Value& content, const At& at, bool v2, bool v3) {
   const Value::Array& vs = array(member(content, at, "vehicles"), at / "vehicles");
   if (vs.empty()) (at / "vehicles").fail("no vehicles");
   for (std::size_t i = 0; i < vs.size(); ++i) {
-    g.vehicles.push_back(read_vehicle(vs[i], at / "vehicles" / i, v2, v3));
+    g.vehicles.push_back(read_vehicle(vs[i], at / "vehicles" / i, version));
     for (std::size_t k = 0; k < i; ++k)
       if (g.vehicles[k].id == g.vehicles[i].id) (at / "vehicles" / i / "id").fail("duplicate vehicle id \"" + g.vehicles[i].id + "\"");
   }
+  check_references(g, at / "vehicles");
   const Value::Array& checks = array(member(content, at, "validation"), at / "validation");
   if (checks.empty()) (at / "validation").fail("no validation summary");
   for (std::size_t i = 0; i < checks.size(); ++i) {
@@ -425,6 +459,13 @@ GainSet read_content(const Value& content, const At& at, bool v2, bool v3) {
 }
 
 }  // namespace
+
+int chain_depth(const GainSet& g, const VehicleGains& v) {
+  int depth = 0;
+  for (const VehicleGains* at = &v; at && at->formation && depth <= static_cast<int>(g.vehicles.size()); ++depth)
+    at = at->formation->reference == kLeaderReference ? nullptr : g.vehicle(at->formation->reference);
+  return depth;
+}
 
 const VehicleGains* GainSet::vehicle(std::string_view id) const {
   for (const auto& v : vehicles)
@@ -482,9 +523,10 @@ GainSetLoad parse_gain_set(std::string_view bytes, const std::string& source) {
     const At root;
     only_keys(doc, root, schema::kDocument, schema::kDocumentOptional);
     const std::string schema = string(member(doc, root, "schema"), root / "schema");
-    if (schema != kGainSetSchema && schema != kGainSetSchemaV2 && schema != kGainSetSchemaV1)
-      (root / "schema").fail("unsupported schema \"" + schema + "\" (this loader reads " + kGainSetSchema + ", " + kGainSetSchemaV2 + " and " +
-                             kGainSetSchemaV1 + ")");
+    const int version = schema == kGainSetSchema ? 4 : schema == kGainSetSchemaV3 ? 3 : schema == kGainSetSchemaV2 ? 2 : schema == kGainSetSchemaV1 ? 1 : 0;
+    if (version == 0)
+      (root / "schema").fail("unsupported schema \"" + schema + "\" (this loader reads " + kGainSetSchema + ", " + kGainSetSchemaV3 + ", " +
+                             kGainSetSchemaV2 + " and " + kGainSetSchemaV1 + ")");
     const Value& d = member(doc, root, "digest");
     only_keys(d, root / "digest", schema::kDigest);
     if (string(member(d, root / "digest", "algorithm"), root / "digest" / "algorithm") != "sha256")
@@ -497,7 +539,7 @@ GainSetLoad parse_gain_set(std::string_view bytes, const std::string& source) {
     const std::string stated_doc = string(member(d, root / "digest", "document"), root / "digest" / "document");
     if (stated_doc != actual_doc)
       (root / "digest" / "document").fail("digest mismatch: the file states " + stated_doc + ", the document hashes to " + actual_doc);
-    GainSet g = read_content(content, root / "content", schema != kGainSetSchemaV1, schema == kGainSetSchema);
+    GainSet g = read_content(content, root / "content", version);
     g.schema = schema;
     g.digest = actual;
     g.document_digest = actual_doc;

@@ -20,8 +20,10 @@ namespace hfc::flight {
 
 /// The schema this workbench writes; the loader also reads /1 (no airframe
 /// binding: such a set verifies but is not flown, airframe.hpp).
-inline constexpr const char* kGainSetSchema = "hfc.gain_set/3";
-/// Still read: /2 sets (no detection band: the thesis's detector, band 0) and /1 sets (parsed, never bound to an airframe).
+inline constexpr const char* kGainSetSchema = "hfc.gain_set/4";
+/// Still read: /3 sets (every follower referenced to the formation's leader),
+/// /2 sets (no detection band: the thesis's detector, band 0) and /1 sets (parsed, never bound to an airframe).
+inline constexpr const char* kGainSetSchemaV3 = "hfc.gain_set/3";
 inline constexpr const char* kGainSetSchemaV2 = "hfc.gain_set/2";
 inline constexpr const char* kGainSetSchemaV1 = "hfc.gain_set/1";
 /// The unit of K_p and of its box centre k_p_nominal in a gain-set file.
@@ -107,6 +109,9 @@ struct SupervisorTable {
   int events() const { return static_cast<int>(event_names.size()); }
 };
 
+/// FormationGains::reference for the formation's leader.
+inline constexpr const char* kLeaderReference = "leader";
+
 /// The formation abstraction of Chapter 4 as the follower needs it onboard.
 struct FormationGains {
   bool spherical = false;
@@ -120,7 +125,13 @@ struct FormationGains {
   /// is this far from the cell it left (schema /3; 0 in a /2 set), m.
   double detection_band_m = 0;
   double smoothing_s = 0;            ///< Delta t of Theorem 9
-  Eigen::Vector3d desired_offset_m = Eigen::Vector3d::Zero();  ///< desired position relative to the leader (north, east, up)
+  Eigen::Vector3d desired_offset_m = Eigen::Vector3d::Zero();  ///< desired position relative to the reference (north, east, up)
+  /// Whose position and velocity the partition is centred on (plus
+  /// desired_offset_m): kLeaderReference, the formation's leader (the set's
+  /// leader or a scenario's virtual one), or another follower's id in the set,
+  /// a chain (schema /4; the leader in older sets). The loader refuses a
+  /// reference to itself, to no follower of the set, or a cycle.
+  std::string reference = kLeaderReference;
   std::vector<std::string> labels;   ///< "C0", "Cr+", ...
   int cells = 0, vertices = 0, dim = 0;  ///< vertices = 2^dim
   std::vector<int> entry_of;         ///< [cell * labels + label] -> entry, -1 if not feasible
@@ -147,7 +158,7 @@ struct ValidationItem {
 };
 
 struct GainSet {
-  std::string schema;  ///< kGainSetSchema, kGainSetSchemaV2 or kGainSetSchemaV1
+  std::string schema;  ///< kGainSetSchema, kGainSetSchemaV3, kGainSetSchemaV2 or kGainSetSchemaV1
   std::string digest;  ///< hex SHA-256 of the canonical serialisation
   std::string document_digest;  ///< hex SHA-256 of content, created_utc and schema: what a signature signs
   std::string signature_public_key, signature;  ///< hex; empty when unsigned (gain_set_signature.hpp)
@@ -158,6 +169,13 @@ struct GainSet {
   std::vector<ValidationItem> validation;
   const VehicleGains* vehicle(std::string_view id) const;
 };
+
+/// How many followers deep `v` flies: 0 for a vehicle without a formation, 1
+/// for a follower of the leader, k + 1 for one whose reference is k deep. Its
+/// formation command is its reference's velocity plus its own field, so it
+/// commands up to the leader's speed plus depth x its bound's largest speed.
+/// Bounded by the set's size (a cycle, which the loader refuses, counts as that).
+int chain_depth(const GainSet& g, const VehicleGains& v);
 
 using GainSetLoad = common::LoadResult<GainSet>;
 

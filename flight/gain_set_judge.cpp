@@ -113,7 +113,7 @@ std::vector<std::string> required_checks(const VehicleGains& v) {
   return r;
 }
 
-std::string judge_vehicle(const VehicleGains& v, const Airframe& a, const std::string& at) {
+std::string judge_vehicle(const VehicleGains& v, const Airframe& a, const std::string& at, int depth) {
   if (!(v.servo_limit_rad > 0) || v.servo_limit_rad > a.servo_limit_rad)
     return at + "/servo_limit: " + num(v.servo_limit_rad) + " rad, this vehicle's servos allow " + num(a.servo_limit_rad) + " rad";
   const FlightEnvelope &e = v.envelope, &ea = a.envelope;
@@ -198,7 +198,7 @@ std::string judge_vehicle(const VehicleGains& v, const Airframe& a, const std::s
         return ac + "hold_axes: the position-hold loop of " + s.key + " is not stable on this vehicle's model (largest real part " + num(hold) + ")";
     }
     const FormationGains* f = v.formation ? &*v.formation : nullptr;
-    const double speed = velocity_mode_speed(c, f ? formation_bound_speed(f->v_max_m_s, f->bound_kind == "box", f->dim) : 0);
+    const double speed = velocity_mode_speed(c, f ? depth * formation_bound_speed(f->v_max_m_s, f->bound_kind == "box", f->dim) : 0);
     const HoldDemand d = (c.hold_axes & kHoldPosition) ? position_hold_demand(v.subsystems, c.hold_axes, c.hold_band_m, speed) : HoldDemand{};
     const bool demand_within = d.horizontal_m_s < vmax && d.vertical_m_s < vmax;
     if (!demand_within)
@@ -227,9 +227,16 @@ std::string judge_vehicle(const VehicleGains& v, const Airframe& a, const std::s
         return af + "vertex_table: a vertex value of " + num(size) + " m/s, beyond the velocity bound " + num(f.v_max_m_s) + " m/s";
     }
     if (std::string r = judge_cell_conditions(f, af); !r.empty()) return r;
+    // The formation command (the reference's velocity plus the field; in a chain the reference's own field
+    // adds in, depth times) is a ground-frame velocity: below velocity_max in norm keeps every body axis below it.
+    const double command = velocity_mode_speed(v.coordination, depth * formation_bound_speed(f.v_max_m_s, f.bound_kind == "box", f.dim));
+    if (!(command < vmax))
+      return af + "velocity_bound: a follower " + std::to_string(depth) + " deep in its chain commands up to " + num(command) +
+             " m/s (the leader's fastest coordination speed plus " + std::to_string(depth) + " x the bound), not below the envelope's " + num(vmax) + " m/s";
     const double offset = f.desired_offset_m.norm();
     if (!(offset >= l.formation_offset_min_m) || offset > l.formation_offset_max_m)
-      return af + "desired_offset: " + num(offset) + " m from the leader, this vehicle allows " + num(l.formation_offset_min_m) + " to " +
+      return af + "desired_offset: " + num(offset) + " m from " + (f.reference == kLeaderReference ? std::string("the leader") : "its reference \"" + f.reference + "\"") +
+             ", this vehicle allows " + num(l.formation_offset_min_m) + " to " +
              num(l.formation_offset_max_m) + " m";
     if (!(f.tau_d_s >= l.detection_delay_min_s) || f.tau_d_s > l.detection_delay_max_s)
       return af + "tau_d: " + num(f.tau_d_s) + " s, this vehicle allows " + num(l.detection_delay_min_s) + " to " + num(l.detection_delay_max_s) + " s";
@@ -245,7 +252,7 @@ std::string judge_vehicle(const VehicleGains& v, const Airframe& a, const std::s
 
 std::string judge_gain_set(const GainSet& g, const Airframe& a) {
   for (std::size_t i = 0; i < g.vehicles.size(); ++i)
-    if (std::string e = judge_vehicle(g.vehicles[i], a, "/content/vehicles/" + std::to_string(i)); !e.empty()) return e;
+    if (std::string e = judge_vehicle(g.vehicles[i], a, "/content/vehicles/" + std::to_string(i), chain_depth(g, g.vehicles[i])); !e.empty()) return e;
   // The validation the set carries must be the export's: every check it always makes, each passed.
   for (const VehicleGains& v : g.vehicles)
     for (const std::string& want : required_checks(v)) {

@@ -1,5 +1,5 @@
 #pragma once
-// The gain-set file's schema (hfc.gain_set/3, docs/gain-set.md), defined once:
+// The gain-set file's schema (hfc.gain_set/4, docs/gain-set.md), defined once:
 // the loader (gain_set.cpp) refuses any key outside these lists and reads the
 // flat quantities through these tables; the writer (design/gain_set_export.cpp)
 // writes the flat quantities through the same tables, and a test walks an
@@ -28,7 +28,9 @@ inline constexpr std::array<Keys, 14> kSubsystem = {"key", "states", "inputs", "
 /// "role": where the stack needs one. Schema /1 had no roles (kSignalV1).
 inline constexpr std::array<Keys, 3> kSignal = {"name", "unit", "role"};
 inline constexpr std::array<Keys, 2> kSignalV1 = {"name", "unit"};
-inline constexpr std::array<Keys, 9> kFormation = {"partition", "velocity_bound", "tau_d", "detection_band", "smoothing_time", "desired_offset", "labels", "vertex_table", "supervisor"};
+inline constexpr std::array<Keys, 10> kFormation = {"partition", "velocity_bound", "tau_d", "detection_band", "smoothing_time", "desired_offset", "reference", "labels", "vertex_table", "supervisor"};
+/// Schema /3 had no "reference" (every follower referenced to the leader).
+inline constexpr std::array<Keys, 9> kFormationV3 = {"partition", "velocity_bound", "tau_d", "detection_band", "smoothing_time", "desired_offset", "labels", "vertex_table", "supervisor"};
 /// Schemas /1 and /2 had no "detection_band".
 inline constexpr std::array<Keys, 8> kFormationV2 = {"partition", "velocity_bound", "tau_d", "smoothing_time", "desired_offset", "labels", "vertex_table", "supervisor"};
 /// "n_phi": spherical partitions only.

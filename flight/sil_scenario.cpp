@@ -359,16 +359,21 @@ struct Vehicle {
   bool in_formation_task = false;  // a Formation task has run: a later one with another offset reconfigures
   bool spherical = false;
   long after_ticks = 0, in_ring1_ticks = 0;
+  // A follower's reference: the leader, or the follower its gain set names (a chain). Its channel is the
+  // reference's broadcast (index into the run's channels).
+  const Vehicle* reference = nullptr;
+  std::size_t channel = 0;
 };
 
 // The leader's broadcast through LinkOptions: a message sent at tick k arrives
 // at tick k + latency unless lost; the followers hold the newest arrival.
 class LeaderChannel {
  public:
-  explicit LeaderChannel(const Scenario& s)
+  /// `stream` 0 is the leader's (its draws as before chains existed); a chain's follower k sends on stream k.
+  LeaderChannel(const Scenario& s, std::uint64_t stream)
       : latency_(static_cast<std::size_t>(std::lround(s.link.latency_s * s.control_rate_hz))),
         loss_(s.link.loss_probability),
-        rng_(static_cast<std::uint64_t>(s.sil.seed) ^ 0xA0761D6478BD642Full),
+        rng_(static_cast<std::uint64_t>(s.sil.seed) ^ 0xA0761D6478BD642Full ^ (stream * 0x9E3779B97F4A7C15ull)),
         slots_(latency_ + 1) {}
   /// The message a follower holds at tick k; `sent` is what the leader sends at k (the first call at each tick takes it).
   const LeaderLink& at(long k, const LeaderLink& sent) {
@@ -449,7 +454,23 @@ RunSummary run_scenario(const Scenario& s, const GainSet& g, const std::string& 
     }
     if (!leader && (v.spec->virtual_fixed || g.vehicle(v.spec->id)->role == "leader")) leader = &v;
   }
-  LeaderChannel channel(s);
+  // Every follower's reference, and one broadcast channel per vehicle that is a reference (the leader's first).
+  std::vector<LeaderChannel> channels;
+  channels.emplace_back(s, 0);
+  for (std::size_t i = 0; i < vs.size(); ++i) {
+    Vehicle& v = vs[i];
+    if (!v.stack || !v.stack->gains().formation) continue;
+    const std::string& r = v.stack->gains().formation->reference;
+    if (r == kLeaderReference) {
+      v.reference = leader;
+      continue;
+    }
+    for (std::size_t j = 0; j < vs.size(); ++j)
+      if (vs[j].spec->id == r) v.reference = &vs[j], v.channel = j + 1;
+    if (!v.reference || !v.reference->heli)
+      throw std::invalid_argument("vehicle \"" + v.spec->id + "\": its reference \"" + r + "\" (the gain set's formation.reference) does not fly in " + s.file);
+  }
+  for (std::size_t i = 0; i < vs.size(); ++i) channels.emplace_back(s, i + 1);
   std::vector<std::pair<const Vehicle*, const Vehicle*>> pair_of;  // out.pairs[i] is pair_of[i]
   for (std::size_t i = 0; i < vs.size(); ++i)
     for (std::size_t j = i + 1; j < vs.size(); ++j)
@@ -485,7 +506,8 @@ RunSummary run_scenario(const Scenario& s, const GainSet& g, const std::string& 
       in.last_ground_message_s = t;
       for (const ScenarioEvent& e : s.events)
         if (e.kind == ScenarioEvent::Kind::Fault && e.vehicle == v.spec->id && std::abs(t - e.time_s) < 0.5 * dt) in.fault = true;
-      if (leader && leader != &v) in.leader = s.link.active() ? channel.at(k, leader->last_sent) : leader->last_sent;
+      if (const Vehicle* ref = v.reference ? v.reference : leader; ref && ref != &v)
+        in.leader = s.link.active() ? channels[v.reference ? v.channel : 0].at(k, ref->last_sent) : ref->last_sent;
       const auto c0 = std::chrono::steady_clock::now();
       const TickOutput o = v.stack->tick(in);
       const auto c1 = std::chrono::steady_clock::now();
@@ -541,10 +563,10 @@ RunSummary run_scenario(const Scenario& s, const GainSet& g, const std::string& 
         const double margin = fg.v_max_m_s - size;
         if (!(margin >= v.sum.velocity_bound_margin_m_s)) v.sum.velocity_bound_margin_m_s = margin;  // NaN (none yet) is replaced
       }
-      if (o.formation_active && leader) {
-        const LeaderLink& l = leader->last_sent;
-        const Eigen::Vector3d leader_true = leader->heli ? leader->heli->plant().truth().position : l.position;
-        Eigen::Vector3d rel = tr.position - (leader_true + v.offset);
+      if (const Vehicle* ref = v.reference ? v.reference : leader; o.formation_active && ref) {
+        const LeaderLink& l = ref->last_sent;
+        const Eigen::Vector3d reference_true = ref->heli ? ref->heli->plant().truth().position : l.position;
+        Eigen::Vector3d rel = tr.position - (reference_true + v.offset);
         if (!v.spherical) rel.z() = 0;
         true_distance = rel.norm();
         const auto& f = o.formation;
@@ -587,7 +609,7 @@ RunSummary run_scenario(const Scenario& s, const GainSet& g, const std::string& 
         v.offset = next_offset;
         v.in_formation_task = true;
       }
-      const Eigen::Vector3d lp = leader && leader != &v ? in.leader.position : Eigen::Vector3d::Zero();  // as this vehicle received it
+      const Eigen::Vector3d lp = leader && leader != &v ? in.leader.position : Eigen::Vector3d::Zero();  // its reference's, as this vehicle received it
       if (v.log) {
         telemetry_row(in, o, tr, true_distance, lp, v.stack->signals(), v.row);
         v.log->record(v.row);

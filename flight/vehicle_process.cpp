@@ -110,11 +110,21 @@ int run_vehicle_process(const Scenario& s, const GainSet& g, VehicleHardware& hw
   const auto fields = telemetry_fields(*vg);
   auto log = TelemetryWriter::open(log_path, fields, {}, error);
   if (!log) return 1;
+  // Who flies relative to this vehicle (its state goes to them): the leader's followers, or the followers
+  // whose chain reference it is. And whose state this follower flies: from a chain reference only its sender.
   std::vector<int> followers;
-  for (std::size_t i = 0; i < s.vehicles.size(); ++i)
-    if (static_cast<int>(i) != me && !s.vehicles[i].virtual_fixed && g.vehicle(s.vehicles[i].id) &&
-        g.vehicle(s.vehicles[i].id)->role == "follower" && vg->role == "leader")
+  std::uint32_t reference_sender = 0;  // 0: the leader's (any authenticated sender, as before chains)
+  const std::string my_reference = vg->formation ? vg->formation->reference : std::string();
+  for (std::size_t i = 0; i < s.vehicles.size(); ++i) {
+    const VehicleGains* other = s.vehicles[i].virtual_fixed ? nullptr : g.vehicle(s.vehicles[i].id);
+    if (static_cast<int>(i) != me && other && other->formation &&
+        (other->formation->reference == kLeaderReference ? vg->role == "leader" : other->formation->reference == sv.id))
       followers.push_back(o.port_base + 1 + static_cast<int>(i));
+    if (!my_reference.empty() && my_reference != kLeaderReference && s.vehicles[i].id == my_reference)
+      reference_sender = static_cast<std::uint32_t>(i + 1);
+  }
+  if (!my_reference.empty() && my_reference != kLeaderReference && reference_sender == 0)
+    return error = "vehicle \"" + sv.id + "\": its reference \"" + my_reference + "\" (the gain set's formation.reference) is not in " + s.file, 1;
   const double dt = 1 / s.control_rate_hz;
 
   const long ticks = static_cast<long>(std::floor(s.duration_s * s.control_rate_hz + 1e-9));
@@ -153,6 +163,10 @@ int run_vehicle_process(const Scenario& s, const GainSet& g, VehicleHardware& hw
     in.estimate = hw.estimate();
     while (const auto m = link->receive(t)) {  // bounded by the socket buffer, non-blocking
       if (m->kind == LinkMessage::Kind::LeaderState) {
+        if (reference_sender != 0 && m->sender != reference_sender) {
+          ++leader_drops[static_cast<std::size_t>(LeaderDrop::NotReference)];
+          continue;
+        }
         const Eigen::Vector3d p(m->position[0], m->position[1], m->position[2]), v(m->velocity[0], m->velocity[1], m->velocity[2]);
         const LeaderDrop d = take_leader_state(leader, m->time_s, p, v, t, s.stack.formation.link_hold_s, leader_speed_max, jump_allowance_m);
         ++leader_drops[static_cast<std::size_t>(d)];

@@ -14,7 +14,7 @@ src="$(cd "$(dirname "$0")/.." && pwd)"
 full="$(cd "${1:-$src/build}" && pwd)"
 out="${2:-$src/build-sanitize}"
 gains="$full/test_gainsets"
-for g in single_vehicle flight_test_2d flight_test_2d_accel formation_3d formation_3d_accel simulation_2d synthetic_coupled lynx wedge_4 wedge_4_hold flight_test_2d_hold ring_8; do
+for g in single_vehicle flight_test_2d flight_test_2d_accel formation_3d formation_3d_accel simulation_2d synthetic_coupled lynx wedge_4 wedge_4_hold flight_test_2d_hold ring_8 column_4_chain; do
   [ -f "$gains/$g.json" ] || { echo "sanitizer-check: $gains/$g.json is missing: run the README's test command first" >&2; exit 2; }
 done
 # The design libraries are made unfindable: the flight side must not look for them.

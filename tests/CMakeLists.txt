@@ -26,7 +26,7 @@ endfunction()
 # The gain sets the flight tests fly, exported once per test run.
 set(HFC_TEST_GAINSET_DIR ${CMAKE_BINARY_DIR}/test_gainsets)
 add_test(NAME gainsets.export COMMAND sh -c "mkdir -p '${HFC_TEST_GAINSET_DIR}' && \
-for g in single_vehicle flight_test_2d flight_test_2d_accel formation_3d formation_3d_accel simulation_2d synthetic_coupled lynx wedge_4 wedge_4_hold flight_test_2d_hold ring_8; do \
+for g in single_vehicle flight_test_2d flight_test_2d_accel formation_3d formation_3d_accel simulation_2d synthetic_coupled lynx wedge_4 wedge_4_hold flight_test_2d_hold ring_8 column_4_chain; do \
 '$<TARGET_FILE:hfc-design>' gains export '${PROJECT_SOURCE_DIR}/data/gainsets/'$g.json --out '${HFC_TEST_GAINSET_DIR}/'$g.json > /dev/null || exit 1; done")
 set_tests_properties(gainsets.export PROPERTIES FIXTURES_SETUP gainsets LABELS slow)
 
@@ -149,7 +149,7 @@ if(HFC_FUZZ_CXX)
     COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target fuzz_gain_set_loader)
   add_test(NAME fuzz.gain_set_loader.seeds
     COMMAND sh -c "rm -rf '${HFC_FUZZ_DIR}' && mkdir -p '${HFC_FUZZ_DIR}/seeds' '${HFC_FUZZ_DIR}/work' && \
-cp '${HFC_TEST_GAINSET_DIR}/single_vehicle.json' '${HFC_TEST_GAINSET_DIR}/flight_test_2d.json' '${HFC_FUZZ_DIR}/seeds/'")
+cp '${HFC_TEST_GAINSET_DIR}/single_vehicle.json' '${HFC_TEST_GAINSET_DIR}/flight_test_2d.json' '${HFC_TEST_GAINSET_DIR}/column_4_chain.json' '${HFC_FUZZ_DIR}/seeds/'")
   set_tests_properties(fuzz.gain_set_loader.build PROPERTIES FIXTURES_SETUP fuzz_target TIMEOUT 600 LABELS fuzz)
   set_tests_properties(fuzz.gain_set_loader.seeds PROPERTIES FIXTURES_SETUP fuzz_seeds FIXTURES_REQUIRED gainsets LABELS fuzz)
   # 30 s of mutations; any crash, leak, sanitizer report or hang (> 10 s per input) fails the test.

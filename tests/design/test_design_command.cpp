@@ -109,7 +109,7 @@ TEST(DesignCommand, EverySubcommandHasItsHelpOnStdoutAndAMistypedOneIsAUsageErro
   const CommandResult v = run_command("--version");
   EXPECT_EQ(v.exit_code, 0);
   EXPECT_EQ(v.output.rfind("hfc-design ", 0), 0u) << v.output;
-  EXPECT_NE(v.output.find("hfc.gain_set/3"), std::string::npos) << v.output;
+  EXPECT_NE(v.output.find("hfc.gain_set/4"), std::string::npos) << v.output;
   // `hfc-design bogus` once tried to open a spec called "bogus" (exit 1).
   const CommandResult b = run_command("bogus");
   EXPECT_EQ(b.exit_code, 2) << b.output;

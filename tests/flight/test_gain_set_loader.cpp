@@ -119,8 +119,36 @@ std::vector<Corruption> corpus() {
       {"truncated_last_byte", [](const std::string& t) { return t.substr(0, t.size() - 2); }, "not valid JSON"},
       {"empty", [](const std::string&) { return std::string(); }, "not valid JSON"},
       {"wrong_schema_version",
-       [](const std::string& t) { return edit_and_reseal(t, [](nlohmann::json& d) { d["schema"] = "hfc.gain_set/4"; }); },
-       "unsupported schema \"hfc.gain_set/4\""},
+       [](const std::string& t) { return edit_and_reseal(t, [](nlohmann::json& d) { d["schema"] = "hfc.gain_set/5"; }); },
+       "unsupported schema \"hfc.gain_set/5\""},
+      {"reference_missing",
+       [](const std::string& t) { return edit_and_reseal(t, [](nlohmann::json& d) { d["content"]["vehicles"][1]["formation"].erase("reference"); }); },
+       "/content/vehicles/1/formation: missing field \"reference\""},
+      {"reference_to_itself",
+       [](const std::string& t) { return edit_and_reseal(t, [](nlohmann::json& d) { d["content"]["vehicles"][1]["formation"]["reference"] = "follower"; }); },
+       "/content/vehicles/1/formation/reference: \"follower\": a follower cannot be its own reference"},
+      {"reference_unknown",
+       [](const std::string& t) { return edit_and_reseal(t, [](nlohmann::json& d) { d["content"]["vehicles"][1]["formation"]["reference"] = "f9"; }); },
+       "/content/vehicles/1/formation/reference: \"f9\": no vehicle of this set"},
+      {"reference_to_the_leader_by_id",  // only "leader" names the formation's leader; a leader's id is no follower
+       [](const std::string& t) {
+         return edit_and_reseal(t, [](nlohmann::json& d) {
+           d["content"]["vehicles"][0]["id"] = "boss";
+           d["content"]["vehicles"][1]["formation"]["reference"] = "boss";
+         });
+       },
+       "/content/vehicles/1/formation/reference: \"boss\" is a leader; a reference other than \"leader\" must be a follower of the set"},
+      {"reference_cycle",  // two followers, each the other's reference: neither reaches the leader
+       [](const std::string& t) {
+         return edit_and_reseal(t, [](nlohmann::json& d) {
+           nlohmann::json second = d["content"]["vehicles"][1];
+           second["id"] = "f2";
+           second["formation"]["reference"] = "follower";
+           d["content"]["vehicles"][1]["formation"]["reference"] = "f2";
+           d["content"]["vehicles"].push_back(second);
+         });
+       },
+       "/content/vehicles/1/formation/reference: a reference cycle: follower -> f2 -> follower"},
       {"detection_band_missing",
        [](const std::string& t) { return edit_and_reseal(t, [](nlohmann::json& d) { d["content"]["vehicles"][1]["formation"].erase("detection_band"); }); },
        "/content/vehicles/1/formation: missing field \"detection_band\""},
@@ -320,7 +348,7 @@ std::vector<Corruption> binding_corpus() {
            d["schema"] = "hfc.gain_set/1";
            for (auto& v : d["content"]["vehicles"]) {
              v.erase("airframe");
-             if (v.contains("formation")) v["formation"].erase("detection_band");
+             if (v.contains("formation")) v["formation"].erase("detection_band"), v["formation"].erase("reference");
              for (auto& s : v["subsystems"]) {
                s.erase("k_p_nominal");
                for (const char* f : {"states", "inputs", "outputs"})
@@ -511,12 +539,16 @@ TEST(GainSetLoader, ASchemaTwoSetLoadsWithTheThesissDetector) {
   const std::string v2 = edit_and_reseal(flight_test_gain_set_text(), [](nlohmann::json& d) {
     d["schema"] = kGainSetSchemaV2;
     d["content"]["vehicles"][1]["formation"].erase("detection_band");
+    d["content"]["vehicles"][1]["formation"].erase("reference");
   });
   const GainSetLoad old = parse_gain_set(v2, "v2.json");
   ASSERT_TRUE(old) << old.error;
   EXPECT_EQ(old->schema, kGainSetSchemaV2);
   EXPECT_EQ(old->vehicle("follower")->formation->detection_band_m, 0);
-  const std::string v2_with_band = edit_and_reseal(flight_test_gain_set_text(), [](nlohmann::json& d) { d["schema"] = kGainSetSchemaV2; });
+  const std::string v2_with_band = edit_and_reseal(flight_test_gain_set_text(), [](nlohmann::json& d) {
+    d["schema"] = kGainSetSchemaV2;
+    d["content"]["vehicles"][1]["formation"].erase("reference");
+  });
   const GainSetLoad refused = parse_gain_set(v2_with_band, "v2_band.json");
   ASSERT_FALSE(refused);
   EXPECT_NE(refused.error.find("detection_band"), std::string::npos) << refused.error;

@@ -545,6 +545,46 @@ TEST(MultiFollower, EightFollowersTakeTheirRingSlotsAndEveryPairKeepsItsSeparati
   }
 }
 
+// A chain (data/gainsets/column_4_chain.json): each follower flies relative to
+// the one ahead of it, f1 to the leader. Each starts 6 m east of where its
+// reference's start puts its slot: in ring 2 of its partition, where relative
+// to the leader's slot f3 would start 18 m out (ring 5) and f4 24 m, beyond
+// the horizon; the summary's start cell tells which frame was flown.
+TEST(MultiFollower, AChainOfFourFollowersFliesEachRelativeToTheOneAhead) {
+  const GainSet& g = testing::loaded_gain_set("column_4_chain");
+  EXPECT_EQ(g.vehicle("f1")->formation->reference, "leader");
+  for (int k = 2; k <= 4; ++k) {
+    const VehicleGains& v = *g.vehicle("f" + std::to_string(k));
+    EXPECT_EQ(v.formation->reference, "f" + std::to_string(k - 1));
+    EXPECT_EQ(chain_depth(g, v), k);
+    EXPECT_NEAR((v.formation->desired_offset_m - Eigen::Vector3d(-40, 0, 0)).norm(), 0, 1e-9);  // relative to the one ahead
+  }
+  for (const PlantKind plant : kPlants) {
+    SCOPED_TRACE(to_string(plant));
+    const Scenario s = on(testing::scenario("column_4_chain_line"), plant);
+    const RunSummary r = run_scenario(s, g, dir("column_4_chain", plant), {}, RunOptions{false});
+    ASSERT_EQ(r.pairs.size(), 10u);
+    EXPECT_EQ(r.separation_violations(), 0);
+    for (const PairSeparation& p : r.pairs) EXPECT_GE(p.min_true_separation_m, s.separation_m) << p.a << "-" << p.b;
+    for (int k = 1; k <= 4; ++k) {
+      const std::string id = "f" + std::to_string(k);
+      SCOPED_TRACE(id);
+      const VehicleRunSummary& f = vehicle(r, id);
+      const FormationGains& fg = *g.vehicle(id)->formation;
+      ASSERT_GE(f.formation_start_cell, 0);
+      EXPECT_LE(f.formation_start_cell / fg.n_theta + 1, 3) << "started in ring " << f.formation_start_cell / fg.n_theta + 1;
+      ASSERT_GE(f.time_to_ring1_s, 0) << "never reached ring 1";
+      EXPECT_EQ(f.fault, FaultCause::None) << to_string(f.fault);
+      EXPECT_EQ(f.invariant_violation_ticks, 0);
+      EXPECT_LE(f.max_ring_after_ring1, 2);
+      EXPECT_LT(f.final_distance_m, fg.R_m / fg.n_r);
+      // The truth against the reference's truth plus the offset: within ring 1 and the relative GPS error (3 sigma of sqrt 2 x 1 m).
+      EXPECT_LT(f.final_true_distance_m, fg.R_m / fg.n_r + 3 * std::sqrt(2.0));
+      EXPECT_LE(f.off_model_detection_share(), 0.10) << f.resynchronisations << " of " << f.detections;
+    }
+  }
+}
+
 TEST(MultiFollower, TheSummaryNamesEveryPairAndAScenarioSeparationIsChecked) {
   const RunSummary r = run_scenario(on(testing::scenario("wedge_4_line"), PlantKind::Linear), testing::loaded_gain_set("wedge_4"),
                                     dir("wedge_4_summary", PlantKind::Linear), {}, RunOptions{false});
