@@ -336,7 +336,8 @@ int followers(const std::string& spec_arg, bool json) {
   const hfc::MultiFollowerReport r = hfc::run_multi_follower_design(spec);
   if (json) std::cout << hfc::to_json(r).dump(2) << "\n";
   else std::cout << hfc::to_text(r);
-  // A flown formation whose own supervisors do not keep every pair apart is a verdict, and a failing one.
+  // A flown formation whose own supervisors (or, in a chain, whose horizons) do not keep every pair apart is a verdict, and a failing one.
+  if (spec.flight && spec.flight->chain) return r.chain_separate ? 0 : 1;
   return r.own_separation && !r.own_separation->separated ? 1 : 0;
 }
 

@@ -1,7 +1,10 @@
 #include "design/multi_follower_design.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <iostream>
+#include <map>
+#include <set>
 #include <sstream>
 
 #include "design/formation_design.hpp"
@@ -53,15 +56,25 @@ void read_flight_binding(const io::json& f, const io::Where& fw, MultiFollowerSp
     if (v.role == "leader" && !leader) leader = &v;
   if (!leader) (fw / "gain_set_spec").fail(b.gain_set_spec + ": no leader");
   const Eigen::Vector2d leader_start = vehicle(leader->id).initial_position.head<2>();
+  b.chain = g.chain;
+  b.reference_lag_s = 2 * sc->sil.sensor_delay_s + 3 / sc->control_rate_hz;
+  b.leader_speed_m_s = std::max({g.coordination.velocity_command_m_s.norm(), g.coordination.ascend_rate_m_s, g.coordination.descend_rate_m_s, g.coordination.zigzag_speed_m_s,
+                                 g.coordination.circle_speed_m_s});
+  std::map<std::string, std::pair<int, const GainSetSpec::Vehicle*>> follower_of;  // id -> (1-based index, spec vehicle)
+  for (const auto& v : g.vehicles)
+    if (v.role == "follower") follower_of[v.id] = {static_cast<int>(follower_of.size()) + 1, &v};
   // Where the follower's estimate, against the leader's, may place it at the
   // start: each receiver's own error, sigmas deviations per axis, for two
   // receivers (sqrt 2) in the plane (sqrt 2).
   b.start_error_m = 2 * b.sigmas * b.gps_own_sigma_m;
   const formation::PolarPartition& part = s.problem.partition;
-  std::size_t slot = 0;
   for (const auto& v : g.vehicles) {
     if (v.role != "follower") continue;
-    const Eigen::Vector2d rel = vehicle(v.id).initial_position.head<2>() - leader_start - s.problem.offsets[slot++];
+    // Relative to where the reference's start puts the slot (the leader's start, or in a chain the follower ahead's).
+    const bool to_leader = v.reference == "leader";
+    const Eigen::Vector2d reference_start = to_leader ? leader_start : vehicle(v.reference).initial_position.head<2>();
+    const Eigen::Vector2d rel = vehicle(v.id).initial_position.head<2>() - reference_start - v.desired_offset_m.head<2>();
+    b.reference.push_back(to_leader ? 0 : follower_of.at(v.reference).first);
     if (!(rel.norm() + b.start_error_m < part.horizon_radius()))
       (fw / "scenario").fail(b.scenario + ": follower \"" + v.id + "\" starts " + std::to_string(rel.norm()) + " m from its slot, and its estimate up to " +
                              std::to_string(b.start_error_m) + " m further: outside its partition's horizon (" +
@@ -190,9 +203,52 @@ std::string decide_nonconflict(const MultiFollowerSpec& spec, MultiFollowerRepor
 
 }  // namespace
 
+// Every pair of a chain, by their horizons along it (MultiFollowerReport::chain).
+void judge_chain(const MultiFollowerSpec& spec, MultiFollowerReport& r) {
+  const FlightBinding& b = *spec.flight;
+  const std::size_t n = b.ids.size();
+  auto up = [&](int a) {
+    std::set<int> members;
+    for (int k = a; k != 0 && members.size() <= n; k = b.reference[static_cast<std::size_t>(k - 1)]) members.insert(k);
+    return members;
+  };
+  auto depth = [&](int k) {  // 0 for the leader
+    int d = 0;
+    for (; k != 0 && d <= static_cast<int>(n); ++d) k = b.reference[static_cast<std::size_t>(k - 1)];
+    return d;
+  };
+  // Follower j deviates from its reference's position by its horizon and the uncertainty, and its reference
+  // moves (the leader's speed plus depth x v_max) while the state it read ages.
+  auto deviation = [&](int j) {
+    const int ref_depth = depth(b.reference[static_cast<std::size_t>(j - 1)]);
+    return spec.problem.partition.horizon_radius() + spec.problem.position_uncertainty_m +
+           (b.leader_speed_m_s + ref_depth * b.v_max_m_s) * b.reference_lag_s;
+  };
+  r.chain_separate = true;
+  for (int a = 1; a <= static_cast<int>(n); ++a)
+    for (int c = a + 1; c <= static_cast<int>(n); ++c) {
+      MultiFollowerReport::ChainPair q;
+      q.a = a, q.b = c;
+      const std::set<int> ua = up(a), uc = up(c);
+      std::set_symmetric_difference(ua.begin(), ua.end(), uc.begin(), uc.end(), std::back_inserter(q.deviating));
+      q.slots_apart_m = (spec.problem.offsets[static_cast<std::size_t>(a - 1)] - spec.problem.offsets[static_cast<std::size_t>(c - 1)]).norm();
+      q.clearance_m = q.slots_apart_m;
+      for (int j : q.deviating) q.clearance_m -= deviation(j);
+      q.apart = q.clearance_m >= spec.problem.separation_m;
+      r.chain_separate = r.chain_separate && q.apart;
+      r.chain.push_back(std::move(q));
+    }
+}
+
 MultiFollowerReport run_multi_follower_design(const MultiFollowerSpec& spec) {
   MultiFollowerReport r;
   r.spec = spec;
+  if (spec.flight && spec.flight->chain) {
+    // The DES pair verdicts read every follower's cells against one leader frame; a chain's do not.
+    std::cerr << "[followers] a chain: every pair judged by its horizons along the chain\n";
+    judge_chain(spec, r);
+    return r;
+  }
   std::cerr << "[followers] synthesising the supervisors of " << spec.shape.followers << " followers and their pairs\n";
   try {
     r.supervisors = des::local_modular_supervisors(spec.problem);
@@ -233,10 +289,10 @@ MultiFollowerReport run_multi_follower_design(const MultiFollowerSpec& spec) {
 
 nlohmann::json to_json(const MultiFollowerReport& r) {
   nlohmann::json pairs = nlohmann::json::array(), apart = nlohmann::json::array(), followers = nlohmann::json::array();
-  for (std::size_t k = 0; k < r.supervisors.follower.size(); ++k)
+  for (std::size_t k = 0; k < r.spec.problem.offsets.size(); ++k)
     followers.push_back({{"follower", k + 1},
                          {"offset_m", {r.spec.problem.offsets[k].x(), r.spec.problem.offsets[k].y()}},
-                         {"supervisor_states", r.supervisors.follower[k].states()}});
+                         {"supervisor_states", k < r.supervisors.follower.size() ? nlohmann::json(r.supervisors.follower[k].states()) : nlohmann::json(nullptr)}});
   for (const auto& p : r.supervisors.pairs)
     pairs.push_back({{"followers", {p.k, p.l}},
                      {"supervisor_states", p.supervisor.states()},
@@ -244,7 +300,24 @@ nlohmann::json to_json(const MultiFollowerReport& r) {
                      {"start_pairs", des::accepted_start_pairs(p)}});
   for (const auto& [k, l] : r.supervisors.apart) apart.push_back({k, l});
   nlohmann::json flight = nullptr;
-  if (r.spec.flight && r.own_separation) {
+  if (r.spec.flight && r.spec.flight->chain) {
+    const FlightBinding& b = *r.spec.flight;
+    nlohmann::json starts = nlohmann::json::array(), chain = nlohmann::json::array();
+    for (std::size_t k = 0; k < b.ids.size(); ++k)
+      starts.push_back({{"follower", k + 1}, {"id", b.ids[k]}, {"reference", b.reference[k] == 0 ? std::string("leader") : b.ids[static_cast<std::size_t>(b.reference[k] - 1)]},
+                        {"from_slot_m", {b.start_from_slot[k].x(), b.start_from_slot[k].y()}}});
+    for (const auto& q : r.chain)
+      chain.push_back({{"followers", {q.a, q.b}}, {"deviating", q.deviating}, {"slots_apart_m", q.slots_apart_m}, {"clearance_m", q.clearance_m}, {"apart", q.apart}});
+    flight = {{"gain_set_spec", b.gain_set_spec},
+              {"scenario", b.scenario},
+              {"references", "chain"},
+              {"uncertainty", {{"position_uncertainty_m", r.spec.problem.position_uncertainty_m}, {"horizon_m", r.spec.problem.partition.horizon_radius()},
+                               {"reference_lag_s", b.reference_lag_s}, {"leader_speed_m_s", b.leader_speed_m_s}, {"v_max_m_s", b.v_max_m_s}}},
+              {"starts", starts},
+              {"chain_pairs", chain},
+              {"chain_separate", r.chain_separate},
+              {"own_supervisors_separate", nullptr}};
+  } else if (r.spec.flight && r.own_separation) {
     const FlightBinding& b = *r.spec.flight;
     nlohmann::json starts = nlohmann::json::array(), sep = nlohmann::json::array();
     for (std::size_t k = 0; k < b.ids.size(); ++k)
@@ -302,6 +375,23 @@ std::string to_text(const MultiFollowerReport& r) {
   for (std::size_t k = 0; k < r.supervisors.follower.size(); ++k)
     o << "  follower " << k + 1 << " at (" << r.spec.problem.offsets[k].x() << ", " << r.spec.problem.offsets[k].y()
       << ") m: " << r.supervisors.follower[k].states() << " states\n";
+  if (r.spec.flight && r.spec.flight->chain) {
+    const FlightBinding& b = *r.spec.flight;
+    o << "a chain: each follower flies relative to its reference; every pair judged by its horizons along the chain ("
+      << r.spec.problem.partition.horizon_radius() << " m + " << r.spec.problem.position_uncertainty_m << " m of uncertainty per deviating follower, and its reference's motion over "
+      << b.reference_lag_s << " s at up to " << b.leader_speed_m_s << " m/s + depth x " << b.v_max_m_s << " m/s)\n";
+    for (std::size_t k = 0; k < b.ids.size(); ++k)
+      o << "  " << b.ids[k] << " (follower " << k + 1 << ") references " << (b.reference[k] == 0 ? std::string("the leader") : b.ids[static_cast<std::size_t>(b.reference[k] - 1)])
+        << ", starts (" << b.start_from_slot[k].x() << ", " << b.start_from_slot[k].y() << ") m from where its reference's start puts its slot\n";
+    for (const auto& q : r.chain) {
+      std::string dev;
+      for (int d : q.deviating) dev += (dev.empty() ? "" : ", ") + b.ids[static_cast<std::size_t>(d - 1)];
+      o << "  pair " << q.a << "-" << q.b << ": slots " << q.slots_apart_m << " m apart, deviating " << dev << ": clearance " << q.clearance_m << " m"
+        << (q.apart ? " (apart)" : " (NOT apart: not judged further)") << "\n";
+    }
+    o << "every pair of the chain kept apart: " << (r.chain_separate ? "yes (by their horizons along the chain)" : "NO") << "\n";
+    return o.str();
+  }
   for (const auto& p : r.supervisors.pairs)
     o << "  pair " << p.k << "-" << p.l << ": " << p.supervisor.states() << " states, " << p.unsafe_cell_pairs
       << " cell pairs too close, takes the two from " << des::accepted_start_pairs(p) << " of "

@@ -19,6 +19,18 @@ namespace hfc {
 struct FlightBinding {
   std::string gain_set_spec, scenario;
   std::vector<std::string> ids;                 ///< the followers in slot order (the gain-set spec's)
+  /// interface.references "chain": follower k + 1 flies relative to follower
+  /// k (reference[k] = k, 1-based; 0 = the leader). Then each start is taken
+  /// relative to where its reference's start puts its slot, and the pairs are
+  /// judged along the chain (MultiFollowerReport::chain), not by the DES.
+  bool chain = false;
+  std::vector<int> reference;
+  /// A chain: how stale a reference's position may be when its follower
+  /// reads it (its own estimate's sensor delay, the playout's, and a period
+  /// for the order of the ticks: 2 x sensor delay + 3 periods, s), and the
+  /// leader's fastest coordination speed: a reference k deep moves up to that
+  /// plus k x v_max (m/s) meanwhile, which no common frame cancels.
+  double reference_lag_s = 0, leader_speed_m_s = 0;
   std::vector<Eigen::Vector2d> start_from_slot;  ///< each follower's true start relative to its slot (m)
   /// Every region the follower's estimate may place it in at the start: the
   /// cells within start_error_m of its true start (its own and the leader's
@@ -61,6 +73,24 @@ struct MultiFollowerReport {
     bool own_state_policy = false;  ///< free turn: a policy of l's own state found (no link needed)
   };
   std::vector<FlyablePair> flyable_pairs;
+  /// With a chain (FlightBinding::chain): every pair of followers, judged by
+  /// their horizons along the chain. Follower a's position is the leader's
+  /// plus the offsets and deviations of every follower from a up its chain,
+  /// so two followers' positions differ by their slots' difference and the
+  /// deviations of the followers on one chain and not the other (`deviating`),
+  /// each within its horizon R plus the position uncertainty u plus how far
+  /// its reference moves in FlightBinding::reference_lag_s: the pair is
+  /// apart when |slot_a - slot_b| - sum (R + u + lag) >= the separation. A pair not
+  /// apart is not judged further (the cells of several followers add up) and
+  /// the command refuses.
+  struct ChainPair {
+    int a = 0, b = 0;
+    std::vector<int> deviating;
+    double slots_apart_m = 0, clearance_m = 0;
+    bool apart = false;
+  };
+  std::vector<ChainPair> chain;
+  bool chain_separate = false;
   /// With a flight binding only: why the pair supervisors' nonconflict was not
   /// proved ("" when it was). They are not flown, so this is reported, not an
   /// error; without a flight binding it is the command's error.

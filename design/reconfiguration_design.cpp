@@ -129,6 +129,8 @@ ReconfigurationSpec load_reconfiguration_spec(const std::string& file) {
   s.file = file;
   const std::string followers = io::resolve_path(file, io::string(io::member(j, root, "followers"), root / "followers"));
   s.followers = load_multi_follower_spec(followers);
+  if (s.followers.flight && s.followers.flight->chain)
+    (root / "followers").fail(followers + ": a chain (interface.references \"chain\"): reconfiguration is planned and certified for followers referenced to the leader only");
   if (!s.followers.flight)
     (root / "followers").fail(followers + " has no \"flight\" binding: a reconfiguration is planned for a formation that flies");
   s.to = read_formation_shape(io::member(j, root, "to"), root / "to", s.followers.shape.followers);

@@ -257,6 +257,72 @@ TEST(DesignCommand, FollowersOfAFlownFormationAreProvedApartFromTheScenariosStar
 // (1 and 7), the priority certificate's local product outgrows its budget, so
 // the pair supervisors' nonconflict is not proved; they are not flown, and the
 // own supervisors' verdict, which is what flies, still stands.
+// A chain (data/formation/column_4_chain_flight.json): each follower flies
+// relative to the one ahead, so the pairs are judged by the horizons along the
+// chain: every pair's slots apart by more than the deviations of the followers
+// on one chain and not the other. Closer slots are refused, naming the pair.
+TEST(DesignCommand, AChainsPairsAreJudgedByTheirHorizonsAlongTheChain) {
+  const CommandResult r = run_command("followers " + testing::data_path("formation/column_4_chain_flight.json") + " --json 2>/dev/null #");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const io::json v = io::json::parse(r.output);
+  const io::json& f = v["flight"];
+  EXPECT_EQ(f["references"], "chain");
+  EXPECT_TRUE(f["chain_separate"].get<bool>());
+  EXPECT_TRUE(f["own_supervisors_separate"].is_null());  // no DES verdict for a chain
+  ASSERT_EQ(f["starts"].size(), 4u);
+  EXPECT_EQ(f["starts"][0]["reference"], "leader");
+  EXPECT_EQ(f["starts"][3]["reference"], "f3");
+  for (const auto& st : f["starts"]) {  // 6 m east of where the reference's start puts the slot
+    EXPECT_NEAR(st["from_slot_m"][0].get<double>(), 0, 1e-9) << st;
+    EXPECT_NEAR(st["from_slot_m"][1].get<double>(), 6, 1e-9) << st;
+  }
+  const double u = f["uncertainty"]["position_uncertainty_m"].get<double>(), R = f["uncertainty"]["horizon_m"].get<double>();
+  const double lag = f["uncertainty"]["reference_lag_s"].get<double>(), vl = f["uncertainty"]["leader_speed_m_s"].get<double>(),
+               vm = f["uncertainty"]["v_max_m_s"].get<double>();
+  EXPECT_NEAR(lag, 3.0 / 50, 1e-12);  // no sensor delay in this scenario: three periods
+  ASSERT_EQ(f["chain_pairs"].size(), 6u);
+  for (const auto& q : f["chain_pairs"]) {
+    const int a = q["followers"][0], b = q["followers"][1];
+    // The deviating followers: a + 1 .. b (b's chain passes through a).
+    ASSERT_EQ(q["deviating"].size(), static_cast<std::size_t>(b - a)) << q;
+    double want = 40.0 * (b - a);
+    for (int j = a + 1; j <= b; ++j) want -= R + u + (vl + (j - 1) * vm) * lag;
+    EXPECT_NEAR(q["clearance_m"].get<double>(), want, 1e-9) << q;
+    EXPECT_TRUE(q["apart"].get<bool>()) << q;
+  }
+  // 25 m between neighbours: 25 - (20 + 5 + ...) < 3 m, refused with the pair named.
+  const fs::path dir = scratch("chain25");
+  io::json g = io::read_json_file(testing::data_path("gainsets/column_4_chain.json"));
+  g["design"] = testing::data_path("helion/design_spec.json");
+  g["formation"] = testing::data_path("formation/chain_2d.json");
+  g["interface"]["shape"]["spacing_m"] = 25;
+  std::ofstream(dir / "gains.json") << g.dump(1);
+  io::json sc = io::read_json_file(testing::data_path("scenarios/column_4_chain_line.json"));
+  sc["model"] = testing::data_path("helion/model.json");
+  for (auto& veh : sc["vehicles"]) {
+    veh["mission"] = testing::data_path("missions/" + fs::path(veh["mission"].get<std::string>()).filename().string());
+    const std::string id = veh["id"];
+    if (id != "leader") veh["initial_position_m"] = {-25.0 * (id[1] - '0'), 6.0 * (id[1] - '0'), 10};
+  }
+  std::ofstream(dir / "scenario.json") << sc.dump(1);
+  io::json spec = io::read_json_file(testing::data_path("formation/column_4_chain_flight.json"));
+  spec["flight"]["gain_set_spec"] = (dir / "gains.json").string();
+  spec["flight"]["scenario"] = (dir / "scenario.json").string();
+  std::ofstream(dir / "followers.json") << spec.dump(1);
+  const CommandResult near = run_command("followers " + (dir / "followers.json").string());
+  EXPECT_EQ(near.exit_code, 1) << near.output;
+  EXPECT_NE(near.output.find("pair 1-2: slots 25 m apart, deviating f2: clearance"), std::string::npos) << near.output;
+  EXPECT_NE(near.output.find("(NOT apart: not judged further)"), std::string::npos) << near.output;
+  EXPECT_NE(near.output.find("every pair of the chain kept apart: NO"), std::string::npos) << near.output;
+  // A reconfiguration is planned for followers of the leader only: a chain is refused by name.
+  io::json re = io::read_json_file(testing::data_path("reconfiguration/wedge_4_line_abreast.json"));
+  re["followers"] = testing::data_path("formation/column_4_chain_flight.json");
+  std::ofstream(dir / "reconfigure.json") << re.dump(1);
+  const CommandResult rc = run_command("reconfigure " + (dir / "reconfigure.json").string() + " --out " + (dir / "missions").string());
+  EXPECT_EQ(rc.exit_code, 1) << rc.output;
+  EXPECT_NE(rc.output.find("a chain (interface.references \"chain\")"), std::string::npos) << rc.output;
+}
+
 TEST(DesignCommand, EightFollowersOnARingAreProvedApartWhileThePairSupervisorsAreNotProved) {
   const CommandResult r = run_command("followers " + testing::data_path("formation/ring_8_flight.json") + " --json 2>/dev/null #");
   ASSERT_EQ(r.exit_code, 0) << r.output;

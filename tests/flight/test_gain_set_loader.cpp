@@ -755,6 +755,47 @@ TEST(GainSetJudgement, AThreeDimensionalTableIsJudgedCellByCell) {
   }
 }
 
+// A chain: follower k deep commands its reference's velocity plus its field,
+// up to the leader's fastest speed plus k x the bound. The shipped column
+// (0.5 m/s, 1 m/s leader, four deep: 3 m/s) binds. Without its height hold (so
+// that the hold's demand check does not refuse first), a 1.6 m/s circle would
+// have the fourth follower command 3.6 m/s, beyond the envelope's 3.5 m/s, and
+// lengthening the chain by one (f5 behind f4) 3.5 m/s, not below it: the
+// vehicle refuses either naming the follower, though every vertex value is
+// within the bound.
+TEST(GainSetJudgement, AChainTooDeepForTheEnvelopeIsRefused) {
+  const std::string text = *read_file(testing::exported_gain_set("column_4_chain"));
+  const GainSetLoad good = parse_gain_set(text, "chain.json");
+  ASSERT_TRUE(good) << good.error;
+  EXPECT_EQ(bind_gain_set(*good, helion()), "");
+  auto without_hold = [](nlohmann::json& d) {
+    for (auto& v : d["content"]["vehicles"]) v["coordination"].erase("hold_axes"), v["coordination"].erase("hold_band");
+  };
+  const GainSetLoad faster = parse_gain_set(edit_and_reseal(text, [&](nlohmann::json& d) {
+                                              without_hold(d);
+                                              for (auto& v : d["content"]["vehicles"]) v["coordination"]["circle_speed"]["value"] = 1.6;
+                                            }),
+                                            "faster.json");
+  ASSERT_TRUE(faster) << faster.error;
+  EXPECT_NE(bind_gain_set(*faster, helion()).find("/content/vehicles/4/formation/velocity_bound: a follower 4 deep in its chain commands up to 3.6 m/s"),
+            std::string::npos)
+      << bind_gain_set(*faster, helion());
+  const GainSetLoad longer = parse_gain_set(edit_and_reseal(text, [&](nlohmann::json& d) {
+                                              without_hold(d);
+                                              nlohmann::json f5 = d["content"]["vehicles"][4];
+                                              f5["id"] = "f5";
+                                              f5["formation"]["reference"] = "f4";
+                                              d["content"]["vehicles"].push_back(f5);
+                                            }),
+                                            "longer.json");
+  ASSERT_TRUE(longer) << longer.error;
+  EXPECT_EQ(chain_depth(*longer, *longer->vehicle("f5")), 5);
+  EXPECT_EQ(chain_depth(*longer, *longer->vehicle("leader")), 0);
+  EXPECT_NE(bind_gain_set(*longer, helion()).find("/content/vehicles/5/formation/velocity_bound: a follower 5 deep in its chain commands up to 3.5 m/s"),
+            std::string::npos)
+      << bind_gain_set(*longer, helion());
+}
+
 TEST(GainSetJudgement, EveryResealedUnsafeSetIsRefusedAgainstTheVehiclesOwnConfiguration) {
   const auto corpus = unsafe_corpus();
   ASSERT_GE(corpus.size(), 50u);
