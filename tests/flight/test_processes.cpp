@@ -276,6 +276,72 @@ TEST(Processes, FourFollowersInAWedgeOverUdpKeepEveryPairApart) {
     }
 }
 
+// A chain over UDP (data/gainsets/column_4_chain.json): each follower's
+// process flies against the state its reference's process sends it (f1 the
+// leader's, f2 f1's, ...), taken from that sender only. Every follower reaches
+// and ends in ring 1, every pair stays apart, and what each logs as its
+// reference is the follower ahead (about 40 m astern of it), not the leader.
+TEST(Processes, AChainOfFourFollowersOverUdpFliesEachAgainstTheOneAhead) {
+  const std::string dir = testing::run_dir("processes_chain");
+  const std::string scenario = scenario_with_keys("column_4_chain_line", 60, dir, "chain.json"), keys = dir + "/keys.json";
+  if (::testing::Test::HasFailure()) return;
+  const std::string gains = testing::exported_gain_set("column_4_chain");
+  const int port = 20000 + static_cast<int>((getpid() + 11000) % 20000) * 2;
+  const auto start = std::chrono::system_clock::now() + std::chrono::milliseconds(700);
+  const std::string at = std::to_string(std::chrono::duration_cast<std::chrono::nanoseconds>(start.time_since_epoch()).count());
+  auto common = [&](std::vector<std::string> a) {
+    for (const std::string& x : std::vector<std::string>{"--out", dir, "--keys", keys, "--port-base", std::to_string(port), "--time-scale", "5", "--start-at", at})
+      a.push_back(x);
+    return a;
+  };
+  const std::vector<std::string> ids = {"leader", "f1", "f2", "f3", "f4"};
+  std::vector<pid_t> pids = {spawn(common({"hfc-fly", "ground", scenario}))};
+  for (const auto& id : ids) pids.push_back(spawn(common({"hfc-fly", "vehicle", scenario, "--id", id, "--gains", gains, "--development-keys"})));
+  for (const pid_t p : pids) {
+    int status = 0;
+    ASSERT_GT(p, 0);
+    waitpid(p, &status, 0);
+    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  }
+  std::vector<TelemetryRead> logs;
+  for (const auto& id : ids) {
+    logs.push_back(read_telemetry(dir + "/" + id + ".log"));
+    ASSERT_TRUE(logs.back().error.empty()) << id << ": " << logs.back().error;
+    ASSERT_EQ(logs.back().samples.size(), logs[0].samples.size()) << id;
+    const nlohmann::json sum = nlohmann::json::parse(std::ifstream(dir + "/" + id + ".summary.json"));
+    EXPECT_EQ(sum["fault"], "none") << id << ": " << sum.dump();
+  }
+  const double limit = nlohmann::json::parse(std::ifstream(scenario))["separation_m"].get<double>();
+  for (std::size_t v = 1; v < ids.size(); ++v) {
+    SCOPED_TRACE(ids[v]);
+    const std::size_t ring = column(logs[v], "ring");
+    bool reached = false;
+    for (const auto& row : logs[v].samples) reached = reached || row[ring] == 1;
+    EXPECT_TRUE(reached);
+    EXPECT_EQ(logs[v].samples.back()[ring], 1);
+    // Its reference, as it flew it, is the vehicle ahead: at the end within a few metres of that one's own
+    // estimate (the playout's few ticks at up to 3 m/s, and ring 1), and 40 m from the leader's when v > 1.
+    const auto& mine = logs[v].samples.back();
+    const auto& ahead = logs[v - 1].samples.back();
+    const double to_ahead = std::hypot(mine[column(logs[v], "leader_x")] - ahead[column(logs[v - 1], "est_x")],
+                                       mine[column(logs[v], "leader_y")] - ahead[column(logs[v - 1], "est_y")]);
+    EXPECT_LT(to_ahead, 1.0);
+    if (v > 1) {
+      const auto& lead = logs[0].samples.back();
+      EXPECT_GT(std::hypot(mine[column(logs[v], "leader_x")] - lead[column(logs[0], "est_x")],
+                           mine[column(logs[v], "leader_y")] - lead[column(logs[0], "est_y")]),
+                30.0);
+    }
+  }
+  for (std::size_t a = 0; a < ids.size(); ++a)
+    for (std::size_t b = a + 1; b < ids.size(); ++b)
+      for (std::size_t k = 0; k < logs[a].samples.size(); ++k) {
+        double d2 = 0;
+        for (const char* n : {"true_x", "true_y", "true_z"}) d2 += std::pow(logs[a].samples[k][column(logs[a], n)] - logs[b].samples[k][column(logs[b], n)], 2);
+        ASSERT_GE(std::sqrt(d2), limit) << ids[a] << "-" << ids[b] << " at row " << k;
+      }
+}
+
 // `hfc-fly run` prints the least obstacle clearance against the limit the
 // summary judges it by: the scenario's separation, or contact without one.
 TEST(HfcFlyRun, PrintsTheLeastObstacleClearanceAgainstItsLimit) {
