@@ -182,40 +182,51 @@ TEST(Processes, LeaderFollowerAndGroundStationOverUdpThenLinkLossThenKill9) {
   EXPECT_EQ(gs["link_rejections"]["bad authentication tag"].get<int>(), 100) << gs.dump();
 }
 
-// Issue 18 over UDP: the leader, four followers and the ground station as six
-// processes fly the wedge scenario; every follower takes its slot and every
-// pair of vehicles stays above the scenario's separation, judged from the
-// processes' own logs (true positions, tick by tick).
-TEST(Processes, FourFollowersInAWedgeOverUdpKeepEveryPairApart) {
-  const std::string dir = testing::run_dir("processes_wedge");
-  const std::string scenario = scenario_with_keys("wedge_4_line", 60, dir, "wedge.json"), keys = dir + "/keys.json";
-  if (::testing::Test::HasFailure()) return;
-  const std::string gains = testing::exported_gain_set("wedge_4");
-  const int port = 20000 + static_cast<int>((getpid() + 5000) % 20000) * 2;
+// The ground station and one process per vehicle `ids` fly `scenario` (its
+// keys in dir/keys.json) with the exported set `gains` at 5 x real time; each
+// must exit 0 without a fault. Returns the vehicles' logs, in `ids` order.
+std::vector<TelemetryRead> fly_as_processes(const std::string& scenario, const std::string& dir, const std::string& gains,
+                                            const std::vector<std::string>& ids, int port_salt) {
+  const int port = 20000 + static_cast<int>((getpid() + port_salt) % 20000) * 2;
   const auto start = std::chrono::system_clock::now() + std::chrono::milliseconds(700);
   const std::string at = std::to_string(std::chrono::duration_cast<std::chrono::nanoseconds>(start.time_since_epoch()).count());
   auto common = [&](std::vector<std::string> a) {
-    for (const std::string& x : std::vector<std::string>{"--out", dir, "--keys", keys, "--port-base", std::to_string(port), "--time-scale", "5", "--start-at", at})
+    for (const std::string& x : std::vector<std::string>{"--out", dir, "--keys", dir + "/keys.json", "--port-base", std::to_string(port), "--time-scale", "5",
+                                                         "--start-at", at})
       a.push_back(x);
     return a;
   };
-  const std::vector<std::string> ids = {"leader", "f1", "f2", "f3", "f4"};
   std::vector<pid_t> pids = {spawn(common({"hfc-fly", "ground", scenario}))};
   for (const auto& id : ids) pids.push_back(spawn(common({"hfc-fly", "vehicle", scenario, "--id", id, "--gains", gains, "--development-keys"})));
   for (const pid_t p : pids) {
     int status = 0;
-    ASSERT_GT(p, 0);
+    EXPECT_GT(p, 0);
+    if (p <= 0) continue;
     waitpid(p, &status, 0);
     EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
   }
   std::vector<TelemetryRead> logs;
   for (const auto& id : ids) {
     logs.push_back(read_telemetry(dir + "/" + id + ".log"));
-    ASSERT_TRUE(logs.back().error.empty()) << id << ": " << logs.back().error;
-    ASSERT_EQ(logs.back().samples.size(), logs[0].samples.size()) << id;
+    EXPECT_TRUE(logs.back().error.empty()) << id << ": " << logs.back().error;
+    EXPECT_EQ(logs.back().samples.size(), logs[0].samples.size()) << id;
     const nlohmann::json sum = nlohmann::json::parse(std::ifstream(dir + "/" + id + ".summary.json"));
     EXPECT_EQ(sum["fault"], "none") << id << ": " << sum.dump();
   }
+  return logs;
+}
+
+// Issue 18 over UDP: the leader, four followers and the ground station as six
+// processes fly the wedge scenario; every follower takes its slot and every
+// pair of vehicles stays above the scenario's separation, judged from the
+// processes' own logs (true positions, tick by tick).
+TEST(Processes, FourFollowersInAWedgeOverUdpKeepEveryPairApart) {
+  const std::string dir = testing::run_dir("processes_wedge");
+  const std::string scenario = scenario_with_keys("wedge_4_line", 60, dir, "wedge.json");
+  if (::testing::Test::HasFailure()) return;
+  const std::vector<std::string> ids = {"leader", "f1", "f2", "f3", "f4"};
+  const std::vector<TelemetryRead> logs = fly_as_processes(scenario, dir, testing::exported_gain_set("wedge_4"), ids, 5000);
+  if (::testing::Test::HasFailure()) return;
   // One mission clock: a reconfiguration's steps are certified for followers that step at once (docs/des.md
   // "Reconfiguration"), and over UDP each starts its mission when StartMission arrives. Measured here: the same
   // tick for all four; asserted within 5 ticks (a loaded machine may delay a datagram past a tick).
@@ -283,34 +294,11 @@ TEST(Processes, FourFollowersInAWedgeOverUdpKeepEveryPairApart) {
 // reference is the follower ahead (about 40 m astern of it), not the leader.
 TEST(Processes, AChainOfFourFollowersOverUdpFliesEachAgainstTheOneAhead) {
   const std::string dir = testing::run_dir("processes_chain");
-  const std::string scenario = scenario_with_keys("column_4_chain_line", 60, dir, "chain.json"), keys = dir + "/keys.json";
+  const std::string scenario = scenario_with_keys("column_4_chain_line", 60, dir, "chain.json");
   if (::testing::Test::HasFailure()) return;
-  const std::string gains = testing::exported_gain_set("column_4_chain");
-  const int port = 20000 + static_cast<int>((getpid() + 11000) % 20000) * 2;
-  const auto start = std::chrono::system_clock::now() + std::chrono::milliseconds(700);
-  const std::string at = std::to_string(std::chrono::duration_cast<std::chrono::nanoseconds>(start.time_since_epoch()).count());
-  auto common = [&](std::vector<std::string> a) {
-    for (const std::string& x : std::vector<std::string>{"--out", dir, "--keys", keys, "--port-base", std::to_string(port), "--time-scale", "5", "--start-at", at})
-      a.push_back(x);
-    return a;
-  };
   const std::vector<std::string> ids = {"leader", "f1", "f2", "f3", "f4"};
-  std::vector<pid_t> pids = {spawn(common({"hfc-fly", "ground", scenario}))};
-  for (const auto& id : ids) pids.push_back(spawn(common({"hfc-fly", "vehicle", scenario, "--id", id, "--gains", gains, "--development-keys"})));
-  for (const pid_t p : pids) {
-    int status = 0;
-    ASSERT_GT(p, 0);
-    waitpid(p, &status, 0);
-    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
-  }
-  std::vector<TelemetryRead> logs;
-  for (const auto& id : ids) {
-    logs.push_back(read_telemetry(dir + "/" + id + ".log"));
-    ASSERT_TRUE(logs.back().error.empty()) << id << ": " << logs.back().error;
-    ASSERT_EQ(logs.back().samples.size(), logs[0].samples.size()) << id;
-    const nlohmann::json sum = nlohmann::json::parse(std::ifstream(dir + "/" + id + ".summary.json"));
-    EXPECT_EQ(sum["fault"], "none") << id << ": " << sum.dump();
-  }
+  const std::vector<TelemetryRead> logs = fly_as_processes(scenario, dir, testing::exported_gain_set("column_4_chain"), ids, 11000);
+  if (::testing::Test::HasFailure()) return;
   const double limit = nlohmann::json::parse(std::ifstream(scenario))["separation_m"].get<double>();
   for (std::size_t v = 1; v < ids.size(); ++v) {
     SCOPED_TRACE(ids[v]);
