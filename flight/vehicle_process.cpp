@@ -186,13 +186,15 @@ int run_vehicle_process(const Scenario& s, const GainSet& g, VehicleHardware& hw
     state.sender = static_cast<std::uint32_t>(me + 1);
     state.sequence = seq++;
     state.time_s = in.estimate.time_s;
-    const Eigen::Vector3d v = ground_velocity(in.estimate, stack->signals());
+    const Eigen::Vector3d v = broadcast_velocity(out, in.estimate, stack->signals());
     for (int i = 0; i < 3; ++i) state.position[i] = in.estimate.position(i), state.velocity[i] = v(i);
     for (int port : followers) link->send(port, state);
     if (k % 5 == 0) {
       LinkMessage tel = state;
       tel.kind = LinkMessage::Kind::Telemetry;
       tel.sequence = seq++;  // every message its own counter: the receiver refuses a repeated one
+      const Eigen::Vector3d measured = ground_velocity(in.estimate, stack->signals());  // the ground station records what flew
+      for (int i = 0; i < 3; ++i) tel.velocity[i] = measured(i);
       tel.mode = static_cast<std::uint8_t>(out.coordination);
       tel.phase = static_cast<std::uint8_t>(out.phase);
       tel.fault = static_cast<std::uint8_t>(out.fault);

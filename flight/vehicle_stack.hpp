@@ -47,6 +47,17 @@ struct TickOutput {
   FormationInterface::Output formation;
 };
 
+/// The velocity a vehicle sends with its state to the followers that fly
+/// relative to it: in formation its commanded velocity (its reference's plus
+/// its field), so that a chain's followers feed forward commands rather than
+/// every velocity loop's error ahead of them (measured in the wind: 17 of 40
+/// campaign samples with a body-velocity fault feeding forward the measured
+/// velocity, none with the command; docs/campaign.md "A chain"); otherwise
+/// (the leader, as in the thesis) its estimated ground velocity.
+inline Eigen::Vector3d broadcast_velocity(const TickOutput& out, const StateEstimate& estimate, const SignalMap& signals) noexcept {
+  return out.formation_active ? Eigen::Vector3d(out.formation.velocity) : ground_velocity(estimate, signals);
+}
+
 class VehicleStack {
  public:
   /// Throws std::invalid_argument naming the problem (no such vehicle in the

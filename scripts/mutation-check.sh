@@ -49,6 +49,7 @@ mutations=(
   "forcible_commands|synthesis/des/forced_pair_supervisor.cpp|      if (b_commands[static_cast<std::size_t>(arena.pair_of[s].second)] && !commanded) ok = false;|      if (false) ok = false;|test_des|ForcedPairSupervisor.*"
   "chain_reference|flight/sil_scenario.cpp|if (const Vehicle* ref = v.reference ? v.reference : leader; ref && ref != &v)|if (const Vehicle* ref = leader; ref && ref != &v)|test_flight|MultiFollower.AChain*"
   "chain_depth_judge|flight/gain_set_judge.cpp|velocity_mode_speed(v.coordination, depth * formation_bound_speed(f.v_max_m_s,|velocity_mode_speed(v.coordination, formation_bound_speed(f.v_max_m_s,|test_flight|GainSetJudgement.AChain*"
+  "chain_feedforward|flight/vehicle_stack.hpp|  return out.formation_active ? Eigen::Vector3d(out.formation.velocity) : ground_velocity(estimate, signals);|  return ground_velocity(estimate, signals);|test_flight|MultiFollower.AChainInTheWind*"
   "pair_safety|synthesis/des/multi_follower.cpp|  return formation::cell_separation_lower_bound(p.partition, cell_of_index(p.partition, i), shift,|  return need < 0 && formation::cell_separation_lower_bound(p.partition, cell_of_index(p.partition, i), shift,|test_des|*LocalModular*"
   "own_separation|analysis/des_verification.cpp|        if (r.separated && unsafe(i, j)) {|        if (false && unsafe(i, j)) {|test_des|OwnSupervisors.*"
   "out_of_step_shift|analysis/des_verification.cpp|    return stages[a].offsets[k] - stages[b].offsets[l];|    return stages[a].offsets[k] - stages[a].offsets[l];|test_des|OwnSupervisors.OutOfStep*"

@@ -585,6 +585,29 @@ TEST(MultiFollower, AChainOfFourFollowersFliesEachRelativeToTheOneAhead) {
   }
 }
 
+// A chain in a 4.9 m/s wind (from 50 s, the campaign's sample 0): each
+// follower feeds forward its reference's commanded velocity
+// (broadcast_velocity), so the wind that pushes the whole column pushes each
+// follower and its reference alike and f2 to f4 end in ring 1 of their
+// references, none faulting. Feeding forward the measured velocity instead,
+// f2 and f3 ended 27 and 30 m out and f4 left the velocity envelope at 55.9 s
+// chasing f3 (measured before the change; f1, referenced to the leader
+// without horizontal hold, is blown 32 m out either way, docs/campaign.md).
+TEST(MultiFollower, AChainInTheWindFeedsForwardItsReferencesCommand) {
+  const GainSet& g = testing::loaded_gain_set("column_4_chain");
+  Scenario s = on(testing::scenario("column_4_chain_line"), PlantKind::Nonlinear);
+  s.sil.wind_steps = {{50.0, Eigen::Vector3d(4.9, 0.8, 0)}};
+  const RunSummary r = run_scenario(s, g, dir("column_4_chain_wind", PlantKind::Nonlinear), {}, RunOptions{false});
+  EXPECT_EQ(r.separation_violations(), 0);
+  for (int k = 1; k <= 4; ++k) {
+    SCOPED_TRACE("f" + std::to_string(k));
+    const VehicleRunSummary& f = vehicle(r, "f" + std::to_string(k));
+    EXPECT_EQ(f.fault, FaultCause::None) << to_string(f.fault);
+    const FormationGains& fg = *g.vehicle("f" + std::to_string(k))->formation;
+    if (k > 1) EXPECT_LT(f.final_distance_m, fg.R_m / fg.n_r);
+  }
+}
+
 TEST(MultiFollower, TheSummaryNamesEveryPairAndAScenarioSeparationIsChecked) {
   const RunSummary r = run_scenario(on(testing::scenario("wedge_4_line"), PlantKind::Linear), testing::loaded_gain_set("wedge_4"),
                                     dir("wedge_4_summary", PlantKind::Linear), {}, RunOptions{false});
