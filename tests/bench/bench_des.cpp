@@ -5,10 +5,12 @@
 
 #include <sys/resource.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "analysis/des_verification.hpp"
 #include "des/textbook_supcon.hpp"
+#include "synthesis/des/forced_pair_supervisor.hpp"
 #include "synthesis/des/formation_supervisors.hpp"
 #include "synthesis/des/multi_follower.hpp"
 #include "synthesis/formation/formation_shape.hpp"
@@ -69,6 +71,39 @@ void BM_SupConWedgePair(benchmark::State& st) {
   st.counters["supervisor_states"] = static_cast<double>(states);
 }
 BENCHMARK(BM_SupConWedgePair)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+// The wedge's pair 1-3 flown (data/formation/wedge_4_flight.json): each
+// follower's start set the 39 cells within 6 m of its start 4.5 m from its
+// slot towards the leader. The own supervisors' separation by the reachable
+// product (arg 0, the verdict the flyable pair supervisor confirms) beside the
+// flyable pair supervisor with the thesis's turn rule (1) and with a free turn
+// (2, with the search for a policy of follower 3's own state).
+void BM_FlyablePairSupervisor(benchmark::State& st) {
+  const MultiFollowerProblem p = wedge_problem();
+  const LocalModularSupervisors own = own_supervisors(p);
+  std::vector<std::vector<formation::CellIndex>> starts(p.offsets.size());
+  for (std::size_t k = 0; k < p.offsets.size(); ++k) {
+    const Eigen::Vector2d rel = -4.5 * p.offsets[k].normalized();
+    for (int c = 0; c < p.partition.cell_count(); ++c) {
+      const formation::CellIndex cell{c / p.partition.sectors() + 1, c % p.partition.sectors() + 1};
+      if (p.partition.distance_to_cell(cell, rel) <= 6) starts[k].push_back(cell);
+    }
+  }
+  bool apart = false;
+  for (auto _ : st) {
+    if (st.range(0) == 0) {
+      LocalModularSupervisors one = own;
+      one.pairs.erase(std::remove_if(one.pairs.begin(), one.pairs.end(), [](const PairSupervisor& q) { return !(q.k == 1 && q.l == 3); }), one.pairs.end());
+      apart = own_supervisors_separate(p, one, starts, SeparationMethod::Product).separated;
+    } else {
+      apart = forced_pair_supervisor(p, own.follower[0], 1, 3, starts[0], starts[2], st.range(0) == 1 ? TurnRule::OnAlarm : TurnRule::Free).certified;
+    }
+    benchmark::DoNotOptimize(apart);
+  }
+  st.counters["start_cells"] = static_cast<double>(starts[0].size());
+  st.counters["apart"] = apart;
+}
+BENCHMARK(BM_FlyablePairSupervisor)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 
 // The out-of-step verdict's geometry (a reconfiguration flown on ring 1): for
 // one combination of the wedge (followers 1 and 3, 40 m apart, the Section 4.5
