@@ -455,7 +455,8 @@ ReportFiles write_gain_set_file_report(const std::string& gain_set_file, const s
     if (!v.formation) continue;
     const flight::FormationGains& f = *v.formation;
     h += "<h2>Formation and supervisor of " + escape(v.id) + "</h2>\n<p>tau_d = " + num(f.tau_d_s) + " s, Delta t = " + num(f.smoothing_s) +
-         " s; desired offset (" + num(f.desired_offset_m.x()) + ", " + num(f.desired_offset_m.y()) + ", " + num(f.desired_offset_m.z()) + ") m.</p>\n";
+         " s; desired offset (" + num(f.desired_offset_m.x()) + ", " + num(f.desired_offset_m.y()) + ", " + num(f.desired_offset_m.z()) + ") m from " +
+         (f.reference == flight::kLeaderReference ? std::string("the leader") : "its reference " + escape(f.reference) + " (a chain)") + ".</p>\n";
     h += formation_section(f, dir + "/" + v.id, out.figures);
     const des::Automaton closed = automaton_of(f.supervisor);
     h += "<p>Supervisor G || S_F || S_C: " + std::to_string(closed.states()) + " states, " + std::to_string(closed.transitions()) +

@@ -543,11 +543,12 @@ std::vector<FlightFigure> flight_figure_set(const std::vector<FlightLog>& logs, 
     }
     save("formation_top.png", "the formation from above: every vehicle's track, final position and slot", {top}, 1, 1);
 
-    // The leader's frame: where each follower was against the leader state it flew by, and the slots it was
-    // given, once a second (a reconfiguration moves them; docs/des.md "Reconfiguration").
-    Panel frame = view_from_above("relative to the leader (as each follower heard it): tracks and slots", "east of the leader (m)",
-                                  "north of the leader (m)");
-    Series given = markers("slot given (once a second)", 2, kSlotColour), leader_mark = markers("leader", 5, kMarkColour);
+    // The reference's frame: where each follower was against the state it flew by (the leader's, or in a
+    // chain the follower ahead's: the log's leader_* columns), and the slots it was given, once a second (a
+    // reconfiguration moves them; docs/des.md "Reconfiguration").
+    Panel frame = view_from_above("relative to each follower's reference (as it heard it: the leader, or in a chain the follower ahead): tracks and slots",
+                                  "east of the reference (m)", "north of the reference (m)");
+    Series given = markers("slot given (once a second)", 2, kSlotColour), leader_mark = markers("reference", 5, kMarkColour);
     leader_mark.x = {0.0}, leader_mark.y = {0.0};
     for (std::size_t k = 0; k < logs.size(); ++k) {
       const auto *t = logs[k].column("t"), *a = logs[k].column("formation_active"), *ex = logs[k].column("est_x"), *ey = logs[k].column("est_y"),
@@ -570,7 +571,7 @@ std::vector<FlightFigure> flight_figure_set(const std::vector<FlightLog>& logs, 
     if (!frame.series.empty()) {
       frame.series.push_back(std::move(given));
       frame.series.push_back(std::move(leader_mark));
-      save("formation_relative.png", "the formation relative to the leader: every follower's track and the slots it was given", {frame}, 1, 1);
+      save("formation_relative.png", "the formation relative to each follower's reference: every follower's track and the slots it was given", {frame}, 1, 1);
     }
 
     Panel least = time_panel({}, {}, "least separation over all " + std::to_string(pairs.size()) + " pairs (true positions)", "separation (m)");

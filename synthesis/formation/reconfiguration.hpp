@@ -16,8 +16,10 @@
 // What this does not prove: that the followers stay on their paths. Each
 // flies its cell controllers towards its new slot, within the position
 // uncertainty the clearance is sized with only where the paths are straight
-// enough; the pair supervisors, which would prove it, are not flown. Plans are
-// flown and measured (tests/flight/test_scenarios.cpp), not certified.
+// enough. What proves the plan is `hfc-design reconfigure`'s certificate of
+// every step (the followers' own supervisors keep every pair apart from each
+// step's start sets, in step and out of step; design/reconfiguration_design.hpp,
+// docs/des.md "Reconfiguration").
 //
 // Header and source depend on Eigen only.
 #include <Eigen/Dense>
