@@ -292,9 +292,9 @@ TEST(FlightFigures, TheLeadersFrameShowsTheSlotsAReconfigurationGave) {
   const auto it = std::find_if(set.begin(), set.end(), [](const FlightFigure& f) { return f.file == "formation_relative.png"; });
   ASSERT_NE(it, set.end());
   const std::vector<Series>& series = it->panels.at(0).series;
-  ASSERT_EQ(series.size(), 6u);  // four tracks, the slots given, the leader
+  ASSERT_EQ(series.size(), 6u);  // four tracks, the slots given, the reference
   const Series& given = series[4];
-  EXPECT_EQ(series[5].label, "leader");
+  EXPECT_EQ(series[5].label, "reference");  // the leader here; in a chain the follower ahead
   // Every follower's first slot is its gain-set offset, its last the mission's final one (in-process, the
   // leader state flown is the one logged: exact to rounding).
   auto has = [&](const Eigen::Vector2d& p) {
