@@ -110,6 +110,18 @@ std::vector<std::string> flight_assumptions(const FlightBinding& b) {
           "the followers start where the scenario starts them"};
 }
 
+// What a chain's verdict takes as given (docs/des.md "A chain").
+std::vector<std::string> chain_assumptions(const FlightBinding& b) {
+  std::ostringstream gps;
+  gps << "each receiver's own GPS error within " << b.sigmas << " standard deviations per axis (" << b.gps_own_sigma_m << " m each)";
+  std::ostringstream lag;
+  lag << "a reference's state at most " << b.reference_lag_s << " s old when its follower flies it (over UDP a tick counted late is not covered)";
+  return {gps.str(),
+          "every follower stays within its partition's horizon of where its reference's state puts its slot (the abstraction's runs: "
+          "its reference flies the velocity it sends, its commanded one)",
+          lag.str(), "the followers start where the scenario starts them"};
+}
+
 }  // namespace
 
 MultiFollowerSpec load_multi_follower_spec(const std::string& file) {
@@ -314,6 +326,7 @@ nlohmann::json to_json(const MultiFollowerReport& r) {
               {"uncertainty", {{"position_uncertainty_m", r.spec.problem.position_uncertainty_m}, {"horizon_m", r.spec.problem.partition.horizon_radius()},
                                {"reference_lag_s", b.reference_lag_s}, {"leader_speed_m_s", b.leader_speed_m_s}, {"v_max_m_s", b.v_max_m_s}}},
               {"starts", starts},
+              {"assumptions", chain_assumptions(b)},
               {"chain_pairs", chain},
               {"chain_separate", r.chain_separate},
               {"own_supervisors_separate", nullptr}};
@@ -389,6 +402,7 @@ std::string to_text(const MultiFollowerReport& r) {
       o << "  pair " << q.a << "-" << q.b << ": slots " << q.slots_apart_m << " m apart, deviating " << dev << ": clearance " << q.clearance_m << " m"
         << (q.apart ? " (apart)" : " (NOT apart: not judged further)") << "\n";
     }
+    for (const std::string& a : chain_assumptions(b)) o << "  assumes " << a << "\n";
     o << "every pair of the chain kept apart: " << (r.chain_separate ? "yes (by their horizons along the chain)" : "NO") << "\n";
     return o.str();
   }

@@ -269,6 +269,8 @@ TEST(DesignCommand, AChainsPairsAreJudgedByTheirHorizonsAlongTheChain) {
   EXPECT_EQ(f["references"], "chain");
   EXPECT_TRUE(f["chain_separate"].get<bool>());
   EXPECT_TRUE(f["own_supervisors_separate"].is_null());  // no DES verdict for a chain
+  ASSERT_EQ(f["assumptions"].size(), 4u);  // what the verdict takes as given, the horizon among it
+  EXPECT_NE(f["assumptions"][1].get<std::string>().find("within its partition's horizon"), std::string::npos);
   ASSERT_EQ(f["starts"].size(), 4u);
   EXPECT_EQ(f["starts"][0]["reference"], "leader");
   EXPECT_EQ(f["starts"][3]["reference"], "f3");
