@@ -215,6 +215,8 @@ std::string decide_nonconflict(const MultiFollowerSpec& spec, MultiFollowerRepor
 
 }  // namespace
 
+namespace {
+
 // Every pair of a chain, by their horizons along it (MultiFollowerReport::chain).
 void judge_chain(const MultiFollowerSpec& spec, MultiFollowerReport& r) {
   const FlightBinding& b = *spec.flight;
@@ -251,6 +253,8 @@ void judge_chain(const MultiFollowerSpec& spec, MultiFollowerReport& r) {
       r.chain.push_back(std::move(q));
     }
 }
+
+}  // namespace
 
 MultiFollowerReport run_multi_follower_design(const MultiFollowerSpec& spec) {
   MultiFollowerReport r;
