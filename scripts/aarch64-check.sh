@@ -45,7 +45,7 @@ ctest --test-dir "$out" -LE process -j2 --output-on-failure
 # The same flights on both machines.
 cmake --build "$native" --target log_compare hfc-fly > /dev/null
 runs="$(mktemp -d)"
-for run in "section54_line flight_test_2d" "section54_3d formation_3d" "chapter3_mission single_vehicle" "synthetic_line synthetic_coupled" "lynx_line lynx" "wedge_4_line wedge_4" "wedge_4_line_abreast wedge_4_hold" "wedge_4_line_abreast_on_ring1 wedge_4_hold"; do
+for run in "section54_line flight_test_2d" "section54_3d formation_3d" "chapter3_mission single_vehicle" "synthetic_line synthetic_coupled" "lynx_line lynx" "wedge_4_line wedge_4" "wedge_4_line_abreast wedge_4_hold" "wedge_4_line_abreast_on_ring1 wedge_4_hold" "column_4_chain_line column_4_chain"; do
   read -r scenario gain_set <<< "$run"
   for m in native cross; do
     fly="$native/flight/hfc-fly"
