@@ -216,17 +216,55 @@ std::vector<TelemetryRead> fly_as_processes(const std::string& scenario, const s
   return logs;
 }
 
+// The shipped multi-follower scenario `name` (a leader and f1..f4), cut to 60 s
+// with fresh keys in a run directory `dir_name`, flown as processes with the
+// exported set `gains`. `logs` is empty when the set-up or a process failed
+// (the test has failed then).
+struct FlownFormation {
+  std::string dir, scenario;
+  std::vector<std::string> ids = {"leader", "f1", "f2", "f3", "f4"};
+  std::vector<TelemetryRead> logs;
+};
+FlownFormation fly_formation_as_processes(const std::string& name, const std::string& dir_name, const std::string& gains, int port_salt) {
+  FlownFormation f;
+  f.dir = testing::run_dir(dir_name);
+  f.scenario = scenario_with_keys(name, 60, f.dir, name + ".json");
+  if (::testing::Test::HasFailure()) return f;
+  std::vector<TelemetryRead> logs = fly_as_processes(f.scenario, f.dir, testing::exported_gain_set(gains), f.ids, port_salt);
+  if (!::testing::Test::HasFailure()) f.logs = std::move(logs);
+  return f;
+}
+
+// Every two vehicles at least `limit` apart at every row of their logs (the
+// processes tick in lockstep with the scenario's clock: row k is t = k dt in
+// each). Returns the least distance seen.
+double expect_every_pair_apart(const std::vector<TelemetryRead>& logs, const std::vector<std::string>& ids, double limit) {
+  double least = 1e300;
+  for (std::size_t a = 0; a < logs.size(); ++a)
+    for (std::size_t b = a + 1; b < logs.size(); ++b)
+      for (std::size_t k = 0; k < logs[a].samples.size(); ++k) {
+        double d2 = 0;
+        for (const char* n : {"true_x", "true_y", "true_z"}) d2 += std::pow(logs[a].samples[k][column(logs[a], n)] - logs[b].samples[k][column(logs[b], n)], 2);
+        least = std::min(least, std::sqrt(d2));
+        if (std::sqrt(d2) < limit) {
+          ADD_FAILURE() << ids[a] << "-" << ids[b] << " " << std::sqrt(d2) << " m apart at row " << k;
+          return least;
+        }
+      }
+  return least;
+}
+
 // Issue 18 over UDP: the leader, four followers and the ground station as six
 // processes fly the wedge scenario; every follower takes its slot and every
 // pair of vehicles stays above the scenario's separation, judged from the
 // processes' own logs (true positions, tick by tick).
 TEST(Processes, FourFollowersInAWedgeOverUdpKeepEveryPairApart) {
-  const std::string dir = testing::run_dir("processes_wedge");
-  const std::string scenario = scenario_with_keys("wedge_4_line", 60, dir, "wedge.json");
-  if (::testing::Test::HasFailure()) return;
-  const std::vector<std::string> ids = {"leader", "f1", "f2", "f3", "f4"};
-  const std::vector<TelemetryRead> logs = fly_as_processes(scenario, dir, testing::exported_gain_set("wedge_4"), ids, 5000);
-  if (::testing::Test::HasFailure()) return;
+  const FlownFormation flown = fly_formation_as_processes("wedge_4_line", "processes_wedge", "wedge_4", 5000);
+  if (flown.logs.empty()) return;
+  const std::string& dir = flown.dir;
+  const std::string& scenario = flown.scenario;
+  const std::vector<std::string>& ids = flown.ids;
+  const std::vector<TelemetryRead>& logs = flown.logs;
   // One mission clock: a reconfiguration's steps are certified for followers that step at once (docs/des.md
   // "Reconfiguration"), and over UDP each starts its mission when StartMission arrives. Measured here: the same
   // tick for all four; asserted within 5 ticks (a loaded machine may delay a datagram past a tick).
@@ -251,18 +289,8 @@ TEST(Processes, FourFollowersInAWedgeOverUdpKeepEveryPairApart) {
     EXPECT_TRUE(reached) << ids[v];
     EXPECT_EQ(logs[v].samples.back()[ring], 1) << ids[v];
   }
-  // Every pair apart at every tick (the processes tick in lockstep with the scenario's clock: row k is t = k dt in each).
-  const double limit = nlohmann::json::parse(std::ifstream(scenario))["separation_m"].get<double>();
-  double least = 1e300;
-  for (std::size_t a = 0; a < ids.size(); ++a)
-    for (std::size_t b = a + 1; b < ids.size(); ++b)
-      for (std::size_t k = 0; k < logs[a].samples.size(); ++k) {
-        double d2 = 0;
-        for (const char* n : {"true_x", "true_y", "true_z"}) d2 += std::pow(logs[a].samples[k][column(logs[a], n)] - logs[b].samples[k][column(logs[b], n)], 2);
-        least = std::min(least, std::sqrt(d2));
-        ASSERT_GE(std::sqrt(d2), limit) << ids[a] << "-" << ids[b] << " at row " << k;
-      }
-  EXPECT_LT(least, 1e300);
+  // Every pair apart at every tick.
+  EXPECT_LT(expect_every_pair_apart(logs, ids, nlohmann::json::parse(std::ifstream(scenario))["separation_m"].get<double>()), 1e300);
   // One leader frame for every follower (flight/leader_playout.hpp): two followers fly different leader states
   // only at a tick one of them counts late. Measured before the playout, each flying its newest message: 18 % of
   // the follower pairs' rows differed; with it, none in five runs here (no late ticks).
@@ -293,13 +321,11 @@ TEST(Processes, FourFollowersInAWedgeOverUdpKeepEveryPairApart) {
 // and ends in ring 1, every pair stays apart, and what each logs as its
 // reference is the follower ahead (about 40 m astern of it), not the leader.
 TEST(Processes, AChainOfFourFollowersOverUdpFliesEachAgainstTheOneAhead) {
-  const std::string dir = testing::run_dir("processes_chain");
-  const std::string scenario = scenario_with_keys("column_4_chain_line", 60, dir, "chain.json");
-  if (::testing::Test::HasFailure()) return;
-  const std::vector<std::string> ids = {"leader", "f1", "f2", "f3", "f4"};
-  const std::vector<TelemetryRead> logs = fly_as_processes(scenario, dir, testing::exported_gain_set("column_4_chain"), ids, 11000);
-  if (::testing::Test::HasFailure()) return;
-  const double limit = nlohmann::json::parse(std::ifstream(scenario))["separation_m"].get<double>();
+  const FlownFormation flown = fly_formation_as_processes("column_4_chain_line", "processes_chain", "column_4_chain", 11000);
+  if (flown.logs.empty()) return;
+  const std::vector<std::string>& ids = flown.ids;
+  const std::vector<TelemetryRead>& logs = flown.logs;
+  const double limit = nlohmann::json::parse(std::ifstream(flown.scenario))["separation_m"].get<double>();
   for (std::size_t v = 1; v < ids.size(); ++v) {
     SCOPED_TRACE(ids[v]);
     const std::size_t ring = column(logs[v], "ring");
@@ -321,13 +347,7 @@ TEST(Processes, AChainOfFourFollowersOverUdpFliesEachAgainstTheOneAhead) {
                 30.0);
     }
   }
-  for (std::size_t a = 0; a < ids.size(); ++a)
-    for (std::size_t b = a + 1; b < ids.size(); ++b)
-      for (std::size_t k = 0; k < logs[a].samples.size(); ++k) {
-        double d2 = 0;
-        for (const char* n : {"true_x", "true_y", "true_z"}) d2 += std::pow(logs[a].samples[k][column(logs[a], n)] - logs[b].samples[k][column(logs[b], n)], 2);
-        ASSERT_GE(std::sqrt(d2), limit) << ids[a] << "-" << ids[b] << " at row " << k;
-      }
+  expect_every_pair_apart(logs, ids, limit);
 }
 
 // `hfc-fly run` prints the least obstacle clearance against the limit the
