@@ -12,5 +12,6 @@ add_library(hfc_analysis
   formation_validator.cpp
   des_verification.cpp
   switch_blends.cpp
-  reach_time.cpp)
+  reach_time.cpp
+  obstacle_clearance.cpp)
 target_link_libraries(hfc_analysis PUBLIC hfc_synthesis hfc_formation_geometry hfc_des Threads::Threads)

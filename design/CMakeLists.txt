@@ -2,7 +2,7 @@
 # synthesis and analysis, writes reports).
 add_library(hfc_design_core json_io.cpp plant_model.cpp design_spec.cpp margin_report.cpp formation_design.cpp
   gain_set_export.cpp gain_set_reach_time.cpp gain_set_tools.cpp gain_set_signing.cpp html_report.cpp html_page.cpp campaign_spec.cpp campaign.cpp campaign_report.cpp
-  multi_follower_design.cpp reconfiguration_design.cpp)
+  multi_follower_design.cpp reconfiguration_design.cpp obstacle_certificate.cpp)
 target_link_libraries(hfc_design_core PUBLIC hfc_analysis hfc_formation hfc_des hfc_flight hfc_plots nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE hfc_sodium NLopt::nlopt)
 target_compile_definitions(hfc_design_core PRIVATE HFC_GIT_COMMIT="${HFC_GIT_COMMIT}")

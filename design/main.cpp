@@ -19,12 +19,14 @@
 //   hfc-design followers [SPEC] [--json]
 //       the supervisors of N followers (shape, separation, policy from SPEC,
 //       hfc.multi_follower_spec/1) and their nonconflict, decided twice (docs/des.md)
-//   hfc-design reconfigure SPEC [--out DIR] [--json]
+//   hfc-design reconfigure SPEC [--out DIR] [--obstacles SCENARIO] [--json]
 //       a shape switch for a flown formation (hfc.reconfiguration_spec/1): the
 //       slot assignment whose paths keep the clearance, the steps, each step
-//       certified by the followers' own supervisors, and with --out one
-//       mission per follower (DIR/ID.json; none, and exit 1, when a step is
-//       not certified); docs/des.md
+//       certified by the followers' own supervisors, with --obstacles every
+//       vehicle's clearance to the scenario's obstacles (the scenario flying
+//       the plan's missions), and with --out one mission per follower
+//       (DIR/ID.json; none, and exit 1, when a step or an obstacle clearance
+//       is not certified); docs/des.md
 //   hfc-design automaton FILE [--json]
 //       reads an automaton file (docs/des.md) and reports its size and whether
 //       it is nonblocking; a malformed file is an error naming the item.
@@ -80,6 +82,7 @@
 #include "synthesis/des/decision_table.hpp"
 #include "synthesis/des/export.hpp"
 #include "design/multi_follower_design.hpp"
+#include "design/obstacle_certificate.hpp"
 #include "design/reconfiguration_design.hpp"
 #include "synthesis/des/formation_supervisors.hpp"
 #include "synthesis/weight_calibration.hpp"
@@ -341,21 +344,30 @@ int followers(const std::string& spec_arg, bool json) {
   return r.own_separation && !r.own_separation->separated ? 1 : 0;
 }
 
-int reconfigure(const std::string& spec_file, const std::string& out_dir, bool json) {
+int reconfigure(const std::string& spec_file, const std::string& out_dir, const std::string& obstacles, bool json) {
   const hfc::ReconfigurationReport r = hfc::run_reconfiguration_design(hfc::load_reconfiguration_spec(spec_file));
+  std::optional<hfc::ObstacleCertificate> clear;
+  if (!obstacles.empty()) {
+    std::cerr << "[reconfigure] every vehicle's clearance to the obstacles of " << obstacles << "\n";
+    clear = hfc::certify_obstacle_clearance(r, obstacles);
+  }
+  const bool certified = r.certified && (!clear || clear->certified);
   std::vector<std::string> written;
   // Nothing uncertified reaches a vehicle: the verdict is printed, no mission written, exit 1.
-  if (!out_dir.empty() && r.certified) written = hfc::write_reconfiguration_missions(r, usable_out_dir(out_dir));
+  if (!out_dir.empty() && certified) written = hfc::write_reconfiguration_missions(r, usable_out_dir(out_dir));
   if (json) {
     hfc::io::json j = hfc::to_json(r);
+    j["obstacles"] = clear ? hfc::to_json(*clear) : hfc::io::json(nullptr);
+    j["certified"] = certified;
     j["missions"] = written;
     std::cout << j.dump(2) << "\n";
   } else {
     std::cout << hfc::to_text(r);
+    if (clear) std::cout << hfc::to_text(*clear);
     for (const std::string& w : written) std::cout << "wrote " << w << "\n";
-    if (!r.certified && !out_dir.empty()) std::cout << "no mission written: the plan is not certified\n";
+    if (!certified && !out_dir.empty()) std::cout << "no mission written: the plan is not certified\n";
   }
-  return r.certified ? 0 : 1;
+  return certified ? 0 : 1;
 }
 
 int automaton(const std::string& file, bool json) {
@@ -573,11 +585,12 @@ int main(int argc, char** argv) {
     CLI::App* fol = app.add_subcommand("followers", "the supervisors of N followers and their nonconflict, decided twice (docs/des.md)");
     fol->add_option("spec", fol_spec, "the multi-follower spec (hfc.multi_follower_spec/1)");
     fol->add_flag("--json", fol_json, "the verdict as JSON (hfc.multi_follower_verdict/1, docs/des.md)");
-    std::string rec_spec, rec_out;
+    std::string rec_spec, rec_out, rec_obstacles;
     bool rec_json = false;
     CLI::App* rec = app.add_subcommand("reconfigure", "a shape switch for a flown formation: slot assignment, steps, one mission per follower (docs/des.md)");
     rec->add_option("spec", rec_spec, "the reconfiguration spec (hfc.reconfiguration_spec/1)")->required();
     rec->add_option("--out", rec_out, "the folder the followers' missions (ID.json) are written to");
+    rec->add_option("--obstacles", rec_obstacles, "a scenario flying the plan's missions: certify every vehicle's clearance to its obstacles");
     rec->add_flag("--json", rec_json, "the plan as JSON (hfc.reconfiguration_plan/1, docs/des.md)");
     CLI::App* aut = app.add_subcommand("automaton", "an automaton file's size and whether it is nonblocking (docs/des.md)");
     aut->add_option("file", aut_file, "the automaton (JSON)")->required();
@@ -656,7 +669,7 @@ int main(int argc, char** argv) {
     if (fig->parsed()) return figures(fig_spec, fig_dir, hfc::plots::parse_formats(fig_formats));
     if (fol->parsed()) return followers(fol_spec, fol_json);
     if (aut->parsed()) return automaton(aut_file, aut_json);
-    if (rec->parsed()) return reconfigure(rec_spec, rec_out, rec_json);
+    if (rec->parsed()) return reconfigure(rec_spec, rec_out, rec_obstacles, rec_json);
     if (plt->parsed()) {
       hfc::plots::FlightFigureOptions fo{plot_degrees, plot_separation, {}};
       for (const std::string& text : plot_obstacles) {

@@ -216,6 +216,9 @@ ReconfigurationReport run_reconfiguration_design(const ReconfigurationSpec& spec
     std::vector<std::vector<formation::CellIndex>> starts(n);
     if (s == 0) starts = b.starts;
     for (std::size_t k = 0; s > 0 && k < n; ++k) starts[k] = cells_near(ps.partition, prev[k] - ps.offsets[k], start_radius);
+    std::vector<double>& reach = r.stage_reach_m.emplace_back(n, 0.0);
+    for (std::size_t k = 0; k < n; ++k)
+      for (const formation::CellIndex& c : starts[k]) reach[k] = std::max(reach[k], ps.partition.r(c.ring + 1));
     // With the barrier, out of step a follower at step 0 is one in ring 1 of its slot (it steps on no sooner).
     std::vector<std::vector<formation::CellIndex>> formed(n);
     for (std::size_t k = 0; s == 0 && r.reach_barrier.holds && k < n; ++k) formed[k] = cells_near(ps.partition, Eigen::Vector2d::Zero(), start_radius);

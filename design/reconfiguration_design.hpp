@@ -41,6 +41,12 @@ struct ReconfigurationReport {
   /// Every follower's slots stage by stage: stage 0 `from`, then each step's
   /// (plan.offsets), then with a return the same back to `from`.
   std::vector<std::vector<Eigen::Vector2d>> stages;
+  /// Per stage, per follower: the outer radius of the outermost ring its
+  /// start cells lie in (m). The region rule never lets a follower's
+  /// supervisor move outwards (ring 1: C0 only; elsewhere C_r^- and the
+  /// turn), so over a stage its estimate stays within this of the slot, in
+  /// the abstraction's runs (what the obstacle certificate takes).
+  std::vector<std::vector<double>> stage_reach_m;
   double clearance_m = 0;                 ///< separation + 2 (ring 1's radius + position uncertainty)
   formation::ReconfigurationPlan plan;
   double sampled_least_pair_m = 0, sampled_least_leader_m = 0;  ///< the second computation

@@ -46,6 +46,7 @@ void CoordinationLayer::enter(CoordinationMode mode, const StateEstimate& x, dou
   height_ = height_m;
   radius_ = radius_m > 0 ? radius_m : p_.circle_radius_m;
   hold_reference_ = x.position;
+  hold_drag_.setZero();  // the entry restarts the reference at the estimate (an obstacle certificate counts each entry)
   hold_heading_ = x.psi;
   hold_t_ = x.time_s;
   entered_ = true;
@@ -68,8 +69,14 @@ RegulationCommand CoordinationLayer::step(const StateEstimate& x, double t, cons
       hold_t_ = t;
       if (std::isfinite(height)) hold_reference_.z() = height;  // a 2-D follower: its leader's height + the offset
       const double band = mode_ == CoordinationMode::Emergency && p_.emergency_hold_band_m > 0 ? p_.emergency_hold_band_m : p_.hold_band_m;
+      const Eigen::Vector2d before = hold_reference_.head<2>();
       for (int a = 0; a < 3; ++a)  // anti-windup; a NaN position passes through (the monitor faults on it)
         hold_reference_(a) = std::clamp(hold_reference_(a), x.position(a) - band, x.position(a) + band);
+      const Eigen::Vector2d drag = hold_reference_.head<2>() - before;
+      if (drag.allFinite()) {  // a NaN position is not counted: the monitor faults on it
+        hold_drag_ += drag;
+        hold_drag_m_ = std::max(hold_drag_m_, hold_drag_.norm());
+      }
       // Within the band of the heading, the short way round (a NaN heading passes through: the monitor faults on it).
       if (p_.hold_axes & kHoldHeading)
         hold_heading_ = x.psi + std::clamp(wrap_angle(hold_heading_ - x.psi), -p_.hold_heading_band_rad, p_.hold_heading_band_rad);

@@ -523,6 +523,7 @@ RunSummary run_scenario(const Scenario& s, const GainSet& g, const std::string& 
       v.sum.invariant_violation_ticks += violated;
       v.sum.peak_servo_rad = std::max(v.sum.peak_servo_rad, o.servo.peak());
       v.sum.saturated_ticks += o.servo.saturated;
+      v.sum.hold_reference_drag_m = o.hold_drag_m;
       if (k == 0 || o.coordination != v.last_mode) v.sum.mode_timeline.emplace_back(t, o.coordination), v.last_mode = o.coordination;
       // A new Formation task's slot takes effect after this tick: its formation output still flew the old
       // slot (the stack's set_offset comes after the interface's step), so it is judged against that one;
@@ -710,6 +711,7 @@ std::string RunSummary::json() const {
          ",\n      \"emergency_t_s\": " + (v.emergency_time_s < 0 ? std::string("null") : num(v.emergency_time_s)) +
          ",\n      \"peak_servo_rad\": " + num(v.peak_servo_rad) + ",\n      \"saturated_ticks\": " + std::to_string(v.saturated_ticks) +
          ",\n      \"invariant_violation_ticks\": " + std::to_string(v.invariant_violation_ticks) +
+         ",\n      \"hold_reference_drag_m\": " + num(v.hold_reference_drag_m) +
          ",\n      \"min_true_separation_m\": " + (v.min_true_separation_m < 0 ? std::string("null") : num(v.min_true_separation_m)) +
          ",\n      \"velocity_bound_margin_m_s\": " + num(v.velocity_bound_margin_m_s) +
          ",\n      \"worst_tracking_error_m\": {";

@@ -122,6 +122,9 @@ struct VehicleRunSummary {
   double fault_time_s = -1, emergency_time_s = -1;
   double peak_servo_rad = 0;
   long saturated_ticks = 0, invariant_violation_ticks = 0;
+  /// Position hold: how far the band moved the hold reference off the integral of the commanded
+  /// velocity, summed (CoordinationLayer::hold_drag_m; 0: never). An obstacle certificate assumes 0 for the leader.
+  double hold_reference_drag_m = 0;
   /// Per pc mode, from 5 s after each entry: the largest horizontal |reference - estimate|, m.
   std::vector<std::pair<std::string, double>> worst_tracking_error_m;
   // followers

@@ -83,6 +83,7 @@ TickOutput VehicleStack::tick(const TickInput& in) noexcept {
   out.regulation = held_;
   regulation_.step(in.estimate, out.regulation, out.servo);
   out.coordination = coordination_.mode();
+  out.hold_drag_m = coordination_.hold_drag_m();
   out.phase = supervision_.phase();
   out.task = supervision_.task();
   out.fault = fault_;

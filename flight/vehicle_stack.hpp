@@ -45,6 +45,7 @@ struct TickOutput {
   FaultCause fault = FaultCause::None;  ///< the latched first fault
   bool formation_active = false;
   FormationInterface::Output formation;
+  double hold_drag_m = 0;  ///< CoordinationLayer::hold_drag_m after this tick
 };
 
 /// The velocity a vehicle sends with its state to the followers that fly

@@ -12,6 +12,7 @@
 
 #include "command_runner.hpp"
 #include "design/json_io.hpp"
+#include "design/obstacle_certificate.hpp"
 #include "design/reconfiguration_design.hpp"
 #include "flight/telemetry_log.hpp"
 #include "flight_fixture.hpp"
@@ -49,6 +50,85 @@ flight::RunSummary fly_separated(const std::string& scenario, const char* gain_s
   EXPECT_EQ(r.separation_violations(), 0);
   for (const auto& p : r.pairs) EXPECT_GE(p.min_true_separation_m, s.separation_m) << p.a << "-" << p.b;
   return r;
+}
+
+// A copy of a shipped scenario (its files named by absolute path) with other
+// obstacles, written to a scratch folder; returns its path.
+std::string scenario_with_obstacles(const std::string& name, const io::json& obstacles) {
+  const std::string from = testing::data_path("scenarios/" + name + ".json");
+  io::json j = io::read_json_file(from);
+  j["model"] = io::resolve_path(from, j["model"].get<std::string>());
+  for (auto& v : j["vehicles"])
+    if (v.contains("mission")) v["mission"] = io::resolve_path(from, v["mission"].get<std::string>());
+  j["obstacles"] = obstacles;
+  const std::filesystem::path file = testing::scratch("reconfigure", "obstacles") / (name + "_" + std::to_string(obstacles.dump().size()) + ".json");
+  std::ofstream(file) << j.dump(1);
+  return file.string();
+}
+
+// The obstacle certificate's tubes against a flight, tick by tick, from the
+// logs: the leader's true position within leader_true_m of its nominal track
+// and its estimate within leader_estimate_m; every follower's true position in
+// the tube of a stage whose window holds the tick; and, in formation, its
+// estimate relative to the leader's state as received within the stage's
+// cells (stage_reach_m) plus the detection band and v_max tau_d: the
+// certificate's timing of the stages, with no GPS margin to hide in. The
+// leader's measured hold drag widens every tube (the certificate's
+// assumption: at most its tolerance, checked where it is certified); every
+// measured obstacle clearance is at least the certified one less that drag.
+void expect_inside_the_certificates_tubes(const flight::RunSummary& run, const ObstacleCertificate& c, const ReconfigurationReport& r) {
+  const FlightBinding& b = *r.spec.followers.flight;
+  const auto leader = std::find_if(run.vehicles.begin(), run.vehicles.end(), [&](const auto& v) { return std::find(b.ids.begin(), b.ids.end(), v.id) == b.ids.end(); });
+  ASSERT_NE(leader, run.vehicles.end());
+  const double drag = leader->hold_reference_drag_m;
+  std::printf("the leader's hold reference dragged at most %.2f m (tolerated: %.2f m)\n", drag, c.leader_drag_tolerance_m);
+  if (c.certified) EXPECT_LE(drag, c.leader_drag_tolerance_m) << "the certificate's assumption";
+  for (const auto& cl : run.clearances)
+    for (const auto& e : c.entries)
+      if (e.vehicle == cl.vehicle && e.obstacle == cl.obstacle) EXPECT_GE(cl.min_clearance_m, e.clearance.closed_m - drag) << cl.vehicle;
+  for (const flight::VehicleRunSummary& v : run.vehicles) {
+    const flight::TelemetryRead log = flight::read_telemetry(v.log_file);
+    ASSERT_TRUE(log.error.empty()) << log.error;
+    const std::size_t t = testing::column(log, "t"), ex = testing::column(log, "est_x"), ey = testing::column(log, "est_y"),
+                      tx = testing::column(log, "true_x"), ty = testing::column(log, "true_y"), fa = testing::column(log, "formation_active"),
+                      lx = testing::column(log, "leader_x"), ly = testing::column(log, "leader_y");
+    const auto it = std::find(b.ids.begin(), b.ids.end(), v.id);
+    if (it == b.ids.end()) {  // the leader
+      double worst_true = 0, worst_estimate = 0;
+      for (const auto& x : log.samples) {
+        const Eigen::Vector2d nominal = analysis::track_at(c.leader_track, x[t]);
+        worst_true = std::max(worst_true, (Eigen::Vector2d(x[tx], x[ty]) - nominal).norm());
+        worst_estimate = std::max(worst_estimate, (Eigen::Vector2d(x[ex], x[ey]) - nominal).norm());
+      }
+      EXPECT_LE(worst_true, c.margins.leader_true_m + drag);
+      EXPECT_LE(worst_estimate, c.margins.leader_estimate_m + drag);
+      std::printf("%s: true position at most %.2f m from its nominal track (certified %.2f m), estimate %.2f m (%.2f m)\n", v.id.c_str(), worst_true,
+                  c.margins.leader_true_m, worst_estimate, c.margins.leader_estimate_m);
+      continue;
+    }
+    const std::size_t k = static_cast<std::size_t>(it - b.ids.begin());
+    const double cells_slack = b.detection_band_m + b.v_max_m_s * b.tau_d_s;
+    double worst_true = 0, worst_cells = 0;  // the least tube's use, as a share of its radius
+    long outside = 0, outside_cells = 0;
+    for (const auto& x : log.samples) {
+      const Eigen::Vector2d nominal = analysis::track_at(c.leader_track, x[t]);
+      double use = INFINITY, use_cells = INFINITY;
+      for (std::size_t s = 0; s < c.windows[k].size(); ++s) {
+        const analysis::ClearanceWindow& w = c.windows[k][s];
+        if (x[t] < w.from_s || x[t] > w.to_s) continue;
+        use = std::min(use, (Eigen::Vector2d(x[tx], x[ty]) - nominal - w.offset_m).norm() / (w.reach_m + drag));
+        if (x[fa] > 0.5)
+          use_cells = std::min(use_cells, (Eigen::Vector2d(x[ex] - x[lx], x[ey] - x[ly]) - w.offset_m).norm() / (r.stage_reach_m[s][k] + cells_slack));
+      }
+      outside += !(use <= 1);
+      worst_true = std::max(worst_true, use);
+      if (x[fa] > 0.5) outside_cells += !(use_cells <= 1), worst_cells = std::max(worst_cells, use_cells);
+    }
+    EXPECT_EQ(outside, 0) << v.id << ": ticks outside every tube whose window holds them";
+    EXPECT_EQ(outside_cells, 0) << v.id << ": ticks in formation whose estimate lies outside every stage's cells whose window holds them";
+    std::printf("%s: at most %.0f %% of its tube's radius (true), %.0f %% of its stage's cells + band (estimate)\n", v.id.c_str(), 100 * worst_true,
+                100 * worst_cells);
+  }
 }
 
 // The shipped plan, planned and certified once for the tests here (4 s).
@@ -318,10 +398,37 @@ TEST(ReconfigureCommand, TheWedgeBreaksAroundAnObstacleAndReforms) {
     ASSERT_EQ(tasks.size(), static_cast<std::size_t>(stages));
     EXPECT_EQ(tasks[static_cast<std::size_t>(r.plan.steps)]["duration_s"].get<double>(), r.spec.return_after_s);  // the new shape held
   }
+  // The obstacle certificate (docs/des.md "Obstacles"): not for this mast. Its
+  // lanes pass 10 m from it, and the Section 5.4 GPS model's common error
+  // alone (2.83 m) moves the whole formation, at 3 sigmas, up to 12.7 m off
+  // the leader's nominal track, unseen in the relative positions (the
+  // campaign's 23 of 100 samples below 3 m, docs/campaign.md).
+  const ObstacleCertificate cert = certify_obstacle_clearance(r, testing::data_path("scenarios/wedge_4_obstacle.json"));
+  EXPECT_FALSE(cert.certified);
+  EXPECT_NEAR(cert.margins.gps_m, 3 * std::sqrt(2.0) * std::hypot(1.0, 2.83), 1e-9);  // the scenario's GPS, the binding's sigmas
+  ASSERT_EQ(cert.entries.size(), 5u);
+  ASSERT_EQ(cert.windows.size(), 4u);
+  for (const auto& e : cert.entries) {
+    EXPECT_EQ(e.clear, e.vehicle == "leader" || e.vehicle == "f2" || e.vehicle == "f4") << e.vehicle << " " << e.clearance.closed_m;
+    EXPECT_EQ(e.clear, e.clearance.closed_m >= 3);
+  }
+  // Beside the widest lane (80 m east) by 60 m, it is certified, and the missions with it.
+  const std::string beside = scenario_with_obstacles("wedge_4_obstacle", io::json::array({{{"id", "mast"}, {"center_m", {260.0, 140.0}}, {"radius_m", 3.0}}}));
+  const ObstacleCertificate clear = certify_obstacle_clearance(r, beside);
+  EXPECT_TRUE(clear.certified);
+  for (const auto& e : clear.entries) EXPECT_GE(e.clearance.closed_m, 3) << e.vehicle;
+  {
+    flight::Scenario sb = flight::load_scenario(beside).get();
+    const flight::RunSummary run = flight::run_scenario(sb, testing::loaded_gain_set("wedge_4_hold"), testing::run_dir("obstacle_beside"));
+    EXPECT_EQ(run.obstacle_violations(), 0);
+    SCOPED_TRACE("beside");
+    expect_inside_the_certificates_tubes(run, clear, r);
+  }
   const flight::Scenario s = testing::scenario("wedge_4_obstacle");
   for (const flight::PlantKind plant : {flight::PlantKind::Linear, flight::PlantKind::Nonlinear}) {
     SCOPED_TRACE(flight::to_string(plant));
     const flight::RunSummary run = fly_separated("wedge_4_obstacle", "wedge_4_hold", plant);
+    expect_inside_the_certificates_tubes(run, cert, r);
     EXPECT_EQ(run.obstacle_violations(), 0);
     ASSERT_EQ(run.clearances.size(), 5u);
     for (const auto& c : run.clearances) EXPECT_GE(c.min_clearance_m, s.separation_m) << c.vehicle;

@@ -1,0 +1,209 @@
+#include "design/obstacle_certificate.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <sstream>
+
+#include "design/gain_set_export.hpp"
+#include "design/plant_model.hpp"
+#include "flight/position_hold.hpp"
+#include "flight/sil_scenario.hpp"
+#include "synthesis/state_space.hpp"
+
+namespace hfc {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+bool same_task(const flight::MissionTask& a, const flight::MissionTask& b) {
+  return a.mode == b.mode && a.duration_s == b.duration_s && a.has_offset == b.has_offset && (a.offset_m - b.offset_m).norm() < 1e-9 &&
+         a.until_ring1 == b.until_ring1;
+}
+
+constexpr const char* kAssumes =
+    "every receiver's GPS error within `sigmas` standard deviations per axis (own and common errors together); no fault (the envelope "
+    "then bounds every vehicle's speed by sqrt 2 velocity_max); the leader at its initial position until its mission starts, and its hold "
+    "reference dragged by the band at most leader_drag_tolerance_m off its nominal track (the run summary's hold_reference_drag_m: "
+    "measured, not enforced; the GPS error drags it a little, a wind beyond the hold's authority far); the followers' supervisors' runs as the abstraction describes them (no off-model detection: a follower's ring "
+    "never grows within a stage); and each step's timing as the plan states it (on ring 1: every step's time to ring 1 within the reach "
+    "barrier's bound, or the stage unbounded in time; on time: each step begins with ring 1 kept, as the plan's certificate assumes)";
+
+}  // namespace
+
+ObstacleCertificate certify_obstacle_clearance(const ReconfigurationReport& plan, const std::string& scenario_file) {
+  const FlightBinding& b = *plan.spec.followers.flight;
+  const flight::ScenarioLoad sl = flight::load_scenario(scenario_file);
+  if (!sl) throw DesignError(sl.error);
+  const flight::Scenario& sc = *sl;
+  auto fail = [&](const std::string& why) { throw DesignError(scenario_file + ": " + why); };
+  if (sc.obstacles.empty()) fail("/obstacles: none declared, nothing to certify");
+  if (!(sc.separation_m > 0)) fail("/separation_m: the scenario declares no clearance to keep");
+  if (sc.sil.gps_sigma_m != b.gps_own_sigma_m || sc.sil.sensor_delay_s != b.sensor_delay_s)
+    fail("/gps, /sensor_delay_s: differ from the flight binding's scenario " + b.scenario + " (the plan's starts and uncertainty come from it)");
+  ObstacleCertificate c;
+  c.scenario = scenario_file;
+  c.separation_m = sc.separation_m;
+  c.assumes = kAssumes;
+
+  // The vehicles: the binding's followers flying the plan's missions, and one leader.
+  const std::size_t n = b.ids.size();
+  std::vector<const flight::ScenarioVehicle*> follower(n, nullptr);
+  const flight::ScenarioVehicle* leader = nullptr;
+  for (const auto& v : sc.vehicles) {
+    const auto it = std::find(b.ids.begin(), b.ids.end(), v.id);
+    if (it != b.ids.end()) follower[static_cast<std::size_t>(it - b.ids.begin())] = &v;
+    else if (leader) fail("/vehicles: " + leader->id + " and " + v.id + " both fly outside the plan: one leader expected");
+    else leader = &v;
+  }
+  if (!leader) fail("/vehicles: no leader (every vehicle is one of the plan's followers)");
+  for (std::size_t k = 0; k < n; ++k) {
+    if (!follower[k]) fail("/vehicles: follower " + b.ids[k] + " of the plan is missing");
+    const flight::MissionLoad m = flight::parse_mission(plan.missions[k].dump(), scenario_file);
+    if (!m) throw DesignError("internal: the plan's mission for " + b.ids[k] + " does not load: " + m.error);
+    const auto& flown = follower[k]->mission.tasks;
+    bool same = flown.size() == m->tasks.size();
+    for (std::size_t i = 0; same && i < flown.size(); ++i) same = same_task(flown[i], m->tasks[i]);
+    if (!same) fail("/vehicles: " + b.ids[k] + "'s mission " + follower[k]->mission_file + " is not the plan's (hfc-design reconfigure " + plan.spec.file + " --out DIR writes it)");
+    const Eigen::Vector2d from_slot = (follower[k]->initial_position - leader->initial_position).head<2>() - plan.stages[0][k];
+    if ((from_slot - b.start_from_slot[k]).norm() > 1e-6)
+      fail("/vehicles: " + b.ids[k] + " starts elsewhere relative to its slot than in the flight binding's scenario " + b.scenario);
+  }
+
+  // The margins (docs/des.md "Obstacles").
+  const GainSetSpec g = load_gain_set_spec(b.gain_set_spec);
+  const flight::CoordinationParameters& cp = g.coordination;
+  const PlantModel model = load_plant_model(sc.model_file);
+  ObstacleCertificate::Margins& m = c.margins;
+  const double period = 1.0 / sc.control_rate_hz, sensing = sc.sil.sensor_delay_s + sc.sil.sensor_period_s;
+  const double coordination_step = sc.stack.coordination_every * period, task_slack = (sc.stack.supervision_every + 1) * period;
+  m.speed_bound_m_s = std::sqrt(2.0) * model.envelope.velocity_max_m_s;
+  m.gps_m = b.sigmas * std::sqrt(2.0) * std::hypot(sc.sil.gps_sigma_m, sc.gps_common_sigma_m);
+  const Eigen::Vector2d v_cmd = cp.velocity_command_m_s.head<2>();
+  if (leader->virtual_fixed) {
+    c.leader_track = {{0, kInf, leader->initial_position.head<2>(), Eigen::Vector2d::Zero()}};  // it stands still, exactly
+  } else {
+    for (const auto& t : leader->mission.tasks)
+      if (t.mode != flight::CoordinationMode::Vel)
+        fail("/vehicles: the leader " + leader->id + "'s mission " + leader->mission_file + " flies " + flight::to_string(t.mode) +
+             ": only Vel tasks have a nominal track the hold band bounds");
+    if (leader->mission.tasks.empty()) fail("/vehicles: the leader " + leader->id + " has an empty mission");
+    if ((cp.hold_axes & (flight::kHoldX | flight::kHoldY)) != (flight::kHoldX | flight::kHoldY) || !(cp.hold_band_m > 0))
+      fail("the leader's gain set (" + b.gain_set_spec + ") holds no horizontal position: nothing bounds its track from the commanded one");
+    m.leader_entries = static_cast<int>(leader->mission.tasks.size());
+    m.hold_band_m = std::sqrt(2.0) * cp.hold_band_m;
+    const double t0 = leader->start_mission_s;
+    c.leader_track = {{0, t0, leader->initial_position.head<2>(), Eigen::Vector2d::Zero()}, {t0, kInf, leader->initial_position.head<2>(), v_cmd}};
+    if (!(t0 > 0)) c.leader_track.erase(c.leader_track.begin()), c.leader_track.front().t0_s = 0;
+    // The hold reference starts at the entry estimate (a from the initial position, late by up to the task
+    // slack and the sensing delay at the commanded speed); each later entry restarts it at the estimate, up to the
+    // band further; between coordination steps the estimate moves on at up to V.
+    m.leader_estimate_m = m.gps_m + v_cmd.norm() * (task_slack + sensing) + m.leader_entries * (m.hold_band_m + m.speed_bound_m_s * coordination_step);
+  }
+  m.leader_true_m = m.leader_estimate_m + (leader->virtual_fixed ? 0 : m.gps_m + m.speed_bound_m_s * sensing);
+  // A follower: its truth from its estimate (a, the sensing delay at V), its estimate from the cells of its
+  // partition (the detection band and v_max tau_d before a crossing is confirmed), the partition's centre (the
+  // leader's state as received, up to the reference lag old, at up to V) from the leader's nominal track.
+  m.follower_m = m.gps_m + m.speed_bound_m_s * sensing + b.detection_band_m + b.v_max_m_s * b.tau_d_s + m.leader_estimate_m +
+                 m.speed_bound_m_s * (2 * sc.sil.sensor_delay_s + 3 * period);
+
+  auto judge = [&](ObstacleCertificate::Entry e, const analysis::ClearanceWindow& w, const flight::Obstacle& o) {
+    try {
+      e.clearance = analysis::window_clearance(c.leader_track, w, {o.center_m, o.radius_m});
+    } catch (const std::logic_error& x) {
+      throw DesignError(std::string("internal: ") + x.what() + " (" + e.vehicle + ", " + o.id + "): no verdict printed");
+    }
+    e.from_s = w.from_s, e.to_s = w.to_s, e.reach_m = w.reach_m, e.obstacle = o.id;
+    e.clear = e.clearance.closed_m >= sc.separation_m;
+    return e;
+  };
+  for (const flight::Obstacle& o : sc.obstacles) {
+    ObstacleCertificate::Entry e;
+    e.vehicle = leader->id;
+    c.entries.push_back(judge(e, {0, kInf, Eigen::Vector2d::Zero(), m.leader_true_m}, o));
+  }
+  // The stages' windows: stage s is flown from its step's earliest time to the next step's latest. A step comes
+  // its task's time after the last (on ring 1: at most the larger of that and the stage's bound to ring 1), plus a
+  // supervision step and a tick; stage 0 from the start of the flight.
+  const bool on_ring1 = plan.spec.advance == ReconfigurationSpec::Advance::OnRing1;
+  const int last = static_cast<int>(plan.stages.size()) - 1;
+  for (std::size_t k = 0; k < n; ++k) {
+    const double tm = follower[k]->start_mission_s;
+    double earliest = 0, latest = tm;
+    ObstacleCertificate::Entry worst;
+    bool any = false;
+    c.windows.emplace_back();
+    for (int s = 0; s <= last; ++s) {
+      const double task = s == 0 ? plan.spec.at_s : s == last ? kInf : s == plan.plan.steps && plan.spec.return_after_s > 0 ? plan.spec.return_after_s : plan.spec.step_s;
+      const auto& bounds = plan.reach_barrier.stage_bound_s;
+      const double bound = static_cast<std::size_t>(s) < bounds.size() ? bounds[static_cast<std::size_t>(s)] : kInf;
+      const double next_earliest = (s == 0 ? tm : earliest) + task;
+      const double next_latest = latest + (on_ring1 ? std::max(task, bound) : task) + task_slack;
+      const analysis::ClearanceWindow w{earliest, s == last ? kInf : next_latest, plan.stages[static_cast<std::size_t>(s)][k],
+                                        plan.stage_reach_m[static_cast<std::size_t>(s)][k] + m.follower_m};
+      c.windows.back().push_back(w);
+      for (const flight::Obstacle& o : sc.obstacles) {
+        ObstacleCertificate::Entry e;
+        e.vehicle = b.ids[k], e.stage = s;
+        e = judge(e, w, o);
+        if (!any || e.clearance.closed_m < worst.clearance.closed_m) worst = e, any = true;
+      }
+      earliest = next_earliest, latest = next_latest;
+      if (!std::isfinite(latest)) latest = kInf;
+    }
+    c.entries.push_back(worst);
+  }
+  c.certified = std::all_of(c.entries.begin(), c.entries.end(), [](const auto& e) { return e.clear; });
+  c.leader_drag_tolerance_m = kInf;
+  for (const auto& e : c.entries) c.leader_drag_tolerance_m = std::min(c.leader_drag_tolerance_m, e.clearance.closed_m - sc.separation_m);
+  return c;
+}
+
+nlohmann::json to_json(const ObstacleCertificate& c) {
+  nlohmann::json entries = nlohmann::json::array();
+  auto time = [](double t) { return std::isfinite(t) ? nlohmann::json(t) : nlohmann::json(nullptr); };
+  for (const auto& e : c.entries)
+    entries.push_back({{"vehicle", e.vehicle}, {"obstacle", e.obstacle}, {"stage", e.stage < 0 ? nlohmann::json(nullptr) : nlohmann::json(e.stage)},
+                       {"from_s", e.from_s}, {"to_s", time(e.to_s)}, {"reach_m", e.reach_m}, {"clearance_m", e.clearance.closed_m},
+                       {"at_s", e.clearance.t_s}, {"sampled_clearance_m", e.clearance.sampled_m}, {"resolution_m", e.clearance.resolution_m},
+                       {"clear", e.clear}});
+  const auto& m = c.margins;
+  return {{"scenario", c.scenario},
+          {"separation_m", c.separation_m},
+          {"margins", {{"gps_m", m.gps_m}, {"hold_band_m", m.hold_band_m}, {"leader_entries", m.leader_entries}, {"speed_bound_m_s", m.speed_bound_m_s},
+                       {"leader_estimate_m", m.leader_estimate_m}, {"leader_true_m", m.leader_true_m}, {"follower_m", m.follower_m}}},
+          {"entries", entries},
+          {"leader_drag_tolerance_m", c.leader_drag_tolerance_m},
+          {"certified", c.certified},
+          {"assumes", c.assumes}};
+}
+
+std::string to_text(const ObstacleCertificate& c) {
+  std::ostringstream o;
+  char buf[320];
+  const auto& m = c.margins;
+  std::snprintf(buf, sizeof buf,
+                "obstacles (%s): the leader within %.2f m of its nominal track (GPS %.2f m twice, hold band %.2f m x %d, delays at %.2f m/s); "
+                "a follower within its cells + %.2f m of the track + its slot\n",
+                c.scenario.c_str(), m.leader_true_m, m.gps_m, m.hold_band_m, m.leader_entries, m.speed_bound_m_s, m.follower_m);
+  o << buf;
+  for (const auto& e : c.entries) {
+    std::snprintf(buf, sizeof buf, "  %s from %s: at least %.2f m clear (sampled %.2f m; %s, %.0f to %s s, reach %.2f m): %s\n", e.vehicle.c_str(),
+                  e.obstacle.c_str(), e.clearance.closed_m, e.clearance.sampled_m, e.stage < 0 ? "whole flight" : ("step " + std::to_string(e.stage)).c_str(),
+                  e.from_s, std::isfinite(e.to_s) ? std::to_string(static_cast<long>(e.to_s)).c_str() : "end", e.reach_m,
+                  e.clear ? "clear" : "NOT CLEAR of the separation");
+    o << buf;
+  }
+  if (c.certified) {
+    std::snprintf(buf, sizeof buf, "obstacle clearance certified against %g m for a leader hold drag up to %.2f m", c.separation_m, c.leader_drag_tolerance_m);
+    o << buf;
+  } else {
+    o << "obstacle clearance NOT CERTIFIED against " << c.separation_m << " m";
+  }
+  o << "; assumes " << c.assumes << "\n";
+  return o.str();
+}
+
+}  // namespace hfc
