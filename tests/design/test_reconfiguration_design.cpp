@@ -451,6 +451,36 @@ TEST(ReconfigureCommand, TheWedgeBreaksAroundAnObstacleAndReforms) {
     if (c.vehicle == "f3") { EXPECT_LT(c.min_clearance_m, plain.separation_m); }
 }
 
+// The command with --obstacles: the on-ring-1 switch (17 s) against a mast on
+// f1's line-abreast lane is not certified, exit 1, the verdict in the JSON and
+// no mission written; a scenario the certificate cannot judge is refused
+// naming it (a leader whose gain set holds no position, followers flying
+// other missions).
+TEST(ReconfigureCommand, WithObstaclesTheVerdictGatesTheMissions) {
+  const std::filesystem::path dir = testing::scratch("reconfigure", "obstacles_command");
+  const std::string in_lane =
+      scenario_with_obstacles("wedge_4_line_abreast_on_ring1", io::json::array({{{"id", "mast"}, {"center_m", {200.0, 40.0}}, {"radius_m", 3.0}}}));
+  const CommandResult j = run_command("reconfigure " + testing::data_path(kOnRing1) + " --obstacles " + in_lane + " --json --out " +
+                                      (dir / "missions").string() + " 2>/dev/null #");
+  EXPECT_EQ(j.exit_code, 1) << j.output;
+  const io::json plan = io::json::parse(j.output);
+  EXPECT_FALSE(plan["certified"].get<bool>());
+  EXPECT_FALSE(plan["obstacles"]["certified"].get<bool>());
+  EXPECT_TRUE(plan["missions"].empty());
+  EXPECT_FALSE(std::filesystem::exists(dir / "missions" / "f1.json"));
+  bool f1_refused = false;
+  for (const auto& e : plan["obstacles"]["entries"])
+    if (e["vehicle"] == "f1") f1_refused = !e["clear"].get<bool>() && e["clearance_m"].get<double>() < 3;
+  EXPECT_TRUE(f1_refused) << plan["obstacles"].dump(1);
+  const CommandResult unheld = run_command("reconfigure " + testing::data_path(kSpec) + " --obstacles " + in_lane);
+  EXPECT_NE(unheld.exit_code, 0);
+  EXPECT_NE(unheld.output.find("is not the plan's"), std::string::npos) << unheld.output;
+  const std::string own = scenario_with_obstacles("wedge_4_line_abreast", io::json::array({{{"id", "mast"}, {"center_m", {200.0, 40.0}}, {"radius_m", 3.0}}}));
+  const CommandResult no_hold = run_command("reconfigure " + testing::data_path(kSpec) + " --obstacles " + own);
+  EXPECT_NE(no_hold.exit_code, 0);
+  EXPECT_NE(no_hold.output.find("holds no horizontal position"), std::string::npos) << no_hold.output;
+}
+
 TEST(ReconfigureCommand, PlansThatCannotKeepTheirAssumptionsAreRefusedNamingTheField) {
   const std::filesystem::path dir = testing::scratch("reconfigure", "refusals");
   io::json spec = io::read_json_file(testing::data_path(kSpec));
