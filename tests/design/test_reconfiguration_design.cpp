@@ -417,6 +417,19 @@ TEST(ReconfigureCommand, TheWedgeBreaksAroundAnObstacleAndReforms) {
   const ObstacleCertificate clear = certify_obstacle_clearance(r, beside);
   EXPECT_TRUE(clear.certified);
   for (const auto& e : clear.entries) EXPECT_GE(e.clearance.closed_m, 3) << e.vehicle;
+  // By hand: the leader passes 140 m from the mast's centre; the follower on the easternmost lane (the line
+  // abreast's, held while the leader passes) 140 m less its lane's east, each less the radius and its reach.
+  std::size_t east = 0;
+  for (std::size_t k = 0; k < 4; ++k)
+    if (r.stages[static_cast<std::size_t>(r.plan.steps)][k].y() > r.stages[static_cast<std::size_t>(r.plan.steps)][east].y()) east = k;
+  const double lane = r.stages[static_cast<std::size_t>(r.plan.steps)][east].y();
+  for (const auto& e : clear.entries) {
+    if (e.vehicle == "leader") EXPECT_NEAR(e.clearance.closed_m, 140 - 3 - clear.margins.leader_true_m, 1e-9);
+    if (e.vehicle == r.spec.followers.flight->ids[east]) {
+      EXPECT_EQ(e.stage, r.plan.steps);
+      EXPECT_NEAR(e.clearance.closed_m, 140 - lane - 3 - (r.stage_reach_m[static_cast<std::size_t>(r.plan.steps)][east] + clear.margins.follower_m), 1e-9);
+    }
+  }
   {
     flight::Scenario sb = flight::load_scenario(beside).get();
     const flight::RunSummary run = flight::run_scenario(sb, testing::loaded_gain_set("wedge_4_hold"), testing::run_dir("obstacle_beside"));
