@@ -94,6 +94,7 @@ void print(const hfc::flight::RunSummary& sum) {
       std::cout << ", " << v.detections << " detections (" << v.resynchronisations << " off the supervisor's model, "
                 << 100.0 * v.off_model_detection_share() << " %)";
     if (v.blend_cuts > 0) std::cout << ", " << v.blend_cuts << " switch blends cut (a vertex took its new value at once)";
+    if (v.hold_reference_drag_m > 0) std::cout << ", hold reference dragged up to " << v.hold_reference_drag_m << " m off the commanded track";
     if (v.fault_time_s >= 0) std::cout << ", fault at " << v.fault_time_s << " s: " << to_string(v.fault);
     std::cout << "\n  modes:";
     for (const auto& [t, m] : v.mode_timeline) std::cout << " " << t << " s " << to_string(m) << ";";
