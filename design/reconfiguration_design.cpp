@@ -153,7 +153,6 @@ ReconfigurationReport run_reconfiguration_design(const ReconfigurationSpec& spec
   const FlightBinding& b = *spec.followers.flight;
   r.from = p.offsets;
   r.to = formation::follower_offsets(spec.to);
-  if (r.from.size() > 8) throw DesignError(spec.file + ": " + std::to_string(r.from.size()) + " followers: the assignment is exhaustive, at most 8");
   // Between steps a follower is anywhere in ring 1 of a slot on its path (radius r_2), its true position within u
   // of where its supervisor places it: two paths must be the separation + 2 (r_2 + u) apart, a path and the leader as much.
   r.clearance_m = p.separation_m + 2 * (p.partition.r(2) + p.position_uncertainty_m);

@@ -82,6 +82,7 @@ target_link_libraries(test_formation PRIVATE hfc_formation)
 target_link_libraries(test_formation_3d PRIVATE hfc_formation)
 if(HFC_BUILD_BENCHMARKS)
   add_executable(bench_formation bench/bench_formation.cpp)
+  target_include_directories(bench_formation PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(bench_formation PRIVATE hfc_analysis hfc_formation benchmark::benchmark)
 endif()
 

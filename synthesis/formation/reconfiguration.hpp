@@ -10,8 +10,11 @@
 // followers' straight paths (old slot to new) and every path and the leader
 // at least `clearance_m` apart, as sets: whatever the followers' relative
 // timing, two followers on their paths are never closer. Among those it
-// minimises the longest path, then the total. Exhaustive over the N!
-// permutations (N <= 8: 40 320), so the assignment is optimal, not heuristic.
+// minimises the longest path, then the total: a branch and bound over the N!
+// permutations, in the order an exhaustive search visits them and leaving a
+// branch only where no completion could be taken, so the assignment is the
+// exhaustive search's (tested against it), optimal, not heuristic. It
+// refuses rather than searches past 2 x 10^8 partial assignments.
 //
 // What this does not prove: that the followers stay on their paths. Each
 // flies its cell controllers towards its new slot, within the position
@@ -46,8 +49,11 @@ double segment_distance(const Eigen::Vector2d& a0, const Eigen::Vector2d& a1, co
 /// The least distance from point p to segment [a0, a1].
 double point_segment_distance(const Eigen::Vector2d& p, const Eigen::Vector2d& a0, const Eigen::Vector2d& a1);
 
+/// The most followers a reconfiguration assigns (a scenario flies at most 16 vehicles).
+inline constexpr std::size_t kMaxReconfigurationFollowers = 15;
+
 /// Plans the reconfiguration from slots `from` to slots `to` (the same count,
-/// 1..8, all finite). Throws std::invalid_argument naming the argument when
+/// 1..kMaxReconfigurationFollowers, all finite). Throws std::invalid_argument naming the argument when
 /// the sizes differ or are out of range, step_max_m or clearance_m is not
 /// finite and positive, or no assignment keeps the clearance (the message
 /// names the best assignment's closest pair and its distance).

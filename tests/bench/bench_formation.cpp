@@ -1,8 +1,12 @@
 // Google Benchmark: the full vertex-control table plus its validation, Ipopt and
-// NLopt side by side (issue 3), also under an acceleration bound (issue 18). Results: docs/benchmarks.md.
+// NLopt side by side (issue 3), also under an acceleration bound (issue 18); and a
+// reconfiguration's slot assignment, branch and bound beside the exhaustive search. Results: docs/benchmarks.md.
 #include <benchmark/benchmark.h>
 
 #include "analysis/formation_validator.hpp"
+#include "formation/exhaustive_assignment.hpp"
+#include "synthesis/formation/formation_shape.hpp"
+#include "synthesis/formation/reconfiguration.hpp"
 #include "synthesis/formation/vertex_optimiser.hpp"
 
 namespace hfc::formation {
@@ -42,6 +46,18 @@ void BM_Table3D(benchmark::State& st, Solver solver) {
   st.counters["min_margin"] = worst;
 }
 
+// The slot assignment of a reconfiguration (synthesis/formation/reconfiguration.hpp):
+// the branch and bound against the exhaustive search it reproduces, on a line
+// abreast of n into a wedge (the search's worst shipped kind: many clear
+// assignments of nearly equal length).
+void BM_SlotAssignment(benchmark::State& st, int n, bool exhaustive) {
+  const auto from = follower_offsets({ShapeKind::LineAbreast, n, 40, 0}), to = follower_offsets({ShapeKind::Wedge, n, 60, 0});
+  for (auto _ : st) {
+    if (exhaustive) benchmark::DoNotOptimize(exhaustive_assignment(from, to, 12).slot_of.data());
+    else benchmark::DoNotOptimize(plan_reconfiguration(from, to, 5, 12).slot_of.data());
+  }
+}
+
 }  // namespace hfc::formation
 
 int main(int argc, char** argv) {
@@ -61,6 +77,13 @@ int main(int argc, char** argv) {
     benchmark::RegisterBenchmark(("Table3D/R50_15x20x10/" + to_string(s)).c_str(),
                                  [=](benchmark::State& st) { BM_Table3D(st, s); })
         ->Unit(benchmark::kMillisecond);
+  for (int n : {4, 6, 8, 10, 12, 15})
+    for (bool exhaustive : {true, false}) {
+      if (exhaustive && n > 8) continue;  // 10! = 3.6 million permutations: minutes
+      benchmark::RegisterBenchmark(("SlotAssignment/" + std::to_string(n) + (exhaustive ? "/exhaustive" : "/branch_and_bound")).c_str(),
+                                   [=](benchmark::State& st) { BM_SlotAssignment(st, n, exhaustive); })
+          ->Unit(benchmark::kMillisecond);
+    }
   benchmark::Initialize(&argc, argv);
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();

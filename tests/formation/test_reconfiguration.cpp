@@ -9,6 +9,7 @@
 #include <random>
 
 #include "error_message.hpp"
+#include "formation/exhaustive_assignment.hpp"
 #include "synthesis/formation/formation_shape.hpp"
 #include "synthesis/formation/reconfiguration.hpp"
 
@@ -102,7 +103,10 @@ TEST(Reconfiguration, ImpossibleClearanceAndBadInputsAreRefusedByName) {
   EXPECT_NE(refusal([&] { plan_reconfiguration(from, to, 8, 13.6); }).find("no assignment keeps the paths"), std::string::npos);
   EXPECT_NE(refusal([&] { plan_reconfiguration(from, to, 8, 13.6); }).find("and follower"), std::string::npos);
   EXPECT_NE(refusal([&] { plan_reconfiguration(from, {to[0]}, 8, 3); }).find("to: 1 slots for 4 followers"), std::string::npos);
-  EXPECT_NE(refusal([&] { plan_reconfiguration({}, {}, 8, 3); }).find("from: 1 to 8 followers"), std::string::npos);
+  EXPECT_NE(refusal([&] { plan_reconfiguration({}, {}, 8, 3); }).find("from: 1 to 15 followers"), std::string::npos);
+  EXPECT_NE(refusal([&] { plan_reconfiguration(std::vector<Eigen::Vector2d>(16, Eigen::Vector2d(1, 1)), std::vector<Eigen::Vector2d>(16, Eigen::Vector2d(2, 2)), 8, 3); })
+                .find("from: 1 to 15 followers"),
+            std::string::npos);
   EXPECT_NE(refusal([&] { plan_reconfiguration(from, to, 0, 3); }).find("step_max_m"), std::string::npos);
   EXPECT_NE(refusal([&] { plan_reconfiguration(from, to, 8, NAN); }).find("clearance_m"), std::string::npos);
   auto bad = to;
@@ -110,6 +114,69 @@ TEST(Reconfiguration, ImpossibleClearanceAndBadInputsAreRefusedByName) {
   EXPECT_NE(refusal([&] { plan_reconfiguration(from, bad, 8, 3); }).find("to[2]"), std::string::npos);
   // A path through the leader: one follower from ahead to behind.
   EXPECT_NE(refusal([&] { plan_reconfiguration({Eigen::Vector2d(20, 0)}, {Eigen::Vector2d(-20, 0)}, 8, 3); }).find("and the leader"), std::string::npos);
+}
+
+// Property: on every shape into every other (2 to 7 followers, spacings 15 to
+// 50 m, headings 0 and 0.4 rad: symmetric shapes, so ties in length abound)
+// and on random slot sets, the branch and bound takes the exhaustive search's
+// assignment, and refuses exactly where it finds none clear, naming the same
+// least distance.
+TEST(Reconfiguration, TheBranchAndBoundTakesTheExhaustiveSearchsAssignment) {
+  const ShapeKind kinds[] = {ShapeKind::LineAbreast, ShapeKind::Echelon, ShapeKind::Column, ShapeKind::Wedge, ShapeKind::Ring};
+  std::mt19937_64 rng(2026);
+  std::uniform_real_distribution<double> c(-60, 60), clearance(3, 25);
+  int clear = 0, refused = 0;
+  auto check = [&](const std::vector<Eigen::Vector2d>& from, const std::vector<Eigen::Vector2d>& to, double cl, const std::string& what) {
+    const Exhaustive e = exhaustive_assignment(from, to, cl);
+    try {
+      const ReconfigurationPlan p = plan_reconfiguration(from, to, 5, cl);
+      EXPECT_TRUE(e.clear) << what << ": the branch and bound found a clear assignment the exhaustive search did not";
+      EXPECT_EQ(p.slot_of, e.slot_of) << what;
+      ++clear;
+    } catch (const std::invalid_argument& x) {
+      EXPECT_FALSE(e.clear) << what << ": " << x.what();
+      EXPECT_NE(std::string(x.what()).find("the best comes " + std::to_string(e.nearest_least) + " m close"), std::string::npos) << what << ": " << x.what();
+      ++refused;
+    }
+  };
+  for (int n = 2; n <= 7; ++n)
+    for (const ShapeKind a : kinds)
+      for (const ShapeKind b : kinds)
+        for (const double spacing : {15.0, 30.0, 50.0}) {
+          if (n < 3 && (a == ShapeKind::Ring || b == ShapeKind::Ring)) continue;
+          const auto from = follower_offsets({a, n, 40, 0}), to = follower_offsets({b, n, spacing, n % 2 ? 0.4 : 0.0});
+          check(from, to, 10 + spacing / 5, to_string(a) + " -> " + to_string(b) + " " + std::to_string(n) + " at " + std::to_string(spacing));
+        }
+  for (int trial = 0; trial < 300; ++trial) {
+    const std::size_t n = 2 + static_cast<std::size_t>(trial % 6);
+    std::vector<Eigen::Vector2d> from(n), to(n);
+    for (std::size_t k = 0; k < n; ++k) from[k] = Eigen::Vector2d(c(rng), c(rng)), to[k] = Eigen::Vector2d(c(rng), c(rng));
+    check(from, to, clearance(rng) / 3, "random " + std::to_string(trial));
+  }
+  EXPECT_GT(clear, 100);  // both outcomes are exercised
+  EXPECT_GT(refused, 100);
+}
+
+// Beyond the exhaustive search's reach: a ring of 15 widened into a larger
+// ring and a line abreast of 12 into a wedge, planned, their paths recomputed
+// clear by sampling.
+TEST(Reconfiguration, FifteenFollowersArePlanned) {
+  for (const auto& [a, b] : {std::pair{ShapeKind::Ring, ShapeKind::Ring}, std::pair{ShapeKind::LineAbreast, ShapeKind::Wedge}}) {
+    const int n = a == ShapeKind::Ring ? 15 : 12;
+    const auto from = follower_offsets({a, n, 40, 0}), to = follower_offsets({b, n, 60, 0});
+    const ReconfigurationPlan p = plan_reconfiguration(from, to, 5, 12);
+    ASSERT_EQ(p.slot_of.size(), static_cast<std::size_t>(n));
+    double least = INFINITY;
+    for (std::size_t k = 0; k < p.slot_of.size(); ++k)
+      for (std::size_t l = k + 1; l < p.slot_of.size(); ++l)
+        least = std::min(least, sampled_segment_distance(from[k], to[static_cast<std::size_t>(p.slot_of[k])], from[l], to[static_cast<std::size_t>(p.slot_of[l])], 100));
+    EXPECT_GE(least, 12) << to_string(a) << " -> " << to_string(b);
+    EXPECT_NEAR(least, p.least_pair_distance_m, 1.0);  // within the sampling step
+  }
+  // And refused where none is clear (a line abreast of 15 into a column 10 m apart converges on the centre line).
+  const std::string m = testing::invalid_argument_message(
+      [] { plan_reconfiguration(follower_offsets({ShapeKind::LineAbreast, 15, 40, 0}), follower_offsets({ShapeKind::Column, 15, 10, 0}), 5, 12); });
+  EXPECT_NE(m.find("no assignment keeps the paths"), std::string::npos) << m;
 }
 
 }  // namespace
