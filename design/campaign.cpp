@@ -97,7 +97,7 @@ json SampleResult::to_json() const {
           {"reached", reached}, {"kept", kept}, {"fault", fault}, {"success", success}, {"time_to_ring1_s", maybe(time_to_ring1_s)},
           {"min_true_separation_m", maybe(min_true_separation_m)}, {"separation_lost", separation_lost}, {"obstacle_violations", obstacle_violations},
           {"min_obstacle_clearance_m", std::isfinite(min_obstacle_clearance_m) ? json(min_obstacle_clearance_m) : json(nullptr)},
-          {"obstacle_clearance_lost", obstacle_clearance_lost}, {"keeping_error_m", maybe(keeping_error_m)},
+          {"obstacle_clearance_lost", obstacle_clearance_lost}, {"leader_hold_drag_m", leader_hold_drag_m}, {"keeping_error_m", maybe(keeping_error_m)},
           {"velocity_margin_m_s", std::isnan(velocity_margin_m_s) ? json(nullptr) : json(velocity_margin_m_s)},
           {"saturation_share", saturation_share}, {"invariant_violation_ticks", invariant_violation_ticks}, {"detections", detections},
           {"off_model_detections", off_model_detections}, {"blend_cuts", blend_cuts}, {"reach_bound_ratio", maybe(reach_bound_ratio)},
@@ -122,6 +122,7 @@ SampleResult SampleResult::from_json(const json& j) {
     r.obstacle_violations = j.at("obstacle_violations").get<int>();
     r.min_obstacle_clearance_m = j.at("min_obstacle_clearance_m").is_null() ? std::numeric_limits<double>::infinity() : j["min_obstacle_clearance_m"].get<double>();
     r.obstacle_clearance_lost = j.at("obstacle_clearance_lost").get<bool>();
+    r.leader_hold_drag_m = j.at("leader_hold_drag_m").get<double>();
     r.keeping_error_m = or_minus_one(j, "keeping_error_m");
     r.velocity_margin_m_s = j.at("velocity_margin_m_s").is_null() ? std::numeric_limits<double>::quiet_NaN() : j["velocity_margin_m_s"].get<double>();
     r.saturation_share = j.at("saturation_share").get<double>();
@@ -204,7 +205,10 @@ SampleResult fly_point(const CampaignSpec& c, const flight::GainSet& g, const Po
     if (v.fault != flight::FaultCause::None && v.fault_time_s < first_fault) first_fault = v.fault_time_s, r.fault = flight::to_string(v.fault);
     if (v.ticks > 0) r.saturation_share = std::max(r.saturation_share, static_cast<double>(v.saturated_ticks) / static_cast<double>(v.ticks));
     r.invariant_violation_ticks += v.invariant_violation_ticks;
-    if (std::find(fs.begin(), fs.end(), v.id) == fs.end()) continue;
+    if (std::find(fs.begin(), fs.end(), v.id) == fs.end()) {
+      r.leader_hold_drag_m = std::max(r.leader_hold_drag_m, v.hold_reference_drag_m);
+      continue;
+    }
     r.detections += v.detections, r.off_model_detections += v.resynchronisations, r.blend_cuts += v.blend_cuts;
     if (v.time_to_ring1_s < 0) r.reached = false;
     else r.time_to_ring1_s = std::max(r.time_to_ring1_s, v.time_to_ring1_s);
@@ -330,6 +334,7 @@ Aggregate aggregate(const CampaignSpec& c, const std::vector<SampleResult>& rows
     } else if (r.min_obstacle_clearance_m < a.worst_obstacle_clearance_m) {
       a.worst_obstacle_clearance_m = r.min_obstacle_clearance_m, a.worst_obstacle_clearance_index = r.point.index;
     }
+    if (r.leader_hold_drag_m > a.worst_leader_hold_drag_m) a.worst_leader_hold_drag_m = r.leader_hold_drag_m, a.worst_leader_hold_drag_index = r.point.index;
     if (!std::isnan(r.velocity_margin_m_s) && !(r.velocity_margin_m_s >= a.worst_velocity_margin_m_s))
       a.worst_velocity_margin_m_s = r.velocity_margin_m_s, a.worst_velocity_margin_index = r.point.index;
     a.saturation_share_mean += r.saturation_share / static_cast<double>(rows.size());
@@ -632,13 +637,13 @@ std::string csv(const std::vector<SampleResult>& rows) {
   const std::vector<std::pair<std::string, double>> names =
       rows.empty() ? std::vector<std::pair<std::string, double>>{} : rows.front().parameters;
   for (const auto& [n, v] : names) o += "," + n;
-  o += ",success,reached,kept,fault,time_to_ring1_s,min_true_separation_m,separation_lost,obstacle_violations,min_obstacle_clearance_m,obstacle_clearance_lost,keeping_error_m,velocity_margin_m_s,saturation_share,invariant_violation_ticks,detections,off_model_detections,blend_cuts,reach_bound_ratio,reach_bound_s\n";
+  o += ",success,reached,kept,fault,time_to_ring1_s,min_true_separation_m,separation_lost,obstacle_violations,min_obstacle_clearance_m,obstacle_clearance_lost,leader_hold_drag_m,keeping_error_m,velocity_margin_m_s,saturation_share,invariant_violation_ticks,detections,off_model_detections,blend_cuts,reach_bound_ratio,reach_bound_s\n";
   for (const SampleResult& r : rows) {
     o += std::to_string(r.point.index) + "," + std::to_string(r.point.scenario) + "," + std::to_string(r.point.seed);
     for (const auto& [n, v] : r.parameters) o += "," + num(v);
     o += std::string(",") + (r.success ? "1" : "0") + "," + (r.reached ? "1" : "0") + "," + (r.kept ? "1" : "0") + "," + r.fault + "," +
          (r.time_to_ring1_s < 0 ? "" : num(r.time_to_ring1_s)) + "," + (r.min_true_separation_m < 0 ? "" : num(r.min_true_separation_m)) + "," + (r.separation_lost ? "1" : "0") + "," + std::to_string(r.obstacle_violations) + "," +
-         num(r.min_obstacle_clearance_m) + "," + (r.obstacle_clearance_lost ? "1" : "0") + "," + (r.keeping_error_m < 0 ? "" : num(r.keeping_error_m)) + "," + num(r.velocity_margin_m_s) + "," + num(r.saturation_share) + "," + std::to_string(r.invariant_violation_ticks) + "," + std::to_string(r.detections) + "," +
+         num(r.min_obstacle_clearance_m) + "," + (r.obstacle_clearance_lost ? "1" : "0") + "," + num(r.leader_hold_drag_m) + "," + (r.keeping_error_m < 0 ? "" : num(r.keeping_error_m)) + "," + num(r.velocity_margin_m_s) + "," + num(r.saturation_share) + "," + std::to_string(r.invariant_violation_ticks) + "," + std::to_string(r.detections) + "," +
          std::to_string(r.off_model_detections) + "," + std::to_string(r.blend_cuts) + "," + (r.reach_bound_ratio < 0 ? "" : num(r.reach_bound_ratio)) + "," +
          (r.reach_bound_s < 0 ? "" : num(r.reach_bound_s)) + "\n";
   }
@@ -685,6 +690,7 @@ void write_results(const CampaignSpec& c, const flight::GainSet& g, const Campai
                                     {"index", a.worst_separation_index}, {"lost", std::isnan(a.worst_separation_m)}}},
               {"worst_obstacle_clearance", {{"m", std::isfinite(a.worst_obstacle_clearance_m) ? json(a.worst_obstacle_clearance_m) : json(nullptr)},
                                             {"index", a.worst_obstacle_clearance_index}, {"lost", std::isnan(a.worst_obstacle_clearance_m)}}},
+              {"worst_leader_hold_drag", {{"m", a.worst_leader_hold_drag_m}, {"index", a.worst_leader_hold_drag_index}}},
               {"worst_velocity_margin", {{"m_s", std::isnan(a.worst_velocity_margin_m_s) ? json(nullptr) : json(a.worst_velocity_margin_m_s)},
                                          {"index", a.worst_velocity_margin_index}}},
               {"saturation_share", {{"mean", a.saturation_share_mean}, {"max", a.saturation_share_max}}},

@@ -59,6 +59,10 @@ struct SampleResult {
   /// inside); infinite: the scenario declares none. Lost (a distance not a number) is obstacle_clearance_lost.
   double min_obstacle_clearance_m = std::numeric_limits<double>::infinity();
   bool obstacle_clearance_lost = false;
+  /// The largest hold-reference drag of the vehicles that fly no formation (the leader;
+  /// VehicleRunSummary::hold_reference_drag_m): an obstacle certificate tolerates at most its
+  /// leader_drag_tolerance_m (docs/des.md "Obstacles"), so a row shows whether it applies.
+  double leader_hold_drag_m = 0;
   double keeping_error_m = -1;            ///< worst true distance to the desired position after ring 1; -1 if not reached
   double velocity_margin_m_s = std::numeric_limits<double>::quiet_NaN();  ///< the least v_max - |u| over followers; NaN: none in formation
   double saturation_share = 0;            ///< the largest share of ticks with a saturated servo, over vehicles
@@ -114,6 +118,8 @@ struct Aggregate {
   /// The least SampleResult::min_obstacle_clearance_m: infinite, no scenario declares an obstacle; NaN, a sample lost it.
   double worst_obstacle_clearance_m = std::numeric_limits<double>::infinity();
   long worst_obstacle_clearance_index = -1;
+  double worst_leader_hold_drag_m = 0;  ///< the largest SampleResult::leader_hold_drag_m
+  long worst_leader_hold_drag_index = -1;  ///< its sample (-1: no drag in any)
   double worst_velocity_margin_m_s = std::numeric_limits<double>::quiet_NaN();  ///< NaN: no sample flew in formation
   long worst_velocity_margin_index = -1;
   double saturation_share_mean = 0, saturation_share_max = 0;

@@ -137,6 +137,8 @@ int campaign(const Args& a, int rank, int ranks) {
     std::cout << "  least obstacle clearance: LOST (not a number) in sample " << agg.worst_obstacle_clearance_index << "\n";
   else if (std::isfinite(agg.worst_obstacle_clearance_m))
     std::cout << "  least obstacle clearance: " << agg.worst_obstacle_clearance_m << " m (sample " << agg.worst_obstacle_clearance_index << ")\n";
+  if (agg.worst_leader_hold_drag_index >= 0)
+    std::cout << "  largest leader hold drag: " << agg.worst_leader_hold_drag_m << " m (sample " << agg.worst_leader_hold_drag_index << ")\n";
   if (!std::isnan(agg.worst_velocity_margin_m_s))
     std::cout << "  least margin to the velocity bound: " << agg.worst_velocity_margin_m_s << " m/s (sample " << agg.worst_velocity_margin_index << ")\n";
   if (agg.detections > 0)

@@ -108,6 +108,8 @@ std::string summary_table(const io::json& d) {
   else if (d.contains("worst_obstacle_clearance") && d["worst_obstacle_clearance"]["m"].is_number())
     row("least obstacle clearance", num(d["worst_obstacle_clearance"]["m"]) + " m (sample " +
                                         std::to_string(d["worst_obstacle_clearance"]["index"].get<long>()) + ")");
+  if (d.contains("worst_leader_hold_drag") && d["worst_leader_hold_drag"]["index"].get<long>() >= 0)
+    row("largest leader hold drag", num(d["worst_leader_hold_drag"]["m"]) + " m (sample " + std::to_string(d["worst_leader_hold_drag"]["index"].get<long>()) + ")");
   if (d.contains("worst_velocity_margin") && d["worst_velocity_margin"]["m_s"].is_number())
     row("least margin to the velocity bound", num(d["worst_velocity_margin"]["m_s"]) + " m/s (sample " +
                                                   std::to_string(d["worst_velocity_margin"]["index"].get<long>()) + ")");

@@ -353,6 +353,24 @@ TEST(Campaign, AnObstacleClearanceIsAbsentWithoutObstaclesAndLostIsTheWorst) {
   EXPECT_TRUE(SampleResult::from_json(rows[1].to_json()).obstacle_clearance_lost);
 }
 
+// The leader's hold drag (what an obstacle certificate tolerates up to a bound)
+// is kept per row and its largest, with its sample, in the aggregate; none
+// dragged reads index -1.
+TEST(Campaign, TheLeadersHoldDragIsKeptPerRowAndItsLargestInTheAggregate) {
+  const CampaignSpec c = load_campaign_spec(spec_file("drags", "\"samples\": 3"));
+  std::vector<SampleResult> rows(3);
+  for (long i = 0; i < 3; ++i) rows[i].point.index = i, rows[i].success = true;
+  EXPECT_EQ(aggregate(c, rows).worst_leader_hold_drag_index, -1);
+  rows[0].leader_hold_drag_m = 1.5, rows[2].leader_hold_drag_m = 4.25;
+  const Aggregate a = aggregate(c, rows);
+  EXPECT_EQ(a.worst_leader_hold_drag_m, 4.25);
+  EXPECT_EQ(a.worst_leader_hold_drag_index, 2);
+  EXPECT_EQ(SampleResult::from_json(rows[2].to_json()).leader_hold_drag_m, 4.25);
+  io::json without = rows[0].to_json();
+  without.erase("leader_hold_drag_m");
+  EXPECT_THROW(SampleResult::from_json(without), DesignError) << "a row from before the field is refused, not read as never dragged";
+}
+
 // A follower moved to a new slot it has not reached is not "reached", whatever
 // it did before: "kept" is counted only once ring 1 is reached, so a sample
 // whose follower flew away from its new slot (seen: a 5 m/s wind in the wedge's
