@@ -119,7 +119,8 @@ ObstacleCertificate certify_obstacle_clearance(const ReconfigurationReport& plan
     e.clear = e.clearance.closed_m >= sc.separation_m;
     return e;
   };
-  for (const flight::Obstacle& o : sc.obstacles) {
+  for (const flight::Obstacle& o : sc.obstacles) {  // a virtual leader does not fly (the flight judges flying vehicles only)
+    if (leader->virtual_fixed) break;
     ObstacleCertificate::Entry e;
     e.vehicle = leader->id;
     c.entries.push_back(judge(e, {0, kInf, Eigen::Vector2d::Zero(), m.leader_true_m}, o));

@@ -53,7 +53,7 @@ struct ObstacleCertificate {
     analysis::WindowClearance clearance;
     bool clear = false;  ///< clearance.closed_m >= separation_m (with no drag of the leader's hold reference)
   };
-  std::vector<Entry> entries;
+  std::vector<Entry> entries;  ///< the leader's per obstacle (none for a virtual leader: it does not fly), then each follower's
   /// Per follower (the plan's order), per stage: the window it may fly the
   /// stage in, the slot as offset, and its reach (cells + follower_m): the
   /// tube it is certified to stay in (tested against flights).

@@ -45,8 +45,7 @@ void CoordinationLayer::enter(CoordinationMode mode, const StateEstimate& x, dou
   entry_t_ = x.time_s;
   height_ = height_m;
   radius_ = radius_m > 0 ? radius_m : p_.circle_radius_m;
-  hold_reference_ = x.position;
-  hold_drag_.setZero();  // the entry restarts the reference at the estimate (an obstacle certificate counts each entry)
+  hold_reference_ = x.position;  // hold_drag_ runs on: the restart's own offset is within the band, counted per entry by an obstacle certificate
   hold_heading_ = x.psi;
   hold_t_ = x.time_s;
   entered_ = true;

@@ -51,11 +51,12 @@ class CoordinationLayer {
   const Eigen::Vector4d& reference() const noexcept { return last_.reference; }
   /// Position hold: the farthest, horizontally, the band has moved the hold
   /// reference off the entry position plus the integral of the commanded
-  /// velocity (the norm of the clamps' summed displacements since the mode's
-  /// entry, its largest over every step since construction; m). The estimate
-  /// stays within the band (per axis) of the reference, so within this plus
-  /// the band of that nominal track: what an obstacle certificate takes of the
-  /// leader (docs/des.md "Obstacles"), measured here.
+  /// velocity (the norm of the clamps' summed displacements since
+  /// construction, its largest over every step; m). A mode's entry restarts
+  /// the reference at the estimate, within the band of it, and the sum runs
+  /// on across entries, so the reference is within this plus the band per
+  /// later entry of the first entry's nominal track: what an obstacle
+  /// certificate takes of the leader (docs/des.md "Obstacles"), measured here.
   double hold_drag_m() const noexcept { return hold_drag_m_; }
 
  private:
@@ -65,7 +66,7 @@ class CoordinationLayer {
   double entry_psi_ = 0, entry_t_ = 0, height_ = 0, radius_ = 0;
   Eigen::Vector3d hold_reference_ = Eigen::Vector3d::Zero();  ///< position hold: the integral of the commanded velocity
   double hold_t_ = 0;                                          ///< when it was last integrated
-  Eigen::Vector2d hold_drag_ = Eigen::Vector2d::Zero();  ///< the clamps' summed displacement since the entry
+  Eigen::Vector2d hold_drag_ = Eigen::Vector2d::Zero();  ///< the clamps' summed displacement since construction
   double hold_drag_m_ = 0;                               ///< hold_drag_m()
   double hold_heading_ = 0;  ///< heading hold: the integral of the commanded yaw rate (rad)
   bool entered_ = false, done_ = false;
