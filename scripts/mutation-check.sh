@@ -86,6 +86,7 @@ mutations=(
   "reach_flown_field|analysis/reach_time.cpp|return interpolate_flown(p, e.cell, u, x);|return interpolate(p, e.cell, u, x);|test_analysis|ReachTime.*"
   "reach_barrier_holds|design/reconfiguration_design.cpp|out.holds = bound <= given;|out.holds = true;|test_design|ReconfigureCommand.OnRing1TheFormed*"
   "assignment_total_bound|synthesis/formation/reconfiguration.cpp|longest_lb = std::max(longest_lb, shortest), total_lb += shortest;|longest_lb = std::max(longest_lb, shortest), total_lb += 2 * shortest;|test_formation|Reconfiguration.*"
+  "hold_drag_largest|flight/coordination_layer.cpp|hold_drag_m_ = std::max(hold_drag_m_, hold_drag_.norm());|hold_drag_m_ = hold_drag_.norm();|test_flight|PositionHold.*"
   "obstacle_closest_time|analysis/obstacle_clearance.cpp|if (v2 > 0) t = std::clamp(p.t0_s + (c - p.p0_m).dot(p.v_m_s) / v2, a, b);|if (v2 > 0) t = a;|test_analysis|ObstacleClearance.*"
   "obstacle_cells_reach|design/obstacle_certificate.cpp|plan.stage_reach_m[static_cast<std::size_t>(s)][k] + m.follower_m};|m.follower_m};|test_design|ReconfigureCommand.TheWedgeBreaksAroundAnObstacle*"
 )

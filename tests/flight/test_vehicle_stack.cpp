@@ -266,6 +266,39 @@ TEST(PositionHold, TheReferenceIntegratesTheCommandWithinTheBand) {
   EXPECT_EQ(plain.step(x, 30).hold_axes, 0);
 }
 
+// The hold drag (CoordinationLayer::hold_drag_m, what an obstacle certificate
+// tolerates of the leader): 0 while the band never clamps; otherwise the
+// farthest the clamps' summed horizontal displacement has taken the
+// reference off the integral, kept as its largest, running on across a mode's
+// entry; the vertical clamp is not counted.
+TEST(PositionHold, TheDragIsTheFarthestTheBandMovedTheReferenceOffTheIntegral) {
+  CoordinationParameters p = testing::loaded_gain_set("wedge_4_hold").vehicle("leader")->coordination;
+  p.hold_band_m = 2;
+  p.hold_axes = kHoldX | kHoldY | kHoldZ;
+  p.velocity_command_m_s = Eigen::Vector3d(1, 0, 0);
+  CoordinationLayer layer(p);
+  StateEstimate x;
+  x.position << 0, 0, 10;
+  x.time_s = 0;
+  layer.enter(CoordinationMode::Vel, x);
+  for (double t = 0.5; t <= 10; t += 0.5) x.position.x() = t, x.time_s = t, layer.step(x, t);  // it flies the command: no clamp
+  EXPECT_EQ(layer.hold_drag_m(), 0);
+  x.position.z() = 20;  // 10 m up: clamped on z only, not a horizontal drag
+  layer.step(x, 10.5);
+  EXPECT_EQ(layer.hold_drag_m(), 0);
+  x.position << 10.5, 5, 20;  // 5 m east: the reference is dragged 3 m east (to 2 m from the vehicle)
+  layer.step(x, 10.5);
+  EXPECT_NEAR(layer.hold_drag_m(), 3, 1e-12);
+  x.position << 11, 0, 20;  // back: dragged 1 m west, the net 2 m, the largest still 3 m
+  x.time_s = 11;
+  EXPECT_NEAR(layer.step(x, 11).hold_reference.y(), 2, 1e-12);
+  EXPECT_NEAR(layer.hold_drag_m(), 3, 1e-12);
+  layer.enter(CoordinationMode::Vel, x);  // a new entry restarts the reference at the estimate, the sum runs on
+  x.position << 11, 6, 20;
+  layer.step(x, 11);
+  EXPECT_NEAR(layer.hold_drag_m(), 6, 1e-12);  // net 2 m + 4 m east
+}
+
 // Emergency holds the position where it began only for a lost link or an
 // external abort, and only with a set's position hold (emergency_holds_position);
 // otherwise it stops with zero velocity alone, as before.
