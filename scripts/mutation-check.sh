@@ -59,7 +59,7 @@ mutations=(
   "pair_separation_judge|flight/sil_scenario.cpp|  if (!(d >= least)) least = d, at = t;|  if (!(d <= least)) least = d, at = t;|test_flight|MultiFollower.*:Obstacle.*"
   "cell_facets_vertices|synthesis/formation/spherical_controllers.cpp|    } else if (cf.vertices[static_cast<std::size_t>(k)] >> m & 1u) {|    } else if (true) {|test_formation_3d|*CellFacets*"
   "campaign_lost_separation|design/campaign.cpp|    } else if (r.separation_lost) {|    } else if (false) {|test_campaign|Campaign.ALost*"
-  "reconfiguration_clearance|synthesis/formation/reconfiguration.cpp|    if (least < clearance_m) continue;|    if (false) continue;|test_formation|Reconfiguration.*"
+  "reconfiguration_clearance|synthesis/formation/reconfiguration.cpp|      if (goal_ == Goal::Clear && l < clearance_) continue;|      if (false) continue;|test_formation|Reconfiguration.*"
   "reconfiguration_step_verdict|design/reconfiguration_design.cpp|    r.certified = r.certified && v.separated;|    r.certified = true;|test_design|ReconfigureCommand.Plans*"
   "leader_playout_cut|flight/leader_playout.cpp|  playout_s_ = sensor_delay_s + 2.5 * sample_period_s;|  playout_s_ = sensor_delay_s + 0.5 * sample_period_s;|test_flight|LeaderPlayout.*"
   "position_hold_band|flight/coordination_layer.cpp|        hold_reference_(a) = std::clamp(hold_reference_(a), x.position(a) - band, x.position(a) + band);|        hold_reference_(a) = hold_reference_(a) + 0 * band;|test_flight|PositionHold.*"
