@@ -16,9 +16,11 @@
 //   hfc-design figures [SPEC] [--out-dir DIR] [--formats png,svg,pdf]
 //       the Chapter 2 design figures (characteristic loci, sigma(G22) with
 //       ||G22|| marked, Bode magnitude of G_in entries) as PNG, SVG and PDF files.
-//   hfc-design followers [SPEC] [--json]
+//   hfc-design followers [SPEC] [--obstacles SCENARIO] [--json]
 //       the supervisors of N followers (shape, separation, policy from SPEC,
-//       hfc.multi_follower_spec/1) and their nonconflict, decided twice (docs/des.md)
+//       hfc.multi_follower_spec/1) and their nonconflict, decided twice, with
+//       --obstacles every vehicle's obstacle clearance (exit 1 when not
+//       certified); docs/des.md
 //   hfc-design reconfigure SPEC [--out DIR] [--obstacles SCENARIO] [--json]
 //       a shape switch for a flown formation (hfc.reconfiguration_spec/1): the
 //       slot assignment whose paths keep the clearance, the steps, each step
@@ -334,11 +336,20 @@ int report(const std::string& file_arg, const std::string& out_dir, const std::s
   return report_written(hfc::write_html_report(spec, c, checks, dir), pdf);
 }
 
-int followers(const std::string& spec_arg, bool json) {
+int followers(const std::string& spec_arg, const std::string& obstacles, bool json) {
   const hfc::MultiFollowerSpec spec = hfc::load_multi_follower_spec(or_default(spec_arg, "formation/column_8.json"));
   const hfc::MultiFollowerReport r = hfc::run_multi_follower_design(spec);
-  if (json) std::cout << hfc::to_json(r).dump(2) << "\n";
-  else std::cout << hfc::to_text(r);
+  std::optional<hfc::ObstacleCertificate> clear;
+  if (!obstacles.empty()) clear = hfc::certify_obstacle_clearance(r, obstacles);
+  if (json) {
+    hfc::io::json j = hfc::to_json(r);
+    j["obstacles"] = clear ? hfc::to_json(*clear) : hfc::io::json(nullptr);
+    std::cout << j.dump(2) << "\n";
+  } else {
+    std::cout << hfc::to_text(r);
+    if (clear) std::cout << hfc::to_text(*clear);
+  }
+  if (clear && !clear->certified) return 1;
   // A flown formation whose own supervisors (or, in a chain, whose horizons) do not keep every pair apart is a verdict, and a failing one.
   if (spec.flight && spec.flight->chain) return r.chain_separate ? 0 : 1;
   return r.own_separation && !r.own_separation->separated ? 1 : 0;
@@ -580,10 +591,11 @@ int main(int argc, char** argv) {
 
     std::string aut_file;
     bool aut_json = false, ver_json = false;
-    std::string fol_spec;
+    std::string fol_spec, fol_obstacles;
     bool fol_json = false;
     CLI::App* fol = app.add_subcommand("followers", "the supervisors of N followers and their nonconflict, decided twice (docs/des.md)");
     fol->add_option("spec", fol_spec, "the multi-follower spec (hfc.multi_follower_spec/1)");
+    fol->add_option("--obstacles", fol_obstacles, "a scenario flying the formation: certify every vehicle's clearance to its obstacles");
     fol->add_flag("--json", fol_json, "the verdict as JSON (hfc.multi_follower_verdict/1, docs/des.md)");
     std::string rec_spec, rec_out, rec_obstacles;
     bool rec_json = false;
@@ -667,7 +679,7 @@ int main(int argc, char** argv) {
     if (form->parsed()) return formation(form_spec, form_out, form_solver);
     if (sup->parsed()) return supervisors(sup_spec, sup_out, sup_json);
     if (fig->parsed()) return figures(fig_spec, fig_dir, hfc::plots::parse_formats(fig_formats));
-    if (fol->parsed()) return followers(fol_spec, fol_json);
+    if (fol->parsed()) return followers(fol_spec, fol_obstacles, fol_json);
     if (aut->parsed()) return automaton(aut_file, aut_json);
     if (rec->parsed()) return reconfigure(rec_spec, rec_out, rec_obstacles, rec_json);
     if (plt->parsed()) {

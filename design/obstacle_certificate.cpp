@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <limits>
 #include <sstream>
 
@@ -31,10 +32,17 @@ constexpr const char* kAssumes =
     "never grows within a stage); and each step's timing as the plan states it (on ring 1: every step's time to ring 1 within the reach "
     "barrier's bound, or the stage unbounded in time; on time: each step begins with ring 1 kept, as the plan's certificate assumes)";
 
-}  // namespace
+// What the two certificates share: the scenario checked against the flight
+// binding (its followers flying `mission_ok`'s missions from the binding's
+// starts about `slots`, one leader), the leader's nominal track and the
+// margins, then every vehicle judged. `windows(k, tm)` gives follower k's
+// stages (window, slot, cells' reach without the margin), its mission
+// starting at tm.
+using MissionCheck = std::function<std::string(std::size_t k, const flight::Mission& m)>;  // "" or why not
+using StageWindows = std::function<std::vector<analysis::ClearanceWindow>(std::size_t k, double tm)>;
 
-ObstacleCertificate certify_obstacle_clearance(const ReconfigurationReport& plan, const std::string& scenario_file) {
-  const FlightBinding& b = *plan.spec.followers.flight;
+ObstacleCertificate certify(const FlightBinding& b, const std::vector<Eigen::Vector2d>& slots, const std::string& scenario_file,
+                            const MissionCheck& mission_ok, const StageWindows& windows) {
   const flight::ScenarioLoad sl = flight::load_scenario(scenario_file);
   if (!sl) throw DesignError(sl.error);
   const flight::Scenario& sc = *sl;
@@ -42,32 +50,28 @@ ObstacleCertificate certify_obstacle_clearance(const ReconfigurationReport& plan
   if (sc.obstacles.empty()) fail("/obstacles: none declared, nothing to certify");
   if (!(sc.separation_m > 0)) fail("/separation_m: the scenario declares no clearance to keep");
   if (sc.sil.gps_sigma_m != b.gps_own_sigma_m || sc.sil.sensor_delay_s != b.sensor_delay_s)
-    fail("/gps, /sensor_delay_s: differ from the flight binding's scenario " + b.scenario + " (the plan's starts and uncertainty come from it)");
+    fail("/gps, /sensor_delay_s: differ from the flight binding's scenario " + b.scenario + " (the starts and the uncertainty come from it)");
   ObstacleCertificate c;
   c.scenario = scenario_file;
   c.separation_m = sc.separation_m;
   c.assumes = kAssumes;
 
-  // The vehicles: the binding's followers flying the plan's missions, and one leader.
+  // The vehicles: the binding's followers flying the missions judged, and one leader.
   const std::size_t n = b.ids.size();
   std::vector<const flight::ScenarioVehicle*> follower(n, nullptr);
   const flight::ScenarioVehicle* leader = nullptr;
   for (const auto& v : sc.vehicles) {
     const auto it = std::find(b.ids.begin(), b.ids.end(), v.id);
     if (it != b.ids.end()) follower[static_cast<std::size_t>(it - b.ids.begin())] = &v;
-    else if (leader) fail("/vehicles: " + leader->id + " and " + v.id + " both fly outside the plan: one leader expected");
+    else if (leader) fail("/vehicles: " + leader->id + " and " + v.id + " are both outside the formation: one leader expected");
     else leader = &v;
   }
-  if (!leader) fail("/vehicles: no leader (every vehicle is one of the plan's followers)");
+  if (!leader) fail("/vehicles: no leader (every vehicle is one of the formation's followers)");
   for (std::size_t k = 0; k < n; ++k) {
-    if (!follower[k]) fail("/vehicles: follower " + b.ids[k] + " of the plan is missing");
-    const flight::MissionLoad m = flight::parse_mission(plan.missions[k].dump(), scenario_file);
-    if (!m) throw DesignError("internal: the plan's mission for " + b.ids[k] + " does not load: " + m.error);
-    const auto& flown = follower[k]->mission.tasks;
-    bool same = flown.size() == m->tasks.size();
-    for (std::size_t i = 0; same && i < flown.size(); ++i) same = same_task(flown[i], m->tasks[i]);
-    if (!same) fail("/vehicles: " + b.ids[k] + "'s mission " + follower[k]->mission_file + " is not the plan's (hfc-design reconfigure " + plan.spec.file + " --out DIR writes it)");
-    const Eigen::Vector2d from_slot = (follower[k]->initial_position - leader->initial_position).head<2>() - plan.stages[0][k];
+    if (!follower[k]) fail("/vehicles: follower " + b.ids[k] + " of the formation is missing");
+    if (const std::string why = mission_ok(k, follower[k]->mission); !why.empty())
+      fail("/vehicles: " + b.ids[k] + "'s mission " + follower[k]->mission_file + " " + why);
+    const Eigen::Vector2d from_slot = (follower[k]->initial_position - leader->initial_position).head<2>() - slots[k];
     if ((from_slot - b.start_from_slot[k]).norm() > 1e-6)
       fail("/vehicles: " + b.ids[k] + " starts elsewhere relative to its slot than in the flight binding's scenario " + b.scenario);
   }
@@ -125,34 +129,19 @@ ObstacleCertificate certify_obstacle_clearance(const ReconfigurationReport& plan
     e.vehicle = leader->id;
     c.entries.push_back(judge(e, {0, kInf, Eigen::Vector2d::Zero(), m.leader_true_m}, o));
   }
-  // The stages' windows: stage s is flown from its step's earliest time to the next step's latest. A step comes
-  // its task's time after the last (on ring 1: at most the larger of that and the stage's bound to ring 1), plus a
-  // supervision step and a tick; stage 0 from the start of the flight.
-  const bool on_ring1 = plan.spec.advance == ReconfigurationSpec::Advance::OnRing1;
-  const int last = static_cast<int>(plan.stages.size()) - 1;
   for (std::size_t k = 0; k < n; ++k) {
-    const double tm = follower[k]->start_mission_s;
-    double earliest = 0, latest = tm;
     ObstacleCertificate::Entry worst;
     bool any = false;
-    c.windows.emplace_back();
-    for (int s = 0; s <= last; ++s) {
-      const double task = s == 0 ? plan.spec.at_s : s == last ? kInf : s == plan.plan.steps && plan.spec.return_after_s > 0 ? plan.spec.return_after_s : plan.spec.step_s;
-      const auto& bounds = plan.reach_barrier.stage_bound_s;
-      const double bound = static_cast<std::size_t>(s) < bounds.size() ? bounds[static_cast<std::size_t>(s)] : kInf;
-      const double next_earliest = (s == 0 ? tm : earliest) + task;
-      const double next_latest = latest + (on_ring1 ? std::max(task, bound) : task) + task_slack;
-      const analysis::ClearanceWindow w{earliest, s == last ? kInf : next_latest, plan.stages[static_cast<std::size_t>(s)][k],
-                                        plan.stage_reach_m[static_cast<std::size_t>(s)][k] + m.follower_m};
-      c.windows.back().push_back(w);
+    c.windows.push_back(windows(k, follower[k]->start_mission_s));
+    for (std::size_t s = 0; s < c.windows.back().size(); ++s) {
+      analysis::ClearanceWindow& w = c.windows.back()[s];
+      w.reach_m += m.follower_m;
       for (const flight::Obstacle& o : sc.obstacles) {
         ObstacleCertificate::Entry e;
-        e.vehicle = b.ids[k], e.stage = s;
+        e.vehicle = b.ids[k], e.stage = static_cast<int>(s);
         e = judge(e, w, o);
         if (!any || e.clearance.closed_m < worst.clearance.closed_m) worst = e, any = true;
       }
-      earliest = next_earliest, latest = next_latest;
-      if (!std::isfinite(latest)) latest = kInf;
     }
     c.entries.push_back(worst);
   }
@@ -160,6 +149,70 @@ ObstacleCertificate certify_obstacle_clearance(const ReconfigurationReport& plan
   c.leader_drag_tolerance_m = kInf;
   for (const auto& e : c.entries) c.leader_drag_tolerance_m = std::min(c.leader_drag_tolerance_m, e.clearance.closed_m - sc.separation_m);
   return c;
+}
+
+// The cells a follower's supervisor may take it to from `starts`: the outer radius of their outermost ring
+// (the region rule never moves it outwards).
+double starts_reach(const formation::PolarPartition& p, const std::vector<formation::CellIndex>& starts) {
+  double r = 0;
+  for (const formation::CellIndex& c : starts) r = std::max(r, p.r(c.ring + 1));
+  return r;
+}
+
+}  // namespace
+
+ObstacleCertificate certify_obstacle_clearance(const ReconfigurationReport& plan, const std::string& scenario_file) {
+  const FlightBinding& b = *plan.spec.followers.flight;
+  const MissionCheck mission_ok = [&](std::size_t k, const flight::Mission& flown) -> std::string {
+    const flight::MissionLoad m = flight::parse_mission(plan.missions[k].dump(), scenario_file);
+    if (!m) throw DesignError("internal: the plan's mission for " + b.ids[k] + " does not load: " + m.error);
+    bool same = flown.tasks.size() == m->tasks.size();
+    for (std::size_t i = 0; same && i < flown.tasks.size(); ++i) same = same_task(flown.tasks[i], m->tasks[i]);
+    return same ? "" : "is not the plan's (hfc-design reconfigure " + plan.spec.file + " --out DIR writes it)";
+  };
+  // Stage s is flown from its step's earliest time to the next step's latest. A step comes its task's time after
+  // the last (on ring 1: at most the larger of that and the stage's bound to ring 1), plus a supervision step and
+  // a tick; stage 0 from the start of the flight.
+  const flight::ScenarioLoad sl = flight::load_scenario(scenario_file);
+  if (!sl) throw DesignError(sl.error);
+  const double task_slack = (sl->stack.supervision_every + 1) / sl->control_rate_hz;
+  const bool on_ring1 = plan.spec.advance == ReconfigurationSpec::Advance::OnRing1;
+  const int last = static_cast<int>(plan.stages.size()) - 1;
+  const StageWindows windows = [&](std::size_t k, double tm) {
+    std::vector<analysis::ClearanceWindow> out;
+    double earliest = 0, latest = tm;
+    for (int s = 0; s <= last; ++s) {
+      const double task = s == 0 ? plan.spec.at_s : s == last ? kInf : s == plan.plan.steps && plan.spec.return_after_s > 0 ? plan.spec.return_after_s : plan.spec.step_s;
+      const auto& bounds = plan.reach_barrier.stage_bound_s;
+      const double bound = static_cast<std::size_t>(s) < bounds.size() ? bounds[static_cast<std::size_t>(s)] : kInf;
+      const double next_earliest = (s == 0 ? tm : earliest) + task;
+      const double next_latest = latest + (on_ring1 ? std::max(task, bound) : task) + task_slack;
+      out.push_back({earliest, s == last ? kInf : next_latest, plan.stages[static_cast<std::size_t>(s)][k], plan.stage_reach_m[static_cast<std::size_t>(s)][k]});
+      earliest = next_earliest, latest = next_latest;
+    }
+    return out;
+  };
+  return certify(b, plan.stages[0], scenario_file, mission_ok, windows);
+}
+
+ObstacleCertificate certify_obstacle_clearance(const MultiFollowerReport& formation, const std::string& scenario_file) {
+  const MultiFollowerSpec& spec = formation.spec;
+  if (!spec.flight) throw DesignError(spec.file + ": no \"flight\" binding: an obstacle clearance is certified for a formation that flies");
+  const FlightBinding& b = *spec.flight;
+  if (b.chain)
+    throw DesignError(spec.file + ": a chain (interface.references \"chain\"): its followers' deviations add up along it, which the obstacle certificate does not bound");
+  // A formation keeping its gain set's slots: Formation tasks that move no slot, for the whole flight.
+  const MissionCheck mission_ok = [&](std::size_t k, const flight::Mission& m) -> std::string {
+    if (m.tasks.empty()) return "is empty";
+    for (const flight::MissionTask& t : m.tasks)
+      if (t.mode != flight::CoordinationMode::FormationVel || (t.has_offset && (t.offset_m.head<2>() - spec.problem.offsets[k]).norm() > 1e-9))
+        return "flies other than Formation at its gain set's slot (a reconfiguration is certified by hfc-design reconfigure --obstacles)";
+    return "";
+  };
+  const StageWindows windows = [&](std::size_t k, double) {
+    return std::vector<analysis::ClearanceWindow>{{0, kInf, spec.problem.offsets[k], starts_reach(spec.problem.partition, b.starts[k])}};
+  };
+  return certify(b, spec.problem.offsets, scenario_file, mission_ok, windows);
 }
 
 nlohmann::json to_json(const ObstacleCertificate& c) {
@@ -192,7 +245,8 @@ std::string to_text(const ObstacleCertificate& c) {
   o << buf;
   for (const auto& e : c.entries) {
     std::snprintf(buf, sizeof buf, "  %s from %s: at least %.2f m clear (sampled %.2f m; %s, %.0f to %s s, reach %.2f m): %s\n", e.vehicle.c_str(),
-                  e.obstacle.c_str(), e.clearance.closed_m, e.clearance.sampled_m, e.stage < 0 ? "whole flight" : ("step " + std::to_string(e.stage)).c_str(),
+                  e.obstacle.c_str(), e.clearance.closed_m, e.clearance.sampled_m,
+                  e.stage < 0 || (e.from_s == 0 && !std::isfinite(e.to_s)) ? "whole flight" : ("step " + std::to_string(e.stage)).c_str(),
                   e.from_s, std::isfinite(e.to_s) ? std::to_string(static_cast<long>(e.to_s)).c_str() : "end", e.reach_m,
                   e.clear ? "clear" : "NOT CLEAR of the separation");
     o << buf;

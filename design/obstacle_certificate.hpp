@@ -1,6 +1,7 @@
 #pragma once
-// The obstacle clearance of a reconfiguration's flight, certified at design
-// time (`hfc-design reconfigure SPEC --obstacles SCENARIO`, docs/des.md
+// The obstacle clearance of a reconfiguration's or a formation's flight,
+// certified at design time (`hfc-design reconfigure SPEC --obstacles
+// SCENARIO`, `hfc-design followers SPEC --obstacles SCENARIO`, docs/des.md
 // "Obstacles"): every vehicle of the scenario against every declared
 // obstacle, over the whole flight. The leader is bounded about its nominal
 // track (its mission's commanded velocity integrated from its initial
@@ -67,6 +68,11 @@ struct ObstacleCertificate {
 /// missions other than the plan's, starts or GPS other than the flight
 /// binding's, no obstacles. A clearance below the separation is a verdict.
 ObstacleCertificate certify_obstacle_clearance(const ReconfigurationReport& plan, const std::string& scenario_file);
+/// The same for a formation keeping its gain set's slots (`hfc-design
+/// followers SPEC --obstacles SCENARIO`): one stage, the whole flight, each
+/// follower within the rings of its starts; the followers' missions must be
+/// Formation tasks at their slots. Refused for a chain and without a flight binding.
+ObstacleCertificate certify_obstacle_clearance(const MultiFollowerReport& formation, const std::string& scenario_file);
 
 nlohmann::json to_json(const ObstacleCertificate& c);  ///< the plan's `obstacles` member (docs/des.md)
 std::string to_text(const ObstacleCertificate& c);

@@ -13,6 +13,7 @@
 #include "command_runner.hpp"
 #include "design/json_io.hpp"
 #include "design/obstacle_certificate.hpp"
+#include "synthesis/state_space.hpp"
 #include "design/reconfiguration_design.hpp"
 #include "flight/telemetry_log.hpp"
 #include "flight_fixture.hpp"
@@ -76,8 +77,7 @@ std::string scenario_with_obstacles(const std::string& name, const io::json& obs
 // leader's measured hold drag widens every tube (the certificate's
 // assumption: at most its tolerance, checked where it is certified); every
 // measured obstacle clearance is at least the certified one less that drag.
-void expect_inside_the_certificates_tubes(const flight::RunSummary& run, const ObstacleCertificate& c, const ReconfigurationReport& r) {
-  const FlightBinding& b = *r.spec.followers.flight;
+void expect_inside_the_certificates_tubes(const flight::RunSummary& run, const ObstacleCertificate& c, const FlightBinding& b) {
   const auto leader = std::find_if(run.vehicles.begin(), run.vehicles.end(), [&](const auto& v) { return std::find(b.ids.begin(), b.ids.end(), v.id) == b.ids.end(); });
   ASSERT_NE(leader, run.vehicles.end());
   const double drag = leader->hold_reference_drag_m;
@@ -118,7 +118,7 @@ void expect_inside_the_certificates_tubes(const flight::RunSummary& run, const O
         if (x[t] < w.from_s || x[t] > w.to_s) continue;
         use = std::min(use, (Eigen::Vector2d(x[tx], x[ty]) - nominal - w.offset_m).norm() / (w.reach_m + drag));
         if (x[fa] > 0.5)
-          use_cells = std::min(use_cells, (Eigen::Vector2d(x[ex] - x[lx], x[ey] - x[ly]) - w.offset_m).norm() / (r.stage_reach_m[s][k] + cells_slack));
+          use_cells = std::min(use_cells, (Eigen::Vector2d(x[ex] - x[lx], x[ey] - x[ly]) - w.offset_m).norm() / (w.reach_m - c.margins.follower_m + cells_slack));
       }
       outside += !(use <= 1);
       worst_true = std::max(worst_true, use);
@@ -435,13 +435,13 @@ TEST(ReconfigureCommand, TheWedgeBreaksAroundAnObstacleAndReforms) {
     const flight::RunSummary run = flight::run_scenario(sb, testing::loaded_gain_set("wedge_4_hold"), testing::run_dir("obstacle_beside"));
     EXPECT_EQ(run.obstacle_violations(), 0);
     SCOPED_TRACE("beside");
-    expect_inside_the_certificates_tubes(run, clear, r);
+    expect_inside_the_certificates_tubes(run, clear, *r.spec.followers.flight);
   }
   const flight::Scenario s = testing::scenario("wedge_4_obstacle");
   for (const flight::PlantKind plant : {flight::PlantKind::Linear, flight::PlantKind::Nonlinear}) {
     SCOPED_TRACE(flight::to_string(plant));
     const flight::RunSummary run = fly_separated("wedge_4_obstacle", "wedge_4_hold", plant);
-    expect_inside_the_certificates_tubes(run, cert, r);
+    expect_inside_the_certificates_tubes(run, cert, *r.spec.followers.flight);
     EXPECT_EQ(run.obstacle_violations(), 0);
     ASSERT_EQ(run.clearances.size(), 5u);
     for (const auto& c : run.clearances) EXPECT_GE(c.min_clearance_m, s.separation_m) << c.vehicle;
@@ -462,6 +462,26 @@ TEST(ReconfigureCommand, TheWedgeBreaksAroundAnObstacleAndReforms) {
   EXPECT_GT(run.obstacle_violations(), 0);
   for (const auto& c : run.clearances)
     if (c.vehicle == "f3") { EXPECT_LT(c.min_clearance_m, plain.separation_m); }
+  // The formation's own certificate (hfc-design followers --obstacles) refuses it, naming f3 among others;
+  // the flight lies inside its tubes (one stage: the whole flight).
+  io::json plain_json = io::read_json_file(scenario_with_obstacles("wedge_4_obstacle", io::read_json_file(testing::data_path("scenarios/wedge_4_obstacle.json"))["obstacles"]));
+  for (auto& v : plain_json["vehicles"])
+    if (v["id"] != "leader") v["mission"] = testing::data_path("missions/follower_formation.json");
+  const std::string plain_file = (testing::scratch("reconfigure", "obstacles") / "plain.json").string();
+  std::ofstream(plain_file) << plain_json.dump(1);
+  const MultiFollowerReport formed = run_multi_follower_design(r.spec.followers);
+  const ObstacleCertificate plain_cert = certify_obstacle_clearance(formed, plain_file);
+  EXPECT_FALSE(plain_cert.certified);
+  for (const auto& e : plain_cert.entries)
+    if (e.vehicle == "f3") EXPECT_FALSE(e.clear);
+  expect_inside_the_certificates_tubes(run, plain_cert, *r.spec.followers.flight);
+  // Its shipped missions are not a formation keeping its slots: refused, naming the mission.
+  try {
+    certify_obstacle_clearance(formed, testing::data_path("scenarios/wedge_4_obstacle.json"));
+    ADD_FAILURE() << "a reconfiguration's missions accepted as a formation's";
+  } catch (const hfc::DesignError& e) {
+    EXPECT_NE(std::string(e.what()).find("flies other than Formation at its gain set's slot"), std::string::npos) << e.what();
+  }
 }
 
 // The command with --obstacles: the on-ring-1 switch (17 s) against a mast on
