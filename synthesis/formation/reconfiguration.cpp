@@ -82,6 +82,10 @@ ReconfigurationPlan evaluate(const AssignmentGeometry& g, const std::vector<int>
 //    total at least the partial one plus each remaining follower's shortest free path).
 //  - Nearest (for the refusal, when none is clear): the assignment whose least distance is largest; a partial
 //    least at most the best one found cannot become larger.
+// The pruning compares with the best found so far under take()'s 1e-9 tolerances, as the exhaustive search
+// compares each permutation; only near-ties that straddle 1e-9 (lengths equal to within a nanometre, yet not
+// to within rounding) could resolve differently from the exhaustive order. Symmetric shapes tie to within
+// rounding, which it handles (the property test's shape pairs).
 class AssignmentSearch {
  public:
   enum class Goal { Clear, Nearest };
@@ -92,8 +96,6 @@ class AssignmentSearch {
     return found_;
   }
   const std::vector<int>& best() const { return best_perm_; }
-  double best_least() const { return best_least_; }
-  long long nodes() const { return nodes_; }
 
  private:
   void descend(std::size_t k, double longest, double total, double least) {
