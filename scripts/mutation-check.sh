@@ -88,7 +88,7 @@ mutations=(
   "assignment_total_bound|synthesis/formation/reconfiguration.cpp|longest_lb = std::max(longest_lb, shortest), total_lb += shortest;|longest_lb = std::max(longest_lb, shortest), total_lb += 2 * shortest;|test_formation|Reconfiguration.*"
   "hold_drag_largest|flight/coordination_layer.cpp|hold_drag_m_ = std::max(hold_drag_m_, hold_drag_.norm());|hold_drag_m_ = hold_drag_.norm();|test_flight|PositionHold.*"
   "obstacle_closest_time|analysis/obstacle_clearance.cpp|if (v2 > 0) t = std::clamp(p.t0_s + (c - p.p0_m).dot(p.v_m_s) / v2, a, b);|if (v2 > 0) t = a;|test_analysis|ObstacleClearance.*"
-  "obstacle_cells_reach|design/obstacle_certificate.cpp|plan.stage_reach_m[static_cast<std::size_t>(s)][k] + m.follower_m};|m.follower_m};|test_design|ReconfigureCommand.TheWedgeBreaksAroundAnObstacle*"
+  "obstacle_cells_reach|design/obstacle_certificate.cpp|plan.stages[static_cast<std::size_t>(s)][k], plan.stage_reach_m[static_cast<std::size_t>(s)][k]});|plan.stages[static_cast<std::size_t>(s)][k], 0.0});|test_design|ReconfigureCommand.TheWedgeBreaksAroundAnObstacle*"
 )
 
 # Six fields each: a "|" inside a text would shift the others (and once made
