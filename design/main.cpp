@@ -16,19 +16,21 @@
 //   hfc-design figures [SPEC] [--out-dir DIR] [--formats png,svg,pdf]
 //       the Chapter 2 design figures (characteristic loci, sigma(G22) with
 //       ||G22|| marked, Bode magnitude of G_in entries) as PNG, SVG and PDF files.
-//   hfc-design followers [SPEC] [--obstacles SCENARIO] [--json]
+//   hfc-design followers [SPEC] [--obstacles SCENARIO [--out DIR]] [--json]
 //       the supervisors of N followers (shape, separation, policy from SPEC,
 //       hfc.multi_follower_spec/1) and their nonconflict, decided twice, with
 //       --obstacles every vehicle's obstacle clearance (exit 1 when not
-//       certified); docs/des.md
+//       certified) and with --out the leader's mission, its hold drag limited
+//       to the certificate's tolerance (DIR/LEADER.json); docs/des.md
 //   hfc-design reconfigure SPEC [--out DIR] [--obstacles SCENARIO] [--json]
 //       a shape switch for a flown formation (hfc.reconfiguration_spec/1): the
 //       slot assignment whose paths keep the clearance, the steps, each step
 //       certified by the followers' own supervisors, with --obstacles every
 //       vehicle's clearance to the scenario's obstacles (the scenario flying
 //       the plan's missions), and with --out one mission per follower
-//       (DIR/ID.json; none, and exit 1, when a step or an obstacle clearance
-//       is not certified); docs/des.md
+//       (DIR/ID.json), with --obstacles the leader's too, its hold drag
+//       limited to the certificate's tolerance (none, and exit 1, when a step
+//       or an obstacle clearance is not certified); docs/des.md
 //   hfc-design automaton FILE [--json]
 //       reads an automaton file (docs/des.md) and reports its size and whether
 //       it is nonblocking; a malformed file is an error naming the item.
@@ -336,18 +338,24 @@ int report(const std::string& file_arg, const std::string& out_dir, const std::s
   return report_written(hfc::write_html_report(spec, c, checks, dir), pdf);
 }
 
-int followers(const std::string& spec_arg, const std::string& obstacles, bool json) {
+int followers(const std::string& spec_arg, const std::string& obstacles, const std::string& out_dir, bool json) {
+  if (!out_dir.empty() && obstacles.empty()) throw hfc::DesignError("--out: only with --obstacles (it is where the leader's mission is written)");
   const hfc::MultiFollowerSpec spec = hfc::load_multi_follower_spec(or_default(spec_arg, "formation/column_8.json"));
   const hfc::MultiFollowerReport r = hfc::run_multi_follower_design(spec);
   std::optional<hfc::ObstacleCertificate> clear;
   if (!obstacles.empty()) clear = hfc::certify_obstacle_clearance(r, obstacles);
+  std::string written;
+  if (clear && !out_dir.empty()) written = hfc::write_leader_mission(*clear, usable_out_dir(out_dir));
   if (json) {
     hfc::io::json j = hfc::to_json(r);
     j["obstacles"] = clear ? hfc::to_json(*clear) : hfc::io::json(nullptr);
+    j["leader_mission_file"] = written.empty() ? hfc::io::json(nullptr) : hfc::io::json(written);
     std::cout << j.dump(2) << "\n";
   } else {
     std::cout << hfc::to_text(r);
     if (clear) std::cout << hfc::to_text(*clear);
+    if (!written.empty()) std::cout << "wrote " << written << "\n";
+    if (clear && !clear->certified && !out_dir.empty()) std::cout << "no mission written: the obstacle clearance is not certified\n";
   }
   if (clear && !clear->certified) return 1;
   // A flown formation whose own supervisors (or, in a chain, whose horizons) do not keep every pair apart is a verdict, and a failing one.
@@ -365,7 +373,15 @@ int reconfigure(const std::string& spec_file, const std::string& out_dir, const 
   const bool certified = r.certified && (!clear || clear->certified);
   std::vector<std::string> written;
   // Nothing uncertified reaches a vehicle: the verdict is printed, no mission written, exit 1.
-  if (!out_dir.empty() && certified) written = hfc::write_reconfiguration_missions(r, usable_out_dir(out_dir));
+  if (!out_dir.empty() && certified) {
+    written = hfc::write_reconfiguration_missions(r, usable_out_dir(out_dir));
+    try {  // with the obstacles, the leader's too (its hold drag limited to the certificate's tolerance); all or none
+      if (clear) written.push_back(hfc::write_leader_mission(*clear, out_dir));
+    } catch (const std::exception&) {
+      for (const std::string& w : written) std::filesystem::remove(w);
+      throw;
+    }
+  }
   if (json) {
     hfc::io::json j = hfc::to_json(r);
     j["obstacles"] = clear ? hfc::to_json(*clear) : hfc::io::json(nullptr);
@@ -591,17 +607,18 @@ int main(int argc, char** argv) {
 
     std::string aut_file;
     bool aut_json = false, ver_json = false;
-    std::string fol_spec, fol_obstacles;
+    std::string fol_spec, fol_obstacles, fol_out;
     bool fol_json = false;
     CLI::App* fol = app.add_subcommand("followers", "the supervisors of N followers and their nonconflict, decided twice (docs/des.md)");
     fol->add_option("spec", fol_spec, "the multi-follower spec (hfc.multi_follower_spec/1)");
     fol->add_option("--obstacles", fol_obstacles, "a scenario flying the formation: certify every vehicle's clearance to its obstacles");
+    fol->add_option("--out", fol_out, "with --obstacles: the folder the leader's mission (LEADER.json, its hold drag limited) is written to when certified");
     fol->add_flag("--json", fol_json, "the verdict as JSON (hfc.multi_follower_verdict/1, docs/des.md)");
     std::string rec_spec, rec_out, rec_obstacles;
     bool rec_json = false;
     CLI::App* rec = app.add_subcommand("reconfigure", "a shape switch for a flown formation: slot assignment, steps, one mission per follower (docs/des.md)");
     rec->add_option("spec", rec_spec, "the reconfiguration spec (hfc.reconfiguration_spec/1)")->required();
-    rec->add_option("--out", rec_out, "the folder the followers' missions (ID.json) are written to");
+    rec->add_option("--out", rec_out, "the folder the followers' missions (ID.json), with --obstacles the leader's too, are written to");
     rec->add_option("--obstacles", rec_obstacles, "a scenario flying the plan's missions: certify every vehicle's clearance to its obstacles");
     rec->add_flag("--json", rec_json, "the plan as JSON (hfc.reconfiguration_plan/1, docs/des.md)");
     CLI::App* aut = app.add_subcommand("automaton", "an automaton file's size and whether it is nonblocking (docs/des.md)");
@@ -679,7 +696,7 @@ int main(int argc, char** argv) {
     if (form->parsed()) return formation(form_spec, form_out, form_solver);
     if (sup->parsed()) return supervisors(sup_spec, sup_out, sup_json);
     if (fig->parsed()) return figures(fig_spec, fig_dir, hfc::plots::parse_formats(fig_formats));
-    if (fol->parsed()) return followers(fol_spec, fol_obstacles, fol_json);
+    if (fol->parsed()) return followers(fol_spec, fol_obstacles, fol_out, fol_json);
     if (aut->parsed()) return automaton(aut_file, aut_json);
     if (rec->parsed()) return reconfigure(rec_spec, rec_out, rec_obstacles, rec_json);
     if (plt->parsed()) {

@@ -3,11 +3,13 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <functional>
 #include <limits>
 #include <sstream>
 
 #include "design/gain_set_export.hpp"
+#include "design/json_io.hpp"
 #include "design/plant_model.hpp"
 #include "flight/position_hold.hpp"
 #include "flight/sil_scenario.hpp"
@@ -23,12 +25,16 @@ bool same_task(const flight::MissionTask& a, const flight::MissionTask& b) {
   return a.mode == b.mode && a.duration_s == b.duration_s && a.has_offset == b.has_offset && (a.offset_m - b.offset_m).norm() < 1e-9 &&
          a.until_ring1 == b.until_ring1;
 }
+bool same_tasks(const std::vector<flight::MissionTask>& a, const std::vector<flight::MissionTask>& b) {
+  return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), same_task);
+}
 
 constexpr const char* kAssumes =
     "every receiver's GPS error within `sigmas` standard deviations per axis (own and common errors together); no fault (the envelope "
     "then bounds every vehicle's speed by sqrt 2 velocity_max); the leader at its initial position until its mission starts, and its hold "
-    "reference dragged by the band at most leader_drag_tolerance_m off its nominal track (the run summary's hold_reference_drag_m: "
-    "measured, not enforced; the GPS error drags it a little, a wind beyond the hold's authority far); the followers' supervisors' runs as the abstraction describes them (no off-model detection: a follower's ring "
+    "reference dragged by the band at most leader_drag_tolerance_m off its nominal track (the GPS error drags it a little, a wind "
+    "beyond the hold's authority far: the leader's mission written with the certificate limits it, the fault HoldDrag then stops the "
+    "leader where it is, and what follows is not certified); the followers' supervisors' runs as the abstraction describes them (no off-model detection: a follower's ring "
     "never grows within a stage); and each step's timing as the plan states it (on ring 1: every step's time to ring 1 within the reach "
     "barrier's bound, or the stage unbounded in time; on time: each step begins with ring 1 kept, as the plan's certificate assumes)";
 
@@ -120,7 +126,7 @@ ObstacleCertificate certify(const FlightBinding& b, const std::vector<Eigen::Vec
       throw DesignError(std::string("internal: ") + x.what() + " (" + e.vehicle + ", " + o.id + "): no verdict printed");
     }
     e.from_s = w.from_s, e.to_s = w.to_s, e.reach_m = w.reach_m, e.obstacle = o.id;
-    e.clear = e.clearance.closed_m >= sc.separation_m;
+    e.clear = e.clearance.closed_m > sc.separation_m;  // strictly: a certified plan leaves the leader a drag tolerance > 0
     return e;
   };
   for (const flight::Obstacle& o : sc.obstacles) {  // a virtual leader does not fly (the flight judges flying vehicles only)
@@ -148,6 +154,18 @@ ObstacleCertificate certify(const FlightBinding& b, const std::vector<Eigen::Vec
   c.certified = std::all_of(c.entries.begin(), c.entries.end(), [](const auto& e) { return e.clear; });
   c.leader_drag_tolerance_m = kInf;
   for (const auto& e : c.entries) c.leader_drag_tolerance_m = std::min(c.leader_drag_tolerance_m, e.clearance.closed_m - sc.separation_m);
+  if (c.certified && !leader->virtual_fixed) {
+    // The mission file as flown (its tasks are the nominal track), with the tolerance as its limit.
+    c.leader_id = leader->id;
+    c.leader_mission = io::read_json_file(leader->mission_file);
+    char why[96];
+    std::snprintf(why, sizeof why, " Hold drag limited to the obstacle certificate's tolerance, %.3f m, for ", c.leader_drag_tolerance_m);
+    c.leader_mission["description"] = c.leader_mission.value("description", leader->mission_file) + why + scenario_file + ".";
+    c.leader_mission["hold_drag_limit_m"] = c.leader_drag_tolerance_m;
+    const flight::MissionLoad back = flight::parse_mission(c.leader_mission.dump(), leader->mission_file);
+    if (!back || !same_tasks(back->tasks, leader->mission.tasks))
+      throw DesignError("internal: the leader's mission with its limit does not load as flown: " + back.error);
+  }
   return c;
 }
 
@@ -166,9 +184,7 @@ ObstacleCertificate certify_obstacle_clearance(const ReconfigurationReport& plan
   const MissionCheck mission_ok = [&](std::size_t k, const flight::Mission& flown) -> std::string {
     const flight::MissionLoad m = flight::parse_mission(plan.missions[k].dump(), scenario_file);
     if (!m) throw DesignError("internal: the plan's mission for " + b.ids[k] + " does not load: " + m.error);
-    bool same = flown.tasks.size() == m->tasks.size();
-    for (std::size_t i = 0; same && i < flown.tasks.size(); ++i) same = same_task(flown.tasks[i], m->tasks[i]);
-    return same ? "" : "is not the plan's (hfc-design reconfigure " + plan.spec.file + " --out DIR writes it)";
+    return same_tasks(flown.tasks, m->tasks) ? "" : "is not the plan's (hfc-design reconfigure " + plan.spec.file + " --out DIR writes it)";
   };
   // Stage s is flown from its step's earliest time to the next step's latest. A step comes its task's time after
   // the last (on ring 1: at most the larger of that and the stage's bound to ring 1), plus a supervision step and
@@ -230,8 +246,16 @@ nlohmann::json to_json(const ObstacleCertificate& c) {
                        {"leader_estimate_m", m.leader_estimate_m}, {"leader_true_m", m.leader_true_m}, {"follower_m", m.follower_m}}},
           {"entries", entries},
           {"leader_drag_tolerance_m", c.leader_drag_tolerance_m},
+          {"leader_mission", c.leader_mission},
           {"certified", c.certified},
           {"assumes", c.assumes}};
+}
+
+std::string write_leader_mission(const ObstacleCertificate& c, const std::string& dir) {
+  if (c.leader_mission.is_null()) return "";
+  const std::string path = (std::filesystem::path(dir) / (c.leader_id + ".json")).string();
+  io::write_file_atomically(path, c.leader_mission.dump(1) + "\n");
+  return path;
 }
 
 std::string to_text(const ObstacleCertificate& c) {

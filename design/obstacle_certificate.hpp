@@ -45,6 +45,12 @@ struct ObstacleCertificate {
   /// obstacle flights, seeds 1 to 5), so the flight measures it against this
   /// (the run summary's hold_reference_drag_m); negative when not certified.
   double leader_drag_tolerance_m = 0;
+  /// The leader's mission as the certificate takes it (the scenario's), with
+  /// hold_drag_limit_m = leader_drag_tolerance_m: flown, it raises the fault
+  /// HoldDrag when the assumption is lost (flight::Mission). Null when not
+  /// certified or for a virtual leader (it does not fly).
+  std::string leader_id;
+  nlohmann::json leader_mission;
   /// One vehicle's least clearance to one obstacle (the least over the stages for a follower).
   struct Entry {
     std::string vehicle, obstacle;
@@ -52,7 +58,7 @@ struct ObstacleCertificate {
     double from_s = 0, to_s = 0;  ///< that stage's window (to_s may be +inf)
     double reach_m = 0;           ///< cells + margin (follower) or margin (leader)
     analysis::WindowClearance clearance;
-    bool clear = false;  ///< clearance.closed_m >= separation_m (with no drag of the leader's hold reference)
+    bool clear = false;  ///< clearance.closed_m > separation_m (with no drag of the leader's hold reference)
   };
   std::vector<Entry> entries;  ///< the leader's per obstacle (none for a virtual leader: it does not fly), then each follower's
   /// Per follower (the plan's order), per stage: the window it may fly the
@@ -75,6 +81,9 @@ ObstacleCertificate certify_obstacle_clearance(const ReconfigurationReport& plan
 ObstacleCertificate certify_obstacle_clearance(const MultiFollowerReport& formation, const std::string& scenario_file);
 
 nlohmann::json to_json(const ObstacleCertificate& c);  ///< the plan's `obstacles` member (docs/des.md)
+/// The leader's mission, as DIR/LEADER.json (written atomically); nothing
+/// when there is none (not certified, a virtual leader). Returns the path or "".
+std::string write_leader_mission(const ObstacleCertificate& c, const std::string& dir);
 std::string to_text(const ObstacleCertificate& c);
 
 }  // namespace hfc

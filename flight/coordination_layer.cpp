@@ -24,7 +24,8 @@ bool emergency_holds_position(FaultCause cause) noexcept {
   switch (cause) {
     case FaultCause::GroundLinkLost:
     case FaultCause::LeaderLinkLost:
-    case FaultCause::External: return true;
+    case FaultCause::External:
+    case FaultCause::HoldDrag: return true;
     case FaultCause::None:
     case FaultCause::Altitude:
     case FaultCause::Velocity:

@@ -18,9 +18,10 @@ const char* to_string(CoordinationMode m) noexcept;
 
 /// Whether Emergency, entered for `cause`, also holds the position where it
 /// began (with a set's position hold; docs/flight.md "Emergency"): only for a
-/// lost link or an external abort, where the vehicle and its estimate are
-/// sound and zero velocity alone drifts with the wind (towards its
-/// neighbours); never for an envelope breach, where an added position demand
+/// lost link, an external abort or a dragged hold (HoldDrag: the wind has
+/// moved the vehicle off its plan's track, and stopping over the ground is
+/// what limits how far), where the vehicle and its estimate are sound and zero
+/// velocity alone drifts with the wind (towards its neighbours); never for an envelope breach, where an added position demand
 /// could prolong the excursion, nor for a sensor fault, whose estimate the
 /// hold would have to trust.
 bool emergency_holds_position(FaultCause cause) noexcept;

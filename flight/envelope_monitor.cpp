@@ -19,6 +19,7 @@ const char* to_string(FaultCause c) noexcept {
     case FaultCause::LeaderLinkLost: return "leader link lost beyond its timeout";
     case FaultCause::External: return "Fault event from the ground station";
     case FaultCause::SensorLayout: return "state estimate of the wrong size for the model";
+    case FaultCause::HoldDrag: return "position hold reference dragged past the mission's limit";
   }
   return "?";
 }

@@ -13,8 +13,11 @@ namespace hfc::flight {
 
 enum class FaultCause : std::uint8_t {
   None, Altitude, Velocity, YawRate, Angle, NonFiniteSensor, StaleSensor, GroundLinkLost, LeaderLinkLost, External,
-  SensorLayout  ///< the estimate does not have the model's number of states
+  SensorLayout,  ///< the estimate does not have the model's number of states
+  HoldDrag       ///< the position hold's reference dragged past the mission's hold_drag_limit_m (VehicleStack)
 };
+/// The last cause, for tables over every cause (telemetry codes, tests).
+inline constexpr FaultCause kLastFaultCause = FaultCause::HoldDrag;
 const char* to_string(FaultCause c) noexcept;
 
 struct MonitorOptions {

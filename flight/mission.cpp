@@ -1,6 +1,7 @@
 #include "flight/mission.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 #include "common/json.hpp"
 #include "common/read_file.hpp"
@@ -19,8 +20,14 @@ MissionLoad parse_mission(std::string_view text, const std::string& source) {
   const json::Value* schema = d.find("schema");
   if (!schema || !schema->is_string() || schema->as_string() != "hfc.mission/1") return fail("/schema", "expected \"hfc.mission/1\"");
   for (const auto& m : d.as_object())
-    if (m.key != "schema" && m.key != "description" && m.key != "name" && m.key != "tasks") return fail("/" + m.key, "unknown field");
+    if (m.key != "schema" && m.key != "description" && m.key != "name" && m.key != "tasks" && m.key != "hold_drag_limit_m")
+      return fail("/" + m.key, "unknown field");
   if (const json::Value* n = d.find("name"); n && n->is_string()) mission.name = n->as_string();
+  if (const json::Value* l = d.find("hold_drag_limit_m")) {
+    if (!l->is_number() || !(l->as_double() > 0) || !std::isfinite(l->as_double()))
+      return fail("/hold_drag_limit_m", "must be a positive finite number (m)");
+    mission.hold_drag_limit_m = l->as_double();
+  }
   const json::Value* tasks = d.find("tasks");
   if (!tasks || !tasks->is_array() || tasks->as_array().empty()) return fail("/tasks", "expected a non-empty array");
   const auto& a = tasks->as_array();

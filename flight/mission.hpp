@@ -33,6 +33,13 @@ struct MissionTask {
 struct Mission {
   std::string name;
   std::vector<MissionTask> tasks;
+  /// Optional (0: none): the farthest the position hold may drag its
+  /// reference off the plan's track (CoordinationLayer::hold_drag_m, m) before
+  /// the vehicle raises the fault HoldDrag. An obstacle certificate holds only
+  /// while the leader's drag is within its tolerance (docs/des.md "Obstacles");
+  /// `hfc-design ... --obstacles` writes the leader's mission with this set to
+  /// it, so that losing the assumption is an emergency, not a silent flight on.
+  double hold_drag_limit_m = 0;
 };
 
 using MissionLoad = common::LoadResult<Mission>;

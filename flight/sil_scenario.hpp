@@ -123,7 +123,8 @@ struct VehicleRunSummary {
   double peak_servo_rad = 0;
   long saturated_ticks = 0, invariant_violation_ticks = 0;
   /// Position hold: how far the band moved the hold reference off the integral of the commanded
-  /// velocity, summed (CoordinationLayer::hold_drag_m; 0: never). An obstacle certificate assumes 0 for the leader.
+  /// velocity, summed (CoordinationLayer::hold_drag_m; 0: never). An obstacle certificate tolerates its
+  /// leader_drag_tolerance_m for the leader, and the leader's mission it writes raises HoldDrag past it.
   double hold_reference_drag_m = 0;
   /// Per pc mode, from 5 s after each entry: the largest horizontal |reference - estimate|, m.
   std::vector<std::pair<std::string, double>> worst_tracking_error_m;

@@ -36,13 +36,15 @@ std::vector<std::string> VehicleStack::external_inputs() {
 }
 
 VehicleStack::VehicleStack(const GainSet& gains, const std::string& id, const Mission& mission, const StackOptions& o)
-    : v_(&vehicle_of(gains, id)), supervision_(mission), coordination_(v_->coordination), regulation_(*v_),
+    : v_(&vehicle_of(gains, id)), supervision_(mission), drag_limit_m_(mission.hold_drag_limit_m), coordination_(v_->coordination), regulation_(*v_),
       monitor_(v_->envelope, o.monitor, regulation_.signals()), supervision_every_(o.supervision_every), coordination_every_(o.coordination_every) {
   if (supervision_every_ < 1 || coordination_every_ < 1) throw std::invalid_argument("layer rates: supervision_every and coordination_every must be >= 1");
   bool needs_formation = false;
   for (const MissionTask& t : mission.tasks) needs_formation = needs_formation || t.mode == CoordinationMode::FormationVel;
   if (needs_formation && !v_->formation)
     throw std::invalid_argument("vehicle \"" + id + "\": its mission has a Formation task but its gain set has no formation");
+  if (mission.hold_drag_limit_m > 0 && (v_->coordination.hold_axes & (kHoldX | kHoldY)) != (kHoldX | kHoldY))
+    throw std::invalid_argument("vehicle \"" + id + "\": its mission has hold_drag_limit_m but its gain set holds no horizontal position (coordination.hold_axes): the limit could never trip");
   if (v_->formation) formation_.emplace(*v_->formation, o.formation);
   const std::string bad = composability_violations(signatures(formation_.has_value()), external_inputs());
   if (!bad.empty()) throw std::invalid_argument("the layers are not composable (Definition 1):\n" + bad);
@@ -52,6 +54,8 @@ TickOutput VehicleStack::tick(const TickInput& in) noexcept {
   TickOutput out;
   if (in.start_mission) supervision_.start_mission();
   FaultCause cause = in.fault ? FaultCause::External : monitor_.check(in.estimate, in.t, in.last_ground_message_s);
+  // The drag of the last step: known one tick late, by at most a tick's travel.
+  if (cause == FaultCause::None && drag_limit_m_ > 0 && coordination_.hold_drag_m() > drag_limit_m_) cause = FaultCause::HoldDrag;
   // The formation layer runs while its task does (it needs the leader's state).
   Eigen::Vector3d formation_velocity = Eigen::Vector3d::Zero();
   double formation_height = std::numeric_limits<double>::quiet_NaN();

@@ -62,7 +62,8 @@ inline Eigen::Vector3d broadcast_velocity(const TickOutput& out, const StateEsti
 class VehicleStack {
  public:
   /// Throws std::invalid_argument naming the problem (no such vehicle in the
-  /// set, a follower's mission without a formation, layers not composable).
+  /// set, a follower's mission without a formation, a hold drag limit without
+  /// a horizontal position hold, layers not composable).
   VehicleStack(const GainSet& gains, const std::string& vehicle_id, const Mission& mission, const StackOptions& o);
 
   TickOutput tick(const TickInput& in) noexcept;
@@ -77,6 +78,7 @@ class VehicleStack {
  private:
   const VehicleGains* v_;
   SupervisionLayer supervision_;
+  double drag_limit_m_;  ///< Mission::hold_drag_limit_m
   CoordinationLayer coordination_;
   RegulationLayer regulation_;
   EnvelopeMonitor monitor_;

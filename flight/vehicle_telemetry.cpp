@@ -102,7 +102,7 @@ std::vector<std::string> telemetry_codes(const std::string& column) {
   if (column == "phase") return names(SupervisionLayer::Phase::Emergency, [](auto p) { return SupervisionLayer::to_string(p); });
   if (column == "coordination_mode") return names(CoordinationMode::FormationVel, [](auto m) { return to_string(m); });
   if (column == "regulation_mode") return names(RegulationMode::PositionControl, regulation_mode_name);
-  if (column == "fault") return names(FaultCause::SensorLayout, [](auto c) { return to_string(c); });
+  if (column == "fault") return names(kLastFaultCause, [](auto c) { return to_string(c); });
   if (column == "link") return names(LinkState::NeverHeard, link_state_name);
   return {};
 }

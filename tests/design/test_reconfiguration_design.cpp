@@ -67,6 +67,17 @@ std::string scenario_with_obstacles(const std::string& name, const io::json& obs
   return file.string();
 }
 
+// The wedge's obstacle scenario with `obstacles`, its followers flying the plain
+// formation mission (a formation keeping its slots: hfc-design followers --obstacles).
+std::string formation_scenario_with_obstacles(const std::string& name, const io::json& obstacles) {
+  io::json j = io::read_json_file(scenario_with_obstacles("wedge_4_obstacle", obstacles));
+  for (auto& v : j["vehicles"])
+    if (v["id"] != "leader") v["mission"] = testing::data_path("missions/follower_formation.json");
+  const std::string file = (testing::scratch("reconfigure", "obstacles") / (name + ".json")).string();
+  std::ofstream(file) << j.dump(1);
+  return file;
+}
+
 // The obstacle certificate's tubes against a flight, tick by tick, from the
 // logs: the leader's true position within leader_true_m of its nominal track
 // and its estimate within leader_estimate_m; every follower's true position in
@@ -410,7 +421,7 @@ TEST(ReconfigureCommand, TheWedgeBreaksAroundAnObstacleAndReforms) {
   ASSERT_EQ(cert.windows.size(), 4u);
   for (const auto& e : cert.entries) {
     EXPECT_EQ(e.clear, e.vehicle == "leader" || e.vehicle == "f2" || e.vehicle == "f4") << e.vehicle << " " << e.clearance.closed_m;
-    EXPECT_EQ(e.clear, e.clearance.closed_m >= 3);
+    EXPECT_EQ(e.clear, e.clearance.closed_m > 3);
   }
   // Beside the widest lane (80 m east) by 60 m, it is certified, and the missions with it.
   const std::string beside = scenario_with_obstacles("wedge_4_obstacle", io::json::array({{{"id", "mast"}, {"center_m", {260.0, 140.0}}, {"radius_m", 3.0}}}));
@@ -430,12 +441,45 @@ TEST(ReconfigureCommand, TheWedgeBreaksAroundAnObstacleAndReforms) {
       EXPECT_NEAR(e.clearance.closed_m, 140 - lane - 3 - (r.stage_reach_m[static_cast<std::size_t>(r.plan.steps)][east] + clear.margins.follower_m), 1e-9);
     }
   }
+  // The leader's mission comes with it: the scenario's, its hold drag limited to the tolerance.
+  ASSERT_EQ(clear.leader_id, "leader");
+  const flight::MissionLoad leader_mission = flight::parse_mission(clear.leader_mission.dump(), "leader.json");
+  ASSERT_TRUE(leader_mission) << leader_mission.error;
+  EXPECT_EQ(leader_mission->hold_drag_limit_m, clear.leader_drag_tolerance_m);
+  EXPECT_GT(clear.leader_drag_tolerance_m, 10);
+  const flight::Scenario flown = flight::load_scenario(beside).get();
+  ASSERT_EQ(leader_mission->tasks.size(), flown.vehicles[0].mission.tasks.size());
+  EXPECT_EQ(leader_mission->tasks[0].mode, flown.vehicles[0].mission.tasks[0].mode);
+  EXPECT_TRUE(cert.leader_mission.is_null()) << "no leader mission from a refused certificate";
   {
-    flight::Scenario sb = flight::load_scenario(beside).get();
+    flight::Scenario sb = flown;
+    sb.vehicles[0].mission = *leader_mission;
     const flight::RunSummary run = flight::run_scenario(sb, testing::loaded_gain_set("wedge_4_hold"), testing::run_dir("obstacle_beside"));
     EXPECT_EQ(run.obstacle_violations(), 0);
     SCOPED_TRACE("beside");
+    // Calm, the GPS error drags the leader's hold a few metres, under the limit: no fault.
+    EXPECT_EQ(run.vehicles[0].fault, flight::FaultCause::None);
+    EXPECT_LT(run.vehicles[0].hold_reference_drag_m, clear.leader_drag_tolerance_m);
     expect_inside_the_certificates_tubes(run, clear, *r.spec.followers.flight);
+  }
+  {
+    // A 3 m/s wind from the west from 30 s, beyond the hold's authority at the commanded 1 m/s: the leader's
+    // drag reaches the limit within a minute (measured: 60.1 s, the mast at 260 s), it raises HoldDrag and holds
+    // its position there, the drag then stops growing (measured: 0.015 m more), and nobody nears the mast.
+    flight::Scenario windy = flown;
+    windy.sil.wind_steps = {{30, Eigen::Vector3d(0, 3, 0)}};
+    windy.duration_s = 150;
+    windy.vehicles[0].mission = *leader_mission;
+    const flight::RunSummary run = flight::run_scenario(windy, testing::loaded_gain_set("wedge_4_hold"), testing::run_dir("obstacle_beside_wind"));
+    SCOPED_TRACE("beside, windy");
+    const flight::VehicleRunSummary& leader = run.vehicles[0];
+    EXPECT_EQ(leader.fault, flight::FaultCause::HoldDrag);
+    EXPECT_GT(leader.fault_time_s, 30);
+    EXPECT_LT(leader.fault_time_s, 120);
+    EXPECT_EQ(leader.final_phase, flight::SupervisionLayer::Phase::Emergency);
+    EXPECT_GT(leader.hold_reference_drag_m, clear.leader_drag_tolerance_m);
+    EXPECT_LT(leader.hold_reference_drag_m, clear.leader_drag_tolerance_m + 1);
+    EXPECT_EQ(run.obstacle_violations(), 0);
   }
   const flight::Scenario s = testing::scenario("wedge_4_obstacle");
   for (const flight::PlantKind plant : {flight::PlantKind::Linear, flight::PlantKind::Nonlinear}) {
@@ -464,11 +508,8 @@ TEST(ReconfigureCommand, TheWedgeBreaksAroundAnObstacleAndReforms) {
     if (c.vehicle == "f3") { EXPECT_LT(c.min_clearance_m, plain.separation_m); }
   // The formation's own certificate (hfc-design followers --obstacles) refuses it, naming f3 among others;
   // the flight lies inside its tubes (one stage: the whole flight).
-  io::json plain_json = io::read_json_file(scenario_with_obstacles("wedge_4_obstacle", io::read_json_file(testing::data_path("scenarios/wedge_4_obstacle.json"))["obstacles"]));
-  for (auto& v : plain_json["vehicles"])
-    if (v["id"] != "leader") v["mission"] = testing::data_path("missions/follower_formation.json");
-  const std::string plain_file = (testing::scratch("reconfigure", "obstacles") / "plain.json").string();
-  std::ofstream(plain_file) << plain_json.dump(1);
+  const std::string plain_file =
+      formation_scenario_with_obstacles("plain", io::read_json_file(testing::data_path("scenarios/wedge_4_obstacle.json"))["obstacles"]);
   const MultiFollowerReport formed = run_multi_follower_design(r.spec.followers);
   const ObstacleCertificate plain_cert = certify_obstacle_clearance(formed, plain_file);
   EXPECT_FALSE(plain_cert.certified);
@@ -501,6 +542,7 @@ TEST(ReconfigureCommand, WithObstaclesTheVerdictGatesTheMissions) {
   EXPECT_FALSE(plan["obstacles"]["certified"].get<bool>());
   EXPECT_TRUE(plan["missions"].empty());
   EXPECT_FALSE(std::filesystem::exists(dir / "missions" / "f1.json"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "missions" / "leader.json"));
   bool f1_refused = false;
   for (const auto& e : plan["obstacles"]["entries"])
     if (e["vehicle"] == "f1") f1_refused = !e["clear"].get<bool>() && e["clearance_m"].get<double>() < 3;
@@ -512,6 +554,26 @@ TEST(ReconfigureCommand, WithObstaclesTheVerdictGatesTheMissions) {
   const CommandResult no_hold = run_command("reconfigure " + testing::data_path(kSpec) + " --obstacles " + own);
   EXPECT_NE(no_hold.exit_code, 0);
   EXPECT_NE(no_hold.output.find("holds no horizontal position"), std::string::npos) << no_hold.output;
+  // A formation keeping its slots (hfc-design followers --obstacles --out): certified for a mast far east of
+  // every lane, the leader's mission is written with its drag limit; refused for the shipped mast, nothing.
+  const std::string formed = testing::data_path("formation/wedge_4_formed_flight.json");
+  const std::string far = formation_scenario_with_obstacles("far", io::json::array({{{"id", "mast"}, {"center_m", {260.0, 200.0}}, {"radius_m", 3.0}}}));
+  const CommandResult ok = run_command("followers " + formed + " --obstacles " + far + " --out " + (dir / "leader_ok").string() + " --json 2>/dev/null #");
+  ASSERT_EQ(ok.exit_code, 0) << ok.output;
+  const io::json verdict = io::json::parse(ok.output);
+  ASSERT_TRUE(verdict["obstacles"]["certified"].get<bool>());
+  EXPECT_EQ(verdict["leader_mission_file"], (dir / "leader_ok" / "leader.json").string());
+  const flight::MissionLoad written = flight::load_mission((dir / "leader_ok" / "leader.json").string());
+  ASSERT_TRUE(written) << written.error;
+  EXPECT_EQ(written->hold_drag_limit_m, verdict["obstacles"]["leader_drag_tolerance_m"].get<double>());
+  const std::string near = formation_scenario_with_obstacles("near", io::read_json_file(testing::data_path("scenarios/wedge_4_obstacle.json"))["obstacles"]);
+  const CommandResult refused = run_command("followers " + formed + " --obstacles " + near + " --out " + (dir / "leader_refused").string());
+  EXPECT_EQ(refused.exit_code, 1) << refused.output;
+  EXPECT_NE(refused.output.find("no mission written"), std::string::npos) << refused.output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "leader_refused" / "leader.json"));
+  const CommandResult alone = run_command("followers " + formed + " --out " + (dir / "leader_alone").string());
+  EXPECT_NE(alone.exit_code, 0);
+  EXPECT_NE(alone.output.find("--out: only with --obstacles"), std::string::npos) << alone.output;
 }
 
 TEST(ReconfigureCommand, PlansThatCannotKeepTheirAssumptionsAreRefusedNamingTheField) {

@@ -299,17 +299,81 @@ TEST(PositionHold, TheDragIsTheFarthestTheBandMovedTheReferenceOffTheIntegral) {
   EXPECT_NEAR(layer.hold_drag_m(), 6, 1e-12);  // net 2 m + 4 m east
 }
 
-// Emergency holds the position where it began only for a lost link or an
-// external abort, and only with a set's position hold (emergency_holds_position);
+// A mission's hold_drag_limit_m (what an obstacle certificate tolerates of its
+// leader): a vehicle pushed off its commanded track faster than the band can
+// follow raises HoldDrag at the tick after the drag first passes the limit,
+// not before, and stops there with its position held; without the limit the
+// same flight flies on. Nothing allocated in the tick either way.
+TEST(PositionHold, AMissionsDragLimitRaisesHoldDragOnceTheDragPassesIt) {
+  const GainSet& g = testing::loaded_gain_set("wedge_4_hold");
+  const CoordinationParameters& p = g.vehicle("leader")->coordination;
+  ASSERT_EQ(p.hold_axes & (kHoldX | kHoldY), kHoldX | kHoldY);
+  const double limit = 3, drift = 0.5;  // m; m/s east, beside the commanded velocity
+  for (const bool limited : {true, false}) {
+    SCOPED_TRACE(limited ? "limited" : "no limit");
+    const Mission m = parse_mission(std::string(R"({"schema":"hfc.mission/1",)") + (limited ? R"("hold_drag_limit_m":3,)" : "") +
+                                        R"("tasks":[{"mode":"Vel"}]})",
+                                    "m.json")
+                          .get();
+    EXPECT_EQ(m.hold_drag_limit_m, limited ? limit : 0);
+    VehicleStack stack(g, "leader", m, StackOptions{});
+    const double dt = 0.02;
+    int passed = -1, faulted = -1;
+    long allocations = 0;
+    double at_fault = 0;
+    for (int k = 0; k <= 2000; ++k) {
+      const double t = dt * k;
+      TickInput in;
+      in.t = in.last_ground_message_s = in.estimate.time_s = t;
+      in.estimate.x.setZero(stack.signals().states);
+      // On the commanded track (the Vel task is entered at tick 0), drifting east.
+      in.estimate.position = Eigen::Vector3d(0, 0, 20) + p.velocity_command_m_s * t + Eigen::Vector3d(0, drift * t, 0);
+      in.start_mission = k == 0;
+      const long before = testing::allocations();
+      const TickOutput o = stack.tick(in);
+      allocations += testing::allocations() - before;
+      if (passed < 0 && o.hold_drag_m > limit) passed = k;
+      if (faulted < 0 && o.fault != FaultCause::None) {
+        faulted = k, at_fault = o.hold_drag_m;
+        EXPECT_EQ(o.fault, FaultCause::HoldDrag);
+        EXPECT_EQ(o.coordination, CoordinationMode::Emergency);  // the fault acts at the tick it is raised
+        EXPECT_EQ(o.phase, SupervisionLayer::Phase::Emergency);
+        EXPECT_EQ(o.regulation.hold_axes, p.hold_axes) << "held where it stopped (emergency_holds_position)";
+        EXPECT_TRUE(o.regulation.reference.head<3>().isZero());
+      }
+    }
+    EXPECT_EQ(allocations, 0);
+    // The band follows the drift once it is out: the drag passes 3 m about (3 + band) / drift after the start.
+    ASSERT_GT(passed, 0);
+    EXPECT_NEAR(passed * dt, (limit + p.hold_band_m) / drift, 3 * dt);
+    if (limited) {
+      EXPECT_EQ(faulted, passed + 1) << "raised at the next tick, not before";
+      EXPECT_LE(at_fault - limit, drift * 2 * dt + 1e-12) << "past the limit by at most two ticks' drift";
+    } else {
+      EXPECT_EQ(faulted, -1);
+    }
+  }
+  // A limit the vehicle's set could never trip (no horizontal position hold) is refused.
+  const Mission m = parse_mission(R"({"schema":"hfc.mission/1","hold_drag_limit_m":3,"tasks":[{"mode":"Vel"}]})", "m.json").get();
+  try {
+    VehicleStack unheld(testing::loaded_gain_set("single_vehicle"), "helion", m, StackOptions{});
+    ADD_FAILURE() << "a hold drag limit without a position hold was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("hold_drag_limit_m"), std::string::npos) << e.what();
+  }
+}
+
+// Emergency holds the position where it began only for a lost link, an
+// external abort or a dragged hold, and only with a set's position hold (emergency_holds_position);
 // otherwise it stops with zero velocity alone, as before.
-TEST(PositionHold, EmergencyHoldsItsEntryPositionOnlyForALostLinkOrAnAbort) {
+TEST(PositionHold, EmergencyHoldsItsEntryPositionOnlyForALostLinkAnAbortOrADraggedHold) {
   const CoordinationParameters held = testing::loaded_gain_set("wedge_4_hold").vehicle("f1")->coordination;
   ASSERT_NE(held.hold_axes, 0);
   StateEstimate x;
   x.position << 40, -3, 20;
   x.time_s = 7;
   int holding = 0;
-  for (int k = 0; k <= static_cast<int>(FaultCause::SensorLayout); ++k) {
+  for (int k = 0; k <= static_cast<int>(kLastFaultCause); ++k) {
     const auto cause = static_cast<FaultCause>(k);
     SCOPED_TRACE(to_string(cause));
     CoordinationLayer layer(held);
@@ -319,7 +383,8 @@ TEST(PositionHold, EmergencyHoldsItsEntryPositionOnlyForALostLinkOrAnAbort) {
     const RegulationCommand c = layer.step(moved, 9);
     EXPECT_EQ(c.mode, RegulationMode::VelocityControl);
     EXPECT_TRUE(c.reference.isZero()) << "zero velocity and yaw rate either way";
-    const bool holds = cause == FaultCause::GroundLinkLost || cause == FaultCause::LeaderLinkLost || cause == FaultCause::External;
+    const bool holds = cause == FaultCause::GroundLinkLost || cause == FaultCause::LeaderLinkLost || cause == FaultCause::External ||
+                       cause == FaultCause::HoldDrag;
     EXPECT_EQ(emergency_holds_position(cause), holds);
     if (holds) {
       ++holding;
@@ -334,7 +399,7 @@ TEST(PositionHold, EmergencyHoldsItsEntryPositionOnlyForALostLinkOrAnAbort) {
     without.enter(CoordinationMode::Emergency, x, 0, 0, cause);
     EXPECT_EQ(without.step(moved, 9).hold_axes, 0) << "no hold without the set's position hold";
   }
-  EXPECT_EQ(holding, 3);
+  EXPECT_EQ(holding, 4);
 }
 
 // Property: for random airframes (1 to 4 subsystems, 1 to 5 servos and 1 to
@@ -450,6 +515,11 @@ TEST(MissionFile, ThesisMissionLoadsAndBadTasksAreNamed) {
       {R"({"schema":"hfc.mission/1","tasks":[{"mode":"Vel","duration_s":1,"until":"ring_1"}]})", "/tasks/0/until: only for Formation"},
       {R"({"schema":"hfc.mission/1","tasks":[{"mode":"Formation","until":"ring_2"}]})", "/tasks/0/until: expected \"ring_1\""},
       {R"({"schema":"hfc.mission/1","tasks":[{"mode":"Formation","until":true}]})", "/tasks/0/until: expected \"ring_1\""},
+      {R"({"schema":"hfc.mission/1","hold_drag_limit_m":0,"tasks":[{"mode":"Vel"}]})", "/hold_drag_limit_m: must be a positive finite number"},
+      {R"({"schema":"hfc.mission/1","hold_drag_limit_m":-2,"tasks":[{"mode":"Vel"}]})", "/hold_drag_limit_m: must be a positive finite number"},
+      {R"({"schema":"hfc.mission/1","hold_drag_limit_m":"12","tasks":[{"mode":"Vel"}]})", "/hold_drag_limit_m: must be a positive finite number"},
+      {R"({"schema":"hfc.mission/1","hold_drag_limit_m":1e999,"tasks":[{"mode":"Vel"}]})", "number out of range (not finite)"},
+      {R"({"schema":"hfc.mission/1","hold_drag_limt_m":3,"tasks":[{"mode":"Vel"}]})", "/hold_drag_limt_m: unknown field"},
   };
   for (const auto& [text, what] : bad) {
     const MissionLoad r = parse_mission(text, "m.json");
