@@ -275,7 +275,10 @@ std::string to_text(const ObstacleCertificate& c) {
                   e.clear ? "clear" : "NOT CLEAR of the separation");
     o << buf;
   }
-  if (c.certified) {
+  if (c.certified && m.leader_entries == 0) {  // a virtual leader stands exactly where it is: no hold, no drag
+    std::snprintf(buf, sizeof buf, "obstacle clearance certified against %g m about a virtual leader (%.2f m to spare)", c.separation_m, c.leader_drag_tolerance_m);
+    o << buf;
+  } else if (c.certified) {
     std::snprintf(buf, sizeof buf, "obstacle clearance certified against %g m for a leader hold drag up to %.2f m", c.separation_m, c.leader_drag_tolerance_m);
     o << buf;
   } else {

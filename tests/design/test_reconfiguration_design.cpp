@@ -90,8 +90,9 @@ std::string formation_scenario_with_obstacles(const std::string& name, const io:
 // measured obstacle clearance is at least the certified one less that drag.
 void expect_inside_the_certificates_tubes(const flight::RunSummary& run, const ObstacleCertificate& c, const FlightBinding& b) {
   const auto leader = std::find_if(run.vehicles.begin(), run.vehicles.end(), [&](const auto& v) { return std::find(b.ids.begin(), b.ids.end(), v.id) == b.ids.end(); });
-  ASSERT_NE(leader, run.vehicles.end());
-  const double drag = leader->hold_reference_drag_m;
+  const bool flying_leader = std::any_of(c.entries.begin(), c.entries.end(), [](const auto& e) { return e.stage < 0; });  // none for a virtual one
+  ASSERT_EQ(leader != run.vehicles.end(), flying_leader);
+  const double drag = flying_leader ? leader->hold_reference_drag_m : 0;
   std::printf("the leader's hold reference dragged at most %.2f m (tolerated: %.2f m)\n", drag, c.leader_drag_tolerance_m);
   if (c.certified) EXPECT_LE(drag, c.leader_drag_tolerance_m) << "the certificate's assumption";
   for (const auto& cl : run.clearances)
@@ -522,6 +523,63 @@ TEST(ReconfigureCommand, TheWedgeBreaksAroundAnObstacleAndReforms) {
     ADD_FAILURE() << "a reconfiguration's missions accepted as a formation's";
   } catch (const hfc::DesignError& e) {
     EXPECT_NE(std::string(e.what()).find("flies other than Formation at its gain set's slot"), std::string::npos) << e.what();
+  }
+}
+
+// A formation about a virtual leader (it stands still at its initial position,
+// exactly, and does not fly): no leader entry, no hold, no drag and no leader
+// mission; each follower's clearance is, by hand, its slot's distance from the
+// mast less the radius and its reach (the track stands still). A mast beside
+// f3's slot is refused; one 40 m beyond f1 and f3 is certified, and flown (the
+// nonlinear plant, 120 s) every follower stays inside its tube with its
+// measured clearance at least the certified one.
+TEST(ObstacleCertificate, AFormationAboutAVirtualLeaderIsJudgedWithoutALeaderEntryAndFliesInsideItsTubes) {
+  const MultiFollowerReport formed = run_multi_follower_design(load_multi_follower_spec(testing::data_path("formation/wedge_4_formed_flight.json")));
+  const FlightBinding& b = *formed.spec.flight;
+  auto scenario = [&](const std::string& name, const Eigen::Vector2d& mast) {
+    io::json j = io::read_json_file(
+        scenario_with_obstacles("wedge_4_line_abreast_on_ring1", io::json::array({{{"id", "mast"}, {"center_m", {mast.x(), mast.y()}}, {"radius_m", 3.0}}})));
+    for (auto& v : j["vehicles"]) {
+      if (v["id"] == "leader") {
+        v.erase("mission"), v.erase("start_mission_s");
+        v["virtual_fixed"] = true;
+      } else {
+        v["mission"] = testing::data_path("missions/follower_formation.json");
+      }
+    }
+    j["duration_s"] = 120;
+    const std::string file = (testing::scratch("reconfigure", "obstacles") / (name + ".json")).string();
+    std::ofstream(file) << j.dump(1);
+    return file;
+  };
+  const Eigen::Vector2d leader_start(0, 0);  // the scenario's
+  for (const bool beside_f3 : {true, false}) {
+    SCOPED_TRACE(beside_f3 ? "beside f3" : "beyond");
+    const Eigen::Vector2d mast = beside_f3 ? Eigen::Vector2d(-56.569, 80) : Eigen::Vector2d(0, 90);
+    const std::string file = scenario(beside_f3 ? "virtual_beside_f3" : "virtual_beyond", mast);
+    const ObstacleCertificate c = certify_obstacle_clearance(formed, file);
+    EXPECT_EQ(c.certified, !beside_f3);
+    EXPECT_EQ(c.margins.leader_entries, 0);
+    EXPECT_EQ(c.margins.leader_true_m, 0);
+    EXPECT_TRUE(c.leader_mission.is_null());
+    EXPECT_EQ(write_leader_mission(c, testing::scratch("reconfigure", "virtual_out").string()), "");
+    ASSERT_EQ(c.entries.size(), b.ids.size()) << "a follower entry each, none for the leader";
+    for (std::size_t k = 0; k < b.ids.size(); ++k) {
+      const auto& e = c.entries[k];
+      EXPECT_EQ(e.vehicle, b.ids[k]);
+      ASSERT_EQ(c.windows[k].size(), 1u);
+      const double by_hand = (mast - leader_start - formed.spec.problem.offsets[k]).norm() - 3 - c.windows[k][0].reach_m;
+      EXPECT_NEAR(e.clearance.closed_m, by_hand, 1e-9) << e.vehicle;
+      EXPECT_EQ(e.clear, by_hand > 3) << e.vehicle;
+      if (beside_f3 && e.vehicle == "f3") EXPECT_FALSE(e.clear);
+    }
+    EXPECT_NE(to_text(c).find(beside_f3 ? "NOT CERTIFIED" : "about a virtual leader"), std::string::npos) << to_text(c);
+    if (beside_f3) continue;
+    const flight::RunSummary run = flight::run_scenario(flight::load_scenario(file).get(), testing::loaded_gain_set("wedge_4_hold"), testing::run_dir("obstacle_virtual"));
+    ASSERT_EQ(run.vehicles.size(), b.ids.size()) << "the virtual leader does not fly";
+    EXPECT_EQ(run.obstacle_violations(), 0);
+    for (const auto& v : run.vehicles) EXPECT_EQ(v.fault, flight::FaultCause::None) << v.id;
+    expect_inside_the_certificates_tubes(run, c, b);
   }
 }
 
