@@ -13,5 +13,6 @@ add_library(hfc_analysis
   des_verification.cpp
   switch_blends.cpp
   reach_time.cpp
-  obstacle_clearance.cpp)
+  obstacle_clearance.cpp
+  hold_wind.cpp)
 target_link_libraries(hfc_analysis PUBLIC hfc_synthesis hfc_formation_geometry hfc_des Threads::Threads)

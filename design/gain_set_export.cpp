@@ -332,6 +332,34 @@ void attach_formation(GainSetCandidate& c, const FormationSpec& spec, const std:
   }
 }
 
+analysis::HoldWindAuthority position_hold_wind_authority(const GainSetCandidate& c) {
+  const flight::CoordinationParameters& p = c.coordination;
+  std::vector<analysis::HoldLoop> loops;
+  for (const flight::SubsystemGains& g : c.subsystems) {
+    const auto m = std::find_if(c.model.subsystems.begin(), c.model.subsystems.end(), [&](const PlantSubsystem& s) { return s.key == g.key; });
+    if (m == c.model.subsystems.end()) throw DesignError("position hold: the model has no subsystem " + g.key);
+    analysis::HoldLoop l;
+    l.key = g.key;
+    l.A = g.A, l.B = g.B, l.E = m->E, l.C = g.C, l.F = g.F, l.G = g.G, l.K_p = g.K_p;
+    l.held = flight::held_outputs(g, static_cast<std::uint8_t>(p.hold_axes & (flight::kHoldX | flight::kHoldY | flight::kHoldZ)));
+    for (std::size_t o = 0; o < g.outputs.size(); ++o) {
+      if (g.outputs[o].role == "u") l.out_u = static_cast<Eigen::Index>(o);
+      if (g.outputs[o].role == "v") l.out_v = static_cast<Eigen::Index>(o);
+    }
+    for (std::size_t d = 0; d < m->disturbances.size(); ++d) {
+      if (m->disturbances[d].role == "wind_u") l.wind_u = static_cast<Eigen::Index>(d);
+      if (m->disturbances[d].role == "wind_v") l.wind_v = static_cast<Eigen::Index>(d);
+    }
+    loops.push_back(std::move(l));
+  }
+  if (!(p.hold_band_m > 0)) return {};
+  try {
+    return analysis::hold_wind_authority(loops, p.hold_band_m, p.velocity_command_m_s.head<2>().norm());
+  } catch (const std::invalid_argument& e) {
+    throw DesignError(std::string("position hold: ") + e.what());
+  }
+}
+
 namespace {
 // The position-hold loops (flight/position_hold.hpp) judged twice per
 // subsystem: the loop's matrix by eigenvalues and Lyapunov (certify_hurwitz),

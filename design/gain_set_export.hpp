@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "analysis/hold_wind.hpp"
 #include "design/design_spec.hpp"
 #include "design/formation_design.hpp"
 #include "design/margin_report.hpp"
@@ -104,6 +105,12 @@ struct GainSetCandidate {
 /// Runs the design, the formation abstraction and the supervisor synthesis.
 /// A failure of the formation design is recorded, not thrown: it becomes a failed check.
 GainSetCandidate build_gain_set_candidate(const GainSetSpec& spec, const std::function<void(const std::string&)>& progress = {});
+/// The steady wind the set's position hold rejects without dragging its
+/// reference (analysis/hold_wind.hpp), at the spec's band and Vel command,
+/// from the model's wind disturbances (roles wind_u, wind_v) and the designed
+/// gains. held_horizontal is false without a horizontal hold. Throws
+/// DesignError for a loop with no settled state.
+analysis::HoldWindAuthority position_hold_wind_authority(const GainSetCandidate& c);
 /// The formation part alone (replacing any): table, validation, simulation, plant and supervisor.
 void attach_formation(GainSetCandidate& c, const FormationSpec& spec, const std::function<void(const std::string&)>& progress = {});
 

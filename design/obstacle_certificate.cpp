@@ -103,6 +103,7 @@ ObstacleCertificate certify(const FlightBinding& b, const std::vector<Eigen::Vec
     if ((cp.hold_axes & (flight::kHoldX | flight::kHoldY)) != (flight::kHoldX | flight::kHoldY) || !(cp.hold_band_m > 0))
       fail("the leader's gain set (" + b.gain_set_spec + ") holds no horizontal position: nothing bounds its track from the commanded one");
     m.leader_entries = static_cast<int>(leader->mission.tasks.size());
+    c.leader_hold_wind_m_s = position_hold_wind_authority(build_gain_set_candidate(g)).steady_wind_m_s;
     m.hold_band_m = std::sqrt(2.0) * cp.hold_band_m;
     const double t0 = leader->start_mission_s;
     c.leader_track = {{0, t0, leader->initial_position.head<2>(), Eigen::Vector2d::Zero()}, {t0, kInf, leader->initial_position.head<2>(), v_cmd}};
@@ -246,6 +247,7 @@ nlohmann::json to_json(const ObstacleCertificate& c) {
                        {"leader_estimate_m", m.leader_estimate_m}, {"leader_true_m", m.leader_true_m}, {"follower_m", m.follower_m}}},
           {"entries", entries},
           {"leader_drag_tolerance_m", c.leader_drag_tolerance_m},
+          {"leader_hold_wind_m_s", std::isfinite(c.leader_hold_wind_m_s) ? nlohmann::json(c.leader_hold_wind_m_s) : nlohmann::json(nullptr)},
           {"leader_mission", c.leader_mission},
           {"certified", c.certified},
           {"assumes", c.assumes}};
@@ -279,7 +281,10 @@ std::string to_text(const ObstacleCertificate& c) {
     std::snprintf(buf, sizeof buf, "obstacle clearance certified against %g m about a virtual leader (%.2f m to spare)", c.separation_m, c.leader_drag_tolerance_m);
     o << buf;
   } else if (c.certified) {
-    std::snprintf(buf, sizeof buf, "obstacle clearance certified against %g m for a leader hold drag up to %.2f m", c.separation_m, c.leader_drag_tolerance_m);
+    std::snprintf(buf, sizeof buf,
+                  "obstacle clearance certified against %g m for a leader hold drag up to %.2f m (its hold settles without drag in steady winds up "
+                  "to %.2f m/s)",
+                  c.separation_m, c.leader_drag_tolerance_m, c.leader_hold_wind_m_s);
     o << buf;
   } else {
     o << "obstacle clearance NOT CERTIFIED against " << c.separation_m << " m";

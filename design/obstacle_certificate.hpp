@@ -45,6 +45,12 @@ struct ObstacleCertificate {
   /// obstacle flights, seeds 1 to 5), so the flight measures it against this
   /// (the run summary's hold_reference_drag_m); negative when not certified.
   double leader_drag_tolerance_m = 0;
+  /// The steady horizontal wind the leader's position hold rejects without
+  /// dragging its reference once settled (design's
+  /// position_hold_wind_authority: linear model, every heading and wind
+  /// direction; a wind's onset, turbulence and the GPS error's drag not in
+  /// it). 0 for a virtual leader.
+  double leader_hold_wind_m_s = 0;
   /// The leader's mission as the certificate takes it (the scenario's), with
   /// hold_drag_limit_m = leader_drag_tolerance_m: flown, it raises the fault
   /// HoldDrag when the assumption is lost (flight::Mission). Null when not

@@ -7,7 +7,7 @@
 # certificate's check (b), the pair safety specification, the own supervisors'
 # separation from the starts, the run summary's pair separation, the in-cell
 # acceleration bound, the switch blends, the time-to-ring-1 bound, the obstacle
-# certificate and the leader's hold drag limit) in a copy of the tree, rebuilds only the test that should notice, and
+# certificate, the leader's hold drag limit and the hold's wind figure) in a copy of the tree, rebuilds only the test that should notice, and
 # requires that test to FAIL. A mutation that survives means the suite cannot
 # see that check break: the script then exits 1.
 #
@@ -90,6 +90,7 @@ mutations=(
   "hold_drag_largest|flight/coordination_layer.cpp|hold_drag_m_ = std::max(hold_drag_m_, hold_drag_.norm());|hold_drag_m_ = hold_drag_.norm();|test_flight|PositionHold.*"
   "obstacle_closest_time|analysis/obstacle_clearance.cpp|if (v2 > 0) t = std::clamp(p.t0_s + (c - p.p0_m).dot(p.v_m_s) / v2, a, b);|if (v2 > 0) t = a;|test_analysis|ObstacleClearance.*"
   "hold_drag_fault|flight/vehicle_stack.cpp|if (cause == FaultCause::None && drag_limit_m_ > 0 && coordination_.hold_drag_m() > drag_limit_m_) cause = FaultCause::HoldDrag;|if (false) cause = FaultCause::HoldDrag;|test_flight|PositionHold.AMissionsDragLimit*"
+  "hold_wind_bound|analysis/hold_wind.cpp|a.wind_gain > 0 ? left / a.wind_gain :|a.wind_gain > 0 ? 2 * left / a.wind_gain :|test_analysis|HoldWind.*"
   "obstacle_cells_reach|design/obstacle_certificate.cpp|plan.stages[static_cast<std::size_t>(s)][k], plan.stage_reach_m[static_cast<std::size_t>(s)][k]});|plan.stages[static_cast<std::size_t>(s)][k], 0.0});|test_design|ReconfigureCommand.TheWedgeBreaksAroundAnObstacle*"
 )
 

@@ -52,7 +52,8 @@ hfc_test(test_analysis LABELS fast
   analysis/test_time_response.cpp
   analysis/test_switch_blends.cpp
   analysis/test_reach_time.cpp
-  analysis/test_obstacle_clearance.cpp)
+  analysis/test_obstacle_clearance.cpp
+  analysis/test_hold_wind.cpp)
 hfc_test(test_design LABELS slow FIXTURE gainsets design/test_design_command.cpp design/test_gain_set_export.cpp design/test_gain_set_signing.cpp
   design/test_mat_export.cpp design/test_reconfiguration_design.cpp design/test_other_airframes.cpp design/test_reach_time_flight.cpp)
 target_link_libraries(test_design PRIVATE hfc_mat_export)

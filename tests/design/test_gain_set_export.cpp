@@ -311,6 +311,46 @@ TEST(GainSetRefusal, TheExportRefusesWhatTheVehicleWouldNamingTheField) {
 // held loops twice (eigenvalues with Lyapunov, and the gain ray's pencils),
 // writes the two members, and refuses a band whose correction leaves the
 // envelope; a hold the candidate was not checked for is refused onboard.
+// The steady wind the wedge's hold rejects without drag (design's
+// position_hold_wind_authority, analysis/hold_wind.hpp) against flights: the
+// leader alone on its 1 m/s line, no GPS error (its drag is not the wind's),
+// a wind step at 30 s from each of four directions. Below the figure (0.9 W)
+// nothing is dragged on either plant, the step's transient included (measured:
+// none up to 2.0 m/s of W = 2.17 m/s); above it (1.2 W) the reference is
+// dragged from some direction (measured: 22.6 m in 2.5 m/s east, linear).
+TEST(PositionHold, TheSteadyWindTheHoldRejectsBoundsTheDragInFlight) {
+  const GainSetCandidate c = build_gain_set_candidate(load_gain_set_spec(testing::data_path("gainsets/wedge_4_hold.json")));
+  const analysis::HoldWindAuthority a = position_hold_wind_authority(c);
+  ASSERT_TRUE(a.held_horizontal);
+  EXPECT_EQ(a.band_m, c.coordination.hold_band_m);
+  EXPECT_EQ(a.command_speed_m_s, c.coordination.velocity_command_m_s.head<2>().norm());
+  ASSERT_GT(a.steady_wind_m_s, 0.5);
+  ASSERT_LT(a.steady_wind_m_s, 10);
+  flight::Scenario s = testing::scenario("wedge_4_line");
+  s.vehicles.resize(1);  // the leader
+  ASSERT_EQ(s.vehicles[0].id, "leader");
+  s.obstacles.clear();
+  s.sil.gps_sigma_m = 0, s.gps_common_sigma_m = 0;
+  s.duration_s = 200;
+  for (const flight::PlantKind plant : {flight::PlantKind::Linear, flight::PlantKind::Nonlinear}) {
+    SCOPED_TRACE(flight::to_string(plant));
+    s.plant = plant;
+    for (const double share : {0.9, 1.2}) {
+      double worst = 0;
+      for (const Eigen::Vector3d& direction : {Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(0, 1, 0), Eigen::Vector3d(-1, 0, 0), Eigen::Vector3d(0, -1, 0)}) {
+        s.sil.wind_steps = {{30, share * a.steady_wind_m_s * direction}};
+        const flight::RunSummary run = flight::run_scenario(s, testing::loaded_gain_set("wedge_4_hold"), testing::run_dir("hold_wind"));
+        ASSERT_EQ(run.vehicles.size(), 1u);
+        EXPECT_EQ(run.vehicles[0].fault, flight::FaultCause::None);
+        worst = std::max(worst, run.vehicles[0].hold_reference_drag_m);
+      }
+      std::printf("%s, %.1f x %.2f m/s: the largest drag %.3f m\n", flight::to_string(plant), share, a.steady_wind_m_s, worst);
+      if (share < 1) EXPECT_EQ(worst, 0) << "dragged below the steady wind the hold rejects";
+      else EXPECT_GT(worst, 1) << "above the figure no direction drags: the figure is not tight";
+    }
+  }
+}
+
 TEST(PositionHold, TheExportCertifiesTheHeldLoopsAndRefusesWhatLeavesTheEnvelope) {
   auto with_hold = [](std::uint8_t axes, double band, GainSetCandidate& c) {
     GainSetSpec spec = flight_test_gain_set_spec();

@@ -11,6 +11,7 @@
 #include <fstream>
 
 #include "command_runner.hpp"
+#include "design/gain_set_export.hpp"
 #include "design/json_io.hpp"
 #include "design/obstacle_certificate.hpp"
 #include "synthesis/state_space.hpp"
@@ -448,6 +449,10 @@ TEST(ReconfigureCommand, TheWedgeBreaksAroundAnObstacleAndReforms) {
   ASSERT_TRUE(leader_mission) << leader_mission.error;
   EXPECT_EQ(leader_mission->hold_drag_limit_m, clear.leader_drag_tolerance_m);
   EXPECT_GT(clear.leader_drag_tolerance_m, 10);
+  // With the steady wind its hold rejects (tests/design/test_gain_set_export.cpp, PositionHold): below the 3 m/s flown next.
+  EXPECT_EQ(clear.leader_hold_wind_m_s,
+            position_hold_wind_authority(build_gain_set_candidate(load_gain_set_spec(testing::data_path("gainsets/wedge_4_hold.json")))).steady_wind_m_s);
+  EXPECT_LT(clear.leader_hold_wind_m_s, 3);
   const flight::Scenario flown = flight::load_scenario(beside).get();
   ASSERT_EQ(leader_mission->tasks.size(), flown.vehicles[0].mission.tasks.size());
   EXPECT_EQ(leader_mission->tasks[0].mode, flown.vehicles[0].mission.tasks[0].mode);
@@ -561,6 +566,7 @@ TEST(ObstacleCertificate, AFormationAboutAVirtualLeaderIsJudgedWithoutALeaderEnt
     EXPECT_EQ(c.certified, !beside_f3);
     EXPECT_EQ(c.margins.leader_entries, 0);
     EXPECT_EQ(c.margins.leader_true_m, 0);
+    EXPECT_EQ(c.leader_hold_wind_m_s, 0);
     EXPECT_TRUE(c.leader_mission.is_null());
     EXPECT_EQ(write_leader_mission(c, testing::scratch("reconfigure", "virtual_out").string()), "");
     ASSERT_EQ(c.entries.size(), b.ids.size()) << "a follower entry each, none for the leader";
