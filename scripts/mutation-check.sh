@@ -12,14 +12,35 @@
 # see that check break: the script then exits 1.
 #
 # Usage: scripts/mutation-check.sh [WORK_DIR]   (default: a fresh temp dir;
-# about 10 min on the 2-core machine, most of it the first build).
+#   a copy of the tracked tree built there: the first build is most of the time)
+#        scripts/mutation-check.sh --in-place BUILD_DIR
+#   (CI, on its clean clone: mutates this checkout's files one at a time and
+#   rebuilds BUILD_DIR, a build configured from it, so no second full build;
+#   refused with uncommitted changes to tracked files; the file being mutated
+#   is restored on any exit)
+# MUTATIONS=REGEX runs only the mutants whose name matches.
 set -euo pipefail
 src="$(cd "$(dirname "$0")/.." && pwd)"
-work="${1:-$(mktemp -d /tmp/hfc-mutation.XXXXXX)}"
-mkdir -p "$work/src"
-# The tracked tree only (no build outputs), as a clean clone would have it.
-(cd "$src" && git ls-files -z | xargs -0 tar cf -) | tar xf - -C "$work/src"
-cmake -S "$work/src" -B "$work/build" -DCMAKE_BUILD_TYPE=Release -DHFC_BUILD_BENCHMARKS=OFF > "$work/configure.log"
+if [ "${1:-}" = "--in-place" ]; then
+  [ -f "${2:-}/CMakeCache.txt" ] || { echo "mutation-check: --in-place needs a configured build folder" >&2; exit 2; }
+  build="$(cd "$2" && pwd)"
+  grep -qx "CMAKE_HOME_DIRECTORY:INTERNAL=$src" "$build/CMakeCache.txt" ||
+    { echo "mutation-check: $build is not a build of $src" >&2; exit 2; }
+  (cd "$src" && git diff --quiet HEAD --) ||
+    { echo "mutation-check: --in-place refuses a checkout with uncommitted changes (they could be lost with a mutant)" >&2; exit 2; }
+  tree="$src"
+  work="$(mktemp -d /tmp/hfc-mutation.XXXXXX)"
+else
+  work="${1:-$(mktemp -d /tmp/hfc-mutation.XXXXXX)}"
+  tree="$work/src" build="$work/build"
+  mkdir -p "$tree"
+  # The tracked tree only (no build outputs), as a clean clone would have it.
+  (cd "$src" && git ls-files -z | xargs -0 tar cf -) | tar xf - -C "$tree"
+  cmake -S "$tree" -B "$build" -DCMAKE_BUILD_TYPE=Release -DHFC_BUILD_BENCHMARKS=OFF > "$work/configure.log"
+fi
+mutating=""  # the file holding a mutant now (its original beside it as .orig)
+restore() { if [ -n "$mutating" ] && [ -f "$mutating.orig" ]; then mv "$mutating.orig" "$mutating" && touch "$mutating"; fi; }
+trap restore EXIT
 
 # name | file | original text | mutated text | test binary | gtest filter  (no "|" inside a field)
 mutations=(
@@ -94,6 +115,13 @@ mutations=(
   "obstacle_cells_reach|design/obstacle_certificate.cpp|plan.stages[static_cast<std::size_t>(s)][k], plan.stage_reach_m[static_cast<std::size_t>(s)][k]});|plan.stages[static_cast<std::size_t>(s)][k], 0.0});|test_design|ReconfigureCommand.TheWedgeBreaksAroundAnObstacle*"
 )
 
+if [ -n "${MUTATIONS:-}" ]; then
+  selected=()
+  for m in "${mutations[@]}"; do [[ "${m%%|*}" =~ $MUTATIONS ]] && selected+=("$m"); done
+  [ "${#selected[@]}" -gt 0 ] || { echo "mutation-check: no mutant matches MUTATIONS=$MUTATIONS" >&2; exit 2; }
+  mutations=("${selected[@]}")
+fi
+
 # Six fields each: a "|" inside a text would shift the others (and once made
 # a word of the text a build target, "No rule to make target 'd'").
 for m in "${mutations[@]}"; do
@@ -105,27 +133,28 @@ done
 # "killed" mutant would mean nothing.
 binaries=$(printf '%s\n' "${mutations[@]}" | cut -d'|' -f5 | sort -u)
 # The flight tests fly the gain sets of the CTest fixture: export them once, unmutated.
-cmake --build "$work/build" -j2 --target hfc-design > "$work/baseline.build.log" 2>&1
-(cd "$work/build" && ctest -R '^gainsets\.export$' > "$work/gainsets.log" 2>&1) ||
+cmake --build "$build" -j2 --target hfc-design > "$work/baseline.build.log" 2>&1
+(cd "$build" && ctest -R '^gainsets\.export$' > "$work/gainsets.log" 2>&1) ||
   { echo "mutation-check: the gain-set export fixture fails (see $work/gainsets.log)" >&2; exit 2; }
 for b in $binaries; do
-  cmake --build "$work/build" -j2 --target "$b" > "$work/baseline.build.log" 2>&1
+  cmake --build "$build" -j2 --target "$b" > "$work/baseline.build.log" 2>&1
   filters=$(printf '%s\n' "${mutations[@]}" | awk -F'|' -v b="$b" '$5 == b {print $6}' | paste -sd: -)
-  (cd "$work/build/tests" && "./$b" --gtest_filter="$filters" > "$work/baseline.$b.log" 2>&1) ||
+  (cd "$build/tests" && "./$b" --gtest_filter="$filters" > "$work/baseline.$b.log" 2>&1) ||
     { echo "mutation-check: $b fails on the unmutated tree (see $work/baseline.$b.log)" >&2; exit 2; }
 done
 
 survived=0
 for m in "${mutations[@]}"; do
   IFS='|' read -r name file from to binary filter <<< "$m"
-  f="$work/src/$file"
+  f="$tree/$file"
   cp "$f" "$f.orig"
+  mutating="$f"
   FROM="$from" TO="$to" perl -0pi -e 's/\Q$ENV{FROM}\E/$ENV{TO}/ or die "mutation text not found\n"' "$f" ||
     { echo "mutation-check: $name: the text to mutate is no longer in $file; update this script" >&2; exit 2; }
   echo "mutation-check: $name ($file): building $binary"
-  cmake --build "$work/build" -j2 --target "$binary" > "$work/$name.build.log" 2>&1 ||
+  cmake --build "$build" -j2 --target "$binary" > "$work/$name.build.log" 2>&1 ||
     { echo "mutation-check: $name: the mutant does not build (see $work/$name.build.log)" >&2; exit 2; }
-  if (cd "$work/build/tests" && "./$binary" --gtest_filter="$filter" > "$work/$name.test.log" 2>&1); then
+  if (cd "$build/tests" && "./$binary" --gtest_filter="$filter" > "$work/$name.test.log" 2>&1); then
     echo "mutation-check: $name SURVIVED: no test in $binary ($filter) failed"
     survived=$((survived + 1))
   else
@@ -133,9 +162,10 @@ for m in "${mutations[@]}"; do
   fi
   mv "$f.orig" "$f"
   touch "$f"  # newer than the mutant's objects, so the next build recompiles it
+  mutating=""
 done
 # The unmutated tree must build again (the last mutant's objects replaced).
-cmake --build "$work/build" -j2 --target test_analysis test_flight test_des test_formation > /dev/null
+cmake --build "$build" -j2 --target test_analysis test_flight test_des test_formation > /dev/null
 if [ "$survived" -ne 0 ]; then
   echo "mutation-check: $survived of ${#mutations[@]} mutations survived" >&2
   exit 1
