@@ -281,11 +281,14 @@ std::string to_text(const ObstacleCertificate& c) {
     std::snprintf(buf, sizeof buf, "obstacle clearance certified against %g m about a virtual leader (%.2f m to spare)", c.separation_m, c.leader_drag_tolerance_m);
     o << buf;
   } else if (c.certified) {
-    std::snprintf(buf, sizeof buf,
-                  "obstacle clearance certified against %g m for a leader hold drag up to %.2f m (its hold settles without drag in steady winds up "
-                  "to %.2f m/s)",
-                  c.separation_m, c.leader_drag_tolerance_m, c.leader_hold_wind_m_s);
+    std::snprintf(buf, sizeof buf, "obstacle clearance certified against %g m for a leader hold drag up to %.2f m ", c.separation_m, c.leader_drag_tolerance_m);
     o << buf;
+    if (std::isfinite(c.leader_hold_wind_m_s)) {
+      std::snprintf(buf, sizeof buf, "(its hold settles without drag in steady winds up to %.2f m/s)", c.leader_hold_wind_m_s);
+      o << buf;
+    } else {
+      o << "(no wind reaches its held outputs in the model)";
+    }
   } else {
     o << "obstacle clearance NOT CERTIFIED against " << c.separation_m << " m";
   }
