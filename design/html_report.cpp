@@ -297,6 +297,28 @@ std::string formation_section(const flight::FormationGains& f, const std::string
   return h + figures_html(figs, files);
 }
 
+// Position hold (docs/gain-set.md): its axes and bands, and the steady wind it
+// rejects without dragging its reference; nothing without hold.
+std::string position_hold_section(const GainSetCandidate& c) {
+  const flight::CoordinationParameters& p = c.coordination;
+  if (!p.hold_axes) return "";
+  std::string h = "<h2>Position hold</h2>\n<p>Axes " + escape(flight::hold_axes_text(p.hold_axes)) + ", band " + num(p.hold_band_m) + " m";
+  if (p.emergency_hold_band_m > 0) h += ", Emergency band " + num(p.emergency_hold_band_m) + " m";
+  h += " (the export's check of its loops is in the summary above).</p>\n";
+  try {
+    const analysis::HoldWindAuthority a = position_hold_wind_authority(c);
+    if (!a.held_horizontal) return h + "<p>No horizontal hold: no wind figure.</p>\n";
+    h += "<p>Steady horizontal wind rejected without dragging the reference, in every heading and direction (settled, linear model; a "
+         "wind's onset, turbulence and the GPS error's drift are not in it): <b>" +
+         (std::isfinite(a.steady_wind_m_s) ? num(a.steady_wind_m_s, 3) + " m/s" : std::string("any (no wind reaches the held outputs)")) +
+         "</b>, at the Vel command's " + num(a.command_speed_m_s) + " m/s (settled error " + num(a.command_gain, 3) + " s per m/s of command and " +
+         num(a.wind_gain, 3) + " s per m/s of wind, against the band).</p>\n";
+  } catch (const DesignError& e) {
+    h += "<p class=\"fail\">The steady wind figure could not be computed: " + escape(e.what()) + "</p>\n";
+  }
+  return h;
+}
+
 }  // namespace
 
 ReportFiles write_html_report(const GainSetSpec& spec, const GainSetCandidate& c, const std::vector<flight::ValidationItem>& checks,
@@ -334,6 +356,7 @@ ReportFiles write_html_report(const GainSetSpec& spec, const GainSetCandidate& c
          "</td><td class=\"" + (r.outer.within_servo_limit ? "pass\">yes" : "fail\">NO") + "</td></tr></table>\n";
     h += figures_html(design_subsystem_figures(r, c.model, dir, kReportFormats), out.figures);
   }
+  h += position_hold_section(c);
   if (c.formation_spec) {
     h += "<h2>Formation and supervisor</h2>\n<p>tau_d = " + num(spec.tau_d_s) + " s, Delta t = " + num(spec.smoothing_s) + " s.</p>\n";
     if (c.formation) {

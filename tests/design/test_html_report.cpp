@@ -7,11 +7,15 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
+#include <sstream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <vector>
 
 #include "command_runner.hpp"
+#include "data_path.hpp"
+#include "design/gain_set_export.hpp"
 #include "tool_output.hpp"
 
 namespace hfc {
@@ -116,6 +120,25 @@ TEST(HtmlReport, WritesEverySectionAndRendersInHeadlessChromium) {
   EXPECT_EQ(html.find("data:image/png"), std::string::npos);
   expect_renders_in_chromium(dir);
   expect_pdf_and_screenshot(dir);
+}
+
+// A set with position hold: its section, with the steady wind it rejects
+// (tests/design/test_gain_set_export.cpp checks the figure in flight); a set
+// without hold has none.
+TEST(HtmlReport, ASetWithPositionHoldReportsTheSteadyWindItRejects) {
+  const auto dir = testing::scratch("hfc_test_report", "hold");
+  const testing::CommandResult r = testing::run_command("report " + testing::data_path("gainsets/wedge_4_hold.json") + " --out-dir " + dir.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string html = read(dir / "report.html");
+  const GainSetCandidate c = build_gain_set_candidate(load_gain_set_spec(testing::data_path("gainsets/wedge_4_hold.json")));
+  std::ostringstream wind;
+  wind << std::setprecision(3) << position_hold_wind_authority(c).steady_wind_m_s;  // the page's figure, 3 digits
+  for (const std::string s : {std::string("<h2>Position hold</h2>"), std::string("Axes xyz, band 1.9 m, Emergency band 6.9 m"),
+                              std::string("without dragging the reference"), "<b>" + wind.str() + " m/s</b>"})
+    EXPECT_NE(html.find(s), std::string::npos) << s;
+  const auto plain = testing::scratch("hfc_test_report", "no_hold");
+  ASSERT_EQ(testing::run_command("report " + testing::data_path("gainsets/wedge_4.json") + " --out-dir " + plain.string()).exit_code, 0);
+  EXPECT_EQ(read(plain / "report.html").find("<h2>Position hold</h2>"), std::string::npos);
 }
 
 // The report on a gain-set file: what would fly, recomputed from the file.
