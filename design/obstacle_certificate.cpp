@@ -61,6 +61,7 @@ ObstacleCertificate certify(const FlightBinding& b, const std::vector<Eigen::Vec
   c.scenario = scenario_file;
   c.separation_m = sc.separation_m;
   c.assumes = kAssumes;
+  for (const flight::WindStep& w : sc.sil.wind_steps) c.scenario_wind_m_s = std::max(c.scenario_wind_m_s, w.wind_m_s.head<2>().norm());
 
   // The vehicles: the binding's followers flying the missions judged, and one leader.
   const std::size_t n = b.ids.size();
@@ -248,6 +249,7 @@ nlohmann::json to_json(const ObstacleCertificate& c) {
           {"entries", entries},
           {"leader_drag_tolerance_m", c.leader_drag_tolerance_m},
           {"leader_hold_wind_m_s", std::isfinite(c.leader_hold_wind_m_s) ? nlohmann::json(c.leader_hold_wind_m_s) : nlohmann::json(nullptr)},
+          {"scenario_wind_m_s", c.scenario_wind_m_s},
           {"leader_mission", c.leader_mission},
           {"certified", c.certified},
           {"assumes", c.assumes}};
@@ -291,6 +293,13 @@ std::string to_text(const ObstacleCertificate& c) {
     }
   } else {
     o << "obstacle clearance NOT CERTIFIED against " << c.separation_m << " m";
+  }
+  if (m.leader_entries > 0 && c.scenario_wind_m_s > c.leader_hold_wind_m_s) {
+    std::snprintf(buf, sizeof buf,
+                  "; the scenario's steady wind, %.2f m/s, exceeds what the leader's hold rejects (%.2f m/s): its drag grows while it blows, "
+                  "and past the limit the flight ends in HoldDrag",
+                  c.scenario_wind_m_s, c.leader_hold_wind_m_s);
+    o << buf;
   }
   o << "; assumes " << c.assumes << "\n";
   return o.str();

@@ -51,6 +51,11 @@ struct ObstacleCertificate {
   /// direction; a wind's onset, turbulence and the GPS error's drag not in
   /// it). 0 for a virtual leader.
   double leader_hold_wind_m_s = 0;
+  /// The scenario's strongest declared steady wind (its wind steps,
+  /// horizontally; m/s). Above leader_hold_wind_m_s the leader's drag grows
+  /// for as long as it blows, and its mission's limit then ends the flight in
+  /// HoldDrag: said, not a verdict (how soon depends on the wind's excess).
+  double scenario_wind_m_s = 0;
   /// The leader's mission as the certificate takes it (the scenario's), with
   /// hold_drag_limit_m = leader_drag_tolerance_m: flown, it raises the fault
   /// HoldDrag when the assumption is lost (flight::Mission). Null when not

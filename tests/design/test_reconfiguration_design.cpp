@@ -453,6 +453,8 @@ TEST(ReconfigureCommand, TheWedgeBreaksAroundAnObstacleAndReforms) {
   EXPECT_EQ(clear.leader_hold_wind_m_s,
             position_hold_wind_authority(build_gain_set_candidate(load_gain_set_spec(testing::data_path("gainsets/wedge_4_hold.json")))).steady_wind_m_s);
   EXPECT_LT(clear.leader_hold_wind_m_s, 3);
+  EXPECT_EQ(clear.scenario_wind_m_s, 0);
+  EXPECT_EQ(to_text(clear).find("exceeds what the leader's hold rejects"), std::string::npos);
   const flight::Scenario flown = flight::load_scenario(beside).get();
   ASSERT_EQ(leader_mission->tasks.size(), flown.vehicles[0].mission.tasks.size());
   EXPECT_EQ(leader_mission->tasks[0].mode, flown.vehicles[0].mission.tasks[0].mode);
@@ -474,6 +476,16 @@ TEST(ReconfigureCommand, TheWedgeBreaksAroundAnObstacleAndReforms) {
     // its position there, the drag then stops growing (measured: 0.015 m more), and nobody nears the mast.
     flight::Scenario windy = flown;
     windy.sil.wind_steps = {{30, Eigen::Vector3d(0, 3, 0)}};
+    {  // the certificate of the windy scenario says so (the verdict is the same: the limit protects it)
+      io::json j = io::read_json_file(beside);
+      j["wind"] = {{"steps", io::json::array({{{"time_s", 30}, {"wind_m_s", {0, 3, 0}}}})}};
+      const std::string windy_file = (testing::scratch("reconfigure", "obstacles") / "beside_windy.json").string();
+      std::ofstream(windy_file) << j.dump(1);
+      const ObstacleCertificate w = certify_obstacle_clearance(r, windy_file);
+      EXPECT_EQ(w.certified, clear.certified);
+      EXPECT_EQ(w.scenario_wind_m_s, 3);
+      EXPECT_NE(to_text(w).find("the scenario's steady wind, 3.00 m/s, exceeds what the leader's hold rejects"), std::string::npos) << to_text(w);
+    }
     windy.duration_s = 150;
     windy.vehicles[0].mission = *leader_mission;
     const flight::RunSummary run = flight::run_scenario(windy, testing::loaded_gain_set("wedge_4_hold"), testing::run_dir("obstacle_beside_wind"));
