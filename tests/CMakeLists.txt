@@ -122,7 +122,7 @@ if(HFC_BUILD_BENCHMARKS)
   target_compile_definitions(bench_plots PRIVATE HFC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
 
-# Fuzzing the gain-set loader (libFuzzer, clang from Debian's clang-14 and
+# Fuzzing the gain-set and mission loaders (libFuzzer, clang from Debian's clang-14 and
 # libclang-rt-14-dev), built outside the GCC build with the sanitizers, run for
 # a bounded time from the seeds the "gainsets" fixture exports. The target is
 # not part of ALL (its clang build takes ~55 s): its own test builds it, so
@@ -134,7 +134,7 @@ if(HFC_FUZZ_CXX)
     ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_gain_set_loader.cpp
     ${PROJECT_SOURCE_DIR}/common/json.cpp ${PROJECT_SOURCE_DIR}/common/sha256.cpp
     ${PROJECT_SOURCE_DIR}/common/packed_array.cpp ${PROJECT_SOURCE_DIR}/flight/gain_set.cpp ${PROJECT_SOURCE_DIR}/flight/airframe.cpp ${PROJECT_SOURCE_DIR}/flight/gain_set_judge.cpp ${PROJECT_SOURCE_DIR}/flight/small_gain_box.cpp
-    ${PROJECT_SOURCE_DIR}/flight/signal_map.cpp
+    ${PROJECT_SOURCE_DIR}/flight/signal_map.cpp ${PROJECT_SOURCE_DIR}/flight/mission.cpp ${PROJECT_SOURCE_DIR}/flight/coordination_layer.cpp
     ${PROJECT_SOURCE_DIR}/synthesis/formation/polar_partition.cpp
     ${PROJECT_SOURCE_DIR}/synthesis/formation/spherical_partition.cpp
     ${PROJECT_SOURCE_DIR}/synthesis/formation/cell_controllers.cpp
@@ -145,6 +145,7 @@ if(HFC_FUZZ_CXX)
             -I${PROJECT_SOURCE_DIR} -I${HFC_EIGEN_INCLUDE} ${HFC_FUZZ_SOURCES} -o ${HFC_FUZZ_EXE}
     DEPENDS ${HFC_FUZZ_SOURCES} ${PROJECT_SOURCE_DIR}/flight/gain_set.hpp ${PROJECT_SOURCE_DIR}/common/json.hpp
             ${PROJECT_SOURCE_DIR}/common/strict_reader.hpp ${PROJECT_SOURCE_DIR}/flight/airframe.hpp ${PROJECT_SOURCE_DIR}/flight/signal_map.hpp
+            ${PROJECT_SOURCE_DIR}/flight/mission.hpp ${PROJECT_SOURCE_DIR}/flight/coordination_layer.hpp
     COMMENT "Building the gain-set loader fuzz target (clang, libFuzzer, ASan, UBSan)")
   add_custom_target(fuzz_gain_set_loader DEPENDS ${HFC_FUZZ_EXE})
   set(HFC_FUZZ_DIR ${CMAKE_CURRENT_BINARY_DIR}/fuzz_gain_set_loader.d)
@@ -152,7 +153,7 @@ if(HFC_FUZZ_CXX)
     COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target fuzz_gain_set_loader)
   add_test(NAME fuzz.gain_set_loader.seeds
     COMMAND sh -c "rm -rf '${HFC_FUZZ_DIR}' && mkdir -p '${HFC_FUZZ_DIR}/seeds' '${HFC_FUZZ_DIR}/work' && \
-cp '${HFC_TEST_GAINSET_DIR}/single_vehicle.json' '${HFC_TEST_GAINSET_DIR}/flight_test_2d.json' '${HFC_TEST_GAINSET_DIR}/column_4_chain.json' '${HFC_FUZZ_DIR}/seeds/'")
+cp '${HFC_TEST_GAINSET_DIR}/single_vehicle.json' '${HFC_TEST_GAINSET_DIR}/flight_test_2d.json' '${HFC_TEST_GAINSET_DIR}/column_4_chain.json' '${HFC_FUZZ_DIR}/seeds/' && cp '${PROJECT_SOURCE_DIR}/data/missions/chapter3.json' '${HFC_FUZZ_DIR}/seeds/mission_chapter3.json' && cp '${PROJECT_SOURCE_DIR}/data/missions/wedge_4_obstacle/f1.json' '${HFC_FUZZ_DIR}/seeds/mission_reconfigure.json' && printf '%s' '{\"schema\":\"hfc.mission/1\",\"hold_drag_limit_m\":12.5,\"tasks\":[{\"mode\":\"Vel\"}]}' > '${HFC_FUZZ_DIR}/seeds/mission_limit.json'")
   set_tests_properties(fuzz.gain_set_loader.build PROPERTIES FIXTURES_SETUP fuzz_target TIMEOUT 600 LABELS fuzz)
   set_tests_properties(fuzz.gain_set_loader.seeds PROPERTIES FIXTURES_SETUP fuzz_seeds FIXTURES_REQUIRED gainsets LABELS fuzz)
   # 30 s of mutations; any crash, leak, sanitizer report or hang (> 10 s per input) fails the test.
