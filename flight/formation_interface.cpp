@@ -114,6 +114,22 @@ bool FormationInterface::keeps_blocked_facets(int cell, int label, int m, const 
   return true;
 }
 
+int FormationInterface::expected_detection_within_band(const Eigen::Vector3d& rel) const noexcept {
+  const SupervisorTable& s = g_.supervisor;
+  const auto x = static_cast<std::size_t>(stepper_.state());
+  int best = -1;
+  double best_distance = g_.detection_band_m;
+  for (int k = s.offset[x]; k < s.offset[x + 1]; ++k) {
+    const int e = s.edge_event[static_cast<std::size_t>(k)];
+    const auto ue = static_cast<std::size_t>(e);
+    if (s.event_kind[ue] != SupervisorTable::EventKind::Detection) continue;
+    if (s.detection_to[ue] == confirmed_ || (s.detection_from[ue] >= 0 && s.detection_from[ue] != confirmed_)) continue;
+    const double d = distance_to_cell(rel, s.detection_to[ue]);
+    if (d < best_distance) best = e, best_distance = d;
+  }
+  return best;
+}
+
 int FormationInterface::detection_event(int from, int to) const noexcept {
   for (int k = detection_offset_[from]; k < detection_offset_[from + 1]; ++k)
     if (detection_to_[k] == to) return detection_event_[k];
@@ -300,11 +316,22 @@ FormationInterface::Output FormationInterface::step(double t, const StateEstimat
     if (t - candidate_since_ >= g_.tau_d_s - 1e-9 && distance_to_cell(rel, confirmed_) >= g_.detection_band_m) {
       // d(confirmed>cell) if the supervisor expects it, else d(*>cell) if it is keeping the formation in ring 1.
       const int e = detection_event(confirmed_, cell), keep = keep_entry_event_[static_cast<std::size_t>(cell)];
+      int entered = cell;
       if ((e < 0 || stepper_.step(e) != StepResult::Ok) && (keep < 0 || stepper_.step(keep) != StepResult::Ok)) {
-        stepper_.reset(g_.supervisor.initial_by_cell[cell]);  // not what the supervisor expected: restart it in this cell
-        ++resyncs_;
+        // The estimate is the band past the cell it left but within the band of a cell the supervisor expects
+        // (a crossing near a vertex, the estimate's error carrying it into the neighbour): the band that stops
+        // GPS error confirming a crossing also stops it naming the wrong cell, so the expected one is entered.
+        const int expected = expected_detection_within_band(rel);
+        if (expected >= 0) {
+          stepper_.step(expected);
+          entered = g_.supervisor.detection_to[static_cast<std::size_t>(expected)];
+          candidate_ = entered;  // a crossing on into `cell` waits tau_d afresh and the band past `entered`
+        } else {
+          stepper_.reset(g_.supervisor.initial_by_cell[cell]);  // not what the supervisor expected: restart it in this cell
+          ++resyncs_;
+        }
       }
-      confirmed_ = cell;
+      confirmed_ = entered;
       out.detection = true;
       last_crossing_ = candidate_since_;
       alarm_active_ = false;

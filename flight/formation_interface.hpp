@@ -4,7 +4,9 @@
 // d(from>to), confirmed once the new region has held for tau_d (Section
 // 5.3.1: a new actuation command no earlier than tau_d after the crossing,
 // which also rules out Zeno behaviour) and the estimate lies the gain set's
-// detection band beyond the cell it left (hysteresis against GPS error), and raises the collision alarm C when
+// detection band beyond the cell it left (hysteresis against GPS error; an estimate then still within the
+// band of a cell the supervisor expects enters that one: the error, not the follower, decides between the
+// two cells of a crossing near a vertex), and raises the collision alarm C when
 // the leader lies on the follower's way in (same sector, an inner ring); the
 // supervisor stepper issues the next label; the actuator turns (cell, label)
 // into the multi-affine relative velocity of the gain set's vertex table,
@@ -109,6 +111,9 @@ class FormationInterface {
   /// The flat cell index of x (partition frame), with its ring, sector and cone (2-D: cone 1).
   int locate(const Eigen::Vector3d& x, bool& outside, int& ring, int& sector, int& cone) const noexcept;
   int detection_event(int from, int to) const noexcept;
+  /// The detection event the supervisor's state enables out of the confirmed cell (or, keeping ring 1, into
+  /// any cell) whose target lies nearest to x, if nearer than the detection band; -1 if none.
+  int expected_detection_within_band(const Eigen::Vector3d& x) const noexcept;
   /// How far x (partition frame) lies from a cell (0 inside; the partitions' distance_to_cell).
   double distance_to_cell(const Eigen::Vector3d& x, int cell) const noexcept;
   /// `after_state`: the supervisor state the command leads to (its expected crossings), -1 if none.

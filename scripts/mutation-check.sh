@@ -65,6 +65,7 @@ mutations=(
   "clopper_pearson_lower|design/campaign.cpp|p.lo = k == 0 ? 0.0 : beta_quantile(alpha / 2, kd, nd - kd + 1);|p.lo = p.rate;|test_campaign|ClopperPearson.*"
   "keep_elements|synthesis/des/formation_supervisors.cpp|if (d != c && g.ring[d] == 1) a.add_transition(k,|if (false) a.add_transition(k,|test_des|*FormationSupervisors*"
   "detection_band|flight/formation_interface.cpp|&& distance_to_cell(rel, confirmed_) >= g_.detection_band_m|&& true|test_flight|FormationInterface.*"
+  "detection_vertex_rule|flight/formation_interface.cpp|        if (expected >= 0) {|        if (false) {|test_flight|FormationInterface.*"
   "distance_lower_bound|synthesis/formation/polar_partition.cpp|excess >= M_PI / 2 ? radius : radius * std::sin(excess);|excess >= M_PI / 2 ? radius : radius * excess;|test_formation|*DistanceToACell*"
   "observer_test|analysis/des_verification.cpp|        observer = erases && is_observer(c, kept, 20 * budget);|        observer = erases;|test_des|Nonconflict.*"
   "priority_check_b|analysis/des_verification.cpp|        if (!p.g.next(t, p.from_a[e])) {|        if (false) {|test_des|*LocalModular*"

@@ -54,6 +54,75 @@ TEST(FormationInterface, GpsErrorAcrossAnEdgeConfirmsNothingInsideTheDetectionBa
   EXPECT_NEAR(jump[0], 1.0 + f.tau_d_s, 1e-9);
 }
 
+// A crossing near a vertex: commanded from R(3,s) into R(2,s), the estimate
+// arrives the band past ring 3 but 0.5 m across the radial edge into R(2,s+1),
+// within the band of R(2,s). The band that keeps GPS error from confirming a
+// crossing keeps it from naming the neighbour too: R(2,s) is entered, in the
+// supervisor's model. The thesis's detector (no band) names R(2,s+1), which
+// the supervisor did not expect, and restarts it there. Beyond the band the
+// estimate's cell is taken (and counted off the model), as before.
+struct CornerArrival {
+  FormationInterface::Output arrived, later;
+  int commanded_cell = -1;
+};
+CornerArrival arrive_near_a_vertex(const FormationGains& f, double across_m) {
+  const formation::PolarPartition p(f.R_m, f.n_r, f.n_theta, formation::parse_count_convention(f.convention));
+  const int S = p.sectors();
+  FormationInterface fi(f, FormationOptions{});
+  LeaderLink leader;
+  leader.received = true;
+  leader.position << 0, 0, 10;
+  auto at = [&](double r, double theta) {
+    StateEstimate own;
+    own.position = leader.position + f.desired_offset_m + r * Eigen::Vector3d(std::cos(theta), std::sin(theta), 0);
+    return own;
+  };
+  CornerArrival out;
+  // Find a sector of ring 3 whose start commands Cr- (into ring 2, the same sector).
+  int sector = 0;
+  FormationInterface::Output o;
+  for (int j = 1; j <= S && sector == 0; ++j) {
+    FormationInterface probe(f, FormationOptions{});
+    o = probe.step(0, at(12.5, p.theta(j) + 0.5 * p.sector_width()), leader);
+    if (f.labels[static_cast<std::size_t>(o.label)] == "Cr-") sector = j;
+  }
+  if (sector == 0) return out;
+  out.commanded_cell = S + sector - 1;
+  double t = 0;
+  o = fi.step(t, at(12.5, p.theta(sector) + 0.5 * p.sector_width()), leader);
+  const double r = 10 - f.detection_band_m - 0.3;  // the band past ring 3
+  const double theta = p.theta(sector + 1) + std::asin(across_m / r);  // across_m over the edge into sector + 1
+  while (!o.detection && t < 2) t += 0.02, leader.time_s = t, o = fi.step(t, at(r, theta), leader);
+  out.arrived = o;
+  for (int k = 0; k < 100; ++k) t += 0.02, leader.time_s = t, out.later = fi.step(t, at(r, theta), leader);  // 2 s there
+  return out;
+}
+
+TEST(FormationInterface, ACrossingNearAVertexEntersTheExpectedCellWithinTheBand) {
+  const FormationGains& f = *testing::loaded_gain_set("flight_test_2d").vehicle("follower")->formation;
+  ASSERT_GT(f.detection_band_m, 0.5 + 0.1);
+  const CornerArrival near = arrive_near_a_vertex(f, 0.5);
+  ASSERT_GE(near.commanded_cell, 0) << "no ring-3 start commands Cr-";
+  ASSERT_TRUE(near.arrived.detection);
+  EXPECT_EQ(near.arrived.cell, near.commanded_cell);
+  EXPECT_EQ(near.arrived.resynchronisations, 0);
+  // Held there, 0.5 m inside the neighbour: within the band of the entered cell, so nothing more is confirmed.
+  EXPECT_EQ(near.later.cell, near.commanded_cell);
+  EXPECT_EQ(near.later.resynchronisations, 0);
+  // The same arrival with the thesis's detector: the neighbour, off the model.
+  FormationGains thesis = f;
+  thesis.detection_band_m = 0;
+  const CornerArrival bare = arrive_near_a_vertex(thesis, 0.5);
+  ASSERT_TRUE(bare.arrived.detection);
+  EXPECT_EQ(bare.arrived.cell, bare.commanded_cell + 1);
+  EXPECT_EQ(bare.arrived.resynchronisations, 1);
+  // Past the band across the edge: the estimate's own cell, off the model.
+  const CornerArrival far = arrive_near_a_vertex(f, f.detection_band_m + 0.2);
+  ASSERT_TRUE(far.arrived.detection);
+  EXPECT_EQ(far.arrived.cell, far.commanded_cell + 1);
+  EXPECT_EQ(far.arrived.resynchronisations, 1);
+}
+
 // A mission's new offset (a reconfiguration) restarts the supervisor in the
 // estimate's cell of the new frame at once: no detection delay, no
 // resynchronisation counted, the new cell's own command. Before, the new

@@ -542,6 +542,9 @@ TEST(MultiFollower, EightFollowersTakeTheirRingSlotsAndEveryPairKeepsItsSeparati
     }
     std::cout << "ring_8_line on the " << to_string(plant) << " plant: " << off_model << " of " << detections
               << " detections off the supervisor's model\n";
+    // The goal over the ring: at most 10 % (1 of 7 before the detector's vertex rule: f7's first
+    // estimate 0.14 m from an edge of its start cell, carried across it and ring 1 together).
+    EXPECT_LE(10 * off_model, detections);
   }
 }
 
