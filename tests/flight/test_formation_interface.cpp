@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iostream>
+#include <random>
 #include <vector>
 
 #include "flight/formation_interface.hpp"
@@ -121,6 +123,59 @@ TEST(FormationInterface, ACrossingNearAVertexEntersTheExpectedCellWithinTheBand)
   ASSERT_TRUE(far.arrived.detection);
   EXPECT_EQ(far.arrived.cell, far.commanded_cell + 1);
   EXPECT_EQ(far.arrived.resynchronisations, 1);
+}
+
+// Property: over random walks of the estimate (GPS-like jitter on a drift
+// through the partition, 60 seeds of 40 s), every confirmed crossing leaves the
+// estimate within the detection band of the cell confirmed (the verdicts'
+// position uncertainty counts the band, docs/des.md), confirmations are at
+// least tau_d apart, and one off the model is counted only when no cell the
+// supervisor expected lay within the band.
+TEST(FormationInterface, EveryConfirmedCellLiesWithinTheBandOfTheEstimate) {
+  const FormationGains& f = *testing::loaded_gain_set("flight_test_2d").vehicle("follower")->formation;
+  const formation::PolarPartition p(f.R_m, f.n_r, f.n_theta, formation::parse_count_convention(f.convention));
+  const int S = p.sectors();
+  std::mt19937 rng(7);
+  std::normal_distribution<double> jitter(0, 0.25);
+  std::uniform_real_distribution<double> uniform(-1, 1);
+  int detections = 0, near_expected = 0;
+  for (int seed = 0; seed < 60; ++seed) {
+    FormationInterface fi(f, FormationOptions{});
+    LeaderLink leader;
+    leader.received = true;
+    leader.position << 0, 0, 10;
+    Eigen::Vector2d x(uniform(rng) * 30, uniform(rng) * 30), drift(uniform(rng), uniform(rng));
+    double last_detection = -1e9;
+    int resyncs = 0;
+    for (int k = 0; k <= 2000; ++k) {
+      const double t = k * 0.02;
+      leader.time_s = t;
+      x += 0.02 * drift;
+      if (x.norm() > 0.9 * f.R_m) drift = -0.5 * x.normalized();
+      const Eigen::Vector2d est = x + Eigen::Vector2d(jitter(rng), jitter(rng));
+      StateEstimate own;
+      own.position = leader.position + f.desired_offset_m + Eigen::Vector3d(est.x(), est.y(), 0);
+      const FormationInterface::Output o = fi.step(t, own, leader);
+      ASSERT_GE(o.cell, 0);
+      if (!o.detection) {
+        EXPECT_EQ(o.resynchronisations, resyncs);
+        continue;
+      }
+      ++detections;
+      const formation::CellIndex c{o.cell / S + 1, o.cell % S + 1};
+      const double d = p.distance_to_cell(c, est);
+      EXPECT_LT(d, f.detection_band_m) << "seed " << seed << " t " << t;
+      if (d > 0) ++near_expected;  // entered a cell the estimate is not in: the vertex rule
+      EXPECT_GE(t - last_detection, f.tau_d_s - 1e-9);
+      last_detection = t;
+      EXPECT_LE(o.resynchronisations - resyncs, 1);
+      if (o.resynchronisations > resyncs) EXPECT_EQ(d, 0) << "a restart is in the estimate's own cell";
+      resyncs = o.resynchronisations;
+    }
+  }
+  std::cout << detections << " confirmed crossings, " << near_expected << " of them into an expected cell the estimate was not in\n";
+  EXPECT_GT(detections, 100);
+  EXPECT_GT(near_expected, 0);  // the walks do reach the rule
 }
 
 // A mission's new offset (a reconfiguration) restarts the supervisor in the
