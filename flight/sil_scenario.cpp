@@ -515,7 +515,7 @@ RunSummary run_scenario(const Scenario& s, const GainSet& g, const std::string& 
       const double us = std::chrono::duration<double, std::micro>(c1 - c0).count();
       v.tick_us.push_back(us);
       if (us > dt * 1e6) ++v.sum.overruns;
-      if (v.transmitting) v.last_sent = {true, est.time_s, est.position, broadcast_velocity(o, est, v.stack->signals())};
+      if (v.transmitting) v.last_sent = {true, est.time_s, est.position, o.broadcast_velocity};
       // Judge the run (outside the tick).
       const StateEstimate& tr = v.heli->plant().truth();
       const FlightEnvelope& env = v.stack->gains().envelope;

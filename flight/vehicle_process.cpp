@@ -186,7 +186,7 @@ int run_vehicle_process(const Scenario& s, const GainSet& g, VehicleHardware& hw
     state.sender = static_cast<std::uint32_t>(me + 1);
     state.sequence = seq++;
     state.time_s = in.estimate.time_s;
-    const Eigen::Vector3d v = broadcast_velocity(out, in.estimate, stack->signals());
+    const Eigen::Vector3d& v = out.broadcast_velocity;
     for (int i = 0; i < 3; ++i) state.position[i] = in.estimate.position(i), state.velocity[i] = v(i);
     for (int port : followers) link->send(port, state);
     if (k % 5 == 0) {

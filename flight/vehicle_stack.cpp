@@ -1,5 +1,6 @@
 #include "flight/vehicle_stack.hpp"
 
+#include <cmath>
 #include <limits>
 #include <stdexcept>
 
@@ -45,7 +46,7 @@ VehicleStack::VehicleStack(const GainSet& gains, const std::string& id, const Mi
     throw std::invalid_argument("vehicle \"" + id + "\": its mission has a Formation task but its gain set has no formation");
   if (mission.hold_drag_limit_m > 0 && (v_->coordination.hold_axes & (kHoldX | kHoldY)) != (kHoldX | kHoldY))
     throw std::invalid_argument("vehicle \"" + id + "\": its mission has hold_drag_limit_m but its gain set holds no horizontal position (coordination.hold_axes): the limit could never trip");
-  if (v_->formation) formation_.emplace(*v_->formation, o.formation);
+  if (v_->formation) formation_.emplace(*v_->formation, o.formation), broadcast_lag_s_ = v_->formation->smoothing_s;
   const std::string bad = composability_violations(signatures(formation_.has_value()), external_inputs());
   if (!bad.empty()) throw std::invalid_argument("the layers are not composable (Definition 1):\n" + bad);
 }
@@ -91,6 +92,17 @@ TickOutput VehicleStack::tick(const TickInput& in) noexcept {
   out.phase = supervision_.phase();
   out.task = supervision_.task();
   out.fault = fault_;
+  if (out.formation_active) {
+    if (!broadcasting_command_) broadcasting_command_ = true, broadcast_ = ground_velocity(in.estimate, signals()), broadcast_t_ = in.t;
+    const double dt = in.t - broadcast_t_;
+    const double a = broadcast_lag_s_ > 0 && dt >= 0 && dt < 1e6 ? -std::expm1(-dt / broadcast_lag_s_) : 1.0;
+    broadcast_ += a * (out.formation.velocity - broadcast_);
+    broadcast_t_ = in.t;
+    out.broadcast_velocity = broadcast_;
+  } else {
+    broadcasting_command_ = false;
+    out.broadcast_velocity = ground_velocity(in.estimate, signals());
+  }
   return out;
 }
 

@@ -46,18 +46,24 @@ struct TickOutput {
   bool formation_active = false;
   FormationInterface::Output formation;
   double hold_drag_m = 0;  ///< CoordinationLayer::hold_drag_m after this tick
+  /// The velocity the vehicle sends with its state to the followers that fly
+  /// relative to it. In formation its commanded velocity (its reference's
+  /// plus its field), so that a chain's followers feed forward commands
+  /// rather than every velocity loop's error ahead of them (measured in the
+  /// wind: 17 of 40 campaign samples with a body-velocity fault feeding
+  /// forward the measured velocity, none with the command; docs/campaign.md
+  /// "A chain"), passed through a first-order lag of time constant Delta t,
+  /// the gain set's smoothing time of Theorem 9 (VehicleStack::broadcast_lag_s),
+  /// started at the measured velocity when the formation starts: the steps of
+  /// a command (the formation's start, a cut blend, the reference's own) would
+  /// otherwise add up along a chain (peak servo 0.09, 0.18, 0.27, 0.33 rad four
+  /// deep), as the field's own switches would without Theorem 9's blend. A lag
+  /// as long as the velocity loop's own (its mean delay, 1.15 s for the HeLion)
+  /// lets a follower fall behind its reference's moves (measured,
+  /// docs/campaign.md "A chain"). Otherwise (the leader, as in the thesis) its
+  /// estimated ground velocity.
+  Eigen::Vector3d broadcast_velocity = Eigen::Vector3d::Zero();
 };
-
-/// The velocity a vehicle sends with its state to the followers that fly
-/// relative to it: in formation its commanded velocity (its reference's plus
-/// its field), so that a chain's followers feed forward commands rather than
-/// every velocity loop's error ahead of them (measured in the wind: 17 of 40
-/// campaign samples with a body-velocity fault feeding forward the measured
-/// velocity, none with the command; docs/campaign.md "A chain"); otherwise
-/// (the leader, as in the thesis) its estimated ground velocity.
-inline Eigen::Vector3d broadcast_velocity(const TickOutput& out, const StateEstimate& estimate, const SignalMap& signals) noexcept {
-  return out.formation_active ? Eigen::Vector3d(out.formation.velocity) : ground_velocity(estimate, signals);
-}
 
 class VehicleStack {
  public:
@@ -72,6 +78,8 @@ class VehicleStack {
   static std::vector<HybridSignature> signatures(bool follower);
   static std::vector<std::string> external_inputs();
   const VehicleGains& gains() const { return *v_; }
+  /// The time constant of the lag its formation command is broadcast through (TickOutput::broadcast_velocity); 0 without a formation.
+  double broadcast_lag_s() const { return broadcast_lag_s_; }
   /// Where the stack reads each role (sized from the gain set at construction).
   const SignalMap& signals() const { return regulation_.signals(); }
 
@@ -87,6 +95,10 @@ class VehicleStack {
   int supervision_every_, coordination_every_;
   long tick_ = 0;
   RegulationCommand held_;
+  double broadcast_lag_s_ = 0;  ///< FormationGains::smoothing_s, for a vehicle with a formation
+  bool broadcasting_command_ = false;
+  double broadcast_t_ = 0;
+  Eigen::Vector3d broadcast_ = Eigen::Vector3d::Zero();
 };
 
 }  // namespace hfc::flight

@@ -584,13 +584,17 @@ TEST(MultiFollower, AChainOfFourFollowersFliesEachRelativeToTheOneAhead) {
       // The truth against the reference's truth plus the offset: within ring 1 and the relative GPS error (3 sigma of sqrt 2 x 1 m).
       EXPECT_LT(f.final_true_distance_m, fg.R_m / fg.n_r + 3 * std::sqrt(2.0));
       EXPECT_LE(f.off_model_detection_share(), 0.10) << f.resynchronisations << " of " << f.detections;
+      // The broadcast command passes through a lag of Theorem 9's Delta t (TickOutput::broadcast_velocity), so
+      // its steps do not add up along the chain: measured 0.08-0.10 rad at every depth (0.09, 0.18, 0.27,
+      // 0.33 rad for f1 to f4 when the bare command was sent).
+      EXPECT_LE(f.peak_servo_rad, 1.25 * vehicle(r, "f1").peak_servo_rad) << "f1: " << vehicle(r, "f1").peak_servo_rad << " rad";
     }
   }
 }
 
 // A chain in a 4.9 m/s wind (from 50 s, the campaign's sample 0): each
 // follower feeds forward its reference's commanded velocity
-// (broadcast_velocity), so the wind that pushes the whole column pushes each
+// (TickOutput::broadcast_velocity), so the wind that pushes the whole column pushes each
 // follower and its reference alike and f2 to f4 end in ring 1 of their
 // references, none faulting. Feeding forward the measured velocity instead,
 // f2 and f3 ended 27 and 30 m out and f4 left the velocity envelope at 55.9 s

@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
+#include <iostream>
 #include <deque>
 #include <memory>
 #include <limits>
@@ -848,6 +850,52 @@ TEST(VehicleStack, AStaleOrNonFiniteSensorOrAnEnvelopeBreachRaisesFaultWithItsCa
     }
     EXPECT_EQ(o.coordination, CoordinationMode::Emergency) << to_string(c.cause);
   }
+}
+
+// In formation the broadcast starts at the measured velocity and approaches the
+// command through a lag of Theorem 9's Delta t; outside formation it is the
+// measured velocity.
+TEST(BroadcastVelocity, InFormationItIsTheCommandThroughTheLagFromTheMeasuredVelocity) {
+  const GainSet& g = testing::loaded_gain_set("column_4_chain");
+  const Mission m = load_mission(testing::data_path("missions/follower_formation.json")).get();
+  VehicleStack stack(g, "f2", m, StackOptions{});
+  const double tau = stack.broadcast_lag_s(), dt = 0.02, a = 1 - std::exp(-dt / tau);
+  EXPECT_EQ(tau, g.vehicle("f2")->formation->smoothing_s);  // Theorem 9's Delta t
+  ASSERT_GT(tau, 0);
+  const Eigen::Vector3d leader(0, 0, 20);
+  const Eigen::Vector3d slot = leader + g.vehicle("f2")->formation->desired_offset_m;
+  Eigen::Vector3d before = Eigen::Vector3d::Zero();
+  bool was_in_formation = false;
+  int formation_ticks = 0;
+  for (int k = 0; k <= 1500; ++k) {
+    const double t = dt * k;
+    TickInput in;
+    in.t = in.last_ground_message_s = t;
+    in.estimate.time_s = t;
+    in.estimate.x.setZero(stack.signals().states);
+    in.estimate.x(stack.signals().state(Role::u)) = -0.7;  // heading 0: 0.7 m/s south, measured
+    in.estimate.position = slot + Eigen::Vector3d(8, 3, 0);
+    in.start_mission = k == 0;
+    in.leader = {true, t, leader, Eigen::Vector3d(1, 0, 0)};
+    const TickOutput o = stack.tick(in);
+    const Eigen::Vector3d measured = ground_velocity(in.estimate, stack.signals());
+    if (!o.formation_active) {
+      EXPECT_EQ(o.broadcast_velocity, measured) << t;
+      was_in_formation = false;
+      continue;
+    }
+    if (!was_in_formation) {
+      EXPECT_EQ(o.broadcast_velocity, measured) << t;  // continuous with what it sent before
+      EXPECT_GT((o.formation.velocity - measured).norm(), 0.5);  // while the command is elsewhere
+    } else {  // then each tick a of the way from where it was towards this tick's command
+      EXPECT_LT((o.broadcast_velocity - (before + a * (o.formation.velocity - before))).norm(), 1e-12) << t;
+    }
+    before = o.broadcast_velocity;
+    was_in_formation = true;
+    ++formation_ticks;
+    if (t > 20 * tau + 1) EXPECT_LT((o.broadcast_velocity - o.formation.velocity).norm(), 1e-6) << t;  // the command held: reached
+  }
+  EXPECT_GT(formation_ticks, 1000);
 }
 
 TEST(VehicleStack, AFollowerMissionNeedsAFormationAndAnUnknownVehicleIsNamed) {
