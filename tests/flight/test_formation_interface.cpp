@@ -15,6 +15,21 @@
 namespace hfc::flight {
 namespace {
 
+// A leader hovering at 10 m, heard.
+LeaderLink hovering_leader() {
+  LeaderLink leader;
+  leader.received = true;
+  leader.position << 0, 0, 10;
+  return leader;
+}
+
+// The estimate at polar coordinates (r, theta) from the desired position.
+StateEstimate at_polar(const FormationGains& f, const LeaderLink& leader, double r, double theta) {
+  StateEstimate own;
+  own.position = leader.position + f.desired_offset_m + r * Eigen::Vector3d(std::cos(theta), std::sin(theta), 0);
+  return own;
+}
+
 // Flies the interface at 50 Hz with the leader fixed and the estimate at
 // radius r(t) from the desired position, in the middle of sector 1 (where
 // r = 10 m is the edge between rings 3 and 2); returns the detections' times.
@@ -71,14 +86,8 @@ CornerArrival arrive_near_a_vertex(const FormationGains& f, double across_m) {
   const formation::PolarPartition p(f.R_m, f.n_r, f.n_theta, formation::parse_count_convention(f.convention));
   const int S = p.sectors();
   FormationInterface fi(f, FormationOptions{});
-  LeaderLink leader;
-  leader.received = true;
-  leader.position << 0, 0, 10;
-  auto at = [&](double r, double theta) {
-    StateEstimate own;
-    own.position = leader.position + f.desired_offset_m + r * Eigen::Vector3d(std::cos(theta), std::sin(theta), 0);
-    return own;
-  };
+  LeaderLink leader = hovering_leader();
+  auto at = [&](double r, double theta) { return at_polar(f, leader, r, theta); };
   CornerArrival out;
   // Find a sector of ring 3 whose start commands Cr- (into ring 2, the same sector).
   int sector = 0;
@@ -289,14 +298,8 @@ TEST(FormationInterface, AnOppositeBlendIn2DStaysInThePlane) {
   };
   for (int m : {0, 2}) value(1, m)[0] = -value(11, m)[0], value(1, m)[1] = -value(11, m)[1];
   FormationInterface fi(f, FormationOptions{});
-  LeaderLink leader;
-  leader.received = true;
-  leader.position << 0, 0, 10;
-  auto at = [&](double r, double theta) {
-    StateEstimate own;
-    own.position = leader.position + f.desired_offset_m + r * Eigen::Vector3d(std::cos(theta), std::sin(theta), 0);
-    return own;
-  };
+  LeaderLink leader = hovering_leader();
+  auto at = [&](double r, double theta) { return at_polar(f, leader, r, theta); };
   double t = 0;
   FormationInterface::Output o = fi.step(t, at(2.5, 0.5 * p.sector_width()), leader);
   ASSERT_EQ(o.cell, 0);
