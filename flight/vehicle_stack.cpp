@@ -96,7 +96,9 @@ TickOutput VehicleStack::tick(const TickInput& in) noexcept {
     if (!broadcasting_command_) broadcasting_command_ = true, broadcast_ = ground_velocity(in.estimate, signals()), broadcast_t_ = in.t;
     const double dt = in.t - broadcast_t_;
     const double a = broadcast_lag_s_ > 0 && dt >= 0 && dt < 1e6 ? -std::expm1(-dt / broadcast_lag_s_) : 1.0;
-    broadcast_ += a * (out.formation.velocity - broadcast_);
+    // A non-finite command (a non-finite estimate, which the monitor faults this tick) is not taken into
+    // the lag: it would stay there for as long as the formation runs.
+    if (out.formation.velocity.allFinite()) broadcast_ += a * (out.formation.velocity - broadcast_);
     broadcast_t_ = in.t;
     out.broadcast_velocity = broadcast_;
   } else {

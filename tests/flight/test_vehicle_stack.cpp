@@ -877,7 +877,14 @@ TEST(BroadcastVelocity, InFormationItIsTheCommandThroughTheLagFromTheMeasuredVel
     in.estimate.position = slot + Eigen::Vector3d(8, 3, 0);
     in.start_mission = k == 0;
     in.leader = {true, t, leader, Eigen::Vector3d(1, 0, 0)};
+    if (k == 1500) in.estimate.position.x() = std::nan("");  // the last tick: a non-finite estimate
     const TickOutput o = stack.tick(in);
+    if (k == 1500) {  // faulted, and nothing non-finite is sent
+      EXPECT_NE(o.fault, FaultCause::None);
+      EXPECT_TRUE(o.broadcast_velocity.allFinite());
+      EXPECT_EQ(o.broadcast_velocity, o.formation_active ? before : ground_velocity(in.estimate, stack.signals()));
+      continue;
+    }
     const Eigen::Vector3d measured = ground_velocity(in.estimate, stack.signals());
     if (!o.formation_active) {
       EXPECT_EQ(o.broadcast_velocity, measured) << t;
