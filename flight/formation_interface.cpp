@@ -293,6 +293,12 @@ FormationInterface::Output FormationInterface::step(double t, const StateEstimat
   }
   out.link = age > o_.link_lost_s ? LinkState::Lost : age > o_.link_hold_s ? LinkState::Holding : LinkState::Fresh;
   if (out.link == LinkState::Lost) return out;
+  // A non-finite estimate (the monitor faults this tick: NonFiniteSensor) has no cell to be located in:
+  // the follower flies the leader's velocity, as while the link holds, and nothing else is judged.
+  if (!own.position.allFinite()) {
+    out.velocity = leader.velocity;
+    return out;
+  }
   const Eigen::Vector3d leader_now = leader.position + leader.velocity * std::max(0.0, age);
   // The partition frame: 2-D (north, east); 3-D the thesis's NED (z down).
   Eigen::Vector3d rel = own.position - (leader_now + offset_);

@@ -92,18 +92,23 @@ TickOutput VehicleStack::tick(const TickInput& in) noexcept {
   out.phase = supervision_.phase();
   out.task = supervision_.task();
   out.fault = fault_;
+  // What it measures, if the estimate has the model's size (one that has not is faulted: SensorLayout);
+  // NaN otherwise, which a receiver drops (take_leader_state).
+  const Eigen::Vector3d measured = in.estimate.x.size() == signals().states
+                                       ? ground_velocity(in.estimate, signals())
+                                       : Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
   if (out.formation_active) {
-    if (!broadcasting_command_) broadcasting_command_ = true, broadcast_ = ground_velocity(in.estimate, signals()), broadcast_t_ = in.t;
+    if (!broadcasting_command_ || !broadcast_.allFinite()) broadcasting_command_ = true, broadcast_ = measured, broadcast_t_ = in.t;
     const double dt = in.t - broadcast_t_;
     const double a = broadcast_lag_s_ > 0 && dt >= 0 && dt < 1e6 ? -std::expm1(-dt / broadcast_lag_s_) : 1.0;
     // A non-finite command (a non-finite estimate, which the monitor faults this tick) is not taken into
     // the lag: it would stay there for as long as the formation runs.
-    if (out.formation.velocity.allFinite()) broadcast_ += a * (out.formation.velocity - broadcast_);
+    if (out.formation.velocity.allFinite() && broadcast_.allFinite()) broadcast_ += a * (out.formation.velocity - broadcast_);
     broadcast_t_ = in.t;
     out.broadcast_velocity = broadcast_;
   } else {
     broadcasting_command_ = false;
-    out.broadcast_velocity = ground_velocity(in.estimate, signals());
+    out.broadcast_velocity = measured;
   }
   return out;
 }

@@ -847,6 +847,7 @@ TEST(VehicleStack, AStaleOrNonFiniteSensorOrAnEnvelopeBreachRaisesFaultWithItsCa
     EXPECT_EQ(o.fault, c.cause) << to_string(c.cause);
     if (c.cause == FaultCause::SensorLayout) {
       EXPECT_TRUE(o.servo.u.isZero()) << "servos at trim: the estimate cannot be read";
+      EXPECT_TRUE(o.broadcast_velocity.hasNaN()) << "no velocity is claimed from it (a receiver drops a NaN)";
     }
     EXPECT_EQ(o.coordination, CoordinationMode::Emergency) << to_string(c.cause);
   }
@@ -879,10 +880,10 @@ TEST(BroadcastVelocity, InFormationItIsTheCommandThroughTheLagFromTheMeasuredVel
     in.leader = {true, t, leader, Eigen::Vector3d(1, 0, 0)};
     if (k == 1500) in.estimate.position.x() = std::nan("");  // the last tick: a non-finite estimate
     const TickOutput o = stack.tick(in);
-    if (k == 1500) {  // faulted, and nothing non-finite is sent
-      EXPECT_NE(o.fault, FaultCause::None);
+    if (k == 1500) {  // faulted, and nothing non-finite is sent (the formation flies the leader's velocity that tick)
+      EXPECT_EQ(o.fault, FaultCause::NonFiniteSensor);
       EXPECT_TRUE(o.broadcast_velocity.allFinite());
-      EXPECT_EQ(o.broadcast_velocity, o.formation_active ? before : ground_velocity(in.estimate, stack.signals()));
+      EXPECT_EQ(o.formation.cell, -1);
       continue;
     }
     const Eigen::Vector3d measured = ground_velocity(in.estimate, stack.signals());
